@@ -1,0 +1,1 @@
+"""Plants flown by the bench."""
