@@ -164,6 +164,8 @@
 
   <aerodynamics>
     <!-- Alpha/Mach tables computed by data/aero/make_flying_wing.py; references beside each. -->
+    <!-- Alpha range JSBSim's trim may search (its default range is too narrow for slow flight). -->
+    <alphalimits unit="DEG"> <min> -10 </min> <max> 16.0 </max> </alphalimits>
     <axis name="LIFT">
       <function name="aero/force/lift_basic">
         <description>CL(alpha, M): DATCOM/Raymer Eq. 12.6 lift slope (compressibility through

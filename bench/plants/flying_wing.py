@@ -24,6 +24,9 @@ from __future__ import annotations
 import contextlib
 import math
 import os
+import re
+import sys
+import tempfile
 from pathlib import Path
 
 import jsbsim
@@ -52,20 +55,24 @@ class TrimError(ValueError):
 
 
 @contextlib.contextmanager
-def _quiet_stdout():
-    """Silence JSBSim's C++ console output (banner, load messages) at the fd level."""
+def _quiet_stdout(captured: list | None = None):
+    """Silence JSBSim's C++ console output at the fd level; append it to ``captured`` if given."""
     try:
         fd = os.dup(1)
     except OSError:  # no real stdout (embedded use): nothing to silence
         yield
         return
-    try:
-        with open(os.devnull, "w") as devnull:
-            os.dup2(devnull.fileno(), 1)
+    sys.stdout.flush()
+    with tempfile.TemporaryFile(mode="w+b") as sink:
+        try:
+            os.dup2(sink.fileno(), 1)
             yield
-    finally:
-        os.dup2(fd, 1)
-        os.close(fd)
+        finally:
+            os.dup2(fd, 1)
+            os.close(fd)
+            if captured is not None:
+                sink.seek(0)
+                captured.append(sink.read().decode(errors="replace"))
 
 
 def load_fdm(dt_s: float, root_dir: Path = PROJECT_ROOT) -> jsbsim.FGFDMExec:
@@ -132,11 +139,15 @@ def trim_level(fdm: jsbsim.FGFDMExec, props: _Props, speed_fps: float, altitude_
     fdm["propulsion/set-running"] = -1
     fdm.run_ic()
     failed = None
+    report: list[str] = []
     try:
-        with _quiet_stdout():  # JSBSim prints its trim report even at debug level 0
+        with _quiet_stdout(report):  # JSBSim prints its trim report even at debug level 0
             fdm.do_trim(0)  # longitudinal: alpha, throttle, pitch trim for udot = wdot = qdot = 0
-    except jsbsim.TrimFailureError as exc:
-        failed = str(exc).strip() or "JSBSim trim failed"
+    except jsbsim.TrimFailureError:
+        axes = re.findall(r"Sorry, (\w+) doesn't appear to be trimmable", "".join(report))
+        failed = ("JSBSim's trim did not converge"
+                  + (f"; not trimmable: {', '.join(sorted(set(axes)))}" if axes else "")
+                  + " (alpha searched in the model's alphalimits, throttle and elevon within travel)")
     residuals = {"udot": (props.udot.get_double_value(), TRIM_TOL_UDOT_FT_S2, "ft/s^2"),
                  "wdot": (props.wdot.get_double_value(), TRIM_TOL_WDOT_FT_S2, "ft/s^2"),
                  "qdot": (props.qdot.get_double_value(), TRIM_TOL_QDOT_RAD_S2, "rad/s^2")}
@@ -151,11 +162,11 @@ def trim_level(fdm: jsbsim.FGFDMExec, props: _Props, speed_fps: float, altitude_
     if abs(pitch) >= 1 - TRIM_SATURATION_MARGIN:
         bad.append(f"elevon saturated at its travel limit (pitch trim {pitch:+.3f})")
     alpha_deg = math.degrees(props.alpha_rad.get_double_value())
-    if failed or bad:
-        detail = "; ".join(bad) if bad else "residuals within tolerance"
-        raise TrimError(f"trim failed at {where}: {detail} (alpha {alpha_deg:.2f} deg, "
-                        f"throttle {throttle:.3f}, pitch trim {pitch:+.3f})"
-                        + (f" [{failed}]" if failed else ""))
+    if failed:
+        raise TrimError(f"trim failed at {where}: {failed}")
+    if bad:
+        raise TrimError(f"trim failed at {where}: {'; '.join(bad)} (alpha {alpha_deg:.2f} deg, "
+                        f"throttle {throttle:.3f}, pitch trim {pitch:+.3f})")
 
 
 class FlyingWingPlant(Plant):

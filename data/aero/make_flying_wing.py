@@ -245,6 +245,8 @@ def aero_xml() -> str:
     qs = "<property>aero/qbar-psf</property>\n        <property>metrics/Sw-sqft</property>"
     return f"""  <aerodynamics>
     <!-- Alpha/Mach tables computed by data/aero/make_flying_wing.py; references beside each. -->
+    <!-- Alpha range JSBSim's trim may search (its default range is too narrow for slow flight). -->
+    <alphalimits unit="DEG"> <min> -10 </min> <max> {ALPHA_STALL_LOW_M_DEG} </max> </alphalimits>
     <axis name="LIFT">
       <function name="aero/force/lift_basic">
         <description>CL(alpha, M): DATCOM/Raymer Eq. 12.6 lift slope (compressibility through

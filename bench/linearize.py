@@ -1,0 +1,220 @@
+"""Linear models of the JSBSim flying wing at a level-flight trim point.
+
+Method: central finite differences of the accelerations JSBSim itself computes.
+At the trim point the aircraft state is set through ``ic/*`` (body velocities
+u, w, attitude theta, pitch rate q, altitude h) and the elevon *position*
+deviation is written straight into the actuator's position state
+(``fcs/elevon-dev-rad``); ``run_ic`` then evaluates the full model with the
+integration suspended (dt = 0, so the actuator does not move), and the body
+accelerations udot, wdot, qdot give
+
+    V_dot     = (u udot + w wdot) / V
+    alpha_dot = (u wdot - w udot) / V^2
+    theta_dot = q,   h_dot = V sin(theta - alpha)
+
+This excludes the actuator by construction (derivatives with respect to the
+elevon position, not its command) and needs neither an engine nor
+``FGLinearization`` (which would also leave dt at 0).  The step sizes keep the
+alpha perturbation inside one 1-deg row of the aero tables, where the
+piecewise-linear tables are exactly linear, so the central differences are
+exact up to the small nonlinear kinematic terms.  Everything is deterministic.
+
+Short-period model, Eq. (41)::
+
+    [alpha_dot]   [Z_alpha/U0  1  ] [alpha]   [Z_delta/U0]
+    [  q_dot  ] = [M_alpha    M_q ] [  q  ] + [ M_delta  ] delta
+
+with ``Z_alpha/U0 = d alpha_dot / d alpha`` (V, theta held), ``M_alpha = d qdot /
+d alpha``, ``M_q = d qdot / d q``, ``Z_delta/U0 = d alpha_dot / d delta`` and
+``M_delta = d qdot / d delta`` (delta = elevon position, rad; + trailing edge
+down, so ``M_delta < 0``).
+
+Full longitudinal model: states ``[V (ft/s), alpha (rad), q (rad/s), theta
+(rad), h (ft)]``, input elevon position (rad); throttle held at trim.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from bench.plants.flying_wing import FlyingWingPlant
+
+#: Perturbation sizes of the central differences.
+STEP_V_FPS = 0.5
+STEP_ALPHA_RAD = math.radians(0.05)
+STEP_Q_RAD_S = 0.002
+STEP_THETA_RAD = math.radians(0.05)
+STEP_H_FT = 5.0
+STEP_ELEVON_RAD = math.radians(0.1)
+#: dt used only to load the model for linearisation (the derivatives do not depend on it).
+LINEARIZE_DT_S = 1.0 / 400.0
+
+LONGITUDINAL_STATES = ("V_fps", "alpha_rad", "q_rad_s", "theta_rad", "h_ft")
+
+
+@dataclass(frozen=True)
+class ShortPeriodModel:
+    """Short-period derivatives of Eq. (41) at one trim point (SI-free: ft, s, rad)."""
+
+    z_alpha_over_u0_per_s: float
+    m_alpha_per_s2: float
+    m_q_per_s: float
+    z_delta_over_u0_per_s: float
+    m_delta_per_s2: float
+    speed_fps: float
+    altitude_ft: float
+    alpha_trim_rad: float
+    elevon_trim_rad: float
+    qbar_psf: float
+    mach: float
+    throttle_trim: float = float("nan")
+    #: Full longitudinal model (states LONGITUDINAL_STATES), input elevon position.
+    A_long: np.ndarray = field(default=None, repr=False, compare=False)
+    B_long: np.ndarray = field(default=None, repr=False, compare=False)
+
+    # --------------------------------------------------------------- Eq. (41)
+    @property
+    def A(self) -> np.ndarray:
+        """2x2 state matrix of Eq. (41), states [alpha (rad), q (rad/s)]."""
+        return np.array([[self.z_alpha_over_u0_per_s, 1.0], [self.m_alpha_per_s2, self.m_q_per_s]])
+
+    @property
+    def B(self) -> np.ndarray:
+        """2x1 input matrix of Eq. (41), input elevon position (rad)."""
+        return np.array([[self.z_delta_over_u0_per_s], [self.m_delta_per_s2]])
+
+    # --------------------------------------------------------------- Eqs. (42)-(44)
+    @property
+    def k_alpha(self) -> float:
+        """Gain of G_alpha,delta (Eq. 42): Z_delta/U0, 1/s."""
+        return self.z_delta_over_u0_per_s
+
+    @property
+    def a_alpha(self) -> float:
+        """Zero of G_alpha,delta (Eq. 42): M_delta U0/Z_delta - M_q, 1/s."""
+        return self.m_delta_per_s2 / self.z_delta_over_u0_per_s - self.m_q_per_s
+
+    @property
+    def k_q(self) -> float:
+        """Gain of G_q,delta (Eq. 43): M_delta, 1/s^2."""
+        return self.m_delta_per_s2
+
+    @property
+    def a_q(self) -> float:
+        """Zero of G_q,delta (Eq. 43): (M_alpha Z_delta - M_delta Z_alpha)/(U0 M_delta), 1/s."""
+        return (self.m_alpha_per_s2 * self.z_delta_over_u0_per_s
+                - self.m_delta_per_s2 * self.z_alpha_over_u0_per_s) / self.m_delta_per_s2
+
+    @property
+    def g_alpha_q_gain(self) -> float:
+        """Numerator k_alpha a_alpha / k_q of G_alpha,q (Eq. 44), 1/s."""
+        return self.k_alpha * self.a_alpha / self.k_q
+
+    @property
+    def characteristic(self) -> tuple[float, float]:
+        """D(s) = s^2 + c1 s + c0 of Eqs. 42-43: returns (c1, c0)."""
+        c1 = -(self.z_alpha_over_u0_per_s + self.m_q_per_s)
+        c0 = self.z_alpha_over_u0_per_s * self.m_q_per_s - self.m_alpha_per_s2
+        return c1, c0
+
+    @property
+    def short_period_wn_rad_s(self) -> float:
+        c1, c0 = self.characteristic
+        return math.sqrt(c0) if c0 > 0 else float("nan")
+
+    @property
+    def short_period_zeta(self) -> float:
+        c1, c0 = self.characteristic
+        return c1 / (2 * math.sqrt(c0)) if c0 > 0 else float("nan")
+
+    def as_dict(self) -> dict:
+        """Plain data (for ``--json`` and run summaries)."""
+        return {
+            "speed_fps": self.speed_fps, "altitude_ft": self.altitude_ft, "mach": self.mach,
+            "qbar_psf": self.qbar_psf, "alpha_trim_rad": self.alpha_trim_rad,
+            "elevon_trim_rad": self.elevon_trim_rad, "throttle_trim": self.throttle_trim,
+            "z_alpha_over_u0_per_s": self.z_alpha_over_u0_per_s, "m_alpha_per_s2": self.m_alpha_per_s2,
+            "m_q_per_s": self.m_q_per_s, "z_delta_over_u0_per_s": self.z_delta_over_u0_per_s,
+            "m_delta_per_s2": self.m_delta_per_s2,
+            "k_alpha": self.k_alpha, "a_alpha": self.a_alpha, "k_q": self.k_q, "a_q": self.a_q,
+            "g_alpha_q_gain": self.g_alpha_q_gain,
+            "short_period_wn_rad_s": self.short_period_wn_rad_s,
+            "short_period_zeta": self.short_period_zeta,
+            "longitudinal_states": list(LONGITUDINAL_STATES),
+            "A_long": None if self.A_long is None else self.A_long.tolist(),
+            "B_long": None if self.B_long is None else self.B_long.tolist(),
+        }
+
+
+class _Evaluator:
+    """Evaluate the longitudinal state derivative of a trimmed plant's JSBSim model."""
+
+    def __init__(self, plant: FlyingWingPlant):
+        self.plant = plant
+        self.fdm = plant.fdm
+        p = plant.props
+        self.x0 = np.array([p.V_fps.get_double_value(), plant.alpha_trim_rad,
+                            p.q_rad_s.get_double_value(), plant.theta_trim_rad,
+                            p.h_ft.get_double_value()])
+
+    def f(self, x: np.ndarray, d_elevon_rad: float) -> np.ndarray:
+        V, alpha, q, theta, h = x
+        fdm, p = self.fdm, self.plant.props
+        fdm["ic/h-sl-ft"] = h
+        fdm["ic/theta-rad"] = theta
+        fdm["ic/u-fps"] = V * math.cos(alpha)   # body velocities after attitude: they are kept
+        fdm["ic/v-fps"] = 0.0
+        fdm["ic/w-fps"] = V * math.sin(alpha)
+        fdm["ic/q-rad_sec"] = q
+        p.elevon_cmd_dev_rad.set_double_value(d_elevon_rad)
+        p.elevon_dev_rad.set_double_value(d_elevon_rad)
+        p.elevon_rate_rad_s.set_double_value(0.0)
+        fdm.run_ic()
+        if abs(p.alpha_rad.get_double_value() - alpha) > 1e-9:
+            raise RuntimeError("JSBSim did not take the perturbed alpha from ic/*")
+        u, w = V * math.cos(alpha), V * math.sin(alpha)
+        udot, wdot = p.udot.get_double_value(), p.wdot.get_double_value()
+        return np.array([(u * udot + w * wdot) / V, (u * wdot - w * udot) / V**2,
+                         p.qdot.get_double_value(), q, V * math.sin(theta - alpha)])
+
+
+def linearize_plant(plant: FlyingWingPlant) -> ShortPeriodModel:
+    """Linearise a freshly trimmed plant (its FDM is left re-trimmed afterwards)."""
+    ev = _Evaluator(plant)
+    x0 = ev.x0
+    steps = np.array([STEP_V_FPS, STEP_ALPHA_RAD, STEP_Q_RAD_S, STEP_THETA_RAD, STEP_H_FT])
+    A = np.zeros((5, 5))
+    for j, hj in enumerate(steps):
+        dx = np.zeros(5)
+        dx[j] = hj
+        A[:, j] = (ev.f(x0 + dx, 0.0) - ev.f(x0 - dx, 0.0)) / (2 * hj)
+    B = ((ev.f(x0, STEP_ELEVON_RAD) - ev.f(x0, -STEP_ELEVON_RAD)) / (2 * STEP_ELEVON_RAD)).reshape(5, 1)
+    model = ShortPeriodModel(
+        z_alpha_over_u0_per_s=float(A[1, 1]), m_alpha_per_s2=float(A[2, 1]), m_q_per_s=float(A[2, 2]),
+        z_delta_over_u0_per_s=float(B[1, 0]), m_delta_per_s2=float(B[2, 0]),
+        speed_fps=plant.speed_fps, altitude_ft=plant.altitude_ft, alpha_trim_rad=plant.alpha_trim_rad,
+        elevon_trim_rad=plant.elevon_trim_rad, qbar_psf=plant.trim_qbar_psf, mach=plant.trim_mach,
+        throttle_trim=plant.throttle_trim, A_long=A, B_long=B)
+    plant.reset()
+    return model
+
+
+def linearize_short_period(speed_fps: float, altitude_ft: float) -> ShortPeriodModel:
+    """Trim the flying wing in level flight and return its Eq. (41) model.
+
+    Parameters
+    ----------
+    speed_fps : float
+        True airspeed, ft/s.
+    altitude_ft : float
+        Altitude above sea level, ft.
+
+    Raises
+    ------
+    bench.plants.flying_wing.TrimError
+        If the flight condition cannot be trimmed.
+    """
+    return linearize_plant(FlyingWingPlant(LINEARIZE_DT_S, speed_fps, altitude_ft))
