@@ -1,0 +1,89 @@
+"""Scenario -> plant + controller + command: the only place that knows both sides.
+
+Controller builders take the validated scenario sections and return a
+:class:`controllers.interface.Controller` plus the plain-data design facts
+(gains, matrices, the Eq. 25 measure) that go into the run summary.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from bench.plant import Plant
+from bench.scenario import NNConfig, Scenario, SimpleControllerConfig
+from controllers.augmented import (AugmentedLinearController, NNInputScaling,
+                                   build_adaptive_element)
+from controllers.closed_loop import ClosedLoopModel, assemble_closed_loop, contraction_measure
+from controllers.interface import Controller
+from controllers.linear import NominalController, pi_compensator, state_feedback_compensator
+from controllers.nn_augmentation import NNGains
+
+
+@dataclass
+class Assembly:
+    """Everything a run needs, built from one scenario."""
+
+    scenario: Scenario
+    plant: Plant
+    controller: Controller
+    command: object  # has .sample(t_s) -> (y_c, y_c_dot)
+    design: dict
+
+
+def nn_gains(cfg: NNConfig) -> NNGains:
+    return NNGains(gamma1=cfg.gamma1, gamma2=cfg.gamma2, lambda1=cfg.lambda1, lambda2=cfg.lambda2,
+                   k_z=cfg.k_z, k_v=cfg.k_v, z_bar=cfg.z_bar,
+                   activation_potential=cfg.activation_potential, zeta_epsilon=cfg.zeta_epsilon,
+                   learning=cfg.learning, robust=cfg.robust)
+
+
+def augment(nominal: NominalController, model: ClosedLoopModel, cfg: NNConfig,
+            dt_s: float) -> AugmentedLinearController:
+    """Wrap any nominal linear controller: baseline if ``cfg.enabled`` is false."""
+    nn = None
+    if cfg.enabled:
+        n_z = model.n_z
+        q = np.ones(n_z) if cfg.q_diag is None else np.asarray(cfg.q_diag, dtype=float)
+        if q.shape != (n_z,):
+            raise ValueError(f"nn.q_diag needs {n_z} entries (one per state of z), got {q.size}")
+        nn = build_adaptive_element(model, np.diag(q), nn_gains(cfg), cfg.hidden_neurons,
+                                    dt_s, cfg.seed, cfg.w1_init_scale)
+    s = cfg.input_scale
+    scaling = NNInputScaling(bias=s.bias, z=s.z, y_c=s.y_c, y_c_dot=s.y_c_dot, u_ad=s.u_ad,
+                             z_norm=s.z_norm)
+    return AugmentedLinearController(nominal, model, dt_s, nn, scaling)
+
+
+def build_simple_controller(cfg: SimpleControllerConfig, nn_cfg: NNConfig, plant_type: str,
+                            dt_s: float) -> tuple[Controller, dict]:
+    """The simple example's PI + state feedback on the design plant of Eq. (35)."""
+    from bench.plants.simple import A_NOMINAL, B_NOMINAL, C1_NOMINAL, F_U
+    inner = state_feedback_compensator([cfg.k_state])
+    # g = K_i: the realisation behind the printed A_hat (READING.md).
+    outer = pi_compensator(cfg.k_p, cfg.k_i, integrator_gain=cfg.k_i)
+    C2 = np.eye(2)
+    nominal = NominalController(C1_NOMINAL, C2, inner, outer)
+    model = assemble_closed_loop(A_NOMINAL, B_NOMINAL, C1_NOMINAL, C2, inner, outer)
+    controller = augment(nominal, model, nn_cfg, dt_s)
+    controller.z_labels = ["phi (integrator)", "x1 (position)", "x2 (velocity)"]
+    design = controller.info()
+    design["hurwitz"] = model.is_hurwitz()
+    design["contraction_measure_eq25"] = contraction_measure(B_NOMINAL, F_U[plant_type])
+    return controller, design
+
+
+def assemble(scenario: Scenario) -> Assembly:
+    """Build plant, controller and command for a validated scenario."""
+    plant = scenario.plant.build(scenario.dt_s)
+    ctrl_cfg = scenario.controller
+    if isinstance(ctrl_cfg, SimpleControllerConfig):
+        if not scenario.plant.type.startswith("simple"):
+            raise ValueError("controller 'simple_pi_state_feedback' flies only the simple plants")
+        controller, design = build_simple_controller(ctrl_cfg, scenario.nn, scenario.plant.type,
+                                                     scenario.dt_s)
+    else:
+        controller, design = ctrl_cfg.build(plant, scenario.nn, scenario.dt_s)
+    command = scenario.command.build(scenario.duration_s)
+    return Assembly(scenario, plant, controller, command, design)

@@ -1,0 +1,78 @@
+"""Command signals ``y_c(t)`` with their derivatives ``y_c_dot(t)``.
+
+Theorem assumption 1 asks for a bounded, continuously differentiable command.
+Every signal here is a sum of level changes, each blended in by the cosine ramp
+
+    r(tau) = (1 - cos(pi tau / T)) / 2   for 0 <= tau <= T   (0 before, 1 after)
+
+whose derivative ``pi/(2T) sin(pi tau/T)`` is continuous and zero at both ends,
+so ``y_c`` is C^1 with ``|y_c_dot| <= pi |jump| / (2T)``.  Signals are sampled
+for the whole run at once (no per-step Python cost).
+
+Units are those of the controlled output (dimensionless in the simple example,
+radians of alpha about trim in the flight example).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+
+@dataclass(frozen=True)
+class SmoothedSteps:
+    """Piecewise-constant levels with cosine-ramped transitions.
+
+    Parameters
+    ----------
+    times_s : (n,) start time of each transition, s (increasing)
+    levels : (n,) level reached at the end of each transition (starting from 0)
+    rise_time_s : ramp duration ``T`` of every transition, s (> 0)
+    """
+
+    times_s: tuple[float, ...]
+    levels: tuple[float, ...]
+    rise_time_s: float
+
+    def sample(self, t_s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Return ``(y_c, y_c_dot)`` at the times ``t_s``."""
+        t_s = np.asarray(t_s, dtype=float)
+        y = np.zeros_like(t_s)
+        y_dot = np.zeros_like(t_s)
+        T = self.rise_time_s
+        previous = 0.0
+        for t0, level in zip(self.times_s, self.levels):
+            jump = level - previous
+            tau = np.clip(t_s - t0, 0.0, T)
+            y += jump * 0.5 * (1.0 - np.cos(np.pi * tau / T))
+            inside = (t_s > t0) & (t_s < t0 + T)
+            y_dot[inside] += jump * 0.5 * np.pi / T * np.sin(np.pi * (t_s[inside] - t0) / T)
+            previous = level
+        return y, y_dot
+
+
+def doublet_train(amplitude: float, start_s: float, hold_s: float, period_s: float,
+                  count: int, rise_time_s: float) -> SmoothedSteps:
+    """``count`` doublets ``+A`` for ``hold_s``, ``-A`` for ``hold_s``, back to 0, every ``period_s``."""
+    times: list[float] = []
+    levels: list[float] = []
+    for k in range(count):
+        t0 = start_s + k * period_s
+        times += [t0, t0 + hold_s, t0 + 2.0 * hold_s]
+        levels += [amplitude, -amplitude, 0.0]
+    return SmoothedSteps(tuple(times), tuple(levels), rise_time_s)
+
+
+def square_wave(amplitude: float, start_s: float, period_s: float, duration_s: float,
+                rise_time_s: float) -> SmoothedSteps:
+    """A square wave ``+A / -A`` of period ``period_s`` from ``start_s`` until ``duration_s``."""
+    times: list[float] = []
+    levels: list[float] = []
+    t, sign = start_s, 1.0
+    while t < duration_s:
+        times.append(t)
+        levels.append(sign * amplitude)
+        t += 0.5 * period_s
+        sign = -sign
+    return SmoothedSteps(tuple(times), tuple(levels), rise_time_s)

@@ -1,0 +1,129 @@
+"""Run logs: a Parquet time history plus ``summary.json``, written atomically.
+
+A run directory holds::
+
+    log.parquet    one row per step; columns as in bench.runner.log_columns, units in
+                   plant-channel names; the run's metadata as JSON in the file's
+                   key-value metadata under b"bench"
+    summary.json   metadata + metrics + how the run ended (written last: a directory
+                   without it is an unfinished run)
+    *.png          figures (bench.plots)
+
+Every file is written to a temporary name in the same directory and moved into
+place with ``os.replace``, so an interrupted or failed write never leaves a
+half-written file under the final name.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import platform
+import subprocess
+import tempfile
+from importlib import metadata as importlib_metadata
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pyarrow as pa
+import pyarrow.parquet as pq
+
+from bench.runner import RunResult
+
+LOG_FILE = "log.parquet"
+SUMMARY_FILE = "summary.json"
+_META_KEY = b"bench"
+PROJECT_ROOT = Path(__file__).resolve().parent.parent
+
+
+def package_versions() -> dict[str, str]:
+    """Versions of the packages a run depends on (for the log's metadata)."""
+    out = {"python": platform.python_version()}
+    for name in ("jsbsim", "numpy", "scipy", "control", "numba", "pandas", "pyarrow", "pydantic"):
+        try:
+            out[name] = importlib_metadata.version(name)
+        except importlib_metadata.PackageNotFoundError:
+            out[name] = "not installed"
+    return out
+
+
+def git_revision() -> str:
+    """``git describe``-like revision of the project tree, ``+dirty`` if modified, or ``unknown``."""
+    try:
+        rev = subprocess.run(["git", "rev-parse", "--short=12", "HEAD"], cwd=PROJECT_ROOT,
+                             capture_output=True, text=True, timeout=5, check=True).stdout.strip()
+        dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"],
+                               cwd=PROJECT_ROOT, capture_output=True, text=True, timeout=5).stdout
+        return rev + ("+dirty" if dirty.strip() else "")
+    except (OSError, subprocess.SubprocessError):
+        return "unknown"
+
+
+def _atomic_write_bytes(path: Path, write) -> None:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    os.close(fd)
+    try:
+        write(tmp)
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+
+
+def write_json(path: Path, obj) -> None:
+    """Write ``obj`` as indented JSON, atomically."""
+    text = json.dumps(obj, indent=2, sort_keys=False, default=_json_default) + "\n"
+    _atomic_write_bytes(Path(path), lambda tmp: Path(tmp).write_text(text))
+
+
+def _json_default(o):
+    if isinstance(o, np.generic):
+        return o.item()
+    if isinstance(o, np.ndarray):
+        return o.tolist()
+    if isinstance(o, Path):
+        return str(o)
+    raise TypeError(f"not JSON-serialisable: {type(o).__name__}")
+
+
+def result_frame(result: RunResult) -> pd.DataFrame:
+    return pd.DataFrame(result.data, columns=list(result.columns))
+
+
+def write_log(out_dir: Path, frame: pd.DataFrame, meta: dict) -> Path:
+    """Write ``frame`` with ``meta`` to ``out_dir/log.parquet`` atomically; return the path."""
+    table = pa.Table.from_pandas(frame, preserve_index=False)
+    existing = table.schema.metadata or {}
+    table = table.replace_schema_metadata({**existing, _META_KEY: json.dumps(meta, default=_json_default)})
+    path = Path(out_dir) / LOG_FILE
+    _atomic_write_bytes(path, lambda tmp: pq.write_table(table, tmp, compression="zstd"))
+    return path
+
+
+def load_log(path: str | Path) -> pd.DataFrame:
+    """Read a run's log as a DataFrame.
+
+    Parameters
+    ----------
+    path : a run directory or its ``log.parquet``
+
+    Returns
+    -------
+    DataFrame
+        One row per step.  ``df.attrs["metadata"]`` holds the run's metadata
+        (scenario, versions, revision, units) and ``df.attrs["summary"]`` the
+        contents of ``summary.json`` when present.
+    """
+    path = Path(path)
+    file = path / LOG_FILE if path.is_dir() else path
+    if not file.exists():
+        raise FileNotFoundError(f"{path}: no {LOG_FILE} (not a run directory?)")
+    table = pq.read_table(file)
+    frame = table.to_pandas()
+    raw = (table.schema.metadata or {}).get(_META_KEY)
+    frame.attrs["metadata"] = json.loads(raw) if raw else {}
+    summary = file.parent / SUMMARY_FILE
+    frame.attrs["summary"] = json.loads(summary.read_text()) if summary.exists() else {}
+    return frame

@@ -1,0 +1,89 @@
+"""Metrics of one run, computed from its log (a DataFrame), so that a run's
+summary and a later comparison of logs use the same definitions.
+
+Tracking error is ``y - y_model`` (against the response model, the paper's
+figure of merit); command error is ``y - y_cmd``.  Values are in the units of
+the log's columns; ``*_pct`` values are percentages of the peak ``|y_model|``.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+
+
+def _peak(x: np.ndarray) -> float:
+    x = x[np.isfinite(x)]
+    return float(np.max(np.abs(x))) if x.size else float("nan")
+
+
+def _rms(x: np.ndarray) -> float:
+    x = x[np.isfinite(x)]
+    return float(np.sqrt(np.mean(x * x))) if x.size else float("nan")
+
+
+def _vector_columns(frame: pd.DataFrame, base: str) -> list[str]:
+    if base in frame.columns:
+        return [base]
+    return [c for c in frame.columns if c.startswith(base + "_") and c[len(base) + 1:].isdigit()]
+
+
+def _peak_of(frame: pd.DataFrame, base: str) -> float:
+    cols = _vector_columns(frame, base)
+    return max((_peak(frame[c].to_numpy()) for c in cols), default=float("nan"))
+
+
+def run_metrics(frame: pd.DataFrame, dt_s: float) -> dict[str, float]:
+    """Tracking, control and NN metrics of one log.
+
+    Parameters
+    ----------
+    frame : the log (columns of bench.runner.log_columns)
+    dt_s : the run's step, s (for rates)
+    """
+    y = frame["y"].to_numpy()
+    y_m = frame["y_model"].to_numpy()
+    y_c = frame["y_cmd"].to_numpy()
+    peak_model = _peak(y_m)
+    err = y - y_m
+    out = {
+        "rms_tracking_error": _rms(err),
+        "peak_tracking_error": _peak(err),
+        "peak_tracking_error_pct": 100.0 * _peak(err) / peak_model if peak_model > 0 else float("nan"),
+        "rms_command_error": _rms(y - y_c),
+        "peak_command_error": _peak(y - y_c),
+        "peak_y_model": peak_model,
+        "peak_u": _peak_of(frame, "u"),
+        "peak_u_rate_per_s": max((_peak(np.diff(frame[c].to_numpy()) / dt_s)
+                                  for c in _vector_columns(frame, "u")), default=float("nan")),
+        "peak_u_nominal": _peak_of(frame, "u_nominal"),
+        "peak_u_adaptive": _peak_of(frame, "u_adaptive"),
+        "peak_u_robust": _peak_of(frame, "u_robust"),
+        "peak_nn_output": _peak_of(frame, "u_adaptive"),
+        "peak_nn_weight_norm": _peak(frame["nn_weight_norm"].to_numpy()),
+    }
+    out.update(actuator_metrics(frame, dt_s))
+    return out
+
+
+def actuator_metrics(frame: pd.DataFrame, dt_s: float, rate_limit_deg_s: float | None = None,
+                     position_limit_deg: float | None = None) -> dict[str, float]:
+    """Elevon metrics when the log has the aircraft's elevon channels (deg, deg/s).
+
+    Time on a limit counts the steps within 0.5 % of it.  Limits default to the
+    ones recorded in the log's metadata (``frame.attrs['metadata']['plant']``).
+    """
+    if "elevon_pos_deg" not in frame.columns:
+        return {}
+    plant = frame.attrs.get("metadata", {}).get("plant", {})
+    act = plant.get("actuator", {}) if isinstance(plant, dict) else {}
+    rate_limit = rate_limit_deg_s or act.get("rate_limit_deg_s")
+    pos_limit = position_limit_deg or act.get("position_limit_deg")
+    pos = frame["elevon_pos_deg"].to_numpy()
+    rate = frame["elevon_rate_deg_s"].to_numpy() if "elevon_rate_deg_s" in frame else np.gradient(pos, dt_s)
+    out = {"peak_elevon_deg": _peak(pos), "peak_elevon_rate_deg_s": _peak(rate)}
+    if rate_limit:
+        out["time_on_rate_limit_s"] = float(np.sum(np.abs(rate) >= 0.995 * rate_limit) * dt_s)
+    if pos_limit:
+        out["time_on_position_limit_s"] = float(np.sum(np.abs(pos) >= 0.995 * pos_limit) * dt_s)
+    return out

@@ -1,0 +1,69 @@
+"""The plant interface: what the closed-loop runner needs from anything it flies.
+
+A plant is advanced at a fixed step ``dt_s`` with the control held constant over
+the step (zero-order hold).  It hands the controller a *measurement* vector in
+the controller's own units (the full state ``x`` of Eq. 3, as the paper's
+full-state-feedback architecture requires) and reports its controlled output
+``y`` (``y_phi`` of Eq. 5) plus a set of logged channels whose names carry their
+units (``x1``, ``alpha_deg``, ``q_deg_s``, ...).
+
+The runner calls, in this order::
+
+    x = plant.reset()
+    loop:
+        u = controller.update(x, y_c, y_c_dot)
+        plant.write_channels(row, u)     # channels at time t, u = input about to be held
+        x = plant.step(u)                # advance to t + dt
+        reason = plant.departure()       # None while in the envelope
+
+Plants never import matplotlib, pandas or the controllers package.
+"""
+
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+
+import numpy as np
+
+
+class Plant(ABC):
+    """A fixed-step plant flown by :func:`bench.runner.run_closed_loop`.
+
+    Attributes
+    ----------
+    dt_s : float
+        Integration (and control) step, seconds.
+    channel_names : tuple of str
+        Names of the logged plant channels, units in the names.
+    output_label : str
+        Human-readable name and unit of ``y`` (for plots), e.g. ``"x1"`` or
+        ``"alpha - alpha_trim [rad]"``.
+    """
+
+    dt_s: float
+    channel_names: tuple[str, ...] = ()
+    output_label: str = "y"
+
+    @abstractmethod
+    def reset(self) -> np.ndarray:
+        """Return the plant to its initial condition; return the measurement ``x``."""
+
+    @abstractmethod
+    def step(self, u: np.ndarray) -> np.ndarray:
+        """Advance one step ``dt_s`` with ``u`` held; return the new measurement ``x``."""
+
+    @abstractmethod
+    def output(self) -> float:
+        """Controlled output ``y`` at the current time (controller units)."""
+
+    def write_channels(self, out: np.ndarray, u: np.ndarray) -> None:
+        """Write the values of :attr:`channel_names` at the current time into ``out`` (1-D,
+        in place); ``u`` is the input about to be held over the coming step."""
+
+    def departure(self) -> str | None:
+        """Return why the plant has left its envelope, or ``None`` while it is inside."""
+        return None
+
+    def info(self) -> dict:
+        """Plain-data facts about the plant for the run summary (trim point, margins...)."""
+        return {}

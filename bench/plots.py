@@ -1,0 +1,182 @@
+"""Figures of one run, drawn from its log DataFrame (never from the simulation).
+
+Each figure is a function ``(frame, ax_title_suffix) -> Figure`` registered in
+:data:`FIGURES` under a short name; :func:`write_run_figures` draws every figure
+whose columns the log has and saves it as ``<name>.png`` next to the log.  A
+scenario's ``paper_figures`` mapping (``{response: 7, ...}``) puts the paper's
+figure number in the title.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import pandas as pd  # noqa: E402
+
+from bench.log import _atomic_write_bytes  # noqa: E402
+
+COLORS = {"command": "0.35", "model": "#1f77b4", "plant": "#d62728", "nominal": "#2ca02c",
+          "adaptive": "#9467bd", "robust": "#ff7f0e", "applied": "#d62728"}
+
+
+def _display(frame: pd.DataFrame) -> tuple[str, float]:
+    meta = frame.attrs.get("metadata", {})
+    disp = meta.get("output_display") or {}
+    return disp.get("label", meta.get("output_label", "y")), float(disp.get("scale", 1.0))
+
+
+def _title(frame: pd.DataFrame, name: str, text: str) -> str:
+    meta = frame.attrs.get("metadata", {})
+    fig_no = (meta.get("paper_figures") or {}).get(name)
+    scen = meta.get("scenario_name", "")
+    head = f"Fig. {fig_no} equivalent: " if fig_no else ""
+    return f"{head}{text}" + (f"\n{scen}" if scen else "")
+
+
+def _new(n_rows: int = 1, height: float = 3.2):
+    fig, axes = plt.subplots(n_rows, 1, figsize=(9, 0.6 + height * n_rows), sharex=True, squeeze=False)
+    for ax in axes[:, 0]:
+        ax.grid(True, alpha=0.3)
+    return fig, axes[:, 0]
+
+
+def _departure_marker(frame: pd.DataFrame, axes) -> None:
+    t_dep = frame.attrs.get("summary", {}).get("run", {}).get("departure_time_s")
+    if t_dep is None:
+        t_dep = frame.attrs.get("metadata", {}).get("departure_time_s")
+    if t_dep is not None:
+        for ax in axes:
+            ax.axvline(t_dep, color="k", ls=":", lw=1.2)
+        axes[0].annotate(f"departed t = {t_dep:.1f} s", (t_dep, 1), xycoords=("data", "axes fraction"),
+                         xytext=(-4, -12), textcoords="offset points", ha="right", fontsize=9)
+
+
+def fig_response(frame: pd.DataFrame) -> plt.Figure:
+    label, k = _display(frame)
+    fig, (ax,) = _new()
+    t = frame["time_s"]
+    ax.plot(t, k * frame["y_cmd"], color=COLORS["command"], ls="--", lw=1.2, label="command $y_c$")
+    ax.plot(t, k * frame["y_model"], color=COLORS["model"], lw=2.0, label="response model $y_m$")
+    ax.plot(t, k * frame["y"], color=COLORS["plant"], lw=1.2, label="plant $y$")
+    ax.set_ylabel(label)
+    ax.set_xlabel("time [s]")
+    ax.legend(loc="upper right", fontsize=9)
+    ax.set_title(_title(frame, "response", "Command and response"))
+    _departure_marker(frame, [ax])
+    return fig
+
+
+def fig_phase(frame: pd.DataFrame) -> plt.Figure:
+    fig, ax = plt.subplots(figsize=(6.5, 6))
+    ax.grid(True, alpha=0.3)
+    ax.plot(frame["z_model_1"], frame["z_model_2"], color=COLORS["model"], lw=2.0, label="response model")
+    ax.plot(frame["x1"], frame["x2"], color=COLORS["plant"], lw=1.0, label="plant")
+    ax.set_xlabel("$x_1$ (position)")
+    ax.set_ylabel("$x_2$ (velocity)")
+    ax.legend(fontsize=9)
+    ax.set_title(_title(frame, "phase", "States: phase portrait"))
+    return fig
+
+
+def fig_errors(frame: pd.DataFrame) -> plt.Figure:
+    cols = [c for c in frame.columns if c == "e" or (c.startswith("e_") and c[2:].isdigit())]
+    names = (frame.attrs.get("metadata", {}).get("z_labels") or [f"z[{i}]" for i in range(len(cols))])
+    fig, axes = _new(len(cols), height=1.9)
+    for ax, c, name in zip(axes, cols, names):
+        ax.plot(frame["time_s"], frame[c], color=COLORS["plant"], lw=1.0)
+        ax.set_ylabel(f"$e_{int(c[2:]) + 1 if c != 'e' else 1}$\n{name}", fontsize=9)
+    axes[-1].set_xlabel("time [s]")
+    axes[0].set_title(_title(frame, "errors", "Tracking errors $e = z_m - z$"))
+    _departure_marker(frame, axes)
+    return fig
+
+
+def fig_uncertainty(frame: pd.DataFrame) -> plt.Figure:
+    fig, (ax,) = _new()
+    ax.plot(frame["time_s"], frame["delta"], color=COLORS["plant"], lw=1.0)
+    ax.set_ylabel(r"$\Delta(x, u)$")
+    ax.set_xlabel("time [s]")
+    ax.set_title(_title(frame, "uncertainty", r"Plant uncertainty $\Delta(x,u)$, Eq. (39)"))
+    return fig
+
+
+def fig_controls(frame: pd.DataFrame) -> plt.Figure:
+    meta = frame.attrs.get("metadata", {})
+    unit = meta.get("control_label", "u")
+    fig, axes = _new(2, height=2.6)
+    t = frame["time_s"]
+    axes[0].plot(t, frame["u_nominal"], color=COLORS["nominal"], lw=1.2, label="nominal $u_0$")
+    axes[0].plot(t, frame["u"], color=COLORS["applied"], lw=1.0, label="applied $u$")
+    axes[0].set_ylabel(unit)
+    axes[0].legend(loc="upper right", fontsize=9)
+    axes[1].plot(t, frame["u_adaptive"], color=COLORS["adaptive"], lw=1.2, label=r"NN $u_{ad}$")
+    axes[1].plot(t, frame["u_robust"], color=COLORS["robust"], lw=0.8, label=r"robustifying $\nu_r$")
+    axes[1].set_ylabel(unit)
+    axes[1].set_xlabel("time [s]")
+    axes[1].legend(loc="upper right", fontsize=9)
+    axes[0].set_title(_title(frame, "controls", "Control signals"))
+    _departure_marker(frame, axes)
+    return fig
+
+
+def fig_weights(frame: pd.DataFrame) -> plt.Figure:
+    cols = [c for c in frame.columns if c.startswith("nn_w2_")]
+    fig, axes = _new(2, height=2.4)
+    t = frame["time_s"]
+    for c in cols:
+        axes[0].plot(t, frame[c], lw=1.0, label=f"$W_2$[{c[6:]}]")
+    axes[0].set_ylabel("output-layer weights")
+    axes[0].legend(loc="upper right", fontsize=8, ncol=len(cols))
+    axes[1].plot(t, frame["nn_weight_norm"], color="k", lw=1.0)
+    axes[1].set_ylabel(r"$\|\hat Z\|_F$")
+    axes[1].set_xlabel("time [s]")
+    axes[0].set_title(_title(frame, "weights", "Select NN weights"))
+    return fig
+
+
+def fig_elevon(frame: pd.DataFrame) -> plt.Figure:
+    fig, axes = _new(2, height=2.6)
+    t = frame["time_s"]
+    if "elevon_cmd_deg" in frame:
+        axes[0].plot(t, frame["elevon_cmd_deg"], color=COLORS["command"], lw=1.0, ls="--", label="command")
+    axes[0].plot(t, frame["elevon_pos_deg"], color=COLORS["plant"], lw=1.2, label="position")
+    axes[0].set_ylabel("elevon [deg]")
+    axes[0].legend(loc="upper right", fontsize=9)
+    if "elevon_rate_deg_s" in frame:
+        axes[1].plot(t, frame["elevon_rate_deg_s"], color=COLORS["plant"], lw=1.0)
+    axes[1].set_ylabel("elevon rate [deg/s]")
+    axes[1].set_xlabel("time [s]")
+    axes[0].set_title(_title(frame, "elevon", "Elevon deflection"))
+    _departure_marker(frame, axes)
+    return fig
+
+
+#: name -> (columns the figure needs, drawing function)
+FIGURES = {
+    "response": (("y_cmd", "y_model", "y"), fig_response),
+    "phase": (("x1", "x2", "z_model_1", "z_model_2"), fig_phase),
+    "errors": (("e_0",), fig_errors),
+    "uncertainty": (("delta",), fig_uncertainty),
+    "controls": (("u_nominal", "u_adaptive", "u_robust", "u"), fig_controls),
+    "weights": (("nn_w2_0",), fig_weights),
+    "elevon": (("elevon_pos_deg",), fig_elevon),
+}
+
+
+def write_run_figures(frame: pd.DataFrame, out_dir: Path) -> list[Path]:
+    """Draw every applicable figure of :data:`FIGURES` into ``out_dir``; return the files."""
+    written = []
+    for name, (needs, draw) in FIGURES.items():
+        if not all(c in frame.columns for c in needs):
+            continue
+        fig = draw(frame)
+        fig.tight_layout()
+        path = Path(out_dir) / f"{name}.png"
+        _atomic_write_bytes(path, lambda tmp: fig.savefig(tmp, dpi=110, format="png"))
+        plt.close(fig)
+        written.append(path)
+    return written

@@ -1,0 +1,77 @@
+"""The controller interface: one small class a controller implements to be flown.
+
+A controller runs at the fixed step ``dt_s`` of the plant.  Each step the runner
+hands it the plant measurement ``x`` (full state, controller units), the command
+``y_c`` and its time derivative ``y_c_dot``; the controller returns the control
+``u`` to hold over the next step and advances its own states (compensators,
+response model, NN weights) to the end of that step.
+
+Besides ``u`` it reports the signals every log of the bench carries, in this
+order (see :data:`STANDARD_SIGNALS`), followed by signals of its own
+(:attr:`Controller.extra_signal_names`)::
+
+    y_model, u_nominal, u_adaptive, u_robust, u, nn_weight_norm
+
+Vector signals (``m > 1`` controls) are flattened with suffixes ``_0, _1, ...``.
+Signals are written into a preallocated array, so a step allocates nothing that
+could be kept.
+"""
+
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+
+import numpy as np
+
+#: Names of the signals every controller reports, in order.  ``u_*`` entries
+#: have one column per control input.
+STANDARD_SIGNALS = ("y_model", "u_nominal", "u_adaptive", "u_robust", "u", "nn_weight_norm")
+
+
+def vector_names(base: str, size: int) -> tuple[str, ...]:
+    """Column names for a vector signal: ``base`` for a scalar, ``base_0..`` otherwise."""
+    if size == 1:
+        return (base,)
+    return tuple(f"{base}_{i}" for i in range(size))
+
+
+class Controller(ABC):
+    """A discrete-time controller flown at a fixed step.
+
+    Attributes
+    ----------
+    n_controls : int
+        Number of control inputs ``m``.
+    signals : numpy.ndarray, shape (len(signal_names),)
+        The signals of the last :meth:`update`, in :attr:`signal_names` order.
+    """
+
+    n_controls: int
+    signals: np.ndarray
+
+    @property
+    def extra_signal_names(self) -> tuple[str, ...]:
+        """Names of the controller's own logged signals (after the standard ones)."""
+        return ()
+
+    @property
+    def signal_names(self) -> tuple[str, ...]:
+        """All logged signal names: the standard ones, then :attr:`extra_signal_names`."""
+        names: list[str] = ["y_model"]
+        for base in ("u_nominal", "u_adaptive", "u_robust", "u"):
+            names.extend(vector_names(base, self.n_controls))
+        names.append("nn_weight_norm")
+        names.extend(self.extra_signal_names)
+        return tuple(names)
+
+    @abstractmethod
+    def reset(self, x: np.ndarray, y_c: float) -> None:
+        """Set the controller's states for a run starting at measurement ``x``."""
+
+    @abstractmethod
+    def update(self, x: np.ndarray, y_c: float, y_c_dot: float) -> np.ndarray:
+        """Return ``u`` for the coming step and advance internal states by ``dt_s``."""
+
+    def info(self) -> dict:
+        """Plain-data facts about the design (gains, matrices, Eq. 25 measure...)."""
+        return {}
