@@ -22,6 +22,8 @@ its four settings and the command.
 from __future__ import annotations
 
 import contextlib
+import ctypes
+import io
 import math
 import os
 import re
@@ -50,6 +52,9 @@ TRIM_TOL_QDOT_RAD_S2 = 1e-4
 TRIM_SATURATION_MARGIN = 1e-3
 
 
+_LIBC = ctypes.CDLL(None)
+
+
 class TrimError(ValueError):
     """The aircraft cannot be trimmed at the requested flight condition."""
 
@@ -63,16 +68,19 @@ def _quiet_stdout(captured: list | None = None):
         yield
         return
     sys.stdout.flush()
+    py_sink = io.StringIO()  # some JSBSim messages are routed through Python's sys.stdout
     with tempfile.TemporaryFile(mode="w+b") as sink:
         try:
             os.dup2(sink.fileno(), 1)
-            yield
+            with contextlib.redirect_stdout(py_sink):
+                yield
         finally:
+            _LIBC.fflush(None)  # JSBSim's cout goes through C stdio, buffered when not a tty
             os.dup2(fd, 1)
             os.close(fd)
             if captured is not None:
                 sink.seek(0)
-                captured.append(sink.read().decode(errors="replace"))
+                captured.append(sink.read().decode(errors="replace") + py_sink.getvalue())
 
 
 def load_fdm(dt_s: float, root_dir: Path = PROJECT_ROOT) -> jsbsim.FGFDMExec:

@@ -50,7 +50,7 @@ STATIC_MARGIN_LOW_M = 0.05  # static margin, fraction of MAC, subsonic (stable, 
 STATIC_MARGIN_M09 = 0.10    # aft shift of the aerodynamic centre in the transonic (Mach tuck)
 ALPHA_STALL_LOW_M_DEG = 16.0    # stall alpha at M <= 0.3 (swept low-AR wing, CLmax ~ 1.0)
 ALPHA_STALL_M09_DEG = 11.0      # stall alpha falls with Mach (shock-induced separation), estimate
-STALL_SHARPNESS = 25.0          # sigmoid blending rate, 1/rad (Beard & McLain, Eq. 4.10)
+STALL_SHARPNESS = 50.0          # sigmoid blending rate, 1/rad (Beard & McLain use 50; 25 leaked stall into trim alpha)
 CM_PITCH_UP = 0.03              # post-stall pitch-up of a swept wing (tip stall), estimate
 CD0 = 0.010                 # clean LO flying wing: Cfe 0.0035 x Swet/Sref 2.3 + 0.002 misc (Raymer 12.5)
 MACH_DD = 0.80              # drag-divergence Mach of a ~10 % thick, 30-deg swept section

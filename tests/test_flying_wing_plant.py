@@ -1,0 +1,156 @@
+"""Physical properties of the JSBSim flying wing and its bench plant (one property per test)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+import scipy.signal as ss
+
+from bench.plants.flying_wing import FlyingWingPlant, FlyingWingPlantConfig, TrimError
+from bench.plants.flying_wing_config import ActuatorConfig
+
+DT_S = 1.0 / 400.0
+ALT_FT = 5000.0
+
+
+@pytest.fixture(scope="module")
+def plant300():
+    return FlyingWingPlant(DT_S, 300.0, ALT_FT)
+
+
+@pytest.fixture(scope="module")
+def plant600():
+    return FlyingWingPlant(DT_S, 600.0, ALT_FT)
+
+
+@pytest.mark.parametrize("speed_fps, alpha_range_deg", [(300.0, (3.0, 10.0)), (600.0, (0.3, 3.0))])
+def test_trim_converges_with_small_residuals_and_plausible_controls(speed_fps, alpha_range_deg):
+    p = FlyingWingPlant(DT_S, speed_fps, ALT_FT)
+    info = p.info()
+    r = info["trim_residuals"]
+    # JSBSim's trim tolerances: 1e-3 ft/s^2 on udot/wdot, 1e-4 rad/s^2 on qdot.
+    assert abs(r["udot_ft_s2"]) < 1e-3 and abs(r["wdot_ft_s2"]) < 1e-3 and abs(r["qdot_rad_s2"]) < 1e-4
+    assert alpha_range_deg[0] < info["alpha_trim_deg"] < alpha_range_deg[1]
+    assert abs(info["elevon_trim_deg"]) < 5.0          # a few degrees of a 30-deg travel
+    assert 0.1 < info["throttle_trim"] < 0.9           # neither idle nor full thrust
+    assert info["theta_trim_deg"] == pytest.approx(info["alpha_trim_deg"], abs=1e-6)  # level
+
+
+def test_trim_outside_envelope_raises_clear_error():
+    with pytest.raises(TrimError, match=r"V = 100 ft/s, h = 5000 ft.*wdot"):
+        FlyingWingPlant(DT_S, 100.0, ALT_FT)
+
+
+def test_reset_returns_exactly_to_the_trimmed_state(plant300):
+    p = plant300
+    x0 = p.reset().copy()
+    alpha0 = p.alpha_trim_rad
+    for _ in range(400):
+        p.step(np.array([0.05]))
+    assert abs(p.output()) > 1e-3  # it moved
+    x1 = p.reset().copy()
+    assert p.alpha_trim_rad == alpha0
+    np.testing.assert_array_equal(x0, x1)
+    out = np.zeros(len(p.channel_names))
+    p.write_channels(out)
+    assert out[p.channel_names.index("elevon_rate_deg_s")] == 0.0
+
+
+def test_level_flight_stays_trimmed_and_in_plane_for_100_s(plant300):
+    p = plant300
+    p.reset()
+    u = np.zeros(1)
+    props = p.props
+    beta_max = phi_max = alpha_dev_max = 0.0
+    for _ in range(int(100.0 / DT_S)):
+        x = p.step(u)
+        beta_max = max(beta_max, abs(props.beta_rad.get_double_value()))
+        phi_max = max(phi_max, abs(props.phi_rad.get_double_value()))
+        alpha_dev_max = max(alpha_dev_max, abs(x[0]))
+    assert math.degrees(beta_max) < 1e-6 and math.degrees(phi_max) < 1e-6
+    # drift bound from the trim residuals (wdot ~1e-4 ft/s^2 excites the lightly damped phugoid)
+    assert math.degrees(alpha_dev_max) < 0.01
+    assert abs(props.V_fps.get_double_value() - 300.0) < 0.5
+    assert abs(props.h_ft.get_double_value() - ALT_FT) < 20.0
+    assert p.departure() is None
+
+
+def _run_elevon(p, u_rad, seconds):
+    p.reset()
+    n = int(seconds / DT_S)
+    pos, rate = np.zeros(n + 1), np.zeros(n + 1)
+    pos[0] = p.props.elevon_pos_rad.get_double_value()
+    u = np.array([u_rad])
+    for k in range(n):
+        p.step(u)
+        pos[k + 1] = p.props.elevon_pos_rad.get_double_value()
+        rate[k + 1] = p.props.elevon_rate_rad_s.get_double_value()
+    return pos, rate
+
+
+def test_large_elevon_step_respects_rate_and_position_limits(plant300):
+    p = plant300
+    act = p.actuator
+    rl, pl = math.radians(act.rate_limit_deg_s), math.radians(act.position_limit_deg)
+    pos, rate = _run_elevon(p, math.radians(60.0), 0.8)   # command far past the travel
+    assert np.max(np.abs(rate)) <= rl * (1 + 1e-12)
+    assert np.max(np.abs(np.diff(pos))) / DT_S <= rl * (1 + 1e-9)
+    assert np.max(pos) <= pl * (1 + 1e-12)
+    assert pos[-1] == pytest.approx(pl, rel=1e-12)          # reaches the stop and holds it
+    # rate-limited: the slew from trim to the stop takes (pl - trim)/rl
+    t_reach = np.argmax(pos >= pl * (1 - 1e-12)) * DT_S
+    assert t_reach == pytest.approx((pl - pos[0]) / rl, abs=0.02)
+
+
+def test_no_windup_at_the_stop(plant300):
+    """After sitting on the stop, a reversed command moves the elevon off it on the next step."""
+    p = plant300
+    _run_elevon(p, math.radians(60.0), 0.6)    # sits on the upper stop
+    # continue (no reset): reverse the command
+    p.step(np.array([0.0]))
+    before = p.props.elevon_pos_rad.get_double_value()
+    p.step(np.array([0.0]))
+    assert p.props.elevon_pos_rad.get_double_value() < before
+
+
+def test_small_elevon_step_matches_second_order_response(plant300):
+    p = plant300
+    act = p.actuator
+    step_rad = math.radians(0.5)     # peak rate ~ 0.5 * 0.46 * wn deg/s = 12 deg/s << rate limit
+    pos, _ = _run_elevon(p, step_rad, 0.3)
+    t = np.arange(len(pos)) * DT_S
+    wn, z = act.wn_rad_s, act.zeta
+    _, y = ss.step(([wn * wn], [1, 2 * z * wn, wn * wn]), T=t)
+    err = (pos - pos[0]) / step_rad - y
+    # Heun (RK2) integration at wn dt = 0.125: 0.16 % of the step measured offline
+    assert np.max(np.abs(err)) < 0.005
+
+
+def test_actuator_settings_are_applied_per_scenario():
+    p = FlyingWingPlant(DT_S, 300.0, ALT_FT, actuator=ActuatorConfig(rate_limit_deg_s=20.0))
+    pos, rate = _run_elevon(p, math.radians(10.0), 0.2)
+    assert np.max(np.abs(np.diff(pos))) / DT_S == pytest.approx(math.radians(20.0), rel=1e-9)
+
+
+def test_departure_reports_alpha_excursion(plant300):
+    p = plant300
+    p.reset()
+    reason = None
+    for _ in range(int(3.0 / DT_S)):
+        p.step(np.array([math.radians(-25.0)]))   # full nose-up
+        reason = p.departure()
+        if reason:
+            break
+    assert reason is not None and ("alpha" in reason or "q" in reason)
+
+
+def test_config_builds_plant_and_forbids_unknown_keys():
+    cfg = FlyingWingPlantConfig(type="flying_wing", speed_fps=300.0, altitude_ft=ALT_FT)
+    p = cfg.build(DT_S)
+    assert p.dt_s == DT_S and p.info()["actuator"] == ActuatorConfig().model_dump()
+    with pytest.raises(ValueError):
+        FlyingWingPlantConfig(type="flying_wing", speed_fps=300.0, altitude_ft=ALT_FT, speed=1)
+    with pytest.raises(ValueError):
+        FlyingWingPlantConfig(type="flying_wing", speed_fps=-1.0, altitude_ft=ALT_FT)
