@@ -1,0 +1,5 @@
+"""Shared fixtures: keep every test's files in its own temporary directory."""
+
+import matplotlib
+
+matplotlib.use("Agg")

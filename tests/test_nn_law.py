@@ -1,0 +1,126 @@
+"""The NN update law is the one that cancels the weight-error terms of the Lyapunov derivative.
+
+With V = 1/2 e'Pe + 1/2 tr(W1~' G1^-1 W1~) + 1/2 tr(W2~' G2^-1 W2~) and the error dynamics
+e_dot = A_hat e + B_Delta (u_ad - Delta - nu_r), the weight errors enter V_dot through
+zeta (u_ad(W_hat) - u_ad(W*)), whose first-order part is (paper's Taylor expansion)
+
+    zeta [ W2~' (sigma - sigma' W1_hat' xbar) + W2_hat' sigma' W1~' xbar ].
+
+Eq. (34) with lambda = 0 must make tr(W1~' G1^-1 W1_dot) + tr(W2~' G2^-1 W2_dot) equal to
+minus that, for every W~.  The first-order part is computed here by finite differences
+of the network output, independently of the update-law code.
+"""
+
+import numpy as np
+import pytest
+
+from controllers.nn_augmentation import (NeuralNetAugmentation, NNGains, initial_weights,
+                                         weight_derivatives)
+
+
+def nn_output(W1, W2, xbar, a, hidden_bias=1.0):
+    """Eqs. (29)-(30) written out independently of the controller code."""
+    s = 1.0 / (1.0 + np.exp(-a * (xbar @ W1)))
+    return np.concatenate([[hidden_bias], s]) @ W2
+
+GAINS = NNGains(gamma1=100.0, gamma2=1000.0, lambda1=0.0, lambda2=0.0, k_z=10.0, k_v=1.0,
+                z_bar=100.0, activation_potential=0.7)
+
+
+def _random_case(seed, n_in=8, n_h=5, m=2):
+    rng = np.random.default_rng(seed)
+    W1 = rng.normal(scale=0.5, size=(n_in, n_h))
+    W2 = rng.normal(scale=0.5, size=(n_h + 1, m))
+    xbar = np.concatenate([[1.0], rng.normal(size=n_in - 1)])
+    zeta = rng.normal(size=m)
+    dW1 = rng.normal(size=W1.shape)
+    dW2 = rng.normal(size=W2.shape)
+    return W1, W2, xbar, zeta, dW1, dW2
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_update_law_cancels_the_lyapunov_weight_terms(seed):
+    W1, W2, xbar, zeta, W1t, W2t = _random_case(seed)
+    a = GAINS.activation_potential
+    h = 1e-6
+    # directional derivative of u_ad along (W1t, W2t), by central differences
+    d_out = (nn_output(W1 + h * W1t, W2 + h * W2t, xbar, a)
+             - nn_output(W1 - h * W1t, W2 - h * W2t, xbar, a)) / (2 * h)
+    # = W2t' sigma + W2' sigma' W1t' xbar.  The paper's form moves W2t' sigma' W1' xbar
+    # from the W2 term (the rest of it is bounded by the ideal weights):
+    s = 1.0 / (1.0 + np.exp(-a * (xbar @ W1)))
+    w2t_sigma_prime_w1_x = W2t[1:].T @ (a * s * (1 - s) * (xbar @ W1))
+    weight_terms = zeta @ (d_out - w2t_sigma_prime_w1_x)
+    W1_dot, W2_dot = weight_derivatives(W1, W2, xbar, zeta, GAINS)
+    lyap = (np.sum(W1t * W1_dot) / GAINS.gamma1 + np.sum(W2t * W2_dot) / GAINS.gamma2)
+    assert lyap == pytest.approx(-weight_terms, rel=1e-6, abs=1e-9)
+    assert abs(weight_terms) > 1e-3  # the check is not vacuous
+
+
+def test_e_modification_pulls_weights_toward_zero_when_zeta_is_large():
+    W1, W2, xbar, zeta, _, _ = _random_case(4)
+    gains = NNGains(gamma1=1.0, gamma2=1.0, lambda1=0.5, lambda2=0.5, k_z=0.0, k_v=0.0,
+                    z_bar=0.0, activation_potential=1.0)
+    no_mod = NNGains(**{**gains.__dict__, "lambda1": 0.0, "lambda2": 0.0})
+    d1, d2 = weight_derivatives(W1, W2, xbar, zeta, gains)
+    n1, n2 = weight_derivatives(W1, W2, xbar, zeta, no_mod)
+    norm = np.linalg.norm(zeta)
+    np.testing.assert_allclose(d1 - n1, -0.5 * norm * W1)
+    np.testing.assert_allclose(d2 - n2, -0.5 * norm * W2)
+
+
+def _element(eps=0.0, learning=True, robust=True, n_z=3):
+    W1, W2 = initial_weights(1 + n_z + 4, 4, 1, seed=0, w1_scale=0.1)
+    gains = NNGains(gamma1=100.0, gamma2=1000.0, lambda1=0.01, lambda2=0.01, k_z=10.0, k_v=1.0,
+                    z_bar=100.0, activation_potential=1.0, zeta_epsilon=eps,
+                    learning=learning, robust=robust)
+    PB = np.array([[0.3], [0.2], [1.1]])
+    return NeuralNetAugmentation(W1, W2, PB, gains, dt_s=1e-3)
+
+
+def test_robust_term_is_zero_and_finite_at_zero_error():
+    nn = _element()
+    nn.step(np.zeros(3), np.ones(nn.n_inputs))
+    assert nn.nu_r[0] == 0.0 and np.isfinite(nn.u_ad).all()
+
+
+def test_robust_term_matches_eq_31():
+    nn = _element()
+    e = np.array([0.01, -0.02, 0.03])
+    z_norm = nn.weight_norm()
+    nn.step(e, np.ones(nn.n_inputs))
+    zeta = e @ nn.PB
+    expected = 10.0 * (z_norm + 100.0) * np.sign(zeta) * np.linalg.norm(e) + 1.0 * zeta
+    np.testing.assert_allclose(nn.nu_r, expected, rtol=1e-12)
+
+
+def test_smoothed_sign_term_is_continuous_through_zero_zeta():
+    values = []
+    for e2 in (-1e-9, 1e-9):
+        nn = _element(eps=1e-3)
+        nn.step(np.array([0.0, 0.0, e2]), np.ones(nn.n_inputs))
+        values.append(nn.nu_r[0])
+    assert abs(values[1] - values[0]) < 1e-6
+
+
+def test_learning_off_freezes_weights_and_robust_off_zeroes_nu_r():
+    nn = _element(learning=False, robust=False)
+    W1, W2 = nn.W1.copy(), nn.W2.copy()
+    nn.step(np.array([0.1, 0.2, 0.3]), np.ones(nn.n_inputs))
+    np.testing.assert_array_equal(nn.W1, W1)
+    np.testing.assert_array_equal(nn.W2, W2)
+    assert nn.nu_r[0] == 0.0
+
+
+def test_weights_move_along_minus_gradient_of_zeta_u_ad():
+    """One Euler step of Eq. (34) reduces zeta * u_ad for a fixed input (learning acts to
+    cancel the error's drive)."""
+    nn = _element()
+    e = np.array([0.0, 0.0, 0.05])
+    xbar = np.linspace(1.0, -1.0, nn.n_inputs)
+    nn.step(e, xbar)           # first step: W2 moves from zero
+    before = nn_output(nn.W1, nn.W2, xbar, 1.0)
+    nn.step(e, xbar)
+    after = nn_output(nn.W1, nn.W2, xbar, 1.0)
+    zeta = (e @ nn.PB)[0]
+    assert zeta * (after[0] - before[0]) < 0

@@ -1,0 +1,49 @@
+"""The runner and the log: departures stop cleanly, files are whole, metadata travels."""
+
+import json
+
+import numpy as np
+
+from bench import load_log
+from bench.cli import main
+from bench.experiment import run_scenario
+
+
+def test_departure_stops_the_run_and_keeps_the_log(tmp_path):
+    # Open loop, the true plant grows from x0 into its limit cycle (|x1| ~ 2): it leaves |x| < 1.5.
+    out = run_scenario("simple_baseline", {"plant.state_bound": 1.5, "controller.k_state": [0, 0],
+                                           "controller.k_p": 0.0, "plant.x0": [0.2, 0.0], "duration_s": 60},
+                       out_dir=tmp_path, plots=False)
+    run = out.summary["run"]
+    assert run["departed"] and run["departure_reason"].startswith("|x| exceeded")
+    assert 0 < run["departure_time_s"] < 60
+    log = load_log(tmp_path)
+    assert log["time_s"].iloc[-1] == run["departure_time_s"]
+    assert np.abs(log[["x1", "x2"]].to_numpy()[-1]).max() > 1.5
+    assert json.loads((tmp_path / "summary.json").read_text())["run"]["departed"] is True
+
+
+def test_log_columns_metadata_and_no_temporary_files(tmp_path):
+    run_scenario("simple_augmented", {"duration_s": 2}, out_dir=tmp_path)
+    log = load_log(tmp_path / "log.parquet")
+    assert list(log.columns[:12]) == ["time_s", "y_cmd", "y_model", "y", "u_nominal", "u_adaptive",
+                                      "u_robust", "u", "nn_weight_norm", "x1", "x2", "delta"]
+    meta = log.attrs["metadata"]
+    assert meta["scenario"]["nn"]["enabled"] is True
+    assert meta["versions"]["jsbsim"] and meta["git_revision"]
+    assert log.attrs["summary"]["run"]["steps"] == len(log) == 2001
+    assert not [p for p in tmp_path.iterdir() if p.name.startswith(".")]
+    assert {"response.png", "controls.png", "errors.png"} <= {p.name for p in tmp_path.iterdir()}
+
+
+def test_applied_control_is_eq_19(tmp_path):
+    log = run_scenario("simple_augmented", {"duration_s": 3}).frame
+    np.testing.assert_allclose(log["u"], log["u_nominal"] - (log["u_adaptive"] - log["u_robust"]),
+                               atol=1e-12)
+
+
+def test_cli_run_writes_and_prints(tmp_path, capsys):
+    assert main(["run", "simple_baseline", "--set", "duration_s=2", "--out", str(tmp_path),
+                 "--no-plots"]) == 0
+    text = capsys.readouterr().out
+    assert "peak_tracking_error_pct" in text and (tmp_path / "summary.json").exists()

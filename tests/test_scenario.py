@@ -1,0 +1,84 @@
+"""Scenario validation: one clear message naming file and key, exit status 2, no traceback."""
+
+import pytest
+
+from bench.cli import main
+from bench.scenario import ScenarioError, load_scenario
+
+BASE = """\
+plant: {type: simple_true}
+controller: {type: simple_pi_state_feedback}
+command: {type: square_wave, amplitude: 1.0}
+duration_s: 10.0
+dt_s: 0.001
+"""
+
+
+def write(tmp_path, text, name="s.yaml"):
+    p = tmp_path / name
+    p.write_text(text)
+    return p
+
+
+def test_valid_minimal_scenario_loads(tmp_path):
+    sc, _ = load_scenario(write(tmp_path, BASE))
+    assert sc.n_steps == 10000 and not sc.nn.enabled
+
+
+@pytest.mark.parametrize("extra, key, words", [
+    ("nn: {gama1: 5}\n", "nn.gama1", "unknown key"),
+    ("nn: {gamma1: fast}\n", "nn.gamma1", "number"),
+    ("nn: {hidden_neurons: 0}\n", "nn.hidden_neurons", "greater than or equal to 1"),
+])
+def test_bad_keys_are_named(tmp_path, extra, key, words):
+    p = write(tmp_path, BASE + extra)
+    with pytest.raises(ScenarioError) as err:
+        load_scenario(p)
+    msg = str(err.value)
+    assert str(p) in msg and f"'{key}'" in msg and words in msg
+
+
+def test_missing_required_key(tmp_path):
+    p = write(tmp_path, BASE.replace("duration_s: 10.0\n", ""))
+    with pytest.raises(ScenarioError, match=r"'duration_s': required key is missing"):
+        load_scenario(p)
+
+
+def test_non_physical_step(tmp_path):
+    with pytest.raises(ScenarioError, match=r"'dt_s'.*greater than 0"):
+        load_scenario(write(tmp_path, BASE.replace("dt_s: 0.001", "dt_s: 0")))
+
+
+def test_overrides_follow_the_same_rules(tmp_path):
+    p = write(tmp_path, BASE)
+    sc, resolved = load_scenario(p, ["nn.gamma1=50", "duration_s=4"])
+    assert sc.nn.gamma1 == 50.0 and sc.duration_s == 4.0 and resolved["nn"]["gamma1"] == 50
+    with pytest.raises(ScenarioError, match=r"'nn.gamma_one': unknown key"):
+        load_scenario(p, ["nn.gamma_one=50"])
+    with pytest.raises(ScenarioError, match=r"'dt_s'"):
+        load_scenario(p, {"dt_s": -1})
+
+
+def test_extends_merges_over_the_parent(tmp_path):
+    write(tmp_path, BASE, "parent.yaml")
+    child = write(tmp_path, "extends: parent.yaml\nnn: {enabled: true, k_v: 3}\n", "child.yaml")
+    sc, _ = load_scenario(child)
+    assert sc.nn.enabled and sc.nn.k_v == 3.0 and sc.duration_s == 10.0
+
+
+def test_cli_reports_bad_scenario_with_status_2(tmp_path, capsys):
+    p = write(tmp_path, BASE + "nn: {gama1: 5}\n")
+    assert main(["run", str(p), "--out", str(tmp_path / "out")]) == 2
+    err = capsys.readouterr().err
+    assert "nn.gama1" in err and "Traceback" not in err
+    assert not (tmp_path / "out").exists()
+
+
+def test_cli_bad_override_syntax(tmp_path, capsys):
+    assert main(["run", str(write(tmp_path, BASE)), "--set", "nn.gamma1"]) == 2
+    assert "KEY=VALUE" in capsys.readouterr().err
+
+
+def test_unknown_scenario_name(capsys):
+    assert main(["run", "no_such_scenario"]) == 2
+    assert "no such scenario" in capsys.readouterr().err
