@@ -39,7 +39,7 @@ def main() -> None:
     stepped = _median_us(lambda: plant.step(u))
     out = np.zeros(len(plant.channel_names))
     plant.reset()
-    logged = _median_us(lambda: (plant.step(u), plant.write_channels(out), plant.departure()))
+    logged = _median_us(lambda: (plant.step(u), plant.write_channels(out, u), plant.departure()))
     t0 = time.perf_counter()
     plant.reset()
     reset_ms = (time.perf_counter() - t0) * 1e3

@@ -54,7 +54,7 @@ def test_reset_returns_exactly_to_the_trimmed_state(plant300):
     assert p.alpha_trim_rad == alpha0
     np.testing.assert_array_equal(x0, x1)
     out = np.zeros(len(p.channel_names))
-    p.write_channels(out)
+    p.write_channels(out, np.zeros(1))
     assert out[p.channel_names.index("elevon_rate_deg_s")] == 0.0
 
 

@@ -203,6 +203,7 @@ class FlyingWingPlant(Plant):
     channel_names = ("alpha_deg", "q_deg_s", "theta_deg", "V_fps", "altitude_ft", "mach", "qbar_psf",
                      "elevon_cmd_deg", "elevon_pos_deg", "elevon_rate_deg_s", "throttle_norm")
     output_label = "alpha - alpha_trim [rad]"
+    output_display = ("alpha - alpha_trim [deg]", math.degrees(1.0))
 
     def __init__(self, dt_s: float, speed_fps: float, altitude_ft: float,
                  actuator: ActuatorConfig | None = None, departure: DepartureConfig | None = None):
@@ -267,7 +268,7 @@ class FlyingWingPlant(Plant):
     def output(self) -> float:
         return float(self._x[0])
 
-    def write_channels(self, out: np.ndarray) -> None:
+    def write_channels(self, out: np.ndarray, u: np.ndarray) -> None:
         for i, node in enumerate(self._nodes_out):
             out[i] = node.get_double_value() * self._scale_out[i]
 
