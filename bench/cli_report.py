@@ -1,0 +1,117 @@
+"""``bench compare`` and ``bench reproduce``: the user's comparison and the paper in one command.
+
+Handlers return an exit status: 0 done (for ``reproduce``, a claim that does
+not hold is a result, not an error), 2 bad input (logs that cannot be
+compared, an unknown case, a bad ``--set``), 130 interrupted.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from pathlib import Path
+
+COMPARE_EPILOG = """\
+examples:
+  bench compare runs/simple_baseline runs/simple_augmented
+  bench compare reproduce/flying_wing_600_baseline reproduce/flying_wing_600_augmented --out runs/cmp600
+  bench compare runs/a runs/b --force        compare even if commands or durations differ
+
+writes metrics.csv, metrics.md and overlay_{response,controls,nn,errors}.png into --out
+(default: runs/compare).  Exit status 2 when the logs cannot be compared (without --force).
+"""
+
+REPRODUCE_EPILOG = """\
+examples:
+  bench reproduce                              every paper case -> reproduce/report.md
+  bench reproduce --out /tmp/paper
+  bench reproduce --cases simple --set duration_s=5 --out /tmp/quick   a quick, shortened look
+
+the cases, figures and claims are listed in data/paper_claims.yaml.  Exit status 0 when the
+reproduction ran, whatever the verdicts; 2 for bad input; 130 when interrupted.
+"""
+
+
+class _Formatter(argparse.RawDescriptionHelpFormatter):
+    pass
+
+
+def cmd_compare(args) -> int:
+    from bench.compare import check_comparable, format_text, load_runs, metrics_table, units_note, write_table
+
+    try:
+        runs = load_runs(args.logs)
+    except FileNotFoundError as exc:
+        print(f"bench compare: error: {exc}", file=sys.stderr)
+        return 2
+    problems = check_comparable(runs)
+    if problems and not args.force:
+        print("bench compare: error: these logs cannot be compared:", file=sys.stderr)
+        for p in problems:
+            print(f"  {p}", file=sys.stderr)
+        print("  (use --force to compare anyway)", file=sys.stderr)
+        return 2
+    for p in problems:
+        print(f"warning (--force): {p}", file=sys.stderr)
+    table = metrics_table(runs)
+    print(format_text(table))
+    print(units_note(runs))
+    out = Path(args.out) if args.out else Path("runs") / "compare"
+    csv_path, md_path = write_table(table, out, note=units_note(runs))
+    written = [csv_path, md_path]
+    if not args.no_plots:
+        from bench.compare_plots import write_overlay_figures
+        written += write_overlay_figures(runs, out)
+    print(f"wrote {len(written)} files to {out}/: " + ", ".join(p.name for p in written))
+    return 0
+
+
+def cmd_reproduce(args) -> int:
+    from bench.report import reproduce
+    from bench.scenario import ScenarioError
+
+    t0 = time.perf_counter()
+    try:
+        rep = reproduce(args.out, overrides=args.set or (), cases=args.cases,
+                        progress=lambda line: print(line, flush=True))
+    except ValueError as exc:
+        if isinstance(exc, ScenarioError):
+            raise  # bench.cli reports it with exit status 2
+        print(f"bench reproduce: error: {exc}", file=sys.stderr)
+        return 2
+    print("\nclaims:")
+    width = max((len(c.claim["id"]) for c in rep.claims), default=0)
+    for c in rep.claims:
+        print(f"  {c.claim['id']:<{width}}  {c.verdict:<14} {c.measured}")
+    t = rep.timings_s
+    print(f"\ntime: {time.perf_counter() - t0:.1f} s total (simulation {t['simulation']:.1f} s, "
+          f"setup+metrics+log I/O {t['setup_metrics_io']:.1f} s, figures {t['plots']:.1f} s, "
+          f"comparisons {t['comparisons']:.1f} s, report {t['report']:.1f} s)")
+    print(f"report: {rep.report_path}" + (f" (and {rep.html_path.name})" if rep.html_path else ""))
+    return 0
+
+
+def register(sub) -> None:
+    p = sub.add_parser("compare", help="compare run logs: metrics table and overlay figures",
+                       formatter_class=_Formatter, epilog=COMPARE_EPILOG,
+                       description="Compare runs flown with the same command on the same time grid: "
+                                   "a metrics table (terminal, CSV, Markdown) and overlay figures.")
+    p.add_argument("logs", nargs="+", metavar="LOG_DIR", help="run directories (holding log.parquet)")
+    p.add_argument("--out", help="output directory (default: runs/compare)")
+    p.add_argument("--force", action="store_true",
+                   help="compare even when commands, durations or time grids differ")
+    p.add_argument("--no-plots", action="store_true", help="skip the overlay figures")
+    p.set_defaults(func=cmd_compare)
+
+    p = sub.add_parser("reproduce", help="run every paper case and write report.md",
+                       formatter_class=_Formatter, epilog=REPRODUCE_EPILOG,
+                       description="Reproduce the paper: run its cases (simple example, flying wing), "
+                                   "compare each baseline/augmented pair, judge the paper's claims and "
+                                   "write report.md with every figure.")
+    p.add_argument("--out", default="reproduce", help="output directory (default: reproduce)")
+    p.add_argument("--cases", nargs="+", metavar="CASE",
+                   help="run only these cases or groups (simple, flight), e.g. for a quick look")
+    p.add_argument("--set", action="append", metavar="KEY=VALUE",
+                   help="override a key in every case, e.g. duration_s=5 (repeatable)")
+    p.set_defaults(func=cmd_reproduce)
