@@ -7,12 +7,15 @@ Controller builders take the validated scenario sections and return a
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 
 import numpy as np
 
 from bench.plant import Plant
-from bench.scenario import NNConfig, Scenario, SimpleControllerConfig
+from bench.scenario import AlphaAutopilotConfig, NNConfig, Scenario, SimpleControllerConfig
+from controllers.alpha_autopilot import (AlphaAutopilot, AlphaLoopDesign, PitchRateInversion,
+                                         ShortPeriodDerivatives)
 from controllers.augmented import (AugmentedLinearController, NNInputScaling,
                                    build_adaptive_element)
 from controllers.closed_loop import ClosedLoopModel, assemble_closed_loop, contraction_measure
@@ -74,6 +77,38 @@ def build_simple_controller(cfg: SimpleControllerConfig, nn_cfg: NNConfig, plant
     return controller, design
 
 
+@functools.lru_cache(maxsize=16)
+def design_derivatives(speed_fps: float, altitude_ft: float) -> ShortPeriodDerivatives:
+    """Eq. (41) derivatives from linearising the JSBSim flying wing at a trim point (cached)."""
+    from bench.linearize import linearize_short_period
+    m = linearize_short_period(speed_fps, altitude_ft)
+    return ShortPeriodDerivatives(m.z_alpha_over_u0_per_s, m.m_alpha_per_s2, m.m_q_per_s,
+                                  m.z_delta_over_u0_per_s, m.m_delta_per_s2)
+
+
+def build_alpha_autopilot(cfg: AlphaAutopilotConfig, nn_cfg: NNConfig, plant,
+                          dt_s: float) -> tuple[Controller, dict]:
+    """Fig. 13: PI (Eq. 48, at the design point) + NN on q_c, driving the q inversion."""
+    from bench.flight_analysis import contraction_analysis, loop_margins
+    design_d = design_derivatives(cfg.design_speed_fps, cfg.design_altitude_ft)
+    design = AlphaLoopDesign(design_d, cfg.omega_n_rad_s, cfg.zeta)
+    inversion = PitchRateInversion(design_d, design.tau_q_s)
+    nominal, model = design.nominal_controller()
+    outer = augment(nominal, model, nn_cfg, dt_s)
+    outer.control_label = AlphaAutopilot.control_label
+    controller = AlphaAutopilot(outer, inversion)
+    true_d = design_derivatives(plant.speed_fps, plant.altitude_ft)
+    act = plant.actuator
+    facts = {**controller.info(), "alpha_loop": design.as_dict(),
+             "design_point": {"speed_fps": cfg.design_speed_fps, "altitude_ft": cfg.design_altitude_ft,
+                              "derivatives": design_d.__dict__},
+             "flight_condition_derivatives": true_d.__dict__,
+             "m_delta_ratio": true_d.m_delta_per_s2 / design_d.m_delta_per_s2,
+             "margins": loop_margins(true_d, design, inversion, act.wn_rad_s, act.zeta),
+             **contraction_analysis(true_d, design, inversion)}
+    return controller, facts
+
+
 def assemble(scenario: Scenario) -> Assembly:
     """Build plant, controller and command for a validated scenario."""
     plant = scenario.plant.build(scenario.dt_s)
@@ -83,7 +118,11 @@ def assemble(scenario: Scenario) -> Assembly:
             raise ValueError("controller 'simple_pi_state_feedback' flies only the simple plants")
         controller, design = build_simple_controller(ctrl_cfg, scenario.nn, scenario.plant.type,
                                                      scenario.dt_s)
-    else:
-        controller, design = ctrl_cfg.build(plant, scenario.nn, scenario.dt_s)
+    elif isinstance(ctrl_cfg, AlphaAutopilotConfig):
+        if scenario.plant.type != "flying_wing":
+            raise ValueError("controller 'alpha_autopilot' flies only the flying_wing plant")
+        controller, design = build_alpha_autopilot(ctrl_cfg, scenario.nn, plant, scenario.dt_s)
+    else:  # pragma: no cover - the schema admits no other controller
+        raise TypeError(f"no builder for controller {type(ctrl_cfg).__name__}")
     command = scenario.command.build(scenario.duration_s)
     return Assembly(scenario, plant, controller, command, design)

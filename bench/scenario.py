@@ -69,7 +69,19 @@ class SimpleControllerConfig(_Strict):
     k_state: tuple[float, float] = Field((8.0, 4.0), description="u_xi = -(k0 x1 + k1 x2)")
 
 
-ControllerConfig = Annotated[Union[SimpleControllerConfig], Field(discriminator="type")]
+class AlphaAutopilotConfig(_Strict):
+    """The flight example's alpha autopilot (Fig. 13): inverting q loop + PI of Eq. (48),
+    designed from the aircraft's linearisation at one design point, never rescheduled."""
+
+    type: Literal["alpha_autopilot"]
+    design_speed_fps: float = Field(300.0, gt=0, description="design-point airspeed, ft/s")
+    design_altitude_ft: float = Field(5000.0, description="design-point altitude, ft")
+    omega_n_rad_s: float = Field(3.0, gt=0, description="desired alpha-loop natural frequency")
+    zeta: float = Field(0.7, gt=0, description="desired alpha-loop damping ratio")
+
+
+ControllerConfig = Annotated[Union[SimpleControllerConfig, AlphaAutopilotConfig],
+                             Field(discriminator="type")]
 
 
 # ------------------------------------------------------------------------------- NN

@@ -1,0 +1,52 @@
+# The paper's flight example (Figs. 13-19) on our JSBSim flying wing: the alpha
+# autopilot designed at 300 ft/s, 5000 ft, flown at its design point, no NN.
+description: "Flying wing at 300 ft/s, 5000 ft: baseline alpha autopilot (paper Fig. 14)"
+plant:
+  type: flying_wing
+  speed_fps: 300.0
+  altitude_ft: 5000.0
+  actuator:               # UCAV-class elevon (reasons: bench/plants/flying_wing_config.py)
+    wn_rad_s: 50.0
+    zeta: 0.7
+    rate_limit_deg_s: 80.0
+    position_limit_deg: 30.0
+  departure:
+    alpha_min_deg: -10.0
+    alpha_max_deg: 25.0
+    q_max_deg_s: 60.0
+    altitude_loss_max_ft: 2000.0
+controller:
+  type: alpha_autopilot
+  design_speed_fps: 300.0     # the only flight condition whose derivatives are "known"
+  design_altitude_ft: 5000.0
+  omega_n_rad_s: 3.0          # ours: a moderate alpha loop for a UCAV-class wing
+  zeta: 0.7
+nn:
+  enabled: false
+  # Table 2 of the paper.
+  gamma1: 100.0
+  gamma2: 100.0
+  lambda1: 0.001
+  lambda2: 0.001
+  k_z: 1.0
+  k_v: 2.0
+  z_bar: 10.0
+  activation_potential: 0.001
+  # z = [phi (integral of alpha error), alpha, q]: the alpha-error integral weighted most.
+  q_diag: [10.0, 1.0, 0.1]
+  hidden_neurons: 10          # ours
+  seed: 0
+  w1_init_scale: 0.1
+# Alpha doublets about trim (rad): +-2 deg, 5 s each way, every 16 s, six of them,
+# each transition a 1-s cosine ramp so that y_c and its derivative exist.
+command:
+  type: doublet_train
+  amplitude: 0.0349066        # 2 deg
+  start_s: 2.0
+  hold_s: 5.0
+  period_s: 16.0
+  count: 6
+  rise_time_s: 1.0
+duration_s: 100.0
+dt_s: 0.0025                  # 400 Hz: resolves the 50 rad/s actuator (wn dt = 0.125)
+paper_figures: {response: 14, controls: 15}
