@@ -51,8 +51,10 @@ def _departure_marker(frame: pd.DataFrame, axes) -> None:
     if t_dep is not None:
         for ax in axes:
             ax.axvline(t_dep, color="k", ls=":", lw=1.2)
-        axes[0].annotate(f"departed t = {t_dep:.1f} s", (t_dep, 1), xycoords=("data", "axes fraction"),
-                         xytext=(-4, -12), textcoords="offset points", ha="right", fontsize=9)
+        # bottom of the axes, left of the line: clear of the legends (upper right)
+        axes[0].annotate(f"departed t = {t_dep:.1f} s", (t_dep, 0), xycoords=("data", "axes fraction"),
+                         xytext=(-4, 4), textcoords="offset points", ha="right", va="bottom", fontsize=9,
+                         bbox={"boxstyle": "round,pad=0.2", "fc": "white", "ec": "none", "alpha": 0.8})
 
 
 def fig_response(frame: pd.DataFrame) -> plt.Figure:
@@ -141,9 +143,21 @@ def fig_weights(frame: pd.DataFrame) -> plt.Figure:
 def fig_elevon(frame: pd.DataFrame) -> plt.Figure:
     fig, axes = _new(2, height=2.6)
     t = frame["time_s"]
+    plant = frame.attrs.get("metadata", {}).get("plant", {})
+    act = plant.get("actuator", {}) if isinstance(plant, dict) else {}
+    limit = act.get("position_limit_deg")
     if "elevon_cmd_deg" in frame:
         axes[0].plot(t, frame["elevon_cmd_deg"], color=COLORS["command"], lw=1.0, ls="--", label="command")
     axes[0].plot(t, frame["elevon_pos_deg"], color=COLORS["plant"], lw=1.2, label="position")
+    cmd_peak = float(frame["elevon_cmd_deg"].abs().max()) if "elevon_cmd_deg" in frame else 0.0
+    if limit and cmd_peak > 1.25 * limit:
+        # a command far beyond the limit would flatten the position trace: show the limits instead
+        for sign in (1, -1):
+            axes[0].axhline(sign * limit, color="k", lw=0.8, ls=":",
+                            label="position limit" if sign > 0 else None)
+        axes[0].set_ylim(-1.25 * limit, 1.25 * limit)
+        axes[0].text(0.01, 0.97, f"command clipped to view (peak {cmd_peak:.0f} deg)", fontsize=8,
+                     transform=axes[0].transAxes, va="top")
     axes[0].set_ylabel("elevon [deg]")
     axes[0].legend(loc="upper right", fontsize=9)
     if "elevon_rate_deg_s" in frame:

@@ -1,0 +1,105 @@
+"""``bench compare``: the metrics table against values computed here from the logs, and refusals."""
+
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from bench.cli import main
+from bench.compare import RunLog, check_comparable, load_runs
+from bench.experiment import run_scenario
+from bench.log import load_log
+
+
+@pytest.fixture(scope="module")
+def logs(tmp_path_factory):
+    """Shortened simple-example runs: a comparable pair and two that differ from it."""
+    root = tmp_path_factory.mktemp("logs")
+    runs = {
+        "base": ("simple_baseline", {"duration_s": 5}),
+        "aug": ("simple_augmented", {"duration_s": 5}),
+        "short": ("simple_augmented", {"duration_s": 4}),
+        "half_amp": ("simple_augmented", {"duration_s": 5, "command.amplitude": 0.5}),
+    }
+    for label, (scenario, overrides) in runs.items():
+        run_scenario(scenario, overrides, out_dir=root / label, plots=False)
+    return root
+
+
+def _expected(run_dir) -> dict:
+    """The table's values, computed independently from the log with numpy."""
+    f = load_log(run_dir)
+    dt = f["time_s"].iloc[1] - f["time_s"].iloc[0]
+    err = f["y"].to_numpy() - f["y_model"].to_numpy()
+    u = f["u"].to_numpy()
+    return {
+        "rms_tracking_error": np.sqrt(np.mean(err ** 2)),
+        "peak_tracking_error": np.abs(err).max(),
+        "peak_tracking_error_pct": 100 * np.abs(err).max() / np.abs(f["y_model"].to_numpy()).max(),
+        "peak_u": np.abs(u).max(),
+        "peak_u_rate_per_s": np.abs(np.diff(u)).max() / dt,
+        "peak_nn_output": np.abs(f["u_adaptive"].to_numpy()).max(),
+    }
+
+
+def test_compare_writes_table_with_values_from_the_logs(logs, tmp_path, capsys):
+    out = tmp_path / "cmp"
+    assert main(["compare", str(logs / "base"), str(logs / "aug"), "--out", str(out)]) == 0
+    printed = capsys.readouterr().out
+    assert "peak_tracking_error_pct" in printed and "base" in printed and "aug" in printed
+
+    table = pd.read_csv(out / "metrics.csv")
+    assert list(table["run"]) == ["base", "aug"]
+    assert not table["departed"].any()
+    for _, row in table.iterrows():
+        for key, value in _expected(logs / row["run"]).items():
+            assert row[key] == pytest.approx(value, rel=1e-6, abs=1e-12), (row["run"], key)
+    # the baseline has no NN output; the augmented run's NN is active
+    assert table.loc[0, "peak_nn_output"] == 0.0 and table.loc[1, "peak_nn_output"] > 0.0
+    # the NN shrinks the tracking error: the comparison must show it
+    assert table.loc[1, "peak_tracking_error"] < table.loc[0, "peak_tracking_error"]
+
+    md = (out / "metrics.md").read_text()
+    assert md.startswith("| run |") and md.count("\n| ") == 2  # header, rule, one row per run
+    for name in ("response", "controls", "nn", "errors"):
+        assert (out / f"overlay_{name}.png").stat().st_size > 10_000
+
+
+@pytest.mark.parametrize("other, what", [("short", "durations differ (5 s vs 4 s)"),
+                                         ("half_amp", "command signals differ")])
+def test_compare_refuses_logs_that_differ(logs, tmp_path, capsys, other, what):
+    out = tmp_path / "cmp"
+    rc = main(["compare", str(logs / "aug"), str(logs / other), "--out", str(out)])
+    err = capsys.readouterr().err
+    assert rc == 2
+    assert f"'aug' and '{other}'" in err and what in err and "--force" in err
+    assert not (out / "metrics.csv").exists()
+
+
+def test_compare_force_compares_anyway(logs, tmp_path, capsys):
+    out = tmp_path / "cmp"
+    assert main(["compare", str(logs / "aug"), str(logs / "half_amp"), "--out", str(out), "--force",
+                 "--no-plots"]) == 0
+    assert "command signals differ" in capsys.readouterr().err
+    assert len(pd.read_csv(out / "metrics.csv")) == 2
+
+
+def test_compare_refuses_a_directory_without_a_log(logs, tmp_path, capsys):
+    assert main(["compare", str(logs / "aug"), str(tmp_path)]) == 2
+    assert "no log.parquet" in capsys.readouterr().err
+
+
+def test_a_departed_run_stays_comparable_over_the_time_it_flew(logs):
+    base, aug = load_runs([logs / "base", logs / "aug"])
+    frame = aug.frame.iloc[:2000].copy()
+    frame.attrs = {**aug.frame.attrs,
+                   "summary": {"run": {"departed": True, "departure_time_s": 1.999}}}
+    departed = RunLog("departed", frame)
+    assert check_comparable([base, departed]) == []
+    # ... but not when its command differs over that time
+    frame2 = frame.copy()
+    frame2.attrs = frame.attrs
+    frame2.loc[1500, "y_cmd"] += 0.1
+    problems = check_comparable([base, RunLog("edited", frame2)])
+    assert len(problems) == 1 and "'base' and 'edited'" in problems[0] and "t = 1.5 s" in problems[0]
