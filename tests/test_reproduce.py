@@ -1,0 +1,106 @@
+"""``bench reproduce`` on a shortened case list: the report, its figures, claims, missing cases."""
+
+from __future__ import annotations
+
+import re
+
+import pytest
+import yaml
+
+from bench.cli import main
+from bench.report import (FAILS, HOLDS, PAPER_FILE, PARTIAL, UNAVAILABLE, VERDICTS, load_paper,
+                          reproduce)
+
+LINK = re.compile(r"!?\[[^\]]*\]\(([^)]+)\)")
+
+
+@pytest.fixture(scope="module")
+def quick(tmp_path_factory):
+    """The simple-example cases, 5 s each, through the command line."""
+    out = tmp_path_factory.mktemp("reproduce")
+    rc = main(["reproduce", "--out", str(out), "--set", "duration_s=5", "--cases", "simple"])
+    return rc, out
+
+
+def test_reproduce_writes_every_figure_the_report_links_to(quick):
+    rc, out = quick
+    assert rc == 0
+    report = (out / "report.md").read_text()
+    links = LINK.findall(report)
+    images = [l for l in links if l.endswith(".png")]
+    assert images, "the report links no figure"
+    for link in links:
+        assert not link.startswith("/"), f"absolute link {link}"
+        assert (out / link).is_file(), f"report links {link}, which was not written"
+    # the simple example's figures 5-12 are all there, embedded; the flight ones were not run
+    for number in range(5, 13):
+        assert re.search(rf"### Fig\. {number}:.*\n\n!\[", report), f"Fig. {number} not embedded"
+    for number in range(14, 20):
+        assert re.search(rf"### Fig\. {number}:.*\n\n\*Not produced", report), f"Fig. {number}"
+    assert "duration_s=5" in report  # a shortened run says so
+    assert (out / "report.html").is_file()
+    assert (out / "compare_simple" / "metrics.csv").is_file()
+
+
+def test_reproduce_judges_the_simple_claims_and_not_the_others(quick):
+    _, out = quick
+    report = (out / "report.md").read_text()
+    rows = {m.group(1): m.group(2) for m in re.finditer(r"^\| `(\w+)` \|.*\| \*\*(.+?)\*\* \|$",
+                                                         report, re.M)}
+    ids = [c["id"] for c in load_paper()["claims"]]
+    assert sorted(rows) == sorted(ids)
+    assert rows["simple_nn_tracks"] in (HOLDS, PARTIAL, FAILS)
+    assert rows["simple_baseline_fails"] in (HOLDS, PARTIAL, FAILS)
+    assert all(rows[i] == "not run" for i in ids if i.startswith("flight_"))
+
+
+def test_verdicts_follow_the_numbers(tmp_path):
+    """The same log gets a different verdict when the threshold moves past its number."""
+    rep = reproduce(tmp_path, overrides=["duration_s=3"], cases=["simple_augmented"],
+                    progress=lambda line: None)
+    run = rep.results["simple_augmented"].run
+    claim = next(c for c in load_paper()["claims"] if c["id"] == "simple_nn_tracks")
+    measured, verdict = VERDICTS["tracks_within"](claim, {"simple_augmented": run})
+    pct = float(re.search(r"error ([\d.e+-]+) %", measured).group(1))
+    tight = {**claim, "criteria": {"limit_pct": pct / 4, "partial_pct": pct / 2}}
+    middle = {**claim, "criteria": {"limit_pct": pct / 2, "partial_pct": pct * 2}}
+    loose = {**claim, "criteria": {"limit_pct": pct * 2, "partial_pct": pct * 4}}
+    assert VERDICTS["tracks_within"](tight, {"simple_augmented": run})[1] == FAILS
+    assert VERDICTS["tracks_within"](middle, {"simple_augmented": run})[1] == PARTIAL
+    assert VERDICTS["tracks_within"](loose, {"simple_augmented": run})[1] == HOLDS
+
+
+def test_a_case_without_its_scenario_file_is_reported_not_fatal(tmp_path):
+    paper = load_paper(PAPER_FILE)
+    paper["cases"] = [{"name": "simple_augmented", "scenario": "simple_augmented", "group": "simple"},
+                      {"name": "ghost", "scenario": "no_such_scenario_here", "group": "simple"}]
+    paper["comparisons"] = [{"name": "pair", "runs": ["ghost", "simple_augmented"]}]
+    paper["figures"] = [{"number": 99, "caption": "ghost figure", "case": "ghost", "file": "ghost/response.png"}]
+    paper["claims"] = [{"id": "ghost_claim", "kind": "tracks_within", "case": "ghost", "statement": "x",
+                        "criteria": {"limit_pct": 1, "partial_pct": 2}}]
+    paper_file = tmp_path / "claims.yaml"
+    paper_file.write_text(yaml.safe_dump(paper))
+    rep = reproduce(tmp_path / "out", overrides=["duration_s=1"], paper_file=paper_file,
+                    progress=lambda line: None)
+    assert rep.results["ghost"].status == "unavailable"
+    assert rep.claims[0].verdict == UNAVAILABLE
+    report = rep.report_path.read_text()
+    assert report.count(UNAVAILABLE) >= 3  # case table, claim, figure
+    assert rep.comparisons == []
+
+
+@pytest.mark.parametrize("argv, message", [
+    (["--cases", "no_such_case"], "no such case or group"),
+    (["--cases", "simple", "--set", "nn.no_such_key=1"], "unknown key"),
+])
+def test_reproduce_bad_input_is_status_2(tmp_path, capsys, argv, message):
+    assert main(["reproduce", "--out", str(tmp_path)] + argv) == 2
+    assert message in capsys.readouterr().err
+    assert not (tmp_path / "report.md").exists()
+
+
+def test_help_has_examples(capsys):
+    for command in ("compare", "reproduce"):
+        with pytest.raises(SystemExit):
+            main([command, "--help"])
+        assert f"examples:\n  bench {command}" in capsys.readouterr().out
