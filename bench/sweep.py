@@ -472,6 +472,8 @@ def assemble_table(records: Iterable[Mapping], varied_keys: list[str]) -> pd.Dat
     table = table[[c for c in table.columns if c not in tail] + tail]
     if "departure_time_s" in table:
         table["departure_time_s"] = pd.to_numeric(table["departure_time_s"], errors="coerce")
+    for col in table.columns[table.dtypes == object]:   # one missing value (None), as Parquet reads back
+        table[col] = table[col].astype(object).where(table[col].notna(), None)
     return table
 
 

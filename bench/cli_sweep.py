@@ -1,0 +1,81 @@
+"""``bench sweep``: run a sweep file's cases (locally in parallel, or on Dask) and tabulate them."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+EPILOG = """\
+examples:
+  bench sweep scenarios/sweeps/simple_gains.yaml                  all cores, runs/sweeps/simple_gains/
+  bench sweep simple_gains --workers 1 --out /tmp/gains            serially, in this process
+  bench sweep envelope --dask tcp://scheduler:8786 --out runs/env  on a dask.distributed cluster
+  bench sweep envelope --dry-run                                   list the cases, run nothing
+
+Started again with the same --out, a sweep skips the cases it finished.
+Output: DIR/cases/<key>.json (one per finished case), DIR/results.parquet and .csv
+(one row per case), DIR/map.png (with a 'map' in the sweep file). See docs/sweeps.md.
+Exit status: 0 every case ran (departures are results), 1 some case failed, 2 bad sweep file,
+130 interrupted (finished cases are kept).
+"""
+
+
+def _print_cases(loaded) -> None:
+    specs = loaded.cases()
+    print(f"{loaded.path}: {len(specs)} cases ({', '.join(loaded.scenario_paths)}) over "
+          f"{', '.join(loaded.sweep.varied_keys)}")
+    for spec in specs:
+        params = ", ".join(f"{k}={v}" for k, v in spec.params.items())
+        print(f"  {spec.key}  {spec.variant:<12} {params}")
+
+
+def _print_report(result, stream=None) -> None:
+    stream = stream or sys.stdout
+    t = result.table
+    print(f"{len(result.ran)} cases run, {len(result.skipped)} already finished; "
+          f"{result.count('departed')} departed, {result.count('error') + result.count('lost')} failed",
+          file=stream)
+    for row in t[t["status"].isin(["error", "lost"])].itertuples(index=False):
+        print(f"  failed {row.key}: {row.error}", file=stream)
+    print(f"table: {result.out_dir / 'results.parquet'} (and .csv)", file=stream)
+
+
+def cmd_sweep(args) -> int:
+    from bench.sweep import load_sweep, run_sweep
+    loaded = load_sweep(args.sweep)
+    if args.dry_run:
+        _print_cases(loaded)
+        return 0
+    if args.workers is not None and args.workers < 1:
+        print("bench: error: --workers must be >= 1", file=sys.stderr)
+        return 2
+    out = Path(args.out) if args.out else Path("runs") / "sweeps" / loaded.name
+    result = run_sweep(loaded, out, workers=args.workers, dask=args.dask, logs=args.logs,
+                       retry_failed=args.retry_failed, progress=not args.no_progress)
+    _print_report(result)
+    if result.interrupted:
+        print("bench: interrupted; run the same command again to resume", file=sys.stderr)
+        return 130
+    if not args.no_plots and len(result.table):
+        from bench.sweep_plots import write_sweep_figures
+        for path in write_sweep_figures(result.table, loaded, out):
+            print(f"figure: {path}")
+    return 1 if result.count("error") + result.count("lost") else 0
+
+
+def register(sub) -> None:
+    p = sub.add_parser("sweep", help="run a sweep over design space or flight envelope",
+                       formatter_class=argparse.RawDescriptionHelpFormatter, epilog=EPILOG,
+                       description="Run every case of a sweep file (a grid, a list or random samples "
+                                   "of scenario keys) as a full scenario run, and write one results table.")
+    p.add_argument("sweep", help="sweep file, or a shipped sweep's name (scenarios/sweeps/)")
+    p.add_argument("--out", help="output directory (default: runs/sweeps/<sweep name>)")
+    p.add_argument("--workers", type=int, help="local worker processes (default: all cores; 1: serial)")
+    p.add_argument("--dask", metavar="ADDRESS", help="dask scheduler address, e.g. tcp://host:8786")
+    p.add_argument("--logs", action="store_true", help="keep each case's log and figures in DIR/logs/")
+    p.add_argument("--retry-failed", action="store_true", help="run again the cases that failed")
+    p.add_argument("--dry-run", action="store_true", help="validate and list the cases, run nothing")
+    p.add_argument("--no-plots", action="store_true", help="skip map.png")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.set_defaults(func=cmd_sweep)

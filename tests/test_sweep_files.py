@@ -1,0 +1,90 @@
+"""Sweep files: clear errors for bad ones (exit status 2, no traceback); the shipped ones load."""
+
+from __future__ import annotations
+
+import pytest
+
+from bench.cli import main
+from bench.scenario import SCENARIO_DIR
+from bench.sweep import SWEEP_DIR, SweepError, load_sweep
+
+GOOD = "base: simple_augmented\nset: {duration_s: 2}\ngrid: {nn.k_z: [1, 10]}\n"
+
+BAD = {
+    "unknown top-level key": ("base: simple_augmented\ngird: {nn.k_z: [1]}\n", "key 'gird': unknown key"),
+    "no cases": ("base: simple_augmented\n", "exactly one of grid, cases, random"),
+    "two kinds of cases": (GOOD + "cases: [{nn.k_z: 1}]\n", "exactly one of grid, cases, random"),
+    "missing base": ("grid: {nn.k_z: [1]}\n", "key 'base': required key is missing"),
+    "no such base scenario": ("base: no_such_scenario\ngrid: {nn.k_z: [1]}\n", "no scenario 'no_such_scenario'"),
+    "unknown varied key": ("base: simple_augmented\ngrid: {nn.gama1: [1]}\n", "'nn.gama1'"),
+    "unknown fixed key": ("base: simple_augmented\nset: {durations: 2}\ngrid: {nn.k_z: [1]}\n", "'durations'"),
+    "invalid fixed value": ("base: simple_augmented\nset: {dt_s: -1}\ngrid: {nn.k_z: [1]}\n", "dt_s"),
+    "empty grid values": ("base: simple_augmented\ngrid: {nn.k_z: []}\n", "'nn.k_z' has no values"),
+    "reversed random range": ("base: simple_augmented\nrandom: {samples: 2, ranges: {nn.k_z: [10, 1]}}\n",
+                              "low < high"),
+    "log key without range": ("base: simple_augmented\nrandom: {samples: 2, ranges: {nn.k_z: [1, 10]}, "
+                              "log: [nn.gamma1]}\n", "'nn.gamma1' is listed in log"),
+    "map axis not varied": (GOOD + "map: {x: nn.k_z, y: nn.gamma1}\n", "map.y"),
+    "not yaml": ("base: [unclosed\n", "not valid YAML"),
+    "not a mapping": ("- 1\n- 2\n", "expected a mapping"),
+}
+
+
+@pytest.mark.parametrize("name", list(BAD))
+def test_bad_sweep_files_name_file_and_key(tmp_path, name):
+    text, expected = BAD[name]
+    path = tmp_path / "bad.yaml"
+    path.write_text(text)
+    with pytest.raises(SweepError) as info:
+        load_sweep(path)
+    assert str(path) in str(info.value) and expected in str(info.value)
+
+
+def test_cli_bad_sweep_file_exits_2_without_traceback(tmp_path, capsys):
+    path = tmp_path / "bad.yaml"
+    path.write_text(BAD["unknown varied key"][0])
+    assert main(["sweep", str(path), "--out", str(tmp_path / "out")]) == 2
+    err = capsys.readouterr().err
+    assert "nn.gama1" in err and "Traceback" not in err
+    assert main(["sweep", str(tmp_path / "absent.yaml")]) == 2
+
+
+def test_cli_runs_a_sweep_and_a_failed_case_gives_status_1(tmp_path, capsys):
+    good = tmp_path / "good.yaml"
+    good.write_text(GOOD + "map: {x: nn.k_z, y: nn.k_z}\n".replace("y: nn.k_z", "y: nn.k_z"))
+    out = tmp_path / "out"
+    assert main(["sweep", str(good), "--out", str(out), "--workers", "1", "--no-progress",
+                 "--no-plots"]) == 0
+    assert (out / "results.parquet").is_file() and len(list((out / "cases").glob("*.json"))) == 2
+    assert "2 cases run, 0 already finished" in capsys.readouterr().out
+    failing = tmp_path / "failing.yaml"
+    failing.write_text("base: simple_augmented\nset: {duration_s: 2}\ncases: [{nn.k_z: 1}, {dt_s: -1}]\n")
+    assert main(["sweep", str(failing), "--out", str(tmp_path / "f"), "--workers", "1",
+                 "--no-progress"]) == 1
+    assert "failed" in capsys.readouterr().out
+
+
+def test_dry_run_lists_cases_and_runs_nothing(tmp_path, capsys):
+    good = tmp_path / "good.yaml"
+    good.write_text(GOOD)
+    assert main(["sweep", str(good), "--dry-run", "--out", str(tmp_path / "out")]) == 0
+    assert "2 cases" in capsys.readouterr().out and not (tmp_path / "out").exists()
+
+
+def test_shipped_simple_sweep_loads():
+    loaded = load_sweep("simple_gains")
+    assert len(loaded.cases()) == 18 and loaded.sweep.map is not None
+
+
+def _flight_bases(name: str) -> list[str]:
+    import yaml
+    base = yaml.safe_load((SWEEP_DIR / f"{name}.yaml").read_text())["base"]
+    return list(base.values()) if isinstance(base, dict) else [base]
+
+
+@pytest.mark.parametrize("name, n_cases", [("envelope", 100), ("design_space", 32)])
+def test_shipped_flight_sweeps_validate_once_their_scenarios_exist(name, n_cases):
+    missing = [b for b in _flight_bases(name) if not (SCENARIO_DIR / f"{b}.yaml").is_file()]
+    if missing:
+        pytest.skip(f"{name}.yaml: base scenario(s) {missing} not in scenarios/ yet (flight-example work)")
+    assert len(load_sweep(name).cases()) == n_cases
