@@ -27,6 +27,8 @@ from bench.log import _atomic_write_bytes  # noqa: E402
 
 #: at most this many points per drawn line (x2 for the min/max envelope)
 MAX_PLOT_POINTS = 3000
+#: legends right of the axes, so they never hide the traces
+_LEGEND = {"loc": "upper left", "bbox_to_anchor": (1.01, 1.0), "fontsize": 8, "borderaxespad": 0.0}
 _RUN_COLORS = ("#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b", "#e377c2", "#17becf")
 
 
@@ -75,8 +77,8 @@ def _plot(ax, run_t, values, **kw):
     ax.plot(t, v, **kw)
 
 
-def _mark_departures(runs: Sequence[RunLog], axes) -> None:
-    for run, color in zip(runs, _RUN_COLORS):
+def _mark_departures(runs: Sequence[RunLog], axes, colors: Sequence[str] = _RUN_COLORS) -> None:
+    for run, color in zip(runs, colors):
         if run.departure_time_s is not None:
             for ax in axes:
                 ax.axvline(run.departure_time_s, color=color, ls=":", lw=1.2)
@@ -87,7 +89,7 @@ def _mark_departures(runs: Sequence[RunLog], axes) -> None:
 
 
 def _new(n_rows: int, height: float):
-    fig, axes = plt.subplots(n_rows, 1, figsize=(9, 0.9 + height * n_rows), sharex=True, squeeze=False)
+    fig, axes = plt.subplots(n_rows, 1, figsize=(11, 0.9 + height * n_rows), sharex=True, squeeze=False)
     for ax in axes[:, 0]:
         ax.grid(True, alpha=0.3)
     return fig, list(axes[:, 0])
@@ -106,7 +108,7 @@ def fig_overlay_response(runs: Sequence[RunLog], fig_no: int | None = None) -> p
         _plot(ax, f["time_s"].to_numpy(), k * f["y"].to_numpy(), color=color, lw=1.1, label=run.label)
     ax.set_ylabel(label)
     ax.set_xlabel("time [s]")
-    ax.legend(loc="upper right", fontsize=8)
+    ax.legend(**_LEGEND)
     ax.set_title(_title("Command and response", runs, fig_no), fontsize=10)
     _mark_departures(runs, [ax])
     return fig
@@ -121,7 +123,7 @@ def fig_overlay_errors(runs: Sequence[RunLog], fig_no: int | None = None) -> plt
               color=color, lw=1.0, label=run.label)
     ax.set_ylabel(f"tracking error $y - y_m$\n{label}")
     ax.set_xlabel("time [s]")
-    ax.legend(loc="upper right", fontsize=8)
+    ax.legend(**_LEGEND)
     ax.set_title(_title("Tracking error against the response model", runs, fig_no), fontsize=10)
     _mark_departures(runs, [ax])
     return fig
@@ -138,10 +140,10 @@ def fig_overlay_controls(runs: Sequence[RunLog], fig_no: int | None = None) -> p
         if has_elevon:
             _plot(axes[1], t, f["elevon_pos_deg"].to_numpy(), color=color, lw=1.0, label=run.label)
     axes[0].set_ylabel(f"applied control $u$\n{unit}")
-    axes[0].legend(loc="upper right", fontsize=8)
+    axes[0].legend(**_LEGEND)
     if has_elevon:
         axes[1].set_ylabel("elevon position [deg]")
-        axes[1].legend(loc="upper right", fontsize=8)
+        axes[1].legend(**_LEGEND)
     axes[-1].set_xlabel("time [s]")
     axes[0].set_title(_title("Control signals", runs, fig_no), fontsize=10)
     _mark_departures(runs, axes)
@@ -164,12 +166,12 @@ def fig_overlay_nn(runs: Sequence[RunLog], fig_no: int | None = None) -> plt.Fig
     for run, color in with_nn:
         f = run.frame
         _plot(ax, f["time_s"].to_numpy(), f["u_adaptive"].to_numpy(), color=color, lw=1.0,
-              label=f"{run.label}: NN output $u_{{ad}}$")
+              label=run.label)
     ax.set_ylabel(f"NN output $u_{{ad}}$\n{unit}")
     ax.set_xlabel("time [s]")
-    ax.legend(loc="upper right", fontsize=8)
+    ax.legend(**_LEGEND)
     ax.set_title(_title("NN output", [r for r, _ in with_nn], fig_no), fontsize=10)
-    _mark_departures([r for r, _ in with_nn], [ax])
+    _mark_departures([r for r, _ in with_nn], [ax], [c for _, c in with_nn])
     return fig
 
 
