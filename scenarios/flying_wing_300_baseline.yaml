@@ -23,12 +23,16 @@ controller:
   zeta: 0.7
 nn:
   enabled: false
-  # Table 2 of the paper.
-  gamma1: 100.0
-  gamma2: 100.0
+  # Table 2 of the paper, except where marked "ours". Table 2 literally
+  # (flying_wing_*_table2.yaml) diverges within seconds at both speeds: with
+  # a = 0.001 every sigmoid sits at 0.5, so W2 acts as an integrator of zeta with
+  # gain ~ gamma2 (1 + N_h/4) = 350, and the sign term of Eq. (31) chatters the
+  # elevon onto its rate limit. See data/flight_investigation.md.
+  gamma1: 10.0   # ours (paper 100): the largest decade that stays stable at both speeds
+  gamma2: 10.0   # ours (paper 100)
   lambda1: 0.001
   lambda2: 0.001
-  k_z: 1.0
+  k_z: 0.0       # ours (paper 1): the switching term rate-limits the elevon
   k_v: 2.0
   z_bar: 10.0
   activation_potential: 0.001
