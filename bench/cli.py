@@ -29,7 +29,8 @@ class _Formatter(argparse.RawDescriptionHelpFormatter):
     pass
 
 
-def _print_metrics(summary: dict, stream=sys.stdout) -> None:
+def _print_metrics(summary: dict, stream=None) -> None:
+    stream = stream or sys.stdout
     run = summary["run"]
     status = (f"DEPARTED at t = {run['departure_time_s']:.2f} s ({run['departure_reason']})"
               if run["departed"] else "stayed in the envelope")
