@@ -68,7 +68,7 @@ def _cell_text(row) -> str:
     if row.error:
         return "error"
     if row.departed:
-        return f"departed\nt={row.departure_time_s:.3g} s"
+        return f"dep.\n{row.departure_time_s:.3g} s"
     return f"{row.metric:.2g}" if np.isfinite(row.metric) else ""
 
 
@@ -80,13 +80,16 @@ def _draw_cells(ax, data: pd.DataFrame, x: str, y: str, value: str, norm, cmap, 
     image = ax.imshow(np.ma.masked_invalid(grid), origin="lower", aspect="auto", norm=norm, cmap=cmap,
                       extent=(-0.5, len(xs) - 0.5, -0.5, len(ys) - 0.5))
     ax.set_facecolor("#d9d9d9")
+    fontsize = 7 if len(xs) <= 6 else 6
     for row, text, marked in texts:
         i, j = xs.index(row.cx), ys.index(row.cy)
-        if marked:
-            ax.add_patch(plt.Rectangle((i - 0.5, j - 0.5), 1, 1, facecolor="#404040", edgecolor="red",
-                                       hatch="xx", linewidth=1.5, alpha=0.85))
-        ax.text(i, j, text, ha="center", va="center", fontsize=7,
-                color="white" if marked else _text_colour(grid[j, i], norm, cmap))
+        failed = text == "error"
+        if marked:   # departed: dark, red-hatched; failed (not flown): light grey
+            ax.add_patch(plt.Rectangle((i - 0.5, j - 0.5), 1, 1, facecolor="#eeeeee" if failed else "#404040",
+                                       edgecolor="#999999" if failed else "red", hatch=None if failed else "xx",
+                                       linewidth=1.0))
+        colour = ("black" if failed else "white") if marked else _text_colour(grid[j, i], norm, cmap)
+        ax.text(i, j, text, ha="center", va="center", fontsize=fontsize, color=colour)
     ax.set_xticks(range(len(xs)), [_fmt(v) for v in xs], rotation=45 if len(xs) > 6 else 0)
     ax.set_yticks(range(len(ys)), [_fmt(v) for v in ys])
     return image
@@ -141,7 +144,7 @@ def ratio_frame(cells: pd.DataFrame, x: str, y: str) -> pd.DataFrame:
     """augmented/baseline metric per (x, y), with who departed."""
     base = cells[cells.variant == "baseline"].set_index([x, y])
     aug = cells[cells.variant == "augmented"].set_index([x, y])
-    both = base.join(aug, lsuffix="_b", rsuffix="_a", how="inner").reset_index()
+    both = base.merge(aug, left_index=True, right_index=True, suffixes=("_b", "_a")).reset_index()
     both["ratio"] = both["metric_a"] / both["metric_b"]
     both.loc[both.departed_a | both.departed_b | both.error_a | both.error_b, "ratio"] = np.nan
     return both
@@ -152,11 +155,11 @@ def _ratio_marks(data):
         if row.error_a or row.error_b:
             yield row, "error", True
         elif row.departed_b and not row.departed_a:
-            yield row, "baseline\ndeparts,\nNN holds", True
+            yield row, "NN\nsaves", True
         elif row.departed_a and not row.departed_b:
-            yield row, "NN\ndeparts", True
+            yield row, "NN\ndep.", True
         elif row.departed_a:
-            yield row, "both\ndepart", True
+            yield row, "both\ndep.", True
         else:
             yield row, f"{row.ratio:.2g}", False
 
@@ -186,7 +189,9 @@ def map_figure(table: pd.DataFrame, x: str, y: str, metric: str, title: str, var
         fig.colorbar(rimage, ax=axes[-1], label=f"ratio of {metric_label(metric)}\n(<1: the NN helps)")
     others = [k for k in varied if k not in (x, y)]
     note = f"; worst case over {', '.join(others)}" if others else ""
-    fig.suptitle(f"{title}\n{metric_label(metric)} over {x} x {y}{note}; hatched: departed", fontsize=10)
+    fig.suptitle(f"{title}\n{metric_label(metric)} over {x} x {y}{note}\n"
+                 "red hatch: departed (dep. = departure time); grey 'error': case failed, see the table's "
+                 "'error' column; ratio: 'NN saves' = only the baseline departed", fontsize=9)
     return fig
 
 

@@ -1,0 +1,49 @@
+"""The sweep map: units from key names, departures and failures marked, the ratio panel."""
+
+from __future__ import annotations
+
+import matplotlib.pyplot as plt
+import pandas as pd
+
+from bench.sweep_plots import axis_label, collapse, map_figure, ratio_frame
+
+
+def _table() -> pd.DataFrame:
+    rows = []
+    for i, (v, x, y, status, err) in enumerate([
+            ("baseline", 300, 0, "ok", 0.1), ("augmented", 300, 0, "ok", 0.01),
+            ("baseline", 600, 0, "departed", 1.0), ("augmented", 600, 0, "ok", 0.02),
+            ("baseline", 300, 5000, "ok", 0.2), ("augmented", 300, 5000, "error", None),
+            ("baseline", 600, 5000, "ok", 0.1), ("augmented", 600, 5000, "ok", 0.2)]):
+        rows.append({"case": i, "variant": v, "plant.speed_fps": x, "plant.altitude_ft": y, "status": status,
+                     "departed": status == "departed", "departure_time_s": 57.0 if status == "departed" else None,
+                     "rms_tracking_error": err})
+    return pd.DataFrame(rows)
+
+
+def test_axis_labels_carry_the_unit_of_the_key_name():
+    assert axis_label("plant.speed_fps") == "speed, ft/s  (plant.speed_fps)"
+    assert axis_label("controller.omega_n_rad_s").startswith("omega n, rad/s")
+    assert axis_label("nn.gamma1") == "nn.gamma1"
+
+
+def test_ratio_marks_who_departed_and_skips_failed_pairs():
+    cells = collapse(_table(), "plant.speed_fps", "plant.altitude_ft", "rms_tracking_error")
+    r = ratio_frame(cells, "plant.speed_fps", "plant.altitude_ft").set_index(
+        ["plant.speed_fps", "plant.altitude_ft"])
+    assert abs(r.loc[(300, 0), "ratio"] - 0.1) < 1e-12
+    assert abs(r.loc[(600, 5000), "ratio"] - 2.0) < 1e-12
+    assert r.loc[(600, 0), "departed_b"] and not r.loc[(600, 0), "departed_a"]
+    assert pd.isna(r.loc[(600, 0), "ratio"]) and pd.isna(r.loc[(300, 5000), "ratio"])
+
+
+def test_map_has_variant_panels_ratio_and_marked_cells(tmp_path):
+    fig = map_figure(_table(), "plant.speed_fps", "plant.altitude_ft", "rms_tracking_error", "test", [])
+    titles = [ax.get_title() for ax in fig.axes]
+    assert titles[:3] == ["baseline", "augmented", "augmented / baseline"]
+    texts = [t.get_text() for ax in fig.axes for t in ax.texts]
+    assert "dep.\n57 s" in texts and "error" in texts and "NN\nsaves" in texts
+    assert fig.axes[0].get_xlabel().startswith("speed, ft/s")
+    fig.savefig(tmp_path / "map.png")
+    plt.close(fig)
+    assert (tmp_path / "map.png").stat().st_size > 10_000
