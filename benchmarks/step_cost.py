@@ -1,0 +1,79 @@
+"""Closed-loop step cost of the shipped scenarios, and the wall time of whole runs.
+
+Run: ``python benchmarks/step_cost.py`` (numbers in its output; nothing is asserted).
+
+For each scenario: the cost of one closed-loop step (controller update + log row
++ plant step + departure check, i.e. the runner's loop body) in microseconds,
+the median over repeated runs, and the wall time of the full-length run.  For
+the flying-wing scenarios it also prints the bare ``fdm.run()`` cost of the same
+model and the ratio closed-loop step / bare step.
+"""
+
+from __future__ import annotations
+
+import statistics
+import sys
+import time
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+from bench.build import assemble  # noqa: E402
+from bench.runner import run_closed_loop  # noqa: E402
+from bench.scenario import load_scenario  # noqa: E402
+
+SIMPLE = ("simple_baseline", "simple_augmented")
+FLIGHT = ("flying_wing_300_baseline", "flying_wing_300_augmented",
+          "flying_wing_600_baseline", "flying_wing_600_augmented")
+REPEATS = 5
+SHORT_S = {"simple": 10.0, "flying": 20.0}
+
+
+def step_cost_us(name: str, duration_s: float) -> float:
+    """Median microseconds per closed-loop step over REPEATS runs of ``duration_s``."""
+    scenario, _ = load_scenario(name, {"duration_s": duration_s})
+    parts = assemble(scenario)
+    run_closed_loop(parts.plant, parts.controller, parts.command, 1.0)      # warm-up (compiles)
+    costs = []
+    for _ in range(REPEATS):
+        result = run_closed_loop(parts.plant, parts.controller, parts.command, duration_s)
+        costs.append(result.wall_time_s / len(result.data) * 1e6)
+    return statistics.median(costs)
+
+
+def full_run_s(name: str) -> float:
+    scenario, _ = load_scenario(name)
+    parts = assemble(scenario)
+    t0 = time.perf_counter()
+    run_closed_loop(parts.plant, parts.controller, parts.command, scenario.duration_s)
+    return time.perf_counter() - t0
+
+
+def bare_fdm_us(dt_s: float, steps: int = 4000) -> float:
+    from bench.plants.flying_wing import FlyingWingPlant
+    plant = FlyingWingPlant(dt_s, 300.0, 5000.0)
+    costs = []
+    for _ in range(REPEATS):
+        t0 = time.perf_counter()
+        for _ in range(steps):
+            plant.fdm.run()
+        costs.append((time.perf_counter() - t0) / steps * 1e6)
+    return statistics.median(costs)
+
+
+def main() -> None:
+    print(f"closed-loop step cost, median of {REPEATS} runs (us/step), and one full run (s)")
+    for name in SIMPLE:
+        us = step_cost_us(name, SHORT_S["simple"])
+        print(f"  {name:28s} {us:8.2f} us/step   full run {full_run_s(name):6.2f} s")
+    dt_s = load_scenario(FLIGHT[0])[0].dt_s
+    bare = bare_fdm_us(dt_s)
+    print(f"  bare fdm.run() of the flying wing at dt = {dt_s:g} s: {bare:.2f} us/step")
+    for name in FLIGHT:
+        us = step_cost_us(name, SHORT_S["flying"])
+        print(f"  {name:28s} {us:8.2f} us/step   {us / bare:5.2f} x bare   "
+              f"full run {full_run_s(name):6.2f} s")
+
+
+if __name__ == "__main__":
+    main()
