@@ -154,3 +154,13 @@ def test_config_builds_plant_and_forbids_unknown_keys():
         FlyingWingPlantConfig(type="flying_wing", speed_fps=300.0, altitude_ft=ALT_FT, speed=1)
     with pytest.raises(ValueError):
         FlyingWingPlantConfig(type="flying_wing", speed_fps=-1.0, altitude_ft=ALT_FT)
+
+
+def test_trims_at_sea_level_altitude_without_touching_the_ground():
+    """h = 0 ft means sea-level air, not an aircraft resting on its gear."""
+    from bench.plants.flying_wing import FlyingWingPlant
+    p = FlyingWingPlant(1.0 / 400.0, 400.0, 0.0)
+    assert abs(p.trim_residuals["wdot_ft_s2"]) < 0.01
+    for _ in range(400):
+        p.step(np.zeros(1))
+    assert p.departure() is None and abs(p.info()["alpha_trim_deg"]) < 10.0

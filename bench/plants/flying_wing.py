@@ -131,6 +131,10 @@ class _Props:
             raise RuntimeError(f"the {MODEL_NAME} model lacks properties the bench uses: {missing}")
 
 
+#: Terrain elevation set for every trim, ft: far below the lowest altitude flown.
+TERRAIN_ELEVATION_FT = -5000.0
+
+
 def trim_level(fdm: jsbsim.FGFDMExec, props: _Props, speed_fps: float, altitude_ft: float) -> None:
     """Trim ``fdm`` in wings-level, level flight; raise :class:`TrimError` naming what failed."""
     where = f"V = {speed_fps:g} ft/s, h = {altitude_ft:g} ft"
@@ -142,7 +146,10 @@ def trim_level(fdm: jsbsim.FGFDMExec, props: _Props, speed_fps: float, altitude_
     for name, value in (("ic/lat-geod-deg", 0.0), ("ic/long-gc-deg", 0.0), ("ic/psi-true-deg", 90.0),
                         ("ic/phi-deg", 0.0), ("ic/beta-deg", 0.0), ("ic/h-sl-ft", altitude_ft),
                         ("ic/vt-fps", speed_fps), ("ic/gamma-deg", 0.0), ("ic/p-rad_sec", 0.0),
-                        ("ic/q-rad_sec", 0.0), ("ic/r-rad_sec", 0.0)):
+                        ("ic/q-rad_sec", 0.0), ("ic/r-rad_sec", 0.0),
+                        # Terrain well below the flight: "h = 0 ft" is flight at sea-level
+                        # air density, not an aircraft sitting on its gear.
+                        ("ic/terrain-elevation-ft", TERRAIN_ELEVATION_FT)):
         fdm[name] = value
     fdm["propulsion/set-running"] = -1
     fdm.run_ic()
