@@ -81,9 +81,7 @@ def build_simple_controller(cfg: SimpleControllerConfig, nn_cfg: NNConfig, plant
 def design_derivatives(speed_fps: float, altitude_ft: float) -> ShortPeriodDerivatives:
     """Eq. (41) derivatives from linearising the JSBSim flying wing at a trim point (cached)."""
     from bench.linearize import linearize_short_period
-    m = linearize_short_period(speed_fps, altitude_ft)
-    return ShortPeriodDerivatives(m.z_alpha_over_u0_per_s, m.m_alpha_per_s2, m.m_q_per_s,
-                                  m.z_delta_over_u0_per_s, m.m_delta_per_s2)
+    return linearize_short_period(speed_fps, altitude_ft).derivatives
 
 
 def build_alpha_autopilot(cfg: AlphaAutopilotConfig, nn_cfg: NNConfig, plant,

@@ -24,9 +24,7 @@ from controllers.closed_loop import contraction_measure, control_power_ratio
 
 def short_period_plant(d: ShortPeriodDerivatives) -> control.StateSpace:
     """Eq. (41): elevon position (rad) -> [alpha, q] (rad, rad/s)."""
-    A = np.array([[d.z_alpha_over_u0_per_s, 1.0], [d.m_alpha_per_s2, d.m_q_per_s]])
-    B = np.array([[d.z_delta_over_u0_per_s], [d.m_delta_per_s2]])
-    return control.ss(A, B, np.eye(2), np.zeros((2, 1)))
+    return control.ss(d.A, d.B, np.eye(2), np.zeros((2, 1)))
 
 
 def actuator_model(wn_rad_s: float, zeta: float) -> control.StateSpace:

@@ -41,6 +41,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from bench.plants.flying_wing import FlyingWingPlant
+from controllers.alpha_autopilot import ShortPeriodDerivatives
 
 #: Perturbation sizes of the central differences.
 STEP_V_FPS = 0.5
@@ -75,43 +76,21 @@ class ShortPeriodModel:
     A_long: np.ndarray = field(default=None, repr=False, compare=False)
     B_long: np.ndarray = field(default=None, repr=False, compare=False)
 
-    # --------------------------------------------------------------- Eq. (41)
+    # --------------------------------------------------------------- Eqs. (41)-(44)
     @property
-    def A(self) -> np.ndarray:
-        """2x2 state matrix of Eq. (41), states [alpha (rad), q (rad/s)]."""
-        return np.array([[self.z_alpha_over_u0_per_s, 1.0], [self.m_alpha_per_s2, self.m_q_per_s]])
+    def derivatives(self) -> ShortPeriodDerivatives:
+        """The five Eq. (41) derivatives, with the transfer-function constants of Eqs. (42)-(44)."""
+        return ShortPeriodDerivatives(self.z_alpha_over_u0_per_s, self.m_alpha_per_s2, self.m_q_per_s,
+                                      self.z_delta_over_u0_per_s, self.m_delta_per_s2)
 
-    @property
-    def B(self) -> np.ndarray:
-        """2x1 input matrix of Eq. (41), input elevon position (rad)."""
-        return np.array([[self.z_delta_over_u0_per_s], [self.m_delta_per_s2]])
-
-    # --------------------------------------------------------------- Eqs. (42)-(44)
-    @property
-    def k_alpha(self) -> float:
-        """Gain of G_alpha,delta (Eq. 42): Z_delta/U0, 1/s."""
-        return self.z_delta_over_u0_per_s
-
-    @property
-    def a_alpha(self) -> float:
-        """Zero of G_alpha,delta (Eq. 42): M_delta U0/Z_delta - M_q, 1/s."""
-        return self.m_delta_per_s2 / self.z_delta_over_u0_per_s - self.m_q_per_s
-
-    @property
-    def k_q(self) -> float:
-        """Gain of G_q,delta (Eq. 43): M_delta, 1/s^2."""
-        return self.m_delta_per_s2
-
-    @property
-    def a_q(self) -> float:
-        """Zero of G_q,delta (Eq. 43): (M_alpha Z_delta - M_delta Z_alpha)/(U0 M_delta), 1/s."""
-        return (self.m_alpha_per_s2 * self.z_delta_over_u0_per_s
-                - self.m_delta_per_s2 * self.z_alpha_over_u0_per_s) / self.m_delta_per_s2
-
-    @property
-    def g_alpha_q_gain(self) -> float:
-        """Numerator k_alpha a_alpha / k_q of G_alpha,q (Eq. 44), 1/s."""
-        return self.k_alpha * self.a_alpha / self.k_q
+    A = property(lambda self: self.derivatives.A, doc="2x2 state matrix of Eq. (41), [alpha, q].")
+    B = property(lambda self: self.derivatives.B, doc="2x1 input matrix of Eq. (41), elevon (rad).")
+    k_alpha = property(lambda self: self.derivatives.k_alpha, doc="Eq. (42) gain, 1/s.")
+    a_alpha = property(lambda self: self.derivatives.a_alpha, doc="Eq. (42) zero, 1/s.")
+    k_q = property(lambda self: self.derivatives.k_q, doc="Eq. (43) gain, 1/s^2.")
+    a_q = property(lambda self: self.derivatives.a_q, doc="Eq. (43) zero, 1/s.")
+    g_alpha_q_gain = property(lambda self: self.derivatives.k_alpha_a_alpha / self.derivatives.k_q,
+                              doc="k_alpha a_alpha / k_q of G_alpha,q (Eq. 44), 1/s.")
 
     @property
     def characteristic(self) -> tuple[float, float]:

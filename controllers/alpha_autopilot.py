@@ -55,6 +55,26 @@ class ShortPeriodDerivatives:
     m_delta_per_s2: float
 
     @property
+    def A(self) -> np.ndarray:
+        """2x2 state matrix of Eq. (41), states [alpha (rad), q (rad/s)]."""
+        return np.array([[self.z_alpha_over_u0_per_s, 1.0], [self.m_alpha_per_s2, self.m_q_per_s]])
+
+    @property
+    def B(self) -> np.ndarray:
+        """2x1 input matrix of Eq. (41), input elevon position (rad)."""
+        return np.array([[self.z_delta_over_u0_per_s], [self.m_delta_per_s2]])
+
+    @property
+    def k_alpha(self) -> float:
+        """Eq. (42): gain of ``G_alpha,delta``, ``Z_d/U0``, 1/s."""
+        return self.z_delta_over_u0_per_s
+
+    @property
+    def a_alpha(self) -> float:
+        """Eq. (42): zero of ``G_alpha,delta``, ``M_d U0/Z_d - M_q``, 1/s."""
+        return self.m_delta_per_s2 / self.z_delta_over_u0_per_s - self.m_q_per_s
+
+    @property
     def k_q(self) -> float:
         """Eq. (43): high-frequency gain of ``G_q,delta``, 1/s^2."""
         return self.m_delta_per_s2
