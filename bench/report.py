@@ -338,6 +338,10 @@ def render_report(paper: Mapping, rep: Reproduction, overrides: Sequence[str]) -
         L.append(f"| `{c.claim['id']}` | {_md_escape(c.claim['statement'])} | {_md_escape(c.measured)} "
                  f"| **{c.verdict}** |")
     L.append("")
+    if paper.get("notes"):
+        L.append("Read the verdicts with these choices in mind:\n")
+        L.extend(f"- {note}" for note in paper["notes"])
+        L.append("")
 
     L.append("## Cases\n")
     L.append("| case | scenario | status | departed | wall time [s] |")

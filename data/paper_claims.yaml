@@ -15,6 +15,17 @@ cases:
   - {name: flying_wing_600_baseline, scenario: flying_wing_600_baseline, group: flight}
   - {name: flying_wing_600_augmented, scenario: flying_wing_600_augmented, group: flight}
 
+# Shown under the claims table: where the shipped cases depart from the paper's stated
+# choices, and where the evidence behind them is.
+notes:
+  - "The flight cases use the paper's Table 2 except gamma1 = gamma2 = 10 (paper 100) and K_z = 0
+    (paper 1): Table 2 taken literally departs within 5 s at 300 ft/s and 2 s at 600 ft/s on our
+    aircraft (scenarios `flying_wing_*_augmented_table2`)."
+  - "The aircraft, actuator (50 rad/s, 80 deg/s), alpha-loop design (omega_n = 3 rad/s,
+    zeta = 0.7) and doublets are ours; the paper does not publish them."
+  - "Where each half of the flight claim holds, and why: `data/flight_investigation.md`
+    (sweeps of the NN gains, the design choices and the flight envelope)."
+
 # Each baseline/augmented pair is compared (table + overlay figures in compare_<name>/).
 # paper_figures: overlay name -> the paper figure it stands for (put in its title).
 comparisons:
