@@ -224,11 +224,13 @@ class FlyingWingPlant(Plant):
         self.fdm = load_fdm(self.dt_s)
         self.props = _Props(self.fdm)
         self._x = np.zeros(2)
-        self._nodes_out = [self.props.alpha_rad, self.props.q_rad_s, self.props.theta_rad,
-                           self.props.V_fps, self.props.h_ft, self.props.mach, self.props.qbar_psf,
-                           self.props.elevon_cmd_rad, self.props.elevon_pos_rad,
-                           self.props.elevon_rate_rad_s, self.props.throttle_pos_norm]
-        self._scale_out = np.array([math.degrees(1)] * 3 + [1.0] * 4 + [math.degrees(1)] * 3 + [1.0])
+        nodes = (self.props.alpha_rad, self.props.q_rad_s, self.props.theta_rad, self.props.V_fps,
+                 self.props.h_ft, self.props.mach, self.props.qbar_psf, self.props.elevon_cmd_rad,
+                 self.props.elevon_pos_rad, self.props.elevon_rate_rad_s, self.props.throttle_pos_norm)
+        scales = [math.degrees(1)] * 3 + [1.0] * 4 + [math.degrees(1)] * 3 + [1.0]
+        # (index, bound getter, Python-float scale): no numpy indexing on the per-step path.
+        self._channel_getters = tuple((i, n.get_double_value, float(k))
+                                      for i, (n, k) in enumerate(zip(nodes, scales)))
         self.reset()
 
     # ------------------------------------------------------------------ trim / reset
@@ -276,8 +278,8 @@ class FlyingWingPlant(Plant):
         return float(self._x[0])
 
     def write_channels(self, out: np.ndarray, u: np.ndarray) -> None:
-        for i, node in enumerate(self._nodes_out):
-            out[i] = node.get_double_value() * self._scale_out[i]
+        for i, get, scale in self._channel_getters:
+            out[i] = get() * scale
 
     def departure(self) -> str | None:
         p, env = self.props, self.envelope
