@@ -23,7 +23,7 @@ from typing import Iterable, Sequence
 import numpy as np
 import pandas as pd
 
-from bench.log import _atomic_write_bytes, load_log
+from bench.log import atomic_write_text, load_log
 from bench.metrics import run_metrics
 
 #: the table's columns, in order, with a short heading and the unit (``y`` = the log's output units)
@@ -249,6 +249,6 @@ def write_table(table: pd.DataFrame, out_dir: str | Path, note: str = "") -> tup
     csv_path, md_path = out / "metrics.csv", out / "metrics.md"
     csv_text = table.to_csv(index=False, float_format="%.9g")
     md_text = format_markdown(table) + (f"\n{note}\n" if note else "")
-    _atomic_write_bytes(csv_path, lambda tmp: Path(tmp).write_text(csv_text))
-    _atomic_write_bytes(md_path, lambda tmp: Path(tmp).write_text(md_text))
+    atomic_write_text(csv_path, csv_text)
+    atomic_write_text(md_path, md_text)
     return csv_path, md_path

@@ -23,7 +23,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from bench.compare import RunLog  # noqa: E402
-from bench.log import _atomic_write_bytes  # noqa: E402
+from bench.log import atomic_write  # noqa: E402
 
 #: at most this many points per drawn line (x2 for the min/max envelope)
 MAX_PLOT_POINTS = 3000
@@ -203,7 +203,7 @@ def write_overlay_figures(runs: Sequence[RunLog], out_dir: str | Path,
             continue
         fig.tight_layout()
         path = out / f"overlay_{name}.png"
-        _atomic_write_bytes(path, lambda tmp: fig.savefig(tmp, dpi=110, format="png"))
+        atomic_write(path, lambda tmp: fig.savefig(tmp, dpi=110, format="png"))
         plt.close(fig)
         written.append(path)
     return written

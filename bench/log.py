@@ -60,7 +60,10 @@ def git_revision() -> str:
         return "unknown"
 
 
-def _atomic_write_bytes(path: Path, write) -> None:
+def atomic_write(path: Path, write) -> None:
+    """Create ``path`` whole or not at all: ``write(tmp)`` fills a temporary file in the
+    same directory, which is then moved into place with ``os.replace``."""
+    path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
     os.close(fd)
@@ -72,10 +75,14 @@ def _atomic_write_bytes(path: Path, write) -> None:
         raise
 
 
+def atomic_write_text(path: Path, text: str) -> None:
+    """Write ``text`` to ``path`` atomically (see :func:`atomic_write`)."""
+    atomic_write(path, lambda tmp: Path(tmp).write_text(text))
+
+
 def write_json(path: Path, obj) -> None:
     """Write ``obj`` as indented JSON, atomically."""
-    text = json.dumps(obj, indent=2, sort_keys=False, default=_json_default) + "\n"
-    _atomic_write_bytes(Path(path), lambda tmp: Path(tmp).write_text(text))
+    atomic_write_text(path, json.dumps(obj, indent=2, sort_keys=False, default=_json_default) + "\n")
 
 
 def _json_default(o):
@@ -98,7 +105,7 @@ def write_log(out_dir: Path, frame: pd.DataFrame, meta: dict) -> Path:
     existing = table.schema.metadata or {}
     table = table.replace_schema_metadata({**existing, _META_KEY: json.dumps(meta, default=_json_default)})
     path = Path(out_dir) / LOG_FILE
-    _atomic_write_bytes(path, lambda tmp: pq.write_table(table, tmp, compression="zstd"))
+    atomic_write(path, lambda tmp: pq.write_table(table, tmp, compression="zstd"))
     return path
 
 

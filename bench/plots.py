@@ -17,7 +17,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import pandas as pd  # noqa: E402
 
-from bench.log import _atomic_write_bytes  # noqa: E402
+from bench.log import atomic_write  # noqa: E402
 
 COLORS = {"command": "0.35", "model": "#1f77b4", "plant": "#d62728", "nominal": "#2ca02c",
           "adaptive": "#9467bd", "robust": "#ff7f0e", "applied": "#d62728"}
@@ -190,7 +190,7 @@ def write_run_figures(frame: pd.DataFrame, out_dir: Path) -> list[Path]:
         fig = draw(frame)
         fig.tight_layout()
         path = Path(out_dir) / f"{name}.png"
-        _atomic_write_bytes(path, lambda tmp: fig.savefig(tmp, dpi=110, format="png"))
+        atomic_write(path, lambda tmp: fig.savefig(tmp, dpi=110, format="png"))
         plt.close(fig)
         written.append(path)
     return written

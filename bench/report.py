@@ -26,7 +26,7 @@ import yaml
 
 from bench.compare import (RunLog, check_comparable, format_markdown, max_response_difference,
                            metrics_table, units_note, write_table)
-from bench.log import PROJECT_ROOT, _atomic_write_bytes, git_revision
+from bench.log import PROJECT_ROOT, atomic_write_text, git_revision
 from bench.metrics import run_metrics
 from bench.scenario import SCENARIO_DIR, ScenarioError, load_scenario
 
@@ -406,7 +406,7 @@ def _write_html(md_text: str, path: Path) -> Path | None:
             "<style>body{font-family:sans-serif;max-width:1100px;margin:2em auto;padding:0 1em}"
             "table{border-collapse:collapse}td,th{border:1px solid #bbb;padding:3px 6px;font-size:90%}"
             "img{max-width:100%}</style></head><body>\n" + body + "\n</body></html>\n")
-    _atomic_write_bytes(path, lambda tmp: Path(tmp).write_text(html))
+    atomic_write_text(path, html)
     return path
 
 
@@ -473,7 +473,7 @@ def reproduce(out_dir: str | Path = "reproduce", overrides: Sequence[str] = (),
     timings["report"] = 0.0
     timings["total"] = time.perf_counter() - t_start
     text = render_report(paper, rep, overrides)
-    _atomic_write_bytes(rep.report_path, lambda tmp: Path(tmp).write_text(text))
+    atomic_write_text(rep.report_path, text)
     rep.html_path = _write_html(text, out / HTML_FILE)
     timings["report"] = time.perf_counter() - t_rep
     timings["total"] = time.perf_counter() - t_start

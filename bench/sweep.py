@@ -34,7 +34,6 @@ import math
 import multiprocessing
 import os
 import signal
-import tempfile
 import time
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass, field
@@ -46,6 +45,7 @@ import pandas as pd
 import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
+from bench.log import atomic_write, atomic_write_text
 from bench.scenario import SCENARIO_DIR, ScenarioError, apply_overrides, read_mapping, resolve_path, validate
 
 SWEEP_DIR = SCENARIO_DIR / "sweeps"
@@ -417,18 +417,6 @@ def lost_record(spec: CaseSpec, exc: BaseException) -> dict:
 
 
 # ---------------------------------------------------------------------- storage
-def _atomic_write_text(path: Path, text: str) -> None:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "w") as f:
-            f.write(text)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
-
-
 def case_path(out_dir: Path, key: str) -> Path:
     return Path(out_dir) / CASES_DIR / f"{key}.json"
 
@@ -436,7 +424,7 @@ def case_path(out_dir: Path, key: str) -> Path:
 def write_case(out_dir: Path, record: Mapping) -> Path:
     """Write one finished case's record as ``cases/<key>.json``, atomically."""
     path = case_path(out_dir, record["key"])
-    _atomic_write_text(path, json.dumps(record, indent=1, default=str) + "\n")
+    atomic_write_text(path, json.dumps(record, indent=1, default=str) + "\n")
     return path
 
 
@@ -481,11 +469,8 @@ def write_table(out_dir: Path, table: pd.DataFrame) -> tuple[Path, Path]:
     """``results.parquet`` and ``results.csv``, each written via a temp file + ``os.replace``."""
     out_dir = Path(out_dir)
     parquet, csv = out_dir / f"{RESULTS_STEM}.parquet", out_dir / f"{RESULTS_STEM}.csv"
-    for path, writer in ((parquet, lambda p: table.to_parquet(p, index=False)),
-                         (csv, lambda p: table.to_csv(p, index=False))):
-        tmp = path.with_name(f".{path.name}.tmp")
-        writer(tmp)
-        os.replace(tmp, path)
+    atomic_write(parquet, lambda tmp: table.to_parquet(tmp, index=False))
+    atomic_write(csv, lambda tmp: table.to_csv(tmp, index=False))
     return parquet, csv
 
 
