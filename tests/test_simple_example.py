@@ -74,3 +74,13 @@ def test_runs_are_deterministic():
     a = run_scenario("simple_augmented", {"duration_s": 5})
     b = run_scenario("simple_augmented", {"duration_s": 5})
     np.testing.assert_array_equal(a.result.data, b.result.data)
+
+
+def test_boundary_layer_on_the_sign_term_removes_the_chatter(augmented):
+    """The exact zeta/|zeta| of Eq. (31), sampled at 1 kHz, switches u every step; a
+    boundary layer eps = 1e-3 keeps the tracking within the paper's bound with a smooth u."""
+    smooth = run_scenario("simple_augmented", {"nn.zeta_epsilon": 1e-3, "duration_s": 30})
+    m = smooth.summary["metrics"]
+    assert augmented.summary["metrics"]["peak_u_rate_per_s"] > 1e3
+    assert m["peak_u_rate_per_s"] < 100.0
+    assert m["peak_tracking_error_pct"] < 2.5
