@@ -202,21 +202,27 @@ def resolve_path(name: str | Path) -> Path:
     raise ScenarioError(f"{name}: no such scenario file (nor a shipped scenario of that name in {SCENARIO_DIR})")
 
 
+def load_yaml_mapping(path: Path, error: type[ScenarioError] = ScenarioError) -> dict:
+    """The top-level mapping of a YAML file (empty file: ``{}``); ``error`` names the file."""
+    try:
+        data = yaml.safe_load(Path(path).read_text())
+    except yaml.YAMLError as exc:
+        raise error(f"{path}: not valid YAML: {exc}") from None
+    except OSError as exc:
+        raise error(f"{path}: cannot be read: {exc.strerror}") from None
+    if data is None:
+        return {}
+    if not isinstance(data, dict):
+        raise error(f"{path}: expected a mapping of keys at the top level, got {type(data).__name__}")
+    return data
+
+
 def read_mapping(path: Path, _seen: tuple[Path, ...] = ()) -> dict:
     """The raw mapping of a scenario file with its ``extends`` chain merged."""
     path = path.resolve()
     if path in _seen:
         raise ScenarioError(f"{path}: 'extends' forms a cycle")
-    try:
-        data = yaml.safe_load(path.read_text())
-    except yaml.YAMLError as exc:
-        raise ScenarioError(f"{path}: not valid YAML: {exc}") from None
-    except OSError as exc:
-        raise ScenarioError(f"{path}: cannot be read: {exc.strerror}") from None
-    if data is None:
-        data = {}
-    if not isinstance(data, dict):
-        raise ScenarioError(f"{path}: expected a mapping of keys at the top level, got {type(data).__name__}")
+    data = load_yaml_mapping(path)
     parent = data.pop("extends", None)
     if parent is not None:
         if not isinstance(parent, str):
@@ -256,17 +262,15 @@ def apply_overrides(data: dict, overrides: Sequence[str] | Mapping[str, Any], so
     return out
 
 
-def _format_validation(exc: ValidationError, source: str) -> str:
+def format_validation(exc: ValidationError, source: str) -> str:
+    """One line per problem: ``<source>: key '<dotted.key>': <what was expected> (got ...)``."""
     lines = []
     for err in exc.errors():
         loc = ".".join(str(p) for p in err["loc"] if not (isinstance(p, str) and p in _UNION_TAGS))
-        msg = err["msg"]
-        if err["type"] == "extra_forbidden":
-            msg = "unknown key"
-        elif err["type"] == "missing":
-            msg = "required key is missing"
+        msg = {"extra_forbidden": "unknown key", "missing": "required key is missing"}.get(
+            err["type"], err["msg"])
         got = "" if err["type"] in ("missing", "extra_forbidden") else f" (got {err.get('input')!r})"
-        lines.append(f"{source}: key '{loc}': {msg}{got}")
+        lines.append(f"{source}: key '{loc or '(top level)'}': {msg}{got}")
     return "\n".join(lines)
 
 
@@ -289,7 +293,7 @@ def validate(data: Mapping, source: str) -> Scenario:
     try:
         return Scenario.model_validate(data)
     except ValidationError as exc:
-        raise ScenarioError(_format_validation(exc, source)) from None
+        raise ScenarioError(format_validation(exc, source)) from None
 
 
 def load_scenario(name: str | Path, overrides: Sequence[str] | Mapping[str, Any] = ()) -> tuple[Scenario, dict]:

@@ -42,11 +42,11 @@ from typing import Any, Callable, Iterable, Iterator, Mapping
 
 import numpy as np
 import pandas as pd
-import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
 from bench.log import atomic_write, atomic_write_text
-from bench.scenario import SCENARIO_DIR, ScenarioError, apply_overrides, read_mapping, resolve_path, validate
+from bench.scenario import (SCENARIO_DIR, ScenarioError, apply_overrides, format_validation,
+                            load_yaml_mapping, read_mapping, resolve_path, validate)
 
 SWEEP_DIR = SCENARIO_DIR / "sweeps"
 CASES_DIR = "cases"
@@ -231,16 +231,6 @@ def expand_cases(sweep: SweepFile, scenario_paths: Mapping[str, Path],
 
 
 # ------------------------------------------------------------------------ loading
-def _format_validation(exc: ValidationError, source: str) -> str:
-    lines = []
-    for err in exc.errors():
-        loc = ".".join(str(p) for p in err["loc"])
-        msg = {"extra_forbidden": "unknown key", "missing": "required key is missing"}.get(err["type"], err["msg"])
-        got = "" if err["type"] in ("missing", "extra_forbidden") else f" (got {err.get('input')!r})"
-        lines.append(f"{source}: key '{loc or '(top level)'}': {msg}{got}")
-    return "\n".join(lines)
-
-
 def resolve_sweep_path(name: str | Path) -> Path:
     """A sweep file as given, or a shipped sweep's name (``simple_gains``)."""
     p = Path(name)
@@ -324,18 +314,11 @@ def load_sweep(name: str | Path) -> LoadedSweep:
     """
     path = resolve_sweep_path(name)
     source = str(path)
-    try:
-        data = yaml.safe_load(path.read_text())
-    except yaml.YAMLError as exc:
-        raise SweepError(f"{source}: not valid YAML: {exc}") from None
-    except OSError as exc:
-        raise SweepError(f"{source}: cannot be read: {exc.strerror}") from None
-    if not isinstance(data, dict):
-        raise SweepError(f"{source}: expected a mapping of keys at the top level, got {type(data).__name__}")
+    data = load_yaml_mapping(path, SweepError)
     try:
         sweep = SweepFile.model_validate(data)
     except ValidationError as exc:
-        raise SweepError(_format_validation(exc, source)) from None
+        raise SweepError(format_validation(exc, source)) from None
     paths = {variant: _resolve_base(scen, path, f"{source}: key 'base'")
              for variant, scen in sweep.variants.items()}
     check_keys(sweep, paths, source)
