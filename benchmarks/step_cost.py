@@ -6,7 +6,9 @@ For each scenario: the cost of one closed-loop step (controller update + log row
 + plant step + departure check, i.e. the runner's loop body) in microseconds,
 the median over repeated runs, and the wall time of the full-length run.  For
 the flying-wing scenarios it also prints the bare ``fdm.run()`` cost of the same
-model and the ratio closed-loop step / bare step.
+model (a hot loop of nothing else), the ratio closed-loop step / bare step, and
+the time spent in ``plant.step`` and ``controller.update`` inside a real run
+(with the timing wrappers' own ~0.2 us each).
 """
 
 from __future__ import annotations
@@ -41,6 +43,26 @@ def step_cost_us(name: str, duration_s: float) -> float:
     return statistics.median(costs)
 
 
+def in_loop_split_us(name: str, duration_s: float) -> tuple[float, float]:
+    """Microseconds per step spent in ``plant.step`` and in ``controller.update`` inside a
+    real closed-loop run (their caches are colder there than in a bare loop)."""
+    scenario, _ = load_scenario(name, {"duration_s": duration_s})
+    parts = assemble(scenario)
+    spent = {"step": 0.0, "update": 0.0}
+    for obj, attr in ((parts.plant, "step"), (parts.controller, "update")):
+        inner = getattr(obj, attr)
+
+        def timed(*args, _inner=inner, _attr=attr):
+            t0 = time.perf_counter()
+            out = _inner(*args)
+            spent[_attr] += time.perf_counter() - t0
+            return out
+        setattr(obj, attr, timed)
+    result = run_closed_loop(parts.plant, parts.controller, parts.command, duration_s)
+    n = len(result.data)
+    return spent["step"] / n * 1e6, spent["update"] / n * 1e6
+
+
 def full_run_s(name: str) -> float:
     scenario, _ = load_scenario(name)
     parts = assemble(scenario)
@@ -71,8 +93,10 @@ def main() -> None:
     print(f"  bare fdm.run() of the flying wing at dt = {dt_s:g} s: {bare:.2f} us/step")
     for name in FLIGHT:
         us = step_cost_us(name, SHORT_S["flying"])
+        step_us, update_us = in_loop_split_us(name, SHORT_S["flying"])
         print(f"  {name:28s} {us:8.2f} us/step   {us / bare:5.2f} x bare   "
-              f"full run {full_run_s(name):6.2f} s")
+              f"full run {full_run_s(name):6.2f} s   (in the loop: plant.step {step_us:5.1f} us, "
+              f"controller {update_us:5.1f} us)")
 
 
 if __name__ == "__main__":

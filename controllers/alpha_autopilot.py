@@ -179,7 +179,7 @@ class AlphaAutopilot(Controller):
         self._g_alpha, self._g_q, self._g_c = inversion.gains
         self._delta = np.zeros(1)
         self.signals = np.zeros(len(self.signal_names))
-        self._n_outer = outer.signals.size
+        self._outer_signals = self.signals[:outer.signals.size]
 
     @property
     def extra_signal_names(self) -> tuple[str, ...]:
@@ -189,12 +189,12 @@ class AlphaAutopilot(Controller):
         self.outer.reset(x, y_c)
 
     def update(self, x: np.ndarray, y_c: float, y_c_dot: float) -> np.ndarray:
-        q_c = self.outer.update(x, y_c, y_c_dot)[0]
-        delta = self._g_alpha * x[0] + self._g_q * x[1] + self._g_c * q_c
+        q_c = self.outer.update(x, y_c, y_c_dot).item()
+        alpha, q = x.tolist()                  # Python floats: cheaper than numpy scalars here
+        delta = self._g_alpha * alpha + self._g_q * q + self._g_c * q_c
         self._delta[0] = delta
-        sig = self.signals
-        sig[:self._n_outer] = self.outer.signals
-        sig[self._n_outer] = delta
+        self._outer_signals[:] = self.outer.signals
+        self.signals[-1] = delta
         return self._delta
 
     def info(self) -> dict:

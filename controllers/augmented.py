@@ -70,21 +70,23 @@ def nn_input(z, y_c, y_c_dot, u_ad_prev, z_norm, scale, xbar):
 def controller_step(x, y_c, y_c_dot,
                     C1, C2, Cc, Dc, c, v, u0, Ad_c, Bd_c, work_c,
                     Ad_m, Bd_m, C_m, z_m, yc_m, work_m, z, e, u,
-                    has_nn, W1, W2, PB, g, dt, sigma, u_ad, nu_r, zeta, xbar, scale, n_w2,
+                    has_nn, W1, W2, PB, g, dt, w, sigma, u_ad, nu_r, zeta, xbar, scale, n_w2,
                     signals):
     """One step of the (augmented) linear controller, in place; signals in the
     order of :attr:`AugmentedLinearController.signal_names`."""
     nominal_output(x, y_c, C1, C2, Cc, Dc, c, v, u0)                   # Eq. (10)
     assemble_z(c, x, z)                                                # z = [xi, phi, x]
-    e[:] = z_m - z                                                     # Eq. (17)
-    u[:] = u0
     m, n_z = u.size, z.size
+    for i in range(n_z):
+        e[i] = z_m[i] - z[i]                                           # Eq. (17)
+    u[:] = u0
     z_norm = 0.0
     if has_nn:
         z_norm = frobenius_norm(W1, W2)                                # Eq. (32)
         nn_input(z, y_c, y_c_dot, u_ad, z_norm, scale, xbar)           # Assumption 4, u_ad[k-1]
-        nn_step(W1, W2, PB, e, xbar, g, dt, sigma, u_ad, nu_r, zeta)   # Eqs. (29)-(34)
-        u -= u_ad - nu_r                                               # Eq. (19)
+        nn_step(W1, W2, PB, e, xbar, g, dt, w, sigma, u_ad, nu_r, zeta)   # Eqs. (29)-(34)
+        for k in range(m):
+            u[k] -= u_ad[k] - nu_r[k]                                  # Eq. (19)
     y_m = 0.0
     for j in range(n_z):
         y_m += C_m[j] * z_m[j]                                         # Eq. (16)
@@ -104,6 +106,44 @@ def controller_step(x, y_c, y_c_dot,
     propagate(Ad_c, Bd_c, c, v, work_c)                                # compensators to k+1
     yc_m[:] = y_c
     propagate(Ad_m, Bd_m, z_m, yc_m, work_m)                           # Eq. (15) to k+1
+
+
+@numba.njit(cache=True)
+def _matrix(f, ib, k):
+    o, r, c = ib[3 * k], ib[3 * k + 1], ib[3 * k + 2]
+    return f[o:o + r * c].reshape((r, c))
+
+
+@numba.njit(cache=True)
+def _vector(f, ib, k):
+    o = ib[3 * k]
+    return f[o:o + ib[3 * k + 1]]
+
+
+@numba.njit(cache=True)
+def packed_controller_step(x, y_c, y_c_dot, f, ib, has_nn, dt, n_w2):
+    """:func:`controller_step` on the workspace packed by
+    :meth:`AugmentedLinearController._pack_workspace` (slots in its order)."""
+    M = 11              # number of matrix slots; vector slot j is slot M + j
+    controller_step(x, y_c, y_c_dot,
+                    _matrix(f, ib, 0), _matrix(f, ib, 1), _matrix(f, ib, 2), _matrix(f, ib, 3),
+                    _vector(f, ib, M + 0), _vector(f, ib, M + 1), _vector(f, ib, M + 2),
+                    _matrix(f, ib, 4), _matrix(f, ib, 5), _vector(f, ib, M + 3),
+                    _matrix(f, ib, 6), _matrix(f, ib, 7), _vector(f, ib, M + 4),
+                    _vector(f, ib, M + 5), _vector(f, ib, M + 6), _vector(f, ib, M + 7),
+                    _vector(f, ib, M + 8), _vector(f, ib, M + 9), _vector(f, ib, M + 10),
+                    has_nn, _matrix(f, ib, 8), _matrix(f, ib, 9), _matrix(f, ib, 10),
+                    _vector(f, ib, M + 11), dt, _vector(f, ib, M + 12), _vector(f, ib, M + 13),
+                    _vector(f, ib, M + 14), _vector(f, ib, M + 15), _vector(f, ib, M + 16),
+                    _vector(f, ib, M + 17), _vector(f, ib, M + 18), n_w2, _vector(f, ib, M + 19))
+
+
+class _AbsentNN:
+    """Placeholder arrays for the slots of a baseline (no NN): the step never reads them."""
+
+    def __init__(self):
+        self.W1 = self.W2 = self.PB = np.zeros((1, 1))
+        self._g = self.w = self.sigma = self.u_ad = self.nu_r = self.zeta = np.zeros(1)
 
 
 def nn_input_size(n_z: int, n_controls: int) -> int:
@@ -156,22 +196,46 @@ class AugmentedLinearController(Controller):
                 raise ValueError(f"NN has {nn.n_inputs} inputs; Assumption 4 needs {nn_input_size(n_z, m)}")
             self.xbar = np.zeros(nn.n_inputs)
             self._scale = self._input_scale_vector(scaling, n_z, m)
-        self._args = self._kernel_args()
-
-    def _kernel_args(self) -> tuple:
-        """The arrays :func:`controller_step` works on, in its argument order."""
-        nom, resp, nn = self.nominal, self.response, self.nn
-        if nn is None:  # the compiled step still wants arrays of the right kinds
-            none1, none2 = np.zeros(1), np.zeros((1, 1))
-            nn_args = (False, none2, none2, none2, none1, 0.0, none1, none1, none1, none1,
-                       none1, none1, 0)
         else:
-            nn_args = (True, nn.W1, nn.W2, nn.PB, nn._g, nn.dt_s, nn.sigma, nn.u_ad, nn.nu_r,
-                       nn.zeta, self.xbar, self._scale, min(N_LOGGED_W2, nn.W2.size))
-        return (nom.C1, nom.C2, nom.Cc, nom.Dc, nom.c, nom.v, nom.u0, nom.Ad, nom.Bd,
-                np.zeros(nom.n_states), resp.Ad, resp.Bd, resp.C[0].copy(), resp.z_m,
-                np.zeros(resp.Bd.shape[1]), np.zeros(resp.z_m.size), self.z, self.e, self.u,
-                *nn_args, self.signals)
+            self.xbar, self._scale = np.zeros(1), np.zeros(1)
+        self._pack_workspace()
+
+    # Arrays of the compiled step, in slot order: (owner, attribute) pairs.  They are moved
+    # into one buffer so that a step passes 2 arrays to numba instead of 33 (~4 us saved);
+    # the owners keep working on the same memory through views.
+    _MATRIX_SLOTS = (("nominal", "C1"), ("nominal", "C2"), ("nominal", "Cc"), ("nominal", "Dc"),
+                     ("nominal", "Ad"), ("nominal", "Bd"), ("response", "Ad"), ("response", "Bd"),
+                     ("nn", "W1"), ("nn", "W2"), ("nn", "PB"))
+    _VECTOR_SLOTS = (("nominal", "c"), ("nominal", "v"), ("nominal", "u0"), ("self", "_work_c"),
+                     ("self", "_C_m"), ("response", "z_m"), ("self", "_yc_m"), ("self", "_work_m"),
+                     ("self", "z"), ("self", "e"), ("self", "u"), ("nn", "_g"), ("nn", "w"),
+                     ("nn", "sigma"),
+                     ("nn", "u_ad"), ("nn", "nu_r"), ("nn", "zeta"), ("self", "xbar"),
+                     ("self", "_scale"), ("self", "signals"))
+
+    def _pack_workspace(self) -> None:
+        nom, resp = self.nominal, self.response
+        self._work_c = np.zeros(nom.n_states)
+        self._C_m = resp.C[0].copy()
+        self._yc_m = np.zeros(resp.Bd.shape[1])
+        self._work_m = np.zeros(resp.z_m.size)
+        owners = {"self": self, "nominal": nom, "response": resp,
+                  "nn": self.nn if self.nn is not None else _AbsentNN()}
+        slots = self._MATRIX_SLOTS + self._VECTOR_SLOTS
+        arrays = [np.asarray(getattr(owners[o], name), dtype=float) for o, name in slots]
+        self._f = np.zeros(sum(a.size for a in arrays))
+        self._ib = np.zeros(3 * len(arrays), dtype=np.int64)
+        offset = 0
+        for k, ((owner, name), a) in enumerate(zip(slots, arrays)):
+            shape = a.shape if a.ndim == 2 else (a.size, 1)
+            self._ib[3 * k:3 * k + 3] = (offset, shape[0], shape[1])
+            view = self._f[offset:offset + a.size].reshape(a.shape)
+            view[...] = a
+            setattr(owners[owner], name, view)
+            offset += a.size
+        nn = self.nn
+        self._flags = (nn is not None, nn.dt_s if nn is not None else 0.0,
+                       min(N_LOGGED_W2, nn.W2.size) if nn is not None else 0)
 
     @staticmethod
     def _input_scale_vector(s: NNInputScaling, n_z: int, m: int) -> np.ndarray:
@@ -195,7 +259,7 @@ class AugmentedLinearController(Controller):
             self.nn.reset()
 
     def update(self, x: np.ndarray, y_c: float, y_c_dot: float) -> np.ndarray:
-        controller_step(x, y_c, y_c_dot, *self._args)
+        packed_controller_step(x, y_c, y_c_dot, self._f, self._ib, *self._flags)
         return self.u
 
     def info(self) -> dict:

@@ -76,38 +76,78 @@ _G1, _G2, _L1, _L2, _KZ, _KV, _ZBAR, _A, _EPS, _LEARN, _ROBUST = range(11)
 @numba.njit(cache=True)
 def frobenius_norm(W1, W2):
     """``||Z||_F`` of Eq. (32)."""
-    return np.sqrt(np.sum(W1 * W1) + np.sum(W2 * W2))
+    acc = 0.0
+    for v in W1.flat:
+        acc += v * v
+    for v in W2.flat:
+        acc += v * v
+    return np.sqrt(acc)
 
 
 @numba.njit(cache=True)
-def hidden_layer(W1, xbar, a, sigma):
-    """Eq. (30): fill ``sigma[1:] = sigma0(W1' xbar)`` (``sigma[0]`` is the bias ``b_w``); return ``W1' xbar``."""
-    w = xbar @ W1
-    sigma[1:] = 1.0 / (1.0 + np.exp(-a * w))
-    return w
+def hidden_layer(W1, xbar, a, w, sigma):
+    """Eq. (30), in place: ``w = W1' xbar`` and ``sigma = [b_w, sigma0(w)]`` (``sigma[0]`` kept)."""
+    n_in, n_h = W1.shape
+    for j in range(n_h):
+        acc = 0.0
+        for i in range(n_in):
+            acc += W1[i, j] * xbar[i]
+        w[j] = acc
+        sigma[j + 1] = 1.0 / (1.0 + np.exp(-a * acc))
 
 
 @numba.njit(cache=True)
-def update_law(W1, W2, xbar, w, sigma, zeta, zeta_norm, g):
-    """Eq. (34): ``(W1_dot, W2_dot)`` given ``w = W1' xbar`` and ``sigma = [b_w, sigma0(w)]``."""
-    s = sigma[1:]
-    ds = g[_A] * s * (1.0 - s)               # diagonal of sigma' (its bias row is zero)
-    r = (W2[1:] @ zeta) * ds                 # (zeta W2' sigma')', shape (N_h,)
-    sig_lin = sigma.copy()
-    sig_lin[1:] -= ds * w                    # sigma - sigma' W1' xbar
-    W1_dot = -g[_G1] * (np.outer(xbar, r) + g[_L1] * zeta_norm * W1)
-    W2_dot = -g[_G2] * (np.outer(sig_lin, zeta) + g[_L2] * zeta_norm * W2)
-    return W1_dot, W2_dot
+def euler_update(W1, W2, xbar, w, sigma, zeta, zeta_norm, g, dt):
+    """``W <- W + dt W_dot`` with Eq. (34), in place and allocation-free::
+
+        W1_dot = -G1 [ xbar (zeta W2' sigma') + l1 ||zeta|| W1 ]
+        W2_dot = -G2 [ (sigma - sigma' W1' xbar) zeta + l2 ||zeta|| W2 ]
+
+    ``sigma' = d sigma / dw``: ``diag(a s (1 - s))`` below a zero row for the bias,
+    ``w = W1' xbar`` and ``sigma`` from :func:`hidden_layer` at the current weights.
+    W1 is updated first, from the current W2, so both use the weights of step k.
+    """
+    a = g[_A]
+    n_in, n_h = W1.shape
+    m = W2.shape[1]
+    k1, k2 = dt * g[_G1], dt * g[_G2]
+    e1, e2 = g[_L1] * zeta_norm, g[_L2] * zeta_norm
+    for j in range(n_h):
+        s = sigma[j + 1]
+        ds = a * s * (1.0 - s)                       # sigma'[j+1, j]
+        r = 0.0
+        for k in range(m):
+            r += W2[j + 1, k] * zeta[k]
+        r *= ds                                      # (zeta W2' sigma')_j
+        for i in range(n_in):
+            W1[i, j] -= k1 * (xbar[i] * r + e1 * W1[i, j])
+    for k in range(m):                               # bias row: sigma'[0, :] = 0
+        W2[0, k] -= k2 * (sigma[0] * zeta[k] + e2 * W2[0, k])
+    for j in range(n_h):
+        s = sigma[j + 1]
+        lin = s - a * s * (1.0 - s) * w[j]           # (sigma - sigma' W1' xbar)_{j+1}
+        for k in range(m):
+            W2[j + 1, k] -= k2 * (lin * zeta[k] + e2 * W2[j + 1, k])
 
 
 @numba.njit(cache=True)
-def nn_step(W1, W2, PB, e, xbar, g, dt, sigma, u_ad, nu_r, zeta):
+def nn_step(W1, W2, PB, e, xbar, g, dt, w, sigma, u_ad, nu_r, zeta):
     """One controller step: ``u_ad``, ``nu_r``, ``zeta`` from ``W[k]`` (written in place),
     then ``W[k+1] = W[k] + dt W_dot[k]`` (in place)."""
-    w = hidden_layer(W1, xbar, g[_A], sigma)
-    u_ad[:] = sigma @ W2                                          # Eq. (29)
-    zeta[:] = e @ PB                                              # Eq. (33)
-    zeta_norm = np.sqrt(np.sum(zeta * zeta))
+    hidden_layer(W1, xbar, g[_A], w, sigma)                       # Eq. (30)
+    m = u_ad.size
+    zeta_norm = 0.0
+    for k in range(m):
+        acc = 0.0
+        for j in range(sigma.size):
+            acc += sigma[j] * W2[j, k]
+        u_ad[k] = acc                                             # Eq. (29)
+        acc = 0.0
+        for i in range(e.size):
+            acc += e[i] * PB[i, k]
+        zeta[k] = acc                                             # Eq. (33)
+        zeta_norm += acc * acc
+    zeta_norm = np.sqrt(zeta_norm)
     if g[_ROBUST] != 0.0:                                         # Eq. (31)
         e_norm = np.sqrt(np.sum(e * e))
         if g[_EPS] > 0.0:
@@ -116,14 +156,13 @@ def nn_step(W1, W2, PB, e, xbar, g, dt, sigma, u_ad, nu_r, zeta):
             unit = 1.0 / zeta_norm
         else:
             unit = 0.0                                            # zeta = 0: no direction
-        z_norm = frobenius_norm(W1, W2)                           # Eq. (32)
-        nu_r[:] = (g[_KZ] * (z_norm + g[_ZBAR]) * e_norm * unit + g[_KV]) * zeta
+        gain = g[_KZ] * (frobenius_norm(W1, W2) + g[_ZBAR]) * e_norm * unit + g[_KV]
+        for k in range(m):
+            nu_r[k] = gain * zeta[k]
     else:
         nu_r[:] = 0.0
     if g[_LEARN] != 0.0:                                          # Eq. (34), forward Euler
-        W1_dot, W2_dot = update_law(W1, W2, xbar, w, sigma, zeta, zeta_norm, g)
-        W1 += dt * W1_dot
-        W2 += dt * W2_dot
+        euler_update(W1, W2, xbar, w, sigma, zeta, zeta_norm, g, dt)
 
 
 class NeuralNetAugmentation:
@@ -154,6 +193,7 @@ class NeuralNetAugmentation:
         m = self.W2.shape[1]
         self.sigma = np.empty(n_h + 1)
         self.sigma[0] = hidden_bias
+        self.w = np.zeros(n_h)
         self.u_ad = np.zeros(m)
         self.nu_r = np.zeros(m)
         self.zeta = np.zeros(m)
@@ -182,21 +222,25 @@ class NeuralNetAugmentation:
         xbar : (N_in,) NN input, bias first (Assumption 4)
         """
         nn_step(self.W1, self.W2, self.PB, e, xbar, self._g, self.dt_s,
-                self.sigma, self.u_ad, self.nu_r, self.zeta)
+                self.w, self.sigma, self.u_ad, self.nu_r, self.zeta)
 
 
 def weight_derivatives(W1, W2, xbar, zeta, gains: NNGains, hidden_bias: float = 1.0):
     """Right-hand sides of Eq. (34) for given weights, input and ``zeta`` (analysis, tests).
 
-    Returns ``(W1_dot, W2_dot)``, computed by the same compiled code as the controller step.
+    Returns ``(W1_dot, W2_dot)``, from the same compiled update as the controller step
+    (one Euler step of unit length applied to copies of the weights).
     """
     zeta = np.atleast_1d(np.asarray(zeta, dtype=float))
     W1, W2, xbar = (np.ascontiguousarray(a, dtype=float) for a in (W1, W2, xbar))
+    w = np.empty(W1.shape[1])
     sigma = np.empty(W1.shape[1] + 1)
     sigma[0] = hidden_bias
     g = gains.as_array()
-    w = hidden_layer(W1, xbar, g[_A], sigma)
-    return update_law(W1, W2, xbar, w, sigma, zeta, float(np.linalg.norm(zeta)), g)
+    hidden_layer(W1, xbar, g[_A], w, sigma)
+    W1_next, W2_next = W1.copy(), W2.copy()
+    euler_update(W1_next, W2_next, xbar, w, sigma, zeta, float(np.linalg.norm(zeta)), g, 1.0)
+    return W1_next - W1, W2_next - W2
 
 
 def initial_weights(n_inputs: int, n_hidden: int, n_outputs: int, seed: int,
