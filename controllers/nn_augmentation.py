@@ -63,7 +63,7 @@ class NNGains:
     robust: bool = True
 
     def as_array(self) -> np.ndarray:
-        """Packed for the compiled step, in the order of :data:`_G`."""
+        """Packed for the compiled step, indexed by the ``_G1 ... _ROBUST`` constants below."""
         return np.array([self.gamma1, self.gamma2, self.lambda1, self.lambda2, self.k_z, self.k_v,
                          self.z_bar, self.activation_potential, self.zeta_epsilon,
                          float(self.learning), float(self.robust)])
@@ -149,7 +149,10 @@ def nn_step(W1, W2, PB, e, xbar, g, dt, w, sigma, u_ad, nu_r, zeta):
         zeta_norm += acc * acc
     zeta_norm = np.sqrt(zeta_norm)
     if g[_ROBUST] != 0.0:                                         # Eq. (31)
-        e_norm = np.sqrt(np.sum(e * e))
+        e_norm = 0.0
+        for v in e:
+            e_norm += v * v
+        e_norm = np.sqrt(e_norm)
         if g[_EPS] > 0.0:
             unit = 1.0 / np.sqrt(zeta_norm * zeta_norm + g[_EPS] * g[_EPS])
         elif zeta_norm > 0.0:
