@@ -5,7 +5,6 @@ from __future__ import annotations
 import pytest
 
 from bench.cli import main
-from bench.scenario import SCENARIO_DIR
 from bench.sweep import SWEEP_DIR, SweepError, load_sweep
 
 GOOD = "base: simple_augmented\nset: {duration_s: 2}\ngrid: {nn.k_z: [1, 10]}\n"
@@ -76,15 +75,14 @@ def test_shipped_simple_sweep_loads():
     assert len(loaded.cases()) == 18 and loaded.sweep.map is not None
 
 
-def _flight_bases(name: str) -> list[str]:
-    import yaml
-    base = yaml.safe_load((SWEEP_DIR / f"{name}.yaml").read_text())["base"]
-    return list(base.values()) if isinstance(base, dict) else [base]
+@pytest.mark.parametrize("path", sorted(SWEEP_DIR.glob("*.yaml")), ids=lambda p: p.stem)
+def test_every_shipped_sweep_validates(path):
+    """Every shipped sweep names existing scenarios and keys they have (checked at load)."""
+    loaded = load_sweep(path)
+    n_points = len(loaded.cases()) // len(loaded.sweep.variants)
+    assert n_points >= 2
 
 
-@pytest.mark.parametrize("name, n_cases", [("envelope", 100), ("design_space", 32)])
-def test_shipped_flight_sweeps_validate_once_their_scenarios_exist(name, n_cases):
-    missing = [b for b in _flight_bases(name) if not (SCENARIO_DIR / f"{b}.yaml").is_file()]
-    if missing:
-        pytest.skip(f"{name}.yaml: base scenario(s) {missing} not in scenarios/ yet (flight-example work)")
-    assert len(load_sweep(name).cases()) == n_cases
+def test_envelope_covers_the_issue_grid():
+    loaded = load_sweep("envelope")
+    assert len(loaded.cases()) == 100
