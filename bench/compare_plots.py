@@ -24,6 +24,7 @@ import numpy as np  # noqa: E402
 
 from bench.compare import RunLog  # noqa: E402
 from bench.log import atomic_write  # noqa: E402
+from bench.plots import output_display, stacked_axes  # noqa: E402
 
 #: at most this many points per drawn line (x2 for the min/max envelope)
 MAX_PLOT_POINTS = 3000
@@ -61,9 +62,7 @@ def decimate_envelope(t: np.ndarray, y: np.ndarray, max_points: int = MAX_PLOT_P
 
 
 def _display(runs: Sequence[RunLog]) -> tuple[str, float]:
-    disp = runs[0].metadata.get("output_display") or {}
-    return (disp.get("label", runs[0].metadata.get("output_label", "y")),
-            float(disp.get("scale", 1.0) or 1.0))
+    return output_display(runs[0].metadata)
 
 
 def _title(text: str, runs: Sequence[RunLog], fig_no: int | None) -> str:
@@ -89,10 +88,7 @@ def _mark_departures(runs: Sequence[RunLog], axes, colors: Sequence[str] = _RUN_
 
 
 def _new(n_rows: int, height: float):
-    fig, axes = plt.subplots(n_rows, 1, figsize=(11, 0.9 + height * n_rows), sharex=True, squeeze=False)
-    for ax in axes[:, 0]:
-        ax.grid(True, alpha=0.3)
-    return fig, list(axes[:, 0])
+    return stacked_axes(n_rows, height, width=11.0, pad=0.9)
 
 
 def fig_overlay_response(runs: Sequence[RunLog], fig_no: int | None = None) -> plt.Figure:

@@ -23,10 +23,14 @@ COLORS = {"command": "0.35", "model": "#1f77b4", "plant": "#d62728", "nominal": 
           "adaptive": "#9467bd", "robust": "#ff7f0e", "applied": "#d62728"}
 
 
-def _display(frame: pd.DataFrame) -> tuple[str, float]:
-    meta = frame.attrs.get("metadata", {})
+def output_display(meta: dict) -> tuple[str, float]:
+    """Label and scale (display units per log unit) of ``y`` from a log's metadata."""
     disp = meta.get("output_display") or {}
-    return disp.get("label", meta.get("output_label", "y")), float(disp.get("scale", 1.0))
+    return disp.get("label", meta.get("output_label", "y")), float(disp.get("scale", 1.0) or 1.0)
+
+
+def _display(frame: pd.DataFrame) -> tuple[str, float]:
+    return output_display(frame.attrs.get("metadata", {}))
 
 
 def _title(frame: pd.DataFrame, name: str, text: str) -> str:
@@ -37,11 +41,13 @@ def _title(frame: pd.DataFrame, name: str, text: str) -> str:
     return f"{head}{text}" + (f"\n{scen}" if scen else "")
 
 
-def _new(n_rows: int = 1, height: float = 3.2):
-    fig, axes = plt.subplots(n_rows, 1, figsize=(9, 0.6 + height * n_rows), sharex=True, squeeze=False)
+def stacked_axes(n_rows: int = 1, height: float = 3.2, width: float = 9.0, pad: float = 0.6):
+    """A figure of ``n_rows`` gridded axes sharing the time axis; returns ``(fig, [axes])``."""
+    fig, axes = plt.subplots(n_rows, 1, figsize=(width, pad + height * n_rows), sharex=True,
+                             squeeze=False)
     for ax in axes[:, 0]:
         ax.grid(True, alpha=0.3)
-    return fig, axes[:, 0]
+    return fig, list(axes[:, 0])
 
 
 def _departure_marker(frame: pd.DataFrame, axes) -> None:
@@ -59,7 +65,7 @@ def _departure_marker(frame: pd.DataFrame, axes) -> None:
 
 def fig_response(frame: pd.DataFrame) -> plt.Figure:
     label, k = _display(frame)
-    fig, (ax,) = _new()
+    fig, (ax,) = stacked_axes()
     t = frame["time_s"]
     ax.plot(t, k * frame["y_cmd"], color=COLORS["command"], ls="--", lw=1.2, label="command $y_c$")
     ax.plot(t, k * frame["y_model"], color=COLORS["model"], lw=2.0, label="response model $y_m$")
@@ -87,7 +93,7 @@ def fig_phase(frame: pd.DataFrame) -> plt.Figure:
 def fig_errors(frame: pd.DataFrame) -> plt.Figure:
     cols = [c for c in frame.columns if c == "e" or (c.startswith("e_") and c[2:].isdigit())]
     names = (frame.attrs.get("metadata", {}).get("z_labels") or [f"z[{i}]" for i in range(len(cols))])
-    fig, axes = _new(len(cols), height=1.9)
+    fig, axes = stacked_axes(len(cols), height=1.9)
     for ax, c, name in zip(axes, cols, names):
         ax.plot(frame["time_s"], frame[c], color=COLORS["plant"], lw=1.0)
         ax.set_ylabel(f"$e_{int(c[2:]) + 1 if c != 'e' else 1}$\n{name}", fontsize=9)
@@ -98,7 +104,7 @@ def fig_errors(frame: pd.DataFrame) -> plt.Figure:
 
 
 def fig_uncertainty(frame: pd.DataFrame) -> plt.Figure:
-    fig, (ax,) = _new()
+    fig, (ax,) = stacked_axes()
     ax.plot(frame["time_s"], frame["delta"], color=COLORS["plant"], lw=1.0)
     ax.set_ylabel(r"$\Delta(x, u)$")
     ax.set_xlabel("time [s]")
@@ -109,7 +115,7 @@ def fig_uncertainty(frame: pd.DataFrame) -> plt.Figure:
 def fig_controls(frame: pd.DataFrame) -> plt.Figure:
     meta = frame.attrs.get("metadata", {})
     unit = meta.get("control_label", "u")
-    fig, axes = _new(2, height=2.6)
+    fig, axes = stacked_axes(2, height=2.6)
     t = frame["time_s"]
     axes[0].plot(t, frame["u_nominal"], color=COLORS["nominal"], lw=1.2, label="nominal $u_0$")
     axes[0].plot(t, frame["u"], color=COLORS["applied"], lw=1.0, label="applied $u$")
@@ -127,7 +133,7 @@ def fig_controls(frame: pd.DataFrame) -> plt.Figure:
 
 def fig_weights(frame: pd.DataFrame) -> plt.Figure:
     cols = [c for c in frame.columns if c.startswith("nn_w2_")]
-    fig, axes = _new(2, height=2.4)
+    fig, axes = stacked_axes(2, height=2.4)
     t = frame["time_s"]
     for c in cols:
         axes[0].plot(t, frame[c], lw=1.0, label=f"$W_2$[{c[6:]}]")
@@ -141,7 +147,7 @@ def fig_weights(frame: pd.DataFrame) -> plt.Figure:
 
 
 def fig_elevon(frame: pd.DataFrame) -> plt.Figure:
-    fig, axes = _new(2, height=2.6)
+    fig, axes = stacked_axes(2, height=2.6)
     t = frame["time_s"]
     plant = frame.attrs.get("metadata", {}).get("plant", {})
     act = plant.get("actuator", {}) if isinstance(plant, dict) else {}
