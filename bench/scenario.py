@@ -125,26 +125,28 @@ class NNConfig(_Strict):
 
 
 # -------------------------------------------------------------------------- command
-class DoubletTrainConfig(_Strict):
-    type: Literal["doublet_train"]
+class _SmoothedCommandConfig(_Strict):
+    """Fields every smoothed-step command has (units of the controlled output, s)."""
+
     amplitude: float
-    start_s: float = Field(1.0, ge=0)
+    start_s: float = Field(1.0, ge=0, description="first transition starts, s")
+    rise_time_s: float = Field(1.0, gt=0, description="cosine ramp of each transition, s")
+
+
+class DoubletTrainConfig(_SmoothedCommandConfig):
+    type: Literal["doublet_train"]
     hold_s: float = Field(5.0, gt=0)
     period_s: float = Field(25.0, gt=0)
     count: int = Field(4, ge=1)
-    rise_time_s: float = Field(1.0, gt=0)
 
     def build(self, duration_s: float) -> SmoothedSteps:
         return doublet_train(self.amplitude, self.start_s, self.hold_s, self.period_s,
                              self.count, self.rise_time_s)
 
 
-class SquareWaveConfig(_Strict):
+class SquareWaveConfig(_SmoothedCommandConfig):
     type: Literal["square_wave"]
-    amplitude: float
-    start_s: float = Field(1.0, ge=0)
     period_s: float = Field(20.0, gt=0)
-    rise_time_s: float = Field(1.0, gt=0)
 
     def build(self, duration_s: float) -> SmoothedSteps:
         return square_wave(self.amplitude, self.start_s, self.period_s, duration_s, self.rise_time_s)
