@@ -12,16 +12,17 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from bench.commands import CommandVector
 from bench.plant import Plant
 from bench.scenario import AlphaAutopilotConfig, NNConfig, Scenario, SimpleControllerConfig
-from controllers.alpha_autopilot import (AlphaAutopilot, AlphaLoopDesign, PitchRateInversion,
-                                         ShortPeriodDerivatives)
+from controllers.alpha_autopilot import (AlphaLoopDesign, PitchRateInversion,
+                                         ShortPeriodDerivatives, alpha_autopilot)
 from controllers.augmented import (AugmentedLinearController, NNInputScaling,
                                    build_adaptive_element)
 from controllers.closed_loop import ClosedLoopModel, assemble_closed_loop, contraction_measure
 from controllers.interface import Controller
 from controllers.linear import NominalController, pi_compensator, state_feedback_compensator
-from controllers.nn_augmentation import NNGains
+from controllers.nn_augmentation import NeuralNetAugmentation, NNGains
 
 
 @dataclass
@@ -31,7 +32,7 @@ class Assembly:
     scenario: Scenario
     plant: Plant
     controller: Controller
-    command: object  # has .sample(t_s) -> (y_c, y_c_dot)
+    command: CommandVector
     design: dict
 
 
@@ -42,21 +43,31 @@ def nn_gains(cfg: NNConfig) -> NNGains:
                    learning=cfg.learning, robust=cfg.robust)
 
 
-def augment(nominal: NominalController, model: ClosedLoopModel, cfg: NNConfig,
-            dt_s: float) -> AugmentedLinearController:
-    """Wrap any nominal linear controller: baseline if ``cfg.enabled`` is false."""
-    nn = None
-    if cfg.enabled:
-        n_z = model.n_z
-        q = np.ones(n_z) if cfg.q_diag is None else np.asarray(cfg.q_diag, dtype=float)
-        if q.shape != (n_z,):
-            raise ValueError(f"nn.q_diag needs {n_z} entries (one per state of z), got {q.size}")
-        nn = build_adaptive_element(model, np.diag(q), nn_gains(cfg), cfg.hidden_neurons,
-                                    dt_s, cfg.seed, cfg.w1_init_scale)
+def adaptive_element(model: ClosedLoopModel, cfg: NNConfig) -> NeuralNetAugmentation | None:
+    """The NN of a scenario's ``nn`` section for a closed loop (None when not enabled)."""
+    if not cfg.enabled:
+        return None
+    n_z = model.n_z
+    q = np.ones(n_z) if cfg.q_diag is None else np.asarray(cfg.q_diag, dtype=float)
+    if q.shape != (n_z,):
+        raise ValueError(f"nn.q_diag needs {n_z} entries (one per state of z), got {q.size}")
+    return build_adaptive_element(model, np.diag(q), nn_gains(cfg), cfg.hidden_neurons,
+                                  cfg.seed, cfg.w1_init_scale)
+
+
+def input_scaling(cfg: NNConfig) -> NNInputScaling:
+    """The NN input multipliers of a scenario's ``nn.input_scale`` section."""
     s = cfg.input_scale
-    scaling = NNInputScaling(bias=s.bias, z=s.z, y_c=s.y_c, y_c_dot=s.y_c_dot, u_ad=s.u_ad,
-                             z_norm=s.z_norm)
-    return AugmentedLinearController(nominal, model, dt_s, nn, scaling)
+    return NNInputScaling(bias=s.bias, z=s.z, y_c=s.y_c, y_c_dot=s.y_c_dot, u_ad=s.u_ad,
+                          z_norm=s.z_norm)
+
+
+def augment(nominal: NominalController, model: ClosedLoopModel, cfg: NNConfig,
+            dt_s: float, **labels) -> AugmentedLinearController:
+    """Wrap any nominal linear controller: baseline if ``cfg.enabled`` is false.
+    ``labels``: ``control_label``, ``z_labels`` of :class:`AugmentedLinearController`."""
+    return AugmentedLinearController(nominal, model, dt_s, adaptive_element(model, cfg),
+                                     input_scaling(cfg), **labels)
 
 
 def build_simple_controller(cfg: SimpleControllerConfig, nn_cfg: NNConfig, plant_type: str,
@@ -69,8 +80,8 @@ def build_simple_controller(cfg: SimpleControllerConfig, nn_cfg: NNConfig, plant
     C2 = np.eye(2)
     nominal = NominalController(C1_NOMINAL, C2, inner, outer)
     model = assemble_closed_loop(A_NOMINAL, B_NOMINAL, C1_NOMINAL, C2, inner, outer)
-    controller = augment(nominal, model, nn_cfg, dt_s)
-    controller.z_labels = ["phi (integrator)", "x1 (position)", "x2 (velocity)"]
+    controller = augment(nominal, model, nn_cfg, dt_s,
+                         z_labels=["phi (integrator)", "x1 (position)", "x2 (velocity)"])
     design = controller.info()
     design["hurwitz"] = model.is_hurwitz()
     design["contraction_measure_eq25"] = contraction_measure(B_NOMINAL, F_U[plant_type])
@@ -91,10 +102,9 @@ def build_alpha_autopilot(cfg: AlphaAutopilotConfig, nn_cfg: NNConfig, plant,
     design_d = design_derivatives(cfg.design_speed_fps, cfg.design_altitude_ft)
     design = AlphaLoopDesign(design_d, cfg.omega_n_rad_s, cfg.zeta)
     inversion = PitchRateInversion(design_d, design.tau_q_s)
-    nominal, model = design.nominal_controller()
-    outer = augment(nominal, model, nn_cfg, dt_s)
-    outer.control_label = AlphaAutopilot.control_label
-    controller = AlphaAutopilot(outer, inversion)
+    _, model = design.nominal_controller()
+    controller = alpha_autopilot(design, inversion, dt_s, adaptive_element(model, nn_cfg),
+                                 input_scaling(nn_cfg))
     true_d = design_derivatives(plant.speed_fps, plant.altitude_ft)
     act = plant.actuator
     facts = {**controller.info(), "alpha_loop": design.as_dict(),
@@ -122,5 +132,28 @@ def assemble(scenario: Scenario) -> Assembly:
         controller, design = build_alpha_autopilot(ctrl_cfg, scenario.nn, plant, scenario.dt_s)
     else:  # pragma: no cover - the schema admits no other controller
         raise TypeError(f"no builder for controller {type(ctrl_cfg).__name__}")
-    command = scenario.command.build(scenario.duration_s)
+    command = scenario.build_command()
+    check_dimensions(plant, controller, command)
     return Assembly(scenario, plant, controller, command, design)
+
+
+def check_dimensions(plant: Plant, controller: Controller, command: CommandVector) -> None:
+    """Refuse a plant, controller and command that do not fit together (never broadcast).
+
+    Raises
+    ------
+    ValueError
+        Naming the sizes that differ.
+    """
+    problems = []
+    if command.n_outputs != plant.n_outputs:
+        problems.append(f"the command section gives {command.n_outputs} signal(s) but the plant "
+                        f"has {plant.n_outputs} controlled output(s): give one per output")
+    if controller.n_commands != plant.n_outputs:
+        problems.append(f"the controller tracks {controller.n_commands} output(s), the plant "
+                        f"has {plant.n_outputs}")
+    if controller.n_plant_inputs != plant.n_controls:
+        problems.append(f"the controller drives {controller.n_plant_inputs} input(s), the plant "
+                        f"has {plant.n_controls}")
+    if problems:
+        raise ValueError("; ".join(problems))

@@ -10,7 +10,8 @@ so ``y_c`` is C^1 with ``|y_c_dot| <= pi |jump| / (2T)``.  Signals are sampled
 for the whole run at once (no per-step Python cost).
 
 Units are those of the controlled output (dimensionless in the simple example,
-radians of alpha about trim in the flight example).
+radians of alpha about trim in the flight example).  A plant with ``k``
+controlled outputs flies a :class:`CommandVector` of ``k`` such signals.
 """
 
 from __future__ import annotations
@@ -76,3 +77,19 @@ def square_wave(amplitude: float, start_s: float, period_s: float, duration_s: f
         t += 0.5 * period_s
         sign = -sign
     return SmoothedSteps(tuple(times), tuple(levels), rise_time_s)
+
+
+@dataclass(frozen=True)
+class CommandVector:
+    """One command signal per controlled output: ``y_c(t)`` in R^k."""
+
+    signals: tuple[SmoothedSteps, ...]
+
+    @property
+    def n_outputs(self) -> int:
+        return len(self.signals)
+
+    def sample(self, t_s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Return ``(y_c, y_c_dot)`` at the times ``t_s``, each of shape (len(t_s), k)."""
+        pairs = [s.sample(t_s) for s in self.signals]
+        return (np.stack([p[0] for p in pairs], axis=1), np.stack([p[1] for p in pairs], axis=1))

@@ -48,16 +48,20 @@ def run_scenario(name: str | Path, overrides: Sequence[str] | Mapping[str, Any] 
     parts = assemble(scenario)
     result = run_closed_loop(parts.plant, parts.controller, parts.command, scenario.duration_s)
     plant_info = parts.plant.info()
-    label, scale = getattr(parts.plant, "output_display", (parts.plant.output_label, 1.0))
+    plant = parts.plant
+    outputs = [{"label": label, "display_label": shown, "display_scale": scale}
+               for label, (shown, scale) in zip(plant.output_labels, plant.output_display)]
     meta = {
         "scenario_name": path.stem,
         "scenario_file": str(path),
         "scenario": resolved,
         "dt_s": scenario.dt_s,
-        "output_label": parts.plant.output_label,
-        "output_display": {"label": label, "scale": scale},
-        "control_label": getattr(parts.controller, "control_label", "u"),
-        "z_labels": getattr(parts.controller, "z_labels", None),
+        "outputs": outputs,
+        # The first output again under the names the figures read (y of a k = 1 log).
+        "output_label": outputs[0]["label"],
+        "output_display": {"label": outputs[0]["display_label"], "scale": outputs[0]["display_scale"]},
+        "control_label": parts.controller.control_label,
+        "z_labels": parts.controller.z_labels,
         "paper_figures": scenario.paper_figures,
         "plant": plant_info,
         "versions": package_versions(),

@@ -3,9 +3,9 @@
 A plant is advanced at a fixed step ``dt_s`` with the control held constant over
 the step (zero-order hold).  It hands the controller a *measurement* vector in
 the controller's own units (the full state ``x`` of Eq. 3, as the paper's
-full-state-feedback architecture requires) and reports its controlled output
-``y`` (``y_phi`` of Eq. 5) plus a set of logged channels whose names carry their
-units (``x1``, ``alpha_deg``, ``q_deg_s``, ...).
+full-state-feedback architecture requires) and reports its controlled outputs
+``y`` (``y_phi`` of Eq. 5, one per command) plus a set of logged channels whose
+names carry their units (``x1``, ``alpha_deg``, ``q_deg_s``, ...).
 
 The runner calls, in this order::
 
@@ -33,16 +33,25 @@ class Plant(ABC):
     ----------
     dt_s : float
         Integration (and control) step, seconds.
+    n_states, n_controls, n_outputs : int
+        Sizes of the measurement ``x``, the input ``u`` and the controlled output ``y``.
     channel_names : tuple of str
         Names of the logged plant channels, units in the names.
-    output_label : str
-        Human-readable name and unit of ``y`` (for plots), e.g. ``"x1"`` or
+    output_labels : tuple of str
+        Name and unit of each entry of ``y`` in controller units (plots), e.g. ``"x1"`` or
         ``"alpha - alpha_trim [rad]"``.
+    output_display : tuple of (str, float)
+        For each entry of ``y``: the label of the unit it is shown in and the factor from
+        controller units to it (``("alpha - alpha_trim [deg]", 57.2958)``).
     """
 
     dt_s: float
+    n_states: int
+    n_controls: int
+    n_outputs: int = 1
     channel_names: tuple[str, ...] = ()
-    output_label: str = "y"
+    output_labels: tuple[str, ...] = ("y",)
+    output_display: tuple[tuple[str, float], ...] = (("y", 1.0),)
 
     @abstractmethod
     def reset(self) -> np.ndarray:
@@ -53,8 +62,9 @@ class Plant(ABC):
         """Advance one step ``dt_s`` with ``u`` held; return the new measurement ``x``."""
 
     @abstractmethod
-    def output(self) -> float:
-        """Controlled output ``y`` at the current time (controller units)."""
+    def output(self) -> np.ndarray:
+        """Controlled outputs ``y`` at the current time (controller units), shape (n_outputs,)
+        (a preallocated array the plant reuses: copy it to keep it)."""
 
     def write_channels(self, out: np.ndarray, u: np.ndarray) -> None:
         """Write the values of :attr:`channel_names` at the current time into ``out`` (1-D,

@@ -15,7 +15,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from bench.plant import Plant
-from controllers.interface import Controller
+from controllers.interface import Controller, vector_names
 
 
 @dataclass
@@ -25,8 +25,8 @@ class RunResult:
     Attributes
     ----------
     columns : tuple of str
-        ``time_s, y_cmd, y_model, y, u_nominal.., u_adaptive.., u_robust.., u.., nn_weight_norm``,
-        the plant channels, then the controller's own signals.
+        ``time_s, y_cmd.., y.., y_model.., u_nominal.., u_adaptive.., u_robust.., u..,
+        nn_weight_norm``, the controller's own signals, then the plant channels.
     data : ndarray, shape (n_rows, len(columns))
     departed : bool
     departure_time_s : float or None
@@ -50,46 +50,56 @@ class RunResult:
 
 
 def log_columns(plant: Plant, controller: Controller) -> tuple[str, ...]:
-    """Log column order shared by every plant and controller."""
-    sig = controller.signal_names
-    n_std = sig.index("nn_weight_norm") + 1
-    return ("time_s", "y_cmd", sig[0], "y") + sig[1:n_std] + tuple(plant.channel_names) + sig[n_std:]
+    """Log column order shared by every plant and controller::
+
+        time_s, y_cmd.., y.., <controller signals>, <plant channels>
+
+    (``y_cmd`` and ``y`` one column per controlled output; the controller's
+    signals start with :data:`controllers.interface.STANDARD_SIGNALS`)."""
+    k = plant.n_outputs
+    return (("time_s",) + vector_names("y_cmd", k) + vector_names("y", k)
+            + tuple(controller.signal_names) + tuple(plant.channel_names))
 
 
 def run_closed_loop(plant: Plant, controller: Controller, command, duration_s: float) -> RunResult:
     """Fly ``controller`` on ``plant`` for ``duration_s`` at the plant's step.
 
-    Stops early, keeping the history flown so far, when the plant reports a
-    departure or a non-finite control appears, or on KeyboardInterrupt.
+    ``command.sample(t)`` gives ``(y_c, y_c_dot)`` of shape (n_steps, k).  Stops early,
+    keeping the history flown so far, when the plant reports a departure or a
+    non-finite control appears, or on KeyboardInterrupt.
     """
     dt = plant.dt_s
     n = int(round(duration_s / dt)) + 1
     t = np.arange(n) * dt
     y_c, y_c_dot = command.sample(t)
+    k_out = plant.n_outputs
     n_sig = len(controller.signal_names)
     n_ch = len(plant.channel_names)
-    # Working layout: time_s, y_cmd, y, controller signals, plant channels (one slice each);
-    # the log's column order is applied once at the end.
-    data = np.full((n, 3 + n_sig + n_ch), np.nan)
+    data = np.full((n, 1 + 2 * k_out + n_sig + n_ch), np.nan)
     data[:, 0] = t
-    data[:, 1] = y_c
-    sig = slice(3, 3 + n_sig)
-    ch = slice(3 + n_sig, 3 + n_sig + n_ch)
+    data[:, 1:1 + k_out] = y_c
+    out = slice(1 + k_out, 1 + 2 * k_out)
+    sig = slice(1 + 2 * k_out, 1 + 2 * k_out + n_sig)
+    ch = slice(1 + 2 * k_out + n_sig, data.shape[1])
     signals = controller.signals
     result = RunResult(log_columns(plant, controller), data)
+    rows = list(data)                      # row views made once, not per step
+    commands = list(zip(y_c, y_c_dot))
 
     x = plant.reset()
-    controller.reset(x, float(y_c[0]))
+    controller.reset(x, y_c[0])
+    isfinite = math.isfinite
     wall0 = time.perf_counter()
     k = 0
     try:
         for k in range(n):
-            u = controller.update(x, y_c[k], y_c_dot[k])
-            row = data[k]
-            row[2] = plant.output()
+            c, c_dot = commands[k]
+            u = controller.update(x, c, c_dot)
+            row = rows[k]
+            row[out] = plant.output()
             row[sig] = signals
             plant.write_channels(row[ch], u)
-            if not all(map(math.isfinite, u)):
+            if not all(map(isfinite, u)):
                 _depart(result, t[k], "non-finite control")
                 break
             if k == n - 1:
@@ -99,16 +109,13 @@ def run_closed_loop(plant: Plant, controller: Controller, command, duration_s: f
             if reason is not None:
                 _depart(result, t[k + 1], reason)
                 k += 1
-                data[k, 2] = plant.output()
+                data[k, out] = plant.output()
                 plant.write_channels(data[k, ch], u)
                 break
     except KeyboardInterrupt:
         result.interrupted = True
     result.wall_time_s = time.perf_counter() - wall0
-    n_std = controller.signal_names.index("nn_weight_norm") + 1
-    order = np.r_[0, 1, 3, 2, np.arange(4, 3 + n_std), np.arange(3 + n_sig, 3 + n_sig + n_ch),
-                  np.arange(3 + n_std, 3 + n_sig)]
-    result.data = data[:k + 1, order]
+    result.data = data[:k + 1]
     return result
 
 

@@ -20,7 +20,7 @@ from typing import Annotated, Any, Literal, Mapping, Sequence, Union
 import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
-from bench.commands import SmoothedSteps, doublet_train, square_wave
+from bench.commands import CommandVector, SmoothedSteps, doublet_train, square_wave
 
 SCENARIO_DIR = Path(__file__).resolve().parent.parent / "scenarios"
 
@@ -165,7 +165,8 @@ class Scenario(_Strict):
     plant: PlantConfig
     controller: ControllerConfig
     nn: NNConfig = NNConfig()
-    command: CommandConfig
+    command: CommandConfig | list[CommandConfig] = Field(
+        description="the command, or a list of commands (one per controlled output)")
     duration_s: float = Field(gt=0)
     dt_s: float = Field(gt=0)
     paper_figures: dict[FigureName, int] = Field(
@@ -175,11 +176,22 @@ class Scenario(_Strict):
     def _step_fits(self):
         if self.dt_s > self.duration_s:
             raise ValueError("dt_s must not exceed duration_s")
+        if isinstance(self.command, list) and not self.command:
+            raise ValueError("command: an empty list: give one command per controlled output")
         return self
 
     @property
     def n_steps(self) -> int:
         return int(round(self.duration_s / self.dt_s))
+
+    @property
+    def commands(self) -> tuple:
+        """The command section as a tuple of signal configs, one per controlled output."""
+        return tuple(self.command) if isinstance(self.command, list) else (self.command,)
+
+    def build_command(self) -> CommandVector:
+        """``y_c(t)`` with one signal per controlled output."""
+        return CommandVector(tuple(c.build(self.duration_s) for c in self.commands))
 
 
 # -------------------------------------------------------------------------- loading

@@ -38,10 +38,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from controllers.augmented import AugmentedLinearController
+from controllers.augmented import AugmentedLinearController, NNInputScaling, PlantInputMap
 from controllers.closed_loop import ClosedLoopModel, assemble_closed_loop
-from controllers.interface import Controller
 from controllers.linear import NominalController, pi_compensator, zero_compensator
+from controllers.nn_augmentation import NeuralNetAugmentation
 
 
 @dataclass(frozen=True)
@@ -157,46 +157,26 @@ class PitchRateInversion:
                 1.0 / (tau * d.m_delta_per_s2))
 
 
-class AlphaAutopilot(Controller):
-    """Outer alpha loop (PI, optionally NN-augmented) driving the inverting q loop.
+def alpha_autopilot(design: AlphaLoopDesign, inversion: PitchRateInversion, dt_s: float,
+                    nn: NeuralNetAugmentation | None = None,
+                    scaling: NNInputScaling = NNInputScaling()) -> AugmentedLinearController:
+    """Fig. 13: the PI outer alpha loop (optionally NN-augmented on ``q_c``) driving the
+    inverting q loop.
 
-    The outer :class:`AugmentedLinearController` computes ``q_c`` (its ``u``, the
-    NN's channel, Fig. 13); the inversion turns it into the elevon command.
-    Logged ``u_*`` signals are therefore in rad/s of ``q_c``; the elevon command
-    is an extra signal ``elevon_cmd_dev_rad``.
-
-    Measurement ``x = [alpha - alpha_trim (rad), q (rad/s)]``; returns the elevon
-    command deviation from trim (rad), shape (1,).
+    The outer loop's ``u`` is ``q_c`` (rad/s, the NN's channel); the inversion is the
+    controller's plant-input map ``delta = g_alpha alpha + g_q q + g_c q_c``, logged as
+    ``elevon_cmd_dev_rad``.  Measurement ``x = [alpha - alpha_trim (rad), q (rad/s)]``;
+    the plant receives the elevon command deviation from trim (rad), shape (1,).
     """
+    nominal, model = design.nominal_controller()
+    g_alpha, g_q, g_c = inversion.gains
+    inner_loop = PlantInputMap(G_x=np.array([[g_alpha, g_q]]), G_u=np.array([[g_c]]),
+                               name="elevon_cmd_dev_rad")
+    return AugmentedLinearController(nominal, model, dt_s, nn, scaling, plant_input=inner_loop,
+                                     control_label=CONTROL_LABEL, z_labels=Z_LABELS)
 
-    control_label = "q_c [rad/s]"
-    z_labels = ["integral of alpha error [rad s]", "alpha [rad]", "q [rad/s]"]
 
-    def __init__(self, outer: AugmentedLinearController, inversion: PitchRateInversion):
-        self.outer = outer
-        self.inversion = inversion
-        self.n_controls = 1
-        self._g_alpha, self._g_q, self._g_c = inversion.gains
-        self._delta = np.zeros(1)
-        self.signals = np.zeros(len(self.signal_names))
-        self._outer_signals = self.signals[:outer.signals.size]
-
-    @property
-    def extra_signal_names(self) -> tuple[str, ...]:
-        return self.outer.extra_signal_names + ("elevon_cmd_dev_rad",)
-
-    def reset(self, x: np.ndarray, y_c: float) -> None:
-        self.outer.reset(x, y_c)
-
-    def update(self, x: np.ndarray, y_c: float, y_c_dot: float) -> np.ndarray:
-        q_c = self.outer.update(x, y_c, y_c_dot).item()
-        alpha, q = x.tolist()                  # Python floats: cheaper than numpy scalars here
-        delta = self._g_alpha * alpha + self._g_q * q + self._g_c * q_c
-        self._delta[0] = delta
-        self._outer_signals[:] = self.outer.signals
-        self.signals[-1] = delta
-        return self._delta
-
-    def info(self) -> dict:
-        g = self.inversion.gains
-        return {**self.outer.info(), "inversion_gains": {"g_alpha": g[0], "g_q": g[1], "g_qc": g[2]}}
+#: Name and unit of the outer loop's control ``u = q_c`` (plots).
+CONTROL_LABEL = "q_c [rad/s]"
+#: Entries of ``z = [phi, alpha, q]`` (plots).
+Z_LABELS = ["integral of alpha error [rad s]", "alpha [rad]", "q [rad/s]"]

@@ -14,6 +14,27 @@ with ``z = [xi, phi, x]`` the state of Eq. (11) and the scale factors ``s_*`` of
 :class:`NNInputScaling` (the paper does not state its input units; 1 keeps the
 controller's units).  ``u_ad`` enters delayed one step, which breaks the
 algebraic loop (Remark under the theorem).
+
+An optional static *plant-input map* ``u_p = G_x x + G_u u`` turns the
+augmented control into what the plant receives; the flight example's inverting
+q loop (``delta = g_a alpha + g_q q + g_c q_c``, Fig. 13) is one.
+
+The workspace
+-------------
+Everything a step reads or moves lives in one numpy *structured record* whose
+fields are named after the quantities of the paper (``C1``, ``Ad_m``, ``W1``,
+``z_m``, ``gamma1`` ...; :func:`workspace_dtype`), and the logged signals in a
+second record (:func:`signals_dtype`) whose field order *is* the log's column
+order.  The compiled :func:`controller_step` reads fields by name: there are no
+slot indices to keep in step, and no attribute of another object is rebound.
+A record is one argument to numba (about 0.4 us a call, against about 4 us for
+the 30-odd separate arrays), and, unlike a jitclass, functions taking it are
+cached on disk.  The Python-side properties (``W1``, ``z_m`` ...) are views of
+the same record.
+
+The plain-numpy transcription of the same equations, used by the tests as the
+reference, is :mod:`controllers.reference`; set ``NUMBA_DISABLE_JIT=1`` to step
+through :func:`controller_step` itself in a debugger.
 """
 
 from __future__ import annotations
@@ -23,11 +44,12 @@ from dataclasses import dataclass
 import numba
 import numpy as np
 
-from controllers.closed_loop import ClosedLoopModel, ResponseModel, lyapunov_p
+from controllers.closed_loop import ClosedLoopModel, lyapunov_p, response_model_zoh
 from controllers.interface import Controller, vector_names
 from controllers.linear import NominalController, nominal_output, propagate
-from controllers.nn_augmentation import (NeuralNetAugmentation, NNGains, frobenius_norm,
-                                         initial_weights, nn_step)
+from controllers.nn_augmentation import (NeuralNetAugmentation, NNGains, error_projection,
+                                         frobenius_norm, hidden_layer, initial_weights,
+                                         network_output, robustifying_term, weight_update)
 
 #: How many output-layer weights are logged (Fig. 12, "select NN weights").
 N_LOGGED_W2 = 4
@@ -44,223 +66,295 @@ class NNInputScaling:
     u_ad: float = 1.0
     z_norm: float = 1.0
 
+    def vector(self, n_z: int, k: int, m: int) -> np.ndarray:
+        """The multiplier of each entry of ``xbar`` (Assumption 4 order), shape (N_in,)."""
+        z = np.asarray(self.z, dtype=float)
+        if z.ndim and z.shape != (n_z,):
+            raise ValueError(f"NN input scale z needs {n_z} entries (one per state of z), got {z.size}")
+        return np.concatenate([[self.bias], np.broadcast_to(z, (n_z,)), np.full(k, self.y_c),
+                               np.full(k, self.y_c_dot), np.full(m, self.u_ad), [self.z_norm]])
 
+
+@dataclass(frozen=True)
+class PlantInputMap:
+    """Static map from the controller's ``u`` to the plant input: ``u_p = G_x x + G_u u``.
+
+    Parameters
+    ----------
+    G_x : (m_p, n) gain on the measurement ``x``
+    G_u : (m_p, m) gain on the augmented control ``u``
+    name : log name of ``u_p`` (with its unit), e.g. ``elevon_cmd_dev_rad``
+    """
+
+    G_x: np.ndarray
+    G_u: np.ndarray
+    name: str
+
+
+def nn_input_size(n_z: int, n_commands: int, n_controls: int) -> int:
+    """``N_in`` of Assumption 4: bias, z (n_z), y_c (k), y_c_dot (k), u_ad (m), ||Z||."""
+    return 1 + n_z + 2 * n_commands + n_controls + 1
+
+
+def build_adaptive_element(model: ClosedLoopModel, Q, gains: NNGains, n_hidden: int,
+                           seed: int, w1_scale: float) -> NeuralNetAugmentation:
+    """The NN for a closed loop: ``P`` from the Lyapunov equation with ``Q``, seeded weights."""
+    P = lyapunov_p(model.A_hat, Q)
+    m = model.B_delta.shape[1]
+    W1, W2 = initial_weights(nn_input_size(model.n_z, model.n_commands, m), n_hidden, m, seed,
+                             w1_scale)
+    return NeuralNetAugmentation(W1, W2, P @ model.B_delta, gains)
+
+
+# ------------------------------------------------------------------------ the records
+def workspace_dtype(n: int, k: int, l: int, n_c: int, m: int, n_in: int, n_h: int,
+                    m_p: int) -> np.dtype:
+    """Fields of the controller workspace, named as in the paper.
+
+    Dimensions: ``n`` plant states, ``k`` commands/controlled outputs, ``l`` inner-loop
+    measurements, ``n_c = p + q`` compensator states, ``m`` controls, ``n_in`` NN inputs,
+    ``n_h`` hidden neurons (0 and 0 without an NN), ``m_p`` plant inputs of the
+    plant-input map (0 without one).
+    """
+    n_z = n_c + n
+    f8 = np.float64
+    return np.dtype([
+        # Eq. (10): u0 = Cc c + Dc [C2 x, y_c - C1 x]; c = [xi, phi] propagated by (Ad_c, Bd_c)
+        ("C1", f8, (k, n)), ("C2", f8, (l, n)), ("Cc", f8, (m, n_c)), ("Dc", f8, (m, l + k)),
+        ("Ad_c", f8, (n_c, n_c)), ("Bd_c", f8, (n_c, l + k)),
+        ("c", f8, (n_c,)), ("v", f8, (l + k,)), ("u0", f8, (m,)), ("work_c", f8, (n_c,)),
+        # Eqs. (15)-(16): z_m <- Ad_m z_m + Bd_m y_c, y_m = C_m z_m
+        ("Ad_m", f8, (n_z, n_z)), ("Bd_m", f8, (n_z, k)), ("C_m", f8, (k, n_z)),
+        ("z_m", f8, (n_z,)), ("work_m", f8, (n_z,)),
+        # Eq. (17): z = [xi, phi, x], e = z_m - z
+        ("z", f8, (n_z,)), ("e", f8, (n_z,)),
+        # Assumption 4 and Eqs. (29)-(34)
+        ("xbar", f8, (n_in,)), ("xbar_scale", f8, (n_in,)),
+        ("W1", f8, (n_in, n_h)), ("W2", f8, (n_h + 1 if n_h else 0, m if n_h else 0)),
+        ("PB", f8, (n_z if n_h else 0, m if n_h else 0)),
+        ("w", f8, (n_h,)), ("sigma", f8, (n_h + 1 if n_h else 0,)),
+        ("u_ad", f8, (m,)), ("nu_r", f8, (m,)), ("zeta", f8, (m,)),
+        ("gamma1", f8), ("gamma2", f8), ("lambda1", f8), ("lambda2", f8), ("k_z", f8),
+        ("k_v", f8), ("z_bar", f8), ("a", f8), ("zeta_epsilon", f8), ("dt", f8),
+        ("has_nn", np.bool_), ("learning", np.bool_), ("robust", np.bool_),
+        # Eq. (19) and the plant-input map
+        ("u", f8, (m,)), ("G_x", f8, (m_p, n)), ("G_u", f8, (m_p, m)), ("u_p", f8, (m_p,)),
+    ])
+
+
+def signals_dtype(k: int, m: int, n_z: int, m_nn: int, n_w2: int, m_p: int) -> np.dtype:
+    """The logged signals, in log-column order (:data:`controllers.interface.STANDARD_SIGNALS`
+    first); ``m_nn`` is ``m`` with an NN and 0 without, ``m_p`` the plant-input map's size."""
+    f8 = np.float64
+    return np.dtype([
+        ("y_model", f8, (k,)), ("u_nominal", f8, (m,)), ("u_adaptive", f8, (m,)),
+        ("u_robust", f8, (m,)), ("u", f8, (m,)), ("nn_weight_norm", f8),
+        ("e", f8, (n_z,)), ("z_model", f8, (n_z,)), ("zeta", f8, (m_nn,)),
+        ("nn_w2", f8, (n_w2,)), ("plant_input", f8, (m_p,)),
+    ])
+
+
+# ---------------------------------------------------------------- the compiled step
 @numba.njit(cache=True)
 def assemble_z(c, x, z):
     """``z = [xi, phi, x]`` of Eq. (11) from the compensator states ``c = [xi, phi]``."""
-    k = c.size
-    z[:k] = c
-    z[k:] = x
+    n_c = c.size
+    z[:n_c] = c
+    z[n_c:] = x
 
 
 @numba.njit(cache=True)
 def nn_input(z, y_c, y_c_dot, u_ad_prev, z_norm, scale, xbar):
     """Assumption 4: ``xbar = [1, z, y_c, y_c_dot, u_ad[k-1], ||Z||] * scale`` (in place)."""
-    n_z, m = z.size, u_ad_prev.size
-    xbar[0] = 1.0
-    xbar[1:1 + n_z] = z
-    xbar[1 + n_z] = y_c
-    xbar[2 + n_z] = y_c_dot
-    xbar[3 + n_z:3 + n_z + m] = u_ad_prev
-    xbar[3 + n_z + m] = z_norm
-    xbar *= scale
+    i = 0
+    xbar[i] = 1.0
+    i += 1
+    for v in z:
+        xbar[i] = v
+        i += 1
+    for v in y_c:
+        xbar[i] = v
+        i += 1
+    for v in y_c_dot:
+        xbar[i] = v
+        i += 1
+    for v in u_ad_prev:
+        xbar[i] = v
+        i += 1
+    xbar[i] = z_norm
+    for j in range(xbar.size):
+        xbar[j] *= scale[j]
 
 
 @numba.njit(cache=True)
-def controller_step(x, y_c, y_c_dot,
-                    C1, C2, Cc, Dc, c, v, u0, Ad_c, Bd_c, work_c,
-                    Ad_m, Bd_m, C_m, z_m, yc_m, work_m, z, e, u,
-                    has_nn, W1, W2, PB, g, dt, w, sigma, u_ad, nu_r, zeta, xbar, scale, n_w2,
-                    signals):
-    """One step of the (augmented) linear controller, in place; signals in the
-    order of :attr:`AugmentedLinearController.signal_names`."""
-    nominal_output(x, y_c, C1, C2, Cc, Dc, c, v, u0)                   # Eq. (10)
-    assemble_z(c, x, z)                                                # z = [xi, phi, x]
-    m, n_z = u.size, z.size
-    for i in range(n_z):
-        e[i] = z_m[i] - z[i]                                           # Eq. (17)
-    u[:] = u0
+def matvec(A, v, out):
+    """``out = A v`` by explicit loops."""
+    for i in range(A.shape[0]):
+        acc = 0.0
+        for j in range(A.shape[1]):
+            acc += A[i, j] * v[j]
+        out[i] = acc
+
+
+@numba.njit(cache=True)
+def controller_step(ws_rec, sig_rec, x, y_c, y_c_dot):
+    """One step of the (augmented) linear controller, in place on the two records.
+
+    Reads the measurement ``x`` (n,) and the command ``y_c``, ``y_c_dot`` (k,); leaves
+    the control in ``ws.u`` (and ``ws.u_p`` with a plant-input map) and the logged
+    signals in ``sig``; advances compensators, response model and weights to k+1.
+    """
+    ws = ws_rec[0]
+    sig = sig_rec[0]
+    nominal_output(x, y_c, ws.C1, ws.C2, ws.Cc, ws.Dc, ws.c, ws.v, ws.u0)      # Eq. (10)
+    assemble_z(ws.c, x, ws.z)                                                   # z = [xi, phi, x]
+    for i in range(ws.z.size):
+        ws.e[i] = ws.z_m[i] - ws.z[i]                                           # Eq. (17)
+    ws.u[:] = ws.u0
     z_norm = 0.0
-    if has_nn:
-        z_norm = frobenius_norm(W1, W2)                                # Eq. (32)
-        nn_input(z, y_c, y_c_dot, u_ad, z_norm, scale, xbar)           # Assumption 4, u_ad[k-1]
-        nn_step(W1, W2, PB, e, xbar, g, dt, w, sigma, u_ad, nu_r, zeta)   # Eqs. (29)-(34)
-        for k in range(m):
-            u[k] -= u_ad[k] - nu_r[k]                                  # Eq. (19)
-    y_m = 0.0
-    for j in range(n_z):
-        y_m += C_m[j] * z_m[j]                                         # Eq. (16)
-    signals[0] = y_m
-    signals[1:1 + m] = u0
-    signals[1 + 3 * m:1 + 4 * m] = u
-    signals[1 + 4 * m] = z_norm
-    j = 4 * m + 2
-    signals[j:j + n_z] = e
-    signals[j + n_z:j + 2 * n_z] = z_m
-    if has_nn:
-        signals[1 + m:1 + 2 * m] = u_ad
-        signals[1 + 2 * m:1 + 3 * m] = nu_r
-        j += 2 * n_z
-        signals[j:j + m] = zeta
-        signals[j + m:j + m + n_w2] = W2.ravel()[:n_w2]
-    propagate(Ad_c, Bd_c, c, v, work_c)                                # compensators to k+1
-    yc_m[:] = y_c
-    propagate(Ad_m, Bd_m, z_m, yc_m, work_m)                           # Eq. (15) to k+1
+    if ws.has_nn:
+        z_norm = frobenius_norm(ws.W1, ws.W2)                                   # Eq. (32)
+        nn_input(ws.z, y_c, y_c_dot, ws.u_ad, z_norm, ws.xbar_scale, ws.xbar)   # Assumption 4
+        hidden_layer(ws.W1, ws.xbar, ws.a, ws.w, ws.sigma)                      # Eq. (30)
+        network_output(ws.W2, ws.sigma, ws.u_ad)                                # Eq. (29)
+        zeta_norm = error_projection(ws.e, ws.PB, ws.zeta)                      # Eq. (33)
+        if ws.robust:
+            robustifying_term(ws.e, ws.zeta, zeta_norm, z_norm, ws.k_z, ws.k_v,  # Eq. (31)
+                              ws.z_bar, ws.zeta_epsilon, ws.nu_r)
+        for j in range(ws.u.size):
+            ws.u[j] -= ws.u_ad[j] - ws.nu_r[j]                                  # Eq. (19)
+    if ws.u_p.size:
+        matvec(ws.G_x, x, ws.u_p)                                               # u_p = G_x x
+        for i in range(ws.u_p.size):
+            for j in range(ws.u.size):
+                ws.u_p[i] += ws.G_u[i, j] * ws.u[j]                             #     + G_u u
+    matvec(ws.C_m, ws.z_m, sig.y_model)                                         # Eq. (16)
+    sig.u_nominal[:] = ws.u0
+    sig.u_adaptive[:] = ws.u_ad
+    sig.u_robust[:] = ws.nu_r
+    sig.u[:] = ws.u
+    sig.nn_weight_norm = z_norm
+    sig.e[:] = ws.e
+    sig.z_model[:] = ws.z_m
+    sig.zeta[:] = ws.zeta[:sig.zeta.size]
+    m_nn = ws.W2.shape[1]
+    for i in range(sig.nn_w2.size):
+        sig.nn_w2[i] = ws.W2[i // m_nn, i % m_nn]                               # W2, row-major
+    sig.plant_input[:] = ws.u_p
+    if ws.has_nn and ws.learning:
+        weight_update(ws.W1, ws.W2, ws.xbar, ws.w, ws.sigma, ws.zeta, zeta_norm,  # Eq. (34)
+                      ws.gamma1, ws.gamma2, ws.lambda1, ws.lambda2, ws.a, ws.dt)
+    propagate(ws.Ad_c, ws.Bd_c, ws.c, ws.v, ws.work_c)                          # compensators to k+1
+    propagate(ws.Ad_m, ws.Bd_m, ws.z_m, y_c, ws.work_m)                         # Eq. (15) to k+1
 
 
-@numba.njit(cache=True)
-def _matrix(f, ib, k):
-    o, r, c = ib[3 * k], ib[3 * k + 1], ib[3 * k + 2]
-    return f[o:o + r * c].reshape((r, c))
-
-
-@numba.njit(cache=True)
-def _vector(f, ib, k):
-    o = ib[3 * k]
-    return f[o:o + ib[3 * k + 1]]
-
-
-@numba.njit(cache=True)
-def packed_controller_step(x, y_c, y_c_dot, f, ib, has_nn, dt, n_w2):
-    """:func:`controller_step` on the workspace packed by
-    :meth:`AugmentedLinearController._pack_workspace` (slots in its order)."""
-    M = 11              # number of matrix slots; vector slot j is slot M + j
-    controller_step(x, y_c, y_c_dot,
-                    _matrix(f, ib, 0), _matrix(f, ib, 1), _matrix(f, ib, 2), _matrix(f, ib, 3),
-                    _vector(f, ib, M + 0), _vector(f, ib, M + 1), _vector(f, ib, M + 2),
-                    _matrix(f, ib, 4), _matrix(f, ib, 5), _vector(f, ib, M + 3),
-                    _matrix(f, ib, 6), _matrix(f, ib, 7), _vector(f, ib, M + 4),
-                    _vector(f, ib, M + 5), _vector(f, ib, M + 6), _vector(f, ib, M + 7),
-                    _vector(f, ib, M + 8), _vector(f, ib, M + 9), _vector(f, ib, M + 10),
-                    has_nn, _matrix(f, ib, 8), _matrix(f, ib, 9), _matrix(f, ib, 10),
-                    _vector(f, ib, M + 11), dt, _vector(f, ib, M + 12), _vector(f, ib, M + 13),
-                    _vector(f, ib, M + 14), _vector(f, ib, M + 15), _vector(f, ib, M + 16),
-                    _vector(f, ib, M + 17), _vector(f, ib, M + 18), n_w2, _vector(f, ib, M + 19))
-
-
-class _AbsentNN:
-    """Placeholder arrays for the slots of a baseline (no NN): the step never reads them."""
-
-    def __init__(self):
-        self.W1 = self.W2 = self.PB = np.zeros((1, 1))
-        self._g = self.w = self.sigma = self.u_ad = self.nu_r = self.zeta = np.zeros(1)
-
-
-def nn_input_size(n_z: int, n_controls: int) -> int:
-    """``N_in`` of Assumption 4: bias, z, y_c, y_c_dot, u_ad (m), ||Z||."""
-    return 1 + n_z + 2 + n_controls + 1
-
-
-def build_adaptive_element(model: ClosedLoopModel, Q, gains: NNGains, n_hidden: int,
-                           dt_s: float, seed: int, w1_scale: float) -> NeuralNetAugmentation:
-    """The NN for a closed loop: ``P`` from the Lyapunov equation with ``Q``, seeded weights."""
-    P = lyapunov_p(model.A_hat, Q)
-    m = model.B_delta.shape[1]
-    W1, W2 = initial_weights(nn_input_size(model.n_z, m), n_hidden, m, seed, w1_scale)
-    return NeuralNetAugmentation(W1, W2, P @ model.B_delta, gains, dt_s)
-
-
+# ----------------------------------------------------------------------- the class
 class AugmentedLinearController(Controller):
     """Nominal linear controller + response model, with an optional NN (baseline if ``nn`` is None).
 
     Parameters
     ----------
-    nominal : NominalController   (Eq. 10), not yet discretised
+    nominal : NominalController   (Eq. 10)
     model : ClosedLoopModel       (Eqs. 13-14) of that controller with the design plant
     dt_s : float                  controller step, s
     nn : NeuralNetAugmentation or None
     scaling : NNInputScaling
+    plant_input : PlantInputMap or None
+        Static map from ``u`` to the plant input (None: the plant receives ``u``).
+    control_label : str
+        Name and unit of ``u`` (plots).
+    z_labels : sequence of str, optional
+        Names and units of the entries of ``z`` (plots).
     """
 
-    #: Names of the entries of z (for plots and logs); set by whoever builds the controller.
-    z_labels: list[str] | None = None
-    #: Name and unit of the control u.
-    control_label: str = "u"
-
     def __init__(self, nominal: NominalController, model: ClosedLoopModel, dt_s: float,
-                 nn: NeuralNetAugmentation | None = None, scaling: NNInputScaling = NNInputScaling()):
+                 nn: NeuralNetAugmentation | None = None, scaling: NNInputScaling = NNInputScaling(),
+                 plant_input: PlantInputMap | None = None, control_label: str = "u",
+                 z_labels=None):
         self.nominal = nominal
         self.model = model
-        self.dt_s = dt_s
-        self.n_controls = nominal.n_controls
-        nominal.discretize(dt_s)
-        self.response = ResponseModel(model, dt_s)
+        self.dt_s = float(dt_s)
         self.nn = nn
-        n_z, m = model.n_z, self.n_controls
-        self.z = np.zeros(n_z)
-        self.e = np.zeros(n_z)
-        self.u = np.zeros(m)
-        self.signals = np.zeros(len(self.signal_names))
+        self.plant_input = plant_input
+        self.control_label = control_label
+        self.z_labels = list(z_labels) if z_labels is not None else None
+        n, k, m = model.n_x, model.n_commands, nominal.n_controls
+        n_z = model.n_z
+        if nominal.C1.shape != (k, n) or model.B_delta.shape[1] != m:
+            raise ValueError("nominal controller and closed-loop model have different dimensions")
+        self.n_states, self.n_commands, self.n_controls = n, k, m
+        n_in = nn.n_inputs if nn is not None else 0
+        n_h = nn.n_hidden if nn is not None else 0
+        if nn is not None and n_in != nn_input_size(n_z, k, m):
+            raise ValueError(f"NN has {n_in} inputs; Assumption 4 needs {nn_input_size(n_z, k, m)}")
+        if nn is not None and nn.n_outputs != m:
+            raise ValueError(f"NN has {nn.n_outputs} outputs; the controller has {m} controls")
+        m_p = 0
+        if plant_input is not None:
+            m_p = np.shape(plant_input.G_u)[0]
+            if np.shape(plant_input.G_x) != (m_p, n) or np.shape(plant_input.G_u) != (m_p, m):
+                raise ValueError(f"plant-input map needs G_x ({m_p}, {n}) and G_u ({m_p}, {m})")
+        self.n_plant_inputs = m_p or m
+        self._ws = np.zeros(1, dtype=workspace_dtype(n, k, nominal.C2.shape[0], nominal.n_states,
+                                                     m, n_in, n_h, m_p))
+        n_w2 = min(N_LOGGED_W2, (n_h + 1) * m) if nn is not None else 0
+        self._sig = np.zeros(1, dtype=signals_dtype(k, m, n_z, m if nn is not None else 0, n_w2, m_p))
+        self.signals = self._sig.view(np.float64)
+        ws = self._ws[0]
+        ws["C1"], ws["C2"], ws["Cc"], ws["Dc"] = nominal.C1, nominal.C2, nominal.Cc, nominal.Dc
+        ws["Ad_c"], ws["Bd_c"] = nominal.discretize(self.dt_s)
+        ws["Ad_m"], ws["Bd_m"] = response_model_zoh(model, self.dt_s)
+        ws["C_m"] = model.C
+        ws["dt"] = self.dt_s
         if nn is not None:
-            if nn.n_inputs != nn_input_size(n_z, m):
-                raise ValueError(f"NN has {nn.n_inputs} inputs; Assumption 4 needs {nn_input_size(n_z, m)}")
-            self.xbar = np.zeros(nn.n_inputs)
-            self._scale = self._input_scale_vector(scaling, n_z, m)
-        else:
-            self.xbar, self._scale = np.zeros(1), np.zeros(1)
-        self._pack_workspace()
+            g = nn.gains
+            ws["PB"] = nn.PB
+            ws["sigma"][0] = nn.hidden_bias
+            ws["xbar_scale"] = scaling.vector(n_z, k, m)
+            for name in ("gamma1", "gamma2", "lambda1", "lambda2", "k_z", "k_v", "z_bar",
+                         "zeta_epsilon", "learning", "robust"):
+                ws[name] = getattr(g, name)
+            ws["a"] = g.activation_potential
+            ws["has_nn"] = True
+        if plant_input is not None:
+            ws["G_x"], ws["G_u"] = plant_input.G_x, plant_input.G_u
+        self._u_out = ws["u_p"] if m_p else ws["u"]
 
-    # Arrays of the compiled step, in slot order: (owner, attribute) pairs.  They are moved
-    # into one buffer so that a step passes 2 arrays to numba instead of 33 (~4 us saved);
-    # the owners keep working on the same memory through views.
-    _MATRIX_SLOTS = (("nominal", "C1"), ("nominal", "C2"), ("nominal", "Cc"), ("nominal", "Dc"),
-                     ("nominal", "Ad"), ("nominal", "Bd"), ("response", "Ad"), ("response", "Bd"),
-                     ("nn", "W1"), ("nn", "W2"), ("nn", "PB"))
-    _VECTOR_SLOTS = (("nominal", "c"), ("nominal", "v"), ("nominal", "u0"), ("self", "_work_c"),
-                     ("self", "_C_m"), ("response", "z_m"), ("self", "_yc_m"), ("self", "_work_m"),
-                     ("self", "z"), ("self", "e"), ("self", "u"), ("nn", "_g"), ("nn", "w"),
-                     ("nn", "sigma"),
-                     ("nn", "u_ad"), ("nn", "nu_r"), ("nn", "zeta"), ("self", "xbar"),
-                     ("self", "_scale"), ("self", "signals"))
-
-    def _pack_workspace(self) -> None:
-        nom, resp = self.nominal, self.response
-        self._work_c = np.zeros(nom.n_states)
-        self._C_m = resp.C[0].copy()
-        self._yc_m = np.zeros(resp.Bd.shape[1])
-        self._work_m = np.zeros(resp.z_m.size)
-        owners = {"self": self, "nominal": nom, "response": resp,
-                  "nn": self.nn if self.nn is not None else _AbsentNN()}
-        slots = self._MATRIX_SLOTS + self._VECTOR_SLOTS
-        arrays = [np.asarray(getattr(owners[o], name), dtype=float) for o, name in slots]
-        self._f = np.zeros(sum(a.size for a in arrays))
-        self._ib = np.zeros(3 * len(arrays), dtype=np.int64)
-        offset = 0
-        for k, ((owner, name), a) in enumerate(zip(slots, arrays)):
-            shape = a.shape if a.ndim == 2 else (a.size, 1)
-            self._ib[3 * k:3 * k + 3] = (offset, shape[0], shape[1])
-            view = self._f[offset:offset + a.size].reshape(a.shape)
-            view[...] = a
-            setattr(owners[owner], name, view)
-            offset += a.size
-        nn = self.nn
-        self._flags = (nn is not None, nn.dt_s if nn is not None else 0.0,
-                       min(N_LOGGED_W2, nn.W2.size) if nn is not None else 0)
-
-    @staticmethod
-    def _input_scale_vector(s: NNInputScaling, n_z: int, m: int) -> np.ndarray:
-        z = np.broadcast_to(np.asarray(s.z, dtype=float), (n_z,))
-        return np.concatenate([[s.bias], z, [s.y_c, s.y_c_dot], np.full(m, s.u_ad), [s.z_norm]])
+    # ------------------------------------------------------------ live state (views)
+    def field(self, name: str) -> np.ndarray:
+        """A read-only view of one workspace field (``"W1"``, ``"z_m"``, ``"nu_r"`` ...)."""
+        view = np.asarray(self._ws[name][0]).view()
+        view.flags.writeable = False
+        return view
 
     @property
     def extra_signal_names(self) -> tuple[str, ...]:
-        n_z = self.model.n_z
-        names = vector_names("e", n_z) + vector_names("z_model", n_z)
-        if self.nn is not None:
-            names += vector_names("zeta", self.n_controls)
-            names += tuple(f"nn_w2_{i}" for i in range(min(N_LOGGED_W2, self.nn.W2.size)))
+        names: tuple[str, ...] = ()
+        for field in ("e", "z_model", "zeta"):
+            names += vector_names(field, self._sig.dtype[field].shape[0]) \
+                if self._sig.dtype[field].shape[0] else ()
+        n_w2 = self._sig.dtype["nn_w2"].shape[0]
+        names += tuple(f"nn_w2_{i}" for i in range(n_w2))
+        if self.plant_input is not None:
+            names += vector_names(self.plant_input.name, self._sig.dtype["plant_input"].shape[0])
         return names
 
-    def reset(self, x: np.ndarray, y_c: float) -> None:
-        self.nominal.reset()
-        assemble_z(self.nominal.c, x, self.z)
-        self.response.reset(self.z)            # same initial condition: e(0) = 0
+    def reset(self, x: np.ndarray, y_c: np.ndarray) -> None:
+        ws = self._ws[0]
+        ws["c"] = 0.0
+        ws["z"][:ws["c"].size] = 0.0
+        ws["z"][ws["c"].size:] = x
+        ws["z_m"] = ws["z"]                    # same initial condition: e(0) = 0
+        ws["u_ad"] = 0.0
+        ws["nu_r"] = 0.0
+        ws["zeta"] = 0.0
         if self.nn is not None:
-            self.nn.reset()
+            ws["W1"], ws["W2"] = self.nn.W1, self.nn.W2
+        self.signals[:] = 0.0
 
-    def update(self, x: np.ndarray, y_c: float, y_c_dot: float) -> np.ndarray:
-        packed_controller_step(x, y_c, y_c_dot, self._f, self._ib, *self._flags)
-        return self.u
+    def update(self, x: np.ndarray, y_c: np.ndarray, y_c_dot: np.ndarray) -> np.ndarray:
+        controller_step(self._ws, self._sig, x, y_c, y_c_dot)
+        return self._u_out
 
     def info(self) -> dict:
         out = {
@@ -271,5 +365,5 @@ class AugmentedLinearController(Controller):
         }
         if self.nn is not None:
             out["nn_inputs"] = int(self.nn.n_inputs)
-            out["nn_hidden"] = int(self.nn.W1.shape[1])
+            out["nn_hidden"] = int(self.nn.n_hidden)
         return out

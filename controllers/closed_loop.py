@@ -19,7 +19,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.linalg import solve_continuous_lyapunov
 
-from controllers.linear import StateSpaceCompensator, propagate, zoh_discretize
+from controllers.linear import StateSpaceCompensator, zoh_discretize
 
 
 @dataclass(frozen=True)
@@ -37,6 +37,11 @@ class ClosedLoopModel:
     @property
     def n_z(self) -> int:
         return self.A_hat.shape[0]
+
+    @property
+    def n_commands(self) -> int:
+        """``k``: commands ``y_c`` and controlled outputs ``y_phi``."""
+        return self.C.shape[0]
 
     def is_hurwitz(self) -> bool:
         """Assumption 2 of the theorem: every eigenvalue of ``A_hat`` in the open left half-plane."""
@@ -97,31 +102,13 @@ def lyapunov_p(A_hat: np.ndarray, Q: np.ndarray) -> np.ndarray:
     return 0.5 * (P + P.T)
 
 
-class ResponseModel:
-    """The desired closed-loop response, Eqs. (15)-(16): ``z_m_dot = A_hat z_m + B_hat y_c``.
+def response_model_zoh(model: ClosedLoopModel, dt_s: float) -> tuple[np.ndarray, np.ndarray]:
+    """The desired closed-loop response, Eqs. (15)-(16), as ``z_m[k+1] = Ad z_m[k] + Bd y_c[k]``.
 
-    Propagated by the exact zero-order-hold discretisation at ``dt_s`` (the
-    command held over the step, as the controller sees it).
+    The exact zero-order-hold discretisation of ``z_m_dot = A_hat z_m + B_hat y_c`` at
+    ``dt_s`` (the command held over the step, as the controller sees it); ``y_m = C z_m``.
     """
-
-    def __init__(self, model: ClosedLoopModel, dt_s: float):
-        self.model = model
-        self.Ad, self.Bd = zoh_discretize(model.A_hat, model.B_hat, dt_s)
-        self.C = model.C
-        self.z_m = np.zeros(model.n_z)
-        self._yc = np.zeros(model.B_hat.shape[1])
-        self._work = np.zeros(model.n_z)
-
-    def reset(self, z0: np.ndarray) -> None:
-        self.z_m[:] = z0
-
-    def output(self) -> float:
-        """``y_m = C z_m`` (first controlled output)."""
-        return float(self.C[0] @ self.z_m)
-
-    def step(self, y_c: float) -> None:
-        self._yc[:] = y_c
-        propagate(self.Ad, self.Bd, self.z_m, self._yc, self._work)
+    return zoh_discretize(model.A_hat, model.B_hat, dt_s)
 
 
 def contraction_measure(B, f_u) -> float:

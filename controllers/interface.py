@@ -1,9 +1,10 @@
 """The controller interface: one small class a controller implements to be flown.
 
 A controller runs at the fixed step ``dt_s`` of the plant.  Each step the runner
-hands it the plant measurement ``x`` (full state, controller units), the command
-``y_c`` and its time derivative ``y_c_dot``; the controller returns the control
-``u`` to hold over the next step and advances its own states (compensators,
+hands it the plant measurement ``x`` (full state, controller units, shape (n,)),
+the command ``y_c`` and its time derivative ``y_c_dot`` (shape (k,), one entry per
+controlled output); the controller returns the plant input to hold over the next
+step (shape (n_plant_inputs,)) and advances its own states (compensators,
 response model, NN weights) to the end of that step.
 
 Besides ``u`` it reports the signals every log of the bench carries, in this
@@ -12,7 +13,8 @@ order (see :data:`STANDARD_SIGNALS`), followed by signals of its own
 
     y_model, u_nominal, u_adaptive, u_robust, u, nn_weight_norm
 
-Vector signals (``m > 1`` controls) are flattened with suffixes ``_0, _1, ...``.
+``y_model`` has one entry per controlled output (``k``), the ``u_*`` entries one per
+control (``m``); vector signals are flattened with suffixes ``_0, _1, ...``.
 Signals are written into a preallocated array, so a step allocates nothing that
 could be kept.
 """
@@ -40,14 +42,27 @@ class Controller(ABC):
 
     Attributes
     ----------
+    n_commands : int
+        Number of commands / controlled outputs ``k``.
     n_controls : int
-        Number of control inputs ``m``.
+        Number of controls ``m`` (the ``u_*`` signals).
+    n_plant_inputs : int
+        Size of what :meth:`update` returns (``m`` unless the controller maps ``u``
+        onto other plant inputs).
     signals : numpy.ndarray, shape (len(signal_names),)
         The signals of the last :meth:`update`, in :attr:`signal_names` order.
+    control_label : str
+        Name and unit of ``u`` (plots).
+    z_labels : list of str or None
+        Names and units of the entries of the closed-loop state ``z`` (plots), if it has one.
     """
 
+    n_commands: int
     n_controls: int
+    n_plant_inputs: int
     signals: np.ndarray
+    control_label: str = "u"
+    z_labels: list[str] | None = None
 
     @property
     def extra_signal_names(self) -> tuple[str, ...]:
@@ -57,7 +72,7 @@ class Controller(ABC):
     @property
     def signal_names(self) -> tuple[str, ...]:
         """All logged signal names: the standard ones, then :attr:`extra_signal_names`."""
-        names: list[str] = ["y_model"]
+        names: list[str] = list(vector_names("y_model", self.n_commands))
         for base in ("u_nominal", "u_adaptive", "u_robust", "u"):
             names.extend(vector_names(base, self.n_controls))
         names.append("nn_weight_norm")
@@ -65,12 +80,12 @@ class Controller(ABC):
         return tuple(names)
 
     @abstractmethod
-    def reset(self, x: np.ndarray, y_c: float) -> None:
+    def reset(self, x: np.ndarray, y_c: np.ndarray) -> None:
         """Set the controller's states for a run starting at measurement ``x``."""
 
     @abstractmethod
-    def update(self, x: np.ndarray, y_c: float, y_c_dot: float) -> np.ndarray:
-        """Return ``u`` for the coming step and advance internal states by ``dt_s``."""
+    def update(self, x: np.ndarray, y_c: np.ndarray, y_c_dot: np.ndarray) -> np.ndarray:
+        """Return the plant input for the coming step and advance internal states by ``dt_s``."""
 
     def info(self) -> dict:
         """Plain-data facts about the design (gains, matrices, Eq. 25 measure...)."""

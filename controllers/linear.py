@@ -167,7 +167,8 @@ class NominalController:
         ``G_xi`` (inputs ``l``) and ``G_phi`` (inputs ``k``).
 
     The two compensators are stacked into one state ``c = [xi, phi]`` with
-    input ``v = [y_xi, y_c - y_phi]`` and propagated together.
+    input ``v = [y_xi, y_c - y_phi]``; the run-time state lives in the controller's
+    workspace (:mod:`controllers.augmented`), this object is the design.
     """
 
     def __init__(self, C1, C2, inner: StateSpaceCompensator, outer: StateSpaceCompensator):
@@ -189,29 +190,13 @@ class NominalController:
         A[:p, :p], A[p:, p:] = inner.A, outer.A
         B[:p, :l], B[p:, l:] = inner.B, outer.B
         self.A_c, self.B_c = A, B
-        self.Ad, self.Bd = np.eye(p + q), np.zeros((p + q, l + k))
-        self.c = np.zeros(p + q)
-        self.v = np.zeros(l + k)
-        self.u0 = np.zeros(self.n_controls)
-        self._work = np.zeros(p + q)
 
     @property
     def n_states(self) -> int:
-        return self.c.size
+        """``p + q``: compensator states."""
+        return self.A_c.shape[0]
 
-    def discretize(self, dt_s: float) -> None:
-        """Fix the propagation step (exact zero-order hold of the stacked compensators)."""
-        if self.n_states:
-            self.Ad, self.Bd = zoh_discretize(self.A_c, self.B_c, dt_s)
-
-    def reset(self) -> None:
-        self.c[:] = 0.0
-
-    def output(self, x: np.ndarray, y_c: float) -> np.ndarray:
-        """Nominal control ``u0`` (Eq. 10) for state ``x`` and command ``y_c``."""
-        nominal_output(x, y_c, self.C1, self.C2, self.Cc, self.Dc, self.c, self.v, self.u0)
-        return self.u0
-
-    def step(self) -> None:
-        """Advance both compensators with the inputs of the last :meth:`output`."""
-        propagate(self.Ad, self.Bd, self.c, self.v, self._work)
+    def discretize(self, dt_s: float) -> tuple[np.ndarray, np.ndarray]:
+        """``(Ad, Bd)`` of ``c[k+1] = Ad c[k] + Bd v[k]``: exact zero-order hold of the stacked
+        compensators (identity and zeros when they have no states)."""
+        return zoh_discretize(self.A_c, self.B_c, dt_s)

@@ -25,7 +25,12 @@ outputs)::
 
 The weights are integrated by forward Euler at the controller step ``dt_s``:
 the output at step k uses ``W[k]``, and ``W[k+1] = W[k] + dt W_dot[k]``.
-The step is compiled with numba: it runs hundreds of thousands of times per sweep.
+
+Each equation is one small compiled function on plain arrays (written in place,
+allocation-free): the controller step of :mod:`controllers.augmented` calls them
+in the order of the paper.  The plain-numpy transcription that tests check them
+against is :mod:`controllers.reference`.  To step through them in a debugger,
+run with ``NUMBA_DISABLE_JIT=1`` (every function here is then ordinary Python).
 """
 
 from __future__ import annotations
@@ -62,16 +67,6 @@ class NNGains:
     learning: bool = True
     robust: bool = True
 
-    def as_array(self) -> np.ndarray:
-        """Packed for the compiled step, indexed by the ``_G1 ... _ROBUST`` constants below."""
-        return np.array([self.gamma1, self.gamma2, self.lambda1, self.lambda2, self.k_z, self.k_v,
-                         self.z_bar, self.activation_potential, self.zeta_epsilon,
-                         float(self.learning), float(self.robust)])
-
-
-# Index of each gain in NNGains.as_array().
-_G1, _G2, _L1, _L2, _KZ, _KV, _ZBAR, _A, _EPS, _LEARN, _ROBUST = range(11)
-
 
 @numba.njit(cache=True)
 def frobenius_norm(W1, W2):
@@ -97,8 +92,54 @@ def hidden_layer(W1, xbar, a, w, sigma):
 
 
 @numba.njit(cache=True)
-def euler_update(W1, W2, xbar, w, sigma, zeta, zeta_norm, g, dt):
-    """``W <- W + dt W_dot`` with Eq. (34), in place and allocation-free::
+def network_output(W2, sigma, u_ad):
+    """Eq. (29), in place: ``u_ad = W2' sigma``."""
+    for k in range(u_ad.size):
+        acc = 0.0
+        for j in range(sigma.size):
+            acc += sigma[j] * W2[j, k]
+        u_ad[k] = acc
+
+
+@numba.njit(cache=True)
+def error_projection(e, PB, zeta):
+    """Eq. (33), in place: ``zeta = e' P B_Delta``; returns ``||zeta||``."""
+    norm2 = 0.0
+    for k in range(zeta.size):
+        acc = 0.0
+        for i in range(e.size):
+            acc += e[i] * PB[i, k]
+        zeta[k] = acc
+        norm2 += acc * acc
+    return np.sqrt(norm2)
+
+
+@numba.njit(cache=True)
+def robustifying_term(e, zeta, zeta_norm, Z_norm, k_z, k_v, z_bar, eps, nu_r):
+    """Eq. (31), in place: ``nu_r = K_z (||Z|| + Zbar) ||e|| zeta/||zeta|| + K_v zeta``.
+
+    ``zeta/||zeta||`` is ``zeta / sqrt(||zeta||^2 + eps^2)``; with ``eps = 0`` it is
+    the exact unit vector, taken as 0 at ``zeta = 0`` (no direction to push in).
+    """
+    e_norm = 0.0
+    for v in e:
+        e_norm += v * v
+    e_norm = np.sqrt(e_norm)
+    if eps > 0.0:
+        unit = 1.0 / np.sqrt(zeta_norm * zeta_norm + eps * eps)
+    elif zeta_norm > 0.0:
+        unit = 1.0 / zeta_norm
+    else:
+        unit = 0.0
+    gain = k_z * (Z_norm + z_bar) * e_norm * unit + k_v
+    for k in range(zeta.size):
+        nu_r[k] = gain * zeta[k]
+
+
+@numba.njit(cache=True)
+def weight_update(W1, W2, xbar, w, sigma, zeta, zeta_norm, gamma1, gamma2, lambda1, lambda2,
+                  a, dt):
+    """``W <- W + dt W_dot`` with Eq. (34), in place::
 
         W1_dot = -G1 [ xbar (zeta W2' sigma') + l1 ||zeta|| W1 ]
         W2_dot = -G2 [ (sigma - sigma' W1' xbar) zeta + l2 ||zeta|| W2 ]
@@ -107,18 +148,16 @@ def euler_update(W1, W2, xbar, w, sigma, zeta, zeta_norm, g, dt):
     ``w = W1' xbar`` and ``sigma`` from :func:`hidden_layer` at the current weights.
     W1 is updated first, from the current W2, so both use the weights of step k.
     """
-    a = g[_A]
     n_in, n_h = W1.shape
     m = W2.shape[1]
-    k1, k2 = dt * g[_G1], dt * g[_G2]
-    e1, e2 = g[_L1] * zeta_norm, g[_L2] * zeta_norm
+    k1, k2 = dt * gamma1, dt * gamma2
+    e1, e2 = lambda1 * zeta_norm, lambda2 * zeta_norm
     for j in range(n_h):
         s = sigma[j + 1]
-        ds = a * s * (1.0 - s)                       # sigma'[j+1, j]
         r = 0.0
         for k in range(m):
             r += W2[j + 1, k] * zeta[k]
-        r *= ds                                      # (zeta W2' sigma')_j
+        r *= a * s * (1.0 - s)                       # (zeta W2' sigma')_j
         for i in range(n_in):
             W1[i, j] -= k1 * (xbar[i] * r + e1 * W1[i, j])
     for k in range(m):                               # bias row: sigma'[0, :] = 0
@@ -130,46 +169,13 @@ def euler_update(W1, W2, xbar, w, sigma, zeta, zeta_norm, g, dt):
             W2[j + 1, k] -= k2 * (lin * zeta[k] + e2 * W2[j + 1, k])
 
 
-@numba.njit(cache=True)
-def nn_step(W1, W2, PB, e, xbar, g, dt, w, sigma, u_ad, nu_r, zeta):
-    """One controller step: ``u_ad``, ``nu_r``, ``zeta`` from ``W[k]`` (written in place),
-    then ``W[k+1] = W[k] + dt W_dot[k]`` (in place)."""
-    hidden_layer(W1, xbar, g[_A], w, sigma)                       # Eq. (30)
-    m = u_ad.size
-    zeta_norm = 0.0
-    for k in range(m):
-        acc = 0.0
-        for j in range(sigma.size):
-            acc += sigma[j] * W2[j, k]
-        u_ad[k] = acc                                             # Eq. (29)
-        acc = 0.0
-        for i in range(e.size):
-            acc += e[i] * PB[i, k]
-        zeta[k] = acc                                             # Eq. (33)
-        zeta_norm += acc * acc
-    zeta_norm = np.sqrt(zeta_norm)
-    if g[_ROBUST] != 0.0:                                         # Eq. (31)
-        e_norm = 0.0
-        for v in e:
-            e_norm += v * v
-        e_norm = np.sqrt(e_norm)
-        if g[_EPS] > 0.0:
-            unit = 1.0 / np.sqrt(zeta_norm * zeta_norm + g[_EPS] * g[_EPS])
-        elif zeta_norm > 0.0:
-            unit = 1.0 / zeta_norm
-        else:
-            unit = 0.0                                            # zeta = 0: no direction
-        gain = g[_KZ] * (frobenius_norm(W1, W2) + g[_ZBAR]) * e_norm * unit + g[_KV]
-        for k in range(m):
-            nu_r[k] = gain * zeta[k]
-    else:
-        nu_r[:] = 0.0
-    if g[_LEARN] != 0.0:                                          # Eq. (34), forward Euler
-        euler_update(W1, W2, xbar, w, sigma, zeta, zeta_norm, g, dt)
-
-
+@dataclass(frozen=True)
 class NeuralNetAugmentation:
-    """The adaptive element: ``u_ad`` (Eq. 29), ``nu_r`` (Eq. 31) and the update law (Eq. 34).
+    """The adaptive element as designed: initial weights, ``P B_Delta`` and gains.
+
+    It holds no run-time state: the weights a run moves live in the controller's
+    workspace (:class:`controllers.augmented.AugmentedLinearController`), which
+    starts from these.
 
     Parameters
     ----------
@@ -177,55 +183,34 @@ class NeuralNetAugmentation:
     W2 : (N_h + 1, m) initial output-layer weights (row 0 multiplies the hidden bias)
     PB : (n_z, m) ``P B_Delta``, so that ``zeta = e' PB`` (Eq. 33)
     gains : NNGains
-    dt_s : step of the Euler integration of Eq. (34)
     hidden_bias : ``b_w``
     """
 
-    def __init__(self, W1: np.ndarray, W2: np.ndarray, PB: np.ndarray, gains: NNGains,
-                 dt_s: float, hidden_bias: float = 1.0):
-        self.W1 = np.array(W1, dtype=float)
-        self.W2 = np.array(W2, dtype=float)
-        self.PB = np.ascontiguousarray(PB, dtype=float)
-        self.gains = gains
-        self._g = gains.as_array()
-        self.dt_s = float(dt_s)
-        n_in, n_h = self.W1.shape
-        if self.W2.shape[0] != n_h + 1:
-            raise ValueError(f"W2 needs {n_h + 1} rows (hidden neurons + bias), has {self.W2.shape[0]}")
-        self._W1_0, self._W2_0 = self.W1.copy(), self.W2.copy()
-        m = self.W2.shape[1]
-        self.sigma = np.empty(n_h + 1)
-        self.sigma[0] = hidden_bias
-        self.w = np.zeros(n_h)
-        self.u_ad = np.zeros(m)
-        self.nu_r = np.zeros(m)
-        self.zeta = np.zeros(m)
+    W1: np.ndarray
+    W2: np.ndarray
+    PB: np.ndarray
+    gains: NNGains
+    hidden_bias: float = 1.0
+
+    def __post_init__(self):
+        n_in, n_h = np.shape(self.W1)
+        if np.shape(self.W2)[0] != n_h + 1:
+            raise ValueError(f"W2 needs {n_h + 1} rows (hidden neurons + bias), has {np.shape(self.W2)[0]}")
+        if np.shape(self.PB)[1] != np.shape(self.W2)[1]:
+            raise ValueError(f"PB has {np.shape(self.PB)[1]} columns, W2 {np.shape(self.W2)[1]}: "
+                             "one per control")
 
     @property
     def n_inputs(self) -> int:
-        return self.W1.shape[0]
+        return np.shape(self.W1)[0]
 
-    def reset(self) -> None:
-        self.W1[:] = self._W1_0
-        self.W2[:] = self._W2_0
-        self.u_ad[:] = 0.0
-        self.nu_r[:] = 0.0
-        self.zeta[:] = 0.0
+    @property
+    def n_hidden(self) -> int:
+        return np.shape(self.W1)[1]
 
-    def weight_norm(self) -> float:
-        """``||Z||_F`` of Eq. (32)."""
-        return float(frobenius_norm(self.W1, self.W2))
-
-    def step(self, e: np.ndarray, xbar: np.ndarray) -> None:
-        """Set :attr:`u_ad`, :attr:`nu_r`, :attr:`zeta` from ``W[k]``, then advance ``W``.
-
-        Parameters
-        ----------
-        e : (n_z,) tracking error ``z_m - z``  (Eq. 17)
-        xbar : (N_in,) NN input, bias first (Assumption 4)
-        """
-        nn_step(self.W1, self.W2, self.PB, e, xbar, self._g, self.dt_s,
-                self.w, self.sigma, self.u_ad, self.nu_r, self.zeta)
+    @property
+    def n_outputs(self) -> int:
+        return np.shape(self.W2)[1]
 
 
 def weight_derivatives(W1, W2, xbar, zeta, gains: NNGains, hidden_bias: float = 1.0):
@@ -239,10 +224,11 @@ def weight_derivatives(W1, W2, xbar, zeta, gains: NNGains, hidden_bias: float = 
     w = np.empty(W1.shape[1])
     sigma = np.empty(W1.shape[1] + 1)
     sigma[0] = hidden_bias
-    g = gains.as_array()
-    hidden_layer(W1, xbar, g[_A], w, sigma)
+    g = gains
+    hidden_layer(W1, xbar, g.activation_potential, w, sigma)
     W1_next, W2_next = W1.copy(), W2.copy()
-    euler_update(W1_next, W2_next, xbar, w, sigma, zeta, float(np.linalg.norm(zeta)), g, 1.0)
+    weight_update(W1_next, W2_next, xbar, w, sigma, zeta, float(np.linalg.norm(zeta)),
+                  g.gamma1, g.gamma2, g.lambda1, g.lambda2, g.activation_potential, 1.0)
     return W1_next - W1, W2_next - W2
 
 

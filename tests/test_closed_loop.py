@@ -90,35 +90,41 @@ def test_zero_inner_compensator_gives_the_outer_loop_alone():
     np.testing.assert_allclose(model.A_hat, [[0.0, -1.0], [1.0, -3.0]])
 
 
-def test_nominal_control_is_eq_10_for_the_simple_example():
-    """u0 = u_xi + u_phi = -(8 x1 + 4 x2) + 7.3 phi + 7.3 (y_c - x1)."""
+def _baseline_controller(dt_s):
+    from controllers.augmented import AugmentedLinearController
     from controllers.linear import NominalController
     inner = state_feedback_compensator([[8.0, 4.0]])
     outer = pi_compensator(7.3, 2.2, integrator_gain=2.2)
     nominal = NominalController(C1_NOMINAL, np.eye(2), inner, outer)
-    nominal.discretize(0.01)
-    nominal.reset()
-    x, y_c = np.array([0.3, -0.2]), 1.0
-    u0 = nominal.output(x, y_c)[0]
+    return AugmentedLinearController(nominal, simple_closed_loop(), dt_s)
+
+
+def test_nominal_control_is_eq_10_for_the_simple_example():
+    """u0 = u_xi + u_phi = -(8 x1 + 4 x2) + 7.3 phi + 7.3 (y_c - x1)."""
+    ctrl = _baseline_controller(0.01)
+    x, y_c, y_c_dot = np.array([0.3, -0.2]), np.array([1.0]), np.zeros(1)
+    ctrl.reset(x, y_c)
+    u0 = ctrl.update(x, y_c, y_c_dot)[0]
     assert u0 == pytest.approx(-(8 * 0.3 - 4 * 0.2) + 7.3 * (1.0 - 0.3))
-    nominal.step()                                   # phi <- phi + 2.2 (y_c - x1) dt (exact ZOH)
-    assert nominal.c[0] == pytest.approx(2.2 * 0.7 * 0.01)
-    assert nominal.output(x, y_c)[0] == pytest.approx(u0 + 7.3 * nominal.c[0])
+    phi = ctrl.field("c")[0]                         # phi <- phi + 2.2 (y_c - x1) dt (exact ZOH)
+    assert phi == pytest.approx(2.2 * 0.7 * 0.01)
+    assert ctrl.update(x, y_c, y_c_dot)[0] == pytest.approx(u0 + 7.3 * phi)
 
 
 def test_response_model_matches_the_continuous_closed_loop():
     """The zero-order-hold response model reproduces z_m_dot = A_hat z_m + B_hat y_c
-    exactly for a held command (unit step from rest)."""
+    exactly for a held command (unit step from rest): the y_model the controller logs."""
     from scipy.signal import StateSpace, lsim
-    from controllers.closed_loop import ResponseModel
     model = simple_closed_loop()
     dt = 0.01
-    resp = ResponseModel(model, dt)
-    resp.reset(np.zeros(3))
+    ctrl = _baseline_controller(dt)
+    x, y_c, y_c_dot = np.zeros(2), np.ones(1), np.zeros(1)
+    ctrl.reset(x, y_c)
+    y_model = ctrl.signal_names.index("y_model")
     y = []
     for _ in range(500):
-        y.append(resp.output())
-        resp.step(1.0)
+        ctrl.update(x, y_c, y_c_dot)
+        y.append(ctrl.signals[y_model])
     t = np.arange(500) * dt
     _, y_ct, _ = lsim(StateSpace(model.A_hat, model.B_hat, model.C, [[0.0]]), np.ones_like(t), t)
     np.testing.assert_allclose(y, y_ct, atol=1e-9)

@@ -14,8 +14,7 @@ of the network output, independently of the update-law code.
 import numpy as np
 import pytest
 
-from controllers.nn_augmentation import (NeuralNetAugmentation, NNGains, initial_weights,
-                                         weight_derivatives)
+from controllers.nn_augmentation import NNGains, initial_weights, weight_derivatives
 
 
 def nn_output(W1, W2, xbar, a, hidden_bias=1.0):
@@ -69,58 +68,76 @@ def test_e_modification_pulls_weights_toward_zero_when_zeta_is_large():
     np.testing.assert_allclose(d2 - n2, -0.5 * norm * W2)
 
 
-def _element(eps=0.0, learning=True, robust=True, n_z=3):
-    W1, W2 = initial_weights(1 + n_z + 4, 4, 1, seed=0, w1_scale=0.1)
-    gains = NNGains(gamma1=100.0, gamma2=1000.0, lambda1=0.01, lambda2=0.01, k_z=10.0, k_v=1.0,
-                    z_bar=100.0, activation_potential=1.0, zeta_epsilon=eps,
-                    learning=learning, robust=robust)
-    PB = np.array([[0.3], [0.2], [1.1]])
-    return NeuralNetAugmentation(W1, W2, PB, gains, dt_s=1e-3)
+PB = np.array([[0.3], [0.2], [1.1]])
+K_Z, K_V, Z_BAR = 10.0, 1.0, 100.0
+
+
+def _nu_r(e, eps=0.0, Z_norm=1.0):
+    """Eq. (31) through the compiled functions the controller step calls."""
+    from controllers.nn_augmentation import error_projection, robustifying_term
+    zeta, nu_r = np.zeros(1), np.zeros(1)
+    zeta_norm = error_projection(np.asarray(e, dtype=float), PB, zeta)
+    robustifying_term(np.asarray(e, dtype=float), zeta, zeta_norm, Z_norm, K_Z, K_V, Z_BAR, eps, nu_r)
+    return nu_r[0], zeta[0]
 
 
 def test_robust_term_is_zero_and_finite_at_zero_error():
-    nn = _element()
-    nn.step(np.zeros(3), np.ones(nn.n_inputs))
-    assert nn.nu_r[0] == 0.0 and np.isfinite(nn.u_ad).all()
+    nu_r, _ = _nu_r(np.zeros(3))
+    assert nu_r == 0.0
 
 
 def test_robust_term_matches_eq_31():
-    nn = _element()
     e = np.array([0.01, -0.02, 0.03])
-    z_norm = nn.weight_norm()
-    nn.step(e, np.ones(nn.n_inputs))
-    zeta = e @ nn.PB
-    expected = 10.0 * (z_norm + 100.0) * np.sign(zeta) * np.linalg.norm(e) + 1.0 * zeta
-    np.testing.assert_allclose(nn.nu_r, expected, rtol=1e-12)
+    nu_r, zeta = _nu_r(e, Z_norm=2.5)
+    assert zeta == pytest.approx(e @ PB[:, 0])
+    expected = K_Z * (2.5 + Z_BAR) * np.sign(zeta) * np.linalg.norm(e) + K_V * zeta
+    assert nu_r == pytest.approx(expected, rel=1e-12)
 
 
 def test_smoothed_sign_term_is_continuous_through_zero_zeta():
-    values = []
-    for e2 in (-1e-9, 1e-9):
-        nn = _element(eps=1e-3)
-        nn.step(np.array([0.0, 0.0, e2]), np.ones(nn.n_inputs))
-        values.append(nn.nu_r[0])
-    assert abs(values[1] - values[0]) < 1e-6
+    """With ||e|| = 0.18 held, zeta crosses zero (+-1.1e-9): the exact law jumps by
+    2 K_z (||Z|| + Zbar) ||e|| ~ 360, the boundary layer eps = 1e-3 moves by ~4e-4."""
+    e_minus, e_plus = np.array([0.1, -0.15, -1e-9]), np.array([0.1, -0.15, 1e-9])
+    exact_jump = abs(_nu_r(e_plus)[0] - _nu_r(e_minus)[0])
+    smooth_jump = abs(_nu_r(e_plus, eps=1e-3)[0] - _nu_r(e_minus, eps=1e-3)[0])
+    gain = K_Z * (1.0 + Z_BAR) * np.linalg.norm(e_plus)
+    assert exact_jump == pytest.approx(2 * gain, rel=1e-6)
+    assert smooth_jump < 2 * gain * 1.1e-9 / 1e-3 * 1.01          # slope gain/eps through 0
+
+
+def _augmented_simple(learning=True, robust=True):
+    from bench.build import assemble
+    from bench.scenario import load_scenario
+    scenario, _ = load_scenario("simple_augmented", {"nn.learning": learning, "nn.robust": robust})
+    return assemble(scenario).controller
 
 
 def test_learning_off_freezes_weights_and_robust_off_zeroes_nu_r():
-    nn = _element(learning=False, robust=False)
-    W1, W2 = nn.W1.copy(), nn.W2.copy()
-    nn.step(np.array([0.1, 0.2, 0.3]), np.ones(nn.n_inputs))
-    np.testing.assert_array_equal(nn.W1, W1)
-    np.testing.assert_array_equal(nn.W2, W2)
-    assert nn.nu_r[0] == 0.0
+    ctrl = _augmented_simple(learning=False, robust=False)
+    x = np.array([0.1, 0.2])
+    ctrl.reset(np.zeros(2), np.zeros(1))
+    W1, W2 = ctrl.field("W1").copy(), ctrl.field("W2").copy()
+    for _ in range(10):
+        ctrl.update(x, np.ones(1), np.zeros(1))
+    assert np.any(ctrl.field("e") != 0.0)                       # there was an error to learn from
+    np.testing.assert_array_equal(ctrl.field("W1"), W1)
+    np.testing.assert_array_equal(ctrl.field("W2"), W2)
+    assert ctrl.field("nu_r")[0] == 0.0
 
 
 def test_weights_move_along_minus_gradient_of_zeta_u_ad():
     """One Euler step of Eq. (34) reduces zeta * u_ad for a fixed input (learning acts to
     cancel the error's drive)."""
-    nn = _element()
+    from controllers.nn_augmentation import (error_projection, hidden_layer, weight_update)
+    W1, W2 = initial_weights(8, 4, 1, seed=0, w1_scale=0.1)
+    W2 = W2 + 0.05
+    xbar = np.linspace(1.0, -1.0, 8)
     e = np.array([0.0, 0.0, 0.05])
-    xbar = np.linspace(1.0, -1.0, nn.n_inputs)
-    nn.step(e, xbar)           # first step: W2 moves from zero
-    before = nn_output(nn.W1, nn.W2, xbar, 1.0)
-    nn.step(e, xbar)
-    after = nn_output(nn.W1, nn.W2, xbar, 1.0)
-    zeta = (e @ nn.PB)[0]
-    assert zeta * (after[0] - before[0]) < 0
+    zeta = np.zeros(1)
+    zeta_norm = error_projection(e, PB, zeta)
+    w, sigma = np.zeros(4), np.ones(5)
+    before = nn_output(W1, W2, xbar, 1.0)
+    hidden_layer(W1, xbar, 1.0, w, sigma)
+    weight_update(W1, W2, xbar, w, sigma, zeta, zeta_norm, 100.0, 1000.0, 0.01, 0.01, 1.0, 1e-3)
+    after = nn_output(W1, W2, xbar, 1.0)
+    assert zeta[0] * (after[0] - before[0]) < 0

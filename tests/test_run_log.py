@@ -26,8 +26,9 @@ def test_departure_stops_the_run_and_keeps_the_log(tmp_path):
 def test_log_columns_metadata_and_no_temporary_files(tmp_path):
     run_scenario("simple_augmented", {"duration_s": 2}, out_dir=tmp_path)
     log = load_log(tmp_path / "log.parquet")
-    assert list(log.columns[:12]) == ["time_s", "y_cmd", "y_model", "y", "u_nominal", "u_adaptive",
-                                      "u_robust", "u", "nn_weight_norm", "x1", "x2", "delta"]
+    assert list(log.columns[:9]) == ["time_s", "y_cmd", "y", "y_model", "u_nominal", "u_adaptive",
+                                     "u_robust", "u", "nn_weight_norm"]
+    assert list(log.columns[-3:]) == ["x1", "x2", "delta"]
     meta = log.attrs["metadata"]
     assert meta["scenario"]["nn"]["enabled"] is True
     assert meta["versions"]["jsbsim"] and meta["git_revision"]

@@ -209,8 +209,9 @@ class FlyingWingPlant(Plant):
 
     channel_names = ("alpha_deg", "q_deg_s", "theta_deg", "V_fps", "altitude_ft", "mach", "qbar_psf",
                      "elevon_cmd_deg", "elevon_pos_deg", "elevon_rate_deg_s", "throttle_norm")
-    output_label = "alpha - alpha_trim [rad]"
-    output_display = ("alpha - alpha_trim [deg]", math.degrees(1.0))
+    n_states, n_controls, n_outputs = 2, 1, 1
+    output_labels = ("alpha - alpha_trim [rad]",)
+    output_display = (("alpha - alpha_trim [deg]", math.degrees(1.0)),)
 
     def __init__(self, dt_s: float, speed_fps: float, altitude_ft: float,
                  actuator: ActuatorConfig | None = None, departure: DepartureConfig | None = None):
@@ -224,6 +225,7 @@ class FlyingWingPlant(Plant):
         self.fdm = load_fdm(self.dt_s)
         self.props = _Props(self.fdm)
         self._x = np.zeros(2)
+        self._y = self._x[:1]          # y = alpha - alpha_trim: a view of x, no copy per step
         nodes = (self.props.alpha_rad, self.props.q_rad_s, self.props.theta_rad, self.props.V_fps,
                  self.props.h_ft, self.props.mach, self.props.qbar_psf, self.props.elevon_cmd_rad,
                  self.props.elevon_pos_rad, self.props.elevon_rate_rad_s, self.props.throttle_pos_norm)
@@ -274,8 +276,8 @@ class FlyingWingPlant(Plant):
         self._x[1] = p.q_rad_s.get_double_value()
         return self._x
 
-    def output(self) -> float:
-        return float(self._x[0])
+    def output(self) -> np.ndarray:
+        return self._y
 
     def write_channels(self, out: np.ndarray, u: np.ndarray) -> None:
         for i, get, scale in self._channel_getters:

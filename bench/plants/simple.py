@@ -77,8 +77,10 @@ class SimplePlant(Plant):
         The run departs when ``|x1|`` or ``|x2|`` exceeds this (or a state is not finite).
     """
 
+    n_states, n_controls, n_outputs = 2, 1, 1
     channel_names = ("x1", "x2", "delta")
-    output_label = "x1"
+    output_labels = ("x1",)
+    output_display = (("x1", 1.0),)
 
     def __init__(self, dt_s: float, true_plant: bool, x0=(0.0, 0.0), state_bound: float = 100.0):
         self.dt_s = float(dt_s)
@@ -86,6 +88,7 @@ class SimplePlant(Plant):
         self._x0 = np.asarray(x0, dtype=float)
         self.state_bound = float(state_bound)
         self.x = self._x0.copy()
+        self._y = np.zeros(1)
 
     @property
     def kind(self) -> str:
@@ -99,8 +102,9 @@ class SimplePlant(Plant):
         self.x = rk4_step(self.x, u[0], self.dt_s, self.true_plant)
         return self.x
 
-    def output(self) -> float:
-        return float(self.x[0])
+    def output(self) -> np.ndarray:
+        self._y[0] = self.x[0]
+        return self._y
 
     def write_channels(self, out: np.ndarray, u: np.ndarray) -> None:
         out[0] = self.x[0]
