@@ -42,8 +42,8 @@ class SimplePlantConfig(_Strict):
     state_bound: float = Field(100.0, gt=0, description="departure when |x| exceeds this")
 
     def build(self, dt_s: float):
-        from bench.plants.simple import SimplePlant
-        return SimplePlant(dt_s, self.type == "simple_true", self.x0, self.state_bound)
+        from bench.plants.simple import simple_plant
+        return simple_plant(dt_s, self.type == "simple_true", self.x0, self.state_bound)
 
 
 def _plant_configs() -> tuple:
