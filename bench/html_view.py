@@ -1,0 +1,565 @@
+"""Interactive HTML view of one or more run logs: a self-contained signal browser (Bokeh).
+
+Built from loaded logs only (:func:`bench.log.load_log` / :class:`bench.compare.RunLog`),
+never from the simulation::
+
+    from bench.compare import load_runs
+    from bench.html_view import write_view
+    write_view(load_runs(["runs/simple_baseline", "runs/simple_augmented"]), "view.html")
+
+The page has a signal picker (check boxes grouped as tracking, errors, controls, NN,
+plant channels, difference), stacked panels sharing one time axis (zoom or pan one and
+all follow, a shared vertical cursor), hover values, legends to the right of the plots
+(never over data), and dotted vertical lines at each run's departure time
+(``summary.json`` ``run.departure_time_s``).  With two or more runs a *difference*
+panel draws ``y`` of run k minus ``y`` of run 1 with a shaded tolerance band
+(:func:`default_tolerance_pct`, % of run 1's peak ``|y_m|``).
+
+Data and decimation
+-------------------
+Every column (in display units, see :func:`column_unit`) is embedded once at full
+resolution, quantised to 16 bits over its own range (step ``(max - min) / 65534``:
+about 5 significant digits of the range, below a pixel), delta-coded, byte-shuffled and
+zlib-compressed (:func:`encode_column`); the browser inflates it with its built-in
+``DecompressionStream``.  On every zoom or pan the page redraws each visible trace from
+that data for the *visible* time range: at most :data:`RAW_POINTS` samples are drawn as
+they are, a longer range as a min/max envelope of :data:`ENVELOPE_BUCKETS` buckets
+(each bucket's minimum and maximum at their own times), so spikes and chatter are never
+hidden and zooming in shows every sample.  No script is loaded from the network: BokehJS
+is inlined.
+"""
+
+from __future__ import annotations
+
+import base64
+import html
+import json
+import re
+import zlib
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Sequence
+
+import numpy as np
+import yaml
+
+from bench.compare import RunLog, check_comparable
+from bench.log import PROJECT_ROOT, atomic_write_text
+
+#: a visible range of at most this many samples is drawn sample by sample
+RAW_POINTS = 4000
+#: a longer visible range is drawn as a min/max envelope of this many buckets (2 points each)
+ENVELOPE_BUCKETS = 2000
+#: quantisation code of a non-finite sample (finite samples use 0 .. NAN_CODE - 1)
+NAN_CODE = 65535
+#: the claims file whose ``nearly_identical`` criterion sets the default tolerance band
+CLAIMS_FILE = PROJECT_ROOT / "data" / "paper_claims.yaml"
+
+#: picker groups, in page order
+GROUPS = ("tracking", "errors", "controls", "NN", "plant", "difference")
+#: columns shown when the page opens (the rest are one click away in the picker)
+DEFAULT_ON = {"y_cmd", "y_model", "y", "tracking_error", "u", "u_nominal", "u_adaptive", "diff_y"}
+
+_SUFFIX_UNITS = (("_deg_s", "deg/s"), ("_rad_s", "rad/s"), ("_deg", "deg"), ("_rad", "rad"),
+                 ("_fps", "ft/s"), ("_ft", "ft"), ("_psf", "lbf/ft^2"), ("_norm", "normalised"),
+                 ("_s", "s"))
+_PALETTE = ("#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b", "#e377c2",
+            "#17becf", "#7f7f7f", "#bcbd22")
+_RUN_DASH = ("solid", "dashed", "dotted", "dashdot")
+#: height of one legend row (9 pt labels, no spacing): a panel is at least as tall as its legend
+_LEGEND_ROW_PX = 20
+#: the colours of bench.plots for the tracking traces (command grey, model blue, plant red)
+#: run k's colour in a comparison (as bench.compare_plots: first run red, second green, ...)
+RUN_COLORS = ("#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b", "#e377c2", "#17becf")
+_FIXED_COLORS = {"y_cmd": "#595959", "y_model": "#7fb2dc", "y": "#d62728"}
+
+
+class ViewUnavailable(RuntimeError):
+    """Bokeh, which draws the view, is not installed."""
+
+
+def _bokeh():
+    try:
+        import bokeh  # noqa: F401
+    except ImportError as exc:
+        raise ViewUnavailable("the HTML view needs bokeh: pip install 'nn-augmentation-bench[view]'") from exc
+
+
+# ----------------------------------------------------------------------------- units, groups
+def _indexed(col: str, stem: str) -> int | None:
+    """``i`` when ``col`` is ``stem`` + ``_i``; -1 when it is ``stem`` itself; else None."""
+    if col == stem:
+        return -1
+    m = re.fullmatch(re.escape(stem) + r"_(\d+)", col)
+    return int(m.group(1)) if m else None
+
+
+def _output_display(meta: dict) -> tuple[str, float]:
+    disp = meta.get("output_display") or {}
+    return str(disp.get("label", meta.get("output_label", ""))), float(disp.get("scale", 1.0) or 1.0)
+
+
+def _bracket_unit(label: str) -> str:
+    m = re.search(r"\[([^\]]*)\]\s*$", label)
+    return m.group(1) if m else ""
+
+
+def column_unit(col: str, meta: dict) -> tuple[str, float]:
+    """Unit shown for log column ``col`` and the factor from logged to shown values.
+
+    ``y``, ``y_cmd``, ``y_model`` (and ``_i``) take ``metadata["output_display"]`` (e.g.
+    deg, factor 57.3 for alpha logged in rad); ``u*`` the ``control_label`` unit; ``e_i``
+    and ``z_model_i`` the unit in ``z_labels[i]``; plant channels their name's suffix
+    (``_deg_s`` -> deg/s, ``_fps`` -> ft/s, ...); anything else ``""`` (dimensionless,
+    or NN units).
+    """
+    for stem in ("y_cmd", "y_model", "y", "tracking_error", "diff_y"):
+        if _indexed(col, stem) is not None:
+            label, scale = _output_display(meta)
+            return _bracket_unit(label), scale
+    for stem in ("u_nominal", "u_adaptive", "u_robust", "u"):
+        if _indexed(col, stem) is not None:
+            return _bracket_unit(str(meta.get("control_label", ""))), 1.0
+    for stem in ("e", "z_model"):
+        i = _indexed(col, stem)
+        if i is not None and i >= 0:
+            labels = meta.get("z_labels") or []
+            return (_bracket_unit(str(labels[i])) if i < len(labels) else ""), 1.0
+    for suffix, unit in _SUFFIX_UNITS:
+        if col.endswith(suffix):
+            return unit, 1.0
+    return "", 1.0
+
+
+def column_group(col: str) -> str | None:
+    """The picker group of a log column (None for ``time_s``)."""
+    if col == "time_s":
+        return None
+    if any(_indexed(col, s) is not None for s in ("y_cmd", "y_model", "y")):
+        return "tracking"
+    if col == "tracking_error" or any(_indexed(col, s) is not None for s in ("e", "z_model")):
+        return "errors"
+    if any(_indexed(col, s) is not None for s in ("u_nominal", "u_adaptive", "u_robust", "u")):
+        return "controls"
+    if col.startswith("nn_") or col == "zeta":
+        return "NN"
+    if col.startswith("diff_"):
+        return "difference"
+    return "plant"
+
+
+def _describe(col: str, meta: dict) -> str:
+    """Column name with its unit, as in legends: ``y [deg]``, ``q_deg_s [deg/s]``."""
+    unit, _ = column_unit(col, meta)
+    if col == "tracking_error":
+        col = "y - y_model"
+    elif col.startswith("diff_"):
+        col = f"{col[5:]} - {col[5:]} of run 1"
+    return f"{col} [{unit}]" if unit and not col.endswith(f"[{unit}]") else col
+
+
+def default_tolerance_pct(path: str | Path = CLAIMS_FILE) -> float | None:
+    """``max_difference_pct`` of the first ``nearly_identical`` claim in the claims file.
+
+    That is the tolerance claim ``flight_300_augmented_identical`` is judged on, so the
+    view's band shows the same limit; None when the file or the criterion is absent.
+    """
+    try:
+        data = yaml.safe_load(Path(path).read_text()) or {}
+    except (OSError, yaml.YAMLError):
+        return None
+    for claim in data.get("claims") or []:
+        if claim.get("kind") == "nearly_identical":
+            pct = (claim.get("criteria") or {}).get("max_difference_pct")
+            if pct is not None:
+                return float(pct)
+    return None
+
+
+# ----------------------------------------------------------------------------- encoding
+def encode_column(values: np.ndarray) -> dict:
+    """Quantise, delta-code, byte-shuffle and zlib-compress one column for the page.
+
+    Returns ``{"lo", "step", "b64"}``: sample ``k`` is ``lo + q[k] * step`` where ``q``
+    (uint16) is the running sum (mod 2**16) of the decoded deltas, and ``q == NAN_CODE``
+    marks a non-finite sample.  The column's minimum and maximum are represented exactly
+    (``q = 0`` and ``q = NAN_CODE - 1``), so extreme values survive; any other sample is
+    within ``step / 2`` of its logged value.
+    """
+    v = np.asarray(values, dtype=float)
+    finite = np.isfinite(v)
+    lo = float(v[finite].min()) if finite.any() else 0.0
+    hi = float(v[finite].max()) if finite.any() else 0.0
+    step = (hi - lo) / (NAN_CODE - 1) if hi > lo else 1.0
+    q = np.full(v.shape, NAN_CODE, dtype=np.uint16)
+    q[finite] = np.round((v[finite] - lo) / step).astype(np.uint16)
+    delta = np.diff(q, prepend=np.uint16(0)).astype(np.uint16)   # wraps mod 2**16
+    shuffled = delta.astype("<u2").view(np.uint8).reshape(-1, 2).T.tobytes()   # low bytes, then high
+    return {"lo": lo, "step": step,
+            "b64": base64.b64encode(zlib.compress(shuffled, 9)).decode("ascii")}
+
+
+def decode_column(enc: dict, n: int) -> np.ndarray:
+    """Inverse of :func:`encode_column` (what the page's script does), for tests and tools."""
+    raw = np.frombuffer(zlib.decompress(base64.b64decode(enc["b64"])), dtype=np.uint8)
+    delta = (raw[:n].astype(np.uint16) | (raw[n:].astype(np.uint16) << 8))
+    q = np.cumsum(delta, dtype=np.uint16)
+    out = enc["lo"] + q.astype(float) * enc["step"]
+    out[q == NAN_CODE] = np.nan
+    return out
+
+
+def _time_grid(t: np.ndarray) -> tuple[float, float]:
+    """``(t0, dt)`` of a uniform time column; ValueError when it is not uniform."""
+    if t.size < 2:
+        return (float(t[0]) if t.size else 0.0), 1.0
+    t0, dt = float(t[0]), float(t[1] - t[0])
+    k = np.arange(t.size)
+    if not (dt > 0 and np.max(np.abs(t - (t0 + k * dt))) <= 1e-6 * dt):
+        raise ValueError("time_s is not a uniform grid; the view needs one step dt_s")
+    return t0, dt
+
+
+# ----------------------------------------------------------------------------- the model of the page
+@dataclass
+class Trace:
+    """One drawn line: a column of one run, in one panel."""
+
+    run: int
+    column: str
+    group: str
+    panel: str
+    name: str
+    color: str
+    dash: str
+    width: float
+
+
+def _run_columns(runs: Sequence[RunLog]) -> list[dict[str, np.ndarray]]:
+    """Per run: column -> values in display units, with the derived columns added."""
+    out = []
+    ref = runs[0].frame
+    for i, run in enumerate(runs):
+        f, meta = run.frame, run.metadata
+        cols = {}
+        for c in f.columns:
+            if c == "time_s" or column_group(c) is None:
+                continue
+            _, k = column_unit(c, meta)
+            cols[c] = k * f[c].to_numpy(dtype=float)
+        if "y" in f and "y_model" in f:
+            _, k = column_unit("y", meta)
+            cols["tracking_error"] = k * (f["y"].to_numpy(dtype=float) - f["y_model"].to_numpy(dtype=float))
+        if i > 0 and "y" in f and "y" in ref:
+            n = min(len(f), len(ref))
+            _, k = column_unit("y", meta)
+            d = np.full(len(f), np.nan)
+            d[:n] = k * (f["y"].to_numpy(dtype=float)[:n] - ref["y"].to_numpy(dtype=float)[:n])
+            cols["diff_y"] = d
+        out.append(cols)
+    return out
+
+
+def _traces(runs: Sequence[RunLog], columns: list[dict]) -> list[Trace]:
+    """The lines of the page.  One run: a colour per signal of a panel, solid.  Several:
+    a colour per run (:data:`RUN_COLORS`) and a dash pattern per signal of a panel, so
+    a run keeps its colour in every panel; command and model keep their own colours
+    (grey, light blue) with a dash per run."""
+    multi = len(runs) > 1
+    traces = []
+    slot: dict[tuple[str, str], int] = {}
+    for i, (run, cols) in enumerate(zip(runs, columns)):
+        for c in cols:
+            group = column_group(c)
+            unit, _ = column_unit(c, run.metadata)
+            panel = f"{group} [{unit}]" if unit else group
+            if (panel, c) not in slot:
+                slot[(panel, c)] = sum(1 for p, _ in slot if p == panel)
+            k = slot[(panel, c)]
+            name = _describe(c, run.metadata)
+            if c == "diff_y":
+                name = f"run {i + 1} - run 1: y" + (f" [{unit}]" if unit else "")
+            elif multi:
+                name = f"run {i + 1}: {name}"   # the header maps run numbers to names
+            if c in _FIXED_COLORS and not (multi and c == "y"):
+                color, dash = _FIXED_COLORS[c], _RUN_DASH[i % len(_RUN_DASH)]
+            elif multi:
+                color, dash = RUN_COLORS[i % len(RUN_COLORS)], _RUN_DASH[k % len(_RUN_DASH)]
+            else:
+                color, dash = _PALETTE[k % len(_PALETTE)], "solid"
+            width = 3.0 if c == "y_model" else 1.2
+            traces.append(Trace(i, c, group, panel, name, color, dash, width))
+    return traces
+
+
+def _header_html(runs: Sequence[RunLog], tol_pct: float | None, tol_abs: float | None,
+                 diff_note: str) -> str:
+    lines = []
+    for i, run in enumerate(runs):
+        t = run.frame["time_s"].to_numpy()
+        dep = (f"<b>departed</b> at t = {run.departure_time_s:.2f} s "
+               f"({html.escape(str((run.summary.get('run') or {}).get('departure_reason') or ''))}); "
+               f"dotted vertical line" if run.departure_time_s is not None else "stayed in the envelope")
+        style = f"<span style='color:{RUN_COLORS[i % len(RUN_COLORS)]}'>&#9632;</span>" if len(runs) > 1 else ""
+        lines.append(f"<li>{style} run {i + 1} <b>{html.escape(run.label)}</b> ({html.escape(run.scenario_name)}; "
+                     f"{len(t)} rows, dt = {run.dt_s:g} s, {t[-1] if t.size else 0:g} s flown): {dep}</li>")
+    notes = [f"Display: at most {RAW_POINTS} samples per trace are drawn as they are; a longer visible range "
+             f"is drawn as a min/max envelope of {ENVELOPE_BUCKETS} buckets (peaks and chatter kept). "
+             "Zoom in (drag on a plot, or wheel) to see every sample; double-click or the reset tool to go back. "
+             "Hover values are the logged values quantised to 1/65534 of each column's range."]
+    if len(runs) > 1:
+        if tol_abs is not None:
+            notes.append(f"Difference panel: y of run k minus y of run 1; shaded band = tolerance "
+                         f"&plusmn;{tol_pct:g} % of run 1's peak |y_model| = &plusmn;{tol_abs:.4g} "
+                         "(the nearly_identical claim's criterion).")
+        if diff_note:
+            notes.append(html.escape(diff_note))
+    return ("<div style='font:13px sans-serif'><ul style='margin:2px 0'>" + "".join(lines) + "</ul>"
+            + "".join(f"<p style='margin:2px 0'>{n}</p>" for n in notes) + "</div>")
+
+
+_JS_COMMON = r"""
+const V = window.benchView = window.benchView || {};
+if (!V.ready) {
+  V.data = JSON.parse(payload);
+  V.cache = {};
+  V.gen = 0;
+  V.column = async function (run, col) {
+    const key = run + '/' + col;
+    if (!(key in V.cache)) {
+      V.cache[key] = (async () => {
+        const r = V.data.runs[run], enc = r.columns[col], n = r.n;
+        const bin = Uint8Array.from(atob(enc.b64), c => c.charCodeAt(0));
+        const stream = new Blob([bin]).stream().pipeThrough(new DecompressionStream('deflate'));
+        const raw = new Uint8Array(await new Response(stream).arrayBuffer());
+        const out = new Float64Array(n);
+        let q = 0;
+        for (let k = 0; k < n; k++) {
+          q = (q + (raw[k] | (raw[n + k] << 8))) & 0xffff;
+          out[k] = (q === V.data.nan_code) ? NaN : enc.lo + q * enc.step;
+        }
+        return out;
+      })();
+    }
+    return V.cache[key];
+  };
+  V.envelope = function (r, y, x0, x1) {
+    const n = r.n, span = Math.max(x1 - x0, r.dt);
+    let i0 = Math.floor((x0 - 0.05 * span - r.t0) / r.dt), i1 = Math.ceil((x1 + 0.05 * span - r.t0) / r.dt);
+    i0 = Math.max(0, Math.min(n - 1, i0)); i1 = Math.max(0, Math.min(n - 1, i1));
+    const m = i1 - i0 + 1;
+    if (m <= V.data.raw_points) {
+      const xs = new Float64Array(m), ys = new Float64Array(m);
+      for (let k = 0; k < m; k++) { xs[k] = r.t0 + (i0 + k) * r.dt; ys[k] = y[i0 + k]; }
+      return {x: xs, y: ys, per: 1};
+    }
+    const b = Math.ceil(m / V.data.buckets), nb = Math.ceil(m / b);
+    const xs = new Float64Array(2 * nb), ys = new Float64Array(2 * nb);
+    for (let j = 0; j < nb; j++) {
+      const s = i0 + j * b, e = Math.min(s + b, i1 + 1);
+      let kmin = -1, kmax = -1;
+      for (let k = s; k < e; k++) {
+        const v = y[k];
+        if (v !== v) continue;
+        if (kmin < 0 || v < y[kmin]) kmin = k;
+        if (kmax < 0 || v > y[kmax]) kmax = k;
+      }
+      if (kmin < 0) { xs[2*j] = xs[2*j+1] = r.t0 + s * r.dt; ys[2*j] = ys[2*j+1] = NaN; continue; }
+      const a = Math.min(kmin, kmax), c = Math.max(kmin, kmax);
+      xs[2*j] = r.t0 + a * r.dt; ys[2*j] = y[a]; xs[2*j+1] = r.t0 + c * r.dt; ys[2*j+1] = y[c];
+    }
+    return {x: xs, y: ys, per: b};
+  };
+  V.applyPicker = function () {
+    const runsOn = new Set(runbox.active);
+    V.data.traces.forEach((tr, i) => {
+      const on = pickers[tr.picker].active.includes(tr.item) && runsOn.has(tr.run);
+      renderers[i].visible = on;
+    });
+    figs.forEach((f, p) => {
+      f.visible = V.data.traces.some((tr, i) => tr.panel === p && renderers[i].visible);
+    });
+  };
+  V.update = async function () {
+    const gen = ++V.gen;
+    const x0 = xr.start, x1 = xr.end;
+    let per = 1;
+    const fresh = [];
+    for (let i = 0; i < V.data.traces.length; i++) {
+      if (!renderers[i].visible) continue;
+      const tr = V.data.traces[i], r = V.data.runs[tr.run];
+      const y = await V.column(tr.run, tr.column);
+      if (gen !== V.gen) return;
+      const env = V.envelope(r, y, x0, x1);
+      per = Math.max(per, env.per);
+      fresh.push([i, env]);
+    }
+    for (const [i, env] of fresh) sources[i].data = {x: env.x, y: env.y};
+    status.text = (per === 1 ? 'showing every sample' :
+                   'showing a min/max envelope: up to ' + per + ' samples per bucket, zoom in for every sample')
+                  + ' &mdash; t = ' + x0.toFixed(3) + ' .. ' + x1.toFixed(3) + ' s';
+    V.rendered = fresh.length;
+    document.body.dataset.benchTraces = String(fresh.length);
+  };
+  V.schedule = function () {
+    if (V.pending) return;
+    V.pending = true;
+    setTimeout(() => { V.pending = false; V.update(); }, 30);
+  };
+  V.ready = true;
+}
+"""
+
+
+def build_view_html(runs: Sequence[RunLog], title: str | None = None,
+                    tolerance_pct: float | None = None) -> str:
+    """The self-contained HTML page for ``runs`` (run 1 is the reference of the difference).
+
+    Parameters
+    ----------
+    runs : loaded runs (:func:`bench.compare.load_runs`)
+    title : page title (default: the run labels)
+    tolerance_pct : half-width of the difference panel's band, % of run 1's peak
+        ``|y_model|`` (default :func:`default_tolerance_pct`)
+
+    Raises
+    ------
+    ViewUnavailable
+        When bokeh is not installed.
+    ValueError
+        For no runs, or a log whose time column is not a uniform grid.
+    """
+    _bokeh()
+    from bokeh.embed import file_html
+    from bokeh.events import DocumentReady
+    from bokeh.layouts import column, row
+    from bokeh.models import (BoxAnnotation, CheckboxGroup, ColumnDataSource, CrosshairTool, CustomJS,
+                              DataRange1d, Div, HoverTool, Legend, LegendItem, Range1d, Span)
+    from bokeh.plotting import figure
+    from bokeh.document import Document
+    from bokeh.resources import INLINE
+
+    if not runs:
+        raise ValueError("no runs to view")
+    grids = []
+    for run in runs:
+        try:
+            grids.append(_time_grid(run.frame["time_s"].to_numpy(dtype=float)))
+        except ValueError as exc:
+            raise ValueError(f"{run.path or run.label}: {exc}") from None
+    problems = check_comparable(runs) if len(runs) > 1 else []
+    columns = _run_columns(runs)
+    diff_note = ""
+    if problems:
+        for cols in columns[1:]:
+            cols.pop("diff_y", None)
+        diff_note = "No difference trace: " + "; ".join(problems)
+    traces = _traces(runs, columns)
+    if tolerance_pct is None:
+        tolerance_pct = default_tolerance_pct()
+    tol_abs = None
+    if tolerance_pct is not None and len(runs) > 1 and "y_model" in columns[0]:
+        peak = float(np.nanmax(np.abs(columns[0]["y_model"]))) if columns[0]["y_model"].size else 0.0
+        tol_abs = tolerance_pct / 100.0 * peak
+
+    # picker: per group, the distinct columns in first-seen order
+    group_items: dict[str, list[str]] = {}
+    group_labels: dict[str, list[str]] = {}
+    for tr in traces:
+        items = group_items.setdefault(tr.group, [])
+        if tr.column not in items:
+            items.append(tr.column)
+            group_labels.setdefault(tr.group, []).append(
+                _describe(tr.column, runs[tr.run].metadata) if tr.column != "diff_y" else "y - y of run 1")
+    panels = list(dict.fromkeys(tr.panel for tr in sorted(traces, key=lambda t: GROUPS.index(t.group))))
+
+    t_end = max(g[0] + g[1] * (len(r.frame) - 1) for g, r in zip(grids, runs))
+    t_start = min(g[0] for g in grids)
+    xr = Range1d(name="time", start=t_start, end=max(t_end, t_start + 1e-9), bounds=(t_start, max(t_end, t_start + 1e-9)))
+    cursor = Span(dimension="height", line_color="#555555", line_width=1)
+    figs, renderers, sources = [], [], []
+    panel_index = {p: i for i, p in enumerate(panels)}
+    for p in panels:
+        n_items = sum(1 for tr in traces if tr.panel == p)
+        fig = figure(x_range=xr, y_range=DataRange1d(only_visible=True, range_padding=0.08),
+                     frame_width=900, frame_height=max(190, _LEGEND_ROW_PX * n_items + 12), min_border_left=90,
+                     tools="xpan,xwheel_zoom,xbox_zoom,reset,save", active_drag="xbox_zoom",
+                     active_scroll="xwheel_zoom", output_backend="canvas")
+        fig.yaxis.axis_label = p
+        fig.xaxis.axis_label = "time [s]"
+        fig.add_tools(CrosshairTool(overlay=cursor))
+        figs.append(fig)
+    legend_items: dict[int, list] = {i: [] for i in range(len(panels))}
+    for tr in traces:
+        src = ColumnDataSource(data={"x": np.zeros(0), "y": np.zeros(0)})
+        fig = figs[panel_index[tr.panel]]
+        r = fig.line("x", "y", source=src, line_color=tr.color, line_dash=tr.dash, line_width=tr.width,
+                     name=tr.name, visible=tr.column in DEFAULT_ON)
+        sources.append(src)
+        renderers.append(r)
+        legend_items[panel_index[tr.panel]].append(LegendItem(label=tr.name, renderers=[r]))
+    for i, fig in enumerate(figs):
+        fig.add_layout(Legend(items=legend_items[i], location="top_left", click_policy="hide",
+                              label_text_font_size="9pt", spacing=0, margin=4), "right")
+        fig.add_tools(HoverTool(tooltips=[("", "$name"), ("t [s]", "@x{0.0000}"), ("value", "@y{%.6g}")],
+                                formatters={"@y": "printf"}, mode="mouse", line_policy="nearest"))
+        fig.visible = any(tr.column in DEFAULT_ON for tr in traces if tr.panel == panels[i])
+        for j, run in enumerate(runs):
+            if run.departure_time_s is not None:
+                fig.add_layout(Span(location=run.departure_time_s, dimension="height",
+                                    line_color=RUN_COLORS[j % len(RUN_COLORS)], line_dash="dotted", line_width=2))
+        if panels[i].startswith("difference") and tol_abs is not None:
+            fig.add_layout(BoxAnnotation(bottom=-tol_abs, top=tol_abs, fill_color="#2ca02c", fill_alpha=0.12,
+                                         line_color="#2ca02c", line_alpha=0.5))
+    pickers = {}
+    picker_col = []
+    for g in GROUPS:
+        if g not in group_items:
+            continue
+        active = [k for k, c in enumerate(group_items[g]) if c in DEFAULT_ON]
+        pickers[g] = CheckboxGroup(labels=group_labels[g], active=active, name=f"picker-{g}")
+        picker_col += [Div(text=f"<b>{html.escape(g)}</b>"), pickers[g]]
+    runbox = CheckboxGroup(labels=[f"run {i + 1}: {r.label}" for i, r in enumerate(runs)],
+                           active=list(range(len(runs))), name="picker-runs")
+    picker_col = [Div(text="<b>runs</b>"), runbox] + picker_col
+    status = Div(text="decoding the log ...", name="status", styles={"font-size": "12px", "color": "#333"})
+
+    payload = {
+        "nan_code": NAN_CODE, "raw_points": RAW_POINTS, "buckets": ENVELOPE_BUCKETS,
+        "runs": [{"label": r.label, "t0": g[0], "dt": g[1], "n": len(r.frame),
+                  "columns": {c: encode_column(v) for c, v in cols.items()}}
+                 for r, g, cols in zip(runs, grids, columns)],
+        "traces": [{"run": tr.run, "column": tr.column, "picker": list(pickers).index(tr.group),
+                    "panel": panel_index[tr.panel],
+                    "item": group_items[tr.group].index(tr.column), "name": tr.name} for tr in traces],
+    }
+    args = dict(payload=json.dumps(payload, separators=(",", ":")), renderers=renderers, sources=sources,
+                figs=figs, xr=xr, status=status, pickers=list(pickers.values()), runbox=runbox)
+    on_ready = CustomJS(args=args, code=_JS_COMMON + """
+if (typeof DecompressionStream === 'undefined') {
+  status.text = '<b style="color:#b00">This browser lacks DecompressionStream: open the view in a current Chromium, Firefox or Safari.</b>';
+} else { V.applyPicker(); V.update(); }
+""")
+    # the data travel once, with the ready callback; the others reach them through window.benchView
+    on_range = CustomJS(code="const V = window.benchView; if (V && V.ready) V.schedule();")
+    on_pick = CustomJS(code="const V = window.benchView; if (V && V.ready) { V.applyPicker(); V.update(); }")
+    xr.js_on_change("start", on_range)
+    xr.js_on_change("end", on_range)
+    for box in [runbox, *pickers.values()]:
+        box.js_on_change("active", on_pick)
+
+    head = Div(text=f"<h3 style='margin:4px 0;font-family:sans-serif'>{html.escape(title or ' vs '.join(r.label for r in runs))}</h3>"
+               + _header_html(runs, tolerance_pct, tol_abs, diff_note), width=1400)
+    layout = column(head, status, row(column(*picker_col, width=230), column(*figs)))
+    doc = Document()
+    doc.add_root(layout)
+    doc.js_on_event(DocumentReady, on_ready)
+    return file_html(doc, resources=INLINE, title=title or " vs ".join(r.label for r in runs))
+
+
+def write_view(runs: Sequence[RunLog], out: str | Path, title: str | None = None,
+               tolerance_pct: float | None = None) -> Path:
+    """Write :func:`build_view_html` of ``runs`` to ``out`` atomically; return the path."""
+    out = Path(out)
+    atomic_write_text(out, build_view_html(runs, title=title, tolerance_pct=tolerance_pct))
+    return out
