@@ -125,6 +125,8 @@ def column_unit(col: str, meta: dict) -> tuple[str, float]:
         if i is not None and i >= 0:
             labels = meta.get("z_labels") or []
             return (_bracket_unit(str(labels[i])) if i < len(labels) else ""), 1.0
+    if col.startswith("nn_") or col == "zeta":     # NN weights and training signal: no unit
+        return "", 1.0
     for suffix, unit in _SUFFIX_UNITS:
         if col.endswith(suffix):
             return unit, 1.0

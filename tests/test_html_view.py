@@ -1,0 +1,202 @@
+"""``bench view``: the HTML page of real short runs, its data encoding, and the page in headless Chromium.
+
+The browser tests open the page through chromedriver (Debian's ``chromium`` and
+``chromium-driver``, installed by ``.ci/run``) and skip, saying why, only when those
+cannot be found.
+"""
+
+from __future__ import annotations
+
+import re
+import shutil
+import time
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+
+pytest.importorskip("bokeh", reason="bench view needs bokeh (pip install -e '.[view]')")
+
+from bench.cli import main  # noqa: E402
+from bench.compare import RunLog, load_runs  # noqa: E402
+from bench.experiment import run_scenario  # noqa: E402
+from bench.html_view import (ENVELOPE_BUCKETS, RAW_POINTS, build_view_html,  # noqa: E402
+                             decode_column, encode_column, write_view)
+
+CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser") or shutil.which("google-chrome")
+CHROMEDRIVER = shutil.which("chromedriver")
+
+
+@pytest.fixture(scope="module")
+def runs_dir(tmp_path_factory):
+    """Two-second simple-example runs, baseline and augmented (comparable)."""
+    root = tmp_path_factory.mktemp("view_runs")
+    for name in ("simple_baseline", "simple_augmented"):
+        run_scenario(name, {"duration_s": 2}, out_dir=root / name, plots=False)
+    return root
+
+
+def _synthetic(n: int = 40_001, dt: float = 0.0025, departed_at: float | None = None) -> RunLog:
+    """A 100-s, 400-Hz log: y with one one-sample spike and a 200-Hz chatter burst at 50-52 s."""
+    t = np.arange(n) * dt
+    y = 0.1 * np.sin(0.5 * t)
+    spike_k = 12_345
+    y[spike_k] = 7.0
+    chatter = (t >= 50.0) & (t < 52.0)
+    y[chatter] += 0.5 * (-1.0) ** np.arange(chatter.sum())
+    frame = pd.DataFrame({"time_s": t, "y_cmd": np.zeros(n), "y_model": np.zeros(n), "y": y,
+                          "u": -y})
+    frame.attrs["metadata"] = {"scenario_name": "synthetic", "dt_s": dt, "output_label": "y",
+                               "scenario": {"duration_s": (n - 1) * dt}}
+    frame.attrs["summary"] = {"run": {"departed": departed_at is not None, "departure_time_s": departed_at,
+                                      "departure_reason": "test" if departed_at is not None else None}}
+    return RunLog("synthetic", frame)
+
+
+# ----------------------------------------------------------------------------- the page, no browser
+def test_view_of_real_run_names_its_traces(runs_dir):
+    page = build_view_html(load_runs([runs_dir / "simple_augmented"]))
+    for name in ("y_cmd", "y_model", "y - y_model", "u_adaptive", "nn_weight_norm", "x1", "delta"):
+        assert f'"name":"{name}"' in page, name      # a renderer of that name in the page's document
+
+
+def test_view_loads_no_script_from_the_network(runs_dir):
+    page = build_view_html(load_runs([runs_dir / "simple_baseline", runs_dir / "simple_augmented"]))
+    assert not re.search(r"<script[^>]*\bsrc\s*=", page, re.I)
+    assert not re.search(r"<link[^>]*\bhref\s*=\s*[\"']?https?:", page, re.I)
+
+
+def test_encoding_keeps_a_one_sample_spike_exactly():
+    y = np.zeros(40_001)
+    y[777] = 7.0
+    y[778] = -3.0
+    back = decode_column(encode_column(y), y.size)
+    assert back[777] == 7.0 and back[778] == -3.0
+
+
+def test_encoding_error_is_within_half_a_quantisation_step():
+    y = np.random.default_rng(0).normal(size=10_000)
+    enc = encode_column(y)
+    assert np.max(np.abs(decode_column(enc, y.size) - y)) <= 0.5 * enc["step"] * (1 + 1e-9)
+
+
+def test_encoding_keeps_non_finite_samples_as_gaps():
+    y = np.array([0.0, 1.0, np.nan, np.inf, 2.0])
+    back = decode_column(encode_column(y), y.size)
+    assert np.isnan(back[2]) and np.isnan(back[3]) and back[4] == 2.0
+
+
+def test_view_cli_refuses_a_directory_without_a_log(tmp_path, capsys):
+    assert main(["view", str(tmp_path)]) == 2
+    assert "no log.parquet" in capsys.readouterr().err
+
+
+def test_view_cli_writes_the_page_next_to_the_run(runs_dir):
+    run = runs_dir / "simple_augmented"
+    assert main(["view", str(run)]) == 0
+    assert (run / "view.html").read_text().lstrip().lower().startswith("<!doctype html")
+
+
+# ----------------------------------------------------------------------------- in headless Chromium
+@pytest.fixture(scope="module")
+def browser():
+    webdriver = pytest.importorskip("selenium.webdriver", reason="the browser test needs selenium")
+    if not CHROMIUM or not CHROMEDRIVER:
+        pytest.skip("headless Chromium not found (apt-get install chromium chromium-driver; .ci/run does)")
+    from selenium.webdriver.chrome.service import Service
+    opts = webdriver.ChromeOptions()
+    for arg in ("--headless=new", "--no-sandbox", "--disable-gpu", "--disable-dev-shm-usage",
+                "--window-size=1500,1300"):
+        opts.add_argument(arg)
+    opts.binary_location = CHROMIUM
+    driver = webdriver.Chrome(service=Service(CHROMEDRIVER), options=opts)
+    yield driver
+    driver.quit()
+
+
+_RENDERED = """
+const views = Bokeh.index.all_views ? [...Bokeh.index.all_views()] : [];
+return views.filter(v => v.constructor.__name__ === 'GlyphRendererView' && v.model.visible)
+            .map(v => [v.model.name, v.model.data_source.data.x.length]);
+"""
+
+
+def _open(driver, path: Path, timeout_s: float = 30.0):
+    """Load the page and wait until its script has drawn every visible trace."""
+    driver.get(path.resolve().as_uri())
+    deadline = time.monotonic() + timeout_s
+    while time.monotonic() < deadline:
+        if driver.execute_script("return document.body.dataset.benchTraces || null"):
+            return driver.execute_script(_RENDERED)
+        time.sleep(0.1)
+    raise AssertionError(f"{path}: the page did not draw its traces within {timeout_s} s")
+
+
+def _trace_data(driver, name: str) -> tuple[np.ndarray, np.ndarray]:
+    xy = driver.execute_script("""
+        const r = [...Bokeh.documents[0].all_models].find(m => m.constructor.__name__ === 'GlyphRenderer'
+                                                             && m.name === arguments[0]);
+        return [Array.from(r.data_source.data.x), Array.from(r.data_source.data.y)];""", name)
+    return np.asarray(xy[0], dtype=float), np.asarray(xy[1], dtype=float)
+
+
+def _zoom(driver, start: float, end: float) -> None:
+    driver.execute_script("""
+        const xr = Bokeh.documents[0].get_model_by_name('time');
+        document.body.dataset.benchTraces = '';
+        xr.setv({start: arguments[0], end: arguments[1]});""", start, end)
+    deadline = time.monotonic() + 10
+    while not driver.execute_script("return document.body.dataset.benchTraces || null"):
+        assert time.monotonic() < deadline, "the page did not redraw after the zoom"
+        time.sleep(0.05)
+
+
+def test_browser_draws_the_default_traces_of_a_real_run(browser, runs_dir, tmp_path):
+    page = write_view(load_runs([runs_dir / "simple_augmented"]), tmp_path / "single.html")
+    drawn = dict(_open(browser, page))
+    browser.save_screenshot(str(tmp_path / "single.png"))
+    assert {"y_cmd", "y_model", "y", "y - y_model", "u", "u_nominal", "u_adaptive"} <= set(drawn)
+    assert all(n > 0 for n in drawn.values())
+
+
+def test_browser_draws_the_difference_of_two_runs(browser, runs_dir, tmp_path):
+    page = write_view(load_runs([runs_dir / "simple_baseline", runs_dir / "simple_augmented"]),
+                      tmp_path / "compare.html")
+    drawn = dict(_open(browser, page))
+    browser.save_screenshot(str(tmp_path / "compare.png"))
+    assert drawn.get("run 2 - run 1: y", 0) > 0
+
+
+def test_browser_envelope_keeps_a_one_sample_spike(browser, tmp_path):
+    page = write_view([_synthetic()], tmp_path / "spike.html")
+    _open(browser, page)
+    x, y = _trace_data(browser, "y")
+    assert x.size <= 2 * ENVELOPE_BUCKETS + 2      # decimated: 40,001 samples in view
+    assert np.nanmax(y) == pytest.approx(7.0, abs=1e-12)
+
+
+def test_browser_zoom_shows_every_sample_of_the_chatter(browser, tmp_path):
+    run = _synthetic()
+    page = write_view([run], tmp_path / "chatter.html")
+    _open(browser, page)
+    _zoom(browser, 50.5, 51.0)
+    x, y = _trace_data(browser, "y")
+    t = run.frame["time_s"].to_numpy()
+    inside = (t >= 50.5) & (t <= 51.0)
+    assert x.size <= RAW_POINTS
+    drawn_inside = (x >= 50.5) & (x <= 51.0)
+    # every sample of the window is drawn, each within a quantisation step of the log
+    np.testing.assert_allclose(x[drawn_inside], t[inside], atol=1e-9)
+    half_step = 0.5 * encode_column(run.frame["y"].to_numpy())["step"] * (1 + 1e-9)
+    np.testing.assert_allclose(y[drawn_inside], run.frame["y"].to_numpy()[inside], rtol=0, atol=half_step)
+
+
+def test_browser_marks_the_departure(browser, tmp_path):
+    page = write_view([_synthetic(departed_at=61.25)], tmp_path / "departed.html")
+    _open(browser, page)
+    spans = browser.execute_script("""
+        return [...Bokeh.documents[0].all_models]
+            .filter(m => m.constructor.__name__ === 'Span' && m.dimension === 'height' && m.location !== null)
+            .map(m => m.location);""")
+    assert 61.25 in spans
