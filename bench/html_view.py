@@ -71,6 +71,8 @@ _LEGEND_ROW_PX = 20
 #: the colours of bench.plots for the tracking traces (command grey, model blue, plant red)
 #: run k's colour in a comparison (as bench.compare_plots: first run red, second green, ...)
 RUN_COLORS = ("#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b", "#e377c2", "#17becf")
+#: these columns draw first in their panel: solid in a comparison, where dashes tell signals apart
+_SLOT_FIRST = ("y", "tracking_error", "u", "diff_y", "u_nominal", "u_adaptive")
 _FIXED_COLORS = {"y_cmd": "#595959", "y_model": "#7fb2dc", "y": "#d62728"}
 
 
@@ -271,12 +273,14 @@ def _traces(runs: Sequence[RunLog], columns: list[dict]) -> list[Trace]:
     traces = []
     slot: dict[tuple[str, str], int] = {}
     for i, (run, cols) in enumerate(zip(runs, columns)):
-        for c in cols:
+        # the signals that matter most take the first slots (solid lines in a comparison)
+        ordered = sorted(cols, key=lambda c: _SLOT_FIRST.index(c) if c in _SLOT_FIRST else len(_SLOT_FIRST))
+        for c in ordered:
             group = column_group(c)
             unit, _ = column_unit(c, run.metadata)
             panel = f"{group} [{unit}]" if unit else group
             if (panel, c) not in slot:
-                slot[(panel, c)] = sum(1 for p, _ in slot if p == panel)
+                slot[(panel, c)] = sum(1 for p, q in slot if p == panel and q not in _FIXED_COLORS)
             k = slot[(panel, c)]
             name = _describe(c, run.metadata)
             if c == "diff_y":
@@ -291,7 +295,8 @@ def _traces(runs: Sequence[RunLog], columns: list[dict]) -> list[Trace]:
                 color, dash = _PALETTE[k % len(_PALETTE)], "solid"
             width = 3.0 if c == "y_model" else 1.2
             traces.append(Trace(i, c, group, panel, name, color, dash, width))
-    return traces
+    order = [{c: k for k, c in enumerate(cols)} for cols in columns]
+    return sorted(traces, key=lambda t: (t.run, order[t.run][t.column]))   # legends in log order
 
 
 def _header_html(runs: Sequence[RunLog], tol_pct: float | None, tol_abs: float | None,
