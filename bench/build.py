@@ -13,7 +13,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from bench.plant import Plant
-from bench.scenario import AlphaAutopilotConfig, NNConfig, Scenario, SimpleControllerConfig
+from bench.scenario import (AlphaAutopilotConfig, NNConfig, Scenario, SimpleControllerConfig,
+                            StateSpaceControllerConfig)
 from controllers.alpha_autopilot import (AlphaAutopilot, AlphaLoopDesign, PitchRateInversion,
                                          ShortPeriodDerivatives)
 from controllers.augmented import (AugmentedLinearController, NNInputScaling,
@@ -107,6 +108,47 @@ def build_alpha_autopilot(cfg: AlphaAutopilotConfig, nn_cfg: NNConfig, plant,
     return controller, facts
 
 
+def build_state_space_controller(cfg: StateSpaceControllerConfig, nn_cfg: NNConfig, plant,
+                                 plant_type: str, dt_s: float) -> tuple[Controller, dict]:
+    """A user's own controller written as the matrices of Eqs. (2)-(9), NN from Eq. (11)."""
+    from bench.controller_matrices import check_plant_dimensions
+    from controllers.state_space import feedback_lti
+    check_plant_dimensions(cfg, plant, plant_type)
+    design = cfg.design
+    model = design.closed_loop()
+    controller = augment(design.nominal(), model, nn_cfg, dt_s)
+    d = design.dims
+    controller.z_labels = ([f"xi_{i} (inner-loop state)" for i in range(d["p"])]
+                           + [f"phi_{i} (outer-loop state)" for i in range(d["q"])]
+                           + [f"x_{i} (plant state)" for i in range(d["n"])])
+    facts = {**controller.info(), "hurwitz": model.is_hurwitz(), "dimensions": d,
+             "matrices": design.as_dict(),
+             "matrix_file": None if cfg.matrix_file is None else str(cfg.matrix_file)}
+    f_u = None                   # the true plant's control Jacobian df/du, where it is known
+    if plant_type.startswith("simple"):
+        from bench.plants.simple import F_U
+        f_u = F_U[plant_type]
+    elif plant_type == "flying_wing":
+        import control
+        from bench.flight_analysis import actuator_model, short_period_plant
+        controller.control_label = "elevon command deviation [rad]"
+        true_d = design_derivatives(plant.speed_fps, plant.altitude_ft)
+        f_u = true_d.B
+        P = control.series(actuator_model(plant.actuator.wn_rad_s, plant.actuator.zeta),
+                           short_period_plant(true_d))
+        L = -control.series(P, feedback_lti(design))     # broken at the elevon command
+        gm, pm, _, _, _, _ = control.stability_margins(L)
+        poles = control.poles(control.feedback(P, feedback_lti(design), sign=+1))
+        facts["flight_condition_derivatives"] = true_d.__dict__
+        facts["margins_at_elevon"] = {
+            "gain_margin_db": float(20 * np.log10(gm)) if np.isfinite(gm) and gm > 0 else None,
+            "phase_margin_deg": float(pm) if np.isfinite(pm) else None,
+            "max_closed_loop_real_part_per_s": float(np.max(poles.real))}
+    if f_u is not None and f_u.shape == design.B.shape:
+        facts["contraction_measure_eq25"] = contraction_measure(design.B, f_u)
+    return controller, facts
+
+
 def assemble(scenario: Scenario) -> Assembly:
     """Build plant, controller and command for a validated scenario."""
     plant = scenario.plant.build(scenario.dt_s)
@@ -120,6 +162,9 @@ def assemble(scenario: Scenario) -> Assembly:
         if scenario.plant.type != "flying_wing":
             raise ValueError("controller 'alpha_autopilot' flies only the flying_wing plant")
         controller, design = build_alpha_autopilot(ctrl_cfg, scenario.nn, plant, scenario.dt_s)
+    elif isinstance(ctrl_cfg, StateSpaceControllerConfig):
+        controller, design = build_state_space_controller(ctrl_cfg, scenario.nn, plant,
+                                                          scenario.plant.type, scenario.dt_s)
     else:  # pragma: no cover - the schema admits no other controller
         raise TypeError(f"no builder for controller {type(ctrl_cfg).__name__}")
     command = scenario.command.build(scenario.duration_s)

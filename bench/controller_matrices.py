@@ -1,0 +1,233 @@
+"""Scenario section ``controller: {type: state_space, matrices: ...}``: its schema and the
+reading and checking of the matrices.
+
+``matrices`` is either a mapping of the eleven names of
+:mod:`controllers.state_space` to nested lists (one list per row), or the path of
+a file holding variables with exactly those names:
+
+- ``.mat``  MATLAB (read by :func:`scipy.io.loadmat`; v7.3/HDF5 files are not read),
+- ``.npz``  NumPy (``numpy.savez``; no pickles),
+- ``.json`` an object of name -> nested lists.
+
+A relative path is relative to the scenario file being loaded (the file named
+on the command line, also when the key comes from a file it ``extends``); the
+loader passes that file as the pydantic validation context ``scenario_file``.
+Files may hold other variables too (a MATLAB workspace); those are ignored,
+except a name that differs from one of the eleven only in letter case, which is
+refused as a likely typo.  A mapping in the scenario must hold only the eleven.
+
+Everything is checked at validation time, so a bad matrix stops the run before
+anything is flown: the file (readable, known format), each matrix (numeric,
+finite, 2-D, the shape that fits the dimensions inferred from the others), and
+that the design closed loop ``A_hat`` of Eq. (11) is Hurwitz (Assumption 2).
+Each problem is one error naming the scenario file, the matrix file if any and
+the matrix.  Whether the controller fits the plant it is flown on (states,
+controls, outputs) is checked when the plant is built
+(:func:`check_plant_dimensions`).
+"""
+
+from __future__ import annotations
+
+import json
+import zipfile
+from pathlib import Path
+from typing import Any, Literal
+
+import numpy as np
+from pydantic import (BaseModel, ConfigDict, Field, PrivateAttr, ValidationError, ValidationInfo,
+                      model_validator)
+from pydantic_core import InitErrorDetails, PydanticCustomError
+
+from controllers.state_space import MATRIX_NAMES, MatrixError, StateSpaceDesign, design_from_matrices
+
+#: Matrix file formats read, by suffix.
+MATRIX_FORMATS = (".mat", ".npz", ".json")
+
+
+class MatrixFileError(ValueError):
+    """A matrix file that cannot be read (the message names the file)."""
+
+
+def _read_mat(path: Path) -> dict:
+    import scipy.io
+    try:
+        data = scipy.io.loadmat(str(path), squeeze_me=False)
+    except NotImplementedError:           # MATLAB v7.3 files are HDF5
+        raise MatrixFileError(f"{path}: a MATLAB v7.3 (HDF5) file; save it with "
+                              "save(..., '-v7') or scipy.io.savemat") from None
+    except (ValueError, TypeError, OSError, scipy.io.matlab.MatReadError) as exc:
+        raise MatrixFileError(f"{path}: not a readable MATLAB .mat file ({exc})") from None
+    return {k: v for k, v in data.items() if not k.startswith("__")}
+
+
+def _read_npz(path: Path) -> dict:
+    try:
+        with np.load(path, allow_pickle=False) as data:
+            if not hasattr(data, "files"):
+                raise MatrixFileError(f"{path}: a single .npy array, expected an .npz archive of "
+                                      "named arrays (numpy.savez)")
+            return {k: data[k] for k in data.files}
+    except (ValueError, OSError, zipfile.BadZipFile, EOFError) as exc:
+        raise MatrixFileError(f"{path}: not a readable NumPy .npz file ({exc})") from None
+
+
+def _read_json(path: Path) -> dict:
+    try:
+        data = json.loads(path.read_text())
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
+        raise MatrixFileError(f"{path}: not a readable JSON file ({exc})") from None
+    if not isinstance(data, dict):
+        raise MatrixFileError(f"{path}: expected a JSON object of matrix name -> nested lists, "
+                              f"got {type(data).__name__}")
+    return data
+
+
+_READERS = {".mat": _read_mat, ".npz": _read_npz, ".json": _read_json}
+
+
+def read_matrix_file(path: Path) -> dict[str, Any]:
+    """The eleven matrices' raw values from a ``.mat``, ``.npz`` or ``.json`` file.
+
+    Other variables are dropped; a name differing from a known one only in case is refused.
+
+    Raises
+    ------
+    MatrixFileError
+        For a missing, unreadable or unknown-format file (the message names it).
+    MatrixError
+        For a variable named like a matrix but in the wrong case.
+    """
+    reader = _READERS.get(path.suffix.lower())
+    if reader is None:
+        raise MatrixFileError(f"{path}: unknown matrix file format {path.suffix!r} "
+                              f"(expected one of {', '.join(MATRIX_FORMATS)})")
+    if not path.is_file():
+        raise MatrixFileError(f"{path}: no such file")
+    data = reader(path)
+    lower = {n.lower(): n for n in MATRIX_NAMES}
+    for key in data:
+        if key not in MATRIX_NAMES and key.lower() in lower:
+            raise MatrixError(key, f"unknown variable; the name is {lower[key.lower()]!r} "
+                                   "(names are case-sensitive)")
+    return {k: v for k, v in data.items() if k in MATRIX_NAMES}
+
+
+def _matrix_error(loc: tuple, message: str, value: Any) -> ValidationError:
+    """One located error, in the form the scenario loader formats (``key '...': message``)."""
+    err = PydanticCustomError("matrix", "{message}", {"message": message})
+    return ValidationError.from_exception_data(
+        "StateSpaceControllerConfig", [InitErrorDetails(type=err, loc=loc, input=value)])
+
+
+class StateSpaceControllerConfig(BaseModel):
+    """A user's own linear controller, Eqs. (6)-(10), with its design plant, Eqs. (2), (4)-(5).
+
+    The NN (if enabled) is built from the Eq. (11) closed loop of these matrices.
+    """
+
+    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
+
+    type: Literal["state_space"]
+    matrices: str | dict[str, Any] = Field(
+        description="mapping of the eleven matrix names to nested lists, or the path (relative to "
+                    "the scenario file) of a .mat, .npz or .json file holding them")
+
+    _design: StateSpaceDesign | None = PrivateAttr(None)
+    _matrix_file: Path | None = PrivateAttr(None)
+    _scenario_file: str | None = PrivateAttr(None)
+
+    @model_validator(mode="after")
+    def _load_and_check(self, info: ValidationInfo):
+        context = info.context if isinstance(info.context, dict) else {}
+        scenario_file = context.get("scenario_file")
+        self._scenario_file = None if scenario_file is None else str(scenario_file)
+        if isinstance(self.matrices, str):
+            path = self._resolve(Path(self.matrices).expanduser(), scenario_file)
+            where, loc = f"matrix file {path}: ", lambda name: ("matrices",)
+            try:
+                raw = read_matrix_file(path)
+            except MatrixFileError as exc:
+                raise _matrix_error(("matrices",), f"matrix file {exc}", self.matrices) from None
+            except MatrixError as exc:
+                raise _matrix_error(("matrices",), where + str(exc), self.matrices) from None
+            self._matrix_file = path
+            shown = lambda exc: self.matrices                      # noqa: E731 - the path as written
+        else:
+            raw, where = self.matrices, ""
+            loc = lambda name: ("matrices",) + ((name,) if name else ())   # noqa: E731
+            shown = lambda exc: exc.value                          # noqa: E731
+        try:
+            design = design_from_matrices(raw)
+        except MatrixError as exc:
+            message = where + (str(exc) if where else exc.message)
+            raise _matrix_error(loc(exc.name), message, shown(exc)) from None
+        bad = design.unstable_eigenvalues()
+        if bad.size:
+            eig = [f"{v.real:.6g}{v.imag:+.6g}j" for v in bad]
+            message = (f"{where}the design closed loop A_hat of Eq. (11) (plant A, B, C1, C2 closed by "
+                       f"the inner and outer loops) is not Hurwitz; eigenvalues with real part >= 0")
+            if where:
+                raise _matrix_error(("matrices",), f"{message}: {', '.join(eig)}", self.matrices)
+            raise _matrix_error(("matrices",), message, eig)
+        self._design = design
+        return self
+
+    @staticmethod
+    def _resolve(path: Path, scenario_file) -> Path:
+        if path.is_absolute():
+            return path
+        if scenario_file is None:
+            raise _matrix_error(("matrices",), "a relative matrix-file path needs the scenario file "
+                                "it is relative to, and this scenario was validated without one "
+                                "(give an absolute path)", str(path))
+        return (Path(scenario_file).resolve().parent / path).resolve()
+
+    # ---------------------------------------------------------------- for the builder
+    @property
+    def design(self) -> StateSpaceDesign:
+        """The checked matrices (set by validation)."""
+        return self._design
+
+    @property
+    def matrix_file(self) -> Path | None:
+        """The resolved matrix file, or ``None`` for matrices written in the scenario."""
+        return self._matrix_file
+
+    def where(self) -> str:
+        """``<scenario file>: controller.matrices (<matrix file>)`` for messages."""
+        scen = self._scenario_file or "scenario"
+        file = f" ({self._matrix_file})" if self._matrix_file else ""
+        return f"{scen}: controller.matrices{file}"
+
+
+def plant_dimensions(plant) -> tuple[int, int, int]:
+    """``(n_states, n_controls, n_outputs)`` of a bench plant.
+
+    Uses the plant's declared ``n_states``, ``n_controls``, ``n_outputs``; a plant
+    that does not declare them yet (before the vector-plant interface) measures
+    ``n_states`` from ``reset()`` and has one control and one output.
+    """
+    n = getattr(plant, "n_states", None)
+    if n is None:
+        n = int(np.asarray(plant.reset()).size)
+    return int(n), int(getattr(plant, "n_controls", 1)), int(getattr(plant, "n_outputs", 1))
+
+
+def check_plant_dimensions(cfg: StateSpaceControllerConfig, plant, plant_type: str) -> None:
+    """Refuse a controller whose design plant does not fit the plant flown.
+
+    Raises
+    ------
+    bench.scenario.ScenarioError
+        Naming the scenario, the matrix file and the dimension that differs.
+    """
+    from bench.scenario import ScenarioError
+    n, m, k = plant_dimensions(plant)
+    d = cfg.design.dims
+    problems = [f"{what}: the matrices have {sym} = {d[sym]} but plant '{plant_type}' has {have}"
+                for what, sym, have in (("states (rows of A; the measurement x)", "n", n),
+                                        ("controls (columns of B)", "m", m),
+                                        ("controlled outputs (rows of C1)", "k", k))
+                if d[sym] != have]
+    if problems:
+        raise ScenarioError(f"{cfg.where()}: controller does not fit the plant: " + "; ".join(problems))
