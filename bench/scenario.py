@@ -21,6 +21,7 @@ import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
 from bench.commands import SmoothedSteps, doublet_train, square_wave
+from bench.controller_matrices import StateSpaceControllerConfig
 
 SCENARIO_DIR = Path(__file__).resolve().parent.parent / "scenarios"
 
@@ -80,8 +81,8 @@ class AlphaAutopilotConfig(_Strict):
     zeta: float = Field(0.7, gt=0, description="desired alpha-loop damping ratio")
 
 
-ControllerConfig = Annotated[Union[SimpleControllerConfig, AlphaAutopilotConfig],
-                             Field(discriminator="type")]
+ControllerConfig = Annotated[Union[SimpleControllerConfig, AlphaAutopilotConfig,
+                                   StateSpaceControllerConfig], Field(discriminator="type")]
 
 
 # ------------------------------------------------------------------------------- NN
@@ -290,10 +291,13 @@ def _union_tags() -> set[str]:
 _UNION_TAGS = _union_tags()
 
 
-def validate(data: Mapping, source: str) -> Scenario:
-    """Validate a merged mapping; raise :class:`ScenarioError` with every problem found."""
+def validate(data: Mapping, source: str, scenario_file: Path | None = None) -> Scenario:
+    """Validate a merged mapping; raise :class:`ScenarioError` with every problem found.
+
+    ``scenario_file`` (validation context) is what relative paths inside sections are relative to.
+    """
     try:
-        return Scenario.model_validate(data)
+        return Scenario.model_validate(data, context={"scenario_file": scenario_file})
     except ValidationError as exc:
         raise ScenarioError(format_validation(exc, source)) from None
 
@@ -309,4 +313,4 @@ def load_scenario(name: str | Path, overrides: Sequence[str] | Mapping[str, Any]
     """
     path = resolve_path(name)
     data = apply_overrides(read_mapping(path), overrides, str(path))
-    return validate(data, str(path)), data
+    return validate(data, str(path), path), data
