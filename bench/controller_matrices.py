@@ -55,8 +55,9 @@ def _read_mat(path: Path) -> dict:
     except NotImplementedError:           # MATLAB v7.3 files are HDF5
         raise MatrixFileError(f"{path}: a MATLAB v7.3 (HDF5) file; save it with "
                               "save(..., '-v7') or scipy.io.savemat") from None
-    except (ValueError, TypeError, OSError, scipy.io.matlab.MatReadError) as exc:
-        raise MatrixFileError(f"{path}: not a readable MATLAB .mat file ({exc})") from None
+    except Exception as exc:              # scipy's parser fails in many ways on a damaged file
+        raise MatrixFileError(f"{path}: not a readable MATLAB .mat file "
+                              f"({type(exc).__name__}: {exc})") from None
     return {k: v for k, v in data.items() if not k.startswith("__")}
 
 

@@ -170,8 +170,8 @@ def _compensator(names: tuple[str, str, str, str], given: dict[str, np.ndarray],
         _expect(nB, Bc, (p, n_in))
         _expect(nC, Cc, (m, p))
     if nD not in given:
-        raise MatrixError(nD, f"missing: expected a {_SHAPES[nD]} matrix (a compensator always has "
-                              "its D; write zeros for none)", sorted(given))
+        raise MatrixError(nD, f"missing (expected a {_SHAPES[nD]} matrix: a compensator always has "
+                              "its D; write zeros for none)")
     _expect(nD, given[nD], (m, n_in))
     return StateSpaceCompensator(Ac, Bc, Cc, given[nD])
 
@@ -200,8 +200,8 @@ def design_from_matrices(matrices: Mapping[str, Any]) -> StateSpaceDesign:
                           matrices[unknown[0]])
     for name in MATRIX_NAMES:
         if name not in matrices and name not in OPTIONAL_NAMES:
-            raise MatrixError(name, f"missing: expected a {_SHAPES[name]} matrix "
-                                    "(the names given are listed)", sorted(matrices))
+            raise MatrixError(name, f"missing (expected a {_SHAPES[name]} matrix; found: "
+                                    f"{', '.join(sorted(matrices)) or 'none'})")
     given = {name: as_matrix(name, matrices[name]) for name in MATRIX_NAMES if name in matrices}
     A = given["A"]
     n = A.shape[0]
