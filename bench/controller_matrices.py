@@ -113,6 +113,29 @@ def read_matrix_file(path: Path) -> dict[str, Any]:
     return {k: v for k, v in data.items() if k in MATRIX_NAMES}
 
 
+def write_matrix_file(design: StateSpaceDesign, path: str | Path) -> Path:
+    """Write a design's eleven matrices as a ``.mat``, ``.npz`` or ``.json`` file a scenario can fly.
+
+    The way in for a controller designed in Python (e.g. with
+    :func:`controllers.state_space.design_from_python_control`).  Absent static-gain
+    matrices are left out.
+    """
+    path = Path(path)
+    mats = design.as_dict()
+    suffix = path.suffix.lower()
+    if suffix == ".mat":
+        import scipy.io
+        scipy.io.savemat(path, {k: np.asarray(v, dtype=float) for k, v in mats.items()})
+    elif suffix == ".npz":
+        np.savez(path, **{k: np.asarray(v, dtype=float) for k, v in mats.items()})
+    elif suffix == ".json":
+        path.write_text(json.dumps(mats, indent=1))
+    else:
+        raise MatrixFileError(f"{path}: unknown matrix file format {path.suffix!r} "
+                              f"(expected one of {', '.join(MATRIX_FORMATS)})")
+    return path
+
+
 def _matrix_error(loc: tuple, message: str, value: Any) -> ValidationError:
     """One located error, in the form the scenario loader formats (``key '...': message``)."""
     err = PydanticCustomError("matrix", "{message}", {"message": message})
@@ -142,34 +165,33 @@ class StateSpaceControllerConfig(BaseModel):
         context = info.context if isinstance(info.context, dict) else {}
         scenario_file = context.get("scenario_file")
         self._scenario_file = None if scenario_file is None else str(scenario_file)
-        if isinstance(self.matrices, str):
+        in_file = isinstance(self.matrices, str)
+        if in_file:
             path = self._resolve(Path(self.matrices).expanduser(), scenario_file)
-            where, loc = f"matrix file {path}: ", lambda name: ("matrices",)
             try:
                 raw = read_matrix_file(path)
             except MatrixFileError as exc:
                 raise _matrix_error(("matrices",), f"matrix file {exc}", self.matrices) from None
             except MatrixError as exc:
-                raise _matrix_error(("matrices",), where + str(exc), self.matrices) from None
+                raise _matrix_error(("matrices",), f"matrix file {path}: {exc}", self.matrices) from None
             self._matrix_file = path
-            shown = lambda exc: self.matrices                      # noqa: E731 - the path as written
         else:
-            raw, where = self.matrices, ""
-            loc = lambda name: ("matrices",) + ((name,) if name else ())   # noqa: E731
-            shown = lambda exc: exc.value                          # noqa: E731
+            raw = self.matrices
         try:
             design = design_from_matrices(raw)
+            bad = design.unstable_eigenvalues()
+            if bad.size:
+                eig = [f"{v.real:.6g}{v.imag:+.6g}j" for v in bad]
+                raise MatrixError(None, "the design closed loop A_hat of Eq. (11) (plant A, B, C1, C2 "
+                                        "closed by the inner and outer loops) is not Hurwitz; "
+                                        "eigenvalues with real part >= 0", eig)
         except MatrixError as exc:
-            message = where + (str(exc) if where else exc.message)
-            raise _matrix_error(loc(exc.name), message, shown(exc)) from None
-        bad = design.unstable_eigenvalues()
-        if bad.size:
-            eig = [f"{v.real:.6g}{v.imag:+.6g}j" for v in bad]
-            message = (f"{where}the design closed loop A_hat of Eq. (11) (plant A, B, C1, C2 closed by "
-                       f"the inner and outer loops) is not Hurwitz; eigenvalues with real part >= 0")
-            if where:
-                raise _matrix_error(("matrices",), f"{message}: {', '.join(eig)}", self.matrices)
-            raise _matrix_error(("matrices",), message, eig)
+            if in_file:      # located at the path as written, the file and matrix in the message
+                found = f": {', '.join(exc.value)}" if exc.name is None else ""
+                raise _matrix_error(("matrices",), f"matrix file {path}: {exc}{found}",
+                                    self.matrices) from None
+            loc = ("matrices",) + ((exc.name,) if exc.name else ())
+            raise _matrix_error(loc, exc.message, exc.value) from None
         self._design = design
         return self
 

@@ -13,7 +13,7 @@ import scipy.io
 import yaml
 
 from bench.build import assemble, design_derivatives
-from bench.controller_matrices import read_matrix_file
+from bench.controller_matrices import read_matrix_file, write_matrix_file
 from bench.experiment import run_scenario
 from bench.plants.simple import A_NOMINAL, B_NOMINAL, C1_NOMINAL
 from bench.scenario import (SCENARIO_DIR, ScenarioError, SimpleControllerConfig, load_scenario,
@@ -209,12 +209,20 @@ def test_python_control_objects_build_the_same_controller_as_the_matrices():
     m = read_matrix_file(LQR_MAT)
     from_mats = design_from_matrices(m)
     plant = control.ss(m["A"], m["B"], m["C2"], np.zeros((2, 1)))
+    inner = control.ss([], [], [], m["D_xi"])                   # a static gain: no states
     outer = control.ss(m["A_phi"], m["B_phi"], m["C_phi"], m["D_phi"])
-    from_pc = design_from_python_control(plant, m["D_xi"], outer, m["C1"])
+    from_pc = design_from_python_control(plant, inner, outer, m["C1"])
     a, b = from_mats.nominal(), from_pc.nominal()
     for attr in ("C1", "C2", "Cc", "Dc", "A_c", "B_c"):
         np.testing.assert_array_equal(getattr(a, attr), getattr(b, attr), err_msg=attr)
     np.testing.assert_array_equal(from_mats.closed_loop().A_hat, from_pc.closed_loop().A_hat)
+
+
+@pytest.mark.parametrize("suffix", [".mat", ".npz", ".json"])
+def test_a_design_written_to_a_matrix_file_reads_back_unchanged(tmp_path, suffix):
+    design = design_from_matrices(simple_matrices())
+    back = design_from_matrices(read_matrix_file(write_matrix_file(design, tmp_path / f"m{suffix}")))
+    assert back.as_dict() == design.as_dict()
 
 
 # ------------------------------------------------------------------------ the LQR design
