@@ -223,19 +223,6 @@ class StateSpaceControllerConfig(BaseModel):
         return f"{scen}: controller.matrices{file}"
 
 
-def plant_dimensions(plant) -> tuple[int, int, int]:
-    """``(n_states, n_controls, n_outputs)`` of a bench plant.
-
-    Uses the plant's declared ``n_states``, ``n_controls``, ``n_outputs``; a plant
-    that does not declare them yet (before the vector-plant interface) measures
-    ``n_states`` from ``reset()`` and has one control and one output.
-    """
-    n = getattr(plant, "n_states", None)
-    if n is None:
-        n = int(np.asarray(plant.reset()).size)
-    return int(n), int(getattr(plant, "n_controls", 1)), int(getattr(plant, "n_outputs", 1))
-
-
 def check_plant_dimensions(cfg: StateSpaceControllerConfig, plant, plant_type: str) -> None:
     """Refuse a controller whose design plant does not fit the plant flown.
 
@@ -245,7 +232,7 @@ def check_plant_dimensions(cfg: StateSpaceControllerConfig, plant, plant_type: s
         Naming the scenario, the matrix file and the dimension that differs.
     """
     from bench.scenario import ScenarioError
-    n, m, k = plant_dimensions(plant)
+    n, m, k = plant.n_states, plant.n_controls, plant.n_outputs
     d = cfg.design.dims
     problems = [f"{what}: the matrices have {sym} = {d[sym]} but plant '{plant_type}' has {have}"
                 for what, sym, have in (("states (rows of A; the measurement x)", "n", n),
