@@ -53,6 +53,8 @@ def _plant_configs() -> tuple:
         configs.append(FlyingWingPlantConfig)
     except ImportError:  # the aircraft plant is optional until it lands
         pass
+    from bench.plants.jsbsim_config import JSBSimPlantConfig
+    configs.append(JSBSimPlantConfig)
     return tuple(configs)
 
 
