@@ -181,7 +181,7 @@ class _Evaluator:
 
 
 def linearize(plant: JSBSimPlant) -> JSBSimLinearModel:
-    """Linearise a plant about its trim point (re-trimmed before and after).
+    """Linearise a plant about its trim point (re-trimmed before, reloaded after).
 
     Returns the full longitudinal model; the mapped outputs become ``C`` when
     every state they use is expressible in the longitudinal states (else ``C``
@@ -232,7 +232,7 @@ def linearize(plant: JSBSimPlant) -> JSBSimLinearModel:
         input_names=tuple(c.position.property for c in cfg.controls.values()),
         input_units=tuple(c.unit for c in cfg.controls.values()), output_names=tuple(out_names),
         trim=trim, mapped_states=mapped, control_names=tuple(cfg.controls))
-    plant.reset()
+    plant.reload()  # bit-for-bit the plant as constructed (see JSBSimPlant.reload)
     return model
 
 
@@ -247,7 +247,7 @@ def fg_linearization(plant: JSBSimPlant) -> tuple[np.ndarray, np.ndarray, tuple[
     :data:`LONGITUDINAL_STATES` order, ``B`` its rows for JSBSim's inputs
     (``ThtlCmd, DaCmd, DeCmd, DrCmd``: *normalised commands*, not surfaces).
     It needs an engine (it perturbs the throttle) and leaves dt at 0: the
-    plant's dt is restored and the plant re-trimmed before returning.
+    plant is reloaded (dt restored, same trim point) before returning.
     """
     import jsbsim
     if plant.throttle_node is None:
@@ -261,8 +261,7 @@ def fg_linearization(plant: JSBSimPlant) -> tuple[np.ndarray, np.ndarray, tuple[
         B = np.array(lin.input_matrix)[idx, :]
         u_names = tuple(lin.u_names)
     finally:
-        plant.fdm.set_dt(plant.dt_s)
-        plant.reset()
+        plant.reload()  # restores dt (FGLinearization leaves it at 0) and the exact trim point
     return A, B, u_names
 
 

@@ -77,19 +77,17 @@ def test_zero_deviation_holds_the_trimmed_surface_and_alpha_for_2_s(name):
     assert math.degrees(alpha_dev) < 1e-3
 
 
-def test_reset_is_bitwise_repeatable(f16_300):
-    p = f16_300
-    x0 = p.reset().copy()
-    for _ in range(400):
-        p.step(np.array([0.01]))
-    assert abs(p.output()[0]) > 1e-3  # it moved
-    trims = (p.alpha_trim_rad, p.control_trims, p.throttle_trim)
-    np.testing.assert_array_equal(p.reset(), x0)
-    assert (p.alpha_trim_rad, p.control_trims, p.throttle_trim) == trims
+def test_reset_is_bitwise_repeatable_after_flying_and_after_linearising():
+    p = plant("f16", 300.0)
+    trim = lambda: (p.alpha_trim_rad, p.control_trims, p.throttle_trim, p.state_trims)  # noqa: E731
+    as_built = trim()
     first = np.array([p.step(np.array([0.01])).copy() for _ in range(200)])
+    assert abs(p.output()[0]) > 1e-4  # it moved
     p.reset()
-    second = np.array([p.step(np.array([0.01])).copy() for _ in range(200)])
-    np.testing.assert_array_equal(first, second)
+    assert trim() == as_built
+    np.testing.assert_array_equal([p.step(np.array([0.01])).copy() for _ in range(200)], first)
+    linearize(p)
+    assert trim() == as_built
 
 
 def test_trimmed_flight_stays_in_the_plane_of_symmetry_for_20_s(f16_600):
@@ -117,6 +115,7 @@ def test_a_directory_model_flies_exactly_like_the_dedicated_flying_wing_plant():
         "states": {"alpha_rad": {"property": "aero/alpha-rad"}, "q_rad_s": {"property": "velocities/q-rad_sec"}},
         "outputs": {"alpha": {"of": {"alpha_rad": 1.0}, "label": "alpha - alpha_trim [rad]"}}})
     mapped, dedicated = cfg.build(DT_S), FlyingWingPlant(DT_S, 300.0, 5000.0)
+    dedicated.reset()   # its second trim: the one every later reset lands on (JSBSimPlant.reload)
     for k in range(800):
         u = np.array([0.02 * math.sin(0.01 * k)])
         np.testing.assert_array_equal(mapped.step(u), dedicated.step(u))
@@ -247,3 +246,17 @@ def test_short_period_block_is_the_state_space_of_the_mapped_states(f16_300):
     np.testing.assert_array_equal(red.C, [[1.0, 0.0]])
     sys = red.state_space()
     assert sys.nstates == 2 and sys.ninputs == 1 and sys.noutputs == 1
+
+
+def test_a_scenario_extends_the_shipped_mapping_and_overrides_reach_its_keys(tmp_path):
+    from bench.scenario import load_scenario
+    path = tmp_path / "f16_600.yaml"
+    path.write_text(f"extends: {AIRCRAFT / 'f16.yaml'}\n"
+                    "plant: {trim: {speed_fps: 600.0}}\n"
+                    "controller: {type: alpha_autopilot}\n"
+                    "command: {type: square_wave, amplitude: 0.01}\n"
+                    "duration_s: 1.0\ndt_s: 0.0025\n")
+    scenario, _ = load_scenario(path, ["plant.controls.elevator.actuator.wn_rad_s=30"])
+    assert scenario.plant.trim.speed_fps == 600.0 and scenario.plant.trim.altitude_ft == 5000.0
+    assert scenario.plant.controls["elevator"].actuator.wn_rad_s == 30.0
+    assert scenario.plant.set_before_trim == {"fcs/fbw-override": 1.0}

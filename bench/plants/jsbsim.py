@@ -282,8 +282,6 @@ class JSBSimPlant(Plant):
         self.dt_s = float(dt_s)
         self.speed_fps = float(config.trim.speed_fps)
         self.altitude_ft = float(config.trim.altitude_ft)
-        self.fdm, self.model_name = load_fdm(config.model, self.dt_s)
-        self._resolve_nodes()
 
         self.control_names = tuple(config.controls)
         self.state_names = tuple(config.states)
@@ -308,9 +306,22 @@ class JSBSimPlant(Plant):
         self.channel_names = tuple(config.channels) + tuple(
             f"{name}_{part}_{c.unit}{suffix}" for name, c in config.controls.items()
             for part, suffix in (("cmd", ""), ("act", ""), ("act_rate", "_s"), ("pos", "")))
+        self.reload()
+
+    def reload(self) -> np.ndarray:
+        """Load the model afresh and trim it: the plant exactly as constructed; return ``x``.
+
+        The first trim of a freshly loaded model ends ~1e-16 away from every later
+        one, and linearising leaves state JSBSim does not expose that moves later
+        trims by ~1e-13; so the plant trims twice here, and the linearisers call
+        this afterwards: every reset then lands on the same trim point, bit for bit.
+        """
+        self.fdm, self.model_name = load_fdm(self.config.model, self.dt_s)
+        self._resolve_nodes()
         # Defaults of the control properties right after load: written again before every trim.
         self._control_load_values = tuple(n.get_double_value() for n in self._control_nodes)
         self.reset()
+        return self.reset()
 
     # -------------------------------------------------------------- properties
     def _resolve_nodes(self) -> None:
@@ -353,6 +364,11 @@ class JSBSimPlant(Plant):
         """Trim in level, wings-level flight at the configured condition; raise TrimError."""
         cfg, fdm, n = self.config, self.fdm, self.node
         where = f"{self.model_name}: V = {self.speed_fps:g} ft/s, h = {self.altitude_ft:g} ft"
+        # InitModel() of every model (engine spools, FCS integrators and kinematics, integrator
+        # histories): nothing of a flown run carries into the trim. It also zeroes the FCS inputs and
+        # lowers the gear, so everything the bench sets comes after it.
+        with quiet_jsbsim():
+            fdm.reset_to_initial_conditions(2)   # bit 2: without its own run_ic
         for prop, value in cfg.set_before_trim.items():
             self.nodes[prop].set_double_value(value)
         for node, value in zip(self._control_nodes, self._control_load_values):
@@ -363,7 +379,8 @@ class JSBSimPlant(Plant):
         n["gear_cmd_norm"].set_double_value(0.0)
         n["gear_pos_norm"].set_double_value(0.0)
         for name, value in (("ic/lat-geod-deg", 0.0), ("ic/long-gc-deg", 0.0), ("ic/psi-true-deg", 90.0),
-                            ("ic/phi-deg", 0.0), ("ic/beta-deg", 0.0), ("ic/h-sl-ft", self.altitude_ft),
+                            ("ic/phi-deg", 0.0), ("ic/beta-deg", 0.0), ("ic/alpha-deg", 0.0),
+                            ("ic/h-sl-ft", self.altitude_ft),
                             ("ic/vt-fps", self.speed_fps), ("ic/gamma-deg", 0.0), ("ic/p-rad_sec", 0.0),
                             ("ic/q-rad_sec", 0.0), ("ic/r-rad_sec", 0.0),
                             ("ic/terrain-elevation-ft", TERRAIN_ELEVATION_FT)):
