@@ -96,33 +96,72 @@ def design_derivatives(speed_fps: float, altitude_ft: float) -> ShortPeriodDeriv
     return linearize_short_period(speed_fps, altitude_ft).derivatives
 
 
-def build_alpha_autopilot(cfg: AlphaAutopilotConfig, nn_cfg: NNConfig, plant,
+@functools.lru_cache(maxsize=16)
+def _mapped_derivatives(mapping_json: str, speed_fps: float, altitude_ft: float) -> ShortPeriodDerivatives:
+    from bench.jsbsim_linearize import short_period_derivatives
+    from bench.plants.jsbsim_config import JSBSimPlantConfig
+    return short_period_derivatives(JSBSimPlantConfig.model_validate_json(mapping_json),
+                                    speed_fps, altitude_ft)
+
+
+def aircraft_derivatives(plant_cfg, speed_fps: float, altitude_ft: float) -> ShortPeriodDerivatives:
+    """Eq. (41) derivatives of the scenario's aircraft (the flying wing or a mapped JSBSim
+    model) linearised at (``speed_fps``, ``altitude_ft``), per controller unit of its
+    first control (cached per aircraft and point).
+
+    Raises
+    ------
+    ValueError
+        For a plant that is not an aircraft with alpha and q among its states.
+    """
+    if plant_cfg.type == "flying_wing":
+        return design_derivatives(float(speed_fps), float(altitude_ft))
+    if plant_cfg.type == "jsbsim":
+        return _mapped_derivatives(plant_cfg.model_dump_json(), float(speed_fps), float(altitude_ft))
+    raise ValueError(f"plant '{plant_cfg.type}' is not an aircraft: it has no short-period derivatives")
+
+
+def actuator_mode(plant) -> tuple[float, float] | None:
+    """``(wn_rad_s, zeta)`` of the second-order actuator in front of the aircraft's pitch
+    control, for the linear loop margins; None when it has none of that form."""
+    act = getattr(plant, "actuator", None)                          # the flying wing's elevon
+    if act is None and getattr(plant, "config", None) is not None:  # a mapped JSBSim aircraft
+        act = next(iter(plant.config.controls.values())).actuator
+    if act is None or not hasattr(act, "zeta"):
+        return None
+    return float(act.wn_rad_s), float(act.zeta)
+
+
+def build_alpha_autopilot(cfg: AlphaAutopilotConfig, nn_cfg: NNConfig, plant_cfg, plant,
                           dt_s: float) -> tuple[Controller, dict]:
-    """Fig. 13: PI (Eq. 48, at the design point) + NN on q_c, driving the q inversion."""
+    """Fig. 13: PI (Eq. 48, at the design point) + NN on q_c, driving the q inversion, on the
+    scenario's aircraft linearised at the design point (never rescheduled)."""
     from bench.flight_analysis import contraction_analysis, loop_margins
-    design_d = design_derivatives(cfg.design_speed_fps, cfg.design_altitude_ft)
+    design_d = aircraft_derivatives(plant_cfg, cfg.design_speed_fps, cfg.design_altitude_ft)
     design = AlphaLoopDesign(design_d, cfg.omega_n_rad_s, cfg.zeta)
     inversion = PitchRateInversion(design_d, design.tau_q_s)
     _, model = design.nominal_controller()
     controller = alpha_autopilot(design, inversion, dt_s, adaptive_element(model, nn_cfg),
                                  input_scaling(nn_cfg))
-    true_d = design_derivatives(plant.speed_fps, plant.altitude_ft)
-    act = plant.actuator
+    true_d = aircraft_derivatives(plant_cfg, plant.speed_fps, plant.altitude_ft)
+    mode = actuator_mode(plant)
     facts = {**controller.info(), "alpha_loop": design.as_dict(),
              "design_point": {"speed_fps": cfg.design_speed_fps, "altitude_ft": cfg.design_altitude_ft,
                               "derivatives": design_d.__dict__},
              "flight_condition_derivatives": true_d.__dict__,
              "m_delta_ratio": true_d.m_delta_per_s2 / design_d.m_delta_per_s2,
-             "margins": loop_margins(true_d, design, inversion, act.wn_rad_s, act.zeta),
+             "margins": (loop_margins(true_d, design, inversion, *mode) if mode is not None
+                         else "not computed: the pitch control has no second-order actuator"),
              **contraction_analysis(true_d, design, inversion)}
     return controller, facts
 
 
-def build_state_space_controller(cfg: StateSpaceControllerConfig, nn_cfg: NNConfig, plant,
-                                 plant_type: str, dt_s: float) -> tuple[Controller, dict]:
+def build_state_space_controller(cfg: StateSpaceControllerConfig, nn_cfg: NNConfig, plant_cfg,
+                                 plant, dt_s: float) -> tuple[Controller, dict]:
     """A user's own controller written as the matrices of Eqs. (2)-(9), NN from Eq. (11)."""
     from bench.controller_matrices import check_plant_dimensions
     from controllers.state_space import feedback_lti
+    plant_type = plant_cfg.type
     check_plant_dimensions(cfg, plant, plant_type)
     design = cfg.design
     model = design.closed_loop()
@@ -130,7 +169,8 @@ def build_state_space_controller(cfg: StateSpaceControllerConfig, nn_cfg: NNConf
     z_labels = ([f"xi_{i} (inner-loop state)" for i in range(d["p"])]
                 + [f"phi_{i} (outer-loop state)" for i in range(d["q"])]
                 + [f"x_{i} (plant state)" for i in range(d["n"])])
-    control_label = "elevon command deviation [rad]" if plant_type == "flying_wing" else "u"
+    aircraft = plant_type in ("flying_wing", "jsbsim")
+    control_label = "pitch control deviation [rad]" if aircraft else "u"
     controller = augment(design.nominal(), model, nn_cfg, dt_s, z_labels=z_labels,
                          control_label=control_label)
     facts = {**controller.info(), "hurwitz": model.is_hurwitz(), "dimensions": d,
@@ -140,13 +180,12 @@ def build_state_space_controller(cfg: StateSpaceControllerConfig, nn_cfg: NNConf
     if plant_type.startswith("simple"):
         from bench.plants.simple import F_U
         f_u = F_U[plant_type]
-    elif plant_type == "flying_wing":
+    elif aircraft and d["n"] == 2 and actuator_mode(plant) is not None:   # x = [alpha, q]
         import control
         from bench.flight_analysis import actuator_model, short_period_plant
-        true_d = design_derivatives(plant.speed_fps, plant.altitude_ft)
+        true_d = aircraft_derivatives(plant_cfg, plant.speed_fps, plant.altitude_ft)
         f_u = true_d.B
-        P = control.series(actuator_model(plant.actuator.wn_rad_s, plant.actuator.zeta),
-                           short_period_plant(true_d))
+        P = control.series(actuator_model(*actuator_mode(plant)), short_period_plant(true_d))
         L = -control.series(P, feedback_lti(design))     # broken at the elevon command
         gm, pm, _, _, _, _ = control.stability_margins(L)
         poles = control.poles(control.feedback(P, feedback_lti(design), sign=+1))
@@ -170,12 +209,14 @@ def assemble(scenario: Scenario) -> Assembly:
         controller, design = build_simple_controller(ctrl_cfg, scenario.nn, scenario.plant.type,
                                                      scenario.dt_s)
     elif isinstance(ctrl_cfg, AlphaAutopilotConfig):
-        if scenario.plant.type != "flying_wing":
-            raise ValueError("controller 'alpha_autopilot' flies only the flying_wing plant")
-        controller, design = build_alpha_autopilot(ctrl_cfg, scenario.nn, plant, scenario.dt_s)
+        if scenario.plant.type not in ("flying_wing", "jsbsim"):
+            raise ValueError("controller 'alpha_autopilot' flies only aircraft (plant type "
+                             f"flying_wing or jsbsim), not '{scenario.plant.type}'")
+        controller, design = build_alpha_autopilot(ctrl_cfg, scenario.nn, scenario.plant, plant,
+                                                   scenario.dt_s)
     elif isinstance(ctrl_cfg, StateSpaceControllerConfig):
-        controller, design = build_state_space_controller(ctrl_cfg, scenario.nn, plant,
-                                                          scenario.plant.type, scenario.dt_s)
+        controller, design = build_state_space_controller(ctrl_cfg, scenario.nn, scenario.plant,
+                                                          plant, scenario.dt_s)
     else:  # pragma: no cover - the schema admits no other controller
         raise TypeError(f"no builder for controller {type(ctrl_cfg).__name__}")
     command = scenario.build_command()

@@ -4,8 +4,9 @@ A scenario is a YAML mapping validated against :class:`Scenario`.  Unknown
 keys, wrong types, missing required keys and non-physical values are refused
 with one :class:`ScenarioError` naming the file and the dotted key.
 
-``extends: other.yaml`` (path relative to the file) starts from another
-scenario and deep-merges this file's keys over it.  Overrides
+``extends: other.yaml`` (path relative to the file; or a list of files, merged in
+order) starts from another scenario and deep-merges this file's keys over it; a
+section whose ``type`` changes is replaced whole.  Overrides
 (``--set nn.gamma1=50``) are applied to the merged mapping before validation,
 so they obey the same rules; values are parsed as YAML (``50``, ``true``,
 ``[1, 2]``).
@@ -199,10 +200,15 @@ class Scenario(_Strict):
 
 # -------------------------------------------------------------------------- loading
 def _deep_merge(base: dict, over: Mapping) -> dict:
+    """``over`` merged into a copy of ``base``, section by section.  A section whose ``type``
+    changes (a jsbsim plant over a flying_wing one, say) replaces the base's section whole:
+    the keys of one type mean nothing to another."""
     out = copy.deepcopy(base)
     for key, value in over.items():
-        if isinstance(value, Mapping) and isinstance(out.get(key), dict):
-            out[key] = _deep_merge(out[key], value)
+        old = out.get(key)
+        if (isinstance(value, Mapping) and isinstance(old, dict)
+                and value.get("type", old.get("type")) == old.get("type")):
+            out[key] = _deep_merge(old, value)
         else:
             out[key] = copy.deepcopy(value)
     return out
@@ -240,12 +246,18 @@ def read_mapping(path: Path, _seen: tuple[Path, ...] = ()) -> dict:
     if path in _seen:
         raise ScenarioError(f"{path}: 'extends' forms a cycle")
     data = load_yaml_mapping(path)
-    parent = data.pop("extends", None)
-    if parent is not None:
-        if not isinstance(parent, str):
-            raise ScenarioError(f"{path}: key 'extends': expected a file name, got {parent!r}")
-        data = _deep_merge(read_mapping(path.parent / parent, _seen + (path,)), data)
-    return data
+    parents = data.pop("extends", None)
+    if parents is None:
+        return data
+    if isinstance(parents, str):
+        parents = [parents]
+    if not isinstance(parents, list) or not parents or not all(isinstance(p, str) for p in parents):
+        raise ScenarioError(f"{path}: key 'extends': expected a file name or a list of file names, "
+                            f"got {parents!r}")
+    merged: dict = {}
+    for parent in parents:                      # in order: a later parent wins over an earlier one
+        merged = _deep_merge(merged, read_mapping(path.parent / parent, _seen + (path,)))
+    return _deep_merge(merged, data)
 
 
 def parse_override(text: str) -> tuple[list[str], Any]:

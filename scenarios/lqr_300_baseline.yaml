@@ -3,56 +3,10 @@
 # the 300-ft/s, 5000-ft short-period linearisation of our flying wing by
 # data/lqr/design_lqr_alpha.py, written as the Eq. (6)-(9) matrices in a .mat file.
 # Plant, NN settings (disabled here), doublets and step are those of
-# flying_wing_300_baseline.yaml, written out because 'extends' merges sections and
-# cannot replace the controller section (tests/test_state_space_controller.py
-# checks the copy stays equal).
+# flying_wing_300_baseline.yaml; the controller section (a new type) replaces its whole.
+extends: flying_wing_300_baseline.yaml
 description: "Flying wing at 300 ft/s, 5000 ft: LQR alpha controller with integral action (python-control), no NN"
-plant:
-  type: flying_wing
-  speed_fps: 300.0
-  altitude_ft: 5000.0
-  actuator:               # UCAV-class elevon (reasons: bench/plants/flying_wing_config.py)
-    wn_rad_s: 50.0
-    zeta: 0.7
-    rate_limit_deg_s: 80.0
-    position_limit_deg: 30.0
-  departure:
-    alpha_min_deg: -10.0
-    alpha_max_deg: 25.0
-    q_max_deg_s: 60.0
-    altitude_loss_max_ft: 2000.0
 controller:
   type: state_space
   matrices: ../data/lqr/lqr_alpha_300.mat   # relative to this file
-nn:
-  enabled: false
-  # Table 2 of the paper, except where marked "ours". Table 2 literally
-  # (flying_wing_*_table2.yaml) diverges within seconds at both speeds: with
-  # a = 0.001 every sigmoid sits at 0.5, so W2 acts as an integrator of zeta with
-  # gain ~ gamma2 (1 + N_h/4) = 350, and the sign term of Eq. (31) chatters the
-  # elevon onto its rate limit. See data/flight_investigation.md.
-  gamma1: 10.0   # ours (paper 100): the largest decade that stays stable at both speeds
-  gamma2: 10.0   # ours (paper 100)
-  lambda1: 0.001
-  lambda2: 0.001
-  k_z: 0.0       # ours (paper 1): the switching term rate-limits the elevon
-  k_v: 2.0
-  z_bar: 10.0
-  activation_potential: 0.001
-  # z = [phi (integral of alpha error), alpha, q]: the alpha-error integral weighted most.
-  q_diag: [10.0, 1.0, 0.1]
-  hidden_neurons: 10          # ours
-  seed: 0
-  w1_init_scale: 0.1
-# Alpha doublets about trim (rad): +-2 deg, 5 s each way, every 16 s, six of them,
-# each transition a 1-s cosine ramp so that y_c and its derivative exist.
-command:
-  type: doublet_train
-  amplitude: 0.0349066        # 2 deg
-  start_s: 2.0
-  hold_s: 5.0
-  period_s: 16.0
-  count: 6
-  rise_time_s: 1.0
-duration_s: 100.0
-dt_s: 0.0025                  # 400 Hz: resolves the 50 rad/s actuator (wn dt = 0.125)
+paper_figures: {}

@@ -3,7 +3,7 @@
 import pytest
 
 from bench.cli import main
-from bench.scenario import ScenarioError, load_scenario
+from bench.scenario import SCENARIO_DIR, ScenarioError, load_scenario, read_mapping
 
 BASE = """\
 plant: {type: simple_true}
@@ -82,3 +82,26 @@ def test_cli_bad_override_syntax(tmp_path, capsys):
 def test_unknown_scenario_name(capsys):
     assert main(["run", "no_such_scenario"]) == 2
     assert "no such scenario" in capsys.readouterr().err
+
+
+def test_a_section_whose_type_changes_replaces_the_parents_section(tmp_path):
+    """extends merges section by section, but the keys of one plant or controller type mean
+    nothing to another: a new ``type`` replaces the parent's section whole."""
+    child = tmp_path / "child.yaml"
+    child.write_text(f"extends: {SCENARIO_DIR / 'simple_baseline.yaml'}\n"
+                     "controller: {type: state_space, matrices: {A: [[0.0]], B: [[1.0]], C1: [[1.0]],"
+                     " C2: [[1.0]], D_xi: [[0.0]], A_phi: [[0.0]], B_phi: [[1.0]], C_phi: [[1.0]],"
+                     " D_phi: [[0.0]]}}\n")
+    merged = read_mapping(child)
+    assert set(merged["controller"]) == {"type", "matrices"}          # no k_p, k_i, k_state left
+    assert merged["plant"]["type"] == "simple_true"                   # same type: still merged
+
+
+def test_extends_takes_a_list_of_parents_merged_in_order(tmp_path):
+    (tmp_path / "a.yaml").write_text("duration_s: 5.0\ndt_s: 0.01\n")
+    (tmp_path / "b.yaml").write_text("duration_s: 7.0\n")
+    child = tmp_path / "c.yaml"
+    child.write_text(f"extends: [{SCENARIO_DIR / 'simple_baseline.yaml'}, a.yaml, b.yaml]\n")
+    merged = read_mapping(child)
+    assert (merged["duration_s"], merged["dt_s"]) == (7.0, 0.01)
+    assert merged["controller"]["type"] == "simple_pi_state_feedback"

@@ -39,7 +39,7 @@ def simple_matrices() -> dict[str, np.ndarray]:
 
 def write_scenario(tmp: Path, parent: str, matrices) -> Path:
     """A shipped scenario copied into ``tmp`` with its controller replaced by ``matrices``
-    (a copy, not ``extends``, which would merge the old controller's keys into the new one)."""
+    (a copy, so that a relative matrix path is resolved against ``tmp``)."""
     path = tmp / "scenario.yaml"
     data = read_mapping(SCENARIO_DIR / f"{parent}.yaml")
     data["controller"] = {"type": "state_space", "matrices": matrices}
@@ -237,8 +237,3 @@ def test_committed_lqr_mat_is_what_the_design_script_computes():
         np.testing.assert_allclose(value, fresh[name], rtol=1e-9, atol=1e-12, err_msg=name)
 
 
-def test_lqr_scenarios_fly_the_flying_wing_scenarios_plant_doublets_and_nn():
-    ref = load_scenario("flying_wing_300_baseline")[0]
-    lqr = load_scenario("lqr_300_baseline")[0]
-    for section in ("plant", "nn", "command", "duration_s", "dt_s"):
-        assert getattr(lqr, section) == getattr(ref, section), section

@@ -1,0 +1,4 @@
+extends: f16_300_baseline.yaml
+description: "Stock F-16 at 300 ft/s, 5000 ft: alpha autopilot designed at 300 ft/s, NN-augmented"
+nn:
+  enabled: true
