@@ -14,7 +14,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from bench.compiled_loop import (CHUNK_STEPS, DEPARTED, NON_FINITE_CONTROL, RUNNING,
+                                 compiles_whole_loop, fly_polynomial)
 from bench.plant import Plant
+from bench.plants.polynomial import DEPARTURE_REASONS
 from controllers.interface import Controller, vector_names
 
 
@@ -61,35 +64,71 @@ def log_columns(plant: Plant, controller: Controller) -> tuple[str, ...]:
             + tuple(controller.signal_names) + tuple(plant.channel_names))
 
 
-def run_closed_loop(plant: Plant, controller: Controller, command, duration_s: float) -> RunResult:
+def run_closed_loop(plant: Plant, controller: Controller, command, duration_s: float,
+                    compiled: bool = True) -> RunResult:
     """Fly ``controller`` on ``plant`` for ``duration_s`` at the plant's step.
 
     ``command.sample(t)`` gives ``(y_c, y_c_dot)`` of shape (n_steps, k).  Stops early,
     keeping the history flown so far, when the plant reports a departure or a
-    non-finite control appears, or on KeyboardInterrupt.
+    non-finite control appears, or on KeyboardInterrupt.  A polynomial plant with a
+    linear controller is flown inside one compiled loop (:mod:`bench.compiled_loop`)
+    unless ``compiled`` is False; both paths write the same log.
     """
     dt = plant.dt_s
     n = int(round(duration_s / dt)) + 1
     t = np.arange(n) * dt
     y_c, y_c_dot = command.sample(t)
+    y_c, y_c_dot = np.ascontiguousarray(y_c), np.ascontiguousarray(y_c_dot)
     k_out = plant.n_outputs
     n_sig = len(controller.signal_names)
     n_ch = len(plant.channel_names)
     data = np.full((n, 1 + 2 * k_out + n_sig + n_ch), np.nan)
     data[:, 0] = t
     data[:, 1:1 + k_out] = y_c
-    out = slice(1 + k_out, 1 + 2 * k_out)
-    sig = slice(1 + 2 * k_out, 1 + 2 * k_out + n_sig)
-    ch = slice(1 + 2 * k_out + n_sig, data.shape[1])
-    signals = controller.signals
+    layout = _Layout(out=slice(1 + k_out, 1 + 2 * k_out),
+                     sig=slice(1 + 2 * k_out, 1 + 2 * k_out + n_sig),
+                     ch=slice(1 + 2 * k_out + n_sig, data.shape[1]))
     result = RunResult(log_columns(plant, controller), data)
-    rows = list(data)                      # row views made once, not per step
-    commands = list(zip(y_c, y_c_dot))
-
     x = plant.reset()
     controller.reset(x, y_c[0])
-    isfinite = math.isfinite
+    fly = _fly_compiled if compiled and compiles_whole_loop(plant, controller) else _fly_python
     wall0 = time.perf_counter()
+    k = 0
+    try:
+        k = fly(plant, controller, x, y_c, y_c_dot, data, layout, result)
+    except _Interrupted as stop:
+        k = stop.k
+        result.interrupted = True
+    result.wall_time_s = time.perf_counter() - wall0
+    result.data = data[:k + 1]
+    return result
+
+
+@dataclass(frozen=True)
+class _Layout:
+    """Column slices of the working log: outputs y, controller signals, plant channels."""
+
+    out: slice
+    sig: slice
+    ch: slice
+
+
+class _Interrupted(Exception):
+    """KeyboardInterrupt during a run, carrying the last row written."""
+
+    def __init__(self, k: int):
+        self.k = k
+
+
+def _fly_python(plant, controller, x, y_c, y_c_dot, data, layout, result) -> int:
+    """The general loop: one controller call and one plant step per row."""
+    n = data.shape[0]
+    t = data[:, 0]
+    out, sig, ch = layout.out, layout.sig, layout.ch
+    signals = controller.signals
+    rows = list(data)                      # row views made once, not per step
+    commands = list(zip(y_c, y_c_dot))
+    isfinite = math.isfinite
     k = 0
     try:
         for k in range(n):
@@ -101,22 +140,45 @@ def run_closed_loop(plant: Plant, controller: Controller, command, duration_s: f
             plant.write_channels(row[ch], u)
             if not all(map(isfinite, u)):
                 _depart(result, t[k], "non-finite control")
-                break
+                return k
             if k == n - 1:
-                break
+                return k
             x = plant.step(u)
             reason = plant.departure()
             if reason is not None:
                 _depart(result, t[k + 1], reason)
-                k += 1
-                data[k, out] = plant.output()
-                plant.write_channels(data[k, ch], u)
+                data[k + 1, out] = plant.output()
+                plant.write_channels(data[k + 1, ch], u)
+                return k + 1
+    except KeyboardInterrupt:
+        raise _Interrupted(k) from None
+    return k
+
+
+def _fly_compiled(plant, controller, x, y_c, y_c_dot, data, layout, result) -> int:
+    """The polynomial plant and the linear controller in one compiled loop, in chunks."""
+    ws, sig = controller.records()
+    sig_flat = controller.signals
+    x0, E, F, H, C, bound, work, phi = plant.compiled_arrays()
+    x = x0.copy()
+    n = data.shape[0]
+    k = 0
+    try:
+        for start in range(0, n, CHUNK_STEPS):
+            k, status, code = fly_polynomial(ws, sig, sig_flat, x, y_c, y_c_dot, plant.dt_s, E, F, H,
+                                             C, bound, work, phi, data, layout.out.start,
+                                             layout.sig.start, layout.ch.start, start,
+                                             min(start + CHUNK_STEPS, n))
+            if status == NON_FINITE_CONTROL:
+                _depart(result, data[k, 0], "non-finite control")
+            elif status == DEPARTED:
+                _depart(result, data[k, 0], DEPARTURE_REASONS[code].format(bound=bound))
+            if status != RUNNING:
                 break
     except KeyboardInterrupt:
-        result.interrupted = True
-    result.wall_time_s = time.perf_counter() - wall0
-    result.data = data[:k + 1]
-    return result
+        raise _Interrupted(k) from None
+    plant.x[:] = x                         # the plant ends where the loop left it
+    return k
 
 
 def _depart(result: RunResult, t_s: float, reason: str) -> None:

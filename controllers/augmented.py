@@ -321,6 +321,11 @@ class AugmentedLinearController(Controller):
         self._u_out = ws["u_p"] if m_p else ws["u"]
 
     # ------------------------------------------------------------ live state (views)
+    def records(self) -> tuple[np.ndarray, np.ndarray]:
+        """The workspace and signal records, for a compiled loop that calls
+        :func:`controller_step` itself (``bench.compiled_loop``)."""
+        return self._ws, self._sig
+
     def field(self, name: str) -> np.ndarray:
         """A read-only view of one workspace field (``"W1"``, ``"z_m"``, ``"nu_r"`` ...)."""
         view = np.asarray(self._ws[name][0]).view()
