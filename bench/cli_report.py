@@ -2,7 +2,9 @@
 
 Handlers return an exit status: 0 done (for ``reproduce``, a claim that does
 not hold is a result, not an error), 2 bad input (logs that cannot be
-compared, an unknown case, a bad ``--set``), 130 interrupted.
+compared, an unknown case, a bad ``--set``, an ``--out`` that cannot be
+written), 130 interrupted (143 SIGTERM).  Both write their ``--out`` whole or
+not at all (:mod:`bench.outdir`).
 """
 
 from __future__ import annotations
@@ -19,7 +21,8 @@ examples:
   bench compare runs/a runs/b --force        compare even if commands or durations differ
 
 writes metrics.csv, metrics.md and overlay_{response,controls,nn,errors}.png into --out
-(default: runs/compare).  Exit status 2 when the logs cannot be compared (without --force).
+(default: runs/compare), replacing it whole.  Exit status 2 when a log is missing, corrupt or
+unfinished (no summary.json), or the logs cannot be compared (without --force).
 """
 
 REPRODUCE_EPILOG = """\
@@ -37,14 +40,25 @@ class _Formatter(argparse.RawDescriptionHelpFormatter):
     pass
 
 
+def _refuse_out_among_inputs(out: Path, inputs, what: str) -> None:
+    from bench.errors import OutputDirError
+    from bench.outdir import absolute
+    target = absolute(out)
+    for given in inputs:
+        src = absolute(given)
+        src = src.parent if src.is_file() else src
+        if target == src or target in src.parents:
+            raise OutputDirError(f"--out {out}: would replace {what} {given}; choose another --out")
+
+
 def cmd_compare(args) -> int:
     from bench.compare import check_comparable, format_text, load_runs, metrics_table, units_note, write_table
+    from bench.outdir import check_out_dir, publish_dir
 
-    try:
-        runs = load_runs(args.logs)
-    except FileNotFoundError as exc:
-        print(f"bench compare: error: {exc}", file=sys.stderr)
-        return 2
+    out = Path(args.out) if args.out else Path("runs") / "compare"
+    _refuse_out_among_inputs(out, args.logs, "the run")
+    check_out_dir(out)
+    runs = load_runs(args.logs)   # LogError (exit 2) names the file given
     problems = check_comparable(runs)
     if problems and not args.force:
         print("bench compare: error: these logs cannot be compared:", file=sys.stderr)
@@ -57,29 +71,29 @@ def cmd_compare(args) -> int:
     table = metrics_table(runs)
     print(format_text(table))
     print(units_note(runs))
-    out = Path(args.out) if args.out else Path("runs") / "compare"
-    csv_path, md_path = write_table(table, out, note=units_note(runs))
-    written = [csv_path, md_path]
-    if not args.no_plots:
-        from bench.compare_plots import write_overlay_figures
-        written += write_overlay_figures(runs, out)
+    with publish_dir(out) as pub:
+        csv_path, md_path = write_table(table, pub.path, note=units_note(runs))
+        written = [csv_path, md_path]
+        if not args.no_plots:
+            from bench.compare_plots import write_overlay_figures
+            written += write_overlay_figures(runs, pub.path)
     print(f"wrote {len(written)} files to {out}/: " + ", ".join(p.name for p in written))
     return 0
 
 
 def cmd_reproduce(args) -> int:
-    from bench.report import reproduce
-    from bench.scenario import ScenarioError
+    from bench.outdir import check_out_dir
+    from bench.report import load_paper, reproduce, select_cases
 
     t0 = time.perf_counter()
     try:
-        rep = reproduce(args.out, overrides=args.set or (), cases=args.cases,
-                        progress=lambda line: print(line, flush=True))
+        select_cases(load_paper(), args.cases)   # documented: ValueError for an unknown selector
     except ValueError as exc:
-        if isinstance(exc, ScenarioError):
-            raise  # bench.cli reports it with exit status 2
         print(f"bench reproduce: error: {exc}", file=sys.stderr)
         return 2
+    check_out_dir(args.out)
+    rep = reproduce(args.out, overrides=args.set or (), cases=args.cases,
+                    progress=lambda line: print(line, flush=True))
     print("\nclaims:")
     width = max((len(c.claim["id"]) for c in rep.claims), default=0)
     for c in rep.claims:
@@ -89,6 +103,9 @@ def cmd_reproduce(args) -> int:
           f"setup+metrics+log I/O {t['setup_metrics_io']:.1f} s, figures {t['plots']:.1f} s, "
           f"comparisons {t['comparisons']:.1f} s, report {t['report']:.1f} s)")
     print(f"report: {rep.report_path}" + (f" (and {rep.html_path.name})" if rep.html_path else ""))
+    if rep.html_path is None:
+        print("note: report.html not written: it needs the optional 'markdown' package "
+              "(pip install 'nn-augmentation-bench[html]')", file=sys.stderr)
     return 0
 
 

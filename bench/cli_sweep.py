@@ -16,8 +16,11 @@ examples:
 Started again with the same --out, a sweep skips the cases it finished.
 Output: DIR/cases/<key>.json (one per finished case), DIR/results.parquet and .csv
 (one row per case), DIR/map.png (with a 'map' in the sweep file). See docs/sweeps.md.
-Exit status: 0 every case ran (departures are results), 1 some case failed, 2 bad sweep file,
-130 interrupted (finished cases are kept).
+Statuses in the table: ok, departed, no_trim (the flight condition cannot be trimmed), error
+(the case raised: see the 'error' column).  One sweep at a time may write a --out.
+Exit status: 0 every case gave a result (departures and no-trim points are results), 1 some
+case failed (error, or its worker died), 2 bad sweep file, --out, --workers or --dask address,
+130 interrupted by Ctrl-C, 143 by SIGTERM (finished cases are kept; workers are stopped).
 """
 
 
@@ -34,23 +37,25 @@ def _print_report(result, stream=None) -> None:
     stream = stream or sys.stdout
     t = result.table
     print(f"{len(result.ran)} cases run, {len(result.skipped)} already finished; "
-          f"{result.count('departed')} departed, {result.count('error') + result.count('lost')} failed",
-          file=stream)
+          f"{result.count('departed')} departed, {result.count('no_trim')} cannot be trimmed, "
+          f"{result.failures} failed", file=stream)
     for row in t[t["status"].isin(["error", "lost"])].itertuples(index=False):
         print(f"  failed {row.key}: {row.error}", file=stream)
     print(f"table: {result.out_dir / 'results.parquet'} (and .csv)", file=stream)
 
 
 def cmd_sweep(args) -> int:
+    from bench.outdir import check_out_dir
     from bench.sweep import load_sweep, run_sweep
+    if args.workers is not None and args.workers < 1:
+        print("bench: error: --workers must be >= 1", file=sys.stderr)
+        return 2
     loaded = load_sweep(args.sweep)
     if args.dry_run:
         _print_cases(loaded)
         return 0
-    if args.workers is not None and args.workers < 1:
-        print("bench: error: --workers must be >= 1", file=sys.stderr)
-        return 2
     out = Path(args.out) if args.out else Path("runs") / "sweeps" / loaded.name
+    check_out_dir(out, replace=False)
     result = run_sweep(loaded, out, workers=args.workers, dask=args.dask, logs=args.logs,
                        retry_failed=args.retry_failed, progress=not args.no_progress)
     _print_report(result)
@@ -61,7 +66,7 @@ def cmd_sweep(args) -> int:
         from bench.sweep_plots import write_sweep_figures
         for path in write_sweep_figures(result.table, loaded, out):
             print(f"figure: {path}")
-    return 1 if result.count("error") + result.count("lost") else 0
+    return 1 if result.failures else 0
 
 
 def register(sub) -> None:

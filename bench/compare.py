@@ -110,22 +110,27 @@ class ComparabilityError(ValueError):
 
 
 def _unique_labels(paths: Sequence[Path]) -> list[str]:
-    labels = [p.name or str(p) for p in paths]
+    labels = [p.resolve().name or str(p) for p in paths]
     if len(set(labels)) == len(labels):
         return labels
     return [str(p) for p in paths]
 
 
 def load_runs(paths: Iterable[str | Path]) -> list[RunLog]:
-    """Load run directories (or their ``log.parquet``) as :class:`RunLog` objects.
+    """Load finished run directories (or their ``log.parquet``) as :class:`RunLog` objects.
 
     Raises
     ------
-    FileNotFoundError
-        For a path that is not a run directory.
+    bench.log.LogError
+        Naming the path as given, for a path that is not a finished bench run: no log
+        (:class:`bench.log.MissingLogError`, a ``FileNotFoundError``), a truncated or
+        corrupt log, a Parquet file that is not a bench log, a corrupt ``summary.json``,
+        or a log without ``summary.json`` (an unfinished or interrupted run).
     """
-    dirs = [Path(p).parent if Path(p).is_file() else Path(p) for p in paths]
-    return [RunLog(label, load_log(d), d) for label, d in zip(_unique_labels(dirs), dirs)]
+    given = [Path(p) for p in paths]
+    frames = [load_log(p, require_summary=True) for p in given]
+    dirs = [p.parent if p.is_file() else p for p in given]
+    return [RunLog(label, frame, d) for label, frame, d in zip(_unique_labels(dirs), frames, dirs)]
 
 
 def _pair_problems(a: RunLog, b: RunLog) -> list[str]:

@@ -10,6 +10,8 @@ paper reproduction)::
 
 from __future__ import annotations
 
+import contextlib
+import sys
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Mapping, Sequence
@@ -17,9 +19,11 @@ from typing import Any, Mapping, Sequence
 import pandas as pd
 
 from bench.build import assemble
+from bench.errors import UnflyableScenarioError, UntrimmableError
 from bench.log import git_revision, package_versions, result_frame, write_json, write_log
 from bench.log import SUMMARY_FILE
 from bench.metrics import run_metrics
+from bench.outdir import publish_dir
 from bench.runner import RunResult, run_closed_loop
 from bench.scenario import load_scenario, resolve_path
 
@@ -34,18 +38,66 @@ class Outcome:
     out_dir: Path | None = None
 
 
+def _assemble(scenario, path: Path):
+    """:func:`bench.build.assemble`, with the builders' ValueErrors named as the scenario's.
+
+    Assembly is a function of the validated values alone (trim, linearise, design the
+    gains), so a ValueError there (TrimError, LinAlgError, a wrong-length ``nn.q_diag``...)
+    means these values cannot be flown: it becomes :class:`UnflyableScenarioError`
+    (:class:`UntrimmableError` for a trim failure), exit status 2 in the CLI.  Anything
+    else raised there is a bug and propagates as it is.
+    """
+    try:
+        return assemble(scenario)
+    except ValueError as exc:
+        fw = sys.modules.get("bench.plants.flying_wing")
+        untrimmable = fw is not None and isinstance(exc, getattr(fw, "TrimError", ()))
+        cls = UntrimmableError if untrimmable else UnflyableScenarioError
+        what = "" if untrimmable or type(exc) is ValueError else f"{type(exc).__name__}: "
+        raise cls(f"{path}: cannot be flown: {what}{exc}") from exc
+
+
 def run_scenario(name: str | Path, overrides: Sequence[str] | Mapping[str, Any] = (),
-                 out_dir: str | Path | None = None, plots: bool = True) -> Outcome:
+                 out_dir: str | Path | None = None, plots: bool = True,
+                 publish: bool = True) -> Outcome:
     """Run a scenario; write its log, summary and figures to ``out_dir`` if given.
+
+    ``out_dir`` is checked and locked before anything is flown and published whole
+    (:func:`bench.outdir.publish_dir`): it holds either the previous result or this
+    one, never a mixture.  An interrupted run (Ctrl-C) writes nothing.  With
+    ``publish=False`` the files go straight into ``out_dir`` (for a caller that
+    publishes a parent directory itself, such as ``bench reproduce``).
 
     Raises
     ------
     bench.scenario.ScenarioError
         For a scenario that does not validate (the message names file and key).
+    bench.errors.UnflyableScenarioError
+        For one that validates but cannot be built (e.g. :class:`UntrimmableError`).
+    bench.errors.OutputDirError
+        For an ``out_dir`` that cannot be written or that another process is writing.
     """
     path = resolve_path(name)
     scenario, resolved = load_scenario(path, overrides)
-    parts = assemble(scenario)
+    with contextlib.ExitStack() as stack:
+        target = None
+        if out_dir is not None and publish:
+            pub = stack.enter_context(publish_dir(out_dir))
+            target = pub.path
+        elif out_dir is not None:
+            target = Path(out_dir)
+        outcome = _fly(path, scenario, resolved, target, plots)
+        if out_dir is not None:
+            if outcome.result.interrupted:
+                if publish:
+                    pub.discard()
+            else:
+                outcome.out_dir = Path(out_dir)
+    return outcome
+
+
+def _fly(path: Path, scenario, resolved: dict, target: Path | None, plots: bool) -> Outcome:
+    parts = _assemble(scenario, path)
     result = run_closed_loop(parts.plant, parts.controller, parts.command, scenario.duration_s)
     plant_info = parts.plant.info()
     label, scale = getattr(parts.plant, "output_display", (parts.plant.output_label, 1.0))
@@ -83,14 +135,11 @@ def run_scenario(name: str | Path, overrides: Sequence[str] | Mapping[str, Any] 
     }
     frame.attrs["summary"] = summary
     outcome = Outcome(result, frame, summary)
-    if out_dir is not None:
-        out = Path(out_dir)
-        out.mkdir(parents=True, exist_ok=True)
-        (out / SUMMARY_FILE).unlink(missing_ok=True)   # the directory is unfinished until it returns
-        write_log(out, frame, meta)
+    if target is not None and not result.interrupted:
+        target.mkdir(parents=True, exist_ok=True)
+        write_log(target, frame, meta)
         if plots:
             from bench.plots import write_run_figures
-            write_run_figures(frame, out)
-        write_json(out / SUMMARY_FILE, {**summary, "metadata": meta})
-        outcome.out_dir = out
+            write_run_figures(frame, target)
+        write_json(target / SUMMARY_FILE, {**summary, "metadata": meta})   # last: the run is finished
     return outcome

@@ -11,7 +11,13 @@ A run directory holds::
 
 Every file is written to a temporary name in the same directory and moved into
 place with ``os.replace``, so an interrupted or failed write never leaves a
-half-written file under the final name.
+half-written file under the final name; it gets the user's umask (not
+``mkstemp``'s 0600).  Whole directories are published by :mod:`bench.outdir`.
+
+:func:`load_log` refuses, with :class:`LogError` naming the path it was given,
+anything that is not a finished bench log: a missing, truncated or corrupt
+``log.parquet``, a Parquet file without the bench metadata or columns, a corrupt
+``summary.json``.
 """
 
 from __future__ import annotations
@@ -23,18 +29,42 @@ import subprocess
 import tempfile
 from importlib import metadata as importlib_metadata
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 import pandas as pd
 import pyarrow as pa
 import pyarrow.parquet as pq
 
-from bench.runner import RunResult
+from bench.errors import BenchInputError
+
+if TYPE_CHECKING:
+    from bench.runner import RunResult
 
 LOG_FILE = "log.parquet"
 SUMMARY_FILE = "summary.json"
 _META_KEY = b"bench"
 PROJECT_ROOT = Path(__file__).resolve().parent.parent
+#: columns every bench log has (bench.runner.log_columns)
+REQUIRED_COLUMNS = ("time_s", "y_cmd", "y")
+
+
+class LogError(BenchInputError):
+    """A path that is not a readable, finished bench run log; the message names it."""
+
+
+class MissingLogError(LogError, FileNotFoundError):
+    """No ``log.parquet`` where one was expected."""
+
+
+def _current_umask() -> int:
+    mask = os.umask(0o022)
+    os.umask(mask)
+    return mask
+
+
+#: read once at import (os.umask can only be read by setting it)
+_UMASK = _current_umask()
 
 
 def package_versions() -> dict[str, str]:
@@ -69,6 +99,7 @@ def atomic_write(path: Path, write) -> None:
     os.close(fd)
     try:
         write(tmp)
+        os.chmod(tmp, 0o666 & ~_UMASK)
         os.replace(tmp, path)
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
@@ -109,12 +140,13 @@ def write_log(out_dir: Path, frame: pd.DataFrame, meta: dict) -> Path:
     return path
 
 
-def load_log(path: str | Path) -> pd.DataFrame:
+def load_log(path: str | Path, require_summary: bool = False) -> pd.DataFrame:
     """Read a run's log as a DataFrame.
 
     Parameters
     ----------
     path : a run directory or its ``log.parquet``
+    require_summary : refuse an unfinished run (a log without ``summary.json``)
 
     Returns
     -------
@@ -122,15 +154,44 @@ def load_log(path: str | Path) -> pd.DataFrame:
         One row per step.  ``df.attrs["metadata"]`` holds the run's metadata
         (scenario, versions, revision, units) and ``df.attrs["summary"]`` the
         contents of ``summary.json`` when present.
+
+    Raises
+    ------
+    LogError
+        (:class:`MissingLogError` when there is no log) naming ``path`` as given.
     """
+    given = path
     path = Path(path)
     file = path / LOG_FILE if path.is_dir() else path
-    if not file.exists():
-        raise FileNotFoundError(f"{path}: no {LOG_FILE} (not a run directory?)")
-    table = pq.read_table(file)
-    frame = table.to_pandas()
+    if not file.is_file():
+        raise MissingLogError(f"{given}: no {LOG_FILE} (not a run directory?)")
+    try:
+        table = pq.read_table(file)
+    except (OSError, pa.ArrowException) as exc:
+        raise LogError(f"{given}: {file.name} cannot be read as Parquet (truncated or corrupt?): "
+                       f"{exc}") from None
     raw = (table.schema.metadata or {}).get(_META_KEY)
-    frame.attrs["metadata"] = json.loads(raw) if raw else {}
+    missing = [c for c in REQUIRED_COLUMNS if c not in table.column_names]
+    if raw is None or missing:
+        raise LogError(f"{given}: {file.name} is a Parquet file but not a bench run log "
+                       f"({'no bench metadata' if raw is None else 'no column ' + ', '.join(missing)})")
+    try:
+        meta = json.loads(raw)
+    except ValueError:
+        raise LogError(f"{given}: {file.name}: its bench metadata is not valid JSON") from None
+    frame = table.to_pandas()
+    frame.attrs["metadata"] = meta if isinstance(meta, dict) else {}
     summary = file.parent / SUMMARY_FILE
-    frame.attrs["summary"] = json.loads(summary.read_text()) if summary.exists() else {}
+    frame.attrs["summary"] = {}
+    if summary.exists():
+        try:
+            data = json.loads(summary.read_bytes().decode("utf-8"))
+        except (OSError, ValueError) as exc:
+            raise LogError(f"{given}: {SUMMARY_FILE} is not valid JSON (corrupt?): {exc}") from None
+        if not isinstance(data, dict) or not isinstance(data.get("run"), dict):
+            raise LogError(f"{given}: {SUMMARY_FILE} is not a bench run summary (no 'run' section)")
+        frame.attrs["summary"] = data
+    elif require_summary:
+        raise LogError(f"{given}: an unfinished run ({LOG_FILE} without {SUMMARY_FILE}); "
+                       f"run it again to completion")
     return frame

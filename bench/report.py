@@ -26,11 +26,13 @@ import yaml
 
 from bench.compare import (RunLog, check_comparable, format_markdown, max_response_difference,
                            metrics_table, units_note, write_table)
-from bench.log import PROJECT_ROOT, atomic_write_text, git_revision
+from bench.log import atomic_write_text, git_revision
 from bench.metrics import run_metrics
+from bench.outdir import publish_dir
+from bench.resources import DATA_DIR
 from bench.scenario import SCENARIO_DIR, ScenarioError, load_scenario
 
-PAPER_FILE = PROJECT_ROOT / "data" / "paper_claims.yaml"
+PAPER_FILE = DATA_DIR / "paper_claims.yaml"
 REPORT_FILE = "report.md"
 HTML_FILE = "report.html"
 
@@ -112,7 +114,8 @@ def run_case(case: Mapping, out_root: Path, overrides: Sequence[str] = ()) -> Ca
     out = out_root / case["name"]
     t0 = time.perf_counter()
     try:
-        outcome = run_scenario(_scenario_path(case), overrides, out_dir=out, plots=False)
+        outcome = run_scenario(_scenario_path(case), overrides, out_dir=out, plots=False,
+                               publish=False)   # reproduce() publishes the whole directory
     except Exception as exc:  # a case that cannot be flown is a result, not a crash of the others
         return CaseResult(dict(case), "failed", message=f"{type(exc).__name__}: {exc}",
                           timings_s={"total": time.perf_counter() - t0})
@@ -433,14 +436,43 @@ def reproduce(out_dir: str | Path = "reproduce", overrides: Sequence[str] = (),
     t_start = time.perf_counter()
     paper = load_paper(paper_file)
     selected = select_cases(paper, cases)
-    out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
     overrides = list(overrides)
     if overrides:  # bad overrides are bad input: check them before flying anything
         for case in selected:
             if _scenario_path(case).exists() and _validates(case, ()):
                 load_scenario(_scenario_path(case), overrides)
+    final = Path(out_dir)
+    # built in a temporary sibling and swapped in whole: Ctrl-C, SIGTERM or a crash leave
+    # the previous report as it was (bench.outdir)
+    with publish_dir(final) as pub:
+        rep = _reproduce_into(pub.path, paper, selected, overrides, progress, t_start)
+    return _relocated(rep, pub.path, final)
 
+
+def _moved(path: Path | None, tmp: Path, final: Path) -> Path | None:
+    if path is None:
+        return None
+    try:
+        return final / Path(path).relative_to(tmp)
+    except ValueError:
+        return path
+
+
+def _relocated(rep: Reproduction, tmp: Path, final: Path) -> Reproduction:
+    """The paths of ``rep`` once its directory ``tmp`` has been published as ``final``."""
+    rep.out_dir, rep.report_path = final, _moved(rep.report_path, tmp, final)
+    rep.html_path = _moved(rep.html_path, tmp, final)
+    for comp in rep.comparisons:
+        comp.out_dir = _moved(comp.out_dir, tmp, final)
+    for res in rep.results.values():
+        if res.run is not None:
+            res.run.path = _moved(res.run.path, tmp, final)
+    return rep
+
+
+def _reproduce_into(out: Path, paper: Mapping, selected: list, overrides: list,
+                    progress: Callable[[str], None], t_start: float) -> Reproduction:
+    """The body of :func:`reproduce`, writing into ``out`` (the unpublished directory)."""
     results: dict[str, CaseResult] = {}
     for i, case in enumerate(selected, 1):
         progress(f"[{i}/{len(selected)}] {case['name']} ...")
@@ -462,7 +494,7 @@ def reproduce(out_dir: str | Path = "reproduce", overrides: Sequence[str] = (),
         comp = compare_case_runs(spec, results, out)
         if comp is not None:
             comparisons.append(comp)
-            progress(f"compared {spec['name']} in {comp.seconds:.1f} s -> {comp.out_dir}")
+            progress(f"compared {spec['name']} in {comp.seconds:.1f} s -> {comp.out_dir.name}/")
     t_rep = time.perf_counter()
 
     claims = evaluate_claims(paper, results)

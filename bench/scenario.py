@@ -4,8 +4,8 @@ A scenario is a YAML mapping validated against :class:`Scenario`.  Unknown
 keys, wrong types, missing required keys and non-physical values are refused
 with one :class:`ScenarioError` naming the file and the dotted key.
 
-``extends: other.yaml`` (path relative to the file) starts from another
-scenario and deep-merges this file's keys over it.  Overrides
+``extends: other.yaml`` (a path relative to the file, or a shipped scenario's
+name such as ``simple_augmented``) starts from another scenario and deep-merges this file's keys over it.  Overrides
 (``--set nn.gamma1=50``) are applied to the merged mapping before validation,
 so they obey the same rules; values are parsed as YAML (``50``, ``true``,
 ``[1, 2]``).
@@ -21,16 +21,31 @@ import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
 from bench.commands import SmoothedSteps, doublet_train, square_wave
+from bench.errors import BenchInputError
+from bench.resources import SCENARIO_DIR
 
-SCENARIO_DIR = Path(__file__).resolve().parent.parent / "scenarios"
+#: Most steps one run may take.  The runner holds the whole log in memory (one float64
+#: per column and step, about 50 columns for the flying wing) and the DataFrame and the
+#: Parquet writer each hold another copy: 1e6 steps is ~0.4 GB per copy, and 10x the
+#: longest shipped scenario (100 s at 1 ms).
+MAX_STEPS = 1_000_000
+#: Most hidden neurons.  V (inputs x N) and W (N+1 x outputs) are updated every step
+#: (O(N x inputs) work per step); 1000 is 100x the paper's 10 and keeps a run at
+#: MAX_STEPS within minutes, where 1e8 would allocate gigabytes before the first step.
+MAX_HIDDEN_NEURONS = 1000
+#: Most command transitions.  Sampling the command costs one pass over the time grid per
+#: transition, so this bounds the command's cost at MAX_STEPS steps to ~1e9 operations.
+MAX_COMMAND_TRANSITIONS = 1000
 
 
-class ScenarioError(ValueError):
+class ScenarioError(BenchInputError):
     """A scenario that cannot be flown: the message names the file and the key."""
 
 
 class _Strict(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True)
+    # allow_inf_nan=False: NaN and +-inf are refused in every float field (a NaN gain or
+    # amplitude would otherwise "depart" at t = 0 and exit as if the run had flown).
+    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
 
 
 # --------------------------------------------------------------------------- plants
@@ -47,13 +62,9 @@ class SimplePlantConfig(_Strict):
 
 
 def _plant_configs() -> tuple:
-    configs: list = [SimplePlantConfig]
-    try:
-        from bench.plants.flying_wing import FlyingWingPlantConfig
-        configs.append(FlyingWingPlantConfig)
-    except ImportError:  # the aircraft plant is optional until it lands
-        pass
-    return tuple(configs)
+    # the config module, not the plant: importing the schema must not import JSBSim
+    from bench.plants.flying_wing_config import FlyingWingPlantConfig
+    return (SimplePlantConfig, FlyingWingPlantConfig)
 
 
 PlantConfig = Annotated[Union[_plant_configs()], Field(discriminator="type")]
@@ -100,7 +111,7 @@ class NNConfig(_Strict):
     """The adaptive element (Eqs. 29-34).  ``enabled: false`` flies the baseline."""
 
     enabled: bool = False
-    hidden_neurons: int = Field(10, ge=1)
+    hidden_neurons: int = Field(10, ge=1, le=MAX_HIDDEN_NEURONS)
     gamma1: float = Field(100.0, gt=0)
     gamma2: float = Field(1000.0, gt=0)
     lambda1: float = Field(0.01, ge=0)
@@ -113,7 +124,7 @@ class NNConfig(_Strict):
     zeta_epsilon: float = Field(0.0, ge=0, description="smoothing of zeta/||zeta|| in Eq. 31")
     learning: bool = True
     robust: bool = True
-    seed: int = 0
+    seed: int = Field(0, ge=0, description="seed of the initial weights (numpy refuses negative seeds)")
     w1_init_scale: float = Field(0.1, ge=0)
     input_scale: NNInputScaleConfig = NNInputScaleConfig()
 
@@ -137,7 +148,7 @@ class DoubletTrainConfig(_SmoothedCommandConfig):
     type: Literal["doublet_train"]
     hold_s: float = Field(5.0, gt=0)
     period_s: float = Field(25.0, gt=0)
-    count: int = Field(4, ge=1)
+    count: int = Field(4, ge=1, le=MAX_COMMAND_TRANSITIONS // 3)
 
     def build(self, duration_s: float) -> SmoothedSteps:
         return doublet_train(self.amplitude, self.start_s, self.hold_s, self.period_s,
@@ -175,6 +186,22 @@ class Scenario(_Strict):
     def _step_fits(self):
         if self.dt_s > self.duration_s:
             raise ValueError("dt_s must not exceed duration_s")
+        if self.duration_s / self.dt_s > MAX_STEPS:
+            raise ValueError(f"duration_s / dt_s = {self.duration_s / self.dt_s:.3g} steps; at most "
+                             f"{MAX_STEPS} steps fit in memory (bench.scenario.MAX_STEPS): shorten "
+                             f"duration_s or lengthen dt_s")
+        if isinstance(self.command, SquareWaveConfig):
+            transitions = max(0.0, self.duration_s - self.command.start_s) / (0.5 * self.command.period_s)
+            if transitions > MAX_COMMAND_TRANSITIONS:
+                raise ValueError(f"command: a square wave of period_s {self.command.period_s:g} over "
+                                 f"duration_s {self.duration_s:g} has {transitions:.3g} transitions; at "
+                                 f"most {MAX_COMMAND_TRANSITIONS} (bench.scenario.MAX_COMMAND_TRANSITIONS)")
+        simple_plant = self.plant.type.startswith("simple")
+        simple_ctrl = isinstance(self.controller, SimpleControllerConfig)
+        if simple_plant != simple_ctrl:
+            raise ValueError(f"controller {self.controller.type!r} cannot fly plant {self.plant.type!r} "
+                             f"(simple_pi_state_feedback flies simple_nominal/simple_true, "
+                             f"alpha_autopilot flies flying_wing)")
         return self
 
     @property
@@ -196,6 +223,8 @@ def _deep_merge(base: dict, over: Mapping) -> dict:
 def resolve_path(name: str | Path) -> Path:
     """A scenario path as given, or a shipped scenario's name (``simple_augmented``)."""
     p = Path(name)
+    if p.is_dir():
+        raise ScenarioError(f"{name}: is a directory, not a scenario file")
     if p.exists():
         return p
     for candidate in (SCENARIO_DIR / p, SCENARIO_DIR / f"{p}.yaml"):
@@ -207,11 +236,22 @@ def resolve_path(name: str | Path) -> Path:
 def load_yaml_mapping(path: Path, error: type[ScenarioError] = ScenarioError) -> dict:
     """The top-level mapping of a YAML file (empty file: ``{}``); ``error`` names the file."""
     try:
-        data = yaml.safe_load(Path(path).read_text())
-    except yaml.YAMLError as exc:
-        raise error(f"{path}: not valid YAML: {exc}") from None
+        raw = Path(path).read_bytes()
     except OSError as exc:
         raise error(f"{path}: cannot be read: {exc.strerror}") from None
+    if b"\0" in raw:
+        raise error(f"{path}: is a binary file, not a YAML text file")
+    try:
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise error(f"{path}: not UTF-8 text (byte {exc.start}: {raw[exc.start:exc.start + 1]!r}); "
+                    f"save it as UTF-8") from None
+    try:
+        data = yaml.safe_load(text)
+    except yaml.YAMLError as exc:
+        raise error(f"{path}: not valid YAML: {exc}") from None
+    except RecursionError:
+        raise error(f"{path}: YAML nested too deeply") from None
     if data is None:
         return {}
     if not isinstance(data, dict):
@@ -229,8 +269,20 @@ def read_mapping(path: Path, _seen: tuple[Path, ...] = ()) -> dict:
     if parent is not None:
         if not isinstance(parent, str):
             raise ScenarioError(f"{path}: key 'extends': expected a file name, got {parent!r}")
-        data = _deep_merge(read_mapping(path.parent / parent, _seen + (path,)), data)
+        data = _deep_merge(read_mapping(_extends_path(parent, path), _seen + (path,)), data)
     return data
+
+
+def _extends_path(parent: str, child: Path) -> Path:
+    """``extends: x``: the file ``x`` beside ``child``, else the shipped scenario named ``x``."""
+    beside = child.parent / parent
+    if beside.is_file():
+        return beside
+    for candidate in (SCENARIO_DIR / parent, SCENARIO_DIR / f"{parent}.yaml"):
+        if candidate.is_file():
+            return candidate
+    raise ScenarioError(f"{child}: key 'extends': no file {parent!r} beside it, nor a shipped "
+                        f"scenario of that name in {SCENARIO_DIR}")
 
 
 def parse_override(text: str) -> tuple[list[str], Any]:

@@ -15,12 +15,17 @@ or ``random`` (``samples``, ``seed``, ``ranges``, optional ``log`` and
 ``integer`` keys) says which cases to fly.  Every case is flown once per
 variant.
 
+A case whose flight condition cannot be trimmed is an outcome of the sweep,
+recorded with status ``no_trim`` (like ``departed``), not a failure.
+
 Each finished case is written as ``DIR/cases/<key>.json`` (temp file +
 ``os.replace``), where the key is a hash of the scenario and every override, so
 a sweep started again skips what it finished.  The table ``DIR/results.parquet``
 (and ``.csv``) is assembled from those files, one row per case and variant, in
 the sweep file's order.  Cases run serially in-process (``workers=1``), in
-local worker processes, or on a dask.distributed cluster.
+local worker processes, or on a dask.distributed cluster.  One process at a
+time may write a sweep directory (:class:`bench.outdir.DirLock`; a second is
+refused); temporaries left by a killed sweep are removed by the next.
 
 This module never imports plotting code (see :mod:`bench.sweep_plots`).
 """
@@ -44,7 +49,9 @@ import numpy as np
 import pandas as pd
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
+from bench.errors import UntrimmableError
 from bench.log import atomic_write, atomic_write_text
+from bench.outdir import DirLock, check_out_dir
 from bench.scenario import (SCENARIO_DIR, ScenarioError, apply_overrides, format_validation,
                             load_yaml_mapping, read_mapping, resolve_path, validate)
 
@@ -52,7 +59,13 @@ SWEEP_DIR = SCENARIO_DIR / "sweeps"
 CASES_DIR = "cases"
 RESULTS_STEM = "results"
 #: Case statuses written to ``cases/``; ``lost`` (the worker died) is kept in memory only, so it re-runs.
-FINISHED_STATUSES = ("ok", "departed", "error")
+FINISHED_STATUSES = ("ok", "departed", "no_trim", "error")
+#: Statuses that are results of the sweep (the others, ``error`` and ``lost``, are failures).
+OUTCOME_STATUSES = ("ok", "departed", "no_trim")
+#: Most cases in one sweep: each is a full run, and the case list is built up front.
+MAX_CASES = 100_000
+#: Seconds to wait for a dask scheduler to answer before giving up.
+DASK_CONNECT_TIMEOUT_S = 10
 RUN_TIME_COLUMNS = ("sim_wall_time_s", "case_wall_time_s")
 
 
@@ -62,7 +75,18 @@ class SweepError(ScenarioError):
 
 # --------------------------------------------------------------------------- schema
 class _Strict(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True, populate_by_name=True)
+    model_config = ConfigDict(extra="forbid", frozen=True, populate_by_name=True, allow_inf_nan=False)
+
+
+def _non_finite(value: Any, where: str) -> str | None:
+    """The dotted place of the first NaN/inf inside ``value`` (lists, mappings), or None."""
+    if isinstance(value, float) and not math.isfinite(value):
+        return where
+    if isinstance(value, Mapping):
+        return next((w for k, v in value.items() if (w := _non_finite(v, f"{where}.{k}"))), None)
+    if isinstance(value, (list, tuple)):
+        return next((w for i, v in enumerate(value) if (w := _non_finite(v, f"{where}[{i}]"))), None)
+    return None
 
 
 class RandomSpec(_Strict):
@@ -122,6 +146,14 @@ class SweepFile(_Strict):
                 raise ValueError(f"grid: key {empty[0]!r} has no values")
         if self.cases is not None and not self.cases:
             raise ValueError("cases: give at least one case")
+        bad = _non_finite({"set": self.fixed, "grid": self.grid or {}, "cases": self.cases or []}, "")
+        if bad:
+            raise ValueError(f"{bad.lstrip('.')}: NaN and infinity are not allowed")
+        n = (math.prod(len(v) for v in self.grid.values()) if self.grid is not None
+             else len(self.cases) if self.cases is not None else self.random.samples)
+        if n * len(self.variants) > MAX_CASES:
+            raise ValueError(f"{n} parameter points x {len(self.variants)} variants = "
+                             f"{n * len(self.variants)} cases; at most {MAX_CASES} (bench.sweep.MAX_CASES)")
         if self.map is not None:
             for axis in ("x", "y"):
                 key = getattr(self.map, axis)
@@ -354,9 +386,25 @@ def summary_row(summary: Mapping) -> dict[str, Any]:
     return row
 
 
+def _die_with_parent() -> None:
+    """Linux: SIGTERM this process when its parent (the forkserver, itself tied to the sweep) dies."""
+    try:
+        import ctypes
+        pr_set_pdeathsig = 1
+        ctypes.CDLL(None, use_errno=True).prctl(pr_set_pdeathsig, signal.SIGTERM)
+    except (OSError, AttributeError):   # not Linux: the executor's own broken-pipe exit remains
+        pass
+
+
 def _ignore_sigint() -> None:
-    """Worker initialiser: Ctrl-C is the parent's to handle (it cancels and keeps finished cases)."""
+    """Worker initialiser: Ctrl-C is the parent's to handle (it cancels and keeps finished cases).
+
+    SIGTERM keeps its default action (the parent terminates its workers with it), and a
+    worker dies with its parent even when that is SIGKILLed.
+    """
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    _die_with_parent()
     import bench.experiment  # noqa: F401  (import and JIT-cache load once per worker, not per case)
 
 
@@ -368,8 +416,8 @@ def run_case(spec: CaseSpec) -> dict:
     Returns
     -------
     dict
-        ``key, index, variant, scenario, params, status`` (``ok``, ``departed`` or
-        ``error``), ``error`` (``"Type: message"`` or None), ``row`` (the table
+        ``key, index, variant, scenario, params, status`` (``ok``, ``departed``,
+        ``no_trim`` or ``error``), ``error`` (``"Type: message"`` or None), ``row`` (the table
         columns of :func:`summary_row`), ``case_wall_time_s``, ``host``, ``pid``.
     """
     from bench.experiment import run_scenario
@@ -384,6 +432,9 @@ def run_case(spec: CaseSpec) -> dict:
             raise KeyboardInterrupt
         record["row"] = summary_row(outcome.summary)
         record["status"] = "departed" if outcome.result.departed else "ok"
+    except UntrimmableError as exc:   # an outcome at this flight condition, not a failure
+        record["status"] = "no_trim"
+        record["error"] = str(exc.__cause__ or exc)
     except Exception as exc:  # a case that cannot be flown is a result; the sweep goes on
         record["status"] = "error"
         record["error"] = f"{type(exc).__name__}: {exc}"
@@ -487,6 +538,31 @@ def _run_processes(specs: list[CaseSpec], workers: int) -> Iterator[tuple[CaseSp
         if not clean:   # interrupted: stop our own workers now rather than after their current case
             for proc in procs:
                 proc.terminate()
+            for proc in procs:
+                proc.join(timeout=10)
+
+
+def connect_dask(address: str):
+    """A ``dask.distributed.Client`` for ``address``, or :class:`SweepError` at once saying why not.
+
+    Refused: dask not installed (it is the optional ``dask`` extra), an address that is not
+    ``[scheme://]host:port``, and a scheduler that does not answer within
+    :data:`DASK_CONNECT_TIMEOUT_S`.
+    """
+    import re
+    if not re.fullmatch(r"(?:(?:tcp|tls|ucx|ws|wss)://)?[A-Za-z0-9_.\-\[\]:]+:\d{1,5}", address):
+        raise SweepError(f"--dask {address}: not a scheduler address; expected [tcp://]HOST:PORT, "
+                         f"e.g. tcp://scheduler:8786")
+    try:
+        from dask.distributed import Client
+    except ImportError:
+        raise SweepError("--dask needs dask.distributed, an optional dependency: "
+                         "pip install 'nn-augmentation-bench[dask]'") from None
+    try:
+        return Client(address, timeout=f"{DASK_CONNECT_TIMEOUT_S}s")
+    except (OSError, TimeoutError, ValueError) as exc:
+        raise SweepError(f"--dask {address}: no dask scheduler answered within "
+                         f"{DASK_CONNECT_TIMEOUT_S} s ({type(exc).__name__}: {exc})") from None
 
 
 def _run_dask(specs: list[CaseSpec], address: Any) -> Iterator[tuple[CaseSpec, dict]]:
@@ -545,6 +621,11 @@ class SweepResult:
     def count(self, status: str) -> int:
         return int((self.table["status"] == status).sum()) if len(self.table) else 0
 
+    @property
+    def failures(self) -> int:
+        """Cases that failed (``error``, ``lost``): not results of the sweep but failures of it."""
+        return int((~self.table["status"].isin(OUTCOME_STATUSES)).sum()) if len(self.table) else 0
+
 
 def _progress(total: int, enabled: bool, skipped: int):
     from tqdm import tqdm
@@ -570,12 +651,40 @@ def run_sweep(sweep: str | Path | LoadedSweep, out_dir: str | Path, workers: int
     Returns
     -------
     SweepResult
-        ``interrupted`` is True after Ctrl-C: the finished cases are kept and the
-        table holds them; the next start resumes.
+        ``interrupted`` is True after Ctrl-C (or SIGTERM in the CLI): the finished
+        cases are kept and the table holds them; the next start resumes.
+
+    Raises
+    ------
+    SweepError
+        For a bad sweep file or an unusable ``dask`` address (before anything runs).
+    bench.errors.OutputDirError
+        For an ``out_dir`` that cannot be written or that another process is writing.
     """
     loaded = sweep if isinstance(sweep, LoadedSweep) else load_sweep(sweep)
-    out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
+    out = check_out_dir(out_dir, replace=False)
+    client = connect_dask(dask) if isinstance(dask, str) else dask
+    try:
+        with DirLock(out):
+            out.mkdir(parents=True, exist_ok=True)
+            _clean_stale_files(out)
+            return _run_locked(loaded, Path(out_dir), workers, client, logs, retry_failed, progress,
+                               on_case)
+    finally:
+        if client is not None and client is not dask:
+            client.close()
+
+
+def _clean_stale_files(out: Path) -> None:
+    """Temporary files of writers killed mid-write (``atomic_write``'s ``.<name>.*.tmp``)."""
+    for folder in (out, out / CASES_DIR):
+        if folder.is_dir():
+            for tmp in folder.glob(".*.tmp"):
+                tmp.unlink(missing_ok=True)
+
+
+def _run_locked(loaded: LoadedSweep, out: Path, workers, dask, logs, retry_failed, progress,
+                on_case) -> SweepResult:
     specs = loaded.cases(out / "logs" if logs else None)
     records: dict[str, dict] = {}
     pending = []
@@ -594,7 +703,7 @@ def run_sweep(sweep: str | Path | LoadedSweep, out_dir: str | Path, workers: int
                 write_case(out, record)
             records[spec.key] = record
             result.ran.append(spec.key)
-            failed += record["status"] in ("error", "lost")
+            failed += record["status"] not in OUTCOME_STATUSES
             departed += record["status"] == "departed"
             bar.set_postfix(failed=failed, departed=departed, refresh=False)
             bar.update()

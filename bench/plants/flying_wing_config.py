@@ -27,11 +27,12 @@ from __future__ import annotations
 
 from typing import Literal
 
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 
 class _Strict(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True)
+    # NaN/inf refused in every float field, as in bench.scenario
+    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
 
 
 class ActuatorConfig(_Strict):
@@ -56,6 +57,13 @@ class DepartureConfig(_Strict):
     q_max_deg_s: float = Field(60.0, gt=0, description="largest |q| before departure, deg/s")
     altitude_loss_max_ft: float = Field(
         2000.0, gt=0, description="largest altitude loss below the trim altitude, ft")
+
+    @model_validator(mode="after")
+    def _ordered(self):
+        if not self.alpha_min_deg < self.alpha_max_deg:
+            raise ValueError(f"alpha_min_deg ({self.alpha_min_deg:g}) must be below alpha_max_deg "
+                             f"({self.alpha_max_deg:g})")
+        return self
 
 
 class FlyingWingPlantConfig(_Strict):

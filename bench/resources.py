@@ -1,0 +1,23 @@
+"""Where the shipped scenarios, aircraft and data live: the source tree or an installed wheel.
+
+In the source tree (and an editable install) they are the top-level directories
+``scenarios/``, ``aircraft/`` and ``data/`` beside ``bench/``.  A wheel carries
+the same three directories as package data under ``bench/_shipped/`` (see
+``pyproject.toml``), because a wheel may not install top-level data directories
+into ``site-packages``.  :data:`RESOURCE_ROOT` is whichever of the two exists.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+_PACKAGE_DIR = Path(__file__).resolve().parent
+#: the installed copy (wheel, non-editable install)
+INSTALLED_ROOT = _PACKAGE_DIR / "_shipped"
+#: the source tree's root (checkout, editable install)
+SOURCE_ROOT = _PACKAGE_DIR.parent
+
+RESOURCE_ROOT = INSTALLED_ROOT if (INSTALLED_ROOT / "scenarios").is_dir() else SOURCE_ROOT
+SCENARIO_DIR = RESOURCE_ROOT / "scenarios"
+AIRCRAFT_DIR = RESOURCE_ROOT / "aircraft"
+DATA_DIR = RESOURCE_ROOT / "data"
