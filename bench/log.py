@@ -79,7 +79,14 @@ def package_versions() -> dict[str, str]:
 
 
 def git_revision() -> str:
-    """``git describe``-like revision of the project tree, ``+dirty`` if modified, or ``unknown``."""
+    """``git describe``-like revision of the project tree, ``+dirty`` if modified, or ``unknown``.
+
+    An installed (non-editable) copy has no git tree of its own; it is named by its
+    version, never by a repository that happens to hold the virtual environment.
+    """
+    if not (PROJECT_ROOT / ".git").exists():
+        import bench
+        return f"installed {bench.__version__}"
     try:
         rev = subprocess.run(["git", "rev-parse", "--short=12", "HEAD"], cwd=PROJECT_ROOT,
                              capture_output=True, text=True, timeout=5, check=True).stdout.strip()

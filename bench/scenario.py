@@ -323,7 +323,11 @@ def format_validation(exc: ValidationError, source: str) -> str:
         loc = ".".join(str(p) for p in err["loc"] if not (isinstance(p, str) and p in _UNION_TAGS))
         msg = {"extra_forbidden": "unknown key", "missing": "required key is missing"}.get(
             err["type"], err["msg"])
-        got = "" if err["type"] in ("missing", "extra_forbidden") else f" (got {err.get('input')!r})"
+        if msg.startswith("Value error, "):   # our validators' messages say what was wrong
+            msg = msg[len("Value error, "):]
+        # a whole section as "got" says nothing the message does not
+        quiet = err["type"] in ("missing", "extra_forbidden") or isinstance(err.get("input"), (dict, list))
+        got = "" if quiet else f" (got {err.get('input')!r})"
         lines.append(f"{source}: key '{loc or '(top level)'}': {msg}{got}")
     return "\n".join(lines)
 
