@@ -1,0 +1,205 @@
+"""A catalogue of bad inputs and faults: each ends in one message, its exit status, no traceback,
+and no output directory (nor a temporary one beside it).
+
+Every entry is ``(id, argv, expected exit status, fragment the message must contain)``.  The
+argv may use ``{d}`` (the test's directory, holding the files of :data:`FILES`), ``{run}`` (a
+finished run), ``{out}`` (a fresh output path that must not exist afterwards).  Run in-process
+through :func:`bench.cli.main` (no subprocess: imports are paid once).
+"""
+
+from __future__ import annotations
+
+import json
+import shutil
+from pathlib import Path
+
+import pytest
+
+from bench.cli import main
+
+SIMPLE = "extends: simple_augmented\nduration_s: 1\n"
+FLIGHT = "extends: flying_wing_300_baseline\nduration_s: 1\n"
+
+#: file name -> contents (str: UTF-8 text; bytes: written as is)
+FILES: dict[str, str | bytes] = {
+    "binary.yaml": b"\x89PNG\r\n\x1a\n\x00\x00\x00\rIHDR",
+    "latin1.yaml": "description: caf\xe9\nextends: simple_augmented\n".encode("latin-1"),
+    "list.yaml": "- 1\n- 2\n",
+    "badyaml.yaml": "plant: {type: simple_true\n",
+    "unknown_key.yaml": SIMPLE + "nn: {gama1: 5}\n",
+    "nan_amplitude.yaml": SIMPLE + "command: {amplitude: .nan}\n",
+    "inf_gamma.yaml": SIMPLE + "nn: {gamma1: .inf}\n",
+    "nan_input_scale.yaml": SIMPLE + "nn: {input_scale: {z: .nan}}\n",
+    "nan_tuple.yaml": SIMPLE + "nn: {q_diag: [1, .nan, 1]}\n",
+    "inf_duration.yaml": SIMPLE.replace("duration_s: 1", "duration_s: .inf"),
+    "huge_duration.yaml": SIMPLE.replace("duration_s: 1", "duration_s: 1.0e+12"),
+    "tiny_dt.yaml": SIMPLE + "dt_s: 1.0e-12\n",
+    "huge_neurons.yaml": SIMPLE + "nn: {hidden_neurons: 100000000}\n",
+    "fast_square.yaml": SIMPLE.replace("duration_s: 1", "duration_s: 100") + "command: {period_s: 0.01, rise_time_s: 0.001}\n",
+    "many_doublets.yaml": "extends: flying_wing_300_baseline\ncommand: {count: 100000000}\n",
+    "alpha_inverted.yaml": FLIGHT + "plant: {departure: {alpha_min_deg: 10, alpha_max_deg: 5}}\n",
+    "mismatch.yaml": ("plant: {type: flying_wing, speed_fps: 300, altitude_ft: 5000}\n"
+                      "controller: {type: simple_pi_state_feedback}\n"
+                      "command: {type: square_wave, amplitude: 1}\nduration_s: 1\ndt_s: 0.01\n"),
+    "negative_seed.yaml": SIMPLE + "nn: {seed: -1}\n",
+    "negative_q.yaml": SIMPLE + "nn: {q_diag: [1, -1, 1]}\n",
+    "extends_missing.yaml": "extends: no_such_scenario\n",
+    "cycle_a.yaml": "extends: cycle_b.yaml\n",
+    "cycle_b.yaml": "extends: cycle_a.yaml\n",
+    "extends_number.yaml": "extends: 5\n",
+    "sweep_binary.yaml": b"\x00\x01\x02base: simple_augmented",
+    "sweep_latin1.yaml": "description: \xe9\nbase: simple_augmented\ngrid: {nn.k_z: [1]}\n".encode("latin-1"),
+    "sweep_nan.yaml": "base: simple_augmented\ngrid: {nn.k_z: [1, .nan]}\n",
+    "sweep_nan_set.yaml": "base: simple_augmented\nset: {nn.gamma1: .inf}\ngrid: {nn.k_z: [1]}\n",
+    "sweep_nan_range.yaml": "base: simple_augmented\nrandom: {samples: 2, ranges: {nn.k_z: [1, .inf]}}\n",
+    "sweep_too_many.yaml": "base: simple_augmented\nrandom: {samples: 10000000, ranges: {nn.k_z: [1, 2]}}\n",
+    "sweep_unknown_key.yaml": "base: simple_augmented\ngrid: {nn.gama1: [1]}\n",
+    "sweep_two_sources.yaml": "base: simple_augmented\ngrid: {nn.k_z: [1]}\ncases: [{nn.k_z: 1}]\n",
+    "sweep_ok.yaml": "base: simple_augmented\nset: {duration_s: 1}\ngrid: {nn.k_z: [1]}\n",
+    "a_file": "not a directory\n",
+    "not_a_log.parquet": b"",   # replaced by a real Parquet file without bench metadata
+}
+
+CATALOGUE: list[tuple[str, list[str], int, str]] = [
+    # usage and files
+    ("no scenario file", ["run", "{d}/absent.yaml", "--out", "{out}"], 2, "no such scenario file"),
+    ("scenario is a directory", ["run", "{d}", "--out", "{out}"], 2, "is a directory"),
+    ("binary scenario", ["run", "{d}/binary.yaml", "--out", "{out}"], 2, "binary file"),
+    ("latin-1 scenario", ["run", "{d}/latin1.yaml", "--out", "{out}"], 2, "not UTF-8"),
+    ("scenario is a list", ["run", "{d}/list.yaml", "--out", "{out}"], 2, "expected a mapping"),
+    ("invalid YAML", ["run", "{d}/badyaml.yaml", "--out", "{out}"], 2, "not valid YAML"),
+    ("unknown key", ["run", "{d}/unknown_key.yaml", "--out", "{out}"], 2, "nn.gama1"),
+    ("extends a missing name", ["run", "{d}/extends_missing.yaml", "--out", "{out}"], 2, "no_such_scenario"),
+    ("extends cycle", ["run", "{d}/cycle_a.yaml", "--out", "{out}"], 2, "cycle"),
+    ("extends a number", ["run", "{d}/extends_number.yaml", "--out", "{out}"], 2, "'extends'"),
+    # NaN / inf
+    ("NaN amplitude", ["run", "{d}/nan_amplitude.yaml", "--out", "{out}"], 2, "command.amplitude"),
+    ("inf gamma1", ["run", "{d}/inf_gamma.yaml", "--out", "{out}"], 2, "nn.gamma1"),
+    ("NaN input scale", ["run", "{d}/nan_input_scale.yaml", "--out", "{out}"], 2, "nn.input_scale.z"),
+    ("NaN in q_diag", ["run", "{d}/nan_tuple.yaml", "--out", "{out}"], 2, "nn.q_diag"),
+    ("NaN gain by --set", ["run", "simple_augmented", "--set", "controller.k_p=.nan", "--out", "{out}"], 2,
+     "controller.k_p"),
+    ("inf duration", ["run", "{d}/inf_duration.yaml", "--out", "{out}"], 2, "duration_s"),
+    # bounds and consistency
+    ("1e12 s duration", ["run", "{d}/huge_duration.yaml", "--out", "{out}"], 2, "MAX_STEPS"),
+    ("1e-12 s step", ["run", "{d}/tiny_dt.yaml", "--out", "{out}"], 2, "MAX_STEPS"),
+    ("1e8 neurons", ["run", "{d}/huge_neurons.yaml", "--out", "{out}"], 2, "nn.hidden_neurons"),
+    ("fast square wave", ["run", "{d}/fast_square.yaml", "--out", "{out}"], 2, "transitions"),
+    ("1e8 doublets", ["run", "{d}/many_doublets.yaml", "--out", "{out}"], 2, "command.count"),
+    ("alpha limits inverted", ["run", "{d}/alpha_inverted.yaml", "--out", "{out}"], 2, "alpha_max_deg"),
+    ("plant/controller mismatch", ["run", "{d}/mismatch.yaml", "--out", "{out}"], 2, "cannot fly plant"),
+    ("negative seed", ["run", "{d}/negative_seed.yaml", "--out", "{out}"], 2, "nn.seed"),
+    ("negative q_diag", ["run", "{d}/negative_q.yaml", "--out", "{out}"], 2, "q_diag"),
+    ("dt above duration", ["run", "simple_augmented", "--set", "dt_s=5", "--set", "duration_s=1",
+                           "--out", "{out}"], 2, "dt_s must not exceed"),
+    # --set syntax
+    ("--set without =", ["run", "simple_augmented", "--set", "nn.gamma1", "--out", "{out}"], 2, "KEY=VALUE"),
+    ("--set into a value", ["run", "simple_augmented", "--set", "duration_s.x=1", "--out", "{out}"], 2,
+     "is not a section"),
+    # raised while assembling (after validation)
+    ("q_diag of the wrong length", ["run", "simple_augmented", "--set", "nn.q_diag=[1,2]", "--out", "{out}"],
+     2, "nn.q_diag needs 3"),
+    ("untrimmable slow", ["run", "{d}/flight.yaml", "--set", "plant.speed_fps=50", "--out", "{out}"], 2,
+     "cannot be flown"),
+    ("untrimmable high", ["run", "{d}/flight.yaml", "--set", "plant.altitude_ft=200000", "--out", "{out}"],
+     2, "cannot be flown"),
+    ("untrimmable design point", ["run", "{d}/flight.yaml", "--set", "controller.design_speed_fps=50",
+                                  "--out", "{out}"], 2, "V = 50 ft/s"),
+    # --out
+    ("--out is a file", ["run", "{d}/simple.yaml", "--out", "{d}/a_file"], 2, "not a directory"),
+    ("--out below a file", ["run", "{d}/simple.yaml", "--out", "{d}/a_file/run"], 2, "is a file"),
+    ("--out a foreign directory", ["run", "{d}/simple.yaml", "--out", "{d}/foreign"], 2,
+     "does not look like a bench output"),
+    ("--out is the current directory", ["run", "{d}/simple.yaml", "--out", "."], 2, "current directory"),
+    ("compare --out a file", ["compare", "{run}", "{run}", "--out", "{d}/a_file"], 2, "not a directory"),
+    ("sweep --out a file", ["sweep", "{d}/sweep_ok.yaml", "--out", "{d}/a_file"], 2, "not a directory"),
+    ("reproduce --out a file", ["reproduce", "--cases", "simple", "--out", "{d}/a_file"], 2, "not a directory"),
+    # compare
+    ("compare a missing run", ["compare", "{run}", "{d}/absent", "--out", "{out}"], 2, "absent: no log.parquet"),
+    ("compare a truncated log", ["compare", "{run}", "{d}/truncated", "--out", "{out}"], 2, "truncated"),
+    ("compare a corrupt summary", ["compare", "{run}", "{d}/badsummary", "--out", "{out}"], 2,
+     "summary.json is not valid JSON"),
+    ("compare a foreign parquet", ["compare", "{run}", "{d}/not_a_log.parquet", "--out", "{out}"], 2,
+     "not_a_log.parquet: not_a_log.parquet is a Parquet file but not a bench run log"),
+    ("compare an unfinished run", ["compare", "{run}", "{d}/unfinished", "--out", "{out}"], 2,
+     "unfinished run"),
+    ("compare into an input", ["compare", "{run}", "{run}", "--out", "{run}"], 2, "would replace the run"),
+    # sweeps
+    ("binary sweep", ["sweep", "{d}/sweep_binary.yaml", "--out", "{out}"], 2, "binary file"),
+    ("latin-1 sweep", ["sweep", "{d}/sweep_latin1.yaml", "--out", "{out}"], 2, "not UTF-8"),
+    ("NaN in a grid", ["sweep", "{d}/sweep_nan.yaml", "--out", "{out}"], 2, "grid.nn.k_z[1]"),
+    ("inf in set", ["sweep", "{d}/sweep_nan_set.yaml", "--out", "{out}"], 2, "set.nn.gamma1"),
+    ("inf in a range", ["sweep", "{d}/sweep_nan_range.yaml", "--out", "{out}"], 2, "random.ranges"),
+    ("1e7 random cases", ["sweep", "{d}/sweep_too_many.yaml", "--out", "{out}"], 2, "MAX_CASES"),
+    ("sweep unknown key", ["sweep", "{d}/sweep_unknown_key.yaml", "--out", "{out}"], 2, "nn.gama1"),
+    ("sweep grid and cases", ["sweep", "{d}/sweep_two_sources.yaml", "--out", "{out}"], 2, "exactly one"),
+    ("no such sweep", ["sweep", "no_such_sweep", "--out", "{out}"], 2, "no such sweep file"),
+    ("--workers 0", ["sweep", "{d}/sweep_ok.yaml", "--workers", "0", "--out", "{out}"], 2, "--workers"),
+    ("--dask not an address", ["sweep", "{d}/sweep_ok.yaml", "--dask", "notanaddress", "--out", "{out}"], 2,
+     "not a scheduler address"),
+    ("--dask nobody there", ["sweep", "{d}/sweep_ok.yaml", "--dask", "tcp://127.0.0.1:1", "--out", "{out}"], 2,
+     "--dask tcp://127.0.0.1:1"),
+    # reproduce and the aircraft commands
+    ("reproduce unknown case", ["reproduce", "--cases", "nope", "--out", "{out}"], 2, "no such case"),
+    ("reproduce bad --set", ["reproduce", "--cases", "simple", "--set", "nn.gama1=3", "--out", "{out}"], 2,
+     "nn.gama1"),
+    ("trim untrimmable", ["trim", "--speed-fps", "50", "--altitude-ft", "5000"], 2, "trim failed"),
+    ("linearize untrimmable", ["linearize", "--speed-fps", "5000", "--altitude-ft", "5000"], 2, "trim"),
+    # argparse
+    ("unknown command", ["fly"], 2, "invalid choice"),
+    ("run without a scenario", ["run"], 2, "required"),
+    ("bad --workers type", ["sweep", "x", "--workers", "two"], 2, "invalid int value"),
+]
+
+
+def _make_run(root: Path) -> Path:
+    from bench.experiment import run_scenario
+    run = root / "run"
+    run_scenario("simple_baseline", {"duration_s": 0.5}, out_dir=run, plots=False)
+    return run
+
+
+@pytest.fixture(scope="module")
+def workdir(tmp_path_factory) -> Path:
+    d = tmp_path_factory.mktemp("bad_inputs")
+    for name, content in FILES.items():
+        (d / name).write_bytes(content if isinstance(content, bytes) else content.encode())
+    (d / "simple.yaml").write_text(SIMPLE)
+    (d / "flight.yaml").write_text(FLIGHT)
+    (d / "foreign").mkdir()
+    (d / "foreign" / "thesis.tex").write_text("precious\n")
+    run = _make_run(d)
+    for name in ("truncated", "badsummary", "unfinished"):
+        shutil.copytree(run, d / name)
+    log = (d / "truncated" / "log.parquet").read_bytes()
+    (d / "truncated" / "log.parquet").write_bytes(log[: len(log) // 2])
+    (d / "badsummary" / "summary.json").write_text('{"run": {"departed": fal')
+    (d / "unfinished" / "summary.json").unlink()
+    import pandas as pd
+    pd.DataFrame({"a": [1.0, 2.0]}).to_parquet(d / "not_a_log.parquet")
+    return d
+
+
+@pytest.mark.parametrize("argv, status, fragment", [c[1:] for c in CATALOGUE], ids=[c[0] for c in CATALOGUE])
+def test_bad_input_is_one_message_and_its_status(workdir, argv, status, fragment, capsys, monkeypatch):
+    out = workdir / "out_never_written"
+    monkeypatch.chdir(workdir)
+    args = [a.format(d=workdir, run=workdir / "run", out=out) for a in argv]
+    before = json.loads((workdir / "run" / "summary.json").read_text())
+    try:
+        code = main(args)
+    except SystemExit as exc:   # argparse usage errors
+        code = exc.code
+    err = capsys.readouterr().err
+    assert code == status, err
+    assert fragment in err
+    assert "Traceback" not in err
+    assert not out.exists()
+    assert not [p for p in workdir.iterdir() if ".tmp-" in p.name or ".old-" in p.name]
+    assert (workdir / "foreign" / "thesis.tex").read_text() == "precious\n"
+    assert json.loads((workdir / "run" / "summary.json").read_text()) == before
+
+
+def test_catalogue_size():
+    """The count reported for the catalogue (one entry per bad input or fault)."""
+    assert len(CATALOGUE) == len({c[0] for c in CATALOGUE}) >= 60
