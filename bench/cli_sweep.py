@@ -39,6 +39,8 @@ def _print_report(result, stream=None) -> None:
     print(f"{len(result.ran)} cases run, {len(result.skipped)} already finished; "
           f"{result.count('departed')} departed, {result.count('no_trim')} cannot be trimmed, "
           f"{result.failures} failed", file=stream)
+    if not len(t):   # interrupted before any case finished: no table written
+        return
     for row in t[t["status"].isin(["error", "lost"])].itertuples(index=False):
         print(f"  failed {row.key}: {row.error}", file=stream)
     print(f"table: {result.out_dir / 'results.parquet'} (and .csv)", file=stream)

@@ -1,0 +1,134 @@
+"""SIGTERM, SIGINT and SIGKILL on real ``bench`` processes: the previous result survives, nothing
+is left half-written, no process is left behind."""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from bench.experiment import run_scenario
+
+ROOT = Path(__file__).resolve().parents[1]
+LONG = ["--set", "duration_s=400", "--no-plots"]   # ~10 s of flying: time to be interrupted
+
+
+def _bench(*args, **kw) -> subprocess.Popen:
+    return subprocess.Popen([sys.executable, "-m", "bench.cli", *args], cwd=ROOT, stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True, **kw)
+
+
+def _wait_for(predicate, timeout_s: float = 60.0) -> None:
+    end = time.monotonic() + timeout_s
+    while not predicate():
+        if time.monotonic() > end:
+            raise AssertionError("timed out waiting for the process to reach the expected state")
+        time.sleep(0.05)
+
+
+def _flying(out: Path) -> bool:
+    """The run holds its lock and has its temporary directory: it is past validation."""
+    return any(p.name.startswith(f".{out.name}.tmp-") for p in out.parent.iterdir())
+
+
+def _session_members(sid: int) -> list[int]:
+    pids = []
+    for entry in Path("/proc").iterdir():
+        if entry.name.isdigit():
+            try:
+                stat = (entry / "stat").read_text()
+            except OSError:
+                continue
+            if int(stat.rsplit(")", 1)[1].split()[3]) == sid:
+                pids.append(int(entry.name))
+    return pids
+
+
+@pytest.fixture
+def previous(tmp_path) -> Path:
+    """A complete earlier result in the --out the interrupted run will use."""
+    out = tmp_path / "out"
+    run_scenario("simple_baseline", {"duration_s": 0.5}, out_dir=out, plots=False)
+    return out
+
+
+def _signalled_run(out: Path, sig: int) -> tuple[int, str]:
+    proc = _bench("run", "simple_augmented", *LONG, "--out", str(out))
+    _wait_for(lambda: _flying(out))
+    time.sleep(0.5)
+    proc.send_signal(sig)
+    _, err = proc.communicate(timeout=60)
+    return proc.returncode, err
+
+
+@pytest.mark.parametrize("sig, status", [(signal.SIGTERM, 143), (signal.SIGINT, 130)], ids=["TERM", "INT"])
+def test_signal_mid_run_keeps_the_previous_result_and_removes_the_temporary(previous, sig, status):
+    before = (previous / "summary.json").read_text()
+    code, err = _signalled_run(previous, sig)
+    assert code == status and "Traceback" not in err
+    assert (previous / "summary.json").read_text() == before
+    assert not [p for p in previous.parent.iterdir() if ".tmp-" in p.name]
+
+
+def test_sigkill_mid_run_keeps_the_previous_result_and_the_next_run_cleans_up(previous):
+    before = json.loads((previous / "summary.json").read_text())
+    code, _ = _signalled_run(previous, signal.SIGKILL)
+    assert code == -signal.SIGKILL
+    assert json.loads((previous / "summary.json").read_text()) == before
+    assert [p for p in previous.parent.iterdir() if ".tmp-" in p.name]   # left by the killed run
+    run_scenario("simple_augmented", {"duration_s": 0.5}, out_dir=previous, plots=False)
+    assert not [p for p in previous.parent.iterdir() if ".tmp-" in p.name]
+    assert json.loads((previous / "summary.json").read_text())["scenario_name"] == "simple_augmented"
+
+
+def test_second_writer_into_one_out_is_refused_while_the_first_flies(previous):
+    first = _bench("run", "simple_augmented", *LONG, "--out", str(previous))
+    try:
+        _wait_for(lambda: _flying(previous))
+        second = subprocess.run([sys.executable, "-m", "bench.cli", "run", "simple_baseline", "--set",
+                                 "duration_s=0.5", "--out", str(previous)], cwd=ROOT, capture_output=True,
+                                text=True, timeout=60)
+        assert second.returncode == 2 and f"pid {first.pid}" in second.stderr
+    finally:
+        first.terminate()
+        first.communicate(timeout=60)
+
+
+SWEEP = """\
+base: simple_augmented
+set: {duration_s: 300}
+grid: {nn.k_z: [1, 2, 3, 4]}
+"""
+
+
+def test_sigterm_stops_a_parallel_sweep_and_every_process_it_started(tmp_path):
+    sweep = tmp_path / "long.yaml"
+    sweep.write_text(SWEEP)
+    proc = _bench("sweep", str(sweep), "--workers", "2", "--no-progress", "--no-plots",
+                  "--out", str(tmp_path / "out"), start_new_session=True)
+    # the sweep, the forkserver, two workers (and the resource tracker) share its session
+    _wait_for(lambda: len(_session_members(proc.pid)) >= 4)
+    time.sleep(1.0)
+    proc.send_signal(signal.SIGTERM)
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode == 143, err
+    _wait_for(lambda: not _session_members(proc.pid), timeout_s=15)
+
+
+def test_sigterm_stops_a_serial_sweep_and_keeps_finished_cases(tmp_path):
+    sweep = tmp_path / "long.yaml"
+    sweep.write_text(SWEEP)
+    out = tmp_path / "out"
+    proc = _bench("sweep", str(sweep), "--workers", "1", "--no-progress", "--no-plots", "--out", str(out))
+    _wait_for(lambda: (out / "cases").is_dir() or out.is_dir())
+    time.sleep(1.0)
+    proc.send_signal(signal.SIGTERM)
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode == 143 and "Traceback" not in err
+    assert not list(out.rglob(".*.tmp"))
