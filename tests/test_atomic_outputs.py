@@ -1,0 +1,115 @@
+"""Output directories are published whole (bench.outdir): in-process checks of each behaviour."""
+
+from __future__ import annotations
+
+import os
+import stat
+
+import pytest
+
+from bench.cli import main
+from bench.errors import OutputDirError
+from bench.experiment import run_scenario
+from bench.outdir import DirLock, check_out_dir, publish_dir
+
+
+def _fill(path, names):
+    for name in names:
+        (path / name).write_text(name)
+
+
+def test_a_new_result_replaces_every_file_of_the_old_one(tmp_path):
+    out = tmp_path / "out"
+    with publish_dir(out) as pub:
+        _fill(pub.path, ["summary.json", "elevon.png"])
+    with publish_dir(out) as pub:
+        _fill(pub.path, ["summary.json"])
+    assert sorted(p.name for p in out.iterdir()) == ["summary.json"]
+
+
+def test_an_exception_mid_write_leaves_the_previous_result_whole(tmp_path):
+    out = tmp_path / "out"
+    with publish_dir(out) as pub:
+        _fill(pub.path, ["summary.json", "log.parquet"])
+    with pytest.raises(KeyboardInterrupt):
+        with publish_dir(out) as pub:
+            (pub.path / "summary.json").write_text("half")
+            raise KeyboardInterrupt
+    assert (out / "summary.json").read_text() == "summary.json" and (out / "log.parquet").exists()
+    assert sorted(p.name for p in tmp_path.iterdir()) == [".out.lock", "out"]
+
+
+def test_a_discarded_publication_writes_nothing(tmp_path):
+    with publish_dir(tmp_path / "out") as pub:
+        _fill(pub.path, ["summary.json"])
+        pub.discard()
+    assert not (tmp_path / "out").exists()
+
+
+def test_a_second_writer_is_refused_while_the_lock_is_held(tmp_path):
+    with DirLock(tmp_path / "out"):
+        with pytest.raises(OutputDirError, match=f"pid {os.getpid()}"):
+            with publish_dir(tmp_path / "out"):
+                pass
+
+
+def test_stale_temporaries_of_a_killed_writer_are_removed_by_the_next(tmp_path):
+    stale = tmp_path / ".out.tmp-12345-abcd"
+    stale.mkdir()
+    (stale / "log.parquet").write_text("partial")
+    with publish_dir(tmp_path / "out") as pub:
+        _fill(pub.path, ["summary.json"])
+    assert not stale.exists()
+
+
+def test_a_previous_copy_left_between_two_renames_is_restored(tmp_path):
+    old = tmp_path / ".out.old-12345"
+    old.mkdir()
+    (old / "summary.json").write_text("previous")
+    with publish_dir(tmp_path / "out") as pub:
+        pub.discard()
+    assert (tmp_path / "out" / "summary.json").read_text() == "previous"
+
+
+def test_run_files_get_the_users_umask(tmp_path):
+    previous = os.umask(0o022)
+    try:
+        run_scenario("simple_baseline", {"duration_s": 0.2}, out_dir=tmp_path / "run", plots=False)
+    finally:
+        os.umask(previous)
+    modes = {p.name: stat.S_IMODE(p.stat().st_mode) for p in (tmp_path / "run").iterdir()}
+    assert modes == {"log.parquet": 0o644, "summary.json": 0o644}
+    assert stat.S_IMODE((tmp_path / "run").stat().st_mode) == 0o755
+
+
+def test_a_foreign_directory_is_never_replaced(tmp_path):
+    (tmp_path / "notes.txt").write_text("mine")
+    with pytest.raises(OutputDirError, match="does not look like a bench output"):
+        check_out_dir(tmp_path)
+
+
+@pytest.mark.skipif(os.geteuid() == 0, reason="root may write anywhere")
+def test_an_unwritable_parent_is_refused(tmp_path):
+    locked = tmp_path / "locked"
+    locked.mkdir(mode=0o500)
+    with pytest.raises(OutputDirError, match="no permission"):
+        check_out_dir(locked / "out")
+
+
+def test_bad_out_is_refused_before_the_scenario_is_flown(tmp_path, capsys, monkeypatch):
+    """--out is checked first: a scenario that would take long is never started."""
+    import bench.experiment
+    monkeypatch.setattr(bench.experiment, "_fly", lambda *a: pytest.fail("flew"))
+    (tmp_path / "file").write_text("x")
+    assert main(["run", "simple_augmented", "--out", str(tmp_path / "file" / "run")]) == 2
+    assert "is a file" in capsys.readouterr().err
+
+
+def test_compare_publishes_its_directory_whole(tmp_path, capsys):
+    for name, scenario in (("a", "simple_baseline"), ("b", "simple_augmented")):
+        run_scenario(scenario, {"duration_s": 0.5}, out_dir=tmp_path / name, plots=False)
+    out = tmp_path / "cmp"
+    out.mkdir()
+    (out / "overlay_stale.png").write_text("from an older comparison")
+    assert main(["compare", str(tmp_path / "a"), str(tmp_path / "b"), "--no-plots", "--out", str(out)]) == 0
+    assert sorted(p.name for p in out.iterdir()) == ["metrics.csv", "metrics.md"]

@@ -1,0 +1,76 @@
+"""Exit statuses of the CLI that are not bad input: departed runs, --version, broken pipes,
+the no-trim outcome of a sweep, and that our own bugs still show their traceback."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from bench.cli import main
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def test_a_departed_run_exits_1_and_writes_its_log(tmp_path, capsys):
+    out = tmp_path / "run"
+    code = main(["run", "simple_augmented", "--set", "duration_s=5", "--set", "nn.gamma1=1e9",
+                 "--no-plots", "--out", str(out)])
+    assert code == 1 and "DEPARTED" in capsys.readouterr().out
+    assert (out / "summary.json").is_file()
+
+
+def test_run_help_documents_the_departed_status(capsys):
+    with pytest.raises(SystemExit):
+        main(["run", "--help"])
+    assert "1 departed" in capsys.readouterr().out
+
+
+def test_version_names_the_distribution(capsys):
+    with pytest.raises(SystemExit) as exc:
+        main(["--version"])
+    assert exc.value.code == 0 and "nn-augmentation-bench" in capsys.readouterr().out
+
+
+def test_a_bug_while_assembling_keeps_its_traceback(monkeypatch):
+    """Only ValueErrors of assembly are the scenario's fault; anything else is ours."""
+    import bench.experiment
+    def broken(scenario):
+        raise KeyError("a bug")
+    monkeypatch.setattr(bench.experiment, "assemble", broken)
+    with pytest.raises(KeyError):
+        main(["run", "simple_baseline", "--no-plots"])
+
+
+def test_list_into_a_closed_pipe_exits_quietly():
+    proc = subprocess.Popen([sys.executable, "-m", "bench.cli", "list"], cwd=ROOT, stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE)
+    proc.stdout.close()   # like `| head -0`: the reader is gone before the first line
+    err = proc.stderr.read().decode()
+    assert proc.wait(timeout=60) == 141 and err == ""
+
+
+def test_extends_a_shipped_scenario_by_name_from_anywhere(tmp_path):
+    from bench.scenario import load_scenario
+    mine = tmp_path / "mine.yaml"
+    mine.write_text("extends: simple_augmented\nnn: {gamma1: 50}\n")
+    scenario, _ = load_scenario(mine)
+    assert scenario.nn.gamma1 == 50 and scenario.nn.enabled
+
+
+def test_an_untrimmable_sweep_point_is_a_no_trim_outcome_and_exit_0(tmp_path, capsys):
+    sweep = tmp_path / "s.yaml"
+    sweep.write_text("base: flying_wing_300_baseline\nset: {duration_s: 0.05}\n"
+                     "cases: [{plant.speed_fps: 300}, {plant.speed_fps: 50}]\n")
+    code = main(["sweep", str(sweep), "--workers", "1", "--no-progress", "--no-plots",
+                 "--out", str(tmp_path / "out")])
+    assert code == 0 and "1 cannot be trimmed, 0 failed" in capsys.readouterr().out
+
+
+def test_importing_the_schema_imports_neither_jsbsim_numba_nor_pandas():
+    code = ("import sys, bench.scenario, bench.cli; "
+            "print([m for m in ('jsbsim', 'numba', 'pandas') if m in sys.modules])")
+    out = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "[]"
