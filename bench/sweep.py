@@ -553,6 +553,15 @@ def connect_dask(address: str):
     if not re.fullmatch(r"(?:(?:tcp|tls|ucx|ws|wss)://)?[A-Za-z0-9_.\-\[\]:]+:\d{1,5}", address):
         raise SweepError(f"--dask {address}: not a scheduler address; expected [tcp://]HOST:PORT, "
                          f"e.g. tcp://scheduler:8786")
+    scheme, _, rest = address.rpartition("://")
+    if scheme in ("", "tcp"):   # a refused port answers at once; dask itself retries until its timeout
+        import socket
+        host, _, port = rest.rpartition(":")
+        try:
+            socket.create_connection((host.strip("[]"), int(port)), timeout=DASK_CONNECT_TIMEOUT_S).close()
+        except OSError as exc:
+            raise SweepError(f"--dask {address}: cannot reach a scheduler there "
+                             f"({exc.strerror or type(exc).__name__})") from None
     try:
         from dask.distributed import Client
     except ImportError:

@@ -138,7 +138,7 @@ CATALOGUE: list[tuple[str, list[str], int, str]] = [
     ("--dask not an address", ["sweep", "{d}/sweep_ok.yaml", "--dask", "notanaddress", "--out", "{out}"], 2,
      "not a scheduler address"),
     ("--dask nobody there", ["sweep", "{d}/sweep_ok.yaml", "--dask", "tcp://127.0.0.1:1", "--out", "{out}"], 2,
-     "--dask tcp://127.0.0.1:1"),
+     "cannot reach a scheduler"),
     # reproduce and the aircraft commands
     ("reproduce unknown case", ["reproduce", "--cases", "nope", "--out", "{out}"], 2, "no such case"),
     ("reproduce bad --set", ["reproduce", "--cases", "simple", "--set", "nn.gama1=3", "--out", "{out}"], 2,
