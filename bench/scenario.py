@@ -4,9 +4,10 @@ A scenario is a YAML mapping validated against :class:`Scenario`.  Unknown
 keys, wrong types, missing required keys and non-physical values are refused
 with one :class:`ScenarioError` naming the file and the dotted key.
 
-``extends: other.yaml`` (path relative to the file; or a list of files, merged in
-order) starts from another scenario and deep-merges this file's keys over it; a
-section whose ``type`` changes is replaced whole.  Overrides
+``extends: other.yaml`` (a path relative to the file, or a shipped scenario's
+name such as ``simple_augmented``; or a list of them, merged in order) starts
+from another scenario and deep-merges this file's keys over it; a section whose
+``type`` changes is replaced whole.  Overrides
 (``--set nn.gamma1=50``) are applied to the merged mapping before validation,
 so they obey the same rules; values are parsed as YAML (``50``, ``true``,
 ``[1, 2]``).
@@ -23,16 +24,37 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_valida
 
 from bench.commands import CommandVector, SmoothedSteps, doublet_train, square_wave
 from bench.controller_matrices import StateSpaceControllerConfig
+from bench.errors import BenchInputError
+from bench.resources import SCENARIO_DIR
 
-SCENARIO_DIR = Path(__file__).resolve().parent.parent / "scenarios"
+#: Most steps one run may take.  The runner holds the whole log in memory (one float64
+#: per column and step, about 50 columns for the flying wing) and the DataFrame and the
+#: Parquet writer each hold another copy: 1e6 steps is ~0.4 GB per copy, and 10x the
+#: longest shipped scenario (100 s at 1 ms).
+MAX_STEPS = 1_000_000
+#: Most hidden neurons.  V (inputs x N) and W (N+1 x outputs) are updated every step
+#: (O(N x inputs) work per step); 1000 is 100x the paper's 10 and keeps a run at
+#: MAX_STEPS within minutes, where 1e8 would allocate gigabytes before the first step.
+MAX_HIDDEN_NEURONS = 1000
+#: Most command transitions.  Sampling the command costs one pass over the time grid per
+#: transition, so this bounds the command's cost at MAX_STEPS steps to ~1e9 operations.
+MAX_COMMAND_TRANSITIONS = 1000
 
 
-class ScenarioError(ValueError):
+#: The plants each controller type can fly (a state_space controller flies any plant
+#: whose sizes fit its matrices; that is checked when the run is built).
+CONTROLLER_PLANTS = {"simple_pi_state_feedback": ("simple_nominal", "simple_true"),
+                     "alpha_autopilot": ("flying_wing", "jsbsim")}
+
+
+class ScenarioError(BenchInputError):
     """A scenario that cannot be flown: the message names the file and the key."""
 
 
 class _Strict(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True)
+    # allow_inf_nan=False: NaN and +-inf are refused in every float field (a NaN gain or
+    # amplitude would otherwise "depart" at t = 0 and exit as if the run had flown).
+    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
 
 
 # --------------------------------------------------------------------------- plants
@@ -49,15 +71,10 @@ class SimplePlantConfig(_Strict):
 
 
 def _plant_configs() -> tuple:
-    configs: list = [SimplePlantConfig]
-    try:
-        from bench.plants.flying_wing import FlyingWingPlantConfig
-        configs.append(FlyingWingPlantConfig)
-    except ImportError:  # the aircraft plant is optional until it lands
-        pass
+    # the config modules, not the plants: importing the schema must not import JSBSim
+    from bench.plants.flying_wing_config import FlyingWingPlantConfig
     from bench.plants.jsbsim_config import JSBSimPlantConfig
-    configs.append(JSBSimPlantConfig)
-    return tuple(configs)
+    return (SimplePlantConfig, FlyingWingPlantConfig, JSBSimPlantConfig)
 
 
 PlantConfig = Annotated[Union[_plant_configs()], Field(discriminator="type")]
@@ -104,7 +121,7 @@ class NNConfig(_Strict):
     """The adaptive element (Eqs. 29-34).  ``enabled: false`` flies the baseline."""
 
     enabled: bool = False
-    hidden_neurons: int = Field(10, ge=1)
+    hidden_neurons: int = Field(10, ge=1, le=MAX_HIDDEN_NEURONS)
     gamma1: float = Field(100.0, gt=0)
     gamma2: float = Field(1000.0, gt=0)
     lambda1: float = Field(0.01, ge=0)
@@ -117,7 +134,7 @@ class NNConfig(_Strict):
     zeta_epsilon: float = Field(0.0, ge=0, description="smoothing of zeta/||zeta|| in Eq. 31")
     learning: bool = True
     robust: bool = True
-    seed: int = 0
+    seed: int = Field(0, ge=0, description="seed of the initial weights (numpy refuses negative seeds)")
     w1_init_scale: float = Field(0.1, ge=0)
     input_scale: NNInputScaleConfig = NNInputScaleConfig()
 
@@ -141,7 +158,7 @@ class DoubletTrainConfig(_SmoothedCommandConfig):
     type: Literal["doublet_train"]
     hold_s: float = Field(5.0, gt=0)
     period_s: float = Field(25.0, gt=0)
-    count: int = Field(4, ge=1)
+    count: int = Field(4, ge=1, le=MAX_COMMAND_TRANSITIONS // 3)
 
     def build(self, duration_s: float) -> SmoothedSteps:
         return doublet_train(self.amplitude, self.start_s, self.hold_s, self.period_s,
@@ -182,6 +199,22 @@ class Scenario(_Strict):
             raise ValueError("dt_s must not exceed duration_s")
         if isinstance(self.command, list) and not self.command:
             raise ValueError("command: an empty list: give one command per controlled output")
+        if self.duration_s / self.dt_s > MAX_STEPS:
+            raise ValueError(f"duration_s / dt_s = {self.duration_s / self.dt_s:.3g} steps; at most "
+                             f"{MAX_STEPS} steps fit in memory (bench.scenario.MAX_STEPS): shorten "
+                             f"duration_s or lengthen dt_s")
+        for command in self.commands:
+            if isinstance(command, SquareWaveConfig):
+                transitions = max(0.0, self.duration_s - command.start_s) / (0.5 * command.period_s)
+                if transitions > MAX_COMMAND_TRANSITIONS:
+                    raise ValueError(f"command: a square wave of period_s {command.period_s:g} over "
+                                     f"duration_s {self.duration_s:g} has {transitions:.3g} transitions; "
+                                     f"at most {MAX_COMMAND_TRANSITIONS} "
+                                     f"(bench.scenario.MAX_COMMAND_TRANSITIONS)")
+        flies = CONTROLLER_PLANTS.get(self.controller.type)
+        if flies is not None and self.plant.type not in flies:
+            raise ValueError(f"controller {self.controller.type!r} cannot fly plant {self.plant.type!r} "
+                             f"(it flies {', '.join(flies)})")
         return self
 
     @property
@@ -217,6 +250,8 @@ def _deep_merge(base: dict, over: Mapping) -> dict:
 def resolve_path(name: str | Path) -> Path:
     """A scenario path as given, or a shipped scenario's name (``simple_augmented``)."""
     p = Path(name)
+    if p.is_dir():
+        raise ScenarioError(f"{name}: is a directory, not a scenario file")
     if p.exists():
         return p
     for candidate in (SCENARIO_DIR / p, SCENARIO_DIR / f"{p}.yaml"):
@@ -228,11 +263,22 @@ def resolve_path(name: str | Path) -> Path:
 def load_yaml_mapping(path: Path, error: type[ScenarioError] = ScenarioError) -> dict:
     """The top-level mapping of a YAML file (empty file: ``{}``); ``error`` names the file."""
     try:
-        data = yaml.safe_load(Path(path).read_text())
-    except yaml.YAMLError as exc:
-        raise error(f"{path}: not valid YAML: {exc}") from None
+        raw = Path(path).read_bytes()
     except OSError as exc:
         raise error(f"{path}: cannot be read: {exc.strerror}") from None
+    if b"\0" in raw:
+        raise error(f"{path}: is a binary file, not a YAML text file")
+    try:
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise error(f"{path}: not UTF-8 text (byte {exc.start}: {raw[exc.start:exc.start + 1]!r}); "
+                    f"save it as UTF-8") from None
+    try:
+        data = yaml.safe_load(text)
+    except yaml.YAMLError as exc:
+        raise error(f"{path}: not valid YAML: {exc}") from None
+    except RecursionError:
+        raise error(f"{path}: YAML nested too deeply") from None
     if data is None:
         return {}
     if not isinstance(data, dict):
@@ -256,8 +302,20 @@ def read_mapping(path: Path, _seen: tuple[Path, ...] = ()) -> dict:
                             f"got {parents!r}")
     merged: dict = {}
     for parent in parents:                      # in order: a later parent wins over an earlier one
-        merged = _deep_merge(merged, read_mapping(path.parent / parent, _seen + (path,)))
+        merged = _deep_merge(merged, read_mapping(_extends_path(parent, path), _seen + (path,)))
     return _deep_merge(merged, data)
+
+
+def _extends_path(parent: str, child: Path) -> Path:
+    """``extends: x``: the file ``x`` beside ``child``, else the shipped scenario named ``x``."""
+    beside = child.parent / parent
+    if beside.is_file():
+        return beside
+    for candidate in (SCENARIO_DIR / parent, SCENARIO_DIR / f"{parent}.yaml"):
+        if candidate.is_file():
+            return candidate
+    raise ScenarioError(f"{child}: key 'extends': no file {parent!r} beside it, nor a shipped "
+                        f"scenario of that name in {SCENARIO_DIR}")
 
 
 def parse_override(text: str) -> tuple[list[str], Any]:
@@ -298,7 +356,11 @@ def format_validation(exc: ValidationError, source: str) -> str:
         loc = ".".join(str(p) for p in err["loc"] if not (isinstance(p, str) and p in _UNION_TAGS))
         msg = {"extra_forbidden": "unknown key", "missing": "required key is missing"}.get(
             err["type"], err["msg"])
-        got = "" if err["type"] in ("missing", "extra_forbidden") else f" (got {err.get('input')!r})"
+        if msg.startswith("Value error, "):   # our validators' messages say what was wrong
+            msg = msg[len("Value error, "):]
+        # a whole section as "got" says nothing the message does not
+        quiet = err["type"] in ("missing", "extra_forbidden") or isinstance(err.get("input"), (dict, list))
+        got = "" if quiet else f" (got {err.get('input')!r})"
         lines.append(f"{source}: key '{loc or '(top level)'}': {msg}{got}")
     return "\n".join(lines)
 

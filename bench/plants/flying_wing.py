@@ -35,11 +35,13 @@ import jsbsim
 import numpy as np
 
 from bench.plant import Plant
+from bench.resources import RESOURCE_ROOT
 from bench.plants.flying_wing_config import ActuatorConfig, DepartureConfig, FlyingWingPlantConfig
 
 __all__ = ["FlyingWingPlant", "FlyingWingPlantConfig", "TrimError", "PROJECT_ROOT", "MODEL_NAME"]
 
-PROJECT_ROOT = Path(__file__).resolve().parents[2]
+#: Root directory JSBSim loads the aircraft from (the source tree, or the installed copy).
+PROJECT_ROOT = RESOURCE_ROOT
 MODEL_NAME = "flying_wing"
 AIRCRAFT_PATH = "aircraft"
 ENGINE_PATH = "aircraft/flying_wing/Engines"
