@@ -20,7 +20,8 @@ from pathlib import Path
 from typing import Annotated, Any, Literal, Mapping, Sequence, Union
 
 import yaml
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+from pydantic import (BaseModel, ConfigDict, Discriminator, Field, Tag, ValidationError,
+                      model_validator)
 
 from bench.commands import CommandVector, SmoothedSteps, doublet_train, square_wave
 from bench.controller_matrices import StateSpaceControllerConfig
@@ -176,6 +177,13 @@ class SquareWaveConfig(_SmoothedCommandConfig):
 CommandConfig = Annotated[Union[DoubletTrainConfig, SquareWaveConfig], Field(discriminator="type")]
 
 
+#: One command, or a list of them (one per controlled output).  The branch is chosen by
+#: the input's shape, so an error in a single command is reported at ``command.<key>``.
+CommandSection = Annotated[
+    Union[Annotated[CommandConfig, Tag("one command")],
+          Annotated[list[CommandConfig], Tag("list of commands")]],
+    Discriminator(lambda v: "list of commands" if isinstance(v, list) else "one command")]
+
 # ------------------------------------------------------------------------- scenario
 FigureName = Literal["response", "phase", "errors", "uncertainty", "controls", "weights", "elevon"]
 
@@ -186,7 +194,7 @@ class Scenario(_Strict):
     plant: PlantConfig
     controller: ControllerConfig
     nn: NNConfig = NNConfig()
-    command: CommandConfig | list[CommandConfig] = Field(
+    command: CommandSection = Field(
         description="the command, or a list of commands (one per controlled output)")
     duration_s: float = Field(gt=0)
     dt_s: float = Field(gt=0)
@@ -376,7 +384,7 @@ def _union_tags() -> set[str]:
     return tags
 
 
-_UNION_TAGS = _union_tags()
+_UNION_TAGS = _union_tags() | {"one command", "list of commands"}
 
 
 def validate(data: Mapping, source: str, scenario_file: Path | None = None) -> Scenario:

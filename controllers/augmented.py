@@ -46,7 +46,7 @@ import numpy as np
 
 from controllers.closed_loop import ClosedLoopModel, lyapunov_p, response_model_zoh
 from controllers.interface import Controller, vector_names
-from controllers.linear import NominalController, nominal_output, propagate
+from controllers.linear import NominalController
 from controllers.nn_augmentation import (NeuralNetAugmentation, NNGains, error_projection,
                                          frobenius_norm, hidden_layer, initial_weights,
                                          network_output, robustifying_term, weight_update)
@@ -184,6 +184,44 @@ def nn_input(z, y_c, y_c_dot, u_ad_prev, z_norm, scale, xbar):
     xbar[i] = z_norm
     for j in range(xbar.size):
         xbar[j] *= scale[j]
+
+
+@numba.njit(cache=True)
+def matvec_add(A, v, out):
+    """``out += A v`` by explicit loops (any shape, zero sizes included)."""
+    for i in range(A.shape[0]):
+        acc = 0.0
+        for j in range(A.shape[1]):
+            acc += A[i, j] * v[j]
+        out[i] += acc
+
+
+@numba.njit(cache=True)
+def nominal_output(x, y_c, C1, C2, Cc, Dc, c, v, u0):
+    """Eq. (10): ``u0 = u_xi + u_phi = Cc c + Dc v`` with ``v = [C2 x, y_c - C1 x]``.
+
+    ``c = [xi, phi]`` and ``(Cc, Dc) = ([C_xi, C_phi], blockdiag(D_xi, D_phi))``; ``v``
+    is left holding the compensator inputs for :func:`propagate`.
+    """
+    n_l = C2.shape[0]
+    v[:] = 0.0
+    matvec_add(C2, x, v[:n_l])
+    v[n_l:] = y_c
+    for i in range(C1.shape[0]):
+        for j in range(C1.shape[1]):
+            v[n_l + i] -= C1[i, j] * x[j]
+    u0[:] = 0.0
+    matvec_add(Cc, c, u0)
+    matvec_add(Dc, v, u0)
+
+
+@numba.njit(cache=True)
+def propagate(Ad, Bd, s, v, work):
+    """``s <- Ad s + Bd v`` (zero-order-hold step), using ``work`` (len(s)) as scratch."""
+    work[:] = 0.0
+    matvec_add(Ad, s, work)
+    matvec_add(Bd, v, work)
+    s[:] = work
 
 
 @numba.njit(cache=True)

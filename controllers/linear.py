@@ -11,7 +11,9 @@ Outer loop (feedforward path, on the error y_c - y_phi), Eqs. (8)-(9)::
 Nominal control, Eq. (10): ``u0 = u_xi + u_phi``.
 
 The compensators are propagated by the exact zero-order-hold discretisation of
-their state equations (input held over the step), computed once per run step size.
+their state equations (input held over the step), computed once per run step size;
+the compiled per-step arithmetic of Eq. (10) is in :mod:`controllers.augmented`.
+This module is design-time mathematics only (numpy, scipy).
 A compensator with no states (``p = 0``) is a static gain ``D``.
 """
 
@@ -19,7 +21,6 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-import numba
 import numpy as np
 from scipy.linalg import expm
 
@@ -114,44 +115,6 @@ def zero_compensator(n_inputs: int, n_outputs: int) -> StateSpaceCompensator:
     """The absent compensator (``G_xi = 0`` of the flight example)."""
     return StateSpaceCompensator(A=np.zeros((0, 0)), B=np.zeros((0, n_inputs)),
                                  C=np.zeros((n_outputs, 0)), D=np.zeros((n_outputs, n_inputs)))
-
-
-@numba.njit(cache=True)
-def matvec_add(A, v, out):
-    """``out += A v`` by explicit loops (any shape, zero sizes included)."""
-    for i in range(A.shape[0]):
-        acc = 0.0
-        for j in range(A.shape[1]):
-            acc += A[i, j] * v[j]
-        out[i] += acc
-
-
-@numba.njit(cache=True)
-def nominal_output(x, y_c, C1, C2, Cc, Dc, c, v, u0):
-    """Eq. (10): ``u0 = u_xi + u_phi = Cc c + Dc v`` with ``v = [C2 x, y_c - C1 x]``.
-
-    ``c = [xi, phi]`` and ``(Cc, Dc) = ([C_xi, C_phi], blockdiag(D_xi, D_phi))``; ``v``
-    is left holding the compensator inputs for :func:`propagate`.
-    """
-    n_l = C2.shape[0]
-    v[:] = 0.0
-    matvec_add(C2, x, v[:n_l])
-    v[n_l:] = y_c
-    for i in range(C1.shape[0]):
-        for j in range(C1.shape[1]):
-            v[n_l + i] -= C1[i, j] * x[j]
-    u0[:] = 0.0
-    matvec_add(Cc, c, u0)
-    matvec_add(Dc, v, u0)
-
-
-@numba.njit(cache=True)
-def propagate(Ad, Bd, s, v, work):
-    """``s <- Ad s + Bd v`` (zero-order-hold step), using ``work`` (len(s)) as scratch."""
-    work[:] = 0.0
-    matvec_add(Ad, s, work)
-    matvec_add(Bd, v, work)
-    s[:] = work
 
 
 class NominalController:
