@@ -2,7 +2,8 @@
 summary and a later comparison of logs use the same definitions.
 
 Tracking error is ``y - y_model`` (against the response model, the paper's
-figure of merit); command error is ``y - y_cmd``.  Values are in the units of
+figure of merit); command error is ``y - y_cmd``; with several controlled outputs,
+each output's and the worst output's.  Values are in the units of
 the log's columns; ``*_pct`` values are percentages of the peak ``|y_model|``.
 """
 
@@ -33,26 +34,45 @@ def _peak_of(frame: pd.DataFrame, base: str) -> float:
     return max((_peak(frame[c].to_numpy()) for c in cols), default=float("nan"))
 
 
+def output_columns(frame: pd.DataFrame) -> list[tuple[str, str, str]]:
+    """``(y, y_model, y_cmd)`` column names of each controlled output of a log."""
+    if "y" in frame.columns:
+        return [("y", "y_model", "y_cmd")]
+    return [(f"y_{i}", f"y_model_{i}", f"y_cmd_{i}") for i in range(len(_vector_columns(frame, "y")))]
+
+
+def _tracking(frame: pd.DataFrame, y: str, y_model: str, y_cmd: str) -> dict[str, float]:
+    y_v, y_m, y_c = (frame[c].to_numpy() for c in (y, y_model, y_cmd))
+    peak_model = _peak(y_m)
+    err = y_v - y_m
+    return {
+        "rms_tracking_error": _rms(err),
+        "peak_tracking_error": _peak(err),
+        "peak_tracking_error_pct": 100.0 * _peak(err) / peak_model if peak_model > 0 else float("nan"),
+        "rms_command_error": _rms(y_v - y_c),
+        "peak_command_error": _peak(y_v - y_c),
+        "peak_y_model": peak_model,
+    }
+
+
 def run_metrics(frame: pd.DataFrame, dt_s: float) -> dict[str, float]:
     """Tracking, control and NN metrics of one log.
+
+    With k > 1 controlled outputs the tracking metrics are given per output (suffix
+    ``_0, _1, ...``, each in its output's units) and, unsuffixed, the worst output's
+    (largest peak, rms and percentage: each output is judged against its own response).
 
     Parameters
     ----------
     frame : the log (columns of bench.runner.log_columns)
     dt_s : the run's step, s (for rates)
     """
-    y = frame["y"].to_numpy()
-    y_m = frame["y_model"].to_numpy()
-    y_c = frame["y_cmd"].to_numpy()
-    peak_model = _peak(y_m)
-    err = y - y_m
-    out = {
-        "rms_tracking_error": _rms(err),
-        "peak_tracking_error": _peak(err),
-        "peak_tracking_error_pct": 100.0 * _peak(err) / peak_model if peak_model > 0 else float("nan"),
-        "rms_command_error": _rms(y - y_c),
-        "peak_command_error": _peak(y - y_c),
-        "peak_y_model": peak_model,
+    per_output = [_tracking(frame, *cols) for cols in output_columns(frame)]
+    out = {key: max(t[key] for t in per_output) for key in per_output[0]}
+    if len(per_output) > 1:
+        for i, t in enumerate(per_output):
+            out.update({f"{key}_{i}": value for key, value in t.items()})
+    out.update({
         "peak_u": _peak_of(frame, "u"),
         "peak_u_rate_per_s": max((_peak(np.diff(frame[c].to_numpy()) / dt_s)
                                   for c in _vector_columns(frame, "u")), default=float("nan")),
@@ -61,7 +81,7 @@ def run_metrics(frame: pd.DataFrame, dt_s: float) -> dict[str, float]:
         "peak_u_robust": _peak_of(frame, "u_robust"),
         "peak_nn_output": _peak_of(frame, "u_adaptive"),
         "peak_nn_weight_norm": _peak(frame["nn_weight_norm"].to_numpy()),
-    }
+    })
     out.update(actuator_metrics(frame, dt_s))
     return out
 

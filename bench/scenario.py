@@ -71,11 +71,66 @@ class SimplePlantConfig(_Strict):
         return simple_plant(dt_s, self.type == "simple_true", self.x0, self.state_bound)
 
 
+class PolynomialPlantConfig(_Strict):
+    """Your own ODE plant, polynomial in the state and the input (``plant.type: polynomial``)::
+
+        x_dot = F phi(x, u),   phi_t = prod_i x_i^E[t, i] prod_j u_j^E[t, n + j],   y = C x
+
+    flown by RK4 with ``u`` held over each step (:mod:`bench.plants.polynomial`); a linear
+    plant is the case of degree-one terms.  ``channels`` adds logged combinations of the
+    same monomials (e.g. a known model error), one coefficient per term.
+    """
+
+    type: Literal["polynomial"]
+    states: tuple[str, ...] = Field(min_length=1, description="state names, with units (log columns)")
+    inputs: int = Field(ge=1, description="number of inputs u")
+    exponents: tuple[tuple[int, ...], ...] = Field(
+        min_length=1, description="one row per monomial: exponents of each state, then each input")
+    F: tuple[tuple[float, ...], ...] = Field(description="(n states x n terms) coefficients of x_dot")
+    C: tuple[tuple[float, ...], ...] = Field(description="(k outputs x n states): y = C x")
+    channels: dict[str, tuple[float, ...]] = Field(
+        default_factory=dict, description="extra logged channel name -> one coefficient per term")
+    output_labels: tuple[str, ...] | None = None
+    x0: tuple[float, ...] | None = Field(None, description="initial state (default zeros)")
+    state_bound: float = Field(100.0, gt=0, description="departure when some |x_i| exceeds this")
+
+    @model_validator(mode="after")
+    def _shapes(self):
+        n, m, n_t = len(self.states), self.inputs, len(self.exponents)
+        for key, rows, shape in (("exponents", self.exponents, (n_t, n + m)), ("F", self.F, (n, n_t)),
+                                 ("C", self.C, (len(self.C), n))):
+            if len(rows) != shape[0] or any(len(r) != shape[1] for r in rows):
+                raise ValueError(f"{key}: expected {shape[0]} rows of {shape[1]} entries "
+                                 f"({'terms x (states + inputs)' if key == 'exponents' else 'rows x columns'})")
+        if not self.C:
+            raise ValueError("C: at least one controlled output row is needed")
+        if any(e < 0 for r in self.exponents for e in r):
+            raise ValueError("exponents: must be >= 0")
+        bad = [name for name, row in self.channels.items() if len(row) != n_t]
+        if bad:
+            raise ValueError(f"channels {bad}: need one coefficient per term ({n_t})")
+        if self.x0 is not None and len(self.x0) != n:
+            raise ValueError(f"x0: expected {n} entries (one per state), got {len(self.x0)}")
+        if self.output_labels is not None and len(self.output_labels) != len(self.C):
+            raise ValueError(f"output_labels: expected {len(self.C)} (one per row of C)")
+        return self
+
+    def build(self, dt_s: float):
+        import numpy as np
+        from bench.plants.polynomial import PolynomialModel, PolynomialPlant
+        H = np.array(list(self.channels.values())) if self.channels else None
+        model = PolynomialModel(np.array(self.exponents), np.array(self.F), np.array(self.C), H)
+        x0 = self.x0 if self.x0 is not None else (0.0,) * len(self.states)
+        return PolynomialPlant(model, dt_s, x0, self.state_bound, state_names=self.states,
+                               channel_names=tuple(self.channels), output_labels=self.output_labels,
+                               info={"plant": "polynomial"})
+
+
 def _plant_configs() -> tuple:
     # the config modules, not the plants: importing the schema must not import JSBSim
     from bench.plants.flying_wing_config import FlyingWingPlantConfig
     from bench.plants.jsbsim_config import JSBSimPlantConfig
-    return (SimplePlantConfig, FlyingWingPlantConfig, JSBSimPlantConfig)
+    return (SimplePlantConfig, PolynomialPlantConfig, FlyingWingPlantConfig, JSBSimPlantConfig)
 
 
 PlantConfig = Annotated[Union[_plant_configs()], Field(discriminator="type")]

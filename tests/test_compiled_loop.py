@@ -16,6 +16,7 @@ CASES = {
     "non-finite control": ("simple_baseline", {"duration_s": 2.0, "plant.x0": [1e308, 1e308],
                                                "plant.state_bound": 1.7e308}),
     "several chunks": ("simple_augmented", {"duration_s": 45.0}),
+    "two outputs, two controls": ("two_axis_augmented", {"duration_s": 5.0}),
 }
 
 

@@ -105,3 +105,8 @@ def test_extends_takes_a_list_of_parents_merged_in_order(tmp_path):
     merged = read_mapping(child)
     assert (merged["duration_s"], merged["dt_s"]) == (7.0, 0.01)
     assert merged["controller"]["type"] == "simple_pi_state_feedback"
+
+
+def test_a_polynomial_plant_with_a_wrong_shape_names_the_matrix():
+    with pytest.raises(ScenarioError, match=r"key 'plant'.*F: expected 2 rows of 6 entries"):
+        load_scenario("two_axis_baseline", {"plant.F": [[1.0, 0.0], [0.0, 1.0]]})
