@@ -8,7 +8,6 @@ step starting then, and the plant channels at that time.
 
 from __future__ import annotations
 
-import math
 import time
 from dataclasses import dataclass, field
 
@@ -125,20 +124,16 @@ def _fly_python(plant, controller, x, y_c, y_c_dot, data, layout, result) -> int
     n = data.shape[0]
     t = data[:, 0]
     out, sig, ch = layout.out, layout.sig, layout.ch
-    signals = controller.signals
-    rows = list(data)                      # row views made once, not per step
-    commands = list(zip(y_c, y_c_dot))
-    isfinite = math.isfinite
+    rows = [(row[out], row[ch]) for row in data]     # row views made once, not per step
+    update = controller.update_logged
     k = 0
     try:
         for k in range(n):
-            c, c_dot = commands[k]
-            u = controller.update(x, c, c_dot)
-            row = rows[k]
-            row[out] = plant.output()
-            row[sig] = signals
-            plant.write_channels(row[ch], u)
-            if not all(map(isfinite, u)):
+            u, finite = update(x, y_c, y_c_dot, k, data, sig)
+            y_row, ch_row = rows[k]
+            y_row[:] = plant.output()
+            plant.write_channels(ch_row, u)
+            if not finite:
                 _depart(result, t[k], "non-finite control")
                 return k
             if k == n - 1:
@@ -147,8 +142,9 @@ def _fly_python(plant, controller, x, y_c, y_c_dot, data, layout, result) -> int
             reason = plant.departure()
             if reason is not None:
                 _depart(result, t[k + 1], reason)
-                data[k + 1, out] = plant.output()
-                plant.write_channels(data[k + 1, ch], u)
+                y_row, ch_row = rows[k + 1]
+                y_row[:] = plant.output()
+                plant.write_channels(ch_row, u)
                 return k + 1
     except KeyboardInterrupt:
         raise _Interrupted(k) from None

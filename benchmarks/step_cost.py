@@ -7,8 +7,10 @@ For each scenario: the cost of one closed-loop step (controller update + log row
 the median over repeated runs, and the wall time of the full-length run.  For
 the flying-wing scenarios it also prints the bare ``fdm.run()`` cost of the same
 model (a hot loop of nothing else), the ratio closed-loop step / bare step, and
-the time spent in ``plant.step`` and ``controller.update`` inside a real run
-(with the timing wrappers' own ~0.2 us each).
+the time spent in ``plant.step`` and ``controller.update_logged`` (the compiled
+controller step plus its log row) inside a real run (with the timing wrappers'
+own ~0.2 us each).  The simple example runs in one compiled loop
+(``bench/compiled_loop.py``), so its cost per step is the whole loop's.
 """
 
 from __future__ import annotations
@@ -48,8 +50,8 @@ def in_loop_split_us(name: str, duration_s: float) -> tuple[float, float]:
     real closed-loop run (their caches are colder there than in a bare loop)."""
     scenario, _ = load_scenario(name, {"duration_s": duration_s})
     parts = assemble(scenario)
-    spent = {"step": 0.0, "update": 0.0}
-    for obj, attr in ((parts.plant, "step"), (parts.controller, "update")):
+    spent = {"step": 0.0, "update_logged": 0.0}
+    for obj, attr in ((parts.plant, "step"), (parts.controller, "update_logged")):
         inner = getattr(obj, attr)
 
         def timed(*args, _inner=inner, _attr=attr):
@@ -60,7 +62,7 @@ def in_loop_split_us(name: str, duration_s: float) -> tuple[float, float]:
         setattr(obj, attr, timed)
     result = run_closed_loop(parts.plant, parts.controller, parts.command, duration_s)
     n = len(result.data)
-    return spent["step"] / n * 1e6, spent["update"] / n * 1e6
+    return spent["step"] / n * 1e6, spent["update_logged"] / n * 1e6
 
 
 def full_run_s(name: str) -> float:

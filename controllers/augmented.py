@@ -286,6 +286,26 @@ def controller_step(ws_rec, sig_rec, x, y_c, y_c_dot):
     propagate(ws.Ad_m, ws.Bd_m, ws.z_m, y_c, ws.work_m)                         # Eq. (15) to k+1
 
 
+@numba.njit(cache=True)
+def controller_step_logged(ws_rec, sig_rec, sig_flat, x, y_c, y_c_dot, k, log, c_sig):
+    """:func:`controller_step` for row ``k`` of a run, its signals copied into
+    ``log[k, c_sig:]``; returns whether the plant input is finite."""
+    controller_step(ws_rec, sig_rec, x, y_c[k], y_c_dot[k])
+    for j in range(sig_flat.size):
+        log[k, c_sig + j] = sig_flat[j]
+    ws = ws_rec[0]
+    return all_finite(ws.u_p) if ws.u_p.size else all_finite(ws.u)
+
+
+@numba.njit(cache=True)
+def all_finite(a):
+    """Whether every entry of ``a`` is finite."""
+    for v in a:
+        if not np.isfinite(v):
+            return False
+    return True
+
+
 # ----------------------------------------------------------------------- the class
 class AugmentedLinearController(Controller):
     """Nominal linear controller + response model, with an optional NN (baseline if ``nn`` is None).
@@ -398,6 +418,11 @@ class AugmentedLinearController(Controller):
     def update(self, x: np.ndarray, y_c: np.ndarray, y_c_dot: np.ndarray) -> np.ndarray:
         controller_step(self._ws, self._sig, x, y_c, y_c_dot)
         return self._u_out
+
+    def update_logged(self, x, y_c, y_c_dot, k, log, columns):
+        ok = controller_step_logged(self._ws, self._sig, self.signals, x, y_c, y_c_dot, k, log,
+                                    columns.start)
+        return self._u_out, ok
 
     def info(self) -> dict:
         out = {

@@ -21,6 +21,7 @@ could be kept.
 
 from __future__ import annotations
 
+import math
 from abc import ABC, abstractmethod
 
 import numpy as np
@@ -86,6 +87,18 @@ class Controller(ABC):
     @abstractmethod
     def update(self, x: np.ndarray, y_c: np.ndarray, y_c_dot: np.ndarray) -> np.ndarray:
         """Return the plant input for the coming step and advance internal states by ``dt_s``."""
+
+    def update_logged(self, x: np.ndarray, y_c: np.ndarray, y_c_dot: np.ndarray, k: int,
+                      log: np.ndarray, columns: slice) -> tuple[np.ndarray, bool]:
+        """:meth:`update` for step ``k`` of a run, writing :attr:`signals` into ``log[k, columns]``.
+
+        ``y_c`` and ``y_c_dot`` are the whole run's commands, shape (n_steps, k).  Returns
+        the plant input and whether every entry of it is finite.  The runner calls this;
+        a compiled controller overrides it to do all of it in one call.
+        """
+        u = self.update(x, y_c[k], y_c_dot[k])
+        log[k, columns] = self.signals
+        return u, all(map(math.isfinite, u))
 
     def info(self) -> dict:
         """Plain-data facts about the design (gains, matrices, Eq. 25 measure...)."""
