@@ -241,49 +241,78 @@ def controller_step(ws_rec, sig_rec, x, y_c, y_c_dot):
     Reads the measurement ``x`` (n,) and the command ``y_c``, ``y_c_dot`` (k,); leaves
     the control in ``ws.u`` (and ``ws.u_p`` with a plant-input map) and the logged
     signals in ``sig``; advances compensators, response model and weights to k+1.
+
+    It hands plain array views of the record's fields to :func:`augmented_step`: a
+    record field's type carries its shape, so anything working on the fields
+    themselves would be compiled anew for every set of dimensions (seconds each).
     """
     ws = ws_rec[0]
     sig = sig_rec[0]
-    nominal_output(x, y_c, ws.C1, ws.C2, ws.Cc, ws.Dc, ws.c, ws.v, ws.u0)      # Eq. (10)
-    assemble_z(ws.c, x, ws.z)                                                   # z = [xi, phi, x]
-    for i in range(ws.z.size):
-        ws.e[i] = ws.z_m[i] - ws.z[i]                                           # Eq. (17)
-    ws.u[:] = ws.u0
+    sig.nn_weight_norm = augmented_step(
+        x, y_c, y_c_dot,
+        ws.C1[:, :], ws.C2[:, :], ws.Cc[:, :], ws.Dc[:, :], ws.Ad_c[:, :], ws.Bd_c[:, :],
+        ws.c[:], ws.v[:], ws.u0[:], ws.work_c[:],
+        ws.Ad_m[:, :], ws.Bd_m[:, :], ws.C_m[:, :], ws.z_m[:], ws.work_m[:], ws.z[:], ws.e[:],
+        ws.has_nn, ws.learning, ws.robust, ws.xbar[:], ws.xbar_scale[:], ws.W1[:, :], ws.W2[:, :],
+        ws.PB[:, :], ws.w[:], ws.sigma[:], ws.u_ad[:], ws.nu_r[:], ws.zeta[:],
+        ws.gamma1, ws.gamma2, ws.lambda1, ws.lambda2, ws.k_z, ws.k_v, ws.z_bar, ws.a,
+        ws.zeta_epsilon, ws.dt, ws.u[:], ws.G_x[:, :], ws.G_u[:, :], ws.u_p[:],
+        sig.y_model[:], sig.u_nominal[:], sig.u_adaptive[:], sig.u_robust[:], sig.u[:],
+        sig.e[:], sig.z_model[:], sig.zeta[:], sig.nn_w2[:], sig.plant_input[:])
+
+
+@numba.njit(cache=True)
+def augmented_step(x, y_c, y_c_dot,
+                   C1, C2, Cc, Dc, Ad_c, Bd_c, c, v, u0, work_c,
+                   Ad_m, Bd_m, C_m, z_m, work_m, z, e,
+                   has_nn, learning, robust, xbar, xbar_scale, W1, W2, PB, w, sigma, u_ad, nu_r,
+                   zeta, gamma1, gamma2, lambda1, lambda2, k_z, k_v, z_bar, a, zeta_epsilon, dt,
+                   u, G_x, G_u, u_p,
+                   log_y_model, log_u_nominal, log_u_adaptive, log_u_robust, log_u, log_e,
+                   log_z_model, log_zeta, log_nn_w2, log_plant_input):
+    """The equations of one step on the workspace's arrays (named as its fields); writes the
+    ``log_*`` signals and returns ``||Z||_F`` of the step."""
+    nominal_output(x, y_c, C1, C2, Cc, Dc, c, v, u0)                            # Eq. (10)
+    assemble_z(c, x, z)                                                         # z = [xi, phi, x]
+    for i in range(z.size):
+        e[i] = z_m[i] - z[i]                                                    # Eq. (17)
+    u[:] = u0
     z_norm = 0.0
-    if ws.has_nn:
-        z_norm = frobenius_norm(ws.W1, ws.W2)                                   # Eq. (32)
-        nn_input(ws.z, y_c, y_c_dot, ws.u_ad, z_norm, ws.xbar_scale, ws.xbar)   # Assumption 4
-        hidden_layer(ws.W1, ws.xbar, ws.a, ws.w, ws.sigma)                      # Eq. (30)
-        network_output(ws.W2, ws.sigma, ws.u_ad)                                # Eq. (29)
-        zeta_norm = error_projection(ws.e, ws.PB, ws.zeta)                      # Eq. (33)
-        if ws.robust:
-            robustifying_term(ws.e, ws.zeta, zeta_norm, z_norm, ws.k_z, ws.k_v,  # Eq. (31)
-                              ws.z_bar, ws.zeta_epsilon, ws.nu_r)
-        for j in range(ws.u.size):
-            ws.u[j] -= ws.u_ad[j] - ws.nu_r[j]                                  # Eq. (19)
-    if ws.u_p.size:
-        matvec(ws.G_x, x, ws.u_p)                                               # u_p = G_x x
-        for i in range(ws.u_p.size):
-            for j in range(ws.u.size):
-                ws.u_p[i] += ws.G_u[i, j] * ws.u[j]                             #     + G_u u
-    matvec(ws.C_m, ws.z_m, sig.y_model)                                         # Eq. (16)
-    sig.u_nominal[:] = ws.u0
-    sig.u_adaptive[:] = ws.u_ad
-    sig.u_robust[:] = ws.nu_r
-    sig.u[:] = ws.u
-    sig.nn_weight_norm = z_norm
-    sig.e[:] = ws.e
-    sig.z_model[:] = ws.z_m
-    sig.zeta[:] = ws.zeta[:sig.zeta.size]
-    m_nn = ws.W2.shape[1]
-    for i in range(sig.nn_w2.size):
-        sig.nn_w2[i] = ws.W2[i // m_nn, i % m_nn]                               # W2, row-major
-    sig.plant_input[:] = ws.u_p
-    if ws.has_nn and ws.learning:
-        weight_update(ws.W1, ws.W2, ws.xbar, ws.w, ws.sigma, ws.zeta, zeta_norm,  # Eq. (34)
-                      ws.gamma1, ws.gamma2, ws.lambda1, ws.lambda2, ws.a, ws.dt)
-    propagate(ws.Ad_c, ws.Bd_c, ws.c, ws.v, ws.work_c)                          # compensators to k+1
-    propagate(ws.Ad_m, ws.Bd_m, ws.z_m, y_c, ws.work_m)                         # Eq. (15) to k+1
+    zeta_norm = 0.0
+    if has_nn:
+        z_norm = frobenius_norm(W1, W2)                                         # Eq. (32)
+        nn_input(z, y_c, y_c_dot, u_ad, z_norm, xbar_scale, xbar)               # Assumption 4
+        hidden_layer(W1, xbar, a, w, sigma)                                     # Eq. (30)
+        network_output(W2, sigma, u_ad)                                         # Eq. (29)
+        zeta_norm = error_projection(e, PB, zeta)                               # Eq. (33)
+        if robust:
+            robustifying_term(e, zeta, zeta_norm, z_norm, k_z, k_v, z_bar,      # Eq. (31)
+                              zeta_epsilon, nu_r)
+        for j in range(u.size):
+            u[j] -= u_ad[j] - nu_r[j]                                           # Eq. (19)
+    if u_p.size:
+        matvec(G_x, x, u_p)                                                     # u_p = G_x x
+        for i in range(u_p.size):
+            for j in range(u.size):
+                u_p[i] += G_u[i, j] * u[j]                                      #     + G_u u
+    matvec(C_m, z_m, log_y_model)                                               # Eq. (16)
+    log_u_nominal[:] = u0
+    log_u_adaptive[:] = u_ad
+    log_u_robust[:] = nu_r
+    log_u[:] = u
+    log_e[:] = e
+    log_z_model[:] = z_m
+    log_zeta[:] = zeta[:log_zeta.size]
+    m_nn = W2.shape[1]
+    for i in range(log_nn_w2.size):
+        log_nn_w2[i] = W2[i // m_nn, i % m_nn]                                  # W2, row-major
+    log_plant_input[:] = u_p
+    if has_nn and learning:
+        weight_update(W1, W2, xbar, w, sigma, zeta, zeta_norm,                  # Eq. (34)
+                      gamma1, gamma2, lambda1, lambda2, a, dt)
+    propagate(Ad_c, Bd_c, c, v, work_c)                                         # compensators to k+1
+    propagate(Ad_m, Bd_m, z_m, y_c, work_m)                                     # Eq. (15) to k+1
+    return z_norm
 
 
 @numba.njit(cache=True)
@@ -294,7 +323,7 @@ def controller_step_logged(ws_rec, sig_rec, sig_flat, x, y_c, y_c_dot, k, log, c
     for j in range(sig_flat.size):
         log[k, c_sig + j] = sig_flat[j]
     ws = ws_rec[0]
-    return all_finite(ws.u_p) if ws.u_p.size else all_finite(ws.u)
+    return all_finite(ws.u_p[:]) if ws.u_p.size else all_finite(ws.u[:])
 
 
 @numba.njit(cache=True)
