@@ -181,6 +181,52 @@ def linearize_plant(plant: FlyingWingPlant) -> ShortPeriodModel:
     return model
 
 
+#: FGLinearization's names of the longitudinal states, in LONGITUDINAL_STATES order.
+FG_STATE_NAMES = ("Vt", "Alpha", "Q", "Theta", "Alt")
+
+
+def fg_linearization(plant: FlyingWingPlant) -> tuple[np.ndarray, np.ndarray, tuple[str, ...]]:
+    """JSBSim's own ``FGLinearization`` of the trimmed wing, for comparison with :func:`linearize_plant`.
+
+    The actuator is set ideal (``fcs/elevon-actuator-bypass`` = 1) while
+    FGLinearization runs: it holds no actuator states and differentiates over
+    one 1/120-s step, through which a 50-rad/s actuator would pass almost
+    nothing (the elevator column would come out 0).  Its input ``DeCmd`` is
+    JSBSim's ``fcs/elevator-cmd-norm``, mapped onto the travel: one unit is
+    ``position_limit_deg`` of elevon.
+
+    Returns
+    -------
+    A : ndarray, shape (5, 5)
+        Longitudinal block in :data:`LONGITUDINAL_STATES` order.
+    B : ndarray, shape (5, 4)
+        Its rows for JSBSim's inputs (``ThtlCmd, DaCmd, DeCmd, DrCmd``, normalised commands).
+    input_names : tuple of str
+        JSBSim's input names.
+
+    The plant is re-trimmed afterwards, with dt restored (FGLinearization leaves it at 0).
+    """
+    import jsbsim
+
+    from bench.plants.flying_wing import _quiet_jsbsim
+
+    p = plant.props
+    try:
+        p.actuator_bypass.set_double_value(1.0)
+        with _quiet_jsbsim():
+            lin = jsbsim.FGLinearization(plant.fdm)
+        names = tuple(lin.x_names)
+        idx = [names.index(n) for n in FG_STATE_NAMES]
+        A = np.array(lin.system_matrix)[np.ix_(idx, idx)]
+        B = np.array(lin.input_matrix)[idx, :]
+        u_names = tuple(lin.u_names)
+    finally:
+        p.actuator_bypass.set_double_value(0.0)
+        plant.fdm.set_dt(plant.dt_s)
+        plant.reset()
+    return A, B, u_names
+
+
 def linearize_short_period(speed_fps: float, altitude_ft: float) -> ShortPeriodModel:
     """Trim the flying wing in level flight and return its Eq. (41) model.
 

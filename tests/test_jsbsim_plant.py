@@ -109,7 +109,7 @@ def test_a_directory_model_flies_exactly_like_the_dedicated_flying_wing_plant():
     cfg = JSBSimPlantConfig.model_validate({
         "type": "jsbsim", "model": str(PROJECT_ROOT / "aircraft" / "flying_wing"),
         "trim": {"speed_fps": 300.0, "altitude_ft": 5000.0},
-        "set_before_trim": {"fcs/elevon-dev-rad": 0.0, "fcs/elevon-rate-rad_s": 0.0},
+        "set_before_trim": {"fcs/elevon-dev-rad": 0.0, "fcs/elevon-rate-rad_sec": 0.0},
         "controls": {"elevon": {"unit": "rad", "property": "fcs/elevon-cmd-dev-rad", "scale": 1.0,
                                 "position": {"property": "fcs/elevon-pos-rad"}, "limits": [-limit, limit]}},
         "states": {"alpha_rad": {"property": "aero/alpha-rad"}, "q_rad_s": {"property": "velocities/q-rad_sec"}},

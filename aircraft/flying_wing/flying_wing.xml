@@ -89,76 +89,128 @@
   <flight_control name="FCS">
     <!-- Elevon actuator settings: the bench writes them per scenario before each run.
          Defaults mirror bench/plants/flying_wing_config.py::ActuatorConfig (reasons there). -->
-    <property value="50.0">fcs/elevon-wn-rad_s</property>
+    <property value="50.0">fcs/elevon-wn-rad_sec</property>
     <property value="0.7">fcs/elevon-zeta</property>
-    <property value="80.0">fcs/elevon-rate-limit-deg_s</property>
+    <property value="80.0">fcs/elevon-rate-limit-deg_sec</property>
     <property value="30.0">fcs/elevon-position-limit-deg</property>
-    <!-- Input: elevon command as a deviation from the trim elevon, rad (+ = trailing edge down). -->
+    <!-- The bench's position command: deviation from the trim elevon, rad (+ = trailing edge
+         down). Stock users leave it 0 and fly fcs/elevator-cmd-norm. -->
     <property value="0">fcs/elevon-cmd-dev-rad</property>
+    <!-- 1: ideal actuator (position = command), for FGLinearization. -->
+    <property value="0">fcs/elevon-actuator-bypass</property>
     <!-- Actuator states (deviation from trim); the bench zeroes them on reset. -->
     <property value="0">fcs/elevon-dev-rad</property>
-    <property value="0">fcs/elevon-rate-rad_s</property>
+    <property value="0">fcs/elevon-rate-rad_sec</property>
+
+    <channel name="Elevon command">
+      <!-- travel limit, rad -->
+      <pure_gain name="fcs/elevon-limit-rad">
+        <input>fcs/elevon-position-limit-deg</input>
+        <gain>0.017453292519943295</gain>
+      </pure_gain>
+      <!-- rate limit, rad/s -->
+      <pure_gain name="fcs/elevon-rate-limit-rad_sec">
+        <input>fcs/elevon-rate-limit-deg_sec</input>
+        <gain>0.017453292519943295</gain>
+      </pure_gain>
+      <!-- stick + trim, normalised (JSBSim's trim moves fcs/pitch-trim-cmd-norm) -->
+      <summer name="fcs/pitch-cmd-norm">
+        <input>fcs/elevator-cmd-norm</input>
+        <input>fcs/pitch-trim-cmd-norm</input>
+        <clipto><min>-1</min><max>1</max></clipto>
+      </summer>
+      <!-- stick + trim mapped onto the travel, rad -->
+      <pure_gain name="fcs/elevon-stick-rad">
+        <input>fcs/pitch-cmd-norm</input>
+        <gain>fcs/elevon-limit-rad</gain>
+      </pure_gain>
+      <!-- total elevon command (logged), rad -->
+      <summer name="fcs/elevon-cmd-rad">
+        <input>fcs/elevon-stick-rad</input>
+        <input>fcs/elevon-cmd-dev-rad</input>
+      </summer>
+      <!-- trim elevon, rad -->
+      <pure_gain name="fcs/elevon-trim-rad">
+        <input>fcs/pitch-trim-cmd-norm</input>
+        <gain>fcs/elevon-limit-rad</gain>
+      </pure_gain>
+      <!-- travel, as deviation from trim: lower stop -->
+      <summer name="fcs/elevon-dev-min-rad">
+        <input>-fcs/elevon-limit-rad</input>
+        <input>-fcs/elevon-trim-rad</input>
+      </summer>
+      <!-- upper stop -->
+      <summer name="fcs/elevon-dev-max-rad">
+        <input>fcs/elevon-limit-rad</input>
+        <input>-fcs/elevon-trim-rad</input>
+      </summer>
+      <!-- command deviation c, saturated at the travel -->
+      <summer name="fcs/elevon-cmd-dev-clipped-rad">
+        <input>fcs/elevon-cmd-rad</input>
+        <input>-fcs/elevon-trim-rad</input>
+        <clipto><min>fcs/elevon-dev-min-rad</min><max>fcs/elevon-dev-max-rad</max></clipto>
+      </summer>
+    </channel>
 
     <channel name="Elevon actuator">
-      <!-- travel limit, rad -->
-      <fcs_function name="fcs/elevon-limit-rad">
-        <function><product><property>fcs/elevon-position-limit-deg</property><value>0.017453292519943295</value></product></function>
-      </fcs_function>
-      <!-- trim elevon: JSBSim's trim moves fcs/pitch-trim-cmd-norm in [-1, 1], mapped onto the travel -->
-      <fcs_function name="fcs/elevon-trim-rad">
-        <function><product><property>fcs/pitch-trim-cmd-norm</property><property>fcs/elevon-limit-rad</property></product></function>
-      </fcs_function>
-      <!-- total elevon command (logged), rad -->
-      <fcs_function name="fcs/elevon-cmd-rad">
-        <function><sum><property>fcs/elevon-trim-rad</property><property>fcs/elevon-cmd-dev-rad</property></sum></function>
-      </fcs_function>
-      <!-- travel, as deviation from trim: lower stop -->
-      <fcs_function name="fcs/elevon-dev-min-rad">
-        <function><difference><product><value>-1</value><property>fcs/elevon-limit-rad</property></product><property>fcs/elevon-trim-rad</property></difference></function>
-      </fcs_function>
-      <!-- upper stop -->
-      <fcs_function name="fcs/elevon-dev-max-rad">
-        <function><difference><property>fcs/elevon-limit-rad</property><property>fcs/elevon-trim-rad</property></difference></function>
-      </fcs_function>
-      <!-- command saturated at the travel -->
-      <fcs_function name="fcs/elevon-cmd-dev-clipped-rad">
-        <function><min><max><property>fcs/elevon-cmd-dev-rad</property><property>fcs/elevon-dev-min-rad</property></max><property>fcs/elevon-dev-max-rad</property></min></function>
-      </fcs_function>
       <!-- a1 = wn^2 (c - e) - 2 zeta wn r -->
-      <fcs_function name="fcs/elevon-accel1-rad_s2">
-        <function><difference><product><property>fcs/elevon-wn-rad_s</property><property>fcs/elevon-wn-rad_s</property><difference><property>fcs/elevon-cmd-dev-clipped-rad</property><property>fcs/elevon-dev-rad</property></difference></product><product><value>2</value><property>fcs/elevon-zeta</property><property>fcs/elevon-wn-rad_s</property><property>fcs/elevon-rate-rad_s</property></product></difference></function>
+      <fcs_function name="fcs/elevon-accel1-rad_sec2">
+        <function><difference><product><property>fcs/elevon-wn-rad_sec</property><property>fcs/elevon-wn-rad_sec</property><difference><property>fcs/elevon-cmd-dev-clipped-rad</property><property>fcs/elevon-dev-rad</property></difference></product><product><value>2</value><property>fcs/elevon-zeta</property><property>fcs/elevon-wn-rad_sec</property><property>fcs/elevon-rate-rad_sec</property></product></difference></function>
       </fcs_function>
-      <!-- predicted rate, clipped at the rate limit -->
-      <fcs_function name="fcs/elevon-rate-pred-rad_s">
-        <function><min><max><sum><property>fcs/elevon-rate-rad_s</property><product><property>simulation/dt</property><property>fcs/elevon-accel1-rad_s2</property></product></sum><product><value>-1</value><product><property>fcs/elevon-rate-limit-deg_s</property><value>0.017453292519943295</value></product></product></max><product><property>fcs/elevon-rate-limit-deg_s</property><value>0.017453292519943295</value></product></min></function>
+      <!-- predicted rate rp = r + dt a1, at the rate limit -->
+      <fcs_function name="fcs/elevon-rate-pred-rad_sec">
+        <function><sum><property>fcs/elevon-rate-rad_sec</property><product><property>simulation/dt</property><property>fcs/elevon-accel1-rad_sec2</property></product></sum></function>
+        <clipto><min>-fcs/elevon-rate-limit-rad_sec</min><max>fcs/elevon-rate-limit-rad_sec</max></clipto>
       </fcs_function>
       <!-- a2 at the predicted state -->
-      <fcs_function name="fcs/elevon-accel2-rad_s2">
-        <function><difference><product><property>fcs/elevon-wn-rad_s</property><property>fcs/elevon-wn-rad_s</property><difference><property>fcs/elevon-cmd-dev-clipped-rad</property><sum><property>fcs/elevon-dev-rad</property><product><property>simulation/dt</property><property>fcs/elevon-rate-rad_s</property></product></sum></difference></product><product><value>2</value><property>fcs/elevon-zeta</property><property>fcs/elevon-wn-rad_s</property><property>fcs/elevon-rate-pred-rad_s</property></product></difference></function>
+      <fcs_function name="fcs/elevon-accel2-rad_sec2">
+        <function><difference><product><property>fcs/elevon-wn-rad_sec</property><property>fcs/elevon-wn-rad_sec</property><difference><property>fcs/elevon-cmd-dev-clipped-rad</property><sum><property>fcs/elevon-dev-rad</property><product><property>simulation/dt</property><property>fcs/elevon-rate-rad_sec</property></product></sum></difference></product><product><value>2</value><property>fcs/elevon-zeta</property><property>fcs/elevon-wn-rad_sec</property><property>fcs/elevon-rate-pred-rad_sec</property></product></difference></function>
       </fcs_function>
-      <!-- position state update, clipped at the stops -->
+      <!-- position state e' = e + dt (r + rp)/2, at the stops -->
       <fcs_function name="fcs/elevon-dev-update">
-        <function><min><max><sum><property>fcs/elevon-dev-rad</property><product><value>0.5</value><property>simulation/dt</property><sum><property>fcs/elevon-rate-rad_s</property><property>fcs/elevon-rate-pred-rad_s</property></sum></product></sum><property>fcs/elevon-dev-min-rad</property></max><property>fcs/elevon-dev-max-rad</property></min></function>
+        <function><sum><property>fcs/elevon-dev-rad</property><product><value>0.5</value><property>simulation/dt</property><sum><property>fcs/elevon-rate-rad_sec</property><property>fcs/elevon-rate-pred-rad_sec</property></sum></product></sum></function>
+        <clipto><min>fcs/elevon-dev-min-rad</min><max>fcs/elevon-dev-max-rad</max></clipto>
         <output>fcs/elevon-dev-rad</output>
       </fcs_function>
-      <!-- rate update, clipped at the rate limit -->
-      <fcs_function name="fcs/elevon-rate-free-rad_s">
-        <function><min><max><sum><property>fcs/elevon-rate-rad_s</property><product><value>0.5</value><property>simulation/dt</property><sum><property>fcs/elevon-accel1-rad_s2</property><property>fcs/elevon-accel2-rad_s2</property></sum></product></sum><product><value>-1</value><product><property>fcs/elevon-rate-limit-deg_s</property><value>0.017453292519943295</value></product></product></max><product><property>fcs/elevon-rate-limit-deg_s</property><value>0.017453292519943295</value></product></min></function>
+      <!-- rate r' = r + dt (a1 + a2)/2, at the rate limit -->
+      <fcs_function name="fcs/elevon-rate-free-rad_sec">
+        <function><sum><property>fcs/elevon-rate-rad_sec</property><product><value>0.5</value><property>simulation/dt</property><sum><property>fcs/elevon-accel1-rad_sec2</property><property>fcs/elevon-accel2-rad_sec2</property></sum></product></sum></function>
+        <clipto><min>-fcs/elevon-rate-limit-rad_sec</min><max>fcs/elevon-rate-limit-rad_sec</max></clipto>
       </fcs_function>
-      <!-- rate state: zero when the position sits on a stop and pushes into it (no wind-up) -->
-      <fcs_function name="fcs/elevon-rate-update">
-        <function><ifthen><or><and><ge><property>fcs/elevon-dev-rad</property><property>fcs/elevon-dev-max-rad</property></ge><gt><property>fcs/elevon-rate-free-rad_s</property><value>0</value></gt></and><and><le><property>fcs/elevon-dev-rad</property><property>fcs/elevon-dev-min-rad</property></le><lt><property>fcs/elevon-rate-free-rad_s</property><value>0</value></lt></and></or><value>0</value><property>fcs/elevon-rate-free-rad_s</property></ifthen></function>
-        <output>fcs/elevon-rate-rad_s</output>
-      </fcs_function>
+      <!-- rate state: zero while the position sits on a stop and pushes into it (no wind-up) -->
+      <switch name="fcs/elevon-rate-update">
+        <default value="fcs/elevon-rate-free-rad_sec"/>
+        <test logic="OR" value="0">
+          <test logic="AND">
+            fcs/elevon-dev-rad ge fcs/elevon-dev-max-rad
+            fcs/elevon-rate-free-rad_sec gt 0
+          </test>
+          <test logic="AND">
+            fcs/elevon-dev-rad le fcs/elevon-dev-min-rad
+            fcs/elevon-rate-free-rad_sec lt 0
+          </test>
+        </test>
+        <output>fcs/elevon-rate-rad_sec</output>
+      </switch>
+      <!-- actuator position = trim + e, rad -->
+      <summer name="fcs/elevon-actuated-rad">
+        <input>fcs/elevon-trim-rad</input>
+        <input>fcs/elevon-dev-rad</input>
+      </summer>
       <!-- elevon position used by the aerodynamics, rad (also JSBSim's fcs/elevator-pos-rad) -->
-      <fcs_function name="fcs/elevon-pos-rad">
-        <function><sum><property>fcs/elevon-trim-rad</property><property>fcs/elevon-dev-rad</property></sum></function>
+      <switch name="fcs/elevon-pos-rad">
+        <default value="fcs/elevon-actuated-rad"/>
+        <test value="fcs/elevon-cmd-rad">
+          fcs/elevon-actuator-bypass eq 1
+        </test>
+        <clipto><min>-fcs/elevon-limit-rad</min><max>fcs/elevon-limit-rad</max></clipto>
         <output>fcs/elevator-pos-rad</output>
-      </fcs_function>
+      </switch>
       <!-- elevon position, deg -->
-      <fcs_function name="fcs/elevon-pos-deg">
-        <function><product><property>fcs/elevon-pos-rad</property><value>57.29577951308232</value></product></function>
-      </fcs_function>
+      <pure_gain name="fcs/elevon-pos-deg">
+        <input>fcs/elevon-pos-rad</input>
+        <gain>57.29577951308232</gain>
+      </pure_gain>
     </channel>
   </flight_control>
 

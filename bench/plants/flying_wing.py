@@ -16,19 +16,19 @@ Conventions (binding for the controllers)
 
 The elevon actuator (second order, rate limit inside the loop, no wind-up) is
 part of the aircraft's FCS, so stock JSBSim runs it too; the plant only writes
-its four settings and the command.
+its four settings and the command.  The plant commands the elevon through the
+model's own position input ``fcs/elevon-cmd-dev-rad`` (rad from trim) and
+holds JSBSim's stock ``fcs/elevator-cmd-norm`` (the input of scripts,
+joysticks and ``FGLinearization``) at 0; both drive the same actuator.
+JSBSim's console output (load messages, the trim report) goes to a capturing
+logger through jsbsim's logger API (``jsbsim.set_logger``).
 """
 
 from __future__ import annotations
 
 import contextlib
-import ctypes
-import io
 import math
-import os
 import re
-import sys
-import tempfile
 from pathlib import Path
 
 import jsbsim
@@ -52,40 +52,54 @@ TRIM_TOL_QDOT_RAD_S2 = 1e-4
 TRIM_SATURATION_MARGIN = 1e-3
 
 
-_LIBC = ctypes.CDLL(None)
-
-
 class TrimError(ValueError):
     """The aircraft cannot be trimmed at the requested flight condition."""
 
 
+class _CapturingLogger(jsbsim.FGLogger):
+    """A JSBSim log backend (jsbsim >= 1.3 logger API) that keeps the messages instead of printing them."""
+
+    def __init__(self):
+        super().__init__()
+        self.parts: list[str] = []
+
+    def set_level(self, level):  # noqa: D102 - FGLogger interface
+        pass
+
+    def file_location(self, filename, line):  # noqa: D102
+        pass
+
+    def message(self, message):  # noqa: D102
+        self.parts.append(message)
+
+    def format(self, fmt):  # noqa: D102
+        pass
+
+    def flush(self):  # noqa: D102
+        pass
+
+
 @contextlib.contextmanager
-def _quiet_stdout(captured: list | None = None):
-    """Silence JSBSim's C++ console output at the fd level; append it to ``captured`` if given."""
+def _quiet_jsbsim(captured: list | None = None):
+    """Route JSBSim's console output (load messages, trim report) to a capturing logger.
+
+    The thread's previous logger is restored afterwards; the text is appended
+    to ``captured`` if given.
+    """
+    previous = jsbsim.get_logger()
+    logger = _CapturingLogger()
+    jsbsim.set_logger(logger)
     try:
-        fd = os.dup(1)
-    except OSError:  # no real stdout (embedded use): nothing to silence
-        yield
-        return
-    sys.stdout.flush()
-    py_sink = io.StringIO()  # some JSBSim messages are routed through Python's sys.stdout
-    with tempfile.TemporaryFile(mode="w+b") as sink:
-        try:
-            os.dup2(sink.fileno(), 1)
-            with contextlib.redirect_stdout(py_sink):
-                yield
-        finally:
-            _LIBC.fflush(None)  # JSBSim's cout goes through C stdio, buffered when not a tty
-            os.dup2(fd, 1)
-            os.close(fd)
-            if captured is not None:
-                sink.seek(0)
-                captured.append(sink.read().decode(errors="replace") + py_sink.getvalue())
+        yield logger
+    finally:
+        jsbsim.set_logger(previous)
+        if captured is not None:
+            captured.append("".join(logger.parts))
 
 
 def load_fdm(dt_s: float, root_dir: Path = PROJECT_ROOT) -> jsbsim.FGFDMExec:
     """Create a quiet FDM, set ``dt_s`` (before loading: the FCS fixes its step) and load the wing."""
-    with _quiet_stdout():
+    with _quiet_jsbsim():
         fdm = jsbsim.FGFDMExec(str(root_dir))
         fdm.set_debug_level(0)
         fdm.set_aircraft_path(AIRCRAFT_PATH)
@@ -110,12 +124,13 @@ class _Props:
         "udot": "accelerations/udot-ft_sec2", "wdot": "accelerations/wdot-ft_sec2",
         "qdot": "accelerations/qdot-rad_sec2",
         "elevon_cmd_dev_rad": "fcs/elevon-cmd-dev-rad", "elevon_cmd_rad": "fcs/elevon-cmd-rad",
-        "elevon_pos_rad": "fcs/elevon-pos-rad", "elevon_rate_rad_s": "fcs/elevon-rate-rad_s",
+        "elevon_pos_rad": "fcs/elevon-pos-rad", "elevon_rate_rad_s": "fcs/elevon-rate-rad_sec",
         "elevon_dev_rad": "fcs/elevon-dev-rad",
-        "wn": "fcs/elevon-wn-rad_s", "zeta": "fcs/elevon-zeta",
-        "rate_limit_deg_s": "fcs/elevon-rate-limit-deg_s",
+        "wn": "fcs/elevon-wn-rad_sec", "zeta": "fcs/elevon-zeta",
+        "rate_limit_deg_s": "fcs/elevon-rate-limit-deg_sec",
         "position_limit_deg": "fcs/elevon-position-limit-deg",
-        "pitch_trim_norm": "fcs/pitch-trim-cmd-norm", "throttle_cmd_norm": "fcs/throttle-cmd-norm",
+        "pitch_trim_norm": "fcs/pitch-trim-cmd-norm", "elevator_cmd_norm": "fcs/elevator-cmd-norm",
+        "actuator_bypass": "fcs/elevon-actuator-bypass", "throttle_cmd_norm": "fcs/throttle-cmd-norm",
         "throttle_pos_norm": "fcs/throttle-pos-norm", "thrust_lbs": "propulsion/engine/thrust-lbs",
     }
 
@@ -140,6 +155,7 @@ def trim_level(fdm: jsbsim.FGFDMExec, props: _Props, speed_fps: float, altitude_
     where = f"V = {speed_fps:g} ft/s, h = {altitude_ft:g} ft"
     props.pitch_trim_norm.set_double_value(0.0)
     props.throttle_cmd_norm.set_double_value(0.0)
+    props.elevator_cmd_norm.set_double_value(0.0)   # stock stick centred: the bench flies its own input
     props.elevon_cmd_dev_rad.set_double_value(0.0)
     props.elevon_dev_rad.set_double_value(0.0)
     props.elevon_rate_rad_s.set_double_value(0.0)
@@ -156,7 +172,7 @@ def trim_level(fdm: jsbsim.FGFDMExec, props: _Props, speed_fps: float, altitude_
     failed = None
     report: list[str] = []
     try:
-        with _quiet_stdout(report):  # JSBSim prints its trim report even at debug level 0
+        with _quiet_jsbsim(report):  # JSBSim prints its trim report even at debug level 0
             fdm.do_trim(0)  # longitudinal: alpha, throttle, pitch trim for udot = wdot = qdot = 0
     except jsbsim.TrimFailureError:
         axes = re.findall(r"Sorry, (\w+) doesn't appear to be trimmable", "".join(report))

@@ -165,21 +165,28 @@ def _table1d_mach(fn, indent: str) -> str:
             f"{indent}  <tableData>\n{rows}\n{indent}  </tableData>\n{indent}</table>")
 
 
-def _clip(x: str, lo: str, hi: str) -> str:
-    return f"<min><max>{x}{lo}</max>{hi}</min>"
-
-
 def _p(name: str) -> str:
     return f"<property>{name}</property>"
 
 
-def actuator_xml() -> str:
-    """Second-order elevon actuator, rate limit inside the loop, Heun (RK2) integration.
+DEG_TO_RAD = math.pi / 180.0
 
-    States (deviation from the trim elevon, so that JSBSim's trim, which runs
-    with dt = 0, sees the position equal to the trim elevon): position ``e``
-    (fcs/elevon-dev-rad) and rate ``r`` (fcs/elevon-rate-rad_s).  Per frame,
-    with c the command deviation clipped to the travel::
+
+def actuator_xml() -> str:
+    """Elevon command path and actuator, in JSBSim's own FCS components.
+
+    Command (stock inputs first): the pilot/script/joystick input
+    ``fcs/elevator-cmd-norm`` plus the trim ``fcs/pitch-trim-cmd-norm``
+    (where JSBSim's trim leaves its answer), clipped to [-1, 1] and scaled to
+    the travel, plus the bench's own position command ``fcs/elevon-cmd-dev-rad``
+    (rad, deviation from the trim elevon; 0 for stock users).
+
+    Actuator: second order, rate limit inside the loop, inelastic stops (no
+    wind-up), integrated with Heun's method (RK2) on the deviation from the
+    trim elevon so that JSBSim's trim (dt = 0: the states cannot move) sees the
+    position equal to the trim elevon.  States ``e`` (fcs/elevon-dev-rad) and
+    ``r`` (fcs/elevon-rate-rad_sec); per frame, c = command deviation clipped
+    to the travel::
 
         a1 = wn^2 (c - e) - 2 zeta wn r
         rp = clip(r + dt a1, +-R)                     predictor
@@ -187,53 +194,109 @@ def actuator_xml() -> str:
         e' = clip(e + dt (r + rp)/2, travel)          corrector, position
         r' = clip(r + dt (a1 + a2)/2, +-R), zeroed when e' sits on a stop
              and r' pushes into it (inelastic stop: no wind-up)
+
+    Stock components (summer, pure_gain, switch, clipto) carry everything but
+    the four Heun lines, which stay ``fcs_function``: JSBSim's integrator
+    (``<integrator>``, i.e. a trapezoidal PID) clips its output, not its state,
+    and a chain of stock integrators evaluated in sequence lags the feedback one
+    frame: its step response is 3-4 % off the second order at wn dt = 0.125
+    (Heun: 0.16 %; ``tests/test_flying_wing_plant.py`` allows 0.5 %).
+
+    ``fcs/elevon-actuator-bypass`` = 1 makes the actuator ideal (position =
+    command): set it before ``FGLinearization``, which holds no actuator
+    states and differentiates over one 1/120-s step.
     """
     act = ActuatorConfig()
-    wn, z, dt = _p("fcs/elevon-wn-rad_s"), _p("fcs/elevon-zeta"), _p("simulation/dt")
-    e, r = _p("fcs/elevon-dev-rad"), _p("fcs/elevon-rate-rad_s")
-    rl = "<product>" + _p("fcs/elevon-rate-limit-deg_s") + "<value>0.017453292519943295</value></product>"
-    nrl = f"<product><value>-1</value>{rl}</product>"
-    lo, hi = _p("fcs/elevon-dev-min-rad"), _p("fcs/elevon-dev-max-rad")
-    c = _p("fcs/elevon-cmd-dev-clipped-rad")
+    dt = _p("simulation/dt")
+    wn, z = _p("fcs/elevon-wn-rad_sec"), _p("fcs/elevon-zeta")
+    e, r, c = _p("fcs/elevon-dev-rad"), _p("fcs/elevon-rate-rad_sec"), _p("fcs/elevon-cmd-dev-clipped-rad")
+    rl = "fcs/elevon-rate-limit-rad_sec"
+    travel = "<clipto><min>fcs/elevon-dev-min-rad</min><max>fcs/elevon-dev-max-rad</max></clipto>"
+    rate_clip = f"<clipto><min>-{rl}</min><max>{rl}</max></clipto>"
 
-    def accel(pos: str, rate: str) -> str:
-        return (f"<difference><product>{wn}{wn}<difference>{c}{pos}</difference></product>"
+    def accel(pos_error: str, rate: str) -> str:
+        return (f"<difference><product>{wn}{wn}{pos_error}</product>"
                 f"<product><value>2</value>{z}{wn}{rate}</product></difference>")
 
-    def comp(name: str, body: str, output: str | None = None, doc: str = "") -> str:
+    def fn(name: str, body: str, doc: str, clip: str = "", output: str = "") -> str:
         out = f"\n        <output>{output}</output>" if output else ""
+        clip = f"\n        {clip}" if clip else ""
         return (f"      <!-- {doc} -->\n      <fcs_function name=\"{name}\">\n"
-                f"        <function>{body}</function>{out}\n      </fcs_function>\n")
+                f"        <function>{body}</function>{clip}{out}\n      </fcs_function>\n")
 
-    pred_pos = f"<sum>{e}<product>{dt}{r}</product></sum>"
+    def gain(name: str, inp: str, k: str, doc: str, clip: str = "", output: str = "") -> str:
+        out = f"\n        <output>{output}</output>" if output else ""
+        clip = f"\n        {clip}" if clip else ""
+        return (f"      <!-- {doc} -->\n      <pure_gain name=\"{name}\">\n        <input>{inp}</input>\n"
+                f"        <gain>{k}</gain>{clip}{out}\n      </pure_gain>\n")
+
+    def summer(name: str, inputs: tuple[str, ...], doc: str, clip: str = "") -> str:
+        ins = "".join(f"        <input>{i}</input>\n" for i in inputs)
+        clip = f"        {clip}\n" if clip else ""
+        return f"      <!-- {doc} -->\n      <summer name=\"{name}\">\n{ins}{clip}      </summer>\n"
+
+    err1 = f"<difference>{c}{e}</difference>"
+    err2 = f"<difference>{c}<sum>{e}<product>{dt}{r}</product></sum></difference>"
     s = f"""  <flight_control name="FCS">
     <!-- Elevon actuator settings: the bench writes them per scenario before each run.
          Defaults mirror bench/plants/flying_wing_config.py::ActuatorConfig (reasons there). -->
-    <property value="{act.wn_rad_s}">fcs/elevon-wn-rad_s</property>
+    <property value="{act.wn_rad_s}">fcs/elevon-wn-rad_sec</property>
     <property value="{act.zeta}">fcs/elevon-zeta</property>
-    <property value="{act.rate_limit_deg_s}">fcs/elevon-rate-limit-deg_s</property>
+    <property value="{act.rate_limit_deg_s}">fcs/elevon-rate-limit-deg_sec</property>
     <property value="{act.position_limit_deg}">fcs/elevon-position-limit-deg</property>
-    <!-- Input: elevon command as a deviation from the trim elevon, rad (+ = trailing edge down). -->
+    <!-- The bench's position command: deviation from the trim elevon, rad (+ = trailing edge
+         down). Stock users leave it 0 and fly fcs/elevator-cmd-norm. -->
     <property value="0">fcs/elevon-cmd-dev-rad</property>
+    <!-- 1: ideal actuator (position = command), for FGLinearization. -->
+    <property value="0">fcs/elevon-actuator-bypass</property>
     <!-- Actuator states (deviation from trim); the bench zeroes them on reset. -->
     <property value="0">fcs/elevon-dev-rad</property>
-    <property value="0">fcs/elevon-rate-rad_s</property>
+    <property value="0">fcs/elevon-rate-rad_sec</property>
+
+    <channel name="Elevon command">
+{gain("fcs/elevon-limit-rad", "fcs/elevon-position-limit-deg", repr(DEG_TO_RAD), "travel limit, rad")}\
+{gain("fcs/elevon-rate-limit-rad_sec", "fcs/elevon-rate-limit-deg_sec", repr(DEG_TO_RAD), "rate limit, rad/s")}\
+{summer("fcs/pitch-cmd-norm", ("fcs/elevator-cmd-norm", "fcs/pitch-trim-cmd-norm"), "stick + trim, normalised (JSBSim's trim moves fcs/pitch-trim-cmd-norm)", "<clipto><min>-1</min><max>1</max></clipto>")}\
+{gain("fcs/elevon-stick-rad", "fcs/pitch-cmd-norm", "fcs/elevon-limit-rad", "stick + trim mapped onto the travel, rad")}\
+{summer("fcs/elevon-cmd-rad", ("fcs/elevon-stick-rad", "fcs/elevon-cmd-dev-rad"), "total elevon command (logged), rad")}\
+{gain("fcs/elevon-trim-rad", "fcs/pitch-trim-cmd-norm", "fcs/elevon-limit-rad", "trim elevon, rad")}\
+{summer("fcs/elevon-dev-min-rad", ("-fcs/elevon-limit-rad", "-fcs/elevon-trim-rad"), "travel, as deviation from trim: lower stop")}\
+{summer("fcs/elevon-dev-max-rad", ("fcs/elevon-limit-rad", "-fcs/elevon-trim-rad"), "upper stop")}\
+{summer("fcs/elevon-cmd-dev-clipped-rad", ("fcs/elevon-cmd-rad", "-fcs/elevon-trim-rad"), "command deviation c, saturated at the travel", travel)}\
+    </channel>
 
     <channel name="Elevon actuator">
-{comp("fcs/elevon-limit-rad", "<product>" + _p("fcs/elevon-position-limit-deg") + "<value>0.017453292519943295</value></product>", doc="travel limit, rad")}\
-{comp("fcs/elevon-trim-rad", "<product>" + _p("fcs/pitch-trim-cmd-norm") + _p("fcs/elevon-limit-rad") + "</product>", doc="trim elevon: JSBSim's trim moves fcs/pitch-trim-cmd-norm in [-1, 1], mapped onto the travel")}\
-{comp("fcs/elevon-cmd-rad", "<sum>" + _p("fcs/elevon-trim-rad") + _p("fcs/elevon-cmd-dev-rad") + "</sum>", doc="total elevon command (logged), rad")}\
-{comp("fcs/elevon-dev-min-rad", "<difference><product><value>-1</value>" + _p("fcs/elevon-limit-rad") + "</product>" + _p("fcs/elevon-trim-rad") + "</difference>", doc="travel, as deviation from trim: lower stop")}\
-{comp("fcs/elevon-dev-max-rad", "<difference>" + _p("fcs/elevon-limit-rad") + _p("fcs/elevon-trim-rad") + "</difference>", doc="upper stop")}\
-{comp("fcs/elevon-cmd-dev-clipped-rad", _clip(_p("fcs/elevon-cmd-dev-rad"), lo, hi), doc="command saturated at the travel")}\
-{comp("fcs/elevon-accel1-rad_s2", accel(e, r), doc="a1 = wn^2 (c - e) - 2 zeta wn r")}\
-{comp("fcs/elevon-rate-pred-rad_s", _clip("<sum>" + r + "<product>" + dt + _p("fcs/elevon-accel1-rad_s2") + "</product></sum>", nrl, rl), doc="predicted rate, clipped at the rate limit")}\
-{comp("fcs/elevon-accel2-rad_s2", accel(pred_pos, _p("fcs/elevon-rate-pred-rad_s")), doc="a2 at the predicted state")}\
-{comp("fcs/elevon-dev-update", _clip("<sum>" + e + "<product><value>0.5</value>" + dt + "<sum>" + r + _p("fcs/elevon-rate-pred-rad_s") + "</sum></product></sum>", lo, hi), output="fcs/elevon-dev-rad", doc="position state update, clipped at the stops")}\
-{comp("fcs/elevon-rate-free-rad_s", _clip("<sum>" + r + "<product><value>0.5</value>" + dt + "<sum>" + _p("fcs/elevon-accel1-rad_s2") + _p("fcs/elevon-accel2-rad_s2") + "</sum></product></sum>", nrl, rl), doc="rate update, clipped at the rate limit")}\
-{comp("fcs/elevon-rate-update", "<ifthen><or><and><ge>" + e + hi + "</ge><gt>" + _p("fcs/elevon-rate-free-rad_s") + "<value>0</value></gt></and><and><le>" + e + lo + "</le><lt>" + _p("fcs/elevon-rate-free-rad_s") + "<value>0</value></lt></and></or><value>0</value>" + _p("fcs/elevon-rate-free-rad_s") + "</ifthen>", output="fcs/elevon-rate-rad_s", doc="rate state: zero when the position sits on a stop and pushes into it (no wind-up)")}\
-{comp("fcs/elevon-pos-rad", "<sum>" + _p("fcs/elevon-trim-rad") + e + "</sum>", output="fcs/elevator-pos-rad", doc="elevon position used by the aerodynamics, rad (also JSBSim's fcs/elevator-pos-rad)")}\
-{comp("fcs/elevon-pos-deg", "<product>" + _p("fcs/elevon-pos-rad") + "<value>57.29577951308232</value></product>", doc="elevon position, deg")}\
+{fn("fcs/elevon-accel1-rad_sec2", accel(err1, r), "a1 = wn^2 (c - e) - 2 zeta wn r")}\
+{fn("fcs/elevon-rate-pred-rad_sec", f"<sum>{r}<product>{dt}{_p('fcs/elevon-accel1-rad_sec2')}</product></sum>", "predicted rate rp = r + dt a1, at the rate limit", rate_clip)}\
+{fn("fcs/elevon-accel2-rad_sec2", accel(err2, _p("fcs/elevon-rate-pred-rad_sec")), "a2 at the predicted state")}\
+{fn("fcs/elevon-dev-update", f"<sum>{e}<product><value>0.5</value>{dt}<sum>{r}{_p('fcs/elevon-rate-pred-rad_sec')}</sum></product></sum>", "position state e' = e + dt (r + rp)/2, at the stops", travel, "fcs/elevon-dev-rad")}\
+{fn("fcs/elevon-rate-free-rad_sec", f"<sum>{r}<product><value>0.5</value>{dt}<sum>{_p('fcs/elevon-accel1-rad_sec2')}{_p('fcs/elevon-accel2-rad_sec2')}</sum></product></sum>", "rate r' = r + dt (a1 + a2)/2, at the rate limit", rate_clip)}\
+      <!-- rate state: zero while the position sits on a stop and pushes into it (no wind-up) -->
+      <switch name="fcs/elevon-rate-update">
+        <default value="fcs/elevon-rate-free-rad_sec"/>
+        <test logic="OR" value="0">
+          <test logic="AND">
+            fcs/elevon-dev-rad ge fcs/elevon-dev-max-rad
+            fcs/elevon-rate-free-rad_sec gt 0
+          </test>
+          <test logic="AND">
+            fcs/elevon-dev-rad le fcs/elevon-dev-min-rad
+            fcs/elevon-rate-free-rad_sec lt 0
+          </test>
+        </test>
+        <output>fcs/elevon-rate-rad_sec</output>
+      </switch>
+{summer("fcs/elevon-actuated-rad", ("fcs/elevon-trim-rad", "fcs/elevon-dev-rad"), "actuator position = trim + e, rad")}\
+      <!-- elevon position used by the aerodynamics, rad (also JSBSim's fcs/elevator-pos-rad) -->
+      <switch name="fcs/elevon-pos-rad">
+        <default value="fcs/elevon-actuated-rad"/>
+        <test value="fcs/elevon-cmd-rad">
+          fcs/elevon-actuator-bypass eq 1
+        </test>
+        <clipto><min>-fcs/elevon-limit-rad</min><max>fcs/elevon-limit-rad</max></clipto>
+        <output>fcs/elevator-pos-rad</output>
+      </switch>
+{gain("fcs/elevon-pos-deg", "fcs/elevon-pos-rad", repr(1.0 / DEG_TO_RAD), "elevon position, deg")}\
     </channel>
   </flight_control>
 """
