@@ -5,7 +5,8 @@
     overlay_response.png   command, response model and each run's output
     overlay_controls.png   each run's applied control (and elevon position when logged)
     overlay_nn.png         each NN-augmented run's NN output u_ad
-    overlay_errors.png     each run's tracking error y - y_m
+    overlay_errors.png     each run's tracking error e = y_m - y (Fig. 9's sign, e = z_m - z)
+    overlay_difference.png each later run's output minus the first run's (y_aug - y_base)
 
 Long logs are decimated *for drawing only* (a min/max envelope per bucket, so
 peaks survive); metrics always use the full log (:mod:`bench.compare`).
@@ -24,12 +25,10 @@ import numpy as np  # noqa: E402
 
 from bench.compare import RunLog  # noqa: E402
 from bench.log import atomic_write  # noqa: E402
-from bench.plots import output_display, stacked_axes  # noqa: E402
+from bench.plots import LEGEND_OUTSIDE as _LEGEND, output_display, overlap_styles, stacked_axes  # noqa: E402
 
 #: at most this many points per drawn line (x2 for the min/max envelope)
 MAX_PLOT_POINTS = 3000
-#: legends right of the axes, so they never hide the traces
-_LEGEND = {"loc": "upper left", "bbox_to_anchor": (1.01, 1.0), "fontsize": 8, "borderaxespad": 0.0}
 _RUN_COLORS = ("#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b", "#e377c2", "#17becf")
 
 
@@ -99,9 +98,9 @@ def fig_overlay_response(runs: Sequence[RunLog], fig_no: int | None = None) -> p
     _plot(ax, t, k * ref["y_cmd"].to_numpy(), color="0.35", ls="--", lw=1.2, label="command $y_c$")
     _plot(ax, t, k * ref["y_model"].to_numpy(), color="#1f77b4", lw=2.4, alpha=0.6,
           label="response model $y_m$")
-    for run, color in zip(runs, _RUN_COLORS):
+    for run, color, style in zip(runs, _RUN_COLORS, overlap_styles(len(runs))):
         f = run.frame
-        _plot(ax, f["time_s"].to_numpy(), k * f["y"].to_numpy(), color=color, lw=1.1, label=run.label)
+        _plot(ax, f["time_s"].to_numpy(), k * f["y"].to_numpy(), color=color, label=run.label, **style)
     ax.set_ylabel(label)
     ax.set_xlabel("time [s]")
     ax.legend(**_LEGEND)
@@ -113,14 +112,35 @@ def fig_overlay_response(runs: Sequence[RunLog], fig_no: int | None = None) -> p
 def fig_overlay_errors(runs: Sequence[RunLog], fig_no: int | None = None) -> plt.Figure:
     label, k = _display(runs)
     fig, (ax,) = _new(1, 3.2)
-    for run, color in zip(runs, _RUN_COLORS):
+    for run, color, style in zip(runs, _RUN_COLORS, overlap_styles(len(runs))):
         f = run.frame
-        _plot(ax, f["time_s"].to_numpy(), k * (f["y"].to_numpy() - f["y_model"].to_numpy()),
-              color=color, lw=1.0, label=run.label)
-    ax.set_ylabel(f"tracking error $y - y_m$\n{label}")
+        _plot(ax, f["time_s"].to_numpy(), k * (f["y_model"].to_numpy() - f["y"].to_numpy()),
+              color=color, label=run.label, **style)
+    ax.set_ylabel(f"tracking error $e = y_m - y$\n{label}")
     ax.set_xlabel("time [s]")
     ax.legend(**_LEGEND)
-    ax.set_title(_title("Tracking error against the response model", runs, fig_no), fontsize=10)
+    ax.set_title(_title("Tracking error $e = y_m - y$ (sign of Fig. 9)", runs, fig_no), fontsize=10)
+    _mark_departures(runs, [ax])
+    return fig
+
+
+def fig_overlay_difference(runs: Sequence[RunLog], fig_no: int | None = None) -> plt.Figure | None:
+    """Each later run's output minus the first run's, on their common time span (y_aug - y_base)."""
+    if len(runs) < 2:
+        return None
+    label, k = _display(runs)
+    fig, (ax,) = _new(1, 3.2)
+    ref = runs[0].frame
+    for run, color in zip(runs[1:], _RUN_COLORS[1:]):
+        f = run.frame
+        n = min(len(f), len(ref))
+        _plot(ax, f["time_s"].to_numpy()[:n], k * (f["y"].to_numpy()[:n] - ref["y"].to_numpy()[:n]),
+              color=color, lw=1.0, label=f"{run.label} - {runs[0].label}")
+    ax.axhline(0.0, color="0.5", lw=0.6)
+    ax.set_ylabel(f"y - y of {runs[0].label}\n{label}", fontsize=9)
+    ax.set_xlabel("time [s]")
+    ax.legend(**_LEGEND)
+    ax.set_title(_title(f"Output difference from {runs[0].label}", runs, fig_no), fontsize=10)
     _mark_departures(runs, [ax])
     return fig
 
@@ -129,12 +149,12 @@ def fig_overlay_controls(runs: Sequence[RunLog], fig_no: int | None = None) -> p
     has_elevon = all("elevon_pos_deg" in r.frame for r in runs)
     fig, axes = _new(2 if has_elevon else 1, 2.8)
     unit = runs[0].metadata.get("control_label", "u")
-    for run, color in zip(runs, _RUN_COLORS):
+    for run, color, style in zip(runs, _RUN_COLORS, overlap_styles(len(runs))):
         f = run.frame
         t = f["time_s"].to_numpy()
-        _plot(axes[0], t, f["u"].to_numpy(), color=color, lw=1.0, label=run.label)
+        _plot(axes[0], t, f["u"].to_numpy(), color=color, label=run.label, **style)
         if has_elevon:
-            _plot(axes[1], t, f["elevon_pos_deg"].to_numpy(), color=color, lw=1.0, label=run.label)
+            _plot(axes[1], t, f["elevon_pos_deg"].to_numpy(), color=color, label=run.label, **style)
     axes[0].set_ylabel(f"applied control $u$\n{unit}")
     axes[0].legend(**_LEGEND)
     if has_elevon:
@@ -177,6 +197,7 @@ OVERLAYS = {
     "controls": fig_overlay_controls,
     "nn": fig_overlay_nn,
     "errors": fig_overlay_errors,
+    "difference": fig_overlay_difference,
 }
 
 

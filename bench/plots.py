@@ -19,8 +19,19 @@ import pandas as pd  # noqa: E402
 
 from bench.log import atomic_write  # noqa: E402
 
+#: legends right of the axes, so they never hide the traces
+LEGEND_OUTSIDE = {"loc": "upper left", "bbox_to_anchor": (1.01, 1.0), "fontsize": 8, "borderaxespad": 0.0}
+
 COLORS = {"command": "0.35", "model": "#1f77b4", "plant": "#d62728", "nominal": "#2ca02c",
           "adaptive": "#9467bd", "robust": "#ff7f0e", "applied": "#d62728"}
+
+
+def overlap_styles(n: int) -> list[dict]:
+    """Line styles for ``n`` traces that may lie on one another: the first widest and solid, each
+    later one narrower, dashed differently and drawn above, so coincident traces stay visible."""
+    dashes = ("-", (0, (5, 2)), (0, (2, 1.5)), (0, (6, 2, 1, 2)), (0, (1, 1)))
+    return [{"lw": max(3.2 - 0.7 * i, 0.8), "ls": dashes[i % len(dashes)], "zorder": 2 + i}
+            for i in range(n)]
 
 
 def output_display(meta: dict) -> tuple[str, float]:
@@ -41,7 +52,7 @@ def _title(frame: pd.DataFrame, name: str, text: str) -> str:
     return f"{head}{text}" + (f"\n{scen}" if scen else "")
 
 
-def stacked_axes(n_rows: int = 1, height: float = 3.2, width: float = 9.0, pad: float = 0.6):
+def stacked_axes(n_rows: int = 1, height: float = 3.2, width: float = 10.5, pad: float = 0.6):
     """A figure of ``n_rows`` gridded axes sharing the time axis; returns ``(fig, [axes])``."""
     fig, axes = plt.subplots(n_rows, 1, figsize=(width, pad + height * n_rows), sharex=True,
                              squeeze=False)
@@ -57,7 +68,7 @@ def _departure_marker(frame: pd.DataFrame, axes) -> None:
     if t_dep is not None:
         for ax in axes:
             ax.axvline(t_dep, color="k", ls=":", lw=1.2)
-        # bottom of the axes, left of the line: clear of the legends (upper right)
+        # bottom of the axes, left of the line (the legends sit outside the axes)
         axes[0].annotate(f"departed t = {t_dep:.1f} s", (t_dep, 0), xycoords=("data", "axes fraction"),
                          xytext=(-4, 4), textcoords="offset points", ha="right", va="bottom", fontsize=9,
                          bbox={"boxstyle": "round,pad=0.2", "fc": "white", "ec": "none", "alpha": 0.8})
@@ -68,24 +79,24 @@ def fig_response(frame: pd.DataFrame) -> plt.Figure:
     fig, (ax,) = stacked_axes()
     t = frame["time_s"]
     ax.plot(t, k * frame["y_cmd"], color=COLORS["command"], ls="--", lw=1.2, label="command $y_c$")
-    ax.plot(t, k * frame["y_model"], color=COLORS["model"], lw=2.0, label="response model $y_m$")
-    ax.plot(t, k * frame["y"], color=COLORS["plant"], lw=1.2, label="plant $y$")
+    ax.plot(t, k * frame["y_model"], color=COLORS["model"], lw=2.6, alpha=0.6, label="response model $y_m$")
+    ax.plot(t, k * frame["y"], color=COLORS["plant"], lw=1.0, label="plant $y$")
     ax.set_ylabel(label)
     ax.set_xlabel("time [s]")
-    ax.legend(loc="upper right", fontsize=9)
+    ax.legend(**LEGEND_OUTSIDE)
     ax.set_title(_title(frame, "response", "Command and response"))
     _departure_marker(frame, [ax])
     return fig
 
 
 def fig_phase(frame: pd.DataFrame) -> plt.Figure:
-    fig, ax = plt.subplots(figsize=(6.5, 6))
+    fig, ax = plt.subplots(figsize=(8.5, 6))
     ax.grid(True, alpha=0.3)
     ax.plot(frame["z_model_1"], frame["z_model_2"], color=COLORS["model"], lw=2.0, label="response model")
     ax.plot(frame["x1"], frame["x2"], color=COLORS["plant"], lw=1.0, label="plant")
     ax.set_xlabel("$x_1$ (position)")
     ax.set_ylabel("$x_2$ (velocity)")
-    ax.legend(fontsize=9)
+    ax.legend(**LEGEND_OUTSIDE)
     ax.set_title(_title(frame, "phase", "States: phase portrait"))
     return fig
 
@@ -113,19 +124,26 @@ def fig_uncertainty(frame: pd.DataFrame) -> plt.Figure:
 
 
 def fig_controls(frame: pd.DataFrame) -> plt.Figure:
+    """Nominal and applied control; the NN and robustifying terms below when the NN acted."""
     meta = frame.attrs.get("metadata", {})
     unit = meta.get("control_label", "u")
-    fig, axes = stacked_axes(2, height=2.6)
+    nn_acted = bool((frame["u_adaptive"] != 0).any() or (frame["u_robust"] != 0).any())
+    fig, axes = stacked_axes(2 if nn_acted else 1, height=2.6 if nn_acted else 3.2)
     t = frame["time_s"]
-    axes[0].plot(t, frame["u_nominal"], color=COLORS["nominal"], lw=1.2, label="nominal $u_0$")
-    axes[0].plot(t, frame["u"], color=COLORS["applied"], lw=1.0, label="applied $u$")
+    wide, narrow = overlap_styles(2)
+    axes[0].plot(t, frame["u_nominal"], color=COLORS["nominal"], label="nominal $u_0$", **wide)
+    axes[0].plot(t, frame["u"], color=COLORS["applied"], label="applied $u$", **narrow)
     axes[0].set_ylabel(unit)
-    axes[0].legend(loc="upper right", fontsize=9)
-    axes[1].plot(t, frame["u_adaptive"], color=COLORS["adaptive"], lw=1.2, label=r"NN $u_{ad}$")
-    axes[1].plot(t, frame["u_robust"], color=COLORS["robust"], lw=0.8, label=r"robustifying $\nu_r$")
-    axes[1].set_ylabel(unit)
-    axes[1].set_xlabel("time [s]")
-    axes[1].legend(loc="upper right", fontsize=9)
+    axes[0].legend(**LEGEND_OUTSIDE)
+    if nn_acted:
+        axes[1].plot(t, frame["u_adaptive"], color=COLORS["adaptive"], lw=1.2, label=r"NN $u_{ad}$")
+        axes[1].plot(t, frame["u_robust"], color=COLORS["robust"], lw=0.8, label=r"robustifying $\nu_r$")
+        axes[1].set_ylabel(unit)
+        axes[1].legend(**LEGEND_OUTSIDE)
+    else:
+        axes[0].text(1.01, 0.0, "NN off:\n" + r"$u_{ad} = \nu_r = 0$," + "\napplied = nominal", fontsize=8,
+                     transform=axes[0].transAxes, va="bottom")   # outside the axes, beside the legend
+    axes[-1].set_xlabel("time [s]")
     axes[0].set_title(_title(frame, "controls", "Control signals"))
     _departure_marker(frame, axes)
     return fig
@@ -135,10 +153,10 @@ def fig_weights(frame: pd.DataFrame) -> plt.Figure:
     cols = [c for c in frame.columns if c.startswith("nn_w2_")]
     fig, axes = stacked_axes(2, height=2.4)
     t = frame["time_s"]
-    for c in cols:
-        axes[0].plot(t, frame[c], lw=1.0, label=f"$W_2$[{c[6:]}]")
+    for c, style in zip(cols, overlap_styles(len(cols))):
+        axes[0].plot(t, frame[c], label=f"$W_2$[{c[6:]}]", **style)
     axes[0].set_ylabel("output-layer weights")
-    axes[0].legend(loc="upper right", fontsize=8, ncol=len(cols))
+    axes[0].legend(**LEGEND_OUTSIDE)
     axes[1].plot(t, frame["nn_weight_norm"], color="k", lw=1.0)
     axes[1].set_ylabel(r"$\|\hat Z\|_F$")
     axes[1].set_xlabel("time [s]")
@@ -165,7 +183,7 @@ def fig_elevon(frame: pd.DataFrame) -> plt.Figure:
         axes[0].text(0.01, 0.97, f"command clipped to view (peak {cmd_peak:.0f} deg)", fontsize=8,
                      transform=axes[0].transAxes, va="top")
     axes[0].set_ylabel("elevon [deg]")
-    axes[0].legend(loc="upper right", fontsize=9)
+    axes[0].legend(**LEGEND_OUTSIDE)
     if "elevon_rate_deg_s" in frame:
         axes[1].plot(t, frame["elevon_rate_deg_s"], color=COLORS["plant"], lw=1.0)
     axes[1].set_ylabel("elevon rate [deg/s]")

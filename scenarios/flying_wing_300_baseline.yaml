@@ -53,4 +53,4 @@ command:
   rise_time_s: 1.0
 duration_s: 100.0
 dt_s: 0.0025                  # 400 Hz: resolves the 50 rad/s actuator (wn dt = 0.125)
-paper_figures: {response: 14, controls: 15}
+paper_figures: {response: 14}   # Fig. 14: baseline and augmented tracking at 300 ft/s

@@ -1,0 +1,97 @@
+"""Static figures: paper numbers only where the figure corresponds, legends clear of the data,
+coincident traces distinguishable, the y_aug - y_base difference drawn with Fig. 9's error sign."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from bench.compare import load_runs
+from bench.compare_plots import OVERLAYS, fig_overlay_difference, fig_overlay_errors
+from bench.experiment import run_scenario
+from bench.log import load_log
+from bench.plots import FIGURES, overlap_styles
+from bench.scenario import load_scenario
+
+#: The paper's captions (Figs. 5-19): figure -> (plant, speed ft/s or None, NN on?, bench figure).
+#: Fig. 14 shows baseline and augmented together, so both runs may carry it.
+PAPER_CAPTIONS = {
+    5: ("simple", None, False, "response"), 6: ("simple", None, False, "phase"),
+    7: ("simple", None, True, "response"), 8: ("simple", None, True, "phase"),
+    9: ("simple", None, True, "errors"), 10: ("simple", None, True, "uncertainty"),
+    11: ("simple", None, True, "controls"), 12: ("simple", None, True, "weights"),
+    14: ("flying_wing", 300.0, None, "response"), 15: ("flying_wing", 300.0, True, "controls"),
+    16: ("flying_wing", 600.0, False, "response"), 17: ("flying_wing", 600.0, True, "response"),
+    18: ("flying_wing", 600.0, True, "elevon"), 19: ("flying_wing", 600.0, True, "controls"),
+}
+SHIPPED = ["simple_baseline", "simple_augmented", "flying_wing_300_baseline", "flying_wing_300_augmented",
+           "flying_wing_600_baseline", "flying_wing_600_augmented"]
+
+
+@pytest.mark.parametrize("name", SHIPPED)
+def test_paper_figure_numbers_only_on_the_figures_that_correspond(name):
+    scenario, _ = load_scenario(name)
+    plant = "simple" if scenario.plant.type.startswith("simple") else scenario.plant.type
+    speed = getattr(scenario.plant, "speed_fps", None)
+    for figure, number in scenario.paper_figures.items():
+        c_plant, c_speed, c_nn, c_figure = PAPER_CAPTIONS[number]
+        assert (plant, speed, figure) == (c_plant, c_speed, c_figure), (name, figure, number)
+        assert c_nn is None or c_nn == scenario.nn.enabled, (name, figure, number)
+
+
+@pytest.fixture(scope="module")
+def pair(tmp_path_factory):
+    root = tmp_path_factory.mktemp("runs")
+    for label, scenario in (("base", "simple_baseline"), ("aug", "simple_augmented")):
+        run_scenario(scenario, {"duration_s": 5}, out_dir=root / label, plots=False)
+    return root, load_runs([root / "base", root / "aug"])
+
+
+def _legends_clear_of_axes(fig):
+    fig.canvas.draw()
+    renderer = fig.canvas.get_renderer()
+    for ax in fig.axes:
+        legend = ax.get_legend()
+        if legend is not None:
+            lb, ab = legend.get_window_extent(renderer), ax.get_window_extent(renderer)
+            assert lb.x0 >= ab.x1, f"legend over the data of '{ax.get_ylabel()}'"
+
+
+def test_run_figure_legends_sit_outside_the_axes(pair):
+    root, _ = pair
+    frame = load_log(root / "aug")
+    for name, (needs, draw) in FIGURES.items():
+        if all(c in frame.columns for c in needs):
+            _legends_clear_of_axes(draw(frame))
+
+
+def test_overlay_legends_sit_outside_the_axes(pair):
+    _, runs = pair
+    for draw in OVERLAYS.values():
+        fig = draw(runs)
+        if fig is not None:
+            _legends_clear_of_axes(fig)
+
+
+def test_coincident_traces_get_different_widths_and_dashes():
+    styles = overlap_styles(4)
+    assert len({s["lw"] for s in styles}) == 4 and len({str(s["ls"]) for s in styles}) == 4
+    assert [s["zorder"] for s in styles] == sorted(s["zorder"] for s in styles)   # narrower on top
+    assert all(a["lw"] > b["lw"] for a, b in zip(styles, styles[1:]))
+
+
+def test_difference_overlay_draws_y_aug_minus_y_base(pair):
+    _, (base, aug) = pair
+    fig = fig_overlay_difference([base, aug])
+    (line,) = [ln for ln in fig.axes[0].get_lines() if ln.get_label().startswith("aug")]
+    expected = aug.frame["y"].to_numpy() - base.frame["y"].to_numpy()
+    scale = float(base.metadata.get("output_display", {}).get("scale", 1.0) or 1.0)
+    np.testing.assert_allclose(line.get_ydata(), scale * expected)
+
+
+def test_error_overlay_has_fig9_sign_e_equals_model_minus_plant(pair):
+    _, (base, aug) = pair
+    fig = fig_overlay_errors([base, aug])
+    line = [ln for ln in fig.axes[0].get_lines() if ln.get_label() == "aug"][0]
+    expected = aug.frame["y_model"].to_numpy() - aug.frame["y"].to_numpy()
+    np.testing.assert_allclose(line.get_ydata(), expected)
