@@ -63,6 +63,9 @@ def cmd_compare(args) -> int:
     if not args.no_plots:
         from bench.compare_plots import write_overlay_figures
         written += write_overlay_figures(runs, out)
+        from bench.plots import write_view_beside
+        view = write_view_beside(runs, out)
+        written += [view] if view is not None else []
     print(f"wrote {len(written)} files to {out}/: " + ", ".join(p.name for p in written))
     return 0
 

@@ -205,8 +205,9 @@ FIGURES = {
 }
 
 
-def write_run_figures(frame: pd.DataFrame, out_dir: Path) -> list[Path]:
-    """Draw every applicable figure of :data:`FIGURES` into ``out_dir``; return the files."""
+def write_run_figures(frame: pd.DataFrame, out_dir: Path, view: bool = True) -> list[Path]:
+    """Draw every applicable figure of :data:`FIGURES` into ``out_dir``, and with ``view`` the
+    interactive :data:`VIEW_FILE`; return the files."""
     written = []
     for name, (needs, draw) in FIGURES.items():
         if not all(c in frame.columns for c in needs):
@@ -217,4 +218,26 @@ def write_run_figures(frame: pd.DataFrame, out_dir: Path) -> list[Path]:
         atomic_write(path, lambda tmp: fig.savefig(tmp, dpi=110, format="png"))
         plt.close(fig)
         written.append(path)
+    if view:
+        from bench.compare import RunLog
+
+        label = frame.attrs.get("metadata", {}).get("scenario_name") or Path(out_dir).name
+        html = write_view_beside([RunLog(label, frame, Path(out_dir))], out_dir)
+        if html is not None:
+            written.append(html)
     return written
+
+
+#: The interactive view written beside a run's (or a comparison's) figures.
+VIEW_FILE = "view.html"
+
+
+def write_view_beside(runs, out_dir: Path, title: str | None = None) -> Path | None:
+    """Write the interactive HTML view (:mod:`bench.html_view`) of ``runs`` (RunLog list) as
+    ``out_dir/view.html``; None when Bokeh is not installed (the static figures still stand)."""
+    from bench.html_view import ViewUnavailable, write_view
+
+    try:
+        return write_view(runs, Path(out_dir) / VIEW_FILE, title=title)
+    except ViewUnavailable:
+        return None

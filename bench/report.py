@@ -142,6 +142,7 @@ class ComparisonResult:
 def compare_case_runs(spec: Mapping, results: Mapping[str, CaseResult], out_root: Path) -> ComparisonResult | None:
     """Compare the runs of ``spec`` when all of them ran; None otherwise."""
     from bench.compare_plots import write_overlay_figures
+    from bench.plots import write_view_beside
 
     if not all(name in results and results[name].status == "ran" for name in spec["runs"]):
         return None
@@ -152,6 +153,7 @@ def compare_case_runs(spec: Mapping, results: Mapping[str, CaseResult], out_root
     table = metrics_table(runs)
     write_table(table, out, note=units_note(runs))
     write_overlay_figures(runs, out, spec.get("paper_figures") or {})
+    write_view_beside(runs, out, title=spec["name"])
     return ComparisonResult(dict(spec), runs, problems, table, out, time.perf_counter() - t0)
 
 
@@ -321,6 +323,8 @@ def _md_escape(text: str) -> str:
 
 def render_report(paper: Mapping, rep: Reproduction, overrides: Sequence[str]) -> str:
     """The Markdown report (image links relative to the report's directory)."""
+    from bench.plots import VIEW_FILE
+
     L: list[str] = []
     L.append("# Reproduction of \"Neural-Network Augmentation of Existing Linear Controllers\"\n")
     L.append(f"Generated {_dt.datetime.now().isoformat(timespec='seconds')} by `bench reproduce`, "
@@ -352,8 +356,11 @@ def render_report(paper: Mapping, rep: Reproduction, overrides: Sequence[str]) -
             dep = f"yes, t = {r.run.departure_time_s:.2f} s" if r.run.departed else "no"
         status = r.status if not r.message else f"{r.status}: {r.message}"
         wall = f"{r.timings_s['total']:.1f}" if "total" in r.timings_s else "-"
-        L.append(f"| `{r.name}` | `{r.case['scenario']}` | {_md_escape(status)} | {dep} | {wall} |")
+        view = r.run is not None and (rep.out_dir / r.name / VIEW_FILE).exists()
+        name = f"[`{r.name}`]({r.name}/{VIEW_FILE})" if view else f"`{r.name}`"
+        L.append(f"| {name} | `{r.case['scenario']}` | {_md_escape(status)} | {dep} | {wall} |")
     L.append("")
+    L.append(f"A linked case name opens its interactive view ({VIEW_FILE}: pick signals, zoom, hover).\n")
 
     L.append("## Figures\n")
     comparisons = {c.spec["name"]: c for c in rep.comparisons}
@@ -382,6 +389,8 @@ def render_report(paper: Mapping, rep: Reproduction, overrides: Sequence[str]) -
             L.append("**Warning, not strictly comparable:** " + "; ".join(comp.problems) + "\n")
         L.append(format_markdown(comp.table))
         L.append(f"{units_note(comp.runs)}. Full precision: [{rel}/metrics.csv]({rel}/metrics.csv).\n")
+        if (comp.out_dir / VIEW_FILE).exists():
+            L.append(f"Interactive view with the difference trace: [{rel}/{VIEW_FILE}]({rel}/{VIEW_FILE}).\n")
         for png in sorted(comp.out_dir.glob("overlay_*.png")):
             L.append(f"![{comp.spec['name']} {png.stem}]({rel}/{png.name})\n")
 

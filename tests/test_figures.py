@@ -95,3 +95,13 @@ def test_error_overlay_has_fig9_sign_e_equals_model_minus_plant(pair):
     line = [ln for ln in fig.axes[0].get_lines() if ln.get_label() == "aug"][0]
     expected = aug.frame["y_model"].to_numpy() - aug.frame["y"].to_numpy()
     np.testing.assert_allclose(line.get_ydata(), expected)
+
+
+def test_compare_writes_the_interactive_view_beside_its_table(pair, tmp_path):
+    from bench.cli import main
+
+    root, _ = pair
+    out = tmp_path / "cmp"
+    assert main(["compare", str(root / "base"), str(root / "aug"), "--out", str(out)]) == 0
+    html = (out / "view.html").read_text()
+    assert (out / "metrics.csv").exists() and "base" in html and "aug" in html
