@@ -53,6 +53,13 @@ def _linearize(args: argparse.Namespace) -> int:
     if args.json:
         print(json.dumps(m.as_dict(), indent=2))
         return 0
+    if args.python:
+        import numpy as np
+        with np.printoptions(precision=6, suppress=False):
+            print(m.state_space("short_period"))
+        print(f"\n# in Python: bench.linearize.state_space({m.speed_fps:g}, {m.altitude_ft:g}) "
+              f"(which='longitudinal' for [V, alpha, q, theta, h])")
+        return 0
     print(f"Short-period model (Eq. 41) at V = {m.speed_fps:g} ft/s, h = {m.altitude_ft:g} ft "
           f"(Mach {m.mach:.3f}, qbar {m.qbar_psf:.1f} psf)")
     print(f"  trim: alpha {math.degrees(m.alpha_trim_rad):.3f} deg, elevon "
@@ -92,6 +99,8 @@ def register(subparsers) -> None:
                "  bench linearize --speed-fps 600 --altitude-ft 5000 --json > lin600.json\n\n"
                "exit status: 0 done, 2 the condition cannot be trimmed")
     _add_condition(p)
+    p.add_argument("--python", action="store_true",
+                   help="print the model as a python-control StateSpace (bench.linearize.state_space)")
     p.set_defaults(func=_linearize)
 
 

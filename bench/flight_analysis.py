@@ -43,16 +43,24 @@ def autopilot_feedback(design: AlphaLoopDesign, inversion: PitchRateInversion) -
     return control.ss([[0.0]], [[-1.0, 0.0]], [[g_c * kp * ki]], [[g_a - g_c * kp, g_q]])
 
 
+def baseline_loop(true_derivs: ShortPeriodDerivatives, design: AlphaLoopDesign,
+                  inversion: PitchRateInversion, wn_rad_s: float,
+                  zeta: float) -> tuple[control.StateSpace, control.StateSpace, control.StateSpace]:
+    """``(L, P, K)``: return ratio ``L = -K P`` at the elevon command (SISO, rad/rad), the plant
+    ``P`` (actuator + Eq. 41: elevon command -> [alpha, q]) and the controller ``K``."""
+    P = control.series(actuator_model(wn_rad_s, zeta), short_period_plant(true_derivs))
+    K = autopilot_feedback(design, inversion)
+    return -control.series(P, K), P, K
+
+
 def loop_margins(true_derivs: ShortPeriodDerivatives, design: AlphaLoopDesign,
                  inversion: PitchRateInversion, wn_rad_s: float, zeta: float) -> dict:
-    """Gain/phase margins with the loop broken at the elevon command.
+    """Gain/phase margins with the loop broken at the elevon command (:func:`baseline_loop`).
 
     Returns plain data: gain margin (dB), phase margin (deg), crossover
     frequencies (rad/s), and the largest real part of the closed-loop poles.
     """
-    P = control.series(actuator_model(wn_rad_s, zeta), short_period_plant(true_derivs))
-    K = autopilot_feedback(design, inversion)
-    L = -control.series(P, K)                     # return ratio at the elevon command
+    L, P, K = baseline_loop(true_derivs, design, inversion, wn_rad_s, zeta)
     gm, pm, _, w_pc, w_gc, _ = control.stability_margins(L)
     closed = control.feedback(P, K, sign=+1)
     poles = control.poles(closed)

@@ -109,6 +109,23 @@ class ShortPeriodModel:
         c1, c0 = self.characteristic
         return c1 / (2 * math.sqrt(c0)) if c0 > 0 else float("nan")
 
+    def state_space(self, which: str = "short_period"):
+        """The model as a ``control.StateSpace`` with named signals (input: elevon position, rad).
+
+        ``which``: ``"short_period"`` (Eq. 41, states alpha, q; outputs the states) or
+        ``"longitudinal"`` (states :data:`LONGITUDINAL_STATES`; outputs the states).
+        """
+        import control
+        if which == "short_period":
+            A, B, names = self.A, self.B, ("alpha_rad", "q_rad_s")
+        elif which == "longitudinal":
+            A, B, names = self.A_long, self.B_long, LONGITUDINAL_STATES
+        else:
+            raise ValueError(f"which must be 'short_period' or 'longitudinal', got {which!r}")
+        n = len(names)
+        return control.ss(A, B, np.eye(n), np.zeros((n, 1)), states=list(names), outputs=list(names),
+                          inputs=["elevon_rad"], name=f"flying_wing_{which}_{self.speed_fps:g}fps")
+
     def as_dict(self) -> dict:
         """Plain data (for ``--json`` and run summaries)."""
         return {
@@ -243,3 +260,24 @@ def linearize_short_period(speed_fps: float, altitude_ft: float) -> ShortPeriodM
         If the flight condition cannot be trimmed.
     """
     return linearize_plant(FlyingWingPlant(LINEARIZE_DT_S, speed_fps, altitude_ft))
+
+
+def state_space(speed_fps: float, altitude_ft: float, which: str = "short_period"):
+    """Trim the flying wing and return its linear model as a ``control.StateSpace``.
+
+    Parameters
+    ----------
+    speed_fps, altitude_ft : float
+        Trim condition (true airspeed ft/s, altitude ft).
+    which : {"short_period", "longitudinal"}
+        Eq. (41) [alpha (rad), q (rad/s)], or the full longitudinal model
+        [V (ft/s), alpha (rad), q (rad/s), theta (rad), h (ft)].  Input: elevon
+        position, rad (+ trailing edge down); the actuator is excluded.
+
+    Example
+    -------
+    >>> import control, bench.linearize as bl
+    >>> sys = bl.state_space(300, 5000)
+    >>> control.damp(sys)        # doctest: +SKIP
+    """
+    return linearize_short_period(speed_fps, altitude_ft).state_space(which)

@@ -1,0 +1,151 @@
+"""``bench margins SCENARIO``: Bode and Nichols plots of the loop whose margins ``summary.json`` reports.
+
+The loop is :func:`bench.flight_analysis.baseline_loop` (the same function
+``loop_margins`` uses for the run summary): the short-period model of Eq. (41)
+linearised at the scenario's flight condition, in series with the linear
+actuator, closed by the inversion + PI designed at the design point, broken at
+the elevon command.  Units: rad, rad/s; magnitudes in dB, phases in deg.
+
+Wired into ``bench/cli.py`` through :func:`register`.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+from bench.log import atomic_write, atomic_write_text
+
+MARGINS_FILE = "margins.json"
+#: Frequency range of the plots, rad/s: below the PI zero, above the actuator.
+OMEGA_RANGE_RAD_S = (1e-2, 1e3)
+
+
+def scenario_loop(scenario):
+    """``(L, margins)`` of a validated flying-wing alpha-autopilot scenario.
+
+    Raises
+    ------
+    bench.scenario.ScenarioError
+        If the scenario is not the flying wing flown by the alpha autopilot.
+    """
+    from bench.build import design_derivatives
+    from bench.flight_analysis import baseline_loop, loop_margins
+    from bench.scenario import AlphaAutopilotConfig, ScenarioError
+    from controllers.alpha_autopilot import AlphaLoopDesign, PitchRateInversion
+
+    cfg, plant = scenario.controller, scenario.plant
+    if not isinstance(cfg, AlphaAutopilotConfig) or plant.type != "flying_wing":
+        raise ScenarioError(f"bench margins needs controller.type alpha_autopilot on plant.type "
+                            f"flying_wing (the scenario has {cfg.type} on {plant.type})")
+    design_d = design_derivatives(cfg.design_speed_fps, cfg.design_altitude_ft)
+    design = AlphaLoopDesign(design_d, cfg.omega_n_rad_s, cfg.zeta)
+    inversion = PitchRateInversion(design_d, design.tau_q_s)
+    true_d = design_derivatives(plant.speed_fps, plant.altitude_ft)
+    act = plant.actuator
+    L, _, _ = baseline_loop(true_d, design, inversion, act.wn_rad_s, act.zeta)
+    return L, loop_margins(true_d, design, inversion, act.wn_rad_s, act.zeta)
+
+
+def write_margin_plots(L, margins: dict, out_dir: Path, title: str) -> list[Path]:
+    """Bode (with the margins marked) and Nichols plots of the SISO loop ``L``."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import control
+    import matplotlib.pyplot as plt
+    import numpy as np
+
+    omega = np.logspace(*np.log10(OMEGA_RANGE_RAD_S), 2000)
+    h = np.squeeze(control.frequency_response(L, omega).complex)
+    mag_db = 20 * np.log10(np.abs(h))
+    phase_deg = np.degrees(np.unwrap(np.angle(h)))
+    gm, pm = margins["gain_margin_db"], margins["phase_margin_deg"]
+    w_gc, w_pc = margins["gain_crossover_rad_s"], margins["phase_crossover_rad_s"]
+    head = (f"GM {gm:.1f} dB at {w_pc:.1f} rad/s" if gm is not None else "GM infinite") + ", " + \
+           (f"PM {pm:.1f} deg at {w_gc:.1f} rad/s" if pm is not None else "PM infinite")
+
+    fig, (ax_m, ax_p) = plt.subplots(2, 1, figsize=(9, 6.5), sharex=True)
+    ax_m.semilogx(omega, mag_db, color="#1f77b4")
+    ax_m.axhline(0, color="k", lw=0.7)
+    ax_p.semilogx(omega, phase_deg, color="#1f77b4")
+    # phase reference: the -180 deg line (mod 360) nearest the curve at crossover
+    ref = -180.0 + 360.0 * np.round((np.interp(w_gc or omega[0], omega, phase_deg) + 180.0) / 360.0)
+    ax_p.axhline(ref, color="k", lw=0.7)
+    if w_gc is not None and pm is not None:
+        for ax in (ax_m, ax_p):
+            ax.axvline(w_gc, color="#2ca02c", ls="--", lw=1)
+        ax_p.annotate(f"PM {pm:.1f} deg", (w_gc, ref + pm), xytext=(6, -4), textcoords="offset points",
+                      color="#2ca02c", fontsize=9)
+    if w_pc is not None and gm is not None:
+        for ax in (ax_m, ax_p):
+            ax.axvline(w_pc, color="#d62728", ls="--", lw=1)
+        ax_m.annotate(f"GM {gm:.1f} dB", (w_pc, -gm), xytext=(6, 0), textcoords="offset points",
+                      color="#d62728", fontsize=9)
+    ax_m.set_ylabel("|L| [dB]")
+    ax_p.set_ylabel("phase of L [deg]")
+    ax_p.set_xlabel("frequency [rad/s]")
+    for ax in (ax_m, ax_p):
+        ax.grid(True, which="both", alpha=0.3)
+    ax_m.set_title(f"Loop broken at the elevon command: {head}\n{title}", fontsize=10)
+    fig.tight_layout()
+    bode = out_dir / "bode.png"
+    atomic_write(bode, lambda tmp: fig.savefig(tmp, dpi=110, format="png"))
+    plt.close(fig)
+
+    fig, ax = plt.subplots(figsize=(7.5, 6.5))
+    ax.plot(phase_deg - (ref + 180.0), mag_db, color="#1f77b4")   # critical point at -180 deg
+    ax.plot([-180.0], [0.0], "r+", ms=14, mew=2, label="critical point (-180 deg, 0 dB)")
+    ax.set_xlabel("phase of L [deg]")
+    ax.set_ylabel("|L| [dB]")
+    ax.grid(True, alpha=0.3)
+    ax.legend(loc="lower left", bbox_to_anchor=(0.0, 1.08), fontsize=8, borderaxespad=0.0)
+    ax.set_title(f"Nichols: {head}\n{title}", fontsize=10, loc="left")
+    fig.tight_layout()
+    nichols = out_dir / "nichols.png"
+    atomic_write(nichols, lambda tmp: fig.savefig(tmp, dpi=110, format="png"))
+    plt.close(fig)
+    return [bode, nichols]
+
+
+def cmd_margins(args) -> int:
+    from bench.scenario import load_scenario
+
+    scenario, _ = load_scenario(args.scenario, args.set or ())   # ScenarioError -> exit status 2
+    L, margins = scenario_loop(scenario)
+    name = Path(args.scenario).stem
+    out = Path(args.out) if args.out else Path("runs") / name / "margins"
+    out.mkdir(parents=True, exist_ok=True)
+    written = write_margin_plots(L, margins, out, name)
+    path = out / MARGINS_FILE
+    atomic_write_text(path, json.dumps(margins, indent=2) + "\n")
+    for key, value in margins.items():
+        print(f"  {key:34s} {value}")
+    print(f"wrote {path}, " + ", ".join(str(p) for p in written))
+    return 0
+
+
+def register(subparsers) -> None:
+    """Add ``margins`` to an argparse ``add_subparsers()`` object."""
+    p = subparsers.add_parser(
+        "margins", help="Bode and Nichols plots of the autopilot loop at a scenario's flight condition",
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+        description="Linearise the flying wing at the scenario's flight condition, close the baseline "
+                    "alpha autopilot around it (designed at its design point), break the loop at the "
+                    "elevon command and write bode.png, nichols.png and margins.json (the numbers "
+                    "summary.json reports under design.margins).",
+        epilog="examples:\n  bench margins flying_wing_600_baseline\n"
+               "  bench margins flying_wing_300_baseline --set controller.omega_n_rad_s=6 --out /tmp/m\n\n"
+               "exit status: 0 done, 2 bad scenario (not the flying wing's alpha autopilot)")
+    p.add_argument("scenario", help="scenario name or YAML file")
+    p.add_argument("--set", action="append", metavar="KEY=VALUE", help="override a scenario key")
+    p.add_argument("--out", help="output directory (default runs/<scenario>/margins)")
+    p.set_defaults(func=cmd_margins)
+
+
+if __name__ == "__main__":
+    parser = argparse.ArgumentParser(prog="bench")
+    register(parser.add_subparsers(dest="command", required=True))
+    a = parser.parse_args()
+    sys.exit(a.func(a))
