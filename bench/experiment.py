@@ -19,6 +19,7 @@ import pandas as pd
 from bench.build import assemble
 from bench.log import git_revision, package_versions, result_frame, write_json, write_log
 from bench.log import SUMMARY_FILE
+from bench.log_units import column_units
 from bench.metrics import run_metrics
 from bench.runner import RunResult, run_closed_loop
 from bench.scenario import load_scenario, resolve_path
@@ -68,6 +69,7 @@ def run_scenario(name: str | Path, overrides: Sequence[str] | Mapping[str, Any] 
         "git_revision": git_revision(),
     }
     frame = result_frame(result)
+    meta["units"] = column_units(frame.columns, meta)   # every column's unit (bench/log_units.py)
     frame.attrs["metadata"] = meta
     summary = {
         "scenario_name": path.stem,
