@@ -38,7 +38,8 @@ EXIT_INTERRUPTED = 128 + signal.SIGINT      # 130
 EXIT_TERMINATED = 128 + signal.SIGTERM      # 143
 EXIT_BROKEN_PIPE = 128 + signal.SIGPIPE     # 141, as for a program killed by SIGPIPE
 
-COMMAND_MODULES = ("bench.cli", "bench.cli_aircraft", "bench.cli_sweep", "bench.cli_report", "bench.cli_view")
+COMMAND_MODULES = ("bench.cli", "bench.cli_aircraft", "bench.cli_sweep", "bench.cli_report", "bench.cli_view",
+                   "bench.cli_margins")
 
 EXAMPLES = """\
 examples:

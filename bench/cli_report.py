@@ -76,7 +76,10 @@ def cmd_compare(args) -> int:
         written = [csv_path, md_path]
         if not args.no_plots:
             from bench.compare_plots import write_overlay_figures
+            from bench.plots import write_view_beside
             written += write_overlay_figures(runs, pub.path)
+            view = write_view_beside(runs, pub.path)
+            written += [view] if view is not None else []
     print(f"wrote {len(written)} files to {out}/: " + ", ".join(p.name for p in written))
     return 0
 

@@ -22,6 +22,7 @@ from bench.build import assemble
 from bench.errors import UnflyableScenarioError, UntrimmableError
 from bench.log import git_revision, package_versions, result_frame, write_json, write_log
 from bench.log import SUMMARY_FILE
+from bench.log_units import column_units
 from bench.metrics import run_metrics
 from bench.outdir import publish_dir
 from bench.runner import RunResult, run_closed_loop
@@ -120,6 +121,7 @@ def _fly(path: Path, scenario, resolved: dict, target: Path | None, plots: bool)
         "git_revision": git_revision(),
     }
     frame = result_frame(result)
+    meta["units"] = column_units(frame.columns, meta)   # every column's unit (bench/log_units.py)
     frame.attrs["metadata"] = meta
     summary = {
         "scenario_name": path.stem,

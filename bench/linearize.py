@@ -109,6 +109,23 @@ class ShortPeriodModel:
         c1, c0 = self.characteristic
         return c1 / (2 * math.sqrt(c0)) if c0 > 0 else float("nan")
 
+    def state_space(self, which: str = "short_period"):
+        """The model as a ``control.StateSpace`` with named signals (input: elevon position, rad).
+
+        ``which``: ``"short_period"`` (Eq. 41, states alpha, q; outputs the states) or
+        ``"longitudinal"`` (states :data:`LONGITUDINAL_STATES`; outputs the states).
+        """
+        import control
+        if which == "short_period":
+            A, B, names = self.A, self.B, ("alpha_rad", "q_rad_s")
+        elif which == "longitudinal":
+            A, B, names = self.A_long, self.B_long, LONGITUDINAL_STATES
+        else:
+            raise ValueError(f"which must be 'short_period' or 'longitudinal', got {which!r}")
+        n = len(names)
+        return control.ss(A, B, np.eye(n), np.zeros((n, 1)), states=list(names), outputs=list(names),
+                          inputs=["elevon_rad"], name=f"flying_wing_{which}_{self.speed_fps:g}fps")
+
     def as_dict(self) -> dict:
         """Plain data (for ``--json`` and run summaries)."""
         return {
@@ -181,6 +198,52 @@ def linearize_plant(plant: FlyingWingPlant) -> ShortPeriodModel:
     return model
 
 
+#: FGLinearization's names of the longitudinal states, in LONGITUDINAL_STATES order.
+FG_STATE_NAMES = ("Vt", "Alpha", "Q", "Theta", "Alt")
+
+
+def fg_linearization(plant: FlyingWingPlant) -> tuple[np.ndarray, np.ndarray, tuple[str, ...]]:
+    """JSBSim's own ``FGLinearization`` of the trimmed wing, for comparison with :func:`linearize_plant`.
+
+    The actuator is set ideal (``fcs/elevon-actuator-bypass`` = 1) while
+    FGLinearization runs: it holds no actuator states and differentiates over
+    one 1/120-s step, through which a 50-rad/s actuator would pass almost
+    nothing (the elevator column would come out 0).  Its input ``DeCmd`` is
+    JSBSim's ``fcs/elevator-cmd-norm``, mapped onto the travel: one unit is
+    ``position_limit_deg`` of elevon.
+
+    Returns
+    -------
+    A : ndarray, shape (5, 5)
+        Longitudinal block in :data:`LONGITUDINAL_STATES` order.
+    B : ndarray, shape (5, 4)
+        Its rows for JSBSim's inputs (``ThtlCmd, DaCmd, DeCmd, DrCmd``, normalised commands).
+    input_names : tuple of str
+        JSBSim's input names.
+
+    The plant is re-trimmed afterwards, with dt restored (FGLinearization leaves it at 0).
+    """
+    import jsbsim
+
+    from bench.plants.flying_wing import _quiet_jsbsim
+
+    p = plant.props
+    try:
+        p.actuator_bypass.set_double_value(1.0)
+        with _quiet_jsbsim():
+            lin = jsbsim.FGLinearization(plant.fdm)
+        names = tuple(lin.x_names)
+        idx = [names.index(n) for n in FG_STATE_NAMES]
+        A = np.array(lin.system_matrix)[np.ix_(idx, idx)]
+        B = np.array(lin.input_matrix)[idx, :]
+        u_names = tuple(lin.u_names)
+    finally:
+        p.actuator_bypass.set_double_value(0.0)
+        plant.fdm.set_dt(plant.dt_s)
+        plant.reset()
+    return A, B, u_names
+
+
 def linearize_short_period(speed_fps: float, altitude_ft: float) -> ShortPeriodModel:
     """Trim the flying wing in level flight and return its Eq. (41) model.
 
@@ -197,3 +260,24 @@ def linearize_short_period(speed_fps: float, altitude_ft: float) -> ShortPeriodM
         If the flight condition cannot be trimmed.
     """
     return linearize_plant(FlyingWingPlant(LINEARIZE_DT_S, speed_fps, altitude_ft))
+
+
+def state_space(speed_fps: float, altitude_ft: float, which: str = "short_period"):
+    """Trim the flying wing and return its linear model as a ``control.StateSpace``.
+
+    Parameters
+    ----------
+    speed_fps, altitude_ft : float
+        Trim condition (true airspeed ft/s, altitude ft).
+    which : {"short_period", "longitudinal"}
+        Eq. (41) [alpha (rad), q (rad/s)], or the full longitudinal model
+        [V (ft/s), alpha (rad), q (rad/s), theta (rad), h (ft)].  Input: elevon
+        position, rad (+ trailing edge down); the actuator is excluded.
+
+    Example
+    -------
+    >>> import control, bench.linearize as bl
+    >>> sys = bl.state_space(300, 5000)
+    >>> control.damp(sys)        # doctest: +SKIP
+    """
+    return linearize_short_period(speed_fps, altitude_ft).state_space(which)
