@@ -4,6 +4,16 @@ summary and a later comparison of logs use the same definitions.
 Tracking error is ``y - y_model`` (against the response model, the paper's
 figure of merit); command error is ``y - y_cmd``.  Values are in the units of
 the log's columns; ``*_pct`` values are percentages of the peak ``|y_model|``.
+
+Chatter (``chatter_*_per_s``) is the number of direction reversals of a signal per
+second of flight: sign changes of its step-to-step increments ``x[k+1] - x[k]``
+(:func:`reversals_per_s`).  A smooth signal of bandwidth ``w`` rad/s reverses at
+most about ``w / pi`` times a second; a switching term sampled at ``1/dt`` reverses
+up to ``1/(2 dt)`` times.  Floating-point noise does not count: an increment
+smaller than :data:`CHATTER_FLOOR_REL` times the signal's peak magnitude is no
+motion (skipped, neither counted nor breaking a run of one sign), which is ~1e7
+times the rounding of float64 (2.2e-16 relative) and far below any motion a
+plant responds to.
 """
 
 from __future__ import annotations
@@ -20,6 +30,47 @@ def _peak(x: np.ndarray) -> float:
 def _rms(x: np.ndarray) -> float:
     x = x[np.isfinite(x)]
     return float(np.sqrt(np.mean(x * x))) if x.size else float("nan")
+
+
+#: Increments below this fraction of a signal's peak |x| are taken as no motion (chatter).
+CHATTER_FLOOR_REL = 1e-9
+
+
+def reversals_per_s(x: np.ndarray, dt_s: float, floor_rel: float = CHATTER_FLOOR_REL) -> float:
+    """Direction reversals per second of a sampled signal (its chatter).
+
+    Parameters
+    ----------
+    x : (N,) samples at the step ``dt_s`` (s); non-finite samples end the count there
+    floor_rel : increments smaller than ``floor_rel * max|x|`` are not motion
+
+    Returns
+    -------
+    Sign changes of the significant increments ``diff(x)``, divided by the
+    duration ``(N - 1) dt_s``; 0 for a constant or too short signal.
+    """
+    x = np.asarray(x, dtype=float)
+    bad = np.flatnonzero(~np.isfinite(x))
+    if bad.size:
+        x = x[:bad[0]]
+    if x.size < 3:
+        return 0.0
+    d = np.diff(x)
+    floor = floor_rel * float(np.max(np.abs(x)))
+    s = np.sign(d[np.abs(d) > floor])
+    changes = int(np.count_nonzero(s[1:] != s[:-1])) if s.size > 1 else 0
+    return changes / ((x.size - 1) * dt_s)
+
+
+def _chatter_of(frame: pd.DataFrame, base: str, dt_s: float) -> float:
+    cols = _vector_columns(frame, base)
+    return max((reversals_per_s(frame[c].to_numpy(), dt_s) for c in cols), default=float("nan"))
+
+
+def _nn_total(frame: pd.DataFrame) -> list[np.ndarray]:
+    """``u_c = u_ad - nu_r`` per control (what the adaptive element subtracts, Eq. 19)."""
+    ad, rb = _vector_columns(frame, "u_adaptive"), _vector_columns(frame, "u_robust")
+    return [frame[a].to_numpy() - frame[r].to_numpy() for a, r in zip(ad, rb)]
 
 
 def _vector_columns(frame: pd.DataFrame, base: str) -> list[str]:
@@ -61,6 +112,12 @@ def run_metrics(frame: pd.DataFrame, dt_s: float) -> dict[str, float]:
         "peak_u_robust": _peak_of(frame, "u_robust"),
         "peak_nn_output": _peak_of(frame, "u_adaptive"),
         "peak_nn_weight_norm": _peak(frame["nn_weight_norm"].to_numpy()),
+        "peak_nn_total": max((_peak(c) for c in _nn_total(frame)), default=float("nan")),
+        "chatter_u_per_s": _chatter_of(frame, "u", dt_s),
+        "chatter_u_nominal_per_s": _chatter_of(frame, "u_nominal", dt_s),
+        "chatter_u_adaptive_per_s": _chatter_of(frame, "u_adaptive", dt_s),
+        "chatter_nn_total_per_s": max((reversals_per_s(c, dt_s) for c in _nn_total(frame)),
+                                      default=float("nan")),
     }
     out.update(actuator_metrics(frame, dt_s))
     return out
