@@ -16,6 +16,7 @@ from typing import Any, Mapping, Sequence
 
 import pandas as pd
 
+from bench.assumptions import theorem_assumptions
 from bench.build import assemble
 from bench.log import git_revision, package_versions, result_frame, write_json, write_log
 from bench.log import SUMMARY_FILE
@@ -83,6 +84,7 @@ def run_scenario(name: str | Path, overrides: Sequence[str] | Mapping[str, Any] 
         },
         "metrics": run_metrics(frame, scenario.dt_s),
         "design": parts.design,
+        "assumptions": theorem_assumptions(scenario, parts, frame),
         "plant": plant_info,
     }
     frame.attrs["summary"] = summary
