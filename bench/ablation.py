@@ -86,7 +86,7 @@ COLUMNS = {
     "peak_u_adaptive": "peak u_ad",
     "peak_u_robust": "peak nu_r",
     "peak_u_nominal": "peak u0",
-    "nn_to_nominal": "peak |u_ad - nu_r| / peak u0",
+    "nn_to_nominal": "peak u_c / peak u0",
 }
 
 
@@ -295,7 +295,9 @@ def format_markdown(abl: Ablation) -> str:
             cells[1] = f"t = {r['departure_time_s']:.1f} s"
         L.append("| " + " | ".join(cells) + " |")
     L.append("")
-    L.append("Variants: " + "; ".join(f"`{r['variant']}` {r['description']}" for r in abl.rows) + ".")
+    L.append("Variants: " + "; ".join(f"`{r['variant']}` {r['description']}" for r in abl.rows) + ". "
+             "u_c = u_ad - nu_r is what the adaptive element subtracts from u0 (Eq. 19); "
+             "reversals: direction reversals of u per second (chatter, bench/metrics.py).")
     L.append("")
     L.append(f"**Which element carries the tracking:** {abl.conclusion}.")
     return "\n".join(L) + "\n"

@@ -204,6 +204,6 @@ def theorem_assumptions(scenario, parts, frame: pd.DataFrame) -> list[dict]:
             hidden_layer_entry(scenario.nn, parts.controller, frame, scenario.dt_s)]
 
 
-def short_text(entries) -> str:
-    """One line for a report cell: ``gains: breaks (K_z = 0 ...); ...``."""
-    return "; ".join(f"{e['id']}: **{e['status']}** ({e['detail']})" for e in entries or [])
+def status_text(entries) -> str:
+    """Statuses only, for a table cell: ``gains breaks, contraction meets, ...``."""
+    return ", ".join(f"{e['id']} {e['status']}" for e in entries or [])

@@ -165,6 +165,23 @@ class ClaimVerdict:
     verdict: str
 
 
+def criterion(c: Mapping, key: str) -> float:
+    """A threshold of ``criteria``: ``{value, reason}`` in the claims file, or a bare number."""
+    v = c[key]
+    return float(v["value"] if isinstance(v, Mapping) else v)
+
+
+def criteria_reasons(claim: Mapping) -> list[tuple[str, float, str]]:
+    """``(name, value, reason)`` of each threshold of a claim (reason "" if none given)."""
+    out = []
+    for key, v in (claim.get("criteria") or {}).items():
+        if isinstance(v, Mapping):
+            out.append((key, float(v["value"]), str(v.get("reason", ""))))
+        else:
+            out.append((key, float(v), ""))
+    return out
+
+
 def _metrics(run: RunLog) -> dict:
     return run_metrics(run.frame, run.dt_s)
 
@@ -182,9 +199,9 @@ def _verdict_tracks_within(claim: Mapping, runs: Mapping[str, RunLog]) -> tuple[
             f"{_departure_text(run)}")
     if run.departed or not np.isfinite(pct):
         return text, FAILS
-    if pct <= c["limit_pct"]:
+    if pct <= criterion(c, "limit_pct"):
         return text, HOLDS
-    return text, PARTIAL if pct <= c["partial_pct"] else FAILS
+    return text, PARTIAL if pct <= criterion(c, "partial_pct") else FAILS
 
 
 def _tail(run: RunLog, fraction: float) -> RunLog:
@@ -199,13 +216,14 @@ def _verdict_bounded_no_tracking(claim: Mapping, runs: Mapping[str, RunLog]) -> 
     run = runs[claim["case"]]
     c = claim["criteria"]
     m_all = _metrics(run)
-    tail = _metrics(_tail(run, c["tail_fraction"]))
+    fraction = criterion(c, "tail_fraction")
+    tail = _metrics(_tail(run, fraction))
     # the tail's error relative to the whole run's peak y_m (the tail may hold no command peak)
     tail_pct = 100.0 * tail["peak_tracking_error"] / m_all["peak_y_model"]
-    text = (f"peak tracking error over the last {100 * c['tail_fraction']:.0f} % of the run "
+    text = (f"peak tracking error over the last {100 * fraction:.0f} % of the run "
             f"{tail_pct:.3g} % of peak y_m (whole run {m_all['peak_tracking_error_pct']:.3g} %); "
             f"{'states left the bound: ' + _departure_text(run) if run.departed else 'states stayed bounded'}")
-    not_tracking = bool(tail_pct > c["no_tracking_pct"]) or run.departed
+    not_tracking = bool(tail_pct > criterion(c, "no_tracking_pct")) or run.departed
     if not not_tracking:
         return text, FAILS
     return text, PARTIAL if run.departed else HOLDS
@@ -220,8 +238,8 @@ def _verdict_nearly_identical(claim: Mapping, runs: Mapping[str, RunLog]) -> tup
     text = (f"peak |y_aug - y_base| {diff_pct:.3g} % of peak y_m; peak NN output "
             f"{m['peak_nn_output']:.3g} = {nn_ratio:.3g} x peak nominal control; "
             f"baseline {_departure_text(base)}, augmented {_departure_text(aug)}")
-    same = diff_pct <= c["max_difference_pct"] and not (base.departed or aug.departed)
-    quiet = nn_ratio <= c["max_nn_to_nominal"]
+    same = diff_pct <= criterion(c, "max_difference_pct") and not (base.departed or aug.departed)
+    quiet = nn_ratio <= criterion(c, "max_nn_to_nominal")
     return text, HOLDS if same and quiet else PARTIAL if same or quiet else FAILS
 
 
@@ -235,7 +253,41 @@ def _verdict_fails_or_departs(claim: Mapping, runs: Mapping[str, RunLog]) -> tup
         text += f" (paper: t = {paper_t:g} s)"
     if run.departed:
         return text, HOLDS
-    return text, PARTIAL if m["peak_tracking_error_pct"] > c["no_tracking_pct"] else FAILS
+    return text, PARTIAL if m["peak_tracking_error_pct"] > criterion(c, "no_tracking_pct") else FAILS
+
+
+def design_bandwidth_rad_s(run: RunLog) -> float:
+    """The fastest mode of the design closed loop, ``max |eig(A_hat)|`` (rad/s), from the
+    run's design facts (nan if the run has none)."""
+    a_hat = (run.summary.get("design") or {}).get("A_hat")
+    if not a_hat:
+        return float("nan")
+    return float(np.max(np.abs(np.linalg.eigvals(np.asarray(a_hat, dtype=float)))))
+
+
+def _smoothness(run: RunLog, m: Mapping, c: Mapping) -> tuple[bool, str]:
+    """Is the NN's output ``u_ad - nu_r`` smooth (criterion ``max_reversals_per_bandwidth``)?"""
+    w = design_bandwidth_rad_s(run)
+    allowed = criterion(c, "max_reversals_per_bandwidth") * w / np.pi
+    rev = m["chatter_nn_total_per_s"]
+    text = (f"NN output u_ad - nu_r reverses {rev:.3g} /s (applied u {m['chatter_u_per_s']:.3g} /s, "
+            f"u0 {m['chatter_u_nominal_per_s']:.3g} /s) against {allowed:.3g} /s allowed "
+            f"(max |eig A_hat| = {w:.3g} rad/s)")
+    return bool(rev <= allowed), text
+
+
+def _verdict_smooth_control(claim: Mapping, runs: Mapping[str, RunLog]) -> tuple[str, str]:
+    run = runs[claim["case"]]
+    c = claim["criteria"]
+    m = _metrics(run)
+    smooth, text = _smoothness(run, m, c)
+    ratio = m["peak_u"] / m["peak_u_nominal"] if m["peak_u_nominal"] > 0 else float("inf")
+    same_order = bool(ratio <= criterion(c, "max_control_to_nominal"))
+    text += (f"; peak augmented control {m['peak_u']:.3g} = {ratio:.3g} x peak nominal "
+             f"{m['peak_u_nominal']:.3g} (peak nu_r {m['peak_u_robust']:.3g}); {_departure_text(run)}")
+    if run.departed:
+        return text, FAILS
+    return text, HOLDS if smooth and same_order else PARTIAL if smooth or same_order else FAILS
 
 
 def _verdict_stable_tracks_reasonable(claim: Mapping, runs: Mapping[str, RunLog]) -> tuple[str, str]:
@@ -250,6 +302,10 @@ def _verdict_stable_tracks_reasonable(claim: Mapping, runs: Mapping[str, RunLog]
     if "peak_elevon_deg" in m:
         parts.append(f"peak elevon {m['peak_elevon_deg']:.3g} deg, {sat_s:.3g} s on its position limit")
     parts.append(f"peak NN output {m['peak_nn_output']:.3g} = {nn_ratio:.3g} x peak nominal control")
+    smooth = True
+    if "max_reversals_per_bandwidth" in c:
+        smooth, smooth_text = _smoothness(aug, m, c)
+        parts.append(smooth_text)
     better = None
     if base is not None:
         rms_base = _metrics(base)["rms_tracking_error"]
@@ -258,11 +314,12 @@ def _verdict_stable_tracks_reasonable(claim: Mapping, runs: Mapping[str, RunLog]
     text = "; ".join(parts)
     if aug.departed:
         return text, FAILS
-    checks = [pct <= c["limit_pct"], sat_s <= c["max_time_on_position_limit_s"],
-              nn_ratio <= c["max_nn_to_nominal"]]
+    checks = [pct <= criterion(c, "limit_pct"), sat_s <= criterion(c, "max_time_on_position_limit_s"),
+              nn_ratio <= criterion(c, "max_nn_to_nominal"), smooth]
     if all(checks):
         return text, HOLDS
-    return text, PARTIAL if (better or checks[0]) else FAILS
+    tracks_partly = "partial_pct" in c and pct <= criterion(c, "partial_pct")
+    return text, PARTIAL if (better or checks[0] or tracks_partly) else FAILS
 
 
 #: claim kind -> verdict function ``(claim, runs by case name) -> (measured text, verdict)``
@@ -272,6 +329,7 @@ VERDICTS: dict[str, Callable[[Mapping, Mapping[str, RunLog]], tuple[str, str]]] 
     "nearly_identical": _verdict_nearly_identical,
     "fails_or_departs": _verdict_fails_or_departs,
     "stable_tracks_reasonable": _verdict_stable_tracks_reasonable,
+    "smooth_control": _verdict_smooth_control,
 }
 
 
@@ -313,10 +371,101 @@ class Reproduction:
     report_path: Path
     html_path: Path | None
     timings_s: dict
+    ablations: dict = field(default_factory=dict)
 
 
 def _md_escape(text: str) -> str:
     return str(text).replace("|", "\\|").replace("\n", " ")
+
+
+def _criteria_cell(claim: Mapping) -> str:
+    return ", ".join(f"{name} = {value:g}" for name, value, _ in criteria_reasons(claim)) or "-"
+
+
+def _assumptions_of(rep: Reproduction, claim: Mapping) -> list[dict]:
+    res = rep.results.get(claim.get("case", ""))
+    if res is None or res.run is None:
+        return []
+    return res.run.summary.get("assumptions") or []
+
+
+def render_claims(paper: Mapping, rep: Reproduction) -> list[str]:
+    """The claims table (verdict last), each threshold's reason and the theorem's assumptions."""
+    from bench.assumptions import status_text
+    L = ["## Claims\n",
+         "Verdicts are computed from this run's logs. Every threshold is listed with its reason "
+         "below the table; *assumptions* are those of the paper's stability result for the "
+         "claim's case (`summary.json` of the case, from `bench/assumptions.py`): a verdict on a "
+         "case that breaks one is outside what the theorem promises.\n",
+         "| claim | paper | this run | thresholds | theorem's assumptions (case) | verdict |",
+         "|---|---|---|---|---|---|"]
+    for c in rep.claims:
+        L.append(f"| `{c.claim['id']}` | {_md_escape(c.claim['statement'])} | {_md_escape(c.measured)} "
+                 f"| {_md_escape(_criteria_cell(c.claim))} "
+                 f"| {_md_escape(status_text(_assumptions_of(rep, c.claim))) or '-'} "
+                 f"| **{c.verdict}** |")
+    L.append("")
+    L.append("Where each threshold comes from:\n")
+    for c in rep.claims:
+        for name, value, reason in criteria_reasons(c.claim):
+            L.append(f"- `{c.claim['id']}` {name} = {value:g}: {reason or 'no reason given'}")
+    L.append("")
+    L.append("The theorem's assumptions, per case:\n")
+    for name, res in rep.results.items():
+        for e in (res.run.summary.get("assumptions") or []) if res.run is not None else []:
+            L.append(f"- `{name}` {e['assumption']}: **{e['status']}** ({_md_escape(e['detail'])})")
+    L.append("")
+    if paper.get("notes"):
+        L.append("Read the verdicts with these choices in mind:\n")
+        L.extend(f"- {note}" for note in paper["notes"])
+        L.append("")
+    return L
+
+
+def render_ablations(rep: Reproduction) -> list[str]:
+    """One ablation table per augmented case (``bench ablate``), with its conclusion."""
+    from bench.ablation import format_markdown
+    if not rep.ablations:
+        return []
+    L = ["## Which part of the augmentation does the work\n",
+         "Each augmented case flown again with one element of the NN law removed "
+         "(`bench ablate CASE`; errors in % of peak y_m, controls in the controller's units, "
+         "reversals = the chatter measure of `bench/metrics.py`).\n"]
+    for name, abl in rep.ablations.items():
+        if isinstance(abl, str):
+            L.append(f"### `{name}`\n\n*Ablation not run: {_md_escape(abl)}.*\n")
+            continue
+        L.append(f"### `{name}`\n")
+        L.append(format_markdown(abl))
+        L.append(f"Full precision: [ablation_{name}/ablation.csv](ablation_{name}/ablation.csv).\n")
+    return L
+
+
+def run_ablations(results: Mapping[str, CaseResult], out_root: Path, overrides: Sequence[str],
+                  progress: Callable[[str], None]) -> dict:
+    """Ablate every augmented case that ran (its own log is the shipped variant).
+
+    Returns case name -> :class:`bench.ablation.Ablation`, or the reason it failed (str).
+    """
+    from bench.ablation import ablate, write_ablation
+    out = {}
+    for name, res in results.items():
+        if res.status != "ran":
+            continue
+        scenario = res.run.frame.attrs.get("metadata", {}).get("scenario", {})
+        if not (scenario.get("nn") or {}).get("enabled"):
+            continue
+        t0 = time.perf_counter()
+        try:
+            abl = ablate(_scenario_path(res.case), overrides, shipped_frame=res.run.frame)
+        except Exception as exc:  # an ablation that cannot be flown is reported, not fatal
+            out[name] = f"{type(exc).__name__}: {exc}"
+            progress(f"ablation of {name} failed: {out[name]}")
+            continue
+        write_ablation(abl, out_root / f"ablation_{name}")
+        out[name] = abl
+        progress(f"ablated {name} in {time.perf_counter() - t0:.1f} s: {abl.conclusion.split(':')[0]}")
+    return out
 
 
 def render_report(paper: Mapping, rep: Reproduction, overrides: Sequence[str]) -> str:
@@ -329,20 +478,8 @@ def render_report(paper: Mapping, rep: Reproduction, overrides: Sequence[str]) -
         L.append("**Modified runs**: every case was run with " + ", ".join(f"`{o}`" for o in overrides)
                  + ". These are not the paper's runs; the verdicts below judge the modified runs.\n")
 
-    L.append("## Claims\n")
-    L.append("Thresholds marked *ours* in `data/paper_claims.yaml` interpret the paper's qualitative "
-             "statements; verdicts are computed from this run's logs.\n")
-    L.append("| claim | paper | this run | verdict |")
-    L.append("|---|---|---|---|")
-    for c in rep.claims:
-        L.append(f"| `{c.claim['id']}` | {_md_escape(c.claim['statement'])} | {_md_escape(c.measured)} "
-                 f"| **{c.verdict}** |")
-    L.append("")
-    if paper.get("notes"):
-        L.append("Read the verdicts with these choices in mind:\n")
-        L.extend(f"- {note}" for note in paper["notes"])
-        L.append("")
-
+    L.extend(render_claims(paper, rep))
+    L.extend(render_ablations(rep))
     L.append("## Cases\n")
     L.append("| case | scenario | status | departed | wall time [s] |")
     L.append("|---|---|---|---|---|")
@@ -389,7 +526,7 @@ def render_report(paper: Mapping, rep: Reproduction, overrides: Sequence[str]) -
     L.append("## Where the time went\n")
     L.append("| part | s |")
     L.append("|---|---|")
-    for key in ("simulation", "setup_metrics_io", "plots", "comparisons", "report", "total"):
+    for key in ("simulation", "setup_metrics_io", "plots", "comparisons", "ablation", "report", "total"):
         if key in t:
             L.append(f"| {key.replace('_', ', ')} | {t[key]:.2f} |")
     L.append("")
@@ -466,10 +603,15 @@ def reproduce(out_dir: str | Path = "reproduce", overrides: Sequence[str] = (),
     t_rep = time.perf_counter()
 
     claims = evaluate_claims(paper, results)
+    t_abl = time.perf_counter()
+    ablations = run_ablations(results, out, overrides, progress)
+    ablation_s = time.perf_counter() - t_abl
     timings = {k: sum(r.timings_s.get(k, 0.0) for r in results.values())
                for k in ("simulation", "setup_metrics_io", "plots")}
     timings["comparisons"] = t_rep - t_cmp
-    rep = Reproduction(out, results, comparisons, claims, out / REPORT_FILE, None, timings)
+    t_rep += ablation_s                         # the ablation's runs are not report time
+    rep = Reproduction(out, results, comparisons, claims, out / REPORT_FILE, None, timings, ablations)
+    timings["ablation"] = ablation_s
     timings["report"] = 0.0
     timings["total"] = time.perf_counter() - t_start
     text = render_report(paper, rep, overrides)

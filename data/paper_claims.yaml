@@ -3,9 +3,11 @@
 # This file is the one place that lists the paper cases: add a case here and
 # `bench reproduce` runs it (a case whose scenario file is not in scenarios/ is
 # reported as "not available in this tree").  The paper's published numbers are
-# under `paper:`; the thresholds under `criteria:` are OURS (the paper gives
-# qualitative statements for most claims) and each says why.  The verdict logic
-# for each `kind` is in bench/report.py; nothing here states a verdict.
+# under `paper:`; every threshold under `criteria:` is a mapping {value, reason}
+# whose reason says where it comes from (the paper's figure, physics, or an
+# engineering reason of ours).  Shared definitions are written once under
+# `definitions:` and referred to by YAML anchors.  The verdict logic for each
+# `kind` is in bench/report.py; nothing here states a verdict.
 
 cases:
   - {name: simple_baseline, scenario: simple_baseline, group: simple}
@@ -54,6 +56,19 @@ figures:
   - {number: 18, caption: "Example 2: elevator deflection (V = 600 ft/s)", case: flying_wing_600_augmented, file: flying_wing_600_augmented/elevon.png}
   - {number: 19, caption: "Example 2: NN output (V = 600 ft/s)", comparison: flight_600, file: compare_flight_600/overlay_nn.png}
 
+# One definition of each qualitative word, used by every claim that needs it.
+definitions:
+  # "tracks": the paper's flight claims are qualitative ("reasonably", "tracks"); they
+  # share this one definition.  The simple example's claim is the paper's quantitative
+  # statement (Fig. 9, 2.5 %) and is judged at the paper's own number instead.
+  tracks: &tracks
+    limit_pct: {value: 10.0, reason: "ours (engineering): the response stays within a 10 % band of its model, the band of the usual 10 % rise-time and overshoot conventions; for the +-2 deg alpha doublets it is 0.2 deg, the order of an air-data alpha measurement's accuracy"}
+    partial_pct: &not_tracking {value: 25.0, reason: "ours (engineering): an error beyond a quarter of the model's peak is a visibly different time history; above it the response does not track (the same number is 'does not track' in every claim)"}
+  # "same order" / "reasonable in size" (Fig. 11, Figs. 17-19): within one order of magnitude.
+  same_order: &same_order {value: 10.0, reason: "the paper's 'on the same order' (Fig. 11): a peak within a factor of 10, one order of magnitude, of the nominal control's"}
+  # "smooth" / "well behaved" (Fig. 11, Figs. 17-19): no chatter.
+  smooth: &smooth {value: 10.0, reason: "physics: a smooth signal of bandwidth w reverses direction at most ~w/pi times a second; allowed: a decade above the fastest mode of the design closed loop (max |eig A_hat|), the usual separation between control action and noise. A sampled switching term reverses up to 1/(2 dt) times a second"}
+
 claims:
   - id: simple_nn_tracks
     kind: tracks_within
@@ -61,8 +76,17 @@ claims:
     statement: "With the NN, the position error is kept within 2.5 % of the peak value of y_m (Fig. 9)."
     paper: {peak_tracking_error_pct: 2.5}
     criteria:
-      limit_pct: 2.5      # the paper's number
-      partial_pct: 5.0    # ours: within twice the paper's bound is "partially"
+      limit_pct: {value: 2.5, reason: "the paper's number (Fig. 9)"}
+      partial_pct: {value: 5.0, reason: "ours: within twice the paper's bound is 'partially'"}
+
+  - id: simple_control_smooth
+    kind: smooth_control
+    case: simple_augmented
+    statement: "The NN output is smooth and the augmented control is on the same order as the nominal control (Fig. 11)."
+    paper: {}
+    criteria:
+      max_reversals_per_bandwidth: *smooth
+      max_control_to_nominal: *same_order
 
   - id: simple_baseline_fails
     kind: bounded_no_tracking
@@ -70,19 +94,15 @@ claims:
     statement: "Without the NN, the nominal controller does not stabilise the true plant (Eq. 38): the states stay bounded (limit cycle) but y does not track (Figs. 5-6)."
     paper: {}
     criteria:
-      # ours: over the last quarter of the run (after transients) a tracking error above
-      # 25 % of peak y_m is "does not track"; a departure (state bound hit) is "not bounded".
-      tail_fraction: 0.25
-      no_tracking_pct: 25.0
+      tail_fraction: {value: 0.25, reason: "ours: the last quarter of the run (25 s of 100) holds several periods of the limit cycle and none of the start-up transient"}
+      no_tracking_pct: *not_tracking
 
   - id: flight_300_baseline_tracks
     kind: tracks_within
     case: flying_wing_300_baseline
     statement: "At the design condition (300 ft/s, 5000 ft) the baseline autopilot tracks the alpha command reasonably (Fig. 14)."
     paper: {}
-    criteria:
-      limit_pct: 10.0     # ours: peak alpha error within 10 % of the peak model response
-      partial_pct: 25.0   # ours
+    criteria: *tracks
 
   - id: flight_300_augmented_identical
     kind: nearly_identical
@@ -91,8 +111,8 @@ claims:
     statement: "At 300 ft/s the augmented response is nearly identical to the baseline's and the NN is barely active (Figs. 14-15)."
     paper: {}
     criteria:
-      max_difference_pct: 5.0     # ours: peak |y_aug - y_base| within 5 % of peak y_m
-      max_nn_to_nominal: 0.2      # ours: peak NN output at most 20 % of the peak nominal control
+      max_difference_pct: {value: 5.0, reason: "ours: half the 10 % band of 'tracks': two responses closer than that are indistinguishable by the measure both are judged with"}
+      max_nn_to_nominal: {value: 0.2, reason: "physics: an adaptive signal below 20 % of the control it augments changes the loop gain by under 1.6 dB (20 log10 1.2), small against the baseline's 26 dB gain margin at 300 ft/s: 'barely active'"}
 
   - id: flight_600_baseline_fails
     kind: fails_or_departs
@@ -100,7 +120,7 @@ claims:
     statement: "At 600 ft/s with the same gains the baseline autopilot does not track and the vehicle departs around t = 57 s (Fig. 16)."
     paper: {departure_time_s: 57.0}
     criteria:
-      no_tracking_pct: 25.0   # ours: a peak tracking error above 25 % of peak y_m is "does not track"
+      no_tracking_pct: *not_tracking
 
   - id: flight_600_augmented_tracks
     kind: stable_tracks_reasonable
@@ -109,6 +129,7 @@ claims:
     statement: "At 600 ft/s the augmented autopilot stays stable and tracks, with elevator deflection and NN output reasonable in size and well behaved (Figs. 17-19)."
     paper: {}
     criteria:
-      limit_pct: 25.0                      # ours: peak alpha error within 25 % of peak y_m tracks
-      max_time_on_position_limit_s: 1.0    # ours: elevon saturated for at most 1 s in total
-      max_nn_to_nominal: 2.0               # ours: peak NN output at most twice the peak nominal control
+      <<: *tracks
+      max_time_on_position_limit_s: {value: 1.0, reason: "ours (engineering): about two time constants of the alpha loop (1/(zeta omega_n) = 0.48 s); an elevon on its stop longer runs a whole response open loop"}
+      max_nn_to_nominal: *same_order
+      max_reversals_per_bandwidth: *smooth
