@@ -162,11 +162,14 @@ def nn_inputs_from_log(frame: pd.DataFrame, dt_s: float, scale: np.ndarray) -> n
 def hidden_slope_variation(xbar: np.ndarray, W1_list, a: float) -> np.ndarray:
     """Per hidden unit, ``1 - min sigma' / max sigma'`` over the run, the worst of the
     weight sets in ``W1_list`` (the initial and the final W1 bracket the run's)."""
+    from scipy.special import expit
     worst = np.zeros(np.shape(W1_list[0])[1])
     for W1 in W1_list:
-        s = 1.0 / (1.0 + np.exp(-a * (xbar @ W1)))
+        s = expit(a * (xbar @ W1))
         slope = s * (1.0 - s)
-        worst = np.maximum(worst, 1.0 - slope.min(axis=0) / slope.max(axis=0))
+        hi = slope.max(axis=0)
+        var = np.where(hi > 0, 1.0 - slope.min(axis=0) / np.where(hi > 0, hi, 1.0), 1.0)
+        worst = np.maximum(worst, var)            # a unit saturated throughout counts as nonlinear
     return worst
 
 
