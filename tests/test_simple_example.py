@@ -84,3 +84,19 @@ def test_boundary_layer_on_the_sign_term_removes_the_chatter(augmented):
     assert augmented.summary["metrics"]["peak_u_rate_per_s"] > 1e3
     assert m["peak_u_rate_per_s"] < 100.0
     assert m["peak_tracking_error_pct"] < 2.5
+
+
+def test_the_digital_loop_converges_at_first_order_in_dt():
+    """The controller holds u over a step and integrates the weights by forward Euler: a
+    first-order method, so halving dt halves the distance to the continuous-time limit.
+    RMS tracking error over the first two transitions (15 s), dt = 1, 0.5, 0.25, 0.125 ms:
+    the error decreases monotonically and the observed order log2(d_k / d_k+1) of the
+    successive differences is 1 within 0.25 (the two finest pairs; docs/paper_notes.md has
+    the table for the whole run)."""
+    dts = [1e-3, 5e-4, 2.5e-4, 1.25e-4]
+    rms = [run_scenario("simple_augmented", {"dt_s": dt, "duration_s": 15})
+           .summary["metrics"]["rms_tracking_error"] for dt in dts]
+    d = np.diff(rms)
+    assert np.all(d < 0)
+    orders = np.log2(d[:-1] / d[1:])
+    assert np.all(np.abs(orders - 1.0) < 0.25), orders
