@@ -35,9 +35,25 @@ def test_printed_gain_order_does_not_reproduce_a_hat():
 
 
 def test_a_hat_is_hurwitz():
-    model = simple_closed_loop()
-    assert model.is_hurwitz()
-    assert np.max(np.linalg.eigvals(model.A_hat).real) < 0
+    assert simple_closed_loop().is_hurwitz()
+
+
+def test_printed_a_hat_passes_routh_hurwitz():
+    """Independently of eigenvalues: det(sI - A) = s^3 + c1 s^2 + c2 s + c3 with c1 = -tr A,
+    c2 = sum of the principal 2x2 minors, c3 = -det A; stable iff all c > 0 and c1 c2 > c3."""
+    A = PRINTED_A_HAT
+    c1 = -np.trace(A)
+    c2 = sum(A[i, i] * A[j, j] - A[i, j] * A[j, i] for i in range(3) for j in range(i + 1, 3))
+    c3 = -np.linalg.det(A)
+    assert c1 > 0 and c2 > 0 and c3 > 0 and c1 * c2 > c3
+
+
+def test_is_hurwitz_refuses_a_destabilising_design():
+    """A positive-feedback state gain makes the loop unstable: is_hurwitz must say so."""
+    inner = state_feedback_compensator([[-8.0, 4.0]])
+    outer = pi_compensator(7.3, 2.2, integrator_gain=2.2)
+    model = assemble_closed_loop(A_NOMINAL, B_NOMINAL, C1_NOMINAL, np.eye(2), inner, outer)
+    assert not model.is_hurwitz()
 
 
 def test_lyapunov_p_solves_the_equation_and_is_positive_definite():

@@ -94,15 +94,25 @@ def test_robust_term_matches_eq_31():
     assert nu_r == pytest.approx(expected, rel=1e-12)
 
 
+def _jump_through_zero(delta, eps):
+    """|nu_r| change as zeta crosses zero from -delta*1.1 to +delta*1.1, ||e|| = 0.18 held."""
+    e_minus, e_plus = np.array([0.1, -0.15, -delta]), np.array([0.1, -0.15, delta])
+    return abs(_nu_r(e_plus, eps=eps)[0] - _nu_r(e_minus, eps=eps)[0])
+
+
+def test_exact_sign_term_jumps_by_twice_its_gain_however_small_the_crossing():
+    gain = K_Z * (1.0 + Z_BAR) * np.linalg.norm([0.1, -0.15, 0.0])
+    for delta in (1e-6, 1e-9, 1e-12):
+        assert _jump_through_zero(delta, 0.0) == pytest.approx(2 * gain, rel=1e-6)
+
+
 def test_smoothed_sign_term_is_continuous_through_zero_zeta():
-    """With ||e|| = 0.18 held, zeta crosses zero (+-1.1e-9): the exact law jumps by
-    2 K_z (||Z|| + Zbar) ||e|| ~ 360, the boundary layer eps = 1e-3 moves by ~4e-4."""
-    e_minus, e_plus = np.array([0.1, -0.15, -1e-9]), np.array([0.1, -0.15, 1e-9])
-    exact_jump = abs(_nu_r(e_plus)[0] - _nu_r(e_minus)[0])
-    smooth_jump = abs(_nu_r(e_plus, eps=1e-3)[0] - _nu_r(e_minus, eps=1e-3)[0])
-    gain = K_Z * (1.0 + Z_BAR) * np.linalg.norm(e_plus)
-    assert exact_jump == pytest.approx(2 * gain, rel=1e-6)
-    assert smooth_jump < 2 * gain * 1.1e-9 / 1e-3 * 1.01          # slope gain/eps through 0
+    """With eps > 0 the jump vanishes with the crossing (slope ~gain/eps through 0): a crossing
+    100x smaller gives a jump 100x smaller; the exact law's stays 2 K_z (||Z|| + Zbar) ||e||."""
+    eps = 1e-3
+    big, small = _jump_through_zero(1e-5, eps), _jump_through_zero(1e-7, eps)
+    assert small == pytest.approx(big / 100.0, rel=1e-3)
+    assert big < 0.05 * _jump_through_zero(1e-5, 0.0)
 
 
 def _augmented_simple(learning=True, robust=True):

@@ -49,9 +49,32 @@ def test_reproduce_judges_the_simple_claims_and_not_the_others(quick):
                                                          report, re.M)}
     ids = [c["id"] for c in load_paper()["claims"]]
     assert sorted(rows) == sorted(ids)
-    assert rows["simple_nn_tracks"] in (HOLDS, PARTIAL, FAILS)
-    assert rows["simple_baseline_fails"] in (HOLDS, PARTIAL, FAILS)
+    # Over the first 5 s (the first command transition) the paper's simple-example claims hold:
+    # the NN keeps the error far inside 2.5 %, and the unstable true plant (Eq. 38) under the
+    # nominal law is already more than 25 % off its model in the last quarter.
+    assert rows["simple_nn_tracks"] == HOLDS
+    assert rows["simple_baseline_fails"] == HOLDS
+    # Fig. 11 only in part: the control is of the nominal's order, but the exact sign term
+    # of Eq. (31) sampled at 1 kHz chatters (hundreds of reversals a second).
+    assert rows["simple_control_smooth"] == PARTIAL
     assert all(rows[i] == "not run" for i in ids if i.startswith("flight_"))
+
+
+def test_the_report_gives_every_threshold_its_reason(quick):
+    _, out = quick
+    report = (out / "report.md").read_text()
+    for claim in load_paper()["claims"]:
+        for name, v in claim["criteria"].items():
+            assert v.get("reason"), f"{claim['id']}.{name} has no reason"
+            assert f"`{claim['id']}` {name} = {v['value']:g}: {v['reason']}" in report
+
+
+def test_the_report_ablates_the_augmented_case_and_lists_its_assumptions(quick):
+    _, out = quick
+    report = (out / "report.md").read_text()
+    assert "### `simple_augmented`" in report and "**Which element carries the tracking:**" in report
+    assert (out / "ablation_simple_augmented" / "ablation.csv").is_file()
+    assert "`simple_augmented` K_z > 0 and K_v > 0 (Eq. 31): **meets**" in report
 
 
 def test_verdicts_follow_the_numbers(tmp_path):
@@ -62,7 +85,7 @@ def test_verdicts_follow_the_numbers(tmp_path):
     claim = next(c for c in load_paper()["claims"] if c["id"] == "simple_nn_tracks")
     measured, verdict = VERDICTS["tracks_within"](claim, {"simple_augmented": run})
     pct = float(re.search(r"error ([\d.e+-]+) %", measured).group(1))
-    tight = {**claim, "criteria": {"limit_pct": pct / 4, "partial_pct": pct / 2}}
+    tight = {**claim, "criteria": {"limit_pct": pct / 4, "partial_pct": {"value": pct / 2, "reason": "x"}}}
     middle = {**claim, "criteria": {"limit_pct": pct / 2, "partial_pct": pct * 2}}
     loose = {**claim, "criteria": {"limit_pct": pct * 2, "partial_pct": pct * 4}}
     assert VERDICTS["tracks_within"](tight, {"simple_augmented": run})[1] == FAILS

@@ -46,28 +46,62 @@ def test_nominal_plant_follows_the_response_model():
     assert out.summary["metrics"]["peak_tracking_error_pct"] < 0.1
 
 
-def test_nn_output_approximates_the_model_error(augmented):
-    """u_c = u_ad - nu_r should cancel Delta (Eq. 21): their difference is small next to Delta."""
-    f = augmented.frame
-    f = f[f["time_s"] > 10.0]
-    u_c = f["u_adaptive"] - f["u_robust"]
-    # Delta acts through B_Delta; the residual of the cancellation is a fraction of Delta itself
-    resid = np.sqrt(np.mean((u_c - f["delta"]) ** 2))
-    assert resid < 0.5 * np.sqrt(np.mean(f["delta"] ** 2))
+def _low_frequency_residual_effect(augmented, signal):
+    """Peak tracking error that the residual ``signal - Delta`` (t > 10 s) can cause through the
+    error dynamics of Eq. (21), ``e_dot = A_hat e + B_Delta r``: its moving average over one
+    period of the fastest closed-loop mode (faster parts are filtered by those dynamics) times
+    the peak-to-peak gain ||C exp(A_hat t) B_Delta||_1 of the error system."""
+    import scipy.signal as ss
+    design = augmented.summary["design"]
+    A = np.asarray(design["A_hat"])
+    B, C = np.array([[0.0], [0.0], [1.0]]), np.array([[0.0, 1.0, 0.0]])    # B_Delta, y = x1
+    t = np.linspace(0.0, 30.0, 30001)
+    _, h = ss.impulse((A, B, C, [[0.0]]), T=t)
+    l1 = np.trapezoid(np.abs(h), t)
+    period = 2 * np.pi / np.max(np.abs(np.linalg.eigvals(A)))
+    f = augmented.frame[augmented.frame["time_s"] > 10.0]
+    r = (signal(f) - f["delta"]).to_numpy()
+    n = int(round(period / augmented.frame.attrs["metadata"]["dt_s"]))
+    return np.max(np.abs(np.convolve(r, np.ones(n) / n, mode="valid"))) * l1
 
 
-def test_robust_term_alone_still_tracks_learning_does_some_of_the_work():
-    """READING.md: switch learning and the robustifying term off separately."""
+def test_u_c_cancels_the_model_error_within_the_papers_bound(augmented):
+    """Eq. (21): u_c = u_ad - nu_r cancels Delta at the loop's frequencies well enough that what
+    is left cannot by itself push the error past the paper's 2.5 % of peak y_m."""
+    bound = 0.025 * augmented.summary["metrics"]["peak_y_model"]
+    assert _low_frequency_residual_effect(augmented, lambda f: f["u_adaptive"] - f["u_robust"]) < bound
+
+
+def test_the_learned_output_alone_does_not_cancel_the_model_error(augmented):
+    """Issue 11: it is nu_r that cancels; u_ad alone leaves a residual that could drive the
+    error well past the paper's bound (the ablation: without nu_r the error is 7.5 %)."""
+    bound = 0.025 * augmented.summary["metrics"]["peak_y_model"]
+    assert _low_frequency_residual_effect(augmented, lambda f: f["u_adaptive"]) > bound
+
+
+@pytest.fixture(scope="module")
+def short_variants():
     short = {"duration_s": 30}
-    no_learning = run_scenario("simple_augmented", {**short, "nn.learning": False})
-    no_robust = run_scenario("simple_augmented", {**short, "nn.robust": False})
-    full = run_scenario("simple_augmented", short)
-    e_full = full.summary["metrics"]["peak_tracking_error_pct"]
-    e_nolearn = no_learning.summary["metrics"]["peak_tracking_error_pct"]
-    assert no_learning.summary["metrics"]["peak_u_adaptive"] == 0.0
-    assert no_robust.summary["metrics"]["peak_u_robust"] == 0.0
-    assert e_full < e_nolearn      # learning reduces the error the robust term leaves
-    assert e_nolearn < 2.5
+    return {name: run_scenario("simple_augmented", {**short, **ov}).summary["metrics"]
+            for name, ov in (("full", {}), ("no_learning", {"nn.learning": False}),
+                             ("no_robust", {"nn.robust": False}))}
+
+
+def test_switches_remove_their_element(short_variants):
+    assert short_variants["no_learning"]["peak_u_adaptive"] == 0.0
+    assert short_variants["no_robust"]["peak_u_robust"] == 0.0
+
+
+def test_learning_reduces_the_error_the_robust_term_leaves(short_variants):
+    """READING.md: switch learning and the robustifying term off separately; the robust term
+    alone still meets the paper's bound, learning lowers the error further."""
+    assert short_variants["full"]["peak_tracking_error_pct"] < short_variants["no_learning"]["peak_tracking_error_pct"]
+    assert short_variants["no_learning"]["peak_tracking_error_pct"] < 2.5
+
+
+def test_without_the_robust_term_the_papers_bound_is_lost(short_variants):
+    """Table 1 gains without nu_r: learning alone does not keep the error within 2.5 %."""
+    assert short_variants["no_robust"]["peak_tracking_error_pct"] > 2.5
 
 
 def test_runs_are_deterministic():

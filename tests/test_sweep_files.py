@@ -50,7 +50,7 @@ def test_cli_bad_sweep_file_exits_2_without_traceback(tmp_path, capsys):
 
 def test_cli_runs_a_sweep_and_a_failed_case_gives_status_1(tmp_path, capsys):
     good = tmp_path / "good.yaml"
-    good.write_text(GOOD + "map: {x: nn.k_z, y: nn.k_z}\n".replace("y: nn.k_z", "y: nn.k_z"))
+    good.write_text(GOOD + "map: {x: nn.k_z, y: nn.k_z}\n")   # one varied key: both axes
     out = tmp_path / "out"
     assert main(["sweep", str(good), "--out", str(out), "--workers", "1", "--no-progress",
                  "--no-plots"]) == 0
