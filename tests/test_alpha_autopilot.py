@@ -35,6 +35,12 @@ def test_inversion_gives_first_order_q_response_on_the_design_model():
 
 
 def test_k_alpha_a_alpha_over_k_q_is_near_one_for_a_moment_controlled_wing():
-    """Eq. (44): with Z_delta small the q -> alpha gain is ~1 and a_q ~ -Z_alpha/U0."""
-    assert D300.k_alpha_a_alpha / D300.k_q == pytest.approx(1.0, abs=0.05)
-    assert D300.a_q == pytest.approx(-D300.z_alpha_over_u0_per_s, rel=0.15)
+    """Eq. (44) on the aircraft's own linearisation at 300 ft/s: the elevon is a moment
+    device (|Z_delta/U0| << |M_delta|), so k_a a_a / k_q = 1 - M_q Z_d / M_d is 1 to within
+    |M_q Z_d / M_d| (first order in Z_delta), and a_q -> -Z_alpha/U0 likewise."""
+    from bench.build import design_derivatives
+    d = design_derivatives(300.0, 5000.0)
+    small = abs(d.z_delta_over_u0_per_s / d.m_delta_per_s2)
+    assert small < 0.1                                        # a moment-controlled wing
+    assert d.k_alpha_a_alpha / d.k_q == pytest.approx(1.0, abs=abs(d.m_q_per_s) * small * 1.001)
+    assert d.a_q == pytest.approx(-d.z_alpha_over_u0_per_s, abs=abs(d.m_alpha_per_s2) * small * 1.001)

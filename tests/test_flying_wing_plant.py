@@ -29,13 +29,25 @@ def plant600():
 def test_trim_converges_with_small_residuals_and_plausible_controls(speed_fps, alpha_range_deg):
     p = FlyingWingPlant(DT_S, speed_fps, ALT_FT)
     info = p.info()
-    r = info["trim_residuals"]
-    # JSBSim's trim tolerances: 1e-3 ft/s^2 on udot/wdot, 1e-4 rad/s^2 on qdot.
-    assert abs(r["udot_ft_s2"]) < 1e-3 and abs(r["wdot_ft_s2"]) < 1e-3 and abs(r["qdot_rad_s2"]) < 1e-4
     assert alpha_range_deg[0] < info["alpha_trim_deg"] < alpha_range_deg[1]
     assert abs(info["elevon_trim_deg"]) < 5.0          # a few degrees of a 30-deg travel
     assert 0.1 < info["throttle_trim"] < 0.9           # neither idle nor full thrust
     assert info["theta_trim_deg"] == pytest.approx(info["alpha_trim_deg"], abs=1e-6)  # level
+
+
+@pytest.mark.parametrize("speed_fps", [300.0, 600.0])
+def test_the_trim_is_an_equilibrium_in_flight(speed_fps):
+    """Independently of the trim routine's own residual check: flown for 1 s with the elevon
+    held at trim, the wing stays put. A qdot residual below JSBSim's 1e-4 rad/s^2 tolerance
+    can build at most 1e-4 rad/s of q in 1 s and ~5e-5 rad of alpha; a non-trim (say 0.1 deg
+    of elevon off, M_delta ~ -7 /s^2) would build ~1e-2 rad/s."""
+    p = FlyingWingPlant(DT_S, speed_fps, ALT_FT)
+    p.reset()
+    for _ in range(int(1.0 / DT_S)):
+        p.step(np.zeros(1))
+    alpha_dev = float(p.output()[0])
+    q = float(p.props.q_rad_s.get_double_value())
+    assert abs(q) < 2e-4 and abs(alpha_dev) < 1e-4
 
 
 def test_trim_outside_envelope_raises_clear_error():

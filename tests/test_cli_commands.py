@@ -1,0 +1,81 @@
+"""``bench list``, ``bench trim``, ``bench linearize`` and ``bench run``'s exit statuses.
+
+EXIT STATUSES ASSUMED (the convention of bench/cli.py, being changed on another branch while
+this was written; the lead reconciles at merge):
+    0  success;  1  the run departed;  2  bad user input (e.g. no trim at that condition).
+The departure tests assume the new "departed run -> 1" and are marked xfail until it lands.
+"""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+
+from bench.cli import main
+
+EXIT_OK, EXIT_DEPARTED, EXIT_USER_ERROR = 0, 1, 2
+NEEDS_DEPARTED_STATUS = pytest.mark.xfail(
+    reason="assumes 'a departed run exits 1' (exit-status change on another branch); "
+           "remove this mark once it is merged", strict=False)
+
+
+def test_list_names_every_shipped_scenario(capsys):
+    from bench.scenario import SCENARIO_DIR
+    assert main(["list"]) == EXIT_OK
+    out = capsys.readouterr().out
+    for path in SCENARIO_DIR.glob("*.yaml"):
+        assert path.stem in out
+
+
+def test_trim_json_is_a_level_trim_at_the_requested_condition(capsys):
+    assert main(["trim", "--speed-fps", "300", "--altitude-ft", "5000", "--json"]) == EXIT_OK
+    info = json.loads(capsys.readouterr().out)
+    assert info["speed_fps"] == 300.0 and info["altitude_ft"] == 5000.0
+    assert info["theta_trim_deg"] == pytest.approx(info["alpha_trim_deg"], abs=1e-6)   # level flight
+
+
+def test_trim_where_the_wing_cannot_fly_is_a_user_error(capsys):
+    assert main(["trim", "--speed-fps", "100", "--altitude-ft", "5000"]) == EXIT_USER_ERROR
+    assert "100 ft/s" in capsys.readouterr().err
+
+
+def test_linearize_json_gives_a_statically_stable_short_period(capsys):
+    """A flying wing that trims must be statically stable (M_alpha < 0) with an elevon that
+    pitches it (M_delta != 0)."""
+    assert main(["linearize", "--speed-fps", "300", "--altitude-ft", "5000", "--json"]) == EXIT_OK
+    m = json.loads(capsys.readouterr().out)
+    assert m["m_alpha_per_s2"] < 0 and m["m_delta_per_s2"] != 0
+
+
+def test_linearize_where_the_wing_cannot_fly_is_a_user_error(capsys):
+    assert main(["linearize", "--speed-fps", "100", "--altitude-ft", "5000"]) == EXIT_USER_ERROR
+
+
+def test_run_that_stays_in_the_envelope_is_status_0(tmp_path):
+    assert main(["run", "simple_augmented", "--set", "duration_s=1", "--no-plots",
+                 "--out", str(tmp_path)]) == EXIT_OK
+
+
+@NEEDS_DEPARTED_STATUS
+@pytest.mark.parametrize("scenario, overrides, reason", [
+    ("simple_baseline", ["plant.state_bound=0.5", "duration_s=10"], "|x| exceeded"),
+    ("flying_wing_300_baseline", ["plant.departure.alpha_max_deg=7.0", "duration_s=6"], "alpha"),
+    ("flying_wing_300_baseline", ["plant.departure.q_max_deg_s=1.0", "duration_s=6"], "|q|"),
+    ("flying_wing_300_baseline", ["plant.departure.altitude_loss_max_ft=1.0", "duration_s=20"],
+     "altitude lost"),
+], ids=["state_bound", "alpha", "q", "altitude"])
+def test_each_departure_kind_is_status_1(tmp_path, scenario, overrides, reason):
+    argv = ["run", scenario, "--no-plots", "--out", str(tmp_path)]
+    for o in overrides:
+        argv += ["--set", o]
+    status = main(argv)
+    summary = json.loads((tmp_path / "summary.json").read_text())
+    assert summary["run"]["departed"] and reason in summary["run"]["departure_reason"]
+    assert status == EXIT_DEPARTED
+
+
+def test_run_with_an_unknown_key_is_a_user_error(tmp_path, capsys):
+    assert main(["run", "simple_augmented", "--set", "nn.gama1=1", "--out", str(tmp_path)]) \
+        == EXIT_USER_ERROR
+    assert "nn.gama1" in capsys.readouterr().err

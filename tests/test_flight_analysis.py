@@ -1,0 +1,70 @@
+"""The flight example's linear analysis, checked against independent facts of the aircraft."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+from bench.build import design_derivatives
+from bench.flight_analysis import loop_margins
+from controllers.alpha_autopilot import AlphaLoopDesign, PitchRateInversion
+
+WN_ACT, ZETA_ACT = 50.0, 0.7            # the shipped elevon actuator
+
+
+@pytest.fixture(scope="module")
+def design300():
+    d = design_derivatives(300.0, 5000.0)
+    design = AlphaLoopDesign(d, 3.0, 0.7)
+    return d, design, PitchRateInversion(d, design.tau_q_s)
+
+
+def _scaled_elevon(d, k):
+    return dataclasses.replace(d, z_delta_over_u0_per_s=k * d.z_delta_over_u0_per_s,
+                               m_delta_per_s2=k * d.m_delta_per_s2)
+
+
+def test_the_design_point_loop_is_stable_with_positive_margins(design300):
+    d, design, inv = design300
+    m = loop_margins(d, design, inv, WN_ACT, ZETA_ACT)
+    assert m["linear_closed_loop_stable"] and m["gain_margin_db"] > 0 and m["phase_margin_deg"] > 0
+
+
+def test_the_gain_margin_is_the_elevon_effectiveness_factor_that_destabilises(design300):
+    """Sign convention: the loop is broken at the elevon command, so multiplying the elevon's
+    effectiveness by 10^(GM/20) must put the closed loop on the stability boundary, and a
+    little less must leave it stable."""
+    d, design, inv = design300
+    k = 10 ** (loop_margins(d, design, inv, WN_ACT, ZETA_ACT)["gain_margin_db"] / 20.0)
+    at = loop_margins(_scaled_elevon(d, k), design, inv, WN_ACT, ZETA_ACT)
+    below = loop_margins(_scaled_elevon(d, 0.9 * k), design, inv, WN_ACT, ZETA_ACT)
+    # on the boundary: the least-damped pole's real part is ~0 next to its ~15-rad/s frequency
+    assert abs(at["max_closed_loop_real_part_per_s"]) < 1e-3 * at["phase_crossover_rad_s"]
+    assert below["linear_closed_loop_stable"]
+
+
+def test_reversed_elevon_makes_the_loop_unstable(design300):
+    """Positive feedback where the design expects negative: the margins' sign convention
+    must call it unstable."""
+    d, design, inv = design300
+    assert not loop_margins(_scaled_elevon(d, -1.0), design, inv, WN_ACT, ZETA_ACT)["linear_closed_loop_stable"]
+
+
+def test_the_flying_wing_linearisation_matches_jsbsims_fglinearization():
+    """The bench's central differences (bench/linearize.py) against JSBSim's own FGLinearization
+    at the same trim point: the short-period block [alpha, q] agrees to 1e-4 relative (two
+    finite-difference schemes with different steps; tests/test_jsbsim_plant.py finds 1e-5 on
+    the F-16)."""
+    import jsbsim
+    from bench.jsbsim_linearize import _FG_NAMES
+    from bench.linearize import LINEARIZE_DT_S, linearize_plant
+    from bench.plants.flying_wing import FlyingWingPlant
+    ours = linearize_plant(FlyingWingPlant(LINEARIZE_DT_S, 300.0, 5000.0))
+    plant = FlyingWingPlant(LINEARIZE_DT_S, 300.0, 5000.0)      # FGLinearization leaves dt at 0
+    lin = jsbsim.FGLinearization(plant.fdm)
+    names = tuple(lin.x_names)
+    idx = [names.index(n) for n in _FG_NAMES]
+    A_fg = np.array(lin.system_matrix)[np.ix_(idx, idx)]
+    np.testing.assert_allclose(ours.A_long[1:3, 1:3], A_fg[1:3, 1:3], rtol=1e-4)
