@@ -176,7 +176,7 @@ def default_tolerance_pct(path: str | Path = CLAIMS_FILE) -> float | None:
         if claim.get("kind") == "nearly_identical":
             pct = (claim.get("criteria") or {}).get("max_difference_pct")
             if pct is not None:
-                return float(pct)
+                return float(pct["value"] if isinstance(pct, dict) else pct)   # {value, reason} or a number
     return None
 
 
