@@ -39,7 +39,7 @@ EXIT_TERMINATED = 128 + signal.SIGTERM      # 143
 EXIT_BROKEN_PIPE = 128 + signal.SIGPIPE     # 141, as for a program killed by SIGPIPE
 
 COMMAND_MODULES = ("bench.cli", "bench.cli_aircraft", "bench.cli_sweep", "bench.cli_report", "bench.cli_view",
-                   "bench.cli_margins")
+                   "bench.cli_margins", "bench.cli_ablate")
 
 EXAMPLES = """\
 examples:

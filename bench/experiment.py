@@ -18,6 +18,7 @@ from typing import Any, Mapping, Sequence
 
 import pandas as pd
 
+from bench.assumptions import theorem_assumptions
 from bench.build import assemble
 from bench.errors import UnflyableScenarioError, UntrimmableError
 from bench.log import git_revision, package_versions, result_frame, write_json, write_log
@@ -137,6 +138,7 @@ def _fly(path: Path, scenario, resolved: dict, target: Path | None, plots: bool)
         },
         "metrics": run_metrics(frame, scenario.dt_s),
         "design": parts.design,
+        "assumptions": theorem_assumptions(scenario, parts, frame),
         "plant": plant_info,
     }
     frame.attrs["summary"] = summary
