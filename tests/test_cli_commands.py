@@ -1,9 +1,7 @@
 """``bench list``, ``bench trim``, ``bench linearize`` and ``bench run``'s exit statuses.
 
-EXIT STATUSES ASSUMED (the convention of bench/cli.py, being changed on another branch while
-this was written; the lead reconciles at merge):
-    0  success;  1  the run departed;  2  bad user input (e.g. no trim at that condition).
-The departure tests assume the new "departed run -> 1" and are marked xfail until it lands.
+Exit statuses (bench/cli.py): 0 success, 1 the run departed, 2 bad user input (e.g. no trim
+at that condition).
 """
 
 from __future__ import annotations
@@ -15,9 +13,6 @@ import pytest
 from bench.cli import main
 
 EXIT_OK, EXIT_DEPARTED, EXIT_USER_ERROR = 0, 1, 2
-NEEDS_DEPARTED_STATUS = pytest.mark.xfail(
-    reason="assumes 'a departed run exits 1' (exit-status change on another branch); "
-           "remove this mark once it is merged", strict=False)
 
 
 def test_list_names_every_shipped_scenario(capsys):
@@ -57,7 +52,6 @@ def test_run_that_stays_in_the_envelope_is_status_0(tmp_path):
                  "--out", str(tmp_path)]) == EXIT_OK
 
 
-@NEEDS_DEPARTED_STATUS
 @pytest.mark.parametrize("scenario, overrides, reason", [
     ("simple_baseline", ["plant.state_bound=0.5", "duration_s=10"], "|x| exceeded"),
     ("flying_wing_300_baseline", ["plant.departure.alpha_max_deg=7.0", "duration_s=6"], "alpha"),
