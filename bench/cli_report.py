@@ -95,16 +95,20 @@ def cmd_reproduce(args) -> int:
         print(f"bench reproduce: error: {exc}", file=sys.stderr)
         return 2
     check_out_dir(args.out)
+    if args.workers is not None and args.workers < 1:
+        print(f"bench reproduce: error: --workers {args.workers}: expected 1 or more", file=sys.stderr)
+        return 2
     rep = reproduce(args.out, overrides=args.set or (), cases=args.cases,
-                    progress=lambda line: print(line, flush=True))
+                    progress=lambda line: print(line, flush=True), workers=args.workers)
     print("\nclaims:")
     width = max((len(c.claim["id"]) for c in rep.claims), default=0)
     for c in rep.claims:
         print(f"  {c.claim['id']:<{width}}  {c.verdict:<14} {c.measured}")
     t = rep.timings_s
-    print(f"\ntime: {time.perf_counter() - t0:.1f} s total (simulation {t['simulation']:.1f} s, "
-          f"setup+metrics+log I/O {t['setup_metrics_io']:.1f} s, figures {t['plots']:.1f} s, "
-          f"comparisons {t['comparisons']:.1f} s, report {t['report']:.1f} s)")
+    print(f"\ntime: {time.perf_counter() - t0:.1f} s wall; work summed over the workers: simulation "
+          f"{t['simulation']:.1f} s, setup+metrics+log I/O {t['setup_metrics_io']:.1f} s, figures "
+          f"{t['plots']:.1f} s, comparisons {t['comparisons']:.1f} s, ablations {t['ablation']:.1f} s; "
+          f"report {t['report']:.1f} s")
     print(f"report: {rep.report_path}" + (f" (and {rep.html_path.name})" if rep.html_path else ""))
     if rep.html_path is None:
         print("note: report.html not written: it needs the optional 'markdown' package "
@@ -130,6 +134,9 @@ def register(sub) -> None:
                                    "compare each baseline/augmented pair, judge the paper's claims and "
                                    "write report.md with every figure.")
     p.add_argument("--out", default="reproduce", help="output directory (default: reproduce)")
+    p.add_argument("--workers", type=int, metavar="N",
+                   help="local processes to run the cases in (default: the cores available; "
+                        "1: everything in this process)")
     p.add_argument("--cases", nargs="+", metavar="CASE",
                    help="run only these cases or groups (simple, flight), e.g. for a quick look")
     p.add_argument("--set", action="append", metavar="KEY=VALUE",

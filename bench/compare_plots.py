@@ -25,39 +25,10 @@ import numpy as np  # noqa: E402
 
 from bench.compare import RunLog  # noqa: E402
 from bench.log import atomic_write  # noqa: E402
+from bench.decimate import plot_series  # noqa: E402
 from bench.plots import LEGEND_OUTSIDE as _LEGEND, output_display, overlap_styles, stacked_axes  # noqa: E402
 
-#: at most this many points per drawn line (x2 for the min/max envelope)
-MAX_PLOT_POINTS = 3000
 _RUN_COLORS = ("#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b", "#e377c2", "#17becf")
-
-
-def decimate_envelope(t: np.ndarray, y: np.ndarray, max_points: int = MAX_PLOT_POINTS):
-    """Thin ``(t, y)`` to about ``2 * max_points`` points keeping each bucket's min and max.
-
-    Returns the input unchanged when it is already short enough.
-    """
-    t = np.asarray(t, dtype=float)
-    y = np.asarray(y, dtype=float)
-    n = t.size
-    if n <= 2 * max_points:
-        return t, y
-    size = int(np.ceil(n / max_points))
-    m = n // size
-    tb = t[: m * size].reshape(m, size)
-    yb = y[: m * size].reshape(m, size)
-    with np.errstate(invalid="ignore"):
-        i_min = np.nanargmin(np.where(np.isfinite(yb), yb, np.inf), axis=1)
-        i_max = np.nanargmax(np.where(np.isfinite(yb), yb, -np.inf), axis=1)
-    first = np.minimum(i_min, i_max)
-    second = np.maximum(i_min, i_max)
-    rows = np.arange(m)
-    t_out = np.column_stack([tb[rows, first], tb[rows, second]]).ravel()
-    y_out = np.column_stack([yb[rows, first], yb[rows, second]]).ravel()
-    if m * size < n:
-        t_out = np.r_[t_out, t[m * size:]]
-        y_out = np.r_[y_out, y[m * size:]]
-    return t_out, y_out
 
 
 def _display(runs: Sequence[RunLog]) -> tuple[str, float]:
@@ -71,8 +42,7 @@ def _title(text: str, runs: Sequence[RunLog], fig_no: int | None) -> str:
 
 
 def _plot(ax, run_t, values, **kw):
-    t, v = decimate_envelope(run_t, values)
-    ax.plot(t, v, **kw)
+    plot_series(ax, run_t, values, **kw)
 
 
 def _mark_departures(runs: Sequence[RunLog], axes, colors: Sequence[str] = _RUN_COLORS) -> None:

@@ -201,7 +201,7 @@ def encode_column(values: np.ndarray) -> dict:
     delta = np.diff(q, prepend=np.uint16(0)).astype(np.uint16)   # wraps mod 2**16
     shuffled = delta.astype("<u2").view(np.uint8).reshape(-1, 2).T.tobytes()   # low bytes, then high
     return {"lo": lo, "step": step,
-            "b64": base64.b64encode(zlib.compress(shuffled, 9)).decode("ascii")}
+            "b64": base64.b64encode(zlib.compress(shuffled, 6)).decode("ascii")}
 
 
 def decode_column(enc: dict, n: int) -> np.ndarray:

@@ -17,6 +17,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import pandas as pd  # noqa: E402
 
+from bench.decimate import plot_series
 from bench.log import atomic_write  # noqa: E402
 
 #: legends right of the axes, so they never hide the traces
@@ -78,9 +79,9 @@ def fig_response(frame: pd.DataFrame) -> plt.Figure:
     label, k = _display(frame)
     fig, (ax,) = stacked_axes()
     t = frame["time_s"]
-    ax.plot(t, k * frame["y_cmd"], color=COLORS["command"], ls="--", lw=1.2, label="command $y_c$")
-    ax.plot(t, k * frame["y_model"], color=COLORS["model"], lw=2.6, alpha=0.6, label="response model $y_m$")
-    ax.plot(t, k * frame["y"], color=COLORS["plant"], lw=1.0, label="plant $y$")
+    plot_series(ax, t, k * frame["y_cmd"], color=COLORS["command"], ls="--", lw=1.2, label="command $y_c$")
+    plot_series(ax, t, k * frame["y_model"], color=COLORS["model"], lw=2.6, alpha=0.6, label="response model $y_m$")
+    plot_series(ax, t, k * frame["y"], color=COLORS["plant"], lw=1.0, label="plant $y$")
     ax.set_ylabel(label)
     ax.set_xlabel("time [s]")
     ax.legend(**LEGEND_OUTSIDE)
@@ -106,7 +107,7 @@ def fig_errors(frame: pd.DataFrame) -> plt.Figure:
     names = (frame.attrs.get("metadata", {}).get("z_labels") or [f"z[{i}]" for i in range(len(cols))])
     fig, axes = stacked_axes(len(cols), height=1.9)
     for ax, c, name in zip(axes, cols, names):
-        ax.plot(frame["time_s"], frame[c], color=COLORS["plant"], lw=1.0)
+        plot_series(ax, frame["time_s"], frame[c], color=COLORS["plant"], lw=1.0)
         ax.set_ylabel(f"$e_{int(c[2:]) + 1 if c != 'e' else 1}$\n{name}", fontsize=9)
     axes[-1].set_xlabel("time [s]")
     axes[0].set_title(_title(frame, "errors", "Tracking errors $e = z_m - z$"))
@@ -116,7 +117,7 @@ def fig_errors(frame: pd.DataFrame) -> plt.Figure:
 
 def fig_uncertainty(frame: pd.DataFrame) -> plt.Figure:
     fig, (ax,) = stacked_axes()
-    ax.plot(frame["time_s"], frame["delta"], color=COLORS["plant"], lw=1.0)
+    plot_series(ax, frame["time_s"], frame["delta"], color=COLORS["plant"], lw=1.0)
     ax.set_ylabel(r"$\Delta(x, u)$")
     ax.set_xlabel("time [s]")
     ax.set_title(_title(frame, "uncertainty", r"Plant uncertainty $\Delta(x,u)$, Eq. (39)"))
@@ -131,13 +132,13 @@ def fig_controls(frame: pd.DataFrame) -> plt.Figure:
     fig, axes = stacked_axes(2 if nn_acted else 1, height=2.6 if nn_acted else 3.2)
     t = frame["time_s"]
     wide, narrow = overlap_styles(2)
-    axes[0].plot(t, frame["u_nominal"], color=COLORS["nominal"], label="nominal $u_0$", **wide)
-    axes[0].plot(t, frame["u"], color=COLORS["applied"], label="applied $u$", **narrow)
+    plot_series(axes[0], t, frame["u_nominal"], color=COLORS["nominal"], label="nominal $u_0$", **wide)
+    plot_series(axes[0], t, frame["u"], color=COLORS["applied"], label="applied $u$", **narrow)
     axes[0].set_ylabel(unit)
     axes[0].legend(**LEGEND_OUTSIDE)
     if nn_acted:
-        axes[1].plot(t, frame["u_adaptive"], color=COLORS["adaptive"], lw=1.2, label=r"NN $u_{ad}$")
-        axes[1].plot(t, frame["u_robust"], color=COLORS["robust"], lw=0.8, label=r"robustifying $\nu_r$")
+        plot_series(axes[1], t, frame["u_adaptive"], color=COLORS["adaptive"], lw=1.2, label=r"NN $u_{ad}$")
+        plot_series(axes[1], t, frame["u_robust"], color=COLORS["robust"], lw=0.8, label=r"robustifying $\nu_r$")
         axes[1].set_ylabel(unit)
         axes[1].legend(**LEGEND_OUTSIDE)
     else:
@@ -154,10 +155,10 @@ def fig_weights(frame: pd.DataFrame) -> plt.Figure:
     fig, axes = stacked_axes(2, height=2.4)
     t = frame["time_s"]
     for c, style in zip(cols, overlap_styles(len(cols))):
-        axes[0].plot(t, frame[c], label=f"$W_2$[{c[6:]}]", **style)
+        plot_series(axes[0], t, frame[c], label=f"$W_2$[{c[6:]}]", **style)
     axes[0].set_ylabel("output-layer weights")
     axes[0].legend(**LEGEND_OUTSIDE)
-    axes[1].plot(t, frame["nn_weight_norm"], color="k", lw=1.0)
+    plot_series(axes[1], t, frame["nn_weight_norm"], color="k", lw=1.0)
     axes[1].set_ylabel(r"$\|\hat Z\|_F$")
     axes[1].set_xlabel("time [s]")
     axes[0].set_title(_title(frame, "weights", "Select NN weights"))
@@ -171,8 +172,8 @@ def fig_elevon(frame: pd.DataFrame) -> plt.Figure:
     act = plant.get("actuator", {}) if isinstance(plant, dict) else {}
     limit = act.get("position_limit_deg")
     if "elevon_cmd_deg" in frame:
-        axes[0].plot(t, frame["elevon_cmd_deg"], color=COLORS["command"], lw=1.0, ls="--", label="command")
-    axes[0].plot(t, frame["elevon_pos_deg"], color=COLORS["plant"], lw=1.2, label="position")
+        plot_series(axes[0], t, frame["elevon_cmd_deg"], color=COLORS["command"], lw=1.0, ls="--", label="command")
+    plot_series(axes[0], t, frame["elevon_pos_deg"], color=COLORS["plant"], lw=1.2, label="position")
     cmd_peak = float(frame["elevon_cmd_deg"].abs().max()) if "elevon_cmd_deg" in frame else 0.0
     if limit and cmd_peak > 1.25 * limit:
         # a command far beyond the limit would flatten the position trace: show the limits instead
@@ -185,7 +186,7 @@ def fig_elevon(frame: pd.DataFrame) -> plt.Figure:
     axes[0].set_ylabel("elevon [deg]")
     axes[0].legend(**LEGEND_OUTSIDE)
     if "elevon_rate_deg_s" in frame:
-        axes[1].plot(t, frame["elevon_rate_deg_s"], color=COLORS["plant"], lw=1.0)
+        plot_series(axes[1], t, frame["elevon_rate_deg_s"], color=COLORS["plant"], lw=1.0)
     axes[1].set_ylabel("elevon rate [deg/s]")
     axes[1].set_xlabel("time [s]")
     axes[0].set_title(_title(frame, "elevon", "Elevon deflection"))

@@ -17,6 +17,8 @@ from __future__ import annotations
 
 import datetime as _dt
 import time
+from concurrent.futures import as_completed
+from contextlib import nullcontext
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Callable, Mapping, Sequence
@@ -31,6 +33,7 @@ from bench.metrics import run_metrics
 from bench.outdir import publish_dir
 from bench.resources import DATA_DIR
 from bench.scenario import SCENARIO_DIR, ScenarioError, load_scenario
+from bench.workers import default_workers, done_future, worker_pool
 
 PAPER_FILE = DATA_DIR / "paper_claims.yaml"
 REPORT_FILE = "report.md"
@@ -446,31 +449,24 @@ def render_ablations(rep: Reproduction) -> list[str]:
     return L
 
 
-def run_ablations(results: Mapping[str, CaseResult], out_root: Path, overrides: Sequence[str],
-                  progress: Callable[[str], None]) -> dict:
-    """Ablate every augmented case that ran (its own log is the shipped variant).
+def _is_augmented(case: Mapping, overrides: Sequence[str]) -> bool:
+    try:
+        return load_scenario(_scenario_path(case), overrides)[0].nn.enabled
+    except (ScenarioError, OSError):
+        return False
 
-    Returns case name -> :class:`bench.ablation.Ablation`, or the reason it failed (str).
-    """
+
+def ablate_case(case: Mapping, out_root: Path, overrides: Sequence[str]):
+    """The ablation of one augmented case into ``out_root/ablation_<name>``: returns the
+    :class:`bench.ablation.Ablation`, or the reason it failed (str), and the seconds taken."""
     from bench.ablation import ablate, write_ablation
-    out = {}
-    for name, res in results.items():
-        if res.status != "ran":
-            continue
-        scenario = res.run.frame.attrs.get("metadata", {}).get("scenario", {})
-        if not (scenario.get("nn") or {}).get("enabled"):
-            continue
-        t0 = time.perf_counter()
-        try:
-            abl = ablate(_scenario_path(res.case), overrides, shipped_frame=res.run.frame)
-        except Exception as exc:  # an ablation that cannot be flown is reported, not fatal
-            out[name] = f"{type(exc).__name__}: {exc}"
-            progress(f"ablation of {name} failed: {out[name]}")
-            continue
-        write_ablation(abl, out_root / f"ablation_{name}")
-        out[name] = abl
-        progress(f"ablated {name} in {time.perf_counter() - t0:.1f} s: {abl.conclusion.split(':')[0]}")
-    return out
+    t0 = time.perf_counter()
+    try:
+        abl = ablate(_scenario_path(case), overrides)
+    except Exception as exc:  # an ablation that cannot be flown is reported, not fatal
+        return f"{type(exc).__name__}: {exc}", time.perf_counter() - t0
+    write_ablation(abl, out_root / f"ablation_{case['name']}")
+    return abl, time.perf_counter() - t0
 
 
 def render_report(paper: Mapping, rep: Reproduction, overrides: Sequence[str]) -> str:
@@ -561,7 +557,7 @@ def _write_html(md_text: str, path: Path) -> Path | None:
 
 def reproduce(out_dir: str | Path = "reproduce", overrides: Sequence[str] = (),
               cases: Sequence[str] | None = None, progress: Callable[[str], None] = print,
-              paper_file: str | Path = PAPER_FILE) -> Reproduction:
+              paper_file: str | Path = PAPER_FILE, workers: int | None = None) -> Reproduction:
     """Run the paper's cases, compare each pair, judge the claims, write ``report.md``.
 
     Parameters
@@ -570,6 +566,8 @@ def reproduce(out_dir: str | Path = "reproduce", overrides: Sequence[str] = (),
     overrides : ``KEY=VALUE`` applied to every case (e.g. ``duration_s=5`` for a quick look)
     cases : case names or groups to run (default: all); claims of cases not run say "not run"
     progress : called with one line per step
+    workers : local processes to run the cases in (default: the cores available; 1 runs
+        everything in this process)
 
     Raises
     ------
@@ -591,7 +589,8 @@ def reproduce(out_dir: str | Path = "reproduce", overrides: Sequence[str] = (),
     # built in a temporary sibling and swapped in whole: Ctrl-C, SIGTERM or a crash leave
     # the previous report as it was (bench.outdir)
     with publish_dir(final) as pub:
-        rep = _reproduce_into(pub.path, paper, selected, overrides, progress, t_start)
+        rep = _reproduce_into(pub.path, paper, selected, overrides, progress, t_start,
+                              default_workers() if workers is None else max(1, int(workers)))
     return _relocated(rep, pub.path, final)
 
 
@@ -617,42 +616,54 @@ def _relocated(rep: Reproduction, tmp: Path, final: Path) -> Reproduction:
 
 
 def _reproduce_into(out: Path, paper: Mapping, selected: list, overrides: list,
-                    progress: Callable[[str], None], t_start: float) -> Reproduction:
-    """The body of :func:`reproduce`, writing into ``out`` (the unpublished directory)."""
-    results: dict[str, CaseResult] = {}
-    for i, case in enumerate(selected, 1):
-        progress(f"[{i}/{len(selected)}] {case['name']} ...")
-        res = run_case(case, out, overrides)
-        results[case["name"]] = res
-        if res.status in ("ran", "interrupted"):
-            t = res.timings_s
-            extra = f", {res.run.summary['run']['departure_reason']}" if res.run.departed else ""
-            progress(f"      {res.status} in {t['total']:.1f} s (simulation {t['simulation']:.1f} s, "
-                     f"plots {t['plots']:.1f} s){'; DEPARTED at t = %.1f s' % res.run.departure_time_s + extra if res.run.departed else ''}")
-        else:
-            progress(f"      {res.message}")
-        if res.status == "interrupted":
-            raise KeyboardInterrupt
+                    progress: Callable[[str], None], t_start: float, workers: int) -> Reproduction:
+    """The body of :func:`reproduce`, writing into ``out`` (the unpublished directory).
 
-    t_cmp = time.perf_counter()
-    comparisons = []
-    for spec in paper["comparisons"]:
-        comp = compare_case_runs(spec, results, out)
-        if comp is not None:
+    Every case, every ablation and then every comparison is a job; with ``workers`` > 1
+    they run in that many local processes (:mod:`bench.workers`), each drawing its own
+    figures, in whatever order they finish."""
+    n_jobs = len(selected)
+    with (worker_pool(workers) if workers > 1 else nullcontext()) as pool:
+        submit = pool.submit if pool is not None else done_future
+        case_jobs = {submit(run_case, case, out, overrides): case for case in selected}
+        ablation_jobs = {submit(ablate_case, case, out, overrides): case for case in selected
+                         if _is_augmented(case, overrides)}
+        results: dict[str, CaseResult] = {}
+        for i, future in enumerate(as_completed(case_jobs), 1):
+            res = future.result()
+            results[res.name] = res
+            progress(f"[{i}/{n_jobs}] {_case_line(res)}")
+            if res.status == "interrupted":
+                raise KeyboardInterrupt
+        t_cmp = time.perf_counter()
+        comparison_jobs = [submit(compare_case_runs, spec, {r: results[r] for r in spec["runs"]}, out)
+                           for spec in paper["comparisons"]
+                           if all(results.get(r) is not None and results[r].status == "ran"
+                                  for r in spec["runs"])]
+        ablations: dict = {}
+        ablation_s = 0.0
+        for future in as_completed(ablation_jobs):
+            name = ablation_jobs[future]["name"]
+            ablations[name], seconds = future.result()
+            ablation_s += seconds
+            progress(f"ablated {name} in {seconds:.1f} s: "
+                     + (ablations[name].conclusion.split(":")[0] if not isinstance(ablations[name], str)
+                        else f"failed: {ablations[name]}"))
+        comparisons = []
+        for future in comparison_jobs:
+            comp = future.result()
             comparisons.append(comp)
-            progress(f"compared {spec['name']} in {comp.seconds:.1f} s -> {comp.out_dir.name}/")
+            progress(f"compared {comp.spec['name']} in {comp.seconds:.1f} s -> {comp.out_dir.name}/")
     t_rep = time.perf_counter()
-
+    ablations = {c["name"]: ablations[c["name"]] for c in selected if c["name"] in ablations}
     claims = evaluate_claims(paper, results)
-    t_abl = time.perf_counter()
-    ablations = run_ablations(results, out, overrides, progress)
-    ablation_s = time.perf_counter() - t_abl
     timings = {k: sum(r.timings_s.get(k, 0.0) for r in results.values())
                for k in ("simulation", "setup_metrics_io", "plots")}
-    timings["comparisons"] = t_rep - t_cmp
-    t_rep += ablation_s                         # the ablation's runs are not report time
-    rep = Reproduction(out, results, comparisons, claims, out / REPORT_FILE, None, timings, ablations)
+    timings["comparisons"] = sum(c.seconds for c in comparisons)
     timings["ablation"] = ablation_s
+    timings["waiting_for_workers"] = t_rep - t_cmp
+    rep = Reproduction(out, {c["name"]: results[c["name"]] for c in selected}, comparisons, claims,
+                       out / REPORT_FILE, None, timings, ablations)
     timings["report"] = 0.0
     timings["total"] = time.perf_counter() - t_start
     text = render_report(paper, rep, overrides)
@@ -661,3 +672,15 @@ def _reproduce_into(out: Path, paper: Mapping, selected: list, overrides: list,
     timings["report"] = time.perf_counter() - t_rep
     timings["total"] = time.perf_counter() - t_start
     return rep
+
+
+def _case_line(res: CaseResult) -> str:
+    if res.status not in ("ran", "interrupted"):
+        return f"{res.name}: {res.message}"
+    t = res.timings_s
+    line = (f"{res.name} {res.status} in {t['total']:.1f} s (simulation {t['simulation']:.1f} s, "
+            f"plots {t['plots']:.1f} s)")
+    if res.run.departed:
+        line += (f"; DEPARTED at t = {res.run.departure_time_s:.1f} s, "
+                 f"{res.run.summary['run']['departure_reason']}")
+    return line

@@ -36,11 +36,9 @@ import hashlib
 import itertools
 import json
 import math
-import multiprocessing
 import os
-import signal
 import time
-from concurrent.futures import ProcessPoolExecutor, as_completed
+from concurrent.futures import as_completed
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Callable, Iterable, Iterator, Mapping
@@ -52,6 +50,7 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_valida
 from bench.errors import UntrimmableError
 from bench.log import atomic_write, atomic_write_text
 from bench.outdir import DirLock, check_out_dir
+from bench.workers import worker_pool
 from bench.scenario import (SCENARIO_DIR, ScenarioError, apply_overrides, format_validation,
                             load_yaml_mapping, read_mapping, resolve_path, validate)
 
@@ -386,28 +385,6 @@ def summary_row(summary: Mapping) -> dict[str, Any]:
     return row
 
 
-def _die_with_parent() -> None:
-    """Linux: SIGTERM this process when its parent (the forkserver, itself tied to the sweep) dies."""
-    try:
-        import ctypes
-        pr_set_pdeathsig = 1
-        ctypes.CDLL(None, use_errno=True).prctl(pr_set_pdeathsig, signal.SIGTERM)
-    except (OSError, AttributeError):   # not Linux: the executor's own broken-pipe exit remains
-        pass
-
-
-def _ignore_sigint() -> None:
-    """Worker initialiser: Ctrl-C is the parent's to handle (it cancels and keeps finished cases).
-
-    SIGTERM keeps its default action (the parent terminates its workers with it), and a
-    worker dies with its parent even when that is SIGKILLed.
-    """
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
-    signal.signal(signal.SIGTERM, signal.SIG_DFL)
-    _die_with_parent()
-    import bench.experiment  # noqa: F401  (import and JIT-cache load once per worker, not per case)
-
-
 def run_case(spec: CaseSpec) -> dict:
     """Fly one case; return its record (never raises for a case that fails or departs).
 
@@ -509,37 +486,21 @@ def write_table(out_dir: Path, table: pd.DataFrame) -> tuple[Path, Path]:
 
 
 # -------------------------------------------------------------------- execution
-def _mp_context():
-    methods = multiprocessing.get_all_start_methods()
-    return multiprocessing.get_context("forkserver" if "forkserver" in methods else "spawn")
-
-
 def _run_serial(specs: list[CaseSpec]) -> Iterator[tuple[CaseSpec, dict]]:
     for spec in specs:
         yield spec, run_case(spec)
 
 
 def _run_processes(specs: list[CaseSpec], workers: int) -> Iterator[tuple[CaseSpec, dict]]:
-    """Local worker processes (forkserver/spawn: JSBSim and numba are not fork-safe once imported)."""
-    pool = ProcessPoolExecutor(max_workers=workers, mp_context=_mp_context(), initializer=_ignore_sigint)
-    futures = {pool.submit(run_case, spec): spec for spec in specs}
-    clean = False
-    try:
+    """Local worker processes (:mod:`bench.workers`)."""
+    with worker_pool(workers) as pool:
+        futures = {pool.submit(run_case, spec): spec for spec in specs}
         for future in as_completed(futures):
             spec = futures[future]
             try:
                 yield spec, future.result()
             except Exception as exc:   # worker died (BrokenProcessPool) or the spec did not pickle
                 yield spec, lost_record(spec, exc)
-        clean = True
-    finally:
-        procs = list((getattr(pool, "_processes", None) or {}).values())
-        pool.shutdown(wait=clean, cancel_futures=True)
-        if not clean:   # interrupted: stop our own workers now rather than after their current case
-            for proc in procs:
-                proc.terminate()
-            for proc in procs:
-                proc.join(timeout=10)
 
 
 def connect_dask(address: str):

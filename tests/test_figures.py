@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 
 from bench.compare import load_runs
+from bench.decimate import envelope
 from bench.compare_plots import OVERLAYS, fig_overlay_difference, fig_overlay_errors
 from bench.experiment import run_scenario
 from bench.log import load_log
@@ -86,7 +87,8 @@ def test_difference_overlay_draws_y_aug_minus_y_base(pair):
     (line,) = [ln for ln in fig.axes[0].get_lines() if ln.get_label().startswith("aug")]
     expected = aug.frame["y"].to_numpy() - base.frame["y"].to_numpy()
     scale = float(base.metadata.get("output_display", {}).get("scale", 1.0) or 1.0)
-    np.testing.assert_allclose(line.get_ydata(), scale * expected)
+    # drawn as its display envelope (bench.decimate): the same samples, thinned
+    np.testing.assert_allclose(line.get_ydata(), envelope(aug.frame["time_s"], scale * expected)[1])
 
 
 def test_error_overlay_has_fig9_sign_e_equals_model_minus_plant(pair):
@@ -94,7 +96,7 @@ def test_error_overlay_has_fig9_sign_e_equals_model_minus_plant(pair):
     fig = fig_overlay_errors([base, aug])
     line = [ln for ln in fig.axes[0].get_lines() if ln.get_label() == "aug"][0]
     expected = aug.frame["y_model"].to_numpy() - aug.frame["y"].to_numpy()
-    np.testing.assert_allclose(line.get_ydata(), expected)
+    np.testing.assert_allclose(line.get_ydata(), envelope(aug.frame["time_s"], expected)[1])
 
 
 def test_compare_writes_the_interactive_view_beside_its_table(pair, tmp_path):

@@ -16,7 +16,10 @@ import pytest
 from bench.experiment import run_scenario
 
 ROOT = Path(__file__).resolve().parents[1]
-LONG = ["--set", "duration_s=400", "--no-plots"]   # ~10 s of flying: time to be interrupted
+# A flight case (the simple example flies 400 s in a fraction of a second, compiled): trim,
+# linearisation and 160,000 JSBSim steps take several seconds: time to be interrupted.
+LONG_SCENARIO = "flying_wing_300_baseline"
+LONG = ["--set", "duration_s=400", "--no-plots"]
 
 
 def _bench(*args, **kw) -> subprocess.Popen:
@@ -59,7 +62,7 @@ def previous(tmp_path) -> Path:
 
 
 def _signalled_run(out: Path, sig: int) -> tuple[int, str]:
-    proc = _bench("run", "simple_augmented", *LONG, "--out", str(out))
+    proc = _bench("run", LONG_SCENARIO, *LONG, "--out", str(out))
     _wait_for(lambda: _flying(out))
     time.sleep(0.5)
     proc.send_signal(sig)
@@ -88,7 +91,7 @@ def test_sigkill_mid_run_keeps_the_previous_result_and_the_next_run_cleans_up(pr
 
 
 def test_second_writer_into_one_out_is_refused_while_the_first_flies(previous):
-    first = _bench("run", "simple_augmented", *LONG, "--out", str(previous))
+    first = _bench("run", LONG_SCENARIO, *LONG, "--out", str(previous))
     try:
         _wait_for(lambda: _flying(previous))
         second = subprocess.run([sys.executable, "-m", "bench.cli", "run", "simple_baseline", "--set",
