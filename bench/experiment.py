@@ -20,6 +20,7 @@ import pandas as pd
 
 from bench.assumptions import theorem_assumptions
 from bench.build import assemble
+from bench.compile_notice import announce_compilation
 from bench.errors import UnflyableScenarioError, UntrimmableError
 from bench.log import git_revision, package_versions, result_frame, write_json, write_log
 from bench.log import SUMMARY_FILE
@@ -100,6 +101,7 @@ def run_scenario(name: str | Path, overrides: Sequence[str] | Mapping[str, Any] 
 
 def _fly(path: Path, scenario, resolved: dict, target: Path | None, plots: bool) -> Outcome:
     parts = _assemble(scenario, path)
+    announce_compilation()                 # a first run compiles for tens of seconds: say so
     result = run_closed_loop(parts.plant, parts.controller, parts.command, scenario.duration_s)
     plant_info = parts.plant.info()
     plant = parts.plant

@@ -1,0 +1,25 @@
+"""The first run after an install says it is compiling instead of looking hung."""
+
+from bench import compile_notice
+
+
+def test_a_missing_kernel_cache_is_announced_once(monkeypatch, tmp_path, capsys):
+    monkeypatch.delenv(compile_notice.SAID, raising=False)
+    monkeypatch.setattr(compile_notice, "_index_file", lambda spec: tmp_path / "absent.nbi")
+    assert compile_notice.announce_compilation() is True
+    assert compile_notice.announce_compilation() is False          # once per command
+    assert capsys.readouterr().err.count("compiling") == 1
+
+
+def test_a_cached_kernel_set_is_silent(monkeypatch, tmp_path, capsys):
+    monkeypatch.delenv(compile_notice.SAID, raising=False)
+    (tmp_path / "present.nbi").write_text("")
+    monkeypatch.setattr(compile_notice, "_index_file", lambda spec: tmp_path / "present.nbi")
+    assert compile_notice.announce_compilation() is False
+    assert capsys.readouterr().err == ""
+
+
+def test_the_kernels_it_watches_exist():
+    """The names in KERNELS are real compiled functions with a cache (so the check means something)."""
+    for spec in compile_notice.KERNELS:
+        assert compile_notice._index_file(spec) is not None, spec
