@@ -24,7 +24,7 @@ import numpy as np
 import pandas as pd
 
 from bench.log import atomic_write_text, load_log
-from bench.metrics import run_metrics
+from bench.metrics import output_columns, run_metrics
 
 #: the table's columns, in order, with a short heading and the unit (``y`` = the log's output units)
 TABLE_COLUMNS: tuple[tuple[str, str], ...] = (
@@ -147,14 +147,21 @@ def _pair_problems(a: RunLog, b: RunLog) -> list[str]:
         k = int(np.argmax(~np.isclose(t_a, t_b, rtol=0.0, atol=1e-6 * a.dt_s)))
         problems.append(f"time grids differ (row {k}: t = {t_a[k]:g} s vs {t_b[k]:g} s)")
         return problems
-    c_a, c_b = a.frame["y_cmd"].to_numpy()[:n], b.frame["y_cmd"].to_numpy()[:n]
-    scale = max(float(np.max(np.abs(c_a), initial=0.0)), float(np.max(np.abs(c_b), initial=0.0)), 1e-300)
-    close = np.isclose(c_a, c_b, rtol=COMMAND_RTOL, atol=COMMAND_ATOL_REL * scale)
-    if not close.all():
-        k = int(np.argmax(~close))
-        problems.append(
-            f"command signals differ (first at t = {t_a[k]:g} s: y_cmd {c_a[k]:.6g} vs {c_b[k]:.6g}; "
-            f"peak |y_cmd| {np.max(np.abs(c_a)):.6g} vs {np.max(np.abs(c_b)):.6g})")
+    cmd_a = [c for _, _, c in output_columns(a.frame)]
+    cmd_b = [c for _, _, c in output_columns(b.frame)]
+    if cmd_a != cmd_b:
+        problems.append(f"the runs have different controlled outputs ({', '.join(cmd_a)} vs "
+                        f"{', '.join(cmd_b)})")
+        return problems
+    for name in cmd_a:
+        c_a, c_b = a.frame[name].to_numpy()[:n], b.frame[name].to_numpy()[:n]
+        scale = max(float(np.max(np.abs(c_a), initial=0.0)), float(np.max(np.abs(c_b), initial=0.0)), 1e-300)
+        close = np.isclose(c_a, c_b, rtol=COMMAND_RTOL, atol=COMMAND_ATOL_REL * scale)
+        if not close.all():
+            k = int(np.argmax(~close))
+            problems.append(
+                f"command signals differ (first at t = {t_a[k]:g} s: {name} {c_a[k]:.6g} vs {c_b[k]:.6g}; "
+                f"peak |{name}| {np.max(np.abs(c_a)):.6g} vs {np.max(np.abs(c_b)):.6g})")
     return problems
 
 
@@ -191,11 +198,15 @@ def metrics_table(runs: Sequence[RunLog]) -> pd.DataFrame:
 
 
 def max_response_difference(a: RunLog, b: RunLog) -> float:
-    """Peak ``|y_a - y_b|`` over the time both runs flew, in the log's output units."""
+    """Peak ``|y_a - y_b|`` over the time both runs flew, in the log's output units (the
+    largest over the controlled outputs)."""
     n = min(len(a.frame), len(b.frame))
-    d = a.frame["y"].to_numpy()[:n] - b.frame["y"].to_numpy()[:n]
-    d = d[np.isfinite(d)]
-    return float(np.max(np.abs(d))) if d.size else float("nan")
+    peaks = []
+    for y, _, _ in output_columns(a.frame):
+        d = a.frame[y].to_numpy()[:n] - b.frame[y].to_numpy()[:n]
+        d = d[np.isfinite(d)]
+        peaks.append(float(np.max(np.abs(d))) if d.size else float("nan"))
+    return max(peaks)
 
 
 # --------------------------------------------------------------------------- formatting

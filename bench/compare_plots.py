@@ -26,7 +26,9 @@ import numpy as np  # noqa: E402
 from bench.compare import RunLog  # noqa: E402
 from bench.log import atomic_write  # noqa: E402
 from bench.decimate import plot_series  # noqa: E402
-from bench.plots import LEGEND_OUTSIDE as _LEGEND, output_display, overlap_styles, stacked_axes  # noqa: E402
+from bench.metrics import vector_columns  # noqa: E402
+from bench.plots import (LEGEND_OUTSIDE as _LEGEND, output_display, output_panels,  # noqa: E402
+                         overlap_styles, stacked_axes)
 
 _RUN_COLORS = ("#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b", "#e377c2", "#17becf")
 
@@ -61,36 +63,38 @@ def _new(n_rows: int, height: float):
 
 
 def fig_overlay_response(runs: Sequence[RunLog], fig_no: int | None = None) -> plt.Figure:
-    label, k = _display(runs)
-    fig, (ax,) = _new(1, 3.6)
+    panels = output_panels(runs[0].frame)
+    fig, axes = _new(len(panels), 3.6)
     ref = runs[0].frame
     t = ref["time_s"].to_numpy()
-    _plot(ax, t, k * ref["y_cmd"].to_numpy(), color="0.35", ls="--", lw=1.2, label="command $y_c$")
-    _plot(ax, t, k * ref["y_model"].to_numpy(), color="#1f77b4", lw=2.4, alpha=0.6,
-          label="response model $y_m$")
-    for run, color, style in zip(runs, _RUN_COLORS, overlap_styles(len(runs))):
-        f = run.frame
-        _plot(ax, f["time_s"].to_numpy(), k * f["y"].to_numpy(), color=color, label=run.label, **style)
-    ax.set_ylabel(label)
-    ax.set_xlabel("time [s]")
-    ax.legend(**_LEGEND)
-    ax.set_title(_title("Command and response", runs, fig_no), fontsize=10)
-    _mark_departures(runs, [ax])
+    for i, (ax, ((y, y_model, y_cmd), label, k)) in enumerate(zip(axes, panels)):
+        _plot(ax, t, k * ref[y_cmd].to_numpy(), color="0.35", ls="--", lw=1.2, label="command $y_c$")
+        _plot(ax, t, k * ref[y_model].to_numpy(), color="#1f77b4", lw=2.4, alpha=0.6,
+              label="response model $y_m$")
+        for run, color, style in zip(runs, _RUN_COLORS, overlap_styles(len(runs))):
+            f = run.frame
+            _plot(ax, f["time_s"].to_numpy(), k * f[y].to_numpy(), color=color, label=run.label, **style)
+        ax.set_ylabel(label)
+        ax.legend(**_LEGEND)
+    axes[-1].set_xlabel("time [s]")
+    axes[0].set_title(_title("Command and response", runs, fig_no), fontsize=10)
+    _mark_departures(runs, axes)
     return fig
 
 
 def fig_overlay_errors(runs: Sequence[RunLog], fig_no: int | None = None) -> plt.Figure:
-    label, k = _display(runs)
-    fig, (ax,) = _new(1, 3.2)
-    for run, color, style in zip(runs, _RUN_COLORS, overlap_styles(len(runs))):
-        f = run.frame
-        _plot(ax, f["time_s"].to_numpy(), k * (f["y_model"].to_numpy() - f["y"].to_numpy()),
-              color=color, label=run.label, **style)
-    ax.set_ylabel(f"tracking error $e = y_m - y$\n{label}")
-    ax.set_xlabel("time [s]")
-    ax.legend(**_LEGEND)
-    ax.set_title(_title("Tracking error $e = y_m - y$ (sign of Fig. 9)", runs, fig_no), fontsize=10)
-    _mark_departures(runs, [ax])
+    panels = output_panels(runs[0].frame)
+    fig, axes = _new(len(panels), 3.2)
+    for ax, ((y, y_model, _), label, k) in zip(axes, panels):
+        for run, color, style in zip(runs, _RUN_COLORS, overlap_styles(len(runs))):
+            f = run.frame
+            _plot(ax, f["time_s"].to_numpy(), k * (f[y_model].to_numpy() - f[y].to_numpy()),
+                  color=color, label=run.label, **style)
+        ax.set_ylabel(f"tracking error $e = y_m - y$\n{label}")
+        ax.legend(**_LEGEND)
+    axes[-1].set_xlabel("time [s]")
+    axes[0].set_title(_title("Tracking error $e = y_m - y$ (sign of Fig. 9)", runs, fig_no), fontsize=10)
+    _mark_departures(runs, axes)
     return fig
 
 
@@ -98,38 +102,42 @@ def fig_overlay_difference(runs: Sequence[RunLog], fig_no: int | None = None) ->
     """Each later run's output minus the first run's, on their common time span (y_aug - y_base)."""
     if len(runs) < 2:
         return None
-    label, k = _display(runs)
-    fig, (ax,) = _new(1, 3.2)
+    panels = output_panels(runs[0].frame)
+    fig, axes = _new(len(panels), 3.2)
     ref = runs[0].frame
-    for run, color in zip(runs[1:], _RUN_COLORS[1:]):
-        f = run.frame
-        n = min(len(f), len(ref))
-        _plot(ax, f["time_s"].to_numpy()[:n], k * (f["y"].to_numpy()[:n] - ref["y"].to_numpy()[:n]),
-              color=color, lw=1.0, label=f"{run.label} - {runs[0].label}")
-    ax.axhline(0.0, color="0.5", lw=0.6)
-    ax.set_ylabel(f"y - y of {runs[0].label}\n{label}", fontsize=9)
-    ax.set_xlabel("time [s]")
-    ax.legend(**_LEGEND)
-    ax.set_title(_title(f"Output difference from {runs[0].label}", runs, fig_no), fontsize=10)
-    _mark_departures(runs, [ax])
+    for ax, ((y, _, _), label, k) in zip(axes, panels):
+        for run, color in zip(runs[1:], _RUN_COLORS[1:]):
+            f = run.frame
+            n = min(len(f), len(ref))
+            _plot(ax, f["time_s"].to_numpy()[:n], k * (f[y].to_numpy()[:n] - ref[y].to_numpy()[:n]),
+                  color=color, lw=1.0, label=f"{run.label} - {runs[0].label}")
+        ax.axhline(0.0, color="0.5", lw=0.6)
+        ax.set_ylabel(f"y - y of {runs[0].label}\n{label}", fontsize=9)
+        ax.legend(**_LEGEND)
+    axes[-1].set_xlabel("time [s]")
+    axes[0].set_title(_title(f"Output difference from {runs[0].label}", runs, fig_no), fontsize=10)
+    _mark_departures(runs, axes)
     return fig
 
 
 def fig_overlay_controls(runs: Sequence[RunLog], fig_no: int | None = None) -> plt.Figure:
     has_elevon = all("elevon_pos_deg" in r.frame for r in runs)
-    fig, axes = _new(2 if has_elevon else 1, 2.8)
+    controls = vector_columns(runs[0].frame, "u")
+    fig, axes = _new(len(controls) + (1 if has_elevon else 0), 2.8)
     unit = runs[0].metadata.get("control_label", "u")
     for run, color, style in zip(runs, _RUN_COLORS, overlap_styles(len(runs))):
         f = run.frame
         t = f["time_s"].to_numpy()
-        _plot(axes[0], t, f["u"].to_numpy(), color=color, label=run.label, **style)
+        for ax, u in zip(axes, controls):
+            _plot(ax, t, f[u].to_numpy(), color=color, label=run.label, **style)
         if has_elevon:
-            _plot(axes[1], t, f["elevon_pos_deg"].to_numpy(), color=color, label=run.label, **style)
-    axes[0].set_ylabel(f"applied control $u$\n{unit}")
-    axes[0].legend(**_LEGEND)
+            _plot(axes[-1], t, f["elevon_pos_deg"].to_numpy(), color=color, label=run.label, **style)
+    for ax, u in zip(axes, controls):
+        ax.set_ylabel(f"applied control {u}\n{unit}")
+        ax.legend(**_LEGEND)
     if has_elevon:
-        axes[1].set_ylabel("elevon position [deg]")
-        axes[1].legend(**_LEGEND)
+        axes[-1].set_ylabel("elevon position [deg]")
+        axes[-1].legend(**_LEGEND)
     axes[-1].set_xlabel("time [s]")
     axes[0].set_title(_title("Control signals", runs, fig_no), fontsize=10)
     _mark_departures(runs, axes)
@@ -140,7 +148,8 @@ def _nn_enabled(run: RunLog) -> bool:
     nn = (run.metadata.get("scenario") or {}).get("nn") or {}
     if "enabled" in nn:
         return bool(nn["enabled"])
-    return bool(np.any(run.frame["u_adaptive"].to_numpy() != 0.0))
+    return bool(any(np.any(run.frame[c].to_numpy() != 0.0)
+                    for c in vector_columns(run.frame, "u_adaptive")))
 
 
 def fig_overlay_nn(runs: Sequence[RunLog], fig_no: int | None = None) -> plt.Figure | None:
@@ -151,8 +160,9 @@ def fig_overlay_nn(runs: Sequence[RunLog], fig_no: int | None = None) -> plt.Fig
     unit = runs[0].metadata.get("control_label", "u")
     for run, color in with_nn:
         f = run.frame
-        _plot(ax, f["time_s"].to_numpy(), f["u_adaptive"].to_numpy(), color=color, lw=1.0,
-              label=run.label)
+        for c in vector_columns(f, "u_adaptive"):
+            _plot(ax, f["time_s"].to_numpy(), f[c].to_numpy(), color=color, lw=1.0,
+                  label=run.label if c == "u_adaptive" else f"{run.label} {c}")
     ax.set_ylabel(f"NN output $u_{{ad}}$\n{unit}")
     ax.set_xlabel("time [s]")
     ax.legend(**_LEGEND)

@@ -45,7 +45,8 @@ LOG_FILE = "log.parquet"
 SUMMARY_FILE = "summary.json"
 _META_KEY = b"bench"
 PROJECT_ROOT = Path(__file__).resolve().parent.parent
-#: columns every bench log has (bench.runner.log_columns)
+#: columns every bench log has (bench.runner.log_columns): the time, and the command and
+#: output of each controlled output (``y_cmd``/``y``, or ``y_cmd_0``/``y_0``... when k > 1)
 REQUIRED_COLUMNS = ("time_s", "y_cmd", "y")
 
 
@@ -178,7 +179,8 @@ def load_log(path: str | Path, require_summary: bool = False) -> pd.DataFrame:
         raise LogError(f"{given}: {file.name} cannot be read as Parquet (truncated or corrupt?): "
                        f"{exc}") from None
     raw = (table.schema.metadata or {}).get(_META_KEY)
-    missing = [c for c in REQUIRED_COLUMNS if c not in table.column_names]
+    names = set(table.column_names)
+    missing = [c for c in REQUIRED_COLUMNS if c not in names and f"{c}_0" not in names]
     if raw is None or missing:
         raise LogError(f"{given}: {file.name} is a Parquet file but not a bench run log "
                        f"({'no bench metadata' if raw is None else 'no column ' + ', '.join(missing)})")

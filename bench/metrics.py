@@ -64,24 +64,25 @@ def reversals_per_s(x: np.ndarray, dt_s: float, floor_rel: float = CHATTER_FLOOR
 
 
 def _chatter_of(frame: pd.DataFrame, base: str, dt_s: float) -> float:
-    cols = _vector_columns(frame, base)
+    cols = vector_columns(frame, base)
     return max((reversals_per_s(frame[c].to_numpy(), dt_s) for c in cols), default=float("nan"))
 
 
 def _nn_total(frame: pd.DataFrame) -> list[np.ndarray]:
     """``u_c = u_ad - nu_r`` per control (what the adaptive element subtracts, Eq. 19)."""
-    ad, rb = _vector_columns(frame, "u_adaptive"), _vector_columns(frame, "u_robust")
+    ad, rb = vector_columns(frame, "u_adaptive"), vector_columns(frame, "u_robust")
     return [frame[a].to_numpy() - frame[r].to_numpy() for a, r in zip(ad, rb)]
 
 
-def _vector_columns(frame: pd.DataFrame, base: str) -> list[str]:
+def vector_columns(frame: pd.DataFrame, base: str) -> list[str]:
+    """The columns of a signal: ``base`` itself, or ``base_0, base_1, ...`` of a vector one."""
     if base in frame.columns:
         return [base]
     return [c for c in frame.columns if c.startswith(base + "_") and c[len(base) + 1:].isdigit()]
 
 
 def _peak_of(frame: pd.DataFrame, base: str) -> float:
-    cols = _vector_columns(frame, base)
+    cols = vector_columns(frame, base)
     return max((_peak(frame[c].to_numpy()) for c in cols), default=float("nan"))
 
 
@@ -89,7 +90,7 @@ def output_columns(frame: pd.DataFrame) -> list[tuple[str, str, str]]:
     """``(y, y_model, y_cmd)`` column names of each controlled output of a log."""
     if "y" in frame.columns:
         return [("y", "y_model", "y_cmd")]
-    return [(f"y_{i}", f"y_model_{i}", f"y_cmd_{i}") for i in range(len(_vector_columns(frame, "y")))]
+    return [(f"y_{i}", f"y_model_{i}", f"y_cmd_{i}") for i in range(len(vector_columns(frame, "y")))]
 
 
 def _tracking(frame: pd.DataFrame, y: str, y_model: str, y_cmd: str) -> dict[str, float]:
@@ -126,7 +127,7 @@ def run_metrics(frame: pd.DataFrame, dt_s: float) -> dict[str, float]:
     out.update({
         "peak_u": _peak_of(frame, "u"),
         "peak_u_rate_per_s": max((_peak(np.diff(frame[c].to_numpy()) / dt_s)
-                                  for c in _vector_columns(frame, "u")), default=float("nan")),
+                                  for c in vector_columns(frame, "u")), default=float("nan")),
         "peak_u_nominal": _peak_of(frame, "u_nominal"),
         "peak_u_adaptive": _peak_of(frame, "u_adaptive"),
         "peak_u_robust": _peak_of(frame, "u_robust"),

@@ -45,6 +45,19 @@ def _display(frame: pd.DataFrame) -> tuple[str, float]:
     return output_display(frame.attrs.get("metadata", {}))
 
 
+def output_panels(frame: pd.DataFrame) -> list[tuple[tuple[str, str, str], str, float]]:
+    """For each controlled output of a log: its ``(y, y_model, y_cmd)`` columns, display label
+    and display scale (one panel per output in the response figures)."""
+    from bench.metrics import output_columns
+    meta = frame.attrs.get("metadata", {})
+    columns = output_columns(frame)
+    described = meta.get("outputs") or []
+    if len(described) != len(columns):
+        return [(c, *output_display(meta)) for c in columns]
+    return [(c, d.get("display_label", d.get("label", c[0])), float(d.get("display_scale", 1.0) or 1.0))
+            for c, d in zip(columns, described)]
+
+
 def _title(frame: pd.DataFrame, name: str, text: str) -> str:
     meta = frame.attrs.get("metadata", {})
     fig_no = (meta.get("paper_figures") or {}).get(name)
@@ -76,17 +89,19 @@ def _departure_marker(frame: pd.DataFrame, axes) -> None:
 
 
 def fig_response(frame: pd.DataFrame) -> plt.Figure:
-    label, k = _display(frame)
-    fig, (ax,) = stacked_axes()
+    panels = output_panels(frame)
+    fig, axes = stacked_axes(len(panels))
     t = frame["time_s"]
-    plot_series(ax, t, k * frame["y_cmd"], color=COLORS["command"], ls="--", lw=1.2, label="command $y_c$")
-    plot_series(ax, t, k * frame["y_model"], color=COLORS["model"], lw=2.6, alpha=0.6, label="response model $y_m$")
-    plot_series(ax, t, k * frame["y"], color=COLORS["plant"], lw=1.0, label="plant $y$")
-    ax.set_ylabel(label)
-    ax.set_xlabel("time [s]")
-    ax.legend(**LEGEND_OUTSIDE)
-    ax.set_title(_title(frame, "response", "Command and response"))
-    _departure_marker(frame, [ax])
+    for ax, ((y, y_model, y_cmd), label, k) in zip(axes, panels):
+        plot_series(ax, t, k * frame[y_cmd], color=COLORS["command"], ls="--", lw=1.2, label="command $y_c$")
+        plot_series(ax, t, k * frame[y_model], color=COLORS["model"], lw=2.6, alpha=0.6,
+                    label="response model $y_m$")
+        plot_series(ax, t, k * frame[y], color=COLORS["plant"], lw=1.0, label="plant $y$")
+        ax.set_ylabel(label)
+        ax.legend(**LEGEND_OUTSIDE)
+    axes[-1].set_xlabel("time [s]")
+    axes[0].set_title(_title(frame, "response", "Command and response"))
+    _departure_marker(frame, axes)
     return fig
 
 
@@ -196,7 +211,7 @@ def fig_elevon(frame: pd.DataFrame) -> plt.Figure:
 
 #: name -> (columns the figure needs, drawing function)
 FIGURES = {
-    "response": (("y_cmd", "y_model", "y"), fig_response),
+    "response": (("time_s",), fig_response),            # every log has its outputs' columns
     "phase": (("x1", "x2", "z_model_1", "z_model_2"), fig_phase),
     "errors": (("e_0",), fig_errors),
     "uncertainty": (("delta",), fig_uncertainty),

@@ -51,6 +51,7 @@ def load_paper(path: str | Path = PAPER_FILE) -> dict:
     data = yaml.safe_load(Path(path).read_text())
     for key in ("cases", "comparisons", "figures", "claims"):
         data.setdefault(key, [])
+    data.setdefault("sections", {})
     return data
 
 
@@ -516,19 +517,18 @@ def render_report(paper: Mapping, rep: Reproduction, overrides: Sequence[str]) -
             L.append(f"*Not produced ({source}): {'; '.join(dict.fromkeys(why))}.*\n")
 
     L.append("## Comparisons\n")
-    if not rep.comparisons:
+    paper_comparisons = [c for c in rep.comparisons if c.spec.get("section") not in paper["sections"]]
+    if not paper_comparisons:
         L.append("*No pair of runs was available to compare.*\n")
-    for comp in rep.comparisons:
-        rel = comp.out_dir.relative_to(rep.out_dir)
-        L.append(f"### {comp.spec['name']}: " + " vs ".join(f"`{r.label}`" for r in comp.runs) + "\n")
-        if comp.problems:
-            L.append("**Warning, not strictly comparable:** " + "; ".join(comp.problems) + "\n")
-        L.append(format_markdown(comp.table))
-        L.append(f"{units_note(comp.runs)}. Full precision: [{rel}/metrics.csv]({rel}/metrics.csv).\n")
-        if (comp.out_dir / VIEW_FILE).exists():
-            L.append(f"Interactive view with the difference trace: [{rel}/{VIEW_FILE}]({rel}/{VIEW_FILE}).\n")
-        for png in sorted(comp.out_dir.glob("overlay_*.png")):
-            L.append(f"![{comp.spec['name']} {png.stem}]({rel}/{png.name})\n")
+    L.extend(_render_comparisons(paper_comparisons, rep))
+    for key, section in paper["sections"].items():
+        own = [c for c in rep.comparisons if c.spec.get("section") == key]
+        if not own:
+            continue
+        L.append(f"## {section['heading']}\n")
+        L.append(f"{section.get('text', '')}\n")
+        L.append(_render_case_summary([r for r in rep.results.values() if r.case.get("group") == key]))
+        L.extend(_render_comparisons(own, rep))
 
     t = rep.timings_s
     L.append("## Where the time went\n")
@@ -539,6 +539,38 @@ def render_report(paper: Mapping, rep: Reproduction, overrides: Sequence[str]) -
             L.append(f"| {key.replace('_', ', ')} | {t[key]:.2f} |")
     L.append("")
     return "\n".join(L)
+
+
+def _render_comparisons(comparisons: Sequence[ComparisonResult], rep: Reproduction) -> list[str]:
+    from bench.plots import VIEW_FILE
+    L: list[str] = []
+    for comp in comparisons:
+        rel = comp.out_dir.relative_to(rep.out_dir)
+        L.append(f"### {comp.spec['name']}: " + " vs ".join(f"`{r.label}`" for r in comp.runs) + "\n")
+        if comp.problems:
+            L.append("**Warning, not strictly comparable:** " + "; ".join(comp.problems) + "\n")
+        L.append(format_markdown(comp.table))
+        L.append(f"{units_note(comp.runs)}. Full precision: [{rel}/metrics.csv]({rel}/metrics.csv).\n")
+        if (comp.out_dir / VIEW_FILE).exists():
+            L.append(f"Interactive view with the difference trace: [{rel}/{VIEW_FILE}]({rel}/{VIEW_FILE}).\n")
+        for png in sorted(comp.out_dir.glob("overlay_*.png")):
+            L.append(f"![{comp.spec['name']} {png.stem}]({rel}/{png.name})\n")
+    return L
+
+
+def _render_case_summary(results: Sequence[CaseResult]) -> str:
+    """One line per case: how it ended and its tracking error against its response model."""
+    rows = ["| case | departed | peak tracking error [% of peak y_m] | rms tracking error |",
+            "|---|---|---|---|"]
+    for r in results:
+        if r.run is None:
+            rows.append(f"| `{r.name}` | {_md_escape(r.message or r.status)} | - | - |")
+            continue
+        m = r.run.summary.get("metrics", {})
+        dep = f"yes, t = {r.run.departure_time_s:.2f} s" if r.run.departed else "no"
+        rows.append(f"| `{r.name}` | {dep} | {m.get('peak_tracking_error_pct', float('nan')):.3g} "
+                    f"| {m.get('rms_tracking_error', float('nan')):.3g} |")
+    return "\n".join(rows) + "\n"
 
 
 def _write_html(md_text: str, path: Path) -> Path | None:
@@ -627,7 +659,7 @@ def _reproduce_into(out: Path, paper: Mapping, selected: list, overrides: list,
         submit = pool.submit if pool is not None else done_future
         case_jobs = {submit(run_case, case, out, overrides): case for case in selected}
         ablation_jobs = {submit(ablate_case, case, out, overrides): case for case in selected
-                         if _is_augmented(case, overrides)}
+                         if case.get("group") not in paper["sections"] and _is_augmented(case, overrides)}
         results: dict[str, CaseResult] = {}
         for i, future in enumerate(as_completed(case_jobs), 1):
             res = future.result()

@@ -16,6 +16,30 @@ cases:
   - {name: flying_wing_300_augmented, scenario: flying_wing_300_augmented, group: flight}
   - {name: flying_wing_600_baseline, scenario: flying_wing_600_baseline, group: flight}
   - {name: flying_wing_600_augmented, scenario: flying_wing_600_augmented, group: flight}
+  # Beyond the paper (section `own`): the paper's question asked of other controllers and
+  # aircraft. No paper claim judges them; the report shows them under their own heading.
+  - {name: f16_300_baseline, scenario: f16_300_baseline, group: own}
+  - {name: f16_300_augmented, scenario: f16_300_augmented, group: own}
+  - {name: f16_600_baseline, scenario: f16_600_baseline, group: own}
+  - {name: f16_600_augmented, scenario: f16_600_augmented, group: own}
+  - {name: lqr_300_baseline, scenario: lqr_300_baseline, group: own}
+  - {name: lqr_300_augmented, scenario: lqr_300_augmented, group: own}
+  - {name: lqr_600_baseline, scenario: lqr_600_baseline, group: own}
+  - {name: lqr_600_augmented, scenario: lqr_600_augmented, group: own}
+  - {name: two_axis_baseline, scenario: two_axis_baseline, group: own}
+  - {name: two_axis_augmented, scenario: two_axis_augmented, group: own}
+
+# Groups that are not the paper's: their cases are run and compared but not ablated, and
+# the report shows them under the heading given here.
+sections:
+  own:
+    heading: "Beyond the paper: other controllers and aircraft"
+    text: "The paper's question asked of a controller that is not the paper's (an LQR alpha
+      controller with integral action, designed with python-control on the flying wing:
+      `data/lqr/`), of an aircraft that is not ours (the stock JSBSim F-16 flown through
+      its mapping, `scenarios/aircraft/f16.yaml`, with the paper's autopilot designed by
+      linearising it at 300 ft/s), and of a two-input, two-output polynomial plant with a
+      controller written as matrices (`scenarios/two_axis_*.yaml`)."
 
 # Shown under the claims table: where the shipped cases depart from the paper's stated
 # choices, and where the evidence behind them is.
@@ -36,6 +60,11 @@ comparisons:
      paper_figures: {response: 14, nn: 15}}
   - {name: flight_600, runs: [flying_wing_600_baseline, flying_wing_600_augmented],
      paper_figures: {nn: 19}}
+  - {name: f16_300, runs: [f16_300_baseline, f16_300_augmented], paper_figures: {}, section: own}
+  - {name: f16_600, runs: [f16_600_baseline, f16_600_augmented], paper_figures: {}, section: own}
+  - {name: lqr_300, runs: [lqr_300_baseline, lqr_300_augmented], paper_figures: {}, section: own}
+  - {name: lqr_600, runs: [lqr_600_baseline, lqr_600_augmented], paper_figures: {}, section: own}
+  - {name: two_axis, runs: [two_axis_baseline, two_axis_augmented], paper_figures: {}, section: own}
 
 # Every figure of the paper's results, with the file (relative to the reproduce
 # directory) that stands for it.  Per-run figures are drawn by bench/plots.py
