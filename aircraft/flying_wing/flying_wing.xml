@@ -164,6 +164,14 @@
 
   <aerodynamics>
     <!-- Alpha/Mach tables computed by data/aero/make_flying_wing.py; references beside each. -->
+    <!-- Uncertainty: multiplicative scale factors on the derivatives (bench/plants/flying_wing_config.py,
+         AeroScaleConfig). A factor multiplies its term, or (Cm_alpha, CD0) adds (scale - 1) x the part it
+         scales; at 1 every added term is exactly 0, so the nominal model is unchanged bit for bit. -->
+    <property value="1.0">aero/uncertainty/cm-alpha-scale</property>
+    <property value="1.0">aero/uncertainty/cm-q-scale</property>
+    <property value="1.0">aero/uncertainty/cm-delta-scale</property>
+    <property value="1.0">aero/uncertainty/cl-alpha-scale</property>
+    <property value="1.0">aero/uncertainty/cd0-scale</property>
     <!-- Alpha range JSBSim's trim may search (its default range is too narrow for slow flight). -->
     <alphalimits unit="DEG"> <min> -10 </min> <max> 16.0 </max> </alphalimits>
     <axis name="LIFT">
@@ -213,6 +221,7 @@
             40.0  0.63302  0.63302  0.63302  0.63302  0.63302  0.63302  0.63302  0.63302  0.63302
             </tableData>
           </table>
+        <property>aero/uncertainty/cl-alpha-scale</property>
         </product>
       </function>
       <function name="aero/force/lift_elevon">
@@ -311,6 +320,15 @@
           </table>
         </product>
       </function>
+      <function name="aero/force/drag_cd0_uncertainty">
+        <description>(CD0 scale - 1) x CD0 0.01: the zero-lift drag scaled, 0 at the nominal scale 1.</description>
+        <product>
+        <property>aero/qbar-psf</property>
+        <property>metrics/Sw-sqft</property>
+        <difference><property>aero/uncertainty/cd0-scale</property><value>1</value></difference>
+        <value>0.01</value>
+        </product>
+      </function>
     </axis>
     <axis name="SIDE">
       <function name="aero/force/side_beta">
@@ -406,6 +424,54 @@
           </table>
         </product>
       </function>
+      <function name="aero/moment/pitch_alpha_uncertainty">
+        <description>(Cm_alpha scale - 1) x [Cm(alpha, M) - Cm(0, M)]: the alpha-dependent part of
+          pitch_basic scaled (its slope Cm_alpha times the scale, Cm0 unchanged); 0 at the scale 1.</description>
+        <product>
+        <property>aero/qbar-psf</property>
+        <property>metrics/Sw-sqft</property>
+        <property>metrics/cbarw-ft</property>
+        <difference><property>aero/uncertainty/cm-alpha-scale</property><value>1</value></difference>
+          <table>
+            <independentVar lookup="row">aero/alpha-deg</independentVar>
+            <independentVar lookup="column">velocities/mach</independentVar>
+            <tableData>
+                     0.00     0.20     0.30     0.40     0.50     0.60     0.70     0.80     0.90
+           -10.0  0.03070  0.03099  0.03137  0.03194  0.03272  0.03373  0.04574  0.05727  0.06663
+            -8.0  0.02456  0.02479  0.02510  0.02556  0.02619  0.02705  0.03742  0.04887  0.06154
+            -6.0  0.01841  0.01859  0.01882  0.01916  0.01964  0.02027  0.02814  0.03703  0.04748
+            -4.0  0.01228  0.01239  0.01255  0.01277  0.01309  0.01351  0.01876  0.02471  0.03178
+            -3.0  0.00921  0.00929  0.00941  0.00958  0.00981  0.01013  0.01407  0.01854  0.02384
+            -2.0  0.00614  0.00620  0.00627  0.00639  0.00654  0.00675  0.00938  0.01236  0.01589
+            -1.0  0.00307  0.00310  0.00314  0.00319  0.00327  0.00338  0.00469  0.00618  0.00795
+             0.0  0.00000  0.00000  0.00000  0.00000  0.00000  0.00000  0.00000  0.00000  0.00000
+             1.0 -0.00307 -0.00310 -0.00314 -0.00319 -0.00327 -0.00338 -0.00469 -0.00618 -0.00794
+             2.0 -0.00614 -0.00620 -0.00627 -0.00639 -0.00654 -0.00675 -0.00937 -0.01235 -0.01588
+             3.0 -0.00921 -0.00929 -0.00941 -0.00958 -0.00981 -0.01012 -0.01406 -0.01851 -0.02379
+             4.0 -0.01227 -0.01239 -0.01255 -0.01277 -0.01308 -0.01349 -0.01873 -0.02465 -0.03165
+             5.0 -0.01534 -0.01549 -0.01568 -0.01596 -0.01634 -0.01685 -0.02338 -0.03074 -0.03937
+             6.0 -0.01840 -0.01858 -0.01881 -0.01914 -0.01959 -0.02019 -0.02796 -0.03667 -0.04673
+             7.0 -0.02146 -0.02167 -0.02194 -0.02231 -0.02281 -0.02345 -0.03239 -0.04222 -0.05318
+             8.0 -0.02450 -0.02474 -0.02504 -0.02544 -0.02596 -0.02656 -0.03642 -0.04683 -0.05747
+             9.0 -0.02750 -0.02776 -0.02811 -0.02848 -0.02890 -0.02927 -0.03950 -0.04925 -0.05715
+            10.0 -0.03038 -0.03068 -0.03106 -0.03129 -0.03138 -0.03102 -0.04040 -0.04719 -0.04895
+            11.0 -0.03300 -0.03332 -0.03374 -0.03354 -0.03276 -0.03069 -0.03703 -0.03798 -0.03228
+            12.0 -0.03497 -0.03532 -0.03576 -0.03452 -0.03175 -0.02642 -0.02736 -0.02207 -0.01291
+            13.0 -0.03548 -0.03583 -0.03630 -0.03278 -0.02644 -0.01682 -0.01267 -0.00531  0.00179
+            14.0 -0.03296 -0.03331 -0.03377 -0.02639 -0.01580 -0.00379  0.00147  0.00650  0.00981
+            15.0 -0.02553 -0.02584 -0.02625 -0.01478 -0.00250  0.00776  0.01078  0.01258  0.01302
+            16.0 -0.01320 -0.01344 -0.01374 -0.00134  0.00849  0.01492  0.01533  0.01483  0.01360
+            17.0  0.00002 -0.00013 -0.00032  0.00904  0.01494  0.01826  0.01690  0.01505  0.01286
+            18.0  0.00960  0.00952  0.00942  0.01482  0.01779  0.01934  0.01693  0.01428  0.01149
+            20.0  0.01663  0.01661  0.01659  0.01780  0.01841  0.01871  0.01516  0.01157  0.00795
+            22.0  0.01654  0.01654  0.01653  0.01676  0.01688  0.01693  0.01262  0.00829  0.00396
+            25.0  0.01378  0.01378  0.01378  0.01380  0.01380  0.01381  0.00841  0.00302 -0.00238
+            30.0  0.00835  0.00835  0.00835  0.00835  0.00835  0.00835  0.00113 -0.00609 -0.01331
+            40.0 -0.00165 -0.00165 -0.00165 -0.00165 -0.00165 -0.00165 -0.01220 -0.02275 -0.03331
+            </tableData>
+          </table>
+        </product>
+      </function>
       <function name="aero/moment/pitch_elevon">
         <description>Cm_delta(alpha, M) x elevon = -0.45 MAC x CL_delta: elevon lift acting
           behind the CG (positive elevon, trailing edge down, gives a nose-down moment).</description>
@@ -452,6 +518,7 @@
             40.0 -0.16022 -0.16176 -0.16377 -0.16672 -0.17079 -0.17627 -0.18360 -0.19352 -0.20742
             </tableData>
           </table>
+        <property>aero/uncertainty/cm-delta-scale</property>
         </product>
       </function>
       <function name="aero/moment/pitch_damp">
@@ -477,6 +544,7 @@
                0.90  -2.56458
             </tableData>
           </table>
+        <property>aero/uncertainty/cm-q-scale</property>
         </product>
       </function>
     </axis>

@@ -36,6 +36,7 @@ import numpy as np
 
 from bench.plant import Plant
 from bench.plants.flying_wing_config import ActuatorConfig, DepartureConfig, FlyingWingPlantConfig
+from bench.plants.flying_wing_config import AERO_SCALE_PROPERTIES, AeroScaleConfig
 
 __all__ = ["FlyingWingPlant", "FlyingWingPlantConfig", "TrimError", "PROJECT_ROOT", "MODEL_NAME"]
 
@@ -200,6 +201,9 @@ class FlyingWingPlant(Plant):
         Elevon actuator settings (defaults in :mod:`bench.plants.flying_wing_config`).
     departure : DepartureConfig, optional
         Envelope bounds for :meth:`departure`.
+    aero_scale : AeroScaleConfig, optional
+        Scale factors on the aerodynamic derivatives (default: all 1, the nominal model),
+        written to the aircraft before every trim.
 
     Raises
     ------
@@ -214,7 +218,8 @@ class FlyingWingPlant(Plant):
     output_display = (("alpha - alpha_trim [deg]", math.degrees(1.0)),)
 
     def __init__(self, dt_s: float, speed_fps: float, altitude_ft: float,
-                 actuator: ActuatorConfig | None = None, departure: DepartureConfig | None = None):
+                 actuator: ActuatorConfig | None = None, departure: DepartureConfig | None = None,
+                 aero_scale: AeroScaleConfig | None = None):
         if not dt_s > 0:
             raise ValueError(f"dt_s must be > 0, got {dt_s}")
         self.dt_s = float(dt_s)
@@ -224,6 +229,12 @@ class FlyingWingPlant(Plant):
         self.envelope = departure or DepartureConfig()
         self.fdm = load_fdm(self.dt_s)
         self.props = _Props(self.fdm)
+        self.aero_scale = aero_scale or AeroScaleConfig()
+        pm = self.fdm.get_property_manager()
+        self._aero_scale_nodes = {key: pm.get_node(name) for key, name in AERO_SCALE_PROPERTIES.items()}
+        missing = [AERO_SCALE_PROPERTIES[k] for k, node in self._aero_scale_nodes.items() if node is None]
+        if missing:
+            raise RuntimeError(f"the {MODEL_NAME} model lacks properties the bench uses: {missing}")
         self._x = np.zeros(2)
         self._y = self._x[:1]          # y = alpha - alpha_trim: a view of x, no copy per step
         nodes = (self.props.alpha_rad, self.props.q_rad_s, self.props.theta_rad, self.props.V_fps,
@@ -250,6 +261,8 @@ class FlyingWingPlant(Plant):
         spools back at their steady state, which ``run_ic`` alone would not.
         """
         self._apply_actuator()
+        for key, node in self._aero_scale_nodes.items():
+            node.set_double_value(getattr(self.aero_scale, key))
         trim_level(self.fdm, self.props, self.speed_fps, self.altitude_ft)
         p = self.props
         self.alpha_trim_rad = p.alpha_rad.get_double_value()
@@ -308,4 +321,5 @@ class FlyingWingPlant(Plant):
                 "throttle_trim": self.throttle_trim, "theta_trim_deg": math.degrees(self.theta_trim_rad),
                 "thrust_trim_lbs": self.trim_thrust_lbs, "trim_residuals": dict(self.trim_residuals),
                 "actuator": self.actuator.model_dump(), "departure": self.envelope.model_dump(),
+                "aero_scale": self.aero_scale.model_dump(),
                 "dt_s": self.dt_s}

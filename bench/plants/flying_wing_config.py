@@ -58,6 +58,37 @@ class DepartureConfig(_Strict):
         2000.0, gt=0, description="largest altitude loss below the trim altitude, ft")
 
 
+#: Aerodynamic scale factor (a field of :class:`AeroScaleConfig`) -> the aircraft property it is
+#: written to.  The aircraft generator declares these properties (default 1) and applies them.
+AERO_SCALE_PROPERTIES = {
+    "cm_alpha": "aero/uncertainty/cm-alpha-scale",
+    "cm_q": "aero/uncertainty/cm-q-scale",
+    "cm_delta": "aero/uncertainty/cm-delta-scale",
+    "cl_alpha": "aero/uncertainty/cl-alpha-scale",
+    "cd0": "aero/uncertainty/cd0-scale",
+}
+
+
+def _scale(what: str):
+    return Field(1.0, gt=0, allow_inf_nan=False, description=f"multiplies {what}; 1 = nominal")
+
+
+class AeroScaleConfig(_Strict):
+    """Multiplicative uncertainty on the wing's aerodynamic derivatives (1 = the nominal model).
+
+    Applied inside the JSBSim aircraft (properties of :data:`AERO_SCALE_PROPERTIES`), so
+    JSBSim's trim sees the scaled aircraft: ``cm_alpha`` scales the alpha-dependent part of
+    Cm (Cm0 kept), ``cl_alpha`` the lift curve (CL0 = 0), ``cd0`` the zero-lift drag,
+    ``cm_q`` the pitch damping, ``cm_delta`` the elevon moment.
+    """
+
+    cm_alpha: float = _scale("Cm_alpha (the alpha-dependent part of Cm)")
+    cm_q: float = _scale("Cm_q (pitch damping)")
+    cm_delta: float = _scale("Cm_delta (elevon pitching moment)")
+    cl_alpha: float = _scale("CL_alpha (the lift curve, CL0 = 0)")
+    cd0: float = _scale("CD0 (zero-lift drag)")
+
+
 class FlyingWingPlantConfig(_Strict):
     """The JSBSim flying wing trimmed in level flight at ``speed_fps``, ``altitude_ft``."""
 
@@ -66,10 +97,12 @@ class FlyingWingPlantConfig(_Strict):
     altitude_ft: float = Field(description="trim altitude above sea level, ft")
     actuator: ActuatorConfig = ActuatorConfig()
     departure: DepartureConfig = DepartureConfig()
+    aero_scale: AeroScaleConfig = AeroScaleConfig()
 
     def build(self, dt_s: float):
         """Load, trim and return a :class:`bench.plants.flying_wing.FlyingWingPlant`."""
         from bench.plants.flying_wing import FlyingWingPlant
 
         return FlyingWingPlant(dt_s=dt_s, speed_fps=self.speed_fps, altitude_ft=self.altitude_ft,
-                               actuator=self.actuator, departure=self.departure)
+                               actuator=self.actuator, departure=self.departure,
+                               aero_scale=self.aero_scale)

@@ -25,6 +25,7 @@ ROOT = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT))
 
 from bench.plants.flying_wing_config import ActuatorConfig  # noqa: E402  (single source of defaults)
+from bench.plants.flying_wing_config import AERO_SCALE_PROPERTIES, AeroScaleConfig  # noqa: E402
 
 AIRCRAFT_DIR = ROOT / "aircraft" / "flying_wing"
 
@@ -144,6 +145,11 @@ def cmq(mach: float) -> float:
     return CMQ_LOW_M * lift_slope_per_rad(mach) / lift_slope_per_rad(0.2)
 
 
+def cm_alpha_part(alpha_rad: float, mach: float) -> float:
+    """The alpha-dependent part of Cm: ``Cm(alpha, M) - Cm(0, M)`` (what a Cm_alpha scale scales)."""
+    return cm(alpha_rad, mach) - cm(0.0, mach)
+
+
 # ----------------------------------------------------------------------------- XML writers
 def _table2d(fn, indent: str) -> str:
     head = indent + "      " + "".join(f"{m:9.2f}" for m in MACH)
@@ -240,11 +246,28 @@ def actuator_xml() -> str:
     return s
 
 
+def aero_scale_xml() -> str:
+    """Declarations of the aerodynamic scale factors (uncertainty inputs), default 1 = nominal."""
+    nominal = AeroScaleConfig()
+    return "\n".join(f'    <property value="{getattr(nominal, key)}">{name}</property>'
+                     for key, name in AERO_SCALE_PROPERTIES.items())
+
+
+def _excess(key: str) -> str:
+    """``scale - 1`` of one aerodynamic scale factor: exactly 0 for the nominal model."""
+    return f"<difference>{_p(AERO_SCALE_PROPERTIES[key])}<value>1</value></difference>"
+
+
 def aero_xml() -> str:
     i = "          "
     qs = "<property>aero/qbar-psf</property>\n        <property>metrics/Sw-sqft</property>"
+    sc = {key: _p(name) for key, name in AERO_SCALE_PROPERTIES.items()}
     return f"""  <aerodynamics>
     <!-- Alpha/Mach tables computed by data/aero/make_flying_wing.py; references beside each. -->
+    <!-- Uncertainty: multiplicative scale factors on the derivatives (bench/plants/flying_wing_config.py,
+         AeroScaleConfig). A factor multiplies its term, or (Cm_alpha, CD0) adds (scale - 1) x the part it
+         scales; at 1 every added term is exactly 0, so the nominal model is unchanged bit for bit. -->
+{aero_scale_xml()}
     <!-- Alpha range JSBSim's trim may search (its default range is too narrow for slow flight). -->
     <alphalimits unit="DEG"> <min> -10 </min> <max> {ALPHA_STALL_LOW_M_DEG} </max> </alphalimits>
     <axis name="LIFT">
@@ -256,6 +279,7 @@ def aero_xml() -> str:
         <product>
         {qs}
 {_table2d(cl, i)}
+        {sc["cl_alpha"]}
         </product>
       </function>
       <function name="aero/force/lift_elevon">
@@ -276,6 +300,14 @@ def aero_xml() -> str:
         <product>
         {qs}
 {_table2d(cd, i)}
+        </product>
+      </function>
+      <function name="aero/force/drag_cd0_uncertainty">
+        <description>(CD0 scale - 1) x CD0 {CD0}: the zero-lift drag scaled, 0 at the nominal scale 1.</description>
+        <product>
+        {qs}
+        {_excess("cd0")}
+        <value>{CD0}</value>
         </product>
       </function>
     </axis>
@@ -331,6 +363,16 @@ def aero_xml() -> str:
 {_table2d(cm, i)}
         </product>
       </function>
+      <function name="aero/moment/pitch_alpha_uncertainty">
+        <description>(Cm_alpha scale - 1) x [Cm(alpha, M) - Cm(0, M)]: the alpha-dependent part of
+          pitch_basic scaled (its slope Cm_alpha times the scale, Cm0 unchanged); 0 at the scale 1.</description>
+        <product>
+        {qs}
+        <property>metrics/cbarw-ft</property>
+        {_excess("cm_alpha")}
+{_table2d(cm_alpha_part, i)}
+        </product>
+      </function>
       <function name="aero/moment/pitch_elevon">
         <description>Cm_delta(alpha, M) x elevon = -{ELEVON_ARM_MAC} MAC x CL_delta: elevon lift acting
           behind the CG (positive elevon, trailing edge down, gives a nose-down moment).</description>
@@ -339,6 +381,7 @@ def aero_xml() -> str:
         <property>metrics/cbarw-ft</property>
         <property>fcs/elevon-pos-rad</property>
 {_table2d(cm_elevon, i)}
+        {sc["cm_delta"]}
         </product>
       </function>
       <function name="aero/moment/pitch_damp">
@@ -350,6 +393,7 @@ def aero_xml() -> str:
         <property>aero/ci2vel</property>
         <property>velocities/q-aero-rad_sec</property>
 {_table1d_mach(cmq, i)}
+        {sc["cm_q"]}
         </product>
       </function>
     </axis>
