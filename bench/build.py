@@ -16,6 +16,7 @@ from bench.commands import CommandVector
 from bench.plant import Plant
 from bench.scenario import (AlphaAutopilotConfig, NNConfig, Scenario, SimpleControllerConfig,
                             StateSpaceControllerConfig)
+from bench.uncertainty import wrap_plant
 from controllers.alpha_autopilot import (AlphaLoopDesign, PitchRateInversion,
                                          ShortPeriodDerivatives, alpha_autopilot)
 from controllers.augmented import (AugmentedLinearController, NNInputScaling,
@@ -162,7 +163,7 @@ def build_state_space_controller(cfg: StateSpaceControllerConfig, nn_cfg: NNConf
 
 def assemble(scenario: Scenario) -> Assembly:
     """Build plant, controller and command for a validated scenario."""
-    plant = scenario.plant.build(scenario.dt_s)
+    plant = wrap_plant(scenario.plant.build(scenario.dt_s), scenario.uncertainty)
     ctrl_cfg = scenario.controller
     if isinstance(ctrl_cfg, SimpleControllerConfig):
         if not scenario.plant.type.startswith("simple"):

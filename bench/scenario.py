@@ -22,6 +22,7 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_valida
 
 from bench.commands import CommandVector, SmoothedSteps, doublet_train, square_wave
 from bench.controller_matrices import StateSpaceControllerConfig
+from bench.uncertainty import UncertaintyConfig, UncertaintySection
 
 SCENARIO_DIR = Path(__file__).resolve().parent.parent / "scenarios"
 
@@ -174,6 +175,8 @@ class Scenario(_Strict):
     dt_s: float = Field(gt=0)
     paper_figures: dict[FigureName, int] = Field(
         default_factory=dict, description="figure name -> the paper's figure number, for titles")
+    uncertainty: UncertaintySection = Field(
+        UncertaintyConfig(), description="delay, sensor noise, turbulence (bench/uncertainty.py)")
 
     @model_validator(mode="after")
     def _step_fits(self):

@@ -1,0 +1,373 @@
+"""Uncertainty in the loop: transport delay, sensor noise and bias, JSBSim turbulence and gust.
+
+A scenario's optional ``uncertainty:`` section (:class:`UncertaintyConfig`; every key
+neutral by default)::
+
+    uncertainty:
+      transport_delay_s: 0.01          # control path delay, a whole number of steps dt_s
+      sensor:                          # on the measurement x the controller sees
+        noise_std: [0.0009, 0.0017]    # white Gaussian, one std per entry of x (controller units)
+        bias: [0.0, 0.0]               # constant, per entry of x
+        seed: 1
+      turbulence:                      # JSBSim's own (MIL-F-8785C), JSBSim plants only
+        severity: 3                    # probability-of-exceedance index 0..7 (0: off)
+        seed: 1
+      gust:                            # JSBSim's 1 - cos discrete gust
+        magnitude_fps: 20
+        start_s: 30
+
+Units: s, the controller's units for the measurement (the flying wing: rad, rad/s),
+ft/s for winds.  The aerodynamic scale factors of the flying wing are plant keys
+(``plant.aero_scale``, :mod:`bench.plants.flying_wing_config`): they change the aircraft,
+not the loop.
+
+:class:`UncertainPlant` wraps any :class:`bench.plant.Plant` and implements the same
+interface, so the delay and the noise work on the simple example's polynomial plants and
+on every JSBSim plant alike; turbulence and the gust need a plant with a JSBSim ``fdm``.
+What it changes, per step:
+
+* ``step(u)`` holds the input commanded ``n = transport_delay_s / dt_s`` steps earlier
+  (the first ``n`` steps hold ``u = 0``, the plant's trim input);
+* ``reset()``/``step()`` return ``x + bias + noise`` (a fresh ``numpy`` generator seeded
+  by ``sensor.seed`` at every reset: the same seed gives the same noise);
+* the logged ``y`` (``output()``), the channels and the departure checks stay the *true*
+  plant's, so tracking errors are real errors; the wrapper adds the channels
+  ``u_applied`` (the delayed input), ``x_meas_<i>`` (what the controller saw) and,
+  with turbulence or a gust, ``wind_down_fps`` (JSBSim's total wind, down).
+
+Neutral settings build no wrapper at all (:func:`wrap_plant` returns the plant), and a
+wrapper with neutral settings passes every value through unchanged.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Annotated, Literal
+
+import numpy as np
+from pydantic import AfterValidator, BaseModel, ConfigDict, Field, ValidationInfo
+
+from bench.plant import Plant
+
+#: A delay is a whole number of steps when it is within this fraction of a step of one.
+STEP_TOLERANCE = 1e-6
+
+
+class _Strict(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+
+NonNegative = Annotated[float, Field(ge=0, allow_inf_nan=False)]
+Finite = Annotated[float, Field(allow_inf_nan=False)]
+
+
+def _finite(default: float, ge: float | None = None, description: str = ""):
+    return Field(default, ge=ge, allow_inf_nan=False, description=description)
+
+
+class SensorConfig(_Strict):
+    """Noise and bias on the measurement ``x``: one value per entry of ``x`` in controller
+    units (the flying wing: [alpha rad, q rad/s]), or an empty list for none."""
+
+    noise_std: tuple[NonNegative, ...] = Field(
+        (), description="std of white Gaussian noise per sample, per entry of x")
+    bias: tuple[Finite, ...] = Field((), description="constant offset, per entry of x")
+    seed: int = Field(0, ge=0, description="seed of the noise generator (reset at every reset)")
+
+    @property
+    def neutral(self) -> bool:
+        return not np.any(np.asarray(self.noise_std)) and not np.any(np.asarray(self.bias))
+
+
+class TurbulenceConfig(_Strict):
+    """JSBSim's MIL-F-8785C turbulence (``atmosphere/turbulence/milspec/*``), switched on after trim.
+
+    Above 2000 ft the intensity comes from ``severity``, the row of MIL-F-8785C Fig. 7
+    (probability-of-exceedance curves; JSBSim's FGWinds.h: 3 = light, 4 = moderate,
+    6 = severe; at 5000 ft their rms gust is about 7, 10 and 23 ft/s); below 1000 ft from
+    ``windspeed_at_20ft_fps`` (light 25, moderate 50, severe 75 ft/s).
+    It is three-dimensional (u, v, w and p, q, r gusts): the lateral part rolls the wing too.
+    """
+
+    severity: int = Field(0, ge=0, le=7, description="probability-of-exceedance index, 0 = off")
+    windspeed_at_20ft_fps: float = _finite(0.0, ge=0, description="low-altitude intensity, ft/s")
+    model: Literal["milspec", "tustin"] = Field(
+        "milspec", description="JSBSim's discretisation: milspec (MIL-STD-1797A) or tustin")
+    seed: int = Field(0, ge=0, description="atmosphere/randomseed, written after every trim")
+
+    @property
+    def neutral(self) -> bool:
+        return self.severity == 0 and self.windspeed_at_20ft_fps == 0.0
+
+
+class GustConfig(_Strict):
+    """JSBSim's discrete ``1 - cos`` gust (``atmosphere/cosine-gust/*``), started at ``start_s``."""
+
+    magnitude_fps: float = _finite(0.0, ge=0, description="peak gust speed, ft/s (0 = off)")
+    start_s: float = _finite(0.0, ge=0, description="gust starts (rounded to a step), s")
+    ramp_s: float = Field(0.5, gt=0, allow_inf_nan=False, description="1 - cos rise time, s")
+    steady_s: float = _finite(1.0, ge=0, description="time at full magnitude, s")
+    end_s: float = Field(0.5, gt=0, allow_inf_nan=False, description="1 - cos decay time, s")
+    frame: Literal["body", "wind", "local"] = Field(
+        "local", description="frame of the direction: body, wind or local (north-east-down)")
+    direction: tuple[float, float, float] = Field(
+        (0.0, 0.0, -1.0), description="gust direction in its frame (default: an updraft)")
+
+    @property
+    def neutral(self) -> bool:
+        return self.magnitude_fps == 0.0
+
+
+class UncertaintyConfig(_Strict):
+    """Uncertainty in the loop; every key neutral by default (see the module docstring)."""
+
+    transport_delay_s: float = _finite(0.0, ge=0, description="control-path delay, s (k dt_s)")
+    sensor: SensorConfig = SensorConfig()
+    turbulence: TurbulenceConfig = TurbulenceConfig()
+    gust: GustConfig = GustConfig()
+
+    @property
+    def neutral(self) -> bool:
+        return (self.transport_delay_s == 0.0 and self.sensor.neutral and self.turbulence.neutral
+                and self.gust.neutral)
+
+    def delay_steps(self, dt_s: float) -> int:
+        """``transport_delay_s`` in whole steps of ``dt_s``.
+
+        Raises
+        ------
+        ValueError
+            Naming the key, when the delay is not a whole number of steps.
+        """
+        n = round(self.transport_delay_s / dt_s)
+        if abs(n * dt_s - self.transport_delay_s) > STEP_TOLERANCE * dt_s:
+            lo = math.floor(self.transport_delay_s / dt_s)
+            raise ValueError(f"uncertainty.transport_delay_s = {self.transport_delay_s:g} s is not a "
+                             f"whole number of steps dt_s = {dt_s:g} s (nearest: {lo * dt_s:g} s or "
+                             f"{(lo + 1) * dt_s:g} s)")
+        return n
+
+
+def _fits_step(value: UncertaintyConfig, info: ValidationInfo) -> UncertaintyConfig:
+    """The section against the scenario: the delay in whole steps, winds only on JSBSim plants."""
+    dt_s = info.data.get("dt_s")
+    if dt_s is not None:
+        value.delay_steps(dt_s)
+    plant_type = getattr(info.data.get("plant"), "type", "")
+    if plant_type.startswith("simple"):
+        for key in ("turbulence", "gust"):
+            if not getattr(value, key).neutral:
+                raise ValueError(f"uncertainty.{key}: needs a JSBSim plant (flying_wing or jsbsim), "
+                                 f"not {plant_type!r}")
+    return value
+
+
+#: The scenario's ``uncertainty`` section type: checked against the scenario's ``dt_s``
+#: (which must be declared before it in the model).
+UncertaintySection = Annotated[UncertaintyConfig, AfterValidator(_fits_step)]
+
+
+# ------------------------------------------------------------------------ JSBSim side
+_GUST_FRAMES = {"body": 1, "wind": 2, "local": 3}
+_TURB_TYPES = {"milspec": 3, "tustin": 4}          # JSBSim's tType (ttMilspec, ttTustin)
+_WIND_DOWN = "atmosphere/total-wind-down-fps"
+
+
+class _Atmosphere:
+    """The atmosphere properties of one FDM, resolved once (a missing name fails here)."""
+
+    NAMES = ("atmosphere/turb-type", "atmosphere/turbulence/milspec/severity",
+             "atmosphere/turbulence/milspec/windspeed_at_20ft_AGL-fps", "atmosphere/randomseed",
+             "atmosphere/cosine-gust/startup-duration-sec", "atmosphere/cosine-gust/steady-duration-sec",
+             "atmosphere/cosine-gust/end-duration-sec", "atmosphere/cosine-gust/magnitude-ft_sec",
+             "atmosphere/cosine-gust/frame", "atmosphere/cosine-gust/X-velocity-ft_sec",
+             "atmosphere/cosine-gust/Y-velocity-ft_sec", "atmosphere/cosine-gust/Z-velocity-ft_sec",
+             "atmosphere/cosine-gust/start", _WIND_DOWN)
+
+    def __init__(self, fdm):
+        pm = fdm.get_property_manager()
+        self.fdm = fdm
+        self.nodes = {name: pm.get_node(name) for name in self.NAMES}
+        missing = [n for n, node in self.nodes.items() if node is None]
+        if missing:
+            raise RuntimeError(f"this JSBSim build lacks the atmosphere properties {missing}")
+
+    def set(self, name: str, value: float) -> None:
+        self.nodes[name].set_double_value(float(value))
+
+    def calm(self) -> None:
+        """Turbulence and gust off, and JSBSim's wind model re-initialised (filter states,
+        a running gust), before the plant trims."""
+        self.set("atmosphere/turbulence/milspec/severity", 0)
+        self.set("atmosphere/turbulence/milspec/windspeed_at_20ft_AGL-fps", 0.0)
+        self.set("atmosphere/cosine-gust/magnitude-ft_sec", 0.0)
+        # JSBSim 1.3.3's run_ic does not re-initialise FGWinds; this does (bit 2: no run_ic).
+        self.fdm.reset_to_initial_conditions(2)
+
+    def start_turbulence(self, cfg: TurbulenceConfig) -> None:
+        self.set("atmosphere/turb-type", _TURB_TYPES[cfg.model])
+        self.set("atmosphere/randomseed", cfg.seed)       # a fresh generator with this seed
+        self.set("atmosphere/turbulence/milspec/windspeed_at_20ft_AGL-fps", cfg.windspeed_at_20ft_fps)
+        self.set("atmosphere/turbulence/milspec/severity", cfg.severity)
+
+    def start_gust(self, cfg: GustConfig) -> None:
+        self.set("atmosphere/cosine-gust/startup-duration-sec", cfg.ramp_s)
+        self.set("atmosphere/cosine-gust/steady-duration-sec", cfg.steady_s)
+        self.set("atmosphere/cosine-gust/end-duration-sec", cfg.end_s)
+        self.set("atmosphere/cosine-gust/magnitude-ft_sec", cfg.magnitude_fps)
+        self.set("atmosphere/cosine-gust/frame", _GUST_FRAMES[cfg.frame])
+        for axis, value in zip("XYZ", cfg.direction):
+            self.set(f"atmosphere/cosine-gust/{axis}-velocity-ft_sec", value)
+        self.set("atmosphere/cosine-gust/start", 1)
+
+    def wind_down_fps(self) -> float:
+        return self.nodes[_WIND_DOWN].get_double_value()
+
+
+# ------------------------------------------------------------------------ the wrapper
+def _per_entry(value: tuple, n: int, key: str) -> np.ndarray:
+    if not value:
+        return np.zeros(n)
+    if len(value) != n:
+        raise ValueError(f"{key}: give one value per entry of the measurement x ({n}), "
+                         f"got {len(value)}")
+    return np.array(value, dtype=float)
+
+
+class UncertainPlant(Plant):
+    """Any plant seen through a delayed control path and a noisy, biased measurement.
+
+    Parameters
+    ----------
+    plant : Plant
+        The true plant (its ``output()``, channels and departure are passed through).
+    config : UncertaintyConfig
+    """
+
+    def __init__(self, plant: Plant, config: UncertaintyConfig):
+        self.inner, self.config = plant, config
+        self.dt_s = plant.dt_s
+        self.n_states, self.n_controls, self.n_outputs = plant.n_states, plant.n_controls, plant.n_outputs
+        self.output_labels, self.output_display = plant.output_labels, plant.output_display
+        self.n_delay = config.delay_steps(self.dt_s)
+        n, m = self.n_states, self.n_controls
+        self._noise_std = _per_entry(config.sensor.noise_std, n, "uncertainty.sensor.noise_std")
+        self._bias = _per_entry(config.sensor.bias, n, "uncertainty.sensor.bias")
+        self._noisy = bool(np.any(self._noise_std))
+        self._measured = not config.sensor.neutral
+        self._rng = np.random.default_rng(config.sensor.seed)
+        self._x = np.zeros(n)
+        self._buffer = np.zeros((max(self.n_delay, 1), m))   # the last n commands, oldest at _head
+        self._head = 0
+        self._atmosphere = None
+        if not (config.turbulence.neutral and config.gust.neutral):
+            fdm = getattr(plant, "fdm", None)
+            if fdm is None:
+                raise ValueError("uncertainty.turbulence / uncertainty.gust: need a JSBSim plant "
+                                 f"(plant {type(plant).__name__} has no JSBSim fdm)")
+            self._atmosphere = _Atmosphere(fdm)
+        self._gust_step = (round(config.gust.start_s / self.dt_s) if not config.gust.neutral else -1)
+        self._k = 0
+        extra = []
+        if self.n_delay:
+            extra += ["u_applied"] if m == 1 else [f"u_applied_{j}" for j in range(m)]
+        if self._measured:
+            extra += [f"x_meas_{i}" for i in range(n)]
+        if self._atmosphere is not None:
+            extra.append("wind_down_fps")
+        self._n_inner = len(plant.channel_names)
+        self.channel_names = tuple(plant.channel_names) + tuple(extra)
+
+    # ------------------------------------------------------------------ interface
+    def _measure(self, x: np.ndarray) -> np.ndarray:
+        if not self._measured:
+            return x
+        out = self._x
+        np.add(x, self._bias, out=out)
+        if self._noisy:
+            out += self._noise_std * self._rng.standard_normal(self.n_states)
+        return out
+
+    def reset(self) -> np.ndarray:
+        self._buffer[:] = 0.0
+        self._head = 0
+        self._k = 0
+        self._rng = np.random.default_rng(self.config.sensor.seed)
+        atm = self._atmosphere
+        if atm is not None:
+            atm.calm()
+        x = self.inner.reset()
+        if atm is not None and not self.config.turbulence.neutral:
+            atm.start_turbulence(self.config.turbulence)
+        self._start_gust_if_due()
+        return self._measure(x)
+
+    def _start_gust_if_due(self) -> None:
+        if self._k == self._gust_step:
+            self._atmosphere.start_gust(self.config.gust)
+
+    def _held(self, u: np.ndarray) -> np.ndarray:
+        return self._buffer[self._head] if self.n_delay else u
+
+    def step(self, u: np.ndarray) -> np.ndarray:
+        if self.n_delay:
+            held = self._buffer[self._head].copy()
+            self._buffer[self._head] = u
+            self._head = (self._head + 1) % self.n_delay
+        else:
+            held = u
+        x = self.inner.step(held)
+        self._k += 1
+        self._start_gust_if_due()
+        return self._measure(x)
+
+    def output(self) -> np.ndarray:
+        return self.inner.output()
+
+    def write_channels(self, out: np.ndarray, u: np.ndarray) -> None:
+        held = self._held(u)
+        self.inner.write_channels(out[:self._n_inner], held)
+        i = self._n_inner
+        if self.n_delay:
+            out[i:i + self.n_controls] = held
+            i += self.n_controls
+        if self._measured:
+            out[i:i + self.n_states] = self._x
+            i += self.n_states
+        if self._atmosphere is not None:
+            out[i] = self._atmosphere.wind_down_fps()
+
+    def departure(self) -> str | None:
+        return self.inner.departure()
+
+    def info(self) -> dict:
+        return {**self.inner.info(), "uncertainty": self.config.model_dump(),
+                "transport_delay_steps": self.n_delay}
+
+    def __getattr__(self, name: str):
+        # Builders read plant facts (speed_fps, actuator, ...): the true plant's.
+        if name == "inner":
+            raise AttributeError(name)
+        return getattr(self.inner, name)
+
+
+def wrap_plant(plant: Plant, config: UncertaintyConfig) -> Plant:
+    """``plant`` itself for neutral settings, else an :class:`UncertainPlant` around it.
+
+    Raises
+    ------
+    bench.scenario.ScenarioError
+        Naming the key, for a delay that is not a whole number of steps, a noise or bias
+        of the wrong length, or turbulence on a plant without JSBSim.
+    """
+    if config.neutral:
+        return plant
+    try:
+        return UncertainPlant(plant, config)
+    except ValueError as exc:
+        from bench.scenario import ScenarioError     # (bench.scenario imports this module)
+        raise ScenarioError(str(exc)) from None
+
+
+__all__ = ["UncertaintyConfig", "SensorConfig", "TurbulenceConfig", "GustConfig", "UncertaintySection",
+           "UncertainPlant", "wrap_plant"]
