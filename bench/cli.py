@@ -15,7 +15,8 @@ from pathlib import Path
 
 from bench.scenario import SCENARIO_DIR, ScenarioError, read_mapping
 
-COMMAND_MODULES = ("bench.cli", "bench.cli_aircraft", "bench.cli_sweep", "bench.cli_report", "bench.cli_view")
+COMMAND_MODULES = ("bench.cli", "bench.cli_aircraft", "bench.cli_sweep", "bench.cli_report", "bench.cli_view",
+                   "bench.cli_delay")
 
 EXAMPLES = """\
 examples:

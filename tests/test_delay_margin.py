@@ -1,0 +1,89 @@
+"""Delay margin: the bisection, the linear prediction, and the command (one property per test)."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import control
+import pytest
+
+from bench.cli import main
+from bench.delay_margin import bisect_steps, delay_margins, fly, linear_delay_margin, linear_prediction
+from bench.experiment import run_scenario
+from bench.scenario import load_scenario
+
+#: The simple example's controller on the *linear* nominal plant (Eq. 35): its linear margin is exact.
+LINEAR_SIMPLE = {"plant.type": "simple_nominal", "nn.enabled": False, "duration_s": 40.0}
+
+
+@pytest.mark.parametrize("threshold, guess", [(37, 5), (37, 100), (1, 8), (64, 64)])
+def test_bisection_finds_the_last_passing_step(threshold, guess):
+    calls = []
+
+    def passes(n):
+        calls.append(n)
+        return n <= threshold
+
+    assert bisect_steps(passes, guess, 1000) == (threshold, threshold + 1)
+    assert len(calls) <= 2 * math.ceil(math.log2(1000)) + 2       # logarithmic, not a scan
+
+
+def test_bisection_reports_a_loop_that_fails_without_delay():
+    assert bisect_steps(lambda n: False, 10, 100) == (-1, 0)
+
+
+def test_bisection_stops_at_the_largest_delay_allowed():
+    assert bisect_steps(lambda n: True, 10, 100) == (100, None)
+
+
+def test_linear_delay_margin_of_an_integrator_loop_is_pi_over_2_over_its_gain():
+    k = 2.0                                      # L = k/s: crossover at k, phase margin 90 deg
+    out = linear_delay_margin(control.tf([k], [1.0, 0.0]))
+    assert out["delay_margin_s"] == pytest.approx(math.pi / 2 / k, rel=1e-9)
+
+
+def test_linear_prediction_breaks_the_flight_loop_where_the_design_margins_do():
+    scenario, _ = load_scenario("flying_wing_600_baseline")
+    pred = linear_prediction(scenario, scenario.dt_s)
+    design = run_scenario("flying_wing_600_baseline", {"duration_s": 0.01}, plots=False).summary["design"]
+    assert pred["phase_margin_deg"] == pytest.approx(design["margins"]["phase_margin_deg"], rel=1e-9)
+    assert pred["crossover_rad_s"] == pytest.approx(design["margins"]["gain_crossover_rad_s"], rel=1e-9)
+
+
+@pytest.fixture(scope="module")
+def linear_simple_margin():
+    scenario, _ = load_scenario("simple_baseline", LINEAR_SIMPLE)
+    return linear_prediction(scenario, scenario.dt_s)["delay_margin_minus_zoh_s"]
+
+
+def test_a_linear_loop_flies_well_inside_its_linear_delay_margin(linear_simple_margin):
+    n = int(0.8 * linear_simple_margin / 0.001)
+    assert fly("simple_baseline", LINEAR_SIMPLE, n, 0.001).passed
+
+
+def test_a_linear_loop_fails_well_beyond_its_linear_delay_margin(linear_simple_margin):
+    # beyond the margin the linear loop is unstable; 20 % beyond, it diverges within the run
+    n = int(math.ceil(1.2 * linear_simple_margin / 0.001))
+    assert not fly("simple_baseline", LINEAR_SIMPLE, n, 0.001).passed
+
+
+def test_flight_cases_are_bisected_at_the_tolerance_not_at_their_coarser_step():
+    result = delay_margins("flying_wing_600_baseline", {"duration_s": 5.0}, variants=("baseline",),
+                           max_delay_s=0.003)
+    assert (result["scenario_dt_s"], result["dt_s"]) == (0.0025, 0.001)
+    assert result["variants"]["baseline"]["margin_s"] == pytest.approx(0.003)   # 3 whole ms
+
+
+def test_the_command_prints_both_variants_as_json(capsys):
+    code = main(["delay-margin", "simple_augmented", "--set", "duration_s=5", "--max-delay-s", "0.004",
+                 "--json", "--quiet"])
+    result = json.loads(capsys.readouterr().out)
+    assert code == 0
+    assert set(result["variants"]) == {"baseline", "augmented"}
+
+
+def test_the_command_stops_with_exit_2_on_a_bad_value(capsys):
+    code = main(["delay-margin", "simple_augmented", "--set", "uncertainty.sensor.bias=[.nan, 0]"])
+    assert code == 2
+    assert "uncertainty.sensor.bias" in capsys.readouterr().err
