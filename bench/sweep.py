@@ -11,8 +11,8 @@ the keys to vary::
     map: {x: nn.gamma1, y: nn.k_z, metric: rms_tracking_error}
 
 Exactly one of ``grid`` (every combination), ``cases`` (a list of mappings)
-or ``random`` (``samples``, ``seed``, ``ranges``, optional ``log`` and
-``integer`` keys) says which cases to fly.  Every case is flown once per
+or ``random`` (``samples``, ``seed``, ``ranges``, optional ``log``,
+``integer`` and ``step`` keys) says which cases to fly.  Every case is flown once per
 variant.
 
 Each finished case is written as ``DIR/cases/<key>.json`` (temp file +
@@ -73,15 +73,20 @@ class RandomSpec(_Strict):
     ranges: dict[str, tuple[float, float]] = Field(min_length=1)
     log: list[str] = Field(default_factory=list, description="keys drawn log-uniformly")
     integer: list[str] = Field(default_factory=list, description="keys rounded to integers")
+    step: dict[str, float] = Field(default_factory=dict,
+                                   description="keys rounded to a multiple of a step (a delay in whole dt)")
 
     @model_validator(mode="after")
     def _consistent(self):
         for key, (lo, hi) in self.ranges.items():
             if not lo < hi:
                 raise ValueError(f"range of {key!r} must be [low, high] with low < high, got [{lo}, {hi}]")
-        for key in self.log + self.integer:
+        for key in self.log + self.integer + list(self.step):
             if key not in self.ranges:
-                raise ValueError(f"{key!r} is listed in log/integer but has no range")
+                raise ValueError(f"{key!r} is listed in log/integer/step but has no range")
+        for key, step in self.step.items():
+            if not (step > 0 and math.isfinite(step)):
+                raise ValueError(f"step of {key!r} must be a positive number, got {step}")
         for key in self.log:
             if self.ranges[key][0] <= 0:
                 raise ValueError(f"log-uniform key {key!r} needs a range > 0")
@@ -210,6 +215,8 @@ def parameter_points(sweep: SweepFile) -> list[dict[str, Any]]:
             u = rng.uniform()
             value = (math.exp(math.log(lo) + u * (math.log(hi) - math.log(lo))) if key in spec.log
                      else lo + u * (hi - lo))
+            if key in spec.step:
+                value = round(value / spec.step[key]) * spec.step[key]
             point[key] = int(round(value)) if key in spec.integer else float(value)
         points.append(point)
     return points
