@@ -133,6 +133,17 @@ def test_turbulence_differs_between_seeds_and_moves_the_aircraft():
     assert a["wind_down_fps"].abs().max() > 1.0            # light turbulence at 5000 ft: ~7 ft/s rms
 
 
+def test_a_second_run_on_the_same_plant_repeats_turbulence_gust_and_noise():
+    scenario, _ = load_scenario("flying_wing_600_augmented", {
+        "duration_s": 4.0, "uncertainty.turbulence.severity": 3, "uncertainty.gust.magnitude_fps": 10.0,
+        "uncertainty.gust.start_s": 1.0, "uncertainty.sensor.noise_std": [0.001, 0.001],
+        "uncertainty.transport_delay_s": 0.005})
+    p = assemble(scenario)
+    first = run_closed_loop(p.plant, p.controller, p.command, scenario.duration_s)
+    again = run_closed_loop(p.plant, p.controller, p.command, scenario.duration_s)
+    np.testing.assert_array_equal(again.data, first.data)   # JSBSim's winds re-initialised at reset
+
+
 def test_the_gust_is_an_updraft_of_its_magnitude_after_its_start():
     f = _frame("flying_wing_600_baseline", {"duration_s": 6.0, "uncertainty.gust.magnitude_fps": 20.0,
                                             "uncertainty.gust.start_s": 2.0})
