@@ -27,6 +27,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import sys
 from pathlib import Path
 
@@ -66,7 +67,8 @@ def percentiles(values: np.ndarray, qs=PERCENTILES) -> dict[str, float]:
     """``{"p5": ..}`` by the 'inverted_cdf' rule (an actual draw, so +inf stays +inf)."""
     if values.size == 0:
         return {f"p{q}": float("nan") for q in qs}
-    return {f"p{q}": float(np.percentile(values, q, method="inverted_cdf")) for q in qs}
+    v = np.sort(values)                # the smallest draw with at least q % of the draws at or below
+    return {f"p{q}": float(v[min(v.size - 1, max(0, math.ceil(q / 100 * v.size) - 1))]) for q in qs}
 
 
 def summarise(table: pd.DataFrame, confidence: float = CONFIDENCE) -> pd.DataFrame:
@@ -164,8 +166,10 @@ def analyse(sweep_dir: Path, out_dir: Path | None = None, figure: bool = True) -
     variants = list(summary["variant"])
     pair = paired(table) if {"augmented", "baseline"} <= set(variants) else None
     summary.to_csv(out / "monte_carlo.csv", index=False)
-    result = {"sweep_dir": str(sweep_dir), "confidence": CONFIDENCE,
-              "summary": json.loads(summary.to_json(orient="records")), "paired": pair}
+    records = [{k: (v.item() if isinstance(v, np.generic) else v) for k, v in r.items()}
+               for r in summary.to_dict(orient="records")]
+    result = {"sweep_dir": str(sweep_dir), "confidence": CONFIDENCE, "summary": records, "paired": pair}
+    # an infinite percentile (beyond the draws that flew) is written as JSON's Infinity
     (out / "monte_carlo.json").write_text(json.dumps(result, indent=1) + "\n")
     if figure:
         write_figure(table, summary, out / "monte_carlo.png", title=f"Monte Carlo: {sweep_dir.name}")
