@@ -44,7 +44,8 @@ import numpy as np
 import yaml
 
 from bench.compare import RunLog, check_comparable
-from bench.log import PROJECT_ROOT, atomic_write_text
+from bench.log import atomic_write_text
+from bench.resources import DATA_DIR
 
 #: a visible range of at most this many samples is drawn sample by sample
 RAW_POINTS = 4000
@@ -53,7 +54,7 @@ ENVELOPE_BUCKETS = 2000
 #: quantisation code of a non-finite sample (finite samples use 0 .. NAN_CODE - 1)
 NAN_CODE = 65535
 #: the claims file whose ``nearly_identical`` criterion sets the default tolerance band
-CLAIMS_FILE = PROJECT_ROOT / "data" / "paper_claims.yaml"
+CLAIMS_FILE = DATA_DIR / "paper_claims.yaml"
 
 #: picker groups, in page order
 GROUPS = ("tracking", "errors", "controls", "NN", "plant", "difference")
@@ -176,7 +177,7 @@ def default_tolerance_pct(path: str | Path = CLAIMS_FILE) -> float | None:
         if claim.get("kind") == "nearly_identical":
             pct = (claim.get("criteria") or {}).get("max_difference_pct")
             if pct is not None:
-                return float(pct)
+                return float(pct["value"] if isinstance(pct, dict) else pct)   # {value, reason} or a number
     return None
 
 

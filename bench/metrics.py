@@ -2,8 +2,19 @@
 summary and a later comparison of logs use the same definitions.
 
 Tracking error is ``y - y_model`` (against the response model, the paper's
-figure of merit); command error is ``y - y_cmd``.  Values are in the units of
+figure of merit); command error is ``y - y_cmd``; with several controlled outputs,
+each output's and the worst output's.  Values are in the units of
 the log's columns; ``*_pct`` values are percentages of the peak ``|y_model|``.
+
+Chatter (``chatter_*_per_s``) is the number of direction reversals of a signal per
+second of flight: sign changes of its step-to-step increments ``x[k+1] - x[k]``
+(:func:`reversals_per_s`).  A smooth signal of bandwidth ``w`` rad/s reverses at
+most about ``w / pi`` times a second; a switching term sampled at ``1/dt`` reverses
+up to ``1/(2 dt)`` times.  Floating-point noise does not count: an increment
+smaller than :data:`CHATTER_FLOOR_REL` times the signal's peak magnitude is no
+motion (skipped, neither counted nor breaking a run of one sign), which is ~1e7
+times the rounding of float64 (2.2e-16 relative) and far below any motion a
+plant responds to.
 """
 
 from __future__ import annotations
@@ -22,6 +33,47 @@ def _rms(x: np.ndarray) -> float:
     return float(np.sqrt(np.mean(x * x))) if x.size else float("nan")
 
 
+#: Increments below this fraction of a signal's peak |x| are taken as no motion (chatter).
+CHATTER_FLOOR_REL = 1e-9
+
+
+def reversals_per_s(x: np.ndarray, dt_s: float, floor_rel: float = CHATTER_FLOOR_REL) -> float:
+    """Direction reversals per second of a sampled signal (its chatter).
+
+    Parameters
+    ----------
+    x : (N,) samples at the step ``dt_s`` (s); non-finite samples end the count there
+    floor_rel : increments smaller than ``floor_rel * max|x|`` are not motion
+
+    Returns
+    -------
+    Sign changes of the significant increments ``diff(x)``, divided by the
+    duration ``(N - 1) dt_s``; 0 for a constant or too short signal.
+    """
+    x = np.asarray(x, dtype=float)
+    bad = np.flatnonzero(~np.isfinite(x))
+    if bad.size:
+        x = x[:bad[0]]
+    if x.size < 3:
+        return 0.0
+    d = np.diff(x)
+    floor = floor_rel * float(np.max(np.abs(x)))
+    s = np.sign(d[np.abs(d) > floor])
+    changes = int(np.count_nonzero(s[1:] != s[:-1])) if s.size > 1 else 0
+    return changes / ((x.size - 1) * dt_s)
+
+
+def _chatter_of(frame: pd.DataFrame, base: str, dt_s: float) -> float:
+    cols = _vector_columns(frame, base)
+    return max((reversals_per_s(frame[c].to_numpy(), dt_s) for c in cols), default=float("nan"))
+
+
+def _nn_total(frame: pd.DataFrame) -> list[np.ndarray]:
+    """``u_c = u_ad - nu_r`` per control (what the adaptive element subtracts, Eq. 19)."""
+    ad, rb = _vector_columns(frame, "u_adaptive"), _vector_columns(frame, "u_robust")
+    return [frame[a].to_numpy() - frame[r].to_numpy() for a, r in zip(ad, rb)]
+
+
 def _vector_columns(frame: pd.DataFrame, base: str) -> list[str]:
     if base in frame.columns:
         return [base]
@@ -33,26 +85,45 @@ def _peak_of(frame: pd.DataFrame, base: str) -> float:
     return max((_peak(frame[c].to_numpy()) for c in cols), default=float("nan"))
 
 
+def output_columns(frame: pd.DataFrame) -> list[tuple[str, str, str]]:
+    """``(y, y_model, y_cmd)`` column names of each controlled output of a log."""
+    if "y" in frame.columns:
+        return [("y", "y_model", "y_cmd")]
+    return [(f"y_{i}", f"y_model_{i}", f"y_cmd_{i}") for i in range(len(_vector_columns(frame, "y")))]
+
+
+def _tracking(frame: pd.DataFrame, y: str, y_model: str, y_cmd: str) -> dict[str, float]:
+    y_v, y_m, y_c = (frame[c].to_numpy() for c in (y, y_model, y_cmd))
+    peak_model = _peak(y_m)
+    err = y_v - y_m
+    return {
+        "rms_tracking_error": _rms(err),
+        "peak_tracking_error": _peak(err),
+        "peak_tracking_error_pct": 100.0 * _peak(err) / peak_model if peak_model > 0 else float("nan"),
+        "rms_command_error": _rms(y_v - y_c),
+        "peak_command_error": _peak(y_v - y_c),
+        "peak_y_model": peak_model,
+    }
+
+
 def run_metrics(frame: pd.DataFrame, dt_s: float) -> dict[str, float]:
     """Tracking, control and NN metrics of one log.
+
+    With k > 1 controlled outputs the tracking metrics are given per output (suffix
+    ``_0, _1, ...``, each in its output's units) and, unsuffixed, the worst output's
+    (largest peak, rms and percentage: each output is judged against its own response).
 
     Parameters
     ----------
     frame : the log (columns of bench.runner.log_columns)
     dt_s : the run's step, s (for rates)
     """
-    y = frame["y"].to_numpy()
-    y_m = frame["y_model"].to_numpy()
-    y_c = frame["y_cmd"].to_numpy()
-    peak_model = _peak(y_m)
-    err = y - y_m
-    out = {
-        "rms_tracking_error": _rms(err),
-        "peak_tracking_error": _peak(err),
-        "peak_tracking_error_pct": 100.0 * _peak(err) / peak_model if peak_model > 0 else float("nan"),
-        "rms_command_error": _rms(y - y_c),
-        "peak_command_error": _peak(y - y_c),
-        "peak_y_model": peak_model,
+    per_output = [_tracking(frame, *cols) for cols in output_columns(frame)]
+    out = {key: max(t[key] for t in per_output) for key in per_output[0]}
+    if len(per_output) > 1:
+        for i, t in enumerate(per_output):
+            out.update({f"{key}_{i}": value for key, value in t.items()})
+    out.update({
         "peak_u": _peak_of(frame, "u"),
         "peak_u_rate_per_s": max((_peak(np.diff(frame[c].to_numpy()) / dt_s)
                                   for c in _vector_columns(frame, "u")), default=float("nan")),
@@ -61,7 +132,13 @@ def run_metrics(frame: pd.DataFrame, dt_s: float) -> dict[str, float]:
         "peak_u_robust": _peak_of(frame, "u_robust"),
         "peak_nn_output": _peak_of(frame, "u_adaptive"),
         "peak_nn_weight_norm": _peak(frame["nn_weight_norm"].to_numpy()),
-    }
+        "peak_nn_total": max((_peak(c) for c in _nn_total(frame)), default=float("nan")),
+        "chatter_u_per_s": _chatter_of(frame, "u", dt_s),
+        "chatter_u_nominal_per_s": _chatter_of(frame, "u_nominal", dt_s),
+        "chatter_u_adaptive_per_s": _chatter_of(frame, "u_adaptive", dt_s),
+        "chatter_nn_total_per_s": max((reversals_per_s(c, dt_s) for c in _nn_total(frame)),
+                                      default=float("nan")),
+    })
     out.update(actuator_metrics(frame, dt_s))
     return out
 

@@ -26,11 +26,13 @@ import yaml
 
 from bench.compare import (RunLog, check_comparable, format_markdown, max_response_difference,
                            metrics_table, units_note, write_table)
-from bench.log import PROJECT_ROOT, atomic_write_text, git_revision
+from bench.log import atomic_write_text, git_revision
 from bench.metrics import run_metrics
+from bench.outdir import publish_dir
+from bench.resources import DATA_DIR
 from bench.scenario import SCENARIO_DIR, ScenarioError, load_scenario
 
-PAPER_FILE = PROJECT_ROOT / "data" / "paper_claims.yaml"
+PAPER_FILE = DATA_DIR / "paper_claims.yaml"
 REPORT_FILE = "report.md"
 HTML_FILE = "report.html"
 
@@ -112,7 +114,8 @@ def run_case(case: Mapping, out_root: Path, overrides: Sequence[str] = ()) -> Ca
     out = out_root / case["name"]
     t0 = time.perf_counter()
     try:
-        outcome = run_scenario(_scenario_path(case), overrides, out_dir=out, plots=False)
+        outcome = run_scenario(_scenario_path(case), overrides, out_dir=out, plots=False,
+                               publish=False)   # reproduce() publishes the whole directory
     except Exception as exc:  # a case that cannot be flown is a result, not a crash of the others
         return CaseResult(dict(case), "failed", message=f"{type(exc).__name__}: {exc}",
                           timings_s={"total": time.perf_counter() - t0})
@@ -142,6 +145,7 @@ class ComparisonResult:
 def compare_case_runs(spec: Mapping, results: Mapping[str, CaseResult], out_root: Path) -> ComparisonResult | None:
     """Compare the runs of ``spec`` when all of them ran; None otherwise."""
     from bench.compare_plots import write_overlay_figures
+    from bench.plots import write_view_beside
 
     if not all(name in results and results[name].status == "ran" for name in spec["runs"]):
         return None
@@ -152,6 +156,7 @@ def compare_case_runs(spec: Mapping, results: Mapping[str, CaseResult], out_root
     table = metrics_table(runs)
     write_table(table, out, note=units_note(runs))
     write_overlay_figures(runs, out, spec.get("paper_figures") or {})
+    write_view_beside(runs, out, title=spec["name"])
     return ComparisonResult(dict(spec), runs, problems, table, out, time.perf_counter() - t0)
 
 
@@ -163,6 +168,23 @@ class ClaimVerdict:
     claim: dict
     measured: str
     verdict: str
+
+
+def criterion(c: Mapping, key: str) -> float:
+    """A threshold of ``criteria``: ``{value, reason}`` in the claims file, or a bare number."""
+    v = c[key]
+    return float(v["value"] if isinstance(v, Mapping) else v)
+
+
+def criteria_reasons(claim: Mapping) -> list[tuple[str, float, str]]:
+    """``(name, value, reason)`` of each threshold of a claim (reason "" if none given)."""
+    out = []
+    for key, v in (claim.get("criteria") or {}).items():
+        if isinstance(v, Mapping):
+            out.append((key, float(v["value"]), str(v.get("reason", ""))))
+        else:
+            out.append((key, float(v), ""))
+    return out
 
 
 def _metrics(run: RunLog) -> dict:
@@ -182,9 +204,9 @@ def _verdict_tracks_within(claim: Mapping, runs: Mapping[str, RunLog]) -> tuple[
             f"{_departure_text(run)}")
     if run.departed or not np.isfinite(pct):
         return text, FAILS
-    if pct <= c["limit_pct"]:
+    if pct <= criterion(c, "limit_pct"):
         return text, HOLDS
-    return text, PARTIAL if pct <= c["partial_pct"] else FAILS
+    return text, PARTIAL if pct <= criterion(c, "partial_pct") else FAILS
 
 
 def _tail(run: RunLog, fraction: float) -> RunLog:
@@ -199,13 +221,14 @@ def _verdict_bounded_no_tracking(claim: Mapping, runs: Mapping[str, RunLog]) -> 
     run = runs[claim["case"]]
     c = claim["criteria"]
     m_all = _metrics(run)
-    tail = _metrics(_tail(run, c["tail_fraction"]))
+    fraction = criterion(c, "tail_fraction")
+    tail = _metrics(_tail(run, fraction))
     # the tail's error relative to the whole run's peak y_m (the tail may hold no command peak)
     tail_pct = 100.0 * tail["peak_tracking_error"] / m_all["peak_y_model"]
-    text = (f"peak tracking error over the last {100 * c['tail_fraction']:.0f} % of the run "
+    text = (f"peak tracking error over the last {100 * fraction:.0f} % of the run "
             f"{tail_pct:.3g} % of peak y_m (whole run {m_all['peak_tracking_error_pct']:.3g} %); "
             f"{'states left the bound: ' + _departure_text(run) if run.departed else 'states stayed bounded'}")
-    not_tracking = bool(tail_pct > c["no_tracking_pct"]) or run.departed
+    not_tracking = bool(tail_pct > criterion(c, "no_tracking_pct")) or run.departed
     if not not_tracking:
         return text, FAILS
     return text, PARTIAL if run.departed else HOLDS
@@ -220,8 +243,8 @@ def _verdict_nearly_identical(claim: Mapping, runs: Mapping[str, RunLog]) -> tup
     text = (f"peak |y_aug - y_base| {diff_pct:.3g} % of peak y_m; peak NN output "
             f"{m['peak_nn_output']:.3g} = {nn_ratio:.3g} x peak nominal control; "
             f"baseline {_departure_text(base)}, augmented {_departure_text(aug)}")
-    same = diff_pct <= c["max_difference_pct"] and not (base.departed or aug.departed)
-    quiet = nn_ratio <= c["max_nn_to_nominal"]
+    same = diff_pct <= criterion(c, "max_difference_pct") and not (base.departed or aug.departed)
+    quiet = nn_ratio <= criterion(c, "max_nn_to_nominal")
     return text, HOLDS if same and quiet else PARTIAL if same or quiet else FAILS
 
 
@@ -235,7 +258,41 @@ def _verdict_fails_or_departs(claim: Mapping, runs: Mapping[str, RunLog]) -> tup
         text += f" (paper: t = {paper_t:g} s)"
     if run.departed:
         return text, HOLDS
-    return text, PARTIAL if m["peak_tracking_error_pct"] > c["no_tracking_pct"] else FAILS
+    return text, PARTIAL if m["peak_tracking_error_pct"] > criterion(c, "no_tracking_pct") else FAILS
+
+
+def design_bandwidth_rad_s(run: RunLog) -> float:
+    """The fastest mode of the design closed loop, ``max |eig(A_hat)|`` (rad/s), from the
+    run's design facts (nan if the run has none)."""
+    a_hat = (run.summary.get("design") or {}).get("A_hat")
+    if not a_hat:
+        return float("nan")
+    return float(np.max(np.abs(np.linalg.eigvals(np.asarray(a_hat, dtype=float)))))
+
+
+def _smoothness(run: RunLog, m: Mapping, c: Mapping) -> tuple[bool, str]:
+    """Is the NN's output ``u_ad - nu_r`` smooth (criterion ``max_reversals_per_bandwidth``)?"""
+    w = design_bandwidth_rad_s(run)
+    allowed = criterion(c, "max_reversals_per_bandwidth") * w / np.pi
+    rev = m["chatter_nn_total_per_s"]
+    text = (f"NN output u_ad - nu_r reverses {rev:.3g} /s (applied u {m['chatter_u_per_s']:.3g} /s, "
+            f"u0 {m['chatter_u_nominal_per_s']:.3g} /s) against {allowed:.3g} /s allowed "
+            f"(max |eig A_hat| = {w:.3g} rad/s)")
+    return bool(rev <= allowed), text
+
+
+def _verdict_smooth_control(claim: Mapping, runs: Mapping[str, RunLog]) -> tuple[str, str]:
+    run = runs[claim["case"]]
+    c = claim["criteria"]
+    m = _metrics(run)
+    smooth, text = _smoothness(run, m, c)
+    ratio = m["peak_u"] / m["peak_u_nominal"] if m["peak_u_nominal"] > 0 else float("inf")
+    same_order = bool(ratio <= criterion(c, "max_control_to_nominal"))
+    text += (f"; peak augmented control {m['peak_u']:.3g} = {ratio:.3g} x peak nominal "
+             f"{m['peak_u_nominal']:.3g} (peak nu_r {m['peak_u_robust']:.3g}); {_departure_text(run)}")
+    if run.departed:
+        return text, FAILS
+    return text, HOLDS if smooth and same_order else PARTIAL if smooth or same_order else FAILS
 
 
 def _verdict_stable_tracks_reasonable(claim: Mapping, runs: Mapping[str, RunLog]) -> tuple[str, str]:
@@ -250,6 +307,10 @@ def _verdict_stable_tracks_reasonable(claim: Mapping, runs: Mapping[str, RunLog]
     if "peak_elevon_deg" in m:
         parts.append(f"peak elevon {m['peak_elevon_deg']:.3g} deg, {sat_s:.3g} s on its position limit")
     parts.append(f"peak NN output {m['peak_nn_output']:.3g} = {nn_ratio:.3g} x peak nominal control")
+    smooth = True
+    if "max_reversals_per_bandwidth" in c:
+        smooth, smooth_text = _smoothness(aug, m, c)
+        parts.append(smooth_text)
     better = None
     if base is not None:
         rms_base = _metrics(base)["rms_tracking_error"]
@@ -258,11 +319,12 @@ def _verdict_stable_tracks_reasonable(claim: Mapping, runs: Mapping[str, RunLog]
     text = "; ".join(parts)
     if aug.departed:
         return text, FAILS
-    checks = [pct <= c["limit_pct"], sat_s <= c["max_time_on_position_limit_s"],
-              nn_ratio <= c["max_nn_to_nominal"]]
+    checks = [pct <= criterion(c, "limit_pct"), sat_s <= criterion(c, "max_time_on_position_limit_s"),
+              nn_ratio <= criterion(c, "max_nn_to_nominal"), smooth]
     if all(checks):
         return text, HOLDS
-    return text, PARTIAL if (better or checks[0]) else FAILS
+    tracks_partly = "partial_pct" in c and pct <= criterion(c, "partial_pct")
+    return text, PARTIAL if (better or checks[0] or tracks_partly) else FAILS
 
 
 #: claim kind -> verdict function ``(claim, runs by case name) -> (measured text, verdict)``
@@ -272,6 +334,7 @@ VERDICTS: dict[str, Callable[[Mapping, Mapping[str, RunLog]], tuple[str, str]]] 
     "nearly_identical": _verdict_nearly_identical,
     "fails_or_departs": _verdict_fails_or_departs,
     "stable_tracks_reasonable": _verdict_stable_tracks_reasonable,
+    "smooth_control": _verdict_smooth_control,
 }
 
 
@@ -313,14 +376,107 @@ class Reproduction:
     report_path: Path
     html_path: Path | None
     timings_s: dict
+    ablations: dict = field(default_factory=dict)
 
 
 def _md_escape(text: str) -> str:
     return str(text).replace("|", "\\|").replace("\n", " ")
 
 
+def _criteria_cell(claim: Mapping) -> str:
+    return ", ".join(f"{name} = {value:g}" for name, value, _ in criteria_reasons(claim)) or "-"
+
+
+def _assumptions_of(rep: Reproduction, claim: Mapping) -> list[dict]:
+    res = rep.results.get(claim.get("case", ""))
+    if res is None or res.run is None:
+        return []
+    return res.run.summary.get("assumptions") or []
+
+
+def render_claims(paper: Mapping, rep: Reproduction) -> list[str]:
+    """The claims table (verdict last), each threshold's reason and the theorem's assumptions."""
+    from bench.assumptions import status_text
+    L = ["## Claims\n",
+         "Verdicts are computed from this run's logs. Every threshold is listed with its reason "
+         "below the table; *assumptions* are those of the paper's stability result for the "
+         "claim's case (`summary.json` of the case, from `bench/assumptions.py`): a verdict on a "
+         "case that breaks one is outside what the theorem promises.\n",
+         "| claim | paper | this run | thresholds | theorem's assumptions (case) | verdict |",
+         "|---|---|---|---|---|---|"]
+    for c in rep.claims:
+        L.append(f"| `{c.claim['id']}` | {_md_escape(c.claim['statement'])} | {_md_escape(c.measured)} "
+                 f"| {_md_escape(_criteria_cell(c.claim))} "
+                 f"| {_md_escape(status_text(_assumptions_of(rep, c.claim))) or '-'} "
+                 f"| **{c.verdict}** |")
+    L.append("")
+    L.append("Where each threshold comes from:\n")
+    for c in rep.claims:
+        for name, value, reason in criteria_reasons(c.claim):
+            L.append(f"- `{c.claim['id']}` {name} = {value:g}: {reason or 'no reason given'}")
+    L.append("")
+    L.append("The theorem's assumptions, per case:\n")
+    for name, res in rep.results.items():
+        for e in (res.run.summary.get("assumptions") or []) if res.run is not None else []:
+            L.append(f"- `{name}` {e['assumption']}: **{e['status']}** ({_md_escape(e['detail'])})")
+    L.append("")
+    if paper.get("notes"):
+        L.append("Read the verdicts with these choices in mind:\n")
+        L.extend(f"- {note}" for note in paper["notes"])
+        L.append("")
+    return L
+
+
+def render_ablations(rep: Reproduction) -> list[str]:
+    """One ablation table per augmented case (``bench ablate``), with its conclusion."""
+    from bench.ablation import format_markdown
+    if not rep.ablations:
+        return []
+    L = ["## Which part of the augmentation does the work\n",
+         "Each augmented case flown again with one element of the NN law removed "
+         "(`bench ablate CASE`; errors in % of peak y_m, controls in the controller's units, "
+         "reversals = the chatter measure of `bench/metrics.py`).\n"]
+    for name, abl in rep.ablations.items():
+        if isinstance(abl, str):
+            L.append(f"### `{name}`\n\n*Ablation not run: {_md_escape(abl)}.*\n")
+            continue
+        L.append(f"### `{name}`\n")
+        L.append(format_markdown(abl))
+        L.append(f"Full precision: [ablation_{name}/ablation.csv](ablation_{name}/ablation.csv).\n")
+    return L
+
+
+def run_ablations(results: Mapping[str, CaseResult], out_root: Path, overrides: Sequence[str],
+                  progress: Callable[[str], None]) -> dict:
+    """Ablate every augmented case that ran (its own log is the shipped variant).
+
+    Returns case name -> :class:`bench.ablation.Ablation`, or the reason it failed (str).
+    """
+    from bench.ablation import ablate, write_ablation
+    out = {}
+    for name, res in results.items():
+        if res.status != "ran":
+            continue
+        scenario = res.run.frame.attrs.get("metadata", {}).get("scenario", {})
+        if not (scenario.get("nn") or {}).get("enabled"):
+            continue
+        t0 = time.perf_counter()
+        try:
+            abl = ablate(_scenario_path(res.case), overrides, shipped_frame=res.run.frame)
+        except Exception as exc:  # an ablation that cannot be flown is reported, not fatal
+            out[name] = f"{type(exc).__name__}: {exc}"
+            progress(f"ablation of {name} failed: {out[name]}")
+            continue
+        write_ablation(abl, out_root / f"ablation_{name}")
+        out[name] = abl
+        progress(f"ablated {name} in {time.perf_counter() - t0:.1f} s: {abl.conclusion.split(':')[0]}")
+    return out
+
+
 def render_report(paper: Mapping, rep: Reproduction, overrides: Sequence[str]) -> str:
     """The Markdown report (image links relative to the report's directory)."""
+    from bench.plots import VIEW_FILE
+
     L: list[str] = []
     L.append("# Reproduction of \"Neural-Network Augmentation of Existing Linear Controllers\"\n")
     L.append(f"Generated {_dt.datetime.now().isoformat(timespec='seconds')} by `bench reproduce`, "
@@ -329,20 +485,8 @@ def render_report(paper: Mapping, rep: Reproduction, overrides: Sequence[str]) -
         L.append("**Modified runs**: every case was run with " + ", ".join(f"`{o}`" for o in overrides)
                  + ". These are not the paper's runs; the verdicts below judge the modified runs.\n")
 
-    L.append("## Claims\n")
-    L.append("Thresholds marked *ours* in `data/paper_claims.yaml` interpret the paper's qualitative "
-             "statements; verdicts are computed from this run's logs.\n")
-    L.append("| claim | paper | this run | verdict |")
-    L.append("|---|---|---|---|")
-    for c in rep.claims:
-        L.append(f"| `{c.claim['id']}` | {_md_escape(c.claim['statement'])} | {_md_escape(c.measured)} "
-                 f"| **{c.verdict}** |")
-    L.append("")
-    if paper.get("notes"):
-        L.append("Read the verdicts with these choices in mind:\n")
-        L.extend(f"- {note}" for note in paper["notes"])
-        L.append("")
-
+    L.extend(render_claims(paper, rep))
+    L.extend(render_ablations(rep))
     L.append("## Cases\n")
     L.append("| case | scenario | status | departed | wall time [s] |")
     L.append("|---|---|---|---|---|")
@@ -352,8 +496,11 @@ def render_report(paper: Mapping, rep: Reproduction, overrides: Sequence[str]) -
             dep = f"yes, t = {r.run.departure_time_s:.2f} s" if r.run.departed else "no"
         status = r.status if not r.message else f"{r.status}: {r.message}"
         wall = f"{r.timings_s['total']:.1f}" if "total" in r.timings_s else "-"
-        L.append(f"| `{r.name}` | `{r.case['scenario']}` | {_md_escape(status)} | {dep} | {wall} |")
+        view = r.run is not None and (rep.out_dir / r.name / VIEW_FILE).exists()
+        name = f"[`{r.name}`]({r.name}/{VIEW_FILE})" if view else f"`{r.name}`"
+        L.append(f"| {name} | `{r.case['scenario']}` | {_md_escape(status)} | {dep} | {wall} |")
     L.append("")
+    L.append(f"A linked case name opens its interactive view ({VIEW_FILE}: pick signals, zoom, hover).\n")
 
     L.append("## Figures\n")
     comparisons = {c.spec["name"]: c for c in rep.comparisons}
@@ -382,6 +529,8 @@ def render_report(paper: Mapping, rep: Reproduction, overrides: Sequence[str]) -
             L.append("**Warning, not strictly comparable:** " + "; ".join(comp.problems) + "\n")
         L.append(format_markdown(comp.table))
         L.append(f"{units_note(comp.runs)}. Full precision: [{rel}/metrics.csv]({rel}/metrics.csv).\n")
+        if (comp.out_dir / VIEW_FILE).exists():
+            L.append(f"Interactive view with the difference trace: [{rel}/{VIEW_FILE}]({rel}/{VIEW_FILE}).\n")
         for png in sorted(comp.out_dir.glob("overlay_*.png")):
             L.append(f"![{comp.spec['name']} {png.stem}]({rel}/{png.name})\n")
 
@@ -389,7 +538,7 @@ def render_report(paper: Mapping, rep: Reproduction, overrides: Sequence[str]) -
     L.append("## Where the time went\n")
     L.append("| part | s |")
     L.append("|---|---|")
-    for key in ("simulation", "setup_metrics_io", "plots", "comparisons", "report", "total"):
+    for key in ("simulation", "setup_metrics_io", "plots", "comparisons", "ablation", "report", "total"):
         if key in t:
             L.append(f"| {key.replace('_', ', ')} | {t[key]:.2f} |")
     L.append("")
@@ -433,14 +582,43 @@ def reproduce(out_dir: str | Path = "reproduce", overrides: Sequence[str] = (),
     t_start = time.perf_counter()
     paper = load_paper(paper_file)
     selected = select_cases(paper, cases)
-    out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
     overrides = list(overrides)
     if overrides:  # bad overrides are bad input: check them before flying anything
         for case in selected:
             if _scenario_path(case).exists() and _validates(case, ()):
                 load_scenario(_scenario_path(case), overrides)
+    final = Path(out_dir)
+    # built in a temporary sibling and swapped in whole: Ctrl-C, SIGTERM or a crash leave
+    # the previous report as it was (bench.outdir)
+    with publish_dir(final) as pub:
+        rep = _reproduce_into(pub.path, paper, selected, overrides, progress, t_start)
+    return _relocated(rep, pub.path, final)
 
+
+def _moved(path: Path | None, tmp: Path, final: Path) -> Path | None:
+    if path is None:
+        return None
+    try:
+        return final / Path(path).relative_to(tmp)
+    except ValueError:
+        return path
+
+
+def _relocated(rep: Reproduction, tmp: Path, final: Path) -> Reproduction:
+    """The paths of ``rep`` once its directory ``tmp`` has been published as ``final``."""
+    rep.out_dir, rep.report_path = final, _moved(rep.report_path, tmp, final)
+    rep.html_path = _moved(rep.html_path, tmp, final)
+    for comp in rep.comparisons:
+        comp.out_dir = _moved(comp.out_dir, tmp, final)
+    for res in rep.results.values():
+        if res.run is not None:
+            res.run.path = _moved(res.run.path, tmp, final)
+    return rep
+
+
+def _reproduce_into(out: Path, paper: Mapping, selected: list, overrides: list,
+                    progress: Callable[[str], None], t_start: float) -> Reproduction:
+    """The body of :func:`reproduce`, writing into ``out`` (the unpublished directory)."""
     results: dict[str, CaseResult] = {}
     for i, case in enumerate(selected, 1):
         progress(f"[{i}/{len(selected)}] {case['name']} ...")
@@ -462,14 +640,19 @@ def reproduce(out_dir: str | Path = "reproduce", overrides: Sequence[str] = (),
         comp = compare_case_runs(spec, results, out)
         if comp is not None:
             comparisons.append(comp)
-            progress(f"compared {spec['name']} in {comp.seconds:.1f} s -> {comp.out_dir}")
+            progress(f"compared {spec['name']} in {comp.seconds:.1f} s -> {comp.out_dir.name}/")
     t_rep = time.perf_counter()
 
     claims = evaluate_claims(paper, results)
+    t_abl = time.perf_counter()
+    ablations = run_ablations(results, out, overrides, progress)
+    ablation_s = time.perf_counter() - t_abl
     timings = {k: sum(r.timings_s.get(k, 0.0) for r in results.values())
                for k in ("simulation", "setup_metrics_io", "plots")}
     timings["comparisons"] = t_rep - t_cmp
-    rep = Reproduction(out, results, comparisons, claims, out / REPORT_FILE, None, timings)
+    t_rep += ablation_s                         # the ablation's runs are not report time
+    rep = Reproduction(out, results, comparisons, claims, out / REPORT_FILE, None, timings, ablations)
+    timings["ablation"] = ablation_s
     timings["report"] = 0.0
     timings["total"] = time.perf_counter() - t_start
     text = render_report(paper, rep, overrides)

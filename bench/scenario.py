@@ -4,8 +4,10 @@ A scenario is a YAML mapping validated against :class:`Scenario`.  Unknown
 keys, wrong types, missing required keys and non-physical values are refused
 with one :class:`ScenarioError` naming the file and the dotted key.
 
-``extends: other.yaml`` (path relative to the file) starts from another
-scenario and deep-merges this file's keys over it.  Overrides
+``extends: other.yaml`` (a path relative to the file, or a shipped scenario's
+name such as ``simple_augmented``; or a list of them, merged in order) starts
+from another scenario and deep-merges this file's keys over it; a section whose
+``type`` changes is replaced whole.  Overrides
 (``--set nn.gamma1=50``) are applied to the merged mapping before validation,
 so they obey the same rules; values are parsed as YAML (``50``, ``true``,
 ``[1, 2]``).
@@ -18,21 +20,43 @@ from pathlib import Path
 from typing import Annotated, Any, Literal, Mapping, Sequence, Union
 
 import yaml
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+from pydantic import (BaseModel, ConfigDict, Discriminator, Field, Tag, ValidationError,
+                      model_validator)
 
 from bench.commands import CommandVector, SmoothedSteps, doublet_train, square_wave
 from bench.controller_matrices import StateSpaceControllerConfig
+from bench.errors import BenchInputError
+from bench.resources import SCENARIO_DIR
 from bench.uncertainty import UncertaintyConfig, UncertaintySection
 
-SCENARIO_DIR = Path(__file__).resolve().parent.parent / "scenarios"
+#: Most steps one run may take.  The runner holds the whole log in memory (one float64
+#: per column and step, about 50 columns for the flying wing) and the DataFrame and the
+#: Parquet writer each hold another copy: 1e6 steps is ~0.4 GB per copy, and 10x the
+#: longest shipped scenario (100 s at 1 ms).
+MAX_STEPS = 1_000_000
+#: Most hidden neurons.  V (inputs x N) and W (N+1 x outputs) are updated every step
+#: (O(N x inputs) work per step); 1000 is 100x the paper's 10 and keeps a run at
+#: MAX_STEPS within minutes, where 1e8 would allocate gigabytes before the first step.
+MAX_HIDDEN_NEURONS = 1000
+#: Most command transitions.  Sampling the command costs one pass over the time grid per
+#: transition, so this bounds the command's cost at MAX_STEPS steps to ~1e9 operations.
+MAX_COMMAND_TRANSITIONS = 1000
 
 
-class ScenarioError(ValueError):
+#: The plants each controller type can fly (a state_space controller flies any plant
+#: whose sizes fit its matrices; that is checked when the run is built).
+CONTROLLER_PLANTS = {"simple_pi_state_feedback": ("simple_nominal", "simple_true"),
+                     "alpha_autopilot": ("flying_wing", "jsbsim")}
+
+
+class ScenarioError(BenchInputError):
     """A scenario that cannot be flown: the message names the file and the key."""
 
 
 class _Strict(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True)
+    # allow_inf_nan=False: NaN and +-inf are refused in every float field (a NaN gain or
+    # amplitude would otherwise "depart" at t = 0 and exit as if the run had flown).
+    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
 
 
 # --------------------------------------------------------------------------- plants
@@ -48,16 +72,66 @@ class SimplePlantConfig(_Strict):
         return simple_plant(dt_s, self.type == "simple_true", self.x0, self.state_bound)
 
 
+class PolynomialPlantConfig(_Strict):
+    """Your own ODE plant, polynomial in the state and the input (``plant.type: polynomial``)::
+
+        x_dot = F phi(x, u),   phi_t = prod_i x_i^E[t, i] prod_j u_j^E[t, n + j],   y = C x
+
+    flown by RK4 with ``u`` held over each step (:mod:`bench.plants.polynomial`); a linear
+    plant is the case of degree-one terms.  ``channels`` adds logged combinations of the
+    same monomials (e.g. a known model error), one coefficient per term.
+    """
+
+    type: Literal["polynomial"]
+    states: tuple[str, ...] = Field(min_length=1, description="state names, with units (log columns)")
+    inputs: int = Field(ge=1, description="number of inputs u")
+    exponents: tuple[tuple[int, ...], ...] = Field(
+        min_length=1, description="one row per monomial: exponents of each state, then each input")
+    F: tuple[tuple[float, ...], ...] = Field(description="(n states x n terms) coefficients of x_dot")
+    C: tuple[tuple[float, ...], ...] = Field(description="(k outputs x n states): y = C x")
+    channels: dict[str, tuple[float, ...]] = Field(
+        default_factory=dict, description="extra logged channel name -> one coefficient per term")
+    output_labels: tuple[str, ...] | None = None
+    x0: tuple[float, ...] | None = Field(None, description="initial state (default zeros)")
+    state_bound: float = Field(100.0, gt=0, description="departure when some |x_i| exceeds this")
+
+    @model_validator(mode="after")
+    def _shapes(self):
+        n, m, n_t = len(self.states), self.inputs, len(self.exponents)
+        for key, rows, shape in (("exponents", self.exponents, (n_t, n + m)), ("F", self.F, (n, n_t)),
+                                 ("C", self.C, (len(self.C), n))):
+            if len(rows) != shape[0] or any(len(r) != shape[1] for r in rows):
+                raise ValueError(f"{key}: expected {shape[0]} rows of {shape[1]} entries "
+                                 f"({'terms x (states + inputs)' if key == 'exponents' else 'rows x columns'})")
+        if not self.C:
+            raise ValueError("C: at least one controlled output row is needed")
+        if any(e < 0 for r in self.exponents for e in r):
+            raise ValueError("exponents: must be >= 0")
+        bad = [name for name, row in self.channels.items() if len(row) != n_t]
+        if bad:
+            raise ValueError(f"channels {bad}: need one coefficient per term ({n_t})")
+        if self.x0 is not None and len(self.x0) != n:
+            raise ValueError(f"x0: expected {n} entries (one per state), got {len(self.x0)}")
+        if self.output_labels is not None and len(self.output_labels) != len(self.C):
+            raise ValueError(f"output_labels: expected {len(self.C)} (one per row of C)")
+        return self
+
+    def build(self, dt_s: float):
+        import numpy as np
+        from bench.plants.polynomial import PolynomialModel, PolynomialPlant
+        H = np.array(list(self.channels.values())) if self.channels else None
+        model = PolynomialModel(np.array(self.exponents), np.array(self.F), np.array(self.C), H)
+        x0 = self.x0 if self.x0 is not None else (0.0,) * len(self.states)
+        return PolynomialPlant(model, dt_s, x0, self.state_bound, state_names=self.states,
+                               channel_names=tuple(self.channels), output_labels=self.output_labels,
+                               info={"plant": "polynomial"})
+
+
 def _plant_configs() -> tuple:
-    configs: list = [SimplePlantConfig]
-    try:
-        from bench.plants.flying_wing import FlyingWingPlantConfig
-        configs.append(FlyingWingPlantConfig)
-    except ImportError:  # the aircraft plant is optional until it lands
-        pass
+    # the config modules, not the plants: importing the schema must not import JSBSim
+    from bench.plants.flying_wing_config import FlyingWingPlantConfig
     from bench.plants.jsbsim_config import JSBSimPlantConfig
-    configs.append(JSBSimPlantConfig)
-    return tuple(configs)
+    return (SimplePlantConfig, PolynomialPlantConfig, FlyingWingPlantConfig, JSBSimPlantConfig)
 
 
 PlantConfig = Annotated[Union[_plant_configs()], Field(discriminator="type")]
@@ -104,7 +178,7 @@ class NNConfig(_Strict):
     """The adaptive element (Eqs. 29-34).  ``enabled: false`` flies the baseline."""
 
     enabled: bool = False
-    hidden_neurons: int = Field(10, ge=1)
+    hidden_neurons: int = Field(10, ge=1, le=MAX_HIDDEN_NEURONS)
     gamma1: float = Field(100.0, gt=0)
     gamma2: float = Field(1000.0, gt=0)
     lambda1: float = Field(0.01, ge=0)
@@ -117,7 +191,7 @@ class NNConfig(_Strict):
     zeta_epsilon: float = Field(0.0, ge=0, description="smoothing of zeta/||zeta|| in Eq. 31")
     learning: bool = True
     robust: bool = True
-    seed: int = 0
+    seed: int = Field(0, ge=0, description="seed of the initial weights (numpy refuses negative seeds)")
     w1_init_scale: float = Field(0.1, ge=0)
     input_scale: NNInputScaleConfig = NNInputScaleConfig()
 
@@ -141,7 +215,7 @@ class DoubletTrainConfig(_SmoothedCommandConfig):
     type: Literal["doublet_train"]
     hold_s: float = Field(5.0, gt=0)
     period_s: float = Field(25.0, gt=0)
-    count: int = Field(4, ge=1)
+    count: int = Field(4, ge=1, le=MAX_COMMAND_TRANSITIONS // 3)
 
     def build(self, duration_s: float) -> SmoothedSteps:
         return doublet_train(self.amplitude, self.start_s, self.hold_s, self.period_s,
@@ -159,6 +233,13 @@ class SquareWaveConfig(_SmoothedCommandConfig):
 CommandConfig = Annotated[Union[DoubletTrainConfig, SquareWaveConfig], Field(discriminator="type")]
 
 
+#: One command, or a list of them (one per controlled output).  The branch is chosen by
+#: the input's shape, so an error in a single command is reported at ``command.<key>``.
+CommandSection = Annotated[
+    Union[Annotated[CommandConfig, Tag("one command")],
+          Annotated[list[CommandConfig], Tag("list of commands")]],
+    Discriminator(lambda v: "list of commands" if isinstance(v, list) else "one command")]
+
 # ------------------------------------------------------------------------- scenario
 FigureName = Literal["response", "phase", "errors", "uncertainty", "controls", "weights", "elevon"]
 
@@ -169,7 +250,7 @@ class Scenario(_Strict):
     plant: PlantConfig
     controller: ControllerConfig
     nn: NNConfig = NNConfig()
-    command: CommandConfig | list[CommandConfig] = Field(
+    command: CommandSection = Field(
         description="the command, or a list of commands (one per controlled output)")
     duration_s: float = Field(gt=0)
     dt_s: float = Field(gt=0)
@@ -184,6 +265,22 @@ class Scenario(_Strict):
             raise ValueError("dt_s must not exceed duration_s")
         if isinstance(self.command, list) and not self.command:
             raise ValueError("command: an empty list: give one command per controlled output")
+        if self.duration_s / self.dt_s > MAX_STEPS:
+            raise ValueError(f"duration_s / dt_s = {self.duration_s / self.dt_s:.3g} steps; at most "
+                             f"{MAX_STEPS} steps fit in memory (bench.scenario.MAX_STEPS): shorten "
+                             f"duration_s or lengthen dt_s")
+        for command in self.commands:
+            if isinstance(command, SquareWaveConfig):
+                transitions = max(0.0, self.duration_s - command.start_s) / (0.5 * command.period_s)
+                if transitions > MAX_COMMAND_TRANSITIONS:
+                    raise ValueError(f"command: a square wave of period_s {command.period_s:g} over "
+                                     f"duration_s {self.duration_s:g} has {transitions:.3g} transitions; "
+                                     f"at most {MAX_COMMAND_TRANSITIONS} "
+                                     f"(bench.scenario.MAX_COMMAND_TRANSITIONS)")
+        flies = CONTROLLER_PLANTS.get(self.controller.type)
+        if flies is not None and self.plant.type not in flies:
+            raise ValueError(f"controller {self.controller.type!r} cannot fly plant {self.plant.type!r} "
+                             f"(it flies {', '.join(flies)})")
         return self
 
     @property
@@ -202,10 +299,15 @@ class Scenario(_Strict):
 
 # -------------------------------------------------------------------------- loading
 def _deep_merge(base: dict, over: Mapping) -> dict:
+    """``over`` merged into a copy of ``base``, section by section.  A section whose ``type``
+    changes (a jsbsim plant over a flying_wing one, say) replaces the base's section whole:
+    the keys of one type mean nothing to another."""
     out = copy.deepcopy(base)
     for key, value in over.items():
-        if isinstance(value, Mapping) and isinstance(out.get(key), dict):
-            out[key] = _deep_merge(out[key], value)
+        old = out.get(key)
+        if (isinstance(value, Mapping) and isinstance(old, dict)
+                and value.get("type", old.get("type")) == old.get("type")):
+            out[key] = _deep_merge(old, value)
         else:
             out[key] = copy.deepcopy(value)
     return out
@@ -214,6 +316,8 @@ def _deep_merge(base: dict, over: Mapping) -> dict:
 def resolve_path(name: str | Path) -> Path:
     """A scenario path as given, or a shipped scenario's name (``simple_augmented``)."""
     p = Path(name)
+    if p.is_dir():
+        raise ScenarioError(f"{name}: is a directory, not a scenario file")
     if p.exists():
         return p
     for candidate in (SCENARIO_DIR / p, SCENARIO_DIR / f"{p}.yaml"):
@@ -225,11 +329,22 @@ def resolve_path(name: str | Path) -> Path:
 def load_yaml_mapping(path: Path, error: type[ScenarioError] = ScenarioError) -> dict:
     """The top-level mapping of a YAML file (empty file: ``{}``); ``error`` names the file."""
     try:
-        data = yaml.safe_load(Path(path).read_text())
-    except yaml.YAMLError as exc:
-        raise error(f"{path}: not valid YAML: {exc}") from None
+        raw = Path(path).read_bytes()
     except OSError as exc:
         raise error(f"{path}: cannot be read: {exc.strerror}") from None
+    if b"\0" in raw:
+        raise error(f"{path}: is a binary file, not a YAML text file")
+    try:
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise error(f"{path}: not UTF-8 text (byte {exc.start}: {raw[exc.start:exc.start + 1]!r}); "
+                    f"save it as UTF-8") from None
+    try:
+        data = yaml.safe_load(text)
+    except yaml.YAMLError as exc:
+        raise error(f"{path}: not valid YAML: {exc}") from None
+    except RecursionError:
+        raise error(f"{path}: YAML nested too deeply") from None
     if data is None:
         return {}
     if not isinstance(data, dict):
@@ -243,12 +358,30 @@ def read_mapping(path: Path, _seen: tuple[Path, ...] = ()) -> dict:
     if path in _seen:
         raise ScenarioError(f"{path}: 'extends' forms a cycle")
     data = load_yaml_mapping(path)
-    parent = data.pop("extends", None)
-    if parent is not None:
-        if not isinstance(parent, str):
-            raise ScenarioError(f"{path}: key 'extends': expected a file name, got {parent!r}")
-        data = _deep_merge(read_mapping(path.parent / parent, _seen + (path,)), data)
-    return data
+    parents = data.pop("extends", None)
+    if parents is None:
+        return data
+    if isinstance(parents, str):
+        parents = [parents]
+    if not isinstance(parents, list) or not parents or not all(isinstance(p, str) for p in parents):
+        raise ScenarioError(f"{path}: key 'extends': expected a file name or a list of file names, "
+                            f"got {parents!r}")
+    merged: dict = {}
+    for parent in parents:                      # in order: a later parent wins over an earlier one
+        merged = _deep_merge(merged, read_mapping(_extends_path(parent, path), _seen + (path,)))
+    return _deep_merge(merged, data)
+
+
+def _extends_path(parent: str, child: Path) -> Path:
+    """``extends: x``: the file ``x`` beside ``child``, else the shipped scenario named ``x``."""
+    beside = child.parent / parent
+    if beside.is_file():
+        return beside
+    for candidate in (SCENARIO_DIR / parent, SCENARIO_DIR / f"{parent}.yaml"):
+        if candidate.is_file():
+            return candidate
+    raise ScenarioError(f"{child}: key 'extends': no file {parent!r} beside it, nor a shipped "
+                        f"scenario of that name in {SCENARIO_DIR}")
 
 
 def parse_override(text: str) -> tuple[list[str], Any]:
@@ -289,7 +422,11 @@ def format_validation(exc: ValidationError, source: str) -> str:
         loc = ".".join(str(p) for p in err["loc"] if not (isinstance(p, str) and p in _UNION_TAGS))
         msg = {"extra_forbidden": "unknown key", "missing": "required key is missing"}.get(
             err["type"], err["msg"])
-        got = "" if err["type"] in ("missing", "extra_forbidden") else f" (got {err.get('input')!r})"
+        if msg.startswith("Value error, "):   # our validators' messages say what was wrong
+            msg = msg[len("Value error, "):]
+        # a whole section as "got" says nothing the message does not
+        quiet = err["type"] in ("missing", "extra_forbidden") or isinstance(err.get("input"), (dict, list))
+        got = "" if quiet else f" (got {err.get('input')!r})"
         lines.append(f"{source}: key '{loc or '(top level)'}': {msg}{got}")
     return "\n".join(lines)
 
@@ -305,7 +442,7 @@ def _union_tags() -> set[str]:
     return tags
 
 
-_UNION_TAGS = _union_tags()
+_UNION_TAGS = _union_tags() | {"one command", "list of commands"}
 
 
 def validate(data: Mapping, source: str, scenario_file: Path | None = None) -> Scenario:
