@@ -27,6 +27,7 @@ from bench.commands import CommandVector, SmoothedSteps, doublet_train, square_w
 from bench.controller_matrices import StateSpaceControllerConfig
 from bench.errors import BenchInputError
 from bench.resources import SCENARIO_DIR
+from bench.uncertainty import UncertaintyConfig, UncertaintySection
 
 #: Most steps one run may take.  The runner holds the whole log in memory (one float64
 #: per column and step, about 50 columns for the flying wing) and the DataFrame and the
@@ -255,6 +256,8 @@ class Scenario(_Strict):
     dt_s: float = Field(gt=0)
     paper_figures: dict[FigureName, int] = Field(
         default_factory=dict, description="figure name -> the paper's figure number, for titles")
+    uncertainty: UncertaintySection = Field(
+        UncertaintyConfig(), description="delay, sensor noise, turbulence (bench/uncertainty.py)")
 
     @model_validator(mode="after")
     def _step_fits(self):
