@@ -85,6 +85,42 @@ def bare_fdm_us(dt_s: float, steps: int = 4000) -> float:
     return statistics.median(costs)
 
 
+def per_step_parts_us(name: str, steps: int = 20_000) -> dict[str, float]:
+    """Microseconds of each piece of a JSBSim closed-loop step, each timed alone in a hot loop
+    (medians of REPEATS): what a step is made of, and so what limits it."""
+    import numpy as np
+    scenario, _ = load_scenario(name)
+    parts = assemble(scenario)
+    plant, ctrl = parts.plant, parts.controller
+    x = plant.reset()
+    ctrl.reset(x, np.zeros(1))
+    y_c = np.zeros((steps, 1))
+    log = np.zeros((steps, 64))
+    sig = slice(3, 3 + len(ctrl.signal_names))
+    u = np.zeros(1)
+    out = np.zeros(len(plant.channel_names))
+    y_row = log[0, 1:2]
+    pieces = {
+        "fdm.run()": plant.fdm.run,
+        "plant.step (write u, fdm.run, read x)": lambda: plant.step(u),
+        "controller.update_logged (compiled step + log row)": lambda: ctrl.update_logged(x, y_c, y_c, 0, log, sig),
+        "plant.write_channels (11 property reads)": lambda: plant.write_channels(out, u),
+        "plant.departure (4 property reads)": plant.departure,
+        "y row = plant.output()": lambda: y_row.__setitem__(slice(None), plant.output()),
+    }
+    result = {}
+    for label, fn in pieces.items():
+        fn()
+        costs = []
+        for _ in range(REPEATS):
+            t0 = time.perf_counter()
+            for _ in range(steps):
+                fn()
+            costs.append((time.perf_counter() - t0) / steps * 1e6)
+        result[label] = statistics.median(costs)
+    return result
+
+
 def main() -> None:
     print(f"closed-loop step cost, median of {REPEATS} runs (us/step), and one full run (s)")
     for name in SIMPLE:
@@ -99,6 +135,9 @@ def main() -> None:
         print(f"  {name:28s} {us:8.2f} us/step   {us / bare:5.2f} x bare   "
               f"full run {full_run_s(name):6.2f} s   (in the loop: plant.step {step_us:5.1f} us, "
               f"controller {update_us:5.1f} us)")
+    print("where a flying_wing_600_augmented step goes (each piece timed alone, us):")
+    for label, us in per_step_parts_us("flying_wing_600_augmented").items():
+        print(f"  {label:55s} {us:6.2f}")
 
 
 if __name__ == "__main__":
