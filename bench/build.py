@@ -122,6 +122,27 @@ def aircraft_derivatives(plant_cfg, speed_fps: float, altitude_ft: float) -> Sho
     raise ValueError(f"plant '{plant_cfg.type}' is not an aircraft: it has no short-period derivatives")
 
 
+def linearized_design_plant(plant_cfg, speed_fps: float, altitude_ft: float):
+    """``(A, B, C1, C2)`` of Eqs. (2), (4)-(5) from linearising the scenario's aircraft at
+    (``speed_fps``, ``altitude_ft``), in the plant's own states, controls and outputs
+    (controller units); ``C2 = I`` (full-state inner loop).
+
+    Raises
+    ------
+    ValueError
+        For a plant that is not an aircraft.
+    """
+    if plant_cfg.type == "flying_wing":            # x = [alpha - alpha_trim, q], u = elevon, y = alpha
+        d = design_derivatives(float(speed_fps), float(altitude_ft))
+        return d.A, d.B, np.array([[1.0, 0.0]]), np.eye(2)
+    if plant_cfg.type == "jsbsim":
+        from bench.jsbsim_linearize import linearize_at
+        model = linearize_at(plant_cfg, float(speed_fps), float(altitude_ft)).reduced()
+        return model.A, model.B, model.C, np.eye(model.A.shape[0])
+    raise ValueError(f"controller.design_plant: plant '{plant_cfg.type}' is not an aircraft to "
+                     "linearise; give A, B, C1, C2 in controller.matrices")
+
+
 def actuator_mode(plant) -> tuple[float, float] | None:
     """``(wn_rad_s, zeta)`` of the second-order actuator in front of the aircraft's pitch
     control, for the linear loop margins; None when it has none of that form."""
@@ -163,6 +184,9 @@ def build_state_space_controller(cfg: StateSpaceControllerConfig, nn_cfg: NNConf
     from bench.controller_matrices import check_plant_dimensions
     from controllers.state_space import feedback_lti
     plant_type = plant_cfg.type
+    if cfg.design_plant is not None:
+        cfg.with_design_plant(*linearized_design_plant(plant_cfg, cfg.design_plant.speed_fps,
+                                                       cfg.design_plant.altitude_ft))
     check_plant_dimensions(cfg, plant, plant_type)
     design = cfg.design
     model = design.closed_loop()

@@ -143,6 +143,21 @@ def _matrix_error(loc: tuple, message: str, value: Any) -> ValidationError:
         "StateSpaceControllerConfig", [InitErrorDetails(type=err, loc=loc, input=value)])
 
 
+class LinearizedDesignPlant(BaseModel):
+    """The design plant (Eqs. 2, 4-5) as the linearisation of the scenario's own aircraft at a
+    trim point: states, inputs and outputs are the plant mapping's (for a JSBSim mapping, named
+    by property; for the flying wing, [alpha, q] and the elevon), ``C2 = I``."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
+
+    speed_fps: float = Field(gt=0, description="trim true airspeed of the design point, ft/s")
+    altitude_ft: float = Field(description="trim altitude of the design point, ft")
+
+
+#: The design-plant matrices a linearised design plant supplies.
+DESIGN_PLANT_NAMES = ("A", "B", "C1", "C2")
+
+
 class StateSpaceControllerConfig(BaseModel):
     """A user's own linear controller, Eqs. (6)-(10), with its design plant, Eqs. (2), (4)-(5).
 
@@ -155,8 +170,12 @@ class StateSpaceControllerConfig(BaseModel):
     matrices: str | dict[str, Any] = Field(
         description="mapping of the eleven matrix names to nested lists, or the path (relative to "
                     "the scenario file) of a .mat, .npz or .json file holding them")
+    design_plant: LinearizedDesignPlant | None = Field(
+        None, description="take the design plant A, B, C1, C2 from linearising the scenario's "
+                          "aircraft instead of from the matrices")
 
     _design: StateSpaceDesign | None = PrivateAttr(None)
+    _raw: dict | None = PrivateAttr(None)
     _matrix_file: Path | None = PrivateAttr(None)
     _scenario_file: str | None = PrivateAttr(None)
 
@@ -177,6 +196,14 @@ class StateSpaceControllerConfig(BaseModel):
             self._matrix_file = path
         else:
             raw = self.matrices
+        if self.design_plant is not None:
+            given = [n for n in DESIGN_PLANT_NAMES if n in raw]
+            if given:
+                raise _matrix_error(("matrices",), f"{', '.join(given)} given although design_plant "
+                                    "asks for the linearisation: give the design plant one way",
+                                    self.matrices)
+            self._raw = dict(raw)
+            return self           # completed and checked by with_design_plant() at build time
         try:
             design = design_from_matrices(raw)
             bad = design.unstable_eigenvalues()
@@ -210,6 +237,28 @@ class StateSpaceControllerConfig(BaseModel):
     def design(self) -> StateSpaceDesign:
         """The checked matrices (set by validation)."""
         return self._design
+
+    def with_design_plant(self, A, B, C1, C2) -> StateSpaceDesign:
+        """The matrices completed by a design plant (from the aircraft's linearisation), checked.
+
+        Raises
+        ------
+        bench.scenario.ScenarioError
+            Naming the scenario and the matrix that does not fit, or the unstable eigenvalues.
+        """
+        from bench.scenario import ScenarioError
+        try:
+            design = design_from_matrices({**self._raw, "A": A, "B": B, "C1": C1, "C2": C2})
+            bad = design.unstable_eigenvalues()
+        except MatrixError as exc:
+            raise ScenarioError(f"{self.where()}: with the linearised design plant: {exc}") from None
+        if bad.size:
+            eig = ", ".join(f"{v.real:.6g}{v.imag:+.6g}j" for v in bad)
+            raise ScenarioError(f"{self.where()}: the design closed loop A_hat of Eq. (11) with the "
+                                f"linearised design plant is not Hurwitz; eigenvalues with real part "
+                                f">= 0: {eig}")
+        self._design = design
+        return design
 
     @property
     def matrix_file(self) -> Path | None:
