@@ -36,7 +36,8 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from bench.linearize import STEP_ALPHA_RAD, STEP_H_FT, STEP_Q_RAD_S, STEP_THETA_RAD, STEP_V_FPS
-from bench.plants.jsbsim import JSBSimPlant, quiet_jsbsim
+from bench.plants.jsbsim import JSBSimPlant
+from bench.plants.jsbsim_console import quiet_jsbsim
 from bench.plants.jsbsim_config import JSBSimPlantConfig
 from controllers.alpha_autopilot import ShortPeriodDerivatives
 
@@ -249,20 +250,25 @@ def fg_linearization(plant: JSBSimPlant) -> tuple[np.ndarray, np.ndarray, tuple[
     It needs an engine (it perturbs the throttle) and leaves dt at 0: the
     plant is reloaded (dt restored, same trim point) before returning.
     """
-    import jsbsim
     if plant.throttle_node is None:
         raise RuntimeError(f"{plant.model_name}: FGLinearization needs an engine (it perturbs the throttle)")
     try:
-        with quiet_jsbsim():
-            lin = jsbsim.FGLinearization(plant.fdm)
-        names = tuple(lin.x_names)
-        idx = [names.index(n) for n in _FG_NAMES]
-        A = np.array(lin.system_matrix)[np.ix_(idx, idx)]
-        B = np.array(lin.input_matrix)[idx, :]
-        u_names = tuple(lin.u_names)
+        return fg_linearization_matrices(plant.fdm, _FG_NAMES)
     finally:
         plant.reload()  # restores dt (FGLinearization leaves it at 0) and the exact trim point
-    return A, B, u_names
+
+
+def fg_linearization_matrices(fdm, state_names) -> tuple[np.ndarray, np.ndarray, tuple[str, ...]]:
+    """``(A, B, input names)`` of ``jsbsim.FGLinearization`` at the FDM's current state,
+    restricted to ``state_names`` (in that order).  It leaves the FDM's dt at 0: the caller
+    restores it."""
+    import jsbsim
+    with quiet_jsbsim():
+        lin = jsbsim.FGLinearization(fdm)
+    names = tuple(lin.x_names)
+    idx = [names.index(n) for n in state_names]
+    return (np.array(lin.system_matrix)[np.ix_(idx, idx)], np.array(lin.input_matrix)[idx, :],
+            tuple(lin.u_names))
 
 
 def linearize_at(config: JSBSimPlantConfig, speed_fps: float | None = None,

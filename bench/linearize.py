@@ -223,20 +223,12 @@ def fg_linearization(plant: FlyingWingPlant) -> tuple[np.ndarray, np.ndarray, tu
 
     The plant is re-trimmed afterwards, with dt restored (FGLinearization leaves it at 0).
     """
-    import jsbsim
-
-    from bench.plants.flying_wing import _quiet_jsbsim
+    from bench.jsbsim_linearize import fg_linearization_matrices
 
     p = plant.props
     try:
         p.actuator_bypass.set_double_value(1.0)
-        with _quiet_jsbsim():
-            lin = jsbsim.FGLinearization(plant.fdm)
-        names = tuple(lin.x_names)
-        idx = [names.index(n) for n in FG_STATE_NAMES]
-        A = np.array(lin.system_matrix)[np.ix_(idx, idx)]
-        B = np.array(lin.input_matrix)[idx, :]
-        u_names = tuple(lin.u_names)
+        A, B, u_names = fg_linearization_matrices(plant.fdm, FG_STATE_NAMES)
     finally:
         p.actuator_bypass.set_double_value(0.0)
         plant.fdm.set_dt(plant.dt_s)

@@ -26,7 +26,6 @@ logger through jsbsim's logger API (``jsbsim.set_logger``).
 
 from __future__ import annotations
 
-import contextlib
 import math
 import re
 from pathlib import Path
@@ -35,6 +34,7 @@ import jsbsim
 import numpy as np
 
 from bench.plant import Plant
+from bench.plants.jsbsim_console import quiet_jsbsim
 from bench.resources import RESOURCE_ROOT
 from bench.plants.flying_wing_config import ActuatorConfig, DepartureConfig, FlyingWingPlantConfig
 from bench.plants.flying_wing_config import AERO_SCALE_PROPERTIES, AeroScaleConfig
@@ -59,50 +59,9 @@ class TrimError(ValueError):
     """The aircraft cannot be trimmed at the requested flight condition."""
 
 
-class _CapturingLogger(jsbsim.FGLogger):
-    """A JSBSim log backend (jsbsim >= 1.3 logger API) that keeps the messages instead of printing them."""
-
-    def __init__(self):
-        super().__init__()
-        self.parts: list[str] = []
-
-    def set_level(self, level):  # noqa: D102 - FGLogger interface
-        pass
-
-    def file_location(self, filename, line):  # noqa: D102
-        pass
-
-    def message(self, message):  # noqa: D102
-        self.parts.append(message)
-
-    def format(self, fmt):  # noqa: D102
-        pass
-
-    def flush(self):  # noqa: D102
-        pass
-
-
-@contextlib.contextmanager
-def _quiet_jsbsim(captured: list | None = None):
-    """Route JSBSim's console output (load messages, trim report) to a capturing logger.
-
-    The thread's previous logger is restored afterwards; the text is appended
-    to ``captured`` if given.
-    """
-    previous = jsbsim.get_logger()
-    logger = _CapturingLogger()
-    jsbsim.set_logger(logger)
-    try:
-        yield logger
-    finally:
-        jsbsim.set_logger(previous)
-        if captured is not None:
-            captured.append("".join(logger.parts))
-
-
 def load_fdm(dt_s: float, root_dir: Path = PROJECT_ROOT) -> jsbsim.FGFDMExec:
     """Create a quiet FDM, set ``dt_s`` (before loading: the FCS fixes its step) and load the wing."""
-    with _quiet_jsbsim():
+    with quiet_jsbsim():
         fdm = jsbsim.FGFDMExec(str(root_dir))
         fdm.set_debug_level(0)
         fdm.set_aircraft_path(AIRCRAFT_PATH)
@@ -175,7 +134,7 @@ def trim_level(fdm: jsbsim.FGFDMExec, props: _Props, speed_fps: float, altitude_
     failed = None
     report: list[str] = []
     try:
-        with _quiet_jsbsim(report):  # JSBSim prints its trim report even at debug level 0
+        with quiet_jsbsim(report):  # JSBSim prints its trim report even at debug level 0
             fdm.do_trim(0)  # longitudinal: alpha, throttle, pitch trim for udot = wdot = qdot = 0
     except jsbsim.TrimFailureError:
         axes = re.findall(r"Sorry, (\w+) doesn't appear to be trimmable", "".join(report))

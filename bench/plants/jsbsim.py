@@ -48,7 +48,6 @@ naming the scenario key; a failed trim raises
 from __future__ import annotations
 
 import bisect
-import contextlib
 import math
 import os
 import re
@@ -62,6 +61,7 @@ import numpy as np
 import scipy.linalg
 
 from bench.plant import Plant
+from bench.plants.jsbsim_console import quiet_jsbsim
 from bench.plants.flying_wing import (MODEL_NAME as FLYING_WING_NAME, PROJECT_ROOT, TERRAIN_ELEVATION_FT,
                                       TRIM_SATURATION_MARGIN, TRIM_TOL_QDOT_RAD_S2, TRIM_TOL_UDOT_FT_S2,
                                       TRIM_TOL_WDOT_FT_S2, TrimError)
@@ -69,7 +69,7 @@ from bench.plants.jsbsim_config import (ControlConfig, FirstOrderActuatorConfig,
                                         JSBSimPlantConfig, SecondOrderActuatorConfig, resolve_model)
 
 __all__ = ["JSBSimPlant", "JSBSimPlantConfig", "JSBSimMappingError", "TrimError", "BenchActuator",
-           "quiet_jsbsim", "load_fdm", "PLANET_SOURCE"]
+           "load_fdm", "PLANET_SOURCE"]
 
 #: The planet every mapped aircraft flies on: the flying wing's spherical, non-rotating Earth
 #: (one definition, in the generated model file; extracted and handed to ``load_planet``).
@@ -89,47 +89,6 @@ _THROTTLE = "fcs/throttle-cmd-norm"
 
 
 # ------------------------------------------------------------------ console, loading
-class _CapturingLogger(jsbsim.FGLogger):
-    """A JSBSim log backend that keeps the messages instead of printing them."""
-
-    def __init__(self):
-        super().__init__()
-        self.parts: list[str] = []
-
-    def set_level(self, level):  # noqa: D102 - FGLogger interface
-        pass
-
-    def file_location(self, filename, line):  # noqa: D102
-        pass
-
-    def message(self, message):  # noqa: D102
-        self.parts.append(message)
-
-    def format(self, fmt):  # noqa: D102
-        pass
-
-    def flush(self):  # noqa: D102
-        pass
-
-
-@contextlib.contextmanager
-def quiet_jsbsim(captured: list | None = None):
-    """Route JSBSim's console output to a capturing logger (jsbsim >= 1.3 logger API).
-
-    The previous logger of this thread is restored afterwards; the text is
-    appended to ``captured`` if given.
-    """
-    previous = jsbsim.get_logger()
-    logger = _CapturingLogger()
-    jsbsim.set_logger(logger)
-    try:
-        yield logger
-    finally:
-        jsbsim.set_logger(previous)
-        if captured is not None:
-            captured.append("".join(logger.parts))
-
-
 def _planet_file(directory: str) -> str:
     """Write the flying wing's ``<planet>`` element as a stand-alone planet file; return its path."""
     planet = ET.parse(PLANET_SOURCE).getroot().find("planet")
