@@ -306,7 +306,7 @@ def format_markdown(abl: Ablation) -> str:
 def write_ablation(abl: Ablation, out_dir: str | Path) -> Path:
     """``ablation.json``, ``ablation.csv`` and ``ablation.md`` in ``out_dir``."""
     import json
-    from bench.log import atomic_write_text
+    from bench.atomic_files import atomic_write_text
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     atomic_write_text(out / "ablation.json", json.dumps(abl.as_dict(), indent=2) + "\n")

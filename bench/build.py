@@ -12,7 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from bench.commands import CommandVector
+from bench.command_signals import CommandVector
 from bench.plant import Plant
 from bench.scenario import (AlphaAutopilotConfig, NNConfig, Scenario, SimpleControllerConfig,
                             StateSpaceControllerConfig)

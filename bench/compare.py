@@ -23,7 +23,8 @@ from typing import Iterable, Sequence
 import numpy as np
 import pandas as pd
 
-from bench.log import atomic_write_text, load_log
+from bench.atomic_files import atomic_write_text
+from bench.log import load_log
 from bench.metrics import output_columns, run_metrics
 
 #: the table's columns, in order, with a short heading and the unit (``y`` = the log's output units)

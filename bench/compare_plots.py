@@ -24,7 +24,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from bench.compare import RunLog  # noqa: E402
-from bench.log import atomic_write  # noqa: E402
+from bench.atomic_files import atomic_write  # noqa: E402
 from bench.decimate import plot_series  # noqa: E402
 from bench.metrics import vector_columns  # noqa: E402
 from bench.plots import (LEGEND_OUTSIDE as _LEGEND, output_display, output_panels,  # noqa: E402

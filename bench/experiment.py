@@ -22,7 +22,9 @@ from bench.assumptions import theorem_assumptions
 from bench.build import assemble
 from bench.compile_notice import announce_compilation
 from bench.errors import UnflyableScenarioError, UntrimmableError
-from bench.log import git_revision, package_versions, result_frame, write_json, write_log
+from bench.provenance import git_revision, package_versions
+from bench.atomic_files import write_json
+from bench.log import result_frame, write_log
 from bench.log import SUMMARY_FILE
 from bench.log_units import column_units
 from bench.metrics import run_metrics

@@ -31,7 +31,8 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from bench.log import _json_default, atomic_write, atomic_write_text, load_log
+from bench.atomic_files import atomic_write, atomic_write_text, json_default
+from bench.log import load_log
 
 FORMATS = ("mat", "csv")
 #: MATLAB's namelengthmax
@@ -74,7 +75,7 @@ def _load(run_dir: str | Path) -> pd.DataFrame:
 
 
 def _json(obj) -> str:
-    return json.dumps(obj, default=_json_default)
+    return json.dumps(obj, default=json_default)
 
 
 def write_mat(frame: pd.DataFrame, out: str | Path) -> Path:
@@ -114,7 +115,7 @@ def write_csv(frame: pd.DataFrame, out: str | Path) -> tuple[Path, Path]:
     meta = sidecar_path(out)
     atomic_write_text(meta, json.dumps({"metadata": frame.attrs.get("metadata", {}),
                                         "summary": frame.attrs.get("summary", {})},
-                                       indent=2, default=_json_default) + "\n")
+                                       indent=2, default=json_default) + "\n")
     return out, meta
 
 

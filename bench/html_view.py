@@ -44,7 +44,7 @@ import numpy as np
 import yaml
 
 from bench.compare import RunLog, check_comparable
-from bench.log import atomic_write_text
+from bench.atomic_files import atomic_write_text
 from bench.resources import DATA_DIR
 
 #: a visible range of at most this many samples is drawn sample by sample

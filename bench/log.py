@@ -1,4 +1,4 @@
-"""Run logs: a Parquet time history plus ``summary.json``, written atomically.
+"""The run log format: a Parquet time history plus ``summary.json``, written and read.
 
 A run directory holds::
 
@@ -9,10 +9,8 @@ A run directory holds::
                    without it is an unfinished run)
     *.png          figures (bench.plots)
 
-Every file is written to a temporary name in the same directory and moved into
-place with ``os.replace``, so an interrupted or failed write never leaves a
-half-written file under the final name; it gets the user's umask (not
-``mkstemp``'s 0600).  Whole directories are published by :mod:`bench.outdir`.
+Both files are written whole or not at all (:mod:`bench.atomic_files`); whole
+directories are published by :mod:`bench.outdir`.
 
 :func:`load_log` refuses, with :class:`LogError` naming the path it was given,
 anything that is not a finished bench log: a missing, truncated or corrupt
@@ -23,19 +21,14 @@ anything that is not a finished bench log: a missing, truncated or corrupt
 from __future__ import annotations
 
 import json
-import os
-import platform
-import subprocess
-import tempfile
-from importlib import metadata as importlib_metadata
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-import numpy as np
 import pandas as pd
 import pyarrow as pa
 import pyarrow.parquet as pq
 
+from bench.atomic_files import atomic_write, json_default
 from bench.errors import BenchInputError
 
 if TYPE_CHECKING:
@@ -44,7 +37,6 @@ if TYPE_CHECKING:
 LOG_FILE = "log.parquet"
 SUMMARY_FILE = "summary.json"
 _META_KEY = b"bench"
-PROJECT_ROOT = Path(__file__).resolve().parent.parent
 #: columns every bench log has (bench.runner.log_columns): the time, and the command and
 #: output of each controlled output (``y_cmd``/``y``, or ``y_cmd_0``/``y_0``... when k > 1)
 REQUIRED_COLUMNS = ("time_s", "y_cmd", "y")
@@ -58,82 +50,6 @@ class MissingLogError(LogError, FileNotFoundError):
     """No ``log.parquet`` where one was expected."""
 
 
-def _current_umask() -> int:
-    mask = os.umask(0o022)
-    os.umask(mask)
-    return mask
-
-
-#: read once at import (os.umask can only be read by setting it)
-_UMASK = _current_umask()
-
-
-def package_versions() -> dict[str, str]:
-    """Versions of the packages a run depends on (for the log's metadata)."""
-    out = {"python": platform.python_version()}
-    for name in ("jsbsim", "numpy", "scipy", "control", "numba", "pandas", "pyarrow", "pydantic"):
-        try:
-            out[name] = importlib_metadata.version(name)
-        except importlib_metadata.PackageNotFoundError:
-            out[name] = "not installed"
-    return out
-
-
-def git_revision() -> str:
-    """``git describe``-like revision of the project tree, ``+dirty`` if modified, or ``unknown``.
-
-    An installed (non-editable) copy has no git tree of its own; it is named by its
-    version, never by a repository that happens to hold the virtual environment.
-    """
-    if not (PROJECT_ROOT / ".git").exists():
-        import bench
-        return f"installed {bench.__version__}"
-    try:
-        rev = subprocess.run(["git", "rev-parse", "--short=12", "HEAD"], cwd=PROJECT_ROOT,
-                             capture_output=True, text=True, timeout=5, check=True).stdout.strip()
-        dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"],
-                               cwd=PROJECT_ROOT, capture_output=True, text=True, timeout=5).stdout
-        return rev + ("+dirty" if dirty.strip() else "")
-    except (OSError, subprocess.SubprocessError):
-        return "unknown"
-
-
-def atomic_write(path: Path, write) -> None:
-    """Create ``path`` whole or not at all: ``write(tmp)`` fills a temporary file in the
-    same directory, which is then moved into place with ``os.replace``."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    os.close(fd)
-    try:
-        write(tmp)
-        os.chmod(tmp, 0o666 & ~_UMASK)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
-
-
-def atomic_write_text(path: Path, text: str) -> None:
-    """Write ``text`` to ``path`` atomically (see :func:`atomic_write`)."""
-    atomic_write(path, lambda tmp: Path(tmp).write_text(text))
-
-
-def write_json(path: Path, obj) -> None:
-    """Write ``obj`` as indented JSON, atomically."""
-    atomic_write_text(path, json.dumps(obj, indent=2, sort_keys=False, default=_json_default) + "\n")
-
-
-def _json_default(o):
-    if isinstance(o, np.generic):
-        return o.item()
-    if isinstance(o, np.ndarray):
-        return o.tolist()
-    if isinstance(o, Path):
-        return str(o)
-    raise TypeError(f"not JSON-serialisable: {type(o).__name__}")
-
-
 def result_frame(result: RunResult) -> pd.DataFrame:
     return pd.DataFrame(result.data, columns=list(result.columns))
 
@@ -142,7 +58,7 @@ def write_log(out_dir: Path, frame: pd.DataFrame, meta: dict) -> Path:
     """Write ``frame`` with ``meta`` to ``out_dir/log.parquet`` atomically; return the path."""
     table = pa.Table.from_pandas(frame, preserve_index=False)
     existing = table.schema.metadata or {}
-    table = table.replace_schema_metadata({**existing, _META_KEY: json.dumps(meta, default=_json_default)})
+    table = table.replace_schema_metadata({**existing, _META_KEY: json.dumps(meta, default=json_default)})
     path = Path(out_dir) / LOG_FILE
     atomic_write(path, lambda tmp: pq.write_table(table, tmp, compression="zstd"))
     return path

@@ -25,7 +25,7 @@ Every command that writes a directory (``bench run``, ``compare``, ``reproduce``
   window, in ``.<name>.old-*``, which the next writer restores).
 * **Stale temporaries** of killed writers are removed by the next writer of the same
   ``out`` (it holds the lock, so no live writer owns them).
-* Directories and files get the user's umask (``os.mkdir``; :func:`bench.log.atomic_write`
+* Directories and files get the user's umask (``os.mkdir``; :func:`bench.atomic_files.atomic_write`
   fixes ``mkstemp``'s 0600).
 """
 

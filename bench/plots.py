@@ -18,7 +18,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import pandas as pd  # noqa: E402
 
 from bench.decimate import plot_series
-from bench.log import atomic_write  # noqa: E402
+from bench.atomic_files import atomic_write  # noqa: E402
 
 #: legends right of the axes, so they never hide the traces
 LEGEND_OUTSIDE = {"loc": "upper left", "bbox_to_anchor": (1.01, 1.0), "fontsize": 8, "borderaxespad": 0.0}

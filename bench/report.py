@@ -28,7 +28,8 @@ import yaml
 
 from bench.compare import (RunLog, check_comparable, format_markdown, max_response_difference,
                            metrics_table, units_note, write_table)
-from bench.log import atomic_write_text, git_revision
+from bench.atomic_files import atomic_write_text
+from bench.provenance import git_revision
 from bench.metrics import run_metrics
 from bench.outdir import publish_dir
 from bench.resources import DATA_DIR

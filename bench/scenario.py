@@ -23,7 +23,7 @@ import yaml
 from pydantic import (BaseModel, ConfigDict, Discriminator, Field, Tag, ValidationError,
                       model_validator)
 
-from bench.commands import CommandVector, SmoothedSteps, doublet_train, square_wave
+from bench.command_signals import CommandVector, SmoothedSteps, doublet_train, square_wave
 from bench.controller_matrices import StateSpaceControllerConfig
 from bench.errors import BenchInputError
 from bench.resources import SCENARIO_DIR

@@ -48,7 +48,7 @@ import pandas as pd
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
 from bench.errors import UntrimmableError
-from bench.log import atomic_write, atomic_write_text
+from bench.atomic_files import atomic_write, atomic_write_text
 from bench.outdir import DirLock, check_out_dir
 from bench.workers import worker_pool
 from bench.scenario import (SCENARIO_DIR, ScenarioError, apply_overrides, format_validation,

@@ -1,6 +1,6 @@
 """``bench list``, ``bench trim``, ``bench linearize`` and ``bench run``'s exit statuses.
 
-Exit statuses (bench/cli.py): 0 success, 1 the run departed, 2 bad user input (e.g. no trim
+Exit statuses (bench/cli/app.py): 0 success, 1 the run departed, 2 bad user input (e.g. no trim
 at that condition).
 """
 

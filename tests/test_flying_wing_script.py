@@ -8,7 +8,8 @@ import jsbsim
 import numpy as np
 import pytest
 
-from bench.plants.flying_wing import PROJECT_ROOT, FlyingWingPlant, _quiet_jsbsim
+from bench.plants.flying_wing import PROJECT_ROOT, FlyingWingPlant
+from bench.plants.jsbsim_console import quiet_jsbsim
 
 SCRIPT = "scripts/flying_wing_doublet.xml"
 DT_S = 1.0 / 400.0   # the script's <run dt>
@@ -17,7 +18,7 @@ DT_S = 1.0 / 400.0   # the script's <run dt>
 @pytest.fixture(scope="module")
 def script_flight(tmp_path_factory):
     """Fly the script with JSBSim's Python FGFDMExec; per frame: the stick used, alpha, elevon."""
-    with _quiet_jsbsim():
+    with quiet_jsbsim():
         fdm = jsbsim.FGFDMExec(str(PROJECT_ROOT))
         fdm.set_output_path(str(tmp_path_factory.mktemp("jsbsim_out")))
         assert fdm.load_script(SCRIPT)

@@ -3,7 +3,7 @@ bench's compiled linear controllers."""
 
 import numpy as np
 
-from bench.commands import CommandVector, square_wave
+from bench.command_signals import CommandVector, square_wave
 from bench.plants.simple import simple_plant
 from bench.runner import run_closed_loop
 from controllers.interface import Controller

@@ -6,7 +6,7 @@ linearised at the scenario's flight condition, in series with the linear
 actuator, closed by the inversion + PI designed at the design point, broken at
 the elevon command.  Units: rad, rad/s; magnitudes in dB, phases in deg.
 
-Wired into ``bench/cli.py`` through :func:`register`.
+Registered by :mod:`bench.cli.app` through :func:`register`.
 """
 
 from __future__ import annotations
@@ -16,7 +16,7 @@ import json
 import sys
 from pathlib import Path
 
-from bench.log import atomic_write, atomic_write_text
+from bench.atomic_files import atomic_write, atomic_write_text
 
 MARGINS_FILE = "margins.json"
 #: Frequency range of the plots, rad/s: below the PI zero, above the actuator.
@@ -142,10 +142,3 @@ def register(subparsers) -> None:
     p.add_argument("--set", action="append", metavar="KEY=VALUE", help="override a scenario key")
     p.add_argument("--out", help="output directory (default runs/<scenario>/margins)")
     p.set_defaults(func=cmd_margins)
-
-
-if __name__ == "__main__":
-    parser = argparse.ArgumentParser(prog="bench")
-    register(parser.add_subparsers(dest="command", required=True))
-    a = parser.parse_args()
-    sys.exit(a.func(a))

@@ -1,6 +1,6 @@
 """``bench ablate``: fly a scenario with each element of the NN law taken away, and say which tracks.
 
-Wired into ``bench/cli.py`` through :func:`register`.
+Registered by :mod:`bench.cli.app` through :func:`register`.
 """
 
 from __future__ import annotations

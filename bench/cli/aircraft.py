@@ -1,6 +1,6 @@
 """``bench trim`` and ``bench linearize``: the flying wing's trim and short-period derivatives.
 
-Wired into ``bench/cli.py`` through :func:`register`.
+Registered by :mod:`bench.cli.app` through :func:`register`.
 """
 
 from __future__ import annotations
@@ -102,15 +102,3 @@ def register(subparsers) -> None:
     p.add_argument("--python", action="store_true",
                    help="print the model as a python-control StateSpace (bench.linearize.state_space)")
     p.set_defaults(func=_linearize)
-
-
-def main(argv: list[str] | None = None) -> int:
-    """Stand-alone entry (``python -m bench.cli_aircraft trim ...``) until bench/cli.py wires it."""
-    parser = argparse.ArgumentParser(prog="bench")
-    register(parser.add_subparsers(dest="command", required=True))
-    args = parser.parse_args(argv)
-    return args.func(args)
-
-
-if __name__ == "__main__":
-    raise SystemExit(main())

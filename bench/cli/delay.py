@@ -39,7 +39,7 @@ def cmd_delay_margin(args) -> int:
                            bound_pct=args.bound_pct, on_trial=progress)
     text = json.dumps(result, indent=1, default=str)
     if args.out:
-        from bench.log import atomic_write_text
+        from bench.atomic_files import atomic_write_text
         out = Path(args.out)
         out.mkdir(parents=True, exist_ok=True)
         atomic_write_text(out / "delay_margin.json", text + "\n")

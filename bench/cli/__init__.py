@@ -1,0 +1,11 @@
+"""The ``bench`` command line (:func:`main`); one module per group of sub-commands.
+
+``app`` holds the parser, exit statuses and the handling of errors and signals;
+``run`` (run, list), ``aircraft`` (trim, linearize), ``report`` (compare, reproduce),
+``sweep``, ``view`` (view, export), ``margins``, ``ablate`` and ``delay`` add their
+sub-commands through ``register(subparsers)``.
+"""
+
+from bench.cli.app import main
+
+__all__ = ["main"]

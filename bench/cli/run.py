@@ -1,0 +1,82 @@
+"""``bench run`` and ``bench list``: fly one scenario; list the scenarios that ship."""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+from bench.cli.app import EXIT_FAILED, EXIT_INTERRUPTED, EXIT_OK, Formatter
+
+
+def _print_metrics(summary: dict, stream=None) -> None:
+    stream = stream or sys.stdout
+    run = summary["run"]
+    status = (f"DEPARTED at t = {run['departure_time_s']:.2f} s ({run['departure_reason']})"
+              if run["departed"] else "stayed in the envelope")
+    if run["interrupted"]:
+        status = "INTERRUPTED at t = %.2f s" % run["duration_flown_s"]
+    print(f"{summary['scenario_name']}: {status}; {run['steps']} steps in {run['wall_time_s']:.2f} s",
+          file=stream)
+    width = max(len(k) for k in summary["metrics"])
+    for key, value in summary["metrics"].items():
+        print(f"  {key:<{width}}  {value:.6g}", file=stream)
+    for key in ("contraction_measure_eq25", "control_power_ratio_eq27"):
+        if key in summary.get("design", {}):
+            print(f"  {key:<{width}}  {summary['design'][key]:.6g}", file=stream)
+
+
+RUN_EPILOG = """\
+example:
+  bench run simple_augmented --set nn.k_z=5 --out runs/kz5
+
+exit status: 0 flew the whole duration; 1 departed (log, summary and figures are written);
+2 bad input (scenario, --set, untrimmable flight condition, --out); 130 Ctrl-C, 143 SIGTERM
+(nothing written: --out keeps its previous complete result).
+"""
+
+
+def cmd_run(args) -> int:
+    from bench.experiment import run_scenario
+    from bench.outdir import check_out_dir
+    name = Path(args.scenario).stem
+    out = Path(args.out) if args.out else Path("runs") / name
+    check_out_dir(out)   # before the scenario is even loaded: a bad --out costs nothing
+    outcome = run_scenario(args.scenario, args.set or (), out_dir=out, plots=not args.no_plots)
+    _print_metrics(outcome.summary)
+    if outcome.result.interrupted:
+        print(f"nothing written; {out} is as it was", file=sys.stderr)
+        return EXIT_INTERRUPTED
+    print(f"log: {out / 'log.parquet'}")
+    return EXIT_FAILED if outcome.result.departed else EXIT_OK
+
+
+def cmd_list(args) -> int:
+    from bench.scenario import SCENARIO_DIR, ScenarioError, read_mapping
+    files = sorted(SCENARIO_DIR.glob("*.yaml"))
+    width = max((len(f.stem) for f in files), default=0)
+    for f in files:
+        try:
+            desc = read_mapping(f).get("description", "")
+        except ScenarioError as exc:
+            desc = f"(invalid: {exc})"
+        print(f"{f.stem:<{width}}  {desc}")
+    return 0
+
+
+def register(sub) -> None:
+    p = sub.add_parser("run", help="run one scenario and write its log", formatter_class=Formatter,
+                       description="Run a scenario (a YAML file, or the name of a shipped one) and "
+                                   "write log.parquet, summary.json and figures.",
+                       epilog=RUN_EPILOG)
+    p.add_argument("scenario", help="scenario file or shipped scenario name (see 'bench list')")
+    p.add_argument("--out", help="output directory (default: runs/<scenario name>)")
+    p.add_argument("--set", action="append", metavar="KEY=VALUE",
+                   help="override a scenario key, e.g. nn.gamma1=50 (repeatable)")
+    p.add_argument("--no-plots", action="store_true", help="skip the figures")
+    p.set_defaults(func=cmd_run)
+
+    p = sub.add_parser("list", help="list the scenarios that ship", formatter_class=Formatter,
+                       epilog="example:\n  bench list\n")
+    p.set_defaults(func=cmd_list)
+
+
