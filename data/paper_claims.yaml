@@ -7,7 +7,7 @@
 # whose reason says where it comes from (the paper's figure, physics, or an
 # engineering reason of ours).  Shared definitions are written once under
 # `definitions:` and referred to by YAML anchors.  The verdict logic for each
-# `kind` is in bench/report.py; nothing here states a verdict.
+# `kind` is in bench/report/verdicts.py; nothing here states a verdict.
 
 cases:
   - {name: simple_baseline, scenario: simple_baseline, group: simple}

@@ -8,7 +8,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from bench.monte_carlo import analyse, clopper_pearson, paired, summarise
+from bench.sweep.monte_carlo import analyse, clopper_pearson, paired, summarise
 from bench.sweep import load_sweep, parameter_points
 from bench.uncertainty import UncertaintyConfig
 

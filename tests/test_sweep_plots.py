@@ -5,7 +5,7 @@ from __future__ import annotations
 import matplotlib.pyplot as plt
 import pandas as pd
 
-from bench.sweep_plots import axis_label, collapse, map_figure, ratio_frame
+from bench.sweep.plots import axis_label, collapse, map_figure, ratio_frame
 
 
 def _table() -> pd.DataFrame:

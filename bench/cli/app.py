@@ -31,7 +31,6 @@ import importlib
 import os
 import signal
 import sys
-from pathlib import Path
 
 EXIT_OK, EXIT_FAILED, EXIT_INPUT = 0, 1, 2
 EXIT_INTERRUPTED = 128 + signal.SIGINT      # 130

@@ -65,7 +65,7 @@ def cmd_sweep(args) -> int:
         print("bench: interrupted; run the same command again to resume", file=sys.stderr)
         return 130
     if not args.no_plots and len(result.table):
-        from bench.sweep_plots import write_sweep_figures
+        from bench.sweep.plots import write_sweep_figures
         for path in write_sweep_figures(result.table, loaded, out):
             print(f"figure: {path}")
     return 1 if result.failures else 0

@@ -53,7 +53,6 @@ import os
 import re
 import tempfile
 import xml.etree.ElementTree as ET
-from pathlib import Path
 from typing import Callable
 
 import jsbsim

@@ -1,7 +1,7 @@
 # Monte Carlo at 600 ft/s (issue 13): the shipped 300-ft/s design, baseline and NN-augmented,
 # flown over draws of the aircraft, actuator, delay, sensor and atmosphere uncertainties.
 # Every case is the full 100-s doublet train. Statistics and figure:
-#   python -m bench.monte_carlo runs/sweeps/monte_carlo_600
+#   python -m bench.sweep.monte_carlo runs/sweeps/monte_carlo_600
 #
 # Distributions: uniform on each range (the sweep's `random`). Uniform is the least
 # informative choice for a quantity known only to lie within bounds; the bounds are

@@ -18,7 +18,7 @@ counted apart and left out of the statistics.
 
 Command::
 
-    python -m bench.monte_carlo runs/sweeps/monte_carlo_600      # -> monte_carlo.csv, .json, .png
+    python -m bench.sweep.monte_carlo runs/sweeps/monte_carlo_600      # -> monte_carlo.csv, .json, .png
 
 This module computes; :func:`write_figure` is the only part that imports matplotlib.
 """
@@ -189,7 +189,7 @@ def format_summary(summary: pd.DataFrame) -> str:
 
 
 def main(argv=None) -> int:
-    parser = argparse.ArgumentParser(prog="python -m bench.monte_carlo", description=__doc__.split("\n")[0])
+    parser = argparse.ArgumentParser(prog="python -m bench.sweep.monte_carlo", description=__doc__.split("\n")[0])
     parser.add_argument("sweep_dir", help="a sweep's output directory (with results.parquet)")
     parser.add_argument("--out", help="where to write monte_carlo.* (default: the sweep directory)")
     parser.add_argument("--no-plots", action="store_true")

@@ -1,0 +1,121 @@
+"""Running the paper's cases: one case (log, summary, figures), one comparison, one ablation."""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Mapping, Sequence
+
+
+from bench.compare import RunLog, check_comparable, metrics_table, units_note, write_table
+from bench.scenario import SCENARIO_DIR, ScenarioError, load_scenario
+from bench.report.paper import UNAVAILABLE
+
+
+@dataclass
+class CaseResult:
+    """How one paper case went.
+
+    ``status`` is ``ran``, ``unavailable`` (no scenario file), ``failed``
+    (raised; ``message`` says why) or ``interrupted``.
+    """
+
+    case: dict
+    status: str
+    run: RunLog | None = None
+    message: str = ""
+    timings_s: dict = field(default_factory=dict)
+
+    @property
+    def name(self) -> str:
+        return self.case["name"]
+
+
+def _scenario_path(case: Mapping) -> Path:
+    return SCENARIO_DIR / f"{case['scenario']}.yaml"
+
+
+def _validates(case: Mapping, overrides: Sequence[str]) -> bool:
+    try:
+        load_scenario(_scenario_path(case), overrides)
+    except ScenarioError:
+        return False
+    return True
+
+
+def run_case(case: Mapping, out_root: Path, overrides: Sequence[str] = ()) -> CaseResult:
+    """Run one case into ``out_root/<name>``: log, summary, figures; time each part."""
+    from bench.experiment import run_scenario
+    from bench.plots import write_run_figures
+
+    if not _scenario_path(case).exists():
+        return CaseResult(dict(case), "unavailable",
+                          message=f"{UNAVAILABLE} (no scenarios/{case['scenario']}.yaml)")
+    out = out_root / case["name"]
+    t0 = time.perf_counter()
+    try:
+        outcome = run_scenario(_scenario_path(case), overrides, out_dir=out, plots=False,
+                               publish=False)   # reproduce() publishes the whole directory
+    except Exception as exc:  # a case that cannot be flown is a result, not a crash of the others
+        return CaseResult(dict(case), "failed", message=f"{type(exc).__name__}: {exc}",
+                          timings_s={"total": time.perf_counter() - t0})
+    t1 = time.perf_counter()
+    write_run_figures(outcome.frame, out)
+    t2 = time.perf_counter()
+    sim = outcome.result.wall_time_s
+    res = CaseResult(dict(case), "interrupted" if outcome.result.interrupted else "ran",
+                     RunLog(case["name"], outcome.frame, out),
+                     timings_s={"simulation": sim, "setup_metrics_io": (t1 - t0) - sim,
+                                "plots": t2 - t1, "total": t2 - t0})
+    return res
+
+
+@dataclass
+class ComparisonResult:
+    """One baseline/augmented comparison: its table, problems and files."""
+
+    spec: dict
+    runs: list[RunLog]
+    problems: list[str]
+    table: object = None
+    out_dir: Path | None = None
+    seconds: float = 0.0
+
+
+def compare_case_runs(spec: Mapping, results: Mapping[str, CaseResult], out_root: Path) -> ComparisonResult | None:
+    """Compare the runs of ``spec`` when all of them ran; None otherwise."""
+    from bench.compare_plots import write_overlay_figures
+    from bench.plots import write_view_beside
+
+    if not all(name in results and results[name].status == "ran" for name in spec["runs"]):
+        return None
+    t0 = time.perf_counter()
+    runs = [results[name].run for name in spec["runs"]]
+    out = out_root / f"compare_{spec['name']}"
+    problems = check_comparable(runs)
+    table = metrics_table(runs)
+    write_table(table, out, note=units_note(runs))
+    write_overlay_figures(runs, out, spec.get("paper_figures") or {})
+    write_view_beside(runs, out, title=spec["name"])
+    return ComparisonResult(dict(spec), runs, problems, table, out, time.perf_counter() - t0)
+
+
+def _is_augmented(case: Mapping, overrides: Sequence[str]) -> bool:
+    try:
+        return load_scenario(_scenario_path(case), overrides)[0].nn.enabled
+    except (ScenarioError, OSError):
+        return False
+
+
+def ablate_case(case: Mapping, out_root: Path, overrides: Sequence[str]):
+    """The ablation of one augmented case into ``out_root/ablation_<name>``: returns the
+    :class:`bench.ablation.Ablation`, or the reason it failed (str), and the seconds taken."""
+    from bench.ablation import ablate, write_ablation
+    t0 = time.perf_counter()
+    try:
+        abl = ablate(_scenario_path(case), overrides)
+    except Exception as exc:  # an ablation that cannot be flown is reported, not fatal
+        return f"{type(exc).__name__}: {exc}", time.perf_counter() - t0
+    write_ablation(abl, out_root / f"ablation_{case['name']}")
+    return abl, time.perf_counter() - t0

@@ -1,0 +1,151 @@
+"""``bench reproduce``: every case, ablation and comparison (on local workers), the verdicts
+and the report, published whole into one directory."""
+
+from __future__ import annotations
+
+import time
+from concurrent.futures import as_completed
+from contextlib import nullcontext
+from pathlib import Path
+from typing import Callable, Mapping, Sequence
+
+
+from bench.atomic_files import atomic_write_text
+from bench.outdir import publish_dir
+from bench.scenario import load_scenario
+from bench.workers import default_workers, done_future, worker_pool
+from bench.report.cases import CaseResult, ablate_case, compare_case_runs, run_case, _is_augmented, _scenario_path, _validates
+from bench.report.paper import PAPER_FILE, load_paper, select_cases
+from bench.report.render import HTML_FILE, REPORT_FILE, Reproduction, _write_html, render_report
+from bench.report.verdicts import evaluate_claims
+
+
+def reproduce(out_dir: str | Path = "reproduce", overrides: Sequence[str] = (),
+              cases: Sequence[str] | None = None, progress: Callable[[str], None] = print,
+              paper_file: str | Path = PAPER_FILE, workers: int | None = None) -> Reproduction:
+    """Run the paper's cases, compare each pair, judge the claims, write ``report.md``.
+
+    Parameters
+    ----------
+    out_dir : directory for one sub-directory per case, ``compare_<pair>/`` and the report
+    overrides : ``KEY=VALUE`` applied to every case (e.g. ``duration_s=5`` for a quick look)
+    cases : case names or groups to run (default: all); claims of cases not run say "not run"
+    progress : called with one line per step
+    workers : local processes to run the cases in (default: the cores available; 1 runs
+        everything in this process)
+
+    Raises
+    ------
+    ValueError
+        For an unknown case selector.
+    bench.scenario.ScenarioError
+        When ``overrides`` make a valid scenario invalid (bad input).  A scenario
+        that is invalid as shipped is reported as a failed case instead.
+    """
+    t_start = time.perf_counter()
+    paper = load_paper(paper_file)
+    selected = select_cases(paper, cases)
+    overrides = list(overrides)
+    if overrides:  # bad overrides are bad input: check them before flying anything
+        for case in selected:
+            if _scenario_path(case).exists() and _validates(case, ()):
+                load_scenario(_scenario_path(case), overrides)
+    final = Path(out_dir)
+    # built in a temporary sibling and swapped in whole: Ctrl-C, SIGTERM or a crash leave
+    # the previous report as it was (bench.outdir)
+    with publish_dir(final) as pub:
+        rep = _reproduce_into(pub.path, paper, selected, overrides, progress, t_start,
+                              default_workers() if workers is None else max(1, int(workers)))
+    return _relocated(rep, pub.path, final)
+
+
+def _moved(path: Path | None, tmp: Path, final: Path) -> Path | None:
+    if path is None:
+        return None
+    try:
+        return final / Path(path).relative_to(tmp)
+    except ValueError:
+        return path
+
+
+def _relocated(rep: Reproduction, tmp: Path, final: Path) -> Reproduction:
+    """The paths of ``rep`` once its directory ``tmp`` has been published as ``final``."""
+    rep.out_dir, rep.report_path = final, _moved(rep.report_path, tmp, final)
+    rep.html_path = _moved(rep.html_path, tmp, final)
+    for comp in rep.comparisons:
+        comp.out_dir = _moved(comp.out_dir, tmp, final)
+    for res in rep.results.values():
+        if res.run is not None:
+            res.run.path = _moved(res.run.path, tmp, final)
+    return rep
+
+
+def _reproduce_into(out: Path, paper: Mapping, selected: list, overrides: list,
+                    progress: Callable[[str], None], t_start: float, workers: int) -> Reproduction:
+    """The body of :func:`reproduce`, writing into ``out`` (the unpublished directory).
+
+    Every case, every ablation and then every comparison is a job; with ``workers`` > 1
+    they run in that many local processes (:mod:`bench.workers`), each drawing its own
+    figures, in whatever order they finish."""
+    n_jobs = len(selected)
+    with (worker_pool(workers) if workers > 1 else nullcontext()) as pool:
+        submit = pool.submit if pool is not None else done_future
+        case_jobs = {submit(run_case, case, out, overrides): case for case in selected}
+        ablation_jobs = {submit(ablate_case, case, out, overrides): case for case in selected
+                         if case.get("group") not in paper["sections"] and _is_augmented(case, overrides)}
+        results: dict[str, CaseResult] = {}
+        for i, future in enumerate(as_completed(case_jobs), 1):
+            res = future.result()
+            results[res.name] = res
+            progress(f"[{i}/{n_jobs}] {_case_line(res)}")
+            if res.status == "interrupted":
+                raise KeyboardInterrupt
+        t_cmp = time.perf_counter()
+        comparison_jobs = [submit(compare_case_runs, spec, {r: results[r] for r in spec["runs"]}, out)
+                           for spec in paper["comparisons"]
+                           if all(results.get(r) is not None and results[r].status == "ran"
+                                  for r in spec["runs"])]
+        ablations: dict = {}
+        ablation_s = 0.0
+        for future in as_completed(ablation_jobs):
+            name = ablation_jobs[future]["name"]
+            ablations[name], seconds = future.result()
+            ablation_s += seconds
+            progress(f"ablated {name} in {seconds:.1f} s: "
+                     + (ablations[name].conclusion.split(":")[0] if not isinstance(ablations[name], str)
+                        else f"failed: {ablations[name]}"))
+        comparisons = []
+        for future in comparison_jobs:
+            comp = future.result()
+            comparisons.append(comp)
+            progress(f"compared {comp.spec['name']} in {comp.seconds:.1f} s -> {comp.out_dir.name}/")
+    t_rep = time.perf_counter()
+    ablations = {c["name"]: ablations[c["name"]] for c in selected if c["name"] in ablations}
+    claims = evaluate_claims(paper, results)
+    timings = {k: sum(r.timings_s.get(k, 0.0) for r in results.values())
+               for k in ("simulation", "setup_metrics_io", "plots")}
+    timings["comparisons"] = sum(c.seconds for c in comparisons)
+    timings["ablation"] = ablation_s
+    timings["waiting_for_workers"] = t_rep - t_cmp
+    rep = Reproduction(out, {c["name"]: results[c["name"]] for c in selected}, comparisons, claims,
+                       out / REPORT_FILE, None, timings, ablations)
+    timings["report"] = 0.0
+    timings["total"] = time.perf_counter() - t_start
+    text = render_report(paper, rep, overrides)
+    atomic_write_text(rep.report_path, text)
+    rep.html_path = _write_html(text, out / HTML_FILE)
+    timings["report"] = time.perf_counter() - t_rep
+    timings["total"] = time.perf_counter() - t_start
+    return rep
+
+
+def _case_line(res: CaseResult) -> str:
+    if res.status not in ("ran", "interrupted"):
+        return f"{res.name}: {res.message}"
+    t = res.timings_s
+    line = (f"{res.name} {res.status} in {t['total']:.1f} s (simulation {t['simulation']:.1f} s, "
+            f"plots {t['plots']:.1f} s)")
+    if res.run.departed:
+        line += (f"; DEPARTED at t = {res.run.departure_time_s:.1f} s, "
+                 f"{res.run.summary['run']['departure_reason']}")
+    return line

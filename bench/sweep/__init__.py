@@ -1,0 +1,44 @@
+"""Sweeps: many full scenario runs over a grid, a list or random samples of keys.
+
+A sweep file (YAML, validated like a scenario) names a base scenario, or a set
+of variants such as ``{baseline: ..., augmented: ...}``, fixed overrides, and
+the keys to vary::
+
+    description: simple example over the NN gains
+    base: {baseline: simple_baseline, augmented: simple_augmented}
+    set: {duration_s: 10}
+    grid: {nn.gamma1: [10, 100, 1000], nn.k_z: [1, 10]}
+    map: {x: nn.gamma1, y: nn.k_z, metric: rms_tracking_error}
+
+Exactly one of ``grid`` (every combination), ``cases`` (a list of mappings)
+or ``random`` (``samples``, ``seed``, ``ranges``, optional ``log``,
+``integer`` and ``step`` keys) says which cases to fly.  Every case is flown once per
+variant.
+
+A case whose flight condition cannot be trimmed is an outcome of the sweep,
+recorded with status ``no_trim`` (like ``departed``), not a failure.
+
+Each finished case is written as ``DIR/cases/<key>.json`` (temp file +
+``os.replace``), where the key is a hash of the scenario and every override, so
+a sweep started again skips what it finished.  The table ``DIR/results.parquet``
+(and ``.csv``) is assembled from those files, one row per case and variant, in
+the sweep file's order.  Cases run serially in-process (``workers=1``), in
+local worker processes, or on a dask.distributed cluster.  One process at a
+time may write a sweep directory (:class:`bench.outdir.DirLock`; a second is
+refused); temporaries left by a killed sweep are removed by the next.
+
+One module per job: :mod:`~bench.sweep.schema` (sweep files), :mod:`~bench.sweep.cases`
+(expansion, keys, one case, the case store), :mod:`~bench.sweep.executors` (serial, local
+processes, Dask), :mod:`~bench.sweep.run` (a whole sweep), :mod:`~bench.sweep.plots`
+(the map; the only one that imports plotting code) and :mod:`~bench.sweep.monte_carlo`
+(statistics of a Monte Carlo sweep's table).
+"""
+
+from bench.sweep.cases import (CaseSpec, LoadedSweep, case_key, case_path, expand_cases, load_sweep,
+                               parameter_points)
+from bench.sweep.run import SweepResult, comparable, run_sweep
+from bench.sweep.schema import MAX_CASES, SWEEP_DIR, SweepError, SweepFile
+
+__all__ = ["CaseSpec", "LoadedSweep", "MAX_CASES", "SWEEP_DIR", "SweepError", "SweepFile", "SweepResult",
+           "case_key", "case_path", "comparable", "expand_cases", "load_sweep", "parameter_points",
+           "run_sweep"]

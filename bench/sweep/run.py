@@ -1,0 +1,131 @@
+"""Running a sweep: lock its directory, fly what is not finished yet, assemble the table."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Callable
+
+import pandas as pd
+
+from bench.outdir import DirLock, check_out_dir
+from bench.sweep.schema import CASES_DIR, FINISHED_STATUSES, OUTCOME_STATUSES, RUN_TIME_COLUMNS
+from bench.sweep.cases import LoadedSweep, assemble_table, load_sweep, read_case, write_case, write_table
+from bench.sweep.executors import connect_dask, execute
+
+
+# ------------------------------------------------------------------------ sweep
+@dataclass
+class SweepResult:
+    """What a sweep did: the table, and which cases ran now and which were already finished."""
+
+    table: pd.DataFrame
+    out_dir: Path
+    ran: list[str] = field(default_factory=list)
+    skipped: list[str] = field(default_factory=list)
+    interrupted: bool = False
+
+    def count(self, status: str) -> int:
+        return int((self.table["status"] == status).sum()) if len(self.table) else 0
+
+    @property
+    def failures(self) -> int:
+        """Cases that failed (``error``, ``lost``): not results of the sweep but failures of it."""
+        return int((~self.table["status"].isin(OUTCOME_STATUSES)).sum()) if len(self.table) else 0
+
+
+def _progress(total: int, enabled: bool, skipped: int):
+    from tqdm import tqdm
+    return tqdm(total=total, unit="case", disable=not enabled, dynamic_ncols=True,
+                desc=f"sweep ({skipped} done before)" if skipped else "sweep")
+
+
+def run_sweep(sweep: str | Path | LoadedSweep, out_dir: str | Path, workers: int | None = None,
+              dask: Any = None, logs: bool = False, retry_failed: bool = False, progress: bool = True,
+              on_case: Callable[[dict], None] | None = None) -> SweepResult:
+    """Run every case of a sweep not already finished in ``out_dir``; write the table.
+
+    Parameters
+    ----------
+    sweep : a sweep file, a shipped sweep's name, or a :class:`LoadedSweep`
+    out_dir : directory of ``cases/``, ``results.parquet``, ``results.csv`` (and ``logs/``)
+    workers, dask : see :func:`execute`
+    logs : keep each case's log and figures in ``out_dir/logs/<key>/``
+    retry_failed : run again the cases recorded with an error
+    progress : show a progress bar (cases done, failed, ETA) on stderr
+    on_case : called with each record as it is written
+
+    Returns
+    -------
+    SweepResult
+        ``interrupted`` is True after Ctrl-C (or SIGTERM in the CLI): the finished
+        cases are kept and the table holds them; the next start resumes.
+
+    Raises
+    ------
+    SweepError
+        For a bad sweep file or an unusable ``dask`` address (before anything runs).
+    bench.errors.OutputDirError
+        For an ``out_dir`` that cannot be written or that another process is writing.
+    """
+    loaded = sweep if isinstance(sweep, LoadedSweep) else load_sweep(sweep)
+    out = check_out_dir(out_dir, replace=False)
+    client = connect_dask(dask) if isinstance(dask, str) else dask
+    try:
+        with DirLock(out):
+            out.mkdir(parents=True, exist_ok=True)
+            _clean_stale_files(out)
+            return _run_locked(loaded, Path(out_dir), workers, client, logs, retry_failed, progress,
+                               on_case)
+    finally:
+        if client is not None and client is not dask:
+            client.close()
+
+
+def _clean_stale_files(out: Path) -> None:
+    """Temporary files of writers killed mid-write (``atomic_write``'s ``.<name>.*.tmp``)."""
+    for folder in (out, out / CASES_DIR):
+        if folder.is_dir():
+            for tmp in folder.glob(".*.tmp"):
+                tmp.unlink(missing_ok=True)
+
+
+def _run_locked(loaded: LoadedSweep, out: Path, workers, dask, logs, retry_failed, progress,
+                on_case) -> SweepResult:
+    specs = loaded.cases(out / "logs" if logs else None)
+    records: dict[str, dict] = {}
+    pending = []
+    for spec in specs:
+        done = read_case(out, spec.key)
+        if done is not None and not (retry_failed and done["status"] == "error"):
+            records[spec.key] = {**done, "index": spec.index}
+        else:
+            pending.append(spec)
+    result = SweepResult(pd.DataFrame(), out, skipped=list(records))
+    failed = departed = 0
+    bar = _progress(len(pending), progress, len(records))
+    try:
+        for spec, record in execute(pending, workers, dask):
+            if record["status"] in FINISHED_STATUSES:
+                write_case(out, record)
+            records[spec.key] = record
+            result.ran.append(spec.key)
+            failed += record["status"] not in OUTCOME_STATUSES
+            departed += record["status"] == "departed"
+            bar.set_postfix(failed=failed, departed=departed, refresh=False)
+            bar.update()
+            if on_case is not None:
+                on_case(record)
+    except KeyboardInterrupt:
+        result.interrupted = True
+    finally:
+        bar.close()
+    result.table = assemble_table(records.values(), loaded.sweep.varied_keys)
+    if len(result.table):
+        write_table(out, result.table)
+    return result
+
+
+def comparable(table: pd.DataFrame) -> pd.DataFrame:
+    """The table without its run-time columns: equal for equal sweep files (determinism checks)."""
+    return table.drop(columns=[c for c in RUN_TIME_COLUMNS if c in table]).reset_index(drop=True)
