@@ -224,9 +224,37 @@ def build_state_space_controller(cfg: StateSpaceControllerConfig, nn_cfg: NNConf
     return controller, facts
 
 
+def build_plant(cfg, dt_s: float) -> Plant:
+    """The plant a scenario's ``plant`` section describes, at the step ``dt_s``.
+
+    The configs are schema only (importing them loads neither JSBSim nor numba); this is
+    where a section becomes a plant: trimmed, for an aircraft.
+    """
+    if cfg.type in ("simple_nominal", "simple_true"):
+        from bench.plants.simple import simple_plant
+        return simple_plant(dt_s, cfg.type == "simple_true", cfg.x0, cfg.state_bound)
+    if cfg.type == "polynomial":
+        from bench.plants.polynomial import PolynomialModel, PolynomialPlant
+        H = np.array(list(cfg.channels.values())) if cfg.channels else None
+        model = PolynomialModel(np.array(cfg.exponents), np.array(cfg.F), np.array(cfg.C), H)
+        x0 = cfg.x0 if cfg.x0 is not None else (0.0,) * len(cfg.states)
+        return PolynomialPlant(model, dt_s, x0, cfg.state_bound, state_names=cfg.states,
+                               channel_names=tuple(cfg.channels), output_labels=cfg.output_labels,
+                               info={"plant": "polynomial"})
+    if cfg.type == "flying_wing":
+        from bench.plants.flying_wing import FlyingWingPlant
+        return FlyingWingPlant(dt_s=dt_s, speed_fps=cfg.speed_fps, altitude_ft=cfg.altitude_ft,
+                               actuator=cfg.actuator, departure=cfg.departure,
+                               aero_scale=cfg.aero_scale)
+    if cfg.type == "jsbsim":
+        from bench.plants.jsbsim import JSBSimPlant
+        return JSBSimPlant(cfg, dt_s)
+    raise TypeError(f"no plant for plant type {cfg.type!r}")   # the schema admits no other
+
+
 def assemble(scenario: Scenario) -> Assembly:
     """Build plant, controller and command for a validated scenario."""
-    plant = wrap_plant(scenario.plant.build(scenario.dt_s), scenario.uncertainty)
+    plant = wrap_plant(build_plant(scenario.plant, scenario.dt_s), scenario.uncertainty)
     ctrl_cfg = scenario.controller
     if isinstance(ctrl_cfg, SimpleControllerConfig):
         if not scenario.plant.type.startswith("simple"):

@@ -67,10 +67,6 @@ class SimplePlantConfig(_Strict):
     x0: tuple[float, float] = (0.0, 0.0)
     state_bound: float = Field(100.0, gt=0, description="departure when |x| exceeds this")
 
-    def build(self, dt_s: float):
-        from bench.plants.simple import simple_plant
-        return simple_plant(dt_s, self.type == "simple_true", self.x0, self.state_bound)
-
 
 class PolynomialPlantConfig(_Strict):
     """Your own ODE plant, polynomial in the state and the input (``plant.type: polynomial``)::
@@ -115,16 +111,6 @@ class PolynomialPlantConfig(_Strict):
         if self.output_labels is not None and len(self.output_labels) != len(self.C):
             raise ValueError(f"output_labels: expected {len(self.C)} (one per row of C)")
         return self
-
-    def build(self, dt_s: float):
-        import numpy as np
-        from bench.plants.polynomial import PolynomialModel, PolynomialPlant
-        H = np.array(list(self.channels.values())) if self.channels else None
-        model = PolynomialModel(np.array(self.exponents), np.array(self.F), np.array(self.C), H)
-        x0 = self.x0 if self.x0 is not None else (0.0,) * len(self.states)
-        return PolynomialPlant(model, dt_s, x0, self.state_bound, state_names=self.states,
-                               channel_names=tuple(self.channels), output_labels=self.output_labels,
-                               info={"plant": "polynomial"})
 
 
 def _plant_configs() -> tuple:

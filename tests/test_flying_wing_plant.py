@@ -8,7 +8,9 @@ import numpy as np
 import pytest
 import scipy.signal as ss
 
-from bench.plants.flying_wing import FlyingWingPlant, FlyingWingPlantConfig, TrimError
+from bench.plants.flying_wing import FlyingWingPlant, TrimError
+from bench.build import build_plant
+from bench.plants.flying_wing_config import FlyingWingPlantConfig
 from bench.plants.flying_wing_config import ActuatorConfig
 
 DT_S = 1.0 / 400.0
@@ -160,7 +162,7 @@ def test_departure_reports_alpha_excursion(plant300):
 
 def test_config_builds_plant_and_forbids_unknown_keys():
     cfg = FlyingWingPlantConfig(type="flying_wing", speed_fps=300.0, altitude_ft=ALT_FT)
-    p = cfg.build(DT_S)
+    p = build_plant(cfg, DT_S)
     assert p.dt_s == DT_S and p.info()["actuator"] == ActuatorConfig().model_dump()
     with pytest.raises(ValueError):
         FlyingWingPlantConfig(type="flying_wing", speed_fps=300.0, altitude_ft=ALT_FT, speed=1)

@@ -106,11 +106,3 @@ class FlyingWingPlantConfig(_Strict):
     actuator: ActuatorConfig = ActuatorConfig()
     departure: DepartureConfig = DepartureConfig()
     aero_scale: AeroScaleConfig = AeroScaleConfig()
-
-    def build(self, dt_s: float):
-        """Load, trim and return a :class:`bench.plants.flying_wing.FlyingWingPlant`."""
-        from bench.plants.flying_wing import FlyingWingPlant
-
-        return FlyingWingPlant(dt_s=dt_s, speed_fps=self.speed_fps, altitude_ft=self.altitude_ft,
-                               actuator=self.actuator, departure=self.departure,
-                               aero_scale=self.aero_scale)

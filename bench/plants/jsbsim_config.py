@@ -252,10 +252,3 @@ class JSBSimPlantConfig(_Strict):
                 raise ValueError(f"controls.{name}: limits {list(c.limits)} reach beyond the map "
                                  f"[{c.map[0][0]}, {c.map[-1][0]}]")
         return self
-
-    def build(self, dt_s: float):
-        """Load, trim and return a :class:`bench.plants.jsbsim.JSBSimPlant`."""
-        from bench.plants.jsbsim import JSBSimPlant
-
-        return JSBSimPlant(self, dt_s)
-
