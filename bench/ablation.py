@@ -135,10 +135,11 @@ def _override_list(overrides: Sequence[str] | Mapping[str, Any]) -> list[str]:
 
 
 def sign_epsilon(scenario) -> float:
-    """``eps = ||P B_Delta||_2 * SIGN_LAYER_FRACTION * command amplitude`` for a scenario."""
+    """``eps = ||P B_Delta||_2 * SIGN_LAYER_FRACTION * command amplitude`` for a scenario (the
+    largest amplitude when it has one command per output)."""
     from bench.build import assemble
     pb = assemble(scenario).controller.field("PB")
-    amplitude = abs(float(np.max(np.abs(np.atleast_1d(scenario.command.amplitude)))))
+    amplitude = max(abs(float(c.amplitude)) for c in scenario.commands)   # the largest command
     return float(np.linalg.norm(pb, 2) * SIGN_LAYER_FRACTION * amplitude)
 
 

@@ -97,3 +97,12 @@ def test_cli_json_has_every_row_and_the_conclusion(capsys, tmp_path):
 def test_cli_baseline_is_status_2(capsys):
     assert main(["ablate", "simple_baseline"]) == 2
     assert "nn.enabled" in capsys.readouterr().err
+
+
+def test_a_scenario_with_one_command_per_output_is_ablated_too():
+    """Vector commands (two outputs, two controls): every variant flies, and taking the whole NN
+    away costs more than the materiality bound (the baseline misses the paper's 2.5 % there)."""
+    from bench.ablation import ablate
+    abl = ablate("two_axis_augmented", {"duration_s": 5.0})
+    assert {row["variant"] for row in abl.rows} >= {"shipped", "learning_off", "robust_off", "nn_off"}
+    assert abl.row("nn_off")["peak_error_pct"] > abl.row("shipped")["peak_error_pct"] + abl.materiality_pct
