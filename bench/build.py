@@ -159,7 +159,12 @@ def build_alpha_autopilot(cfg: AlphaAutopilotConfig, nn_cfg: NNConfig, plant_cfg
     """Fig. 13: PI (Eq. 48, at the design point) + NN on q_c, driving the q inversion, on the
     scenario's aircraft linearised at the design point (never rescheduled)."""
     from bench.flight_analysis import contraction_analysis, loop_margins
-    design_d = aircraft_derivatives(plant_cfg, cfg.design_speed_fps, cfg.design_altitude_ft)
+    from bench.plants.flying_wing import TrimError
+    try:
+        design_d = aircraft_derivatives(plant_cfg, cfg.design_speed_fps, cfg.design_altitude_ft)
+    except TrimError as exc:
+        raise TrimError(f"controller.design_speed_fps/design_altitude_ft: the design point cannot "
+                        f"be trimmed: {exc}") from None
     design = AlphaLoopDesign(design_d, cfg.omega_n_rad_s, cfg.zeta)
     inversion = PitchRateInversion(design_d, design.tau_q_s)
     _, model = design.nominal_controller()

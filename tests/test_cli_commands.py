@@ -73,3 +73,11 @@ def test_run_with_an_unknown_key_is_a_user_error(tmp_path, capsys):
     assert main(["run", "simple_augmented", "--set", "nn.gama1=1", "--out", str(tmp_path)]) \
         == EXIT_USER_ERROR
     assert "nn.gama1" in capsys.readouterr().err
+
+
+def test_a_design_point_that_cannot_be_trimmed_is_named_as_the_design_point(tmp_path, capsys):
+    assert main(["run", "flying_wing_300_augmented", "--set", "controller.design_speed_fps=50",
+                 "--out", str(tmp_path / "out")]) == EXIT_USER_ERROR
+    err = capsys.readouterr().err
+    assert "design point cannot be trimmed" in err and "V = 50 ft/s" in err
+    assert not (tmp_path / "out").exists()
