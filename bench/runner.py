@@ -124,13 +124,11 @@ def _fly_python(plant, controller, x, y_c, y_c_dot, data, layout, result) -> int
     n = data.shape[0]
     t = data[:, 0]
     out, sig, ch = layout.out, layout.sig, layout.ch
-    rows = [(row[out], row[ch]) for row in data]     # row views made once, not per step
     update = controller.update_logged
     k = 0
     try:
-        for k in range(n):
+        for k, (y_row, ch_row) in enumerate(_row_views(data, out, ch)):
             u, finite = update(x, y_c, y_c_dot, k, data, sig)
-            y_row, ch_row = rows[k]
             y_row[:] = plant.output()
             plant.write_channels(ch_row, u)
             if not finite:
@@ -142,13 +140,23 @@ def _fly_python(plant, controller, x, y_c, y_c_dot, data, layout, result) -> int
             reason = plant.departure()
             if reason is not None:
                 _depart(result, t[k + 1], reason)
-                y_row, ch_row = rows[k + 1]
-                y_row[:] = plant.output()
-                plant.write_channels(ch_row, u)
+                data[k + 1, out] = plant.output()
+                plant.write_channels(data[k + 1, ch], u)
                 return k + 1
     except KeyboardInterrupt:
         raise _Interrupted(k) from None
     return k
+
+
+#: Log rows whose views are made at a time by :func:`_row_views`.
+ROW_VIEW_CHUNK = 4096
+
+
+def _row_views(data, out: slice, ch: slice):
+    """The (outputs, channels) views of each log row, made a block of rows at a time: no
+    slicing on the per-step path, and no view object per row of a long run held at once."""
+    for start in range(0, len(data), ROW_VIEW_CHUNK):
+        yield from [(row[out], row[ch]) for row in data[start:start + ROW_VIEW_CHUNK]]
 
 
 def _fly_compiled(plant, controller, x, y_c, y_c_dot, data, layout, result) -> int:
