@@ -19,7 +19,7 @@ import numba
 import numpy as np
 
 from bench.plants.polynomial import PolynomialPlant, combine, departure_code, monomials, rk4_step
-from controllers.augmented import AugmentedLinearController, controller_step
+from controllers.augmented import AugmentedLinearController, controller_step, plant_input
 
 #: Steps flown per compiled call (Ctrl-C is seen between calls; ~10 ms each).
 CHUNK_STEPS = 20_000
@@ -45,7 +45,7 @@ def _write_plant_columns(data, row, x, u, E, H, C, c_y, c_ch, phi):
 
 
 @numba.njit(cache=True)
-def fly_polynomial(ws_rec, sig_rec, sig_flat, x, y_c, y_c_dot, dt, E, F, H, C, bound, work, phi,
+def fly_polynomial(ws, lay, sig, slay, x, y_c, y_c_dot, dt, E, F, H, C, bound, work, phi,
                    data, c_y, c_sig, c_ch, k_start, k_stop):
     """Fly steps ``k_start .. k_stop - 1`` (the last row of ``data`` ends the run).
 
@@ -54,19 +54,13 @@ def fly_polynomial(ws_rec, sig_rec, sig_flat, x, y_c, y_c_dot, dt, E, F, H, C, b
     :data:`DEPARTED` with the plant's :func:`bench.plants.polynomial.departure_code`).
     """
     n_rows = data.shape[0]
-    n_sig = sig_flat.size
-    ws = ws_rec[0]
-    use_map = ws.u_p.size > 0
-    u = np.empty(ws.u_p.size if use_map else ws.u.size)      # the plant input, held over a step
+    u = np.empty(plant_input(ws, lay).size)                 # the plant input, held over a step
     k = k_start
     for k in range(k_start, k_stop):
-        controller_step(ws_rec, sig_rec, x, y_c[k], y_c_dot[k])
-        if use_map:
-            u[:] = ws.u_p
-        else:
-            u[:] = ws.u
-        for j in range(n_sig):
-            data[k, c_sig + j] = sig_flat[j]
+        controller_step(ws, lay, sig, slay, x, y_c[k], y_c_dot[k])
+        u[:] = plant_input(ws, lay)
+        for j in range(sig.size):
+            data[k, c_sig + j] = sig[j]
         _write_plant_columns(data, k, x, u, E, H, C, c_y, c_ch, phi)
         for v in u:
             if not np.isfinite(v):

@@ -161,18 +161,17 @@ def _row_views(data, out: slice, ch: slice):
 
 def _fly_compiled(plant, controller, x, y_c, y_c_dot, data, layout, result) -> int:
     """The polynomial plant and the linear controller in one compiled loop, in chunks."""
-    ws, sig = controller.records()
-    sig_flat = controller.signals
+    st = controller.compiled_state()
     x0, E, F, H, C, bound, work, phi = plant.compiled_arrays()
     x = x0.copy()
     n = data.shape[0]
     k = 0
     try:
         for start in range(0, n, CHUNK_STEPS):
-            k, status, code = fly_polynomial(ws, sig, sig_flat, x, y_c, y_c_dot, plant.dt_s, E, F, H,
-                                             C, bound, work, phi, data, layout.out.start,
-                                             layout.sig.start, layout.ch.start, start,
-                                             min(start + CHUNK_STEPS, n))
+            k, status, code = fly_polynomial(st.ws, st.lay, st.sig, st.slay, x, y_c, y_c_dot,
+                                             plant.dt_s, E, F, H, C, bound, work, phi, data,
+                                             layout.out.start, layout.sig.start, layout.ch.start,
+                                             start, min(start + CHUNK_STEPS, n))
             if status == NON_FINITE_CONTROL:
                 _depart(result, data[k, 0], "non-finite control")
             elif status == DEPARTED:

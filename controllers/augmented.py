@@ -21,16 +21,18 @@ q loop (``delta = g_a alpha + g_q q + g_c q_c``, Fig. 13) is one.
 
 The workspace
 -------------
-Everything a step reads or moves lives in one numpy *structured record* whose
-fields are named after the quantities of the paper (``C1``, ``Ad_m``, ``W1``,
-``z_m``, ``gamma1`` ...; :func:`workspace_dtype`), and the logged signals in a
-second record (:func:`signals_dtype`) whose field order *is* the log's column
-order.  The compiled :func:`controller_step` reads fields by name: there are no
-slot indices to keep in step, and no attribute of another object is rebound.
-A record is one argument to numba (about 0.4 us a call, against about 4 us for
-the 30-odd separate arrays), and, unlike a jitclass, functions taking it are
-cached on disk.  The Python-side properties (``W1``, ``z_m`` ...) are views of
-the same record.
+Everything a step reads or moves lives in one flat float64 buffer whose fields
+are named after the quantities of the paper (``C1``, ``Ad_m``, ``W1``, ``z_m``,
+``gamma1`` ...; the enum :class:`W`, shapes in :func:`workspace_layout`), and the
+logged signals in a second one (:class:`S`) whose field order *is* the log's
+column order (:mod:`controllers.workspace`).  The compiled
+:func:`controller_step` reads fields by name (``matrix(ws, lay, W.C1)``): there
+are no slot indices to keep in step, and no attribute of another object is
+rebound.  Plain float arrays are the cheapest arguments numba dispatches (a
+structured record cost 1-5 us a call, growing with the record types a process
+has seen), and one signature serves every set of dimensions, so the step is
+compiled once, not once per controller shape.  Python reads the live state
+through :meth:`AugmentedLinearController.field`.
 
 The plain-numpy transcription of the same equations, used by the tests as the
 reference, is :mod:`controllers.reference`; set ``NUMBA_DISABLE_JIT=1`` to step
@@ -40,6 +42,7 @@ through :func:`controller_step` itself in a debugger.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from enum import auto
 
 import numba
 import numpy as np
@@ -50,6 +53,7 @@ from controllers.linear import NominalController
 from controllers.nn_augmentation import (NeuralNetAugmentation, NNGains, error_projection,
                                          frobenius_norm, hidden_layer, initial_weights,
                                          network_output, robustifying_term, weight_update)
+from controllers.workspace import FieldEnum, Layout, matrix, vector
 
 #: How many output-layer weights are logged (Fig. 12, "select NN weights").
 N_LOGGED_W2 = 4
@@ -106,10 +110,81 @@ def build_adaptive_element(model: ClosedLoopModel, Q, gains: NNGains, n_hidden: 
     return NeuralNetAugmentation(W1, W2, P @ model.B_delta, gains)
 
 
-# ------------------------------------------------------------------------ the records
-def workspace_dtype(n: int, k: int, l: int, n_c: int, m: int, n_in: int, n_h: int,
-                    m_p: int) -> np.dtype:
-    """Fields of the controller workspace, named as in the paper.
+# ------------------------------------------------------------------ the workspace
+class W(FieldEnum):
+    """Fields of the controller workspace, named as in the paper (shapes: :func:`workspace_layout`)."""
+
+    # Eq. (10): u0 = Cc c + Dc [C2 x, y_c - C1 x]; c = [xi, phi] propagated by (Ad_c, Bd_c)
+    C1 = auto()
+    C2 = auto()
+    Cc = auto()
+    Dc = auto()
+    Ad_c = auto()
+    Bd_c = auto()
+    c = auto()
+    v = auto()
+    u0 = auto()
+    work_c = auto()
+    # Eqs. (15)-(16): z_m <- Ad_m z_m + Bd_m y_c, y_m = C_m z_m
+    Ad_m = auto()
+    Bd_m = auto()
+    C_m = auto()
+    z_m = auto()
+    work_m = auto()
+    # Eq. (17): z = [xi, phi, x], e = z_m - z
+    z = auto()
+    e = auto()
+    # Assumption 4 and Eqs. (29)-(34); has_nn, learning and robust are 1.0 or 0.0
+    xbar = auto()
+    xbar_scale = auto()
+    W1 = auto()
+    W2 = auto()
+    PB = auto()
+    w = auto()
+    sigma = auto()
+    u_ad = auto()
+    nu_r = auto()
+    zeta = auto()
+    gamma1 = auto()
+    gamma2 = auto()
+    lambda1 = auto()
+    lambda2 = auto()
+    k_z = auto()
+    k_v = auto()
+    z_bar = auto()
+    a = auto()
+    zeta_epsilon = auto()
+    dt = auto()
+    has_nn = auto()
+    learning = auto()
+    robust = auto()
+    # Eq. (19) and the plant-input map u_p = G_x x + G_u u
+    u = auto()
+    G_x = auto()
+    G_u = auto()
+    u_p = auto()
+
+
+class S(FieldEnum):
+    """The logged signals, in log-column order (:data:`controllers.interface.STANDARD_SIGNALS`
+    first; shapes: :func:`signals_layout`)."""
+
+    y_model = auto()
+    u_nominal = auto()
+    u_adaptive = auto()
+    u_robust = auto()
+    u = auto()
+    nn_weight_norm = auto()
+    e = auto()
+    z_model = auto()
+    zeta = auto()
+    nn_w2 = auto()
+    plant_input = auto()
+
+
+def workspace_layout(n: int, k: int, l: int, n_c: int, m: int, n_in: int, n_h: int,
+                     m_p: int) -> Layout:
+    """Shapes of the workspace fields.
 
     Dimensions: ``n`` plant states, ``k`` commands/controlled outputs, ``l`` inner-loop
     measurements, ``n_c = p + q`` compensator states, ``m`` controls, ``n_in`` NN inputs,
@@ -117,41 +192,32 @@ def workspace_dtype(n: int, k: int, l: int, n_c: int, m: int, n_in: int, n_h: in
     plant-input map (0 without one).
     """
     n_z = n_c + n
-    f8 = np.float64
-    return np.dtype([
-        # Eq. (10): u0 = Cc c + Dc [C2 x, y_c - C1 x]; c = [xi, phi] propagated by (Ad_c, Bd_c)
-        ("C1", f8, (k, n)), ("C2", f8, (l, n)), ("Cc", f8, (m, n_c)), ("Dc", f8, (m, l + k)),
-        ("Ad_c", f8, (n_c, n_c)), ("Bd_c", f8, (n_c, l + k)),
-        ("c", f8, (n_c,)), ("v", f8, (l + k,)), ("u0", f8, (m,)), ("work_c", f8, (n_c,)),
-        # Eqs. (15)-(16): z_m <- Ad_m z_m + Bd_m y_c, y_m = C_m z_m
-        ("Ad_m", f8, (n_z, n_z)), ("Bd_m", f8, (n_z, k)), ("C_m", f8, (k, n_z)),
-        ("z_m", f8, (n_z,)), ("work_m", f8, (n_z,)),
-        # Eq. (17): z = [xi, phi, x], e = z_m - z
-        ("z", f8, (n_z,)), ("e", f8, (n_z,)),
-        # Assumption 4 and Eqs. (29)-(34)
-        ("xbar", f8, (n_in,)), ("xbar_scale", f8, (n_in,)),
-        ("W1", f8, (n_in, n_h)), ("W2", f8, (n_h + 1 if n_h else 0, m if n_h else 0)),
-        ("PB", f8, (n_z if n_h else 0, m if n_h else 0)),
-        ("w", f8, (n_h,)), ("sigma", f8, (n_h + 1 if n_h else 0,)),
-        ("u_ad", f8, (m,)), ("nu_r", f8, (m,)), ("zeta", f8, (m,)),
-        ("gamma1", f8), ("gamma2", f8), ("lambda1", f8), ("lambda2", f8), ("k_z", f8),
-        ("k_v", f8), ("z_bar", f8), ("a", f8), ("zeta_epsilon", f8), ("dt", f8),
-        ("has_nn", np.bool_), ("learning", np.bool_), ("robust", np.bool_),
-        # Eq. (19) and the plant-input map
-        ("u", f8, (m,)), ("G_x", f8, (m_p, n)), ("G_u", f8, (m_p, m)), ("u_p", f8, (m_p,)),
-    ])
+    nn = n_h > 0
+    scalars = (W.gamma1, W.gamma2, W.lambda1, W.lambda2, W.k_z, W.k_v, W.z_bar, W.a,
+               W.zeta_epsilon, W.dt, W.has_nn, W.learning, W.robust)
+    return Layout(W, {
+        W.C1: (k, n), W.C2: (l, n), W.Cc: (m, n_c), W.Dc: (m, l + k),
+        W.Ad_c: (n_c, n_c), W.Bd_c: (n_c, l + k),
+        W.c: (n_c,), W.v: (l + k,), W.u0: (m,), W.work_c: (n_c,),
+        W.Ad_m: (n_z, n_z), W.Bd_m: (n_z, k), W.C_m: (k, n_z), W.z_m: (n_z,), W.work_m: (n_z,),
+        W.z: (n_z,), W.e: (n_z,),
+        W.xbar: (n_in,), W.xbar_scale: (n_in,), W.W1: (n_in, n_h),
+        W.W2: (n_h + 1, m) if nn else (0, 0), W.PB: (n_z, m) if nn else (0, 0),
+        W.w: (n_h,), W.sigma: (n_h + 1 if nn else 0,),
+        W.u_ad: (m,), W.nu_r: (m,), W.zeta: (m,),
+        **{f: () for f in scalars},
+        W.u: (m,), W.G_x: (m_p, n), W.G_u: (m_p, m), W.u_p: (m_p,),
+    })
 
 
-def signals_dtype(k: int, m: int, n_z: int, m_nn: int, n_w2: int, m_p: int) -> np.dtype:
-    """The logged signals, in log-column order (:data:`controllers.interface.STANDARD_SIGNALS`
-    first); ``m_nn`` is ``m`` with an NN and 0 without, ``m_p`` the plant-input map's size."""
-    f8 = np.float64
-    return np.dtype([
-        ("y_model", f8, (k,)), ("u_nominal", f8, (m,)), ("u_adaptive", f8, (m,)),
-        ("u_robust", f8, (m,)), ("u", f8, (m,)), ("nn_weight_norm", f8),
-        ("e", f8, (n_z,)), ("z_model", f8, (n_z,)), ("zeta", f8, (m_nn,)),
-        ("nn_w2", f8, (n_w2,)), ("plant_input", f8, (m_p,)),
-    ])
+def signals_layout(k: int, m: int, n_z: int, m_nn: int, n_w2: int, m_p: int) -> Layout:
+    """Shapes of the logged signals; ``m_nn`` is ``m`` with an NN and 0 without, ``m_p`` the
+    plant-input map's size."""
+    return Layout(S, {
+        S.y_model: (k,), S.u_nominal: (m,), S.u_adaptive: (m,), S.u_robust: (m,), S.u: (m,),
+        S.nn_weight_norm: (), S.e: (n_z,), S.z_model: (n_z,), S.zeta: (m_nn,), S.nn_w2: (n_w2,),
+        S.plant_input: (m_p,),
+    })
 
 
 # ---------------------------------------------------------------- the compiled step
@@ -235,43 +301,26 @@ def matvec(A, v, out):
 
 
 @numba.njit(cache=True)
-def controller_step(ws_rec, sig_rec, x, y_c, y_c_dot):
-    """One step of the (augmented) linear controller, in place on the two records.
+def controller_step(ws, lay, sig, slay, x, y_c, y_c_dot):
+    """One step of the (augmented) linear controller, in place on the workspace ``ws``.
 
     Reads the measurement ``x`` (n,) and the command ``y_c``, ``y_c_dot`` (k,); leaves
-    the control in ``ws.u`` (and ``ws.u_p`` with a plant-input map) and the logged
+    the control in field ``u`` (and ``u_p`` with a plant-input map) and the logged
     signals in ``sig``; advances compensators, response model and weights to k+1.
-
-    It hands plain array views of the record's fields to :func:`augmented_step`: a
-    record field's type carries its shape, so anything working on the fields
-    themselves would be compiled anew for every set of dimensions (seconds each).
+    ``lay`` and ``slay`` are the :class:`~controllers.workspace.Layout` tables of
+    ``ws`` (fields :class:`W`) and ``sig`` (fields :class:`S`).
     """
-    ws = ws_rec[0]
-    sig = sig_rec[0]
-    sig.nn_weight_norm = augmented_step(
-        x, y_c, y_c_dot,
-        ws.C1[:, :], ws.C2[:, :], ws.Cc[:, :], ws.Dc[:, :], ws.Ad_c[:, :], ws.Bd_c[:, :],
-        ws.c[:], ws.v[:], ws.u0[:], ws.work_c[:],
-        ws.Ad_m[:, :], ws.Bd_m[:, :], ws.C_m[:, :], ws.z_m[:], ws.work_m[:], ws.z[:], ws.e[:],
-        ws.has_nn, ws.learning, ws.robust, ws.xbar[:], ws.xbar_scale[:], ws.W1[:, :], ws.W2[:, :],
-        ws.PB[:, :], ws.w[:], ws.sigma[:], ws.u_ad[:], ws.nu_r[:], ws.zeta[:],
-        ws.gamma1, ws.gamma2, ws.lambda1, ws.lambda2, ws.k_z, ws.k_v, ws.z_bar, ws.a,
-        ws.zeta_epsilon, ws.dt, ws.u[:], ws.G_x[:, :], ws.G_u[:, :], ws.u_p[:],
-        sig.y_model[:], sig.u_nominal[:], sig.u_adaptive[:], sig.u_robust[:], sig.u[:],
-        sig.e[:], sig.z_model[:], sig.zeta[:], sig.nn_w2[:], sig.plant_input[:])
+    C1, C2 = matrix(ws, lay, W.C1), matrix(ws, lay, W.C2)
+    Cc, Dc = matrix(ws, lay, W.Cc), matrix(ws, lay, W.Dc)
+    c, v, u0 = vector(ws, lay, W.c), vector(ws, lay, W.v), vector(ws, lay, W.u0)
+    z_m, z, e = vector(ws, lay, W.z_m), vector(ws, lay, W.z), vector(ws, lay, W.e)
+    W1, W2 = matrix(ws, lay, W.W1), matrix(ws, lay, W.W2)
+    xbar, w, sigma = vector(ws, lay, W.xbar), vector(ws, lay, W.w), vector(ws, lay, W.sigma)
+    u_ad, nu_r, zeta = vector(ws, lay, W.u_ad), vector(ws, lay, W.nu_r), vector(ws, lay, W.zeta)
+    u, u_p = vector(ws, lay, W.u), vector(ws, lay, W.u_p)
+    a = ws[lay[W.a, 0]]
+    has_nn = ws[lay[W.has_nn, 0]] != 0.0
 
-
-@numba.njit(cache=True)
-def augmented_step(x, y_c, y_c_dot,
-                   C1, C2, Cc, Dc, Ad_c, Bd_c, c, v, u0, work_c,
-                   Ad_m, Bd_m, C_m, z_m, work_m, z, e,
-                   has_nn, learning, robust, xbar, xbar_scale, W1, W2, PB, w, sigma, u_ad, nu_r,
-                   zeta, gamma1, gamma2, lambda1, lambda2, k_z, k_v, z_bar, a, zeta_epsilon, dt,
-                   u, G_x, G_u, u_p,
-                   log_y_model, log_u_nominal, log_u_adaptive, log_u_robust, log_u, log_e,
-                   log_z_model, log_zeta, log_nn_w2, log_plant_input):
-    """The equations of one step on the workspace's arrays (named as its fields); writes the
-    ``log_*`` signals and returns ``||Z||_F`` of the step."""
     nominal_output(x, y_c, C1, C2, Cc, Dc, c, v, u0)                            # Eq. (10)
     assemble_z(c, x, z)                                                         # z = [xi, phi, x]
     for i in range(z.size):
@@ -281,49 +330,63 @@ def augmented_step(x, y_c, y_c_dot,
     zeta_norm = 0.0
     if has_nn:
         z_norm = frobenius_norm(W1, W2)                                         # Eq. (32)
-        nn_input(z, y_c, y_c_dot, u_ad, z_norm, xbar_scale, xbar)               # Assumption 4
+        nn_input(z, y_c, y_c_dot, u_ad, z_norm, vector(ws, lay, W.xbar_scale),  # Assumption 4
+                 xbar)
         hidden_layer(W1, xbar, a, w, sigma)                                     # Eq. (30)
         network_output(W2, sigma, u_ad)                                         # Eq. (29)
-        zeta_norm = error_projection(e, PB, zeta)                               # Eq. (33)
-        if robust:
-            robustifying_term(e, zeta, zeta_norm, z_norm, k_z, k_v, z_bar,      # Eq. (31)
-                              zeta_epsilon, nu_r)
+        zeta_norm = error_projection(e, matrix(ws, lay, W.PB), zeta)            # Eq. (33)
+        if ws[lay[W.robust, 0]] != 0.0:
+            robustifying_term(e, zeta, zeta_norm, z_norm, ws[lay[W.k_z, 0]],    # Eq. (31)
+                              ws[lay[W.k_v, 0]], ws[lay[W.z_bar, 0]],
+                              ws[lay[W.zeta_epsilon, 0]], nu_r)
         for j in range(u.size):
             u[j] -= u_ad[j] - nu_r[j]                                           # Eq. (19)
     if u_p.size:
-        matvec(G_x, x, u_p)                                                     # u_p = G_x x
+        matvec(matrix(ws, lay, W.G_x), x, u_p)                                  # u_p = G_x x
+        G_u = matrix(ws, lay, W.G_u)
         for i in range(u_p.size):
             for j in range(u.size):
                 u_p[i] += G_u[i, j] * u[j]                                      #     + G_u u
-    matvec(C_m, z_m, log_y_model)                                               # Eq. (16)
-    log_u_nominal[:] = u0
-    log_u_adaptive[:] = u_ad
-    log_u_robust[:] = nu_r
-    log_u[:] = u
-    log_e[:] = e
-    log_z_model[:] = z_m
+    matvec(matrix(ws, lay, W.C_m), z_m, vector(sig, slay, S.y_model))           # Eq. (16)
+    vector(sig, slay, S.u_nominal)[:] = u0
+    vector(sig, slay, S.u_adaptive)[:] = u_ad
+    vector(sig, slay, S.u_robust)[:] = nu_r
+    vector(sig, slay, S.u)[:] = u
+    sig[slay[S.nn_weight_norm, 0]] = z_norm
+    vector(sig, slay, S.e)[:] = e
+    vector(sig, slay, S.z_model)[:] = z_m
+    log_zeta = vector(sig, slay, S.zeta)
     log_zeta[:] = zeta[:log_zeta.size]
+    log_nn_w2 = vector(sig, slay, S.nn_w2)
     m_nn = W2.shape[1]
     for i in range(log_nn_w2.size):
         log_nn_w2[i] = W2[i // m_nn, i % m_nn]                                  # W2, row-major
-    log_plant_input[:] = u_p
-    if has_nn and learning:
+    vector(sig, slay, S.plant_input)[:] = u_p
+    if has_nn and ws[lay[W.learning, 0]] != 0.0:
         weight_update(W1, W2, xbar, w, sigma, zeta, zeta_norm,                  # Eq. (34)
-                      gamma1, gamma2, lambda1, lambda2, a, dt)
-    propagate(Ad_c, Bd_c, c, v, work_c)                                         # compensators to k+1
-    propagate(Ad_m, Bd_m, z_m, y_c, work_m)                                     # Eq. (15) to k+1
-    return z_norm
+                      ws[lay[W.gamma1, 0]], ws[lay[W.gamma2, 0]], ws[lay[W.lambda1, 0]],
+                      ws[lay[W.lambda2, 0]], a, ws[lay[W.dt, 0]])
+    propagate(matrix(ws, lay, W.Ad_c), matrix(ws, lay, W.Bd_c), c, v,           # compensators
+              vector(ws, lay, W.work_c))                                        #   to k+1
+    propagate(matrix(ws, lay, W.Ad_m), matrix(ws, lay, W.Bd_m), z_m, y_c,       # Eq. (15) to k+1
+              vector(ws, lay, W.work_m))
 
 
 @numba.njit(cache=True)
-def controller_step_logged(ws_rec, sig_rec, sig_flat, x, y_c, y_c_dot, k, log, c_sig):
+def plant_input(ws, lay):
+    """What the plant receives: ``u_p`` with a plant-input map, else ``u`` (a view)."""
+    u_p = vector(ws, lay, W.u_p)
+    return u_p if u_p.size else vector(ws, lay, W.u)
+
+
+@numba.njit(cache=True)
+def controller_step_logged(ws, lay, sig, slay, x, y_c, y_c_dot, k, log, c_sig):
     """:func:`controller_step` for row ``k`` of a run, its signals copied into
     ``log[k, c_sig:]``; returns whether the plant input is finite."""
-    controller_step(ws_rec, sig_rec, x, y_c[k], y_c_dot[k])
-    for j in range(sig_flat.size):
-        log[k, c_sig + j] = sig_flat[j]
-    ws = ws_rec[0]
-    return all_finite(ws.u_p[:]) if ws.u_p.size else all_finite(ws.u[:])
+    controller_step(ws, lay, sig, slay, x, y_c[k], y_c_dot[k])
+    for j in range(sig.size):
+        log[k, c_sig + j] = sig[j]
+    return all_finite(plant_input(ws, lay))
 
 
 @numba.njit(cache=True)
@@ -333,6 +396,17 @@ def all_finite(a):
         if not np.isfinite(v):
             return False
     return True
+
+
+@dataclass(frozen=True)
+class CompiledState:
+    """The arrays a compiled loop hands to :func:`controller_step`: the workspace and the
+    signals, each with its layout table."""
+
+    ws: np.ndarray
+    lay: np.ndarray
+    sig: np.ndarray
+    slay: np.ndarray
 
 
 # ----------------------------------------------------------------------- the class
@@ -382,74 +456,82 @@ class AugmentedLinearController(Controller):
             if np.shape(plant_input.G_x) != (m_p, n) or np.shape(plant_input.G_u) != (m_p, m):
                 raise ValueError(f"plant-input map needs G_x ({m_p}, {n}) and G_u ({m_p}, {m})")
         self.n_plant_inputs = m_p or m
-        self._ws = np.zeros(1, dtype=workspace_dtype(n, k, nominal.C2.shape[0], nominal.n_states,
-                                                     m, n_in, n_h, m_p))
         n_w2 = min(N_LOGGED_W2, (n_h + 1) * m) if nn is not None else 0
-        self._sig = np.zeros(1, dtype=signals_dtype(k, m, n_z, m if nn is not None else 0, n_w2, m_p))
-        self.signals = self._sig.view(np.float64)
-        ws = self._ws[0]
-        ws["C1"], ws["C2"], ws["Cc"], ws["Dc"] = nominal.C1, nominal.C2, nominal.Cc, nominal.Dc
-        ws["Ad_c"], ws["Bd_c"] = nominal.discretize(self.dt_s)
-        ws["Ad_m"], ws["Bd_m"] = response_model_zoh(model, self.dt_s)
-        ws["C_m"] = model.C
-        ws["dt"] = self.dt_s
+        self.layout = workspace_layout(n, k, nominal.C2.shape[0], nominal.n_states, m, n_in, n_h, m_p)
+        self.signal_layout = signals_layout(k, m, n_z, m if nn is not None else 0, n_w2, m_p)
+        self._state = CompiledState(self.layout.new_buffer(), self.layout.table,
+                                    self.signal_layout.new_buffer(), self.signal_layout.table)
+        self.signals = self._state.sig
+        Ad_c, Bd_c = nominal.discretize(self.dt_s)
+        Ad_m, Bd_m = response_model_zoh(model, self.dt_s)
+        values = {W.C1: nominal.C1, W.C2: nominal.C2, W.Cc: nominal.Cc, W.Dc: nominal.Dc,
+                  W.Ad_c: Ad_c, W.Bd_c: Bd_c, W.Ad_m: Ad_m, W.Bd_m: Bd_m, W.C_m: model.C,
+                  W.dt: self.dt_s}
         if nn is not None:
             g = nn.gains
-            ws["PB"] = nn.PB
-            ws["sigma"][0] = nn.hidden_bias
-            ws["xbar_scale"] = scaling.vector(n_z, k, m)
-            for name in ("gamma1", "gamma2", "lambda1", "lambda2", "k_z", "k_v", "z_bar",
-                         "zeta_epsilon", "learning", "robust"):
-                ws[name] = getattr(g, name)
-            ws["a"] = g.activation_potential
-            ws["has_nn"] = True
+            values.update({W.PB: nn.PB, W.xbar_scale: scaling.vector(n_z, k, m),
+                           W.a: g.activation_potential, W.has_nn: 1.0})
+            values.update({f: float(getattr(g, f.name)) for f in (
+                W.gamma1, W.gamma2, W.lambda1, W.lambda2, W.k_z, W.k_v, W.z_bar, W.zeta_epsilon,
+                W.learning, W.robust)})
         if plant_input is not None:
-            ws["G_x"], ws["G_u"] = plant_input.G_x, plant_input.G_u
-        self._u_out = ws["u_p"] if m_p else ws["u"]
+            values.update({W.G_x: plant_input.G_x, W.G_u: plant_input.G_u})
+        for f, value in values.items():
+            self._put(f, value)
+        if nn is not None:
+            self._view(W.sigma)[0] = nn.hidden_bias       # b_w, the hidden layer's bias (Eq. 30)
+        self._u_out = self._view(W.u_p) if m_p else self._view(W.u)
+
+    def _view(self, f: W) -> np.ndarray:
+        return self.layout.view(self._state.ws, f)
+
+    def _put(self, f: W, value) -> None:
+        self._view(f)[...] = value
 
     # ------------------------------------------------------------ live state (views)
-    def records(self) -> tuple[np.ndarray, np.ndarray]:
-        """The workspace and signal records, for a compiled loop that calls
-        :func:`controller_step` itself (``bench.compiled_loop``)."""
-        return self._ws, self._sig
+    def compiled_state(self) -> CompiledState:
+        """The workspace and signal buffers with their layouts, for a compiled loop that
+        calls :func:`controller_step` itself (``bench.compiled_loop``)."""
+        return self._state
 
     def field(self, name: str) -> np.ndarray:
         """A read-only view of one workspace field (``"W1"``, ``"z_m"``, ``"nu_r"`` ...)."""
-        view = np.asarray(self._ws[name][0]).view()
+        view = self._view(W[name]).view()
         view.flags.writeable = False
         return view
 
     @property
     def extra_signal_names(self) -> tuple[str, ...]:
+        shapes = self.signal_layout.shapes
         names: tuple[str, ...] = ()
-        for field in ("e", "z_model", "zeta"):
-            names += vector_names(field, self._sig.dtype[field].shape[0]) \
-                if self._sig.dtype[field].shape[0] else ()
-        n_w2 = self._sig.dtype["nn_w2"].shape[0]
-        names += tuple(f"nn_w2_{i}" for i in range(n_w2))
+        for f in (S.e, S.z_model, S.zeta):
+            names += vector_names(f.name, shapes[f][0]) if shapes[f][0] else ()
+        names += tuple(f"nn_w2_{i}" for i in range(shapes[S.nn_w2][0]))
         if self.plant_input is not None:
-            names += vector_names(self.plant_input.name, self._sig.dtype["plant_input"].shape[0])
+            names += vector_names(self.plant_input.name, shapes[S.plant_input][0])
         return names
 
     def reset(self, x: np.ndarray, y_c: np.ndarray) -> None:
-        ws = self._ws[0]
-        ws["c"] = 0.0
-        ws["z"][:ws["c"].size] = 0.0
-        ws["z"][ws["c"].size:] = x
-        ws["z_m"] = ws["z"]                    # same initial condition: e(0) = 0
-        ws["u_ad"] = 0.0
-        ws["nu_r"] = 0.0
-        ws["zeta"] = 0.0
+        c, z = self._view(W.c), self._view(W.z)
+        c[:] = 0.0
+        z[:c.size] = 0.0
+        z[c.size:] = x
+        self._put(W.z_m, z)                    # same initial condition: e(0) = 0
+        for f in (W.u_ad, W.nu_r, W.zeta):
+            self._put(f, 0.0)
         if self.nn is not None:
-            ws["W1"], ws["W2"] = self.nn.W1, self.nn.W2
+            self._put(W.W1, self.nn.W1)
+            self._put(W.W2, self.nn.W2)
         self.signals[:] = 0.0
 
     def update(self, x: np.ndarray, y_c: np.ndarray, y_c_dot: np.ndarray) -> np.ndarray:
-        controller_step(self._ws, self._sig, x, y_c, y_c_dot)
+        st = self._state
+        controller_step(st.ws, st.lay, st.sig, st.slay, x, y_c, y_c_dot)
         return self._u_out
 
     def update_logged(self, x, y_c, y_c_dot, k, log, columns):
-        ok = controller_step_logged(self._ws, self._sig, self.signals, x, y_c, y_c_dot, k, log,
+        st = self._state
+        ok = controller_step_logged(st.ws, st.lay, st.sig, st.slay, x, y_c, y_c_dot, k, log,
                                     columns.start)
         return self._u_out, ok
 
