@@ -14,7 +14,8 @@ import sys
 from pathlib import Path
 
 #: The largest kernels, by ``module:function``; if they are cached the rest are too.
-KERNELS = ("controllers.augmented:augmented_step", "bench.compiled_loop:fly_polynomial")
+KERNELS = ("controllers.augmented:controller_step_logged", "bench.compiled_loop:fly_polynomial",
+           "bench.sampled_loop:fly_sampled")
 
 #: What the flying commands print first on a cold cache.
 NOTICE = ("bench: compiling the controller and NN kernels with numba (the first run after an "

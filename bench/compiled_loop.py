@@ -19,7 +19,7 @@ import numba
 import numpy as np
 
 from bench.plants.polynomial import PolynomialPlant, combine, departure_code, monomials, rk4_step
-from controllers.augmented import AugmentedLinearController, controller_step, plant_input
+from controllers.augmented import AugmentedLinearController, controller_step, copy_into, plant_input
 
 #: Steps flown per compiled call (Ctrl-C is seen between calls; ~10 ms each).
 CHUNK_STEPS = 20_000
@@ -28,7 +28,7 @@ CHUNK_STEPS = 20_000
 RUNNING, DONE, NON_FINITE_CONTROL, DEPARTED = 0, 1, 2, 3
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, inline="always")
 def _write_plant_columns(data, row, x, u, E, H, C, c_y, c_ch, phi):
     k_out = C.shape[0]
     for i in range(k_out):
@@ -58,7 +58,7 @@ def fly_polynomial(ws, lay, sig, slay, x, y_c, y_c_dot, dt, E, F, H, C, bound, w
     k = k_start
     for k in range(k_start, k_stop):
         controller_step(ws, lay, sig, slay, x, y_c[k], y_c_dot[k])
-        u[:] = plant_input(ws, lay)
+        copy_into(plant_input(ws, lay), u, 0)
         for j in range(sig.size):
             data[k, c_sig + j] = sig[j]
         _write_plant_columns(data, k, x, u, E, H, C, c_y, c_ch, phi)

@@ -16,7 +16,8 @@ The runner calls, in this order::
         x = plant.step(u)                # advance to t + dt
         reason = plant.departure()       # None while in the envelope
 
-Plants never import matplotlib, pandas or the controllers package.
+Plants never import matplotlib, pandas or the controllers package (save
+:mod:`controllers.workspace`, the named-buffer layout both sides share).
 """
 
 from __future__ import annotations
@@ -72,6 +73,13 @@ class Plant(ABC):
 
     def departure(self) -> str | None:
         """Return why the plant has left its envelope, or ``None`` while it is inside."""
+        return None
+
+    def sampled_map(self):
+        """The plant's per-step reads as data (:class:`bench.plants.sampled.SampledMap`), valid
+        until the next :meth:`reset`, or ``None``.  A plant that has one also implements
+        ``departure_reason(code)``; the runner then flies the bench's controllers on it with
+        one compiled call per step (:mod:`bench.sampled_loop`)."""
         return None
 
     def info(self) -> dict:

@@ -10,13 +10,16 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass, field
+from functools import partial
 
 import numpy as np
 
 from bench.compiled_loop import (CHUNK_STEPS, DEPARTED, NON_FINITE_CONTROL, RUNNING,
                                  compiles_whole_loop, fly_polynomial)
 from bench.plant import Plant
+from bench.sampled_loop import CHUNK_STEPS as SAMPLED_CHUNK_STEPS, fly_sampled
 from bench.plants.polynomial import DEPARTURE_REASONS
+from controllers.augmented import AugmentedLinearController
 from controllers.interface import Controller, vector_names
 
 
@@ -90,7 +93,14 @@ def run_closed_loop(plant: Plant, controller: Controller, command, duration_s: f
     result = RunResult(log_columns(plant, controller), data)
     x = plant.reset()
     controller.reset(x, y_c[0])
-    fly = _fly_compiled if compiled and compiles_whole_loop(plant, controller) else _fly_python
+    fly = _fly_python
+    if compiled and compiles_whole_loop(plant, controller):
+        fly = _fly_compiled
+    elif compiled and isinstance(controller, AugmentedLinearController) \
+            and plant.sampled_map() is not None:
+        native = plant.sampled_map().native()
+        if native is not None:
+            fly = partial(_fly_sampled, native=native)
     wall0 = time.perf_counter()
     k = 0
     try:
@@ -181,6 +191,31 @@ def _fly_compiled(plant, controller, x, y_c, y_c_dot, data, layout, result) -> i
     except KeyboardInterrupt:
         raise _Interrupted(k) from None
     plant.x[:] = x                         # the plant ends where the loop left it
+    return k
+
+
+def _fly_sampled(plant, controller, x, y_c, y_c_dot, data, layout, result, native) -> int:
+    """A sampled JSBSim plant (:mod:`bench.plants.sampled`) and a linear controller in one
+    compiled loop (:mod:`bench.sampled_loop`), in chunks."""
+    smap = plant.sampled_map()
+    st = controller.compiled_state()
+    cols = np.array([1, layout.out.start, layout.sig.start, layout.ch.start], dtype=np.int64)
+    n = data.shape[0]
+    k = 0
+    try:
+        for start in range(0, n, SAMPLED_CHUNK_STEPS):
+            k, status, code = fly_sampled(st.ws, st.lay, st.slay, smap.buffer, smap.layout.table,
+                                          smap.raw, smap.x, y_c_dot, data, cols, native.fdm,
+                                          native.reads, native.writes, start,
+                                          min(start + SAMPLED_CHUNK_STEPS, n))
+            if status == NON_FINITE_CONTROL:
+                _depart(result, data[k, 0], "non-finite control")
+            elif status == DEPARTED:
+                _depart(result, data[k, 0], plant.departure_reason(code))
+            if status != RUNNING:
+                break
+    except KeyboardInterrupt:
+        raise _Interrupted(k) from None
     return k
 
 

@@ -2,19 +2,20 @@
 
 Run: ``python benchmarks/step_cost.py`` (numbers in its output; nothing is asserted).
 
-For each scenario: the cost of one closed-loop step (controller update + log row
-+ plant step + departure check, i.e. the runner's loop body) in microseconds,
-the median over repeated runs, and the wall time of the full-length run.  For
-the flying-wing scenarios it also prints the bare ``fdm.run()`` cost of the same
-model (a hot loop of nothing else), the ratio closed-loop step / bare step, and
-the time spent in ``plant.step`` and ``controller.update_logged`` (the compiled
-controller step plus its log row) inside a real run (with the timing wrappers'
-own ~0.2 us each).  The simple example runs in one compiled loop
-(``bench/compiled_loop.py``), so its cost per step is the whole loop's.
+For each scenario: the cost of one closed-loop step (everything the runner does per
+row: controller, log row, plant step, departure check) in microseconds, the median
+over repeated runs, and the wall time of the full-length run.  The simple example
+runs in one compiled loop (``bench/compiled_loop.py``); so does the flying wing
+(``bench/sampled_loop.py``), which calls JSBSim's C++ entry points directly.  For the
+flying wing it also prints the bare ``fdm.run()`` of the same model from Python (the
+issue's yardstick: a hot loop of nothing else), the same ``Run()`` called from compiled
+code (JSBSim's own cost), the ratio closed-loop step / bare step, and the step cost
+through jsbsim's Python API (``BENCH_JSBSIM_NATIVE=0``, the fallback path).
 """
 
 from __future__ import annotations
 
+import os
 import statistics
 import sys
 import time
@@ -45,26 +46,6 @@ def step_cost_us(name: str, duration_s: float) -> float:
     return statistics.median(costs)
 
 
-def in_loop_split_us(name: str, duration_s: float) -> tuple[float, float]:
-    """Microseconds per step spent in ``plant.step`` and in ``controller.update`` inside a
-    real closed-loop run (their caches are colder there than in a bare loop)."""
-    scenario, _ = load_scenario(name, {"duration_s": duration_s})
-    parts = assemble(scenario)
-    spent = {"step": 0.0, "update_logged": 0.0}
-    for obj, attr in ((parts.plant, "step"), (parts.controller, "update_logged")):
-        inner = getattr(obj, attr)
-
-        def timed(*args, _inner=inner, _attr=attr):
-            t0 = time.perf_counter()
-            out = _inner(*args)
-            spent[_attr] += time.perf_counter() - t0
-            return out
-        setattr(obj, attr, timed)
-    result = run_closed_loop(parts.plant, parts.controller, parts.command, duration_s)
-    n = len(result.data)
-    return spent["step"] / n * 1e6, spent["update_logged"] / n * 1e6
-
-
 def full_run_s(name: str) -> float:
     scenario, _ = load_scenario(name)
     parts = assemble(scenario)
@@ -85,40 +66,35 @@ def bare_fdm_us(dt_s: float, steps: int = 4000) -> float:
     return statistics.median(costs)
 
 
-def per_step_parts_us(name: str, steps: int = 20_000) -> dict[str, float]:
-    """Microseconds of each piece of a JSBSim closed-loop step, each timed alone in a hot loop
-    (medians of REPEATS): what a step is made of, and so what limits it."""
-    import numpy as np
-    scenario, _ = load_scenario(name)
-    parts = assemble(scenario)
-    plant, ctrl = parts.plant, parts.controller
-    x = plant.reset()
-    ctrl.reset(x, np.zeros(1))
-    y_c = np.zeros((steps, 1))
-    log = np.zeros((steps, 64))
-    sig = slice(3, 3 + len(ctrl.signal_names))
-    u = np.zeros(1)
-    out = np.zeros(len(plant.channel_names))
-    y_row = log[0, 1:2]
-    pieces = {
-        "fdm.run()": plant.fdm.run,
-        "plant.step (write u, fdm.run, read x)": lambda: plant.step(u),
-        "controller.update_logged (compiled step + log row)": lambda: ctrl.update_logged(x, y_c, y_c, 0, log, sig),
-        "plant.write_channels (11 property reads)": lambda: plant.write_channels(out, u),
-        "plant.departure (4 property reads)": plant.departure,
-        "y row = plant.output()": lambda: y_row.__setitem__(slice(None), plant.output()),
-    }
-    result = {}
-    for label, fn in pieces.items():
-        fn()
-        costs = []
-        for _ in range(REPEATS):
-            t0 = time.perf_counter()
-            for _ in range(steps):
-                fn()
-            costs.append((time.perf_counter() - t0) / steps * 1e6)
-        result[label] = statistics.median(costs)
-    return result
+def bare_native_run_us(dt_s: float, steps: int = 4000) -> float:
+    """``FGFDMExec::Run()`` called from compiled code, us per call (JSBSim alone)."""
+    import numba
+    from bench.plants.flying_wing import FlyingWingPlant
+    from bench.plants.jsbsim_native import run
+
+    @numba.njit
+    def loop(fdm, n):
+        for _ in range(n):
+            run(fdm)
+
+    plant = FlyingWingPlant(dt_s, 300.0, 5000.0)
+    fdm = plant.sampled_map().native().fdm
+    loop(fdm, 1)
+    costs = []
+    for _ in range(REPEATS):
+        t0 = time.perf_counter()
+        loop(fdm, steps)
+        costs.append((time.perf_counter() - t0) / steps * 1e6)
+    return statistics.median(costs)
+
+
+def python_api_step_us(name: str, duration_s: float) -> float:
+    """:func:`step_cost_us` with the native entry points switched off (the fallback loop)."""
+    os.environ["BENCH_JSBSIM_NATIVE"] = "0"
+    try:
+        return step_cost_us(name, duration_s)
+    finally:
+        del os.environ["BENCH_JSBSIM_NATIVE"]
 
 
 def main() -> None:
@@ -128,16 +104,14 @@ def main() -> None:
         print(f"  {name:28s} {us:8.2f} us/step   full run {full_run_s(name):6.2f} s")
     dt_s = load_scenario(FLIGHT[0])[0].dt_s
     bare = bare_fdm_us(dt_s)
-    print(f"  bare fdm.run() of the flying wing at dt = {dt_s:g} s: {bare:.2f} us/step")
+    print(f"  bare fdm.run() of the flying wing from Python, dt = {dt_s:g} s: {bare:.2f} us/step")
+    print(f"  bare FGFDMExec::Run() from compiled code:               {bare_native_run_us(dt_s):.2f} us/step")
     for name in FLIGHT:
         us = step_cost_us(name, SHORT_S["flying"])
-        step_us, update_us = in_loop_split_us(name, SHORT_S["flying"])
+        api = python_api_step_us(name, SHORT_S["flying"])
         print(f"  {name:28s} {us:8.2f} us/step   {us / bare:5.2f} x bare   "
-              f"full run {full_run_s(name):6.2f} s   (in the loop: plant.step {step_us:5.1f} us, "
-              f"controller {update_us:5.1f} us)")
-    print("where a flying_wing_600_augmented step goes (each piece timed alone, us):")
-    for label, us in per_step_parts_us("flying_wing_600_augmented").items():
-        print(f"  {label:55s} {us:6.2f}")
+              f"full run {full_run_s(name):6.2f} s   (through the Python API: {api:5.2f} us/step, "
+              f"{api / bare:4.2f} x)")
 
 
 if __name__ == "__main__":

@@ -221,15 +221,23 @@ def signals_layout(k: int, m: int, n_z: int, m_nn: int, n_w2: int, m_p: int) -> 
 
 
 # ---------------------------------------------------------------- the compiled step
-@numba.njit(cache=True)
+@numba.njit(cache=True, inline="always")
+def copy_into(src, dst, start):
+    """``dst[start:start + src.size] = src`` by a loop (numba's slice assignment checks for
+    overlap and broadcasting first: several times the cost at these sizes)."""
+    for i in range(src.size):
+        dst[start + i] = src[i]
+
+
+@numba.njit(cache=True, inline="always")
 def assemble_z(c, x, z):
     """``z = [xi, phi, x]`` of Eq. (11) from the compensator states ``c = [xi, phi]``."""
     n_c = c.size
-    z[:n_c] = c
-    z[n_c:] = x
+    copy_into(c, z, 0)
+    copy_into(x, z, n_c)
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, inline="always")
 def nn_input(z, y_c, y_c_dot, u_ad_prev, z_norm, scale, xbar):
     """Assumption 4: ``xbar = [1, z, y_c, y_c_dot, u_ad[k-1], ||Z||] * scale`` (in place)."""
     i = 0
@@ -252,7 +260,7 @@ def nn_input(z, y_c, y_c_dot, u_ad_prev, z_norm, scale, xbar):
         xbar[j] *= scale[j]
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, inline="always")
 def matvec_add(A, v, out):
     """``out += A v`` by explicit loops (any shape, zero sizes included)."""
     for i in range(A.shape[0]):
@@ -262,7 +270,7 @@ def matvec_add(A, v, out):
         out[i] += acc
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, inline="always")
 def nominal_output(x, y_c, C1, C2, Cc, Dc, c, v, u0):
     """Eq. (10): ``u0 = u_xi + u_phi = Cc c + Dc v`` with ``v = [C2 x, y_c - C1 x]``.
 
@@ -270,27 +278,27 @@ def nominal_output(x, y_c, C1, C2, Cc, Dc, c, v, u0):
     is left holding the compensator inputs for :func:`propagate`.
     """
     n_l = C2.shape[0]
-    v[:] = 0.0
+    v.fill(0.0)
     matvec_add(C2, x, v[:n_l])
-    v[n_l:] = y_c
+    copy_into(y_c, v, n_l)
     for i in range(C1.shape[0]):
         for j in range(C1.shape[1]):
             v[n_l + i] -= C1[i, j] * x[j]
-    u0[:] = 0.0
+    u0.fill(0.0)
     matvec_add(Cc, c, u0)
     matvec_add(Dc, v, u0)
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, inline="always")
 def propagate(Ad, Bd, s, v, work):
     """``s <- Ad s + Bd v`` (zero-order-hold step), using ``work`` (len(s)) as scratch."""
-    work[:] = 0.0
+    work.fill(0.0)
     matvec_add(Ad, s, work)
     matvec_add(Bd, v, work)
-    s[:] = work
+    copy_into(work, s, 0)
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, inline="always")
 def matvec(A, v, out):
     """``out = A v`` by explicit loops."""
     for i in range(A.shape[0]):
@@ -300,7 +308,19 @@ def matvec(A, v, out):
         out[i] = acc
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, inline="always")
+def copy_leading(A, out):
+    """``out = A.ravel()[:out.size]`` (row-major) without an integer division per entry."""
+    i = 0
+    for r in range(A.shape[0]):
+        for c in range(A.shape[1]):
+            if i == out.size:
+                return
+            out[i] = A[r, c]
+            i += 1
+
+
+@numba.njit(cache=True, inline="always")
 def controller_step(ws, lay, sig, slay, x, y_c, y_c_dot):
     """One step of the (augmented) linear controller, in place on the workspace ``ws``.
 
@@ -325,7 +345,7 @@ def controller_step(ws, lay, sig, slay, x, y_c, y_c_dot):
     assemble_z(c, x, z)                                                         # z = [xi, phi, x]
     for i in range(z.size):
         e[i] = z_m[i] - z[i]                                                    # Eq. (17)
-    u[:] = u0
+    copy_into(u0, u, 0)
     z_norm = 0.0
     zeta_norm = 0.0
     if has_nn:
@@ -348,20 +368,19 @@ def controller_step(ws, lay, sig, slay, x, y_c, y_c_dot):
             for j in range(u.size):
                 u_p[i] += G_u[i, j] * u[j]                                      #     + G_u u
     matvec(matrix(ws, lay, W.C_m), z_m, vector(sig, slay, S.y_model))           # Eq. (16)
-    vector(sig, slay, S.u_nominal)[:] = u0
-    vector(sig, slay, S.u_adaptive)[:] = u_ad
-    vector(sig, slay, S.u_robust)[:] = nu_r
-    vector(sig, slay, S.u)[:] = u
+    copy_into(u0, vector(sig, slay, S.u_nominal), 0)
+    copy_into(u_ad, vector(sig, slay, S.u_adaptive), 0)
+    copy_into(nu_r, vector(sig, slay, S.u_robust), 0)
+    copy_into(u, vector(sig, slay, S.u), 0)
     sig[slay[S.nn_weight_norm, 0]] = z_norm
-    vector(sig, slay, S.e)[:] = e
-    vector(sig, slay, S.z_model)[:] = z_m
+    copy_into(e, vector(sig, slay, S.e), 0)
+    copy_into(z_m, vector(sig, slay, S.z_model), 0)
     log_zeta = vector(sig, slay, S.zeta)
-    log_zeta[:] = zeta[:log_zeta.size]
-    log_nn_w2 = vector(sig, slay, S.nn_w2)
-    m_nn = W2.shape[1]
-    for i in range(log_nn_w2.size):
-        log_nn_w2[i] = W2[i // m_nn, i % m_nn]                                  # W2, row-major
-    vector(sig, slay, S.plant_input)[:] = u_p
+    copy_into(zeta[:log_zeta.size], log_zeta, 0)
+    log_nn_w2 = vector(sig, slay, S.nn_w2)                                      # the first of W2,
+    if log_nn_w2.size:                                                          #   row-major
+        copy_leading(W2, log_nn_w2)
+    copy_into(u_p, vector(sig, slay, S.plant_input), 0)
     if has_nn and ws[lay[W.learning, 0]] != 0.0:
         weight_update(W1, W2, xbar, w, sigma, zeta, zeta_norm,                  # Eq. (34)
                       ws[lay[W.gamma1, 0]], ws[lay[W.gamma2, 0]], ws[lay[W.lambda1, 0]],
@@ -372,7 +391,7 @@ def controller_step(ws, lay, sig, slay, x, y_c, y_c_dot):
               vector(ws, lay, W.work_m))
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, inline="always")
 def plant_input(ws, lay):
     """What the plant receives: ``u_p`` with a plant-input map, else ``u`` (a view)."""
     u_p = vector(ws, lay, W.u_p)
@@ -389,7 +408,7 @@ def controller_step_logged(ws, lay, sig, slay, x, y_c, y_c_dot, k, log, c_sig):
     return all_finite(plant_input(ws, lay))
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, inline="always")
 def all_finite(a):
     """Whether every entry of ``a`` is finite."""
     for v in a:
@@ -493,6 +512,13 @@ class AugmentedLinearController(Controller):
         """The workspace and signal buffers with their layouts, for a compiled loop that
         calls :func:`controller_step` itself (``bench.compiled_loop``)."""
         return self._state
+
+    def plant_input_view(self) -> np.ndarray:
+        """The plant input of the last step (``u_p`` with a plant-input map, else ``u``), a
+        read-only view that every step updates."""
+        view = self._u_out.view()
+        view.flags.writeable = False
+        return view
 
     def field(self, name: str) -> np.ndarray:
         """A read-only view of one workspace field (``"W1"``, ``"z_m"``, ``"nu_r"`` ...)."""

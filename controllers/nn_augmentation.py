@@ -68,18 +68,18 @@ class NNGains:
     robust: bool = True
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, inline="always")
 def frobenius_norm(W1, W2):
     """``||Z||_F`` of Eq. (32)."""
     acc = 0.0
-    for v in W1.flat:
-        acc += v * v
-    for v in W2.flat:
-        acc += v * v
+    for W in (W1, W2):
+        for i in range(W.shape[0]):
+            for j in range(W.shape[1]):
+                acc += W[i, j] * W[i, j]
     return np.sqrt(acc)
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, inline="always")
 def hidden_layer(W1, xbar, a, w, sigma):
     """Eq. (30), in place: ``w = W1' xbar`` and ``sigma = [b_w, sigma0(w)]`` (``sigma[0]`` kept)."""
     n_in, n_h = W1.shape
@@ -91,7 +91,7 @@ def hidden_layer(W1, xbar, a, w, sigma):
         sigma[j + 1] = 1.0 / (1.0 + np.exp(-a * acc))
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, inline="always")
 def network_output(W2, sigma, u_ad):
     """Eq. (29), in place: ``u_ad = W2' sigma``."""
     for k in range(u_ad.size):
@@ -101,7 +101,7 @@ def network_output(W2, sigma, u_ad):
         u_ad[k] = acc
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, inline="always")
 def error_projection(e, PB, zeta):
     """Eq. (33), in place: ``zeta = e' P B_Delta``; returns ``||zeta||``."""
     norm2 = 0.0
@@ -114,7 +114,7 @@ def error_projection(e, PB, zeta):
     return np.sqrt(norm2)
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, inline="always")
 def robustifying_term(e, zeta, zeta_norm, Z_norm, k_z, k_v, z_bar, eps, nu_r):
     """Eq. (31), in place: ``nu_r = K_z (||Z|| + Zbar) ||e|| zeta/||zeta|| + K_v zeta``.
 
@@ -136,7 +136,7 @@ def robustifying_term(e, zeta, zeta_norm, Z_norm, k_z, k_v, z_bar, eps, nu_r):
         nu_r[k] = gain * zeta[k]
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, inline="always")
 def weight_update(W1, W2, xbar, w, sigma, zeta, zeta_norm, gamma1, gamma2, lambda1, lambda2,
                   a, dt):
     """``W <- W + dt W_dot`` with Eq. (34), in place::

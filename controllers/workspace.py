@@ -28,6 +28,8 @@ from typing import Mapping
 
 import numba
 import numpy as np
+from numba import types
+from numba.extending import intrinsic
 
 __all__ = ["FieldEnum", "Layout", "matrix", "vector"]
 
@@ -94,15 +96,43 @@ class Layout:
         return slice(offset, offset + rows * cols)
 
 
-@numba.njit(cache=True)
-def matrix(ws, lay, f):
-    """Field ``f`` of ``ws`` as a (rows, cols) C-ordered view."""
-    o = lay[f, 0]
-    return ws[o:o + lay[f, 1] * lay[f, 2]].reshape((lay[f, 1], lay[f, 2]))
+@intrinsic
+def _address_as_pointer(typingctx, address, like):
+    """The integer ``address`` as a pointer to ``like``'s dtype (LLVM ``inttoptr``)."""
+    pointer = types.CPointer(like.dtype)
+
+    def codegen(context, builder, signature, args):
+        return builder.inttoptr(args[0], context.get_value_type(pointer))
+    return pointer(address, like), codegen
 
 
-@numba.njit(cache=True)
-def vector(ws, lay, f):
-    """Field ``f`` of ``ws`` as a 1-D view (a vector field's entries)."""
-    o = lay[f, 0]
-    return ws[o:o + lay[f, 1] * lay[f, 2]]
+if numba.config.DISABLE_JIT:
+    # Plain Python (NUMBA_DISABLE_JIT=1, for stepping through in a debugger): numpy views.
+    def matrix(ws, lay, f):
+        """Field ``f`` of ``ws`` as a (rows, cols) C-ordered view."""
+        o, rows, cols = lay[f]
+        return ws[o:o + rows * cols].reshape(rows, cols)
+
+    def vector(ws, lay, f):
+        """Field ``f`` of ``ws`` as a 1-D view (a vector field's entries)."""
+        o, rows, cols = lay[f]
+        return ws[o:o + rows * cols]
+else:
+    @numba.njit(cache=True, inline="always")
+    def matrix(ws, lay, f):
+        """Field ``f`` of ``ws`` as a (rows, cols) C-ordered view, for compiled code only.
+
+        The view is made over the field's address without a reference to ``ws``'s memory
+        (``numba.carray``), as numba makes the fields of a record: a step creates some forty
+        views, and counting references on each (an atomic add and a call apiece) was most of
+        a step's cost.  This is safe because a view never outlives the compiled call that
+        made it, while ``ws`` is its argument; Python code uses :meth:`Layout.view`.
+        """
+        o, rows, cols = lay[f, 0], lay[f, 1], lay[f, 2]
+        return numba.carray(_address_as_pointer(ws.ctypes.data + o * ws.itemsize, ws), (rows, cols))
+
+    @numba.njit(cache=True, inline="always")
+    def vector(ws, lay, f):
+        """Field ``f`` of ``ws`` as a 1-D view, for compiled code only (see :func:`matrix`)."""
+        o, n = lay[f, 0], lay[f, 1] * lay[f, 2]
+        return numba.carray(_address_as_pointer(ws.ctypes.data + o * ws.itemsize, ws), n)

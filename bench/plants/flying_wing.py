@@ -35,6 +35,7 @@ import numpy as np
 
 from bench.plant import Plant
 from bench.plants.jsbsim_console import quiet_jsbsim
+from bench.plants.sampled import INSIDE, M, SampledMap
 from bench.resources import RESOURCE_ROOT
 from bench.plants.flying_wing_config import ActuatorConfig, DepartureConfig
 from bench.plants.flying_wing_config import AERO_SCALE_PROPERTIES, AeroScaleConfig
@@ -213,14 +214,14 @@ class FlyingWingPlant(Plant):
         if missing:
             raise RuntimeError(f"the {MODEL_NAME} model lacks properties the bench uses: {missing}")
         self._x = np.zeros(2)
-        self._y = self._x[:1]          # y = alpha - alpha_trim: a view of x, no copy per step
-        nodes = (self.props.alpha_rad, self.props.q_rad_s, self.props.theta_rad, self.props.V_fps,
-                 self.props.h_ft, self.props.mach, self.props.qbar_psf, self.props.elevon_cmd_rad,
-                 self.props.elevon_pos_rad, self.props.elevon_rate_rad_s, self.props.throttle_pos_norm)
-        scales = [math.degrees(1)] * 3 + [1.0] * 4 + [math.degrees(1)] * 3 + [1.0]
-        # (index, bound getter, Python-float scale): no numpy indexing on the per-step path.
-        self._channel_getters = tuple((i, n.get_double_value, float(k))
-                                      for i, (n, k) in enumerate(zip(nodes, scales)))
+        self._y = np.zeros(1)
+        p = self.props
+        #: The properties read each step (raw vector order) = the logged channels, in order.
+        self._channel_nodes = (p.alpha_rad, p.q_rad_s, p.theta_rad, p.V_fps, p.h_ft, p.mach,
+                               p.qbar_psf, p.elevon_cmd_rad, p.elevon_pos_rad, p.elevon_rate_rad_s,
+                               p.throttle_pos_norm)
+        self._channel_scales = np.array([math.degrees(1)] * 3 + [1.0] * 4 + [math.degrees(1)] * 3
+                                        + [1.0])
         self.reset()
 
     # ------------------------------------------------------------------ trim / reset
@@ -252,43 +253,58 @@ class FlyingWingPlant(Plant):
         self.trim_mach = p.mach.get_double_value()
         self.trim_qbar_psf = p.qbar_psf.get_double_value()
         self.trim_thrust_lbs = p.thrust_lbs.get_double_value()
-        self._x[0] = 0.0
-        self._x[1] = p.q_rad_s.get_double_value()
-        return self._x
+        self._map = self._sampled_map()
+        return self._map.measure(self._map.read())
+
+    def _sampled_map(self) -> SampledMap:
+        """The per-step reads and their meaning at the current trim (:mod:`bench.plants.sampled`)."""
+        env = self.envelope
+        alpha, q, V, h = 0, 1, 3, 4                      # raw (= channel) indices
+        deg = math.degrees(1)
+        return SampledMap(
+            fdm=self.fdm, reads=self._channel_nodes, writes=(self.props.elevon_cmd_dev_rad,),
+            x=self._x,
+            arrays={M.x_index: [alpha, q], M.x_scale: [1.0, 1.0], M.x_offset: [-self.alpha_trim_rad, 0.0],
+                    M.C: [[1.0, 0.0]],
+                    M.ch_index: np.arange(len(self._channel_nodes)), M.ch_scale: self._channel_scales,
+                    M.finite_index: [alpha, q, h, V],
+                    M.b_index: [alpha, q, h], M.b_scale: [deg, deg, 1.0], M.b_offset: [0.0] * 3,
+                    M.b_lo: [env.alpha_min_deg, -env.q_max_deg_s,
+                             self.altitude_ft - env.altitude_loss_max_ft],
+                    M.b_hi: [env.alpha_max_deg, env.q_max_deg_s, math.inf]})
+
+    def sampled_map(self) -> SampledMap:
+        return self._map
+
+    def departure_reason(self, code: int) -> str:
+        """The message of departure ``code`` of :meth:`sampled_map` (values read at the departure)."""
+        env, raw = self.envelope, self._map.raw
+        if code < self._map.size(M.finite_index):
+            return "non-finite state"
+        bound = code - self._map.size(M.finite_index)    # b_index order: alpha, q, h
+        if bound == 0:
+            return (f"alpha {math.degrees(raw[0]):.1f} deg outside "
+                    f"[{env.alpha_min_deg:g}, {env.alpha_max_deg:g}] deg")
+        if bound == 1:
+            return f"|q| {abs(math.degrees(raw[1])):.1f} deg/s above {env.q_max_deg_s:g} deg/s"
+        return f"altitude lost: {self.altitude_ft - raw[4]:.0f} ft > {env.altitude_loss_max_ft:g} ft"
 
     # ------------------------------------------------------------------ stepping
     def step(self, u: np.ndarray) -> np.ndarray:
         """Hold the elevon command deviation ``u[0]`` (rad) for one step; return ``x``."""
-        p = self.props
-        p.elevon_cmd_dev_rad.set_double_value(float(u[0]))
+        self.props.elevon_cmd_dev_rad.set_double_value(float(u[0]))
         self.fdm.run()
-        self._x[0] = p.alpha_rad.get_double_value() - self.alpha_trim_rad
-        self._x[1] = p.q_rad_s.get_double_value()
-        return self._x
+        return self._map.measure(self._map.read())
 
     def output(self) -> np.ndarray:
-        return self._y
+        return self._map.outputs(self._y)
 
     def write_channels(self, out: np.ndarray, u: np.ndarray) -> None:
-        for i, get, scale in self._channel_getters:
-            out[i] = get() * scale
+        self._map.channels(self._map.raw, out)
 
     def departure(self) -> str | None:
-        p, env = self.props, self.envelope
-        alpha_deg = math.degrees(p.alpha_rad.get_double_value())
-        q_deg_s = math.degrees(p.q_rad_s.get_double_value())
-        h_ft = p.h_ft.get_double_value()
-        if not (math.isfinite(alpha_deg) and math.isfinite(q_deg_s) and math.isfinite(h_ft)
-                and math.isfinite(p.V_fps.get_double_value())):
-            return "non-finite state"
-        if not env.alpha_min_deg <= alpha_deg <= env.alpha_max_deg:
-            return (f"alpha {alpha_deg:.1f} deg outside "
-                    f"[{env.alpha_min_deg:g}, {env.alpha_max_deg:g}] deg")
-        if abs(q_deg_s) > env.q_max_deg_s:
-            return f"|q| {abs(q_deg_s):.1f} deg/s above {env.q_max_deg_s:g} deg/s"
-        if h_ft < self.altitude_ft - env.altitude_loss_max_ft:
-            return f"altitude lost: {self.altitude_ft - h_ft:.0f} ft > {env.altitude_loss_max_ft:g} ft"
-        return None
+        code = self._map.violation(self._map.raw)
+        return None if code == INSIDE else self.departure_reason(code)
 
     def info(self) -> dict:
         return {"aircraft": MODEL_NAME, "speed_fps": self.speed_fps, "altitude_ft": self.altitude_ft,

@@ -77,7 +77,7 @@ class PolynomialModel:
                 *(np.ascontiguousarray(a, dtype=float) for a in (self.F, H, self.C)))
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, inline="always")
 def monomials(x, u, E, phi):
     """``phi_t = prod_i x_i^E[t,i] prod_j u_j^E[t,n+j]`` (in place), by repeated products."""
     n = x.size
@@ -92,7 +92,7 @@ def monomials(x, u, E, phi):
         phi[t] = prod
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, inline="always")
 def combine(M, phi, out):
     """``out = M phi``, summed term by term in order."""
     for i in range(M.shape[0]):
@@ -102,7 +102,7 @@ def combine(M, phi, out):
         out[i] = acc
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, inline="always")
 def rk4_step(x, u, dt, E, F, work):
     """One classical Runge-Kutta step of ``x_dot = F phi(x, u)`` with ``u`` held, in place.
 
@@ -130,7 +130,7 @@ def rk4_step(x, u, dt, E, F, work):
         x[i] = x[i] + (dt / 6.0) * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, inline="always")
 def departure_code(x, bound):
     """0 inside, 1 a non-finite state, 2 some ``|x_i| > bound``."""
     out = 0

@@ -1,0 +1,87 @@
+"""The compiled flight loop (JSBSim called from compiled code) writes the same log as the
+general Python loop through jsbsim's Python API, row for row, including how a run ends."""
+
+import numpy as np
+import pytest
+
+from bench.build import assemble
+from bench.plants import jsbsim_native
+from bench.plants.flying_wing import FlyingWingPlant
+from bench.runner import run_closed_loop
+from bench.scenario import load_scenario
+
+CASES = {
+    "augmented, 600 ft/s": ("flying_wing_600_augmented", {"duration_s": 6.0}),
+    "baseline, 300 ft/s": ("flying_wing_300_baseline", {"duration_s": 6.0}),
+    "alpha bound": ("flying_wing_600_augmented", {"duration_s": 20.0,
+                                                  "plant.departure.alpha_max_deg": 2.0}),
+    "q bound": ("flying_wing_300_augmented", {"duration_s": 20.0,
+                                              "plant.departure.q_max_deg_s": 1.0}),
+    "several chunks": ("flying_wing_600_baseline", {"duration_s": 12.0}),
+}
+
+needs_native = pytest.mark.skipif(not jsbsim_native.available(),
+                                  reason="JSBSim's C++ entry points are not usable here")
+
+
+def _both(name, overrides):
+    scenario, _ = load_scenario(name, overrides)
+    parts = assemble(scenario)
+    assert parts.plant.sampled_map().native() is not None       # the compiled loop flies it
+    return [run_closed_loop(parts.plant, parts.controller, parts.command, scenario.duration_s,
+                            compiled=c) for c in (True, False)]
+
+
+@needs_native
+@pytest.mark.parametrize("case", list(CASES))
+def test_compiled_flight_loop_equals_the_python_loop(case):
+    compiled, python = _both(*CASES[case])
+    assert compiled.columns == python.columns
+    np.testing.assert_array_equal(compiled.data, python.data)
+    assert (compiled.departed, compiled.departure_time_s, compiled.departure_reason) == \
+        (python.departed, python.departure_time_s, python.departure_reason)
+
+
+@needs_native
+def test_the_bound_cases_depart_on_their_bound():
+    """The two ending cases above end as their names say (so the comparison covers them)."""
+    assert _both(*CASES["alpha bound"])[0].departure_reason.startswith("alpha ")
+    assert "outside [-10, 2] deg" in _both(*CASES["alpha bound"])[0].departure_reason
+    assert _both(*CASES["q bound"])[0].departure_reason.endswith("above 1 deg/s")
+
+
+@needs_native
+def test_native_handles_read_what_the_python_api_reads():
+    plant = FlyingWingPlant(0.0025, 300.0, 5000.0)
+    smap = plant.sampled_map()
+    handles = smap.native()
+    assert handles.reads.size == len(smap.reads) and handles.writes.size == 1
+    assert len(set(handles.reads.tolist())) == len(smap.reads)           # one node each
+
+
+def test_native_handles_refuse_objects_of_another_layout():
+    """An object that is not a jsbsim wrapper of the measured size gets no address (and is
+    never dereferenced)."""
+    plant = FlyingWingPlant(0.0025, 300.0, 5000.0)
+    node = plant.props.alpha_rad
+
+    class NotANode:
+        def get_double_value(self):
+            return node.get_double_value()
+
+        def get_fully_qualified_name(self):
+            return node.get_fully_qualified_name()
+
+    assert jsbsim_native.native_handles(object(), (node,), ()) is None
+    assert jsbsim_native.native_handles(plant.fdm, (NotANode(),), ()) is None
+
+
+def test_switched_off_the_python_api_flies_the_same_log(monkeypatch):
+    scenario, _ = load_scenario("flying_wing_600_augmented", {"duration_s": 3.0})
+    parts = assemble(scenario)
+    default = run_closed_loop(parts.plant, parts.controller, parts.command, 3.0)
+    monkeypatch.setenv("BENCH_JSBSIM_NATIVE", "0")
+    assert not jsbsim_native.available()
+    assert parts.plant.sampled_map().native() is None
+    off = run_closed_loop(parts.plant, parts.controller, parts.command, 3.0)
+    np.testing.assert_array_equal(default.data, off.data)
