@@ -320,7 +320,7 @@ def copy_leading(A, out):
             i += 1
 
 
-@numba.njit(cache=True, inline="always")
+@numba.njit(cache=True)
 def controller_step(ws, lay, sig, slay, x, y_c, y_c_dot):
     """One step of the (augmented) linear controller, in place on the workspace ``ws``.
 

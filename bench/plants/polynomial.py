@@ -102,7 +102,7 @@ def combine(M, phi, out):
         out[i] = acc
 
 
-@numba.njit(cache=True, inline="always")
+@numba.njit(cache=True)
 def rk4_step(x, u, dt, E, F, work):
     """One classical Runge-Kutta step of ``x_dot = F phi(x, u)`` with ``u`` held, in place.
 
