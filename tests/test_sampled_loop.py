@@ -85,3 +85,15 @@ def test_switched_off_the_python_api_flies_the_same_log(monkeypatch):
     assert parts.plant.sampled_map().native() is None
     off = run_closed_loop(parts.plant, parts.controller, parts.command, 3.0)
     np.testing.assert_array_equal(default.data, off.data)
+
+
+def test_a_flying_wing_seen_through_uncertainty_is_flown_through_the_python_api():
+    """The compiled loop knows nothing of delays, noise or gusts: a wrapped plant must not
+    offer it the inner plant's map (its log then carries the delayed command it flew)."""
+    scenario, _ = load_scenario("flying_wing_600_augmented",
+                                {"duration_s": 1.0, "uncertainty.transport_delay_s": 0.0075})
+    parts = assemble(scenario)
+    assert parts.plant.sampled_map() is None
+    result = run_closed_loop(parts.plant, parts.controller, parts.command, 1.0)
+    applied, commanded = result.column("u_applied"), result.column("elevon_cmd_dev_rad")
+    np.testing.assert_array_equal(applied[3:], commanded[:-3])
