@@ -72,9 +72,10 @@ def run_closed_loop(plant: Plant, controller: Controller, command, duration_s: f
 
     ``command.sample(t)`` gives ``(y_c, y_c_dot)`` of shape (n_steps, k).  Stops early,
     keeping the history flown so far, when the plant reports a departure or a
-    non-finite control appears, or on KeyboardInterrupt.  A polynomial plant with a
-    linear controller is flown inside one compiled loop (:mod:`bench.compiled_loop`)
-    unless ``compiled`` is False; both paths write the same log.
+    non-finite control appears, or on KeyboardInterrupt.  A polynomial plant
+    (:mod:`bench.compiled_loop`) or a sampled JSBSim plant (:mod:`bench.sampled_loop`)
+    with a linear controller is flown inside one compiled loop unless ``compiled`` is
+    False; every loop writes the same log.
     """
     dt = plant.dt_s
     n = int(round(duration_s / dt)) + 1
@@ -93,14 +94,7 @@ def run_closed_loop(plant: Plant, controller: Controller, command, duration_s: f
     result = RunResult(log_columns(plant, controller), data)
     x = plant.reset()
     controller.reset(x, y_c[0])
-    fly = _fly_python
-    if compiled and compiles_whole_loop(plant, controller):
-        fly = _fly_compiled
-    elif compiled and isinstance(controller, AugmentedLinearController) \
-            and plant.sampled_map() is not None:
-        native = plant.sampled_map().native()
-        if native is not None:
-            fly = partial(_fly_sampled, native=native)
+    fly = _loop_for(plant, controller) if compiled else _fly_python
     wall0 = time.perf_counter()
     k = 0
     try:
@@ -111,6 +105,17 @@ def run_closed_loop(plant: Plant, controller: Controller, command, duration_s: f
     result.wall_time_s = time.perf_counter() - wall0
     result.data = data[:k + 1]
     return result
+
+
+def _loop_for(plant: Plant, controller: Controller):
+    """The fastest loop that flies this pair: one compiled loop for a polynomial plant or a
+    sampled JSBSim plant whose C++ entry points check out, with the bench's linear
+    controllers; the general Python loop otherwise."""
+    if compiles_whole_loop(plant, controller):
+        return _fly_compiled
+    smap = plant.sampled_map() if isinstance(controller, AugmentedLinearController) else None
+    native = smap.native() if smap is not None else None
+    return partial(_fly_sampled, native=native) if native is not None else _fly_python
 
 
 @dataclass(frozen=True)
