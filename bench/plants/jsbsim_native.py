@@ -14,8 +14,8 @@ does not document (the C++ pointer after the object header and, for a property
 node, its method table).  So :func:`native_handles` hands them out only when
 
 1. the library exports the symbols used here (Itanium C++ names: Linux, macOS);
-2. the wrapper types have the sizes measured on jsbsim 1.3 (``pyproject.toml`` pins
-   ``jsbsim<1.4``);
+2. the objects are of jsbsim's own wrapper types, with the sizes measured on jsbsim 1.3
+   (``pyproject.toml`` pins ``jsbsim<1.4``);
 3. read through C++, every node gives the value its Python API gives, two wrappers
    of one node give one address, and the FDM's address gives the FDM's step and
    time (``GetDeltaT``, ``GetSimTime``).
@@ -86,9 +86,11 @@ def available() -> bool:
     return _LIB is not None
 
 
-def _address(obj, layout: tuple[int, int]) -> int | None:
+def _address(obj, wrapper: type, layout: tuple[int, int]) -> int | None:
+    """The C++ object behind ``obj``, an instance of exactly jsbsim's ``wrapper`` type of the
+    measured size, or None."""
     size, offset = layout
-    if type(obj).__basicsize__ != size:
+    if type(obj) is not wrapper or wrapper.__basicsize__ != size:
         return None
     return ctypes.c_void_p.from_address(id(obj) + offset).value
 
@@ -119,16 +121,17 @@ def native_handles(fdm, reads, writes) -> NativeHandles | None:
     if not available():
         return None
     get, delta_t, sim_time = (_double_getter(name) for name in (_GET, _DT, _TIME))
-    fdm_address = _address(fdm, _FDM_LAYOUT)
+    import jsbsim
+    fdm_address = _address(fdm, jsbsim.FGFDMExec, _FDM_LAYOUT)
     if not fdm_address or delta_t(fdm_address) != fdm.get_delta_t() \
             or sim_time(fdm_address) != fdm.get_sim_time():
         return None
     pm = fdm.get_property_manager()
     addresses = []
     for node in tuple(reads) + tuple(writes):
-        address = _address(node, _NODE_LAYOUT)
-        twin = pm.get_node(node.get_fully_qualified_name())
-        if not address or address != _address(twin, _NODE_LAYOUT):
+        address = _address(node, jsbsim.FGPropertyNode, _NODE_LAYOUT)
+        twin = pm.get_node(node.get_fully_qualified_name()) if address else None
+        if not address or address != _address(twin, jsbsim.FGPropertyNode, _NODE_LAYOUT):
             return None
         value, native = node.get_double_value(), get(address)
         if native != value and not (np.isnan(value) and np.isnan(native)):
