@@ -27,11 +27,21 @@ they are, a longer range as a min/max envelope of :data:`ENVELOPE_BUCKETS` bucke
 (each bucket's minimum and maximum at their own times), so spikes and chatter are never
 hidden and zooming in shows every sample.  No script is loaded from the network: BokehJS
 is inlined.
+
+How the page is built
+---------------------
+Every page is one fixed template (:data:`_PAGE`): the BokehJS bundles (read once per
+process), the page's data as JSON (:func:`page_data`: encoded columns, traces, panels,
+pickers, header) and one script (:data:`_PAGE_JS`) that builds the Bokeh document from
+that data in the browser.  No Bokeh model is built or serialised in Python, which would
+cost about a millisecond per model and a page has hundreds (a figure, its axes, tools,
+and several models per trace): a page costs about the encoding of its data.
 """
 
 from __future__ import annotations
 
 import base64
+import functools
 import html
 import json
 import re
@@ -326,127 +336,208 @@ def _header_html(runs: Sequence[RunLog], tol_pct: float | None, tol_abs: float |
             + "".join(f"<p style='margin:2px 0'>{n}</p>" for n in notes) + "</div>")
 
 
-_JS_COMMON = r"""
-const V = window.benchView = window.benchView || {};
-if (!V.ready) {
-  V.data = JSON.parse(payload);
-  V.cache = {};
-  V.gen = 0;
-  V.column = async function (run, col) {
-    const key = run + '/' + col;
-    if (!(key in V.cache)) {
-      V.cache[key] = (async () => {
-        const r = V.data.runs[run], enc = r.columns[col], n = r.n;
-        const bin = Uint8Array.from(atob(enc.b64), c => c.charCodeAt(0));
-        const stream = new Blob([bin]).stream().pipeThrough(new DecompressionStream('deflate'));
-        const raw = new Uint8Array(await new Response(stream).arrayBuffer());
-        const out = new Float64Array(n);
-        let q = 0;
-        for (let k = 0; k < n; k++) {
-          q = (q + (raw[k] | (raw[n + k] << 8))) & 0xffff;
-          out[k] = (q === V.data.nan_code) ? NaN : enc.lo + q * enc.step;
-        }
-        return out;
-      })();
-    }
-    return V.cache[key];
-  };
-  V.envelope = function (r, y, x0, x1) {
-    const n = r.n, span = Math.max(x1 - x0, r.dt);
-    let i0 = Math.floor((x0 - 0.05 * span - r.t0) / r.dt), i1 = Math.ceil((x1 + 0.05 * span - r.t0) / r.dt);
-    i0 = Math.max(0, Math.min(n - 1, i0)); i1 = Math.max(0, Math.min(n - 1, i1));
-    const m = i1 - i0 + 1;
-    if (m <= V.data.raw_points) {
-      const xs = new Float64Array(m), ys = new Float64Array(m);
-      for (let k = 0; k < m; k++) { xs[k] = r.t0 + (i0 + k) * r.dt; ys[k] = y[i0 + k]; }
-      return {x: xs, y: ys, per: 1};
-    }
-    const b = Math.ceil(m / V.data.buckets), nb = Math.ceil(m / b);
-    const xs = new Float64Array(2 * nb), ys = new Float64Array(2 * nb);
-    for (let j = 0; j < nb; j++) {
-      const s = i0 + j * b, e = Math.min(s + b, i1 + 1);
-      let kmin = -1, kmax = -1;
-      for (let k = s; k < e; k++) {
-        const v = y[k];
-        if (v !== v) continue;
-        if (kmin < 0 || v < y[kmin]) kmin = k;
-        if (kmax < 0 || v > y[kmax]) kmax = k;
-      }
-      if (kmin < 0) { xs[2*j] = xs[2*j+1] = r.t0 + s * r.dt; ys[2*j] = ys[2*j+1] = NaN; continue; }
-      const a = Math.min(kmin, kmax), c = Math.max(kmin, kmax);
-      xs[2*j] = r.t0 + a * r.dt; ys[2*j] = y[a]; xs[2*j+1] = r.t0 + c * r.dt; ys[2*j+1] = y[c];
-    }
-    return {x: xs, y: ys, per: b};
-  };
-  V.applyPicker = function () {
-    const runsOn = new Set(runbox.active);
-    V.data.traces.forEach((tr, i) => {
-      const on = pickers[tr.picker].active.includes(tr.item) && runsOn.has(tr.run);
-      renderers[i].visible = on;
-    });
-    figs.forEach((f, p) => {
-      f.visible = V.data.traces.some((tr, i) => tr.panel === p && renderers[i].visible);
-    });
-  };
-  V.update = async function () {
-    const gen = ++V.gen;
-    const x0 = xr.start, x1 = xr.end;
-    let per = 1;
-    const fresh = [];
-    for (let i = 0; i < V.data.traces.length; i++) {
-      if (!renderers[i].visible) continue;
-      const tr = V.data.traces[i], r = V.data.runs[tr.run];
-      const y = await V.column(tr.run, tr.column);
-      if (gen !== V.gen) return;
-      const env = V.envelope(r, y, x0, x1);
-      per = Math.max(per, env.per);
-      fresh.push([i, env]);
-    }
-    for (const [i, env] of fresh) sources[i].data = {x: env.x, y: env.y};
-    status.text = (per === 1 ? 'showing every sample' :
-                   'showing a min/max envelope: up to ' + per + ' samples per bucket, zoom in for every sample')
-                  + ' &mdash; t = ' + x0.toFixed(3) + ' .. ' + x1.toFixed(3) + ' s';
-    V.rendered = fresh.length;
-    document.body.dataset.benchTraces = String(fresh.length);
-  };
-  V.schedule = function () {
-    if (V.pending) return;
-    V.pending = true;
-    setTimeout(() => { V.pending = false; V.update(); }, 30);
-  };
-  V.ready = true;
+
+#: BokehJS bundles the page inlines: the core, its widgets (the pickers) and the API the
+#: page's script builds its models with (no tables, no WebGL, no MathJax: the page uses none)
+BOKEH_COMPONENTS = ("bokeh", "bokeh-widgets", "bokeh-api")
+
+#: The page's script: builds the Bokeh document from the page's data (``layout``: panels,
+#: pickers, header; ``traces``; ``runs``: the encoded columns), then redraws the visible
+#: traces for the visible time range on every zoom, pan or pick.
+_PAGE_JS = r"""
+(function () {
+const D = JSON.parse(document.getElementById('bench-view-data').textContent);
+const L = D.layout;
+const V = window.benchView = {data: D, cache: {}, gen: 0};
+const W = Bokeh.Widgets;
+const status = new W.Div({text: 'decoding the log ...', name: 'status',
+                              styles: {'font-size': '12px', color: '#333'}});
+const xr = new Bokeh.Range1d({name: 'time', start: L.t_start, end: L.t_end, bounds: [L.t_start, L.t_end]});
+const cursor = new Bokeh.Span({dimension: 'height', line_color: '#555555', line_width: 1});
+const figs = L.panels.map(p => {
+  const fig = Bokeh.Plotting.figure({
+    x_range: xr, y_range: new Bokeh.DataRange1d({only_visible: true, range_padding: 0.08}),
+    frame_width: 900, frame_height: p.height, min_border_left: 90,
+    tools: 'xpan,xwheel_zoom,xbox_zoom,reset,save', active_drag: 'xbox_zoom',
+    active_scroll: 'xwheel_zoom', output_backend: 'canvas',
+    x_axis_label: 'time [s]', y_axis_label: p.label, visible: p.visible});
+  fig.add_tools(new Bokeh.CrosshairTool({overlay: cursor}));
+  return fig;
+});
+const sources = [], renderers = [];
+const items = L.panels.map(() => []);
+for (const tr of D.traces) {
+  const src = new Bokeh.ColumnDataSource({data: {x: new Float64Array(0), y: new Float64Array(0)}});
+  const r = figs[tr.panel].line({field: 'x'}, {field: 'y'}, {
+    source: src, line_color: tr.color, line_dash: tr.dash, line_width: tr.width,
+    name: tr.name, visible: tr.visible});
+  sources.push(src);
+  renderers.push(r);
+  items[tr.panel].push(new Bokeh.LegendItem({label: {value: tr.name}, renderers: [r]}));
 }
+figs.forEach((fig, i) => {
+  fig.add_layout(new Bokeh.Legend({items: items[i], location: 'top_left', click_policy: 'hide',
+                                   label_text_font_size: '9pt', spacing: 0, margin: 4}), 'right');
+  fig.add_tools(new Bokeh.HoverTool({
+    tooltips: [['', '$name'], ['t [s]', '@x{0.0000}'], ['value', '@y{%.6g}']],
+    formatters: {'@y': 'printf'}, mode: 'mouse', line_policy: 'nearest'}));
+  for (const d of L.departures) {
+    fig.add_layout(new Bokeh.Span({location: d.t, dimension: 'height', line_color: d.color,
+                                   line_dash: 'dotted', line_width: 2}));
+  }
+  const band = L.panels[i].band;
+  if (band !== null) {
+    fig.add_layout(new Bokeh.BoxAnnotation({bottom: -band, top: band, fill_color: '#2ca02c',
+                                            fill_alpha: 0.12, line_color: '#2ca02c', line_alpha: 0.5}));
+  }
+});
+const runbox = new W.CheckboxGroup({labels: L.run_labels, active: L.run_labels.map((_, i) => i),
+                                        name: 'picker-runs'});
+const pickers = L.pickers.map(p => new W.CheckboxGroup({labels: p.labels, active: p.active,
+                                                             name: 'picker-' + p.group}));
+const pickerCol = [new W.Div({text: '<b>runs</b>'}), runbox];
+L.pickers.forEach((p, k) => pickerCol.push(new W.Div({text: '<b>' + p.group_html + '</b>'}), pickers[k]));
+const head = new W.Div({text: L.header_html, width: 1400});
+const root = new Bokeh.Column({children: [head, status, new Bokeh.Row({children: [
+  new Bokeh.Column({children: pickerCol, width: 230}), new Bokeh.Column({children: figs})]})]});
+
+V.column = async function (run, col) {
+  const key = run + '/' + col;
+  if (!(key in V.cache)) {
+    V.cache[key] = (async () => {
+      const r = D.runs[run], enc = r.columns[col], n = r.n;
+      const bin = Uint8Array.from(atob(enc.b64), c => c.charCodeAt(0));
+      const stream = new Blob([bin]).stream().pipeThrough(new DecompressionStream('deflate'));
+      const raw = new Uint8Array(await new Response(stream).arrayBuffer());
+      const out = new Float64Array(n);
+      let q = 0;
+      for (let k = 0; k < n; k++) {
+        q = (q + (raw[k] | (raw[n + k] << 8))) & 0xffff;
+        out[k] = (q === D.nan_code) ? NaN : enc.lo + q * enc.step;
+      }
+      return out;
+    })();
+  }
+  return V.cache[key];
+};
+V.envelope = function (r, y, x0, x1) {
+  const n = r.n, span = Math.max(x1 - x0, r.dt);
+  let i0 = Math.floor((x0 - 0.05 * span - r.t0) / r.dt), i1 = Math.ceil((x1 + 0.05 * span - r.t0) / r.dt);
+  i0 = Math.max(0, Math.min(n - 1, i0)); i1 = Math.max(0, Math.min(n - 1, i1));
+  const m = i1 - i0 + 1;
+  if (m <= D.raw_points) {
+    const xs = new Float64Array(m), ys = new Float64Array(m);
+    for (let k = 0; k < m; k++) { xs[k] = r.t0 + (i0 + k) * r.dt; ys[k] = y[i0 + k]; }
+    return {x: xs, y: ys, per: 1};
+  }
+  const b = Math.ceil(m / D.buckets), nb = Math.ceil(m / b);
+  const xs = new Float64Array(2 * nb), ys = new Float64Array(2 * nb);
+  for (let j = 0; j < nb; j++) {
+    const s = i0 + j * b, e = Math.min(s + b, i1 + 1);
+    let kmin = -1, kmax = -1;
+    for (let k = s; k < e; k++) {
+      const v = y[k];
+      if (v !== v) continue;
+      if (kmin < 0 || v < y[kmin]) kmin = k;
+      if (kmax < 0 || v > y[kmax]) kmax = k;
+    }
+    if (kmin < 0) { xs[2*j] = xs[2*j+1] = r.t0 + s * r.dt; ys[2*j] = ys[2*j+1] = NaN; continue; }
+    const a = Math.min(kmin, kmax), c = Math.max(kmin, kmax);
+    xs[2*j] = r.t0 + a * r.dt; ys[2*j] = y[a]; xs[2*j+1] = r.t0 + c * r.dt; ys[2*j+1] = y[c];
+  }
+  return {x: xs, y: ys, per: b};
+};
+V.applyPicker = function () {
+  const runsOn = new Set(runbox.active);
+  D.traces.forEach((tr, i) => {
+    renderers[i].visible = pickers[tr.picker].active.includes(tr.item) && runsOn.has(tr.run);
+  });
+  figs.forEach((f, p) => {
+    f.visible = D.traces.some((tr, i) => tr.panel === p && renderers[i].visible);
+  });
+};
+V.update = async function () {
+  const gen = ++V.gen;
+  const x0 = xr.start, x1 = xr.end;
+  let per = 1;
+  const fresh = [];
+  for (let i = 0; i < D.traces.length; i++) {
+    if (!renderers[i].visible) continue;
+    const tr = D.traces[i], r = D.runs[tr.run];
+    const y = await V.column(tr.run, tr.column);
+    if (gen !== V.gen) return;
+    const env = V.envelope(r, y, x0, x1);
+    per = Math.max(per, env.per);
+    fresh.push([i, env]);
+  }
+  for (const [i, env] of fresh) sources[i].data = {x: env.x, y: env.y};
+  status.text = (per === 1 ? 'showing every sample' :
+                 'showing a min/max envelope: up to ' + per + ' samples per bucket, zoom in for every sample')
+                + ' &mdash; t = ' + x0.toFixed(3) + ' .. ' + x1.toFixed(3) + ' s';
+  V.rendered = fresh.length;
+  document.body.dataset.benchTraces = String(fresh.length);
+};
+V.schedule = function () {
+  if (V.pending) return;
+  V.pending = true;
+  setTimeout(() => { V.pending = false; V.update(); }, 30);
+};
+xr.properties.start.change.connect(V.schedule);
+xr.properties.end.change.connect(V.schedule);
+for (const box of [runbox, ...pickers]) {
+  box.properties.active.change.connect(() => { V.applyPicker(); V.update(); });
+}
+Bokeh.Plotting.show(root, '#bench-view').then(() => {
+  if (typeof DecompressionStream === 'undefined') {
+    status.text = '<b style="color:#b00">This browser lacks DecompressionStream: open the view in a current Chromium, Firefox or Safari.</b>';
+  } else { V.applyPicker(); V.update(); }
+});
+})();
 """
 
+_PAGE = """<!DOCTYPE html>
+<html lang="en">
+<head>
+<meta charset="utf-8">
+<title>@TITLE@</title>
+<style>
+  html, body { box-sizing: border-box; display: flow-root; height: 100%; margin: 0; padding: 0; }
+</style>
+@BOKEH@
+</head>
+<body>
+<div id="bench-view"></div>
+<script type="application/json" id="bench-view-data">@DATA@</script>
+<script>@SCRIPT@</script>
+</body>
+</html>
+"""
+#: the slots of :data:`_PAGE`
+_SLOT = re.compile(r"@(TITLE|BOKEH|DATA|SCRIPT)@")
 
-def build_view_html(runs: Sequence[RunLog], title: str | None = None,
-                    tolerance_pct: float | None = None) -> str:
-    """The self-contained HTML page for ``runs`` (run 1 is the reference of the difference).
 
-    Parameters
-    ----------
-    runs : loaded runs (:func:`bench.compare.load_runs`)
-    title : page title (default: the run labels)
-    tolerance_pct : half-width of the difference panel's band, % of run 1's peak
-        ``|y_model|`` (default :func:`default_tolerance_pct`)
-
-    Raises
-    ------
-    ViewUnavailable
-        When bokeh is not installed.
-    ValueError
-        For no runs, or a log whose time column is not a uniform grid.
-    """
-    _bokeh()
-    from bokeh.embed import file_html
-    from bokeh.events import DocumentReady
-    from bokeh.layouts import column, row
-    from bokeh.models import (BoxAnnotation, CheckboxGroup, ColumnDataSource, CrosshairTool, CustomJS,
-                              DataRange1d, Div, HoverTool, Legend, LegendItem, Range1d, Span)
-    from bokeh.plotting import figure
-    from bokeh.document import Document
+@functools.lru_cache(maxsize=1)
+def _bokeh_scripts() -> str:
+    """The ``<script>`` tags of :data:`BOKEH_COMPONENTS`, inlined (read once per process)."""
     from bokeh.resources import INLINE
+    return INLINE.clone(components=list(BOKEH_COMPONENTS)).render_js()
 
+
+def _script_safe_json(obj) -> str:
+    """``obj`` as compact JSON that cannot close the ``<script>`` element holding it."""
+    return json.dumps(obj, separators=(",", ":")).replace("</", "<\\/")
+
+
+def page_data(runs: Sequence[RunLog], title: str | None = None,
+              tolerance_pct: float | None = None) -> dict:
+    """What the page shows, as the data its script builds the Bokeh document from.
+
+    Returns ``{"nan_code", "raw_points", "buckets", "runs", "traces", "layout"}``: per run
+    its time grid and encoded columns (:func:`encode_column`); per trace its run, column,
+    panel, picker entry, legend name, colour, dash, width and initial visibility; the
+    layout's panels (label, height, initial visibility, tolerance band), departure lines,
+    pickers, run labels and header.  Parameters and errors as :func:`build_view_html`.
+    """
     if not runs:
         raise ValueError("no runs to view")
     grids = []
@@ -479,90 +570,69 @@ def build_view_html(runs: Sequence[RunLog], title: str | None = None,
             items.append(tr.column)
             group_labels.setdefault(tr.group, []).append(
                 _describe(tr.column, runs[tr.run].metadata) if tr.column != "diff_y" else "y - y of run 1")
+    pickers = [g for g in GROUPS if g in group_items]
     panels = list(dict.fromkeys(tr.panel for tr in sorted(traces, key=lambda t: GROUPS.index(t.group))))
+    panel_index = {p: i for i, p in enumerate(panels)}
 
     t_end = max(g[0] + g[1] * (len(r.frame) - 1) for g, r in zip(grids, runs))
     t_start = min(g[0] for g in grids)
-    xr = Range1d(name="time", start=t_start, end=max(t_end, t_start + 1e-9), bounds=(t_start, max(t_end, t_start + 1e-9)))
-    cursor = Span(dimension="height", line_color="#555555", line_width=1)
-    figs, renderers, sources = [], [], []
-    panel_index = {p: i for i, p in enumerate(panels)}
-    for p in panels:
-        n_items = sum(1 for tr in traces if tr.panel == p)
-        fig = figure(x_range=xr, y_range=DataRange1d(only_visible=True, range_padding=0.08),
-                     frame_width=900, frame_height=max(190, _LEGEND_ROW_PX * n_items + 12), min_border_left=90,
-                     tools="xpan,xwheel_zoom,xbox_zoom,reset,save", active_drag="xbox_zoom",
-                     active_scroll="xwheel_zoom", output_backend="canvas")
-        fig.yaxis.axis_label = p
-        fig.xaxis.axis_label = "time [s]"
-        fig.add_tools(CrosshairTool(overlay=cursor))
-        figs.append(fig)
-    legend_items: dict[int, list] = {i: [] for i in range(len(panels))}
-    for tr in traces:
-        src = ColumnDataSource(data={"x": np.zeros(0), "y": np.zeros(0)})
-        fig = figs[panel_index[tr.panel]]
-        r = fig.line("x", "y", source=src, line_color=tr.color, line_dash=tr.dash, line_width=tr.width,
-                     name=tr.name, visible=tr.column in DEFAULT_ON)
-        sources.append(src)
-        renderers.append(r)
-        legend_items[panel_index[tr.panel]].append(LegendItem(label=tr.name, renderers=[r]))
-    for i, fig in enumerate(figs):
-        fig.add_layout(Legend(items=legend_items[i], location="top_left", click_policy="hide",
-                              label_text_font_size="9pt", spacing=0, margin=4), "right")
-        fig.add_tools(HoverTool(tooltips=[("", "$name"), ("t [s]", "@x{0.0000}"), ("value", "@y{%.6g}")],
-                                formatters={"@y": "printf"}, mode="mouse", line_policy="nearest"))
-        fig.visible = any(tr.column in DEFAULT_ON for tr in traces if tr.panel == panels[i])
-        for j, run in enumerate(runs):
-            if run.departure_time_s is not None:
-                fig.add_layout(Span(location=run.departure_time_s, dimension="height",
-                                    line_color=RUN_COLORS[j % len(RUN_COLORS)], line_dash="dotted", line_width=2))
-        if panels[i].startswith("difference") and tol_abs is not None:
-            fig.add_layout(BoxAnnotation(bottom=-tol_abs, top=tol_abs, fill_color="#2ca02c", fill_alpha=0.12,
-                                         line_color="#2ca02c", line_alpha=0.5))
-    pickers = {}
-    picker_col = []
-    for g in GROUPS:
-        if g not in group_items:
-            continue
-        active = [k for k, c in enumerate(group_items[g]) if c in DEFAULT_ON]
-        pickers[g] = CheckboxGroup(labels=group_labels[g], active=active, name=f"picker-{g}")
-        picker_col += [Div(text=f"<b>{html.escape(g)}</b>"), pickers[g]]
-    runbox = CheckboxGroup(labels=[f"run {i + 1}: {r.label}" for i, r in enumerate(runs)],
-                           active=list(range(len(runs))), name="picker-runs")
-    picker_col = [Div(text="<b>runs</b>"), runbox] + picker_col
-    status = Div(text="decoding the log ...", name="status", styles={"font-size": "12px", "color": "#333"})
-
-    payload = {
+    page_title = title or " vs ".join(r.label for r in runs)
+    layout = {
+        "t_start": t_start, "t_end": max(t_end, t_start + 1e-9),
+        "panels": [{"label": p,
+                    "height": max(190, _LEGEND_ROW_PX * sum(1 for tr in traces if tr.panel == p) + 12),
+                    "visible": any(tr.column in DEFAULT_ON for tr in traces if tr.panel == p),
+                    "band": tol_abs if p.startswith("difference") else None}
+                   for p in panels],
+        "departures": [{"t": run.departure_time_s, "color": RUN_COLORS[j % len(RUN_COLORS)]}
+                       for j, run in enumerate(runs) if run.departure_time_s is not None],
+        "pickers": [{"group": g, "group_html": html.escape(g), "labels": group_labels[g],
+                     "active": [k for k, c in enumerate(group_items[g]) if c in DEFAULT_ON]}
+                    for g in pickers],
+        "run_labels": [f"run {i + 1}: {r.label}" for i, r in enumerate(runs)],
+        "header_html": (f"<h3 style='margin:4px 0;font-family:sans-serif'>{html.escape(page_title)}</h3>"
+                        + _header_html(runs, tolerance_pct, tol_abs, diff_note)),
+    }
+    return {
         "nan_code": NAN_CODE, "raw_points": RAW_POINTS, "buckets": ENVELOPE_BUCKETS,
         "runs": [{"label": r.label, "t0": g[0], "dt": g[1], "n": len(r.frame),
                   "columns": {c: encode_column(v) for c, v in cols.items()}}
                  for r, g, cols in zip(runs, grids, columns)],
-        "traces": [{"run": tr.run, "column": tr.column, "picker": list(pickers).index(tr.group),
-                    "panel": panel_index[tr.panel],
-                    "item": group_items[tr.group].index(tr.column), "name": tr.name} for tr in traces],
+        "traces": [{"run": tr.run, "column": tr.column, "picker": pickers.index(tr.group),
+                    "panel": panel_index[tr.panel], "item": group_items[tr.group].index(tr.column),
+                    "name": tr.name, "color": tr.color, "dash": tr.dash, "width": tr.width,
+                    "visible": tr.column in DEFAULT_ON} for tr in traces],
+        "layout": layout,
     }
-    args = dict(payload=json.dumps(payload, separators=(",", ":")), renderers=renderers, sources=sources,
-                figs=figs, xr=xr, status=status, pickers=list(pickers.values()), runbox=runbox)
-    on_ready = CustomJS(args=args, code=_JS_COMMON + """
-if (typeof DecompressionStream === 'undefined') {
-  status.text = '<b style="color:#b00">This browser lacks DecompressionStream: open the view in a current Chromium, Firefox or Safari.</b>';
-} else { V.applyPicker(); V.update(); }
-""")
-    # the data travel once, with the ready callback; the others reach them through window.benchView
-    on_range = CustomJS(code="const V = window.benchView; if (V && V.ready) V.schedule();")
-    on_pick = CustomJS(code="const V = window.benchView; if (V && V.ready) { V.applyPicker(); V.update(); }")
-    xr.js_on_change("start", on_range)
-    xr.js_on_change("end", on_range)
-    for box in [runbox, *pickers.values()]:
-        box.js_on_change("active", on_pick)
 
-    head = Div(text=f"<h3 style='margin:4px 0;font-family:sans-serif'>{html.escape(title or ' vs '.join(r.label for r in runs))}</h3>"
-               + _header_html(runs, tolerance_pct, tol_abs, diff_note), width=1400)
-    layout = column(head, status, row(column(*picker_col, width=230), column(*figs)))
-    doc = Document()
-    doc.add_root(layout)
-    doc.js_on_event(DocumentReady, on_ready)
-    return file_html(doc, resources=INLINE, title=title or " vs ".join(r.label for r in runs))
+
+def build_view_html(runs: Sequence[RunLog], title: str | None = None,
+                    tolerance_pct: float | None = None) -> str:
+    """The self-contained HTML page for ``runs`` (run 1 is the reference of the difference).
+
+    The page is one fixed template: BokehJS inlined, the data of :func:`page_data` as
+    JSON, and a script that builds the Bokeh document from them in the browser.  No
+    Bokeh model is built in Python, so a page costs about its data's encoding.
+
+    Parameters
+    ----------
+    runs : loaded runs (:func:`bench.compare.load_runs`)
+    title : page title (default: the run labels)
+    tolerance_pct : half-width of the difference panel's band, % of run 1's peak
+        ``|y_model|`` (default :func:`default_tolerance_pct`)
+
+    Raises
+    ------
+    ViewUnavailable
+        When bokeh is not installed.
+    ValueError
+        For no runs, or a log whose time column is not a uniform grid.
+    """
+    _bokeh()
+    data = page_data(runs, title, tolerance_pct)
+    fills = {"TITLE": html.escape(title or " vs ".join(r.label for r in runs)),
+             "BOKEH": _bokeh_scripts(), "SCRIPT": _PAGE_JS, "DATA": _script_safe_json(data)}
+    return _SLOT.sub(lambda m: fills[m.group(1)], _PAGE)   # one pass: no fill is read as a slot
 
 
 def write_view(runs: Sequence[RunLog], out: str | Path, title: str | None = None,

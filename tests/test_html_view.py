@@ -7,6 +7,7 @@ cannot be found.
 
 from __future__ import annotations
 
+import json
 import re
 import shutil
 import time
@@ -65,6 +66,14 @@ def test_view_loads_no_script_from_the_network(runs_dir):
     page = build_view_html(load_runs([runs_dir / "simple_baseline", runs_dir / "simple_augmented"]))
     assert not re.search(r"<script[^>]*\bsrc\s*=", page, re.I)
     assert not re.search(r"<link[^>]*\bhref\s*=\s*[\"']?https?:", page, re.I)
+
+
+def test_a_label_cannot_close_the_script_that_carries_the_data():
+    run = _synthetic()
+    run.label = "evil </script><script>alert(1)</script>"
+    page = build_view_html([run])
+    data = re.search(r'<script type="application/json" id="bench-view-data">(.*?)</script>', page, re.S)
+    assert json.loads(data.group(1))["layout"]["run_labels"] == [f"run 1: {run.label}"]
 
 
 def test_encoding_keeps_a_one_sample_spike_exactly():
