@@ -24,11 +24,10 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from bench.compare import RunLog  # noqa: E402
-from bench.atomic_files import atomic_write  # noqa: E402
 from bench.decimate import plot_series  # noqa: E402
 from bench.metrics import vector_columns  # noqa: E402
 from bench.plots import (LEGEND_OUTSIDE as _LEGEND, output_display, output_panels,  # noqa: E402
-                         overlap_styles, stacked_axes)
+                         overlap_styles, save_figure, stacked_axes)
 
 _RUN_COLORS = ("#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b", "#e377c2", "#17becf")
 
@@ -198,9 +197,5 @@ def write_overlay_figures(runs: Sequence[RunLog], out_dir: str | Path,
         fig = draw(runs, (paper_figures or {}).get(name))
         if fig is None:
             continue
-        fig.tight_layout()
-        path = out / f"overlay_{name}.png"
-        atomic_write(path, lambda tmp: fig.savefig(tmp, dpi=110, format="png"))
-        plt.close(fig)
-        written.append(path)
+        written.append(save_figure(fig, out / f"overlay_{name}.png"))
     return written

@@ -23,6 +23,13 @@ from bench.atomic_files import atomic_write  # noqa: E402
 #: legends right of the axes, so they never hide the traces
 LEGEND_OUTSIDE = {"loc": "upper left", "bbox_to_anchor": (1.01, 1.0), "fontsize": 8, "borderaxespad": 0.0}
 
+#: Resolution of every saved figure.  Figures are also *created* at it, so that the layout
+#: pass (tight_layout) and the save share one renderer and its text and mathtext caches
+#: instead of laying every label out twice, at two resolutions.
+FIGURE_DPI = 110
+#: zlib level of the saved PNGs: 1 writes them ~1.3x faster than the default 6, ~13 % larger
+PNG_COMPRESS_LEVEL = 1
+
 COLORS = {"command": "0.35", "model": "#1f77b4", "plant": "#d62728", "nominal": "#2ca02c",
           "adaptive": "#9467bd", "robust": "#ff7f0e", "applied": "#d62728"}
 
@@ -69,7 +76,7 @@ def _title(frame: pd.DataFrame, name: str, text: str) -> str:
 def stacked_axes(n_rows: int = 1, height: float = 3.2, width: float = 10.5, pad: float = 0.6):
     """A figure of ``n_rows`` gridded axes sharing the time axis; returns ``(fig, [axes])``."""
     fig, axes = plt.subplots(n_rows, 1, figsize=(width, pad + height * n_rows), sharex=True,
-                             squeeze=False)
+                             squeeze=False, dpi=FIGURE_DPI)
     for ax in axes[:, 0]:
         ax.grid(True, alpha=0.3)
     return fig, list(axes[:, 0])
@@ -106,7 +113,7 @@ def fig_response(frame: pd.DataFrame) -> plt.Figure:
 
 
 def fig_phase(frame: pd.DataFrame) -> plt.Figure:
-    fig, ax = plt.subplots(figsize=(8.5, 6))
+    fig, ax = plt.subplots(figsize=(8.5, 6), dpi=FIGURE_DPI)
     ax.grid(True, alpha=0.3)
     ax.plot(frame["z_model_1"], frame["z_model_2"], color=COLORS["model"], lw=2.0, label="response model")
     ax.plot(frame["x1"], frame["x2"], color=COLORS["plant"], lw=1.0, label="plant")
@@ -221,6 +228,22 @@ FIGURES = {
 }
 
 
+def save_figure(fig: plt.Figure, path: Path) -> Path:
+    """Lay ``fig`` out (tight), save it as the PNG ``path`` atomically and close it.
+
+    Parameters
+    ----------
+    fig : a figure created at :data:`FIGURE_DPI` (saving at another resolution works but
+        lays every label out twice)
+    path : the ``.png`` file to write
+    """
+    fig.tight_layout()
+    atomic_write(path, lambda tmp: fig.savefig(tmp, dpi=FIGURE_DPI, format="png",
+                                               pil_kwargs={"compress_level": PNG_COMPRESS_LEVEL}))
+    plt.close(fig)
+    return path
+
+
 def write_run_figures(frame: pd.DataFrame, out_dir: Path, view: bool = True) -> list[Path]:
     """Draw every applicable figure of :data:`FIGURES` into ``out_dir``, and with ``view`` the
     interactive :data:`VIEW_FILE`; return the files."""
@@ -228,12 +251,7 @@ def write_run_figures(frame: pd.DataFrame, out_dir: Path, view: bool = True) -> 
     for name, (needs, draw) in FIGURES.items():
         if not all(c in frame.columns for c in needs):
             continue
-        fig = draw(frame)
-        fig.tight_layout()
-        path = Path(out_dir) / f"{name}.png"
-        atomic_write(path, lambda tmp: fig.savefig(tmp, dpi=110, format="png"))
-        plt.close(fig)
-        written.append(path)
+        written.append(save_figure(draw(frame), Path(out_dir) / f"{name}.png"))
     if view:
         from bench.compare import RunLog
 
