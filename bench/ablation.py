@@ -221,6 +221,56 @@ def conclude(rows: Sequence[Mapping], threshold_pct: float, duration_s: float) -
                   f"within {threshold_pct:g} points [{rule}]")
 
 
+def augmented_scenario(path: Path, overrides: Sequence[str]):
+    """The validated scenario at ``path`` with ``overrides``, refused unless it has an NN.
+
+    Raises
+    ------
+    bench.scenario.ScenarioError
+        For a scenario that does not validate, or one without an NN.
+    """
+    sc, _ = load_scenario(path, overrides)
+    if not sc.nn.enabled:
+        raise ScenarioError(f"{path}: key 'nn.enabled': ablation needs an augmented scenario "
+                            f"(nn.enabled: true); this one flies the baseline")
+    return sc
+
+
+def variant_overrides(variant: Variant, base_overrides: Sequence[str], eps: float | None) -> list[str]:
+    """The overrides that fly ``variant``: ``base_overrides``, then the variant's own
+    (``sign_smoothed`` also sets ``nn.zeta_epsilon = eps``)."""
+    extra = dict(variant.overrides)
+    if variant.name == "sign_smoothed":
+        extra["nn.zeta_epsilon"] = eps
+    return list(base_overrides) + [f"{k}={val}" for k, val in extra.items()]
+
+
+def fly_variant(path: Path, base_overrides: Sequence[str], variant: Variant, eps: float | None,
+                out_dir: Path | None = None) -> pd.DataFrame:
+    """Fly one variant (:func:`bench.experiment.run_scenario`); its log, written to
+    ``out_dir`` (log and summary, no figures) when given."""
+    from bench.experiment import run_scenario
+    return run_scenario(path, variant_overrides(variant, base_overrides, eps), out_dir=out_dir,
+                        plots=False).frame
+
+
+def described_row(variant: Variant, frame: pd.DataFrame, eps: float, k_z: float) -> dict:
+    """:func:`variant_row`, the ``sign_smoothed`` row's description naming its ``eps``."""
+    row = variant_row(variant, frame)
+    if variant.name == "sign_smoothed":
+        row["description"] = f"{variant.description}, eps = {eps:.3g}" + (
+            " (K_z = 0: no switching term, same law as shipped)" if k_z == 0 else "")
+    return row
+
+
+def conclude_ablation(path: Path, base_overrides: Sequence[str], scenario, eps: float,
+                      rows: list[dict], frames: dict | None = None, paper_file=None) -> Ablation:
+    """The :class:`Ablation` of flown ``rows`` (one per :data:`VARIANTS`, in table order)."""
+    threshold = materiality_pct(paper_file)
+    carrier, text = conclude(rows, threshold, scenario.duration_s)
+    return Ablation(path.stem, list(base_overrides), eps, threshold, rows, carrier, text, frames or {})
+
+
 def ablate(scenario: str | Path, overrides: Sequence[str] | Mapping[str, Any] = (),
            shipped_frame: pd.DataFrame | None = None, out_dir: str | Path | None = None,
            keep_frames: bool = False, paper_file=None) -> Ablation:
@@ -231,7 +281,7 @@ def ablate(scenario: str | Path, overrides: Sequence[str] | Mapping[str, Any] = 
     scenario : a scenario file or shipped name; it must have ``nn.enabled: true``
     overrides : ``KEY=VALUE`` applied to every variant (before the variant's own)
     shipped_frame : the log of the shipped variant when it was already flown with the
-        same overrides (``bench reproduce`` passes its case's log); flown otherwise
+        same overrides; flown otherwise
     out_dir : if given, each variant's log and summary go to ``out_dir/<variant>/``
         (no figures) and the table to ``ablation.{json,csv,md}`` there
     keep_frames : keep each variant's log in ``Ablation.frames``
@@ -241,36 +291,21 @@ def ablate(scenario: str | Path, overrides: Sequence[str] | Mapping[str, Any] = 
     bench.scenario.ScenarioError
         For a scenario that does not validate, or one without an NN.
     """
-    from bench.experiment import run_scenario
     path = resolve_path(scenario)
     base_overrides = _override_list(overrides)
-    sc, _ = load_scenario(path, base_overrides)
-    if not sc.nn.enabled:
-        raise ScenarioError(f"{path}: key 'nn.enabled': ablation needs an augmented scenario "
-                            f"(nn.enabled: true); this one flies the baseline")
+    sc = augmented_scenario(path, base_overrides)
     eps = sign_epsilon(sc)
-    threshold = materiality_pct(paper_file)
     out = Path(out_dir) if out_dir is not None else None
     rows, frames = [], {}
     for v in VARIANTS:
-        extra = dict(v.overrides)
-        if v.name == "sign_smoothed":
-            extra["nn.zeta_epsilon"] = eps
         if v.name == "shipped" and shipped_frame is not None:
             frame = shipped_frame
         else:
-            ov = base_overrides + [f"{k}={val}" for k, val in extra.items()]
-            frame = run_scenario(path, ov, out_dir=None if out is None else out / v.name,
-                                 plots=False).frame
-        row = variant_row(v, frame)
-        if v.name == "sign_smoothed":
-            row["description"] = f"{v.description}, eps = {eps:.3g}" + (
-                " (K_z = 0: no switching term, same law as shipped)" if sc.nn.k_z == 0 else "")
-        rows.append(row)
+            frame = fly_variant(path, base_overrides, v, eps, None if out is None else out / v.name)
+        rows.append(described_row(v, frame, eps, sc.nn.k_z))
         if keep_frames:
             frames[v.name] = frame
-    carrier, text = conclude(rows, threshold, sc.duration_s)
-    abl = Ablation(path.stem, base_overrides, eps, threshold, rows, carrier, text, frames)
+    abl = conclude_ablation(path, base_overrides, sc, eps, rows, frames, paper_file)
     if out is not None:
         write_ablation(abl, out)
     return abl

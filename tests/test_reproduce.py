@@ -77,6 +77,28 @@ def test_the_report_ablates_the_augmented_case_and_lists_its_assumptions(quick):
     assert "`simple_augmented` K_z > 0 and K_v > 0 (Eq. 31): **meets**" in report
 
 
+def test_the_reports_ablation_is_the_one_bench_ablate_computes(quick):
+    """The report's ablation takes its shipped row from the case's own run and flies each
+    variant as a job of its own; its table and conclusion are those of one ``ablate``."""
+    import json
+
+    from bench.ablation import ablate
+    _, out = quick
+    reported = json.loads((out / "ablation_simple_augmented" / "ablation.json").read_text())
+    alone = json.loads(json.dumps(ablate("simple_augmented", ["duration_s=5"]).as_dict()))
+    assert reported == alone
+
+
+def test_an_ablation_with_a_variant_that_failed_names_it(tmp_path):
+    from bench.report.cases import CaseResult, VariantResult, finish_ablation
+    case = {"name": "simple_augmented", "scenario": "simple_augmented"}
+    shipped = CaseResult(case, "ran")
+    flown = [VariantResult("simple_augmented", "robust_off", error="ValueError: bad"),
+             VariantResult("simple_augmented", "nn_off", row={"variant": "nn_off"})]
+    assert finish_ablation(case, [], shipped, flown, tmp_path) == "robust_off: ValueError: bad"
+    assert not (tmp_path / "ablation_simple_augmented").exists()
+
+
 def test_verdicts_follow_the_numbers(tmp_path):
     """The same log gets a different verdict when the threshold moves past its number."""
     rep = reproduce(tmp_path, overrides=["duration_s=3"], cases=["simple_augmented"],

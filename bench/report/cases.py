@@ -108,14 +108,58 @@ def _is_augmented(case: Mapping, overrides: Sequence[str]) -> bool:
         return False
 
 
-def ablate_case(case: Mapping, out_root: Path, overrides: Sequence[str]):
-    """The ablation of one augmented case into ``out_root/ablation_<name>``: returns the
-    :class:`bench.ablation.Ablation`, or the reason it failed (str), and the seconds taken."""
-    from bench.ablation import ablate, write_ablation
+@dataclass
+class VariantResult:
+    """One flown variant of an ablation (:func:`ablate_variant`): its table row, or why it
+    could not be flown (``error``), the sign-term width it used, and the seconds taken."""
+
+    case: str
+    variant: str
+    row: dict | None = None
+    error: str = ""
+    sign_epsilon: float | None = None
+    seconds: float = 0.0
+
+
+def ablation_variants() -> list[str]:
+    """The variants an ablation job flies: all but ``shipped``, which is the case's own run."""
+    from bench.ablation import VARIANTS
+    return [v.name for v in VARIANTS if v.name != "shipped"]
+
+
+def ablate_variant(case: Mapping, overrides: Sequence[str], variant: str) -> VariantResult:
+    """Fly one variant of the ablation of an augmented case (a job of its own, so that the
+    variants of one case spread over the workers); nothing is written."""
+    from bench.ablation import VARIANTS, augmented_scenario, described_row, fly_variant, sign_epsilon
     t0 = time.perf_counter()
+    v = next(v for v in VARIANTS if v.name == variant)
     try:
-        abl = ablate(_scenario_path(case), overrides)
+        sc = augmented_scenario(_scenario_path(case), overrides)
+        eps = sign_epsilon(sc) if v.name == "sign_smoothed" else None
+        frame = fly_variant(_scenario_path(case), overrides, v, eps)
+        row = described_row(v, frame, eps, sc.nn.k_z)
     except Exception as exc:  # an ablation that cannot be flown is reported, not fatal
-        return f"{type(exc).__name__}: {exc}", time.perf_counter() - t0
+        return VariantResult(case["name"], variant, error=f"{type(exc).__name__}: {exc}",
+                             seconds=time.perf_counter() - t0)
+    return VariantResult(case["name"], variant, row, sign_epsilon=eps, seconds=time.perf_counter() - t0)
+
+
+def finish_ablation(case: Mapping, overrides: Sequence[str], shipped: CaseResult,
+                    variants: Sequence[VariantResult], out_root: Path):
+    """The ablation of one augmented case from its own run (the ``shipped`` row) and its
+    flown ``variants``, written to ``out_root/ablation_<name>``: returns the
+    :class:`bench.ablation.Ablation`, or the reason it failed (str)."""
+    from bench.ablation import VARIANTS, augmented_scenario, conclude_ablation, described_row, write_ablation
+    if shipped.status != "ran":
+        return f"the shipped case did not run: {shipped.message or shipped.status}"
+    failed = [f"{r.variant}: {r.error}" for r in variants if r.error]
+    if failed:
+        return "; ".join(failed)
+    by = {r.variant: r for r in variants}
+    eps = next(r.sign_epsilon for r in variants if r.sign_epsilon is not None)
+    sc = augmented_scenario(_scenario_path(case), overrides)
+    rows = [described_row(v, shipped.run.frame, eps, sc.nn.k_z) if v.name == "shipped" else by[v.name].row
+            for v in VARIANTS]
+    abl = conclude_ablation(_scenario_path(case), overrides, sc, eps, rows)
     write_ablation(abl, out_root / f"ablation_{case['name']}")
-    return abl, time.perf_counter() - t0
+    return abl

@@ -14,7 +14,8 @@ from bench.atomic_files import atomic_write_text
 from bench.outdir import publish_dir
 from bench.scenario import load_scenario
 from bench.workers import default_workers, done_future, worker_pool
-from bench.report.cases import CaseResult, ablate_case, compare_case_runs, run_case, _is_augmented, _scenario_path, _validates
+from bench.report.cases import (CaseResult, ablate_variant, ablation_variants, compare_case_runs,
+                                finish_ablation, run_case, _is_augmented, _scenario_path, _validates)
 from bench.report.paper import PAPER_FILE, load_paper, select_cases
 from bench.report.render import HTML_FILE, REPORT_FILE, Reproduction, _write_html, render_report
 from bench.report.verdicts import evaluate_claims
@@ -84,39 +85,49 @@ def _reproduce_into(out: Path, paper: Mapping, selected: list, overrides: list,
                     progress: Callable[[str], None], t_start: float, workers: int) -> Reproduction:
     """The body of :func:`reproduce`, writing into ``out`` (the unpublished directory).
 
-    Every case, every ablation and then every comparison is a job; with ``workers`` > 1
-    they run in that many local processes (:mod:`bench.workers`), each drawing its own
-    figures, in whatever order they finish."""
+    Every case, every variant of every ablation and every comparison is a job; with
+    ``workers`` > 1 they run in that many local processes (:mod:`bench.workers`), each
+    drawing its own figures.  A comparison is submitted as soon as its runs are in; an
+    ablation takes its ``shipped`` row from its case's own run and is concluded here."""
     n_jobs = len(selected)
+    ablated = [case for case in selected
+               if case.get("group") not in paper["sections"] and _is_augmented(case, overrides)]
     with (worker_pool(workers) if workers > 1 else nullcontext()) as pool:
         submit = pool.submit if pool is not None else done_future
         case_jobs = {submit(run_case, case, out, overrides): case for case in selected}
-        ablation_jobs = {submit(ablate_case, case, out, overrides): case for case in selected
-                         if case.get("group") not in paper["sections"] and _is_augmented(case, overrides)}
+        variant_jobs = {case["name"]: [submit(ablate_variant, case, overrides, v) for v in ablation_variants()]
+                        for case in ablated}
         results: dict[str, CaseResult] = {}
+        waiting = list(paper["comparisons"])
+        comparison_jobs: dict[str, object] = {}
         for i, future in enumerate(as_completed(case_jobs), 1):
             res = future.result()
             results[res.name] = res
             progress(f"[{i}/{n_jobs}] {_case_line(res)}")
             if res.status == "interrupted":
                 raise KeyboardInterrupt
+            for spec in [s for s in waiting if all(r in results for r in s["runs"])]:
+                waiting.remove(spec)
+                if all(results[r].status == "ran" for r in spec["runs"]):
+                    comparison_jobs[spec["name"]] = submit(compare_case_runs, spec,
+                                                           {r: results[r] for r in spec["runs"]}, out)
         t_cmp = time.perf_counter()
-        comparison_jobs = [submit(compare_case_runs, spec, {r: results[r] for r in spec["runs"]}, out)
-                           for spec in paper["comparisons"]
-                           if all(results.get(r) is not None and results[r].status == "ran"
-                                  for r in spec["runs"])]
         ablations: dict = {}
         ablation_s = 0.0
-        for future in as_completed(ablation_jobs):
-            name = ablation_jobs[future]["name"]
-            ablations[name], seconds = future.result()
+        for case in ablated:
+            name = case["name"]
+            flown = [future.result() for future in variant_jobs[name]]
+            seconds = sum(v.seconds for v in flown)
             ablation_s += seconds
+            ablations[name] = finish_ablation(case, overrides, results[name], flown, out)
             progress(f"ablated {name} in {seconds:.1f} s: "
                      + (ablations[name].conclusion.split(":")[0] if not isinstance(ablations[name], str)
                         else f"failed: {ablations[name]}"))
         comparisons = []
-        for future in comparison_jobs:
-            comp = future.result()
+        for spec in paper["comparisons"]:
+            if spec["name"] not in comparison_jobs:
+                continue
+            comp = comparison_jobs[spec["name"]].result()
             comparisons.append(comp)
             progress(f"compared {comp.spec['name']} in {comp.seconds:.1f} s -> {comp.out_dir.name}/")
     t_rep = time.perf_counter()
