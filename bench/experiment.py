@@ -24,7 +24,7 @@ from bench.compile_notice import announce_compilation
 from bench.errors import UnflyableScenarioError, UntrimmableError
 from bench.provenance import git_revision, package_versions
 from bench.atomic_files import write_json
-from bench.log import result_frame, write_log
+from bench.log import attach, result_frame, write_log
 from bench.log import SUMMARY_FILE
 from bench.log_units import column_units
 from bench.metrics import run_metrics
@@ -127,7 +127,7 @@ def _fly(path: Path, scenario, resolved: dict, target: Path | None, plots: bool)
     }
     frame = result_frame(result)
     meta["units"] = column_units(frame.columns, meta)   # every column's unit (bench/log_units.py)
-    frame.attrs["metadata"] = meta
+    attach(frame, metadata=meta)
     summary = {
         "scenario_name": path.stem,
         "description": scenario.description,
@@ -145,7 +145,7 @@ def _fly(path: Path, scenario, resolved: dict, target: Path | None, plots: bool)
         "assumptions": theorem_assumptions(scenario, parts, frame),
         "plant": plant_info,
     }
-    frame.attrs["summary"] = summary
+    attach(frame, summary=summary)
     outcome = Outcome(result, frame, summary)
     if target is not None and not result.interrupted:
         target.mkdir(parents=True, exist_ok=True)

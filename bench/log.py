@@ -50,6 +50,29 @@ class MissingLogError(LogError, FileNotFoundError):
     """No ``log.parquet`` where one was expected."""
 
 
+class SharedAttr(dict):
+    """A value of ``DataFrame.attrs`` that pandas hands on to every column, slice and
+    result derived from the frame as itself, not as a deep copy.
+
+    pandas deep-copies a frame's ``attrs`` into each Series it returns (``frame["y"]``,
+    ``k * frame["y"]``); a run's metadata and summary are nested dicts of a few hundred
+    entries, so every column read cost ~1.5 ms, more than the arithmetic on 100,000 rows.
+    Derived objects share the frame's metadata instead (read, never written, by this
+    package).
+    """
+
+    def __deepcopy__(self, memo) -> SharedAttr:
+        return self
+
+
+def attach(frame: pd.DataFrame, **attrs) -> pd.DataFrame:
+    """Set ``frame.attrs[key]`` to each of ``attrs`` (dicts, as :class:`SharedAttr`); return
+    ``frame``."""
+    for key, value in attrs.items():
+        frame.attrs[key] = SharedAttr(value)
+    return frame
+
+
 def result_frame(result: RunResult) -> pd.DataFrame:
     return pd.DataFrame(result.data, columns=list(result.columns))
 
@@ -105,9 +128,8 @@ def load_log(path: str | Path, require_summary: bool = False) -> pd.DataFrame:
     except ValueError:
         raise LogError(f"{given}: {file.name}: its bench metadata is not valid JSON") from None
     frame = table.to_pandas()
-    frame.attrs["metadata"] = meta if isinstance(meta, dict) else {}
+    attach(frame, metadata=meta if isinstance(meta, dict) else {}, summary={})
     summary = file.parent / SUMMARY_FILE
-    frame.attrs["summary"] = {}
     if summary.exists():
         try:
             data = json.loads(summary.read_bytes().decode("utf-8"))
@@ -115,7 +137,7 @@ def load_log(path: str | Path, require_summary: bool = False) -> pd.DataFrame:
             raise LogError(f"{given}: {SUMMARY_FILE} is not valid JSON (corrupt?): {exc}") from None
         if not isinstance(data, dict) or not isinstance(data.get("run"), dict):
             raise LogError(f"{given}: {SUMMARY_FILE} is not a bench run summary (no 'run' section)")
-        frame.attrs["summary"] = data
+        attach(frame, summary=data)
     elif require_summary:
         raise LogError(f"{given}: an unfinished run ({LOG_FILE} without {SUMMARY_FILE}); "
                        f"run it again to completion")
