@@ -83,7 +83,9 @@ def write_log(out_dir: Path, frame: pd.DataFrame, meta: dict) -> Path:
     existing = table.schema.metadata or {}
     table = table.replace_schema_metadata({**existing, _META_KEY: json.dumps(meta, default=json_default)})
     path = Path(out_dir) / LOG_FILE
-    atomic_write(path, lambda tmp: pq.write_table(table, tmp, compression="zstd"))
+    # no dictionary encoding: a time history's floats hardly repeat, so pyarrow would build
+    # each column's dictionary only to fall back to plain encoding (4x slower, 25 % larger)
+    atomic_write(path, lambda tmp: pq.write_table(table, tmp, compression="zstd", use_dictionary=False))
     return path
 
 
