@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import functools
 import platform
 import subprocess
 from importlib import metadata as importlib_metadata
@@ -10,7 +11,16 @@ from bench.resources import SOURCE_ROOT as PROJECT_ROOT
 
 
 def package_versions() -> dict[str, str]:
-    """Versions of the packages a run depends on (for the log's metadata)."""
+    """Versions of the packages a run depends on (for the log's metadata).
+
+    Read from the installed distributions once per process (~10 ms a time): a process
+    runs the modules it imported, whatever is installed later.
+    """
+    return dict(_package_versions())
+
+
+@functools.lru_cache(maxsize=1)
+def _package_versions() -> dict[str, str]:
     out = {"python": platform.python_version()}
     for name in ("jsbsim", "numpy", "scipy", "control", "numba", "pandas", "pyarrow", "pydantic"):
         try:
