@@ -63,6 +63,9 @@ RAW_POINTS = 4000
 ENVELOPE_BUCKETS = 2000
 #: quantisation code of a non-finite sample (finite samples use 0 .. NAN_CODE - 1)
 NAN_CODE = 65535
+#: zlib level of the encoded columns: 1 encodes a page's data 2.5x faster than 6, for a
+#: payload ~30 % larger (a page ~8 % larger: the inlined BokehJS is most of it)
+PAYLOAD_ZLIB_LEVEL = 1
 #: the claims file whose ``nearly_identical`` criterion sets the default tolerance band
 CLAIMS_FILE = DATA_DIR / "paper_claims.yaml"
 
@@ -211,7 +214,7 @@ def encode_column(values: np.ndarray) -> dict:
     delta = np.diff(q, prepend=np.uint16(0)).astype(np.uint16)   # wraps mod 2**16
     shuffled = delta.astype("<u2").view(np.uint8).reshape(-1, 2).T.tobytes()   # low bytes, then high
     return {"lo": lo, "step": step,
-            "b64": base64.b64encode(zlib.compress(shuffled, 6)).decode("ascii")}
+            "b64": base64.b64encode(zlib.compress(shuffled, PAYLOAD_ZLIB_LEVEL)).decode("ascii")}
 
 
 def decode_column(enc: dict, n: int) -> np.ndarray:
