@@ -1,14 +1,25 @@
-"""Wall time of ``bench reproduce`` warm and on an empty numba cache, and of one cold run.
+"""Wall time of ``bench reproduce`` warm and on an empty numba cache, and where it goes.
 
 Run: ``python benchmarks/reproduce_time.py`` (numbers in its output; nothing is asserted).
+``--breakdown-only`` skips the timed commands and prints only the breakdown.
 
-The cold cases point ``NUMBA_CACHE_DIR`` at a fresh temporary directory, so numba
-compiles everything as on a first run after an install, without touching the
-project's own cache.  Each command runs in a subprocess, as a user would run it.
+The timed commands run in subprocesses, as a user would run them.  The cold cases point
+``NUMBA_CACHE_DIR`` at a fresh temporary directory, so numba compiles everything as on a
+first run after an install, without touching the project's own cache.
+
+The breakdown runs ``reproduce(workers=1)`` in this process with a timer around each
+part (:data:`PARTS`).  A part's time is *exclusive*: a part called inside another (the
+plant build inside the design, a view inside the figures) is counted only as itself.
+The jobs' times (:data:`JOBS`) are inclusive.  On a machine shared with other work,
+compare numbers taken back to back.
 """
 
 from __future__ import annotations
 
+import argparse
+import collections
+import functools
+import importlib
 import os
 import subprocess
 import sys
@@ -18,6 +29,34 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 
+#: part -> the functions (module, name) whose time is that part's
+PARTS = {
+    "scenario load (YAML, validation)": [("bench.scenario", "load_scenario")],
+    "plant build + trim (JSBSim)": [("bench.build", "build_plant")],
+    "controller design (linearise, Lyapunov)": [("bench.build", "assemble")],
+    "simulation": [("bench.runner", "run_closed_loop")],
+    "metrics + assumptions": [("bench.metrics", "run_metrics"),
+                              ("bench.assumptions", "theorem_assumptions")],
+    "provenance (versions, git)": [("bench.provenance", "git_revision"),
+                                   ("bench.provenance", "package_versions")],
+    "log frame + write (parquet, json)": [("bench.log", "result_frame"), ("bench.log", "write_log"),
+                                          ("bench.atomic_files", "write_json")],
+    "matplotlib figures": [("bench.plots", "write_run_figures"),
+                           ("bench.compare_plots", "write_overlay_figures")],
+    "interactive views (Bokeh page)": [("bench.html_view", "write_view")],
+    "comparison tables": [("bench.compare", "metrics_table"), ("bench.compare", "write_table")],
+    "report (verdicts, markdown, html)": [("bench.report.verdicts", "evaluate_claims"),
+                                          ("bench.report.render", "render_report"),
+                                          ("bench.report.render", "_write_html")],
+}
+#: job -> the function that runs it (module, name)
+JOBS = {
+    "case (run_case)": ("bench.report.cases", "run_case"),
+    "ablation variant (ablate_variant)": ("bench.report.cases", "ablate_variant"),
+    "ablation conclusion (finish_ablation)": ("bench.report.cases", "finish_ablation"),
+    "comparison (compare_case_runs)": ("bench.report.cases", "compare_case_runs"),
+}
+
 
 def timed(argv: list[str], env: dict | None = None) -> float:
     t0 = time.perf_counter()
@@ -26,19 +65,96 @@ def timed(argv: list[str], env: dict | None = None) -> float:
     return time.perf_counter() - t0
 
 
+def _replace_everywhere(module: str, name: str, wrapper_of) -> None:
+    """Replace ``module.name`` by ``wrapper_of(it)`` in every loaded ``bench`` module that
+    holds it (``from x import f`` copies the reference)."""
+    original = getattr(importlib.import_module(module), name)
+    wrapped = wrapper_of(original)
+    for mod in list(sys.modules.values()):
+        if getattr(mod, "__name__", "").startswith("bench") and getattr(mod, name, None) is original:
+            setattr(mod, name, wrapped)
+
+
+def breakdown(out_dir: Path) -> None:
+    """Print where a serial, warm ``bench reproduce`` spends its time, part by part."""
+    sys.path.insert(0, str(ROOT))
+    t0 = time.perf_counter()
+    for module in ("bench.report.reproduce", "bench.experiment", "bench.ablation", "bench.plots",
+                   "bench.compare_plots", "bench.html_view", "bench.report.render"):
+        importlib.import_module(module)
+    imports_s = time.perf_counter() - t0
+    exclusive: dict[str, float] = collections.defaultdict(float)
+    inclusive: dict[str, list[float]] = collections.defaultdict(list)
+    children: list[float] = []            # per open part: time spent in the parts it called
+
+    def part(label):
+        def wrapper_of(fn):
+            @functools.wraps(fn)
+            def run(*args, **kwargs):
+                start = time.perf_counter()
+                children.append(0.0)
+                try:
+                    return fn(*args, **kwargs)
+                finally:
+                    took = time.perf_counter() - start
+                    exclusive[label] += took - children.pop()
+                    if children:
+                        children[-1] += took
+            return run
+        return wrapper_of
+
+    def job(label):
+        def wrapper_of(fn):
+            @functools.wraps(fn)
+            def run(*args, **kwargs):
+                start = time.perf_counter()
+                try:
+                    return fn(*args, **kwargs)
+                finally:
+                    inclusive[label].append(time.perf_counter() - start)
+            return run
+        return wrapper_of
+
+    for label, functions in PARTS.items():
+        for module, name in functions:
+            _replace_everywhere(module, name, part(label))
+    for label, (module, name) in JOBS.items():
+        _replace_everywhere(module, name, job(label))
+    reproduce = sys.modules["bench.report.reproduce"].reproduce
+    t0 = time.perf_counter()
+    reproduce(out_dir, workers=1, progress=lambda line: None)
+    total = time.perf_counter() - t0
+    print(f"\nbreakdown of bench reproduce --workers 1, in one process, warm ({total:.1f} s; "
+          f"imports before it {imports_s:.1f} s):")
+    for label, seconds in sorted(exclusive.items(), key=lambda kv: -kv[1]):
+        print(f"  {label:42s} {seconds:6.2f} s  {100 * seconds / total:5.1f} %")
+    rest = total - sum(exclusive.values())
+    print(f"  {'everything else':42s} {rest:6.2f} s  {100 * rest / total:5.1f} %")
+    print("jobs (inclusive):")
+    for label, times in inclusive.items():
+        print(f"  {label:42s} {len(times):3d} x {sum(times) / len(times):5.2f} s = {sum(times):6.2f} s")
+
+
 def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--breakdown-only", action="store_true", help="print only the breakdown")
+    args = parser.parse_args()
     with tempfile.TemporaryDirectory() as tmp:
         out = str(Path(tmp) / "rep")
-        cold_env = {**os.environ, "NUMBA_CACHE_DIR": str(Path(tmp) / "numba-cold")}
-        cold_run_env = {**os.environ, "NUMBA_CACHE_DIR": str(Path(tmp) / "numba-cold-run")}
-        run = ["run", "flying_wing_600_augmented", "--no-plots", "--out", str(Path(tmp) / "one")]
-        print(f"bench run flying_wing_600_augmented, cold cache: {timed(run, cold_run_env):6.1f} s")
-        print(f"bench run flying_wing_600_augmented, warm:       {timed(run):6.1f} s")
-        timed(["reproduce", "--out", out])                        # make sure the cache is warm
-        print(f"bench reproduce, warm, {os.cpu_count()} cores:             {timed(['reproduce', '--out', out]):6.1f} s")
-        print(f"bench reproduce, warm, --workers 1:           "
-              f"{timed(['reproduce', '--out', out, '--workers', '1']):6.1f} s")
-        print(f"bench reproduce, empty numba cache:           {timed(['reproduce', '--out', out], cold_env):6.1f} s")
+        if not args.breakdown_only:
+            cold_env = {**os.environ, "NUMBA_CACHE_DIR": str(Path(tmp) / "numba-cold")}
+            cold_run_env = {**os.environ, "NUMBA_CACHE_DIR": str(Path(tmp) / "numba-cold-run")}
+            run = ["run", "flying_wing_600_augmented", "--no-plots", "--out", str(Path(tmp) / "one")]
+            print(f"bench run flying_wing_600_augmented, cold cache: {timed(run, cold_run_env):6.1f} s")
+            print(f"bench run flying_wing_600_augmented, warm:       {timed(run):6.1f} s")
+            timed(["reproduce", "--out", out])                        # make sure the cache is warm
+            print(f"bench reproduce, warm, {os.cpu_count()} cores:             "
+                  f"{timed(['reproduce', '--out', out]):6.1f} s")
+            print(f"bench reproduce, warm, --workers 1:           "
+                  f"{timed(['reproduce', '--out', out, '--workers', '1']):6.1f} s")
+            print(f"bench reproduce, empty numba cache:           "
+                  f"{timed(['reproduce', '--out', out], cold_env):6.1f} s")
+        breakdown(Path(tmp) / "breakdown")
 
 
 if __name__ == "__main__":
