@@ -4,7 +4,7 @@ and the report, published whole into one directory."""
 from __future__ import annotations
 
 import time
-from concurrent.futures import as_completed
+from concurrent.futures import Future, as_completed
 from contextlib import nullcontext
 from pathlib import Path
 from typing import Callable, Mapping, Sequence
@@ -99,7 +99,7 @@ def _reproduce_into(out: Path, paper: Mapping, selected: list, overrides: list,
                         for case in ablated}
         results: dict[str, CaseResult] = {}
         waiting = list(paper["comparisons"])
-        comparison_jobs: dict[str, object] = {}
+        comparison_jobs: dict[str, Future] = {}
         for i, future in enumerate(as_completed(case_jobs), 1):
             res = future.result()
             results[res.name] = res
