@@ -10,6 +10,7 @@ figure number in the title.
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Collection
 
 import matplotlib
 
@@ -248,12 +249,13 @@ def save_figure(fig: plt.Figure, path: Path) -> Path:
     return path
 
 
-def write_run_figures(frame: pd.DataFrame, out_dir: Path, view: bool = True) -> list[Path]:
-    """Draw every applicable figure of :data:`FIGURES` into ``out_dir``, and with ``view`` the
-    interactive :data:`VIEW_FILE`; return the files."""
+def write_run_figures(frame: pd.DataFrame, out_dir: Path, view: bool = True,
+                      only: Collection[str] | None = None) -> list[Path]:
+    """Draw every applicable figure of :data:`FIGURES` (or those named in ``only``) into
+    ``out_dir``, and with ``view`` the interactive :data:`VIEW_FILE`; return the files."""
     written = []
     for name, (needs, draw) in FIGURES.items():
-        if not all(c in frame.columns for c in needs):
+        if not all(c in frame.columns for c in needs) or (only is not None and name not in only):
             continue
         written.append(save_figure(draw(frame), Path(out_dir) / f"{name}.png"))
     if view:

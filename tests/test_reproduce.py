@@ -42,6 +42,25 @@ def test_reproduce_writes_every_figure_the_report_links_to(quick):
     assert (out / "compare_simple" / "metrics.csv").is_file()
 
 
+def test_reproduce_draws_only_the_case_figures_the_report_shows(quick):
+    """Fig. 5 and 6 are simple_baseline's response and phase plots: its other figures are
+    not drawn (its interactive view holds every signal)."""
+    _, out = quick
+    assert {p.name for p in (out / "simple_baseline").glob("*.png")} == {"response.png", "phase.png"}
+    assert (out / "simple_baseline" / "view.html").is_file()
+
+
+def test_all_figures_draws_every_figure_of_a_case(tmp_path):
+    rc = main(["reproduce", "--out", str(tmp_path / "r"), "--set", "duration_s=1",
+               "--cases", "simple_baseline", "--all-figures", "--workers", "1"])
+    assert rc == 0
+    drawn = {p.name for p in (tmp_path / "r" / "simple_baseline").glob("*.png")}
+    assert {"response.png", "phase.png", "errors.png", "controls.png"} <= drawn
+    # 1 s is before the first command step: nothing to judge the claims against (not a crash)
+    report = (tmp_path / "r" / "report.md").read_text()
+    assert "the response model never left zero" in report
+
+
 def test_reproduce_judges_the_simple_claims_and_not_the_others(quick):
     _, out = quick
     report = (out / "report.md").read_text()

@@ -99,7 +99,8 @@ def cmd_reproduce(args) -> int:
         print(f"bench reproduce: error: --workers {args.workers}: expected 1 or more", file=sys.stderr)
         return 2
     rep = reproduce(args.out, overrides=args.set or (), cases=args.cases,
-                    progress=lambda line: print(line, flush=True), workers=args.workers)
+                    progress=lambda line: print(line, flush=True), workers=args.workers,
+                    all_figures=args.all_figures)
     print("\nclaims:")
     width = max((len(c.claim["id"]) for c in rep.claims), default=0)
     for c in rep.claims:
@@ -141,4 +142,7 @@ def register(sub) -> None:
                    help="run only these cases or groups (simple, flight), e.g. for a quick look")
     p.add_argument("--set", action="append", metavar="KEY=VALUE",
                    help="override a key in every case, e.g. duration_s=5 (repeatable)")
+    p.add_argument("--all-figures", action="store_true",
+                   help="draw every figure of every case, not only those the report shows "
+                        "(each case's interactive view.html holds every signal either way)")
     p.set_defaults(func=cmd_reproduce)

@@ -5,7 +5,7 @@ from __future__ import annotations
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Mapping, Sequence
+from typing import Collection, Mapping, Sequence
 
 
 from bench.compare import RunLog, check_comparable, metrics_table, units_note, write_table
@@ -44,8 +44,10 @@ def _validates(case: Mapping, overrides: Sequence[str]) -> bool:
     return True
 
 
-def run_case(case: Mapping, out_root: Path, overrides: Sequence[str] = ()) -> CaseResult:
-    """Run one case into ``out_root/<name>``: log, summary, figures; time each part."""
+def run_case(case: Mapping, out_root: Path, overrides: Sequence[str] = (),
+             figures: Collection[str] | None = None) -> CaseResult:
+    """Run one case into ``out_root/<name>``: log, summary, figures (those named in
+    ``figures``, or all of :data:`bench.plots.FIGURES`) and its view; time each part."""
     from bench.experiment import run_scenario
     from bench.plots import write_run_figures
 
@@ -61,7 +63,7 @@ def run_case(case: Mapping, out_root: Path, overrides: Sequence[str] = ()) -> Ca
         return CaseResult(dict(case), "failed", message=f"{type(exc).__name__}: {exc}",
                           timings_s={"total": time.perf_counter() - t0})
     t1 = time.perf_counter()
-    write_run_figures(outcome.frame, out)
+    write_run_figures(outcome.frame, out, only=figures)
     t2 = time.perf_counter()
     sim = outcome.result.wall_time_s
     res = CaseResult(dict(case), "interrupted" if outcome.result.interrupted else "ran",

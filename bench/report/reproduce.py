@@ -23,7 +23,8 @@ from bench.report.verdicts import evaluate_claims
 
 def reproduce(out_dir: str | Path = "reproduce", overrides: Sequence[str] = (),
               cases: Sequence[str] | None = None, progress: Callable[[str], None] = print,
-              paper_file: str | Path = PAPER_FILE, workers: int | None = None) -> Reproduction:
+              paper_file: str | Path = PAPER_FILE, workers: int | None = None,
+              all_figures: bool = False) -> Reproduction:
     """Run the paper's cases, compare each pair, judge the claims, write ``report.md``.
 
     Parameters
@@ -34,6 +35,8 @@ def reproduce(out_dir: str | Path = "reproduce", overrides: Sequence[str] = (),
     progress : called with one line per step
     workers : local processes to run the cases in (default: the cores available; 1 runs
         everything in this process)
+    all_figures : draw every figure of every case (:data:`bench.plots.FIGURES`), not only
+        those the report shows; each case's interactive view is written either way
 
     Raises
     ------
@@ -56,7 +59,8 @@ def reproduce(out_dir: str | Path = "reproduce", overrides: Sequence[str] = (),
     # the previous report as it was (bench.outdir)
     with publish_dir(final) as pub:
         rep = _reproduce_into(pub.path, paper, selected, overrides, progress, t_start,
-                              default_workers() if workers is None else max(1, int(workers)))
+                              default_workers() if workers is None else max(1, int(workers)),
+                              all_figures)
     return _relocated(rep, pub.path, final)
 
 
@@ -81,8 +85,15 @@ def _relocated(rep: Reproduction, tmp: Path, final: Path) -> Reproduction:
     return rep
 
 
+def report_figures(paper: Mapping, case_name: str) -> set[str]:
+    """The figures of case ``case_name`` that the report shows (names of
+    :data:`bench.plots.FIGURES`, from the paper's figure list)."""
+    return {Path(fig["file"]).stem for fig in paper["figures"] if fig.get("case") == case_name}
+
+
 def _reproduce_into(out: Path, paper: Mapping, selected: list, overrides: list,
-                    progress: Callable[[str], None], t_start: float, workers: int) -> Reproduction:
+                    progress: Callable[[str], None], t_start: float, workers: int,
+                    all_figures: bool = False) -> Reproduction:
     """The body of :func:`reproduce`, writing into ``out`` (the unpublished directory).
 
     Every case, every variant of every ablation and every comparison is a job; with
@@ -94,7 +105,9 @@ def _reproduce_into(out: Path, paper: Mapping, selected: list, overrides: list,
                if case.get("group") not in paper["sections"] and _is_augmented(case, overrides)]
     with (worker_pool(workers) if workers > 1 else nullcontext()) as pool:
         submit = pool.submit if pool is not None else done_future
-        case_jobs = {submit(run_case, case, out, overrides): case for case in selected}
+        case_jobs = {submit(run_case, case, out, overrides,
+                            None if all_figures else report_figures(paper, case["name"])): case
+                     for case in selected}
         variant_jobs = {case["name"]: [submit(ablate_variant, case, overrides, v) for v in ablation_variants()]
                         for case in ablated}
         results: dict[str, CaseResult] = {}

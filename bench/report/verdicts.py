@@ -213,6 +213,11 @@ def evaluate_claims(paper: Mapping, results: Mapping[str, CaseResult]) -> list[C
             out.append(ClaimVerdict(dict(claim), "; ".join(f"{n}: {w}" for n, w in why.items()), verdict))
             continue
         runs = {n: results[n].run for n in _claim_cases(claim)}
+        still = [n for n, run in runs.items() if not _metrics(run)["peak_y_model"] > 0]
+        if still:   # every claim is judged against the response: none to judge against
+            out.append(ClaimVerdict(dict(claim), f"{', '.join(still)}: the response model never "
+                                    "left zero (no command in the run: shortened too far?)", NOT_JUDGED))
+            continue
         measured, verdict = VERDICTS[claim["kind"]](claim, runs)
         out.append(ClaimVerdict(dict(claim), measured, verdict))
     return out
