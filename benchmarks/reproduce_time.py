@@ -154,6 +154,12 @@ def main() -> None:
                   f"{timed(['reproduce', '--out', out, '--workers', '1']):6.1f} s")
             print(f"bench reproduce, empty numba cache:           "
                   f"{timed(['reproduce', '--out', out], cold_env):6.1f} s")
+            paper = ["reproduce", "--cases", "simple", "flight", "--out", out]
+            print(f"bench reproduce --cases simple flight (the paper's cases), warm: "
+                  f"{timed(paper):6.1f} s")
+            paper_cold_env = {**os.environ, "NUMBA_CACHE_DIR": str(Path(tmp) / "numba-cold-paper")}
+            print(f"bench reproduce --cases simple flight, empty numba cache:        "
+                  f"{timed(paper, paper_cold_env):6.1f} s")
         breakdown(Path(tmp) / "breakdown")
 
 

@@ -46,6 +46,23 @@ def step_cost_us(name: str, duration_s: float) -> float:
     return statistics.median(costs)
 
 
+def paired_ratio(name: str, duration_s: float, bare_plant, steps: int = 4000) -> float:
+    """Median over REPEATS of (closed-loop step / bare ``fdm.run()``), each pair measured back
+    to back, so that the machine's drift (several us here) cancels out of the ratio."""
+    scenario, _ = load_scenario(name, {"duration_s": duration_s})
+    parts = assemble(scenario)
+    run_closed_loop(parts.plant, parts.controller, parts.command, 1.0)      # warm-up (compiles)
+    ratios = []
+    for _ in range(REPEATS):
+        t0 = time.perf_counter()
+        for _ in range(steps):
+            bare_plant.fdm.run()
+        bare = (time.perf_counter() - t0) / steps
+        result = run_closed_loop(parts.plant, parts.controller, parts.command, duration_s)
+        ratios.append(result.wall_time_s / len(result.data) / bare)
+    return statistics.median(ratios)
+
+
 def full_run_s(name: str) -> float:
     scenario, _ = load_scenario(name)
     parts = assemble(scenario)
@@ -88,11 +105,11 @@ def bare_native_run_us(dt_s: float, steps: int = 4000) -> float:
     return statistics.median(costs)
 
 
-def python_api_step_us(name: str, duration_s: float) -> float:
-    """:func:`step_cost_us` with the native entry points switched off (the fallback loop)."""
+def through_python_api(measure, *args):
+    """``measure(*args)`` with the native entry points switched off (the fallback loop)."""
     os.environ["BENCH_JSBSIM_NATIVE"] = "0"
     try:
-        return step_cost_us(name, duration_s)
+        return measure(*args)
     finally:
         del os.environ["BENCH_JSBSIM_NATIVE"]
 
@@ -106,12 +123,16 @@ def main() -> None:
     bare = bare_fdm_us(dt_s)
     print(f"  bare fdm.run() of the flying wing from Python, dt = {dt_s:g} s: {bare:.2f} us/step")
     print(f"  bare FGFDMExec::Run() from compiled code:               {bare_native_run_us(dt_s):.2f} us/step")
+    from bench.plants.flying_wing import FlyingWingPlant
+    bare_plant = FlyingWingPlant(dt_s, 300.0, 5000.0)
     for name in FLIGHT:
         us = step_cost_us(name, SHORT_S["flying"])
-        api = python_api_step_us(name, SHORT_S["flying"])
-        print(f"  {name:28s} {us:8.2f} us/step   {us / bare:5.2f} x bare   "
+        ratio = paired_ratio(name, SHORT_S["flying"], bare_plant)
+        api = through_python_api(step_cost_us, name, SHORT_S["flying"])
+        api_ratio = through_python_api(paired_ratio, name, SHORT_S["flying"], bare_plant)
+        print(f"  {name:28s} {us:8.2f} us/step   {ratio:5.2f} x bare (paired)   "
               f"full run {full_run_s(name):6.2f} s   (through the Python API: {api:5.2f} us/step, "
-              f"{api / bare:4.2f} x)")
+              f"{api_ratio:4.2f} x)")
 
 
 if __name__ == "__main__":

@@ -29,7 +29,9 @@ from typing import Mapping
 import numba
 import numpy as np
 from numba import types
+from numba.core import cgutils
 from numba.extending import intrinsic
+from numba.np.arrayobj import populate_array
 
 __all__ = ["FieldEnum", "Layout", "matrix", "vector"]
 
@@ -96,14 +98,49 @@ class Layout:
         return slice(offset, offset + rows * cols)
 
 
-@intrinsic
-def _address_as_pointer(typingctx, address, like):
-    """The integer ``address`` as a pointer to ``like``'s dtype (LLVM ``inttoptr``)."""
-    pointer = types.CPointer(like.dtype)
+def _field_view_intrinsic(ndim: int):
+    """An intrinsic ``(ws, lay, f) -> view`` of field ``f`` as a C-ordered ``ndim``-D array.
 
-    def codegen(context, builder, signature, args):
-        return builder.inttoptr(args[0], context.get_value_type(pointer))
-    return pointer(address, like), codegen
+    The view is made over the field's address with no reference to ``ws``'s memory (as
+    numba makes the fields of a record, and as ``numba.carray`` does): a step makes some
+    sixty views, and counting references on each (an atomic add and a call apiece) was
+    most of a step's cost.  It is safe because a view never outlives the compiled call that
+    made it, while ``ws`` is that call's argument.  An intrinsic rather than an inlined
+    function: numba types an inlined function anew at every call site (~50 ms of
+    compilation each), an intrinsic once.
+    """
+    @intrinsic
+    def field_view(typingctx, ws, lay, f):
+        if not (isinstance(ws, types.Array) and ws.ndim == 1 and ws.layout == "C"
+                and isinstance(lay, types.Array) and lay.ndim == 2
+                and isinstance(lay.dtype, types.Integer)
+                and isinstance(f, (types.Integer, types.IntEnumMember))):
+            return None
+        view = types.Array(ws.dtype, ndim, "C")
+
+        def codegen(context, builder, signature, args):
+            ws_val, lay_val, f_val = args
+            intp = context.get_value_type(types.intp)
+            f_int = builder.sext(f_val, intp) if f_val.type.width < intp.width else f_val
+            table = context.make_array(signature.args[1])(context, builder, value=lay_val)
+
+            def entry(j):
+                ptr = cgutils.get_item_pointer(context, builder, signature.args[1], table,
+                                               [f_int, context.get_constant(types.intp, j)])
+                value = builder.load(ptr)
+                return builder.sext(value, intp) if value.type.width < intp.width else value
+            offset, rows, cols = entry(0), entry(1), entry(2)
+            buffer = context.make_array(signature.args[0])(context, builder, value=ws_val)
+            itemsize = context.get_constant(types.intp, context.get_abi_sizeof(
+                context.get_data_type(ws.dtype)))
+            out = context.make_array(view)(context, builder)
+            shape = [rows, cols] if ndim == 2 else [builder.mul(rows, cols)]
+            strides = [builder.mul(cols, itemsize), itemsize] if ndim == 2 else [itemsize]
+            populate_array(out, data=builder.gep(buffer.data, [offset]),
+                           shape=shape, strides=strides, itemsize=itemsize, meminfo=None)
+            return out._getvalue()
+        return view(ws, lay, f), codegen
+    return field_view
 
 
 if numba.config.DISABLE_JIT:
@@ -118,21 +155,8 @@ if numba.config.DISABLE_JIT:
         o, rows, cols = lay[f]
         return ws[o:o + rows * cols]
 else:
-    @numba.njit(cache=True, inline="always")
-    def matrix(ws, lay, f):
-        """Field ``f`` of ``ws`` as a (rows, cols) C-ordered view, for compiled code only.
-
-        The view is made over the field's address without a reference to ``ws``'s memory
-        (``numba.carray``), as numba makes the fields of a record: a step creates some forty
-        views, and counting references on each (an atomic add and a call apiece) was most of
-        a step's cost.  This is safe because a view never outlives the compiled call that
-        made it, while ``ws`` is its argument; Python code uses :meth:`Layout.view`.
-        """
-        o, rows, cols = lay[f, 0], lay[f, 1], lay[f, 2]
-        return numba.carray(_address_as_pointer(ws.ctypes.data + o * ws.itemsize, ws), (rows, cols))
-
-    @numba.njit(cache=True, inline="always")
-    def vector(ws, lay, f):
-        """Field ``f`` of ``ws`` as a 1-D view, for compiled code only (see :func:`matrix`)."""
-        o, n = lay[f, 0], lay[f, 1] * lay[f, 2]
-        return numba.carray(_address_as_pointer(ws.ctypes.data + o * ws.itemsize, ws), n)
+    matrix = _field_view_intrinsic(2)
+    matrix.__doc__ = """Field ``f`` of ``ws`` as a (rows, cols) C-ordered view, for compiled code
+    only (Python code uses :meth:`Layout.view`)."""
+    vector = _field_view_intrinsic(1)
+    vector.__doc__ = """Field ``f`` of ``ws`` as a 1-D view, for compiled code only."""
