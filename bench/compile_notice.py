@@ -11,7 +11,10 @@ from __future__ import annotations
 
 import os
 import sys
+import tempfile
+from contextlib import contextmanager
 from pathlib import Path
+from typing import Iterator
 
 #: The largest kernels, by ``module:function``; if they are cached the rest are too.
 KERNELS = ("controllers.augmented:controller_step_logged", "bench.compiled_loop:fly_polynomial",
@@ -43,11 +46,39 @@ def kernels_cached() -> bool:
 SAID = "BENCH_COMPILE_NOTICE_SAID"
 
 
+#: Set by :func:`one_notice_among_workers`: a file path whose creation claims the notice,
+#: so that of the workers a command starts only the first to compile prints it.
+CLAIM = "BENCH_COMPILE_NOTICE_CLAIM"
+
+
 def announce_compilation(stream=None) -> bool:
     """Print :data:`NOTICE` to ``stream`` (stderr) when the kernels are not cached yet and
     this command has not said so already; return whether it did."""
     if os.environ.get(SAID) or kernels_cached():
         return False
-    print(NOTICE, file=stream or sys.stderr, flush=True)
     os.environ[SAID] = "1"
+    claim = os.environ.get(CLAIM)
+    if claim:
+        try:
+            os.close(os.open(claim, os.O_CREAT | os.O_EXCL | os.O_WRONLY))
+        except FileExistsError:     # another worker of this command said it
+            return False
+        except OSError:             # the claim is gone (a later pool of a long process): say it
+            pass
+    print(NOTICE, file=stream or sys.stderr, flush=True)
     return True
+
+
+@contextmanager
+def one_notice_among_workers() -> Iterator[None]:
+    """Within the block, the worker processes a command starts print the notice once between
+    them (without this process importing the kernels to check the cache itself)."""
+    if os.environ.get(SAID) or os.environ.get(CLAIM):
+        yield
+        return
+    with tempfile.TemporaryDirectory(prefix="bench-notice-") as tmp:
+        os.environ[CLAIM] = os.path.join(tmp, "said")
+        try:
+            yield
+        finally:
+            del os.environ[CLAIM]

@@ -55,19 +55,22 @@ def _worker_init() -> None:
 def worker_pool(workers: int) -> Iterator[ProcessPoolExecutor]:
     """A process pool whose workers are stopped at once if the block is left by an exception
     (Ctrl-C, SIGTERM, a failure), and joined normally otherwise."""
-    pool = ProcessPoolExecutor(max_workers=workers, mp_context=_mp_context(), initializer=_worker_init)
-    clean = False
-    try:
-        yield pool
-        clean = True
-    finally:
-        procs = list((getattr(pool, "_processes", None) or {}).values())
-        pool.shutdown(wait=clean, cancel_futures=True)
-        if not clean:   # interrupted: stop our own workers now rather than after their current job
-            for proc in procs:
-                proc.terminate()
-            for proc in procs:
-                proc.join(timeout=10)
+    from bench.compile_notice import one_notice_among_workers
+    with one_notice_among_workers():
+        pool = ProcessPoolExecutor(max_workers=workers, mp_context=_mp_context(),
+                                   initializer=_worker_init)
+        clean = False
+        try:
+            yield pool
+            clean = True
+        finally:
+            procs = list((getattr(pool, "_processes", None) or {}).values())
+            pool.shutdown(wait=clean, cancel_futures=True)
+            if not clean:   # interrupted: stop our own workers now rather than after their job
+                for proc in procs:
+                    proc.terminate()
+                for proc in procs:
+                    proc.join(timeout=10)
 
 
 def done_future(fn, *args) -> Future:
