@@ -10,7 +10,7 @@ addresses check out (:mod:`bench.plants.jsbsim_native`), each step of
     x = measure(r); u = controller_step(x, y_c[k], y_c_dot[k])
     row k = [y = C x, controller signals, channels(r)]
     u not finite: NON_FINITE_CONTROL;  last row: DONE
-    write u_p; FGFDMExec::Run()                   # hold the plant input to t_k+1
+    write the actuated u_p; FGFDMExec::Run()      # hold the plant input to t_k+1
 
 It runs in chunks of :data:`CHUNK_STEPS`, so that Ctrl-C is honoured between them.
 """
@@ -18,10 +18,12 @@ It runs in chunks of :data:`CHUNK_STEPS`, so that Ctrl-C is honoured between the
 from __future__ import annotations
 
 import numba
+import numpy as np
 
 from bench.compiled_loop import DEPARTED, DONE, NON_FINITE_CONTROL, RUNNING
 from bench.plants.jsbsim_native import get_double, run, set_double
-from bench.plants.sampled import INSIDE, channels, envelope_violation, measure, outputs
+from bench.plants.sampled import (INSIDE, channels, envelope_violation, measure, outputs,
+                                  plant_writes)
 from controllers.augmented import all_finite, controller_step, plant_input
 
 __all__ = ["fly_sampled", "CHUNK_STEPS"]
@@ -31,9 +33,9 @@ CHUNK_STEPS = 2000
 
 
 @numba.njit(cache=True, inline="always")
-def _plant_columns(raw, pm, play, x, row, c_y, c_ch, n_y):
+def _plant_columns(raw, u_p, pm, play, x, row, c_y, c_ch, n_y):
     outputs(pm, play, x, row[c_y:c_y + n_y])
-    channels(raw, pm, play, row[c_ch:])
+    channels(raw, u_p, pm, play, row[c_ch:])
 
 
 @numba.njit(cache=True, inline="always")
@@ -45,11 +47,11 @@ def _row(ws, lay, slay, pm, play, raw, x, y_c_dot, data, cols, k):
     measure(raw, pm, play, x)
     if k > 0:
         code = envelope_violation(raw, pm, play)
-        if code != INSIDE:
-            _plant_columns(raw, pm, play, x, row, c_y, c_ch, n_y)
+        if code != INSIDE:           # the input held over the last step is still in ws
+            _plant_columns(raw, plant_input(ws, lay), pm, play, x, row, c_y, c_ch, n_y)
             return DEPARTED, code
     controller_step(ws, lay, row[c_sig:c_ch], slay, x, row[c_cmd:c_y], y_c_dot[k])
-    _plant_columns(raw, pm, play, x, row, c_y, c_ch, n_y)
+    _plant_columns(raw, plant_input(ws, lay), pm, play, x, row, c_y, c_ch, n_y)
     if not all_finite(plant_input(ws, lay)):
         return NON_FINITE_CONTROL, 0
     if k == data.shape[0] - 1:
@@ -72,14 +74,15 @@ def fly_sampled(ws, lay, slay, pm, play, raw, x, y_c_dot, data, cols, fdm, reads
     (:class:`bench.plants.jsbsim_native.NativeHandles`).  ``code`` is the plant's
     departure code (:func:`bench.plants.sampled.envelope_violation`).
     """
+    values = np.empty(writes.size)
     for k in range(k_start, k_stop):
         for i in range(reads.size):
             raw[i] = get_double(reads[i])
         status, code = _row(ws, lay, slay, pm, play, raw, x, y_c_dot, data, cols, k)
         if status != RUNNING:
             return k, status, code
-        u_p = plant_input(ws, lay)
+        plant_writes(pm, play, plant_input(ws, lay), values)
         for i in range(writes.size):
-            set_double(writes[i], u_p[i])
+            set_double(writes[i], values[i])
         run(fdm)
     return k_stop - 1, RUNNING, 0

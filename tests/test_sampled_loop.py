@@ -97,3 +97,43 @@ def test_a_flying_wing_seen_through_uncertainty_is_flown_through_the_python_api(
     result = run_closed_loop(parts.plant, parts.controller, parts.command, 1.0)
     applied, commanded = result.column("u_applied"), result.column("elevon_cmd_dev_rad")
     np.testing.assert_array_equal(applied[3:], commanded[:-3])
+
+
+# ------------------------------------------------------------ a mapped JSBSim aircraft (F-16)
+F16 = {
+    "augmented, second-order bench actuator": ("f16_600_augmented", {"duration_s": 5.0}),
+    "baseline, 300 ft/s": ("f16_300_baseline", {"duration_s": 5.0}),
+    "first-order bench actuator": ("f16_600_augmented", {
+        "duration_s": 5.0, "plant.controls.elevator.actuator": {
+            "type": "first_order", "time_constant_s": 0.05, "rate_limit_per_s": 0.5}}),
+    "no bench actuator": ("f16_600_augmented", {"duration_s": 5.0,
+                                                 "plant.controls.elevator.actuator": None}),
+    "alpha bound": ("f16_600_augmented", {"duration_s": 20.0,
+                                           "plant.departure.alpha.max": 2.0}),
+}
+
+
+@needs_native
+@pytest.mark.parametrize("case", list(F16))
+def test_compiled_loop_flies_a_mapped_aircraft_as_the_python_loop(case):
+    compiled, python = _both(*F16[case])
+    assert compiled.columns == python.columns
+    np.testing.assert_array_equal(compiled.data, python.data)
+    assert (compiled.departed, compiled.departure_time_s, compiled.departure_reason) == \
+        (python.departed, python.departure_time_s, python.departure_reason)
+
+
+@needs_native
+def test_the_f16_bound_case_departs_on_alpha():
+    result = _both(*F16["alpha bound"])[0]
+    assert result.departure_reason.startswith("alpha: aero/alpha-deg = ")
+
+
+def test_a_piecewise_control_map_is_flown_through_the_python_api():
+    """The A-4's elevator map is piecewise linear, which the compiled loop does not take yet."""
+    from bench.plants.jsbsim import JSBSimPlant, JSBSimPlantConfig
+    from bench.plants.flying_wing import PROJECT_ROOT
+    from bench.scenario import load_yaml_mapping
+    mapping = load_yaml_mapping(PROJECT_ROOT / "scenarios" / "aircraft" / "a4.yaml")["plant"]
+    plant = JSBSimPlant(JSBSimPlantConfig.model_validate(mapping), 0.0025)
+    assert plant.sampled_map() is None

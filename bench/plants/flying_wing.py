@@ -35,7 +35,7 @@ import numpy as np
 
 from bench.plant import Plant
 from bench.plants.jsbsim_console import quiet_jsbsim
-from bench.plants.sampled import INSIDE, M, SampledMap
+from bench.plants.sampled import INSIDE, M, SampledMap, no_actuator_row
 from bench.resources import RESOURCE_ROOT
 from bench.plants.flying_wing_config import ActuatorConfig, DepartureConfig
 from bench.plants.flying_wing_config import AERO_SCALE_PROPERTIES, AeroScaleConfig
@@ -271,7 +271,13 @@ class FlyingWingPlant(Plant):
                     M.b_index: [alpha, q, h], M.b_scale: [deg, deg, 1.0], M.b_offset: [0.0] * 3,
                     M.b_lo: [env.alpha_min_deg, -env.q_max_deg_s,
                              self.altitude_ft - env.altitude_loss_max_ft],
-                    M.b_hi: [env.alpha_max_deg, env.q_max_deg_s, math.inf]})
+                    M.b_hi: [env.alpha_max_deg, env.q_max_deg_s, math.inf],
+                    # every channel is a property; the elevon command is written as it is
+                    # (the actuator is the model's own FCS)
+                    M.ch_kind: np.zeros(len(self._channel_nodes)),
+                    M.ch_offset: np.zeros(len(self._channel_nodes)),
+                    M.act: [no_actuator_row()], M.act_state: np.zeros((1, 2)),
+                    M.w_p0: [0.0], M.w_scale: [1.0]})
 
     def sampled_map(self) -> SampledMap:
         return self._map
@@ -300,7 +306,7 @@ class FlyingWingPlant(Plant):
         return self._map.outputs(self._y)
 
     def write_channels(self, out: np.ndarray, u: np.ndarray) -> None:
-        self._map.channels(self._map.raw, out)
+        self._map.channels(self._map.raw, u, out)
 
     def departure(self) -> str | None:
         code = self._map.violation(self._map.raw)

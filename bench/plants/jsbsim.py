@@ -61,6 +61,8 @@ import scipy.linalg
 
 from bench.plant import Plant
 from bench.plants.jsbsim_console import quiet_jsbsim
+from bench.plants.sampled import (FIRST_ORDER, INSIDE, SECOND_ORDER, A, M, SampledMap, actuator_step,
+                                  no_actuator_row)
 from bench.plants.flying_wing import (MODEL_NAME as FLYING_WING_NAME, PROJECT_ROOT, TERRAIN_ELEVATION_FT,
                                       TRIM_SATURATION_MARGIN, TRIM_TOL_QDOT_RAD_S2, TRIM_TOL_UDOT_FT_S2,
                                       TRIM_TOL_WDOT_FT_S2, TrimError)
@@ -142,6 +144,10 @@ def _control_map(cfg: ControlConfig) -> Callable[[float], float]:
 class BenchActuator:
     """The optional bench actuator of one control, in deviation coordinates (see module doc).
 
+    Its parameters are one row of :class:`bench.plants.sampled.A` and its state ``(e, rate)``
+    a pair, stepped by the compiled :func:`bench.plants.sampled.actuator_step` (the one the
+    compiled flight loop uses).
+
     Parameters
     ----------
     cfg : SecondOrderActuatorConfig, FirstOrderActuatorConfig or None
@@ -153,65 +159,53 @@ class BenchActuator:
     def __init__(self, cfg, dt_s: float):
         self.cfg = cfg
         self.dt_s = dt_s
-        self.lo = -math.inf   # travel in deviation coordinates, set by set_travel()
-        self.hi = math.inf
+        p = no_actuator_row()              # travel set by set_travel()
+        p[A.dt] = dt_s
         if isinstance(cfg, SecondOrderActuatorConfig):
             wn, z = cfg.wn_rad_s, cfg.zeta
             a = np.array([[0.0, 1.0, 0.0], [-wn * wn, -2 * z * wn, wn * wn], [0.0, 0.0, 0.0]])
             phi = scipy.linalg.expm(a * dt_s)   # exact ZOH of [e, rate] with the command held
-            self._p = tuple(float(v) for v in (phi[0, 0], phi[0, 1], phi[0, 2],
-                                                phi[1, 0], phi[1, 1], phi[1, 2]))
-            self.rate_limit = float(cfg.rate_limit_per_s)
+            p[A.kind], p[A.rate_limit] = SECOND_ORDER, cfg.rate_limit_per_s
+            p[[A.p0, A.p1, A.p2, A.p3, A.p4, A.p5]] = (phi[0, 0], phi[0, 1], phi[0, 2],
+                                                       phi[1, 0], phi[1, 1], phi[1, 2])
         elif isinstance(cfg, FirstOrderActuatorConfig):
-            self._decay = math.exp(-dt_s / cfg.time_constant_s)
-            self.rate_limit = float(cfg.rate_limit_per_s)
-        else:
-            self.rate_limit = math.inf
-        self.reset()
+            p[A.kind], p[A.rate_limit] = FIRST_ORDER, cfg.rate_limit_per_s
+            p[A.decay] = math.exp(-dt_s / cfg.time_constant_s)
+        self.params = p
+        self.state = np.zeros(2)           # [e, rate]
+
+    @property
+    def lo(self) -> float:
+        return float(self.params[A.lo])
+
+    @property
+    def hi(self) -> float:
+        return float(self.params[A.hi])
+
+    @property
+    def rate_limit(self) -> float:
+        return float(self.params[A.rate_limit])
+
+    @property
+    def e(self) -> float:
+        """Output (deviation from trim), controller units."""
+        return float(self.state[0])
+
+    @property
+    def rate(self) -> float:
+        """Rate state, controller units per second."""
+        return float(self.state[1])
 
     def set_travel(self, lo: float, hi: float) -> None:
         """Position limits in deviation coordinates (absolute travel minus the trimmed value)."""
-        self.lo, self.hi = float(lo), float(hi)
+        self.params[A.lo], self.params[A.hi] = float(lo), float(hi)
 
     def reset(self) -> None:
-        self.e = 0.0      # output (deviation from trim), controller units
-        self.rate = 0.0   # rate state, controller units per second
+        self.state[:] = 0.0
 
     def step(self, u: float) -> float:
         """Advance one step with the deviation command ``u`` held; return the new output ``e``."""
-        lo, hi = self.lo, self.hi
-        u = lo if u < lo else hi if u > hi else u
-        cfg, e0 = self.cfg, self.e
-        if cfg is None:
-            self.rate = 0.0
-            self.e = u
-            return u
-        dmax = self.rate_limit * self.dt_s
-        if type(cfg) is SecondOrderActuatorConfig:
-            p = self._p
-            e = p[0] * e0 + p[1] * self.rate + p[2] * u
-            r = p[3] * e0 + p[4] * self.rate + p[5] * u
-            rl = self.rate_limit
-            r = -rl if r < -rl else rl if r > rl else r
-        else:
-            e = u + (e0 - u) * self._decay
-            r = None
-        de = e - e0
-        if de > dmax:
-            e = e0 + dmax
-        elif de < -dmax:
-            e = e0 - dmax
-        if e >= hi:
-            e = hi
-            if r is not None and r > 0.0:
-                r = 0.0
-        elif e <= lo:
-            e = lo
-            if r is not None and r < 0.0:
-                r = 0.0
-        self.rate = (e - e0) / self.dt_s if r is None else r
-        self.e = e
-        return e
+        return actuator_step(self.params, self.state, float(u))
 
 
 # ------------------------------------------------------------------ the plant
@@ -418,7 +412,64 @@ class JSBSimPlant(Plant):
             for name, b in cfg.departure.items())
         self._x[:] = 0.0
         self._y[:] = 0.0
+        self._map = self._sampled_map()
         return self._x
+
+    def _sampled_map(self) -> SampledMap | None:
+        """The per-step reads and writes as data at the current trim (:mod:`bench.plants.sampled`),
+        for the compiled flight loop; None when a control has a piecewise map (not data yet).
+
+        The map holds its own copy of the actuators' parameters and state (zero at reset)."""
+        cfg = self.config
+        if any(c.scale is None for c in cfg.controls.values()):
+            return None
+        reads: list = []
+
+        def index(prop: str) -> int:
+            reads.append(self.nodes[prop])
+            return len(reads) - 1
+        x_index = [index(st.property) for st in cfg.states.values()]
+        ch_index, ch_scale, ch_kind, ch_offset = [], [], [], []
+        for ch in cfg.channels.values():
+            ch_index.append(index(ch.property))
+            ch_scale.append(float(ch.scale))
+            ch_kind.append(0.0)
+            ch_offset.append(0.0)
+        for i, c in enumerate(cfg.controls.values()):          # cmd, act, act_rate, pos
+            v0 = self.control_trims[i]
+            ch_index += [i, i, i, index(c.position.property)]
+            ch_scale += [1.0, 1.0, 1.0, float(c.position.scale)]
+            ch_kind += [1.0, 2.0, 3.0, 0.0]
+            ch_offset += [v0, v0, 0.0, 0.0]
+        b_index, b_offset, b_lo, b_hi = [], [], [], []
+        for _, _, prop, lo, hi, ref, _ in self._bounds:
+            b_index.append(index(prop))
+            b_offset.append(-ref)
+            b_lo.append(lo)
+            b_hi.append(hi)
+        return SampledMap(
+            fdm=self.fdm, reads=tuple(reads), writes=self._control_nodes, x=self._x,
+            arrays={M.x_index: x_index, M.x_scale: [s for _, s in self._state_getters],
+                    M.x_offset: [-t for t in self.state_trims], M.C: self.C,
+                    M.ch_index: ch_index, M.ch_scale: ch_scale, M.ch_kind: ch_kind,
+                    M.ch_offset: ch_offset, M.finite_index: x_index,
+                    M.b_index: b_index, M.b_scale: np.ones(len(b_index)), M.b_offset: b_offset,
+                    M.b_lo: b_lo, M.b_hi: b_hi,
+                    M.act: np.array([a.params for a in self.actuators]).reshape(-1, len(A)),
+                    M.act_state: np.zeros((self.n_controls, 2)),
+                    M.w_p0: list(self.property_trims),
+                    M.w_scale: [float(c.scale) for c in cfg.controls.values()]})
+
+    def sampled_map(self) -> SampledMap | None:
+        return self._map
+
+    def departure_reason(self, code: int) -> str:
+        """The message of departure ``code`` of :meth:`sampled_map` (the same as :meth:`departure`'s)."""
+        if code < self.n_states:
+            return f"non-finite state {self.state_names[code]}"
+        name, get, prop, lo, hi, ref, rel = self._bounds[code - self.n_states]
+        what = f"{prop} - trim" if rel else prop
+        return f"{name}: {what} = {get() - ref:.4g} outside [{lo:g}, {hi:g}]"
 
     # -------------------------------------------------------------- stepping
     def step(self, u: np.ndarray) -> np.ndarray:
@@ -453,12 +504,10 @@ class JSBSimPlant(Plant):
     def departure(self) -> str | None:
         for j, get, scale, trim in self._states:
             if not math.isfinite(get()):
-                return f"non-finite state {self.state_names[j]}"
-        for name, get, prop, lo, hi, ref, rel in self._bounds:
-            v = get() - ref
-            if not lo <= v <= hi:
-                what = f"{prop} - trim" if rel else prop
-                return f"{name}: {what} = {v:.4g} outside [{lo:g}, {hi:g}]"
+                return self.departure_reason(j)
+        for b, (name, get, prop, lo, hi, ref, rel) in enumerate(self._bounds):
+            if not lo <= get() - ref <= hi:
+                return self.departure_reason(self.n_states + b)
         return None
 
     def info(self) -> dict:
