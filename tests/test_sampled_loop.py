@@ -11,13 +11,23 @@ from bench.runner import run_closed_loop
 from bench.scenario import load_scenario
 
 CASES = {
-    "augmented, 600 ft/s": ("flying_wing_600_augmented", {"duration_s": 6.0}),
-    "baseline, 300 ft/s": ("flying_wing_300_baseline", {"duration_s": 6.0}),
-    "alpha bound": ("flying_wing_600_augmented", {"duration_s": 20.0,
-                                                  "plant.departure.alpha_max_deg": 2.0}),
-    "q bound": ("flying_wing_300_augmented", {"duration_s": 20.0,
-                                              "plant.departure.q_max_deg_s": 1.0}),
-    "several chunks": ("flying_wing_600_baseline", {"duration_s": 12.0}),
+    "wing, augmented, 600 ft/s": ("flying_wing_600_augmented", {"duration_s": 6.0}),
+    "wing, baseline, 300 ft/s": ("flying_wing_300_baseline", {"duration_s": 6.0}),
+    "wing, alpha bound": ("flying_wing_600_augmented", {"duration_s": 20.0,
+                                                        "plant.departure.alpha_max_deg": 2.0}),
+    "wing, q bound": ("flying_wing_300_augmented", {"duration_s": 20.0,
+                                                    "plant.departure.q_max_deg_s": 1.0}),
+    "wing, several chunks": ("flying_wing_600_baseline", {"duration_s": 12.0}),
+    # a mapped JSBSim aircraft (the F-16: linear control map, bench actuator) in the same loop
+    "F-16, augmented, second-order bench actuator": ("f16_600_augmented", {"duration_s": 5.0}),
+    "F-16, baseline, 300 ft/s": ("f16_300_baseline", {"duration_s": 5.0}),
+    "F-16, first-order bench actuator": ("f16_600_augmented", {
+        "duration_s": 5.0, "plant.controls.elevator.actuator": {
+            "type": "first_order", "time_constant_s": 0.05, "rate_limit_per_s": 0.5}}),
+    "F-16, no bench actuator": ("f16_600_augmented", {"duration_s": 5.0,
+                                                       "plant.controls.elevator.actuator": None}),
+    "F-16, alpha bound": ("f16_600_augmented", {"duration_s": 20.0,
+                                                 "plant.departure.alpha.max": 2.0}),
 }
 
 needs_native = pytest.mark.skipif(not jsbsim_native.available(),
@@ -45,9 +55,11 @@ def test_compiled_flight_loop_equals_the_python_loop(case):
 @needs_native
 def test_the_bound_cases_depart_on_their_bound():
     """The two ending cases above end as their names say (so the comparison covers them)."""
-    assert _both(*CASES["alpha bound"])[0].departure_reason.startswith("alpha ")
-    assert "outside [-10, 2] deg" in _both(*CASES["alpha bound"])[0].departure_reason
-    assert _both(*CASES["q bound"])[0].departure_reason.endswith("above 1 deg/s")
+    assert _both(*CASES["wing, alpha bound"])[0].departure_reason.startswith("alpha ")
+    assert "outside [-10, 2] deg" in _both(*CASES["wing, alpha bound"])[0].departure_reason
+    assert _both(*CASES["wing, q bound"])[0].departure_reason.endswith("above 1 deg/s")
+    assert _both(*CASES["F-16, alpha bound"])[0].departure_reason.startswith(
+        "alpha: aero/alpha-deg = ")
 
 
 @needs_native
@@ -97,36 +109,6 @@ def test_a_flying_wing_seen_through_uncertainty_is_flown_through_the_python_api(
     result = run_closed_loop(parts.plant, parts.controller, parts.command, 1.0)
     applied, commanded = result.column("u_applied"), result.column("elevon_cmd_dev_rad")
     np.testing.assert_array_equal(applied[3:], commanded[:-3])
-
-
-# ------------------------------------------------------------ a mapped JSBSim aircraft (F-16)
-F16 = {
-    "augmented, second-order bench actuator": ("f16_600_augmented", {"duration_s": 5.0}),
-    "baseline, 300 ft/s": ("f16_300_baseline", {"duration_s": 5.0}),
-    "first-order bench actuator": ("f16_600_augmented", {
-        "duration_s": 5.0, "plant.controls.elevator.actuator": {
-            "type": "first_order", "time_constant_s": 0.05, "rate_limit_per_s": 0.5}}),
-    "no bench actuator": ("f16_600_augmented", {"duration_s": 5.0,
-                                                 "plant.controls.elevator.actuator": None}),
-    "alpha bound": ("f16_600_augmented", {"duration_s": 20.0,
-                                           "plant.departure.alpha.max": 2.0}),
-}
-
-
-@needs_native
-@pytest.mark.parametrize("case", list(F16))
-def test_compiled_loop_flies_a_mapped_aircraft_as_the_python_loop(case):
-    compiled, python = _both(*F16[case])
-    assert compiled.columns == python.columns
-    np.testing.assert_array_equal(compiled.data, python.data)
-    assert (compiled.departed, compiled.departure_time_s, compiled.departure_reason) == \
-        (python.departed, python.departure_time_s, python.departure_reason)
-
-
-@needs_native
-def test_the_f16_bound_case_departs_on_alpha():
-    result = _both(*F16["alpha bound"])[0]
-    assert result.departure_reason.startswith("alpha: aero/alpha-deg = ")
 
 
 def test_a_piecewise_control_map_is_flown_through_the_python_api():

@@ -61,7 +61,7 @@ import scipy.linalg
 
 from bench.plant import Plant
 from bench.plants.jsbsim_console import quiet_jsbsim
-from bench.plants.sampled import (FIRST_ORDER, INSIDE, SECOND_ORDER, A, M, SampledMap, actuator_step,
+from bench.plants.sampled import (FIRST_ORDER, SECOND_ORDER, A, M, SampledMap, actuator_step,
                                   no_actuator_row)
 from bench.plants.flying_wing import (MODEL_NAME as FLYING_WING_NAME, PROJECT_ROOT, TERRAIN_ELEVATION_FT,
                                       TRIM_SATURATION_MARGIN, TRIM_TOL_QDOT_RAD_S2, TRIM_TOL_UDOT_FT_S2,
