@@ -50,6 +50,17 @@ def test_reproduce_draws_only_the_case_figures_the_report_shows(quick):
     assert (out / "simple_baseline" / "view.html").is_file()
 
 
+def test_without_an_interactive_view_every_figure_of_a_case_is_drawn(tmp_path, monkeypatch):
+    """Without Bokeh there is no view.html: the figures are then all a case has to show."""
+    import bench.plots
+    monkeypatch.setattr(bench.plots, "write_view_beside", lambda *args, **kwargs: None)
+    reproduce(tmp_path / "r", overrides=["duration_s=1"], cases=["simple_baseline"], workers=1,
+              progress=lambda line: None)
+    drawn = {p.name for p in (tmp_path / "r" / "simple_baseline").glob("*")}
+    assert {"response.png", "phase.png", "errors.png", "controls.png"} <= drawn
+    assert "view.html" not in drawn
+
+
 def test_all_figures_draws_every_figure_of_a_case(tmp_path):
     rc = main(["reproduce", "--out", str(tmp_path / "r"), "--set", "duration_s=1",
                "--cases", "simple_baseline", "--all-figures", "--workers", "1"])

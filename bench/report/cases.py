@@ -47,9 +47,10 @@ def _validates(case: Mapping, overrides: Sequence[str]) -> bool:
 def run_case(case: Mapping, out_root: Path, overrides: Sequence[str] = (),
              figures: Collection[str] | None = None) -> CaseResult:
     """Run one case into ``out_root/<name>``: log, summary, figures (those named in
-    ``figures``, or all of :data:`bench.plots.FIGURES`) and its view; time each part."""
+    ``figures``, or all of :data:`bench.plots.FIGURES`; all of them, too, when there is no
+    interactive view to show the rest) and its view; time each part."""
     from bench.experiment import run_scenario
-    from bench.plots import write_run_figures
+    from bench.plots import FIGURES, VIEW_FILE, write_run_figures
 
     if not _scenario_path(case).exists():
         return CaseResult(dict(case), "unavailable",
@@ -63,7 +64,10 @@ def run_case(case: Mapping, out_root: Path, overrides: Sequence[str] = (),
         return CaseResult(dict(case), "failed", message=f"{type(exc).__name__}: {exc}",
                           timings_s={"total": time.perf_counter() - t0})
     t1 = time.perf_counter()
-    write_run_figures(outcome.frame, out, only=figures)
+    written = write_run_figures(outcome.frame, out, only=figures)
+    if figures is not None and not any(p.name == VIEW_FILE for p in written):
+        # no interactive view here (Bokeh is not installed): the figures are all there is
+        write_run_figures(outcome.frame, out, view=False, only=set(FIGURES) - set(figures))
     t2 = time.perf_counter()
     sim = outcome.result.wall_time_s
     res = CaseResult(dict(case), "interrupted" if outcome.result.interrupted else "ran",
