@@ -16,9 +16,13 @@ from contextlib import contextmanager
 from pathlib import Path
 from typing import Iterator
 
-#: The largest kernels, by ``module:function``; if they are cached the rest are too.
-KERNELS = ("controllers.augmented:controller_step_logged", "bench.compiled_loop:fly_polynomial",
-           "bench.sampled_loop:fly_sampled")
+#: The compiled functions of each loop of :mod:`bench.runner`, by ``module:function``: the
+#: first run of a loop compiles them (seconds each); later runs load them from the cache.
+KERNELS = {
+    "polynomial": ("controllers.augmented:controller_step", "bench.compiled_loop:fly_polynomial"),
+    "sampled": ("controllers.augmented:controller_step", "bench.sampled_loop:fly_sampled"),
+    "general": ("controllers.augmented:controller_step_logged",),
+}
 
 #: What the flying commands print first on a cold cache.
 NOTICE = ("bench: compiling the controller and NN kernels with numba (the first run after an "
@@ -36,9 +40,10 @@ def _index_file(spec: str) -> Path | None:
         return None
 
 
-def kernels_cached() -> bool:
-    """Whether every kernel of :data:`KERNELS` has a cache index (True when it cannot tell)."""
-    paths = [_index_file(spec) for spec in KERNELS]
+def kernels_cached(kernels) -> bool:
+    """Whether every kernel of ``kernels`` (``module:function``) has a cache index (True when
+    it cannot tell)."""
+    paths = [_index_file(spec) for spec in kernels]
     return all(p is None or p.exists() for p in paths)
 
 
@@ -51,10 +56,11 @@ SAID = "BENCH_COMPILE_NOTICE_SAID"
 CLAIM = "BENCH_COMPILE_NOTICE_CLAIM"
 
 
-def announce_compilation(stream=None) -> bool:
-    """Print :data:`NOTICE` to ``stream`` (stderr) when the kernels are not cached yet and
-    this command has not said so already; return whether it did."""
-    if os.environ.get(SAID) or kernels_cached():
+def announce_compilation(kernels, stream=None) -> bool:
+    """Print :data:`NOTICE` to ``stream`` (stderr) when the ``kernels`` a run will call (a value
+    of :data:`KERNELS`) are not cached yet and this command has not said so already; return
+    whether it did."""
+    if os.environ.get(SAID) or kernels_cached(kernels):
         return False
     os.environ[SAID] = "1"
     claim = os.environ.get(CLAIM)

@@ -2,12 +2,14 @@
 
 from bench import compile_notice
 
+KERNELS = compile_notice.KERNELS["polynomial"]
+
 
 def test_a_missing_kernel_cache_is_announced_once(monkeypatch, tmp_path, capsys):
     monkeypatch.delenv(compile_notice.SAID, raising=False)
     monkeypatch.setattr(compile_notice, "_index_file", lambda spec: tmp_path / "absent.nbi")
-    assert compile_notice.announce_compilation() is True
-    assert compile_notice.announce_compilation() is False          # once per command
+    assert compile_notice.announce_compilation(KERNELS) is True
+    assert compile_notice.announce_compilation(KERNELS) is False          # once per command
     assert capsys.readouterr().err.count("compiling") == 1
 
 
@@ -15,14 +17,30 @@ def test_a_cached_kernel_set_is_silent(monkeypatch, tmp_path, capsys):
     monkeypatch.delenv(compile_notice.SAID, raising=False)
     (tmp_path / "present.nbi").write_text("")
     monkeypatch.setattr(compile_notice, "_index_file", lambda spec: tmp_path / "present.nbi")
-    assert compile_notice.announce_compilation() is False
+    assert compile_notice.announce_compilation(KERNELS) is False
     assert capsys.readouterr().err == ""
 
 
 def test_the_kernels_it_watches_exist():
     """The names in KERNELS are real compiled functions with a cache (so the check means something)."""
-    for spec in compile_notice.KERNELS:
-        assert compile_notice._index_file(spec) is not None, spec
+    for kernels in compile_notice.KERNELS.values():
+        for spec in kernels:
+            assert compile_notice._index_file(spec) is not None, spec
+
+
+def test_each_loop_names_the_kernels_it_compiles():
+    """A run checks the cache of its own loop's kernels: a loop no run has used yet does not
+    make every later run announce a compilation."""
+    from bench.build import assemble
+    from bench.runner import loop_kernels
+    from bench.scenario import load_scenario
+    parts = {name: assemble(load_scenario(name, {"duration_s": 1.0})[0])
+             for name in ("simple_augmented", "flying_wing_600_augmented")}
+    assert loop_kernels(parts["simple_augmented"].plant, parts["simple_augmented"].controller) \
+        == compile_notice.KERNELS["polynomial"]
+    wing = parts["flying_wing_600_augmented"]
+    expected = "sampled" if wing.plant.sampled_map().native() is not None else "general"
+    assert loop_kernels(wing.plant, wing.controller) == compile_notice.KERNELS[expected]
 
 
 def test_workers_of_one_command_announce_once_between_them(monkeypatch, tmp_path, capsys):
@@ -35,7 +53,7 @@ def test_workers_of_one_command_announce_once_between_them(monkeypatch, tmp_path
         said = []
         for _ in range(2):                                   # two workers
             monkeypatch.delenv(compile_notice.SAID, raising=False)
-            said.append(compile_notice.announce_compilation())
+            said.append(compile_notice.announce_compilation(KERNELS))
     assert said == [True, False]
     assert capsys.readouterr().err.count("compiling") == 1
     assert compile_notice.CLAIM not in __import__("os").environ      # cleaned up
