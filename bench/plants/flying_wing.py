@@ -259,7 +259,7 @@ class FlyingWingPlant(Plant):
     def _sampled_map(self) -> SampledMap:
         """The per-step reads and their meaning at the current trim (:mod:`bench.plants.sampled`)."""
         env = self.envelope
-        alpha, q, V, h = 0, 1, 3, 4                      # raw (= channel) indices
+        alpha, q, V, h = self._raw_index()
         deg = math.degrees(1)
         return SampledMap(
             fdm=self.fdm, reads=self._channel_nodes, writes=(self.props.elevon_cmd_dev_rad,),
@@ -279,6 +279,12 @@ class FlyingWingPlant(Plant):
                     M.act: [no_actuator_row()], M.act_state: np.zeros((1, 2)),
                     M.w_p0: [0.0], M.w_scale: [1.0]})
 
+    def _raw_index(self) -> tuple[int, int, int, int]:
+        """Where alpha, q, V and h are in the raw vector (= the channels, in their order)."""
+        names = self.channel_names
+        return (names.index("alpha_deg"), names.index("q_deg_s"), names.index("V_fps"),
+                names.index("altitude_ft"))
+
     def sampled_map(self) -> SampledMap:
         return self._map
 
@@ -287,13 +293,14 @@ class FlyingWingPlant(Plant):
         env, raw = self.envelope, self._map.raw
         if code < self._map.size(M.finite_index):
             return "non-finite state"
+        alpha, q, _, h = self._raw_index()
         bound = code - self._map.size(M.finite_index)    # b_index order: alpha, q, h
         if bound == 0:
-            return (f"alpha {math.degrees(raw[0]):.1f} deg outside "
+            return (f"alpha {math.degrees(raw[alpha]):.1f} deg outside "
                     f"[{env.alpha_min_deg:g}, {env.alpha_max_deg:g}] deg")
         if bound == 1:
-            return f"|q| {abs(math.degrees(raw[1])):.1f} deg/s above {env.q_max_deg_s:g} deg/s"
-        return f"altitude lost: {self.altitude_ft - raw[4]:.0f} ft > {env.altitude_loss_max_ft:g} ft"
+            return f"|q| {abs(math.degrees(raw[q])):.1f} deg/s above {env.q_max_deg_s:g} deg/s"
+        return f"altitude lost: {self.altitude_ft - raw[h]:.0f} ft > {env.altitude_loss_max_ft:g} ft"
 
     # ------------------------------------------------------------------ stepping
     def step(self, u: np.ndarray) -> np.ndarray:
