@@ -513,13 +513,6 @@ class AugmentedLinearController(Controller):
         calls :func:`controller_step` itself (``bench.compiled_loop``)."""
         return self._state
 
-    def plant_input_view(self) -> np.ndarray:
-        """The plant input of the last step (``u_p`` with a plant-input map, else ``u``), a
-        read-only view that every step updates."""
-        view = self._u_out.view()
-        view.flags.writeable = False
-        return view
-
     def field(self, name: str) -> np.ndarray:
         """A read-only view of one workspace field (``"W1"``, ``"z_m"``, ``"nu_r"`` ...)."""
         view = self._view(W[name]).view()

@@ -127,7 +127,7 @@ class SampledMap:
         (``layout.table`` is what compiled code takes beside ``buffer``).
     raw : ndarray, shape (len(reads),)
         The values read this step.
-    getters, setters : the nodes' bound ``get_double_value`` / ``set_double_value``.
+    getters : the read nodes' bound ``get_double_value`` (the general loop's reads).
     """
 
     fdm: object
@@ -139,7 +139,6 @@ class SampledMap:
     layout: Layout = field(init=False, repr=False)
     raw: np.ndarray = field(init=False, repr=False)
     getters: tuple[Callable[[], float], ...] = field(init=False, repr=False)
-    setters: tuple[Callable[[float], None], ...] = field(init=False, repr=False)
 
     def __post_init__(self):
         n_raw, a = len(self.reads), self.arrays
@@ -162,7 +161,6 @@ class SampledMap:
         object.__setattr__(self, "buffer", buffer)
         object.__setattr__(self, "raw", np.zeros(n_raw))
         object.__setattr__(self, "getters", tuple(n.get_double_value for n in self.reads))
-        object.__setattr__(self, "setters", tuple(n.set_double_value for n in self.writes))
 
     def native(self):
         """The checked C++ addresses of the FDM and the nodes
