@@ -51,11 +51,11 @@ from pathlib import Path
 from typing import Sequence
 
 import numpy as np
-import yaml
 
 from bench.compare import RunLog, check_comparable
 from bench.atomic_files import atomic_write_text
 from bench.resources import DATA_DIR
+from bench.yaml_text import YAMLError, parse_yaml
 
 #: a visible range of at most this many samples is drawn sample by sample
 RAW_POINTS = 4000
@@ -183,8 +183,8 @@ def default_tolerance_pct(path: str | Path = CLAIMS_FILE) -> float | None:
     view's band shows the same limit; None when the file or the criterion is absent.
     """
     try:
-        data = yaml.safe_load(Path(path).read_text()) or {}
-    except (OSError, yaml.YAMLError):
+        data = parse_yaml(Path(path).read_text()) or {}
+    except (OSError, YAMLError):
         return None
     for claim in data.get("claims") or []:
         if claim.get("kind") == "nearly_identical":

@@ -19,7 +19,6 @@ import copy
 from pathlib import Path
 from typing import Annotated, Any, Literal, Mapping, Sequence, Union
 
-import yaml
 from pydantic import (BaseModel, ConfigDict, Discriminator, Field, Tag, ValidationError,
                       model_validator)
 
@@ -27,6 +26,7 @@ from bench.command_signals import CommandVector, SmoothedSteps, doublet_train, s
 from bench.controller_matrices import StateSpaceControllerConfig
 from bench.errors import BenchInputError
 from bench.resources import SCENARIO_DIR
+from bench.yaml_text import YAMLError, parse_yaml
 from bench.uncertainty import UncertaintyConfig, UncertaintySection
 
 #: Most steps one run may take.  The runner holds the whole log in memory (one float64
@@ -326,8 +326,8 @@ def load_yaml_mapping(path: Path, error: type[ScenarioError] = ScenarioError) ->
         raise error(f"{path}: not UTF-8 text (byte {exc.start}: {raw[exc.start:exc.start + 1]!r}); "
                     f"save it as UTF-8") from None
     try:
-        data = yaml.safe_load(text)
-    except yaml.YAMLError as exc:
+        data = parse_yaml(text)
+    except YAMLError as exc:
         raise error(f"{path}: not valid YAML: {exc}") from None
     except RecursionError:
         raise error(f"{path}: YAML nested too deeply") from None
@@ -376,8 +376,8 @@ def parse_override(text: str) -> tuple[list[str], Any]:
     if not sep or not key.strip():
         raise ScenarioError(f"--set {text!r}: expected KEY=VALUE, e.g. nn.gamma1=50")
     try:
-        parsed = yaml.safe_load(value) if value.strip() else None
-    except yaml.YAMLError:
+        parsed = parse_yaml(value) if value.strip() else None
+    except YAMLError:
         parsed = value
     return key.strip().split("."), parsed
 

@@ -6,9 +6,9 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Mapping, Sequence
 
-import yaml
 
 from bench.resources import DATA_DIR
+from bench.yaml_text import parse_yaml
 
 PAPER_FILE = DATA_DIR / "paper_claims.yaml"
 
@@ -21,7 +21,7 @@ NOT_JUDGED = "cannot be judged (case failed)"
 # ----------------------------------------------------------------------------- the paper
 def load_paper(path: str | Path = PAPER_FILE) -> dict:
     """The cases, comparisons, figures and claims of ``data/paper_claims.yaml``."""
-    data = yaml.safe_load(Path(path).read_text())
+    data = parse_yaml(Path(path).read_text())
     for key in ("cases", "comparisons", "figures", "claims"):
         data.setdefault(key, [])
     data.setdefault("sections", {})
