@@ -30,9 +30,12 @@ def _package_versions() -> dict[str, str]:
     return out
 
 
+@functools.lru_cache(maxsize=1)
 def git_revision() -> str:
     """``git describe``-like revision of the project tree, ``+dirty`` if modified, or ``unknown``.
 
+    Read once per process (two ``git`` calls, ~10 ms): like :func:`package_versions`, it
+    names the code the process imported, which a later commit or edit does not change.
     An installed (non-editable) copy has no git tree of its own; it is named by its
     version, never by a repository that happens to hold the virtual environment.
     """
