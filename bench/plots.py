@@ -16,10 +16,12 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 
 from bench.decimate import plot_series
 from bench.atomic_files import atomic_write  # noqa: E402
+from bench.png import png_bytes  # noqa: E402
 
 #: legends right of the axes, so they never hide the traces
 LEGEND_OUTSIDE = {"loc": "upper left", "bbox_to_anchor": (1.01, 1.0), "fontsize": 8, "borderaxespad": 0.0}
@@ -28,8 +30,6 @@ LEGEND_OUTSIDE = {"loc": "upper left", "bbox_to_anchor": (1.01, 1.0), "fontsize"
 #: pass (tight_layout) and the save share one renderer and its text and mathtext caches
 #: instead of laying every label out twice, at two resolutions.
 FIGURE_DPI = 110
-#: zlib level of the saved PNGs: 1 writes them ~1.3x faster than the default 6, ~13 % larger
-PNG_COMPRESS_LEVEL = 1
 
 COLORS = {"command": "0.35", "model": "#1f77b4", "plant": "#d62728", "nominal": "#2ca02c",
           "adaptive": "#9467bd", "robust": "#ff7f0e", "applied": "#d62728"}
@@ -230,22 +230,25 @@ FIGURES = {
 
 
 def save_figure(fig: plt.Figure, path: Path) -> Path:
-    """Lay ``fig`` out (tight), save it as the PNG ``path`` atomically and close it.
+    """Lay ``fig`` out (tight), render it at :data:`FIGURE_DPI`, save it as the PNG ``path``
+    atomically and close it.
+
+    The pixels are those ``savefig`` would write; the file is written by
+    :func:`bench.png.png_bytes`, ~4x faster than through Pillow.
 
     Parameters
     ----------
-    fig : a figure created at :data:`FIGURE_DPI` (saving at another resolution works but
-        lays every label out twice)
+    fig : a figure, best created at :data:`FIGURE_DPI` (at another resolution every label
+        is laid out twice)
     path : the ``.png`` file to write
     """
+    if fig.dpi != FIGURE_DPI:
+        fig.set_dpi(FIGURE_DPI)
     fig.tight_layout()
-    # tight_layout leaves a placeholder layout engine behind, and with any engine savefig
-    # first runs a whole layout pass of its own (a draw without rendering); the layout is
-    # done, so drop the engine: the same pixels, ~15 % less time per figure
-    fig.set_layout_engine(None)
-    atomic_write(path, lambda tmp: fig.savefig(tmp, dpi=FIGURE_DPI, format="png",
-                                               pil_kwargs={"compress_level": PNG_COMPRESS_LEVEL}))
+    fig.canvas.draw()
+    data = png_bytes(np.asarray(fig.canvas.buffer_rgba()), dpi=FIGURE_DPI)
     plt.close(fig)
+    atomic_write(path, lambda tmp: Path(tmp).write_bytes(data))
     return path
 
 
