@@ -19,7 +19,8 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 
-from bench.decimate import plot_series
+from bench import figure_pool  # noqa: E402
+from bench.decimate import plot_series  # noqa: E402
 from bench.atomic_files import atomic_write  # noqa: E402
 from bench.png import png_bytes  # noqa: E402
 
@@ -75,12 +76,10 @@ def _title(frame: pd.DataFrame, name: str, text: str) -> str:
 
 
 def stacked_axes(n_rows: int = 1, height: float = 3.2, width: float = 10.5, pad: float = 0.6):
-    """A figure of ``n_rows`` gridded axes sharing the time axis; returns ``(fig, [axes])``."""
-    fig, axes = plt.subplots(n_rows, 1, figsize=(width, pad + height * n_rows), sharex=True,
-                             squeeze=False, dpi=FIGURE_DPI)
-    for ax in axes[:, 0]:
-        ax.grid(True, alpha=0.3)
-    return fig, list(axes[:, 0])
+    """A figure of ``n_rows`` gridded axes sharing the time axis, ``height`` inches each plus
+    ``pad``; returns ``(fig, [axes])``.  It may be a used figure of the same layout, wiped
+    (:mod:`bench.figure_pool`): :func:`save_figure` hands it back."""
+    return figure_pool.take(n_rows, (width, pad + height * n_rows), FIGURE_DPI)
 
 
 def _departure_marker(frame: pd.DataFrame, axes) -> None:
@@ -114,8 +113,7 @@ def fig_response(frame: pd.DataFrame) -> plt.Figure:
 
 
 def fig_phase(frame: pd.DataFrame) -> plt.Figure:
-    fig, ax = plt.subplots(figsize=(8.5, 6), dpi=FIGURE_DPI)
-    ax.grid(True, alpha=0.3)
+    fig, (ax,) = stacked_axes(1, height=5.4, width=8.5)
     ax.plot(frame["z_model_1"], frame["z_model_2"], color=COLORS["model"], lw=2.0, label="response model")
     ax.plot(frame["x1"], frame["x2"], color=COLORS["plant"], lw=1.0, label="plant")
     ax.set_xlabel("$x_1$ (position)")
@@ -231,10 +229,11 @@ FIGURES = {
 
 def save_figure(fig: plt.Figure, path: Path) -> Path:
     """Lay ``fig`` out (tight), render it at :data:`FIGURE_DPI`, save it as the PNG ``path``
-    atomically and close it.
+    atomically, and close it or, if it came from :func:`stacked_axes`, hand it back for
+    re-use (it must not be used after).
 
     The pixels are those ``savefig`` would write; the file is written by
-    :func:`bench.png.png_bytes`, ~4x faster than through Pillow.
+    :func:`bench.png.png_bytes`, without Pillow's per-row filter search.
 
     Parameters
     ----------
@@ -247,7 +246,8 @@ def save_figure(fig: plt.Figure, path: Path) -> Path:
     fig.tight_layout()
     fig.canvas.draw()
     data = png_bytes(np.asarray(fig.canvas.buffer_rgba()), dpi=FIGURE_DPI)
-    plt.close(fig)
+    plt.close(fig)              # a pyplot figure; a figure of stacked_axes is not pyplot's
+    figure_pool.give_back(fig)
     atomic_write(path, lambda tmp: Path(tmp).write_bytes(data))
     return path
 
