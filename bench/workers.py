@@ -1,19 +1,23 @@
 """Local worker processes for commands that fly several runs at once (sweeps, ``bench reproduce``).
 
 Workers are started by forkserver (spawn where there is none): JSBSim and numba are not
-fork-safe once imported.  Each worker ignores Ctrl-C (the parent handles it: it cancels
-what has not started and terminates its workers), keeps the default SIGTERM, dies with
-its parent even when that is SIGKILLed (Linux), and imports the simulation once.
+fork-safe once in use, and a command's own process has flown or compiled by the time it
+starts workers.  The forkserver only imports the modules the jobs need, so each worker is
+forked with them imported.  Each worker ignores Ctrl-C (the parent handles it: it cancels
+what has not started and terminates its workers), keeps the default SIGTERM and dies with
+its parent even when that is SIGKILLed (Linux).
 """
 
 from __future__ import annotations
 
+import importlib
 import multiprocessing
 import os
 import signal
+import threading
 from concurrent.futures import Future, ProcessPoolExecutor
 from contextlib import contextmanager
-from typing import Iterator
+from typing import Iterator, Sequence
 
 
 def default_workers() -> int:
@@ -24,9 +28,61 @@ def default_workers() -> int:
         return max(1, os.cpu_count() or 1)
 
 
-def _mp_context():
-    methods = multiprocessing.get_all_start_methods()
-    return multiprocessing.get_context("forkserver" if "forkserver" in methods else "spawn")
+#: What a worker imports before its first job when its pool names nothing else: what a run
+#: needs (the simulation, JSBSim, the design and its loop analysis through python-control,
+#: the parquet log writer).
+RUN_MODULES = ("bench.experiment", "bench.linearize", "bench.flight_analysis", "jsbsim",
+               "pyarrow.parquet")
+#: What the jobs of ``bench reproduce`` import: a run's modules, figures, views, ablations.
+REPORT_MODULES = RUN_MODULES + ("bench.report.cases", "bench.ablation", "bench.plots",
+                                "bench.compare_plots", "bench.html_view", "bokeh.resources")
+
+
+def _mp_context(preload: Sequence[str]):
+    """The forkserver context, its server to import ``preload`` when it starts; spawn where
+    there is no forkserver.  The server is started once per process, by the first pool."""
+    if "forkserver" not in multiprocessing.get_all_start_methods():
+        return multiprocessing.get_context("spawn")
+    ctx = multiprocessing.get_context("forkserver")
+    ctx.set_forkserver_preload(list(preload))
+    return ctx
+
+
+def start_forkserver(modules: Sequence[str]) -> None:
+    """Start the forkserver now, importing ``modules``, while this process goes on with its
+    own imports; the workers of a later :func:`worker_pool` are forked from it with them
+    imported.  Nothing to do where there is no forkserver, or once it runs.
+
+    The server starts with Ctrl-C ignored: it is in the terminal's process group, and
+    Python's forkserver only ignores SIGINT once its imports are done, so a Ctrl-C during
+    them would print its traceback beside this process's "interrupted".
+    """
+    if _mp_context(modules).get_start_method() != "forkserver":
+        return
+    from multiprocessing import forkserver
+    if threading.current_thread() is not threading.main_thread():   # signals are the main thread's
+        forkserver.ensure_running()
+        return
+    previous = signal.signal(signal.SIGINT, signal.SIG_IGN)   # inherited through exec
+    try:
+        forkserver.ensure_running()
+    finally:
+        signal.signal(signal.SIGINT, previous)
+
+
+def _wait_for_forkserver() -> None:
+    """Return once the forkserver serves (its imports done), by starting a process that
+    does nothing.  A Ctrl-C or SIGTERM while a pool's worker waits for the server would
+    leave the server to fork it after this process has gone, and that worker would fail
+    loudly unpacking the pool's queues; a process that does nothing has nothing to fail on."""
+    if "forkserver" in multiprocessing.get_all_start_methods():
+        probe = multiprocessing.get_context("forkserver").Process(target=_nothing, daemon=True)
+        probe.start()
+        probe.join()
+
+
+def _nothing() -> None:
+    """The probe's job (:func:`_wait_for_forkserver`)."""
 
 
 def _die_with_parent() -> None:
@@ -39,26 +95,40 @@ def _die_with_parent() -> None:
         pass
 
 
-def _worker_init() -> None:
+def _worker_init(modules: Sequence[str]) -> None:
     """Worker initialiser: Ctrl-C is the parent's to handle (it cancels and keeps finished work).
 
     SIGTERM keeps its default action (the parent terminates its workers with it), and a
-    worker dies with its parent even when that is SIGKILLed.
+    worker dies with its parent even when that is SIGKILLed.  It imports ``modules`` once,
+    not per job (at no cost where the forkserver has imported them); one that cannot be
+    imported (an optional dependency) is left to the job that needs it to report.
     """
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     signal.signal(signal.SIGTERM, signal.SIG_DFL)
     _die_with_parent()
-    import bench.experiment  # noqa: F401  (import and JIT-cache load once per worker, not per job)
+    for name in modules:
+        try:
+            importlib.import_module(name)
+        except ImportError:
+            pass
 
 
 @contextmanager
-def worker_pool(workers: int) -> Iterator[ProcessPoolExecutor]:
+def worker_pool(workers: int, modules: Sequence[str] = RUN_MODULES) -> Iterator[ProcessPoolExecutor]:
     """A process pool whose workers are stopped at once if the block is left by an exception
-    (Ctrl-C, SIGTERM, a failure), and joined normally otherwise."""
+    (Ctrl-C, SIGTERM, a failure), and joined normally otherwise.
+
+    ``modules`` are what the jobs import: the forkserver imports them once (in this
+    process's first pool) and every worker is forked with them imported, instead of each
+    worker importing them for itself (~2 s for the simulation, python-control and
+    matplotlib).
+    """
     from bench.compile_notice import one_notice_among_workers
+    start_forkserver(modules)
+    _wait_for_forkserver()
     with one_notice_among_workers():
-        pool = ProcessPoolExecutor(max_workers=workers, mp_context=_mp_context(),
-                                   initializer=_worker_init)
+        pool = ProcessPoolExecutor(max_workers=workers, mp_context=_mp_context(modules),
+                                   initializer=_worker_init, initargs=(tuple(modules),))
         clean = False
         try:
             yield pool

@@ -85,10 +85,13 @@ def cmd_compare(args) -> int:
 
 
 def cmd_reproduce(args) -> int:
+    t0 = time.perf_counter()
+    from bench.workers import REPORT_MODULES, default_workers, start_forkserver
+    if (args.workers or default_workers()) > 1:
+        start_forkserver(REPORT_MODULES)   # its imports overlap this process's own
     from bench.outdir import check_out_dir
     from bench.report import load_paper, reproduce, select_cases
 
-    t0 = time.perf_counter()
     try:
         select_cases(load_paper(), args.cases)   # documented: ValueError for an unknown selector
     except ValueError as exc:

@@ -13,7 +13,7 @@ from typing import Callable, Mapping, Sequence
 from bench.atomic_files import atomic_write_text
 from bench.outdir import publish_dir
 from bench.scenario import load_scenario
-from bench.workers import default_workers, done_future, worker_pool
+from bench.workers import REPORT_MODULES, default_workers, done_future, worker_pool
 from bench.report.cases import (CaseResult, ablate_variant, ablation_variants, compare_case_runs,
                                 finish_ablation, run_case, _is_augmented, _scenario_path, _validates)
 from bench.report.paper import PAPER_FILE, load_paper, select_cases
@@ -103,7 +103,7 @@ def _reproduce_into(out: Path, paper: Mapping, selected: list, overrides: list,
     n_jobs = len(selected)
     ablated = [case for case in selected
                if case.get("group") not in paper["sections"] and _is_augmented(case, overrides)]
-    with (worker_pool(workers) if workers > 1 else nullcontext()) as pool:
+    with (worker_pool(workers, REPORT_MODULES) if workers > 1 else nullcontext()) as pool:
         submit = pool.submit if pool is not None else done_future
         case_jobs = {submit(run_case, case, out, overrides,
                             None if all_figures else report_figures(paper, case["name"])): case
