@@ -273,6 +273,14 @@ class Scenario(_Strict):
     def n_steps(self) -> int:
         return int(round(self.duration_s / self.dt_s))
 
+    def flies_like(self, other: "Scenario") -> bool:
+        """Whether ``other`` flies the same run: every field equal but those that only
+        describe it (:data:`DESCRIPTIVE_FIELDS`).  Runs are deterministic, so the two
+        write the same log, but for its names."""
+        return (self.model_dump(exclude=set(DESCRIPTIVE_FIELDS))
+                == other.model_dump(exclude=set(DESCRIPTIVE_FIELDS)))
+
+
     @property
     def commands(self) -> tuple:
         """The command section as a tuple of signal configs, one per controlled output."""
@@ -281,6 +289,10 @@ class Scenario(_Strict):
     def build_command(self) -> CommandVector:
         """``y_c(t)`` with one signal per controlled output."""
         return CommandVector(tuple(c.build(self.duration_s) for c in self.commands))
+
+
+#: Scenario fields that describe a run without changing what is flown
+DESCRIPTIVE_FIELDS = ("description", "paper_figures")
 
 
 # -------------------------------------------------------------------------- loading

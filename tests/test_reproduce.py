@@ -125,8 +125,36 @@ def test_an_ablation_with_a_variant_that_failed_names_it(tmp_path):
     shipped = CaseResult(case, "ran")
     flown = [VariantResult("simple_augmented", "robust_off", error="ValueError: bad"),
              VariantResult("simple_augmented", "nn_off", row={"variant": "nn_off"})]
-    assert finish_ablation(case, [], shipped, flown, tmp_path) == "robust_off: ValueError: bad"
+    assert finish_ablation(case, [], {"shipped": shipped}, flown, tmp_path) == "robust_off: ValueError: bad"
     assert not (tmp_path / "ablation_simple_augmented").exists()
+
+
+def _case(name):
+    return {"name": name, "scenario": name}
+
+
+def test_the_nn_off_variant_is_the_baseline_case_that_flies_the_same_scenario():
+    """simple_baseline is simple_augmented without the NN, whatever the overrides; the
+    300 ft/s baseline is not the 600 ft/s case without it, and a case is not its own."""
+    from bench.report.cases import ablation_variants, variants_flown_as_cases
+    aug, cases = _case("simple_augmented"), [_case("simple_baseline"), _case("simple_augmented")]
+    for overrides in ([], ["duration_s=5", "nn.gamma1=50"]):
+        assert variants_flown_as_cases(aug, cases, overrides) == {"shipped": "simple_augmented",
+                                                                  "nn_off": "simple_baseline"}
+    wing = _case("flying_wing_600_augmented")
+    assert variants_flown_as_cases(wing, [_case("flying_wing_300_baseline"), wing], []) == {
+        "shipped": "flying_wing_600_augmented"}
+    assert "nn_off" not in ablation_variants({"shipped": "a", "nn_off": "b"})
+    assert "nn_off" in ablation_variants({"shipped": "a"})
+
+
+def test_an_ablation_whose_baseline_case_failed_names_that_case(tmp_path):
+    from bench.report.cases import CaseResult, finish_ablation
+    aug = _case("simple_augmented")
+    as_cases = {"shipped": CaseResult(aug, "ran"),
+                "nn_off": CaseResult(_case("simple_baseline"), "failed", message="TrimFailure")}
+    assert finish_ablation(aug, [], as_cases, [], tmp_path) == (
+        "case simple_baseline (the nn_off variant) did not run: TrimFailure")
 
 
 def test_verdicts_follow_the_numbers(tmp_path):

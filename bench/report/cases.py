@@ -127,10 +127,35 @@ class VariantResult:
     seconds: float = 0.0
 
 
-def ablation_variants() -> list[str]:
-    """The variants an ablation job flies: all but ``shipped``, which is the case's own run."""
+def ablation_variants(flown_as_cases: Collection[str] = ("shipped",)) -> list[str]:
+    """The variants of an ablation to fly as jobs: all but those a case of the report flies
+    (``flown_as_cases``: ``shipped`` is the case's own run, see :func:`variants_flown_as_cases`)."""
     from bench.ablation import VARIANTS
-    return [v.name for v in VARIANTS if v.name != "shipped"]
+    return [v.name for v in VARIANTS if v.name not in flown_as_cases]
+
+
+def variants_flown_as_cases(case: Mapping, cases: Sequence[Mapping],
+                            overrides: Sequence[str]) -> dict[str, str]:
+    """Variant -> the name of the case among ``cases`` whose run it is: ``shipped`` is
+    ``case`` itself; ``nn_off`` is the case that flies the same scenario without the NN
+    (its baseline, as shipped), when there is one (:meth:`bench.scenario.Scenario.flies_like`)."""
+    from bench.ablation import VARIANTS, variant_overrides
+    out = {"shipped": case["name"]}
+    nn_off = next(v for v in VARIANTS if v.name == "nn_off")
+    try:
+        without_nn = load_scenario(_scenario_path(case), variant_overrides(nn_off, overrides, None))[0]
+    except (ScenarioError, OSError):
+        return out
+    for other in cases:
+        if other["name"] == case["name"] or not _scenario_path(other).exists():
+            continue
+        try:
+            if load_scenario(_scenario_path(other), overrides)[0].flies_like(without_nn):
+                out["nn_off"] = other["name"]
+                break
+        except ScenarioError:
+            continue
+    return out
 
 
 def ablate_variant(case: Mapping, overrides: Sequence[str], variant: str) -> VariantResult:
@@ -150,22 +175,26 @@ def ablate_variant(case: Mapping, overrides: Sequence[str], variant: str) -> Var
     return VariantResult(case["name"], variant, row, sign_epsilon=eps, seconds=time.perf_counter() - t0)
 
 
-def finish_ablation(case: Mapping, overrides: Sequence[str], shipped: CaseResult,
+def finish_ablation(case: Mapping, overrides: Sequence[str], as_cases: Mapping[str, CaseResult],
                     variants: Sequence[VariantResult], out_root: Path):
-    """The ablation of one augmented case from its own run (the ``shipped`` row) and its
-    flown ``variants``, written to ``out_root/ablation_<name>``: returns the
-    :class:`bench.ablation.Ablation`, or the reason it failed (str)."""
+    """The ablation of one augmented case from the case runs that are variants of it
+    (``as_cases``: variant -> case result, ``shipped`` at least; see
+    :func:`variants_flown_as_cases`) and its flown ``variants``, written to
+    ``out_root/ablation_<name>``: returns the :class:`bench.ablation.Ablation`, or the
+    reason it failed (str)."""
     from bench.ablation import VARIANTS, augmented_scenario, conclude_ablation, described_row, write_ablation
-    if shipped.status != "ran":
-        return f"the shipped case did not run: {shipped.message or shipped.status}"
+    for variant, res in as_cases.items():
+        if res.status != "ran":
+            which = "the shipped case" if variant == "shipped" else f"case {res.name} (the {variant} variant)"
+            return f"{which} did not run: {res.message or res.status}"
     failed = [f"{r.variant}: {r.error}" for r in variants if r.error]
     if failed:
         return "; ".join(failed)
     by = {r.variant: r for r in variants}
     eps = next(r.sign_epsilon for r in variants if r.sign_epsilon is not None)
     sc = augmented_scenario(_scenario_path(case), overrides)
-    rows = [described_row(v, shipped.run.frame, eps, sc.nn.k_z) if v.name == "shipped" else by[v.name].row
-            for v in VARIANTS]
+    rows = [described_row(v, as_cases[v.name].run.frame, eps, sc.nn.k_z) if v.name in as_cases
+            else by[v.name].row for v in VARIANTS]
     abl = conclude_ablation(_scenario_path(case), overrides, sc, eps, rows)
     write_ablation(abl, out_root / f"ablation_{case['name']}")
     return abl

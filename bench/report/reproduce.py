@@ -15,7 +15,8 @@ from bench.outdir import publish_dir
 from bench.scenario import load_scenario
 from bench.workers import REPORT_MODULES, default_workers, done_future, worker_pool
 from bench.report.cases import (CaseResult, ablate_variant, ablation_variants, compare_case_runs,
-                                finish_ablation, run_case, _is_augmented, _scenario_path, _validates)
+                                finish_ablation, run_case, variants_flown_as_cases, _is_augmented,
+                                _scenario_path, _validates)
 from bench.report.paper import PAPER_FILE, load_paper, select_cases
 from bench.report.render import HTML_FILE, REPORT_FILE, Reproduction, _write_html, render_report
 from bench.report.verdicts import evaluate_claims
@@ -99,7 +100,8 @@ def _reproduce_into(out: Path, paper: Mapping, selected: list, overrides: list,
     Every case, every variant of every ablation and every comparison is a job; with
     ``workers`` > 1 they run in that many local processes (:mod:`bench.workers`), each
     drawing its own figures.  A comparison is submitted as soon as its runs are in; an
-    ablation takes its ``shipped`` row from its case's own run and is concluded here."""
+    ablation takes its ``shipped`` row from its case's own run, and its ``nn_off`` row from
+    its baseline case's when that flies the same scenario, and is concluded here."""
     n_jobs = len(selected)
     ablated = [case for case in selected
                if case.get("group") not in paper["sections"] and _is_augmented(case, overrides)]
@@ -108,7 +110,9 @@ def _reproduce_into(out: Path, paper: Mapping, selected: list, overrides: list,
         case_jobs = {submit(run_case, case, out, overrides,
                             None if all_figures else report_figures(paper, case["name"])): case
                      for case in selected}
-        variant_jobs = {case["name"]: [submit(ablate_variant, case, overrides, v) for v in ablation_variants()]
+        as_cases = {case["name"]: variants_flown_as_cases(case, selected, overrides) for case in ablated}
+        variant_jobs = {case["name"]: [submit(ablate_variant, case, overrides, v)
+                                       for v in ablation_variants(as_cases[case["name"]])]
                         for case in ablated}
         results: dict[str, CaseResult] = {}
         waiting = list(paper["comparisons"])
@@ -132,7 +136,8 @@ def _reproduce_into(out: Path, paper: Mapping, selected: list, overrides: list,
             flown = [future.result() for future in variant_jobs[name]]
             seconds = sum(v.seconds for v in flown)
             ablation_s += seconds
-            ablations[name] = finish_ablation(case, overrides, results[name], flown, out)
+            ablations[name] = finish_ablation(case, overrides,
+                                              {v: results[c] for v, c in as_cases[name].items()}, flown, out)
             progress(f"ablated {name} in {seconds:.1f} s: "
                      + (ablations[name].conclusion.split(":")[0] if not isinstance(ablations[name], str)
                         else f"failed: {ablations[name]}"))
