@@ -57,6 +57,8 @@ from bench.atomic_files import atomic_write_text
 from bench.resources import DATA_DIR
 from bench.yaml_text import YAMLError, parse_yaml
 
+#: The interactive view's file name beside a run's (or a comparison's) figures.
+VIEW_FILE = "view.html"
 #: a visible range of at most this many samples is drawn sample by sample
 RAW_POINTS = 4000
 #: a longer visible range is drawn as a min/max envelope of this many buckets (2 points each)

@@ -21,6 +21,7 @@ import pandas as pd  # noqa: E402
 
 from bench import figure_pool  # noqa: E402
 from bench.decimate import plot_series  # noqa: E402
+from bench.html_view import VIEW_FILE  # noqa: E402  (the view written beside the figures)
 from bench.atomic_files import atomic_write  # noqa: E402
 from bench.png import png_bytes  # noqa: E402
 
@@ -269,10 +270,6 @@ def write_run_figures(frame: pd.DataFrame, out_dir: Path, view: bool = True,
         if html is not None:
             written.append(html)
     return written
-
-
-#: The interactive view written beside a run's (or a comparison's) figures.
-VIEW_FILE = "view.html"
 
 
 def write_view_beside(runs, out_dir: Path, title: str | None = None) -> Path | None:

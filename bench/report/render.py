@@ -103,7 +103,7 @@ def render_ablations(rep: Reproduction) -> list[str]:
 
 def render_report(paper: Mapping, rep: Reproduction, overrides: Sequence[str]) -> str:
     """The Markdown report (image links relative to the report's directory)."""
-    from bench.plots import VIEW_FILE
+    from bench.html_view import VIEW_FILE   # not bench.plots: that would import matplotlib here
 
     L: list[str] = []
     L.append("# Reproduction of \"Neural-Network Augmentation of Existing Linear Controllers\"\n")
@@ -173,7 +173,7 @@ def render_report(paper: Mapping, rep: Reproduction, overrides: Sequence[str]) -
 
 
 def _render_comparisons(comparisons: Sequence[ComparisonResult], rep: Reproduction) -> list[str]:
-    from bench.plots import VIEW_FILE
+    from bench.html_view import VIEW_FILE   # not bench.plots: that would import matplotlib here
     L: list[str] = []
     for comp in comparisons:
         rel = comp.out_dir.relative_to(rep.out_dir)
