@@ -76,15 +76,32 @@ def announce_compilation(kernels, stream=None) -> bool:
 
 
 @contextmanager
-def one_notice_among_workers() -> Iterator[None]:
+def one_notice_among_workers() -> Iterator[str | None]:
     """Within the block, the worker processes a command starts print the notice once between
-    them (without this process importing the kernels to check the cache itself)."""
-    if os.environ.get(SAID) or os.environ.get(CLAIM):
-        yield
+    them (without this process importing the kernels to check the cache itself).
+
+    Yields the claim file's path, for each worker's :data:`CLAIM` (:func:`claim_notice`):
+    workers forked from a server started earlier do not inherit this process's environment.
+    None when this command has said it already (:data:`SAID`), or an enclosing block claims.
+    """
+    if os.environ.get(SAID):
+        yield None
+        return
+    if os.environ.get(CLAIM):
+        yield os.environ[CLAIM]
         return
     with tempfile.TemporaryDirectory(prefix="bench-notice-") as tmp:
         os.environ[CLAIM] = os.path.join(tmp, "said")
         try:
-            yield
+            yield os.environ[CLAIM]
         finally:
             del os.environ[CLAIM]
+
+
+def claim_notice(claim: str | None) -> None:
+    """In a worker: print the notice only if ``claim`` (from :func:`one_notice_among_workers`)
+    is still unclaimed; None: the command has said it."""
+    if claim is None:
+        os.environ[SAID] = "1"
+    else:
+        os.environ[CLAIM] = claim

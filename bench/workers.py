@@ -95,17 +95,20 @@ def _die_with_parent() -> None:
         pass
 
 
-def _worker_init(modules: Sequence[str]) -> None:
+def _worker_init(modules: Sequence[str], notice_claim: str | None) -> None:
     """Worker initialiser: Ctrl-C is the parent's to handle (it cancels and keeps finished work).
 
     SIGTERM keeps its default action (the parent terminates its workers with it), and a
-    worker dies with its parent even when that is SIGKILLed.  It imports ``modules`` once,
-    not per job (at no cost where the forkserver has imported them); one that cannot be
-    imported (an optional dependency) is left to the job that needs it to report.
+    worker dies with its parent even when that is SIGKILLed.  It shares the command's
+    compile notice (``notice_claim``, :func:`bench.compile_notice.claim_notice`) and imports
+    ``modules`` once, not per job (at no cost where the forkserver has imported them); one
+    that cannot be imported (an optional dependency) is left to the job that needs it.
     """
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     signal.signal(signal.SIGTERM, signal.SIG_DFL)
     _die_with_parent()
+    from bench.compile_notice import claim_notice
+    claim_notice(notice_claim)
     for name in modules:
         try:
             importlib.import_module(name)
@@ -126,9 +129,9 @@ def worker_pool(workers: int, modules: Sequence[str] = RUN_MODULES) -> Iterator[
     from bench.compile_notice import one_notice_among_workers
     start_forkserver(modules)
     _wait_for_forkserver()
-    with one_notice_among_workers():
+    with one_notice_among_workers() as notice_claim:
         pool = ProcessPoolExecutor(max_workers=workers, mp_context=_mp_context(modules),
-                                   initializer=_worker_init, initargs=(tuple(modules),))
+                                   initializer=_worker_init, initargs=(tuple(modules), notice_claim))
         clean = False
         try:
             yield pool

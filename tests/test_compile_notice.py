@@ -57,3 +57,17 @@ def test_workers_of_one_command_announce_once_between_them(monkeypatch, tmp_path
     assert said == [True, False]
     assert capsys.readouterr().err.count("compiling") == 1
     assert compile_notice.CLAIM not in __import__("os").environ      # cleaned up
+
+
+def test_every_worker_of_a_pool_gets_the_commands_claim(monkeypatch):
+    """Workers are forked from a server that may have started before the claim existed
+    (``bench reproduce`` starts it first): the claim reaches them through the pool."""
+    import os
+    from bench.workers import start_forkserver, worker_pool
+    monkeypatch.delenv(compile_notice.SAID, raising=False)
+    monkeypatch.delenv(compile_notice.CLAIM, raising=False)
+    start_forkserver(("os",))                                # running before the claim is made
+    with worker_pool(2, ("os",)) as pool:
+        claim = os.environ[compile_notice.CLAIM]
+        seen = {f.result() for f in [pool.submit(os.getenv, compile_notice.CLAIM) for _ in range(6)]}
+    assert seen == {claim}
