@@ -12,7 +12,7 @@ from typing import Callable, Mapping, Sequence
 
 from bench.atomic_files import atomic_write_text
 from bench.outdir import publish_dir
-from bench.scenario import load_scenario
+from bench.scenario import ScenarioError, load_scenario
 from bench.workers import REPORT_MODULES, default_workers, done_future, worker_pool
 from bench.report.cases import (CaseResult, ablate_variant, ablation_variants, compare_case_runs,
                                 finish_ablation, run_case, variants_flown_as_cases, _is_augmented,
@@ -92,6 +92,22 @@ def report_figures(paper: Mapping, case_name: str) -> set[str]:
     return {Path(fig["file"]).stem for fig in paper["figures"] if fig.get("case") == case_name}
 
 
+def interleaved_by_plant(cases: Sequence[Mapping], overrides: Sequence[str]) -> list:
+    """``cases`` in the order their jobs are submitted: round-robin over their plant types,
+    in paper order within each.  The plant mostly decides which compiled loop a run flies,
+    so on an empty numba cache the workers' first runs compile different loops (each
+    then loads the other's from the cache) rather than both compiling the same one."""
+    groups: dict = {}
+    for case in cases:
+        try:
+            plant = load_scenario(_scenario_path(case), overrides)[0].plant.type
+        except (ScenarioError, OSError):
+            plant = None
+        groups.setdefault(plant, []).append(case)
+    queues = list(groups.values())
+    return [queue[i] for i in range(max(map(len, queues), default=0)) for queue in queues if i < len(queue)]
+
+
 def _reproduce_into(out: Path, paper: Mapping, selected: list, overrides: list,
                     progress: Callable[[str], None], t_start: float, workers: int,
                     all_figures: bool = False) -> Reproduction:
@@ -109,7 +125,7 @@ def _reproduce_into(out: Path, paper: Mapping, selected: list, overrides: list,
         submit = pool.submit if pool is not None else done_future
         case_jobs = {submit(run_case, case, out, overrides,
                             None if all_figures else report_figures(paper, case["name"])): case
-                     for case in selected}
+                     for case in interleaved_by_plant(selected, overrides)}
         as_cases = {case["name"]: variants_flown_as_cases(case, selected, overrides) for case in ablated}
         variant_jobs = {case["name"]: [submit(ablate_variant, case, overrides, v)
                                        for v in ablation_variants(as_cases[case["name"]])]
