@@ -207,3 +207,19 @@ def test_help_has_examples(capsys):
         with pytest.raises(SystemExit):
             main([command, "--help"])
         assert f"examples:\n  bench {command}" in capsys.readouterr().out
+
+
+def test_cases_are_submitted_round_robin_over_their_plants():
+    """On a cold cache each worker's first run compiles a different loop: the first jobs fly
+    different plants; every case is submitted once, in paper order within its plant."""
+    from bench.report.paper import load_paper, select_cases
+    from bench.report.reproduce import interleaved_by_plant
+    from bench.scenario import load_scenario
+    cases = select_cases(load_paper(), ["simple", "flight"])
+    order = interleaved_by_plant(cases, [])
+    assert sorted(c["name"] for c in order) == sorted(c["name"] for c in cases)
+    plant = {c["name"]: load_scenario(c["scenario"])[0].plant.type for c in cases}
+    assert plant[order[0]["name"]] != plant[order[1]["name"]]
+    for kind in set(plant.values()):
+        assert ([c["name"] for c in order if plant[c["name"]] == kind]
+                == [c["name"] for c in cases if plant[c["name"]] == kind])
