@@ -45,8 +45,12 @@ class SmoothedSteps:
         previous = 0.0
         for t0, level in zip(self.times_s, self.levels):
             jump = level - previous
-            tau = np.clip(t_s - t0, 0.0, T)
-            y += jump * 0.5 * (1.0 - np.cos(np.pi * tau / T))
+            since = t_s - t0
+            # r(tau) with tau clipped to [0, T]: 0 before (nothing to add), exactly 1 after
+            # (cos(pi) = -1), the cosine only inside the ramp (a run's few percent of samples)
+            y[since >= T] += jump
+            ramp = (since > 0.0) & (since < T)
+            y[ramp] += jump * 0.5 * (1.0 - np.cos(np.pi * since[ramp] / T))
             inside = (t_s > t0) & (t_s < t0 + T)
             y_dot[inside] += jump * 0.5 * np.pi / T * np.sin(np.pi * (t_s[inside] - t0) / T)
             previous = level
