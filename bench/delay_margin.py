@@ -37,11 +37,12 @@ from __future__ import annotations
 import math
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
-from typing import Any, Callable, Mapping, Sequence
+from typing import TYPE_CHECKING, Any, Callable, Mapping, Sequence
 
 import numpy as np
 
-from bench.scenario import Scenario, load_scenario, resolve_path
+if TYPE_CHECKING:   # bench.scenario is imported where it is used: `bench --help` reads this module's defaults
+    from bench.scenario import Scenario
 
 #: Peak model-following error allowed, % of the peak of y_model (reasons in the module docstring).
 TRACKING_BOUND_PCT = 100.0
@@ -257,7 +258,7 @@ def delay_margins(scenario: str | Path, overrides: Mapping[str, Any] | Sequence[
     bench.scenario.ScenarioError
         For a scenario that does not validate.
     """
-    from bench.scenario import ScenarioError, apply_overrides
+    from bench.scenario import ScenarioError, apply_overrides, load_scenario, resolve_path
     if not (tolerance_s > 0 and math.isfinite(tolerance_s)):
         raise ScenarioError(f"--tolerance-s must be a positive number of seconds, got {tolerance_s}")
     path = resolve_path(scenario)
