@@ -86,6 +86,9 @@ def cmd_compare(args) -> int:
 
 def cmd_reproduce(args) -> int:
     t0 = time.perf_counter()
+    if args.workers is not None and args.workers < 1:
+        print(f"bench reproduce: error: --workers {args.workers}: expected 1 or more", file=sys.stderr)
+        return 2
     from bench.workers import REPORT_MODULES, default_workers, start_forkserver
     if (args.workers or default_workers()) > 1:
         start_forkserver(REPORT_MODULES)   # its imports overlap this process's own
@@ -98,9 +101,6 @@ def cmd_reproduce(args) -> int:
         print(f"bench reproduce: error: {exc}", file=sys.stderr)
         return 2
     check_out_dir(args.out)
-    if args.workers is not None and args.workers < 1:
-        print(f"bench reproduce: error: --workers {args.workers}: expected 1 or more", file=sys.stderr)
-        return 2
     rep = reproduce(args.out, overrides=args.set or (), cases=args.cases,
                     progress=lambda line: print(line, flush=True), workers=args.workers,
                     all_figures=args.all_figures)
