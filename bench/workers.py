@@ -55,7 +55,10 @@ def start_forkserver(modules: Sequence[str]) -> None:
 
     The server starts with Ctrl-C ignored: it is in the terminal's process group, and
     Python's forkserver only ignores SIGINT once its imports are done, so a Ctrl-C during
-    them would print its traceback beside this process's "interrupted".
+    them would print its traceback beside this process's "interrupted".  It inherits the
+    ignored SIGINT through exec; meanwhile SIGINT is also blocked here, so that a Ctrl-C in
+    that moment is held (Linux keeps a blocked signal pending even while it is ignored)
+    and reaches this process's own handler once it is restored.
     """
     if _mp_context(modules).get_start_method() != "forkserver":
         return
@@ -63,11 +66,13 @@ def start_forkserver(modules: Sequence[str]) -> None:
     if threading.current_thread() is not threading.main_thread():   # signals are the main thread's
         forkserver.ensure_running()
         return
-    previous = signal.signal(signal.SIGINT, signal.SIG_IGN)   # inherited through exec
+    mask = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
+    handler = signal.signal(signal.SIGINT, signal.SIG_IGN)
     try:
         forkserver.ensure_running()
     finally:
-        signal.signal(signal.SIGINT, previous)
+        signal.signal(signal.SIGINT, handler)
+        signal.pthread_sigmask(signal.SIG_SETMASK, mask)
 
 
 def _wait_for_forkserver() -> None:

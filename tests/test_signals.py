@@ -135,3 +135,22 @@ def test_sigterm_stops_a_serial_sweep_and_keeps_finished_cases(tmp_path):
     _, err = proc.communicate(timeout=60)
     assert proc.returncode == 143 and "Traceback" not in err
     assert not list(out.rglob(".*.tmp"))
+
+
+@pytest.mark.parametrize("sig, status", [(signal.SIGINT, 130), (signal.SIGTERM, 143)], ids=["INT", "TERM"])
+def test_reproduce_stopped_while_its_workers_start_says_one_line_and_leaves_nothing(tmp_path, sig, status):
+    """Ctrl-C (to the whole process group, as a terminal sends it) or SIGTERM while the
+    forkserver is still importing: no worker's traceback, no process, no report left."""
+    out = tmp_path / "rep"
+    proc = _bench("reproduce", "--workers", "2", "--set", "duration_s=1", "--out", str(out),
+                  start_new_session=True)
+    # the command and its forkserver (and the resource tracker): the server is importing
+    _wait_for(lambda: len(_session_members(proc.pid)) >= 2)
+    if sig == signal.SIGINT:
+        os.killpg(proc.pid, sig)
+    else:
+        proc.send_signal(sig)
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode == status and "Traceback" not in err, err
+    _wait_for(lambda: not _session_members(proc.pid), timeout_s=30)
+    assert not out.exists()
