@@ -136,14 +136,19 @@ def _case(name):
 def test_the_nn_off_variant_is_the_baseline_case_that_flies_the_same_scenario():
     """simple_baseline is simple_augmented without the NN, whatever the overrides; the
     300 ft/s baseline is not the 600 ft/s case without it, and a case is not its own."""
-    from bench.report.cases import ablation_variants, variants_flown_as_cases
-    aug, cases = _case("simple_augmented"), [_case("simple_baseline"), _case("simple_augmented")]
+    from bench.report.cases import ablation_variants, case_scenario, variants_flown_as_cases
+
+    def scenarios(names, overrides):
+        return {name: case_scenario(_case(name), overrides) for name in names}
+
+    aug = _case("simple_augmented")
     for overrides in ([], ["duration_s=5", "nn.gamma1=50"]):
-        assert variants_flown_as_cases(aug, cases, overrides) == {"shipped": "simple_augmented",
+        flown = scenarios(["simple_baseline", "simple_augmented"], overrides)
+        assert variants_flown_as_cases(aug, flown, overrides) == {"shipped": "simple_augmented",
                                                                   "nn_off": "simple_baseline"}
     wing = _case("flying_wing_600_augmented")
-    assert variants_flown_as_cases(wing, [_case("flying_wing_300_baseline"), wing], []) == {
-        "shipped": "flying_wing_600_augmented"}
+    flown = scenarios(["flying_wing_300_baseline", "flying_wing_600_augmented"], [])
+    assert variants_flown_as_cases(wing, flown, []) == {"shipped": "flying_wing_600_augmented"}
     assert "nn_off" not in ablation_variants({"shipped": "a", "nn_off": "b"})
     assert "nn_off" in ablation_variants({"shipped": "a"})
 
@@ -213,12 +218,13 @@ def test_cases_are_submitted_round_robin_over_their_plants():
     """On a cold cache each worker's first run compiles a different loop: the first jobs fly
     different plants; every case is submitted once, in paper order within its plant."""
     from bench.report.paper import load_paper, select_cases
+    from bench.report.cases import case_scenario
     from bench.report.reproduce import interleaved_by_plant
-    from bench.scenario import load_scenario
     cases = select_cases(load_paper(), ["simple", "flight"])
-    order = interleaved_by_plant(cases, [])
+    scenarios = {c["name"]: case_scenario(c, []) for c in cases}
+    order = interleaved_by_plant(cases, scenarios)
     assert sorted(c["name"] for c in order) == sorted(c["name"] for c in cases)
-    plant = {c["name"]: load_scenario(c["scenario"])[0].plant.type for c in cases}
+    plant = {name: scenario.plant.type for name, scenario in scenarios.items()}
     assert plant[order[0]["name"]] != plant[order[1]["name"]]
     for kind in set(plant.values()):
         assert ([c["name"] for c in order if plant[c["name"]] == kind]

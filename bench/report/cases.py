@@ -107,11 +107,13 @@ def compare_case_runs(spec: Mapping, results: Mapping[str, CaseResult], out_root
     return ComparisonResult(dict(spec), runs, problems, table, out, time.perf_counter() - t0)
 
 
-def _is_augmented(case: Mapping, overrides: Sequence[str]) -> bool:
+def case_scenario(case: Mapping, overrides: Sequence[str]):
+    """The validated :class:`bench.scenario.Scenario` of ``case`` with ``overrides``, or None
+    when it has no scenario file or does not validate (its job reports why)."""
     try:
-        return load_scenario(_scenario_path(case), overrides)[0].nn.enabled
+        return load_scenario(_scenario_path(case), overrides)[0]
     except (ScenarioError, OSError):
-        return False
+        return None
 
 
 @dataclass
@@ -134,27 +136,22 @@ def ablation_variants(flown_as_cases: Collection[str] = ("shipped",)) -> list[st
     return [v.name for v in VARIANTS if v.name not in flown_as_cases]
 
 
-def variants_flown_as_cases(case: Mapping, cases: Sequence[Mapping],
+def variants_flown_as_cases(case: Mapping, scenarios: Mapping[str, object],
                             overrides: Sequence[str]) -> dict[str, str]:
-    """Variant -> the name of the case among ``cases`` whose run it is: ``shipped`` is
-    ``case`` itself; ``nn_off`` is the case that flies the same scenario without the NN
-    (its baseline, as shipped), when there is one (:meth:`bench.scenario.Scenario.flies_like`)."""
+    """Variant -> the name of the case whose run it is, among the cases of ``scenarios``
+    (name -> :func:`case_scenario`): ``shipped`` is ``case`` itself; ``nn_off`` is the case
+    that flies the same scenario without the NN (its baseline, as shipped), when there is
+    one (:meth:`bench.scenario.Scenario.flies_like`)."""
     from bench.ablation import VARIANTS, variant_overrides
     out = {"shipped": case["name"]}
     nn_off = next(v for v in VARIANTS if v.name == "nn_off")
-    try:
-        without_nn = load_scenario(_scenario_path(case), variant_overrides(nn_off, overrides, None))[0]
-    except (ScenarioError, OSError):
+    without_nn = case_scenario(case, variant_overrides(nn_off, overrides, None))
+    if without_nn is None:
         return out
-    for other in cases:
-        if other["name"] == case["name"] or not _scenario_path(other).exists():
-            continue
-        try:
-            if load_scenario(_scenario_path(other), overrides)[0].flies_like(without_nn):
-                out["nn_off"] = other["name"]
-                break
-        except ScenarioError:
-            continue
+    for name, scenario in scenarios.items():
+        if name != case["name"] and scenario is not None and scenario.flies_like(without_nn):
+            out["nn_off"] = name
+            break
     return out
 
 

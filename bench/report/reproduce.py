@@ -12,10 +12,10 @@ from typing import Callable, Mapping, Sequence
 
 from bench.atomic_files import atomic_write_text
 from bench.outdir import publish_dir
-from bench.scenario import ScenarioError, load_scenario
+from bench.scenario import load_scenario
 from bench.workers import REPORT_MODULES, default_workers, done_future, worker_pool
-from bench.report.cases import (CaseResult, ablate_variant, ablation_variants, compare_case_runs,
-                                finish_ablation, run_case, variants_flown_as_cases, _is_augmented,
+from bench.report.cases import (CaseResult, ablate_variant, ablation_variants, case_scenario,
+                                compare_case_runs, finish_ablation, run_case, variants_flown_as_cases,
                                 _scenario_path, _validates)
 from bench.report.paper import PAPER_FILE, load_paper, select_cases
 from bench.report.render import HTML_FILE, REPORT_FILE, Reproduction, _write_html, render_report
@@ -92,18 +92,16 @@ def report_figures(paper: Mapping, case_name: str) -> set[str]:
     return {Path(fig["file"]).stem for fig in paper["figures"] if fig.get("case") == case_name}
 
 
-def interleaved_by_plant(cases: Sequence[Mapping], overrides: Sequence[str]) -> list:
-    """``cases`` in the order their jobs are submitted: round-robin over their plant types,
-    in paper order within each.  The plant mostly decides which compiled loop a run flies,
-    so on an empty numba cache the workers' first runs compile different loops (each
-    then loads the other's from the cache) rather than both compiling the same one."""
+def interleaved_by_plant(cases: Sequence[Mapping], scenarios: Mapping[str, object]) -> list:
+    """``cases`` in the order their jobs are submitted: round-robin over their plant types
+    (``scenarios``: name -> :func:`bench.report.cases.case_scenario`), in paper order within
+    each.  The plant mostly decides which compiled loop a run flies, so on an empty numba
+    cache the workers' first runs compile different loops (each then loads the other's
+    from the cache) rather than both compiling the same one."""
     groups: dict = {}
     for case in cases:
-        try:
-            plant = load_scenario(_scenario_path(case), overrides)[0].plant.type
-        except (ScenarioError, OSError):
-            plant = None
-        groups.setdefault(plant, []).append(case)
+        scenario = scenarios.get(case["name"])
+        groups.setdefault(None if scenario is None else scenario.plant.type, []).append(case)
     queues = list(groups.values())
     return [queue[i] for i in range(max(map(len, queues), default=0)) for queue in queues if i < len(queue)]
 
@@ -119,14 +117,15 @@ def _reproduce_into(out: Path, paper: Mapping, selected: list, overrides: list,
     ablation takes its ``shipped`` row from its case's own run, and its ``nn_off`` row from
     its baseline case's when that flies the same scenario, and is concluded here."""
     n_jobs = len(selected)
-    ablated = [case for case in selected
-               if case.get("group") not in paper["sections"] and _is_augmented(case, overrides)]
+    scenarios = {case["name"]: case_scenario(case, overrides) for case in selected}
+    ablated = [case for case in selected if case.get("group") not in paper["sections"]
+               and scenarios[case["name"]] is not None and scenarios[case["name"]].nn.enabled]
     with (worker_pool(workers, REPORT_MODULES) if workers > 1 else nullcontext()) as pool:
         submit = pool.submit if pool is not None else done_future
         case_jobs = {submit(run_case, case, out, overrides,
                             None if all_figures else report_figures(paper, case["name"])): case
-                     for case in interleaved_by_plant(selected, overrides)}
-        as_cases = {case["name"]: variants_flown_as_cases(case, selected, overrides) for case in ablated}
+                     for case in interleaved_by_plant(selected, scenarios)}
+        as_cases = {case["name"]: variants_flown_as_cases(case, scenarios, overrides) for case in ablated}
         variant_jobs = {case["name"]: [submit(ablate_variant, case, overrides, v)
                                        for v in ablation_variants(as_cases[case["name"]])]
                         for case in ablated}
