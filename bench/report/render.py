@@ -10,6 +10,7 @@ from typing import Mapping, Sequence
 
 from bench.atomic_files import atomic_write_text
 from bench.compare import format_markdown, units_note
+from bench.html_view import VIEW_FILE   # not via bench.plots: that would import matplotlib
 from bench.provenance import git_revision
 from bench.report.cases import CaseResult, ComparisonResult
 from bench.report.paper import NOT_RUN
@@ -103,8 +104,6 @@ def render_ablations(rep: Reproduction) -> list[str]:
 
 def render_report(paper: Mapping, rep: Reproduction, overrides: Sequence[str]) -> str:
     """The Markdown report (image links relative to the report's directory)."""
-    from bench.html_view import VIEW_FILE   # not bench.plots: that would import matplotlib here
-
     L: list[str] = []
     L.append("# Reproduction of \"Neural-Network Augmentation of Existing Linear Controllers\"\n")
     L.append(f"Generated {_dt.datetime.now().isoformat(timespec='seconds')} by `bench reproduce`, "
@@ -173,7 +172,6 @@ def render_report(paper: Mapping, rep: Reproduction, overrides: Sequence[str]) -
 
 
 def _render_comparisons(comparisons: Sequence[ComparisonResult], rep: Reproduction) -> list[str]:
-    from bench.html_view import VIEW_FILE   # not bench.plots: that would import matplotlib here
     L: list[str] = []
     for comp in comparisons:
         rel = comp.out_dir.relative_to(rep.out_dir)
