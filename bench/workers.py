@@ -3,9 +3,10 @@
 Workers are started by forkserver (spawn where there is none): JSBSim and numba are not
 fork-safe once in use, and a command's own process has flown or compiled by the time it
 starts workers.  The forkserver only imports the modules the jobs need, so each worker is
-forked with them imported.  Each worker ignores Ctrl-C (the parent handles it: it cancels
-what has not started and terminates its workers), keeps the default SIGTERM and dies with
-its parent even when that is SIGKILLed (Linux).
+forked with them imported, and runs one BLAS thread (:mod:`bench.blas_threads`).  Each
+worker ignores Ctrl-C (the parent handles it: it cancels what has not started and
+terminates its workers), keeps the default SIGTERM and dies with its parent even when that
+is SIGKILLed (Linux).
 """
 
 from __future__ import annotations
@@ -18,6 +19,8 @@ import threading
 from concurrent.futures import Future, ProcessPoolExecutor
 from contextlib import contextmanager
 from typing import Iterator, Sequence
+
+from bench.blas_threads import one_thread_in_children
 
 
 def default_workers() -> int:
@@ -64,12 +67,14 @@ def start_forkserver(modules: Sequence[str]) -> None:
         return
     from multiprocessing import forkserver
     if threading.current_thread() is not threading.main_thread():   # signals are the main thread's
-        forkserver.ensure_running()
+        with one_thread_in_children():
+            forkserver.ensure_running()
         return
     mask = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
     handler = signal.signal(signal.SIGINT, signal.SIG_IGN)
     try:
-        forkserver.ensure_running()
+        with one_thread_in_children():
+            forkserver.ensure_running()
     finally:
         signal.signal(signal.SIGINT, handler)
         signal.pthread_sigmask(signal.SIG_SETMASK, mask)
@@ -129,12 +134,12 @@ def worker_pool(workers: int, modules: Sequence[str] = RUN_MODULES) -> Iterator[
     ``modules`` are what the jobs import: the forkserver imports them once (in this
     process's first pool) and every worker is forked with them imported, instead of each
     worker importing them for itself (~2 s for the simulation, python-control and
-    matplotlib).
+    matplotlib).  Each worker runs one BLAS thread (:mod:`bench.blas_threads`).
     """
     from bench.compile_notice import one_notice_among_workers
     start_forkserver(modules)
     _wait_for_forkserver()
-    with one_notice_among_workers() as notice_claim:
+    with one_notice_among_workers() as notice_claim, one_thread_in_children():
         pool = ProcessPoolExecutor(max_workers=workers, mp_context=_mp_context(modules),
                                    initializer=_worker_init, initargs=(tuple(modules), notice_claim))
         clean = False

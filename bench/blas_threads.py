@@ -1,0 +1,44 @@
+"""One BLAS/OpenMP thread per process: the bench runs in parallel across processes, not threads.
+
+The bench's matrices are tiny (a few states) and its long arrays are a run's samples, so a
+second BLAS thread buys nothing.  It costs: after a call that OpenBLAS splits over its
+threads (a dot product over a run's samples, say), the idle threads busy-wait for their
+next job, on the core another worker of :mod:`bench.workers` runs on.  Measured with
+``bench reproduce`` on 2 cores: 13.6 s with OpenBLAS's default threads, 11.2 s with one
+(medians of 3 runs, alternated).
+
+The libraries read these variables once, when they are loaded: :func:`one_thread_per_process`
+must run before numpy is imported to act on the process itself; it acts on every process
+started after it either way.  A value the user has set is kept.
+"""
+
+from __future__ import annotations
+
+import os
+from contextlib import contextmanager
+from typing import Iterator
+
+#: variable -> value: OpenBLAS (numpy's and scipy's wheels), MKL, and OpenMP (MKL's threads, pyarrow's CPU pool)
+ONE_THREAD_ENV = {"OPENBLAS_NUM_THREADS": "1", "MKL_NUM_THREADS": "1", "OMP_NUM_THREADS": "1"}
+
+
+def one_thread_per_process() -> None:
+    """Set :data:`ONE_THREAD_ENV` in this process's environment where it is unset (the CLI,
+    before its first numpy import)."""
+    for name, value in ONE_THREAD_ENV.items():
+        os.environ.setdefault(name, value)
+
+
+@contextmanager
+def one_thread_in_children() -> Iterator[None]:
+    """Within the block, the processes started (workers, their forkserver) get
+    :data:`ONE_THREAD_ENV` where it is unset; afterwards this process's environment is as
+    it was (the library's callers keep theirs)."""
+    added = [name for name in ONE_THREAD_ENV if name not in os.environ]
+    for name in added:
+        os.environ[name] = ONE_THREAD_ENV[name]
+    try:
+        yield
+    finally:
+        for name in added:
+            os.environ.pop(name, None)
