@@ -47,12 +47,13 @@ def png_bytes(pixels: np.ndarray, dpi: float | None = None) -> bytes:
     if px.shape[2] == 4 and bool((px[..., 3] == 255).all()):
         px = px[..., :3]                                  # opaque: the alpha channel says nothing
     height, width, channels = px.shape
-    rows = np.zeros((height, 1 + width * channels), dtype=np.uint8)   # column 0: filter type 0
-    rows[:, 1:] = px.reshape(height, width * channels)
+    rows = np.empty((height, 1 + width * channels), dtype=np.uint8)
+    rows[:, 0] = 0                                        # filter type 0 (none) on every row
+    np.copyto(rows[:, 1:].reshape(height, width, channels), px)   # one pass, even from RGBA
     header = struct.pack(">IIBBBBB", width, height, 8, 2 if channels == 3 else 6, 0, 0, 0)
     parts = [PNG_SIGNATURE, _chunk(b"IHDR", header)]
     if dpi is not None:
         per_metre = int(round(dpi / _METRES_PER_INCH))
         parts.append(_chunk(b"pHYs", struct.pack(">IIB", per_metre, per_metre, 1)))
-    parts += [_chunk(b"IDAT", zlib.compress(rows.tobytes(), ZLIB_LEVEL)), _chunk(b"IEND", b"")]
+    parts += [_chunk(b"IDAT", zlib.compress(rows, ZLIB_LEVEL)), _chunk(b"IEND", b"")]
     return b"".join(parts)
