@@ -40,27 +40,9 @@
   </mass_balance>
 
   <ground_reactions>
-    <contact type="BOGEY" name="NOSE">
-      <!-- far below the aircraft: never touches in flight, required by JSBSim to load -->
-      <location unit="IN"> <x> 50.0 </x> <y> 0 </y> <z> -60 </z> </location>
-      <static_friction> 0.8 </static_friction> <dynamic_friction> 0.5 </dynamic_friction>
-      <rolling_friction> 0.02 </rolling_friction>
-      <spring_coeff unit="LBS/FT"> 60000 </spring_coeff>
-      <damping_coeff unit="LBS/FT/SEC"> 20000 </damping_coeff>
-      <max_steer unit="DEG"> 0 </max_steer> <brake_group> NONE </brake_group> <retractable> 0 </retractable>
-    </contact>
-    <contact type="BOGEY" name="LEFT_MLG">
-      <!-- far below the aircraft: never touches in flight, required by JSBSim to load -->
-      <location unit="IN"> <x> 220.0 </x> <y> -60 </y> <z> -60 </z> </location>
-      <static_friction> 0.8 </static_friction> <dynamic_friction> 0.5 </dynamic_friction>
-      <rolling_friction> 0.02 </rolling_friction>
-      <spring_coeff unit="LBS/FT"> 60000 </spring_coeff>
-      <damping_coeff unit="LBS/FT/SEC"> 20000 </damping_coeff>
-      <max_steer unit="DEG"> 0 </max_steer> <brake_group> NONE </brake_group> <retractable> 0 </retractable>
-    </contact>
-    <contact type="BOGEY" name="RIGHT_MLG">
-      <!-- far below the aircraft: never touches in flight, required by JSBSim to load -->
-      <location unit="IN"> <x> 220.0 </x> <y> 60 </y> <z> -60 </z> </location>
+    <contact type="BOGEY" name="GROUND_POINT">
+      <!-- below the CG: never touches in flight; the one contact JSBSim needs to load a model -->
+      <location unit="IN"> <x> 200.0 </x> <y> 0 </y> <z> -60 </z> </location>
       <static_friction> 0.8 </static_friction> <dynamic_friction> 0.5 </dynamic_friction>
       <rolling_friction> 0.02 </rolling_friction>
       <spring_coeff unit="LBS/FT"> 60000 </spring_coeff>
