@@ -83,9 +83,13 @@ def write_log(out_dir: Path, frame: pd.DataFrame, meta: dict) -> Path:
     existing = table.schema.metadata or {}
     table = table.replace_schema_metadata({**existing, _META_KEY: json.dumps(meta, default=json_default)})
     path = Path(out_dir) / LOG_FILE
-    # no dictionary encoding: a time history's floats hardly repeat, so pyarrow would build
-    # each column's dictionary only to fall back to plain encoding (4x slower, 25 % larger)
-    atomic_write(path, lambda tmp: pq.write_table(table, tmp, compression="zstd", use_dictionary=False))
+    # No dictionary encoding: a time history's floats hardly repeat, so pyarrow would build
+    # each column's dictionary only to fall back to plain encoding (4x slower, 25 % larger).
+    # BYTE_STREAM_SPLIT puts the k-th bytes of all samples together: the sign and exponent
+    # bytes of a smooth signal repeat, and zstd finds them (a 40,000-row flight log: 8.3 ->
+    # 6.2 MB, written in 17.5 ms instead of 24).
+    atomic_write(path, lambda tmp: pq.write_table(table, tmp, compression="zstd", use_dictionary=False,
+                                                  use_byte_stream_split=True))
     return path
 
 
