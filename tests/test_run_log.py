@@ -48,3 +48,18 @@ def test_cli_run_writes_and_prints(tmp_path, capsys):
                  "--no-plots"]) == 0
     text = capsys.readouterr().out
     assert "peak_tracking_error_pct" in text and (tmp_path / "summary.json").exists()
+
+
+def test_the_frame_of_a_run_holds_its_data_column_by_column_across_copy_blocks():
+    from bench.log import TRANSPOSE_BLOCK_ROWS, result_frame
+    from bench.runner import RunResult
+
+    rng = np.random.default_rng(3)
+    for n_rows in (0, 1, TRANSPOSE_BLOCK_ROWS, TRANSPOSE_BLOCK_ROWS + 1, 3 * TRANSPOSE_BLOCK_ROWS - 7):
+        data = rng.normal(size=(n_rows, 5))
+        columns = ("time_s", "y_cmd", "y", "y_model", "u")
+        frame = result_frame(RunResult(columns, data))
+        assert list(frame.columns) == list(columns)
+        np.testing.assert_array_equal(frame.to_numpy(), data)
+        data[:] = np.nan                                  # the frame owns its values
+        assert not frame.isna().to_numpy().any()
