@@ -559,7 +559,7 @@ def page_data(runs: Sequence[RunLog], title: str | None = None,
             cols.pop("diff_y", None)
         diff_note = "No difference trace: " + "; ".join(problems)
     traces = _traces(runs, columns)
-    if tolerance_pct is None:
+    if tolerance_pct is None and len(runs) > 1:   # the band is a comparison's: one run has none
         tolerance_pct = default_tolerance_pct()
     tol_abs = None
     if tolerance_pct is not None and len(runs) > 1 and "y_model" in columns[0]:
