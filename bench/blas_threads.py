@@ -9,15 +9,13 @@ next job, on the core another worker of :mod:`bench.workers` runs on.  Measured 
 
 The libraries read these variables once, when they are loaded: :func:`one_thread_per_process`
 must run before numpy is imported to act on the process itself; it acts on every process
-started after it either way.  A value the user has set is kept.
+started after it either way (the worker pools of :mod:`bench.workers` set the same for
+their processes).  A value the user has set is kept.
 """
 
 from __future__ import annotations
 
 import os
-from contextlib import contextmanager
-from typing import Iterator
-
 #: variable -> value: OpenBLAS (numpy's and scipy's wheels), MKL, and OpenMP (MKL's threads, pyarrow's CPU pool)
 ONE_THREAD_ENV = {"OPENBLAS_NUM_THREADS": "1", "MKL_NUM_THREADS": "1", "OMP_NUM_THREADS": "1"}
 
@@ -27,18 +25,3 @@ def one_thread_per_process() -> None:
     before its first numpy import)."""
     for name, value in ONE_THREAD_ENV.items():
         os.environ.setdefault(name, value)
-
-
-@contextmanager
-def one_thread_in_children() -> Iterator[None]:
-    """Within the block, the processes started (workers, their forkserver) get
-    :data:`ONE_THREAD_ENV` where it is unset; afterwards this process's environment is as
-    it was (the library's callers keep theirs)."""
-    added = [name for name in ONE_THREAD_ENV if name not in os.environ]
-    for name in added:
-        os.environ[name] = ONE_THREAD_ENV[name]
-    try:
-        yield
-    finally:
-        for name in added:
-            os.environ.pop(name, None)

@@ -15,12 +15,13 @@ import importlib
 import multiprocessing
 import os
 import signal
+import sys
 import threading
 from concurrent.futures import Future, ProcessPoolExecutor
 from contextlib import contextmanager
-from typing import Iterator, Sequence
+from typing import Iterator, Mapping, Sequence
 
-from bench.blas_threads import one_thread_in_children
+from bench.blas_threads import ONE_THREAD_ENV
 
 
 def default_workers() -> int:
@@ -31,6 +32,17 @@ def default_workers() -> int:
         return max(1, os.cpu_count() or 1)
 
 
+def _server_path() -> dict[str, str]:
+    """Environment for the forkserver to import what this process would: ``PYTHONPATH`` this
+    process's ``sys.path``, and ``PYTHONSAFEPATH`` (Python >= 3.11) for no working directory
+    ahead of it.  Python starts the server with ``-c``, which puts its working directory
+    first, and the server does not take this process's path (Python 3.11): run from a
+    directory holding another ``bench`` or ``controllers`` package, or with this one on a
+    path only this process has, the workers would run other code than this process."""
+    return {"PYTHONSAFEPATH": "1",
+            "PYTHONPATH": os.pathsep.join(os.path.abspath(p) if p else os.getcwd() for p in sys.path)}
+
+
 #: What a worker imports before its first job when its pool names nothing else: what a run
 #: needs (the simulation, JSBSim, the design and its loop analysis through python-control,
 #: the parquet log writer).
@@ -39,6 +51,26 @@ RUN_MODULES = ("bench.experiment", "bench.linearize", "bench.flight_analysis", "
 #: What the jobs of ``bench reproduce`` import: a run's modules, figures, views, ablations.
 REPORT_MODULES = RUN_MODULES + ("bench.report.cases", "bench.ablation", "bench.plots",
                                 "bench.compare_plots", "bench.html_view", "bokeh.resources")
+
+
+@contextmanager
+def _environment_for_children(defaults: Mapping[str, str],
+                              forced: Mapping[str, str] | None = None) -> Iterator[None]:
+    """Within the block, processes started get ``defaults`` where this process's environment
+    does not set them, and ``forced`` in any case; afterwards the environment is as it was
+    (a library caller keeps its own)."""
+    forced = dict(forced or {})
+    saved = {name: os.environ.get(name) for name in {*defaults, *forced}}
+    os.environ.update({k: v for k, v in defaults.items() if k not in os.environ})
+    os.environ.update(forced)
+    try:
+        yield
+    finally:
+        for name, value in saved.items():
+            if value is None:
+                os.environ.pop(name, None)
+            else:
+                os.environ[name] = value
 
 
 def _mp_context(preload: Sequence[str]):
@@ -67,13 +99,13 @@ def start_forkserver(modules: Sequence[str]) -> None:
         return
     from multiprocessing import forkserver
     if threading.current_thread() is not threading.main_thread():   # signals are the main thread's
-        with one_thread_in_children():
+        with _environment_for_children(ONE_THREAD_ENV, _server_path()):
             forkserver.ensure_running()
         return
     mask = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
     handler = signal.signal(signal.SIGINT, signal.SIG_IGN)
     try:
-        with one_thread_in_children():
+        with _environment_for_children(ONE_THREAD_ENV, _server_path()):
             forkserver.ensure_running()
     finally:
         signal.signal(signal.SIGINT, handler)
@@ -139,7 +171,7 @@ def worker_pool(workers: int, modules: Sequence[str] = RUN_MODULES) -> Iterator[
     from bench.compile_notice import one_notice_among_workers
     start_forkserver(modules)
     _wait_for_forkserver()
-    with one_notice_among_workers() as notice_claim, one_thread_in_children():
+    with one_notice_among_workers() as notice_claim, _environment_for_children(ONE_THREAD_ENV):
         pool = ProcessPoolExecutor(max_workers=workers, mp_context=_mp_context(modules),
                                    initializer=_worker_init, initargs=(tuple(modules), notice_claim))
         clean = False
