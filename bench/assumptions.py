@@ -161,14 +161,19 @@ def nn_inputs_from_log(frame: pd.DataFrame, dt_s: float, scale: np.ndarray) -> n
 
 def hidden_slope_variation(xbar: np.ndarray, W1_list, a: float) -> np.ndarray:
     """Per hidden unit, ``1 - min sigma' / max sigma'`` over the run, the worst of the
-    weight sets in ``W1_list`` (the initial and the final W1 bracket the run's)."""
+    weight sets in ``W1_list`` (the initial and the final W1 bracket the run's).
+
+    ``sigma'(v) = s (1 - s)`` with ``s = 1 / (1 + exp(-v))`` is even in ``v`` and falls as
+    ``|v|`` grows, so its extremes over the run are at the smallest and the largest ``|v|``
+    of each unit: two evaluations per unit, not one per sample.
+    """
     from scipy.special import expit
     worst = np.zeros(np.shape(W1_list[0])[1])
     for W1 in W1_list:
-        s = expit(a * (xbar @ W1))
-        slope = s * (1.0 - s)
-        hi = slope.max(axis=0)
-        var = np.where(hi > 0, 1.0 - slope.min(axis=0) / np.where(hi > 0, hi, 1.0), 1.0)
+        v = np.abs((a * np.asarray(W1).T) @ xbar.T)   # (units, samples): each unit's row contiguous
+        s_far, s_near = expit(v.max(axis=1)), expit(v.min(axis=1))
+        lo, hi = s_far * (1.0 - s_far), s_near * (1.0 - s_near)
+        var = np.where(hi > 0, 1.0 - lo / np.where(hi > 0, hi, 1.0), 1.0)
         worst = np.maximum(worst, var)            # a unit saturated throughout counts as nonlinear
     return worst
 

@@ -90,3 +90,17 @@ def test_summary_lists_every_assumption():
     out = run_scenario("simple_augmented", {"duration_s": 2.0})
     assert [e["id"] for e in out.summary["assumptions"]] == ["gains", "contraction", "matching",
                                                             "hidden_layer"]
+
+
+def test_slope_variation_equals_the_slopes_taken_at_every_sample():
+    from scipy.special import expit
+    rng = np.random.default_rng(11)
+    for n, n_in, units, a in ((500, 4, 3, 0.7), (2000, 9, 10, 4.0), (1, 2, 5, 1.0)):
+        xbar = rng.normal(size=(n, n_in))
+        W1_list = [rng.normal(size=(n_in, units)) for _ in range(2)]
+        want = np.zeros(units)
+        for W1 in W1_list:                               # sigma' at every sample, directly
+            s = expit(a * (xbar @ W1))
+            slope = s * (1.0 - s)
+            want = np.maximum(want, 1.0 - slope.min(axis=0) / slope.max(axis=0))
+        np.testing.assert_allclose(hidden_slope_variation(xbar, W1_list, a), want, rtol=1e-12, atol=1e-15)
