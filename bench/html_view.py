@@ -208,13 +208,21 @@ def encode_column(values: np.ndarray) -> dict:
     """
     v = np.asarray(values, dtype=float)
     finite = np.isfinite(v)
-    lo = float(v[finite].min()) if finite.any() else 0.0
-    hi = float(v[finite].max()) if finite.any() else 0.0
+    all_finite = bool(finite.all())                  # the usual column: no masked copies
+    good = v if all_finite else v[finite]
+    lo = float(good.min()) if good.size else 0.0
+    hi = float(good.max()) if good.size else 0.0
     step = (hi - lo) / (NAN_CODE - 1) if hi > lo else 1.0
-    q = np.full(v.shape, NAN_CODE, dtype=np.uint16)
-    q[finite] = np.round((v[finite] - lo) / step).astype(np.uint16)
-    delta = np.diff(q, prepend=np.uint16(0)).astype(np.uint16)   # wraps mod 2**16
-    shuffled = delta.astype("<u2").view(np.uint8).reshape(-1, 2).T.tobytes()   # low bytes, then high
+    if all_finite:
+        q = np.round((v - lo) / step).astype(np.uint16)
+    else:
+        q = np.full(v.shape, NAN_CODE, dtype=np.uint16)
+        q[finite] = np.round((good - lo) / step).astype(np.uint16)
+    delta = np.empty_like(q)
+    delta[:1] = q[:1]
+    np.subtract(q[1:], q[:-1], out=delta[1:])        # wraps mod 2**16
+    octets = delta.astype("<u2", copy=False).view(np.uint8)
+    shuffled = octets[0::2].tobytes() + octets[1::2].tobytes()   # low bytes, then high
     return {"lo": lo, "step": step,
             "b64": base64.b64encode(zlib.compress(shuffled, PAYLOAD_ZLIB_LEVEL)).decode("ascii")}
 
