@@ -2,6 +2,9 @@
 
 Run: ``python benchmarks/reproduce_time.py`` (numbers in its output; nothing is asserted).
 ``--breakdown-only`` skips the timed commands and prints only the breakdown.
+``--against REV`` instead alternates ``bench reproduce`` between a git worktree of ``REV``
+and this tree and prints the median ratio of back-to-back runs: on a machine whose speed
+drifts (this one's by 15-30 % over minutes), that ratio says what a change did.
 
 The timed commands run in subprocesses, as a user would run them.  The cold cases point
 ``NUMBA_CACHE_DIR`` at a fresh temporary directory, so numba compiles everything as on a
@@ -21,6 +24,7 @@ import collections
 import functools
 import importlib
 import os
+import statistics
 import subprocess
 import sys
 import tempfile
@@ -78,6 +82,8 @@ def _replace_everywhere(module: str, name: str, wrapper_of) -> None:
 def breakdown(out_dir: Path) -> None:
     """Print where a serial, warm ``bench reproduce`` spends its time, part by part."""
     sys.path.insert(0, str(ROOT))
+    from bench.blas_threads import one_thread_per_process
+    one_thread_per_process()            # as the command and its workers run (before numpy loads)
     t0 = time.perf_counter()
     for module in ("bench.report.reproduce", "bench.experiment", "bench.ablation", "bench.plots",
                    "bench.compare_plots", "bench.html_view", "bench.report.render"):
@@ -135,10 +141,52 @@ def breakdown(out_dir: Path) -> None:
         print(f"  {label:42s} {len(times):3d} x {sum(times) / len(times):5.2f} s = {sum(times):6.2f} s")
 
 
+def against(rev: str, pairs: int, tmp: Path) -> None:
+    """Print the walls of ``bench reproduce`` alternated between a worktree of ``rev`` and
+    this tree, and the median ratio of the runs taken back to back (this tree / ``rev``)."""
+    tree = tmp / "against"
+    subprocess.run(["git", "-C", str(ROOT), "worktree", "add", "--detach", str(tree), rev],
+                   check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    try:
+        trees = {rev: tree, "this tree": ROOT}
+        walls: dict[str, list[float]] = {name: [] for name in trees}
+        for name, where in trees.items():        # warm each tree's numba cache
+            _reproduce_in(where, tmp / "warm")
+        for i in range(pairs):
+            for name in (list(trees) if i % 2 == 0 else list(trees)[::-1]):
+                walls[name].append(_reproduce_in(trees[name], tmp / "pair"))
+        for name, ws in walls.items():
+            print(f"bench reproduce, {name:>12}: " + " ".join(f"{w:5.1f}" for w in ws)
+                  + f" s (median {statistics.median(ws):.1f} s)")
+        ratios = [b / a for a, b in zip(walls[rev], walls["this tree"])]
+        print(f"this tree / {rev}, pair by pair: " + " ".join(f"{r:.2f}" for r in ratios)
+              + f" (median {statistics.median(ratios):.2f})")
+    finally:
+        subprocess.run(["git", "-C", str(ROOT), "worktree", "remove", "--force", str(tree)],
+                       stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+
+
+def _reproduce_in(tree: Path, out: Path) -> float:
+    """Wall time of ``bench reproduce`` run from ``tree``'s own code (its directory first)."""
+    t0 = time.perf_counter()
+    subprocess.run([sys.executable, "-m", "bench.cli", "reproduce", "--out", str(out)], cwd=tree,
+                   env={**os.environ, "PYTHONPATH": str(tree)}, check=True,
+                   stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    return time.perf_counter() - t0
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--breakdown-only", action="store_true", help="print only the breakdown")
+    parser.add_argument("--against", metavar="REV",
+                        help="instead: alternate bench reproduce between a git worktree of REV and "
+                             "this tree, and print the median ratio of back-to-back runs")
+    parser.add_argument("--pairs", type=int, default=5, help="pairs of runs for --against (default 5)")
     args = parser.parse_args()
+    if args.against:
+        with tempfile.TemporaryDirectory() as tmp:
+            against(args.against, args.pairs, Path(tmp))
+        return
     with tempfile.TemporaryDirectory() as tmp:
         out = str(Path(tmp) / "rep")
         if not args.breakdown_only:
