@@ -148,9 +148,39 @@ def test_the_nn_off_variant_is_the_baseline_case_that_flies_the_same_scenario():
                                                                   "nn_off": "simple_baseline"}
     wing = _case("flying_wing_600_augmented")
     flown = scenarios(["flying_wing_300_baseline", "flying_wing_600_augmented"], [])
-    assert variants_flown_as_cases(wing, flown, []) == {"shipped": "flying_wing_600_augmented"}
+    assert variants_flown_as_cases(wing, flown, [])["shipped"] == "flying_wing_600_augmented"
+    assert "nn_off" not in variants_flown_as_cases(wing, flown, [])
     assert "nn_off" not in ablation_variants({"shipped": "a", "nn_off": "b"})
     assert "nn_off" in ablation_variants({"shipped": "a"})
+
+
+def test_the_sign_smoothed_variant_is_the_shipped_run_exactly_when_k_z_is_0():
+    """With K_z = 0 (the flight cases) Eq. (31) has no switching term, so the smoothed law is
+    the shipped one; with K_z > 0 (the simple example) it is flown."""
+    from bench.report.cases import case_scenario, variants_flown_as_cases
+    for name, k_z_zero in (("flying_wing_300_augmented", True), ("simple_augmented", False)):
+        for overrides in ([], ["nn.k_z=0.5"] if k_z_zero else ["nn.k_z=0"]):
+            own = case_scenario(_case(name), overrides)
+            as_cases = variants_flown_as_cases(_case(name), {name: own}, overrides)
+            assert ("sign_smoothed" in as_cases) == (own.nn.k_z == 0), (name, overrides)
+            assert as_cases.get("sign_smoothed", name) == name
+
+
+def test_a_k_z_0_ablation_taken_from_the_shipped_run_is_the_one_bench_ablate_flies(tmp_path):
+    """The report's row for sign_smoothed (the shipped run, K_z = 0) equals the flown one."""
+    import json
+
+    from bench.ablation import ablate
+    from bench.report.cases import (ablate_variant, ablation_variants, case_scenario, finish_ablation,
+                                    run_case, variants_flown_as_cases)
+    case, overrides = _case("flying_wing_300_augmented"), ["duration_s=4"]
+    as_cases = variants_flown_as_cases(case, {case["name"]: case_scenario(case, overrides)}, overrides)
+    assert as_cases == {"shipped": case["name"], "sign_smoothed": case["name"]}
+    shipped = run_case(case, tmp_path, overrides, figures=())
+    flown = [ablate_variant(case, overrides, v) for v in ablation_variants(as_cases)]
+    reported = finish_ablation(case, overrides, {v: shipped for v in as_cases}, flown, tmp_path)
+    alone = ablate(case["name"], overrides)
+    assert json.loads(json.dumps(reported.as_dict())) == json.loads(json.dumps(alone.as_dict()))
 
 
 def test_an_ablation_whose_baseline_case_failed_names_that_case(tmp_path):

@@ -139,11 +139,16 @@ def ablation_variants(flown_as_cases: Collection[str] = ("shipped",)) -> list[st
 def variants_flown_as_cases(case: Mapping, scenarios: Mapping[str, object],
                             overrides: Sequence[str]) -> dict[str, str]:
     """Variant -> the name of the case whose run it is, among the cases of ``scenarios``
-    (name -> :func:`case_scenario`): ``shipped`` is ``case`` itself; ``nn_off`` is the case
-    that flies the same scenario without the NN (its baseline, as shipped), when there is
-    one (:meth:`bench.scenario.Scenario.flies_like`)."""
+    (name -> :func:`case_scenario`): ``shipped`` is ``case`` itself, and so is
+    ``sign_smoothed`` when the case's K_z is 0 (Eq. 31's switching term is K_z times the
+    only factor the smoothing changes: the variant flies the shipped law); ``nn_off`` is
+    the case that flies the same scenario without the NN (its baseline, as shipped), when
+    there is one (:meth:`bench.scenario.Scenario.flies_like`)."""
     from bench.ablation import VARIANTS, variant_overrides
     out = {"shipped": case["name"]}
+    own = scenarios.get(case["name"])
+    if own is not None and own.nn.k_z == 0:
+        out["sign_smoothed"] = case["name"]
     nn_off = next(v for v in VARIANTS if v.name == "nn_off")
     without_nn = case_scenario(case, variant_overrides(nn_off, overrides, None))
     if without_nn is None:
@@ -179,7 +184,8 @@ def finish_ablation(case: Mapping, overrides: Sequence[str], as_cases: Mapping[s
     :func:`variants_flown_as_cases`) and its flown ``variants``, written to
     ``out_root/ablation_<name>``: returns the :class:`bench.ablation.Ablation`, or the
     reason it failed (str)."""
-    from bench.ablation import VARIANTS, augmented_scenario, conclude_ablation, described_row, write_ablation
+    from bench.ablation import (VARIANTS, augmented_scenario, conclude_ablation, described_row,
+                                sign_epsilon, write_ablation)
     for variant, res in as_cases.items():
         if res.status != "ran":
             which = "the shipped case" if variant == "shipped" else f"case {res.name} (the {variant} variant)"
@@ -188,8 +194,10 @@ def finish_ablation(case: Mapping, overrides: Sequence[str], as_cases: Mapping[s
     if failed:
         return "; ".join(failed)
     by = {r.variant: r for r in variants}
-    eps = next(r.sign_epsilon for r in variants if r.sign_epsilon is not None)
     sc = augmented_scenario(_scenario_path(case), overrides)
+    eps = next((r.sign_epsilon for r in variants if r.sign_epsilon is not None), None)
+    if eps is None:                      # sign_smoothed is the shipped run (K_z = 0): not flown
+        eps = sign_epsilon(sc)
     rows = [described_row(v, as_cases[v.name].run.frame, eps, sc.nn.k_z) if v.name in as_cases
             else by[v.name].row for v in VARIANTS]
     abl = conclude_ablation(_scenario_path(case), overrides, sc, eps, rows)

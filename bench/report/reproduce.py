@@ -114,8 +114,9 @@ def _reproduce_into(out: Path, paper: Mapping, selected: list, overrides: list,
     Every case, every variant of every ablation and every comparison is a job; with
     ``workers`` > 1 they run in that many local processes (:mod:`bench.workers`), each
     drawing its own figures.  A comparison is submitted as soon as its runs are in; an
-    ablation takes its ``shipped`` row from its case's own run, and its ``nn_off`` row from
-    its baseline case's when that flies the same scenario, and is concluded here."""
+    ablation takes its ``shipped`` row from its case's own run (and its ``sign_smoothed``
+    row when K_z = 0), its ``nn_off`` row from its baseline case's when that flies the same
+    scenario (:func:`bench.report.cases.variants_flown_as_cases`), and is concluded here."""
     n_jobs = len(selected)
     scenarios = {case["name"]: case_scenario(case, overrides) for case in selected}
     ablated = [case for case in selected if case.get("group") not in paper["sections"]
