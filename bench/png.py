@@ -49,9 +49,9 @@ def png_bytes(pixels: np.ndarray, dpi: float | None = None) -> bytes:
         channels = 3                                      # opaque: the alpha channel says nothing
     rows = np.empty((height, 1 + width * channels), dtype=np.uint8)
     rows[:, 0] = 0                                        # filter type 0 (none) on every row
-    pixels = rows[:, 1:].reshape(height, width, channels)  # a view: each row's pixels are contiguous
+    image = rows[:, 1:].reshape(height, width, channels)  # a view: each row's pixels are contiguous
     for c in range(channels):      # channel by channel: ~4x faster than one copy of (h, w, 3) from RGBA
-        pixels[..., c] = px[..., c]
+        image[..., c] = px[..., c]
     header = struct.pack(">IIBBBBB", width, height, 8, 2 if channels == 3 else 6, 0, 0, 0)
     parts = [PNG_SIGNATURE, _chunk(b"IHDR", header)]
     if dpi is not None:

@@ -98,18 +98,17 @@ def start_forkserver(modules: Sequence[str]) -> None:
     if _mp_context(modules).get_start_method() != "forkserver":
         return
     from multiprocessing import forkserver
-    if threading.current_thread() is not threading.main_thread():   # signals are the main thread's
-        with _environment_for_children(ONE_THREAD_ENV, _server_path()):
+    with _environment_for_children(ONE_THREAD_ENV, _server_path()):
+        if threading.current_thread() is not threading.main_thread():   # signals are the main thread's
             forkserver.ensure_running()
-        return
-    mask = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
-    handler = signal.signal(signal.SIGINT, signal.SIG_IGN)
-    try:
-        with _environment_for_children(ONE_THREAD_ENV, _server_path()):
+            return
+        mask = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
+        handler = signal.signal(signal.SIGINT, signal.SIG_IGN)
+        try:
             forkserver.ensure_running()
-    finally:
-        signal.signal(signal.SIGINT, handler)
-        signal.pthread_sigmask(signal.SIG_SETMASK, mask)
+        finally:
+            signal.signal(signal.SIGINT, handler)
+            signal.pthread_sigmask(signal.SIG_SETMASK, mask)
 
 
 def _wait_for_forkserver() -> None:
