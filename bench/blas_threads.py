@@ -4,8 +4,8 @@ The bench's matrices are tiny (a few states) and its long arrays are a run's sam
 second BLAS thread buys nothing.  It costs: after a call that OpenBLAS splits over its
 threads (a dot product over a run's samples, say), the idle threads busy-wait for their
 next job, on the core another worker of :mod:`bench.workers` runs on.  Measured with
-``bench reproduce`` on 2 cores: 13.6 s with OpenBLAS's default threads, 11.2 s with one
-(medians of 3 runs, alternated).
+``bench reproduce`` on 2 cores, three pairs alternated: 14.2-15.6 s with OpenBLAS's default
+threads, 11.6-12.3 s with one (20.8-22.0 instead of 26.2-28.2 CPU-s).
 
 The libraries read these variables once, when they are loaded: :func:`one_thread_per_process`
 must run before numpy is imported to act on the process itself; it acts on every process
@@ -16,6 +16,7 @@ their processes).  A value the user has set is kept.
 from __future__ import annotations
 
 import os
+
 #: variable -> value: OpenBLAS (numpy's and scipy's wheels), MKL, and OpenMP (MKL's threads, pyarrow's CPU pool)
 ONE_THREAD_ENV = {"OPENBLAS_NUM_THREADS": "1", "MKL_NUM_THREADS": "1", "OMP_NUM_THREADS": "1"}
 
