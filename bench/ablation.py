@@ -36,7 +36,6 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Mapping, Sequence
 
-import numpy as np
 import pandas as pd
 
 from bench.metrics import run_metrics
@@ -134,13 +133,17 @@ def _override_list(overrides: Sequence[str] | Mapping[str, Any]) -> list[str]:
     return list(overrides)
 
 
-def sign_epsilon(scenario) -> float:
+def sign_epsilon(scenario, design: Mapping | None = None) -> float:
     """``eps = ||P B_Delta||_2 * SIGN_LAYER_FRACTION * command amplitude`` for a scenario (the
-    largest amplitude when it has one command per output)."""
-    from bench.build import assemble
-    pb = assemble(scenario).controller.field("PB")
+    largest amplitude when it has one command per output).
+
+    ``design`` is the design summary of a run of this scenario (``summary["design"]``: its
+    ``pb_norm_2`` is ``||P B_Delta||_2``); without it the scenario is designed here."""
+    if design is None:
+        from bench.build import assemble
+        design = assemble(scenario).controller.info()
     amplitude = max(abs(float(c.amplitude)) for c in scenario.commands)   # the largest command
-    return float(np.linalg.norm(pb, 2) * SIGN_LAYER_FRACTION * amplitude)
+    return float(design["pb_norm_2"] * SIGN_LAYER_FRACTION * amplitude)
 
 
 def variant_row(variant: Variant, frame: pd.DataFrame) -> dict:

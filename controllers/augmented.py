@@ -564,4 +564,6 @@ class AugmentedLinearController(Controller):
         if self.nn is not None:
             out["nn_inputs"] = int(self.nn.n_inputs)
             out["nn_hidden"] = int(self.nn.n_hidden)
+            # ||P B||_2: the gain from the tracking error to zeta = (P B)^T e (Eq. 33)
+            out["pb_norm_2"] = float(np.linalg.norm(self.nn.PB, 2))
         return out

@@ -196,8 +196,8 @@ def finish_ablation(case: Mapping, overrides: Sequence[str], as_cases: Mapping[s
     by = {r.variant: r for r in variants}
     sc = augmented_scenario(_scenario_path(case), overrides)
     eps = next((r.sign_epsilon for r in variants if r.sign_epsilon is not None), None)
-    if eps is None:                      # sign_smoothed is the shipped run (K_z = 0): not flown
-        eps = sign_epsilon(sc)
+    if eps is None:      # sign_smoothed is the shipped run (K_z = 0), not flown: its design says
+        eps = sign_epsilon(sc, as_cases["shipped"].run.frame.attrs["summary"]["design"])
     rows = [described_row(v, as_cases[v.name].run.frame, eps, sc.nn.k_z) if v.name in as_cases
             else by[v.name].row for v in VARIANTS]
     abl = conclude_ablation(_scenario_path(case), overrides, sc, eps, rows)
