@@ -136,7 +136,7 @@ def _die_with_parent() -> None:
         pass
 
 
-def _worker_init(modules: Sequence[str], notice_claim: str | None) -> None:
+def _worker_init(modules: Sequence[str], notice_claim: str | None, frames_dir: str) -> None:
     """Worker initialiser: Ctrl-C is the parent's to handle (it cancels and keeps finished work).
 
     SIGTERM keeps its default action (the parent terminates its workers with it), and a
@@ -149,7 +149,9 @@ def _worker_init(modules: Sequence[str], notice_claim: str | None) -> None:
     signal.signal(signal.SIGTERM, signal.SIG_DFL)
     _die_with_parent()
     from bench.compile_notice import claim_notice
+    from bench.shared_frames import share_through
     claim_notice(notice_claim)
+    share_through(frames_dir)
     for name in modules:
         try:
             importlib.import_module(name)
@@ -168,11 +170,14 @@ def worker_pool(workers: int, modules: Sequence[str] = RUN_MODULES) -> Iterator[
     matplotlib).  Each worker runs one BLAS thread (:mod:`bench.blas_threads`).
     """
     from bench.compile_notice import one_notice_among_workers
+    from bench.shared_frames import sharing
     start_forkserver(modules)
     _wait_for_forkserver()
-    with one_notice_among_workers() as notice_claim, _environment_for_children(ONE_THREAD_ENV):
+    with one_notice_among_workers() as notice_claim, _environment_for_children(ONE_THREAD_ENV), \
+            sharing() as frames_dir:
         pool = ProcessPoolExecutor(max_workers=workers, mp_context=_mp_context(modules),
-                                   initializer=_worker_init, initargs=(tuple(modules), notice_claim))
+                                   initializer=_worker_init,
+                                   initargs=(tuple(modules), notice_claim, str(frames_dir)))
         clean = False
         try:
             yield pool
