@@ -24,7 +24,9 @@ _WORKER_FACTS = textwrap.dedent("""
         import bench
         numpy.ones((400, 400)) @ numpy.ones((400, 400))   # large enough for OpenBLAS to split
         return {"env": {k: os.environ.get(k) for k in %r},
-                "threads": len(os.listdir("/proc/self/task")), "bench": bench.__file__}
+                "threads": [open(f"/proc/self/task/{t}/comm").read().strip()
+                            for t in sorted(os.listdir("/proc/self/task"), key=int)],
+                "bench": bench.__file__}
 
     if __name__ == "__main__":
         with worker_pool(1, ("os", "bench")) as pool:
@@ -50,7 +52,8 @@ def _worker_facts(tmp_path, cwd=None, **env_set) -> dict:
 def test_a_worker_runs_its_linear_algebra_in_one_thread(tmp_path):
     worker = _worker_facts(tmp_path)
     assert worker["env"] == ONE_THREAD_ENV
-    assert worker["threads"] == 1                          # no OpenBLAS thread beside the worker's own
+    # no OpenBLAS thread beside the worker's own (pyarrow's allocator keeps a named one)
+    assert [name for name in worker["threads"][1:] if name != "jemalloc_bg_thd"] == []
     assert set(worker["parent_env_after"].values()) == {None}   # the caller's environment is left as it was
 
 
