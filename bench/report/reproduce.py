@@ -12,6 +12,7 @@ from typing import Callable, Mapping, Sequence
 
 from bench.atomic_files import atomic_write_text
 from bench.outdir import publish_dir
+from bench.priority_feed import PriorityFeed
 from bench.scenario import load_scenario
 from bench.workers import REPORT_MODULES, default_workers, done_future, worker_pool
 from bench.report.cases import (CaseResult, ablate_variant, ablation_variants, case_scenario,
@@ -20,6 +21,11 @@ from bench.report.cases import (CaseResult, ablate_variant, ablation_variants, c
 from bench.report.paper import PAPER_FILE, load_paper, select_cases
 from bench.report.render import HTML_FILE, REPORT_FILE, Reproduction, _write_html, render_report
 from bench.report.verdicts import evaluate_claims
+
+
+#: The order in which jobs of ``bench reproduce`` go to the workers, among those ready:
+#: cases (the comparisons wait for them), comparisons, then the ablations' variants.
+CASE_JOB, COMPARISON_JOB, VARIANT_JOB = 0, 1, 2
 
 
 def reproduce(out_dir: str | Path = "reproduce", overrides: Sequence[str] = (),
@@ -116,18 +122,25 @@ def _reproduce_into(out: Path, paper: Mapping, selected: list, overrides: list,
     drawing its own figures.  A comparison is submitted as soon as its runs are in; an
     ablation takes its ``shipped`` row from its case's own run (and its ``sign_smoothed``
     row when K_z = 0), its ``nn_off`` row from its baseline case's when that flies the same
-    scenario (:func:`bench.report.cases.variants_flown_as_cases`), and is concluded here."""
+    scenario (:func:`bench.report.cases.variants_flown_as_cases`), and is concluded here.
+    On workers, the jobs go in the order of :data:`CASE_JOB` < :data:`COMPARISON_JOB` <
+    :data:`VARIANT_JOB` (:class:`bench.priority_feed.PriorityFeed`): the variants, the
+    shortest jobs, fill the workers' ends, so that they finish close together."""
     n_jobs = len(selected)
     scenarios = {case["name"]: case_scenario(case, overrides) for case in selected}
     ablated = [case for case in selected if case.get("group") not in paper["sections"]
                and scenarios[case["name"]] is not None and scenarios[case["name"]].nn.enabled]
     with (worker_pool(workers, REPORT_MODULES) if workers > 1 else nullcontext()) as pool:
-        submit = pool.submit if pool is not None else done_future
-        case_jobs = {submit(run_case, case, out, overrides,
+        if pool is None:
+            def submit(_priority, fn, *args):
+                return done_future(fn, *args)
+        else:
+            submit = PriorityFeed(pool.submit, workers + 1).submit
+        case_jobs = {submit(CASE_JOB, run_case, case, out, overrides,
                             None if all_figures else report_figures(paper, case["name"])): case
                      for case in interleaved_by_plant(selected, scenarios)}
         as_cases = {case["name"]: variants_flown_as_cases(case, scenarios, overrides) for case in ablated}
-        variant_jobs = {case["name"]: [submit(ablate_variant, case, overrides, v)
+        variant_jobs = {case["name"]: [submit(VARIANT_JOB, ablate_variant, case, overrides, v)
                                        for v in ablation_variants(as_cases[case["name"]])]
                         for case in ablated}
         results: dict[str, CaseResult] = {}
@@ -142,8 +155,9 @@ def _reproduce_into(out: Path, paper: Mapping, selected: list, overrides: list,
             for spec in [s for s in waiting if all(r in results for r in s["runs"])]:
                 waiting.remove(spec)
                 if all(results[r].status == "ran" for r in spec["runs"]):
-                    comparison_jobs[spec["name"]] = submit(compare_case_runs, spec,
+                    comparison_jobs[spec["name"]] = submit(COMPARISON_JOB, compare_case_runs, spec,
                                                            {r: results[r] for r in spec["runs"]}, out)
+        claims = evaluate_claims(paper, results)         # while the workers compare and ablate
         t_cmp = time.perf_counter()
         ablations: dict = {}
         ablation_s = 0.0
@@ -166,7 +180,6 @@ def _reproduce_into(out: Path, paper: Mapping, selected: list, overrides: list,
             progress(f"compared {comp.spec['name']} in {comp.seconds:.1f} s -> {comp.out_dir.name}/")
     t_rep = time.perf_counter()
     ablations = {c["name"]: ablations[c["name"]] for c in selected if c["name"] in ablations}
-    claims = evaluate_claims(paper, results)
     timings = {k: sum(r.timings_s.get(k, 0.0) for r in results.values())
                for k in ("simulation", "setup_metrics_io", "plots")}
     timings["comparisons"] = sum(c.seconds for c in comparisons)
