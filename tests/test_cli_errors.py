@@ -1,4 +1,4 @@
-"""Exit statuses of the CLI that are not bad input: departed runs, --version, broken pipes,
+"""Exit statuses of the CLI that are not bad input: departed runs, a dead worker, --version, broken pipes,
 the no-trim outcome of a sweep, and that our own bugs still show their traceback."""
 
 from __future__ import annotations
@@ -74,3 +74,38 @@ def test_importing_the_schema_imports_neither_jsbsim_numba_nor_pandas():
             "print([m for m in ('jsbsim', 'numba', 'pandas') if m in sys.modules])")
     out = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "[]"
+
+
+@pytest.mark.skipif(not Path("/proc/self/task").is_dir(), reason="finds the workers through /proc (Linux)")
+def test_a_worker_that_dies_during_reproduce_is_one_line_exit_1_and_nothing_written(tmp_path, capsys):
+    """A worker killed mid-job (as by the out-of-memory killer) breaks the pool: the command
+    says so in one line, exits 1 and leaves --out as it was (here: absent)."""
+    import os
+    import signal
+    import threading
+    import time
+    from multiprocessing import forkserver
+
+    def kill_a_worker():
+        deadline = time.monotonic() + 60
+        while time.monotonic() < deadline:
+            server = getattr(forkserver._forkserver, "_forkserver_pid", None)
+            try:                                     # the pool's workers: the server's children
+                workers = Path(f"/proc/{server}/task/{server}/children").read_text().split()
+            except (OSError, TypeError):
+                workers = []
+            if len(workers) >= 2:
+                time.sleep(0.5)                      # within their first jobs
+                os.kill(int(workers[0]), signal.SIGKILL)
+                return
+            time.sleep(0.02)
+
+    out = tmp_path / "rep"
+    killer = threading.Thread(target=kill_a_worker, daemon=True)
+    killer.start()
+    code = main(["reproduce", "--cases", "simple", "--workers", "2", "--out", str(out)])
+    killer.join(timeout=5)
+    err = capsys.readouterr().err
+    assert code == 1
+    assert "a worker process died" in err and "Traceback" not in err and len(err.strip().splitlines()) == 1
+    assert not out.exists()

@@ -1,9 +1,9 @@
 """``bench compare`` and ``bench reproduce``: the user's comparison and the paper in one command.
 
 Handlers return an exit status: 0 done (for ``reproduce``, a claim that does
-not hold is a result, not an error), 2 bad input (logs that cannot be
-compared, an unknown case, a bad ``--set``, an ``--out`` that cannot be
-written), 130 interrupted (143 SIGTERM).  Both write their ``--out`` whole or
+not hold is a result, not an error), 1 a worker process of ``reproduce`` died,
+2 bad input (logs that cannot be compared, an unknown case, a bad ``--set``, an
+``--out`` that cannot be written), 130 interrupted (143 SIGTERM).  Both write their ``--out`` whole or
 not at all (:mod:`bench.outdir`).
 """
 
@@ -32,7 +32,8 @@ examples:
   bench reproduce --cases simple --set duration_s=5 --out /tmp/quick   a quick, shortened look
 
 the cases, figures and claims are listed in data/paper_claims.yaml.  Exit status 0 when the
-reproduction ran, whatever the verdicts; 2 for bad input; 130 when interrupted.
+reproduction ran, whatever the verdicts; 1 when a worker process died (killed); 2 for bad
+input; 130 when interrupted.
 """
 
 
@@ -101,9 +102,17 @@ def cmd_reproduce(args) -> int:
         print(f"bench reproduce: error: {exc}", file=sys.stderr)
         return 2
     check_out_dir(args.out)
-    rep = reproduce(args.out, overrides=args.set or (), cases=args.cases,
-                    progress=lambda line: print(line, flush=True), workers=args.workers,
-                    all_figures=args.all_figures)
+    from concurrent.futures.process import BrokenProcessPool
+    try:
+        rep = reproduce(args.out, overrides=args.set or (), cases=args.cases,
+                        progress=lambda line: print(line, flush=True), workers=args.workers,
+                        all_figures=args.all_figures)
+    except BrokenProcessPool:
+        print(f"bench reproduce: error: a worker process died before its jobs were done (killed, "
+              f"e.g. by the system when out of memory); nothing was written, {args.out} is as it "
+              f"was. Run again, or with --workers 1 to fly everything in this process.",
+              file=sys.stderr)
+        return 1
     print("\nclaims:")
     width = max((len(c.claim["id"]) for c in rep.claims), default=0)
     for c in rep.claims:
