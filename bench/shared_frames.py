@@ -44,11 +44,16 @@ def _shared_memory_root() -> str | None:
 
 
 @contextmanager
-def sharing() -> Iterator[Path]:
+def sharing() -> Iterator[Path | None]:
     """Within the block, frames this process sends to its workers and receives from them
     cross as files in a new directory (yielded: hand it to the workers'
-    :func:`share_through`); afterwards the directory is gone and frames pickle as before."""
-    directory = Path(tempfile.mkdtemp(prefix="bench-frames-", dir=_shared_memory_root()))
+    :func:`share_through`); afterwards the directory is gone and frames pickle as before.
+    Where no directory can be made, the block yields None and frames cross the pipe."""
+    try:
+        directory = Path(tempfile.mkdtemp(prefix="bench-frames-", dir=_shared_memory_root()))
+    except OSError:
+        yield None
+        return
     outer = _directory
     share_through(directory)
     try:

@@ -136,13 +136,14 @@ def _die_with_parent() -> None:
         pass
 
 
-def _worker_init(modules: Sequence[str], notice_claim: str | None, frames_dir: str) -> None:
+def _worker_init(modules: Sequence[str], notice_claim: str | None, frames_dir: str | None) -> None:
     """Worker initialiser: Ctrl-C is the parent's to handle (it cancels and keeps finished work).
 
     SIGTERM keeps its default action (the parent terminates its workers with it), and a
     worker dies with its parent even when that is SIGKILLed.  It shares the command's
-    compile notice (``notice_claim``, :func:`bench.compile_notice.claim_notice`) and imports
-    ``modules`` once, not per job (at no cost where the forkserver has imported them); one
+    compile notice (``notice_claim``, :func:`bench.compile_notice.claim_notice`), sends and
+    receives logs through the command's ``frames_dir`` (:mod:`bench.shared_frames`; None:
+    through the pipe), and imports ``modules`` once, not per job (at no cost where the forkserver has imported them); one
     that cannot be imported (an optional dependency) is left to the job that needs it.
     """
     signal.signal(signal.SIGINT, signal.SIG_IGN)
@@ -151,7 +152,8 @@ def _worker_init(modules: Sequence[str], notice_claim: str | None, frames_dir: s
     from bench.compile_notice import claim_notice
     from bench.shared_frames import share_through
     claim_notice(notice_claim)
-    share_through(frames_dir)
+    if frames_dir is not None:
+        share_through(frames_dir)
     for name in modules:
         try:
             importlib.import_module(name)
@@ -177,7 +179,8 @@ def worker_pool(workers: int, modules: Sequence[str] = RUN_MODULES) -> Iterator[
             sharing() as frames_dir:
         pool = ProcessPoolExecutor(max_workers=workers, mp_context=_mp_context(modules),
                                    initializer=_worker_init,
-                                   initargs=(tuple(modules), notice_claim, str(frames_dir)))
+                                   initargs=(tuple(modules), notice_claim,
+                                             None if frames_dir is None else str(frames_dir)))
         clean = False
         try:
             yield pool

@@ -89,6 +89,17 @@ def test_a_directory_that_refuses_the_file_sends_it_through_the_pipe(tmp_path):
     _assert_same(pickle.loads(data), frame)
 
 
+def test_where_no_directory_can_be_made_frames_cross_the_pipe(monkeypatch, tmp_path):
+    import bench.shared_frames as shared_frames
+    monkeypatch.setattr(shared_frames, "_shared_memory_root", lambda: str(tmp_path / "not_there"))
+    frame = _log()
+    with sharing() as directory:
+        assert directory is None
+        data = ForkingPickler.dumps(frame)
+    assert len(data) > frame.to_numpy().nbytes
+    _assert_same(pickle.loads(data), frame)
+
+
 def test_a_file_cut_short_is_an_error_not_a_shorter_log():
     frame = _log()
     with sharing() as directory:
