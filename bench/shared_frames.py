@@ -4,7 +4,7 @@ A run's log is a DataFrame of 10-20 MB, and ``bench reproduce`` moves each one t
 from the worker that flew it to the command, and from the command to the worker that
 compares it.  Pickled through the pool's pipe (~400 MB/s here, with three copies on
 the way) each crossing stops both processes for 30-60 ms.  Within :func:`sharing`, a
-frame whose values are one float64 block is pickled instead as the name of a file in a
+frame of float64 columns is pickled instead as the name of a file in a
 directory of shared memory (``/dev/shm`` where there is one): the sender writes the
 block there, the receiver reads it back into its own memory and deletes the file.  Its
 columns, index and ``attrs`` pickle as before, and the frame it unpickles equals the one
@@ -67,7 +67,10 @@ def sharing() -> Iterator[Path | None]:
 
 
 def share_through(directory: str | Path) -> None:
-    """Send and receive frames through ``directory`` (a worker's half of :func:`sharing`)."""
+    """Send and receive frames through ``directory`` (a worker's half of :func:`sharing`).
+
+    The reducer stays registered once registered; with no directory it reduces a frame
+    as pandas does."""
     global _directory
     _directory = Path(directory)
     ForkingPickler.register(pd.DataFrame, _reduce_frame)
@@ -77,7 +80,6 @@ def stop_sharing() -> None:
     """Frames pickle through the pipe again."""
     global _directory
     _directory = None
-    ForkingPickler._extra_reducers.pop(pd.DataFrame, None)
 
 
 def _columns_by_rows(frame: pd.DataFrame) -> np.ndarray | None:
