@@ -11,6 +11,7 @@ is SIGKILLed (Linux).
 
 from __future__ import annotations
 
+import gc
 import importlib
 import multiprocessing
 import os
@@ -143,8 +144,11 @@ def _worker_init(modules: Sequence[str], notice_claim: str | None, frames_dir: s
     worker dies with its parent even when that is SIGKILLed.  It shares the command's
     compile notice (``notice_claim``, :func:`bench.compile_notice.claim_notice`), sends and
     receives logs through the command's ``frames_dir`` (:mod:`bench.shared_frames`; None:
-    through the pipe), and imports ``modules`` once, not per job (at no cost where the forkserver has imported them); one
-    that cannot be imported (an optional dependency) is left to the job that needs it.
+    through the pipe), and imports ``modules`` once, not per job (at no cost where the
+    forkserver has imported them); one that cannot be imported (an optional dependency) is
+    left to the job that needs it.  What is then in memory (some 200,000 objects of the
+    imported libraries, there until the worker exits) is frozen out of the garbage
+    collector's full passes, which would otherwise walk it again on every pass.
     """
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     signal.signal(signal.SIGTERM, signal.SIG_DFL)
@@ -159,6 +163,7 @@ def _worker_init(modules: Sequence[str], notice_claim: str | None, frames_dir: s
             importlib.import_module(name)
         except ImportError:
             pass
+    gc.freeze()
 
 
 @contextmanager

@@ -1,5 +1,6 @@
 """The workers' environment (bench/blas_threads.py, bench/workers.py): one BLAS thread, the
-user's own settings kept, and the code this process runs, whatever the working directory."""
+user's own settings kept, the code this process runs, whatever the working directory, and
+their imports kept out of the garbage collector's passes."""
 
 import json
 import os
@@ -80,3 +81,11 @@ def test_the_command_line_asks_for_one_thread_before_a_command_runs(monkeypatch,
         monkeypatch.delenv(name, raising=False)
     assert main(["list"]) == 0
     assert {k: os.environ.get(k) for k in ONE_THREAD_ENV} == ONE_THREAD_ENV   # so its workers get it
+
+
+def test_what_a_worker_imported_is_out_of_the_garbage_collectors_passes():
+    import gc
+    from bench.workers import worker_pool
+    with worker_pool(1, ("os", "bench.shared_frames")) as pool:
+        frozen = pool.submit(gc.get_freeze_count).result()
+    assert frozen > 10_000              # numpy and pandas alone are tens of thousands of objects
