@@ -94,15 +94,19 @@ def start_forkserver(modules: Sequence[str]) -> None:
     them would print its traceback beside this process's "interrupted".  It inherits the
     ignored SIGINT through exec; meanwhile SIGINT is also blocked here, so that a Ctrl-C in
     that moment is held (Linux keeps a blocked signal pending even while it is ignored)
-    and reaches this process's own handler once it is restored.
+    and reaches this process's own handler once it is restored.  The resource tracker,
+    which the forkserver starts first, is started before that moment: starting it unblocks
+    SIGINT (Python's ``resource_tracker.ensure_running``), and a Ctrl-C that came while
+    SIGINT was ignored and no longer blocked would be lost.
     """
     if _mp_context(modules).get_start_method() != "forkserver":
         return
-    from multiprocessing import forkserver
+    from multiprocessing import forkserver, resource_tracker
     with _environment_for_children(ONE_THREAD_ENV, _server_path()):
         if threading.current_thread() is not threading.main_thread():   # signals are the main thread's
             forkserver.ensure_running()
             return
+        resource_tracker.ensure_running()     # before SIGINT is ignored (see above)
         mask = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
         handler = signal.signal(signal.SIGINT, signal.SIG_IGN)
         try:

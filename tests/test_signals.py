@@ -154,3 +154,29 @@ def test_reproduce_stopped_while_its_workers_start_says_one_line_and_leaves_noth
     assert proc.returncode == status and "Traceback" not in err, err
     _wait_for(lambda: not _session_members(proc.pid), timeout_s=30)
     assert not out.exists()
+
+
+def test_a_ctrl_c_as_the_forkserver_is_spawned_reaches_the_command(tmp_path):
+    """The forkserver starts the resource tracker first, and starting it unblocks SIGINT: a
+    Ctrl-C that came while bench.workers ignores SIGINT around the server's spawn was lost
+    (the command then ran to the end). It must be held and raised once SIGINT is restored."""
+    script = tmp_path / "spawn.py"
+    script.write_text(
+        "import os, signal\n"
+        "import multiprocessing.util as util\n"
+        "real = util.spawnv_passfds\n"
+        "def spawn(path, args, passfds):\n"
+        "    if any(b'forkserver import main' in os.fsencode(a) for a in args):\n"
+        "        os.kill(os.getpid(), signal.SIGINT)     # a Ctrl-C as the server is spawned\n"
+        "    return real(path, args, passfds)\n"
+        "util.spawnv_passfds = spawn\n"
+        "from bench.workers import start_forkserver\n"
+        "try:\n"
+        "    start_forkserver(('os',))\n"
+        "    print('lost')\n"
+        "except KeyboardInterrupt:\n"
+        "    print('interrupted')\n")
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join(p for p in sys.path if p)}
+    out = subprocess.run([sys.executable, str(script)], env=env, capture_output=True, text=True,
+                         timeout=120, check=True)
+    assert out.stdout.strip() == "interrupted", out.stderr
