@@ -22,6 +22,20 @@ LONG_SCENARIO = "flying_wing_300_baseline"
 LONG = ["--set", "duration_s=400", "--no-plots"]
 
 
+@pytest.fixture(autouse=True)
+def _sigint_as_a_terminal_leaves_it():
+    """The bench processes these tests start get SIGINT as a terminal leaves it.  A test run
+    started in the background of a script (``pytest &``) inherits SIGINT ignored, and so
+    would each bench it starts (Python keeps an inherited ignored SIGINT ignored), which
+    then could not be interrupted at all.  A handled signal is reset to default on exec."""
+    previous = signal.getsignal(signal.SIGINT)
+    if previous == signal.SIG_IGN:
+        signal.signal(signal.SIGINT, signal.default_int_handler)
+    yield
+    if previous == signal.SIG_IGN:
+        signal.signal(signal.SIGINT, previous)
+
+
 def _bench(*args, **kw) -> subprocess.Popen:
     return subprocess.Popen([sys.executable, "-m", "bench.cli", *args], cwd=ROOT, stdout=subprocess.PIPE,
                             stderr=subprocess.PIPE, text=True, **kw)
