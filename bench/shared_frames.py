@@ -14,7 +14,8 @@ This is :class:`multiprocessing.reduction.ForkingPickler`'s own mechanism (a red
 registered for a type): it applies to what processes send each other, never to
 ``pickle`` as a caller uses it.  The directory is the command's: removed when the block
 ends however it ends (Ctrl-C, SIGTERM, a failure), with whatever file a process did not
-receive.  Only a SIGKILL of the command leaves it, in the temporary file system.
+receive.  Only a SIGKILL of the command leaves it behind, and the next command that
+shares removes it (it is named for its command's process).
 """
 
 from __future__ import annotations
@@ -33,6 +34,8 @@ import pandas as pd
 
 #: frames smaller than this cross the pipe (a file costs more than it saves)
 MIN_SHARED_BYTES = 1 << 20
+#: a sharing directory is ``<prefix><pid of its command>-<random>``
+_PREFIX = "bench-frames-"
 
 _directory: Path | None = None
 
@@ -49,8 +52,10 @@ def sharing() -> Iterator[Path | None]:
     cross as files in a new directory (yielded: hand it to the workers'
     :func:`share_through`); afterwards the directory is gone and frames pickle as before.
     Where no directory can be made, the block yields None and frames cross the pipe."""
+    root = _shared_memory_root()
+    _remove_orphans(Path(root or tempfile.gettempdir()))
     try:
-        directory = Path(tempfile.mkdtemp(prefix="bench-frames-", dir=_shared_memory_root()))
+        directory = Path(tempfile.mkdtemp(prefix=f"{_PREFIX}{os.getpid()}-", dir=root))
     except OSError:
         yield None
         return
@@ -64,6 +69,25 @@ def sharing() -> Iterator[Path | None]:
         else:                       # a pool within another's block: the outer one's again
             share_through(outer)
         shutil.rmtree(directory, ignore_errors=True)
+
+
+def _remove_orphans(root: Path) -> None:
+    """Remove the directories left in ``root`` by commands that were SIGKILLed (named for
+    a process that no longer exists)."""
+    try:
+        entries = list(root.glob(f"{_PREFIX}*-*"))
+    except OSError:
+        return
+    for entry in entries:
+        pid = entry.name[len(_PREFIX):].split("-", 1)[0]
+        if not pid.isdigit():
+            continue
+        try:
+            os.kill(int(pid), 0)
+        except ProcessLookupError:
+            shutil.rmtree(entry, ignore_errors=True)
+        except OSError:             # alive, another user's
+            pass
 
 
 def share_through(directory: str | Path) -> None:

@@ -123,3 +123,21 @@ def test_a_worker_receives_a_log_and_sends_one_through_files():
         assert len(data) < frame.to_numpy().nbytes / 100
         _assert_same(pickle.loads(data), frame)
         _assert_same(pool.submit(pd.DataFrame.copy, frame).result(), frame)
+
+
+def test_a_directory_left_by_a_killed_command_goes_with_the_next_one(tmp_path, monkeypatch):
+    import os
+    import subprocess
+    import sys
+    import bench.shared_frames as shared_frames
+    monkeypatch.setattr(shared_frames, "_shared_memory_root", lambda: str(tmp_path))
+    gone = subprocess.run([sys.executable, "-c", "import os; print(os.getpid())"], capture_output=True,
+                          text=True, check=True).stdout.strip()
+    orphan = tmp_path / f"bench-frames-{gone}-k1lled00"       # its command was SIGKILLed
+    orphan.mkdir()
+    (orphan / "0.f8").write_bytes(b"\0" * 8)
+    running = tmp_path / f"bench-frames-{os.getpid()}-st1ll0n0"
+    running.mkdir()
+    with sharing() as directory:
+        assert directory.parent == tmp_path and directory.name.startswith(f"bench-frames-{os.getpid()}-")
+    assert not orphan.exists() and running.exists()
