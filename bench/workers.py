@@ -5,8 +5,8 @@ fork-safe once in use, and a command's own process has flown or compiled by the 
 starts workers.  The forkserver only imports the modules the jobs need, so each worker is
 forked with them imported, and runs one BLAS thread (:mod:`bench.blas_threads`).  Each
 worker ignores Ctrl-C (the parent handles it: it cancels what has not started and
-terminates its workers), keeps the default SIGTERM and dies with its parent even when that
-is SIGKILLed (Linux).
+terminates its workers), keeps the default SIGTERM, and dies with the command even when that
+is SIGKILLed, and with the forkserver (Linux).
 """
 
 from __future__ import annotations
@@ -15,9 +15,11 @@ import gc
 import importlib
 import multiprocessing
 import os
+import select
 import signal
 import sys
 import threading
+import time
 from concurrent.futures import Future, ProcessPoolExecutor
 from contextlib import contextmanager
 from typing import Iterator, Mapping, Sequence
@@ -131,21 +133,66 @@ def _nothing() -> None:
     """The probe's job (:func:`_wait_for_forkserver`)."""
 
 
-def _die_with_parent() -> None:
-    """Linux: SIGTERM this process when its parent (the forkserver, itself tied to the command) dies."""
+def _prctl(option: int, arg) -> None:
+    """Linux's ``prctl(option, arg)``; nothing elsewhere."""
     try:
         import ctypes
-        pr_set_pdeathsig = 1
-        ctypes.CDLL(None, use_errno=True).prctl(pr_set_pdeathsig, signal.SIGTERM)
-    except (OSError, AttributeError):   # not Linux: the executor's own broken-pipe exit remains
+        ctypes.CDLL(None, use_errno=True).prctl(option, arg)
+    except (OSError, AttributeError):   # not Linux
         pass
 
 
-def _worker_init(modules: Sequence[str], notice_claim: str | None, frames_dir: str | None) -> None:
+def _die_with_parent() -> None:
+    """Linux: SIGTERM this process when its parent (the forkserver) dies."""
+    pr_set_pdeathsig = 1
+    _prctl(pr_set_pdeathsig, signal.SIGTERM)
+
+
+#: the name (Linux ``comm``) of a worker's thread that waits for the command to exit
+WATCH_THREAD_NAME = "bench-watch"
+
+
+def _die_with_command(command_pid: int) -> None:
+    """SIGTERM this worker once the command that started its pool has exited, however it
+    exited.  Its parent is the forkserver, which lives on while a worker does (each worker
+    holds the server's "alive" pipe), and a worker waiting for its next job from a command
+    that was SIGKILLed would wait for ever: without this, a SIGKILLed ``bench reproduce``
+    left its server and workers running.  Waits on a pidfd (Linux >= 5.3), else polls the
+    command's pid every second, in a thread named :data:`WATCH_THREAD_NAME`."""
+    try:
+        pidfd = os.pidfd_open(command_pid)
+    except ProcessLookupError:           # gone already
+        os.kill(os.getpid(), signal.SIGTERM)
+        return
+    except (AttributeError, OSError):   # no pidfd here: poll
+        pidfd = None
+
+    def watch() -> None:
+        pr_set_name = 15
+        _prctl(pr_set_name, WATCH_THREAD_NAME.encode())
+        if pidfd is not None:
+            select.select([pidfd], [], [])   # readable once the process has exited
+        else:
+            while True:
+                time.sleep(1.0)
+                try:
+                    os.kill(command_pid, 0)
+                except ProcessLookupError:
+                    break
+                except PermissionError:     # alive (another user's, after a pid reuse)
+                    pass
+        os.kill(os.getpid(), signal.SIGTERM)
+
+    threading.Thread(target=watch, name=WATCH_THREAD_NAME, daemon=True).start()
+
+
+def _worker_init(modules: Sequence[str], notice_claim: str | None, frames_dir: str | None,
+                 command_pid: int) -> None:
     """Worker initialiser: Ctrl-C is the parent's to handle (it cancels and keeps finished work).
 
     SIGTERM keeps its default action (the parent terminates its workers with it), and a
-    worker dies with its parent even when that is SIGKILLed.  It shares the command's
+    worker dies with the command (``command_pid``) even when that is SIGKILLed, and with
+    the forkserver.  It shares the command's
     compile notice (``notice_claim``, :func:`bench.compile_notice.claim_notice`), sends and
     receives logs through the command's ``frames_dir`` (:mod:`bench.shared_frames`; None:
     through the pipe), and imports ``modules`` once, not per job (at no cost where the
@@ -157,6 +204,7 @@ def _worker_init(modules: Sequence[str], notice_claim: str | None, frames_dir: s
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     signal.signal(signal.SIGTERM, signal.SIG_DFL)
     _die_with_parent()
+    _die_with_command(command_pid)
     from bench.compile_notice import claim_notice
     from bench.shared_frames import share_through
     claim_notice(notice_claim)
@@ -189,7 +237,8 @@ def worker_pool(workers: int, modules: Sequence[str] = RUN_MODULES) -> Iterator[
         pool = ProcessPoolExecutor(max_workers=workers, mp_context=_mp_context(modules),
                                    initializer=_worker_init,
                                    initargs=(tuple(modules), notice_claim,
-                                             None if frames_dir is None else str(frames_dir)))
+                                             None if frames_dir is None else str(frames_dir),
+                                             os.getpid()))
         clean = False
         try:
             yield pool

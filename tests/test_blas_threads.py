@@ -53,8 +53,10 @@ def _worker_facts(tmp_path, cwd=None, **env_set) -> dict:
 def test_a_worker_runs_its_linear_algebra_in_one_thread(tmp_path):
     worker = _worker_facts(tmp_path)
     assert worker["env"] == ONE_THREAD_ENV
-    # no OpenBLAS thread beside the worker's own (pyarrow's allocator keeps a named one)
-    assert [name for name in worker["threads"][1:] if name != "jemalloc_bg_thd"] == []
+    # no OpenBLAS thread beside the worker's own: one would carry the main thread's name
+    # (pyarrow's allocator and the worker's watch on its command keep named ones)
+    main_thread, *others = worker["threads"]
+    assert main_thread not in others, worker["threads"]
     assert set(worker["parent_env_after"].values()) == {None}   # the caller's environment is left as it was
 
 

@@ -138,6 +138,20 @@ def test_sigterm_stops_a_parallel_sweep_and_every_process_it_started(tmp_path):
     _wait_for(lambda: not _session_members(proc.pid), timeout_s=15)
 
 
+def test_a_sigkilled_parallel_sweep_leaves_no_process(tmp_path):
+    """SIGKILL gives the command no chance to stop its workers: they see it go themselves
+    (the forkserver, held alive by them, then goes too)."""
+    sweep = tmp_path / "long.yaml"
+    sweep.write_text(SWEEP)
+    proc = _bench("sweep", str(sweep), "--workers", "2", "--no-progress", "--no-plots",
+                  "--out", str(tmp_path / "out"), start_new_session=True)
+    _wait_for(lambda: len(_session_members(proc.pid)) >= 4)
+    time.sleep(1.0)                                   # the workers are flying their cases
+    proc.kill()
+    proc.communicate(timeout=60)
+    _wait_for(lambda: not _session_members(proc.pid), timeout_s=15)
+
+
 def test_sigterm_stops_a_serial_sweep_and_keeps_finished_cases(tmp_path):
     sweep = tmp_path / "long.yaml"
     sweep.write_text(SWEEP)
