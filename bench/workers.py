@@ -157,8 +157,11 @@ def _die_with_command(command_pid: int) -> None:
     exited.  Its parent is the forkserver, which lives on while a worker does (each worker
     holds the server's "alive" pipe), and a worker waiting for its next job from a command
     that was SIGKILLed would wait for ever: without this, a SIGKILLed ``bench reproduce``
-    left its server and workers running.  Waits on a pidfd (Linux >= 5.3), else polls the
-    command's pid every second, in a thread named :data:`WATCH_THREAD_NAME`."""
+    left its server and workers running.  Waits on a pidfd (Linux >= 5.3), which is ready
+    once the command has exited even while it is an unreaped zombie; elsewhere polls the
+    command's pid every second, which sees a zombie as alive (a parent that reaps the
+    command only after reading the workers' inherited stdout would then wait on them).
+    The watch runs in a thread named :data:`WATCH_THREAD_NAME`."""
     try:
         pidfd = os.pidfd_open(command_pid)
     except ProcessLookupError:           # gone already
