@@ -14,17 +14,16 @@ import numpy as np
 
 from bench.command_signals import CommandVector
 from bench.plant import Plant
-from bench.scenario import (AlphaAutopilotConfig, NNConfig, Scenario, SimpleControllerConfig,
+from bench.scenario import (AlphaAutopilotConfig, Scenario, SimpleControllerConfig,
                             StateSpaceControllerConfig)
 from bench.uncertainty import wrap_plant
 from controllers.alpha_autopilot import (AlphaLoopDesign, PitchRateInversion,
                                          ShortPeriodDerivatives, alpha_autopilot)
-from controllers.augmented import (AugmentedLinearController, NNInputScaling,
-                                   build_adaptive_element)
+from controllers.adaptive.interface import AdaptiveDesign, AdaptiveLaw
+from controllers.augmented import AugmentedLinearController
 from controllers.closed_loop import ClosedLoopModel, assemble_closed_loop, contraction_measure
 from controllers.interface import Controller
 from controllers.linear import NominalController, pi_compensator, state_feedback_compensator
-from controllers.nn_augmentation import NeuralNetAugmentation, NNGains
 
 
 @dataclass
@@ -38,41 +37,25 @@ class Assembly:
     design: dict
 
 
-def nn_gains(cfg: NNConfig) -> NNGains:
-    return NNGains(gamma1=cfg.gamma1, gamma2=cfg.gamma2, lambda1=cfg.lambda1, lambda2=cfg.lambda2,
-                   k_z=cfg.k_z, k_v=cfg.k_v, z_bar=cfg.z_bar,
-                   activation_potential=cfg.activation_potential, zeta_epsilon=cfg.zeta_epsilon,
-                   learning=cfg.learning, robust=cfg.robust)
-
-
-def adaptive_element(model: ClosedLoopModel, cfg: NNConfig) -> NeuralNetAugmentation | None:
-    """The NN of a scenario's ``nn`` section for a closed loop (None when not enabled)."""
-    if not cfg.enabled:
+def adaptive_law(model: ClosedLoopModel, law_cfg, dt_s: float) -> AdaptiveLaw | None:
+    """The adaptive law of a scenario's enabled section (``Scenario.adaptive``) for a closed
+    loop, or None (the baseline): ``P`` from the section's ``q_diag``."""
+    if law_cfg is None:
         return None
-    n_z = model.n_z
-    q = np.ones(n_z) if cfg.q_diag is None else np.asarray(cfg.q_diag, dtype=float)
-    if q.shape != (n_z,):
-        raise ValueError(f"nn.q_diag needs {n_z} entries (one per state of z), got {q.size}")
-    return build_adaptive_element(model, np.diag(q), nn_gains(cfg), cfg.hidden_neurons,
-                                  cfg.seed, cfg.w1_init_scale)
+    design = AdaptiveDesign.from_model(model, law_cfg.q_diag, dt_s,
+                                       q_key=f"{law_cfg.section}.q_diag")
+    return law_cfg.build_law(design)
 
 
-def input_scaling(cfg: NNConfig) -> NNInputScaling:
-    """The NN input multipliers of a scenario's ``nn.input_scale`` section."""
-    s = cfg.input_scale
-    return NNInputScaling(bias=s.bias, z=s.z, y_c=s.y_c, y_c_dot=s.y_c_dot, u_ad=s.u_ad,
-                          z_norm=s.z_norm)
-
-
-def augment(nominal: NominalController, model: ClosedLoopModel, cfg: NNConfig,
+def augment(nominal: NominalController, model: ClosedLoopModel, law_cfg,
             dt_s: float, **labels) -> AugmentedLinearController:
-    """Wrap any nominal linear controller: baseline if ``cfg.enabled`` is false.
+    """Wrap any nominal linear controller: baseline if ``law_cfg`` is None.
     ``labels``: ``control_label``, ``z_labels`` of :class:`AugmentedLinearController`."""
-    return AugmentedLinearController(nominal, model, dt_s, adaptive_element(model, cfg),
-                                     input_scaling(cfg), **labels)
+    return AugmentedLinearController(nominal, model, dt_s, adaptive_law(model, law_cfg, dt_s),
+                                     **labels)
 
 
-def build_simple_controller(cfg: SimpleControllerConfig, nn_cfg: NNConfig, plant_type: str,
+def build_simple_controller(cfg: SimpleControllerConfig, law_cfg, plant_type: str,
                             dt_s: float) -> tuple[Controller, dict]:
     """The simple example's PI + state feedback on the design plant of Eq. (35)."""
     from bench.plants.simple import A_NOMINAL, B_NOMINAL, C1_NOMINAL, F_U
@@ -82,7 +65,7 @@ def build_simple_controller(cfg: SimpleControllerConfig, nn_cfg: NNConfig, plant
     C2 = np.eye(2)
     nominal = NominalController(C1_NOMINAL, C2, inner, outer)
     model = assemble_closed_loop(A_NOMINAL, B_NOMINAL, C1_NOMINAL, C2, inner, outer)
-    controller = augment(nominal, model, nn_cfg, dt_s,
+    controller = augment(nominal, model, law_cfg, dt_s,
                          z_labels=["phi (integrator)", "x1 (position)", "x2 (velocity)"])
     design = controller.info()
     design["hurwitz"] = model.is_hurwitz()
@@ -154,9 +137,9 @@ def actuator_mode(plant) -> tuple[float, float] | None:
     return float(act.wn_rad_s), float(act.zeta)
 
 
-def build_alpha_autopilot(cfg: AlphaAutopilotConfig, nn_cfg: NNConfig, plant_cfg, plant,
+def build_alpha_autopilot(cfg: AlphaAutopilotConfig, law_cfg, plant_cfg, plant,
                           dt_s: float) -> tuple[Controller, dict]:
-    """Fig. 13: PI (Eq. 48, at the design point) + NN on q_c, driving the q inversion, on the
+    """Fig. 13: PI (Eq. 48, at the design point) + adaptive law on q_c, driving the q inversion, on the
     scenario's aircraft linearised at the design point (never rescheduled)."""
     from bench.flight_analysis import contraction_analysis, loop_margins
     from bench.plants.flying_wing import TrimError
@@ -168,8 +151,7 @@ def build_alpha_autopilot(cfg: AlphaAutopilotConfig, nn_cfg: NNConfig, plant_cfg
     design = AlphaLoopDesign(design_d, cfg.omega_n_rad_s, cfg.zeta)
     inversion = PitchRateInversion(design_d, design.tau_q_s)
     _, model = design.nominal_controller()
-    controller = alpha_autopilot(design, inversion, dt_s, adaptive_element(model, nn_cfg),
-                                 input_scaling(nn_cfg))
+    controller = alpha_autopilot(design, inversion, dt_s, adaptive_law(model, law_cfg, dt_s))
     true_d = aircraft_derivatives(plant_cfg, plant.speed_fps, plant.altitude_ft)
     mode = actuator_mode(plant)
     facts = {**controller.info(), "alpha_loop": design.as_dict(),
@@ -183,7 +165,7 @@ def build_alpha_autopilot(cfg: AlphaAutopilotConfig, nn_cfg: NNConfig, plant_cfg
     return controller, facts
 
 
-def build_state_space_controller(cfg: StateSpaceControllerConfig, nn_cfg: NNConfig, plant_cfg,
+def build_state_space_controller(cfg: StateSpaceControllerConfig, law_cfg, plant_cfg,
                                  plant, dt_s: float) -> tuple[Controller, dict]:
     """A user's own controller written as the matrices of Eqs. (2)-(9), NN from Eq. (11)."""
     from bench.controller_matrices import check_plant_dimensions
@@ -201,7 +183,7 @@ def build_state_space_controller(cfg: StateSpaceControllerConfig, nn_cfg: NNConf
                 + [f"x_{i} (plant state)" for i in range(d["n"])])
     aircraft = plant_type in ("flying_wing", "jsbsim")
     control_label = "pitch control deviation [rad]" if aircraft else "u"
-    controller = augment(design.nominal(), model, nn_cfg, dt_s, z_labels=z_labels,
+    controller = augment(design.nominal(), model, law_cfg, dt_s, z_labels=z_labels,
                          control_label=control_label)
     facts = {**controller.info(), "hurwitz": model.is_hurwitz(), "dimensions": d,
              "matrices": design.as_dict(),
@@ -264,16 +246,16 @@ def assemble(scenario: Scenario) -> Assembly:
     if isinstance(ctrl_cfg, SimpleControllerConfig):
         if not scenario.plant.type.startswith("simple"):
             raise ValueError("controller 'simple_pi_state_feedback' flies only the simple plants")
-        controller, design = build_simple_controller(ctrl_cfg, scenario.nn, scenario.plant.type,
+        controller, design = build_simple_controller(ctrl_cfg, scenario.adaptive, scenario.plant.type,
                                                      scenario.dt_s)
     elif isinstance(ctrl_cfg, AlphaAutopilotConfig):
         if scenario.plant.type not in ("flying_wing", "jsbsim"):
             raise ValueError("controller 'alpha_autopilot' flies only aircraft (plant type "
                              f"flying_wing or jsbsim), not '{scenario.plant.type}'")
-        controller, design = build_alpha_autopilot(ctrl_cfg, scenario.nn, scenario.plant, plant,
+        controller, design = build_alpha_autopilot(ctrl_cfg, scenario.adaptive, scenario.plant, plant,
                                                    scenario.dt_s)
     elif isinstance(ctrl_cfg, StateSpaceControllerConfig):
-        controller, design = build_state_space_controller(ctrl_cfg, scenario.nn, scenario.plant,
+        controller, design = build_state_space_controller(ctrl_cfg, scenario.adaptive, scenario.plant,
                                                           plant, scenario.dt_s)
     else:  # pragma: no cover - the schema admits no other controller
         raise TypeError(f"no builder for controller {type(ctrl_cfg).__name__}")

@@ -1,5 +1,5 @@
 """The whole closed loop in one compiled function: a polynomial plant flown by a linear
-(optionally NN-augmented) controller.
+(optionally adaptive-augmented) controller.
 
 Per step, in the order of :func:`bench.runner.run_closed_loop` (which it must match row for
 row, and does: a test compares the two)::
@@ -45,8 +45,8 @@ def _write_plant_columns(data, row, x, u, E, H, C, c_y, c_ch, phi):
 
 
 @numba.njit(cache=True)
-def fly_polynomial(ws, lay, sig, slay, x, y_c, y_c_dot, dt, E, F, H, C, bound, work, phi,
-                   data, c_y, c_sig, c_ch, k_start, k_stop):
+def fly_polynomial(ws, lay, lws, llay, sig, slay, x, y_c, y_c_dot, dt, E, F, H, C, bound, work,
+                   phi, data, c_y, c_sig, c_ch, k_start, k_stop):
     """Fly steps ``k_start .. k_stop - 1`` (the last row of ``data`` ends the run).
 
     Returns ``(k, status, departure_code)``: the last row written and why the chunk ended
@@ -57,7 +57,7 @@ def fly_polynomial(ws, lay, sig, slay, x, y_c, y_c_dot, dt, E, F, H, C, bound, w
     u = np.empty(plant_input(ws, lay).size)                 # the plant input, held over a step
     k = k_start
     for k in range(k_start, k_stop):
-        controller_step(ws, lay, sig, slay, x, y_c[k], y_c_dot[k])
+        controller_step(ws, lay, lws, llay, sig, slay, x, y_c[k], y_c_dot[k])
         copy_into(plant_input(ws, lay), u, 0)
         for j in range(sig.size):
             data[k, c_sig + j] = sig[j]

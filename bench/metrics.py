@@ -132,7 +132,7 @@ def run_metrics(frame: pd.DataFrame, dt_s: float) -> dict[str, float]:
         "peak_u_adaptive": _peak_of(frame, "u_adaptive"),
         "peak_u_robust": _peak_of(frame, "u_robust"),
         "peak_nn_output": _peak_of(frame, "u_adaptive"),
-        "peak_nn_weight_norm": _peak(frame["nn_weight_norm"].to_numpy()),
+        "peak_nn_weight_norm": _peak_of(frame, "nn_weight_norm"),     # NaN: no NN flew
         "peak_nn_total": max((_peak(c) for c in _nn_total(frame)), default=float("nan")),
         "chatter_u_per_s": _chatter_of(frame, "u", dt_s),
         "chatter_u_nominal_per_s": _chatter_of(frame, "u_nominal", dt_s),

@@ -30,8 +30,8 @@ class RunResult:
     Attributes
     ----------
     columns : tuple of str
-        ``time_s, y_cmd.., y.., y_model.., u_nominal.., u_adaptive.., u_robust.., u..,
-        nn_weight_norm``, the controller's own signals, then the plant channels.
+        ``time_s, y_cmd.., y.., y_model.., u_nominal.., u_adaptive.., u_robust.., u..``,
+        the controller's own signals (the adaptive law's first), then the plant channels.
     data : ndarray, shape (n_rows, len(columns))
     departed : bool
     departure_time_s : float or None
@@ -195,8 +195,8 @@ def _fly_compiled(plant, controller, x, y_c, y_c_dot, data, layout, result) -> i
     k = 0
     try:
         for start in range(0, n, CHUNK_STEPS):
-            k, status, code = fly_polynomial(st.ws, st.lay, st.sig, st.slay, x, y_c, y_c_dot,
-                                             plant.dt_s, E, F, H, C, bound, work, phi, data,
+            k, status, code = fly_polynomial(st.ws, st.lay, st.lws, st.llay, st.sig, st.slay,
+                                             x, y_c, y_c_dot, plant.dt_s, E, F, H, C, bound, work, phi, data,
                                              layout.out.start, layout.sig.start, layout.ch.start,
                                              start, min(start + CHUNK_STEPS, n))
             if status == NON_FINITE_CONTROL:
@@ -221,8 +221,8 @@ def _fly_sampled(plant, controller, x, y_c, y_c_dot, data, layout, result, nativ
     k = 0
     try:
         for start in range(0, n, SAMPLED_CHUNK_STEPS):
-            k, status, code = fly_sampled(st.ws, st.lay, st.slay, smap.buffer, smap.layout.table,
-                                          smap.raw, smap.x, y_c_dot, data, cols, native.fdm,
+            k, status, code = fly_sampled(st.ws, st.lay, st.lws, st.llay, st.slay, smap.buffer,
+                                          smap.layout.table, smap.raw, smap.x, y_c_dot, data, cols, native.fdm,
                                           native.reads, native.writes, start,
                                           min(start + SAMPLED_CHUNK_STEPS, n))
             if status == NON_FINITE_CONTROL:

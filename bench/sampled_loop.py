@@ -39,7 +39,7 @@ def _plant_columns(raw, u_p, pm, play, x, row, c_y, c_ch, n_y):
 
 
 @numba.njit(cache=True, inline="always")
-def _row(ws, lay, slay, pm, play, raw, x, y_c_dot, data, cols, k):
+def _row(ws, lay, lws, llay, slay, pm, play, raw, x, y_c_dot, data, cols, k):
     """Row ``k`` from the properties ``raw`` read at its time; returns ``(status, code)``."""
     c_cmd, c_y, c_sig, c_ch = cols[0], cols[1], cols[2], cols[3]
     n_y = c_y - c_cmd
@@ -50,7 +50,7 @@ def _row(ws, lay, slay, pm, play, raw, x, y_c_dot, data, cols, k):
         if code != INSIDE:           # the input held over the last step is still in ws
             _plant_columns(raw, plant_input(ws, lay), pm, play, x, row, c_y, c_ch, n_y)
             return DEPARTED, code
-    controller_step(ws, lay, row[c_sig:c_ch], slay, x, row[c_cmd:c_y], y_c_dot[k])
+    controller_step(ws, lay, lws, llay, row[c_sig:c_ch], slay, x, row[c_cmd:c_y], y_c_dot[k])
     _plant_columns(raw, plant_input(ws, lay), pm, play, x, row, c_y, c_ch, n_y)
     if not all_finite(plant_input(ws, lay)):
         return NON_FINITE_CONTROL, 0
@@ -60,12 +60,13 @@ def _row(ws, lay, slay, pm, play, raw, x, y_c_dot, data, cols, k):
 
 
 @numba.njit(cache=True)
-def fly_sampled(ws, lay, slay, pm, play, raw, x, y_c_dot, data, cols, fdm, reads, writes,
+def fly_sampled(ws, lay, lws, llay, slay, pm, play, raw, x, y_c_dot, data, cols, fdm, reads, writes,
                 k_start, k_stop):
     """Fly rows ``k_start .. k_stop - 1``; returns ``(k, status, code)`` for the last row
     written (:data:`~bench.compiled_loop.RUNNING` when the chunk is done).
 
-    ``ws, lay, slay``: the controller's workspace and its workspace and signal layouts
+    ``ws, lay, lws, llay, slay``: the controller's workspace, the law's buffer and their
+    layouts, and the signal layout
     (:class:`controllers.augmented.CompiledState`; the signals go straight into the log
     row).  ``pm, play``: the plant's :class:`~bench.plants.sampled.SampledMap` buffer and
     layout; ``raw`` and ``x`` its read and measurement arrays.  ``cols = (y_cmd, y,
@@ -78,7 +79,7 @@ def fly_sampled(ws, lay, slay, pm, play, raw, x, y_c_dot, data, cols, fdm, reads
     for k in range(k_start, k_stop):
         for i in range(reads.size):
             raw[i] = get_double(reads[i])
-        status, code = _row(ws, lay, slay, pm, play, raw, x, y_c_dot, data, cols, k)
+        status, code = _row(ws, lay, lws, llay, slay, pm, play, raw, x, y_c_dot, data, cols, k)
         if status != RUNNING:
             return k, status, code
         plant_writes(pm, play, plant_input(ws, lay), values)

@@ -17,7 +17,7 @@ from __future__ import annotations
 
 import copy
 from pathlib import Path
-from typing import Annotated, Any, Literal, Mapping, Sequence, Union
+from typing import Annotated, Any, ClassVar, Literal, Mapping, Sequence, Union
 
 from pydantic import (BaseModel, ConfigDict, Discriminator, Field, Tag, ValidationError,
                       model_validator)
@@ -161,7 +161,9 @@ class NNInputScaleConfig(_Strict):
 
 
 class NNConfig(_Strict):
-    """The adaptive element (Eqs. 29-34).  ``enabled: false`` flies the baseline."""
+    """The paper's adaptive law (Eqs. 29-34).  ``enabled: false`` flies the baseline."""
+
+    section: ClassVar[str] = "nn"
 
     enabled: bool = False
     hidden_neurons: int = Field(10, ge=1, le=MAX_HIDDEN_NEURONS)
@@ -186,6 +188,104 @@ class NNConfig(_Strict):
         if self.q_diag is not None and any(q <= 0 for q in self.q_diag):
             raise ValueError("q_diag entries must be > 0 (Q positive definite)")
         return self
+
+    def build_law(self, design):
+        """The NN of this section for an :class:`~controllers.adaptive.interface.AdaptiveDesign`."""
+        from controllers.adaptive import sharma_calise
+        g = sharma_calise.NNGains(
+            gamma1=self.gamma1, gamma2=self.gamma2, lambda1=self.lambda1, lambda2=self.lambda2,
+            k_z=self.k_z, k_v=self.k_v, z_bar=self.z_bar,
+            activation_potential=self.activation_potential, zeta_epsilon=self.zeta_epsilon,
+            learning=self.learning, robust=self.robust)
+        s = self.input_scale
+        scaling = sharma_calise.NNInputScaling(bias=s.bias, z=s.z, y_c=s.y_c, y_c_dot=s.y_c_dot,
+                                               u_ad=s.u_ad, z_norm=s.z_norm)
+        return sharma_calise.build(design, g, self.hidden_neurons, self.seed, self.w1_init_scale,
+                                   scaling)
+
+
+# ----------------------------------------------------------------------------- MRAC
+class StatesRegressorConfig(_Strict):
+    """``Phi = [z; 1]``: the closed-loop states and a bias."""
+
+    type: Literal["states"]
+
+
+class RBFRegressorConfig(_Strict):
+    """Gaussian radial basis functions of z, and a bias."""
+
+    type: Literal["rbf"]
+    centres: list[tuple[float, ...]] = Field(min_length=1, description="one centre per RBF, "
+                                             "n_z coordinates each, in the units of z")
+    width: float = Field(gt=0, description="w of exp(-||z - c||^2 / (2 w^2)), units of z")
+
+
+class NNFeaturesRegressorConfig(_Strict):
+    """The paper's hidden layer (Eq. 30) with fixed, seeded input weights on ``[1; z]``."""
+
+    type: Literal["nn_features"]
+    hidden_neurons: int = Field(10, ge=1, le=MAX_HIDDEN_NEURONS)
+    activation_potential: float = Field(1.0, gt=0)
+    w1_init_scale: float = Field(1.0, gt=0, description="W1 ~ U(-scale, scale)")
+    seed: int = Field(0, ge=0)
+
+
+RegressorConfig = Annotated[Union[StatesRegressorConfig, RBFRegressorConfig,
+                                  NNFeaturesRegressorConfig], Field(discriminator="type")]
+
+
+class ProjectionConfig(_Strict):
+    """The projection operator's convex set: ``||Theta[:, j]|| <= bound``."""
+
+    bound: float = Field(gt=0, description="theta_max, in the units of Theta")
+    tolerance: float = Field(0.1, gt=0, le=1, description="eps: width of the boundary layer "
+                             "(the operator acts once ||theta|| > bound / sqrt(1 + eps))")
+
+
+class MRACConfig(_Strict):
+    """MRAC augmentation with projection (controllers/adaptive/mrac.py).
+    ``enabled: false`` flies the baseline."""
+
+    section: ClassVar[str] = "mrac"
+    enabled: bool = False
+    gamma: float = Field(1.0, gt=0, description="adaptation rate Gamma = gamma I")
+    q_diag: tuple[float, ...] | None = Field(None, description="Lyapunov Q diagonal; default identity")
+    regressor: RegressorConfig = StatesRegressorConfig(type="states")
+    projection: ProjectionConfig | None = Field(None, description="null: no projection")
+    sigma: float = Field(0.0, ge=0, description="sigma-modification gain")
+    e_modification: float = Field(0.0, ge=0, description="e-modification gain mu (on ||zeta||)")
+    dead_zone: float = Field(0.0, ge=0, description="e_0: no adaptation while ||e|| <= e_0")
+
+    @model_validator(mode="after")
+    def _positive_q(self):
+        if self.q_diag is not None and any(q <= 0 for q in self.q_diag):
+            raise ValueError("q_diag entries must be > 0 (Q positive definite)")
+        return self
+
+    def build_law(self, design):
+        """The MRAC of this section for an :class:`~controllers.adaptive.interface.AdaptiveDesign`."""
+        from controllers.adaptive import mrac
+        p = self.projection
+        gains = mrac.MRACGains(gamma=self.gamma, bound=p.bound if p else 0.0,
+                               tolerance=p.tolerance if p else 0.1, sigma=self.sigma,
+                               e_modification=self.e_modification, dead_zone=self.dead_zone)
+        r = self.regressor
+        if r.type == "rbf":
+            regressor = mrac.Regressor("rbf", centres=r.centres, width=r.width)
+        elif r.type == "nn_features":
+            regressor = mrac.Regressor("nn_features", activation_potential=r.activation_potential,
+                                       W1=mrac.nn_feature_weights(design.n_z, r.hidden_neurons,
+                                                                  r.seed, r.w1_init_scale))
+        else:
+            regressor = mrac.Regressor("states")
+        try:
+            return mrac.MRAC(design, gains, regressor)
+        except ValueError as exc:                 # the sizes only the design knows
+            raise ValueError(f"mrac.regressor: {exc}") from None
+
+
+#: The adaptive laws a scenario may enable: section name -> the law's name.
+ADAPTIVE_SECTIONS = {"nn": "sharma_calise_nn", "mrac": "mrac"}
 
 
 # -------------------------------------------------------------------------- command
@@ -230,12 +330,13 @@ CommandSection = Annotated[
 FigureName = Literal["response", "phase", "errors", "uncertainty", "controls", "weights", "elevon"]
 
 class Scenario(_Strict):
-    """One closed-loop run: plant + controller (+ NN) flying a command."""
+    """One closed-loop run: plant + controller (+ one adaptive law) flying a command."""
 
     description: str = ""
     plant: PlantConfig
     controller: ControllerConfig
     nn: NNConfig = NNConfig()
+    mrac: MRACConfig = MRACConfig()
     command: CommandSection = Field(
         description="the command, or a list of commands (one per controlled output)")
     duration_s: float = Field(gt=0)
@@ -244,6 +345,20 @@ class Scenario(_Strict):
         default_factory=dict, description="figure name -> the paper's figure number, for titles")
     uncertainty: UncertaintySection = Field(
         UncertaintyConfig(), description="delay, sensor noise, turbulence (bench/uncertainty.py)")
+
+    @model_validator(mode="after")
+    def _one_adaptive_law(self):
+        enabled = [name for name in ADAPTIVE_SECTIONS if getattr(self, name).enabled]
+        if len(enabled) > 1:
+            raise ValueError(f"{' and '.join(f'{n}.enabled' for n in enabled)} are both true: "
+                             "enable one adaptive law (the others fly as their own scenarios)")
+        return self
+
+    @property
+    def adaptive(self):
+        """The enabled adaptive law's section (:data:`ADAPTIVE_SECTIONS`), or None (baseline)."""
+        return next((getattr(self, name) for name in ADAPTIVE_SECTIONS
+                     if getattr(self, name).enabled), None)
 
     @model_validator(mode="after")
     def _step_fits(self):

@@ -38,10 +38,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from controllers.augmented import AugmentedLinearController, NNInputScaling, PlantInputMap
+from controllers.adaptive.interface import AdaptiveLaw
+from controllers.augmented import AugmentedLinearController, PlantInputMap
 from controllers.closed_loop import ClosedLoopModel, assemble_closed_loop
 from controllers.linear import NominalController, pi_compensator, zero_compensator
-from controllers.nn_augmentation import NeuralNetAugmentation
 
 
 @dataclass(frozen=True)
@@ -158,9 +158,8 @@ class PitchRateInversion:
 
 
 def alpha_autopilot(design: AlphaLoopDesign, inversion: PitchRateInversion, dt_s: float,
-                    nn: NeuralNetAugmentation | None = None,
-                    scaling: NNInputScaling = NNInputScaling()) -> AugmentedLinearController:
-    """Fig. 13: the PI outer alpha loop (optionally NN-augmented on ``q_c``) driving the
+                    law: AdaptiveLaw | None = None) -> AugmentedLinearController:
+    """Fig. 13: the PI outer alpha loop (optionally augmented on ``q_c`` by an adaptive law) driving the
     inverting q loop.
 
     The outer loop's ``u`` is ``q_c`` (rad/s, the NN's channel); the inversion is the
@@ -172,7 +171,7 @@ def alpha_autopilot(design: AlphaLoopDesign, inversion: PitchRateInversion, dt_s
     g_alpha, g_q, g_c = inversion.gains
     inner_loop = PlantInputMap(G_x=np.array([[g_alpha, g_q]]), G_u=np.array([[g_c]]),
                                name="elevon_cmd_dev_rad")
-    return AugmentedLinearController(nominal, model, dt_s, nn, scaling, plant_input=inner_loop,
+    return AugmentedLinearController(nominal, model, dt_s, law, plant_input=inner_loop,
                                      control_label=CONTROL_LABEL, z_labels=Z_LABELS)
 
 

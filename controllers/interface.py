@@ -11,7 +11,7 @@ Besides ``u`` it reports the signals every log of the bench carries, in this
 order (see :data:`STANDARD_SIGNALS`), followed by signals of its own
 (:attr:`Controller.extra_signal_names`)::
 
-    y_model, u_nominal, u_adaptive, u_robust, u, nn_weight_norm
+    y_model, u_nominal, u_adaptive, u_robust, u
 
 ``y_model`` has one entry per controlled output (``k``), the ``u_*`` entries one per
 control (``m``); vector signals are flattened with suffixes ``_0, _1, ...``.
@@ -28,7 +28,7 @@ import numpy as np
 
 #: Names of the signals every controller reports, in order.  ``u_*`` entries
 #: have one column per control input.
-STANDARD_SIGNALS = ("y_model", "u_nominal", "u_adaptive", "u_robust", "u", "nn_weight_norm")
+STANDARD_SIGNALS = ("y_model", "u_nominal", "u_adaptive", "u_robust", "u")
 
 
 def vector_names(base: str, size: int) -> tuple[str, ...]:
@@ -76,7 +76,6 @@ class Controller(ABC):
         names: list[str] = list(vector_names("y_model", self.n_commands))
         for base in ("u_nominal", "u_adaptive", "u_robust", "u"):
             names.extend(vector_names(base, self.n_controls))
-        names.append("nn_weight_norm")
         names.extend(self.extra_signal_names)
         return tuple(names)
 

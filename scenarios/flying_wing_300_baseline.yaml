@@ -41,6 +41,17 @@ nn:
   hidden_neurons: 10          # ours
   seed: 0
   w1_init_scale: 0.1
+mrac:
+  enabled: false
+  # MRAC with projection (controllers/adaptive/mrac.py), set beside the NN above so the
+  # two laws are compared on one footing, not tuned to a result:
+  gamma: 10.0                 # = the NN's output-layer rate gamma2: one adaptation rate
+  q_diag: [10.0, 1.0, 0.1]    # = the NN's Q: the same P, the same zeta = e' P B_Delta
+  regressor: {type: states}   # Phi = [z; 1]: a derivative error (M_alpha, M_q, M_delta off
+                              # design) is linear in z, so the ideal Theta exists
+  projection:
+    bound: 10.0               # = the NN's z_bar: the same bound on the ideal parameters
+    tolerance: 0.1            # the operator acts in the outer 5 % of the ball
 # Alpha doublets about trim (rad): +-2 deg, 5 s each way, every 16 s, six of them,
 # each transition a 1-s cosine ramp so that y_c and its derivative exist.
 command:

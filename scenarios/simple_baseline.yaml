@@ -25,6 +25,16 @@ nn:
   q_diag: [1.0, 1.0, 1.0]  # Q = I, "commonly used" (the paper gives no Q for this example)
   seed: 0
   w1_init_scale: 0.1
+mrac:
+  enabled: false
+  # MRAC with projection (controllers/adaptive/mrac.py), set beside Table 1's NN so the
+  # two laws are compared on one footing, not tuned to a result:
+  gamma: 1000.0               # = Table 1's output-layer rate gamma2: one adaptation rate
+  q_diag: [1.0, 1.0, 1.0]     # = the NN's Q
+  regressor: {type: states}   # Phi = [z; 1]
+  projection:
+    bound: 100.0              # = Table 1's Zbar: the same bound on the ideal parameters
+    tolerance: 0.1
 # The paper does not give the command of Figs. 5-12. Ours: a square wave of
 # amplitude 1 and period 20 s, each transition a 2-s cosine ramp (C^1), from t = 1 s.
 command:

@@ -57,7 +57,7 @@ def test_every_variant_is_flown_in_table_order(simple):
 
 
 def test_learning_off_leaves_the_nn_output_at_its_initial_zero(simple):
-    """W2 starts at 0 (controllers.nn_augmentation.initial_weights): frozen, u_ad stays 0."""
+    """W2 starts at 0 (controllers.adaptive.sharma_calise.initial_weights): frozen, u_ad stays 0."""
     assert simple.row("learning_off")["peak_u_adaptive"] == 0.0
     assert simple.row("shipped")["peak_u_adaptive"] > 0.0
 

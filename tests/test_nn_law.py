@@ -14,7 +14,7 @@ of the network output, independently of the update-law code.
 import numpy as np
 import pytest
 
-from controllers.nn_augmentation import NNGains, initial_weights, weight_derivatives
+from controllers.adaptive.sharma_calise import NNGains, initial_weights, weight_derivatives
 
 
 def nn_output(W1, W2, xbar, a, hidden_bias=1.0):
@@ -74,7 +74,7 @@ K_Z, K_V, Z_BAR = 10.0, 1.0, 100.0
 
 def _nu_r(e, eps=0.0, Z_norm=1.0):
     """Eq. (31) through the compiled functions the controller step calls."""
-    from controllers.nn_augmentation import error_projection, robustifying_term
+    from controllers.adaptive.sharma_calise import error_projection, robustifying_term
     zeta, nu_r = np.zeros(1), np.zeros(1)
     zeta_norm = error_projection(np.asarray(e, dtype=float), PB, zeta)
     robustifying_term(np.asarray(e, dtype=float), zeta, zeta_norm, Z_norm, K_Z, K_V, Z_BAR, eps, nu_r)
@@ -132,13 +132,13 @@ def test_learning_off_freezes_weights_and_robust_off_zeroes_nu_r():
     assert np.any(ctrl.field("e") != 0.0)                       # there was an error to learn from
     np.testing.assert_array_equal(ctrl.field("W1"), W1)
     np.testing.assert_array_equal(ctrl.field("W2"), W2)
-    assert ctrl.field("nu_r")[0] == 0.0
+    assert ctrl.field("u_r")[0] == 0.0
 
 
 def test_weights_move_along_minus_gradient_of_zeta_u_ad():
     """One Euler step of Eq. (34) reduces zeta * u_ad for a fixed input (learning acts to
     cancel the error's drive)."""
-    from controllers.nn_augmentation import (error_projection, hidden_layer, weight_update)
+    from controllers.adaptive.sharma_calise import (error_projection, hidden_layer, weight_update)
     W1, W2 = initial_weights(8, 4, 1, seed=0, w1_scale=0.1)
     W2 = W2 + 0.05
     xbar = np.linspace(1.0, -1.0, 8)

@@ -1,0 +1,32 @@
+"""The compiled side of the seam: one switch on the law flying.
+
+:func:`adaptive_step` calls the compiled step of the law whose
+:attr:`~controllers.adaptive.interface.AdaptiveLaw.law_id` it is given.  Every law's step
+has the one signature::
+
+    step(lws, llay, e, z, y_c, y_c_dot, u0, dt, u_ad, u_r, lsig)
+
+(``lws``/``llay`` the law's buffer and layout table; ``u_ad``, ``u_r`` (m,) and ``lsig``
+written in place).  A switch rather than a compiled function handed in as an argument:
+numba does not cache a function that takes another one (it compiles it again in every
+process) and dispatches such a call an order of magnitude slower.  Adding a law is its
+module plus one branch here.
+"""
+
+from __future__ import annotations
+
+import numba
+
+from controllers.adaptive import mrac, sharma_calise
+
+#: ``law_id`` of the baseline: no adaptive element, ``u_c = 0``.
+NO_LAW = 0
+
+
+@numba.njit(cache=True, inline="always")
+def adaptive_step(law_id, lws, llay, e, z, y_c, y_c_dot, u0, dt, u_ad, u_r, lsig):
+    """``u_ad`` and ``u_r`` of Eq. (19) from the law ``law_id`` (both 0 for :data:`NO_LAW`)."""
+    if law_id == sharma_calise.LAW_ID:
+        sharma_calise.step(lws, llay, e, z, y_c, y_c_dot, u0, dt, u_ad, u_r, lsig)
+    elif law_id == mrac.LAW_ID:
+        mrac.step(lws, llay, e, z, y_c, y_c_dot, u0, dt, u_ad, u_r, lsig)
