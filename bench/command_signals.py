@@ -1,7 +1,8 @@
 """Command signals ``y_c(t)`` with their derivatives ``y_c_dot(t)``.
 
 Theorem assumption 1 asks for a bounded, continuously differentiable command.
-Every signal here is a sum of level changes, each blended in by the cosine ramp
+Every signal here but :class:`Sinusoid` is a sum of level changes, each blended in by
+the cosine ramp
 
     r(tau) = (1 - cos(pi tau / T)) / 2   for 0 <= tau <= T   (0 before, 1 after)
 
@@ -84,10 +85,34 @@ def square_wave(amplitude: float, start_s: float, period_s: float, duration_s: f
 
 
 @dataclass(frozen=True)
+class Sinusoid:
+    """``y_c = offset + amplitude sin(omega t)``, ``y_c_dot = amplitude omega cos(omega t)``.
+
+    The textbook excitation of adaptive-control counterexamples (Rohrs et al. 1985: offset
+    0.3, amplitude 1.85, omega 16.1 rad/s).  Smooth for t >= 0; a run starts at t = 0.
+
+    Parameters
+    ----------
+    offset, amplitude : units of the controlled output
+    frequency_rad_s : omega, rad/s
+    """
+
+    offset: float
+    amplitude: float
+    frequency_rad_s: float
+
+    def sample(self, t_s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Return ``(y_c, y_c_dot)`` at the times ``t_s``."""
+        wt = self.frequency_rad_s * np.asarray(t_s, dtype=float)
+        return (self.offset + self.amplitude * np.sin(wt),
+                self.amplitude * self.frequency_rad_s * np.cos(wt))
+
+
+@dataclass(frozen=True)
 class CommandVector:
     """One command signal per controlled output: ``y_c(t)`` in R^k."""
 
-    signals: tuple[SmoothedSteps, ...]
+    signals: tuple[SmoothedSteps | Sinusoid, ...]
 
     @property
     def n_outputs(self) -> int:

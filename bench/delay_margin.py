@@ -50,8 +50,17 @@ TRACKING_BOUND_PCT = 100.0
 TOLERANCE_S = 1e-3
 #: The search stops (margin reported as "above") past this delay, s.
 MAX_DELAY_S = 1.0
-#: The variants of a scenario whose margins are found: the NN off and on.
-VARIANTS = {"baseline": {"nn.enabled": False}, "augmented": {"nn.enabled": True}}
+#: The variants of a scenario whose margins are found: no adaptive law, and the scenario's
+#: own law (the paper's NN when the scenario enables none).
+VARIANTS = ("baseline", "augmented")
+
+
+def variant_overrides(name: str, scenario: "Scenario") -> dict:
+    """The overrides that fly variant ``name`` of ``scenario``."""
+    from bench.scenario import ADAPTIVE_SECTIONS
+    if name == "baseline":
+        return {f"{section}.enabled": False for section in ADAPTIVE_SECTIONS}
+    return {} if scenario.adaptive is not None else {"nn.enabled": True}
 
 
 @dataclass
@@ -242,7 +251,7 @@ def linear_prediction(scenario: Scenario, dt_s: float) -> dict | None:
 def delay_margins(scenario: str | Path, overrides: Mapping[str, Any] | Sequence[str] = (),
                   tolerance_s: float = TOLERANCE_S, native_dt: bool = False,
                   max_delay_s: float = MAX_DELAY_S, bound_pct: float = TRACKING_BOUND_PCT,
-                  variants: Sequence[str] = tuple(VARIANTS),
+                  variants: Sequence[str] = VARIANTS,
                   on_trial: Callable[[str, Trial], None] | None = None) -> dict:
     """Delay margins of a scenario's baseline and augmented variants, and the linear prediction.
 
@@ -270,13 +279,14 @@ def delay_margins(scenario: str | Path, overrides: Mapping[str, Any] | Sequence[
     if int(round(base.duration_s / dt_s)) * dt_s - base.duration_s > 1e-9:
         raise ScenarioError(f"{path}: duration_s {base.duration_s:g} is not a whole number of "
                             f"steps of {dt_s:g} s")
-    baseline, _ = load_scenario(path, {**overrides, **VARIANTS["baseline"], "dt_s": dt_s})
+    baseline, _ = load_scenario(path, {**overrides, **variant_overrides("baseline", base),
+                                       "dt_s": dt_s})
     linear = linear_prediction(baseline, dt_s)
     guess = linear["delay_margin_s"] if linear else None
     results = {}
     for name in variants:
-        m = variant_margin(path, name, {**overrides, **VARIANTS[name]}, dt_s, guess, max_delay_s,
-                           bound_pct, on_trial)
+        m = variant_margin(path, name, {**overrides, **variant_overrides(name, base)}, dt_s,
+                           guess, max_delay_s, bound_pct, on_trial)
         results[name] = asdict(m)
     return {"scenario": path.stem, "scenario_file": str(path), "overrides": dict(overrides),
             "scenario_dt_s": base.dt_s, "dt_s": dt_s, "tolerance_s": tolerance_s,

@@ -22,7 +22,8 @@ from typing import Annotated, Any, ClassVar, Literal, Mapping, Sequence, Union
 from pydantic import (BaseModel, ConfigDict, Discriminator, Field, Tag, ValidationError,
                       model_validator)
 
-from bench.command_signals import CommandVector, SmoothedSteps, doublet_train, square_wave
+from bench.command_signals import (CommandVector, Sinusoid, SmoothedSteps, doublet_train,
+                                   square_wave)
 from bench.controller_matrices import StateSpaceControllerConfig
 from bench.errors import BenchInputError
 from bench.resources import SCENARIO_DIR
@@ -284,8 +285,68 @@ class MRACConfig(_Strict):
             raise ValueError(f"mrac.regressor: {exc}") from None
 
 
+# ------------------------------------------------------------------------------- L1
+class L1FilterConfig(_Strict):
+    """The low-pass filter ``C(s) = (w_c / (s + w_c))^N`` on the adaptive signal."""
+
+    order: int = Field(1, ge=1, le=4, description="N, lags in series (DC gain 1)")
+    bandwidth_rad_s: float = Field(gt=0, description="w_c, rad/s; at most 0.2 x the Nyquist "
+                                   "rate pi / dt_s")
+
+
+class L1AdaptationConfig(_Strict):
+    """How the estimate sigma_hat adapts (controllers/adaptive/l1.py, (L3) and (L3'))."""
+
+    type: Literal["piecewise_constant", "gradient"] = "piecewise_constant"
+    gamma: float | None = Field(None, gt=0, description="gradient form only: Gamma = gamma I")
+    bound: float | None = Field(None, gt=0, description="gradient form only: projection bound "
+                                "on ||sigma_hat||")
+    tolerance: float = Field(0.1, gt=0, le=1)
+
+    @model_validator(mode="after")
+    def _gain_for_gradient(self):
+        if self.type == "gradient" and self.gamma is None:
+            raise ValueError("gamma: the gradient adaptation needs a rate (> 0)")
+        if self.type == "piecewise_constant" and (self.gamma is not None or self.bound is not None):
+            raise ValueError("gamma and bound belong to the gradient adaptation; the piecewise-"
+                             "constant one adapts at the sample rate, with no gain")
+        return self
+
+
+class L1Config(_Strict):
+    """L1 adaptive augmentation (controllers/adaptive/l1.py).  ``enabled: false`` flies the
+    baseline."""
+
+    section: ClassVar[str] = "l1"
+    enabled: bool = False
+    q_diag: tuple[float, ...] | None = Field(None, description="Lyapunov Q diagonal (the "
+                                             "gradient form's P); default identity")
+    filter: L1FilterConfig = L1FilterConfig(bandwidth_rad_s=20.0)
+    adaptation: L1AdaptationConfig = L1AdaptationConfig()
+    lipschitz_bound: float | None = Field(None, gt=0, description="L of the uncertainty, if "
+                                          "known: the design condition ||G||_L1 L < 1 is checked")
+
+    @model_validator(mode="after")
+    def _positive_q(self):
+        if self.q_diag is not None and any(q <= 0 for q in self.q_diag):
+            raise ValueError("q_diag entries must be > 0 (Q positive definite)")
+        return self
+
+    def build_law(self, design):
+        """The L1 law of this section for an :class:`~controllers.adaptive.interface.AdaptiveDesign`."""
+        from controllers.adaptive import l1
+        a, f = self.adaptation, self.filter
+        gains = l1.L1Gains(bandwidth_rad_s=f.bandwidth_rad_s, order=f.order, adaptation=a.type,
+                           gamma=a.gamma or 0.0, bound=a.bound or 0.0, tolerance=a.tolerance)
+        try:
+            return l1.L1(design, gains, self.lipschitz_bound)
+        except ValueError as exc:                 # the limits only the design knows
+            key = "l1.lipschitz_bound" if "design condition" in str(exc) else "l1.filter"
+            raise ValueError(f"{key}: {exc}") from None
+
+
 #: The adaptive laws a scenario may enable: section name -> the law's name.
-ADAPTIVE_SECTIONS = {"nn": "sharma_calise_nn", "mrac": "mrac"}
+ADAPTIVE_SECTIONS = {"nn": "sharma_calise_nn", "mrac": "mrac", "l1": "l1"}
 
 
 # -------------------------------------------------------------------------- command
@@ -316,7 +377,20 @@ class SquareWaveConfig(_SmoothedCommandConfig):
         return square_wave(self.amplitude, self.start_s, self.period_s, duration_s, self.rise_time_s)
 
 
-CommandConfig = Annotated[Union[DoubletTrainConfig, SquareWaveConfig], Field(discriminator="type")]
+class SineConfig(_Strict):
+    """``y_c = offset + amplitude sin(frequency_rad_s t)`` (units of the controlled output)."""
+
+    type: Literal["sine"]
+    offset: float = 0.0
+    amplitude: float
+    frequency_rad_s: float = Field(gt=0)
+
+    def build(self, duration_s: float) -> Sinusoid:
+        return Sinusoid(self.offset, self.amplitude, self.frequency_rad_s)
+
+
+CommandConfig = Annotated[Union[DoubletTrainConfig, SquareWaveConfig, SineConfig],
+                          Field(discriminator="type")]
 
 
 #: One command, or a list of them (one per controlled output).  The branch is chosen by
@@ -337,6 +411,7 @@ class Scenario(_Strict):
     controller: ControllerConfig
     nn: NNConfig = NNConfig()
     mrac: MRACConfig = MRACConfig()
+    l1: L1Config = L1Config()
     command: CommandSection = Field(
         description="the command, or a list of commands (one per controlled output)")
     duration_s: float = Field(gt=0)

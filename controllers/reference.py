@@ -120,6 +120,60 @@ class ReferenceMRAC:
         return u_ad, np.zeros_like(u_ad), signals
 
 
+class ReferenceL1:
+    """L1 adaptive augmentation, (L1)-(L5) of :mod:`controllers.adaptive.l1`.
+
+    Parameters
+    ----------
+    A_hat, B_hat, B_delta : the Eq. (11) loop (the reference assembles its own)
+    P : (n_z, n_z) the gradient form's Lyapunov matrix
+    gains : :class:`controllers.adaptive.l1.L1Gains`
+    dt_s : step, s
+    """
+
+    def __init__(self, A_hat, B_hat, B_delta, P, gains, dt_s):
+        n = A_hat.shape[0]
+        self.Ad, self.Phi = _zoh(A_hat, np.eye(n), dt_s)           # e^{AT}, int e^{At} dt
+        self.B_hat, self.B_delta, self.P, self.g, self.dt_s = B_hat, B_delta, P, gains, dt_s
+        w, N = gains.bandwidth_rad_s, gains.order
+        A_f = -w * np.eye(N) + w * np.eye(N, k=-1)                 # C(s) = (w / (s + w))^N
+        B_f = np.zeros((N, 1))
+        B_f[0] = w
+        self.Afd, self.Bfd = _zoh(A_f, B_f, dt_s)
+        self.reset()
+
+    def reset(self):
+        m, N = self.B_delta.shape[1], self.g.order
+        self.z_hat, self.sigma = None, np.zeros(self.Ad.shape[0])
+        self.x_f = np.zeros((N, m))
+
+    def step(self, e, z, y_c, y_c_dot, u0):
+        g = self.g
+        if self.z_hat is None:
+            self.z_hat = z.copy()
+        u_ad = self.x_f[-1]                                                    # (L5)
+        z_t = self.z_hat - z                                                   # (L2)
+        if g.adaptation == "piecewise_constant":
+            self.sigma = -np.linalg.solve(self.Phi, self.Ad @ z_t)             # (L3)
+        else:
+            y = -self.P @ z_t                                                  # (L3')
+            s = self.sigma
+            if g.bound > 0:
+                f = ((1 + g.tolerance) * s @ s - g.bound ** 2) / (g.tolerance * g.bound ** 2)
+                if f > 0 and s @ y > 0:
+                    y = y - s * (s @ y) * f / (s @ s)
+            s = s + self.dt_s * g.gamma * y
+            if g.bound > 0 and np.linalg.norm(s) > g.bound:
+                s = s * g.bound / np.linalg.norm(s)
+            self.sigma = s
+        sigma_m = np.linalg.lstsq(self.B_delta, self.sigma, rcond=None)[0]    # (L4)
+        signals = np.concatenate([[np.linalg.norm(self.sigma)], sigma_m, [np.linalg.norm(z_t)]])
+        self.x_f = self.Afd @ self.x_f + self.Bfd @ sigma_m[None, :]
+        self.z_hat = (self.Ad @ self.z_hat                                     # (L1), ZOH
+                      + self.Phi @ (self.B_hat @ y_c - self.B_delta @ u_ad + self.sigma))
+        return u_ad.copy(), np.zeros_like(u_ad), signals
+
+
 class ReferenceController:
     """The controller of Fig. 2 / Eq. (19), one numpy expression per equation.
 
@@ -129,7 +183,7 @@ class ReferenceController:
     C1, C2 : (k, n) controlled output, (l, n) inner-loop measurement
     inner, outer : ``(A, B, C, D)`` of ``G_xi`` (Eqs. 6-7) and ``G_phi`` (Eqs. 8-9)
     dt_s : step, s
-    law : :class:`ReferenceNN`, :class:`ReferenceMRAC` or None (the baseline)
+    law : :class:`ReferenceNN`, :class:`ReferenceMRAC`, :class:`ReferenceL1` or None (the baseline)
     G_x, G_u : optional static plant-input map ``u_p = G_x x + G_u u``
     """
 

@@ -52,6 +52,20 @@ mrac:
   projection:
     bound: 10.0               # = the NN's z_bar: the same bound on the ideal parameters
     tolerance: 0.1            # the operator acts in the outer 5 % of the ball
+l1:
+  enabled: false
+  # L1 adaptive augmentation (controllers/adaptive/l1.py). The filter, not an adaptation
+  # gain, sets what the law cancels:
+  filter:
+    order: 1
+    bandwidth_rad_s: 3.0      # with an input gain w off design, C(s) acts as w k/(s + w k)
+                              # (H&C 2.2): the 600-ft/s elevon is 4x as effective as designed
+                              # (m_delta_ratio), so 4 k is held at 12 rad/s, the geometric mean
+                              # of the alpha loop's omega_n (3) and the elevon's bandwidth (50):
+                              # above the loop it must rescue, below the actuator it must not
+                              # excite (12 rad/s itself departs at 600 ft/s)
+  adaptation: {type: piecewise_constant}   # adapts at the 400-Hz sample rate: no gain
+  q_diag: [10.0, 1.0, 0.1]    # = the NN's Q (used by the gradient form only)
 # Alpha doublets about trim (rad): +-2 deg, 5 s each way, every 16 s, six of them,
 # each transition a 1-s cosine ramp so that y_c and its derivative exist.
 command:

@@ -35,6 +35,15 @@ mrac:
   projection:
     bound: 100.0              # = Table 1's Zbar: the same bound on the ideal parameters
     tolerance: 0.1
+l1:
+  enabled: false
+  # L1 adaptive augmentation (controllers/adaptive/l1.py):
+  filter:
+    order: 1
+    bandwidth_rad_s: 30.0     # a decade above the reference model's fastest mode (|lambda|
+                              # 2.9 rad/s), so C(s) passes the uncertainty the loop must cancel
+  adaptation: {type: piecewise_constant}   # adapts at the 1-kHz sample rate: no gain
+  q_diag: [1.0, 1.0, 1.0]     # = the NN's Q (used by the gradient form only)
 # The paper does not give the command of Figs. 5-12. Ours: a square wave of
 # amplitude 1 and period 20 s, each transition a 2-s cosine ramp (C^1), from t = 1 s.
 command:

@@ -9,12 +9,13 @@ import numpy as np
 import pytest
 
 from controllers.adaptive.interface import AdaptiveDesign
+from controllers.adaptive.l1 import L1, L1Gains
 from controllers.adaptive.mrac import MRAC, MRACGains, Regressor
 from controllers.adaptive.sharma_calise import NNGains, NNInputScaling, SharmaCaliseNN, nn_input_size
 from controllers.augmented import AugmentedLinearController, PlantInputMap
 from controllers.closed_loop import assemble_closed_loop
 from controllers.linear import NominalController, StateSpaceCompensator
-from controllers.reference import ReferenceController, ReferenceMRAC, ReferenceNN
+from controllers.reference import ReferenceController, ReferenceL1, ReferenceMRAC, ReferenceNN
 
 # (n, k, l, m, p, q, N_h): plant states, commands, inner measurements, controls,
 # inner/outer compensator states, hidden neurons.  The first is the paper's examples' shape.
@@ -30,6 +31,11 @@ MRAC_VARIANTS = {"plain": {}, "projection": {"bound": 0.05, "tolerance": 0.2},
                  "all": {"bound": 0.08, "tolerance": 0.5, "sigma": 0.3, "e_modification": 0.5,
                          "dead_zone": 0.2}}
 REGRESSORS = ("states", "rbf", "nn_features")
+L1_VARIANTS = {"piecewise constant, order 1": dict(bandwidth_rad_s=20.0),
+               "piecewise constant, order 3": dict(bandwidth_rad_s=35.0, order=3),
+               "gradient": dict(bandwidth_rad_s=15.0, order=2, adaptation="gradient", gamma=30.0),
+               "gradient, projection": dict(bandwidth_rad_s=15.0, adaptation="gradient",
+                                            gamma=300.0, bound=0.05, tolerance=0.3)}
 STEPS = 40
 
 
@@ -64,6 +70,11 @@ def _pair(dims, seed, law_kind, variant, regressor, with_map):
                                 [s["u_ad"]] * m, [s["z_norm"]]])
         law = SharmaCaliseNN(design, gains, W1, W2, NNInputScaling(**s), hidden_bias=1.1)
         ref_law = ReferenceNN(W1, W2, design.P @ model.B_delta, gains, scale, 1.1, 0.01)
+    elif law_kind == "l1":
+        gains = L1Gains(**L1_VARIANTS[variant])
+        law = L1(design, gains)
+        ref_law = ReferenceL1(mats_hat(mats), mats_hat(mats, "B_hat"), model.B_delta, design.P,
+                              gains, 0.01)
     else:
         gains = MRACGains(gamma=40.0, **MRAC_VARIANTS[variant])
         if regressor == "states":
@@ -91,6 +102,11 @@ def _pair(dims, seed, law_kind, variant, regressor, with_map):
     reference = ReferenceController(*mats, 0.01, ref_law, G_x, G_u)
     inputs = [(r(n), r(k), r(k)) for _ in range(STEPS)]
     return compiled, reference, inputs
+
+
+def mats_hat(mats, which="A_hat"):
+    """A_hat or B_hat of Eq. (11) as the reference assembles it (not the code under test)."""
+    return getattr(ReferenceController(*mats, 0.01), which)
 
 
 def _expected_signals(sig, u_plant, with_map):
@@ -136,6 +152,16 @@ def test_mrac_step_equals_the_reference(dims, regressor, variant):
     _fly_both(compiled, reference, inputs)
     np.testing.assert_allclose(compiled.field("Theta"), reference.law.Theta, rtol=1e-10, atol=1e-12)
     assert np.abs(compiled.field("Theta") - Theta_start).max() > 1e-6    # it adapted
+
+
+@pytest.mark.parametrize("dims", DIMENSIONS, ids=DIM_IDS)
+@pytest.mark.parametrize("variant", list(L1_VARIANTS))
+def test_l1_step_equals_the_reference(dims, variant):
+    compiled, reference, inputs = _pair(dims, sum(dims) + 11, "l1", variant, None, dims[0] > 2)
+    _fly_both(compiled, reference, inputs)
+    np.testing.assert_allclose(compiled.field("sigma_hat"), reference.law.sigma, rtol=1e-9,
+                               atol=1e-12)
+    assert np.abs(compiled.field("x_f")).max() > 1e-6     # the filter moved: it adapted
 
 
 def test_the_baseline_step_equals_the_reference():

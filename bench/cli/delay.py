@@ -17,7 +17,8 @@ examples:
 
 The margin is the largest transport delay (uncertainty.transport_delay_s) that flies the whole
 scenario without departing and with peak |y - y_model| <= {TRACKING_BOUND_PCT:g} % of peak |y_model|,
-for the scenario with the NN off (baseline) and on (augmented). Bisection to --tolerance-s
+for the scenario with no adaptive law (baseline) and with its own law (augmented; the
+NN for a scenario that enables none). Bisection to --tolerance-s
 ({1e3 * TOLERANCE_S:g} ms): a scenario with a coarser dt_s is flown at dt_s = tolerance unless
 --native-dt (then the bracket is in its own steps). Beside it: the linear prediction for the
 baseline (python-control, loop broken at the plant input). See bench/delay_margin.py.
@@ -53,7 +54,8 @@ def register(sub) -> None:
     p = sub.add_parser("delay-margin", help="time-delay margin of a scenario (baseline and augmented)",
                        formatter_class=argparse.RawDescriptionHelpFormatter, epilog=EPILOG,
                        description="Find, by bisection on a transport delay in the control path, the "
-                                   "largest delay the scenario's closed loop flies, NN off and on.")
+                                   "largest delay the scenario's closed loop flies, without "
+                                   "and with its adaptive law.")
     p.add_argument("scenario", help="scenario file or shipped scenario name (see 'bench list')")
     p.add_argument("--set", action="append", metavar="KEY=VALUE",
                    help="override a scenario key, e.g. nn.gamma1=3 (repeatable)")
