@@ -161,7 +161,28 @@ class NNInputScaleConfig(_Strict):
     z_norm: float = 1.0
 
 
-class NNConfig(_Strict):
+class AdaptiveLawConfig(_Strict):
+    """What every adaptive law's section has: ``enabled`` (at most one law per scenario;
+    none flies the baseline), the Lyapunov ``Q`` behind the ``P`` of every law, and
+    ``build_law(design)``.  A law's section is a subclass, and a field of :class:`Scenario`
+    named by ``section``."""
+
+    section: ClassVar[str]
+    enabled: bool = False
+    q_diag: tuple[float, ...] | None = Field(None, description="Lyapunov Q diagonal; default identity")
+
+    @model_validator(mode="after")
+    def _positive_q(self):
+        if self.q_diag is not None and any(q <= 0 for q in self.q_diag):
+            raise ValueError("q_diag entries must be > 0 (Q positive definite)")
+        return self
+
+    def build_law(self, design):
+        """The law of this section for an :class:`~controllers.adaptive.interface.AdaptiveDesign`."""
+        raise NotImplementedError
+
+
+class NNConfig(AdaptiveLawConfig):
     """The paper's adaptive law (Eqs. 29-34).  ``enabled: false`` flies the baseline."""
 
     section: ClassVar[str] = "nn"
@@ -176,19 +197,12 @@ class NNConfig(_Strict):
     k_v: float = Field(1.0, ge=0)
     z_bar: float = Field(100.0, ge=0)
     activation_potential: float = Field(1.0, gt=0)
-    q_diag: tuple[float, ...] | None = Field(None, description="Lyapunov Q diagonal; default identity")
     zeta_epsilon: float = Field(0.0, ge=0, description="smoothing of zeta/||zeta|| in Eq. 31")
     learning: bool = True
     robust: bool = True
     seed: int = Field(0, ge=0, description="seed of the initial weights (numpy refuses negative seeds)")
     w1_init_scale: float = Field(0.1, ge=0)
     input_scale: NNInputScaleConfig = NNInputScaleConfig()
-
-    @model_validator(mode="after")
-    def _positive_q(self):
-        if self.q_diag is not None and any(q <= 0 for q in self.q_diag):
-            raise ValueError("q_diag entries must be > 0 (Q positive definite)")
-        return self
 
     def build_law(self, design):
         """The NN of this section for an :class:`~controllers.adaptive.interface.AdaptiveDesign`."""
@@ -243,25 +257,17 @@ class ProjectionConfig(_Strict):
                              "(the operator acts once ||theta|| > bound / sqrt(1 + eps))")
 
 
-class MRACConfig(_Strict):
+class MRACConfig(AdaptiveLawConfig):
     """MRAC augmentation with projection (controllers/adaptive/mrac.py).
     ``enabled: false`` flies the baseline."""
 
     section: ClassVar[str] = "mrac"
-    enabled: bool = False
     gamma: float = Field(1.0, gt=0, description="adaptation rate Gamma = gamma I")
-    q_diag: tuple[float, ...] | None = Field(None, description="Lyapunov Q diagonal; default identity")
     regressor: RegressorConfig = StatesRegressorConfig(type="states")
     projection: ProjectionConfig | None = Field(None, description="null: no projection")
     sigma: float = Field(0.0, ge=0, description="sigma-modification gain")
     e_modification: float = Field(0.0, ge=0, description="e-modification gain mu (on ||zeta||)")
     dead_zone: float = Field(0.0, ge=0, description="e_0: no adaptation while ||e|| <= e_0")
-
-    @model_validator(mode="after")
-    def _positive_q(self):
-        if self.q_diag is not None and any(q <= 0 for q in self.q_diag):
-            raise ValueError("q_diag entries must be > 0 (Q positive definite)")
-        return self
 
     def build_law(self, design):
         """The MRAC of this section for an :class:`~controllers.adaptive.interface.AdaptiveDesign`."""
@@ -313,24 +319,15 @@ class L1AdaptationConfig(_Strict):
         return self
 
 
-class L1Config(_Strict):
+class L1Config(AdaptiveLawConfig):
     """L1 adaptive augmentation (controllers/adaptive/l1.py).  ``enabled: false`` flies the
     baseline."""
 
     section: ClassVar[str] = "l1"
-    enabled: bool = False
-    q_diag: tuple[float, ...] | None = Field(None, description="Lyapunov Q diagonal (the "
-                                             "gradient form's P); default identity")
     filter: L1FilterConfig = L1FilterConfig(bandwidth_rad_s=20.0)
     adaptation: L1AdaptationConfig = L1AdaptationConfig()
     lipschitz_bound: float | None = Field(None, gt=0, description="L of the uncertainty, if "
                                           "known: the design condition ||G||_L1 L < 1 is checked")
-
-    @model_validator(mode="after")
-    def _positive_q(self):
-        if self.q_diag is not None and any(q <= 0 for q in self.q_diag):
-            raise ValueError("q_diag entries must be > 0 (Q positive definite)")
-        return self
 
     def build_law(self, design):
         """The L1 law of this section for an :class:`~controllers.adaptive.interface.AdaptiveDesign`."""
@@ -343,10 +340,6 @@ class L1Config(_Strict):
         except ValueError as exc:                 # the limits only the design knows
             key = "l1.lipschitz_bound" if "design condition" in str(exc) else "l1.filter"
             raise ValueError(f"{key}: {exc}") from None
-
-
-#: The adaptive laws a scenario may enable: section name -> the law's name.
-ADAPTIVE_SECTIONS = {"nn": "sharma_calise_nn", "mrac": "mrac", "l1": "l1"}
 
 
 # -------------------------------------------------------------------------- command
@@ -480,6 +473,11 @@ class Scenario(_Strict):
         """``y_c(t)`` with one signal per controlled output."""
         return CommandVector(tuple(c.build(self.duration_s) for c in self.commands))
 
+
+#: The adaptive laws' sections of a scenario (at most one enabled): its fields whose type is
+#: an :class:`AdaptiveLawConfig`, in field order.
+ADAPTIVE_SECTIONS = tuple(name for name, f in Scenario.model_fields.items()
+                          if isinstance(f.annotation, type) and issubclass(f.annotation, AdaptiveLawConfig))
 
 #: Scenario fields that describe a run without changing what is flown
 DESCRIPTIVE_FIELDS = ("description", "paper_figures")
