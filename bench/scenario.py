@@ -342,6 +342,21 @@ class L1Config(AdaptiveLawConfig):
             raise ValueError(f"{key}: {exc}") from None
 
 
+# -------------------------------------------------------------------- integral bias
+class IntegralBiasConfig(AdaptiveLawConfig):
+    """The smallest law, a bias learned by integrating zeta (controllers/adaptive/integral_bias.py)."""
+
+    section: ClassVar[str] = "integral_bias"
+    gamma: float = Field(1.0, gt=0, description="theta_dot = -gamma zeta")
+
+    def build_law(self, design):
+        from controllers.adaptive.integral_bias import IntegralBias
+        return IntegralBias(design, self.gamma)
+
+
+
+
+
 # -------------------------------------------------------------------------- command
 class _SmoothedCommandConfig(_Strict):
     """Fields every smoothed-step command has (units of the controlled output, s)."""
@@ -405,6 +420,7 @@ class Scenario(_Strict):
     nn: NNConfig = NNConfig()
     mrac: MRACConfig = MRACConfig()
     l1: L1Config = L1Config()
+    integral_bias: IntegralBiasConfig = IntegralBiasConfig()
     command: CommandSection = Field(
         description="the command, or a list of commands (one per controlled output)")
     duration_s: float = Field(gt=0)

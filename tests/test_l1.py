@@ -49,7 +49,8 @@ def _disturbed(tmp_path, law: dict):
     {"l1": {"enabled": True, "filter": {"bandwidth_rad_s": 10.0, "order": 2},
             "adaptation": {"type": "gradient", "gamma": 2000.0}}},
     {"mrac": {"enabled": True, "gamma": 50.0}},
-], ids=["l1 piecewise constant", "l1 gradient", "mrac"])
+    {"integral_bias": {"enabled": True, "gamma": 50.0}},
+], ids=["l1 piecewise constant", "l1 gradient", "mrac", "integral bias"])
 def test_a_constant_matched_disturbance_is_cancelled(tmp_path, law):
     from bench import load_log, run_scenario
     run_scenario(str(_disturbed(tmp_path, {})), out_dir=tmp_path / "baseline", plots=False)

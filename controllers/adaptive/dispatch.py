@@ -17,7 +17,7 @@ from __future__ import annotations
 
 import numba
 
-from controllers.adaptive import l1, mrac, sharma_calise
+from controllers.adaptive import integral_bias, l1, mrac, sharma_calise
 
 #: ``law_id`` of the baseline: no adaptive element, ``u_c = 0``.
 NO_LAW = 0
@@ -32,3 +32,5 @@ def adaptive_step(law_id, lws, llay, e, z, y_c, y_c_dot, u0, dt, u_ad, u_r, lsig
         mrac.step(lws, llay, e, z, y_c, y_c_dot, u0, dt, u_ad, u_r, lsig)
     elif law_id == l1.LAW_ID:
         l1.step(lws, llay, e, z, y_c, y_c_dot, u0, dt, u_ad, u_r, lsig)
+    elif law_id == integral_bias.LAW_ID:
+        integral_bias.step(lws, llay, e, z, y_c, y_c_dot, u0, dt, u_ad, u_r, lsig)
