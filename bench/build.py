@@ -225,9 +225,10 @@ def build_plant(cfg, dt_s: float) -> Plant:
         H = np.array(list(cfg.channels.values())) if cfg.channels else None
         model = PolynomialModel(np.array(cfg.exponents), np.array(cfg.F), np.array(cfg.C), H)
         x0 = cfg.x0 if cfg.x0 is not None else (0.0,) * len(cfg.states)
+        measured = None if cfg.measured is None else [cfg.states.index(s) for s in cfg.measured]
         return PolynomialPlant(model, dt_s, x0, cfg.state_bound, state_names=cfg.states,
                                channel_names=tuple(cfg.channels), output_labels=cfg.output_labels,
-                               info={"plant": "polynomial"})
+                               info={"plant": "polynomial"}, measured=measured)
     if cfg.type == "flying_wing":
         from bench.plants.flying_wing import FlyingWingPlant
         return FlyingWingPlant(dt_s=dt_s, speed_fps=cfg.speed_fps, altitude_ft=cfg.altitude_ft,

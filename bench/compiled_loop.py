@@ -4,7 +4,7 @@
 Per step, in the order of :func:`bench.runner.run_closed_loop` (which it must match row for
 row, and does: a test compares the two)::
 
-    u = controller_step(x, y_c[k], y_c_dot[k])        # controllers.augmented
+    u = controller_step(x[measured], y_c[k], y_c_dot[k])   # controllers.augmented
     row k = [y = C x, controller signals, x, H phi(x, u)]
     stop if u is not finite
     x <- RK4(x, u)                                     # bench.plants.polynomial
@@ -45,8 +45,8 @@ def _write_plant_columns(data, row, x, u, E, H, C, c_y, c_ch, phi):
 
 
 @numba.njit(cache=True)
-def fly_polynomial(ws, lay, lws, llay, sig, slay, x, y_c, y_c_dot, dt, E, F, H, C, bound, work,
-                   phi, data, c_y, c_sig, c_ch, k_start, k_stop):
+def fly_polynomial(ws, lay, lws, llay, sig, slay, x, meas, y_c, y_c_dot, dt, E, F, H, C, bound,
+                   work, phi, data, c_y, c_sig, c_ch, k_start, k_stop):
     """Fly steps ``k_start .. k_stop - 1`` (the last row of ``data`` ends the run).
 
     Returns ``(k, status, departure_code)``: the last row written and why the chunk ended
@@ -55,9 +55,12 @@ def fly_polynomial(ws, lay, lws, llay, sig, slay, x, y_c, y_c_dot, dt, E, F, H, 
     """
     n_rows = data.shape[0]
     u = np.empty(plant_input(ws, lay).size)                 # the plant input, held over a step
+    xm = np.empty(meas.size)                                # the states the controller measures
     k = k_start
     for k in range(k_start, k_stop):
-        controller_step(ws, lay, lws, llay, sig, slay, x, y_c[k], y_c_dot[k])
+        for i in range(meas.size):
+            xm[i] = x[meas[i]]
+        controller_step(ws, lay, lws, llay, sig, slay, xm, y_c[k], y_c_dot[k])
         copy_into(plant_input(ws, lay), u, 0)
         for j in range(sig.size):
             data[k, c_sig + j] = sig[j]

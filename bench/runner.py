@@ -189,14 +189,14 @@ def _row_views(data, out: slice, ch: slice):
 def _fly_compiled(plant, controller, x, y_c, y_c_dot, data, layout, result) -> int:
     """The polynomial plant and the linear controller in one compiled loop, in chunks."""
     st = controller.compiled_state()
-    x0, E, F, H, C, bound, work, phi = plant.compiled_arrays()
+    x0, E, F, H, C, bound, work, phi, meas = plant.compiled_arrays()
     x = x0.copy()
     n = data.shape[0]
     k = 0
     try:
         for start in range(0, n, CHUNK_STEPS):
             k, status, code = fly_polynomial(st.ws, st.lay, st.lws, st.llay, st.sig, st.slay,
-                                             x, y_c, y_c_dot, plant.dt_s, E, F, H, C, bound, work, phi, data,
+                                             x, meas, y_c, y_c_dot, plant.dt_s, E, F, H, C, bound, work, phi, data,
                                              layout.out.start, layout.sig.start, layout.ch.start,
                                              start, min(start + CHUNK_STEPS, n))
             if status == NON_FINITE_CONTROL:

@@ -69,6 +69,16 @@ class SimplePlantConfig(_Strict):
     state_bound: float = Field(100.0, gt=0, description="departure when |x| exceeds this")
 
 
+#: Log columns every run has (bench/runner.py): a plant's own names may not take them.
+LOG_COLUMN_STEMS = ("time_s", "y_cmd", "y", "y_model", "u_nominal", "u_adaptive", "u_robust", "u",
+                    "e", "z_model")
+
+
+def _is_log_column(name: str) -> bool:
+    stem, _, index = name.rpartition("_")
+    return name in LOG_COLUMN_STEMS or (stem in LOG_COLUMN_STEMS and index.isdigit())
+
+
 class PolynomialPlantConfig(_Strict):
     """Your own ODE plant, polynomial in the state and the input (``plant.type: polynomial``)::
 
@@ -91,10 +101,23 @@ class PolynomialPlantConfig(_Strict):
     output_labels: tuple[str, ...] | None = None
     x0: tuple[float, ...] | None = Field(None, description="initial state (default zeros)")
     state_bound: float = Field(100.0, gt=0, description="departure when some |x_i| exceeds this")
+    measured: tuple[str, ...] | None = Field(None, min_length=1, description="the states the "
+                                             "controller measures, by name (default: all); the "
+                                             "others are unmodelled dynamics")
 
     @model_validator(mode="after")
     def _shapes(self):
         n, m, n_t = len(self.states), self.inputs, len(self.exponents)
+        clash = [name for name in (*self.states, *self.channels) if _is_log_column(name)]
+        if clash:
+            raise ValueError(f"states/channels {clash}: the log already has columns of that name "
+                             f"({', '.join(LOG_COLUMN_STEMS)}, with _0, _1 ... for vectors); "
+                             "rename them")
+        if self.measured is not None:
+            unknown = [s for s in self.measured if s not in self.states]
+            if unknown or len(set(self.measured)) != len(self.measured):
+                raise ValueError(f"measured: {unknown or list(self.measured)} must be distinct "
+                                 f"names among states {list(self.states)}")
         for key, rows, shape in (("exponents", self.exponents, (n_t, n + m)), ("F", self.F, (n, n_t)),
                                  ("C", self.C, (len(self.C), n))):
             if len(rows) != shape[0] or any(len(r) != shape[1] for r in rows):
@@ -226,6 +249,12 @@ class StatesRegressorConfig(_Strict):
     type: Literal["states"]
 
 
+class StatesAndCommandRegressorConfig(_Strict):
+    """``Phi = [z; y_c; 1]``: direct MRAC's feedback and feedforward gains, and a bias."""
+
+    type: Literal["states_and_command"]
+
+
 class RBFRegressorConfig(_Strict):
     """Gaussian radial basis functions of z, and a bias."""
 
@@ -245,8 +274,9 @@ class NNFeaturesRegressorConfig(_Strict):
     seed: int = Field(0, ge=0)
 
 
-RegressorConfig = Annotated[Union[StatesRegressorConfig, RBFRegressorConfig,
-                                  NNFeaturesRegressorConfig], Field(discriminator="type")]
+RegressorConfig = Annotated[Union[StatesRegressorConfig, StatesAndCommandRegressorConfig,
+                                  RBFRegressorConfig, NNFeaturesRegressorConfig],
+                            Field(discriminator="type")]
 
 
 class ProjectionConfig(_Strict):
@@ -284,7 +314,7 @@ class MRACConfig(AdaptiveLawConfig):
                                        W1=mrac.nn_feature_weights(design.n_z, r.hidden_neurons,
                                                                   r.seed, r.w1_init_scale))
         else:
-            regressor = mrac.Regressor("states")
+            regressor = mrac.Regressor(r.type)
         try:
             return mrac.MRAC(design, gains, regressor)
         except ValueError as exc:                 # the sizes only the design knows

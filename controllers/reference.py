@@ -86,7 +86,7 @@ class ReferenceMRAC:
     ----------
     PB : (n_z, m) ``P B_Delta``
     gains : :class:`controllers.adaptive.mrac.MRACGains`
-    phi : callable ``z -> Phi(z)`` (N_phi,), the regressor
+    phi : callable ``(z, y_c) -> Phi`` (N_phi,), the regressor
     Theta0 : (N_phi, m) initial estimate
     dt_s : step, s
     """
@@ -100,7 +100,7 @@ class ReferenceMRAC:
 
     def step(self, e, z, y_c, y_c_dot, u0):
         g, Theta = self.g, self.Theta
-        Phi = self.phi(z)
+        Phi = self.phi(z, y_c)
         u_ad = Theta.T @ Phi                                                   # (M1)
         zeta = e @ self.PB                                                     # (M2)
         signals = np.concatenate([[np.linalg.norm(Theta)], zeta, Theta.ravel()[:min(4, Theta.size)]])

@@ -30,7 +30,7 @@ MRAC_VARIANTS = {"plain": {}, "projection": {"bound": 0.05, "tolerance": 0.2},
                  "dead zone": {"dead_zone": 0.6},
                  "all": {"bound": 0.08, "tolerance": 0.5, "sigma": 0.3, "e_modification": 0.5,
                          "dead_zone": 0.2}}
-REGRESSORS = ("states", "rbf", "nn_features")
+REGRESSORS = ("states", "states_and_command", "rbf", "nn_features")
 L1_VARIANTS = {"piecewise constant, order 1": dict(bandwidth_rad_s=20.0),
                "piecewise constant, order 3": dict(bandwidth_rad_s=35.0, order=3),
                "gradient": dict(bandwidth_rad_s=15.0, order=2, adaptation="gradient", gamma=30.0),
@@ -78,18 +78,21 @@ def _pair(dims, seed, law_kind, variant, regressor, with_map):
     else:
         gains = MRACGains(gamma=40.0, **MRAC_VARIANTS[variant])
         if regressor == "states":
-            reg, phi = Regressor("states"), lambda z: np.concatenate([z, [1.0]])
+            reg, phi = Regressor("states"), lambda z, y_c: np.concatenate([z, [1.0]])
             n_phi = n_z + 1
+        elif regressor == "states_and_command":
+            reg, phi = Regressor("states_and_command"), lambda z, y_c: np.concatenate([z, y_c, [1.0]])
+            n_phi = n_z + k + 1
         elif regressor == "rbf":
             centres, width = r(3, n_z), 0.7
             reg = Regressor("rbf", centres=centres, width=width)
-            phi = lambda z: np.concatenate([np.exp(-np.sum((z - centres) ** 2, axis=1)  # noqa: E731
+            phi = lambda z, y_c: np.concatenate([np.exp(-np.sum((z - centres) ** 2, axis=1)  # noqa: E731
                                                    / (2 * width ** 2)), [1.0]])
             n_phi = 4
         else:
             W1 = r(n_z + 1, n_h)
             reg = Regressor("nn_features", W1=W1, activation_potential=0.9, hidden_bias=1.2)
-            phi = lambda z: np.concatenate([[1.2], 1 / (1 + np.exp(-0.9 * W1.T @ np.concatenate(  # noqa: E731
+            phi = lambda z, y_c: np.concatenate([[1.2], 1 / (1 + np.exp(-0.9 * W1.T @ np.concatenate(  # noqa: E731
                 [[1.0], z])))])
             n_phi = n_h + 1
         Theta0 = r(n_phi, m) * 0.01

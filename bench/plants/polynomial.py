@@ -159,42 +159,52 @@ class PolynomialPlant(Plant):
     state_names, channel_names : names (with units) of the states and the extra channels;
         the log carries the states, then the channels.
     output_labels : name and unit of each controlled output
+    measured : indices of the states the controller measures (default: all of them); the
+        others are dynamics the controller's design does not know (unmodelled dynamics)
     """
 
     def __init__(self, model: PolynomialModel, dt_s: float, x0, state_bound: float,
-                 state_names, channel_names=(), output_labels=None, info: dict | None = None):
+                 state_names, channel_names=(), output_labels=None, info: dict | None = None,
+                 measured=None):
         self.model = model
         self.dt_s = float(dt_s)
-        self.n_states, self.n_controls = model.n_states, model.n_inputs
+        n_full = model.n_states
+        self.measured = np.arange(n_full) if measured is None else np.asarray(measured, np.int64)
+        self.n_states, self.n_controls = self.measured.size, model.n_inputs
         self.n_outputs = np.shape(model.C)[0]
         self._E, self._F, self._H, self._C = model.arrays()
-        self._x0 = np.array(x0, dtype=float).reshape(self.n_states)
+        self._x0 = np.array(x0, dtype=float).reshape(n_full)
         self.state_bound = float(state_bound)
         self.channel_names = tuple(state_names) + tuple(channel_names)
-        if len(self.channel_names) != self.n_states + self._H.shape[0]:
+        if len(self.channel_names) != n_full + self._H.shape[0]:
             raise ValueError("one name per state and per channel row of H is needed")
         self.output_labels = tuple(output_labels or [f"y{i}" for i in range(self.n_outputs)])
         self.output_display = tuple((label, 1.0) for label in self.output_labels)
         self._info = dict(info or {})
-        self.x = self._x0.copy()
+        self.x = self._x0.copy()                  # the whole state
+        self._xm = self.x[self.measured]           # what the controller measures
         self._y = np.zeros(self.n_outputs)
         self._phi = np.zeros(self._E.shape[0])
-        self._work = np.zeros((6, max(self.n_states, self._E.shape[0])))
+        self._work = np.zeros((6, max(n_full, self._E.shape[0])))
+
+    def _measurement(self) -> np.ndarray:
+        self._xm[:] = self.x[self.measured]
+        return self._xm
 
     def reset(self) -> np.ndarray:
         self.x[:] = self._x0
-        return self.x
+        return self._measurement()
 
     def step(self, u: np.ndarray) -> np.ndarray:
         rk4_step(self.x, u, self.dt_s, self._E, self._F, self._work)
-        return self.x
+        return self._measurement()
 
     def output(self) -> np.ndarray:
         combine(self._C, self.x, self._y)
         return self._y
 
     def write_channels(self, out: np.ndarray, u: np.ndarray) -> None:
-        n = self.n_states
+        n = self.x.size
         out[:n] = self.x
         if self._H.shape[0]:
             monomials(self.x, u, self._E, self._phi)
@@ -205,8 +215,10 @@ class PolynomialPlant(Plant):
         return DEPARTURE_REASONS[code].format(bound=self.state_bound) if code else None
 
     def compiled_arrays(self):
-        """What the compiled closed loop needs: ``(x0, E, F, H, C, bound, work, phi)``."""
-        return self._x0, self._E, self._F, self._H, self._C, self.state_bound, self._work, self._phi
+        """What the compiled closed loop needs: ``(x0, E, F, H, C, bound, work, phi, measured)``."""
+        return (self._x0, self._E, self._F, self._H, self._C, self.state_bound, self._work,
+                self._phi, self.measured)
 
     def info(self) -> dict:
-        return {**self._info, "x0": self._x0.tolist(), "state_bound": self.state_bound}
+        return {**self._info, "x0": self._x0.tolist(), "state_bound": self.state_bound,
+                "measured_states": [self.channel_names[i] for i in self.measured]}

@@ -39,6 +39,8 @@ back on the sphere if it left it (the discrete-time projection onto the ball)::
 Regressors ``Phi(z)`` (``N_phi`` entries):
 
 * ``states``: ``[z; 1]``;
+* ``states_and_command``: ``[z; y_c; 1]``, the feedback and feedforward gains of direct
+  MRAC (the regressor of Rohrs' counterexample);
 * ``rbf``: ``[exp(-||z - c_i||^2 / (2 w^2)) ...; 1]`` for the given centres ``c_i`` (n_z)
   and width ``w``;
 * ``nn_features``: the paper's single hidden layer with fixed, seeded input weights,
@@ -64,8 +66,9 @@ from controllers.workspace import FieldEnum, Layout, matrix, vector
 #: This law's case in :func:`controllers.adaptive.dispatch.adaptive_step`.
 LAW_ID = 2
 #: Regressor kinds (the ``regressor`` field).
-STATES, RBF, NN_FEATURES = 0, 1, 2
-REGRESSORS = {"states": STATES, "rbf": RBF, "nn_features": NN_FEATURES}
+STATES, RBF, NN_FEATURES, STATES_AND_COMMAND = 0, 1, 2, 3
+REGRESSORS = {"states": STATES, "rbf": RBF, "nn_features": NN_FEATURES,
+              "states_and_command": STATES_AND_COMMAND}
 #: How many entries of Theta are logged.
 N_LOGGED_THETA = 4
 
@@ -108,10 +111,12 @@ class Regressor:
     activation_potential: float = 1.0
     hidden_bias: float = 1.0
 
-    def size(self, n_z: int) -> int:
-        """``N_phi``, the regressor's length for ``n_z`` states of z."""
+    def size(self, n_z: int, k: int = 0) -> int:
+        """``N_phi``, the regressor's length for ``n_z`` states of z and ``k`` commands."""
         if self.kind == "states":
             return n_z + 1
+        if self.kind == "states_and_command":
+            return n_z + k + 1
         if self.kind == "rbf":
             return np.shape(self.centres)[0] + 1
         return np.shape(self.W1)[1] + 1
@@ -155,13 +160,16 @@ def law_layout(n_z: int, m: int, n_phi: int, n_c: int, n_h: int) -> Layout:
 
 
 @numba.njit(cache=True, inline="always")
-def regressor(kind, z, centres, width, W1, a, hidden_bias, zbar, phi):
+def regressor(kind, z, y_c, centres, width, W1, a, hidden_bias, zbar, phi):
     """``Phi(z)`` (module docstring), in place; the last entry (or the first, for the NN
     features' ``b_w``) is the bias."""
-    if kind == STATES:
+    if kind == STATES or kind == STATES_AND_COMMAND:
         for i in range(z.size):
             phi[i] = z[i]
-        phi[z.size] = 1.0
+        if kind == STATES_AND_COMMAND:
+            for i in range(y_c.size):
+                phi[z.size + i] = y_c[i]
+        phi[phi.size - 1] = 1.0
     elif kind == RBF:
         for i in range(centres.shape[0]):
             d2 = 0.0
@@ -203,7 +211,7 @@ def step(lws, llay, e, z, y_c, y_c_dot, u0, dt, u_ad, u_r, lsig):
     then Theta to k+1 by (M2)-(M6)."""
     Theta, phi = matrix(lws, llay, F.Theta), vector(lws, llay, F.phi)
     zeta, y = vector(lws, llay, F.zeta), vector(lws, llay, F.y)
-    regressor(int(lws[llay[F.regressor, 0]]), z, matrix(lws, llay, F.centres),
+    regressor(int(lws[llay[F.regressor, 0]]), z, y_c, matrix(lws, llay, F.centres),
               lws[llay[F.width, 0]], matrix(lws, llay, F.W1), lws[llay[F.a, 0]],
               lws[llay[F.hidden_bias, 0]], vector(lws, llay, F.zbar), phi)
     n_phi, m = Theta.shape
@@ -272,7 +280,7 @@ class MRAC(AdaptiveLaw):
 
     def __init__(self, design: AdaptiveDesign, gains: MRACGains, regressor: Regressor = Regressor(),
                  Theta0=None):
-        n_z, m = design.n_z, design.n_controls
+        n_z, m, k = design.n_z, design.n_controls, design.n_commands
         if regressor.kind not in REGRESSORS:
             raise ValueError(f"regressor kind {regressor.kind!r} is not one of {sorted(REGRESSORS)}")
         centres = np.zeros((0, n_z)) if regressor.centres is None else np.asarray(regressor.centres, float)
@@ -282,7 +290,7 @@ class MRAC(AdaptiveLaw):
                              f"got shape {centres.shape}")
         if regressor.kind == "nn_features" and (W1.ndim != 2 or W1.shape[0] != n_z + 1):
             raise ValueError(f"NN-feature weights need {n_z + 1} rows ([1; z]), got shape {W1.shape}")
-        n_phi = regressor.size(n_z)
+        n_phi = regressor.size(n_z, k)
         n_c = centres.shape[0] if regressor.kind == "rbf" else 0
         n_h = W1.shape[1] if regressor.kind == "nn_features" else 0
         Theta0 = np.zeros((n_phi, m)) if Theta0 is None else np.asarray(Theta0, float)
