@@ -38,8 +38,9 @@ from typing import Any, Mapping, Sequence
 
 import pandas as pd
 
+from bench.errors import ScenarioError
 from bench.metrics import run_metrics
-from bench.scenario import ScenarioError, load_scenario, resolve_path
+from bench.scenario import load_scenario, resolve_path
 
 #: The sign term's boundary layer, as a fraction of the command amplitude (see module doc).
 SIGN_LAYER_FRACTION = 0.01
@@ -229,7 +230,7 @@ def augmented_scenario(path: Path, overrides: Sequence[str]):
 
     Raises
     ------
-    bench.scenario.ScenarioError
+    bench.errors.ScenarioError
         For a scenario that does not validate, or one without an NN.
     """
     sc, _ = load_scenario(path, overrides)
@@ -291,7 +292,7 @@ def ablate(scenario: str | Path, overrides: Sequence[str] | Mapping[str, Any] = 
 
     Raises
     ------
-    bench.scenario.ScenarioError
+    bench.errors.ScenarioError
         For a scenario that does not validate, or one without an NN.
     """
     path = resolve_path(scenario)

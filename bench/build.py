@@ -159,7 +159,7 @@ def build_alpha_autopilot(cfg: AlphaAutopilotConfig, nn_cfg: NNConfig, plant_cfg
     """Fig. 13: PI (Eq. 48, at the design point) + NN on q_c, driving the q inversion, on the
     scenario's aircraft linearised at the design point (never rescheduled)."""
     from bench.flight_analysis import contraction_analysis, loop_margins
-    from bench.plants.flying_wing import TrimError
+    from bench.errors import TrimError
     try:
         design_d = aircraft_derivatives(plant_cfg, cfg.design_speed_fps, cfg.design_altitude_ft)
     except TrimError as exc:

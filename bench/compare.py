@@ -24,6 +24,7 @@ import numpy as np
 import pandas as pd
 
 from bench.atomic_files import atomic_write_text
+from bench.errors import ComparabilityError
 from bench.log import load_log
 from bench.metrics import output_columns, run_metrics
 
@@ -106,10 +107,6 @@ class RunLog:
         return None if t is None else float(t)
 
 
-class ComparabilityError(ValueError):
-    """Logs that cannot be compared; the message names the two runs and what differs."""
-
-
 def _unique_labels(paths: Sequence[Path]) -> list[str]:
     labels = [p.resolve().name or str(p) for p in paths]
     if len(set(labels)) == len(labels):
@@ -122,9 +119,9 @@ def load_runs(paths: Iterable[str | Path]) -> list[RunLog]:
 
     Raises
     ------
-    bench.log.LogError
+    bench.errors.LogError
         Naming the path as given, for a path that is not a finished bench run: no log
-        (:class:`bench.log.MissingLogError`, a ``FileNotFoundError``), a truncated or
+        (:class:`bench.errors.MissingLogError`, a ``FileNotFoundError``), a truncated or
         corrupt log, a Parquet file that is not a bench log, a corrupt ``summary.json``,
         or a log without ``summary.json`` (an unfinished or interrupted run).
     """

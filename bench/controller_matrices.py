@@ -38,14 +38,11 @@ from pydantic import (BaseModel, ConfigDict, Field, PrivateAttr, ValidationError
                       model_validator)
 from pydantic_core import InitErrorDetails, PydanticCustomError
 
+from bench.errors import MatrixFileError, ScenarioError
 from controllers.state_space import MATRIX_NAMES, MatrixError, StateSpaceDesign, design_from_matrices
 
 #: Matrix file formats read, by suffix.
 MATRIX_FORMATS = (".mat", ".npz", ".json")
-
-
-class MatrixFileError(ValueError):
-    """A matrix file that cannot be read (the message names the file)."""
 
 
 def _read_mat(path: Path) -> dict:
@@ -243,10 +240,9 @@ class StateSpaceControllerConfig(BaseModel):
 
         Raises
         ------
-        bench.scenario.ScenarioError
+        bench.errors.ScenarioError
             Naming the scenario and the matrix that does not fit, or the unstable eigenvalues.
         """
-        from bench.scenario import ScenarioError
         try:
             design = design_from_matrices({**self._raw, "A": A, "B": B, "C1": C1, "C2": C2})
             bad = design.unstable_eigenvalues()
@@ -277,10 +273,9 @@ def check_plant_dimensions(cfg: StateSpaceControllerConfig, plant, plant_type: s
 
     Raises
     ------
-    bench.scenario.ScenarioError
+    bench.errors.ScenarioError
         Naming the scenario, the matrix file and the dimension that differs.
     """
-    from bench.scenario import ScenarioError
     n, m, k = plant.n_states, plant.n_controls, plant.n_outputs
     d = cfg.design.dims
     problems = [f"{what}: the matrices have {sym} = {d[sym]} but plant '{plant_type}' has {have}"

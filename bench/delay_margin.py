@@ -255,10 +255,11 @@ def delay_margins(scenario: str | Path, overrides: Mapping[str, Any] | Sequence[
 
     Raises
     ------
-    bench.scenario.ScenarioError
+    bench.errors.ScenarioError
         For a scenario that does not validate.
     """
-    from bench.scenario import ScenarioError, apply_overrides, load_scenario, resolve_path
+    from bench.errors import ScenarioError
+    from bench.scenario import apply_overrides, load_scenario, resolve_path
     if not (tolerance_s > 0 and math.isfinite(tolerance_s)):
         raise ScenarioError(f"--tolerance-s must be a positive number of seconds, got {tolerance_s}")
     path = resolve_path(scenario)

@@ -11,7 +11,6 @@ paper reproduction)::
 from __future__ import annotations
 
 import contextlib
-import sys
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Mapping, Sequence
@@ -21,7 +20,7 @@ import pandas as pd
 from bench.assumptions import theorem_assumptions
 from bench.build import assemble
 from bench.compile_notice import announce_compilation
-from bench.errors import UnflyableScenarioError, UntrimmableError
+from bench.errors import TrimError, UnflyableScenarioError, UntrimmableError
 from bench.provenance import git_revision, package_versions
 from bench.atomic_files import write_json
 from bench.log import attach, result_frame, write_log
@@ -55,8 +54,7 @@ def _assemble(scenario, path: Path):
     try:
         return assemble(scenario)
     except ValueError as exc:
-        fw = sys.modules.get("bench.plants.flying_wing")
-        untrimmable = fw is not None and isinstance(exc, getattr(fw, "TrimError", ()))
+        untrimmable = isinstance(exc, TrimError)
         cls = UntrimmableError if untrimmable else UnflyableScenarioError
         what = "" if untrimmable or type(exc) is ValueError else f"{type(exc).__name__}: "
         raise cls(f"{path}: cannot be flown: {what}{exc}") from exc
@@ -75,7 +73,7 @@ def run_scenario(name: str | Path, overrides: Sequence[str] | Mapping[str, Any] 
 
     Raises
     ------
-    bench.scenario.ScenarioError
+    bench.errors.ScenarioError
         For a scenario that does not validate (the message names file and key).
     bench.errors.UnflyableScenarioError
         For one that validates but cannot be built (e.g. :class:`UntrimmableError`).

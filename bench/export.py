@@ -32,15 +32,12 @@ import numpy as np
 import pandas as pd
 
 from bench.atomic_files import atomic_write, atomic_write_text, json_default
+from bench.errors import ExportError
 from bench.log import load_log
 
 FORMATS = ("mat", "csv")
 #: MATLAB's namelengthmax
 MATLAB_NAME_MAX = 63
-
-
-class ExportError(ValueError):
-    """Bad input for an export (no log in the directory, unknown format)."""
 
 
 def matlab_name(name: str) -> str:

@@ -278,7 +278,7 @@ def linearize_at(config: JSBSimPlantConfig, speed_fps: float | None = None,
 
     Raises
     ------
-    bench.plants.jsbsim_config.JSBSimMappingError, bench.plants.flying_wing.TrimError
+    bench.errors.JSBSimMappingError, bench.errors.TrimError
     """
     trim = config.trim.model_copy(update={k: float(v) for k, v in
                                           (("speed_fps", speed_fps), ("altitude_ft", altitude_ft))

@@ -248,7 +248,7 @@ def linearize_short_period(speed_fps: float, altitude_ft: float) -> ShortPeriodM
 
     Raises
     ------
-    bench.plants.flying_wing.TrimError
+    bench.errors.TrimError
         If the flight condition cannot be trimmed.
     """
     return linearize_plant(FlyingWingPlant(LINEARIZE_DT_S, speed_fps, altitude_ft))

@@ -30,7 +30,7 @@ import pyarrow as pa
 import pyarrow.parquet as pq
 
 from bench.atomic_files import atomic_write, json_default
-from bench.errors import BenchInputError
+from bench.errors import LogError, MissingLogError
 
 if TYPE_CHECKING:
     from bench.runner import RunResult
@@ -41,14 +41,6 @@ _META_KEY = b"bench"
 #: columns every bench log has (bench.runner.log_columns): the time, and the command and
 #: output of each controlled output (``y_cmd``/``y``, or ``y_cmd_0``/``y_0``... when k > 1)
 REQUIRED_COLUMNS = ("time_s", "y_cmd", "y")
-
-
-class LogError(BenchInputError):
-    """A path that is not a readable, finished bench run log; the message names it."""
-
-
-class MissingLogError(LogError, FileNotFoundError):
-    """No ``log.parquet`` where one was expected."""
 
 
 class SharedAttr(dict):

@@ -24,7 +24,7 @@ from pydantic import (BaseModel, ConfigDict, Discriminator, Field, Tag, Validati
 
 from bench.command_signals import CommandVector, SmoothedSteps, doublet_train, square_wave
 from bench.controller_matrices import StateSpaceControllerConfig
-from bench.errors import BenchInputError
+from bench.errors import ScenarioError
 from bench.resources import SCENARIO_DIR
 from bench.yaml_text import YAMLError, parse_yaml
 from bench.uncertainty import UncertaintyConfig, UncertaintySection
@@ -47,10 +47,6 @@ MAX_COMMAND_TRANSITIONS = 1000
 #: whose sizes fit its matrices; that is checked when the run is built).
 CONTROLLER_PLANTS = {"simple_pi_state_feedback": ("simple_nominal", "simple_true"),
                      "alpha_autopilot": ("flying_wing", "jsbsim")}
-
-
-class ScenarioError(BenchInputError):
-    """A scenario that cannot be flown: the message names the file and the key."""
 
 
 class _Strict(BaseModel):

@@ -47,6 +47,7 @@ from typing import Annotated, Literal
 import numpy as np
 from pydantic import AfterValidator, BaseModel, ConfigDict, Field, ValidationInfo
 
+from bench.errors import ScenarioError
 from bench.plant import Plant
 
 #: A delay is a whole number of steps when it is within this fraction of a step of one.
@@ -356,7 +357,7 @@ def wrap_plant(plant: Plant, config: UncertaintyConfig) -> Plant:
 
     Raises
     ------
-    bench.scenario.ScenarioError
+    bench.errors.ScenarioError
         Naming the key, for a delay that is not a whole number of steps, a noise or bias
         of the wrong length, or turbulence on a plant without JSBSim.
     """
@@ -365,7 +366,6 @@ def wrap_plant(plant: Plant, config: UncertaintyConfig) -> Plant:
     try:
         return UncertainPlant(plant, config)
     except ValueError as exc:
-        from bench.scenario import ScenarioError     # (bench.scenario imports this module)
         raise ScenarioError(str(exc)) from None
 
 

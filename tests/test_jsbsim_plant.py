@@ -11,8 +11,8 @@ from pydantic import ValidationError
 
 from bench.build import build_plant
 from bench.jsbsim_linearize import LONGITUDINAL_STATES, fg_linearization, linearize
-from bench.plants.flying_wing import PROJECT_ROOT, TRIM_TOL_QDOT_RAD_S2, TRIM_TOL_UDOT_FT_S2, \
-    TRIM_TOL_WDOT_FT_S2, FlyingWingPlant
+from bench.plants.flying_wing import PROJECT_ROOT, FlyingWingPlant
+from bench.plants.trim_tolerances import TRIM_TOL_QDOT_RAD_S2, TRIM_TOL_UDOT_FT_S2, TRIM_TOL_WDOT_FT_S2
 from bench.plants.jsbsim import BenchActuator, JSBSimPlant
 from bench.plants.jsbsim_config import (JSBSimMappingError, JSBSimPlantConfig, SecondOrderActuatorConfig,
                                         FirstOrderActuatorConfig)

@@ -18,7 +18,8 @@ def _add_condition(p: argparse.ArgumentParser) -> None:
 
 
 def _trim(args: argparse.Namespace) -> int:
-    from bench.plants.flying_wing import FlyingWingPlant, TrimError
+    from bench.errors import TrimError
+    from bench.plants.flying_wing import FlyingWingPlant
     from bench.linearize import LINEARIZE_DT_S
 
     try:
@@ -43,7 +44,7 @@ def _trim(args: argparse.Namespace) -> int:
 
 def _linearize(args: argparse.Namespace) -> int:
     from bench.linearize import linearize_short_period
-    from bench.plants.flying_wing import TrimError
+    from bench.errors import TrimError
 
     try:
         m = linearize_short_period(args.speed_fps, args.altitude_ft)

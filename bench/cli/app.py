@@ -14,7 +14,7 @@ Each sub-command lives in a module of :mod:`bench.cli` exposing
   output is kept); 141 stdout was closed (``bench list | head -1``).
 
 The rule for "bad input": any :class:`bench.errors.BenchInputError` (which
-:class:`bench.scenario.ScenarioError`, the sweep, log and output-directory errors
+:class:`bench.errors.ScenarioError`, the sweep, log and output-directory errors
 derive from), and any ``ValueError`` raised while a validated scenario is being
 assembled (see :func:`bench.experiment._assemble`).  Every other exception is
 our bug and keeps its traceback.  ``BENCH_DEBUG=1`` shows the traceback of the

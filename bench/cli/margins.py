@@ -27,12 +27,13 @@ def scenario_loop(scenario):
 
     Raises
     ------
-    bench.scenario.ScenarioError
+    bench.errors.ScenarioError
         If the scenario is not the flying wing flown by the alpha autopilot.
     """
     from bench.build import design_derivatives
     from bench.flight_analysis import baseline_loop, loop_margins
-    from bench.scenario import AlphaAutopilotConfig, ScenarioError
+    from bench.errors import ScenarioError
+    from bench.scenario import AlphaAutopilotConfig
     from controllers.alpha_autopilot import AlphaLoopDesign, PitchRateInversion
 
     cfg, plant = scenario.controller, scenario.plant

@@ -51,7 +51,8 @@ def cmd_run(args) -> int:
 
 
 def cmd_list(args) -> int:
-    from bench.scenario import SCENARIO_DIR, ScenarioError, read_mapping
+    from bench.errors import ScenarioError
+    from bench.scenario import SCENARIO_DIR, read_mapping
     files = sorted(SCENARIO_DIR.glob("*.yaml"))
     width = max((len(f.stem) for f in files), default=0)
     for f in files:

@@ -43,7 +43,8 @@ def cmd_view(args) -> int:
 
 
 def cmd_export(args) -> int:
-    from bench.export import ExportError, export_run
+    from bench.errors import ExportError
+    from bench.export import export_run
     try:
         files = export_run(args.log_dir, args.format, args.out)
     except ExportError as exc:

@@ -35,7 +35,10 @@ import numpy as np
 
 from bench.plant import Plant
 from bench.plants.jsbsim_console import quiet_jsbsim
+from bench.errors import TrimError
 from bench.plants.sampled import INSIDE, M, SampledMap, no_actuator_row
+from bench.plants.trim_tolerances import (TERRAIN_ELEVATION_FT, TRIM_SATURATION_MARGIN, TRIM_TOL_QDOT_RAD_S2,
+                                          TRIM_TOL_UDOT_FT_S2, TRIM_TOL_WDOT_FT_S2)
 from bench.resources import RESOURCE_ROOT
 from bench.plants.flying_wing_config import ActuatorConfig, DepartureConfig
 from bench.plants.flying_wing_config import AERO_SCALE_PROPERTIES, AeroScaleConfig
@@ -47,17 +50,6 @@ PROJECT_ROOT = RESOURCE_ROOT
 MODEL_NAME = "flying_wing"
 AIRCRAFT_PATH = "aircraft"
 ENGINE_PATH = "aircraft/flying_wing/Engines"
-
-#: Residual body accelerations accepted after trim (JSBSim's own trim tolerances).
-TRIM_TOL_UDOT_FT_S2 = 1e-3
-TRIM_TOL_WDOT_FT_S2 = 1e-3
-TRIM_TOL_QDOT_RAD_S2 = 1e-4
-#: A trim with a control this close to its end stop is refused (saturated).
-TRIM_SATURATION_MARGIN = 1e-3
-
-
-class TrimError(ValueError):
-    """The aircraft cannot be trimmed at the requested flight condition."""
 
 
 def load_fdm(dt_s: float, root_dir: Path = PROJECT_ROOT) -> jsbsim.FGFDMExec:
@@ -107,10 +99,6 @@ class _Props:
             setattr(self, key, node)
         if missing:
             raise RuntimeError(f"the {MODEL_NAME} model lacks properties the bench uses: {missing}")
-
-
-#: Terrain elevation set for every trim, ft: far below the lowest altitude flown.
-TERRAIN_ELEVATION_FT = -5000.0
 
 
 def trim_level(fdm: jsbsim.FGFDMExec, props: _Props, speed_fps: float, altitude_ft: float) -> None:

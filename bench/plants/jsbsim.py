@@ -40,9 +40,9 @@ limits are honoured exactly at every step.  The model's own actuators (the
 F-16's kinematic elevator, for example) stay in series behind it.
 
 Errors: an unknown model or property raises
-:class:`bench.plants.jsbsim_config.JSBSimMappingError` (a ``ValueError``)
+:class:`bench.errors.JSBSimMappingError` (a ``ValueError``)
 naming the scenario key; a failed trim raises
-:class:`bench.plants.flying_wing.TrimError` naming the flight condition.
+:class:`bench.errors.TrimError` naming the flight condition.
 """
 
 from __future__ import annotations
@@ -59,22 +59,23 @@ import jsbsim
 import numpy as np
 import scipy.linalg
 
+from bench.errors import JSBSimMappingError, TrimError
 from bench.plant import Plant
+from bench.plants.jsbsim_config import (ControlConfig, FirstOrderActuatorConfig, JSBSimPlantConfig,
+                                        SecondOrderActuatorConfig, resolve_model)
 from bench.plants.jsbsim_console import quiet_jsbsim
 from bench.plants.sampled import (FIRST_ORDER, SECOND_ORDER, A, M, SampledMap, actuator_step,
                                   no_actuator_row)
-from bench.plants.flying_wing import (MODEL_NAME as FLYING_WING_NAME, PROJECT_ROOT, TERRAIN_ELEVATION_FT,
-                                      TRIM_SATURATION_MARGIN, TRIM_TOL_QDOT_RAD_S2, TRIM_TOL_UDOT_FT_S2,
-                                      TRIM_TOL_WDOT_FT_S2, TrimError)
-from bench.plants.jsbsim_config import (ControlConfig, FirstOrderActuatorConfig, JSBSimMappingError,
-                                        JSBSimPlantConfig, SecondOrderActuatorConfig, resolve_model)
+from bench.plants.trim_tolerances import (TERRAIN_ELEVATION_FT, TRIM_SATURATION_MARGIN, TRIM_TOL_QDOT_RAD_S2,
+                                          TRIM_TOL_UDOT_FT_S2, TRIM_TOL_WDOT_FT_S2)
+from bench.resources import RESOURCE_ROOT
 
 __all__ = ["JSBSimPlant", "JSBSimPlantConfig", "JSBSimMappingError", "TrimError", "BenchActuator",
            "load_fdm", "PLANET_SOURCE"]
 
 #: The planet every mapped aircraft flies on: the flying wing's spherical, non-rotating Earth
 #: (one definition, in the generated model file; extracted and handed to ``load_planet``).
-PLANET_SOURCE = PROJECT_ROOT / "aircraft" / FLYING_WING_NAME / f"{FLYING_WING_NAME}.xml"
+PLANET_SOURCE = RESOURCE_ROOT / "aircraft" / "flying_wing" / "flying_wing.xml"
 
 #: Properties the plant itself needs (trim, residuals, departure, info); all must exist.
 _BUILTIN = {

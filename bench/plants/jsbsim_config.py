@@ -47,16 +47,14 @@ from typing import Annotated, Literal, Union
 
 from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
 
+from bench.errors import JSBSimMappingError
+
 __all__ = ["JSBSimPlantConfig", "ControlConfig", "PropertyScale", "OutputConfig", "BoundConfig",
            "TrimConfig", "FirstOrderActuatorConfig", "SecondOrderActuatorConfig",
            "JSBSimMappingError", "resolve_model", "stock_models"]
 
 #: A name usable as a log column / state label: letters, digits, underscores.
 _NAME = re.compile(r"^[A-Za-z][A-Za-z0-9_]*$")
-
-
-class JSBSimMappingError(ValueError):
-    """An aircraft mapping that does not fit the model (unknown model or property)."""
 
 
 class _Strict(BaseModel):

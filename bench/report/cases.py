@@ -9,7 +9,8 @@ from typing import Collection, Mapping, Sequence
 
 
 from bench.compare import RunLog, check_comparable, metrics_table, units_note, write_table
-from bench.scenario import SCENARIO_DIR, ScenarioError, load_scenario
+from bench.errors import ScenarioError
+from bench.scenario import SCENARIO_DIR, load_scenario
 from bench.report.paper import UNAVAILABLE
 
 

@@ -17,11 +17,11 @@ import numpy as np
 import pandas as pd
 from pydantic import BaseModel, ValidationError
 
-from bench.errors import UntrimmableError
+from bench.errors import ScenarioError, SweepError, UntrimmableError
 from bench.atomic_files import atomic_write, atomic_write_text
-from bench.scenario import (SCENARIO_DIR, ScenarioError, apply_overrides, format_validation,
+from bench.scenario import (SCENARIO_DIR, apply_overrides, format_validation,
                             load_yaml_mapping, read_mapping, resolve_path, validate)
-from bench.sweep.schema import CASES_DIR, FINISHED_STATUSES, RESULTS_STEM, RUN_TIME_COLUMNS, SWEEP_DIR, SweepError, SweepFile
+from bench.sweep.schema import CASES_DIR, FINISHED_STATUSES, RESULTS_STEM, RUN_TIME_COLUMNS, SWEEP_DIR, SweepFile
 
 
 # ------------------------------------------------------------------------- cases

@@ -9,7 +9,8 @@ from typing import Any, Iterator
 
 
 from bench.workers import worker_pool
-from bench.sweep.schema import DASK_CONNECT_TIMEOUT_S, SweepError
+from bench.errors import SweepError
+from bench.sweep.schema import DASK_CONNECT_TIMEOUT_S
 from bench.sweep.cases import CaseSpec, lost_record, run_case
 
 

@@ -8,7 +8,8 @@ from typing import Any, Mapping
 
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
-from bench.scenario import SCENARIO_DIR, ScenarioError
+from bench.errors import SweepError
+from bench.resources import SCENARIO_DIR
 
 
 SWEEP_DIR = SCENARIO_DIR / "sweeps"
@@ -23,10 +24,6 @@ MAX_CASES = 100_000
 #: Seconds to wait for a dask scheduler to answer before giving up.
 DASK_CONNECT_TIMEOUT_S = 10
 RUN_TIME_COLUMNS = ("sim_wall_time_s", "case_wall_time_s")
-
-
-class SweepError(ScenarioError):
-    """A sweep file that cannot be run: the message names the file and the key."""
 
 
 # --------------------------------------------------------------------------- schema
