@@ -34,10 +34,10 @@ from pathlib import Path
 from typing import Any, Literal
 
 import numpy as np
-from pydantic import (BaseModel, ConfigDict, Field, PrivateAttr, ValidationError, ValidationInfo,
-                      model_validator)
+from pydantic import Field, PrivateAttr, ValidationError, ValidationInfo, model_validator
 from pydantic_core import InitErrorDetails, PydanticCustomError
 
+from bench.config_base import StrictModel
 from bench.errors import MatrixFileError, ScenarioError
 from controllers.state_space import MATRIX_NAMES, MatrixError, StateSpaceDesign, design_from_matrices
 
@@ -140,12 +140,10 @@ def _matrix_error(loc: tuple, message: str, value: Any) -> ValidationError:
         "StateSpaceControllerConfig", [InitErrorDetails(type=err, loc=loc, input=value)])
 
 
-class LinearizedDesignPlant(BaseModel):
+class LinearizedDesignPlant(StrictModel):
     """The design plant (Eqs. 2, 4-5) as the linearisation of the scenario's own aircraft at a
     trim point: states, inputs and outputs are the plant mapping's (for a JSBSim mapping, named
     by property; for the flying wing, [alpha, q] and the elevon), ``C2 = I``."""
-
-    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
 
     speed_fps: float = Field(gt=0, description="trim true airspeed of the design point, ft/s")
     altitude_ft: float = Field(description="trim altitude of the design point, ft")
@@ -155,13 +153,11 @@ class LinearizedDesignPlant(BaseModel):
 DESIGN_PLANT_NAMES = ("A", "B", "C1", "C2")
 
 
-class StateSpaceControllerConfig(BaseModel):
+class StateSpaceControllerConfig(StrictModel):
     """A user's own linear controller, Eqs. (6)-(10), with its design plant, Eqs. (2), (4)-(5).
 
     The NN (if enabled) is built from the Eq. (11) closed loop of these matrices.
     """
-
-    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
 
     type: Literal["state_space"]
     matrices: str | dict[str, Any] = Field(

@@ -19,10 +19,10 @@ import copy
 from pathlib import Path
 from typing import Annotated, Any, Literal, Mapping, Sequence, Union
 
-from pydantic import (BaseModel, ConfigDict, Discriminator, Field, Tag, ValidationError,
-                      model_validator)
+from pydantic import Discriminator, Field, Tag, ValidationError, model_validator
 
 from bench.command_signals import CommandVector, SmoothedSteps, doublet_train, square_wave
+from bench.config_base import StrictModel
 from bench.controller_matrices import StateSpaceControllerConfig
 from bench.errors import ScenarioError
 from bench.resources import SCENARIO_DIR
@@ -49,14 +49,8 @@ CONTROLLER_PLANTS = {"simple_pi_state_feedback": ("simple_nominal", "simple_true
                      "alpha_autopilot": ("flying_wing", "jsbsim")}
 
 
-class _Strict(BaseModel):
-    # allow_inf_nan=False: NaN and +-inf are refused in every float field (a NaN gain or
-    # amplitude would otherwise "depart" at t = 0 and exit as if the run had flown).
-    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
-
-
 # --------------------------------------------------------------------------- plants
-class SimplePlantConfig(_Strict):
+class SimplePlantConfig(StrictModel):
     """The simple example's plants: ``simple_nominal`` (Eq. 35) or ``simple_true`` (Eq. 38)."""
 
     type: Literal["simple_nominal", "simple_true"]
@@ -64,7 +58,7 @@ class SimplePlantConfig(_Strict):
     state_bound: float = Field(100.0, gt=0, description="departure when |x| exceeds this")
 
 
-class PolynomialPlantConfig(_Strict):
+class PolynomialPlantConfig(StrictModel):
     """Your own ODE plant, polynomial in the state and the input (``plant.type: polynomial``)::
 
         x_dot = F phi(x, u),   phi_t = prod_i x_i^E[t, i] prod_j u_j^E[t, n + j],   y = C x
@@ -120,7 +114,7 @@ PlantConfig = Annotated[Union[_plant_configs()], Field(discriminator="type")]
 
 
 # ----------------------------------------------------------------------- controllers
-class SimpleControllerConfig(_Strict):
+class SimpleControllerConfig(StrictModel):
     """PI outer loop + state feedback of the simple example (Eqs. 36-37, READING.md)."""
 
     type: Literal["simple_pi_state_feedback"]
@@ -129,7 +123,7 @@ class SimpleControllerConfig(_Strict):
     k_state: tuple[float, float] = Field((8.0, 4.0), description="u_xi = -(k0 x1 + k1 x2)")
 
 
-class AlphaAutopilotConfig(_Strict):
+class AlphaAutopilotConfig(StrictModel):
     """The flight example's alpha autopilot (Fig. 13): inverting q loop + PI of Eq. (48),
     designed from the aircraft's linearisation at one design point, never rescheduled."""
 
@@ -145,7 +139,7 @@ ControllerConfig = Annotated[Union[SimpleControllerConfig, AlphaAutopilotConfig,
 
 
 # ------------------------------------------------------------------------------- NN
-class NNInputScaleConfig(_Strict):
+class NNInputScaleConfig(StrictModel):
     """Multipliers on each NN input group (Assumption 4); 1 keeps the controller's units."""
 
     bias: float = 1.0
@@ -156,7 +150,7 @@ class NNInputScaleConfig(_Strict):
     z_norm: float = 1.0
 
 
-class NNConfig(_Strict):
+class NNConfig(StrictModel):
     """The adaptive element (Eqs. 29-34).  ``enabled: false`` flies the baseline."""
 
     enabled: bool = False
@@ -185,7 +179,7 @@ class NNConfig(_Strict):
 
 
 # -------------------------------------------------------------------------- command
-class _SmoothedCommandConfig(_Strict):
+class _SmoothedCommandConfig(StrictModel):
     """Fields every smoothed-step command has (units of the controlled output, s)."""
 
     amplitude: float
@@ -225,7 +219,7 @@ CommandSection = Annotated[
 # ------------------------------------------------------------------------- scenario
 FigureName = Literal["response", "phase", "errors", "uncertainty", "controls", "weights", "elevon"]
 
-class Scenario(_Strict):
+class Scenario(StrictModel):
     """One closed-loop run: plant + controller (+ NN) flying a command."""
 
     description: str = ""

@@ -45,17 +45,14 @@ import math
 from typing import Annotated, Literal
 
 import numpy as np
-from pydantic import AfterValidator, BaseModel, ConfigDict, Field, ValidationInfo
+from pydantic import AfterValidator, Field, ValidationInfo
 
+from bench.config_base import StrictModel
 from bench.errors import ScenarioError
 from bench.plant import Plant
 
 #: A delay is a whole number of steps when it is within this fraction of a step of one.
 STEP_TOLERANCE = 1e-6
-
-
-class _Strict(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True)
 
 
 NonNegative = Annotated[float, Field(ge=0, allow_inf_nan=False)]
@@ -66,7 +63,7 @@ def _finite(default: float, ge: float | None = None, description: str = ""):
     return Field(default, ge=ge, allow_inf_nan=False, description=description)
 
 
-class SensorConfig(_Strict):
+class SensorConfig(StrictModel):
     """Noise and bias on the measurement ``x``: one value per entry of ``x`` in controller
     units (the flying wing: [alpha rad, q rad/s]), or an empty list for none."""
 
@@ -80,7 +77,7 @@ class SensorConfig(_Strict):
         return not np.any(np.asarray(self.noise_std)) and not np.any(np.asarray(self.bias))
 
 
-class TurbulenceConfig(_Strict):
+class TurbulenceConfig(StrictModel):
     """JSBSim's MIL-F-8785C turbulence (``atmosphere/turbulence/milspec/*``), switched on after trim.
 
     Above 2000 ft the intensity comes from ``severity``, the row of MIL-F-8785C Fig. 7
@@ -101,7 +98,7 @@ class TurbulenceConfig(_Strict):
         return self.severity == 0 and self.windspeed_at_20ft_fps == 0.0
 
 
-class GustConfig(_Strict):
+class GustConfig(StrictModel):
     """JSBSim's discrete ``1 - cos`` gust (``atmosphere/cosine-gust/*``), started at ``start_s``."""
 
     magnitude_fps: float = _finite(0.0, ge=0, description="peak gust speed, ft/s (0 = off)")
@@ -119,7 +116,7 @@ class GustConfig(_Strict):
         return self.magnitude_fps == 0.0
 
 
-class UncertaintyConfig(_Strict):
+class UncertaintyConfig(StrictModel):
     """Uncertainty in the loop; every key neutral by default (see the module docstring)."""
 
     transport_delay_s: float = _finite(0.0, ge=0, description="control-path delay, s (k dt_s)")

@@ -27,15 +27,12 @@ from __future__ import annotations
 
 from typing import Literal
 
-from pydantic import BaseModel, ConfigDict, Field, model_validator
+from pydantic import Field, model_validator
+
+from bench.config_base import StrictModel
 
 
-class _Strict(BaseModel):
-    # NaN/inf refused in every float field, as in bench.scenario
-    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
-
-
-class ActuatorConfig(_Strict):
+class ActuatorConfig(StrictModel):
     """Second-order elevon actuator with rate and position limits inside the loop."""
 
     wn_rad_s: float = Field(50.0, gt=0, description="natural frequency, rad/s")
@@ -44,7 +41,7 @@ class ActuatorConfig(_Strict):
     position_limit_deg: float = Field(30.0, gt=0, description="position limit (symmetric), deg")
 
 
-class DepartureConfig(_Strict):
+class DepartureConfig(StrictModel):
     """Envelope outside which a run is declared departed.
 
     The alpha bounds bracket the stall region of the aero tables (CL max near
@@ -81,7 +78,7 @@ def _scale(what: str):
     return Field(1.0, gt=0, allow_inf_nan=False, description=f"multiplies {what}; 1 = nominal")
 
 
-class AeroScaleConfig(_Strict):
+class AeroScaleConfig(StrictModel):
     """Multiplicative uncertainty on the wing's aerodynamic derivatives (1 = the nominal model).
 
     Applied inside the JSBSim aircraft (properties of :data:`AERO_SCALE_PROPERTIES`), so
@@ -97,7 +94,7 @@ class AeroScaleConfig(_Strict):
     cd0: float = _scale("CD0 (zero-lift drag)")
 
 
-class FlyingWingPlantConfig(_Strict):
+class FlyingWingPlantConfig(StrictModel):
     """The JSBSim flying wing trimmed in level flight at ``speed_fps``, ``altitude_ft``."""
 
     type: Literal["flying_wing"]

@@ -45,8 +45,9 @@ import re
 from pathlib import Path
 from typing import Annotated, Literal, Union
 
-from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
+from pydantic import Field, field_validator, model_validator
 
+from bench.config_base import StrictModel
 from bench.errors import JSBSimMappingError
 
 __all__ = ["JSBSimPlantConfig", "ControlConfig", "PropertyScale", "OutputConfig", "BoundConfig",
@@ -55,10 +56,6 @@ __all__ = ["JSBSimPlantConfig", "ControlConfig", "PropertyScale", "OutputConfig"
 
 #: A name usable as a log column / state label: letters, digits, underscores.
 _NAME = re.compile(r"^[A-Za-z][A-Za-z0-9_]*$")
-
-
-class _Strict(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
 
 
 # ------------------------------------------------------------------------- models
@@ -100,7 +97,7 @@ def resolve_model(model: str) -> tuple[Path, str]:
 
 
 # ------------------------------------------------------------------------ pieces
-class PropertyScale(_Strict):
+class PropertyScale(StrictModel):
     """A JSBSim property read as ``scale * value`` (controller or log units per property unit)."""
 
     property: str = Field(min_length=1)
@@ -114,7 +111,7 @@ class PropertyScale(_Strict):
         return v
 
 
-class SecondOrderActuatorConfig(_Strict):
+class SecondOrderActuatorConfig(StrictModel):
     """``wn^2 / (s^2 + 2 zeta wn s + wn^2)`` with its rate and the control's travel as limits."""
 
     type: Literal["second_order"]
@@ -123,7 +120,7 @@ class SecondOrderActuatorConfig(_Strict):
     rate_limit_per_s: float = Field(gt=0, description="rate limit, controller units per second")
 
 
-class FirstOrderActuatorConfig(_Strict):
+class FirstOrderActuatorConfig(StrictModel):
     """``1 / (tau s + 1)`` with its rate and the control's travel as limits."""
 
     type: Literal["first_order"]
@@ -135,7 +132,7 @@ ActuatorConfig = Annotated[Union[SecondOrderActuatorConfig, FirstOrderActuatorCo
                            Field(discriminator="type")]
 
 
-class ControlConfig(_Strict):
+class ControlConfig(StrictModel):
     """One control: how a controller unit becomes a value of the model's property.
 
     The bench writes ``property = p_trim + M(v) - M(v_trim)``, where ``v`` is the
@@ -180,7 +177,7 @@ class ControlConfig(_Strict):
         return self
 
 
-class OutputConfig(_Strict):
+class OutputConfig(StrictModel):
     """One controlled output: a weighted sum of the mapped states (controller units)."""
 
     of: dict[str, float] = Field(min_length=1, description="state name -> weight")
@@ -189,7 +186,7 @@ class OutputConfig(_Strict):
     display_scale: float = Field(1.0, description="display units per controller unit")
 
 
-class BoundConfig(_Strict):
+class BoundConfig(StrictModel):
     """Departure when ``property`` (minus its trim value if ``relative_to_trim``) leaves [min, max]."""
 
     property: str = Field(min_length=1)
@@ -206,7 +203,7 @@ class BoundConfig(_Strict):
         return self
 
 
-class TrimConfig(_Strict):
+class TrimConfig(StrictModel):
     """Level (gamma = 0), wings-level, gear-up trim condition."""
 
     speed_fps: float = Field(gt=0, description="true airspeed, ft/s")
@@ -214,7 +211,7 @@ class TrimConfig(_Strict):
 
 
 # ------------------------------------------------------------------------- plant
-class JSBSimPlantConfig(_Strict):
+class JSBSimPlantConfig(StrictModel):
     """Any JSBSim aircraft, trimmed in level flight and flown through mapped controls."""
 
     type: Literal["jsbsim"]

@@ -6,8 +6,9 @@ import math
 from pathlib import Path
 from typing import Any, Mapping
 
-from pydantic import BaseModel, ConfigDict, Field, model_validator
+from pydantic import ConfigDict, Field, model_validator
 
+from bench.config_base import StrictModel
 from bench.errors import SweepError
 from bench.resources import SCENARIO_DIR
 
@@ -27,8 +28,9 @@ RUN_TIME_COLUMNS = ("sim_wall_time_s", "case_wall_time_s")
 
 
 # --------------------------------------------------------------------------- schema
-class _Strict(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True, populate_by_name=True, allow_inf_nan=False)
+class _SweepModel(StrictModel):
+    # SweepFile.fixed (YAML key `set`) may also be given by its field name, from Python
+    model_config = ConfigDict(populate_by_name=True)
 
 
 def _non_finite(value: Any, where: str) -> str | None:
@@ -42,7 +44,7 @@ def _non_finite(value: Any, where: str) -> str | None:
     return None
 
 
-class RandomSpec(_Strict):
+class RandomSpec(_SweepModel):
     """``samples`` cases drawn uniformly (log-uniformly for ``log`` keys) from ``ranges``."""
 
     samples: int = Field(gt=0)
@@ -70,7 +72,7 @@ class RandomSpec(_Strict):
         return self
 
 
-class MapSpec(_Strict):
+class MapSpec(_SweepModel):
     """The two varied keys of the departure/tracking map and the metric it colours."""
 
     x: str
@@ -78,7 +80,7 @@ class MapSpec(_Strict):
     metric: str = "rms_tracking_error"
 
 
-class SweepFile(_Strict):
+class SweepFile(_SweepModel):
     """A sweep: base scenario(s), fixed overrides, and the cases to fly."""
 
     description: str = ""
