@@ -40,7 +40,9 @@ import pandas as pd
 
 from bench.errors import ScenarioError
 from bench.metrics import run_metrics
+from bench.resources import PAPER_FILE
 from bench.scenario import load_scenario, resolve_path
+from bench.yaml_text import parse_yaml
 
 #: The sign term's boundary layer, as a fraction of the command amplitude (see module doc).
 SIGN_LAYER_FRACTION = 0.01
@@ -121,10 +123,13 @@ def _json_clean(row: Mapping) -> dict:
 
 
 def materiality_pct(paper_file=None) -> float:
-    """The paper's peak-error bound of Fig. 9 (percent of peak y_m), from the claims file."""
-    from bench.report import PAPER_FILE, load_paper
-    paper = load_paper(paper_file or PAPER_FILE)
-    claim = next(c for c in paper["claims"] if c["id"] == MATERIALITY_CLAIM)
+    """The paper's peak-error bound of Fig. 9 (percent of peak y_m), from the claims file.
+
+    The file is read here, not through :mod:`bench.report` (which flies ablations: the
+    report depends on the analysis, never the other way round).
+    """
+    claims = parse_yaml(Path(paper_file or PAPER_FILE).read_text())["claims"]
+    claim = next(c for c in claims if c["id"] == MATERIALITY_CLAIM)
     return float(claim["paper"]["peak_tracking_error_pct"])
 
 

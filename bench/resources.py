@@ -21,3 +21,5 @@ RESOURCE_ROOT = INSTALLED_ROOT if (INSTALLED_ROOT / "scenarios").is_dir() else S
 SCENARIO_DIR = RESOURCE_ROOT / "scenarios"
 AIRCRAFT_DIR = RESOURCE_ROOT / "aircraft"
 DATA_DIR = RESOURCE_ROOT / "data"
+#: the paper's cases, comparisons, figures and claims (read by :mod:`bench.report.paper`)
+PAPER_FILE = DATA_DIR / "paper_claims.yaml"

@@ -7,10 +7,8 @@ from pathlib import Path
 from typing import Mapping, Sequence
 
 
-from bench.resources import DATA_DIR
+from bench.resources import PAPER_FILE
 from bench.yaml_text import parse_yaml
-
-PAPER_FILE = DATA_DIR / "paper_claims.yaml"
 
 HOLDS, PARTIAL, FAILS = "holds", "partially", "does not hold"
 UNAVAILABLE = "not available in this tree"
