@@ -1,9 +1,10 @@
 """Linear models of a mapped JSBSim aircraft (``plant.type: jsbsim``) at its trim point.
 
 Method: central finite differences of the accelerations JSBSim itself
-computes, as :mod:`bench.linearize` does for the flying wing, for any model.
+computes, for any model (:mod:`bench.linearize` flies the flying wing through the
+same :class:`LongitudinalEvaluator`).
 At the trim point the state is set through ``ic/*`` (body velocities u, w,
-attitude theta, pitch rate q, altitude h; v, p, r, phi zero) and each mapped
+attitude theta, pitch rate q, altitude h; v, p, r zero, phi the trim's zero) and each mapped
 control's command property is written as the plant writes it
 (``p_trim + M(v_trim + d) - M(v_trim)``, bypassing the bench actuator);
 ``run_ic`` is then repeated until the accelerations and the surfaces stop
@@ -32,17 +33,24 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import Callable, Mapping, Sequence
 
 import numpy as np
 
-from bench.linearize import STEP_ALPHA_RAD, STEP_H_FT, STEP_Q_RAD_S, STEP_THETA_RAD, STEP_V_FPS
 from bench.plants.jsbsim import JSBSimPlant
 from bench.plants.jsbsim_console import quiet_jsbsim
 from bench.plants.jsbsim_config import JSBSimPlantConfig
 from controllers.alpha_autopilot import ShortPeriodDerivatives
 
-__all__ = ["JSBSimLinearModel", "linearize", "linearize_at", "short_period_derivatives", "fg_linearization",
-           "LONGITUDINAL_STATES", "LINEARIZE_DT_S"]
+__all__ = ["JSBSimLinearModel", "LongitudinalEvaluator", "linearize", "linearize_at", "short_period_derivatives",
+           "fg_linearization", "fg_linearization_matrices", "LONGITUDINAL_STATES", "LINEARIZE_DT_S"]
+
+#: Perturbation sizes of the central differences (states in LONGITUDINAL_STATES order).
+STEP_V_FPS = 0.5
+STEP_ALPHA_RAD = math.radians(0.05)
+STEP_Q_RAD_S = 0.002
+STEP_THETA_RAD = math.radians(0.05)
+STEP_H_FT = 5.0
 
 #: Longitudinal states by JSBSim property, and their units.
 LONGITUDINAL_STATES = ("velocities/vt-fps", "aero/alpha-rad", "velocities/q-rad_sec",
@@ -131,54 +139,91 @@ class JSBSimLinearModel:
                 "output_names": list(self.output_names), "trim": dict(self.trim)}
 
 
-class _Evaluator:
-    """Longitudinal state derivative of a trimmed plant's model, controls written as deviations."""
+class LongitudinalEvaluator:
+    """The longitudinal state derivative of a trimmed JSBSim model, by ``run_ic`` (no time passes).
 
-    def __init__(self, plant: JSBSimPlant):
-        self.plant = plant
-        n = plant.node
-        self.x0 = np.array([n["V_fps"].get_double_value(), n["alpha_rad"].get_double_value(),
-                            n["q_rad_s"].get_double_value(), n["theta_rad"].get_double_value(),
-                            n["h_ft"].get_double_value()])
-        cfgs = list(plant.config.controls.values())
-        self.writers = []
-        for i, c in enumerate(cfgs):
-            node, m, v0, p0 = plant._control_nodes[i], plant.maps[i], plant.control_trims[i], \
-                plant.property_trims[i]
-            m0 = m(v0)
-            self.writers.append(lambda d, node=node, m=m, v0=v0, p0=p0, m0=m0:
-                                node.set_double_value(p0 + (m(v0 + d) - m0)))
+    One evaluator for every JSBSim plant: the flying wing (:mod:`bench.linearize`) and
+    any mapped aircraft (:func:`for_plant`).  What differs between them is passed in:
+
+    ``get``      getters of ``udot``, ``wdot``, ``qdot`` and ``alpha_rad`` (JSBSim's values);
+    ``write``    sets the control deviations ``d`` (controller units) on the model;
+    ``realised`` the deviations the model actually realised (read back after ``run_ic``);
+    ``surfaces`` further getters (surface positions) that must settle with the accelerations;
+    ``settle``   repeat ``run_ic`` until the accelerations and surfaces agree between two
+                 runs (kinematic actuators move, ``Cm_alphadot`` terms read the previous
+                 run's alpha-dot).  ``False`` runs it once: the flying wing has neither (its
+                 elevon position is written into the actuator state, its aero has no
+                 alpha-dot term), and one run keeps the design matrices shipped from it
+                 (``data/lqr``) bit for bit; a second run differs from the first only in
+                 the last bits (what the previous evaluation left behind).
+    """
+
+    def __init__(self, fdm, get: Mapping[str, Callable[[], float]], x0: np.ndarray,
+                 write: Callable[[np.ndarray], None], realised: Callable[[], np.ndarray],
+                 surfaces: Sequence[Callable[[], float]] = (), name: str = "JSBSim",
+                 settle: bool = True):
+        self.fdm, self.x0, self.write, self.realised, self.name = fdm, np.asarray(x0, float), write, \
+            realised, name
+        self.max_runs = SETTLE_MAX_RUNS if settle else 1
+        self.alpha = get["alpha_rad"]
+        self.probes = (get["udot"], get["wdot"], get["qdot"], *surfaces)
 
     def f(self, x: np.ndarray, d: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(state derivative, realised control deviations) at state ``x`` and control deviations ``d``."""
         V, alpha, q, theta, h = x
-        p, fdm, n = self.plant, self.plant.fdm, self.plant.node
-        for name, value in (("ic/h-sl-ft", h), ("ic/theta-rad", theta), ("ic/phi-rad", 0.0),
+        fdm = self.fdm
+        # attitude before the body velocities: setting ic/u,v,w last keeps them as given.  phi is
+        # the trim's (wings level, 0) and not written: writing it re-derives the attitude, which
+        # moves the accelerations in their last bits (and the flying wing's shipped designs with them)
+        for name, value in (("ic/h-sl-ft", h), ("ic/theta-rad", theta),
                             ("ic/u-fps", V * math.cos(alpha)), ("ic/v-fps", 0.0),
                             ("ic/w-fps", V * math.sin(alpha)), ("ic/p-rad_sec", 0.0),
                             ("ic/q-rad_sec", q), ("ic/r-rad_sec", 0.0)):
             fdm[name] = value
-        for write, di in zip(self.writers, d):
-            write(float(di))
-        probes = (n["udot"].get_double_value, n["wdot"].get_double_value, n["qdot"].get_double_value,
-                  *(get for get, _ in p._position_getters))
+        self.write(d)
         last = None
-        for _ in range(SETTLE_MAX_RUNS):
+        for _ in range(self.max_runs):
             fdm.run_ic()
-            now = np.array([g() for g in probes])
-            if last is not None and np.all(np.abs(now - last) <= SETTLE_RTOL * (1.0 + np.abs(now))):
+            now = np.array([g() for g in self.probes])
+            if self.max_runs == 1 or (last is not None
+                                      and np.all(np.abs(now - last) <= SETTLE_RTOL * (1.0 + np.abs(now)))):
                 break
             last = now
         else:
-            raise RuntimeError(f"{p.model_name}: run_ic did not settle in {SETTLE_MAX_RUNS} runs "
+            raise RuntimeError(f"{self.name}: run_ic did not settle in {SETTLE_MAX_RUNS} runs "
                                f"(accelerations/surfaces still moving: {now - last})")
-        if abs(n["alpha_rad"].get_double_value() - alpha) > 1e-9:
-            raise RuntimeError(f"{p.model_name}: JSBSim did not take the perturbed alpha from ic/*")
+        if abs(self.alpha() - alpha) > 1e-9:
+            raise RuntimeError(f"{self.name}: JSBSim did not take the perturbed alpha from ic/*")
         u, w = V * math.cos(alpha), V * math.sin(alpha)
         udot, wdot, qdot = now[0], now[1], now[2]
-        realised = np.array([p.position(i) - p.control_trims[i] for i in range(p.n_controls)])
         return (np.array([(u * udot + w * wdot) / V, (u * wdot - w * udot) / V**2, qdot, q,
-                          V * math.sin(theta - alpha)]), realised)
+                          V * math.sin(theta - alpha)]), self.realised())
+
+
+def for_plant(plant: JSBSimPlant) -> LongitudinalEvaluator:
+    """The evaluator of a trimmed mapped aircraft: controls written as the plant writes them."""
+    n = plant.node
+    x0 = np.array([n["V_fps"].get_double_value(), n["alpha_rad"].get_double_value(),
+                   n["q_rad_s"].get_double_value(), n["theta_rad"].get_double_value(),
+                   n["h_ft"].get_double_value()])
+    writers = []
+    for i in range(plant.n_controls):
+        node, m, v0, p0 = plant._control_nodes[i], plant.maps[i], plant.control_trims[i], \
+            plant.property_trims[i]
+        m0 = m(v0)
+        writers.append(lambda d, node=node, m=m, v0=v0, p0=p0, m0=m0:
+                       node.set_double_value(p0 + (m(v0 + d) - m0)))
+
+    def write(d: np.ndarray) -> None:
+        for w, di in zip(writers, d):
+            w(float(di))
+
+    def realised() -> np.ndarray:
+        return np.array([plant.position(i) - plant.control_trims[i] for i in range(plant.n_controls)])
+
+    get = {k: n[k].get_double_value for k in ("udot", "wdot", "qdot", "alpha_rad")}
+    return LongitudinalEvaluator(plant.fdm, get, x0, write, realised,
+                                 tuple(g for g, _ in plant._position_getters), plant.model_name)
 
 
 def linearize(plant: JSBSimPlant) -> JSBSimLinearModel:
@@ -191,7 +236,7 @@ def linearize(plant: JSBSimPlant) -> JSBSimLinearModel:
     cfg = plant.config
     plant.reset()  # linearise about the trim point, whatever the plant flew since
     with quiet_jsbsim():
-        ev = _Evaluator(plant)
+        ev = for_plant(plant)
         x0, m = ev.x0, plant.n_controls
         zero = np.zeros(m)
         A = np.zeros((5, 5))

@@ -40,18 +40,14 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from bench.plants.flying_wing import FlyingWingPlant
+from bench.jsbsim_linearize import (LINEARIZE_DT_S, STEP_ALPHA_RAD, STEP_H_FT, STEP_Q_RAD_S, STEP_THETA_RAD,
+                                    STEP_V_FPS, LongitudinalEvaluator, fg_linearization_matrices)
+from bench.plants.flying_wing import MODEL_NAME, FlyingWingPlant
 from controllers.alpha_autopilot import ShortPeriodDerivatives
 
-#: Perturbation sizes of the central differences.
-STEP_V_FPS = 0.5
-STEP_ALPHA_RAD = math.radians(0.05)
-STEP_Q_RAD_S = 0.002
-STEP_THETA_RAD = math.radians(0.05)
-STEP_H_FT = 5.0
+#: Elevon position perturbation of the central differences (the state steps are
+#: bench.jsbsim_linearize's, shared by every JSBSim plant).
 STEP_ELEVON_RAD = math.radians(0.1)
-#: dt used only to load the model for linearisation (the derivatives do not depend on it).
-LINEARIZE_DT_S = 1.0 / 400.0
 
 LONGITUDINAL_STATES = ("V_fps", "alpha_rad", "q_rad_s", "theta_rad", "h_ft")
 
@@ -145,49 +141,37 @@ class ShortPeriodModel:
         }
 
 
-class _Evaluator:
-    """Evaluate the longitudinal state derivative of a trimmed plant's JSBSim model."""
+def _evaluator(plant: FlyingWingPlant) -> LongitudinalEvaluator:
+    """The flying wing's evaluator: the elevon *position* deviation written into the actuator's
+    state (``fcs/elevon-dev-rad``, rate 0), so the derivatives exclude the actuator."""
+    p = plant.props
+    x0 = np.array([p.V_fps.get_double_value(), plant.alpha_trim_rad, p.q_rad_s.get_double_value(),
+                   plant.theta_trim_rad, p.h_ft.get_double_value()])
 
-    def __init__(self, plant: FlyingWingPlant):
-        self.plant = plant
-        self.fdm = plant.fdm
-        p = plant.props
-        self.x0 = np.array([p.V_fps.get_double_value(), plant.alpha_trim_rad,
-                            p.q_rad_s.get_double_value(), plant.theta_trim_rad,
-                            p.h_ft.get_double_value()])
-
-    def f(self, x: np.ndarray, d_elevon_rad: float) -> np.ndarray:
-        V, alpha, q, theta, h = x
-        fdm, p = self.fdm, self.plant.props
-        fdm["ic/h-sl-ft"] = h
-        fdm["ic/theta-rad"] = theta
-        fdm["ic/u-fps"] = V * math.cos(alpha)   # body velocities after attitude: they are kept
-        fdm["ic/v-fps"] = 0.0
-        fdm["ic/w-fps"] = V * math.sin(alpha)
-        fdm["ic/q-rad_sec"] = q
-        p.elevon_cmd_dev_rad.set_double_value(d_elevon_rad)
-        p.elevon_dev_rad.set_double_value(d_elevon_rad)
+    def write(d: np.ndarray) -> None:
+        p.elevon_cmd_dev_rad.set_double_value(float(d[0]))
+        p.elevon_dev_rad.set_double_value(float(d[0]))
         p.elevon_rate_rad_s.set_double_value(0.0)
-        fdm.run_ic()
-        if abs(p.alpha_rad.get_double_value() - alpha) > 1e-9:
-            raise RuntimeError("JSBSim did not take the perturbed alpha from ic/*")
-        u, w = V * math.cos(alpha), V * math.sin(alpha)
-        udot, wdot = p.udot.get_double_value(), p.wdot.get_double_value()
-        return np.array([(u * udot + w * wdot) / V, (u * wdot - w * udot) / V**2,
-                         p.qdot.get_double_value(), q, V * math.sin(theta - alpha)])
+
+    get = {"udot": p.udot.get_double_value, "wdot": p.wdot.get_double_value,
+           "qdot": p.qdot.get_double_value, "alpha_rad": p.alpha_rad.get_double_value}
+    return LongitudinalEvaluator(plant.fdm, get, x0, write,
+                                 realised=lambda: np.array([p.elevon_dev_rad.get_double_value()]),
+                                 name=MODEL_NAME, settle=False)
 
 
 def linearize_plant(plant: FlyingWingPlant) -> ShortPeriodModel:
     """Linearise a freshly trimmed plant (its FDM is left re-trimmed afterwards)."""
-    ev = _Evaluator(plant)
+    ev = _evaluator(plant)
     x0 = ev.x0
     steps = np.array([STEP_V_FPS, STEP_ALPHA_RAD, STEP_Q_RAD_S, STEP_THETA_RAD, STEP_H_FT])
+    zero, de = np.zeros(1), np.array([STEP_ELEVON_RAD])
     A = np.zeros((5, 5))
     for j, hj in enumerate(steps):
         dx = np.zeros(5)
         dx[j] = hj
-        A[:, j] = (ev.f(x0 + dx, 0.0) - ev.f(x0 - dx, 0.0)) / (2 * hj)
-    B = ((ev.f(x0, STEP_ELEVON_RAD) - ev.f(x0, -STEP_ELEVON_RAD)) / (2 * STEP_ELEVON_RAD)).reshape(5, 1)
+        A[:, j] = (ev.f(x0 + dx, zero)[0] - ev.f(x0 - dx, zero)[0]) / (2 * hj)
+    B = ((ev.f(x0, de)[0] - ev.f(x0, -de)[0]) / (2 * STEP_ELEVON_RAD)).reshape(5, 1)
     model = ShortPeriodModel(
         z_alpha_over_u0_per_s=float(A[1, 1]), m_alpha_per_s2=float(A[2, 1]), m_q_per_s=float(A[2, 2]),
         z_delta_over_u0_per_s=float(B[1, 0]), m_delta_per_s2=float(B[2, 0]),
@@ -223,8 +207,6 @@ def fg_linearization(plant: FlyingWingPlant) -> tuple[np.ndarray, np.ndarray, tu
 
     The plant is re-trimmed afterwards, with dt restored (FGLinearization leaves it at 0).
     """
-    from bench.jsbsim_linearize import fg_linearization_matrices
-
     p = plant.props
     try:
         p.actuator_bypass.set_double_value(1.0)
