@@ -285,12 +285,19 @@ def assemble(scenario: Scenario) -> Assembly:
 def check_dimensions(plant: Plant, controller: Controller, command: CommandVector) -> None:
     """Refuse a plant, controller and command that do not fit together (never broadcast).
 
+    The step too: the scenario's ``dt_s`` is handed to the plant and to the controller
+    builder separately, and a controller integrating over another step than the plant
+    flies would be flown at the wrong rate without a sign in the log.
+
     Raises
     ------
     ValueError
-        Naming the sizes that differ.
+        Naming the sizes (or the steps) that differ.
     """
     problems = []
+    if controller.dt_s != plant.dt_s:
+        problems.append(f"the controller steps at dt_s = {controller.dt_s!r} s, the plant at "
+                        f"dt_s = {plant.dt_s!r} s: both must fly the scenario's one dt_s")
     if command.n_outputs != plant.n_outputs:
         problems.append(f"the command section gives {command.n_outputs} signal(s) but the plant "
                         f"has {plant.n_outputs} controlled output(s): give one per output")

@@ -50,6 +50,8 @@ class Controller(ABC):
     n_plant_inputs : int
         Size of what :meth:`update` returns (``m`` unless the controller maps ``u``
         onto other plant inputs).
+    dt_s : float
+        The step the controller advances by, s: the plant's (``bench.build`` checks).
     signals : numpy.ndarray, shape (len(signal_names),)
         The signals of the last :meth:`update`, in :attr:`signal_names` order.
     control_label : str
@@ -61,6 +63,7 @@ class Controller(ABC):
     n_commands: int
     n_controls: int
     n_plant_inputs: int
+    dt_s: float
     signals: np.ndarray
     control_label: str = "u"
     z_labels: list[str] | None = None
