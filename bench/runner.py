@@ -18,7 +18,6 @@ from bench.compiled_loop import (CHUNK_STEPS, DEPARTED, NON_FINITE_CONTROL, RUNN
                                  compiles_whole_loop, fly_polynomial)
 from bench.plant import Plant
 from bench.sampled_loop import CHUNK_STEPS as SAMPLED_CHUNK_STEPS, fly_sampled
-from bench.plants.polynomial import DEPARTURE_REASONS
 from controllers.augmented import AugmentedLinearController
 from controllers.interface import Controller, vector_names
 
@@ -76,6 +75,25 @@ def run_closed_loop(plant: Plant, controller: Controller, command, duration_s: f
     (:mod:`bench.compiled_loop`) or a sampled JSBSim plant (:mod:`bench.sampled_loop`)
     with a linear controller is flown inside one compiled loop unless ``compiled`` is
     False; every loop writes the same log.
+
+    Every loop ends a run the same way (tests/test_compiled_loop.py and
+    tests/test_sampled_loop.py compare them, departures included):
+
+    * a non-finite control ends it at the row that computed it (row ``k`` complete);
+    * a departure is checked on the state each step reaches (never on the initial one)
+      by the plant's check: :meth:`Plant.departure` in the general loop, the compiled
+      function behind it in the compiled loops (``departure_code`` of a polynomial
+      plant, ``envelope_violation`` of a sampled map, which the flying wing's
+      ``departure`` calls and a mapped aircraft's mirrors), the code named by
+      ``plant.departure_reason``; it ends the run at row ``k + 1``, which holds the
+      outputs and channels but no controller signals (none were computed there).
+
+    The three loops stay three: the general one flies any plant and controller through
+    Python, and each compiled one is a numba function specialised to one plant family's
+    data (polynomial terms and RK4; a JSBSim property map read and written through C++
+    entry points).  One compiled loop for both would need the plant handed to numba as
+    one compiled interface (a structref or first-class functions) and both kernels
+    rewritten around it, with benchmarks/step_cost.py showing no cost per step.
     """
     dt = plant.dt_s
     n = int(round(duration_s / dt)) + 1
@@ -199,11 +217,7 @@ def _fly_compiled(plant, controller, x, y_c, y_c_dot, data, layout, result) -> i
                                              plant.dt_s, E, F, H, C, bound, work, phi, data,
                                              layout.out.start, layout.sig.start, layout.ch.start,
                                              start, min(start + CHUNK_STEPS, n))
-            if status == NON_FINITE_CONTROL:
-                _depart(result, data[k, 0], "non-finite control")
-            elif status == DEPARTED:
-                _depart(result, data[k, 0], DEPARTURE_REASONS[code].format(bound=bound))
-            if status != RUNNING:
+            if _chunk_ended(plant, result, data[k, 0], status, code):
                 break
     except KeyboardInterrupt:
         raise _Interrupted(k) from None
@@ -225,15 +239,21 @@ def _fly_sampled(plant, controller, x, y_c, y_c_dot, data, layout, result, nativ
                                           smap.raw, smap.x, y_c_dot, data, cols, native.fdm,
                                           native.reads, native.writes, start,
                                           min(start + SAMPLED_CHUNK_STEPS, n))
-            if status == NON_FINITE_CONTROL:
-                _depart(result, data[k, 0], "non-finite control")
-            elif status == DEPARTED:
-                _depart(result, data[k, 0], plant.departure_reason(code))
-            if status != RUNNING:
+            if _chunk_ended(plant, result, data[k, 0], status, code):
                 break
     except KeyboardInterrupt:
         raise _Interrupted(k) from None
     return k
+
+
+def _chunk_ended(plant, result: RunResult, t_s: float, status: int, code: int) -> bool:
+    """Whether a compiled chunk ended the run; a departure or a non-finite control is
+    recorded as the general loop records it."""
+    if status == NON_FINITE_CONTROL:
+        _depart(result, t_s, "non-finite control")
+    elif status == DEPARTED:
+        _depart(result, t_s, plant.departure_reason(code))
+    return status != RUNNING
 
 
 def _depart(result: RunResult, t_s: float, reason: str) -> None:

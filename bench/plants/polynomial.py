@@ -202,7 +202,11 @@ class PolynomialPlant(Plant):
 
     def departure(self) -> str | None:
         code = departure_code(self.x, self.state_bound)
-        return DEPARTURE_REASONS[code].format(bound=self.state_bound) if code else None
+        return self.departure_reason(code) if code else None
+
+    def departure_reason(self, code: int) -> str:
+        """The message of :func:`departure_code` ``code`` (the compiled loop reports codes)."""
+        return DEPARTURE_REASONS[code].format(bound=self.state_bound)
 
     def compiled_arrays(self):
         """What the compiled closed loop needs: ``(x0, E, F, H, C, bound, work, phi)``."""
