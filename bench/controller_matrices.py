@@ -206,12 +206,12 @@ class StateSpaceControllerConfig(StrictModel):
                                         "closed by the inner and outer loops) is not Hurwitz; "
                                         "eigenvalues with real part >= 0", eig)
         except MatrixError as exc:
+            found = f": {', '.join(exc.value)}" if exc.name is None else ""   # the eigenvalues
             if in_file:      # located at the path as written, the file and matrix in the message
-                found = f": {', '.join(exc.value)}" if exc.name is None else ""
                 raise _matrix_error(("matrices",), f"matrix file {path}: {exc}{found}",
                                     self.matrices) from None
             loc = ("matrices",) + ((exc.name,) if exc.name else ())
-            raise _matrix_error(loc, exc.message, exc.value) from None
+            raise _matrix_error(loc, exc.message + found, exc.value) from None
         self._design = design
         return self
 

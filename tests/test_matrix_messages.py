@@ -1,0 +1,56 @@
+"""What a user writing the paper's matrices is told when they do not fly (issue 25):
+one message naming the file once, the eigenvalues of an unstable design, outputs that differ."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+
+from bench.cli import main
+
+#: The two-axis scenario's controller (scenarios/two_axis_baseline.yaml), inline.
+MATRICES = {"A": [[-1.0, 0.5], [0.0, -2.0]], "B": [[1.0, 0.0], [0.0, 1.0]],
+            "C1": [[1.0, 0.0], [0.0, 1.0]], "C2": [[1.0, 0.0], [0.0, 1.0]],
+            "D_xi": [[-0.5, 0.0], [0.0, -0.5]], "A_phi": [[0.0, 0.0], [0.0, 0.0]],
+            "B_phi": [[1.0, 0.0], [0.0, 1.0]], "C_phi": [[4.0, 0.0], [0.0, 6.0]],
+            "D_phi": [[3.0, 0.0], [0.0, 3.0]]}
+
+
+def _scenario(tmp_path, matrices, name="mine.yaml", extra=""):
+    path = tmp_path / name
+    path.write_text("extends: two_axis_baseline\nduration_s: 1.0\n"
+                    f"controller: {{type: state_space, matrices: {json.dumps(matrices)}}}\n{extra}")
+    return path
+
+
+def _run(path, tmp_path, capsys, *more):
+    code = main(["run", str(path), "--out", str(tmp_path / "out"), "--no-plots", *more])
+    err = capsys.readouterr().err
+    assert "Traceback" not in err
+    return code, err
+
+
+# An outer loop whose integrators diverge on their own (A_phi = 0.5 I) and do not reach the
+# control (C_phi = 0): A_hat is block triangular, its unstable eigenvalues exactly 0.5, 0.5.
+UNSTABLE = {**MATRICES, "A_phi": [[0.5, 0.0], [0.0, 0.5]], "C_phi": [[0.0, 0.0], [0.0, 0.0]]}
+EIGENVALUES = "eigenvalues with real part >= 0: 0.5+0j, 0.5+0j"
+
+
+def test_an_inline_design_that_is_not_hurwitz_is_refused_with_its_eigenvalues(tmp_path, capsys):
+    path = _scenario(tmp_path, UNSTABLE)
+    code, err = _run(path, tmp_path, capsys)
+    assert code == 2
+    assert err.startswith(f"bench: error: {path}: key 'controller.matrices': the design closed loop "
+                          "A_hat of Eq. (11)")
+    assert err.rstrip().endswith(f"is not Hurwitz; {EIGENVALUES}")
+
+
+def test_the_same_design_in_a_matrix_file_lists_the_same_eigenvalues(tmp_path, capsys):
+    (tmp_path / "unstable.json").write_text(json.dumps(UNSTABLE))
+    path = tmp_path / "from_file.yaml"
+    path.write_text("extends: two_axis_baseline\nduration_s: 1.0\n"
+                    "controller: {type: state_space, matrices: unstable.json}\n")
+    code, err = _run(path, tmp_path, capsys)
+    assert code == 2 and "unstable.json: the design closed loop" in err
+    assert f"is not Hurwitz; {EIGENVALUES} (got 'unstable.json')" in err
