@@ -20,7 +20,7 @@ import pandas as pd
 from bench.assumptions import theorem_assumptions
 from bench.build import assemble
 from bench.compile_notice import announce_compilation
-from bench.errors import TrimError, UnflyableScenarioError, UntrimmableError
+from bench.errors import BenchInputError, TrimError, UnflyableScenarioError, UntrimmableError
 from bench.provenance import git_revision, package_versions
 from bench.atomic_files import write_json
 from bench.log import attach, result_frame, write_log
@@ -50,9 +50,18 @@ def _assemble(scenario, path: Path):
     means these values cannot be flown: it becomes :class:`UnflyableScenarioError`
     (:class:`UntrimmableError` for a trim failure), exit status 2 in the CLI.  Anything
     else raised there is a bug and propagates as it is.
+
+    A :class:`~bench.errors.BenchInputError` raised there (a controller that does not fit
+    the plant, a linearised design plant that is not Hurwitz, an uncertainty setting the
+    plant cannot take) is already worded for the user and names its key: it is passed on
+    as one message, the scenario file in front unless it starts with it already, with no
+    "cannot be flown" and no class name.
     """
     try:
         return assemble(scenario)
+    except BenchInputError as exc:
+        text = str(exc)
+        raise UnflyableScenarioError(text if text.startswith(f"{path}: ") else f"{path}: {text}") from exc
     except ValueError as exc:
         untrimmable = isinstance(exc, TrimError)
         cls = UntrimmableError if untrimmable else UnflyableScenarioError

@@ -54,3 +54,27 @@ def test_the_same_design_in_a_matrix_file_lists_the_same_eigenvalues(tmp_path, c
     code, err = _run(path, tmp_path, capsys)
     assert code == 2 and "unstable.json: the design closed loop" in err
     assert f"is not Hurwitz; {EIGENVALUES} (got 'unstable.json')" in err
+
+
+ONE_AXIS = {"A": [[-1.0]], "B": [[1.0]], "C1": [[1.0]], "C2": [[1.0]], "D_xi": [[-0.5]],
+            "A_phi": [[0.0]], "B_phi": [[1.0]], "C_phi": [[4.0]], "D_phi": [[3.0]]}
+
+
+def test_a_controller_of_the_wrong_size_is_one_message_naming_the_file_once(tmp_path, capsys):
+    path = _scenario(tmp_path, ONE_AXIS)
+    code, err = _run(path, tmp_path, capsys)
+    assert code == 2
+    assert err == (f"bench: error: {path}: controller.matrices: controller does not fit the plant: "
+                   "states (rows of A; the measurement x): the matrices have n = 1 but plant "
+                   "'polynomial' has 2; controls (columns of B): the matrices have m = 1 but plant "
+                   "'polynomial' has 2; controlled outputs (rows of C1): the matrices have k = 1 but "
+                   "plant 'polynomial' has 2\n")
+
+
+def test_a_setting_the_plant_cannot_take_is_named_with_the_file_once(tmp_path, capsys):
+    """The uncertainty wrapper does not know the file: it is put in front, once."""
+    path = _scenario(tmp_path, MATRICES, extra="uncertainty: {turbulence: {severity: 3}}\n")
+    code, err = _run(path, tmp_path, capsys)
+    assert code == 2
+    assert err.startswith(f"bench: error: {path}: uncertainty.turbulence") and err.count(str(path)) == 1
+    assert "Error:" not in err.removeprefix("bench: error:") and "cannot be flown" not in err
