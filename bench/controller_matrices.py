@@ -43,6 +43,8 @@ from controllers.state_space import MATRIX_NAMES, MatrixError, StateSpaceDesign,
 
 #: Matrix file formats read, by suffix.
 MATRIX_FORMATS = (".mat", ".npz", ".json")
+#: C1 and the plant's output matrix C agree when equal to this (relative and absolute).
+OUTPUT_MATRIX_RTOL = 1e-9
 
 
 def _read_mat(path: Path) -> dict:
@@ -267,10 +269,17 @@ class StateSpaceControllerConfig(StrictModel):
 def check_plant_dimensions(cfg: StateSpaceControllerConfig, plant, plant_type: str) -> None:
     """Refuse a controller whose design plant does not fit the plant flown.
 
+    Besides the sizes, the outputs: the controller tracks its design outputs ``C1 x``,
+    while the log's ``y``, and every tracking metric computed from it, is the plant's
+    ``C x`` (:attr:`bench.plant.Plant.output_matrix`).  A ``C1`` of the right size that is
+    not the plant's ``C`` (to :data:`OUTPUT_MATRIX_RTOL`) would have the metrics compare
+    outputs the controller does not command, so it is refused, naming both.  (A unit
+    mismatch, degrees against radians, is the usual cause.)
+
     Raises
     ------
     bench.errors.ScenarioError
-        Naming the scenario, the matrix file and the dimension that differs.
+        Naming the scenario, the matrix file and the dimension (or the outputs) that differ.
     """
     n, m, k = plant.n_states, plant.n_controls, plant.n_outputs
     d = cfg.design.dims
@@ -281,3 +290,13 @@ def check_plant_dimensions(cfg: StateSpaceControllerConfig, plant, plant_type: s
                 if d[sym] != have]
     if problems:
         raise ScenarioError(f"{cfg.where()}: controller does not fit the plant: " + "; ".join(problems))
+    C, C1 = plant.output_matrix, cfg.design.C1
+    if C is not None and not np.allclose(C1, C, rtol=OUTPUT_MATRIX_RTOL, atol=OUTPUT_MATRIX_RTOL):
+        raise ScenarioError(f"{cfg.where()}: the controller's outputs are not the plant's: C1 = "
+                            f"{_rows(C1)} but plant '{plant_type}' has y = C x with C = {_rows(C)}; "
+                            "the controller would track C1 x while the log's y and its metrics are "
+                            "C x: give the plant's C as C1 (or map the plant's outputs to C1)")
+
+
+def _rows(a: np.ndarray) -> str:
+    return "[" + ", ".join("[" + ", ".join(f"{v:.6g}" for v in row) + "]" for row in np.atleast_2d(a)) + "]"

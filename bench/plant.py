@@ -67,6 +67,13 @@ class Plant(ABC):
         """Controlled outputs ``y`` at the current time (controller units), shape (n_outputs,)
         (a preallocated array the plant reuses: copy it to keep it)."""
 
+    @property
+    def output_matrix(self) -> np.ndarray | None:
+        """``C`` of ``y = C x`` (n_outputs x n_states) when the output is linear in the
+        measurement, else ``None``.  A controller designed for other outputs (its own C1)
+        is refused against it (:func:`bench.controller_matrices.check_plant_dimensions`)."""
+        return None
+
     def write_channels(self, out: np.ndarray, u: np.ndarray) -> None:
         """Write the values of :attr:`channel_names` at the current time into ``out`` (1-D,
         in place); ``u`` is the input about to be held over the coming step."""

@@ -322,6 +322,10 @@ class UncertainPlant(Plant):
     def output(self) -> np.ndarray:
         return self.inner.output()
 
+    @property
+    def output_matrix(self) -> np.ndarray | None:
+        return self.inner.output_matrix
+
     def write_channels(self, out: np.ndarray, u: np.ndarray) -> None:
         held = self._held(u)
         self.inner.write_channels(out[:self._n_inner], held)

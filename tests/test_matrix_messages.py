@@ -78,3 +78,35 @@ def test_a_setting_the_plant_cannot_take_is_named_with_the_file_once(tmp_path, c
     assert code == 2
     assert err.startswith(f"bench: error: {path}: uncertainty.turbulence") and err.count(str(path)) == 1
     assert "Error:" not in err.removeprefix("bench: error:") and "cannot be flown" not in err
+
+
+def test_a_c1_that_is_not_the_plant_s_output_matrix_is_refused_naming_both(tmp_path, capsys):
+    """y in degrees for the controller, radians for the plant: the metrics would compare the wrong y."""
+    path = _scenario(tmp_path, {**MATRICES, "C1": [[57.2958, 0.0], [0.0, 1.0]]})
+    code, err = _run(path, tmp_path, capsys)
+    assert code == 2
+    assert err.startswith(f"bench: error: {path}: controller.matrices: the controller's outputs are not "
+                          "the plant's: C1 = [[57.2958, 0], [0, 1]] but plant 'polynomial' has y = C x "
+                          "with C = [[1, 0], [0, 1]]")
+    assert not (tmp_path / "out").exists()
+
+
+def test_a_c1_equal_to_the_plant_s_flies(tmp_path, capsys):
+    code, _ = _run(_scenario(tmp_path, MATRICES), tmp_path, capsys)
+    assert code == 0
+
+
+@pytest.mark.parametrize("scenario", ["two_axis_baseline", "lqr_300_baseline", "f16_300_baseline"])
+def test_a_plant_s_output_matrix_is_what_its_output_computes(scenario):
+    """The C the check compares C1 with is the plant's y = C x, on every plant family."""
+    import numpy as np
+    from bench.build import build_plant
+    from bench.scenario import load_scenario
+    sc, _ = load_scenario(scenario, ["duration_s=1"])
+    plant = build_plant(sc.plant, sc.dt_s)
+    plant.reset()
+    u = np.full(plant.n_controls, 0.01)
+    for _ in range(40):
+        x = plant.step(u).copy()
+    assert np.any(x != 0)
+    np.testing.assert_allclose(plant.output(), plant.output_matrix @ x, rtol=1e-12, atol=1e-15)

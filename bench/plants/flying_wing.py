@@ -253,7 +253,7 @@ class FlyingWingPlant(Plant):
             fdm=self.fdm, reads=self._channel_nodes, writes=(self.props.elevon_cmd_dev_rad,),
             x=self._x,
             arrays={M.x_index: [alpha, q], M.x_scale: [1.0, 1.0], M.x_offset: [-self.alpha_trim_rad, 0.0],
-                    M.C: [[1.0, 0.0]],
+                    M.C: self.output_matrix,
                     M.ch_index: np.arange(len(self._channel_nodes)), M.ch_scale: self._channel_scales,
                     M.finite_index: [alpha, q, h, V],
                     M.b_index: [alpha, q, h], M.b_scale: [deg, deg, 1.0], M.b_offset: [0.0] * 3,
@@ -299,6 +299,10 @@ class FlyingWingPlant(Plant):
 
     def output(self) -> np.ndarray:
         return self._map.outputs(self._y)
+
+    @property
+    def output_matrix(self) -> np.ndarray:
+        return np.array([[1.0, 0.0]])         # y = alpha - alpha_trim of x = [alpha - alpha_trim, q]
 
     def write_channels(self, out: np.ndarray, u: np.ndarray) -> None:
         self._map.channels(self._map.raw, u, out)

@@ -488,6 +488,10 @@ class JSBSimPlant(Plant):
         np.dot(self.C, self._x, out=self._y)
         return self._y
 
+    @property
+    def output_matrix(self) -> np.ndarray:
+        return self.C
+
     def write_channels(self, out: np.ndarray, u: np.ndarray) -> None:
         k = 0
         for get, scale in self._channel_getters:

@@ -193,6 +193,10 @@ class PolynomialPlant(Plant):
         combine(self._C, self.x, self._y)
         return self._y
 
+    @property
+    def output_matrix(self) -> np.ndarray:
+        return self._C
+
     def write_channels(self, out: np.ndarray, u: np.ndarray) -> None:
         n = self.n_states
         out[:n] = self.x
