@@ -22,8 +22,8 @@ finite, 2-D, the shape that fits the dimensions inferred from the others), and
 that the design closed loop ``A_hat`` of Eq. (11) is Hurwitz (Assumption 2).
 Each problem is one error naming the scenario file, the matrix file if any and
 the matrix.  Whether the controller fits the plant it is flown on (states,
-controls, outputs) is checked when the plant is built
-(:func:`check_plant_dimensions`).
+controls, outputs, and ``C1`` being the plant's own output matrix) is checked
+when the plant is built (:func:`check_plant_dimensions`).
 """
 
 from __future__ import annotations
