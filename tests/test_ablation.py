@@ -8,7 +8,7 @@ import pytest
 
 from bench.ablation import VARIANTS, ablate, conclude, materiality_pct
 from bench.cli import main
-from bench.scenario import ScenarioError
+from bench.errors import ScenarioError
 
 SHORT = ["duration_s=12"]      # the first two command transitions of the simple example
 

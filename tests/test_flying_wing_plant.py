@@ -8,7 +8,8 @@ import numpy as np
 import pytest
 import scipy.signal as ss
 
-from bench.plants.flying_wing import FlyingWingPlant, TrimError
+from bench.errors import TrimError
+from bench.plants.flying_wing import FlyingWingPlant
 from bench.build import build_plant
 from bench.plants.flying_wing_config import FlyingWingPlantConfig
 from bench.plants.flying_wing_config import ActuatorConfig

@@ -14,9 +14,10 @@ from bench.jsbsim_linearize import LONGITUDINAL_STATES, fg_linearization, linear
 from bench.plants.flying_wing import PROJECT_ROOT, FlyingWingPlant
 from bench.plants.trim_tolerances import TRIM_TOL_QDOT_RAD_S2, TRIM_TOL_UDOT_FT_S2, TRIM_TOL_WDOT_FT_S2
 from bench.plants.jsbsim import BenchActuator, JSBSimPlant
-from bench.plants.jsbsim_config import (JSBSimMappingError, JSBSimPlantConfig, SecondOrderActuatorConfig,
+from bench.errors import JSBSimMappingError, ScenarioError
+from bench.plants.jsbsim_config import (JSBSimPlantConfig, SecondOrderActuatorConfig,
                                         FirstOrderActuatorConfig)
-from bench.scenario import ScenarioError, load_yaml_mapping, validate
+from bench.scenario import load_yaml_mapping, validate
 
 DT_S = 1.0 / 400.0
 AIRCRAFT = PROJECT_ROOT / "scenarios" / "aircraft"

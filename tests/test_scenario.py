@@ -3,7 +3,8 @@
 import pytest
 
 from bench.cli import main
-from bench.scenario import SCENARIO_DIR, ScenarioError, load_scenario, read_mapping
+from bench.errors import ScenarioError
+from bench.scenario import SCENARIO_DIR, load_scenario, read_mapping
 
 BASE = """\
 plant: {type: simple_true}

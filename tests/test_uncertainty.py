@@ -17,7 +17,8 @@ from bench.linearize import LINEARIZE_DT_S, linearize_plant
 from bench.plants.flying_wing import FlyingWingPlant
 from bench.plants.flying_wing_config import AERO_SCALE_PROPERTIES, AeroScaleConfig
 from bench.runner import run_closed_loop
-from bench.scenario import ScenarioError, load_scenario
+from bench.errors import ScenarioError
+from bench.scenario import load_scenario
 from bench.uncertainty import UncertainPlant, UncertaintyConfig
 
 ROOT = Path(__file__).resolve().parents[1]

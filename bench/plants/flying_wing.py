@@ -43,7 +43,7 @@ from bench.resources import RESOURCE_ROOT
 from bench.plants.flying_wing_config import ActuatorConfig, DepartureConfig
 from bench.plants.flying_wing_config import AERO_SCALE_PROPERTIES, AeroScaleConfig
 
-__all__ = ["FlyingWingPlant", "TrimError", "PROJECT_ROOT", "MODEL_NAME"]
+__all__ = ["FlyingWingPlant", "PROJECT_ROOT", "MODEL_NAME"]
 
 #: Root directory JSBSim loads the aircraft from (the source tree, or the installed copy).
 PROJECT_ROOT = RESOURCE_ROOT

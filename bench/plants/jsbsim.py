@@ -70,7 +70,7 @@ from bench.plants.trim_tolerances import (TERRAIN_ELEVATION_FT, TRIM_SATURATION_
                                           TRIM_TOL_UDOT_FT_S2, TRIM_TOL_WDOT_FT_S2)
 from bench.resources import RESOURCE_ROOT
 
-__all__ = ["JSBSimPlant", "JSBSimPlantConfig", "JSBSimMappingError", "TrimError", "BenchActuator",
+__all__ = ["JSBSimPlant", "JSBSimPlantConfig", "BenchActuator",
            "load_fdm", "PLANET_SOURCE"]
 
 #: The planet every mapped aircraft flies on: the flying wing's spherical, non-rotating Earth

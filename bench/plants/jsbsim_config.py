@@ -52,7 +52,7 @@ from bench.errors import JSBSimMappingError
 
 __all__ = ["JSBSimPlantConfig", "ControlConfig", "PropertyScale", "OutputConfig", "BoundConfig",
            "TrimConfig", "FirstOrderActuatorConfig", "SecondOrderActuatorConfig",
-           "JSBSimMappingError", "resolve_model", "stock_models"]
+           "resolve_model", "stock_models"]
 
 #: A name usable as a log column / state label: letters, digits, underscores.
 _NAME = re.compile(r"^[A-Za-z][A-Za-z0-9_]*$")

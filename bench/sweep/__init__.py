@@ -37,9 +37,8 @@ processes, Dask), :mod:`~bench.sweep.run` (a whole sweep), :mod:`~bench.sweep.pl
 from bench.sweep.cases import (CaseSpec, LoadedSweep, case_key, case_path, expand_cases, load_sweep,
                                parameter_points)
 from bench.sweep.run import SweepResult, comparable, run_sweep
-from bench.errors import SweepError
 from bench.sweep.schema import MAX_CASES, SWEEP_DIR, SweepFile
 
-__all__ = ["CaseSpec", "LoadedSweep", "MAX_CASES", "SWEEP_DIR", "SweepError", "SweepFile", "SweepResult",
+__all__ = ["CaseSpec", "LoadedSweep", "MAX_CASES", "SWEEP_DIR", "SweepFile", "SweepResult",
            "case_key", "case_path", "comparable", "expand_cases", "load_sweep", "parameter_points",
            "run_sweep"]

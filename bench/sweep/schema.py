@@ -9,7 +9,6 @@ from typing import Any, Mapping
 from pydantic import ConfigDict, Field, model_validator
 
 from bench.config_base import StrictModel
-from bench.errors import SweepError
 from bench.resources import SCENARIO_DIR
 
 
