@@ -142,7 +142,7 @@ def build_alpha_autopilot(cfg: AlphaAutopilotConfig, law_cfg, plant_cfg, plant,
     """Fig. 13: PI (Eq. 48, at the design point) + adaptive law on q_c, driving the q inversion, on the
     scenario's aircraft linearised at the design point (never rescheduled)."""
     from bench.flight_analysis import contraction_analysis, loop_margins
-    from bench.plants.flying_wing import TrimError
+    from bench.errors import TrimError
     try:
         design_d = aircraft_derivatives(plant_cfg, cfg.design_speed_fps, cfg.design_altitude_ft)
     except TrimError as exc:
@@ -268,12 +268,19 @@ def assemble(scenario: Scenario) -> Assembly:
 def check_dimensions(plant: Plant, controller: Controller, command: CommandVector) -> None:
     """Refuse a plant, controller and command that do not fit together (never broadcast).
 
+    The step too: the scenario's ``dt_s`` is handed to the plant and to the controller
+    builder separately, and a controller integrating over another step than the plant
+    flies would be flown at the wrong rate without a sign in the log.
+
     Raises
     ------
     ValueError
-        Naming the sizes that differ.
+        Naming the sizes (or the steps) that differ.
     """
     problems = []
+    if controller.dt_s != plant.dt_s:
+        problems.append(f"the controller steps at dt_s = {controller.dt_s!r} s, the plant at "
+                        f"dt_s = {plant.dt_s!r} s: both must fly the scenario's one dt_s")
     if command.n_outputs != plant.n_outputs:
         problems.append(f"the command section gives {command.n_outputs} signal(s) but the plant "
                         f"has {plant.n_outputs} controlled output(s): give one per output")

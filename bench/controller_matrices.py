@@ -22,8 +22,8 @@ finite, 2-D, the shape that fits the dimensions inferred from the others), and
 that the design closed loop ``A_hat`` of Eq. (11) is Hurwitz (Assumption 2).
 Each problem is one error naming the scenario file, the matrix file if any and
 the matrix.  Whether the controller fits the plant it is flown on (states,
-controls, outputs) is checked when the plant is built
-(:func:`check_plant_dimensions`).
+controls, outputs, and ``C1`` being the plant's own output matrix) is checked
+when the plant is built (:func:`check_plant_dimensions`).
 """
 
 from __future__ import annotations
@@ -34,18 +34,17 @@ from pathlib import Path
 from typing import Any, Literal
 
 import numpy as np
-from pydantic import (BaseModel, ConfigDict, Field, PrivateAttr, ValidationError, ValidationInfo,
-                      model_validator)
+from pydantic import Field, PrivateAttr, ValidationError, ValidationInfo, model_validator
 from pydantic_core import InitErrorDetails, PydanticCustomError
 
+from bench.config_base import StrictModel
+from bench.errors import MatrixFileError, ScenarioError
 from controllers.state_space import MATRIX_NAMES, MatrixError, StateSpaceDesign, design_from_matrices
 
 #: Matrix file formats read, by suffix.
 MATRIX_FORMATS = (".mat", ".npz", ".json")
-
-
-class MatrixFileError(ValueError):
-    """A matrix file that cannot be read (the message names the file)."""
+#: C1 and the plant's output matrix C agree when equal to this (relative and absolute).
+OUTPUT_MATRIX_RTOL = 1e-9
 
 
 def _read_mat(path: Path) -> dict:
@@ -143,12 +142,10 @@ def _matrix_error(loc: tuple, message: str, value: Any) -> ValidationError:
         "StateSpaceControllerConfig", [InitErrorDetails(type=err, loc=loc, input=value)])
 
 
-class LinearizedDesignPlant(BaseModel):
+class LinearizedDesignPlant(StrictModel):
     """The design plant (Eqs. 2, 4-5) as the linearisation of the scenario's own aircraft at a
     trim point: states, inputs and outputs are the plant mapping's (for a JSBSim mapping, named
     by property; for the flying wing, [alpha, q] and the elevon), ``C2 = I``."""
-
-    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
 
     speed_fps: float = Field(gt=0, description="trim true airspeed of the design point, ft/s")
     altitude_ft: float = Field(description="trim altitude of the design point, ft")
@@ -158,13 +155,11 @@ class LinearizedDesignPlant(BaseModel):
 DESIGN_PLANT_NAMES = ("A", "B", "C1", "C2")
 
 
-class StateSpaceControllerConfig(BaseModel):
+class StateSpaceControllerConfig(StrictModel):
     """A user's own linear controller, Eqs. (6)-(10), with its design plant, Eqs. (2), (4)-(5).
 
     The NN (if enabled) is built from the Eq. (11) closed loop of these matrices.
     """
-
-    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
 
     type: Literal["state_space"]
     matrices: str | dict[str, Any] = Field(
@@ -213,12 +208,12 @@ class StateSpaceControllerConfig(BaseModel):
                                         "closed by the inner and outer loops) is not Hurwitz; "
                                         "eigenvalues with real part >= 0", eig)
         except MatrixError as exc:
+            found = f": {', '.join(exc.value)}" if exc.name is None else ""   # the eigenvalues
             if in_file:      # located at the path as written, the file and matrix in the message
-                found = f": {', '.join(exc.value)}" if exc.name is None else ""
                 raise _matrix_error(("matrices",), f"matrix file {path}: {exc}{found}",
                                     self.matrices) from None
             loc = ("matrices",) + ((exc.name,) if exc.name else ())
-            raise _matrix_error(loc, exc.message, exc.value) from None
+            raise _matrix_error(loc, exc.message + found, exc.value) from None
         self._design = design
         return self
 
@@ -243,10 +238,9 @@ class StateSpaceControllerConfig(BaseModel):
 
         Raises
         ------
-        bench.scenario.ScenarioError
+        bench.errors.ScenarioError
             Naming the scenario and the matrix that does not fit, or the unstable eigenvalues.
         """
-        from bench.scenario import ScenarioError
         try:
             design = design_from_matrices({**self._raw, "A": A, "B": B, "C1": C1, "C2": C2})
             bad = design.unstable_eigenvalues()
@@ -275,12 +269,18 @@ class StateSpaceControllerConfig(BaseModel):
 def check_plant_dimensions(cfg: StateSpaceControllerConfig, plant, plant_type: str) -> None:
     """Refuse a controller whose design plant does not fit the plant flown.
 
+    Besides the sizes, the outputs: the controller tracks its design outputs ``C1 x``,
+    while the log's ``y``, and every tracking metric computed from it, is the plant's
+    ``C x`` (:attr:`bench.plant.Plant.output_matrix`).  A ``C1`` of the right size that is
+    not the plant's ``C`` (to :data:`OUTPUT_MATRIX_RTOL`) would have the metrics compare
+    outputs the controller does not command, so it is refused, naming both.  (A unit
+    mismatch, degrees against radians, is the usual cause.)
+
     Raises
     ------
-    bench.scenario.ScenarioError
-        Naming the scenario, the matrix file and the dimension that differs.
+    bench.errors.ScenarioError
+        Naming the scenario, the matrix file and the dimension (or the outputs) that differ.
     """
-    from bench.scenario import ScenarioError
     n, m, k = plant.n_states, plant.n_controls, plant.n_outputs
     d = cfg.design.dims
     problems = [f"{what}: the matrices have {sym} = {d[sym]} but plant '{plant_type}' has {have}"
@@ -290,3 +290,13 @@ def check_plant_dimensions(cfg: StateSpaceControllerConfig, plant, plant_type: s
                 if d[sym] != have]
     if problems:
         raise ScenarioError(f"{cfg.where()}: controller does not fit the plant: " + "; ".join(problems))
+    C, C1 = plant.output_matrix, cfg.design.C1
+    if C is not None and not np.allclose(C1, C, rtol=OUTPUT_MATRIX_RTOL, atol=OUTPUT_MATRIX_RTOL):
+        raise ScenarioError(f"{cfg.where()}: the controller's outputs are not the plant's: C1 = "
+                            f"{_rows(C1)} but plant '{plant_type}' has y = C x with C = {_rows(C)}; "
+                            "the controller would track C1 x while the log's y and its metrics are "
+                            "C x: give the plant's C as C1 (or map the plant's outputs to C1)")
+
+
+def _rows(a: np.ndarray) -> str:
+    return "[" + ", ".join("[" + ", ".join(f"{v:.6g}" for v in row) + "]" for row in np.atleast_2d(a)) + "]"

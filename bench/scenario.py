@@ -19,13 +19,13 @@ import copy
 from pathlib import Path
 from typing import Annotated, Any, ClassVar, Literal, Mapping, Sequence, Union
 
-from pydantic import (BaseModel, ConfigDict, Discriminator, Field, Tag, ValidationError,
-                      model_validator)
+from pydantic import Discriminator, Field, Tag, ValidationError, model_validator
 
 from bench.command_signals import (CommandVector, Sinusoid, SmoothedSteps, doublet_train,
                                    square_wave)
+from bench.config_base import StrictModel
 from bench.controller_matrices import StateSpaceControllerConfig
-from bench.errors import BenchInputError
+from bench.errors import ScenarioError
 from bench.resources import SCENARIO_DIR
 from bench.yaml_text import YAMLError, parse_yaml
 from bench.uncertainty import UncertaintyConfig, UncertaintySection
@@ -50,18 +50,8 @@ CONTROLLER_PLANTS = {"simple_pi_state_feedback": ("simple_nominal", "simple_true
                      "alpha_autopilot": ("flying_wing", "jsbsim")}
 
 
-class ScenarioError(BenchInputError):
-    """A scenario that cannot be flown: the message names the file and the key."""
-
-
-class _Strict(BaseModel):
-    # allow_inf_nan=False: NaN and +-inf are refused in every float field (a NaN gain or
-    # amplitude would otherwise "depart" at t = 0 and exit as if the run had flown).
-    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
-
-
 # --------------------------------------------------------------------------- plants
-class SimplePlantConfig(_Strict):
+class SimplePlantConfig(StrictModel):
     """The simple example's plants: ``simple_nominal`` (Eq. 35) or ``simple_true`` (Eq. 38)."""
 
     type: Literal["simple_nominal", "simple_true"]
@@ -79,7 +69,7 @@ def _is_log_column(name: str) -> bool:
     return name in LOG_COLUMN_STEMS or (stem in LOG_COLUMN_STEMS and index.isdigit())
 
 
-class PolynomialPlantConfig(_Strict):
+class PolynomialPlantConfig(StrictModel):
     """Your own ODE plant, polynomial in the state and the input (``plant.type: polynomial``)::
 
         x_dot = F phi(x, u),   phi_t = prod_i x_i^E[t, i] prod_j u_j^E[t, n + j],   y = C x
@@ -148,7 +138,7 @@ PlantConfig = Annotated[Union[_plant_configs()], Field(discriminator="type")]
 
 
 # ----------------------------------------------------------------------- controllers
-class SimpleControllerConfig(_Strict):
+class SimpleControllerConfig(StrictModel):
     """PI outer loop + state feedback of the simple example (Eqs. 36-37, READING.md)."""
 
     type: Literal["simple_pi_state_feedback"]
@@ -157,7 +147,7 @@ class SimpleControllerConfig(_Strict):
     k_state: tuple[float, float] = Field((8.0, 4.0), description="u_xi = -(k0 x1 + k1 x2)")
 
 
-class AlphaAutopilotConfig(_Strict):
+class AlphaAutopilotConfig(StrictModel):
     """The flight example's alpha autopilot (Fig. 13): inverting q loop + PI of Eq. (48),
     designed from the aircraft's linearisation at one design point, never rescheduled."""
 
@@ -173,7 +163,7 @@ ControllerConfig = Annotated[Union[SimpleControllerConfig, AlphaAutopilotConfig,
 
 
 # ------------------------------------------------------------------------------- NN
-class NNInputScaleConfig(_Strict):
+class NNInputScaleConfig(StrictModel):
     """Multipliers on each NN input group (Assumption 4); 1 keeps the controller's units."""
 
     bias: float = 1.0
@@ -184,7 +174,7 @@ class NNInputScaleConfig(_Strict):
     z_norm: float = 1.0
 
 
-class AdaptiveLawConfig(_Strict):
+class AdaptiveLawConfig(StrictModel):
     """What every adaptive law's section has: ``enabled`` (at most one law per scenario;
     none flies the baseline), the Lyapunov ``Q`` behind the ``P`` of every law, and
     ``build_law(design)``.  A law's section is a subclass, and a field of :class:`Scenario`
@@ -209,8 +199,6 @@ class NNConfig(AdaptiveLawConfig):
     """The paper's adaptive law (Eqs. 29-34).  ``enabled: false`` flies the baseline."""
 
     section: ClassVar[str] = "nn"
-
-    enabled: bool = False
     hidden_neurons: int = Field(10, ge=1, le=MAX_HIDDEN_NEURONS)
     gamma1: float = Field(100.0, gt=0)
     gamma2: float = Field(1000.0, gt=0)
@@ -243,19 +231,19 @@ class NNConfig(AdaptiveLawConfig):
 
 
 # ----------------------------------------------------------------------------- MRAC
-class StatesRegressorConfig(_Strict):
+class StatesRegressorConfig(StrictModel):
     """``Phi = [z; 1]``: the closed-loop states and a bias."""
 
     type: Literal["states"]
 
 
-class StatesAndCommandRegressorConfig(_Strict):
+class StatesAndCommandRegressorConfig(StrictModel):
     """``Phi = [z; y_c; 1]``: direct MRAC's feedback and feedforward gains, and a bias."""
 
     type: Literal["states_and_command"]
 
 
-class RBFRegressorConfig(_Strict):
+class RBFRegressorConfig(StrictModel):
     """Gaussian radial basis functions of z, and a bias."""
 
     type: Literal["rbf"]
@@ -264,7 +252,7 @@ class RBFRegressorConfig(_Strict):
     width: float = Field(gt=0, description="w of exp(-||z - c||^2 / (2 w^2)), units of z")
 
 
-class NNFeaturesRegressorConfig(_Strict):
+class NNFeaturesRegressorConfig(StrictModel):
     """The paper's hidden layer (Eq. 30) with fixed, seeded input weights on ``[1; z]``."""
 
     type: Literal["nn_features"]
@@ -279,7 +267,7 @@ RegressorConfig = Annotated[Union[StatesRegressorConfig, StatesAndCommandRegress
                             Field(discriminator="type")]
 
 
-class ProjectionConfig(_Strict):
+class ProjectionConfig(StrictModel):
     """The projection operator's convex set: ``||Theta[:, j]|| <= bound``."""
 
     bound: float = Field(gt=0, description="theta_max, in the units of Theta")
@@ -322,7 +310,7 @@ class MRACConfig(AdaptiveLawConfig):
 
 
 # ------------------------------------------------------------------------------- L1
-class L1FilterConfig(_Strict):
+class L1FilterConfig(StrictModel):
     """The low-pass filter ``C(s) = (w_c / (s + w_c))^N`` on the adaptive signal."""
 
     order: int = Field(1, ge=1, le=4, description="N, lags in series (DC gain 1)")
@@ -330,7 +318,7 @@ class L1FilterConfig(_Strict):
                                    "rate pi / dt_s")
 
 
-class L1AdaptationConfig(_Strict):
+class L1AdaptationConfig(StrictModel):
     """How the estimate sigma_hat adapts (controllers/adaptive/l1.py, (L3) and (L3'))."""
 
     type: Literal["piecewise_constant", "gradient"] = "piecewise_constant"
@@ -388,7 +376,7 @@ class IntegralBiasConfig(AdaptiveLawConfig):
 
 
 # -------------------------------------------------------------------------- command
-class _SmoothedCommandConfig(_Strict):
+class _SmoothedCommandConfig(StrictModel):
     """Fields every smoothed-step command has (units of the controlled output, s)."""
 
     amplitude: float
@@ -415,7 +403,7 @@ class SquareWaveConfig(_SmoothedCommandConfig):
         return square_wave(self.amplitude, self.start_s, self.period_s, duration_s, self.rise_time_s)
 
 
-class SineConfig(_Strict):
+class SineConfig(StrictModel):
     """``y_c = offset + amplitude sin(frequency_rad_s t)`` (units of the controlled output)."""
 
     type: Literal["sine"]
@@ -441,7 +429,7 @@ CommandSection = Annotated[
 # ------------------------------------------------------------------------- scenario
 FigureName = Literal["response", "phase", "errors", "uncertainty", "controls", "weights", "elevon"]
 
-class Scenario(_Strict):
+class Scenario(StrictModel):
     """One closed-loop run: plant + controller (+ one adaptive law) flying a command."""
 
     description: str = ""

@@ -35,29 +35,21 @@ import numpy as np
 
 from bench.plant import Plant
 from bench.plants.jsbsim_console import quiet_jsbsim
+from bench.errors import TrimError
 from bench.plants.sampled import INSIDE, M, SampledMap, no_actuator_row
+from bench.plants.trim_tolerances import (TERRAIN_ELEVATION_FT, TRIM_SATURATION_MARGIN, TRIM_TOL_QDOT_RAD_S2,
+                                          TRIM_TOL_UDOT_FT_S2, TRIM_TOL_WDOT_FT_S2)
 from bench.resources import RESOURCE_ROOT
 from bench.plants.flying_wing_config import ActuatorConfig, DepartureConfig
 from bench.plants.flying_wing_config import AERO_SCALE_PROPERTIES, AeroScaleConfig
 
-__all__ = ["FlyingWingPlant", "TrimError", "PROJECT_ROOT", "MODEL_NAME"]
+__all__ = ["FlyingWingPlant", "PROJECT_ROOT", "MODEL_NAME"]
 
 #: Root directory JSBSim loads the aircraft from (the source tree, or the installed copy).
 PROJECT_ROOT = RESOURCE_ROOT
 MODEL_NAME = "flying_wing"
 AIRCRAFT_PATH = "aircraft"
 ENGINE_PATH = "aircraft/flying_wing/Engines"
-
-#: Residual body accelerations accepted after trim (JSBSim's own trim tolerances).
-TRIM_TOL_UDOT_FT_S2 = 1e-3
-TRIM_TOL_WDOT_FT_S2 = 1e-3
-TRIM_TOL_QDOT_RAD_S2 = 1e-4
-#: A trim with a control this close to its end stop is refused (saturated).
-TRIM_SATURATION_MARGIN = 1e-3
-
-
-class TrimError(ValueError):
-    """The aircraft cannot be trimmed at the requested flight condition."""
 
 
 def load_fdm(dt_s: float, root_dir: Path = PROJECT_ROOT) -> jsbsim.FGFDMExec:
@@ -107,10 +99,6 @@ class _Props:
             setattr(self, key, node)
         if missing:
             raise RuntimeError(f"the {MODEL_NAME} model lacks properties the bench uses: {missing}")
-
-
-#: Terrain elevation set for every trim, ft: far below the lowest altitude flown.
-TERRAIN_ELEVATION_FT = -5000.0
 
 
 def trim_level(fdm: jsbsim.FGFDMExec, props: _Props, speed_fps: float, altitude_ft: float) -> None:
@@ -265,7 +253,7 @@ class FlyingWingPlant(Plant):
             fdm=self.fdm, reads=self._channel_nodes, writes=(self.props.elevon_cmd_dev_rad,),
             x=self._x,
             arrays={M.x_index: [alpha, q], M.x_scale: [1.0, 1.0], M.x_offset: [-self.alpha_trim_rad, 0.0],
-                    M.C: [[1.0, 0.0]],
+                    M.C: self.output_matrix,
                     M.ch_index: np.arange(len(self._channel_nodes)), M.ch_scale: self._channel_scales,
                     M.finite_index: [alpha, q, h, V],
                     M.b_index: [alpha, q, h], M.b_scale: [deg, deg, 1.0], M.b_offset: [0.0] * 3,
@@ -311,6 +299,10 @@ class FlyingWingPlant(Plant):
 
     def output(self) -> np.ndarray:
         return self._map.outputs(self._y)
+
+    @property
+    def output_matrix(self) -> np.ndarray:
+        return np.array([[1.0, 0.0]])         # y = alpha - alpha_trim of x = [alpha - alpha_trim, q]
 
     def write_channels(self, out: np.ndarray, u: np.ndarray) -> None:
         self._map.channels(self._map.raw, u, out)

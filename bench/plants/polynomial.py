@@ -203,6 +203,14 @@ class PolynomialPlant(Plant):
         combine(self._C, self.x, self._y)
         return self._y
 
+    @property
+    def output_matrix(self) -> np.ndarray | None:
+        """``C`` over the measured states; None when ``y`` also reads an unmeasured one."""
+        unmeasured = np.setdiff1d(np.arange(self.x.size), self.measured)
+        if np.any(self._C[:, unmeasured] != 0.0):
+            return None
+        return self._C[:, self.measured]
+
     def write_channels(self, out: np.ndarray, u: np.ndarray) -> None:
         n = self.x.size
         out[:n] = self.x
@@ -212,7 +220,11 @@ class PolynomialPlant(Plant):
 
     def departure(self) -> str | None:
         code = departure_code(self.x, self.state_bound)
-        return DEPARTURE_REASONS[code].format(bound=self.state_bound) if code else None
+        return self.departure_reason(code) if code else None
+
+    def departure_reason(self, code: int) -> str:
+        """The message of :func:`departure_code` ``code`` (the compiled loop reports codes)."""
+        return DEPARTURE_REASONS[code].format(bound=self.state_bound)
 
     def compiled_arrays(self):
         """What the compiled closed loop needs: ``(x0, E, F, H, C, bound, work, phi, measured)``."""

@@ -6,9 +6,10 @@ import math
 from pathlib import Path
 from typing import Any, Mapping
 
-from pydantic import BaseModel, ConfigDict, Field, model_validator
+from pydantic import ConfigDict, Field, model_validator
 
-from bench.scenario import SCENARIO_DIR, ScenarioError
+from bench.config_base import StrictModel
+from bench.resources import SCENARIO_DIR
 
 
 SWEEP_DIR = SCENARIO_DIR / "sweeps"
@@ -25,13 +26,10 @@ DASK_CONNECT_TIMEOUT_S = 10
 RUN_TIME_COLUMNS = ("sim_wall_time_s", "case_wall_time_s")
 
 
-class SweepError(ScenarioError):
-    """A sweep file that cannot be run: the message names the file and the key."""
-
-
 # --------------------------------------------------------------------------- schema
-class _Strict(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True, populate_by_name=True, allow_inf_nan=False)
+class _SweepModel(StrictModel):
+    # SweepFile.fixed (YAML key `set`) may also be given by its field name, from Python
+    model_config = ConfigDict(populate_by_name=True)
 
 
 def _non_finite(value: Any, where: str) -> str | None:
@@ -45,7 +43,7 @@ def _non_finite(value: Any, where: str) -> str | None:
     return None
 
 
-class RandomSpec(_Strict):
+class RandomSpec(_SweepModel):
     """``samples`` cases drawn uniformly (log-uniformly for ``log`` keys) from ``ranges``."""
 
     samples: int = Field(gt=0)
@@ -73,7 +71,7 @@ class RandomSpec(_Strict):
         return self
 
 
-class MapSpec(_Strict):
+class MapSpec(_SweepModel):
     """The two varied keys of the departure/tracking map and the metric it colours."""
 
     x: str
@@ -81,7 +79,7 @@ class MapSpec(_Strict):
     metric: str = "rms_tracking_error"
 
 
-class SweepFile(_Strict):
+class SweepFile(_SweepModel):
     """A sweep: base scenario(s), fixed overrides, and the cases to fly."""
 
     description: str = ""
