@@ -223,7 +223,8 @@ def build_plant(cfg, dt_s: float) -> Plant:
     if cfg.type == "polynomial":
         from bench.plants.polynomial import PolynomialModel, PolynomialPlant
         H = np.array(list(cfg.channels.values())) if cfg.channels else None
-        model = PolynomialModel(np.array(cfg.exponents), np.array(cfg.F), np.array(cfg.C), H)
+        model = PolynomialModel(np.array(cfg.exponents), np.array(cfg.F), np.array(cfg.C), H,
+                                None if cfg.absolute is None else np.array(cfg.absolute))
         x0 = cfg.x0 if cfg.x0 is not None else (0.0,) * len(cfg.states)
         measured = None if cfg.measured is None else [cfg.states.index(s) for s in cfg.measured]
         return PolynomialPlant(model, dt_s, x0, cfg.state_bound, state_names=cfg.states,

@@ -84,6 +84,9 @@ class PolynomialPlantConfig(StrictModel):
     inputs: int = Field(ge=1, description="number of inputs u")
     exponents: tuple[tuple[int, ...], ...] = Field(
         min_length=1, description="one row per monomial: exponents of each state, then each input")
+    absolute: tuple[tuple[int, ...], ...] | None = Field(
+        None, description="the shape of exponents: exponents of |x_i| factors, a term being "
+        "prod x_i^E |x_i|^A (|phi| p: E [0, 1], A [1, 0])")
     F: tuple[tuple[float, ...], ...] = Field(description="(n states x n terms) coefficients of x_dot")
     C: tuple[tuple[float, ...], ...] = Field(description="(k outputs x n states): y = C x")
     channels: dict[str, tuple[float, ...]] = Field(
@@ -117,6 +120,11 @@ class PolynomialPlantConfig(StrictModel):
             raise ValueError("C: at least one controlled output row is needed")
         if any(e < 0 for r in self.exponents for e in r):
             raise ValueError("exponents: must be >= 0")
+        if self.absolute is not None and (len(self.absolute) != n_t
+                                          or any(len(r) != n + m for r in self.absolute)
+                                          or any(e < 0 for r in self.absolute for e in r)):
+            raise ValueError(f"absolute: expected {n_t} rows of {n + m} entries >= 0 (the shape "
+                             "of exponents)")
         bad = [name for name, row in self.channels.items() if len(row) != n_t]
         if bad:
             raise ValueError(f"channels {bad}: need one coefficient per term ({n_t})")
@@ -243,6 +251,24 @@ class StatesAndCommandRegressorConfig(StrictModel):
     type: Literal["states_and_command"]
 
 
+class MonomialsRegressorConfig(StrictModel):
+    """``Phi = [prod_j z_j^E[t, j] ...; 1]``: a known uncertainty structure's own terms."""
+
+    type: Literal["monomials"]
+    exponents: tuple[tuple[int, ...], ...] = Field(min_length=1, description="one row per "
+                                                   "term: the exponent of each state of z")
+    absolute: tuple[tuple[int, ...], ...] | None = Field(
+        None, description="the shape of exponents: exponents of |z_j| factors")
+
+    @model_validator(mode="after")
+    def _shapes(self):
+        if any(e < 0 for r in (*self.exponents, *(self.absolute or ())) for e in r):
+            raise ValueError("exponents and absolute: must be >= 0")
+        if self.absolute is not None and [len(r) for r in self.absolute] != [len(r) for r in self.exponents]:
+            raise ValueError("absolute: must have the shape of exponents")
+        return self
+
+
 class RBFRegressorConfig(StrictModel):
     """Gaussian radial basis functions of z, and a bias."""
 
@@ -263,7 +289,8 @@ class NNFeaturesRegressorConfig(StrictModel):
 
 
 RegressorConfig = Annotated[Union[StatesRegressorConfig, StatesAndCommandRegressorConfig,
-                                  RBFRegressorConfig, NNFeaturesRegressorConfig],
+                                  RBFRegressorConfig, NNFeaturesRegressorConfig,
+                                  MonomialsRegressorConfig],
                             Field(discriminator="type")]
 
 
@@ -301,6 +328,10 @@ class MRACConfig(AdaptiveLawConfig):
             regressor = mrac.Regressor("nn_features", activation_potential=r.activation_potential,
                                        W1=mrac.nn_feature_weights(design.n_z, r.hidden_neurons,
                                                                   r.seed, r.w1_init_scale))
+        elif r.type == "monomials":
+            from bench.plants.polynomial import packed_exponents
+            regressor = mrac.Regressor("monomials",
+                                       exponents=packed_exponents(r.exponents, r.absolute))
         else:
             regressor = mrac.Regressor(r.type)
         try:

@@ -30,7 +30,7 @@ MRAC_VARIANTS = {"plain": {}, "projection": {"bound": 0.05, "tolerance": 0.2},
                  "dead zone": {"dead_zone": 0.6},
                  "all": {"bound": 0.08, "tolerance": 0.5, "sigma": 0.3, "e_modification": 0.5,
                          "dead_zone": 0.2}}
-REGRESSORS = ("states", "states_and_command", "rbf", "nn_features")
+REGRESSORS = ("states", "states_and_command", "rbf", "nn_features", "monomials")
 L1_VARIANTS = {"piecewise constant, order 1": dict(bandwidth_rad_s=20.0),
                "piecewise constant, order 3": dict(bandwidth_rad_s=35.0, order=3),
                "gradient": dict(bandwidth_rad_s=15.0, order=2, adaptation="gradient", gamma=30.0),
@@ -89,6 +89,12 @@ def _pair(dims, seed, law_kind, variant, regressor, with_map):
             phi = lambda z, y_c: np.concatenate([np.exp(-np.sum((z - centres) ** 2, axis=1)  # noqa: E731
                                                    / (2 * width ** 2)), [1.0]])
             n_phi = 4
+        elif regressor == "monomials":
+            E, A = rng.integers(0, 3, size=(4, n_z)), rng.integers(0, 2, size=(4, n_z))
+            reg = Regressor("monomials", exponents=np.hstack([E, A]))
+            phi = lambda z, y_c: np.concatenate([[np.prod(z ** e * np.abs(z) ** a)  # noqa: E731
+                                                  for e, a in zip(E, A)], [1.0]])
+            n_phi = 5
         else:
             W1 = r(n_z + 1, n_h)
             reg = Regressor("nn_features", W1=W1, activation_potential=0.9, hidden_bias=1.2)

@@ -5,7 +5,8 @@ A polynomial plant is data, not code::
     x_dot = F phi(x, u),     channels = H phi(x, u),     y = C x
 
 with ``phi`` the vector of monomials ``phi_t = prod_i x_i^E[t, i] * prod_j u_j^E[t, n + j]``
-(non-negative integer exponents, one row of ``E`` per term).  Linear plants are the
+(non-negative integer exponents, one row of ``E`` per term, and optionally absolute-value
+factors ``|x_i|^A``).  Linear plants are the
 special case of degree-one terms; the paper's simple example (Eqs. 35, 38) is one
 (:mod:`bench.plants.simple`).  Because the model is arrays, the whole closed loop of
 such a plant and the bench's linear controllers runs inside one compiled function
@@ -40,12 +41,16 @@ class PolynomialModel:
         Controlled outputs.
     H : (n_channels, n_terms), optional
         Coefficients of extra logged channels (e.g. a known model error).
+    absolute : (n_terms, n + m) int, optional
+        Exponents of absolute-value factors: a term is ``prod x_i^E |x_i|^A`` (wing rock's
+        ``|phi| p`` has ``E = [0, 1], A = [1, 0]``); default none.
     """
 
     exponents: np.ndarray
     F: np.ndarray
     C: np.ndarray
     H: np.ndarray | None = None
+    absolute: np.ndarray | None = None
 
     def __post_init__(self):
         E = np.asarray(self.exponents)
@@ -59,6 +64,10 @@ class PolynomialModel:
             raise ValueError("exponents must be non-negative integers")
         if E.shape[1] <= n:
             raise ValueError(f"exponents need {n} state columns and at least one input column")
+        if self.absolute is not None and (np.shape(self.absolute) != E.shape
+                                          or np.any(np.asarray(self.absolute) < 0)):
+            raise ValueError(f"absolute must be non-negative integers in the shape of exponents "
+                             f"{E.shape}, got {np.shape(self.absolute)}")
         if self.H is not None and np.shape(self.H)[1] != n_terms:
             raise ValueError(f"H must have {n_terms} columns (one per term), got {np.shape(self.H)}")
 
@@ -71,25 +80,41 @@ class PolynomialModel:
         return np.shape(self.exponents)[1] - self.n_states
 
     def arrays(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-        """``(E, F, H, C)`` as contiguous float/int arrays for the compiled functions."""
+        """``(E, F, H, C)`` as contiguous float/int arrays for the compiled functions; ``E``
+        is ``[exponents, absolute]`` side by side."""
         H = np.zeros((0, np.shape(self.F)[1])) if self.H is None else self.H
-        return (np.ascontiguousarray(self.exponents, dtype=np.int64),
+        return (packed_exponents(self.exponents, self.absolute),
                 *(np.ascontiguousarray(a, dtype=float) for a in (self.F, H, self.C)))
 
 
 @numba.njit(cache=True, inline="always")
 def monomials(x, u, E, phi):
-    """``phi_t = prod_i x_i^E[t,i] prod_j u_j^E[t,n+j]`` (in place), by repeated products."""
+    """``phi_t = prod_i x_i^E[t,i] |x_i|^A[t,i] prod_j u_j^E[t,n+j] |u_j|^A[t,n+j]`` (in
+    place), by repeated products; ``E`` holds the exponents and then the absolute-value
+    exponents ``A`` side by side (:func:`packed_exponents`)."""
     n = x.size
+    half = E.shape[1] // 2
     for t in range(E.shape[0]):
         prod = 1.0
         for i in range(n):
             for _ in range(E[t, i]):
                 prod *= x[i]
+            for _ in range(E[t, half + i]):
+                prod *= abs(x[i])
         for j in range(u.size):
             for _ in range(E[t, n + j]):
                 prod *= u[j]
+            for _ in range(E[t, half + n + j]):
+                prod *= abs(u[j])
         phi[t] = prod
+
+
+def packed_exponents(exponents, absolute=None) -> np.ndarray:
+    """``[E, A]`` side by side as one int array (``A`` zero when None), as :func:`monomials`
+    reads them."""
+    E = np.asarray(exponents, dtype=np.int64)
+    A = np.zeros_like(E) if absolute is None else np.asarray(absolute, dtype=np.int64)
+    return np.ascontiguousarray(np.hstack([E, A]))
 
 
 @numba.njit(cache=True, inline="always")

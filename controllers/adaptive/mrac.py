@@ -43,6 +43,8 @@ Regressors ``Phi(z)`` (``N_phi`` entries):
   MRAC (the regressor of Rohrs' counterexample);
 * ``rbf``: ``[exp(-||z - c_i||^2 / (2 w^2)) ...; 1]`` for the given centres ``c_i`` (n_z)
   and width ``w``;
+* ``monomials``: ``[prod_j z_j^E[t, j] |z_j|^A[t, j] ...; 1]``: the true regressor of a
+  known uncertainty structure (wing rock's ``|phi| p``, ``|p| p``);
 * ``nn_features``: the paper's single hidden layer with fixed, seeded input weights,
   ``[b_w; sigma0(W1' [1; z])]`` (Eq. 30), only the output layer adapted.
 
@@ -66,9 +68,9 @@ from controllers.workspace import FieldEnum, Layout, matrix, vector
 #: This law's case in :func:`controllers.adaptive.dispatch.adaptive_step`.
 LAW_ID = 2
 #: Regressor kinds (the ``regressor`` field).
-STATES, RBF, NN_FEATURES, STATES_AND_COMMAND = 0, 1, 2, 3
+STATES, RBF, NN_FEATURES, STATES_AND_COMMAND, MONOMIALS = 0, 1, 2, 3, 4
 REGRESSORS = {"states": STATES, "rbf": RBF, "nn_features": NN_FEATURES,
-              "states_and_command": STATES_AND_COMMAND}
+              "states_and_command": STATES_AND_COMMAND, "monomials": MONOMIALS}
 #: How many entries of Theta are logged.
 N_LOGGED_THETA = 4
 
@@ -102,6 +104,8 @@ class Regressor:
     W1 : (n_z + 1, N_h) fixed input weights (``nn_features``)
     activation_potential : ``a`` of Eq. (30) (``nn_features``)
     hidden_bias : ``b_w`` (``nn_features``)
+    exponents : (N_t, 2 n_z) the exponents ``E`` then the absolute-value exponents ``A`` of
+        each term, side by side (``monomials``)
     """
 
     kind: str = "states"
@@ -110,6 +114,7 @@ class Regressor:
     W1: np.ndarray | None = None
     activation_potential: float = 1.0
     hidden_bias: float = 1.0
+    exponents: np.ndarray | None = None
 
     def size(self, n_z: int, k: int = 0) -> int:
         """``N_phi``, the regressor's length for ``n_z`` states of z and ``k`` commands."""
@@ -119,6 +124,8 @@ class Regressor:
             return n_z + k + 1
         if self.kind == "rbf":
             return np.shape(self.centres)[0] + 1
+        if self.kind == "monomials":
+            return np.shape(self.exponents)[0] + 1
         return np.shape(self.W1)[1] + 1
 
 
@@ -133,6 +140,7 @@ class F(FieldEnum):
     W1 = auto()
     a = auto()
     hidden_bias = auto()
+    E = auto()
     # gains
     gamma = auto()
     bound = auto()
@@ -149,18 +157,19 @@ class F(FieldEnum):
     y = auto()
 
 
-def law_layout(n_z: int, m: int, n_phi: int, n_c: int, n_h: int) -> Layout:
+def law_layout(n_z: int, m: int, n_phi: int, n_c: int, n_h: int, n_t: int = 0) -> Layout:
     """Shapes: ``n_z`` states of z, ``m`` controls, ``n_phi`` regressor entries, ``n_c`` RBF
-    centres, ``n_h`` hidden neurons of the NN features."""
+    centres, ``n_h`` hidden neurons of the NN features, ``n_t`` monomials."""
     scalars = (F.regressor, F.width, F.a, F.hidden_bias, F.gamma, F.bound, F.tolerance, F.sigma,
                F.e_mod, F.dead_zone)
     return Layout(F, {F.PB: (n_z, m), F.centres: (n_c, n_z), F.W1: (n_z + 1 if n_h else 0, n_h),
+                      F.E: (n_t, 2 * n_z),
                       **{f: () for f in scalars}, F.Theta: (n_phi, m), F.phi: (n_phi,),
                       F.zbar: (n_z + 1,), F.zeta: (m,), F.y: (n_phi,)})
 
 
 @numba.njit(cache=True, inline="always")
-def regressor(kind, z, y_c, centres, width, W1, a, hidden_bias, zbar, phi):
+def regressor(kind, z, y_c, centres, width, W1, a, hidden_bias, E, zbar, phi):
     """``Phi(z)`` (module docstring), in place; the last entry (or the first, for the NN
     features' ``b_w``) is the bias."""
     if kind == STATES or kind == STATES_AND_COMMAND:
@@ -178,6 +187,16 @@ def regressor(kind, z, y_c, centres, width, W1, a, hidden_bias, zbar, phi):
                 d2 += d * d
             phi[i] = np.exp(-d2 / (2.0 * width * width))
         phi[centres.shape[0]] = 1.0
+    elif kind == MONOMIALS:
+        for t in range(E.shape[0]):
+            prod = 1.0
+            for j in range(z.size):
+                for _ in range(int(E[t, j])):
+                    prod *= z[j]
+                for _ in range(int(E[t, z.size + j])):
+                    prod *= abs(z[j])
+            phi[t] = prod
+        phi[E.shape[0]] = 1.0
     else:
         zbar[0] = 1.0
         for i in range(z.size):
@@ -213,7 +232,7 @@ def step(lws, llay, e, z, y_c, y_c_dot, u0, dt, u_ad, u_r, lsig):
     zeta, y = vector(lws, llay, F.zeta), vector(lws, llay, F.y)
     regressor(int(lws[llay[F.regressor, 0]]), z, y_c, matrix(lws, llay, F.centres),
               lws[llay[F.width, 0]], matrix(lws, llay, F.W1), lws[llay[F.a, 0]],
-              lws[llay[F.hidden_bias, 0]], vector(lws, llay, F.zbar), phi)
+              lws[llay[F.hidden_bias, 0]], matrix(lws, llay, F.E), vector(lws, llay, F.zbar), phi)
     n_phi, m = Theta.shape
     norm2 = 0.0
     for j in range(m):
@@ -290,6 +309,13 @@ class MRAC(AdaptiveLaw):
                              f"got shape {centres.shape}")
         if regressor.kind == "nn_features" and (W1.ndim != 2 or W1.shape[0] != n_z + 1):
             raise ValueError(f"NN-feature weights need {n_z + 1} rows ([1; z]), got shape {W1.shape}")
+        E = (np.zeros((0, 2 * n_z)) if regressor.exponents is None
+             else np.asarray(regressor.exponents, dtype=float))
+        if regressor.kind == "monomials" and (E.ndim != 2 or E.shape[1] != 2 * n_z
+                                              or E.shape[0] == 0):
+            raise ValueError(f"monomial exponents need {n_z} columns (one per state of z), got "
+                             f"{E.shape[1] // 2 if E.ndim == 2 else E.shape}")
+        n_t = E.shape[0] if regressor.kind == "monomials" else 0
         n_phi = regressor.size(n_z, k)
         n_c = centres.shape[0] if regressor.kind == "rbf" else 0
         n_h = W1.shape[1] if regressor.kind == "nn_features" else 0
@@ -301,10 +327,11 @@ class MRAC(AdaptiveLaw):
         values = {F.PB: design.PB, F.regressor: float(REGRESSORS[regressor.kind]),
                   F.centres: centres if n_c else np.zeros((0, n_z)), F.width: regressor.width,
                   F.W1: W1 if n_h else np.zeros((0, 0)), F.a: regressor.activation_potential,
-                  F.hidden_bias: regressor.hidden_bias, F.gamma: gains.gamma, F.bound: gains.bound,
+                  F.hidden_bias: regressor.hidden_bias, F.E: E if n_t else np.zeros((0, 2 * n_z)),
+                  F.gamma: gains.gamma, F.bound: gains.bound,
                   F.tolerance: gains.tolerance, F.sigma: gains.sigma,
                   F.e_mod: gains.e_modification, F.dead_zone: gains.dead_zone}
-        super().__init__(design, law_layout(n_z, m, n_phi, n_c, n_h), values, {F.Theta: Theta0})
+        super().__init__(design, law_layout(n_z, m, n_phi, n_c, n_h, n_t), values, {F.Theta: Theta0})
 
     @property
     def signal_names(self) -> tuple[str, ...]:
