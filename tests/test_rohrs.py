@@ -35,3 +35,19 @@ def test_the_unmodelled_dynamics_are_not_measured(tmp_path):
     summary, log = _fly(tmp_path, "rohrs_baseline")
     assert summary["design"]["dimensions"]["n"] == 1
     assert {"x", "v", "w"} <= set(log.columns) and "e_1" not in log.columns
+
+
+@pytest.mark.parametrize("override, key", [
+    ("plant.measured=[q]", "measured: ['q']"),
+    ("plant.measured=[x, x]", "measured: ['x', 'x']"),
+    ("plant.states=[y, v, w]", "states/channels ['y']"),           # takes the output's column
+    ("plant.absolute=[[0, 0, 0, -1], [0, 0, 0, 0], [0, 0, 0, 0], [0, 0, 0, 0]]", "absolute:"),
+    ("plant.absolute=[[0, 0, 0]]", "absolute:"),
+])
+def test_a_bad_plant_key_exits_2_naming_it(override, key, tmp_path, capsys):
+    from bench.cli import main
+    code = main(["run", "rohrs_baseline", "--set", override, "--set", "duration_s=1", "--no-plots",
+                 "--out", str(tmp_path / "run")])
+    err = capsys.readouterr().err
+    assert code == 2, err
+    assert key in err, err
