@@ -29,7 +29,7 @@ from bench.log import SUMMARY_FILE
 from bench.log_units import column_units
 from bench.metrics import run_metrics
 from bench.outdir import publish_dir
-from bench.runner import RunResult, loop_kernels, run_closed_loop
+from bench.runner import RunResult, run_closed_loop
 from bench.scenario import load_scenario, resolve_path
 
 
@@ -103,9 +103,8 @@ def run_scenario(name: str | Path, overrides: Sequence[str] | Mapping[str, Any] 
 
 def _fly(path: Path, scenario, resolved: dict, target: Path | None, plots: bool) -> Outcome:
     parts = _assemble(scenario, path)
-    # a loop's first run compiles for seconds: say so
-    announce_compilation(loop_kernels(parts.plant, parts.controller))
-    result = run_closed_loop(parts.plant, parts.controller, parts.command, scenario.duration_s)
+    with announce_compilation():        # a loop's first run compiles for seconds: say so
+        result = run_closed_loop(parts.plant, parts.controller, parts.command, scenario.duration_s)
     plant_info = parts.plant.info()
     plant = parts.plant
     outputs = [{"label": label, "display_label": shown, "display_scale": scale}

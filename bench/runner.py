@@ -107,18 +107,6 @@ def run_closed_loop(plant: Plant, controller: Controller, command, duration_s: f
     return result
 
 
-def loop_kernels(plant: Plant, controller: Controller) -> tuple[str, ...]:
-    """The compiled functions the loop for this pair calls (:data:`bench.compile_notice.KERNELS`),
-    for the notice that a first run compiles them."""
-    from bench.compile_notice import KERNELS
-    loop = _loop_for(plant, controller)
-    if loop is _fly_compiled:
-        return KERNELS["polynomial"]
-    if loop is _fly_python:
-        return KERNELS["general"] if isinstance(controller, AugmentedLinearController) else ()
-    return KERNELS["sampled"]          # _fly_sampled, bound to its native handles
-
-
 def _loop_for(plant: Plant, controller: Controller):
     """The fastest loop that flies this pair: one compiled loop for a polynomial plant or a
     sampled JSBSim plant whose C++ entry points check out, with the bench's linear

@@ -189,15 +189,12 @@ def _die_with_command(command_pid: int) -> None:
     threading.Thread(target=watch, name=WATCH_THREAD_NAME, daemon=True).start()
 
 
-def _worker_init(modules: Sequence[str], notice_claim: str | None, frames_dir: str | None,
-                 command_pid: int) -> None:
+def _worker_init(modules: Sequence[str], frames_dir: str | None, command_pid: int) -> None:
     """Worker initialiser: Ctrl-C is the parent's to handle (it cancels and keeps finished work).
 
     SIGTERM keeps its default action (the parent terminates its workers with it), and a
     worker dies with the command (``command_pid``) even when that is SIGKILLed, and with
-    the forkserver.  It shares the command's
-    compile notice (``notice_claim``, :func:`bench.compile_notice.claim_notice`), sends and
-    receives logs through the command's ``frames_dir`` (:mod:`bench.shared_frames`; None:
+    the forkserver.  It sends and receives logs through the command's ``frames_dir`` (:mod:`bench.shared_frames`; None:
     through the pipe), and imports ``modules`` once, not per job (at no cost where the
     forkserver has imported them); one that cannot be imported (an optional dependency) is
     left to the job that needs it.  What is then in memory (some 200,000 objects of the
@@ -208,9 +205,7 @@ def _worker_init(modules: Sequence[str], notice_claim: str | None, frames_dir: s
     signal.signal(signal.SIGTERM, signal.SIG_DFL)
     _die_with_parent()
     _die_with_command(command_pid)
-    from bench.compile_notice import claim_notice
     from bench.shared_frames import share_through
-    claim_notice(notice_claim)
     if frames_dir is not None:
         share_through(frames_dir)
     for name in modules:
@@ -231,15 +226,13 @@ def worker_pool(workers: int, modules: Sequence[str] = RUN_MODULES) -> Iterator[
     worker importing them for itself (~2 s for the simulation, python-control and
     matplotlib).  Each worker runs one BLAS thread (:mod:`bench.blas_threads`).
     """
-    from bench.compile_notice import one_notice_among_workers
     from bench.shared_frames import sharing
     start_forkserver(modules)
     _wait_for_forkserver()
-    with one_notice_among_workers() as notice_claim, _environment_for_children(ONE_THREAD_ENV), \
-            sharing() as frames_dir:
+    with _environment_for_children(ONE_THREAD_ENV), sharing() as frames_dir:
         pool = ProcessPoolExecutor(max_workers=workers, mp_context=_mp_context(modules),
                                    initializer=_worker_init,
-                                   initargs=(tuple(modules), notice_claim,
+                                   initargs=(tuple(modules),
                                              None if frames_dir is None else str(frames_dir),
                                              os.getpid()))
         clean = False
