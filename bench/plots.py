@@ -16,14 +16,13 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
+from matplotlib.backends.backend_agg import FigureCanvasAgg  # noqa: E402
+from matplotlib.figure import Figure  # noqa: E402
 import pandas as pd  # noqa: E402
 
-from bench import figure_pool  # noqa: E402
 from bench.decimate import plot_series  # noqa: E402
 from bench.html_view import VIEW_FILE  # noqa: E402  (the view written beside the figures)
 from bench.atomic_files import atomic_write  # noqa: E402
-from bench.png import png_bytes  # noqa: E402
 
 #: legends right of the axes, so they never hide the traces
 LEGEND_OUTSIDE = {"loc": "upper left", "bbox_to_anchor": (1.01, 1.0), "fontsize": 8, "borderaxespad": 0.0}
@@ -37,6 +36,10 @@ FIGURE_DPI = 110
 #: (matplotlib renders each glyph on its own), and at :data:`FIGURE_DPI` no glyph differs
 #: visibly from its hinted form (compared side by side, magnified 4x).
 TEXT_RENDERING = {"text.hinting": "no_hinting"}
+
+#: zlib level of the saved PNGs: on figures of mostly flat white, level 1 writes quicker than
+#: Pillow's default 6, for files a little larger
+PNG_COMPRESS_LEVEL = 1
 
 COLORS = {"command": "0.35", "model": "#1f77b4", "plant": "#d62728", "nominal": "#2ca02c",
           "adaptive": "#9467bd", "robust": "#ff7f0e", "applied": "#d62728"}
@@ -83,9 +86,13 @@ def _title(frame: pd.DataFrame, name: str, text: str) -> str:
 
 def stacked_axes(n_rows: int = 1, height: float = 3.2, width: float = 10.5, pad: float = 0.6):
     """A figure of ``n_rows`` gridded axes sharing the time axis, ``height`` inches each plus
-    ``pad``; returns ``(fig, [axes])``.  It may be a used figure of the same layout, wiped
-    (:mod:`bench.figure_pool`): :func:`save_figure` hands it back."""
-    return figure_pool.take(n_rows, (width, pad + height * n_rows), FIGURE_DPI)
+    ``pad``; returns ``(fig, [axes])``: an Agg figure outside pyplot's registry."""
+    fig = Figure(figsize=(width, pad + height * n_rows), dpi=FIGURE_DPI)
+    FigureCanvasAgg(fig)
+    axes = list(fig.subplots(n_rows, 1, sharex=True, squeeze=False)[:, 0])
+    for ax in axes:
+        ax.grid(True, alpha=0.3)
+    return fig, axes
 
 
 def _departure_marker(frame: pd.DataFrame, axes) -> None:
@@ -235,12 +242,8 @@ FIGURES = {
 
 def save_figure(fig: plt.Figure, path: Path) -> Path:
     """Lay ``fig`` out (tight), render it at :data:`FIGURE_DPI`, save it as the PNG ``path``
-    atomically, and close it or, if it came from :func:`stacked_axes`, hand it back for
-    re-use (it must not be used after).
-
-    The pixels are those ``savefig`` would write with text unhinted
-    (:data:`TEXT_RENDERING`); the file is written by :func:`bench.png.png_bytes`, without
-    Pillow's per-row filter search.
+    atomically (zlib level :data:`PNG_COMPRESS_LEVEL`), and close it (it must not be used
+    after); text is drawn unhinted (:data:`TEXT_RENDERING`).
 
     Parameters
     ----------
@@ -252,11 +255,9 @@ def save_figure(fig: plt.Figure, path: Path) -> Path:
         fig.set_dpi(FIGURE_DPI)
     with matplotlib.rc_context(TEXT_RENDERING):      # the layout measures text as it is drawn
         fig.tight_layout()
-        fig.canvas.draw()
-    data = png_bytes(np.asarray(fig.canvas.buffer_rgba()), dpi=FIGURE_DPI)
+        atomic_write(path, lambda tmp: fig.savefig(tmp, format="png", dpi=FIGURE_DPI,
+                                                   pil_kwargs={"compress_level": PNG_COMPRESS_LEVEL}))
     plt.close(fig)              # a pyplot figure; a figure of stacked_axes is not pyplot's
-    figure_pool.give_back(fig)
-    atomic_write(path, lambda tmp: Path(tmp).write_bytes(data))
     return path
 
 
