@@ -189,13 +189,12 @@ def _die_with_command(command_pid: int) -> None:
     threading.Thread(target=watch, name=WATCH_THREAD_NAME, daemon=True).start()
 
 
-def _worker_init(modules: Sequence[str], frames_dir: str | None, command_pid: int) -> None:
+def _worker_init(modules: Sequence[str], command_pid: int) -> None:
     """Worker initialiser: Ctrl-C is the parent's to handle (it cancels and keeps finished work).
 
     SIGTERM keeps its default action (the parent terminates its workers with it), and a
     worker dies with the command (``command_pid``) even when that is SIGKILLed, and with
-    the forkserver.  It sends and receives logs through the command's ``frames_dir`` (:mod:`bench.shared_frames`; None:
-    through the pipe), and imports ``modules`` once, not per job (at no cost where the
+    the forkserver.  It imports ``modules`` once, not per job (at no cost where the
     forkserver has imported them); one that cannot be imported (an optional dependency) is
     left to the job that needs it.  What is then in memory (some 200,000 objects of the
     imported libraries, there until the worker exits) is frozen out of the garbage
@@ -205,9 +204,6 @@ def _worker_init(modules: Sequence[str], frames_dir: str | None, command_pid: in
     signal.signal(signal.SIGTERM, signal.SIG_DFL)
     _die_with_parent()
     _die_with_command(command_pid)
-    from bench.shared_frames import share_through
-    if frames_dir is not None:
-        share_through(frames_dir)
     for name in modules:
         try:
             importlib.import_module(name)
@@ -226,15 +222,12 @@ def worker_pool(workers: int, modules: Sequence[str] = RUN_MODULES) -> Iterator[
     worker importing them for itself (~2 s for the simulation, python-control and
     matplotlib).  Each worker runs one BLAS thread (:mod:`bench.blas_threads`).
     """
-    from bench.shared_frames import sharing
     start_forkserver(modules)
     _wait_for_forkserver()
-    with _environment_for_children(ONE_THREAD_ENV), sharing() as frames_dir:
+    with _environment_for_children(ONE_THREAD_ENV):
         pool = ProcessPoolExecutor(max_workers=workers, mp_context=_mp_context(modules),
                                    initializer=_worker_init,
-                                   initargs=(tuple(modules),
-                                             None if frames_dir is None else str(frames_dir),
-                                             os.getpid()))
+                                   initargs=(tuple(modules), os.getpid()))
         clean = False
         try:
             yield pool

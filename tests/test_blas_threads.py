@@ -88,6 +88,6 @@ def test_the_command_line_asks_for_one_thread_before_a_command_runs(monkeypatch,
 def test_what_a_worker_imported_is_out_of_the_garbage_collectors_passes():
     import gc
     from bench.workers import worker_pool
-    with worker_pool(1, ("os", "bench.shared_frames")) as pool:
+    with worker_pool(1, ("os", "pandas")) as pool:
         frozen = pool.submit(gc.get_freeze_count).result()
     assert frozen > 10_000              # numpy and pandas alone are tens of thousands of objects

@@ -259,3 +259,23 @@ def test_cases_are_submitted_round_robin_over_their_plants():
     for kind in set(plant.values()):
         assert ([c["name"] for c in order if plant[c["name"]] == kind]
                 == [c["name"] for c in cases if plant[c["name"]] == kind])
+
+
+def test_a_case_result_crosses_between_processes_as_the_directory_its_run_wrote(tmp_path):
+    """A worker hands back where the run's log is, not the log: the receiver reads the
+    log.parquet and summary.json written there, and gets the same run."""
+    import pickle
+
+    import pandas as pd
+
+    from bench.report.cases import ComparisonResult, run_case
+    case = next(c for c in load_paper()["cases"] if c["name"] == "simple_augmented")
+    res = run_case(case, tmp_path, ["duration_s=5"], set())
+    data = pickle.dumps(res)
+    assert len(data) < res.run.frame.memory_usage().sum() / 100      # the log is not in it
+    back = pickle.loads(data)
+    pd.testing.assert_frame_equal(back.run.frame, res.run.frame, check_exact=True)
+    assert back.run.path == res.run.path and back.run.label == res.run.label
+    assert back.run.summary["metrics"] == res.run.summary["metrics"]
+    comp = pickle.loads(pickle.dumps(ComparisonResult({"name": "c"}, [res.run], [])))
+    pd.testing.assert_frame_equal(comp.runs[0].frame, res.run.frame, check_exact=True)

@@ -9,6 +9,7 @@ from typing import Collection, Mapping, Sequence
 
 
 from bench.compare import RunLog, check_comparable, metrics_table, units_note, write_table
+from bench.log import load_log
 from bench.scenario import SCENARIO_DIR, ScenarioError, load_scenario
 from bench.report.paper import UNAVAILABLE
 
@@ -30,6 +31,27 @@ class CaseResult:
     @property
     def name(self) -> str:
         return self.case["name"]
+
+    def __getstate__(self) -> dict:
+        """A result crosses to another process as the directory its run wrote (see
+        :func:`_run_by_path`), not as the log itself."""
+        return {**self.__dict__, "run": _run_by_path(self.run)}
+
+    def __setstate__(self, state: dict) -> None:
+        self.__dict__.update(state, run=_run_from_path(state["run"]))
+
+
+def _run_by_path(run: RunLog | None):
+    """``run`` as ``(label, directory)``: its ``log.parquet`` and ``summary.json`` are there
+    already, and the receiving process reads them back (:func:`_run_from_path`)."""
+    return None if run is None else (run.label, run.path)
+
+
+def _run_from_path(by_path) -> RunLog | None:
+    if by_path is None:
+        return None
+    label, path = by_path
+    return RunLog(label, load_log(path, require_summary=True), path)
 
 
 def _scenario_path(case: Mapping) -> Path:
@@ -87,6 +109,13 @@ class ComparisonResult:
     table: object = None
     out_dir: Path | None = None
     seconds: float = 0.0
+
+    def __getstate__(self) -> dict:
+        """The runs cross to another process as their directories (:func:`_run_by_path`)."""
+        return {**self.__dict__, "runs": [_run_by_path(r) for r in self.runs]}
+
+    def __setstate__(self, state: dict) -> None:
+        self.__dict__.update(state, runs=[_run_from_path(r) for r in state["runs"]])
 
 
 def compare_case_runs(spec: Mapping, results: Mapping[str, CaseResult], out_root: Path) -> ComparisonResult | None:
