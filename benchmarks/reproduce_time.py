@@ -82,13 +82,13 @@ def _replace_everywhere(module: str, name: str, wrapper_of) -> None:
 def breakdown(out_dir: Path) -> None:
     """Print where a serial, warm ``bench reproduce`` spends its time, part by part."""
     sys.path.insert(0, str(ROOT))
-    from bench.blas_threads import one_thread_per_process
-    one_thread_per_process()            # as the command and its workers run (before numpy loads)
     t0 = time.perf_counter()
     for module in ("bench.report.reproduce", "bench.experiment", "bench.ablation", "bench.plots",
-                   "bench.compare_plots", "bench.html_view", "bench.report.render"):
+                   "bench.compare_plots", "bench.html_view", "bench.report.render", "scipy.linalg"):
         importlib.import_module(module)
     imports_s = time.perf_counter() - t0
+    from threadpoolctl import threadpool_limits
+    threadpool_limits(limits=1)          # one BLAS thread, as the command's workers run
     exclusive: dict[str, float] = collections.defaultdict(float)
     inclusive: dict[str, list[float]] = collections.defaultdict(list)
     children: list[float] = []            # per open part: time spent in the parts it called

@@ -76,24 +76,19 @@ def test_importing_the_schema_imports_neither_jsbsim_numba_nor_pandas():
     assert out.stdout.strip() == "[]"
 
 
-@pytest.mark.skipif(not Path("/proc/self/task").is_dir(), reason="finds the workers through /proc (Linux)")
 def test_a_worker_that_dies_during_reproduce_is_one_line_exit_1_and_nothing_written(tmp_path, capsys):
     """A worker killed mid-job (as by the out-of-memory killer) breaks the pool: the command
     says so in one line, exits 1 and leaves --out as it was (here: absent)."""
+    import multiprocessing
     import os
     import signal
     import threading
     import time
-    from multiprocessing import forkserver
 
     def kill_a_worker():
         deadline = time.monotonic() + 60
         while time.monotonic() < deadline:
-            server = getattr(forkserver._forkserver, "_forkserver_pid", None)
-            try:                                     # the pool's workers: the server's children
-                workers = Path(f"/proc/{server}/task/{server}/children").read_text().split()
-            except (OSError, TypeError):
-                workers = []
+            workers = [p.pid for p in multiprocessing.active_children()]   # the pool's workers
             if len(workers) >= 2:
                 time.sleep(0.5)                      # within their first jobs
                 os.kill(int(workers[0]), signal.SIGKILL)

@@ -129,7 +129,7 @@ def test_sigterm_stops_a_parallel_sweep_and_every_process_it_started(tmp_path):
     sweep.write_text(SWEEP)
     proc = _bench("sweep", str(sweep), "--workers", "2", "--no-progress", "--no-plots",
                   "--out", str(tmp_path / "out"), start_new_session=True)
-    # the sweep, the forkserver, two workers (and the resource tracker) share its session
+    # the sweep, two workers and the resource tracker share its session
     _wait_for(lambda: len(_session_members(proc.pid)) >= 4)
     time.sleep(1.0)
     proc.send_signal(signal.SIGTERM)
@@ -139,8 +139,8 @@ def test_sigterm_stops_a_parallel_sweep_and_every_process_it_started(tmp_path):
 
 
 def test_a_sigkilled_parallel_sweep_leaves_no_process(tmp_path):
-    """SIGKILL gives the command no chance to stop its workers: they see it go themselves
-    (the forkserver, held alive by them, then goes too)."""
+    """SIGKILL gives the command no chance to stop its workers: the kernel stops them as
+    their parent goes (the resource tracker, held open by them, then goes too)."""
     sweep = tmp_path / "long.yaml"
     sweep.write_text(SWEEP)
     proc = _bench("sweep", str(sweep), "--workers", "2", "--no-progress", "--no-plots",
@@ -168,12 +168,12 @@ def test_sigterm_stops_a_serial_sweep_and_keeps_finished_cases(tmp_path):
 @pytest.mark.parametrize("sig, status", [(signal.SIGINT, 130), (signal.SIGTERM, 143)], ids=["INT", "TERM"])
 def test_reproduce_stopped_while_its_workers_start_says_one_line_and_leaves_nothing(tmp_path, sig, status):
     """Ctrl-C (to the whole process group, as a terminal sends it) or SIGTERM while the
-    forkserver is still importing: no worker's traceback, no process, no report left."""
+    workers are still importing: no worker's traceback, no process, no report left."""
     out = tmp_path / "rep"
     proc = _bench("reproduce", "--workers", "2", "--set", "duration_s=1", "--out", str(out),
                   start_new_session=True)
-    # the command and its forkserver (and the resource tracker): the server is importing
-    _wait_for(lambda: len(_session_members(proc.pid)) >= 2)
+    # the command, the resource tracker and a worker: the workers are importing
+    _wait_for(lambda: len(_session_members(proc.pid)) >= 3)
     if sig == signal.SIGINT:
         os.killpg(proc.pid, sig)
     else:
@@ -184,26 +184,27 @@ def test_reproduce_stopped_while_its_workers_start_says_one_line_and_leaves_noth
     assert not out.exists()
 
 
-def test_a_ctrl_c_as_the_forkserver_is_spawned_reaches_the_command(tmp_path):
-    """The forkserver starts the resource tracker first, and starting it unblocks SIGINT: a
-    Ctrl-C that came while bench.workers ignores SIGINT around the server's spawn was lost
-    (the command then ran to the end). It must be held and raised once SIGINT is restored."""
+def test_a_ctrl_c_as_the_workers_are_started_reaches_the_command(tmp_path):
+    """Workers are started with SIGINT ignored, so that a Ctrl-C to the process group is
+    the command's alone; a Ctrl-C that comes in that moment must be held for the command
+    and raised once SIGINT is restored, not lost."""
     script = tmp_path / "spawn.py"
     script.write_text(
         "import os, signal\n"
         "import multiprocessing.util as util\n"
         "real = util.spawnv_passfds\n"
         "def spawn(path, args, passfds):\n"
-        "    if any(b'forkserver import main' in os.fsencode(a) for a in args):\n"
-        "        os.kill(os.getpid(), signal.SIGINT)     # a Ctrl-C as the server is spawned\n"
+        "    if any(b'spawn_main' in os.fsencode(a) for a in args):\n"
+        "        os.kill(os.getpid(), signal.SIGINT)     # a Ctrl-C as a worker is spawned\n"
         "    return real(path, args, passfds)\n"
         "util.spawnv_passfds = spawn\n"
-        "from bench.workers import start_forkserver\n"
-        "try:\n"
-        "    start_forkserver(('os',))\n"
-        "    print('lost')\n"
-        "except KeyboardInterrupt:\n"
-        "    print('interrupted')\n")
+        "from bench.workers import worker_pool\n"
+        "if __name__ == '__main__':\n"
+        "    try:\n"
+        "        with worker_pool(1):\n"
+        "            print('lost')\n"
+        "    except KeyboardInterrupt:\n"
+        "        print('interrupted')\n")
     env = {**os.environ, "PYTHONPATH": os.pathsep.join(p for p in sys.path if p)}
     out = subprocess.run([sys.executable, str(script)], env=env, capture_output=True, text=True,
                          timeout=120, check=True)

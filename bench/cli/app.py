@@ -32,8 +32,6 @@ import os
 import signal
 import sys
 
-from bench.blas_threads import one_thread_per_process
-
 EXIT_OK, EXIT_FAILED, EXIT_INPUT = 0, 1, 2
 EXIT_INTERRUPTED = 128 + signal.SIGINT      # 130
 EXIT_TERMINATED = 128 + signal.SIGTERM      # 143
@@ -110,7 +108,6 @@ def main(argv: list[str] | None = None) -> int:
     """Run one command; return its exit status (see the module docstring)."""
     global _terminated
     _terminated = False
-    one_thread_per_process()   # before any command imports numpy
     previous = None
     try:
         previous = signal.signal(signal.SIGTERM, _on_sigterm)

@@ -90,9 +90,6 @@ def cmd_reproduce(args) -> int:
     if args.workers is not None and args.workers < 1:
         print(f"bench reproduce: error: --workers {args.workers}: expected 1 or more", file=sys.stderr)
         return 2
-    from bench.workers import REPORT_MODULES, default_workers, start_forkserver
-    if (args.workers or default_workers()) > 1:
-        start_forkserver(REPORT_MODULES)   # its imports overlap this process's own
     from bench.outdir import check_out_dir
     from bench.report import load_paper, reproduce, select_cases
 

@@ -14,7 +14,7 @@ from bench.atomic_files import atomic_write_text
 from bench.outdir import publish_dir
 from bench.priority_feed import PriorityFeed
 from bench.scenario import load_scenario
-from bench.workers import REPORT_MODULES, default_workers, done_future, worker_pool
+from bench.workers import default_workers, done_future, worker_pool
 from bench.report.cases import (CaseResult, ablate_variant, ablation_variants, case_scenario,
                                 compare_case_runs, finish_ablation, run_case, variants_flown_as_cases,
                                 _scenario_path, _validates)
@@ -130,7 +130,7 @@ def _reproduce_into(out: Path, paper: Mapping, selected: list, overrides: list,
     scenarios = {case["name"]: case_scenario(case, overrides) for case in selected}
     ablated = [case for case in selected if case.get("group") not in paper["sections"]
                and scenarios[case["name"]] is not None and scenarios[case["name"]].nn.enabled]
-    with (worker_pool(workers, REPORT_MODULES) if workers > 1 else nullcontext()) as pool:
+    with (worker_pool(workers) if workers > 1 else nullcontext()) as pool:
         if pool is None:
             def submit(_priority, fn, *args):
                 return done_future(fn, *args)

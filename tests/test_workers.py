@@ -1,0 +1,51 @@
+"""The workers of bench/workers.py: one BLAS thread each, and the code this process runs,
+whatever the working directory."""
+
+import json
+import os
+import subprocess
+import sys
+import textwrap
+
+# Run in a fresh interpreter: a pool started from there, as a command starts one.
+_WORKER_FACTS = textwrap.dedent("""
+    import json, sys
+    import bench
+    from bench.workers import worker_pool
+
+    def facts():
+        import bench
+        from threadpoolctl import threadpool_info
+        return {"threads": {i["internal_api"]: i["num_threads"] for i in threadpool_info()},
+                "bench": bench.__file__}
+
+    if __name__ == "__main__":
+        with worker_pool(1) as pool:
+            worker = pool.submit(facts).result()
+        worker["parent_bench"] = bench.__file__
+        print(json.dumps(worker))
+""")
+
+
+def _worker_facts(tmp_path, cwd=None) -> dict:
+    """What a worker of a pool started by a fresh process reports, and that process."""
+    script = tmp_path / "pool.py"
+    script.write_text(_WORKER_FACTS)
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join(p for p in sys.path if p)}
+    out = subprocess.run([sys.executable, str(script)], env=env, capture_output=True, text=True,
+                         timeout=120, cwd=cwd, check=True)
+    return json.loads(out.stdout)
+
+
+def test_a_worker_runs_its_linear_algebra_in_one_thread(tmp_path):
+    worker = _worker_facts(tmp_path)
+    assert "openblas" in worker["threads"], worker
+    assert set(worker["threads"].values()) == {1}, worker
+
+
+def test_workers_run_this_process_code_from_a_directory_with_another_bench_package(tmp_path):
+    other = tmp_path / "elsewhere"
+    (other / "bench").mkdir(parents=True)
+    (other / "bench" / "__init__.py").write_text("# another project's bench package\n")
+    worker = _worker_facts(tmp_path, cwd=other)
+    assert worker["bench"] == worker["parent_bench"]
