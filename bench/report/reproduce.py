@@ -12,7 +12,6 @@ from typing import Callable, Mapping, Sequence
 
 from bench.atomic_files import atomic_write_text
 from bench.outdir import publish_dir
-from bench.priority_feed import PriorityFeed
 from bench.scenario import load_scenario
 from bench.workers import default_workers, done_future, worker_pool
 from bench.report.cases import (CaseResult, ablate_variant, ablation_variants, case_scenario,
@@ -21,11 +20,6 @@ from bench.report.cases import (CaseResult, ablate_variant, ablation_variants, c
 from bench.report.paper import PAPER_FILE, load_paper, select_cases
 from bench.report.render import HTML_FILE, REPORT_FILE, Reproduction, _write_html, render_report
 from bench.report.verdicts import evaluate_claims
-
-
-#: The order in which jobs of ``bench reproduce`` go to the workers, among those ready:
-#: cases (the comparisons wait for them), comparisons, then the ablations' variants.
-CASE_JOB, COMPARISON_JOB, VARIANT_JOB = 0, 1, 2
 
 
 def reproduce(out_dir: str | Path = "reproduce", overrides: Sequence[str] = (),
@@ -123,24 +117,19 @@ def _reproduce_into(out: Path, paper: Mapping, selected: list, overrides: list,
     ablation takes its ``shipped`` row from its case's own run (and its ``sign_smoothed``
     row when K_z = 0), its ``nn_off`` row from its baseline case's when that flies the same
     scenario (:func:`bench.report.cases.variants_flown_as_cases`), and is concluded here.
-    On workers, the jobs go in the order of :data:`CASE_JOB` < :data:`COMPARISON_JOB` <
-    :data:`VARIANT_JOB` (:class:`bench.priority_feed.PriorityFeed`): the variants, the
-    shortest jobs, fill the workers' ends, so that they finish close together."""
+    On workers, the jobs run in the order they are submitted: the cases, the ablations'
+    variants, then each comparison once its runs are in."""
     n_jobs = len(selected)
     scenarios = {case["name"]: case_scenario(case, overrides) for case in selected}
     ablated = [case for case in selected if case.get("group") not in paper["sections"]
                and scenarios[case["name"]] is not None and scenarios[case["name"]].nn.enabled]
     with (worker_pool(workers) if workers > 1 else nullcontext()) as pool:
-        if pool is None:
-            def submit(_priority, fn, *args):
-                return done_future(fn, *args)
-        else:
-            submit = PriorityFeed(pool.submit, workers + 1).submit
-        case_jobs = {submit(CASE_JOB, run_case, case, out, overrides,
+        submit = done_future if pool is None else pool.submit
+        case_jobs = {submit(run_case, case, out, overrides,
                             None if all_figures else report_figures(paper, case["name"])): case
                      for case in interleaved_by_plant(selected, scenarios)}
         as_cases = {case["name"]: variants_flown_as_cases(case, scenarios, overrides) for case in ablated}
-        variant_jobs = {case["name"]: [submit(VARIANT_JOB, ablate_variant, case, overrides, v)
+        variant_jobs = {case["name"]: [submit(ablate_variant, case, overrides, v)
                                        for v in ablation_variants(as_cases[case["name"]])]
                         for case in ablated}
         results: dict[str, CaseResult] = {}
@@ -155,7 +144,7 @@ def _reproduce_into(out: Path, paper: Mapping, selected: list, overrides: list,
             for spec in [s for s in waiting if all(r in results for r in s["runs"])]:
                 waiting.remove(spec)
                 if all(results[r].status == "ran" for r in spec["runs"]):
-                    comparison_jobs[spec["name"]] = submit(COMPARISON_JOB, compare_case_runs, spec,
+                    comparison_jobs[spec["name"]] = submit(compare_case_runs, spec,
                                                            {r: results[r] for r in spec["runs"]}, out)
         claims = evaluate_claims(paper, results)         # while the workers compare and ablate
         t_cmp = time.perf_counter()
