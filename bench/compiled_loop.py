@@ -21,7 +21,7 @@ import numpy as np
 from bench.plants.polynomial import PolynomialPlant, combine, departure_code, monomials, rk4_step
 from controllers.augmented import AugmentedLinearController, controller_step, copy_into, plant_input
 
-#: Steps flown per compiled call (Ctrl-C is seen between calls; ~10 ms each).
+#: Steps flown per compiled call (Ctrl-C is seen between calls).
 CHUNK_STEPS = 20_000
 
 #: Status codes of :func:`fly_polynomial`.

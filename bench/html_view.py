@@ -65,8 +65,8 @@ RAW_POINTS = 4000
 ENVELOPE_BUCKETS = 2000
 #: quantisation code of a non-finite sample (finite samples use 0 .. NAN_CODE - 1)
 NAN_CODE = 65535
-#: zlib level of the encoded columns: 1 encodes a page's data 2.5x faster than 6, for a
-#: payload ~30 % larger (a page ~8 % larger: the inlined BokehJS is most of it)
+#: zlib level of the encoded columns: 1 encodes a page's data faster than 6, for a larger
+#: payload (the inlined BokehJS is most of a page either way)
 PAYLOAD_ZLIB_LEVEL = 1
 #: the claims file whose ``nearly_identical`` criterion sets the default tolerance band
 CLAIMS_FILE = DATA_DIR / "paper_claims.yaml"

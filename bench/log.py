@@ -57,7 +57,7 @@ class SharedAttr(dict):
 
     pandas deep-copies a frame's ``attrs`` into each Series it returns (``frame["y"]``,
     ``k * frame["y"]``); a run's metadata and summary are nested dicts of a few hundred
-    entries, so every column read cost ~1.5 ms, more than the arithmetic on 100,000 rows.
+    entries, so every column read cost more than the arithmetic on a run's rows.
     Derived objects share the frame's metadata instead (read, never written, by this
     package).
     """
@@ -80,8 +80,8 @@ TRANSPOSE_BLOCK_ROWS = 512
 
 def column_major(rows: np.ndarray) -> np.ndarray:
     """The (n_rows, n_cols) array ``rows`` copied to a C-contiguous (n_cols, n_rows) array,
-    block of rows by block of rows: a plain transposed copy of a run's log (40,000 x 32)
-    takes ~9 ms, cache misses mostly; blocked, ~2 ms."""
+    block of rows by block of rows: a plain transposed copy of a run's log spends its time
+    in cache misses, which blocks of rows that stay in cache avoid."""
     out = np.empty(rows.shape[::-1], dtype=rows.dtype)
     for start in range(0, rows.shape[0], TRANSPOSE_BLOCK_ROWS):
         stop = start + TRANSPOSE_BLOCK_ROWS
@@ -102,10 +102,9 @@ def write_log(out_dir: Path, frame: pd.DataFrame, meta: dict) -> Path:
     table = table.replace_schema_metadata({**existing, _META_KEY: json.dumps(meta, default=json_default)})
     path = Path(out_dir) / LOG_FILE
     # No dictionary encoding: a time history's floats hardly repeat, so pyarrow would build
-    # each column's dictionary only to fall back to plain encoding (4x slower, 25 % larger).
+    # each column's dictionary only to fall back to plain encoding (slower, and larger).
     # BYTE_STREAM_SPLIT puts the k-th bytes of all samples together: the sign and exponent
-    # bytes of a smooth signal repeat, and zstd finds them (a 40,000-row flight log: 8.3 ->
-    # 6.2 MB, written in 17.5 ms instead of 24).
+    # bytes of a smooth signal repeat, and zstd finds them (a smaller file, written quicker).
     atomic_write(path, lambda tmp: pq.write_table(table, tmp, compression="zstd", use_dictionary=False,
                                                   use_byte_stream_split=True))
     return path

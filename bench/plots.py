@@ -32,8 +32,8 @@ LEGEND_OUTSIDE = {"loc": "upper left", "bbox_to_anchor": (1.01, 1.0), "fontsize"
 #: instead of laying every label out twice, at two resolutions.
 FIGURE_DPI = 110
 
-#: Glyphs rendered without FreeType's hinting pass: that pass is ~11 % of a figure's time
-#: (matplotlib renders each glyph on its own), and at :data:`FIGURE_DPI` no glyph differs
+#: Glyphs rendered without FreeType's hinting pass: that pass is a sizeable part of a
+#: figure's time (matplotlib renders each glyph on its own), and at :data:`FIGURE_DPI` no glyph differs
 #: visibly from its hinted form (compared side by side, magnified 4x).
 TEXT_RENDERING = {"text.hinting": "no_hinting"}
 

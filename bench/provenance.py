@@ -13,7 +13,7 @@ from bench.resources import SOURCE_ROOT as PROJECT_ROOT
 def package_versions() -> dict[str, str]:
     """Versions of the packages a run depends on (for the log's metadata).
 
-    Read from the installed distributions once per process (~10 ms a time): a process
+    Read from the installed distributions once per process: a process
     runs the modules it imported, whatever is installed later.
     """
     return dict(_package_versions())
@@ -34,7 +34,7 @@ def _package_versions() -> dict[str, str]:
 def git_revision() -> str:
     """``git describe``-like revision of the project tree, ``+dirty`` if modified, or ``unknown``.
 
-    Read once per process (two ``git`` calls, ~10 ms): like :func:`package_versions`, it
+    Read once per process (two ``git`` calls): like :func:`package_versions`, it
     names the code the process imported, which a later commit or edit does not change.
     An installed (non-editable) copy has no git tree of its own; it is named by its
     version, never by a repository that happens to hold the virtual environment.

@@ -28,7 +28,7 @@ from controllers.augmented import all_finite, controller_step, plant_input
 
 __all__ = ["fly_sampled", "CHUNK_STEPS"]
 
-#: Steps flown per compiled call (about 10 ms of flight-model time each).
+#: Steps flown per compiled call (Ctrl-C is seen between calls).
 CHUNK_STEPS = 2000
 
 

@@ -1,8 +1,7 @@
 """YAML text to Python objects, the one way the bench parses YAML.
 
 PyYAML's wheels carry libyaml's C parser (``yaml.CSafeLoader``): it reads the same
-documents into the same objects as the pure-Python ``SafeLoader`` about ten times
-faster (a scenario file 0.4 ms against 3.8 ms, the claims file 1.3 ms against 22 ms),
+documents into the same objects as the pure-Python ``SafeLoader``, many times faster,
 and ``bench reproduce`` reads scenario and claims files a few hundred times.  Where
 PyYAML was built without libyaml the pure-Python loader is used.  Both are safe
 loaders (plain data only) and raise :class:`yaml.YAMLError` with the line and column.

@@ -106,7 +106,7 @@ def _field_view_intrinsic(ndim: int):
     sixty views, and counting references on each (an atomic add and a call apiece) was
     most of a step's cost.  It is safe because a view never outlives the compiled call that
     made it, while ``ws`` is that call's argument.  An intrinsic rather than an inlined
-    function: numba types an inlined function anew at every call site (~50 ms of
+    function: numba types an inlined function anew at every call site (a
     compilation each), an intrinsic once.
     """
     @intrinsic

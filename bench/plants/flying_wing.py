@@ -233,7 +233,7 @@ class FlyingWingPlant(Plant):
         p.position_limit_deg.set_double_value(a.position_limit_deg)
 
     def reset(self) -> np.ndarray:
-        """Re-trim from the same initial condition (deterministic, ~5 ms) and return ``x`` (zeros).
+        """Re-trim from the same initial condition (deterministic) and return ``x`` (zeros).
 
         Re-trimming rather than restoring a snapshot also puts the engine
         spools back at their steady state, which ``run_ic`` alone would not.

@@ -4,7 +4,7 @@ Per step a closed loop needs three things from JSBSim: read a property
 (``SGPropertyNode::getDoubleValue()``), write one
 (``SGPropertyNode::setDoubleValue(double)``) and advance the model
 (``FGFDMExec::Run()``).  jsbsim's Python module calls exactly these, one Python
-call each (~0.1 us apiece, fifteen a step); its shared library also exports them,
+call each (fifteen a step); its shared library also exports them,
 so numba can call them directly (:data:`get_double`, :data:`set_double`,
 :data:`run`) with the addresses of the C++ objects, and the whole loop of
 :mod:`bench.sampled_loop` runs compiled.
