@@ -2,6 +2,8 @@
 
 Run: ``python benchmarks/reproduce_time.py`` (numbers in its output; nothing is asserted).
 ``--breakdown-only`` skips the timed commands and prints only the breakdown.
+``--warm N`` instead times N warm runs of ``bench reproduce`` and prints each, the median
+and the spread (on a machine shared with other work, single runs say little).
 ``--against REV`` instead alternates ``bench reproduce`` between a git worktree of ``REV``
 and this tree and prints the median ratio of back-to-back runs: on a machine whose speed
 drifts (this one's by 15-30 % over minutes), that ratio says what a change did.
@@ -182,7 +184,17 @@ def main() -> None:
                         help="instead: alternate bench reproduce between a git worktree of REV and "
                              "this tree, and print the median ratio of back-to-back runs")
     parser.add_argument("--pairs", type=int, default=5, help="pairs of runs for --against (default 5)")
+    parser.add_argument("--warm", type=int, metavar="N",
+                        help="instead: time N warm runs of bench reproduce (median and spread)")
     args = parser.parse_args()
+    if args.warm:
+        with tempfile.TemporaryDirectory() as tmp:
+            out = str(Path(tmp) / "rep")
+            timed(["reproduce", "--out", out])                        # make sure the cache is warm
+            walls = [timed(["reproduce", "--out", out]) for _ in range(args.warm)]
+        print(f"bench reproduce, warm, {os.cpu_count()} cores: " + " ".join(f"{w:5.1f}" for w in walls)
+              + f" s (median {statistics.median(walls):.1f} s, min {min(walls):.1f}, max {max(walls):.1f})")
+        return
     if args.against:
         with tempfile.TemporaryDirectory() as tmp:
             against(args.against, args.pairs, Path(tmp))
