@@ -10,7 +10,7 @@ module adds:
   parent dies (Linux ``PR_SET_PDEATHSIG``; elsewhere only Ctrl-C and SIGTERM stop them);
 - Ctrl-C is the command's: the terminal sends it to the whole process group, so the
   workers are started with SIGINT ignored (inherited through exec) and the command, on
-  Ctrl-C, SIGTERM or a failure, terminates them rather than waiting for their jobs;
+  Ctrl-C, SIGTERM or a failure, kills them rather than waiting for their jobs;
 - one BLAS thread per worker (threadpoolctl): the work is parallel across processes, and
   idle OpenBLAS threads busy-wait on the cores the other workers need.
 
@@ -51,10 +51,12 @@ def _die_with_parent(command_pid: int) -> None:
 
 
 def _worker_init(command_pid: int) -> None:
-    """Worker initialiser: Ctrl-C is the command's to handle, SIGTERM kills, the worker dies
-    with the command, and its BLAS libraries (numpy's, scipy's) run one thread each."""
+    """Worker initialiser: Ctrl-C is the command's to handle, SIGTERM kills (no longer held
+    as at its start, :func:`_signals_held`), the worker dies with the command, and its BLAS
+    libraries (numpy's, scipy's) run one thread each."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    signal.pthread_sigmask(signal.SIG_SETMASK, ())
     _die_with_parent(command_pid)
     import numpy  # noqa: F401  - load the BLAS libraries the jobs use, for threadpoolctl to see
     import scipy.linalg  # noqa: F401
@@ -67,14 +69,15 @@ def _nothing() -> None:
 
 
 @contextmanager
-def _children_ignore_ctrl_c() -> Iterator[None]:
-    """Within the block, processes started inherit SIGINT ignored; a Ctrl-C meanwhile is
-    held (blocked, so it stays pending) and reaches this process once the block ends.
+def _signals_held() -> Iterator[None]:
+    """Within the block, processes started inherit SIGINT ignored, and a Ctrl-C or SIGTERM
+    to this process is held (blocked, so it stays pending) until the block ends: a worker
+    is never left half-started, waiting for what its parent was about to send it.
     Signals are the main thread's: elsewhere, nothing is changed."""
     if threading.current_thread() is not threading.main_thread():
         yield
         return
-    mask = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
+    mask = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT, signal.SIGTERM})
     handler = signal.signal(signal.SIGINT, signal.SIG_IGN)
     try:
         yield
@@ -93,7 +96,7 @@ def worker_pool(workers: int) -> Iterator[ProcessPoolExecutor]:
     pool = ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("spawn"),
                                initializer=_worker_init, initargs=(os.getpid(),))
     try:
-        with _children_ignore_ctrl_c():   # each submit starts a worker until there are `workers`
+        with _signals_held():             # each submit starts a worker until there are `workers`
             for _ in range(workers):
                 pool.submit(_nothing)
         with threadpool_limits(limits=1):  # this process's BLAS too, while its workers run
@@ -102,7 +105,7 @@ def worker_pool(workers: int) -> Iterator[ProcessPoolExecutor]:
         own = [p for p in multiprocessing.active_children() if p not in before]
         pool.shutdown(wait=False, cancel_futures=True)
         for proc in own:                  # now, not once their jobs end
-            proc.terminate()
+            proc.kill()
         for proc in own:
             proc.join(timeout=10)
         raise

@@ -184,28 +184,35 @@ def test_reproduce_stopped_while_its_workers_start_says_one_line_and_leaves_noth
     assert not out.exists()
 
 
-def test_a_ctrl_c_as_the_workers_are_started_reaches_the_command(tmp_path):
+@pytest.mark.parametrize("sig", ["SIGINT", "SIGTERM"])
+def test_a_signal_as_the_workers_are_started_reaches_the_command_and_no_worker_fails(tmp_path, sig):
     """Workers are started with SIGINT ignored, so that a Ctrl-C to the process group is
-    the command's alone; a Ctrl-C that comes in that moment must be held for the command
-    and raised once SIGINT is restored, not lost."""
+    the command's alone; a Ctrl-C or SIGTERM that comes in that moment must be held for
+    the command and raised once the workers are started, not lost, and no worker may be
+    left half-started (it would fail loudly, reading what its parent had not sent)."""
     script = tmp_path / "spawn.py"
     script.write_text(
-        "import os, signal\n"
+        "import os, signal, sys\n"
         "import multiprocessing.util as util\n"
         "real = util.spawnv_passfds\n"
         "def spawn(path, args, passfds):\n"
+        "    pid = real(path, args, passfds)\n"
         "    if any(b'spawn_main' in os.fsencode(a) for a in args):\n"
-        "        os.kill(os.getpid(), signal.SIGINT)     # a Ctrl-C as a worker is spawned\n"
-        "    return real(path, args, passfds)\n"
+        f"        os.kill(os.getpid(), signal.{sig})     # as a worker is spawned\n"
+        "    return pid\n"
         "util.spawnv_passfds = spawn\n"
+        "def stop(*_):\n"
+        "    raise SystemExit('terminated')\n"
         "from bench.workers import worker_pool\n"
         "if __name__ == '__main__':\n"
+        "    signal.signal(signal.SIGTERM, stop)\n"
         "    try:\n"
-        "        with worker_pool(1):\n"
+        "        with worker_pool(2):\n"
         "            print('lost')\n"
-        "    except KeyboardInterrupt:\n"
+        "    except (KeyboardInterrupt, SystemExit):\n"
         "        print('interrupted')\n")
     env = {**os.environ, "PYTHONPATH": os.pathsep.join(p for p in sys.path if p)}
     out = subprocess.run([sys.executable, str(script)], env=env, capture_output=True, text=True,
                          timeout=120, check=True)
     assert out.stdout.strip() == "interrupted", out.stderr
+    assert "Traceback" not in out.stderr, out.stderr
