@@ -29,7 +29,7 @@ column order (:mod:`controllers.workspace`).  The compiled
 :func:`controller_step` reads fields by name (``matrix(ws, lay, W.C1)``): there
 are no slot indices to keep in step, and no attribute of another object is
 rebound.  Plain float arrays are the cheapest arguments numba dispatches (a
-structured record costs more per call, growing with the record types a process
+structured record cost 1-5 us a call, growing with the record types a process
 has seen), and one signature serves every set of dimensions, so the step is
 compiled once, not once per controller shape.  Python reads the live state
 through :meth:`AugmentedLinearController.field`.
