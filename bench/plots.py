@@ -37,6 +37,10 @@ FIGURE_DPI = 110
 #: visibly from its hinted form (compared side by side, magnified 4x).
 TEXT_RENDERING = {"text.hinting": "no_hinting"}
 
+#: Titles at the top of their axes, where matplotlib's auto-positioning would put them too
+#: (no tick labels are drawn above an axes), without its search of every axes' ticks at draw
+FIXED_TITLES = {"axes.titley": 1.0}
+
 #: zlib level of the saved PNGs: on figures of mostly flat white, level 1 writes quicker than
 #: Pillow's default 6, for files a little larger
 PNG_COMPRESS_LEVEL = 1
@@ -89,9 +93,12 @@ def stacked_axes(n_rows: int = 1, height: float = 3.2, width: float = 10.5, pad:
     ``pad``; returns ``(fig, [axes])``: an Agg figure outside pyplot's registry."""
     fig = Figure(figsize=(width, pad + height * n_rows), dpi=FIGURE_DPI)
     FigureCanvasAgg(fig)
-    axes = list(fig.subplots(n_rows, 1, sharex=True, squeeze=False)[:, 0])
+    with matplotlib.rc_context(FIXED_TITLES):
+        axes = list(fig.subplots(n_rows, 1, sharex=True, squeeze=False)[:, 0])
     for ax in axes:
         ax.grid(True, alpha=0.3)
+        for spine in ax.spines.values():
+            spine.set_in_layout(False)     # inside the tick labels' bounding box anyway
     return fig, axes
 
 
@@ -255,6 +262,7 @@ def save_figure(fig: plt.Figure, path: Path) -> Path:
         fig.set_dpi(FIGURE_DPI)
     with matplotlib.rc_context(TEXT_RENDERING):      # the layout measures text as it is drawn
         fig.tight_layout()
+        fig.set_layout_engine(None)          # else savefig lays the figure out once more
         atomic_write(path, lambda tmp: fig.savefig(tmp, format="png", dpi=FIGURE_DPI,
                                                    pil_kwargs={"compress_level": PNG_COMPRESS_LEVEL}))
     plt.close(fig)              # a pyplot figure; a figure of stacked_axes is not pyplot's
