@@ -1,9 +1,9 @@
 """YAML text to Python objects, the one way the bench parses YAML.
 
 PyYAML's wheels carry libyaml's C parser (``yaml.CSafeLoader``): it reads the same
-documents into the same objects as the pure-Python ``SafeLoader``, several times
-faster, and ``bench reproduce`` reads scenario and claims files a few hundred times.
-Where PyYAML was built without libyaml the pure-Python loader is used.  Both are safe
+documents into the same objects as the pure-Python ``SafeLoader``, many times faster,
+and ``bench reproduce`` reads scenario and claims files a few hundred times.  Where
+PyYAML was built without libyaml the pure-Python loader is used.  Both are safe
 loaders (plain data only) and raise :class:`yaml.YAMLError` with the line and column.
 
 One addition to YAML 1.1: a plain scalar in exponent notation without a dot or
