@@ -27,6 +27,8 @@ from bench.html_view import (ENVELOPE_BUCKETS, RAW_POINTS, build_view_html,  # n
 
 CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser") or shutil.which("google-chrome")
 CHROMEDRIVER = shutil.which("chromedriver")
+#: every browser test's skip reason starts so; tests/conftest.py counts them at the end of the run
+BROWSER_SKIP = "browser test:"
 
 
 @pytest.fixture(scope="module")
@@ -110,9 +112,11 @@ def test_view_cli_writes_the_page_next_to_the_run(runs_dir):
 # ----------------------------------------------------------------------------- in headless Chromium
 @pytest.fixture(scope="module")
 def browser():
-    webdriver = pytest.importorskip("selenium.webdriver", reason="the browser test needs selenium")
+    webdriver = pytest.importorskip("selenium.webdriver",
+                                    reason=f"{BROWSER_SKIP} selenium not installed (pip install -e '.[test]')")
     if not CHROMIUM or not CHROMEDRIVER:
-        pytest.skip("headless Chromium not found (apt-get install chromium chromium-driver; .ci/run does)")
+        pytest.skip(f"{BROWSER_SKIP} headless Chromium not found "
+                    "(apt-get install chromium chromium-driver; .ci/run does)")
     from selenium.webdriver.chrome.service import Service
     opts = webdriver.ChromeOptions()
     for arg in ("--headless=new", "--no-sandbox", "--disable-gpu", "--disable-dev-shm-usage",
@@ -209,3 +213,18 @@ def test_browser_marks_the_departure(browser, tmp_path):
             .filter(m => m.constructor.__name__ === 'Span' && m.dimension === 'height' && m.location !== null)
             .map(m => m.location);""")
     assert 61.25 in spans
+
+
+def test_a_run_without_chromium_says_so_at_its_end(tmp_path):
+    """``pytest -q`` hides skip reasons: the run's last lines say the browser tests skipped."""
+    import os
+    import subprocess
+    import sys
+    env = dict(os.environ, PATH=str(tmp_path))      # no chromium, no chromedriver on PATH
+    out = subprocess.run([sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider",
+                          f"{Path(__file__)}::test_browser_marks_the_departure"],
+                         cwd=Path(__file__).parents[1], env=env, capture_output=True, text=True)
+    assert out.returncode == 0, out.stdout + out.stderr
+    tail = out.stdout.strip().splitlines()[-2:]
+    assert any("1 browser tests of the interactive view" in line and "headless Chromium not found" in line
+               and "apt-get install chromium chromium-driver" in line for line in tail), out.stdout
