@@ -59,6 +59,9 @@ def test_without_an_interactive_view_every_figure_of_a_case_is_drawn(tmp_path, m
     drawn = {p.name for p in (tmp_path / "r" / "simple_baseline").glob("*")}
     assert {"response.png", "phase.png", "errors.png", "controls.png"} <= drawn
     assert "view.html" not in drawn
+    report = (tmp_path / "r" / "report.md").read_text()
+    assert "A linked case name opens" not in report and "](simple_baseline/view.html)" not in report
+    assert "No case has an interactive view: it needs the optional bokeh package" in report
 
 
 def test_all_figures_draws_every_figure_of_a_case(tmp_path):
@@ -259,3 +262,50 @@ def test_cases_are_submitted_round_robin_over_their_plants():
     for kind in set(plant.values()):
         assert ([c["name"] for c in order if plant[c["name"]] == kind]
                 == [c["name"] for c in cases if plant[c["name"]] == kind])
+
+
+def test_the_report_carries_the_recorded_robustness_with_its_commands(quick):
+    """The delay margins and Monte Carlo departures change what the flight verdicts mean: the
+    report carries each recorded number with the command that reproduces it."""
+    import csv
+    from bench.resources import DATA_DIR
+    _, out = quick
+    report = (out / "report.md").read_text()
+    section = report.split("## Robustness", 1)[1].split("\n## ", 1)[0]
+    with open(DATA_DIR / "investigation" / "delay_margin.csv", newline="") as f:
+        delays = list(csv.DictReader(f))
+    found = [r for r in delays if r["status"] == "found"]
+    assert found
+    for r in found:
+        row = next(line for line in section.splitlines()
+                   if line.startswith(f"| {r['speed_fps']} | {r['variant']} | {r['gamma'] or '-'}"))
+        assert f"| {float(r['margin_ms']):g} |" in row
+        assert f"`bench delay-margin flying_wing_{r['speed_fps']}_augmented" in row
+    with open(DATA_DIR / "investigation" / "monte_carlo_600_summary.csv", newline="") as f:
+        for r in csv.DictReader(f):
+            assert f"| {r['variant']} | {r['draws']} | {r['departed']} | {float(r['p_departure']):.3f}" in section
+    assert "bench sweep monte_carlo_600" in section
+
+
+def _table(section: str, header: str) -> dict[str, float]:
+    lines = section.split(header, 1)[1].strip().splitlines()[1:]
+    rows = {}
+    for line in lines:
+        if not line.startswith("|"):
+            break
+        label, value = [c.strip() for c in line.strip("|").split("|")]
+        rows[label] = float(value)
+    return rows
+
+
+def test_the_time_table_keeps_the_wall_time_apart_from_the_work_summed_over_workers(tmp_path):
+    rc = main(["reproduce", "--out", str(tmp_path / "r"), "--set", "duration_s=1",
+               "--cases", "simple", "--workers", "2"])
+    assert rc == 0
+    section = (tmp_path / "r" / "report.md").read_text().split("## Where the time went", 1)[1]
+    wall = _table(section, "| wall time | s |")
+    work = _table(section, "| work | worker-s |")
+    assert "simulation" in work and "simulation" not in wall
+    total = wall["total, up to writing this report"]
+    assert all(total >= v for v in wall.values())
+    assert work["sum"] == pytest.approx(sum(v for k, v in work.items() if k != "sum"), abs=0.02)

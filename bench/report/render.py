@@ -14,6 +14,7 @@ from bench.html_view import VIEW_FILE   # not via bench.plots: that would import
 from bench.provenance import git_revision
 from bench.report.cases import CaseResult, ComparisonResult
 from bench.report.paper import NOT_RUN
+from bench.report.robustness import render_robustness
 from bench.report.verdicts import ClaimVerdict, criteria_reasons
 
 
@@ -113,6 +114,7 @@ def render_report(paper: Mapping, rep: Reproduction, overrides: Sequence[str]) -
                  + ". These are not the paper's runs; the verdicts below judge the modified runs.\n")
 
     L.extend(render_claims(paper, rep))
+    L.extend(render_robustness(shipped_gamma=_shipped_gamma()))
     L.extend(render_ablations(rep))
     L.append("## Cases\n")
     L.append("| case | scenario | status | departed | wall time [s] |")
@@ -127,7 +129,11 @@ def render_report(paper: Mapping, rep: Reproduction, overrides: Sequence[str]) -
         name = f"[`{r.name}`]({r.name}/{VIEW_FILE})" if view else f"`{r.name}`"
         L.append(f"| {name} | `{r.case['scenario']}` | {_md_escape(status)} | {dep} | {wall} |")
     L.append("")
-    L.append(f"A linked case name opens its interactive view ({VIEW_FILE}: pick signals, zoom, hover).\n")
+    if any(r.run is not None and (rep.out_dir / r.name / VIEW_FILE).exists() for r in rep.results.values()):
+        L.append(f"A linked case name opens its interactive view ({VIEW_FILE}: pick signals, zoom, hover).\n")
+    else:
+        L.append("No case has an interactive view: it needs the optional bokeh package "
+                 "(`pip install -e '.[view]'`); each case directory holds every figure instead.\n")
 
     L.append("## Figures\n")
     comparisons = {c.spec["name"]: c for c in rep.comparisons}
@@ -160,15 +166,52 @@ def render_report(paper: Mapping, rep: Reproduction, overrides: Sequence[str]) -
         L.append(_render_case_summary([r for r in rep.results.values() if r.case.get("group") == key]))
         L.extend(_render_comparisons(own, rep))
 
-    t = rep.timings_s
-    L.append("## Where the time went\n")
-    L.append("| part | s |")
-    L.append("|---|---|")
-    for key in ("simulation", "setup_metrics_io", "plots", "comparisons", "ablation", "report", "total"):
-        if key in t:
-            L.append(f"| {key.replace('_', ', ')} | {t[key]:.2f} |")
-    L.append("")
+    L.extend(render_timings(rep.timings_s))
     return "\n".join(L)
+
+
+#: the parts of :func:`render_timings`' worker table: each the jobs' own wall times, added up
+WORK_PARTS = ("simulation", "setup_metrics_io", "plots", "comparisons", "ablation")
+
+
+def render_timings(t: Mapping[str, float]) -> list[str]:
+    """The "where the time went" section: the command's wall time, and apart from it the work.
+
+    The work parts are summed over the jobs, which run side by side on the workers: with
+    N workers their sum can reach N times the command's wall time, so they are a table of
+    their own with their own total, never added to the wall time.
+    """
+    workers = int(t.get("workers", 1) or 1)
+    L = ["## Where the time went\n",
+         f"Wall time of the command (on {workers} worker process{'es' if workers > 1 else ''}):\n",
+         "| wall time | s |", "|---|---|"]
+    for key, label in (("waiting_for_workers", "waiting for the workers' last comparisons and ablations"),
+                       ("total", "total, up to writing this report")):
+        if key in t:
+            L.append(f"| {label} | {t[key]:.2f} |")
+    L.append("")
+    parts = [k for k in WORK_PARTS if k in t]
+    if parts:
+        L += ["Work done in the jobs, summed over the workers (worker-seconds: each job's own wall "
+              "time, added up; with several workers the sum can exceed the wall time):\n",
+              "| work | worker-s |", "|---|---|"]
+        L += [f"| {k.replace('_', ', ')} | {t[k]:.2f} |" for k in parts]
+        L.append(f"| sum | {sum(t[k] for k in parts):.2f} |")
+        L.append("")
+    return L
+
+
+def _shipped_gamma() -> dict:
+    """Speed in ft/s (str) -> NN learning rate of the shipped ``flying_wing_<speed>_augmented``."""
+    from bench.scenario import SCENARIO_DIR, ScenarioError, load_scenario
+    out = {}
+    for path in sorted(SCENARIO_DIR.glob("flying_wing_*_augmented.yaml")):
+        speed = path.stem.split("_")[2]
+        try:
+            out[speed] = float(load_scenario(path)[0].nn.gamma1)
+        except (ScenarioError, ValueError, AttributeError):
+            continue
+    return out
 
 
 def _render_comparisons(comparisons: Sequence[ComparisonResult], rep: Reproduction) -> list[str]:

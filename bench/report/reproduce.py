@@ -185,6 +185,7 @@ def _reproduce_into(out: Path, paper: Mapping, selected: list, overrides: list,
     timings["comparisons"] = sum(c.seconds for c in comparisons)
     timings["ablation"] = ablation_s
     timings["waiting_for_workers"] = t_rep - t_cmp
+    timings["workers"] = workers
     rep = Reproduction(out, {c["name"]: results[c["name"]] for c in selected}, comparisons, claims,
                        out / REPORT_FILE, None, timings, ablations)
     timings["report"] = 0.0
