@@ -14,7 +14,7 @@ import contextlib
 import sys
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Mapping, Sequence
+from typing import Any, Callable, Mapping, Sequence
 
 import pandas as pd
 
@@ -64,14 +64,22 @@ def _assemble(scenario, path: Path):
 
 def run_scenario(name: str | Path, overrides: Sequence[str] | Mapping[str, Any] = (),
                  out_dir: str | Path | None = None, plots: bool = True,
-                 publish: bool = True) -> Outcome:
+                 publish: bool = True, keep_interrupted: bool = False,
+                 on_flight: Callable[[float], None] | None = None) -> Outcome:
     """Run a scenario; write its log, summary and figures to ``out_dir`` if given.
 
     ``out_dir`` is checked and locked before anything is flown and published whole
     (:func:`bench.outdir.publish_dir`): it holds either the previous result or this
-    one, never a mixture.  An interrupted run (Ctrl-C) writes nothing.  With
-    ``publish=False`` the files go straight into ``out_dir`` (for a caller that
-    publishes a parent directory itself, such as ``bench reproduce``).
+    one, never a mixture.  A run interrupted in flight (Ctrl-C, or SIGTERM in the CLI)
+    writes nothing, unless ``keep_interrupted`` (``bench run``): it is then published
+    like any run with what was flown, the rows written whole before the stop, its
+    summary (``run.interrupted`` true, ``run.duration_flown_s``) and figures.  A run
+    stopped before its first row raises KeyboardInterrupt, and one stopped again while
+    its files are written leaves ``out_dir`` as it was.  With ``publish=False`` the files
+    go straight into ``out_dir`` (for a caller that publishes a parent directory itself,
+    such as ``bench reproduce``), and an interrupted run never writes there.
+    ``on_flight`` is called with the duration (s) once the scenario is assembled, as
+    the flight starts (``bench run`` says so: from then on Ctrl-C keeps what is flown).
 
     Raises
     ------
@@ -91,21 +99,26 @@ def run_scenario(name: str | Path, overrides: Sequence[str] | Mapping[str, Any] 
             target = pub.path
         elif out_dir is not None:
             target = Path(out_dir)
-        outcome = _fly(path, scenario, resolved, target, plots)
+        keep = keep_interrupted and publish
+        outcome = _fly(path, scenario, resolved, target, plots, keep_interrupted=keep, on_flight=on_flight)
         if out_dir is not None:
-            if outcome.result.interrupted:
-                if publish:
-                    pub.discard()
-            else:
+            if not outcome.result.interrupted or keep:
                 outcome.out_dir = Path(out_dir)
+            elif publish:
+                pub.discard()
     return outcome
 
 
-def _fly(path: Path, scenario, resolved: dict, target: Path | None, plots: bool) -> Outcome:
+def _fly(path: Path, scenario, resolved: dict, target: Path | None, plots: bool,
+         keep_interrupted: bool = False, on_flight: Callable[[float], None] | None = None) -> Outcome:
     parts = _assemble(scenario, path)
     # a loop's first run compiles for seconds: say so
     announce_compilation(loop_kernels(parts.plant, parts.controller))
+    if on_flight is not None:
+        on_flight(scenario.duration_s)
     result = run_closed_loop(parts.plant, parts.controller, parts.command, scenario.duration_s)
+    if result.interrupted and not len(result.data):
+        raise KeyboardInterrupt          # stopped before a row was flown: as if before the flight
     plant_info = parts.plant.info()
     plant = parts.plant
     outputs = [{"label": label, "display_label": shown, "display_scale": scale}
@@ -148,7 +161,7 @@ def _fly(path: Path, scenario, resolved: dict, target: Path | None, plots: bool)
     }
     attach(frame, summary=summary)
     outcome = Outcome(result, frame, summary)
-    if target is not None and not result.interrupted:
+    if target is not None and (keep_interrupted or not result.interrupted):
         target.mkdir(parents=True, exist_ok=True)
         write_log(target, frame, meta)
         if plots:

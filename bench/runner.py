@@ -37,7 +37,9 @@ class RunResult:
     departure_time_s : float or None
     departure_reason : str or None
     interrupted : bool
-        True when the run was stopped by the user (KeyboardInterrupt); ``data`` holds what was flown.
+        True when the run was stopped by the user (KeyboardInterrupt); ``data`` holds the
+        rows flown and written whole before it (the row being written is dropped; no row
+        when the stop came before the first was complete).
     wall_time_s : float
     """
 
@@ -100,7 +102,7 @@ def run_closed_loop(plant: Plant, controller: Controller, command, duration_s: f
     try:
         k = fly(plant, controller, x, y_c, y_c_dot, data, layout, result)
     except _Interrupted as stop:
-        k = stop.k
+        k = stop.k                # the last row written whole, -1 for none
         result.interrupted = True
     result.wall_time_s = time.perf_counter() - wall0
     result.data = data[:k + 1]
@@ -140,7 +142,7 @@ class _Layout:
 
 
 class _Interrupted(Exception):
-    """KeyboardInterrupt during a run, carrying the last row written."""
+    """KeyboardInterrupt during a run, carrying the last row written whole (-1: none)."""
 
     def __init__(self, k: int):
         self.k = k
@@ -171,7 +173,7 @@ def _fly_python(plant, controller, x, y_c, y_c_dot, data, layout, result) -> int
                 plant.write_channels(data[k + 1, ch], u)
                 return k + 1
     except KeyboardInterrupt:
-        raise _Interrupted(k) from None
+        raise _Interrupted(k - 1) from None      # row k may be half-written
     return k
 
 
@@ -192,7 +194,7 @@ def _fly_compiled(plant, controller, x, y_c, y_c_dot, data, layout, result) -> i
     x0, E, F, H, C, bound, work, phi = plant.compiled_arrays()
     x = x0.copy()
     n = data.shape[0]
-    k = 0
+    k = -1                 # the last row of the last chunk returned: written whole
     try:
         for start in range(0, n, CHUNK_STEPS):
             k, status, code = fly_polynomial(st.ws, st.lay, st.sig, st.slay, x, y_c, y_c_dot,
@@ -218,7 +220,7 @@ def _fly_sampled(plant, controller, x, y_c, y_c_dot, data, layout, result, nativ
     st = controller.compiled_state()
     cols = np.array([1, layout.out.start, layout.sig.start, layout.ch.start], dtype=np.int64)
     n = data.shape[0]
-    k = 0
+    k = -1                 # the last row of the last chunk returned: written whole
     try:
         for start in range(0, n, SAMPLED_CHUNK_STEPS):
             k, status, code = fly_sampled(st.ws, st.lay, st.slay, smap.buffer, smap.layout.table,

@@ -37,3 +37,25 @@ def test_a_python_controller_flies_and_logs_its_signals():
     # the nominal plant's DC gain with this loop is 7/7 = 1: y settles on the command
     settled = (result.column("time_s") > 8.0) & (result.column("time_s") < 11.0)
     np.testing.assert_allclose(y[settled], 1.0, atol=0.01)
+
+
+def test_a_ctrl_c_keeps_the_rows_flown_whole_and_drops_the_one_being_written():
+    """KeyboardInterrupt in the plant step of row 100 (rows 0-100 are logged, the step
+    that would start row 101 is under way): the result keeps rows 0-99 and says it was
+    interrupted; no kept row holds a sample that was never written."""
+    plant = simple_plant(0.01, true_plant=False)
+    step, calls = plant.step, []
+
+    def step_then_stop(u):
+        calls.append(1)
+        if len(calls) == 101:
+            raise KeyboardInterrupt
+        return step(u)
+
+    plant.step = step_then_stop
+    command = CommandVector((square_wave(1.0, 1.0, 20.0, 30.0, 2.0),))
+    result = run_closed_loop(plant, ProportionalPlusRate(), command, 30.0, compiled=False)
+    assert result.interrupted and not result.departed
+    assert result.data.shape[0] == 100
+    assert np.isfinite(result.data).all()
+    np.testing.assert_allclose(result.column("time_s"), np.arange(100) * 0.01)

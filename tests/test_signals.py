@@ -85,11 +85,56 @@ def _signalled_run(out: Path, sig: int) -> tuple[int, str]:
 
 
 @pytest.mark.parametrize("sig, status", [(signal.SIGTERM, 143), (signal.SIGINT, 130)], ids=["TERM", "INT"])
-def test_signal_mid_run_keeps_the_previous_result_and_removes_the_temporary(previous, sig, status):
+def test_signal_before_the_flight_keeps_the_previous_result_and_removes_the_temporary(previous, sig, status):
     before = (previous / "summary.json").read_text()
     code, err = _signalled_run(previous, sig)
+    assert "flying" not in err, "the signal came after the flight had started: not what this tests"
     assert code == status and "Traceback" not in err
     assert (previous / "summary.json").read_text() == before
+    assert not [p for p in previous.parent.iterdir() if ".tmp-" in p.name]
+
+
+#: Runs ``bench run`` in a process that signals itself as the third chunk of its flight
+#: returns: a real signal at a known point (two chunks flown whole), whatever the load.
+SIGNAL_IN_FLIGHT = """\
+import os, signal, sys
+import bench.runner as runner
+real, calls = runner.fly_sampled, []
+def fly_then_signal(*args):
+    out = real(*args)
+    calls.append(1)
+    if len(calls) == 3:
+        os.kill(os.getpid(), int(sys.argv[1]))
+    return out
+runner.fly_sampled = fly_then_signal
+from bench.cli import main
+sys.exit(main(sys.argv[2:]))
+"""
+
+
+@pytest.mark.parametrize("sig, status", [(signal.SIGINT, 130), (signal.SIGTERM, 143)], ids=["INT", "TERM"])
+def test_a_long_flight_stopped_midway_keeps_what_was_flown_whole(previous, tmp_path, sig, status):
+    """A long flight stopped in its third chunk: its log and summary are the two chunks
+    flown whole (interrupted: true), consistent with each other and published in place of
+    the previous result; the chunk under way is dropped; the exit status says it stopped."""
+    from bench.log import load_log
+    from bench.sampled_loop import CHUNK_STEPS
+    script = tmp_path / "signal_in_flight.py"
+    script.write_text(SIGNAL_IN_FLIGHT)
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join(p for p in sys.path if p)}
+    out = subprocess.run([sys.executable, str(script), str(int(sig)), "run", LONG_SCENARIO, *LONG,
+                          "--out", str(previous)], env=env, cwd=ROOT, capture_output=True, text=True,
+                         timeout=300)
+    assert out.returncode == status and "Traceback" not in out.stderr, out.stderr
+    summary = json.loads((previous / "summary.json").read_text())
+    assert summary["scenario_name"] == LONG_SCENARIO, out.stderr
+    run = summary["run"]
+    assert run["interrupted"] is True and not run["departed"]
+    log = load_log(previous)
+    assert len(log) == run["steps"] == 2 * CHUNK_STEPS
+    assert log["time_s"].iloc[-1] == pytest.approx(run["duration_flown_s"])
+    assert log[["y", "u", "y_model"]].notna().all().all()       # no half-written row kept
+    assert f"kept the {run['duration_flown_s']:g} s flown" in out.stderr
     assert not [p for p in previous.parent.iterdir() if ".tmp-" in p.name]
 
 

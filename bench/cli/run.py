@@ -30,8 +30,10 @@ example:
   bench run simple_augmented --set nn.k_z=5 --out runs/kz5
 
 exit status: 0 flew the whole duration; 1 departed (log, summary and figures are written);
-2 bad input (scenario, --set, untrimmable flight condition, --out); 130 Ctrl-C, 143 SIGTERM
-(nothing written: --out keeps its previous complete result).
+2 bad input (scenario, --set, untrimmable flight condition, --out); 130 Ctrl-C, 143 SIGTERM:
+stopped in flight, what was flown is written like any run (summary.json run.interrupted:
+true); stopped before the flight, or again while writing, nothing is (--out keeps its
+previous complete result).
 """
 
 
@@ -41,10 +43,14 @@ def cmd_run(args) -> int:
     name = Path(args.scenario).stem
     out = Path(args.out) if args.out else Path("runs") / name
     check_out_dir(out)   # before the scenario is even loaded: a bad --out costs nothing
-    outcome = run_scenario(args.scenario, args.set or (), out_dir=out, plots=not args.no_plots)
+    outcome = run_scenario(args.scenario, args.set or (), out_dir=out, plots=not args.no_plots,
+                           keep_interrupted=True, on_flight=lambda duration_s: print(
+                               f"flying {name}: {duration_s:g} s (Ctrl-C stops it and keeps what "
+                               f"was flown)", file=sys.stderr, flush=True))
     _print_metrics(outcome.summary)
     if outcome.result.interrupted:
-        print(f"nothing written; {out} is as it was", file=sys.stderr)
+        print(f"stopped: kept the {outcome.summary['run']['duration_flown_s']:g} s flown; "
+              f"log: {out / 'log.parquet'}", file=sys.stderr)
         return EXIT_INTERRUPTED
     print(f"log: {out / 'log.parquet'}")
     return EXIT_FAILED if outcome.result.departed else EXIT_OK
