@@ -71,3 +71,54 @@ def column_unit(col: str, meta: Mapping) -> str:
 def column_units(columns: Iterable[str], meta: Mapping) -> dict[str, str]:
     """``{column: unit}`` for every column, in log order (``metadata["units"]``)."""
     return {c: column_unit(c, meta) for c in columns}
+
+
+#: metric-name suffixes whose unit the name says (:func:`metric_unit`), longest first
+_METRIC_SUFFIXES = (("_pct", "% of peak y_model"), ("_deg_s", "deg/s"), ("_deg", "deg"), ("_db", "dB"),
+                    ("_rad_s", "rad/s"), ("_s", "s"))
+#: metric stems in the unit of the controlled output (``y``), of the control (``u``)
+_OUTPUT_METRICS = ("rms_tracking_error", "peak_tracking_error", "rms_command_error", "peak_command_error",
+                   "peak_y_model")
+_CONTROL_METRICS = ("peak_u", "peak_u_nominal", "peak_u_adaptive", "peak_u_robust", "peak_nn_output",
+                    "peak_nn_total")
+
+
+def metric_unit(key: str, meta: Mapping) -> str:
+    """The unit of a ``summary.json`` metric or design fact (:func:`bench.metrics.run_metrics`).
+
+    Tracking and command errors and ``peak_y_model`` (``_i``: output i's) are in the
+    output's unit, ``peak_u*`` and the NN's output in the control's (both from the log's
+    metadata, as :func:`column_unit`); ``peak_u_rate_per_s`` in the control's unit per
+    second; ``chatter_*_per_s`` in reversals/s; ``*_pct`` in % of the peak ``|y_model|``;
+    a name ending in a unit (``_deg``, ``_deg_s``, ``_s``, ``_db``) in that unit; anything
+    else (the NN weights' norm, the Eq. 25 and 27 measures) is dimensionless, ``"-"``.
+    """
+    stem, index = key, ""
+    m = re.fullmatch(r"(.*)_(\d+)", key)
+    if m and m.group(1) in _OUTPUT_METRICS + ("peak_tracking_error_pct",):
+        stem, index = m.group(1), "_" + m.group(2)
+    if stem.startswith("chatter_") and stem.endswith("_per_s"):
+        return "reversals/s"
+    if stem == "peak_u_rate_per_s":
+        unit = column_unit("u", meta)
+        return "1/s" if unit == DIMENSIONLESS else (f"{unit[:-2]}/s^2" if unit.endswith("/s") else f"{unit}/s")
+    if stem in _OUTPUT_METRICS:
+        outputs = meta.get("outputs") or []
+        units = {_bracket(o.get("label")) for o in outputs}
+        if not index and len(units) > 1:      # the worst output's, whichever that is
+            return "unit of the worst output"
+        return column_unit("y" + index, meta)
+    if stem in _CONTROL_METRICS:
+        return column_unit("u", meta)
+    for suffix, unit in _METRIC_SUFFIXES:
+        if stem.endswith(suffix):
+            return unit
+    return DIMENSIONLESS
+
+
+def format_quantity(value, unit: str, digits: int = 4) -> str:
+    """``value`` to ``digits`` significant digits with its unit (none when dimensionless)."""
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        return str(value)
+    text = f"{value:.{digits}g}"
+    return text if unit in ("", DIMENSIONLESS) else f"{text} {unit}"

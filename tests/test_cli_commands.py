@@ -81,3 +81,39 @@ def test_a_design_point_that_cannot_be_trimmed_is_named_as_the_design_point(tmp_
     err = capsys.readouterr().err
     assert "design point cannot be trimmed" in err and "V = 50 ft/s" in err
     assert not (tmp_path / "out").exists()
+
+
+def test_bench_run_prints_every_metric_with_its_unit(tmp_path, capsys):
+    """The printout gives each metric its unit: the output's and the control's as the log
+    declares them (metadata units), a percentage as such, chatter as reversals/s."""
+    import json
+    from bench.cli import main
+    out = tmp_path / "fw"
+    assert main(["run", "flying_wing_300_baseline", "--set", "duration_s=1", "--no-plots",
+                 "--out", str(out)]) == 0
+    printed = {line.split()[0]: line.split()[1:] for line in capsys.readouterr().out.splitlines()
+               if line.startswith("  ")}
+    summary = json.loads((out / "summary.json").read_text())
+    units = summary["metadata"]["units"]
+    assert units["y"] not in ("", "-") and units["u"] not in ("", "-")
+    assert set(summary["metrics"]) <= set(printed)
+    assert printed["peak_tracking_error"][1:] == [units["y"]]
+    assert printed["rms_tracking_error"][1:] == [units["y"]]
+    assert printed["peak_u"][1:] == [units["u"]]
+    assert " ".join(printed["peak_tracking_error_pct"][1:]) == "% of peak y_model"
+    assert " ".join(printed["chatter_u_per_s"][1:]) == "reversals/s"
+    assert printed["peak_elevon_deg"][1:] == ["deg"]
+    assert float(printed["peak_tracking_error"][0]) == pytest.approx(
+        summary["metrics"]["peak_tracking_error"], rel=1e-3)
+
+
+def test_bench_margins_prints_four_significant_digits_with_units(tmp_path, capsys):
+    import json
+    from bench.cli import main
+    assert main(["margins", "flying_wing_600_baseline", "--out", str(tmp_path)]) == 0
+    printed = {line.split()[0]: line.split()[1:] for line in capsys.readouterr().out.splitlines()
+               if line.startswith("  ")}
+    margins = json.loads((tmp_path / "margins.json").read_text())
+    value, unit = printed["gain_margin_db"]
+    assert unit == "dB" and value == f"{margins['gain_margin_db']:.4g}"
+    assert printed["phase_margin_deg"][1] == "deg"

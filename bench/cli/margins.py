@@ -119,8 +119,10 @@ def cmd_margins(args) -> int:
     written = write_margin_plots(L, margins, out, name)
     path = out / MARGINS_FILE
     atomic_write_text(path, json.dumps(margins, indent=2) + "\n")
-    for key, value in margins.items():
-        print(f"  {key:34s} {value}")
+    from bench.log_units import format_quantity, metric_unit
+    for key, value in margins.items():     # margins.json keeps full precision
+        unit = "1/s" if key.endswith("_per_s") else metric_unit(key, {})
+        print(f"  {key:34s} {format_quantity(value, unit)}")
     print(f"wrote {path}, " + ", ".join(str(p) for p in written))
     return 0
 

@@ -8,7 +8,10 @@ from pathlib import Path
 from bench.cli.app import EXIT_FAILED, EXIT_INTERRUPTED, EXIT_OK, Formatter
 
 
-def _print_metrics(summary: dict, stream=None) -> None:
+def _print_metrics(summary: dict, meta: dict, stream=None) -> None:
+    """How the run ended, then each metric and design measure with its unit
+    (:func:`bench.log_units.metric_unit`, from the log's metadata ``meta``)."""
+    from bench.log_units import format_quantity, metric_unit
     stream = stream or sys.stdout
     run = summary["run"]
     status = (f"DEPARTED at t = {run['departure_time_s']:.2f} s ({run['departure_reason']})"
@@ -19,10 +22,11 @@ def _print_metrics(summary: dict, stream=None) -> None:
           file=stream)
     width = max(len(k) for k in summary["metrics"])
     for key, value in summary["metrics"].items():
-        print(f"  {key:<{width}}  {value:.6g}", file=stream)
+        print(f"  {key:<{width}}  {format_quantity(value, metric_unit(key, meta))}", file=stream)
     for key in ("contraction_measure_eq25", "control_power_ratio_eq27"):
         if key in summary.get("design", {}):
-            print(f"  {key:<{width}}  {summary['design'][key]:.6g}", file=stream)
+            value = summary["design"][key]
+            print(f"  {key:<{width}}  {format_quantity(value, metric_unit(key, meta))}", file=stream)
 
 
 RUN_EPILOG = """\
@@ -47,7 +51,7 @@ def cmd_run(args) -> int:
                            keep_interrupted=True, on_flight=lambda duration_s: print(
                                f"flying {name}: {duration_s:g} s (Ctrl-C stops it and keeps what "
                                f"was flown)", file=sys.stderr, flush=True))
-    _print_metrics(outcome.summary)
+    _print_metrics(outcome.summary, outcome.frame.attrs.get("metadata") or {})
     if outcome.result.interrupted:
         print(f"stopped: kept the {outcome.summary['run']['duration_flown_s']:g} s flown; "
               f"log: {out / 'log.parquet'}", file=sys.stderr)
