@@ -321,7 +321,12 @@ def resolve_path(name: str | Path) -> Path:
     for candidate in (SCENARIO_DIR / p, SCENARIO_DIR / f"{p}.yaml"):
         if candidate.exists():
             return candidate
-    raise ScenarioError(f"{name}: no such scenario file (nor a shipped scenario of that name in {SCENARIO_DIR})")
+    import difflib
+    near = difflib.get_close_matches(p.stem, sorted(f.stem for f in SCENARIO_DIR.glob("*.yaml")), n=3)
+    hint = (f"; did you mean {', '.join(near[:-1]) + ' or ' if len(near) > 1 else ''}{near[-1]}? "
+            "('bench list' shows them all)" if near else "")
+    raise ScenarioError(f"{name}: no such scenario file (nor a shipped scenario of that name in "
+                        f"{SCENARIO_DIR}){hint}")
 
 
 def load_yaml_mapping(path: Path, error: type[ScenarioError] = ScenarioError) -> dict:
@@ -413,8 +418,12 @@ def apply_overrides(data: dict, overrides: Sequence[str] | Mapping[str, Any], so
     return out
 
 
-def format_validation(exc: ValidationError, source: str) -> str:
-    """One line per problem: ``<source>: key '<dotted.key>': <what was expected> (got ...)``."""
+def format_validation(exc: ValidationError, source: str, set_by: Mapping[str, str] | None = None) -> str:
+    """One line per problem: ``<source>: key '<dotted.key>': <what was expected> (got ...)``.
+
+    ``set_by`` maps a dotted key to the override that set it (``--set nn.k_z=5``): a
+    problem at or below that key names the override as its source, not the file.
+    """
     lines = []
     for err in exc.errors():
         loc = ".".join(str(p) for p in err["loc"] if not (isinstance(p, str) and p in _UNION_TAGS))
@@ -425,7 +434,11 @@ def format_validation(exc: ValidationError, source: str) -> str:
         # a whole section as "got" says nothing the message does not
         quiet = err["type"] in ("missing", "extra_forbidden") or isinstance(err.get("input"), (dict, list))
         got = "" if quiet else f" (got {err.get('input')!r})"
-        lines.append(f"{source}: key '{loc or '(top level)'}': {msg}{got}")
+        setter = next((v for k, v in (set_by or {}).items() if loc == k or loc.startswith(k + ".")), None)
+        if setter is not None:     # the user's override, not the file, holds this value
+            lines.append(f"{setter}: key '{loc}': {msg}{got} (scenario {Path(source).name})")
+        else:
+            lines.append(f"{source}: key '{loc or '(top level)'}': {msg}{got}")
     return "\n".join(lines)
 
 
@@ -443,15 +456,17 @@ def _union_tags() -> set[str]:
 _UNION_TAGS = _union_tags() | {"one command", "list of commands"}
 
 
-def validate(data: Mapping, source: str, scenario_file: Path | None = None) -> Scenario:
+def validate(data: Mapping, source: str, scenario_file: Path | None = None,
+             set_by: Mapping[str, str] | None = None) -> Scenario:
     """Validate a merged mapping; raise :class:`ScenarioError` with every problem found.
 
-    ``scenario_file`` (validation context) is what relative paths inside sections are relative to.
+    ``scenario_file`` (validation context) is what relative paths inside sections are relative to;
+    ``set_by`` as in :func:`format_validation`.
     """
     try:
         return Scenario.model_validate(data, context={"scenario_file": scenario_file})
     except ValidationError as exc:
-        raise ScenarioError(format_validation(exc, source)) from None
+        raise ScenarioError(format_validation(exc, source, set_by)) from None
 
 
 def load_scenario(name: str | Path, overrides: Sequence[str] | Mapping[str, Any] = ()) -> tuple[Scenario, dict]:
@@ -465,4 +480,11 @@ def load_scenario(name: str | Path, overrides: Sequence[str] | Mapping[str, Any]
     """
     path = resolve_path(name)
     data = apply_overrides(read_mapping(path), overrides, str(path))
-    return validate(data, str(path), path), data
+    return validate(data, str(path), path, override_sources(overrides)), data
+
+
+def override_sources(overrides: Sequence[str] | Mapping[str, Any]) -> dict[str, str]:
+    """Dotted key -> how the user set it: ``--set nn.k_z=5`` (command line) or ``override 'nn.k_z'``."""
+    if isinstance(overrides, Mapping):
+        return {str(k): f"override {k!r}" for k in overrides}
+    return {".".join(parse_override(o)[0]): f"--set {o} (command line)" for o in overrides}

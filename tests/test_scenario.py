@@ -110,3 +110,27 @@ def test_extends_takes_a_list_of_parents_merged_in_order(tmp_path):
 def test_a_polynomial_plant_with_a_wrong_shape_names_the_matrix():
     with pytest.raises(ScenarioError, match=r"key 'plant'.*F: expected 2 rows of 6 entries"):
         load_scenario("two_axis_baseline", {"plant.F": [[1.0, 0.0], [0.0, 1.0]]})
+
+
+def test_a_bad_set_names_the_command_line_not_the_scenario_file(capsys):
+    from bench.cli import main
+    assert main(["run", "simple_augmented", "--set", "nn.k_zz=5", "--out", "unused"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.startswith("bench: error: --set nn.k_zz=5 (command line): key 'nn.k_zz': unknown key"), err
+    assert "(scenario simple_augmented.yaml)" in err
+    assert len(err.splitlines()) == 1
+
+
+def test_a_problem_in_the_file_still_names_the_file_when_a_set_is_given(tmp_path):
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("extends: simple_augmented\nnn: {gama1: 5}\n")
+    with pytest.raises(ScenarioError) as info:
+        load_scenario(bad, ["nn.k_z=2"])
+    assert str(info.value).startswith(f"{bad}: key 'nn.gama1': unknown key")
+
+
+def test_a_misspelled_scenario_name_suggests_the_nearest_shipped_ones(capsys):
+    from bench.cli import main
+    assert main(["run", "simple_augmentd", "--out", "unused"]) == 2
+    err = capsys.readouterr().err
+    assert "did you mean simple_augmented" in err and "bench list" in err
