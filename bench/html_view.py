@@ -12,8 +12,11 @@ plant channels, difference), stacked panels sharing one time axis (zoom or pan o
 all follow, a shared vertical cursor), hover values, legends to the right of the plots
 (never over data), and dotted vertical lines at each run's departure time
 (``summary.json`` ``run.departure_time_s``).  With two or more runs a *difference*
-panel draws ``y`` of run k minus ``y`` of run 1 with a shaded tolerance band
-(:func:`default_tolerance_pct`, % of run 1's peak ``|y_m|``).
+panel draws ``y`` of run k minus ``y`` of run 1, with a shaded band only where a claim
+judges those runs identical (:func:`claim_band`: that claim's criterion, named) or the
+caller gives a tolerance.  The tracking error is ``e = y_model - y``, the sign of the
+figures' ``e = z_m - z``.  A column zero throughout is not drawn, and one identical in
+several runs is drawn once (:func:`not_drawn`); the header says which.
 
 Data and decimation
 -------------------
@@ -68,7 +71,7 @@ NAN_CODE = 65535
 #: zlib level of the encoded columns: 1 encodes a page's data 2.5x faster than 6, for a
 #: payload ~30 % larger (a page ~8 % larger: the inlined BokehJS is most of it)
 PAYLOAD_ZLIB_LEVEL = 1
-#: the claims file whose ``nearly_identical`` criterion sets the default tolerance band
+#: the claims file whose ``nearly_identical`` claims give their pair of runs a band
 CLAIMS_FILE = DATA_DIR / "paper_claims.yaml"
 
 #: picker groups, in page order
@@ -172,28 +175,59 @@ def _describe(col: str, meta: dict) -> str:
     """Column name with its unit, as in legends: ``y [deg]``, ``q_deg_s [deg/s]``."""
     unit, _ = column_unit(col, meta)
     if col == "tracking_error":
-        col = "y - y_model"
+        col = "e = y_model - y"
     elif col.startswith("diff_"):
         col = f"{col[5:]} - {col[5:]} of run 1"
     return f"{col} [{unit}]" if unit and not col.endswith(f"[{unit}]") else col
 
 
-def default_tolerance_pct(path: str | Path = CLAIMS_FILE) -> float | None:
-    """``max_difference_pct`` of the first ``nearly_identical`` claim in the claims file.
+@dataclass
+class Band:
+    """The difference panel's shaded band: ``±pct`` % of the peak ``|y_model|`` of run ``of_run``.
 
-    That is the tolerance claim ``flight_300_augmented_identical`` is judged on, so the
-    view's band shows the same limit; None when the file or the criterion is absent.
+    ``claim`` is the id of the claim whose criterion it is (None: given by the user)."""
+
+    pct: float
+    of_run: int
+    claim: str | None = None
+
+
+def claim_band(runs: Sequence[RunLog], path: str | Path = CLAIMS_FILE) -> Band | None:
+    """The band of the ``nearly_identical`` claim that judges exactly these runs, if one does.
+
+    A claim of that kind (``flight_300_augmented_identical``) judges one pair of cases, its
+    ``baseline`` and its ``case``: the view of those two runs (by their scenarios, in
+    either order) draws its ``max_difference_pct`` as the verdict reads it, % of the peak
+    ``|y_model|`` of the case's run.  Any other set of runs gets no band (no claim says
+    they are identical); None too when the claims file cannot be read.
     """
+    if len(runs) != 2:
+        return None
     try:
         data = parse_yaml(Path(path).read_text()) or {}
     except (OSError, YAMLError):
         return None
+    scenario_of = {c.get("name"): c.get("scenario", c.get("name")) for c in data.get("cases") or []}
+    names = [r.scenario_name for r in runs]
     for claim in data.get("claims") or []:
-        if claim.get("kind") == "nearly_identical":
-            pct = (claim.get("criteria") or {}).get("max_difference_pct")
-            if pct is not None:
-                return float(pct["value"] if isinstance(pct, dict) else pct)   # {value, reason} or a number
+        if claim.get("kind") != "nearly_identical":
+            continue
+        base, case = scenario_of.get(claim.get("baseline")), scenario_of.get(claim.get("case"))
+        pct = (claim.get("criteria") or {}).get("max_difference_pct")
+        if pct is None or sorted(names) != sorted([base, case]):
+            continue
+        return Band(float(pct["value"] if isinstance(pct, dict) else pct), names.index(case), claim.get("id"))
     return None
+
+
+def page_title(runs: Sequence[RunLog], title: str | None = None) -> str:
+    """The page's title: each run's scenario, and its run (directory) name where that differs,
+    after ``title`` (a comparison's name) when given."""
+    def one(run: RunLog) -> str:
+        scenario = run.scenario_name or run.label
+        return scenario if run.label in (scenario, "") else f"{scenario} (run {run.label})"
+    text = " vs ".join(one(r) for r in runs)
+    return f"{title}: {text}" if title else text
 
 
 # ----------------------------------------------------------------------------- encoding
@@ -261,6 +295,7 @@ class Trace:
     color: str
     dash: str
     width: float
+    runs: tuple[int, ...] = ()       # every run this line stands for (a column equal in several)
 
 
 def _run_columns(runs: Sequence[RunLog]) -> list[dict[str, np.ndarray]]:
@@ -275,9 +310,9 @@ def _run_columns(runs: Sequence[RunLog]) -> list[dict[str, np.ndarray]]:
                 continue
             _, k = column_unit(c, meta)
             cols[c] = k * f[c].to_numpy(dtype=float)
-        if "y" in f and "y_model" in f:
+        if "y" in f and "y_model" in f:   # the sign of the figures' e = z_m - z (bench/plots.py)
             _, k = column_unit("y", meta)
-            cols["tracking_error"] = k * (f["y"].to_numpy(dtype=float) - f["y_model"].to_numpy(dtype=float))
+            cols["tracking_error"] = k * (f["y_model"].to_numpy(dtype=float) - f["y"].to_numpy(dtype=float))
         if i > 0 and "y" in f and "y" in ref:
             n = min(len(f), len(ref))
             _, k = column_unit("y", meta)
@@ -288,18 +323,59 @@ def _run_columns(runs: Sequence[RunLog]) -> list[dict[str, np.ndarray]]:
     return out
 
 
+def _shade(color: str, k: int) -> str:
+    """``color`` (``#rrggbb``) for the k-th signal of a panel: full, then lighter by steps."""
+    f = (0.0, 0.4, 0.62, 0.78)[k % 4]
+    rgb = [int(color[i:i + 2], 16) for i in (1, 3, 5)]
+    return "#" + "".join(f"{round(c + (255 - c) * f):02x}" for c in rgb)
+
+
+def not_drawn(columns: list[dict]) -> tuple[dict[tuple[int, str], int], list[tuple[int, str]]]:
+    """The columns no trace of their own is drawn for, by a rule on their values (not names).
+
+    Returns ``(same, zero)``: ``same`` maps ``(run, column)`` to the earlier run whose
+    column holds exactly the same samples (drawn once, for both runs); ``zero`` lists the
+    ``(run, column)`` that are zero (or non-finite) throughout, such as the adaptive
+    control of a baseline (not drawn at all; the header names them), except the
+    difference between runs, which is drawn even when zero.  A column a log does not
+    have is simply absent.
+    """
+    same: dict[tuple[int, str], int] = {}
+    zero: list[tuple[int, str]] = []
+    for i, cols in enumerate(columns):
+        for c, v in cols.items():
+            if not c.startswith("diff_") and not np.any(np.isfinite(v) & (v != 0)):
+                zero.append((i, c))     # (a zero difference between runs is a result: drawn)
+                continue
+            for j in range(i):
+                w = columns[j].get(c)
+                if w is not None and w.shape == v.shape and np.array_equal(w, v, equal_nan=True):
+                    same[(i, c)] = same.get((j, c), j)
+                    break
+    return same, zero
+
+
 def _traces(runs: Sequence[RunLog], columns: list[dict]) -> list[Trace]:
     """The lines of the page.  One run: a colour per signal of a panel, solid.  Several:
-    a colour per run (:data:`RUN_COLORS`) and a dash pattern per signal of a panel, so
-    a run keeps its colour in every panel; command and model keep their own colours
-    (grey, light blue) with a dash per run."""
+    a colour per run (:data:`RUN_COLORS`), lighter and with another dash pattern for each
+    further signal of a panel, so a run keeps its hue in every panel; command and model
+    keep their own colours (grey, light blue).  A column identical in several runs is
+    one trace named for all of them, and a column zero throughout is not drawn
+    (:func:`not_drawn`)."""
     multi = len(runs) > 1
+    same, zero = not_drawn(columns)
+    zero = set(zero)
+    shared: dict[tuple[int, str], list[int]] = {}
+    for (i, c), j in same.items():
+        shared.setdefault((j, c), [j]).append(i)
     traces = []
     slot: dict[tuple[str, str], int] = {}
     for i, (run, cols) in enumerate(zip(runs, columns)):
         # the signals that matter most take the first slots (solid lines in a comparison)
         ordered = sorted(cols, key=lambda c: _SLOT_FIRST.index(c) if c in _SLOT_FIRST else len(_SLOT_FIRST))
         for c in ordered:
+            if (i, c) in zero or (i, c) in same:
+                continue
             group = column_group(c)
             unit, _ = column_unit(c, run.metadata)
             panel = f"{group} [{unit}]" if unit else group
@@ -307,24 +383,28 @@ def _traces(runs: Sequence[RunLog], columns: list[dict]) -> list[Trace]:
                 slot[(panel, c)] = sum(1 for p, q in slot if p == panel and q not in _FIXED_COLORS)
             k = slot[(panel, c)]
             name = _describe(c, run.metadata)
+            owners = shared.get((i, c), [i])
             if c == "diff_y":
                 name = f"run {i + 1} - run 1: y" + (f" [{unit}]" if unit else "")
-            elif multi:
-                name = f"run {i + 1}: {name}"   # the header maps run numbers to names
+            elif multi:   # the header maps run numbers to names
+                name = (f"runs {', '.join(str(r + 1) for r in owners)}: " if len(owners) > 1
+                        else f"run {i + 1}: ") + name
             if c in _FIXED_COLORS and not (multi and c == "y"):
-                color, dash = _FIXED_COLORS[c], _RUN_DASH[i % len(_RUN_DASH)]
+                color = _FIXED_COLORS[c]
+                dash = "solid" if len(owners) > 1 else _RUN_DASH[i % len(_RUN_DASH)]
             elif multi:
-                color, dash = RUN_COLORS[i % len(RUN_COLORS)], _RUN_DASH[k % len(_RUN_DASH)]
+                color = _shade(RUN_COLORS[i % len(RUN_COLORS)], k)
+                dash = _RUN_DASH[k % len(_RUN_DASH)]
             else:
                 color, dash = _PALETTE[k % len(_PALETTE)], "solid"
             width = 3.0 if c == "y_model" else 1.2
-            traces.append(Trace(i, c, group, panel, name, color, dash, width))
+            traces.append(Trace(i, c, group, panel, name, color, dash, width, tuple(owners)))
     order = [{c: k for k, c in enumerate(cols)} for cols in columns]
     return sorted(traces, key=lambda t: (t.run, order[t.run][t.column]))   # legends in log order
 
 
-def _header_html(runs: Sequence[RunLog], tol_pct: float | None, tol_abs: float | None,
-                 diff_note: str) -> str:
+def _header_html(runs: Sequence[RunLog], band: Band | None, tol_abs: float | None,
+                 diff_note: str, hidden: Sequence[tuple[int, str]] = ()) -> str:
     lines = []
     for i, run in enumerate(runs):
         t = run.frame["time_s"].to_numpy()
@@ -340,11 +420,22 @@ def _header_html(runs: Sequence[RunLog], tol_pct: float | None, tol_abs: float |
              "Hover values are the logged values quantised to 1/65534 of each column's range."]
     if len(runs) > 1:
         if tol_abs is not None:
-            notes.append(f"Difference panel: y of run k minus y of run 1; shaded band = tolerance "
-                         f"&plusmn;{tol_pct:g} % of run 1's peak |y_model| = &plusmn;{tol_abs:.4g} "
-                         "(the nearly_identical claim's criterion).")
+            of = f"run {band.of_run + 1}'s peak |y_model|"
+            what = (f"the criterion of claim <code>{html.escape(band.claim)}</code>, max_difference_pct = "
+                    f"{band.pct:g} (% of {of}), as the report judges it" if band.claim
+                    else f"the tolerance given, &plusmn;{band.pct:g} % of {of}")
+            unit = column_unit("y", runs[band.of_run].metadata)[0]
+            notes.append(f"Difference panel: y of run k minus y of run 1; shaded band = {what}: "
+                         f"&plusmn;{tol_abs:.4g}{(' ' + html.escape(unit)) if unit else ''}.")
         if diff_note:
             notes.append(html.escape(diff_note))
+    if hidden:
+        who = {}
+        for i, c in hidden:
+            who.setdefault(c, []).append(i + 1)
+        notes.append("Not drawn, zero throughout: " + "; ".join(
+            html.escape(_describe(c, runs[0].metadata)) + (f" (run {', '.join(map(str, r))})" if len(runs) > 1 else "")
+            for c, r in who.items()) + ".")
     return ("<div style='font:13px sans-serif'><ul style='margin:2px 0'>" + "".join(lines) + "</ul>"
             + "".join(f"<p style='margin:2px 0'>{n}</p>" for n in notes) + "</div>")
 
@@ -373,17 +464,23 @@ const figs = L.panels.map(p => {
     frame_width: 900, frame_height: p.height, min_border_left: 90,
     tools: 'xpan,xwheel_zoom,xbox_zoom,reset,save', active_drag: 'xbox_zoom',
     active_scroll: 'xwheel_zoom', output_backend: 'canvas',
-    x_axis_label: 'time [s]', y_axis_label: p.label, visible: p.visible});
+    x_axis_label: 'time [s]', y_axis_label: p.label, visible: true});   // hidden once shown, below
   fig.add_tools(new Bokeh.CrosshairTool({overlay: cursor}));
   return fig;
 });
 const sources = [], renderers = [];
 const items = L.panels.map(() => []);
 for (const tr of D.traces) {
-  const src = new Bokeh.ColumnDataSource({data: {x: new Float64Array(0), y: new Float64Array(0)}});
+  // Until the log is decoded, each line holds its column's extremes at t_start (one vertical
+  // segment on the axis), and every line and panel is visible: each panel's y range then
+  // starts from data (Bokeh warns "could not set initial ranges" for an empty or hidden
+  // one). The picker sets what is visible once the page is shown.
+  const enc = D.runs[tr.run].columns[tr.column];
+  const src = new Bokeh.ColumnDataSource({data: {x: Float64Array.from([L.t_start, L.t_start]),
+    y: Float64Array.from([enc.lo, enc.lo + enc.step * (D.nan_code - 1)])}});
   const r = figs[tr.panel].line({field: 'x'}, {field: 'y'}, {
     source: src, line_color: tr.color, line_dash: tr.dash, line_width: tr.width,
-    name: tr.name, visible: tr.visible});
+    name: tr.name, visible: true});
   sources.push(src);
   renderers.push(r);
   items[tr.panel].push(new Bokeh.LegendItem({label: {value: tr.name}, renderers: [r]}));
@@ -398,6 +495,8 @@ figs.forEach((fig, i) => {
     fig.add_layout(new Bokeh.Span({location: d.t, dimension: 'height', line_color: d.color,
                                    line_dash: 'dotted', line_width: 2}));
   }
+  // double-click goes back to the whole run, whatever zoomed in (wheel, box, pan)
+  fig.on_event('doubletap', () => xr.setv({start: L.t_start, end: L.t_end}));
   const band = L.panels[i].band;
   if (band !== null) {
     fig.add_layout(new Bokeh.BoxAnnotation({bottom: -band, top: band, fill_color: '#2ca02c',
@@ -460,13 +559,14 @@ V.envelope = function (r, y, x0, x1) {
   }
   return {x: xs, y: ys, per: b};
 };
+V.picked = D.traces.map(() => false);
 V.applyPicker = function () {
   const runsOn = new Set(runbox.active);
-  D.traces.forEach((tr, i) => {
-    renderers[i].visible = pickers[tr.picker].active.includes(tr.item) && runsOn.has(tr.run);
-  });
+  V.picked = D.traces.map(tr => pickers[tr.picker].active.includes(tr.item) && tr.runs.some(r => runsOn.has(r)));
   figs.forEach((f, p) => {
-    f.visible = D.traces.some((tr, i) => tr.panel === p && renderers[i].visible);
+    f.visible = D.traces.some((tr, i) => tr.panel === p && V.picked[i]);
+    // a hidden panel keeps its lines visible (and their data): its y range stays defined
+    D.traces.forEach((tr, i) => { if (tr.panel === p) renderers[i].visible = V.picked[i] || !f.visible; });
   });
 };
 V.update = async function () {
@@ -475,7 +575,7 @@ V.update = async function () {
   let per = 1;
   const fresh = [];
   for (let i = 0; i < D.traces.length; i++) {
-    if (!renderers[i].visible) continue;
+    if (!V.picked[i]) continue;
     const tr = D.traces[i], r = D.runs[tr.run];
     const y = await V.column(tr.run, tr.column);
     if (gen !== V.gen) return;
@@ -503,7 +603,7 @@ for (const box of [runbox, ...pickers]) {
 Bokeh.Plotting.show(root, '#bench-view').then(() => {
   if (typeof DecompressionStream === 'undefined') {
     status.text = '<b style="color:#b00">This browser lacks DecompressionStream: open the view in a current Chromium, Firefox or Safari.</b>';
-  } else { V.applyPicker(); V.update(); }
+  } else { V.applyPicker(); V.update(); }   // hides the panels and lines not picked
 });
 })();
 """
@@ -567,12 +667,15 @@ def page_data(runs: Sequence[RunLog], title: str | None = None,
             cols.pop("diff_y", None)
         diff_note = "No difference trace: " + "; ".join(problems)
     traces = _traces(runs, columns)
-    if tolerance_pct is None and len(runs) > 1:   # the band is a comparison's: one run has none
-        tolerance_pct = default_tolerance_pct()
+    # the band is a claim's, on the comparison that claim judges; or the user's (--tolerance-pct)
+    band = (Band(float(tolerance_pct), 0) if tolerance_pct is not None else claim_band(runs)) \
+        if len(runs) > 1 and not problems else None
     tol_abs = None
-    if tolerance_pct is not None and len(runs) > 1 and "y_model" in columns[0]:
-        peak = float(np.nanmax(np.abs(columns[0]["y_model"]))) if columns[0]["y_model"].size else 0.0
-        tol_abs = tolerance_pct / 100.0 * peak
+    if band is not None and "y_model" in columns[band.of_run]:
+        y_m = columns[band.of_run]["y_model"]
+        peak = float(np.nanmax(np.abs(y_m))) if y_m.size else 0.0
+        tol_abs = band.pct / 100.0 * peak
+    hidden = not_drawn(columns)[1]
 
     # picker: per group, the distinct columns in first-seen order
     group_items: dict[str, list[str]] = {}
@@ -589,7 +692,7 @@ def page_data(runs: Sequence[RunLog], title: str | None = None,
 
     t_end = max(g[0] + g[1] * (len(r.frame) - 1) for g, r in zip(grids, runs))
     t_start = min(g[0] for g in grids)
-    page_title = title or " vs ".join(r.label for r in runs)
+    heading = page_title(runs, title)
     layout = {
         "t_start": t_start, "t_end": max(t_end, t_start + 1e-9),
         "panels": [{"label": p,
@@ -603,17 +706,20 @@ def page_data(runs: Sequence[RunLog], title: str | None = None,
                      "active": [k for k, c in enumerate(group_items[g]) if c in DEFAULT_ON]}
                     for g in pickers],
         "run_labels": [f"run {i + 1}: {r.label}" for i, r in enumerate(runs)],
-        "header_html": (f"<h3 style='margin:4px 0;font-family:sans-serif'>{html.escape(page_title)}</h3>"
-                        + _header_html(runs, tolerance_pct, tol_abs, diff_note)),
+        "title": heading,
+        "header_html": (f"<h3 style='margin:4px 0;font-family:sans-serif'>{html.escape(heading)}</h3>"
+                        + _header_html(runs, band, tol_abs, diff_note, hidden)),
     }
+    drawn = {(tr.run, tr.column) for tr in traces}     # a column no trace draws is not embedded
     return {
         "nan_code": NAN_CODE, "raw_points": RAW_POINTS, "buckets": ENVELOPE_BUCKETS,
         "runs": [{"label": r.label, "t0": g[0], "dt": g[1], "n": len(r.frame),
-                  "columns": {c: encode_column(v) for c, v in cols.items()}}
-                 for r, g, cols in zip(runs, grids, columns)],
+                  "columns": {c: encode_column(v) for c, v in cols.items() if (i, c) in drawn}}
+                 for i, (r, g, cols) in enumerate(zip(runs, grids, columns))],
         "traces": [{"run": tr.run, "column": tr.column, "picker": pickers.index(tr.group),
                     "panel": panel_index[tr.panel], "item": group_items[tr.group].index(tr.column),
                     "name": tr.name, "color": tr.color, "dash": tr.dash, "width": tr.width,
+                    "runs": list(tr.runs or (tr.run,)),
                     "visible": tr.column in DEFAULT_ON} for tr in traces],
         "layout": layout,
     }
@@ -630,9 +736,11 @@ def build_view_html(runs: Sequence[RunLog], title: str | None = None,
     Parameters
     ----------
     runs : loaded runs (:func:`bench.compare.load_runs`)
-    title : page title (default: the run labels)
+    title : a name put before the runs' scenarios in the page's title (:func:`page_title`),
+        e.g. the comparison's
     tolerance_pct : half-width of the difference panel's band, % of run 1's peak
-        ``|y_model|`` (default :func:`default_tolerance_pct`)
+        ``|y_model|`` (default: the band of the claim that judges these runs,
+        :func:`claim_band`; none when no claim does)
 
     Raises
     ------
@@ -643,7 +751,7 @@ def build_view_html(runs: Sequence[RunLog], title: str | None = None,
     """
     _bokeh()
     data = page_data(runs, title, tolerance_pct)
-    fills = {"TITLE": html.escape(title or " vs ".join(r.label for r in runs)),
+    fills = {"TITLE": html.escape(data["layout"]["title"]),
              "BOKEH": _bokeh_scripts(), "SCRIPT": _PAGE_JS, "DATA": _script_safe_json(data)}
     return _SLOT.sub(lambda m: fills[m.group(1)], _PAGE)   # one pass: no fill is read as a slot
 

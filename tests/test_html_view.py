@@ -60,7 +60,7 @@ def _synthetic(n: int = 40_001, dt: float = 0.0025, departed_at: float | None = 
 # ----------------------------------------------------------------------------- the page, no browser
 def test_view_of_real_run_names_its_traces(runs_dir):
     page = build_view_html(load_runs([runs_dir / "simple_augmented"]))
-    for name in ("y_cmd", "y_model", "y - y_model", "u_adaptive", "nn_weight_norm", "x1", "delta"):
+    for name in ("y_cmd", "y_model", "e = y_model - y", "u_adaptive", "nn_weight_norm", "x1", "delta"):
         assert f'"name":"{name}"' in page, name      # a renderer of that name in the page's document
 
 
@@ -109,6 +109,94 @@ def test_view_cli_writes_the_page_next_to_the_run(runs_dir):
     assert (run / "view.html").read_text().lstrip().lower().startswith("<!doctype html")
 
 
+def _page(runs, **kw) -> dict:
+    from bench.html_view import page_data
+    return page_data(runs, **kw)
+
+
+def _decoded(data: dict, run: int, column: str) -> np.ndarray:
+    r = data["runs"][run]
+    return decode_column(r["columns"][column], r["n"])
+
+
+def test_the_views_tracking_error_has_the_sign_of_the_figures(runs_dir):
+    """One convention: the view's error is y_model - y, as the overlay figure's e = y_m - y
+    (and the per-run figure's e = z_m - z)."""
+    from bench.compare_plots import fig_overlay_errors
+    runs = load_runs([runs_dir / "simple_baseline"])
+    f = runs[0].frame
+    expected = f["y_model"].to_numpy() - f["y"].to_numpy()
+    assert np.ptp(expected) > 0
+    enc_step = encode_column(expected)["step"]
+    np.testing.assert_allclose(_decoded(_page(runs), 0, "tracking_error"), expected, atol=enc_step)
+    fig = fig_overlay_errors(runs)
+    line = fig.axes[0].lines[0]
+    x, y = np.asarray(line.get_xdata(), float), np.asarray(line.get_ydata(), float)
+    np.testing.assert_allclose(y, np.interp(x, f["time_s"].to_numpy(), expected), atol=1e-12)
+
+
+def test_a_comparison_draws_a_shared_command_once_and_no_all_zero_control(runs_dir):
+    data = _page(load_runs([runs_dir / "simple_baseline", runs_dir / "simple_augmented"]))
+    names = [t["name"] for t in data["traces"]]
+    for col in ("y_cmd", "y_model"):
+        drawn = [t for t in data["traces"] if t["column"] == col]
+        assert len(drawn) == 1 and drawn[0]["runs"] == [0, 1], (col, names)
+    # the baseline's adaptive control is zero throughout: not drawn, and the header says so
+    assert not [t for t in data["traces"] if t["run"] == 0 and t["column"] == "u_adaptive"]
+    assert [t for t in data["traces"] if t["run"] == 1 and t["column"] == "u_adaptive"]
+    assert "Not drawn, zero throughout" in data["layout"]["header_html"]
+    controls = [t for t in data["traces"] if t["column"].startswith("u")]
+    assert len({t["color"] for t in controls}) == len(controls)      # each control its own shade
+
+
+def test_a_log_without_a_column_draws_the_others(runs_dir):
+    """A law without the NN's columns (another adaptive law, or none): the page is built
+    from the columns the log has."""
+    run = load_runs([runs_dir / "simple_baseline"])[0]
+    nn_cols = [c for c in run.frame.columns if c.startswith("nn_")]
+    assert nn_cols
+    frame = run.frame.drop(columns=nn_cols)
+    frame.attrs = run.frame.attrs
+    data = _page([RunLog("no_nn", frame)])
+    assert not [t for t in data["traces"] if t["column"].startswith("nn_")]
+    assert [t for t in data["traces"] if t["column"] == "y"]
+
+
+def test_the_band_is_drawn_only_on_the_comparison_its_claim_judges(tmp_path):
+    """The nearly_identical claim judges the 300-ft/s pair: its band, named, there only; the
+    600-ft/s comparison, where no claim says identical, has none."""
+    from bench.report import load_paper
+    claim = next(c for c in load_paper()["claims"] if c["kind"] == "nearly_identical")
+    pct = claim["criteria"]["max_difference_pct"]["value"]
+
+    def pair(speed: int) -> list[RunLog]:
+        out = []
+        for variant, y_m_peak in (("baseline", 0.1), ("augmented", 0.2)):
+            frame = _synthetic().frame
+            frame = frame.assign(y_model=y_m_peak * np.sin(frame["time_s"].to_numpy()))
+            frame.attrs["metadata"] = {"scenario_name": f"flying_wing_{speed}_{variant}", "dt_s": 0.0025,
+                                       "output_label": "y", "scenario": {"duration_s": 100.0}}
+            frame.attrs["summary"] = {"run": {"departed": False}}
+            out.append(RunLog(variant, frame))
+        return out
+
+    judged = _page(pair(300))
+    band = [p["band"] for p in judged["layout"]["panels"] if p["band"] is not None]
+    assert band == [pytest.approx(pct / 100 * 0.2, rel=1e-3)]     # of the case's peak |y_model|
+    assert claim["id"] in judged["layout"]["header_html"]
+    other = _page(pair(600))
+    assert all(p["band"] is None for p in other["layout"]["panels"])
+    assert "shaded band" not in other["layout"]["header_html"]
+
+
+def test_the_page_title_names_the_scenario_and_the_run(runs_dir, tmp_path):
+    import shutil
+    run_dir = tmp_path / "a"
+    shutil.copytree(runs_dir / "simple_augmented", run_dir)
+    page = build_view_html(load_runs([run_dir]))
+    assert "<title>simple_augmented (run a)</title>" in page
+
+
 # ----------------------------------------------------------------------------- in headless Chromium
 @pytest.fixture(scope="module")
 def browser():
@@ -123,6 +211,7 @@ def browser():
                 "--window-size=1500,1300"):
         opts.add_argument(arg)
     opts.binary_location = CHROMIUM
+    opts.set_capability("goog:loggingPrefs", {"browser": "ALL"})     # the page's console
     driver = webdriver.Chrome(service=Service(CHROMEDRIVER), options=opts)
     yield driver
     driver.quit()
@@ -169,7 +258,7 @@ def test_browser_draws_the_default_traces_of_a_real_run(browser, runs_dir, tmp_p
     page = write_view(load_runs([runs_dir / "simple_augmented"]), tmp_path / "single.html")
     drawn = dict(_open(browser, page))
     browser.save_screenshot(str(tmp_path / "single.png"))
-    assert {"y_cmd", "y_model", "y", "y - y_model", "u", "u_nominal", "u_adaptive"} <= set(drawn)
+    assert {"y_cmd", "y_model", "y", "e = y_model - y", "u", "u_nominal", "u_adaptive"} <= set(drawn)
     assert all(n > 0 for n in drawn.values())
 
 
@@ -228,3 +317,46 @@ def test_a_run_without_chromium_says_so_at_its_end(tmp_path):
     tail = out.stdout.strip().splitlines()[-2:]
     assert any("1 browser tests of the interactive view" in line and "headless Chromium not found" in line
                and "apt-get install chromium chromium-driver" in line for line in tail), out.stdout
+
+
+def test_browser_loads_a_comparison_without_a_console_warning(browser, runs_dir, tmp_path):
+    """Hidden panels used to log Bokeh's "could not set initial ranges" once each per load."""
+    page = write_view(load_runs([runs_dir / "simple_baseline", runs_dir / "simple_augmented"]),
+                      tmp_path / "compare.html")
+    browser.get_log("browser")                      # drop what earlier pages logged
+    _open(browser, page)
+    messages = [e["message"] for e in browser.get_log("browser") if e["level"] in ("WARNING", "SEVERE")]
+    assert messages == []
+
+
+def _plot_centre(driver) -> tuple[int, int]:
+    """Viewport coordinates of the middle of the first visible plot's frame."""
+    return tuple(driver.execute_script("""
+        const v = [...Bokeh.index.all_views()].find(v => v.model.constructor.__name__ === 'Figure' && v.model.visible);
+        const r = v.el.getBoundingClientRect(), f = v.frame.bbox;
+        return [Math.round(r.left + (f.x0 + f.x1) / 2), Math.round(r.top + (f.y0 + f.y1) / 2)];"""))
+
+
+def test_browser_double_click_after_a_wheel_zoom_goes_back_to_the_whole_run(browser, tmp_path):
+    from selenium.webdriver.common.action_chains import ActionChains
+    from selenium.webdriver.common.actions.action_builder import ActionBuilder
+    from selenium.webdriver.common.actions.wheel_input import ScrollOrigin
+    page = write_view([_synthetic()], tmp_path / "zoom.html")
+    _open(browser, page)
+    x, y = _plot_centre(browser)
+    span = "const xr = Bokeh.documents[0].get_model_by_name('time'); return [xr.start, xr.end];"
+    whole = browser.execute_script(span)
+    ActionChains(browser).scroll_from_origin(ScrollOrigin.from_viewport(x, y), 0, -400).perform()
+    deadline = time.monotonic() + 10
+    while browser.execute_script(span) == whole:
+        assert time.monotonic() < deadline, "the wheel did not zoom"
+        time.sleep(0.05)
+    zoomed = browser.execute_script(span)
+    assert zoomed[1] - zoomed[0] < whole[1] - whole[0]
+    actions = ActionBuilder(browser)
+    actions.pointer_action.move_to_location(x, y).double_click()
+    actions.perform()
+    deadline = time.monotonic() + 10
+    while browser.execute_script(span) != whole:
+        assert time.monotonic() < deadline, f"double-click left the range at {browser.execute_script(span)}"
+        time.sleep(0.05)

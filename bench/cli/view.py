@@ -58,15 +58,17 @@ def register(sub) -> None:
         "view", help="interactive HTML view of one or more runs", formatter_class=_Formatter,
         description="Write a self-contained HTML page (no network needed) to explore run logs: pick "
                     "signals, zoom on a shared time axis, hover values; with several runs a difference "
-                    "trace (y of run k minus y of run 1) with a tolerance band.",
+                    "trace (y of run k minus y of run 1), with the band of the claim that judges "
+                    "those runs identical, if one does.",
         epilog="examples:\n  bench view runs/simple_augmented\n"
                "  bench view runs/simple_baseline runs/simple_augmented --out compare.html\n")
     p.add_argument("log_dirs", nargs="+", metavar="LOG_DIR", help="run directory (or its log.parquet)")
     p.add_argument("--out", help="output file (default: LOG_DIR/view.html for one run, "
                                  "./view_<a>_vs_<b>.html for several)")
     p.add_argument("--tolerance-pct", type=float, default=None, metavar="PCT",
-                   help="half-width of the difference band, %% of run 1's peak |y_model| "
-                        "(default: the nearly_identical claim's max_difference_pct)")
+                   help="draw a band of this half-width on the difference, %% of run 1's peak "
+                        "|y_model| (default: a band only on the pair of runs a nearly_identical "
+                        "claim judges, that claim's max_difference_pct)")
     p.set_defaults(func=cmd_view)
 
     p = sub.add_parser(
