@@ -109,12 +109,15 @@ def fig_overlay_difference(runs: Sequence[RunLog], fig_no: int | None = None) ->
             f = run.frame
             n = min(len(f), len(ref))
             _plot(ax, f["time_s"].to_numpy()[:n], k * (f[y].to_numpy()[:n] - ref[y].to_numpy()[:n]),
-                  color=color, lw=1.0, label=f"{run.label} - {runs[0].label}")
+                  color=color, lw=1.0, label=run.label)
         ax.axhline(0.0, color="0.5", lw=0.6)
-        ax.set_ylabel(f"y - y of {runs[0].label}\n{label}", fontsize=9)
-        ax.legend(**_LEGEND)
+        ax.set_ylabel(f"{'difference' if len(runs) == 2 else 'y - y of run 1'}\n{label}", fontsize=9)
+        if len(runs) > 2:   # one difference is named by the title; a legend of "a - b" labels
+            ax.legend(**_LEGEND)   # as long as two run names squeezed the plot
     axes[-1].set_xlabel("time [s]")
-    axes[0].set_title(_title(f"Output difference from {runs[0].label}", runs, fig_no), fontsize=10)
+    what = (f"{runs[1].label} minus {runs[0].label}" if len(runs) == 2
+            else f"each run minus {runs[0].label} (run 1)")
+    axes[0].set_title(_title(f"Output difference: {what}", runs, fig_no), fontsize=10)
     _mark_departures(runs, axes)
     return fig
 

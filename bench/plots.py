@@ -10,7 +10,7 @@ figure number in the title.
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Collection
+from typing import Collection, Sequence
 
 import matplotlib
 
@@ -177,12 +177,48 @@ def fig_controls(frame: pd.DataFrame) -> plt.Figure:
     return fig
 
 
+#: columns that stay within this fraction of their panel's range of one another are drawn
+#: on top of each other (1 % of a panel ~240 px high is under 3 px: lines 1-3 px wide merge)
+COINCIDENT_REL = 0.01
+
+
+def _spread(frame: pd.DataFrame, cols: Sequence[str]) -> float:
+    """The largest difference between any two of ``cols`` at one time."""
+    values = frame[list(cols)].to_numpy(dtype=float)
+    return float(np.nanmax(np.nanmax(values, axis=1) - np.nanmin(values, axis=1))) if values.size else 0.0
+
+
+def coincident_columns(frame: pd.DataFrame, cols: Sequence[str]) -> list[list[str]]:
+    """Groups of two or more of ``cols`` that stay within :data:`COINCIDENT_REL` of the
+    range of all of ``cols`` (one panel's) of one another, in first-seen order: their
+    lines lie on one another in the figure."""
+    if not cols:
+        return []
+    values = frame[list(cols)].to_numpy(dtype=float)
+    span = float(np.nanmax(values) - np.nanmin(values)) if values.size else 0.0
+    groups: list[list[str]] = []
+    for c in cols:
+        for g in groups:
+            if _spread(frame, g + [c]) <= COINCIDENT_REL * span:
+                g.append(c)
+                break
+        else:
+            groups.append([c])
+    return [g for g in groups if len(g) > 1]
+
+
 def fig_weights(frame: pd.DataFrame) -> plt.Figure:
     cols = [c for c in frame.columns if c.startswith("nn_w2_")]
     fig, axes = stacked_axes(2, height=2.4)
     t = frame["time_s"]
     for c, style in zip(cols, overlap_styles(len(cols))):
         plot_series(axes[0], t, frame[c], label=f"$W_2$[{c[6:]}]", **style)
+    groups = coincident_columns(frame, cols)
+    if groups:   # say so: the lines of such a group lie exactly on top of each other
+        axes[0].text(1.01, 0.0, "\n".join(   # beside the plot, under the legend
+            ", ".join(f"$W_2$[{c[6:]}]" for c in g) + "\nlie on one another\n(largest difference "
+            f"{_spread(frame, g):.2g})" for g in groups), fontsize=7, transform=axes[0].transAxes,
+            va="bottom", ha="left")
     axes[0].set_ylabel("output-layer weights")
     axes[0].legend(**LEGEND_OUTSIDE)
     plot_series(axes[1], t, frame["nn_weight_norm"], color="k", lw=1.0)
@@ -198,9 +234,16 @@ def fig_elevon(frame: pd.DataFrame) -> plt.Figure:
     plant = frame.attrs.get("metadata", {}).get("plant", {})
     act = plant.get("actuator", {}) if isinstance(plant, dict) else {}
     limit = act.get("position_limit_deg")
+    # the position wide underneath, the command dashed on top: a fast actuator follows its
+    # command within a fraction of a degree, and the command drawn first vanished under it
+    plot_series(axes[0], t, frame["elevon_pos_deg"], color=COLORS["plant"], lw=3.0, alpha=0.45,
+                label="position", zorder=2)
     if "elevon_cmd_deg" in frame:
-        plot_series(axes[0], t, frame["elevon_cmd_deg"], color=COLORS["command"], lw=1.0, ls="--", label="command")
-    plot_series(axes[0], t, frame["elevon_pos_deg"], color=COLORS["plant"], lw=1.2, label="position")
+        plot_series(axes[0], t, frame["elevon_cmd_deg"], color="k", lw=0.9, ls=(0, (4, 2)),
+                    label="command", zorder=3)
+        lag = (frame["elevon_cmd_deg"] - frame["elevon_pos_deg"]).abs().max()
+        axes[0].text(1.01, 0.0, f"command - position:\npeak {lag:.2g} deg", fontsize=7,
+                     transform=axes[0].transAxes, va="bottom", ha="left")   # beside, under the legend
     cmd_peak = float(frame["elevon_cmd_deg"].abs().max()) if "elevon_cmd_deg" in frame else 0.0
     if limit and cmd_peak > 1.25 * limit:
         # a command far beyond the limit would flatten the position trace: show the limits instead

@@ -4,6 +4,7 @@ coincident traces distinguishable, the y_aug - y_base difference drawn with Fig.
 from __future__ import annotations
 
 import numpy as np
+import pandas as pd
 import pytest
 
 from bench.compare import load_runs
@@ -107,3 +108,49 @@ def test_compare_writes_the_interactive_view_beside_its_table(pair, tmp_path):
     assert main(["compare", str(root / "base"), str(root / "aug"), "--out", str(out)]) == 0
     html = (out / "view.html").read_text()
     assert (out / "metrics.csv").exists() and "base" in html and "aug" in html
+
+
+def _axes_width_px(fig) -> float:
+    fig.canvas.draw()
+    return fig.axes[0].get_window_extent(fig.canvas.get_renderer()).width
+
+
+def test_the_difference_overlay_is_as_wide_as_the_other_overlays(pair):
+    """A legend label naming both runs squeezed the plot to about two thirds of the width."""
+    from bench.compare_plots import fig_overlay_response
+    root, _ = pair
+    long_names = []
+    for src, name in ((root / "base", "flying_wing_600_baseline"), (root / "aug", "flying_wing_600_augmented")):
+        run = load_runs([src])[0]
+        run.label = name
+        long_names.append(run)
+    diff, response = fig_overlay_difference(long_names), fig_overlay_response(long_names)
+    assert _axes_width_px(diff) >= _axes_width_px(response)
+    assert "flying_wing_600_augmented minus flying_wing_600_baseline" in diff.axes[0].get_title()
+
+
+def test_the_elevon_figure_draws_the_command_over_the_position_and_says_how_far_apart():
+    from bench.plots import fig_elevon
+    t = np.arange(0, 10, 0.01)
+    pos = np.sin(t)
+    frame = pd.DataFrame({"time_s": t, "elevon_cmd_deg": pos + 0.02, "elevon_pos_deg": pos,
+                          "elevon_rate_deg_s": np.cos(t)})
+    fig = fig_elevon(frame)
+    lines = {ln.get_label(): ln for ln in fig.axes[0].get_lines()}
+    assert lines["command"].get_zorder() > lines["position"].get_zorder()
+    assert lines["command"].get_linewidth() < lines["position"].get_linewidth()
+    assert any("peak 0.02 deg" in t.get_text() for t in fig.axes[0].texts)
+
+
+def test_weights_that_lie_on_one_another_are_named_on_the_figure():
+    from bench.plots import coincident_columns, fig_weights
+    t = np.arange(0, 10, 0.01)
+    w = np.sin(t)
+    frame = pd.DataFrame({"time_s": t, "nn_w2_0": 2 * w, "nn_w2_1": w, "nn_w2_2": w + 0.005,
+                          "nn_w2_3": w - 0.004, "nn_weight_norm": np.abs(w)})
+    assert coincident_columns(frame, ["nn_w2_0", "nn_w2_1", "nn_w2_2", "nn_w2_3"]) == [
+        ["nn_w2_1", "nn_w2_2", "nn_w2_3"]]
+    notes = " ".join(t.get_text() for t in fig_weights(frame).axes[0].texts)
+    assert "$W_2$[1], $W_2$[2], $W_2$[3]" in notes and "0.009" in notes
+    apart = frame.assign(nn_w2_2=w + 0.5)
+    assert coincident_columns(apart, ["nn_w2_1", "nn_w2_2"]) == []
