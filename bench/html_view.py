@@ -29,7 +29,8 @@ that data for the *visible* time range: at most :data:`RAW_POINTS` samples are d
 they are, a longer range as a min/max envelope of :data:`ENVELOPE_BUCKETS` buckets
 (each bucket's minimum and maximum at their own times), so spikes and chatter are never
 hidden and zooming in shows every sample.  No script is loaded from the network: BokehJS
-is inlined.
+is inlined, or, for the pages of one output (``bench reproduce``), written once beside them
+(:func:`write_shared_scripts`) and loaded by a relative path.
 
 How the page is built
 ---------------------
@@ -636,6 +637,34 @@ def _bokeh_scripts() -> str:
     return INLINE.clone(components=list(BOKEH_COMPONENTS)).render_js()
 
 
+#: the directory, beside the pages of one output, that holds their shared BokehJS
+SHARED_SCRIPTS_DIR = "view_scripts"
+
+
+def shared_scripts_path(root: str | Path) -> Path:
+    """Where :func:`write_shared_scripts` puts the BokehJS the pages under ``root`` share."""
+    import bokeh
+    return Path(root) / SHARED_SCRIPTS_DIR / f"bokeh-{bokeh.__version__}.js"
+
+
+def write_shared_scripts(root: str | Path) -> Path:
+    """Write the BokehJS bundles of :data:`BOKEH_COMPONENTS` once, as one file under ``root``
+    (:func:`shared_scripts_path`), for pages written with ``shared_scripts`` to load instead
+    of inlining them: each page is then its data (~0.1-0.7 MB), not 1.7 MB of BokehJS more.
+
+    Raises
+    ------
+    ViewUnavailable
+        When bokeh is not installed.
+    """
+    _bokeh()
+    from bokeh.resources import INLINE
+    path = shared_scripts_path(root)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    atomic_write_text(path, "\n;\n".join(INLINE.clone(components=list(BOKEH_COMPONENTS)).js_raw) + "\n")
+    return path
+
+
 def _script_safe_json(obj) -> str:
     """``obj`` as compact JSON that cannot close the ``<script>`` element holding it."""
     return json.dumps(obj, separators=(",", ":")).replace("</", "<\\/")
@@ -726,7 +755,7 @@ def page_data(runs: Sequence[RunLog], title: str | None = None,
 
 
 def build_view_html(runs: Sequence[RunLog], title: str | None = None,
-                    tolerance_pct: float | None = None) -> str:
+                    tolerance_pct: float | None = None, scripts_src: str | None = None) -> str:
     """The self-contained HTML page for ``runs`` (run 1 is the reference of the difference).
 
     The page is one fixed template: BokehJS inlined, the data of :func:`page_data` as
@@ -741,6 +770,9 @@ def build_view_html(runs: Sequence[RunLog], title: str | None = None,
     tolerance_pct : half-width of the difference panel's band, % of run 1's peak
         ``|y_model|`` (default: the band of the claim that judges these runs,
         :func:`claim_band`; none when no claim does)
+    scripts_src : URL (relative to the page) of the BokehJS written by
+        :func:`write_shared_scripts`, loaded instead of inlined; None inlines it (the page
+        then stands alone)
 
     Raises
     ------
@@ -752,13 +784,20 @@ def build_view_html(runs: Sequence[RunLog], title: str | None = None,
     _bokeh()
     data = page_data(runs, title, tolerance_pct)
     fills = {"TITLE": html.escape(data["layout"]["title"]),
-             "BOKEH": _bokeh_scripts(), "SCRIPT": _PAGE_JS, "DATA": _script_safe_json(data)}
+             "BOKEH": (_bokeh_scripts() if scripts_src is None
+                       else f'<script src="{html.escape(scripts_src)}"></script>'),
+             "SCRIPT": _PAGE_JS, "DATA": _script_safe_json(data)}
     return _SLOT.sub(lambda m: fills[m.group(1)], _PAGE)   # one pass: no fill is read as a slot
 
 
 def write_view(runs: Sequence[RunLog], out: str | Path, title: str | None = None,
-               tolerance_pct: float | None = None) -> Path:
-    """Write :func:`build_view_html` of ``runs`` to ``out`` atomically; return the path."""
+               tolerance_pct: float | None = None, shared_scripts: str | Path | None = None) -> Path:
+    """Write :func:`build_view_html` of ``runs`` to ``out`` atomically; return the path.
+
+    With ``shared_scripts`` (the file of :func:`write_shared_scripts`) the page loads BokehJS
+    from it by a path relative to ``out``, instead of inlining it."""
+    import os
     out = Path(out)
-    atomic_write_text(out, build_view_html(runs, title=title, tolerance_pct=tolerance_pct))
+    src = None if shared_scripts is None else Path(os.path.relpath(shared_scripts, out.parent)).as_posix()
+    atomic_write_text(out, build_view_html(runs, title=title, tolerance_pct=tolerance_pct, scripts_src=src))
     return out

@@ -304,9 +304,11 @@ def save_figure(fig: plt.Figure, path: Path) -> Path:
 
 
 def write_run_figures(frame: pd.DataFrame, out_dir: Path, view: bool = True,
-                      only: Collection[str] | None = None) -> list[Path]:
+                      only: Collection[str] | None = None,
+                      shared_scripts: Path | None = None) -> list[Path]:
     """Draw every applicable figure of :data:`FIGURES` (or those named in ``only``) into
-    ``out_dir``, and with ``view`` the interactive :data:`VIEW_FILE`; return the files."""
+    ``out_dir``, and with ``view`` the interactive :data:`VIEW_FILE` (loading BokehJS from
+    ``shared_scripts`` when given, see :func:`bench.html_view.write_view`); return the files."""
     written = []
     for name, (needs, draw) in FIGURES.items():
         if not all(c in frame.columns for c in needs) or (only is not None and name not in only):
@@ -316,18 +318,19 @@ def write_run_figures(frame: pd.DataFrame, out_dir: Path, view: bool = True,
         from bench.compare import RunLog
 
         label = frame.attrs.get("metadata", {}).get("scenario_name") or Path(out_dir).name
-        html = write_view_beside([RunLog(label, frame, Path(out_dir))], out_dir)
+        html = write_view_beside([RunLog(label, frame, Path(out_dir))], out_dir, shared_scripts=shared_scripts)
         if html is not None:
             written.append(html)
     return written
 
 
-def write_view_beside(runs, out_dir: Path, title: str | None = None) -> Path | None:
+def write_view_beside(runs, out_dir: Path, title: str | None = None,
+                      shared_scripts: Path | None = None) -> Path | None:
     """Write the interactive HTML view (:mod:`bench.html_view`) of ``runs`` (RunLog list) as
     ``out_dir/view.html``; None when Bokeh is not installed (the static figures still stand)."""
     from bench.html_view import ViewUnavailable, write_view
 
     try:
-        return write_view(runs, Path(out_dir) / VIEW_FILE, title=title)
+        return write_view(runs, Path(out_dir) / VIEW_FILE, title=title, shared_scripts=shared_scripts)
     except ViewUnavailable:
         return None

@@ -360,3 +360,14 @@ def test_browser_double_click_after_a_wheel_zoom_goes_back_to_the_whole_run(brow
     while browser.execute_script(span) != whole:
         assert time.monotonic() < deadline, f"double-click left the range at {browser.execute_script(span)}"
         time.sleep(0.05)
+
+
+def test_browser_draws_a_page_that_loads_the_shared_bokehjs(browser, runs_dir, tmp_path):
+    """bench reproduce's pages load one BokehJS file beside them, by a relative path."""
+    from bench.html_view import write_shared_scripts
+    shared = write_shared_scripts(tmp_path)
+    page = write_view(load_runs([runs_dir / "simple_augmented"]), tmp_path / "case" / "view.html",
+                      shared_scripts=shared)
+    assert "<script src=\"../view_scripts/" in page.read_text()
+    drawn = dict(_open(browser, page))
+    assert drawn.get("y", 0) > 0

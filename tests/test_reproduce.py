@@ -309,3 +309,26 @@ def test_the_time_table_keeps_the_wall_time_apart_from_the_work_summed_over_work
     total = wall["total, up to writing this report"]
     assert all(total >= v for v in wall.values())
     assert work["sum"] == pytest.approx(sum(v for k, v in work.items() if k != "sum"), abs=0.02)
+
+
+def test_the_report_says_what_its_directory_holds_and_the_views_share_one_bokehjs(quick):
+    """24 views each inlining 1.7 MB of BokehJS made most of reproduce/'s size that is not
+    logs: the pages load one shared copy, and the report says what the directory takes."""
+    _, out = quick
+    views = sorted(out.rglob("view.html"))
+    shared = list((out / "view_scripts").glob("bokeh-*.js"))
+    assert len(views) >= 3 and len(shared) == 1
+    for view in views:
+        text = view.read_text()
+        assert f'<script src="../view_scripts/{shared[0].name}"></script>' in text
+        assert view.stat().st_size < shared[0].stat().st_size      # its data, not BokehJS again
+    section = (out / "report.md").read_text().split("## What this directory holds", 1)[1].split("\n## ")[0]
+    rows = {}
+    for line in section.splitlines():
+        cells = [c.strip() for c in line.strip("|").split("|")]
+        if line.startswith("| ") and len(cells) == 3 and cells[1].isdigit():
+            rows[cells[0].split(" (")[0]] = (int(cells[1]), float(cells[2]))
+    logs = list(out.rglob("log.parquet"))
+    assert rows["run logs"][0] == len(logs)
+    assert rows["run logs"][1] == pytest.approx(sum(f.stat().st_size for f in logs) / 1e6, abs=0.05)
+    assert rows["interactive views"][0] == len(views)

@@ -64,7 +64,7 @@ def run_case(case: Mapping, out_root: Path, overrides: Sequence[str] = (),
         return CaseResult(dict(case), "failed", message=f"{type(exc).__name__}: {exc}",
                           timings_s={"total": time.perf_counter() - t0})
     t1 = time.perf_counter()
-    written = write_run_figures(outcome.frame, out, only=figures)
+    written = write_run_figures(outcome.frame, out, only=figures, shared_scripts=_shared_scripts(out_root))
     if figures is not None and not any(p.name == VIEW_FILE for p in written):
         # no interactive view here (Bokeh is not installed): the figures are all there is
         write_run_figures(outcome.frame, out, view=False, only=set(FIGURES) - set(figures))
@@ -89,6 +89,17 @@ class ComparisonResult:
     seconds: float = 0.0
 
 
+def _shared_scripts(out_root: Path) -> Path | None:
+    """The BokehJS file :func:`bench.report.reproduce.reproduce` wrote once for every page of
+    its directory, or None (then each page inlines its own)."""
+    try:
+        from bench.html_view import shared_scripts_path
+        path = shared_scripts_path(out_root)
+    except ImportError:          # no bokeh: no view at all
+        return None
+    return path if path.is_file() else None
+
+
 def compare_case_runs(spec: Mapping, results: Mapping[str, CaseResult], out_root: Path) -> ComparisonResult | None:
     """Compare the runs of ``spec`` when all of them ran; None otherwise."""
     from bench.compare_plots import write_overlay_figures
@@ -103,7 +114,7 @@ def compare_case_runs(spec: Mapping, results: Mapping[str, CaseResult], out_root
     table = metrics_table(runs)
     write_table(table, out, note=units_note(runs))
     write_overlay_figures(runs, out, spec.get("paper_figures") or {})
-    write_view_beside(runs, out, title=spec["name"])
+    write_view_beside(runs, out, title=spec["name"], shared_scripts=_shared_scripts(out_root))
     return ComparisonResult(dict(spec), runs, problems, table, out, time.perf_counter() - t0)
 
 

@@ -166,8 +166,42 @@ def render_report(paper: Mapping, rep: Reproduction, overrides: Sequence[str]) -
         L.append(_render_case_summary([r for r in rep.results.values() if r.case.get("group") == key]))
         L.extend(_render_comparisons(own, rep))
 
+    L.extend(render_sizes(rep.out_dir))
     L.extend(render_timings(rep.timings_s))
     return "\n".join(L)
+
+
+#: the kinds of file :func:`render_sizes` counts, by name pattern (first match), in order
+SIZE_KINDS = (("run logs (log.parquet: every column at every step)", "log.parquet"),
+              ("interactive views (view.html: each its data)", "view.html"),
+              ("BokehJS, one copy shared by the views (view_scripts/)", "view_scripts/*"),
+              ("figures (*.png)", "*.png"))
+
+
+def render_sizes(out_dir: Path) -> list[str]:
+    """What this directory takes on disk, by kind of file, as written so far (the report
+    itself and report.html come after and are small)."""
+    out_dir = Path(out_dir)
+    files = [f for f in out_dir.rglob("*") if f.is_file()]
+    if not files:
+        return []
+    sizes, seen = {}, set()
+    for label, pattern in SIZE_KINDS:
+        hits = [f for f in files if f not in seen and f.relative_to(out_dir).match(pattern)]
+        seen.update(hits)
+        sizes[label] = (len(hits), sum(f.stat().st_size for f in hits))
+    rest = [f for f in files if f not in seen]
+    sizes["everything else (metrics, summaries, ablation tables)"] = (len(rest), sum(f.stat().st_size for f in rest))
+    total = sum(b for _, b in sizes.values())
+    L = ["## What this directory holds\n",
+         f"{total / 1e6:.1f} MB in {len(files)} files (before this report); the largest part: "
+         f"{max(sizes, key=lambda k: sizes[k][1]).split(' (')[0]}. The run logs are kept whole so "
+         "that every number above can be recomputed from them (`bench compare`, `load_log`); a "
+         "case's figures and view stay readable without its `log.parquet`.\n",
+         "| files | count | MB |", "|---|---|---|"]
+    L += [f"| {label} | {n} | {b / 1e6:.1f} |" for label, (n, b) in sizes.items() if n]
+    L.append("")
+    return L
 
 
 #: the parts of :func:`render_timings`' worker table: each the jobs' own wall times, added up

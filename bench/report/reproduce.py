@@ -127,6 +127,11 @@ def _reproduce_into(out: Path, paper: Mapping, selected: list, overrides: list,
     :data:`VARIANT_JOB` (:class:`bench.priority_feed.PriorityFeed`): the variants, the
     shortest jobs, fill the workers' ends, so that they finish close together."""
     n_jobs = len(selected)
+    try:   # the pages of every case and comparison load this one copy of BokehJS
+        from bench.html_view import ViewUnavailable, write_shared_scripts
+        write_shared_scripts(out)
+    except (ImportError, ViewUnavailable):
+        pass                     # no bokeh: no interactive views (each case draws every figure)
     scenarios = {case["name"]: case_scenario(case, overrides) for case in selected}
     ablated = [case for case in selected if case.get("group") not in paper["sections"]
                and scenarios[case["name"]] is not None and scenarios[case["name"]].nn.enabled]
