@@ -675,10 +675,11 @@ def page_data(runs: Sequence[RunLog], title: str | None = None,
     """What the page shows, as the data its script builds the Bokeh document from.
 
     Returns ``{"nan_code", "raw_points", "buckets", "runs", "traces", "layout"}``: per run
-    its time grid and encoded columns (:func:`encode_column`); per trace its run, column,
-    panel, picker entry, legend name, colour, dash, width and initial visibility; the
-    layout's panels (label, height, initial visibility, tolerance band), departure lines,
-    pickers, run labels and header.  Parameters and errors as :func:`build_view_html`.
+    its time grid and the encoded columns a trace draws (:func:`encode_column`); per trace
+    its run, the runs it stands for, column, panel, picker entry, legend name, colour, dash,
+    width and initial visibility; the layout's panels (label, height, initial visibility,
+    band half-width or None), departure lines, pickers, run labels, title and header.
+    Parameters and errors as :func:`build_view_html`.
     """
     if not runs:
         raise ValueError("no runs to view")
