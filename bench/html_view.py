@@ -412,6 +412,8 @@ def _header_html(runs: Sequence[RunLog], band: Band | None, tol_abs: float | Non
         dep = (f"<b>departed</b> at t = {run.departure_time_s:.2f} s "
                f"({html.escape(str((run.summary.get('run') or {}).get('departure_reason') or ''))}); "
                f"dotted vertical line" if run.departure_time_s is not None else "stayed in the envelope")
+        if (run.summary.get("run") or {}).get("interrupted"):
+            dep = f"<b>stopped by the user</b> at t = {t[-1] if t.size else 0:g} s; " + dep
         style = f"<span style='color:{RUN_COLORS[i % len(RUN_COLORS)]}'>&#9632;</span>" if len(runs) > 1 else ""
         lines.append(f"<li>{style} run {i + 1} <b>{html.escape(run.label)}</b> ({html.escape(run.scenario_name)}; "
                      f"{len(t)} rows, dt = {run.dt_s:g} s, {t[-1] if t.size else 0:g} s flown): {dep}</li>")

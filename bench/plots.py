@@ -77,6 +77,9 @@ def _title(frame: pd.DataFrame, name: str, text: str) -> str:
     meta = frame.attrs.get("metadata", {})
     fig_no = (meta.get("paper_figures") or {}).get(name)
     scen = meta.get("scenario_name", "")
+    run = (frame.attrs.get("summary") or {}).get("run") or {}
+    if run.get("interrupted"):   # a run stopped by the user shows what it flew: say so
+        scen += f" (stopped by the user at t = {run.get('duration_flown_s', 0.0):.1f} s)"
     head = f"Fig. {fig_no} equivalent: " if fig_no else ""
     return f"{head}{text}" + (f"\n{scen}" if scen else "")
 

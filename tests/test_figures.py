@@ -154,3 +154,16 @@ def test_weights_that_lie_on_one_another_are_named_on_the_figure():
     assert "$W_2$[1], $W_2$[2], $W_2$[3]" in notes and "0.009" in notes
     apart = frame.assign(nn_w2_2=w + 0.5)
     assert coincident_columns(apart, ["nn_w2_1", "nn_w2_2"]) == []
+
+
+def test_a_run_stopped_by_the_user_says_so_in_its_figures_and_view(pair):
+    from bench.html_view import page_data
+    from bench.plots import fig_response
+    root, _ = pair
+    frame = load_log(root / "aug")
+    frame.attrs["summary"] = {**frame.attrs["summary"],
+                              "run": {**frame.attrs["summary"]["run"], "interrupted": True,
+                                      "duration_flown_s": 5.0}}
+    assert "stopped by the user at t = 5.0 s" in fig_response(frame).axes[0].get_title()
+    from bench.compare import RunLog
+    assert "stopped by the user" in page_data([RunLog("aug", frame)])["layout"]["header_html"]
