@@ -1,8 +1,10 @@
 """Metrics of one run, computed from its log (a DataFrame), so that a run's
 summary and a later comparison of logs use the same definitions.
 
-Tracking error is ``y - y_model`` (against the response model, the paper's
-figure of merit); command error is ``y - y_cmd``; with several controlled outputs,
+Tracking error is ``y_model - y`` (against the response model, the paper's
+figure of merit; the figures' and the view's sign, ``e = z_m - z``), command error
+``y_cmd - y``: their metrics are magnitudes (rms, peak), so the sign does not enter
+them; with several controlled outputs,
 each output's and the worst output's.  Values are in the units of
 the log's columns; ``*_pct`` values are percentages of the peak ``|y_model|``.
 
