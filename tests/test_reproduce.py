@@ -285,6 +285,15 @@ def test_the_report_carries_the_recorded_robustness_with_its_commands(quick):
         for r in csv.DictReader(f):
             assert f"| {r['variant']} | {r['draws']} | {r['departed']} | {float(r['p_departure']):.3f}" in section
     assert "bench sweep monte_carlo_600" in section
+    # the shipped case's row is marked, and reproduced by the shipped scenario as it is
+    from bench.scenario import load_scenario
+    gamma = load_scenario("flying_wing_600_augmented")[0].nn.gamma1
+    shipped = next(r for r in found if r["speed_fps"] == "600" and r["gamma"] and float(r["gamma"]) == gamma)
+    row = next(line for line in section.splitlines() if line.startswith(f"| 600 | augmented | {shipped['gamma']} (shipped)"))
+    assert row.endswith("| `bench delay-margin flying_wing_600_augmented` |")
+    base = next(r for r in found if r["speed_fps"] == "600" and r["variant"] == "baseline")
+    assert (f"keeps {float(shipped['margin_ms']):g} ms of the baseline's {float(base['margin_ms']):g} ms"
+            in section)
 
 
 def _table(section: str, header: str) -> dict[str, float]:

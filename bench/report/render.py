@@ -114,7 +114,8 @@ def render_report(paper: Mapping, rep: Reproduction, overrides: Sequence[str]) -
                  + ". These are not the paper's runs; the verdicts below judge the modified runs.\n")
 
     L.extend(render_claims(paper, rep))
-    L.extend(render_robustness(shipped_gamma=_shipped_gamma()))
+    L.extend(render_robustness(shipped_gamma=_shipped_gamma(), judged_600=[
+        c["id"] for c in paper["claims"] if c.get("case") == "flying_wing_600_augmented"]))
     L.extend(render_ablations(rep))
     L.append("## Cases\n")
     L.append("| case | scenario | status | departed | wall time [s] |")

@@ -14,6 +14,7 @@ from __future__ import annotations
 import csv
 import math
 from pathlib import Path
+from typing import Sequence
 
 from bench.resources import DATA_DIR
 
@@ -64,7 +65,7 @@ def _margin_cell(row: dict) -> str:
 
 
 def render_robustness(delay_csv: Path = DELAY_MARGIN_CSV, monte_carlo_csv: Path = MONTE_CARLO_CSV,
-                      shipped_gamma: dict | None = None) -> list[str]:
+                      shipped_gamma: dict | None = None, judged_600: Sequence[str] = ()) -> list[str]:
     """Markdown lines of the robustness section (empty when neither table can be read).
 
     Parameters
@@ -72,6 +73,8 @@ def render_robustness(delay_csv: Path = DELAY_MARGIN_CSV, monte_carlo_csv: Path 
     delay_csv, monte_carlo_csv : the recorded tables
     shipped_gamma : speed in ft/s (str) -> the learning rate of that speed's shipped
         augmented case, to mark its row; None marks none
+    judged_600 : ids of the claims that judge the 600-ft/s augmented case, named in the
+        sentence that reads the numbers against them
     """
     delays, mc = _rows(delay_csv), _rows(monte_carlo_csv)
     if not delays and not mc:
@@ -113,11 +116,11 @@ def render_robustness(delay_csv: Path = DELAY_MARGIN_CSV, monte_carlo_csv: Path 
                      f"[{_num(r['p_departure_lo']):.3f}, {_num(r['p_departure_hi']):.3f}] "
                      f"| {_num(r.get('rms_tracking_error_p50_flown')):.3g} |")
         L.append("")
-    L.extend(_reading(delays, mc, shipped_gamma))
+    L.extend(_reading(delays, mc, shipped_gamma, judged_600))
     return L
 
 
-def _reading(delays: list[dict], mc: list[dict], shipped_gamma: dict) -> list[str]:
+def _reading(delays: list[dict], mc: list[dict], shipped_gamma: dict, judged: Sequence[str]) -> list[str]:
     """What the recorded numbers say about the 600-ft/s verdict (nothing when a number is missing)."""
     def margin(variant, gamma=None):
         for r in delays:
@@ -135,4 +138,5 @@ def _reading(delays: list[dict], mc: list[dict], shipped_gamma: dict) -> list[st
     return [f"Read the 600-ft/s verdicts with these: the shipped augmented autopilot keeps {aug:g} ms "
             f"of the baseline's {base:g} ms delay margin, and departs on {a['departed']} of "
             f"{a['draws']} Monte Carlo draws against {b['departed']} of {b['draws']} for the baseline. "
-            "A verdict on `flight_600_augmented_tracks` is a verdict on the nominal, undelayed aircraft.\n"]
+            + (f"A verdict on {', '.join(f'`{c}`' for c in judged)} is a verdict on the nominal, "
+               "undelayed aircraft." if judged else "") + "\n"]
