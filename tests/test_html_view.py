@@ -152,7 +152,7 @@ def test_a_comparison_draws_a_shared_command_once_and_no_all_zero_control(runs_d
 def test_a_log_without_a_column_draws_the_others(runs_dir):
     """A law without the NN's columns (another adaptive law, or none): the page is built
     from the columns the log has."""
-    run = load_runs([runs_dir / "simple_baseline"])[0]
+    run = load_runs([runs_dir / "simple_augmented"])[0]
     nn_cols = [c for c in run.frame.columns if c.startswith("nn_")]
     assert nn_cols
     frame = run.frame.drop(columns=nn_cols)
