@@ -59,6 +59,9 @@ def test_without_an_interactive_view_every_figure_of_a_case_is_drawn(tmp_path, m
     drawn = {p.name for p in (tmp_path / "r" / "simple_baseline").glob("*")}
     assert {"response.png", "phase.png", "errors.png", "controls.png"} <= drawn
     assert "view.html" not in drawn
+    report = (tmp_path / "r" / "report.md").read_text()
+    assert "A linked case name opens" not in report and "](simple_baseline/view.html)" not in report
+    assert "No case has an interactive view: it needs the optional bokeh package" in report
 
 
 def test_all_figures_draws_every_figure_of_a_case(tmp_path):
@@ -279,3 +282,82 @@ def test_a_case_result_crosses_between_processes_as_the_directory_its_run_wrote(
     assert back.run.summary["metrics"] == res.run.summary["metrics"]
     comp = pickle.loads(pickle.dumps(ComparisonResult({"name": "c"}, [res.run], [])))
     pd.testing.assert_frame_equal(comp.runs[0].frame, res.run.frame, check_exact=True)
+
+
+def test_the_report_carries_the_recorded_robustness_with_its_commands(quick):
+    """The delay margins and Monte Carlo departures change what the flight verdicts mean: the
+    report carries each recorded number with the command that reproduces it."""
+    import csv
+    from bench.resources import DATA_DIR
+    _, out = quick
+    report = (out / "report.md").read_text()
+    section = report.split("## Robustness", 1)[1].split("\n## ", 1)[0]
+    with open(DATA_DIR / "investigation" / "delay_margin.csv", newline="") as f:
+        delays = list(csv.DictReader(f))
+    found = [r for r in delays if r["status"] == "found"]
+    assert found
+    for r in found:
+        row = next(line for line in section.splitlines()
+                   if line.startswith(f"| {r['speed_fps']} | {r['variant']} | {r['gamma'] or '-'}"))
+        assert f"| {float(r['margin_ms']):g} |" in row
+        assert f"`bench delay-margin flying_wing_{r['speed_fps']}_augmented" in row
+    with open(DATA_DIR / "investigation" / "monte_carlo_600_summary.csv", newline="") as f:
+        for r in csv.DictReader(f):
+            assert f"| {r['variant']} | {r['draws']} | {r['departed']} | {float(r['p_departure']):.3f}" in section
+    assert "bench sweep monte_carlo_600" in section
+    # the shipped case's row is marked, and reproduced by the shipped scenario as it is
+    from bench.scenario import load_scenario
+    gamma = load_scenario("flying_wing_600_augmented")[0].nn.gamma1
+    shipped = next(r for r in found if r["speed_fps"] == "600" and r["gamma"] and float(r["gamma"]) == gamma)
+    row = next(line for line in section.splitlines() if line.startswith(f"| 600 | augmented | {shipped['gamma']} (shipped)"))
+    assert row.endswith("| `bench delay-margin flying_wing_600_augmented` |")
+    base = next(r for r in found if r["speed_fps"] == "600" and r["variant"] == "baseline")
+    assert (f"keeps {float(shipped['margin_ms']):g} ms of the baseline's {float(base['margin_ms']):g} ms"
+            in section)
+
+
+def _table(section: str, header: str) -> dict[str, float]:
+    lines = section.split(header, 1)[1].strip().splitlines()[1:]
+    rows = {}
+    for line in lines:
+        if not line.startswith("|"):
+            break
+        label, value = [c.strip() for c in line.strip("|").split("|")]
+        rows[label] = float(value)
+    return rows
+
+
+def test_the_time_table_keeps_the_wall_time_apart_from_the_work_summed_over_workers(tmp_path):
+    rc = main(["reproduce", "--out", str(tmp_path / "r"), "--set", "duration_s=1",
+               "--cases", "simple", "--workers", "2"])
+    assert rc == 0
+    section = (tmp_path / "r" / "report.md").read_text().split("## Where the time went", 1)[1]
+    wall = _table(section, "| wall time | s |")
+    work = _table(section, "| work | worker-s |")
+    assert "simulation" in work and "simulation" not in wall
+    total = wall["total, up to writing this report"]
+    assert all(total >= v for v in wall.values())
+    assert work["sum"] == pytest.approx(sum(v for k, v in work.items() if k != "sum"), abs=0.02)
+
+
+def test_the_report_says_what_its_directory_holds_and_the_views_share_one_bokehjs(quick):
+    """24 views each inlining 1.7 MB of BokehJS made most of reproduce/'s size that is not
+    logs: the pages load one shared copy, and the report says what the directory takes."""
+    _, out = quick
+    views = sorted(out.rglob("view.html"))
+    shared = list((out / "view_scripts").glob("bokeh-*.js"))
+    assert len(views) >= 3 and len(shared) == 1
+    for view in views:
+        text = view.read_text()
+        assert f'<script src="../view_scripts/{shared[0].name}"></script>' in text
+        assert view.stat().st_size < shared[0].stat().st_size      # its data, not BokehJS again
+    section = (out / "report.md").read_text().split("## What this directory holds", 1)[1].split("\n## ")[0]
+    rows = {}
+    for line in section.splitlines():
+        cells = [c.strip() for c in line.strip("|").split("|")]
+        if line.startswith("| ") and len(cells) == 3 and cells[1].isdigit():
+            rows[cells[0].split(" (")[0]] = (int(cells[1]), float(cells[2]))
+    logs = list(out.rglob("log.parquet"))
+    assert rows["run logs"][0] == len(logs)
+    assert rows["run logs"][1] == pytest.approx(sum(f.stat().st_size for f in logs) / 1e6, abs=0.05)
+    assert rows["interactive views"][0] == len(views)

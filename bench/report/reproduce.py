@@ -120,6 +120,11 @@ def _reproduce_into(out: Path, paper: Mapping, selected: list, overrides: list,
     On workers, the jobs run in the order they are submitted: the cases, the ablations'
     variants, then each comparison once its runs are in."""
     n_jobs = len(selected)
+    try:   # the pages of every case and comparison load this one copy of BokehJS
+        from bench.html_view import ViewUnavailable, write_shared_scripts
+        write_shared_scripts(out)
+    except (ImportError, ViewUnavailable):
+        pass                     # no bokeh: no interactive views (each case draws every figure)
     scenarios = {case["name"]: case_scenario(case, overrides) for case in selected}
     ablated = [case for case in selected if case.get("group") not in paper["sections"]
                and scenarios[case["name"]] is not None and scenarios[case["name"]].nn.enabled]
@@ -174,6 +179,7 @@ def _reproduce_into(out: Path, paper: Mapping, selected: list, overrides: list,
     timings["comparisons"] = sum(c.seconds for c in comparisons)
     timings["ablation"] = ablation_s
     timings["waiting_for_workers"] = t_rep - t_cmp
+    timings["workers"] = workers
     rep = Reproduction(out, {c["name"]: results[c["name"]] for c in selected}, comparisons, claims,
                        out / REPORT_FILE, None, timings, ablations)
     timings["report"] = 0.0
