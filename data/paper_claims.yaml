@@ -28,6 +28,15 @@ cases:
   - {name: lqr_600_augmented, scenario: lqr_600_augmented, group: own}
   - {name: two_axis_baseline, scenario: two_axis_baseline, group: own}
   - {name: two_axis_augmented, scenario: two_axis_augmented, group: own}
+  # Other adaptive laws beside the paper's NN (section `laws`): the same cases, the same seam.
+  - {name: simple_mrac, scenario: simple_mrac, group: laws}
+  - {name: simple_l1, scenario: simple_l1, group: laws}
+  - {name: flying_wing_300_mrac, scenario: flying_wing_300_mrac, group: laws}
+  - {name: flying_wing_300_l1, scenario: flying_wing_300_l1, group: laws}
+  - {name: flying_wing_600_mrac, scenario: flying_wing_600_mrac, group: laws}
+  - {name: flying_wing_600_l1, scenario: flying_wing_600_l1, group: laws}
+  - {name: f16_600_mrac, scenario: f16_600_mrac, group: laws}
+  - {name: f16_600_l1, scenario: f16_600_l1, group: laws}
 
 # Groups that are not the paper's: their cases are run and compared but not ablated, and
 # the report shows them under the heading given here.
@@ -40,6 +49,30 @@ sections:
       its mapping, `scenarios/aircraft/f16.yaml`, with the paper's autopilot designed by
       linearising it at 300 ft/s), and of a two-input, two-output polynomial plant with a
       controller written as matrices (`scenarios/two_axis_*.yaml`)."
+
+  laws:
+    heading: "Beyond the paper: MRAC with projection and L1 beside the NN"
+    text: "Which adaptive element should an engineer fly? The same cases flown by MRAC with
+      the projection operator (Lavretsky & Wise 2013; `controllers/adaptive/mrac.py`) and by
+      L1 adaptive augmentation (Hovakimyan & Cao 2010; `controllers/adaptive/l1.py`) behind the
+      same seam as the paper's NN: the same Eq. (11) reference model, error, P and point of
+      entry, gains set beside the NN's with their reasons in the scenario files. What each law
+      trades for its tracking (delay margin against adaptation rate), and Rohrs' and the wing
+      rock cases, are in `data/flight_investigation.md`."
+    # The law x case table (bench/report/laws.py): each row names the case run by each law.
+    table:
+      columns: {baseline: "baseline", sharma_calise_nn: "paper's NN", mrac: "MRAC + projection", l1: "L1"}
+      rows:
+        - {name: "simple example", runs: {baseline: simple_baseline, sharma_calise_nn: simple_augmented,
+                                          mrac: simple_mrac, l1: simple_l1}}
+        - {name: "flying wing 300 ft/s", speed_fps: 300,
+           runs: {baseline: flying_wing_300_baseline, sharma_calise_nn: flying_wing_300_augmented,
+                  mrac: flying_wing_300_mrac, l1: flying_wing_300_l1}}
+        - {name: "flying wing 600 ft/s", speed_fps: 600,
+           runs: {baseline: flying_wing_600_baseline, sharma_calise_nn: flying_wing_600_augmented,
+                  mrac: flying_wing_600_mrac, l1: flying_wing_600_l1}}
+        - {name: "F-16 600 ft/s", runs: {baseline: f16_600_baseline, sharma_calise_nn: f16_600_augmented,
+                                         mrac: f16_600_mrac, l1: f16_600_l1}}
 
 # Shown under the claims table: where the shipped cases depart from the paper's stated
 # choices, and where the evidence behind them is.

@@ -14,6 +14,7 @@ from bench.html_view import VIEW_FILE   # not via bench.plots: that would import
 from bench.provenance import git_revision
 from bench.report.cases import CaseResult, ComparisonResult
 from bench.report.paper import NOT_RUN
+from bench.report.laws import render_laws_table
 from bench.report.robustness import render_robustness
 from bench.report.verdicts import ClaimVerdict, criteria_reasons
 
@@ -166,6 +167,11 @@ def render_report(paper: Mapping, rep: Reproduction, overrides: Sequence[str]) -
         L.append(f"{section.get('text', '')}\n")
         L.append(_render_case_summary([r for r in rep.results.values() if r.case.get("group") == key]))
         L.extend(_render_comparisons(own, rep))
+
+    laws = paper["sections"].get("laws", {})
+    if "table" in laws:
+        L.extend(render_laws_table({**laws["table"], "heading": laws["heading"], "text": laws["text"]},
+                                   {n: r.run.summary for n, r in rep.results.items() if r.run is not None}))
 
     L.extend(render_sizes(rep.out_dir))
     L.extend(render_timings(rep.timings_s))
