@@ -56,9 +56,13 @@ def test_every_variant_is_flown_in_table_order(simple):
     assert [r["variant"] for r in simple.rows] == [v.name for v in VARIANTS]
 
 
-def test_learning_off_leaves_the_nn_output_at_its_initial_zero(simple):
-    """W2 starts at 0 (controllers.adaptive.sharma_calise.initial_weights): frozen, u_ad stays 0."""
+def test_learning_off_is_the_shipped_run_with_frozen_weights(simple):
+    """The ablation's learning_off variant flies the shipped scenario with nn.learning off:
+    W2 starts at 0 (controllers.adaptive.sharma_calise.initial_weights), so its u_ad stays 0,
+    and only the robustifying term acts (that frozen weights stay frozen from any start is
+    tests/test_nn_law.py's)."""
     assert simple.row("learning_off")["peak_u_adaptive"] == 0.0
+    assert simple.row("learning_off")["peak_u_robust"] > 0.0
     assert simple.row("shipped")["peak_u_adaptive"] > 0.0
 
 

@@ -38,14 +38,24 @@ def test_a_hat_is_hurwitz():
     assert simple_closed_loop().is_hurwitz()
 
 
-def test_printed_a_hat_passes_routh_hurwitz():
+def _routh_hurwitz_stable(A) -> bool:
     """Independently of eigenvalues: det(sI - A) = s^3 + c1 s^2 + c2 s + c3 with c1 = -tr A,
     c2 = sum of the principal 2x2 minors, c3 = -det A; stable iff all c > 0 and c1 c2 > c3."""
-    A = PRINTED_A_HAT
     c1 = -np.trace(A)
     c2 = sum(A[i, i] * A[j, j] - A[i, j] * A[j, i] for i in range(3) for j in range(i + 1, 3))
     c3 = -np.linalg.det(A)
-    assert c1 > 0 and c2 > 0 and c3 > 0 and c1 * c2 > c3
+    return bool(c1 > 0 and c2 > 0 and c3 > 0 and c1 * c2 > c3)
+
+
+def test_the_assembled_a_hat_passes_routh_hurwitz_as_is_hurwitz_says():
+    """The criterion on the matrix the code assembles agrees with is_hurwitz, for the
+    simple example's design and for a destabilising one (so the check is not vacuous)."""
+    stable = simple_closed_loop()
+    unstable = assemble_closed_loop(A_NOMINAL, B_NOMINAL, C1_NOMINAL, np.eye(2),
+                                    state_feedback_compensator([[-8.0, 4.0]]),
+                                    pi_compensator(7.3, 2.2, integrator_gain=2.2))
+    assert _routh_hurwitz_stable(stable.A_hat) and stable.is_hurwitz()
+    assert not _routh_hurwitz_stable(unstable.A_hat) and not unstable.is_hurwitz()
 
 
 def test_is_hurwitz_refuses_a_destabilising_design():

@@ -123,16 +123,30 @@ def _augmented_simple(learning=True, robust=True):
 
 
 def test_learning_off_freezes_weights_and_robust_off_zeroes_nu_r():
-    ctrl = _augmented_simple(learning=False, robust=False)
+    """From weights that are not zero (the shipped W2 starts at 0, so a frozen u_ad = 0 would
+    prove nothing): the weights stay, and u_ad is the frozen network's output (Eqs. 29-30)."""
+    from controllers.adaptive.sharma_calise import SharmaCaliseNN
+    law = _augmented_simple().law
+    rng = np.random.default_rng(5)
+    W2 = rng.normal(size=law.field("W2").shape)
+    gains = NNGains(**{**law.gains.__dict__, "learning": False, "robust": False})
+    frozen = SharmaCaliseNN(law.design, gains, law.field("W1"), W2)
+    from controllers.augmented import AugmentedLinearController
+    base = _augmented_simple()
+    ctrl = AugmentedLinearController(base.nominal, base.model, base.dt_s, frozen)
     x = np.array([0.1, 0.2])
     ctrl.reset(np.zeros(2), np.zeros(1))
-    W1, W2 = ctrl.field("W1").copy(), ctrl.field("W2").copy()
+    W1 = ctrl.field("W1").copy()
     for _ in range(10):
         ctrl.update(x, np.ones(1), np.zeros(1))
     assert np.any(ctrl.field("e") != 0.0)                       # there was an error to learn from
     np.testing.assert_array_equal(ctrl.field("W1"), W1)
     np.testing.assert_array_equal(ctrl.field("W2"), W2)
     assert ctrl.field("u_r")[0] == 0.0
+    xbar = ctrl.law.field("xbar")                               # the last step's input
+    expected = nn_output(W1, W2, xbar, gains.activation_potential)
+    assert ctrl.field("u_ad")[0] == pytest.approx(expected[0], rel=1e-12)
+    assert abs(expected[0]) > 1e-3
 
 
 def test_weights_move_along_minus_gradient_of_zeta_u_ad():

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import matplotlib.pyplot as plt
+import numpy as np
 import pandas as pd
 
 from bench.sweep.plots import axis_label, collapse, map_figure, ratio_frame
@@ -44,6 +45,11 @@ def test_map_has_variant_panels_ratio_and_marked_cells(tmp_path):
     texts = [t.get_text() for ax in fig.axes for t in ax.texts]
     assert "dep.\n57 s" in texts and "error" in texts and "NN\nsaves" in texts
     assert fig.axes[0].get_xlabel().startswith("speed, ft/s")
+    width, height = fig.canvas.get_width_height()
     fig.savefig(tmp_path / "map.png")
     plt.close(fig)
-    assert (tmp_path / "map.png").stat().st_size > 10_000
+    import matplotlib.image
+    png = matplotlib.image.imread(tmp_path / "map.png")
+    assert png.shape[:2] == (height, width)                   # the whole figure was written
+    drawn = np.any(png[..., :3] < 0.9, axis=-1)               # not near-white: something drawn
+    assert 0.05 < drawn.mean() < 0.95, drawn.mean()           # panels drawn, not a blank page
