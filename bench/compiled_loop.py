@@ -19,7 +19,8 @@ import numba
 import numpy as np
 
 from bench.plants.polynomial import PolynomialPlant, combine, departure_code, monomials, rk4_step
-from controllers.augmented import AugmentedLinearController, controller_step, copy_into, plant_input
+from controllers.augmented import AugmentedLinearController, controller_step, plant_input
+from controllers.kernels import copy_into
 
 #: Steps flown per compiled call (Ctrl-C is seen between calls).
 CHUNK_STEPS = 20_000

@@ -48,6 +48,7 @@ from controllers.adaptive.dispatch import NO_LAW, adaptive_step
 from controllers.adaptive.interface import AdaptiveLaw
 from controllers.closed_loop import ClosedLoopModel, response_model_zoh
 from controllers.interface import Controller, vector_names
+from controllers.kernels import copy_into, matvec, matvec_add
 from controllers.linear import NominalController
 from controllers.workspace import FieldEnum, Layout, matrix, vector
 
@@ -148,29 +149,11 @@ def signals_layout(k: int, m: int, n_z: int, n_law: int, m_p: int) -> Layout:
 
 # ---------------------------------------------------------------- the compiled step
 @numba.njit(cache=True, inline="always")
-def copy_into(src, dst, start):
-    """``dst[start:start + src.size] = src`` by a loop (numba's slice assignment checks for
-    overlap and broadcasting first: several times the cost at these sizes)."""
-    for i in range(src.size):
-        dst[start + i] = src[i]
-
-
-@numba.njit(cache=True, inline="always")
 def assemble_z(c, x, z):
     """``z = [xi, phi, x]`` of Eq. (11) from the compensator states ``c = [xi, phi]``."""
     n_c = c.size
     copy_into(c, z, 0)
     copy_into(x, z, n_c)
-
-
-@numba.njit(cache=True, inline="always")
-def matvec_add(A, v, out):
-    """``out += A v`` by explicit loops (any shape, zero sizes included)."""
-    for i in range(A.shape[0]):
-        acc = 0.0
-        for j in range(A.shape[1]):
-            acc += A[i, j] * v[j]
-        out[i] += acc
 
 
 @numba.njit(cache=True, inline="always")
@@ -199,16 +182,6 @@ def propagate(Ad, Bd, s, v, work):
     matvec_add(Ad, s, work)
     matvec_add(Bd, v, work)
     copy_into(work, s, 0)
-
-
-@numba.njit(cache=True, inline="always")
-def matvec(A, v, out):
-    """``out = A v`` by explicit loops."""
-    for i in range(A.shape[0]):
-        acc = 0.0
-        for j in range(A.shape[1]):
-            acc += A[i, j] * v[j]
-        out[i] = acc
 
 
 @numba.njit(cache=True, inline="always")

@@ -49,6 +49,7 @@ from scipy.signal import StateSpace, impulse
 from controllers.adaptive.interface import AdaptiveDesign, AdaptiveLaw
 from controllers.adaptive.mrac import projection
 from controllers.interface import vector_names
+from controllers.kernels import matvec
 from controllers.linear import zoh_discretize
 from controllers.workspace import FieldEnum, Layout, matrix, vector
 
@@ -161,15 +162,6 @@ def law_layout(n_z: int, k: int, m: int, N: int) -> Layout:
                       F.z_tilde: (n_z,), F.sigma_m: (m,), F.work: (n_z,), F.y: (n_z,)})
 
 
-@numba.njit(cache=True, inline="always")
-def _matvec(A, v, out):
-    for i in range(A.shape[0]):
-        acc = 0.0
-        for j in range(A.shape[1]):
-            acc += A[i, j] * v[j]
-        out[i] = acc
-
-
 @numba.njit(cache=True)
 def step(lws, llay, e, z, y_c, y_c_dot, u0, dt, u_ad, u_r, lsig):
     """One step: ``u_ad`` from the filters (L5, strictly proper: the state of step k),
@@ -194,10 +186,10 @@ def step(lws, llay, e, z, y_c, y_c_dot, u0, dt, u_ad, u_r, lsig):
         z_tilde[i] = z_hat[i] - z[i]                                           # (L2)
         norm2 += z_tilde[i] * z_tilde[i]
     if lws[llay[F.adaptation, 0]] == PIECEWISE_CONSTANT:
-        _matvec(matrix(lws, llay, F.K_pc), z_tilde, sigma_hat)                 # (L3)
+        matvec(matrix(lws, llay, F.K_pc), z_tilde, sigma_hat)                 # (L3)
     else:
         y = vector(lws, llay, F.y)
-        _matvec(matrix(lws, llay, F.P), z_tilde, y)
+        matvec(matrix(lws, llay, F.P), z_tilde, y)
         for i in range(y.size):
             y[i] = -y[i]
         bound = lws[llay[F.bound, 0]]
@@ -212,7 +204,7 @@ def step(lws, llay, e, z, y_c, y_c_dot, u0, dt, u_ad, u_r, lsig):
             back = bound / np.sqrt(s2)
             for i in range(y.size):
                 sigma_hat[i] *= back
-    _matvec(matrix(lws, llay, F.B_pinv), sigma_hat, sigma_m)                   # (L4)
+    matvec(matrix(lws, llay, F.B_pinv), sigma_hat, sigma_m)                   # (L4)
     s2 = 0.0
     for i in range(sigma_hat.size):
         s2 += sigma_hat[i] * sigma_hat[i]

@@ -1,0 +1,34 @@
+"""Small compiled kernels on plain arrays, shared by the controller step and the laws:
+explicit loops (any shape, zero sizes included), allocation-free, inlined where called."""
+
+from __future__ import annotations
+
+import numba
+
+
+@numba.njit(cache=True, inline="always")
+def copy_into(src, dst, start):
+    """``dst[start:start + src.size] = src`` by a loop (numba's slice assignment checks for
+    overlap and broadcasting first: several times the cost at these sizes)."""
+    for i in range(src.size):
+        dst[start + i] = src[i]
+
+
+@numba.njit(cache=True, inline="always")
+def matvec_add(A, v, out):
+    """``out += A v`` by explicit loops (any shape, zero sizes included)."""
+    for i in range(A.shape[0]):
+        acc = 0.0
+        for j in range(A.shape[1]):
+            acc += A[i, j] * v[j]
+        out[i] += acc
+
+
+@numba.njit(cache=True, inline="always")
+def matvec(A, v, out):
+    """``out = A v`` by explicit loops."""
+    for i in range(A.shape[0]):
+        acc = 0.0
+        for j in range(A.shape[1]):
+            acc += A[i, j] * v[j]
+        out[i] = acc
