@@ -410,6 +410,7 @@ class AugmentedLinearController(Controller):
         out = {
             "A_hat": self.model.A_hat.tolist(),
             "B_hat": self.model.B_hat.tolist(),
+            "B_delta": self.model.B_delta.tolist(),
             "A_hat_eigenvalues": [str(v) for v in np.linalg.eigvals(self.model.A_hat)],
             "augmented": self.law is not None,
             "adaptive_law": self.law.name if self.law is not None else None,

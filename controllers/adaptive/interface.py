@@ -92,8 +92,9 @@ class AdaptiveDesign:
         return self.P @ self.model.B_delta
 
     def facts(self) -> dict:
-        """The design every law shares, as plain data for ``summary.json``."""
-        return {"B_delta": self.model.B_delta.tolist(), "Q": self.Q.tolist(),
+        """The design every law shares, as plain data for ``summary.json`` (``B_delta`` is the
+        closed loop's, which the controller reports with ``A_hat`` and ``B_hat``)."""
+        return {"Q": self.Q.tolist(),
                 "P": self.P.tolist(), "P_B_delta": self.PB.tolist(),
                 "pb_norm_2": float(np.linalg.norm(self.PB, 2))}
 
