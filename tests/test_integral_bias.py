@@ -38,3 +38,17 @@ def test_the_shipped_example_flies_and_logs_its_bias(tmp_path, capsys):
     log = load_log(tmp_path / "run")
     assert "bias" in log.columns and np.abs(log["bias"]).max() > 0
     np.testing.assert_array_equal(log["bias"].to_numpy()[1:], log["u_adaptive"].to_numpy()[1:])
+
+
+@pytest.mark.parametrize("scenario", ["simple_augmented", "simple_mrac", "simple_l1", "simple_integral_bias"])
+def test_a_run_describes_its_adaptive_law(scenario, tmp_path):
+    """summary.json carries the law's name and the design every law shares: B_delta, Q, and a
+    P that solves A_hat' P + P A_hat + Q = 0, with P B_delta."""
+    import json
+    from bench import run_scenario
+    run_scenario(scenario, {"duration_s": 0.5}, out_dir=tmp_path / "run", plots=False)
+    d = json.loads((tmp_path / "run" / "summary.json").read_text())["design"]
+    A, P, Q, B = (np.array(d[k]) for k in ("A_hat", "P", "Q", "B_delta"))
+    np.testing.assert_allclose(A.T @ P + P @ A + Q, 0.0, atol=1e-9 * np.abs(P).max())
+    np.testing.assert_allclose(np.array(d["P_B_delta"]), P @ B, rtol=1e-12)
+    assert d["adaptive_law"] == {"simple_augmented": "sharma_calise_nn"}.get(scenario, scenario[7:])
