@@ -226,16 +226,10 @@ class NNConfig(AdaptiveLawConfig):
     def build_law(self, design):
         """The NN of this section for an :class:`~controllers.adaptive.interface.AdaptiveDesign`."""
         from controllers.adaptive import sharma_calise
-        g = sharma_calise.NNGains(
-            gamma1=self.gamma1, gamma2=self.gamma2, lambda1=self.lambda1, lambda2=self.lambda2,
-            k_z=self.k_z, k_v=self.k_v, z_bar=self.z_bar,
-            activation_potential=self.activation_potential, zeta_epsilon=self.zeta_epsilon,
-            learning=self.learning, robust=self.robust)
-        s = self.input_scale
-        scaling = sharma_calise.NNInputScaling(bias=s.bias, z=s.z, y_c=s.y_c, y_c_dot=s.y_c_dot,
-                                               u_ad=s.u_ad, z_norm=s.z_norm)
-        return sharma_calise.build(design, g, self.hidden_neurons, self.seed, self.w1_init_scale,
-                                   scaling)
+        # this section is the law's gains and input_scale its multipliers (the law reads
+        # their attributes): one form of each gain from YAML to the compiled step
+        return sharma_calise.build(design, self, self.hidden_neurons, self.seed,
+                                   self.w1_init_scale, self.input_scale)
 
 
 # ----------------------------------------------------------------------------- MRAC

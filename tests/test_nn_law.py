@@ -129,7 +129,8 @@ def test_learning_off_freezes_weights_and_robust_off_zeroes_nu_r():
     law = _augmented_simple().law
     rng = np.random.default_rng(5)
     W2 = rng.normal(size=law.field("W2").shape)
-    gains = NNGains(**{**law.gains.__dict__, "learning": False, "robust": False})
+    gains = NNGains(**{**{f: getattr(law.gains, f) for f in NNGains.__dataclass_fields__},
+                       "learning": False, "robust": False})
     frozen = SharmaCaliseNN(law.design, gains, law.field("W1"), W2)
     from controllers.augmented import AugmentedLinearController
     base = _augmented_simple()

@@ -198,11 +198,18 @@ class NNInputScaling:
 
     def vector(self, n_z: int, k: int, m: int) -> np.ndarray:
         """The multiplier of each entry of ``xbar`` (Assumption 4 order), shape (N_in,)."""
-        z = np.asarray(self.z, dtype=float)
-        if z.ndim and z.shape != (n_z,):
-            raise ValueError(f"NN input scale z needs {n_z} entries (one per state of z), got {z.size}")
-        return np.concatenate([[self.bias], np.broadcast_to(z, (n_z,)), np.full(k, self.y_c),
-                               np.full(k, self.y_c_dot), np.full(m, self.u_ad), [self.z_norm]])
+        return input_multipliers(self, n_z, k, m)
+
+
+def input_multipliers(scale, n_z: int, k: int, m: int) -> np.ndarray:
+    """The multiplier of each entry of ``xbar`` (Assumption 4 order), shape (N_in,), from any
+    object with the attributes of :class:`NNInputScaling` (the scenario's validated
+    ``nn.input_scale`` is one: it reaches the law as it was validated, not copied)."""
+    z = np.asarray(scale.z, dtype=float)
+    if z.ndim and z.shape != (n_z,):
+        raise ValueError(f"NN input scale z needs {n_z} entries (one per state of z), got {z.size}")
+    return np.concatenate([[scale.bias], np.broadcast_to(z, (n_z,)), np.full(k, scale.y_c),
+                           np.full(k, scale.y_c_dot), np.full(m, scale.u_ad), [scale.z_norm]])
 
 
 def nn_input_size(n_z: int, n_commands: int, n_controls: int) -> int:
@@ -325,10 +332,11 @@ class SharmaCaliseNN(AdaptiveLaw):
     Parameters
     ----------
     design : AdaptiveDesign
-    gains : NNGains
+    gains : NNGains, or any object with its attributes (the scenario's validated ``nn``
+        section is one: a gain goes from YAML to the law's buffer without a copy between)
     W1 : (N_in, N_h) initial input-layer weights (row 0 multiplies the input bias)
     W2 : (N_h + 1, m) initial output-layer weights (row 0 multiplies the hidden bias)
-    scaling : NNInputScaling
+    scaling : NNInputScaling, or any object with its attributes (``nn.input_scale``)
     hidden_bias : ``b_w`` of Eq. (30)
     """
 
@@ -348,7 +356,7 @@ class SharmaCaliseNN(AdaptiveLaw):
         self.gains, self.hidden_bias = gains, float(hidden_bias)
         self.n_inputs, self.n_hidden, self.n_outputs = n_in, n_h, m
         self.n_logged_w2 = min(N_LOGGED_W2, (n_h + 1) * m)
-        values = {F.PB: design.PB, F.xbar_scale: scaling.vector(n_z, k, m),
+        values = {F.PB: design.PB, F.xbar_scale: input_multipliers(scaling, n_z, k, m),
                   **{f: float(getattr(gains, name)) for f, name in _GAIN_FIELDS.items()}}
         sigma0 = np.zeros(n_h + 1)
         sigma0[0] = hidden_bias                       # b_w, the hidden layer's bias (Eq. 30)
