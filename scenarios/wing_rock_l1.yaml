@@ -1,5 +1,5 @@
-# Wing rock (wing_rock_baseline.yaml) with the l1 law.
+# Wing rock (wing_rock_baseline.yaml) with L1 adaptive augmentation.
 extends: wing_rock_baseline.yaml
-description: "Wing rock: l1 augmentation"
+description: "Wing rock: L1 adaptive augmentation"
 l1:
   enabled: true

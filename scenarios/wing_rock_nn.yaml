@@ -1,5 +1,5 @@
-# Wing rock (wing_rock_baseline.yaml) with the nn law.
+# Wing rock (wing_rock_baseline.yaml) with the paper's NN, the simple example's gains.
 extends: wing_rock_baseline.yaml
-description: "Wing rock: nn augmentation"
+description: "Wing rock: the paper's NN augmentation (Table 1 gains)"
 nn:
   enabled: true
