@@ -20,13 +20,14 @@ with :class:`concurrent.futures.process.BrokenProcessPool`.
 
 from __future__ import annotations
 
+import importlib
 import multiprocessing
 import os
 import signal
 import threading
 from concurrent.futures import Future, ProcessPoolExecutor
 from contextlib import contextmanager
-from typing import Iterator
+from typing import Iterator, Sequence
 
 
 def default_workers() -> int:
@@ -50,16 +51,17 @@ def _die_with_parent(command_pid: int) -> None:
         os.kill(os.getpid(), signal.SIGTERM)
 
 
-def _worker_init(command_pid: int) -> None:
+def _worker_init(command_pid: int, imports: Sequence[str]) -> None:
     """Worker initialiser: Ctrl-C is the command's to handle, SIGTERM kills (no longer held
-    as at its start, :func:`_signals_held`), the worker dies with the command, and its BLAS
-    libraries (numpy's, scipy's) run one thread each."""
+    as at its start, :func:`_signals_held`), the worker dies with the command, imports
+    ``imports`` (what its jobs need), and its BLAS libraries (numpy's, scipy's) run one
+    thread each."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     signal.signal(signal.SIGTERM, signal.SIG_DFL)
     signal.pthread_sigmask(signal.SIG_SETMASK, ())
     _die_with_parent(command_pid)
-    import numpy  # noqa: F401  - load the BLAS libraries the jobs use, for threadpoolctl to see
-    import scipy.linalg  # noqa: F401
+    for name in ("numpy", "scipy.linalg", *imports):   # numpy's and scipy's BLAS, for threadpoolctl
+        importlib.import_module(name)
     from threadpoolctl import threadpool_limits
     threadpool_limits(limits=1)
 
@@ -87,14 +89,15 @@ def _signals_held() -> Iterator[None]:
 
 
 @contextmanager
-def worker_pool(workers: int) -> Iterator[ProcessPoolExecutor]:
+def worker_pool(workers: int, imports: Sequence[str] = ()) -> Iterator[ProcessPoolExecutor]:
     """A pool of ``workers`` processes, all started at once, stopped at once if the block is
-    left by an exception (Ctrl-C, SIGTERM, a failure), and joined normally otherwise.  Within
-    the block, this process's BLAS libraries run one thread as well."""
+    left by an exception (Ctrl-C, SIGTERM, a failure), and joined normally otherwise.  Each
+    worker imports ``imports`` as it starts (while this process goes on with its own work).
+    Within the block, this process's BLAS libraries run one thread as well."""
     from threadpoolctl import threadpool_limits
     before = set(multiprocessing.active_children())
     pool = ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("spawn"),
-                               initializer=_worker_init, initargs=(os.getpid(),))
+                               initializer=_worker_init, initargs=(os.getpid(), tuple(imports)))
     try:
         with _signals_held():             # each submit starts a worker until there are `workers`
             for _ in range(workers):

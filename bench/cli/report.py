@@ -85,25 +85,41 @@ def cmd_compare(args) -> int:
     return 0
 
 
+#: What the jobs of ``bench reproduce`` import: its workers import them as they start.
+REPORT_IMPORTS = ("bench.report.cases", "bench.experiment", "bench.linearize", "bench.flight_analysis",
+                  "jsbsim", "pyarrow.parquet", "bench.ablation", "bench.plots", "bench.compare_plots",
+                  "bench.html_view", "bokeh.resources")
+
+
+class _UnknownCases(Exception):
+    """``--cases`` names no case or group (exit 2)."""
+
+
 def cmd_reproduce(args) -> int:
     t0 = time.perf_counter()
     if args.workers is not None and args.workers < 1:
         print(f"bench reproduce: error: --workers {args.workers}: expected 1 or more", file=sys.stderr)
         return 2
-    from bench.outdir import check_out_dir
-    from bench.report import load_paper, reproduce, select_cases
-
+    from contextlib import nullcontext
+    from concurrent.futures.process import BrokenProcessPool
+    from bench.workers import default_workers, worker_pool
+    workers = args.workers or default_workers()
     try:
-        select_cases(load_paper(), args.cases)   # documented: ValueError for an unknown selector
-    except ValueError as exc:
+        # the workers start, and import what their jobs need, while this process imports its own
+        with worker_pool(workers, REPORT_IMPORTS) if workers > 1 else nullcontext() as pool:
+            from bench.outdir import check_out_dir
+            from bench.report import load_paper, reproduce, select_cases
+            try:
+                select_cases(load_paper(), args.cases)   # documented: ValueError for an unknown selector
+            except ValueError as exc:
+                raise _UnknownCases(exc) from None       # out of the pool's block: its workers stop now
+            check_out_dir(args.out)
+            rep = reproduce(args.out, overrides=args.set or (), cases=args.cases,
+                            progress=lambda line: print(line, flush=True), workers=workers, pool=pool,
+                            all_figures=args.all_figures)
+    except _UnknownCases as exc:
         print(f"bench reproduce: error: {exc}", file=sys.stderr)
         return 2
-    check_out_dir(args.out)
-    from concurrent.futures.process import BrokenProcessPool
-    try:
-        rep = reproduce(args.out, overrides=args.set or (), cases=args.cases,
-                        progress=lambda line: print(line, flush=True), workers=args.workers,
-                        all_figures=args.all_figures)
     except BrokenProcessPool:
         print(f"bench reproduce: error: a worker process died before its jobs were done (killed, "
               f"e.g. by the system when out of memory); nothing was written, {args.out} is as it "
