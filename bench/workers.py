@@ -9,8 +9,9 @@ module adds:
   would wait for their next job for ever, so each asks the kernel for a SIGTERM when its
   parent dies (Linux ``PR_SET_PDEATHSIG``; elsewhere only Ctrl-C and SIGTERM stop them);
 - Ctrl-C is the command's: the terminal sends it to the whole process group, so the
-  workers are started with SIGINT ignored (inherited through exec) and the command, on
-  Ctrl-C, SIGTERM or a failure, kills them rather than waiting for their jobs;
+  workers are started with SIGINT blocked (the mask is inherited through exec) and ignore
+  it from their initializer on, and the command, on Ctrl-C, SIGTERM or a failure, kills
+  them rather than waiting for their jobs;
 - one BLAS thread per worker (threadpoolctl): the work is parallel across processes, and
   idle OpenBLAS threads busy-wait on the cores the other workers need.
 
@@ -72,20 +73,33 @@ def _nothing() -> None:
 
 @contextmanager
 def _signals_held() -> Iterator[None]:
-    """Within the block, processes started inherit SIGINT ignored, and a Ctrl-C or SIGTERM
-    to this process is held (blocked, so it stays pending) until the block ends: a worker
-    is never left half-started, waiting for what its parent was about to send it.
-    Signals are the main thread's: elsewhere, nothing is changed."""
+    """Within the block, processes started inherit SIGINT and SIGTERM blocked, and a Ctrl-C
+    or SIGTERM to this process is held until the block ends, then raised: a worker is never
+    left half-started, waiting for what its parent was about to send it, and no signal is
+    lost.  Signals are the main thread's: elsewhere, nothing is changed."""
     if threading.current_thread() is not threading.main_thread():
         yield
         return
+    # The mask holds a signal sent to this thread, and the workers started now inherit it
+    # through exec (they ignore SIGINT and unblock it in their initializer, which drops a
+    # Ctrl-C the terminal sent them meanwhile).  A signal another thread of this process
+    # takes (a mask is per thread; native libraries start threads) reaches Python's handler
+    # all the same: the handlers here only note it, and it is raised again once the workers
+    # are whole.  (SIG_IGN here would have it discarded on that thread: a lost Ctrl-C.)
+    held: list[int] = []
+
+    def hold(signum, frame):
+        held.append(signum)
     mask = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT, signal.SIGTERM})
-    handler = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    handlers = {sig: signal.signal(sig, hold) for sig in (signal.SIGINT, signal.SIGTERM)}
     try:
         yield
     finally:
-        signal.signal(signal.SIGINT, handler)
+        for sig, handler in handlers.items():
+            signal.signal(sig, handler)
         signal.pthread_sigmask(signal.SIG_SETMASK, mask)
+        if held:
+            signal.raise_signal(held[0])
 
 
 @contextmanager

@@ -19,7 +19,7 @@ ROOT = Path(__file__).resolve().parents[1]
 # A flight case (the simple example flies 400 s in a fraction of a second, compiled): trim,
 # linearisation and 160,000 JSBSim steps take several seconds: time to be interrupted.
 LONG_SCENARIO = "flying_wing_300_baseline"
-LONG = ["--set", "duration_s=400", "--no-plots"]
+LONG = ["--set", "duration_s=2400", "--no-plots"]   # ~10 s of flight at the compiled pace
 
 
 @pytest.fixture(autouse=True)
