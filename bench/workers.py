@@ -62,7 +62,10 @@ def _worker_init(command_pid: int, imports: Sequence[str]) -> None:
     signal.pthread_sigmask(signal.SIG_SETMASK, ())
     _die_with_parent(command_pid)
     for name in ("numpy", "scipy.linalg", *imports):   # numpy's and scipy's BLAS, for threadpoolctl
-        importlib.import_module(name)
+        try:
+            importlib.import_module(name)
+        except ModuleNotFoundError:     # a warm-up: an optional extra (bokeh) may be absent, and
+            pass                        # the job that needs it says so when it imports it
     from threadpoolctl import threadpool_limits
     threadpool_limits(limits=1)
 

@@ -49,3 +49,11 @@ def test_workers_run_this_process_code_from_a_directory_with_another_bench_packa
     (other / "bench" / "__init__.py").write_text("# another project's bench package\n")
     worker = _worker_facts(tmp_path, cwd=other)
     assert worker["bench"] == worker["parent_bench"]
+
+
+def test_a_worker_starts_when_a_module_it_warms_up_is_not_installed():
+    """The README's first install has no view extra: a warm-up import of bokeh is absent, and
+    the workers must still start and run their jobs (bench reproduce died here)."""
+    from bench.workers import worker_pool
+    with worker_pool(1, imports=("bench_no_such_module", "bokeh_no_such.resources")) as pool:
+        assert pool.submit(sum, (1, 2)).result(timeout=60) == 3
