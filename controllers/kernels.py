@@ -4,6 +4,7 @@ explicit loops (any shape, zero sizes included), allocation-free, inlined where 
 from __future__ import annotations
 
 import numba
+import numpy as np
 
 
 @numba.njit(cache=True, inline="always")
@@ -32,3 +33,17 @@ def matvec(A, v, out):
         for j in range(A.shape[1]):
             acc += A[i, j] * v[j]
         out[i] = acc
+
+
+@numba.njit(cache=True, inline="always")
+def error_projection(e, PB, zeta):
+    """Eq. (33), in place: ``zeta = e' P B_Delta``; returns ``||zeta||`` (what every law's
+    adaptation reads: the NN, MRAC, the integral bias)."""
+    norm2 = 0.0
+    for k in range(zeta.size):
+        acc = 0.0
+        for i in range(e.size):
+            acc += e[i] * PB[i, k]
+        zeta[k] = acc
+        norm2 += acc * acc
+    return np.sqrt(norm2)

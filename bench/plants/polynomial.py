@@ -25,6 +25,7 @@ import numba
 import numpy as np
 
 from bench.plant import Plant
+from controllers.kernels import matvec as combine   # out = M phi, summed term by term in order
 
 
 @dataclass(frozen=True)
@@ -115,16 +116,6 @@ def packed_exponents(exponents, absolute=None) -> np.ndarray:
     E = np.asarray(exponents, dtype=np.int64)
     A = np.zeros_like(E) if absolute is None else np.asarray(absolute, dtype=np.int64)
     return np.ascontiguousarray(np.hstack([E, A]))
-
-
-@numba.njit(cache=True, inline="always")
-def combine(M, phi, out):
-    """``out = M phi``, summed term by term in order."""
-    for i in range(M.shape[0]):
-        acc = 0.0
-        for t in range(M.shape[1]):
-            acc += M[i, t] * phi[t]
-        out[i] = acc
 
 
 @numba.njit(cache=True)

@@ -20,6 +20,7 @@ import numpy as np
 
 from controllers.adaptive.interface import AdaptiveDesign, AdaptiveLaw
 from controllers.interface import vector_names
+from controllers.kernels import error_projection
 from controllers.workspace import FieldEnum, Layout, matrix, vector
 
 #: This law's case in :func:`controllers.adaptive.dispatch.adaptive_step`.
@@ -32,21 +33,20 @@ class F(FieldEnum):
     PB = auto()       # design: P B_Delta
     gamma = auto()    # gain
     theta = auto()    # state
+    zeta = auto()     # scratch
 
 
 @numba.njit(cache=True)
 def step(lws, llay, e, z, y_c, y_c_dot, u0, dt, u_ad, u_r, lsig):
     """``u_ad = theta`` (B1), signals ``[theta]``, then theta to k+1 (B2)-(B3)."""
-    PB, theta = matrix(lws, llay, F.PB), vector(lws, llay, F.theta)
+    theta, zeta = vector(lws, llay, F.theta), vector(lws, llay, F.zeta)
     gamma = lws[llay[F.gamma, 0]]
+    error_projection(e, matrix(lws, llay, F.PB), zeta)                         # (B2)
     for j in range(theta.size):
         u_ad[j] = theta[j]                                                     # (B1)
         u_r[j] = 0.0
         lsig[j] = theta[j]
-        zeta = 0.0
-        for i in range(e.size):
-            zeta += e[i] * PB[i, j]                                            # (B2)
-        theta[j] -= dt * gamma * zeta                                          # (B3)
+        theta[j] -= dt * gamma * zeta[j]                                       # (B3)
 
 
 class IntegralBias(AdaptiveLaw):
@@ -58,7 +58,7 @@ class IntegralBias(AdaptiveLaw):
     def __init__(self, design: AdaptiveDesign, gamma: float):
         m = design.n_controls
         self.gamma, self.n_controls = float(gamma), m
-        layout = Layout(F, {F.PB: (design.n_z, m), F.gamma: (), F.theta: (m,)})
+        layout = Layout(F, {F.PB: (design.n_z, m), F.gamma: (), F.theta: (m,), F.zeta: (m,)})
         super().__init__(design, layout, {F.PB: design.PB, F.gamma: self.gamma},
                          {F.theta: np.zeros(m)})
 

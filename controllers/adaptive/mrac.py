@@ -63,6 +63,7 @@ import numpy as np
 
 from controllers.adaptive.interface import AdaptiveDesign, AdaptiveLaw
 from controllers.interface import vector_names
+from controllers.kernels import error_projection
 from controllers.workspace import FieldEnum, Layout, matrix, vector
 
 #: This law's case in :func:`controllers.adaptive.dispatch.adaptive_step`.
@@ -242,15 +243,7 @@ def step(lws, llay, e, z, y_c, y_c_dot, u0, dt, u_ad, u_r, lsig):
             norm2 += Theta[i, j] * Theta[i, j]
         u_ad[j] = acc                                                          # (M1)
         u_r[j] = 0.0
-    PB = matrix(lws, llay, F.PB)
-    zeta_norm = 0.0
-    for j in range(m):
-        acc = 0.0
-        for i in range(e.size):
-            acc += e[i] * PB[i, j]
-        zeta[j] = acc                                                          # (M2)
-        zeta_norm += acc * acc
-    zeta_norm = np.sqrt(zeta_norm)
+    zeta_norm = error_projection(e, matrix(lws, llay, F.PB), zeta)             # (M2)
     lsig[0] = np.sqrt(norm2)
     for j in range(m):
         lsig[1 + j] = zeta[j]

@@ -46,6 +46,7 @@ import numpy as np
 
 from controllers.adaptive.interface import AdaptiveDesign, AdaptiveLaw
 from controllers.interface import vector_names
+from controllers.kernels import error_projection
 from controllers.workspace import FieldEnum, Layout, matrix, vector
 
 #: This law's case in :func:`controllers.adaptive.dispatch.adaptive_step`.
@@ -112,19 +113,6 @@ def network_output(W2, sigma, u_ad):
         for j in range(sigma.size):
             acc += sigma[j] * W2[j, k]
         u_ad[k] = acc
-
-
-@numba.njit(cache=True, inline="always")
-def error_projection(e, PB, zeta):
-    """Eq. (33), in place: ``zeta = e' P B_Delta``; returns ``||zeta||``."""
-    norm2 = 0.0
-    for k in range(zeta.size):
-        acc = 0.0
-        for i in range(e.size):
-            acc += e[i] * PB[i, k]
-        zeta[k] = acc
-        norm2 += acc * acc
-    return np.sqrt(norm2)
 
 
 @numba.njit(cache=True, inline="always")
