@@ -132,8 +132,8 @@ def _fly_both(compiled, reference, inputs):
         u = compiled.update(x, y_c, y_c_dot)
         u_ref, sig = reference.step(x, y_c, y_c_dot)
         np.testing.assert_allclose(u, u_ref, rtol=1e-10, atol=1e-12)
-        np.testing.assert_allclose(compiled.signals, _expected_signals(sig, u_ref, u.size != sig["u"].size
-                                                                       or reference.G_x is not None),
+        np.testing.assert_allclose(compiled.signals,
+                                   _expected_signals(sig, u_ref, reference.G_x is not None),
                                    rtol=1e-10, atol=1e-12)
 
 

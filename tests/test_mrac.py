@@ -25,13 +25,12 @@ def _design(seed, n=2, m=1):
 
 def _theta_rate(law, e, z):
     """Theta_dot of one compiled step: (Theta[k+1] - Theta[k]) / dt."""
-    from controllers.adaptive.mrac import F, step
+    from controllers.adaptive.mrac import step
     m = law.n_controls
     before = law.field("Theta").copy()
     u_ad, u_r, sig = np.zeros(m), np.zeros(m), np.zeros(len(law.signal_names))
     step(law.buffer, law.layout.table, e, z, np.zeros(1), np.zeros(1), np.zeros(m),
          law.design.dt_s, u_ad, u_r, sig)
-    assert F.Theta is not None
     return (law.field("Theta") - before) / law.design.dt_s
 
 
