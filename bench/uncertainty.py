@@ -5,6 +5,7 @@ neutral by default)::
 
     uncertainty:
       transport_delay_s: 0.01          # control path delay, a whole number of steps dt_s
+      input_gain: 1.0                  # gain at the plant input (the loop-gain margin's knob)
       sensor:                          # on the measurement x the controller sees
         noise_std: [0.0009, 0.0017]    # white Gaussian, one std per entry of x (controller units)
         bias: [0.0, 0.0]               # constant, per entry of x
@@ -27,12 +28,13 @@ on every JSBSim plant alike; turbulence and the gust need a plant with a JSBSim 
 What it changes, per step:
 
 * ``step(u)`` holds the input commanded ``n = transport_delay_s / dt_s`` steps earlier
-  (the first ``n`` steps hold ``u = 0``, the plant's trim input);
+  (the first ``n`` steps hold ``u = 0``, the plant's trim input) and multiplies it by
+  ``input_gain`` (the plant receives ``input_gain * u``; 1 is neutral);
 * ``reset()``/``step()`` return ``x + bias + noise`` (a fresh ``numpy`` generator seeded
   by ``sensor.seed`` at every reset: the same seed gives the same noise);
 * the logged ``y`` (``output()``), the channels and the departure checks stay the *true*
   plant's, so tracking errors are real errors; the wrapper adds the channels
-  ``u_applied`` (the delayed input), ``x_meas_<i>`` (what the controller saw) and,
+  ``u_applied`` (the delayed input times the gain: what the plant received), ``x_meas_<i>`` (what the controller saw) and,
   with turbulence or a gust, ``wind_down_fps`` (JSBSim's total wind, down).
 
 Neutral settings build no wrapper at all (:func:`wrap_plant` returns the plant), and a
@@ -120,13 +122,15 @@ class UncertaintyConfig(StrictModel):
     """Uncertainty in the loop; every key neutral by default (see the module docstring)."""
 
     transport_delay_s: float = _finite(0.0, ge=0, description="control-path delay, s (k dt_s)")
+    input_gain: float = Field(1.0, gt=0, allow_inf_nan=False,
+                              description="gain at the plant input: the plant receives input_gain * u")
     sensor: SensorConfig = SensorConfig()
     turbulence: TurbulenceConfig = TurbulenceConfig()
     gust: GustConfig = GustConfig()
 
     @property
     def neutral(self) -> bool:
-        return (self.transport_delay_s == 0.0 and self.sensor.neutral and self.turbulence.neutral
+        return (self.transport_delay_s == 0.0 and self.input_gain == 1.0 and self.sensor.neutral and self.turbulence.neutral
                 and self.gust.neutral)
 
     def delay_steps(self, dt_s: float) -> int:
@@ -248,6 +252,8 @@ class UncertainPlant(Plant):
         self.n_states, self.n_controls, self.n_outputs = plant.n_states, plant.n_controls, plant.n_outputs
         self.output_labels, self.output_display = plant.output_labels, plant.output_display
         self.n_delay = config.delay_steps(self.dt_s)
+        self.input_gain = config.input_gain
+        self._applied = np.zeros(plant.n_controls)
         n, m = self.n_states, self.n_controls
         self._noise_std = _per_entry(config.sensor.noise_std, n, "uncertainty.sensor.noise_std")
         self._bias = _per_entry(config.sensor.bias, n, "uncertainty.sensor.bias")
@@ -267,7 +273,7 @@ class UncertainPlant(Plant):
         self._gust_step = (round(config.gust.start_s / self.dt_s) if not config.gust.neutral else -1)
         self._k = 0
         extra = []
-        if self.n_delay:
+        if self.n_delay or self.input_gain != 1.0:
             extra += ["u_applied"] if m == 1 else [f"u_applied_{j}" for j in range(m)]
         if self._measured:
             extra += [f"x_meas_{i}" for i in range(n)]
@@ -305,15 +311,18 @@ class UncertainPlant(Plant):
             self._atmosphere.start_gust(self.config.gust)
 
     def _held(self, u: np.ndarray) -> np.ndarray:
-        return self._buffer[self._head] if self.n_delay else u
+        """What the plant receives for the controller's ``u``: delayed, times the input gain."""
+        held = self._buffer[self._head] if self.n_delay else u
+        if self.input_gain == 1.0:
+            return held
+        np.multiply(held, self.input_gain, out=self._applied)
+        return self._applied
 
     def step(self, u: np.ndarray) -> np.ndarray:
+        held = self._held(u).copy()
         if self.n_delay:
-            held = self._buffer[self._head].copy()
             self._buffer[self._head] = u
             self._head = (self._head + 1) % self.n_delay
-        else:
-            held = u
         x = self.inner.step(held)
         self._k += 1
         self._start_gust_if_due()
@@ -330,7 +339,7 @@ class UncertainPlant(Plant):
         held = self._held(u)
         self.inner.write_channels(out[:self._n_inner], held)
         i = self._n_inner
-        if self.n_delay:
+        if self.n_delay or self.input_gain != 1.0:
             out[i:i + self.n_controls] = held
             i += self.n_controls
         if self._measured:

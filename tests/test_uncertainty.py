@@ -27,7 +27,7 @@ FLIGHT = {"duration_s": 20.0}
 
 #: Every uncertainty key written out at its neutral value.
 NEUTRAL_UNCERTAINTY = {
-    "uncertainty.transport_delay_s": 0.0,
+    "uncertainty.transport_delay_s": 0.0, "uncertainty.input_gain": 1.0,
     "uncertainty.sensor.noise_std": [0.0, 0.0], "uncertainty.sensor.bias": [0.0, 0.0],
     "uncertainty.sensor.seed": 7,
     "uncertainty.turbulence.severity": 0, "uncertainty.turbulence.windspeed_at_20ft_fps": 0.0,
@@ -82,6 +82,15 @@ def test_transport_delay_holds_the_command_of_n_steps_before():
     u, held = frame["u"].to_numpy(), frame["u_applied"].to_numpy()
     np.testing.assert_array_equal(held[:n], 0.0)          # the trim input before the first command
     np.testing.assert_array_equal(held[n:], u[:-n])
+
+
+def test_the_input_gain_multiplies_what_the_plant_receives_after_the_delay():
+    n, gain = 3, 1.7
+    frame = _frame("simple_augmented", {**SIMPLE, "uncertainty.transport_delay_s": n * 0.001,
+                                        "uncertainty.input_gain": gain})
+    u, held = frame["u"].to_numpy(), frame["u_applied"].to_numpy()
+    np.testing.assert_array_equal(held[:n], 0.0)
+    np.testing.assert_allclose(held[n:], gain * u[:-n], rtol=1e-15)
 
 
 def test_a_delay_that_is_a_float_multiple_of_dt_is_accepted():
@@ -189,6 +198,8 @@ def test_the_cd0_scale_adds_its_drag_to_the_trim_thrust():
     ("plant.aero_scale.cd0", -1.0, "plant.aero_scale.cd0"),
     ("plant.aero_scale.cm_q", float("nan"), "plant.aero_scale.cm_q"),
     ("uncertainty.sensor.noise_std", [0.1, -0.1], "uncertainty.sensor.noise_std"),
+    ("uncertainty.input_gain", 0.0, "uncertainty.input_gain"),
+    ("uncertainty.input_gain", float("inf"), "uncertainty.input_gain"),
     ("uncertainty.turbulence.severity", 8, "uncertainty.turbulence.severity"),
 ])
 def test_bad_uncertainty_values_stop_with_a_message_naming_the_key(key, value, expect):
