@@ -93,7 +93,9 @@ class VariantMargin:
     trials: list[Trial] = field(default_factory=list)
 
 
-def _passes(summary: Mapping, bound_pct: float) -> bool:
+def passes_bound(summary: Mapping, bound_pct: float) -> bool:
+    """Whether a run flew: no departure and peak ``|y - y_model|`` within ``bound_pct`` % of
+    peak ``|y_model|`` (the criterion of every nonlinear margin of the bench)."""
     m = summary["metrics"]
     err = m["peak_tracking_error_pct"]
     return (not summary["run"]["departed"]) and math.isfinite(err) and err <= bound_pct
@@ -109,7 +111,7 @@ def fly(scenario: str | Path, overrides: Mapping[str, Any], delay_steps: int, dt
     s = outcome.summary
     if outcome.result.interrupted:
         raise KeyboardInterrupt
-    return Trial(delay_steps, delay_s, _passes(s, bound_pct), bool(s["run"]["departed"]),
+    return Trial(delay_steps, delay_s, passes_bound(s, bound_pct), bool(s["run"]["departed"]),
                  s["run"]["departure_time_s"], float(s["metrics"]["peak_tracking_error_pct"]),
                  float(s["metrics"]["rms_tracking_error"]))
 
@@ -229,8 +231,10 @@ def linear_delay_margin(L) -> dict:
             "linear_closed_loop_stable": stable}
 
 
-def linear_prediction(scenario: Scenario, dt_s: float) -> dict | None:
-    """The baseline's linear delay margin with the loop broken at the plant input."""
+def baseline_return_ratio(scenario: Scenario):
+    """``L = -P K`` of the scenario's nominal loop broken at the plant input (SISO,
+    negative-feedback convention), or None when the plant has no linearisation here or the
+    loop is not single-input."""
     import control
     from bench.build import assemble
     parts = assemble(scenario)
@@ -238,7 +242,13 @@ def linear_prediction(scenario: Scenario, dt_s: float) -> dict | None:
     if P is None or getattr(parts.controller, "nominal", None) is None:
         return None
     L = -control.series(P, controller_lti(parts.controller))
-    if L.ninputs != 1 or L.noutputs != 1:
+    return L if L.ninputs == 1 and L.noutputs == 1 else None
+
+
+def linear_prediction(scenario: Scenario, dt_s: float) -> dict | None:
+    """The baseline's linear delay margin with the loop broken at the plant input."""
+    L = baseline_return_ratio(scenario)
+    if L is None:
         return None
     out = linear_delay_margin(L)
     dm = out["delay_margin_s"]

@@ -244,10 +244,12 @@ class UncertainPlant(Plant):
     plant : Plant
         The true plant (its ``output()``, channels and departure are passed through).
     config : UncertaintyConfig
+        Kept as ``uncertainty``: ``config`` stays the true plant's (builders read
+        ``plant.config`` of a mapped aircraft through the wrapper).
     """
 
     def __init__(self, plant: Plant, config: UncertaintyConfig):
-        self.inner, self.config = plant, config
+        self.inner, self.uncertainty = plant, config
         self.dt_s = plant.dt_s
         self.n_states, self.n_controls, self.n_outputs = plant.n_states, plant.n_controls, plant.n_outputs
         self.output_labels, self.output_display = plant.output_labels, plant.output_display
@@ -296,19 +298,19 @@ class UncertainPlant(Plant):
         self._buffer[:] = 0.0
         self._head = 0
         self._k = 0
-        self._rng = np.random.default_rng(self.config.sensor.seed)
+        self._rng = np.random.default_rng(self.uncertainty.sensor.seed)
         atm = self._atmosphere
         if atm is not None:
             atm.calm()
         x = self.inner.reset()
-        if atm is not None and not self.config.turbulence.neutral:
-            atm.start_turbulence(self.config.turbulence)
+        if atm is not None and not self.uncertainty.turbulence.neutral:
+            atm.start_turbulence(self.uncertainty.turbulence)
         self._start_gust_if_due()
         return self._measure(x)
 
     def _start_gust_if_due(self) -> None:
         if self._k == self._gust_step:
-            self._atmosphere.start_gust(self.config.gust)
+            self._atmosphere.start_gust(self.uncertainty.gust)
 
     def _held(self, u: np.ndarray) -> np.ndarray:
         """What the plant receives for the controller's ``u``: delayed, times the input gain."""
@@ -352,7 +354,7 @@ class UncertainPlant(Plant):
         return self.inner.departure()
 
     def info(self) -> dict:
-        return {**self.inner.info(), "uncertainty": self.config.model_dump(),
+        return {**self.inner.info(), "uncertainty": self.uncertainty.model_dump(),
                 "transport_delay_steps": self.n_delay}
 
     def __getattr__(self, name: str):

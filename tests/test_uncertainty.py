@@ -93,6 +93,17 @@ def test_the_input_gain_multiplies_what_the_plant_receives_after_the_delay():
     np.testing.assert_allclose(held[n:], gain * u[:-n], rtol=1e-15)
 
 
+def test_a_mapped_aircraft_flies_with_uncertainty():
+    """The wrapper passes the true plant's ``config`` through (the F-16 mapping's builder reads
+    it), and the gain multiplies the plant input: row 1's input is computed from the same state
+    in both runs (row 0 holds the trim input 0), so only the gain tells them apart."""
+    short = {"duration_s": 0.1}
+    plain = _frame("f16_600_baseline", short)
+    gained = _frame("f16_600_baseline", {**short, "uncertainty.input_gain": 1.5})
+    assert plain["elevon_cmd_dev_rad"].iloc[1] != 0.0
+    assert gained["u_applied"].iloc[1] == pytest.approx(1.5 * plain["elevon_cmd_dev_rad"].iloc[1], rel=1e-12)
+
+
 def test_a_delay_that_is_a_float_multiple_of_dt_is_accepted():
     scenario, _ = load_scenario("flying_wing_600_baseline", {"uncertainty.transport_delay_s": 0.0075})
     assert scenario.uncertainty.delay_steps(scenario.dt_s) == 3   # 3 x 0.0025 is not 0.0075 exactly
