@@ -278,13 +278,11 @@ def delay_margins(scenario: str | Path, overrides: Mapping[str, Any] | Sequence[
         For a scenario that does not validate.
     """
     from bench.errors import ScenarioError
-    from bench.scenario import apply_overrides, load_scenario, resolve_path
+    from bench.scenario import load_scenario, resolve_path
     if not (tolerance_s > 0 and math.isfinite(tolerance_s)):
         raise ScenarioError(f"--tolerance-s must be a positive number of seconds, got {tolerance_s}")
     path = resolve_path(scenario)
-    if not isinstance(overrides, Mapping):
-        overrides = apply_overrides({}, list(overrides), str(path))
-        overrides = dict(_flatten(overrides))
+    overrides = override_mapping(path, overrides)
     base, _ = load_scenario(path, overrides)
     dt_s = base.dt_s if native_dt or base.dt_s <= tolerance_s * (1 + 1e-9) else tolerance_s
     if int(round(base.duration_s / dt_s)) * dt_s - base.duration_s > 1e-9:
@@ -303,6 +301,14 @@ def delay_margins(scenario: str | Path, overrides: Mapping[str, Any] | Sequence[
             "scenario_dt_s": base.dt_s, "dt_s": dt_s, "tolerance_s": tolerance_s,
             "resolution_s": dt_s, "tracking_bound_pct": bound_pct, "max_delay_s": max_delay_s,
             "linear": linear, "variants": results}
+
+
+def override_mapping(path: Path, overrides: Mapping[str, Any] | Sequence[str]) -> dict:
+    """``{dotted.key: value}`` from a mapping or from ``KEY=VALUE`` strings (``--set``)."""
+    if isinstance(overrides, Mapping):
+        return dict(overrides)
+    from bench.scenario import apply_overrides
+    return dict(_flatten(apply_overrides({}, list(overrides), str(path))))
 
 
 def _flatten(mapping: Mapping, prefix: str = ""):
