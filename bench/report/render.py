@@ -286,13 +286,15 @@ def _render_case_summary(results: Sequence[CaseResult]) -> str:
     return "\n".join(rows) + "\n"
 
 
-def _write_html(md_text: str, path: Path) -> Path | None:
+def write_html(md_text: str, path: Path, title: str = "bench reproduce") -> Path | None:
+    """``md_text`` as one HTML page (tables, figures beside it), or None without the
+    ``html`` extra (markdown)."""
     try:
         import markdown
     except ImportError:  # HTML is a convenience; the Markdown report is the product
         return None
     body = markdown.markdown(md_text, extensions=["tables"])
-    html = ("<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>bench reproduce</title>\n"
+    html = ("<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>" + title + "</title>\n"
             "<style>body{font-family:sans-serif;max-width:1100px;margin:2em auto;padding:0 1em}"
             "table{border-collapse:collapse}td,th{border:1px solid #bbb;padding:3px 6px;font-size:90%}"
             "img{max-width:100%}</style></head><body>\n" + body + "\n</body></html>\n")

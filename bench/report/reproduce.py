@@ -18,7 +18,7 @@ from bench.report.cases import (CaseResult, ablate_variant, ablation_variants, c
                                 compare_case_runs, finish_ablation, run_case, variants_flown_as_cases,
                                 _scenario_path, _validates)
 from bench.report.paper import PAPER_FILE, load_paper, select_cases
-from bench.report.render import HTML_FILE, REPORT_FILE, Reproduction, _write_html, render_report
+from bench.report.render import HTML_FILE, REPORT_FILE, Reproduction, write_html, render_report
 from bench.report.verdicts import evaluate_claims
 
 
@@ -189,7 +189,7 @@ def _reproduce_into(out: Path, paper: Mapping, selected: list, overrides: list,
     timings["total"] = time.perf_counter() - t_start
     text = render_report(paper, rep, overrides)
     atomic_write_text(rep.report_path, text)
-    rep.html_path = _write_html(text, out / HTML_FILE)
+    rep.html_path = write_html(text, out / HTML_FILE)
     timings["report"] = time.perf_counter() - t_rep
     timings["total"] = time.perf_counter() - t_start
     return rep
