@@ -151,11 +151,15 @@ def variants_of(scenarios: Sequence[str | Path],
     return out
 
 
+#: Scenario keys that do not change what is flown (text, figures of the paper to draw).
+PRESENTATION_KEYS = ("description", "paper_figures")
+
+
 def _shared_sections(scenario) -> dict:
-    """What every variant of a scorecard must share: all but the adaptive sections."""
+    """What every variant of a scorecard must share: everything flown but the adaptive laws."""
     from bench.scenario import ADAPTIVE_SECTIONS
     dump = scenario.model_dump(mode="json")
-    return {k: v for k, v in dump.items() if k not in ADAPTIVE_SECTIONS and k not in ("description",)}
+    return {k: v for k, v in dump.items() if k not in ADAPTIVE_SECTIONS and k not in PRESENTATION_KEYS}
 
 
 # ------------------------------------------------------------------------------ jobs

@@ -1,0 +1,88 @@
+"""bench evaluate: the variants it compares, its files, resuming, and its refusals."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+
+import bench.evaluate as ev
+from bench.cli import main
+from bench.errors import ScenarioError
+from bench.evaluate import Budgets, evaluate, variants_of
+
+#: Tiny budgets for the simple example: coarse bisections, no Monte Carlo, no search.
+TINY = Budgets(monte_carlo_draws=0, search_runs=0, delay_tolerance_s=1e-3, delay_native_dt=True,
+               gain_tolerance_db=6.0)
+SHORT = {"duration_s": 3.0}
+
+
+def test_the_variants_are_the_baseline_and_each_scenarios_law():
+    names = [(v.name, v.law) for v in variants_of(["flying_wing_600_augmented", "flying_wing_600_mrac",
+                                                    "flying_wing_600_l1"])]
+    assert names == [("baseline", "none"), ("nn", "nn"), ("mrac", "mrac"), ("l1", "l1")]
+
+
+def test_a_baseline_scenario_adds_only_the_baseline():
+    assert [v.name for v in variants_of(["flying_wing_600_baseline", "flying_wing_600_mrac"])] == \
+        ["baseline", "mrac"]
+
+
+def test_variants_of_different_aircraft_are_refused_naming_both():
+    with pytest.raises(ScenarioError, match=r"flying_wing_600_augmented.*f16_600_mrac|f16_600_mrac.*"
+                                            r"flying_wing_600_augmented"):
+        variants_of(["flying_wing_600_augmented", "f16_600_mrac"])
+
+
+def test_the_scorecard_files_hold_every_variant(tmp_path):
+    card = evaluate(["simple_augmented"], tmp_path, TINY, overrides=SHORT)
+    for name in ("scorecard.json", "scorecard.md", "scorecard.png"):
+        assert (tmp_path / name).stat().st_size > 0
+    saved = json.loads((tmp_path / "scorecard.json").read_text())
+    assert set(saved["variants"]) == {"baseline", "nn"}
+    for v in saved["variants"].values():
+        assert {"nominal", "delay_margin", "gain_up", "gain_down"} <= set(v)
+        assert v["gain_down"]["margin_db"] <= 0.0 <= v["gain_up"]["margin_db"]
+    assert card["variants"]["nn"]["nominal"]["peak_tracking_error_pct"] < \
+        card["variants"]["baseline"]["nominal"]["peak_tracking_error_pct"]      # the paper's Fig. 5
+    md = (tmp_path / "scorecard.md").read_text()
+    assert "time-delay margin" in md and "| nn" not in md.split("\n")[0]
+
+
+def test_an_evaluation_resumes_from_its_finished_jobs(tmp_path, monkeypatch):
+    evaluate(["simple_augmented"], tmp_path, TINY, overrides=SHORT)
+    first = json.loads((tmp_path / "scorecard.json").read_text())
+
+    def no_flying(job):
+        raise AssertionError(f"{job.name} flew again")
+    monkeypatch.setattr(ev, "run_job", no_flying)
+    again = evaluate(["simple_augmented"], tmp_path, TINY, overrides=SHORT)
+    assert again["variants"]["nn"]["delay_margin"] == first["variants"]["nn"]["delay_margin"]
+
+
+def test_changed_inputs_fly_again(tmp_path, monkeypatch):
+    evaluate(["simple_augmented"], tmp_path, TINY, overrides=SHORT)
+    flown = []
+    real = ev.run_job
+    monkeypatch.setattr(ev, "run_job", lambda job: flown.append(job.name) or real(job))
+    evaluate(["simple_augmented"], tmp_path, TINY, overrides={"duration_s": 2.0})
+    assert len(flown) == 8                       # 4 jobs x 2 variants
+
+
+@pytest.mark.parametrize("args, expect", [
+    (["--draws", "-1"], "--draws"),
+    (["--search-runs", "-2"], "--search-runs"),
+    (["--workers", "0"], "--workers"),
+    (["--ranges", "envelope"], "random"),
+    (["--set", "nn.gamma1=-1"], "nn.gamma1"),
+])
+def test_bad_evaluate_input_exits_2_naming_it(args, expect, tmp_path, capsys):
+    assert main(["evaluate", "flying_wing_600_augmented", "--quick", "--out", str(tmp_path / "o"),
+                 "--quiet", *args]) == 2
+    assert expect in capsys.readouterr().err
+    assert not (tmp_path / "o").exists()           # refused before anything flew or was written
+
+
+def test_mixed_aircraft_exit_2(capsys, tmp_path):
+    assert main(["evaluate", "flying_wing_600_augmented", "f16_600_mrac", "--out", str(tmp_path)]) == 2
+    assert "differ in" in capsys.readouterr().err
