@@ -16,7 +16,7 @@ The paper's stability result (ultimate boundedness of e and the weights) rests o
 Each entry is ``{"id", "assumption", "status", "detail"}`` with ``status`` one of
 ``meets``, ``breaks``, ``n/a`` (e.g. no NN) or ``unknown`` (the design facts do not
 say).  Computed from the run's design facts (``summary["design"]``), its scenario and
-its log; :func:`theorem_assumptions` is what ``bench.experiment`` puts into
+what its adaptive law saw (``run_facts()``: the NN's hidden-layer slopes); :func:`theorem_assumptions` is what ``bench.experiment`` puts into
 ``summary.json`` under ``assumptions``.
 """
 
@@ -136,60 +136,18 @@ def matching_entry(plant_type: str, design: Mapping) -> dict:
 
 
 # ------------------------------------------------------------------------ hidden layer
-def _columns(frame: pd.DataFrame, base: str) -> list[str]:
-    if base in frame.columns:
-        return [base]
-    return [c for c in frame.columns if c.startswith(base + "_") and c[len(base) + 1:].isdigit()]
-
-
-def nn_inputs_from_log(frame: pd.DataFrame, dt_s: float, scale: np.ndarray) -> np.ndarray:
-    """Assumption 4's ``xbar`` at every logged step, rebuilt from the log, shape (N, N_in).
-
-    ``z = z_m - e``; ``y_c_dot`` by central differences of the logged command (the
-    commands are C^1 cosine ramps, so O(dt^2)); ``u_ad`` one step delayed as in the
-    controller; ``||Z||`` as logged.
-    """
-    z = frame[_columns(frame, "z_model")].to_numpy() - frame[_columns(frame, "e")].to_numpy()
-    y_c = frame[_columns(frame, "y_cmd")].to_numpy()
-    y_c_dot = np.gradient(y_c, dt_s, axis=0) if len(y_c) > 1 else np.zeros_like(y_c)
-    u_ad = frame[_columns(frame, "u_adaptive")].to_numpy()
-    u_prev = np.vstack([np.zeros((1, u_ad.shape[1])), u_ad[:-1]])
-    norm = frame["nn_weight_norm"].to_numpy()[:, None]
-    xbar = np.hstack([np.ones((len(frame), 1)), z, y_c, y_c_dot, u_prev, norm])
-    return xbar * scale
-
-
-def hidden_slope_variation(xbar: np.ndarray, W1_list, a: float) -> np.ndarray:
-    """Per hidden unit, ``1 - min sigma' / max sigma'`` over the run, the worst of the
-    weight sets in ``W1_list`` (the initial and the final W1 bracket the run's).
-
-    ``sigma'(v) = s (1 - s)`` with ``s = 1 / (1 + exp(-v))`` is even in ``v`` and falls as
-    ``|v|`` grows, so its extremes over the run are at the smallest and the largest ``|v|``
-    of each unit: two evaluations per unit, not one per sample.
-    """
-    from scipy.special import expit
-    worst = np.zeros(np.shape(W1_list[0])[1])
-    for W1 in W1_list:
-        v = np.abs((a * np.asarray(W1).T) @ xbar.T)   # (units, samples): each unit's row contiguous
-        s_far, s_near = expit(v.max(axis=1)), expit(v.min(axis=1))
-        lo, hi = s_far * (1.0 - s_far), s_near * (1.0 - s_near)
-        var = np.where(hi > 0, 1.0 - lo / np.where(hi > 0, hi, 1.0), 1.0)
-        worst = np.maximum(worst, var)            # a unit saturated throughout counts as nonlinear
-    return worst
-
-
-def hidden_layer_entry(nn_cfg, controller, frame: pd.DataFrame, dt_s: float) -> dict:
-    """Do the hidden units leave their linear range (is the NN more than affine)?"""
+def hidden_layer_entry(nn_cfg, controller, frame: pd.DataFrame) -> dict:
+    """Do the hidden units leave their linear range (is the NN more than affine)?  From the
+    slopes the law saw in the run (:meth:`SharmaCaliseNN.run_facts`)."""
     text = "NN approximates a function (hidden units leave their linear range)"
-    nn = getattr(controller, "nn", None)
-    if not nn_cfg.enabled or nn is None:
+    law = getattr(controller, "law", None)
+    facts = law.run_facts() if law is not None else {}
+    if not nn_cfg.enabled or "hidden_slope_variation" not in facts:
         return _entry("hidden_layer", text, NA, "no NN")
-    good = frame[np.isfinite(frame["nn_weight_norm"].to_numpy())]
-    if len(good) < 2:
+    if len(frame) < 2:
         return _entry("hidden_layer", text, UNKNOWN, "run too short")
-    xbar = nn_inputs_from_log(good, dt_s, controller.field("xbar_scale"))
-    a = nn.gains.activation_potential
-    var = hidden_slope_variation(xbar, [nn.W1, controller.field("W1")], a)
+    var = np.asarray(facts["hidden_slope_variation"])
+    a = nn_cfg.activation_potential
     n_lin = int(np.sum(var < LINEAR_SLOPE_VARIATION))
     detail = (f"{n_lin} of {var.size} units linear (slope varies < {100 * LINEAR_SLOPE_VARIATION:g} %); "
               f"largest slope variation {100 * var.max():.3g} %, a = {a:g}")
@@ -209,7 +167,7 @@ def theorem_assumptions(scenario, parts, frame: pd.DataFrame) -> list[dict]:
     design: Mapping[str, Any] = parts.design
     return [gains_entry(scenario.nn), contraction_entry(design),
             matching_entry(scenario.plant.type, design),
-            hidden_layer_entry(scenario.nn, parts.controller, frame, scenario.dt_s)]
+            hidden_layer_entry(scenario.nn, parts.controller, frame)]
 
 
 def status_text(entries) -> str:

@@ -49,6 +49,7 @@ class ReferenceNN:
     def reset(self):
         self.W1, self.W2 = self.W1_0.copy(), self.W2_0.copy()
         self.u_ad = np.zeros(self.W2.shape[1])
+        self.v_seen = []                      # |a W1' xbar| of every step (the slopes' range)
 
     def step(self, e, z, y_c, y_c_dot, u0):
         """``(u_ad, u_r, signals)``: signals ``[||Z||, zeta, W2 leading]`` (log order)."""
@@ -57,6 +58,7 @@ class ReferenceNN:
         xbar = np.concatenate([[1.0], z, y_c, y_c_dot, self.u_ad, [Z_norm]]) * self.scale
         a = g.activation_potential
         s = 1.0 / (1.0 + np.exp(-a * (W1.T @ xbar)))                           # (30)
+        self.v_seen.append(np.abs(a * (W1.T @ xbar)))
         sigma = np.concatenate([[self.b_w], s])
         u_ad = W2.T @ sigma                                                    # (29)
         zeta = e @ self.PB                                                     # (33)

@@ -6,9 +6,9 @@ import numpy as np
 import pytest
 
 from bench.assumptions import (BREAKS, MEETS, NA, UNKNOWN, contraction_entry, gains_entry,
-                               hidden_slope_variation, matching_entry, nn_inputs_from_log,
-                               unmatched_fraction)
+                               matching_entry, unmatched_fraction)
 from bench.scenario import load_scenario
+from controllers.adaptive.sharma_calise import slope_variation
 
 
 def _nn(overrides):
@@ -64,25 +64,16 @@ def test_the_flight_example_is_matched_at_its_design_point_and_not_at_600():
     assert matching_entry("flying_wing", _flight_design(600.0))["status"] == BREAKS
 
 
-def test_a_tiny_activation_potential_keeps_every_unit_linear():
-    rng = np.random.default_rng(1)
-    xbar, W1 = rng.normal(size=(500, 6)), rng.uniform(-0.1, 0.1, size=(6, 4))
-    assert np.all(hidden_slope_variation(xbar, [W1], 1e-3) < 1e-6)
-    assert np.all(hidden_slope_variation(xbar, [W1], 30.0) > 0.1)
-
-
-def test_the_nn_input_rebuilt_from_the_log_is_the_controllers():
-    """Assumption 4's xbar at the last step, from the log, equals the controller's own
-    (y_c_dot by differences: the command is a held square-wave level there)."""
+@pytest.mark.parametrize("a, linear", [(1e-3, True), (30.0, False)])
+def test_the_activation_potential_decides_whether_the_units_stay_linear(a, linear):
+    """The law's own record of its hidden layer (not the log): a = 0.001 keeps sigma' flat."""
     from bench.build import assemble
-    from bench.log import result_frame
     from bench.runner import run_closed_loop
-    scenario, _ = load_scenario("simple_augmented", {"duration_s": 8.0})
+    scenario, _ = load_scenario("simple_augmented", {"duration_s": 4.0, "nn.activation_potential": a})
     parts = assemble(scenario)
-    result = run_closed_loop(parts.plant, parts.controller, parts.command, scenario.duration_s)
-    frame = result_frame(result)
-    xbar = nn_inputs_from_log(frame, scenario.dt_s, parts.controller.field("xbar_scale"))
-    np.testing.assert_allclose(xbar[-1], parts.controller.field("xbar"), rtol=1e-9, atol=1e-12)
+    run_closed_loop(parts.plant, parts.controller, parts.command, scenario.duration_s)
+    var = np.array(parts.controller.law.run_facts()["hidden_slope_variation"])
+    assert np.all(var < 1e-6) if linear else np.all(var > 0.1)
 
 
 def test_summary_lists_every_assumption():
@@ -95,12 +86,13 @@ def test_summary_lists_every_assumption():
 def test_slope_variation_equals_the_slopes_taken_at_every_sample():
     from scipy.special import expit
     rng = np.random.default_rng(11)
-    for n, n_in, units, a in ((500, 4, 3, 0.7), (2000, 9, 10, 4.0), (1, 2, 5, 1.0)):
-        xbar = rng.normal(size=(n, n_in))
-        W1_list = [rng.normal(size=(n_in, units)) for _ in range(2)]
-        want = np.zeros(units)
-        for W1 in W1_list:                               # sigma' at every sample, directly
-            s = expit(a * (xbar @ W1))
-            slope = s * (1.0 - s)
-            want = np.maximum(want, 1.0 - slope.min(axis=0) / slope.max(axis=0))
-        np.testing.assert_allclose(hidden_slope_variation(xbar, W1_list, a), want, rtol=1e-12, atol=1e-15)
+    for n, units in ((500, 3), (2000, 10), (1, 5)):
+        v = rng.normal(scale=3.0, size=(n, units))          # a w of each unit at each step
+        slope = expit(v) * (1.0 - expit(v))                  # sigma0' at every sample, directly
+        want = 1.0 - slope.min(axis=0) / slope.max(axis=0)
+        got = slope_variation(np.abs(v).min(axis=0), np.abs(v).max(axis=0))
+        np.testing.assert_allclose(got, want, rtol=1e-12, atol=1e-15)
+
+
+def test_a_law_that_flew_no_step_reports_no_slope():
+    assert np.all(slope_variation(np.full(3, np.inf), np.zeros(3)) == 1.0)

@@ -150,6 +150,9 @@ def test_nn_step_equals_the_reference(dims, variant):
     np.testing.assert_allclose(compiled.field("W2"), reference.law.W2, rtol=1e-10, atol=1e-12)
     moved = np.abs(compiled.field("W2") - W2_start).max()
     assert (moved == 0.0) if variant == "learning off" else (moved > 1e-6)
+    seen = np.array(reference.law.v_seen)             # the hidden layer's range, as the law reports it
+    np.testing.assert_allclose(compiled.field("v_min"), seen.min(axis=0), rtol=1e-10, atol=1e-13)
+    np.testing.assert_allclose(compiled.field("v_max"), seen.max(axis=0), rtol=1e-10, atol=1e-13)
 
 
 @pytest.mark.parametrize("dims", DIMENSIONS, ids=DIM_IDS)

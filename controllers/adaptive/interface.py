@@ -157,3 +157,8 @@ class AdaptiveLaw(ABC):
     def checks(self) -> dict:
         """The law's design checks (its theory's assumptions), for ``summary.json``."""
         return {}
+
+    def run_facts(self) -> dict:
+        """What the law saw in the steps flown since its last reset (plain data, for
+        ``summary.json`` and the assumption checks); read after a run."""
+        return {}

@@ -106,6 +106,18 @@ def hidden_layer(W1, xbar, a, w, sigma):
 
 
 @numba.njit(cache=True, inline="always")
+def hidden_extent(w, a, v_min, v_max):
+    """The range of ``|a w_j|`` each hidden unit has seen, in place (the extremes of its
+    slope ``sigma0'``, which falls as ``|a w|`` grows: :meth:`SharmaCaliseNN.run_facts`)."""
+    for j in range(w.size):
+        v = abs(a * w[j])
+        if v < v_min[j]:
+            v_min[j] = v
+        if v > v_max[j]:
+            v_max[j] = v
+
+
+@numba.njit(cache=True, inline="always")
 def network_output(W2, sigma, u_ad):
     """Eq. (29), in place: ``u_ad = W2' sigma``."""
     for k in range(u_ad.size):
@@ -250,6 +262,9 @@ class F(FieldEnum):
     W1 = auto()
     W2 = auto()
     u_ad_prev = auto()
+    # what the run showed the hidden layer: the least and largest |a w| of each unit
+    v_min = auto()
+    v_max = auto()
     # scratch of one step
     xbar = auto()
     w = auto()
@@ -267,6 +282,7 @@ def law_layout(n_z: int, m: int, n_in: int, n_h: int) -> Layout:
     ``n_h`` hidden neurons."""
     return Layout(F, {F.PB: (n_z, m), F.xbar_scale: (n_in,), **{f: () for f in _GAIN_FIELDS},
                       F.W1: (n_in, n_h), F.W2: (n_h + 1, m), F.u_ad_prev: (m,),
+                      F.v_min: (n_h,), F.v_max: (n_h,),
                       F.xbar: (n_in,), F.w: (n_h,), F.sigma: (n_h + 1,), F.zeta: (m,)})
 
 
@@ -293,6 +309,7 @@ def step(lws, llay, e, z, y_c, y_c_dot, u0, dt, u_ad, u_r, lsig):
     z_norm = frobenius_norm(W1, W2)                                             # Eq. (32)
     nn_input(z, y_c, y_c_dot, u_ad_prev, z_norm, vector(lws, llay, F.xbar_scale), xbar)  # As. 4
     hidden_layer(W1, xbar, a, w, sigma)                                         # Eq. (30)
+    hidden_extent(w, a, vector(lws, llay, F.v_min), vector(lws, llay, F.v_max))
     network_output(W2, sigma, u_ad)                                             # Eq. (29)
     zeta_norm = error_projection(e, matrix(lws, llay, F.PB), zeta)              # Eq. (33)
     if lws[llay[F.robust, 0]] != 0.0:
@@ -348,7 +365,8 @@ class SharmaCaliseNN(AdaptiveLaw):
                   **{f: float(getattr(gains, name)) for f, name in _GAIN_FIELDS.items()}}
         sigma0 = np.zeros(n_h + 1)
         sigma0[0] = hidden_bias                       # b_w, the hidden layer's bias (Eq. 30)
-        initial = {F.W1: W1, F.W2: W2, F.u_ad_prev: 0.0, F.sigma: sigma0}
+        initial = {F.W1: W1, F.W2: W2, F.u_ad_prev: 0.0, F.sigma: sigma0,
+                   F.v_min: np.inf, F.v_max: 0.0}
         super().__init__(design, law_layout(n_z, m, n_in, n_h), values, initial)
 
     @property
@@ -359,6 +377,14 @@ class SharmaCaliseNN(AdaptiveLaw):
     def info(self) -> dict:
         return {**super().info(), "nn_inputs": self.n_inputs, "nn_hidden": self.n_hidden}
 
+    def run_facts(self) -> dict:
+        """``hidden_slope_variation``: per hidden unit, ``1 - min sigma0' / max sigma0'`` over
+        the steps flown since the last reset (0: the unit stayed linear, the NN affine in it;
+        1: it saturated or no step was flown).  ``sigma0'(v) = s (1 - s)``, ``s = 1 / (1 +
+        exp(-v))``, is even in ``v`` and falls as ``|v|`` grows, so its extremes are at the
+        least and largest ``|a w|`` the unit saw (:func:`hidden_extent`)."""
+        return {"hidden_slope_variation": slope_variation(self.field("v_min"), self.field("v_max")).tolist()}
+
 
 def build(design: AdaptiveDesign, gains: NNGains, n_hidden: int, seed: int, w1_scale: float,
           scaling: NNInputScaling = NNInputScaling()) -> SharmaCaliseNN:
@@ -366,6 +392,15 @@ def build(design: AdaptiveDesign, gains: NNGains, n_hidden: int, seed: int, w1_s
     W1, W2 = initial_weights(nn_input_size(design.n_z, design.n_commands, design.n_controls),
                              n_hidden, design.n_controls, seed, w1_scale)
     return SharmaCaliseNN(design, gains, W1, W2, scaling)
+
+
+def slope_variation(v_min: np.ndarray, v_max: np.ndarray) -> np.ndarray:
+    """``1 - sigma0'(v_max) / sigma0'(v_min)`` per unit (1 where no step was seen)."""
+    from scipy.special import expit
+    s_far, s_near = expit(v_max), expit(np.where(np.isfinite(v_min), v_min, 0.0))
+    lo, hi = s_far * (1.0 - s_far), s_near * (1.0 - s_near)
+    var = np.where(hi > 0, 1.0 - lo / np.where(hi > 0, hi, 1.0), 1.0)
+    return np.where(np.isfinite(v_min), var, 1.0)
 
 
 def weight_derivatives(W1, W2, xbar, zeta, gains: NNGains, hidden_bias: float = 1.0):
