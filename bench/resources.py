@@ -5,14 +5,24 @@ In the source tree (and an editable install) they are the top-level directories
 the same three directories as package data under ``bench/_shipped/`` (see
 ``pyproject.toml``), because a wheel may not install top-level data directories
 into ``site-packages``.  :data:`RESOURCE_ROOT` is whichever of the two exists.
+
+Both are found through :func:`importlib.resources.files`, as real directories: JSBSim
+loads an aircraft from a directory on disk, and the scenarios refer to each other by
+path, so a zipped install (where ``files()`` is not a directory) is refused at import
+with the reason.
 """
 
 from __future__ import annotations
 
+from importlib.resources import files
 from pathlib import Path
 
-_PACKAGE_DIR = Path(__file__).resolve().parent
-#: the installed copy (wheel, non-editable install)
+_PACKAGE = files("bench")
+if not isinstance(_PACKAGE, Path):
+    raise ImportError(f"bench is installed as {_PACKAGE!r}, not as files on disk: JSBSim reads its "
+                      f"aircraft from directories; install it unzipped (pip install)")
+_PACKAGE_DIR = _PACKAGE.resolve()
+#: the installed copy (wheel, non-editable install): package data ``bench._shipped``
 INSTALLED_ROOT = _PACKAGE_DIR / "_shipped"
 #: the source tree's root (checkout, editable install)
 SOURCE_ROOT = _PACKAGE_DIR.parent
