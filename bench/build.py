@@ -129,6 +129,7 @@ def linearized_design_plant(plant_cfg, speed_fps: float, altitude_ft: float):
 def actuator_mode(plant) -> tuple[float, float] | None:
     """``(wn_rad_s, zeta)`` of the second-order actuator in front of the aircraft's pitch
     control, for the linear loop margins; None when it has none of that form."""
+    plant = getattr(plant, "inner", plant)        # the true plant, not an uncertainty wrapper
     act = getattr(plant, "actuator", None)                          # the flying wing's elevon
     if act is None and getattr(plant, "config", None) is not None:  # a mapped JSBSim aircraft
         act = next(iter(plant.config.controls.values())).actuator

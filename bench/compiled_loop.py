@@ -4,13 +4,17 @@
 Per step, in the order of :func:`bench.runner.run_closed_loop` (which it must match row for
 row, and does: a test compares the two)::
 
-    u = controller_step(x[measured], y_c[k], y_c_dot[k])   # controllers.augmented
-    row k = [y = C x, controller signals, x, H phi(x, u)]
+    x_seen = seen(x[measured], k)                      # bench.loop_uncertainty
+    u = controller_step(x_seen, y_c[k], y_c_dot[k])    # controllers.augmented
+    u_held = held(u)
+    row k = [y = C x, controller signals, x, H phi(x, u_held), uncertainty channels]
     stop if u is not finite
-    x <- RK4(x, u)                                     # bench.plants.polynomial
+    push(u); x <- RK4(x, u_held)                       # bench.plants.polynomial
     stop (departed) if x is not finite or |x_i| > bound: row k+1 = [y, channels]
 
-The loop runs in chunks of :data:`CHUNK_STEPS` so that Ctrl-C is honoured between them.
+With neutral uncertainty ``x_seen = x[measured]`` and ``u_held = u``.  The loop runs in
+chunks of at most :data:`CHUNK_STEPS`, ended at every event step
+(:mod:`bench.loop_events`), so that Ctrl-C is honoured and events run between them.
 """
 
 from __future__ import annotations
@@ -18,9 +22,9 @@ from __future__ import annotations
 import numba
 import numpy as np
 
+from bench.loop_uncertainty import extra_channels, held, push, seen
 from bench.plants.polynomial import PolynomialPlant, combine, departure_code, monomials, rk4_step
 from controllers.augmented import AugmentedLinearController, controller_step, plant_input
-from controllers.kernels import copy_into
 
 #: Steps flown per compiled call (Ctrl-C is seen between calls).
 CHUNK_STEPS = 20_000
@@ -47,38 +51,53 @@ def _write_plant_columns(data, row, x, u, E, H, C, c_y, c_ch, phi):
 
 @numba.njit(cache=True)
 def fly_polynomial(ws, lay, lws, llay, sig, slay, x, meas, y_c, y_c_dot, dt, E, F, H, C, bound,
-                   work, phi, data, c_y, c_sig, c_ch, k_start, k_stop):
+                   work, phi, data, c_y, c_sig, c_ch, ub, ulay, noise, k_start, k_stop):
     """Fly steps ``k_start .. k_stop - 1`` (the last row of ``data`` ends the run).
 
-    Returns ``(k, status, departure_code)``: the last row written and why the chunk ended
-    (:data:`RUNNING` chunk done, :data:`DONE` last row, :data:`NON_FINITE_CONTROL`,
-    :data:`DEPARTED` with the plant's :func:`bench.plants.polynomial.departure_code`).
+    ``ub, ulay, noise``: the uncertainty (:class:`bench.loop_uncertainty.LoopBlock`), whose
+    channels follow the plant's (states, then the rows of ``H``).  Returns ``(k, status,
+    departure_code)``: the last row written and why the chunk ended (:data:`RUNNING` chunk
+    done, :data:`DONE` last row, :data:`NON_FINITE_CONTROL`, :data:`DEPARTED` with the
+    plant's :func:`bench.plants.polynomial.departure_code`).
     """
     n_rows = data.shape[0]
-    u = np.empty(plant_input(ws, lay).size)                 # the plant input, held over a step
-    xm = np.empty(meas.size)                                # the states the controller measures
+    m = plant_input(ws, lay).size
+    u = np.empty(m)                                         # the plant input, held over a step
+    xt = np.empty(meas.size)                                # the measured states, true
+    xm = np.empty(meas.size)                                # what the controller sees of them
+    c_extra = c_ch + x.size + H.shape[0]
     k = k_start
     for k in range(k_start, k_stop):
         for i in range(meas.size):
-            xm[i] = x[meas[i]]
+            xt[i] = x[meas[i]]
+        seen(ub, ulay, noise, xt, k, xm)
         controller_step(ws, lay, lws, llay, sig, slay, xm, y_c[k], y_c_dot[k])
-        copy_into(plant_input(ws, lay), u, 0)
+        held(ub, ulay, plant_input(ws, lay), u)
         for j in range(sig.size):
             data[k, c_sig + j] = sig[j]
         _write_plant_columns(data, k, x, u, E, H, C, c_y, c_ch, phi)
-        for v in u:
+        extra_channels(ub, ulay, u, xm, 0.0, data[k, c_extra:])
+        for v in plant_input(ws, lay):
             if not np.isfinite(v):
                 return k, NON_FINITE_CONTROL, 0
         if k == n_rows - 1:
             return k, DONE, 0
+        push(ub, ulay, plant_input(ws, lay))
         rk4_step(x, u, dt, E, F, work)
         code = departure_code(x, bound)
         if code:
+            for i in range(meas.size):
+                xt[i] = x[meas[i]]
+            seen(ub, ulay, noise, xt, k + 1, xm)
+            held(ub, ulay, plant_input(ws, lay), u)
             _write_plant_columns(data, k + 1, x, u, E, H, C, c_y, c_ch, phi)
+            extra_channels(ub, ulay, u, xm, 0.0, data[k + 1, c_extra:])
             return k + 1, DEPARTED, code
     return k_stop - 1, RUNNING, 0
 
 
 def compiles_whole_loop(plant, controller) -> bool:
-    """Whether :func:`fly_polynomial` can fly this pair (else the Python loop does)."""
-    return isinstance(plant, PolynomialPlant) and isinstance(controller, AugmentedLinearController)
+    """Whether :func:`fly_polynomial` can fly this pair (else the Python loop does): a
+    polynomial plant, seen through an :class:`~bench.uncertainty.UncertainPlant` or not."""
+    return (isinstance(getattr(plant, "inner", plant), PolynomialPlant)
+            and isinstance(controller, AugmentedLinearController))

@@ -89,6 +89,12 @@ class Plant(ABC):
         one compiled call per step (:mod:`bench.sampled_loop`)."""
         return None
 
+    def events(self, n_rows: int) -> tuple:
+        """What happens at given steps of a run of ``n_rows`` rows
+        (:class:`bench.loop_events.Event`; every loop runs them before row ``step``).
+        Asked after :meth:`reset`; none by default."""
+        return ()
+
     def info(self) -> dict:
         """Plain-data facts about the plant for the run summary (trim point, margins...)."""
         return {}

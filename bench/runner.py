@@ -16,6 +16,8 @@ import numpy as np
 
 from bench.compiled_loop import (CHUNK_STEPS, DEPARTED, NON_FINITE_CONTROL, RUNNING,
                                  compiles_whole_loop, fly_polynomial)
+from bench.loop_events import EventQueue, chunk_bounds
+from bench.loop_uncertainty import LoopBlock
 from bench.plant import Plant
 from bench.sampled_loop import CHUNK_STEPS as SAMPLED_CHUNK_STEPS, fly_sampled
 from controllers.augmented import AugmentedLinearController
@@ -88,7 +90,11 @@ def run_closed_loop(plant: Plant, controller: Controller, command, duration_s: f
       plant, ``envelope_violation`` of a sampled map, which the flying wing's
       ``departure`` calls and a mapped aircraft's mirrors), the code named by
       ``plant.departure_reason``; it ends the run at row ``k + 1``, which holds the
-      outputs and channels but no controller signals (none were computed there).
+      outputs and channels but no controller signals (none were computed there);
+    * the plant's events (:meth:`Plant.events`, :mod:`bench.loop_events`) of step ``k``
+      run before row ``k`` is computed;
+    * an :class:`~bench.uncertainty.UncertainPlant` around a plant a compiled loop flies is
+      flown by that loop, its uncertainty as data (:mod:`bench.loop_uncertainty`).
 
     The three loops stay three: the general one flies any plant and controller through
     Python, and each compiled one is a numba function specialised to one plant family's
@@ -114,11 +120,12 @@ def run_closed_loop(plant: Plant, controller: Controller, command, duration_s: f
     result = RunResult(log_columns(plant, controller), data)
     x = plant.reset()
     controller.reset(x, y_c[0])
-    fly = _loop_for(plant, controller) if compiled else _fly_python
+    queue = EventQueue(plant.events(n))
+    fly = _loop_for(plant, controller, n) if compiled else _fly_python
     wall0 = time.perf_counter()
     k = 0
     try:
-        k = fly(plant, controller, x, y_c, y_c_dot, data, layout, result)
+        k = fly(plant, controller, x, y_c, y_c_dot, data, layout, result, queue)
     except _Interrupted as stop:
         k = stop.k                # the last row written whole, -1 for none
         result.interrupted = True
@@ -127,15 +134,28 @@ def run_closed_loop(plant: Plant, controller: Controller, command, duration_s: f
     return result
 
 
-def _loop_for(plant: Plant, controller: Controller):
+def _loop_for(plant: Plant, controller: Controller, n_rows: int):
     """The fastest loop that flies this pair: one compiled loop for a polynomial plant or a
-    sampled JSBSim plant whose C++ entry points check out, with the bench's linear
+    sampled JSBSim plant whose C++ entry points check out (either seen through an
+    uncertainty wrapper whose data the compiled loops carry), with the bench's linear
     controllers; the general Python loop otherwise."""
     if compiles_whole_loop(plant, controller):
-        return _fly_compiled
+        block = _loop_block(plant, n_rows, native=False)
+        if block is not None:
+            return partial(_fly_compiled, block=block)
     smap = plant.sampled_map() if isinstance(controller, AugmentedLinearController) else None
     native = smap.native() if smap is not None else None
-    return partial(_fly_sampled, native=native) if native is not None else _fly_python
+    block = _loop_block(plant, n_rows, native=True) if native is not None else None
+    return partial(_fly_sampled, native=native, block=block) if block is not None else _fly_python
+
+
+def _loop_block(plant: Plant, n_rows: int, native: bool) -> LoopBlock | None:
+    """The uncertainty data of a compiled flight (neutral for a plant without any), or None
+    when the compiled loops cannot carry it."""
+    loop_block = getattr(plant, "loop_block", None)
+    if loop_block is None:
+        return LoopBlock(plant.n_states, plant.n_controls)
+    return loop_block(n_rows, native)
 
 
 @dataclass(frozen=True)
@@ -154,15 +174,19 @@ class _Interrupted(Exception):
         self.k = k
 
 
-def _fly_python(plant, controller, x, y_c, y_c_dot, data, layout, result) -> int:
+def _fly_python(plant, controller, x, y_c, y_c_dot, data, layout, result, queue) -> int:
     """The general loop: one controller call and one plant step per row."""
     n = data.shape[0]
     t = data[:, 0]
     out, sig, ch = layout.out, layout.sig, layout.ch
     update = controller.update_logged
+    next_event = queue.next_step
     k = 0
     try:
         for k, (y_row, ch_row) in enumerate(_row_views(data, out, ch)):
+            if k == next_event:
+                queue.run_due(k)
+                next_event = queue.next_step
             u, finite = update(x, y_c, y_c_dot, k, data, sig)
             y_row[:] = plant.output()
             plant.write_channels(ch_row, u)
@@ -194,41 +218,43 @@ def _row_views(data, out: slice, ch: slice):
         yield from [(row[out], row[ch]) for row in data[start:start + ROW_VIEW_CHUNK]]
 
 
-def _fly_compiled(plant, controller, x, y_c, y_c_dot, data, layout, result) -> int:
+def _fly_compiled(plant, controller, x, y_c, y_c_dot, data, layout, result, queue, block) -> int:
     """The polynomial plant and the linear controller in one compiled loop, in chunks."""
+    poly = getattr(plant, "inner", plant)
     st = controller.compiled_state()
-    x0, E, F, H, C, bound, work, phi, meas = plant.compiled_arrays()
+    x0, E, F, H, C, bound, work, phi, meas = poly.compiled_arrays()
     x = x0.copy()
     n = data.shape[0]
     k = -1                 # the last row of the last chunk returned: written whole
     try:
-        for start in range(0, n, CHUNK_STEPS):
+        for start, stop in chunk_bounds(n, CHUNK_STEPS, queue):
             k, status, code = fly_polynomial(st.ws, st.lay, st.lws, st.llay, st.sig, st.slay,
                                              x, meas, y_c, y_c_dot, plant.dt_s, E, F, H, C, bound, work, phi, data,
                                              layout.out.start, layout.sig.start, layout.ch.start,
-                                             start, min(start + CHUNK_STEPS, n))
+                                             block.buffer, block.table, block.noise, start, stop)
             if _chunk_ended(plant, result, data[k, 0], status, code):
                 break
     except KeyboardInterrupt:
         raise _Interrupted(k) from None
-    plant.x[:] = x                         # the plant ends where the loop left it
+    poly.x[:] = x                          # the plant ends where the loop left it
     return k
 
 
-def _fly_sampled(plant, controller, x, y_c, y_c_dot, data, layout, result, native) -> int:
+def _fly_sampled(plant, controller, x, y_c, y_c_dot, data, layout, result, queue, native, block) -> int:
     """A sampled JSBSim plant (:mod:`bench.plants.sampled`) and a linear controller in one
     compiled loop (:mod:`bench.sampled_loop`), in chunks."""
     smap = plant.sampled_map()
     st = controller.compiled_state()
-    cols = np.array([1, layout.out.start, layout.sig.start, layout.ch.start], dtype=np.int64)
+    c_extra = layout.ch.stop - block.n_extra
+    cols = np.array([1, layout.out.start, layout.sig.start, layout.ch.start, c_extra], dtype=np.int64)
     n = data.shape[0]
     k = -1                 # the last row of the last chunk returned: written whole
     try:
-        for start in range(0, n, SAMPLED_CHUNK_STEPS):
+        for start, stop in chunk_bounds(n, SAMPLED_CHUNK_STEPS, queue):
             k, status, code = fly_sampled(st.ws, st.lay, st.lws, st.llay, st.slay, smap.buffer,
                                           smap.layout.table, smap.raw, smap.x, y_c_dot, data, cols, native.fdm,
-                                          native.reads, native.writes, start,
-                                          min(start + SAMPLED_CHUNK_STEPS, n))
+                                          native.reads, native.writes, block.buffer, block.table,
+                                          block.noise, block.extra_reads, start, stop)
             if _chunk_ended(plant, result, data[k, 0], status, code):
                 break
     except KeyboardInterrupt:

@@ -37,6 +37,11 @@ What it changes, per step:
   ``u_applied`` (the delayed input times the gain: what the plant received), ``x_meas_<i>`` (what the controller saw) and,
   with turbulence or a gust, ``wind_down_fps`` (JSBSim's total wind, down).
 
+The gust's start is an event (:mod:`bench.loop_events`), so every loop starts it at the
+same step; the compiled loops fly the wrapper with its settings as data
+(:meth:`UncertainPlant.loop_block`, :mod:`bench.loop_uncertainty`), the same log to
+rounding (``tests/test_uncertain_compiled.py``).
+
 Neutral settings build no wrapper at all (:func:`wrap_plant` returns the plant), and a
 wrapper with neutral settings passes every value through unchanged.
 """
@@ -44,6 +49,7 @@ wrapper with neutral settings passes every value through unchanged.
 from __future__ import annotations
 
 import math
+from functools import partial
 from typing import Annotated, Literal
 
 import numpy as np
@@ -51,6 +57,8 @@ from pydantic import AfterValidator, Field, ValidationInfo
 
 from bench.config_base import StrictModel
 from bench.errors import ScenarioError
+from bench.loop_events import Event
+from bench.loop_uncertainty import LoopBlock
 from bench.plant import Plant
 
 #: A delay is a whole number of steps when it is within this fraction of a step of one.
@@ -264,6 +272,7 @@ class UncertainPlant(Plant):
         self._buffer = np.zeros((max(self.n_delay, 1), m))   # the last n commands, oldest at _head
         self._head = 0
         self._atmosphere = None
+        self._wind_read = None                  # its C++ address for the compiled loop, once asked
         if not (config.turbulence.neutral and config.gust.neutral):
             fdm = getattr(plant, "fdm", None)
             if fdm is None:
@@ -303,12 +312,15 @@ class UncertainPlant(Plant):
         x = self.inner.reset()
         if atm is not None and not self.config.turbulence.neutral:
             atm.start_turbulence(self.config.turbulence)
-        self._start_gust_if_due()
         return self._measure(x)
 
-    def _start_gust_if_due(self) -> None:
-        if self._k == self._gust_step:
-            self._atmosphere.start_gust(self.config.gust)
+    def events(self, n_rows: int) -> tuple[Event, ...]:
+        """The gust's start (a JSBSim property write at its step), and the true plant's events."""
+        events = tuple(self.inner.events(n_rows))
+        if self._gust_step >= 0:
+            events += (Event(self._gust_step, partial(self._atmosphere.start_gust, self.config.gust),
+                             "gust starts"),)
+        return events
 
     def _held(self, u: np.ndarray) -> np.ndarray:
         """What the plant receives for the controller's ``u``: delayed, times the input gain."""
@@ -325,7 +337,6 @@ class UncertainPlant(Plant):
             self._head = (self._head + 1) % self.n_delay
         x = self.inner.step(held)
         self._k += 1
-        self._start_gust_if_due()
         return self._measure(x)
 
     def output(self) -> np.ndarray:
@@ -350,6 +361,40 @@ class UncertainPlant(Plant):
 
     def departure(self) -> str | None:
         return self.inner.departure()
+
+    def sampled_map(self):
+        """The true plant's map: the compiled loop reads and writes the true plant, and
+        carries the uncertainty as data (:meth:`loop_block`)."""
+        return self.inner.sampled_map()
+
+    def loop_block(self, n_rows: int, native: bool) -> LoopBlock | None:
+        """This wrapper's settings as the compiled loops' data for a run of ``n_rows`` rows
+        (:mod:`bench.loop_uncertainty`), or None when they cannot carry them (the wind
+        channel without a checked C++ address for its property).
+
+        The noise table is drawn from a generator seeded as :meth:`reset` seeds this
+        wrapper's, one ``standard_normal(n)`` per row: the numbers the general loop draws.
+        """
+        extra_reads = None
+        if self._atmosphere is not None:
+            if not native:
+                return None
+            if self._wind_read is None:
+                from bench.plants.jsbsim_native import native_handles
+                node = self._atmosphere.nodes[_WIND_DOWN]
+                handles = native_handles(self.inner.fdm, (node,), ())
+                if handles is None:
+                    return None
+                self._wind_read = handles.reads
+            extra_reads = self._wind_read
+        noise = None
+        if self._noisy:
+            rng = np.random.default_rng(self.config.sensor.seed)
+            noise = self._noise_std * rng.standard_normal((n_rows, self.n_states))
+        return LoopBlock(self.n_states, self.n_controls, self.n_delay, noise, measured=self._measured,
+                         log_applied=bool(self.n_delay or self.input_gain != 1.0),
+                         log_wind=self._atmosphere is not None, bias=self._bias,
+                         gain=np.full(self.n_controls, self.input_gain), extra_reads=extra_reads)
 
     def info(self) -> dict:
         return {**self.inner.info(), "uncertainty": self.config.model_dump(),

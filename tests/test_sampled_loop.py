@@ -99,13 +99,15 @@ def test_switched_off_the_python_api_flies_the_same_log(monkeypatch):
     np.testing.assert_array_equal(default.data, off.data)
 
 
-def test_a_flying_wing_seen_through_uncertainty_is_flown_through_the_python_api():
-    """The compiled loop knows nothing of delays, noise or gusts: a wrapped plant must not
-    offer it the inner plant's map (its log then carries the delayed command it flew)."""
+def test_a_flying_wing_seen_through_uncertainty_is_flown_by_the_compiled_loop():
+    """The compiled loop carries the delay as data (bench.loop_uncertainty): the wrapped
+    plant is flown by it, and its log carries the delayed command it flew (the equality
+    with the general loop: tests/test_uncertain_compiled.py)."""
+    from bench.runner import _fly_python, _loop_for
     scenario, _ = load_scenario("flying_wing_600_augmented",
                                 {"duration_s": 1.0, "uncertainty.transport_delay_s": 0.0075})
     parts = assemble(scenario)
-    assert parts.plant.sampled_map() is None
+    assert _loop_for(parts.plant, parts.controller, 401) is not _fly_python
     result = run_closed_loop(parts.plant, parts.controller, parts.command, 1.0)
     applied, commanded = result.column("u_applied"), result.column("elevon_cmd_dev_rad")
     np.testing.assert_array_equal(applied[3:], commanded[:-3])
