@@ -244,7 +244,8 @@ def build_plant(cfg, dt_s: float) -> Plant:
 
 def assemble(scenario: Scenario) -> Assembly:
     """Build plant, controller and command for a validated scenario."""
-    plant = wrap_plant(build_plant(scenario.plant, scenario.dt_s), scenario.uncertainty)
+    plant = wrap_plant(build_plant(scenario.plant, scenario.dt_s), scenario.uncertainty,
+                       scenario.failures)
     ctrl_cfg = scenario.controller
     if isinstance(ctrl_cfg, SimpleControllerConfig):
         if not scenario.plant.type.startswith("simple"):

@@ -76,7 +76,7 @@ def fly_polynomial(ws, lay, lws, llay, sig, slay, x, meas, y_c, y_c_dot, dt, E, 
         for j in range(sig.size):
             data[k, c_sig + j] = sig[j]
         _write_plant_columns(data, k, x, u, E, H, C, c_y, c_ch, phi)
-        extra_channels(ub, ulay, u, xm, 0.0, data[k, c_extra:])
+        extra_channels(ub, ulay, u, xm, 0.0, k, data[k, c_extra:])
         for v in plant_input(ws, lay):
             if not np.isfinite(v):
                 return k, NON_FINITE_CONTROL, 0
@@ -91,7 +91,7 @@ def fly_polynomial(ws, lay, lws, llay, sig, slay, x, meas, y_c, y_c_dot, dt, E, 
             seen(ub, ulay, noise, xt, k + 1, xm)
             held(ub, ulay, plant_input(ws, lay), u)
             _write_plant_columns(data, k + 1, x, u, E, H, C, c_y, c_ch, phi)
-            extra_channels(ub, ulay, u, xm, 0.0, data[k + 1, c_extra:])
+            extra_channels(ub, ulay, u, xm, 0.0, k + 1, data[k + 1, c_extra:])
             return k + 1, DEPARTED, code
     return k_stop - 1, RUNNING, 0
 

@@ -163,6 +163,7 @@ def _fly(path: Path, scenario, resolved: dict, target: Path | None, plots: bool,
         "metrics": run_metrics(frame, scenario.dt_s),
         "design": parts.design,
         "assumptions": theorem_assumptions(scenario, parts, frame),
+        "failures": plant_info.get("failures", []),     # each with its start_s and start_step
         "plant": plant_info,
     }
     attach(frame, summary=summary)

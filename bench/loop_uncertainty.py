@@ -43,6 +43,7 @@ class U(FieldEnum):
     noisy = auto()        # () 1: add the noise table's row k
     log_applied = auto()  # () 1: log u_applied (m columns)
     log_wind = auto()     # () 1: log wind_down_fps (one column, read through extra reads)
+    log_failures = auto()  # () 1: log failures_active (how many failures have started)
     head = auto()         # () oldest entry of the ring
     bias = auto()         # (n,) constant sensor bias
     bias_step = auto()    # (n,) sensor bias added from step bias_from on
@@ -50,6 +51,9 @@ class U(FieldEnum):
     stuck_from = auto()   # (n,) the entry holds its value seen at this step from then on (inf: never)
     stuck_value = auto()  # (n,) that value (written at step stuck_from)
     gain = auto()         # (m,) gain at the plant input
+    hold = auto()         # (m,) 1: the plant receives hold_value instead (a failed surface)
+    hold_value = auto()   # (m,)
+    failure_steps = auto()  # (n_failures,) start steps, for the failures_active channel
     ring = auto()         # (max(n_delay, 1), m) the last n_delay commands, oldest at head
 
 
@@ -69,14 +73,18 @@ class LoopBlock:
     bias, gain : array-like, shapes (n,) and (m,)
     extra_reads : ndarray of int64
         C++ addresses of properties read for the extra channels (the wind), or empty.
+    failure_steps : array-like, shape (n_failures,)
+        Start steps of the failures (logged as ``failures_active`` when there are any).
     """
 
     def __init__(self, n: int, m: int, n_delay: int = 0, noise: np.ndarray | None = None,
                  measured: bool = False, log_applied: bool = False, log_wind: bool = False,
-                 bias=None, gain=None, extra_reads: np.ndarray | None = None):
-        shapes = {f: () for f in (U.n_delay, U.measured, U.noisy, U.log_applied, U.log_wind, U.head)}
+                 bias=None, gain=None, extra_reads: np.ndarray | None = None, failure_steps=()):
+        shapes = {f: () for f in (U.n_delay, U.measured, U.noisy, U.log_applied, U.log_wind,
+                                  U.log_failures, U.head)}
         shapes.update({f: (n,) for f in (U.bias, U.bias_step, U.bias_from, U.stuck_from, U.stuck_value)})
-        shapes.update({U.gain: (m,), U.ring: (max(n_delay, 1), m)})
+        shapes.update({f: (m,) for f in (U.gain, U.hold, U.hold_value)})
+        shapes.update({U.failure_steps: (len(failure_steps),), U.ring: (max(n_delay, 1), m)})
         self.layout = Layout(U, shapes)
         self.buffer = self.layout.new_buffer()
         v = self.view
@@ -89,10 +97,13 @@ class LoopBlock:
         v(U.bias_from)[:] = NEVER
         v(U.stuck_from)[:] = NEVER
         v(U.gain)[:] = 1.0 if gain is None else gain
+        v(U.failure_steps)[:] = failure_steps
+        v(U.log_failures)[...] = float(len(failure_steps) > 0)
         self.noise = np.zeros((1, n)) if noise is None else np.ascontiguousarray(noise, dtype=float)
         self.extra_reads = (np.zeros(0, dtype=np.int64) if extra_reads is None
                             else np.asarray(extra_reads, dtype=np.int64))
-        self.n_extra = (m if log_applied else 0) + (n if measured else 0) + int(log_wind)
+        self.n_extra = ((m if log_applied else 0) + (n if measured else 0) + int(log_wind)
+                        + int(len(failure_steps) > 0))
 
     @property
     def table(self) -> np.ndarray:
@@ -131,9 +142,10 @@ def held(ub, ulay, u, out):
     """What the plant receives over the coming step for the command ``u`` (into ``out``)."""
     n_delay = int(vector(ub, ulay, U.n_delay)[0])
     gain, ring = vector(ub, ulay, U.gain), matrix(ub, ulay, U.ring)
+    hold, hold_value = vector(ub, ulay, U.hold), vector(ub, ulay, U.hold_value)
     head = int(vector(ub, ulay, U.head)[0])
     for j in range(out.size):
-        out[j] = (ring[head, j] if n_delay else u[j]) * gain[j]
+        out[j] = hold_value[j] if hold[j] != 0.0 else (ring[head, j] if n_delay else u[j]) * gain[j]
 
 
 @numba.njit(cache=True, inline="always")
@@ -149,10 +161,10 @@ def push(ub, ulay, u):
 
 
 @numba.njit(cache=True, inline="always")
-def extra_channels(ub, ulay, u_held, xm, wind, out):
-    """The channels the uncertainty adds, in :class:`~bench.uncertainty.UncertainPlant`'s
-    order: ``u_applied`` (m), ``x_meas_<i>`` (n), ``wind_down_fps``; ``out`` starts at the
-    first of them."""
+def extra_channels(ub, ulay, u_held, xm, wind, k, out):
+    """The channels the uncertainty adds at row ``k``, in
+    :class:`~bench.uncertainty.UncertainPlant`'s order: ``u_applied`` (m), ``x_meas_<i>``
+    (n), ``wind_down_fps``, ``failures_active``; ``out`` starts at the first of them."""
     c = 0
     if vector(ub, ulay, U.log_applied)[0] != 0.0:
         for j in range(u_held.size):
@@ -164,3 +176,11 @@ def extra_channels(ub, ulay, u_held, xm, wind, out):
             c += 1
     if vector(ub, ulay, U.log_wind)[0] != 0.0:
         out[c] = wind
+        c += 1
+    if vector(ub, ulay, U.log_failures)[0] != 0.0:
+        steps = vector(ub, ulay, U.failure_steps)
+        active = 0
+        for i in range(steps.size):
+            if steps[i] <= k:
+                active += 1
+        out[c] = active

@@ -38,12 +38,12 @@ CHUNK_STEPS = 2000
 
 
 @numba.njit(cache=True, inline="always")
-def _plant_columns(raw, u_held, pm, play, x, xm, ub, ulay, wind, row, cols):
-    """Row ``row``'s outputs, plant channels (for the input ``u_held``) and uncertainty channels."""
+def _plant_columns(raw, u_held, pm, play, x, xm, ub, ulay, wind, row, cols, k):
+    """Row ``k``'s outputs, plant channels (for the input ``u_held``) and uncertainty channels."""
     c_cmd, c_y, c_ch, c_extra = cols[0], cols[1], cols[3], cols[4]
     outputs(pm, play, x, row[c_y:c_y + (c_y - c_cmd)])
     channels(raw, u_held, pm, play, row[c_ch:c_extra])
-    extra_channels(ub, ulay, u_held, xm, wind, row[c_extra:])
+    extra_channels(ub, ulay, u_held, xm, wind, k, row[c_extra:])
 
 
 @numba.njit(cache=True, inline="always")
@@ -58,11 +58,11 @@ def _row(ws, lay, lws, llay, slay, pm, play, raw, x, xm, u_held, ub, ulay, noise
         code = envelope_violation(raw, pm, play)
         if code != INSIDE:           # the command held over the last step is still in ws
             held(ub, ulay, plant_input(ws, lay), u_held)
-            _plant_columns(raw, u_held, pm, play, x, xm, ub, ulay, wind, row, cols)
+            _plant_columns(raw, u_held, pm, play, x, xm, ub, ulay, wind, row, cols, k)
             return DEPARTED, code
     controller_step(ws, lay, lws, llay, row[c_sig:c_ch], slay, xm, row[c_cmd:c_y], y_c_dot[k])
     held(ub, ulay, plant_input(ws, lay), u_held)
-    _plant_columns(raw, u_held, pm, play, x, xm, ub, ulay, wind, row, cols)
+    _plant_columns(raw, u_held, pm, play, x, xm, ub, ulay, wind, row, cols, k)
     if not all_finite(plant_input(ws, lay)):
         return NON_FINITE_CONTROL, 0
     if k == data.shape[0] - 1:

@@ -28,6 +28,7 @@ from bench.controller_matrices import StateSpaceControllerConfig
 from bench.errors import ScenarioError
 from bench.resources import SCENARIO_DIR
 from bench.yaml_text import YAMLError, parse_yaml
+from bench.failures import FailuresSection
 from bench.uncertainty import UncertaintyConfig, UncertaintySection
 
 #: Most steps one run may take.  The runner holds the whole log in memory (one float64
@@ -472,6 +473,8 @@ class Scenario(StrictModel):
         default_factory=dict, description="figure name -> the paper's figure number, for titles")
     uncertainty: UncertaintySection = Field(
         UncertaintyConfig(), description="delay, sensor noise, turbulence (bench/uncertainty.py)")
+    failures: FailuresSection = Field(
+        (), description="failures with a start time (bench/failures.py)")
 
     @model_validator(mode="after")
     def _one_adaptive_law(self):

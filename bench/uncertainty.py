@@ -58,7 +58,7 @@ from pydantic import AfterValidator, Field, ValidationInfo
 from bench.config_base import StrictModel
 from bench.errors import ScenarioError
 from bench.loop_events import Event
-from bench.loop_uncertainty import LoopBlock
+from bench.loop_uncertainty import LoopBlock, U
 from bench.plant import Plant
 
 #: A delay is a whole number of steps when it is within this fraction of a step of one.
@@ -245,17 +245,20 @@ def _per_entry(value: tuple, n: int, key: str) -> np.ndarray:
 
 
 class UncertainPlant(Plant):
-    """Any plant seen through a delayed control path and a noisy, biased measurement.
+    """Any plant seen through a delayed control path and a noisy, biased measurement, and
+    failing as its ``failures`` say (:mod:`bench.failures`).
 
     Parameters
     ----------
     plant : Plant
         The true plant (its ``output()``, channels and departure are passed through).
     config : UncertaintyConfig
+    failures : tuple of bench.failures.Failure, optional
     """
 
-    def __init__(self, plant: Plant, config: UncertaintyConfig):
-        self.inner, self.config = plant, config
+    def __init__(self, plant: Plant, config: UncertaintyConfig, failures: tuple = ()):
+        from bench.failure_effects import failure_effects
+        self.inner, self.config, self.failures = plant, config, tuple(failures)
         self.dt_s = plant.dt_s
         self.n_states, self.n_controls, self.n_outputs = plant.n_states, plant.n_controls, plant.n_outputs
         self.output_labels, self.output_display = plant.output_labels, plant.output_display
@@ -266,7 +269,12 @@ class UncertainPlant(Plant):
         self._noise_std = _per_entry(config.sensor.noise_std, n, "uncertainty.sensor.noise_std")
         self._bias = _per_entry(config.sensor.bias, n, "uncertainty.sensor.bias")
         self._noisy = bool(np.any(self._noise_std))
-        self._measured = not config.sensor.neutral
+        self._sensor_failures = _SensorFailures(self.failures, n, self.dt_s)
+        self._measured = not config.sensor.neutral or self._sensor_failures.any
+        self._gain = np.full(m, self.input_gain)       # the plant input's gain, per input
+        self._hold = np.zeros(m)                       # 1: input j is held at _hold_value[j]
+        self._hold_value = np.zeros(m)
+        self._block: LoopBlock | None = None           # the compiled flight's copy of the above
         self._rng = np.random.default_rng(config.sensor.seed)
         self._x = np.zeros(n)
         self._buffer = np.zeros((max(self.n_delay, 1), m))   # the last n commands, oldest at _head
@@ -281,13 +289,20 @@ class UncertainPlant(Plant):
             self._atmosphere = _Atmosphere(fdm)
         self._gust_step = (round(config.gust.start_s / self.dt_s) if not config.gust.neutral else -1)
         self._k = 0
+        self._failure_steps = np.array([f.start_step(self.dt_s) for f in self.failures], dtype=float)
+        self._effects = failure_effects(plant, self.failures, self)
+        self._input_failed = any(f.type in ("effectiveness_loss", "surface_stuck", "surface_hardover")
+                                 for f in self.failures)
+        self._log_applied = bool(self.n_delay or self.input_gain != 1.0 or self._input_failed)
         extra = []
-        if self.n_delay or self.input_gain != 1.0:
+        if self._log_applied:
             extra += ["u_applied"] if m == 1 else [f"u_applied_{j}" for j in range(m)]
         if self._measured:
             extra += [f"x_meas_{i}" for i in range(n)]
         if self._atmosphere is not None:
             extra.append("wind_down_fps")
+        if self.failures:
+            extra.append("failures_active")
         self._n_inner = len(plant.channel_names)
         self.channel_names = tuple(plant.channel_names) + tuple(extra)
 
@@ -299,6 +314,8 @@ class UncertainPlant(Plant):
         np.add(x, self._bias, out=out)
         if self._noisy:
             out += self._noise_std * self._rng.standard_normal(self.n_states)
+        if self._sensor_failures.any:
+            self._sensor_failures.apply(out, self._k)
         return out
 
     def reset(self) -> np.ndarray:
@@ -306,6 +323,11 @@ class UncertainPlant(Plant):
         self._head = 0
         self._k = 0
         self._rng = np.random.default_rng(self.config.sensor.seed)
+        self._gain[:] = self.input_gain
+        self._hold[:] = 0.0
+        self._block = None
+        self._sensor_failures.reset()
+        self._effects.restore()                  # the aircraft as built, before it re-trims
         atm = self._atmosphere
         if atm is not None:
             atm.calm()
@@ -315,19 +337,38 @@ class UncertainPlant(Plant):
         return self._measure(x)
 
     def events(self, n_rows: int) -> tuple[Event, ...]:
-        """The gust's start (a JSBSim property write at its step), and the true plant's events."""
-        events = tuple(self.inner.events(n_rows))
+        """The gust's start (a JSBSim property write at its step), the failures' starts
+        (:mod:`bench.failure_effects`), and the true plant's events."""
+        events = tuple(self.inner.events(n_rows)) + self._effects.events
         if self._gust_step >= 0:
             events += (Event(self._gust_step, partial(self._atmosphere.start_gust, self.config.gust),
                              "gust starts"),)
         return events
 
+    # The failures' hooks on the plant input (bench.failure_effects.InputHooks): they write
+    # this wrapper's arrays and, in a compiled flight, the loop's copy of them.
+    def scale_gain(self, j: int, factor: float) -> None:
+        """Multiply the gain of plant input ``j`` by ``factor`` from now on."""
+        self._gain[j] *= factor
+        if self._block is not None:
+            self._block.view(U.gain)[j] = self._gain[j]
+
+    def hold_input(self, j: int, value: float) -> None:
+        """Hand the plant ``value`` for input ``j`` from now on, whatever the command."""
+        self._hold[j], self._hold_value[j] = 1.0, value
+        if self._block is not None:
+            self._block.view(U.hold)[j] = 1.0
+            self._block.view(U.hold_value)[j] = value
+
     def _held(self, u: np.ndarray) -> np.ndarray:
-        """What the plant receives for the controller's ``u``: delayed, times the input gain."""
+        """What the plant receives for the controller's ``u``: delayed, times the input gain
+        (a held input: its held value)."""
         held = self._buffer[self._head] if self.n_delay else u
-        if self.input_gain == 1.0:
+        if not self._log_applied:
             return held
-        np.multiply(held, self.input_gain, out=self._applied)
+        np.multiply(held, self._gain, out=self._applied)
+        for j in np.flatnonzero(self._hold):
+            self._applied[j] = self._hold_value[j]
         return self._applied
 
     def step(self, u: np.ndarray) -> np.ndarray:
@@ -350,7 +391,7 @@ class UncertainPlant(Plant):
         held = self._held(u)
         self.inner.write_channels(out[:self._n_inner], held)
         i = self._n_inner
-        if self.n_delay or self.input_gain != 1.0:
+        if self._log_applied:
             out[i:i + self.n_controls] = held
             i += self.n_controls
         if self._measured:
@@ -358,6 +399,9 @@ class UncertainPlant(Plant):
             i += self.n_states
         if self._atmosphere is not None:
             out[i] = self._atmosphere.wind_down_fps()
+            i += 1
+        if self.failures:
+            out[i] = np.count_nonzero(self._failure_steps <= self._k)
 
     def departure(self) -> str | None:
         return self.inner.departure()
@@ -391,14 +435,21 @@ class UncertainPlant(Plant):
         if self._noisy:
             rng = np.random.default_rng(self.config.sensor.seed)
             noise = self._noise_std * rng.standard_normal((n_rows, self.n_states))
-        return LoopBlock(self.n_states, self.n_controls, self.n_delay, noise, measured=self._measured,
-                         log_applied=bool(self.n_delay or self.input_gain != 1.0),
-                         log_wind=self._atmosphere is not None, bias=self._bias,
-                         gain=np.full(self.n_controls, self.input_gain), extra_reads=extra_reads)
+        block = LoopBlock(self.n_states, self.n_controls, self.n_delay, noise, measured=self._measured,
+                          log_applied=self._log_applied, log_wind=self._atmosphere is not None,
+                          bias=self._bias, gain=self._gain, extra_reads=extra_reads,
+                          failure_steps=self._failure_steps)
+        self._sensor_failures.write(block)
+        block.view(U.hold)[:] = self._hold
+        block.view(U.hold_value)[:] = self._hold_value
+        self._block = block
+        return block
 
     def info(self) -> dict:
+        from bench.failures import describe
         return {**self.inner.info(), "uncertainty": self.config.model_dump(),
-                "transport_delay_steps": self.n_delay}
+                "transport_delay_steps": self.n_delay,
+                "failures": describe(self.failures, self.dt_s)}
 
     def __getattr__(self, name: str):
         # Builders read plant facts (speed_fps, actuator, ...): the true plant's.
@@ -407,8 +458,53 @@ class UncertainPlant(Plant):
         return getattr(self.inner, name)
 
 
-def wrap_plant(plant: Plant, config: UncertaintyConfig) -> Plant:
-    """``plant`` itself for neutral settings, else an :class:`UncertainPlant` around it.
+class _SensorFailures:
+    """The sensor failures as per-entry data: a bias step (``bias_step`` from step
+    ``bias_from``) and a stuck entry (from step ``stuck_from`` it holds the value seen
+    then), the reference of :func:`bench.loop_uncertainty.seen`'s."""
+
+    def __init__(self, failures: tuple, n: int, dt_s: float):
+        self.bias_step, self.bias_from = np.zeros(n), np.full(n, np.inf)
+        self.stuck_from, self.stuck_value = np.full(n, np.inf), np.zeros(n)
+        for i, f in enumerate(failures):
+            if f.type not in ("sensor_bias", "sensor_stuck"):
+                continue
+            if f.entry >= n:
+                raise ValueError(f"failures[{i}] ({f.type}).entry = {f.entry}: the measurement x has "
+                                 f"{n} entries (0 .. {n - 1})")
+            step = f.start_step(dt_s)
+            if f.type == "sensor_bias":
+                if np.isfinite(self.bias_from[f.entry]):
+                    raise ValueError(f"failures[{i}] (sensor_bias): entry {f.entry} has a bias step "
+                                     "already: give one per entry")
+                self.bias_step[f.entry], self.bias_from[f.entry] = f.value, step
+            else:
+                self.stuck_from[f.entry] = min(self.stuck_from[f.entry], step)
+        self.any = bool(np.isfinite(self.bias_from).any() or np.isfinite(self.stuck_from).any())
+
+    def reset(self) -> None:
+        self.stuck_value[:] = 0.0
+
+    def apply(self, out: np.ndarray, k: int) -> None:
+        """The failures at row ``k`` on the measurement ``out`` (in place)."""
+        for i in range(out.size):
+            if k >= self.bias_from[i]:
+                out[i] += self.bias_step[i]
+            if k >= self.stuck_from[i]:
+                if k == self.stuck_from[i]:
+                    self.stuck_value[i] = out[i]
+                out[i] = self.stuck_value[i]
+
+    def write(self, block: LoopBlock) -> None:
+        """Into a compiled flight's data."""
+        block.view(U.bias_step)[:] = self.bias_step
+        block.view(U.bias_from)[:] = self.bias_from
+        block.view(U.stuck_from)[:] = self.stuck_from
+
+
+def wrap_plant(plant: Plant, config: UncertaintyConfig, failures: tuple = ()) -> Plant:
+    """``plant`` itself for neutral settings and no failure, else an :class:`UncertainPlant`
+    around it.
 
     Raises
     ------
@@ -416,10 +512,10 @@ def wrap_plant(plant: Plant, config: UncertaintyConfig) -> Plant:
         Naming the key, for a delay that is not a whole number of steps, a noise or bias
         of the wrong length, or turbulence on a plant without JSBSim.
     """
-    if config.neutral:
+    if config.neutral and not failures:
         return plant
     try:
-        return UncertainPlant(plant, config)
+        return UncertainPlant(plant, config, failures)
     except ValueError as exc:
         raise ScenarioError(str(exc)) from None
 
