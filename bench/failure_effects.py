@@ -25,6 +25,7 @@ __all__ = ["InputHooks", "FailureEffects", "failure_effects", "control_names"]
 
 _TANK_X = "propulsion/tank[{}]/x-position"
 _TANK_CONTENTS = "propulsion/tank[{}]/contents-lbs"
+_TANK_FULL = "propulsion/tank[{}]/pct-full"
 _WEIGHT = "inertia/weight-lbs"
 
 
@@ -164,8 +165,12 @@ class _BenchActuatorSurface:
 
 
 class _Tanks:
-    """The CG moved by moving the fuel tanks: every tank by ``aft_in W / W_fuel`` moves
-    the centre of gravity by ``aft_in`` with weight (and fuel, frozen) unchanged."""
+    """The CG moved by moving the fuel tanks, weight (and fuel, frozen) unchanged.
+
+    JSBSim puts a tank's fuel between its drain point (fixed at load) and its location, at
+    the fill fraction (``FGTank::GetXYZ``: ``drain + fill (location - drain)``), so moving
+    every tank's location by ``d`` moves the CG by ``d sum(w_i fill_i) / W``; the tanks are
+    moved by ``aft_in W / sum(w_i fill_i)``."""
 
     def __init__(self, fdm):
         self.fdm = fdm
@@ -182,7 +187,9 @@ class _Tanks:
             raise ScenarioError(f"{key}: the model has no fuel tank with fuel to move the CG by")
 
     def _fuel_lbs(self) -> float:
-        return sum(self.fdm[_TANK_CONTENTS.format(i)] for i in self.tanks)
+        """``sum(w_i fill_i)``: the weight that moves with the tanks' locations, lb."""
+        return sum(self.fdm[_TANK_CONTENTS.format(i)] * self.fdm[_TANK_FULL.format(i)] / 100.0
+                   for i in self.tanks)
 
     def shift(self, aft_in: float) -> None:
         dx_in = aft_in * self.fdm[_WEIGHT] / self._fuel_lbs()

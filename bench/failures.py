@@ -31,9 +31,9 @@ at every row):
 ``surface_hardover``      the plant input held at the travel stop in ``direction`` (positive:
                           the control's positive sense, trailing edge down): the actuator drives
                           the surface there at its rate limit
-``cg_shift``              through the mass properties: every fuel tank moved by
-                          ``aft_in * W / W_fuel`` (JSBSim's ``propulsion/tank[i]/x-position``),
-                          which moves the CG by ``aft_in`` at constant weight
+``cg_shift``              through the mass properties: every fuel tank moved aft (JSBSim's
+                          ``propulsion/tank[i]/x-position``) by what moves the CG by ``aft_in``
+                          at constant weight (:mod:`bench.failure_effects`)
 ``sensor_bias``           ``value`` added to ``x[entry]`` from the start on
 ``sensor_stuck``          ``x[entry]`` holds the value the controller saw at the start
 ========================  ==========================================================

@@ -1,0 +1,62 @@
+"""Each shipped failure case, flown by the 600-ft/s baseline and augmented flying wing.
+
+Run: ``python scripts/failure_outcomes.py [--set FILE] [SCENARIO ...]`` (default
+``scenarios/failures/failures_600.yaml`` on ``flying_wing_600_baseline`` and
+``flying_wing_600_augmented``; about a minute).  Prints, per scenario and case: departed
+(and when), the peak tracking error after the failure, the peak over the final window and
+whether the run recovers (definitions: :mod:`bench.failure_outcome`).
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+from bench.experiment import run_scenario  # noqa: E402
+from bench.failure_outcome import RECOVERY_FRACTION, failure_outcome  # noqa: E402
+from bench.failures import load_failure_set  # noqa: E402
+from bench.scenario import load_scenario  # noqa: E402
+
+DEFAULT_SET = ROOT / "scenarios" / "failures" / "failures_600.yaml"
+DEFAULT_SCENARIOS = ("flying_wing_600_baseline", "flying_wing_600_augmented")
+
+
+def _final_window_s(scenario) -> tuple[float, float]:
+    """(start of the final window, command amplitude): the last doublet of a doublet train,
+    else the last fifth of the run."""
+    cmd = scenario.command
+    if getattr(cmd, "type", "") == "doublet_train":
+        return cmd.start_s + (cmd.count - 1) * cmd.period_s, cmd.amplitude
+    return 0.8 * scenario.duration_s, getattr(cmd, "amplitude", 1.0)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("scenarios", nargs="*", default=DEFAULT_SCENARIOS)
+    parser.add_argument("--set", dest="failure_set", default=str(DEFAULT_SET))
+    args = parser.parse_args()
+    cases = [("no failure", {})] + load_failure_set(args.failure_set)
+    print(f"recovered: no departure and |y - y_model| <= {RECOVERY_FRACTION:g} x the command "
+          f"amplitude over the last manoeuvre")
+    print(f"{'scenario':28s} {'case':24s} {'departs':>14s} {'peak err':>9s} {'final err':>9s} recovers")
+    for name in args.scenarios:
+        for case, overrides in cases:
+            scenario, _ = load_scenario(name, overrides)
+            outcome = run_scenario(name, overrides, plots=False)
+            start_s = min((f.start_s for f in scenario.failures), default=0.0)
+            window_s, amplitude = _final_window_s(scenario)
+            scale = outcome.frame.attrs["metadata"]["output_display"]["scale"]   # rad -> deg
+            o = failure_outcome(outcome.frame, outcome.summary, start_s, window_s, amplitude, scale)
+            departs = f"at {o.departure_time_s:.2f} s" if o.departed else "no"
+            final = f"{o.final_window_peak_error:9.3f}" if not o.departed else f"{'-':>9s}"
+            print(f"{name:28s} {case:24s} {departs:>14s} {o.peak_error:9.3f} {final} "
+                  f"{'yes' if o.recovered else 'no'}", flush=True)
+    print("errors in deg (alpha - alpha_model)")
+
+
+if __name__ == "__main__":
+    main()
