@@ -149,14 +149,12 @@ def test_an_effectiveness_loss_scales_what_the_plant_receives():
 
 def test_an_effectiveness_loss_halves_the_moment_a_deflection_makes():
     """Pitching moment from a held elevon deviation, with and without the loss, at trim."""
-    from bench.failure_effects import failure_effects
     from bench.failures import EffectivenessLoss
+    from bench.uncertainty import UncertainPlant, UncertaintyConfig
     scenario, _ = load_scenario("flying_wing_600_baseline", {"duration_s": 3.0})
-    parts = assemble(scenario)
-    plant = parts.plant
+    plant = assemble(scenario).plant
     moments = []
     for fraction in (0.0, 0.5):
-        from bench.uncertainty import UncertainPlant, UncertaintyConfig
         wrapped = UncertainPlant(plant, UncertaintyConfig(),
                                  (EffectivenessLoss(type="effectiveness_loss", fraction=fraction, start_s=0),))
         wrapped.reset()
@@ -167,7 +165,6 @@ def test_an_effectiveness_loss_halves_the_moment_a_deflection_makes():
             wrapped.step(np.array([math.radians(-1.0)]))
         moments.append(plant.fdm["moments/m-aero-lbsft"] - m0)
     assert moments[1] == pytest.approx(0.5 * moments[0], rel=0.03)
-    assert failure_effects  # the module the wrapper takes its events from
 
 
 def test_a_cg_shift_changes_the_trim_pitching_moment_by_weight_times_distance():
