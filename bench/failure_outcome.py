@@ -4,11 +4,13 @@ Definitions (the closing note of a failure evaluation states them with the numbe
 
 * tracking error ``e = y - y_model`` (the true output against the reference model), per
   output, shown in the output's display units (the aircraft: deg);
-* ``peak_error`` is ``max |e|`` from the failure's start to the end of the flight;
+* ``peak_error`` is ``max |e|`` from the failure's start to the end of the flight (the
+  row a departure ends on has no reference-model value and is left out);
 * a run **recovers** when it did not depart and, over the *final window* (from
-  ``window_start_s`` to the end: the last command manoeuvre), ``max |e|`` is at most
-  :data:`RECOVERY_FRACTION` of the command's amplitude: the aircraft flies the last
-  manoeuvre after the failure about as well as a usable autopilot must.
+  ``window_start_s`` to the end: the last command manoeuvre), ``max |e|`` exceeds that of
+  the same design flown without the failure by at most :data:`RECOVERY_FRACTION` of the
+  command's amplitude: by the last manoeuvre the failure costs the design less than a
+  quarter of the command in tracking.
 """
 
 from __future__ import annotations
@@ -30,13 +32,15 @@ class FailureOutcome:
 
     departed: bool
     departure_time_s: float | None
+    departure_reason: str | None
     peak_error: float
     final_window_peak_error: float
     recovered: bool
 
 
 def failure_outcome(frame: pd.DataFrame, summary: dict, start_s: float, window_start_s: float,
-                    amplitude: float, display_scale: float = 1.0) -> FailureOutcome:
+                    amplitude: float, display_scale: float = 1.0,
+                    reference_final_peak: float = 0.0) -> FailureOutcome:
     """The outcome of one run's log ``frame`` (one controlled output) and ``summary``.
 
     Parameters
@@ -47,15 +51,21 @@ def failure_outcome(frame: pd.DataFrame, summary: dict, start_s: float, window_s
     window_start_s : the final window's start, s
     amplitude : the command's amplitude, controller units
     display_scale : controller units -> display units (rad -> deg: 57.3)
+    reference_final_peak : the final-window peak error of the design without the failure,
+        display units (0: judge against the amplitude alone)
     """
     t = frame["time_s"].to_numpy()
-    e = np.abs(frame["y"].to_numpy() - frame["y_model"].to_numpy()) * display_scale
-    e = np.where(np.isfinite(e), e, np.inf)
+    y_model = frame["y_model"].to_numpy()
+    kept = np.isfinite(y_model)                   # the departure row has no reference-model value
+    e = np.abs(frame["y"].to_numpy()[kept] - y_model[kept]) * display_scale
+    t = t[kept]
     after = e[t >= start_s - 1e-9]
     final = e[t >= window_start_s - 1e-9]
     run = summary["run"]
     departed = bool(run["departed"])
     peak = float(after.max()) if after.size else float("nan")
-    final_peak = float(final.max()) if final.size and not departed else float("inf")
-    recovered = (not departed) and final_peak <= RECOVERY_FRACTION * abs(amplitude) * display_scale
-    return FailureOutcome(departed, run["departure_time_s"], peak, final_peak, recovered)
+    final_peak = float(final.max()) if final.size and not departed else float("nan")
+    recovered = (not departed and final_peak - reference_final_peak
+                 <= RECOVERY_FRACTION * abs(amplitude) * display_scale)
+    return FailureOutcome(departed, run["departure_time_s"], run["departure_reason"], peak, final_peak,
+                          recovered)

@@ -39,22 +39,28 @@ def main() -> None:
     parser.add_argument("scenarios", nargs="*", default=DEFAULT_SCENARIOS)
     parser.add_argument("--set", dest="failure_set", default=str(DEFAULT_SET))
     args = parser.parse_args()
-    cases = [("no failure", {})] + load_failure_set(args.failure_set)
-    print(f"recovered: no departure and |y - y_model| <= {RECOVERY_FRACTION:g} x the command "
-          f"amplitude over the last manoeuvre")
-    print(f"{'scenario':28s} {'case':24s} {'departs':>14s} {'peak err':>9s} {'final err':>9s} recovers")
+    cases = [("no failure", {})] + load_failure_set(args.failure_set)   # the reference first
+    print(f"recovers: no departure, and max |y - y_model| over the last manoeuvre exceeds the "
+          f"no-failure run's by at most {RECOVERY_FRACTION:g} x the command amplitude")
+    print(f"{'scenario':28s} {'case':24s} {'departs':>10s} {'peak err':>9s} {'final err':>9s} "
+          f"{'recovers':8s} why it departed")
     for name in args.scenarios:
+        reference = 0.0
         for case, overrides in cases:
             scenario, _ = load_scenario(name, overrides)
             outcome = run_scenario(name, overrides, plots=False)
             start_s = min((f.start_s for f in scenario.failures), default=0.0)
             window_s, amplitude = _final_window_s(scenario)
             scale = outcome.frame.attrs["metadata"]["output_display"]["scale"]   # rad -> deg
-            o = failure_outcome(outcome.frame, outcome.summary, start_s, window_s, amplitude, scale)
-            departs = f"at {o.departure_time_s:.2f} s" if o.departed else "no"
+            o = failure_outcome(outcome.frame, outcome.summary, start_s, window_s, amplitude, scale,
+                                reference)
+            if not overrides:
+                reference = o.final_window_peak_error       # the design without failure
+            departs = f"{o.departure_time_s:.2f} s" if o.departed else "no"
             final = f"{o.final_window_peak_error:9.3f}" if not o.departed else f"{'-':>9s}"
-            print(f"{name:28s} {case:24s} {departs:>14s} {o.peak_error:9.3f} {final} "
-                  f"{'yes' if o.recovered else 'no'}", flush=True)
+            recovers = "-" if not overrides else "yes" if o.recovered else "no"
+            print(f"{name:28s} {case:24s} {departs:>10s} {o.peak_error:9.3f} {final} "
+                  f"{recovers:8s} {o.departure_reason or ''}", flush=True)
     print("errors in deg (alpha - alpha_model)")
 
 

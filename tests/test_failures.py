@@ -240,3 +240,35 @@ def test_a_bad_failure_set_is_refused_naming_the_file_and_key(tmp_path):
     path.write_text("cases:\n  stuck:\n    - {type: surface_stuck, start_s: 1, when: 2}\n")
     with pytest.raises(ScenarioError, match=r"set.yaml.*when"):
         load_failure_set(path)
+
+
+# ------------------------------------------------------------------ the outcome
+def _log(error_rad, departed=False):
+    import pandas as pd
+    t = np.arange(len(error_rad)) * 1.0
+    frame = pd.DataFrame({"time_s": t, "y": np.asarray(error_rad, float), "y_model": np.zeros(len(t))})
+    if departed:
+        frame.loc[len(t) - 1, "y_model"] = np.nan      # the departure row: no controller signals
+    summary = {"run": {"departed": departed, "departure_time_s": t[-1] if departed else None,
+                       "departure_reason": "alpha" if departed else None}}
+    return frame, summary
+
+
+def test_the_outcome_recovers_within_a_quarter_of_the_amplitude_of_the_reference():
+    from bench.failure_outcome import failure_outcome
+    frame, summary = _log([0.0, 0.0, 0.9, 0.3, 0.2, 0.1])
+    kept = failure_outcome(frame, summary, start_s=2.0, window_start_s=4.0, amplitude=1.0,
+                           reference_final_peak=0.0)
+    assert (kept.peak_error, kept.final_window_peak_error, kept.recovered) == (0.9, 0.2, True)
+    worse = failure_outcome(*_log([0.0, 0.0, 0.9, 0.3, 0.26, 0.1]), start_s=2.0, window_start_s=4.0,
+                            amplitude=1.0)
+    assert not worse.recovered
+    assert failure_outcome(*_log([0.0, 0.0, 0.9, 0.3, 0.26, 0.1]), start_s=2.0, window_start_s=4.0,
+                           amplitude=1.0, reference_final_peak=0.1).recovered
+
+
+def test_a_departed_run_never_recovers_and_its_last_row_is_left_out():
+    from bench.failure_outcome import failure_outcome
+    o = failure_outcome(*_log([0.0, 0.1, 0.2, 5.0], departed=True), start_s=0.0, window_start_s=0.0,
+                        amplitude=10.0)
+    assert o.departed and not o.recovered and o.peak_error == 0.2
