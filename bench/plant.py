@@ -10,7 +10,9 @@ names carry their units (``x1``, ``alpha_deg``, ``q_deg_s``, ...).
 The runner calls, in this order::
 
     x = plant.reset()
+    events = plant.events(n_rows)        # bench.loop_events: run before row k of their step
     loop:
+        run the events of step k
         u = controller.update(x, y_c, y_c_dot)
         plant.write_channels(row, u)     # channels at time t, u = input about to be held
         x = plant.step(u)                # advance to t + dt
