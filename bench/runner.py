@@ -42,6 +42,9 @@ class RunResult:
         rows flown and written whole before it (the row being written is dropped; no row
         when the stop came before the first was complete).
     wall_time_s : float
+        Wall time of the flight loop (after reset), s.
+    cpu_time_s : float
+        This process's CPU time over the same loop, s (what a loaded machine inflates least).
     """
 
     columns: tuple[str, ...]
@@ -51,6 +54,7 @@ class RunResult:
     departure_reason: str | None = None
     interrupted: bool = False
     wall_time_s: float = 0.0
+    cpu_time_s: float = 0.0
     info: dict = field(default_factory=dict)
 
     def column(self, name: str) -> np.ndarray:
@@ -122,7 +126,7 @@ def run_closed_loop(plant: Plant, controller: Controller, command, duration_s: f
     controller.reset(x, y_c[0])
     queue = EventQueue(plant.events(n))
     fly = _loop_for(plant, controller, n) if compiled else _fly_python
-    wall0 = time.perf_counter()
+    wall0, cpu0 = time.perf_counter(), time.process_time()
     k = 0
     try:
         k = fly(plant, controller, x, y_c, y_c_dot, data, layout, result, queue)
@@ -130,6 +134,7 @@ def run_closed_loop(plant: Plant, controller: Controller, command, duration_s: f
         k = stop.k                # the last row written whole, -1 for none
         result.interrupted = True
     result.wall_time_s = time.perf_counter() - wall0
+    result.cpu_time_s = time.process_time() - cpu0
     result.data = data[:k + 1]
     return result
 

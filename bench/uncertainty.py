@@ -37,6 +37,11 @@ What it changes, per step:
   ``u_applied`` (the delayed input times the gain: what the plant received), ``x_meas_<i>`` (what the controller saw) and,
   with turbulence or a gust, ``wind_down_fps`` (JSBSim's total wind, down).
 
+With a scenario's ``failures:`` (:mod:`bench.failures`) the wrapper also carries them: the
+plant-input part (a gain, an input held at a value) and the sensor part (a bias step, a
+stuck entry, both read by step index in ``_measure``) here, the rest on the true plant
+(:mod:`bench.failure_effects`), and adds the channel ``failures_active``.
+
 The gust's start is an event (:mod:`bench.loop_events`), so every loop starts it at the
 same step; the compiled loops fly the wrapper with its settings as data
 (:meth:`UncertainPlant.loop_block`, :mod:`bench.loop_uncertainty`), the same log to
