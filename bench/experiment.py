@@ -116,9 +116,25 @@ def run_scenario(name: str | Path, overrides: Sequence[str] | Mapping[str, Any] 
     return outcome
 
 
+def _requirements(scenario, parts):
+    """The scenario's requirements, checked against this run's log columns and plant
+    description before it flies (:class:`ScenarioError` naming the requirement); [] if none."""
+    if scenario.requirements is None:
+        return []
+    from bench.requirements import check_signals, constant_values, load_requirements
+    from bench.runner import log_columns
+    reqs = load_requirements(scenario.requirements)
+    check_signals(reqs, log_columns(parts.plant, parts.controller))
+    info = parts.plant.info()
+    for req in reqs:
+        constant_values(req, info)
+    return reqs
+
+
 def _fly(path: Path, scenario, resolved: dict, target: Path | None, plots: bool,
          keep_interrupted: bool = False, on_flight: Callable[[float], None] | None = None) -> Outcome:
     parts = _assemble(scenario, path)
+    requirements = _requirements(scenario, parts)
     if on_flight is not None:
         on_flight(scenario.duration_s)
     with announce_compilation():        # a loop's first run compiles for seconds: say so
@@ -165,6 +181,10 @@ def _fly(path: Path, scenario, resolved: dict, target: Path | None, plots: bool,
         "assumptions": theorem_assumptions(scenario, parts, frame),
         "plant": plant_info,
     }
+    if requirements:
+        from bench.requirements import json_robustness, robustness
+        summary["requirements"] = {"file": scenario.requirements,
+                                   "robustness": json_robustness(robustness(requirements, frame))}
     attach(frame, summary=summary)
     outcome = Outcome(result, frame, summary)
     if target is not None and (keep_interrupted or not result.interrupted):

@@ -1,0 +1,144 @@
+"""STL requirements (bench/requirements.py): robustness signs and values on hand-built frames,
+errors that name the file and the requirement, and the scenario key that writes robustness."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from bench.cli import main
+from bench.errors import ScenarioError
+from bench.requirements import (REQUIREMENTS_DIR, find_requirement, is_violated, load_requirements,
+                                robustness)
+
+DT_S = 0.0025
+BAND_RAD = 0.01745          # the shipped alpha_band / recovery band (scenarios/requirements/flight.yaml)
+
+
+def _frame(error_rad, duration_s=40.0, plant=None, scenario=None):
+    """A synthetic log: y_model a smooth doublet, y = y_model + error_rad(t); q, elevon small."""
+    t = np.arange(int(round(duration_s / DT_S)) + 1) * DT_S
+    y_model = 0.03 * np.sin(0.5 * t)
+    frame = pd.DataFrame({"time_s": t, "y": y_model + error_rad(t), "y_model": y_model,
+                          "q_deg_s": 4.0 * np.cos(0.5 * t), "elevon_pos_deg": 1.0 + 2.0 * np.sin(t)})
+    frame.attrs["metadata"] = {"plant": plant or {"actuator": {"position_limit_deg": 30.0}},
+                               "scenario": scenario or {}}
+    return frame
+
+
+def _shipped():
+    return load_requirements("flight")
+
+
+def test_alpha_band_sign_and_margin_match_a_hand_checked_violation():
+    reqs = [find_requirement(_shipped(), "alpha_band")]
+    bump = lambda t: np.where((t >= 10.0) & (t < 10.5), 0.03, 0.002)       # 0.03 rad > band
+    violated = robustness(reqs, _frame(bump))["alpha_band"]
+    assert violated == pytest.approx(BAND_RAD - 0.03)
+    assert is_violated(violated)
+    kept = robustness(reqs, _frame(lambda t: np.full_like(t, -0.01)))["alpha_band"]
+    assert kept == pytest.approx(BAND_RAD - 0.01)
+    assert not is_violated(kept)
+
+
+def test_elevon_stop_is_read_from_the_plant_description():
+    reqs = [find_requirement(_shipped(), "elevon_off_stop")]
+    frame = _frame(lambda t: 0 * t, plant={"actuator": {"position_limit_deg": 30.0}})
+    peak = frame["elevon_pos_deg"].abs().max()
+    assert robustness(reqs, frame)["elevon_off_stop"] == pytest.approx(30.0 - 3.0 - peak)
+    tight = _frame(lambda t: 0 * t, plant={"actuator": {"position_limit_deg": 5.0}})
+    assert robustness(reqs, tight)["elevon_off_stop"] == pytest.approx(5.0 - 3.0 - peak)
+    with pytest.raises(ScenarioError, match="elevon_off_stop.*elevon_limit_deg"):
+        robustness(reqs, _frame(lambda t: 0 * t, plant={"actuator": {}}))
+
+
+def test_q_limit_is_violated_by_a_pitch_rate_spike():
+    reqs = [find_requirement(_shipped(), "q_limit")]
+    frame = _frame(lambda t: 0 * t)
+    frame.loc[frame.index[4000], "q_deg_s"] = -25.0
+    assert robustness(reqs, frame)["q_limit"] == pytest.approx(20.0 - 25.0)
+
+
+def _failure_error(recovered_s):
+    """Tracking error 0.05 rad from the failure at 20 s until ``recovered_s``, 0.005 rad otherwise."""
+    return lambda t: np.where((t >= 20.0) & (t < recovered_s), 0.05, 0.005)
+
+
+def test_recovery_is_read_at_the_failure_start_from_the_scenario():
+    reqs = [find_requirement(_shipped(), "recovery")]
+    failures = {"failures": [{"type": "stuck", "start_s": 30.0}, {"type": "bias", "start_s": 20.0}]}
+    quick = robustness(reqs, _frame(_failure_error(23.0), scenario=failures))["recovery"]
+    assert quick == pytest.approx(BAND_RAD - 0.005)            # back in the band 3 s after 20 s
+    slow = robustness(reqs, _frame(_failure_error(27.0), scenario=failures))["recovery"]
+    assert slow == pytest.approx(BAND_RAD - 0.05)              # still out of it 5 s after
+    assert is_violated(slow) and not is_violated(quick)
+
+
+def test_recovery_takes_its_start_time_as_a_parameter_and_is_none_without_a_failure():
+    reqs = [find_requirement(_shipped(), "recovery")]
+    frame = _frame(_failure_error(27.0))
+    assert robustness(reqs, frame)["recovery"] is None
+    # the same error read from a failure at 24 s: back in the band 3 s later
+    assert robustness(reqs, frame, t_failure_s=24.0)["recovery"] == pytest.approx(BAND_RAD - 0.005)
+    assert robustness(reqs, frame, t_failure_s=20.0)["recovery"] == pytest.approx(BAND_RAD - 0.05)
+
+
+def _write(tmp_path, text):
+    path = tmp_path / "reqs.yaml"
+    path.write_text(text)
+    return path
+
+
+@pytest.mark.parametrize("body, match", [
+    ('  r1:\n    formula: "always(abs(y) <= )"\n    signals: [y]\n', r"'r1'.*not valid STL"),
+    ('  r1:\n    formula: "always(abs(y - w) <= 1)"\n    signals: [y]\n', r"'r1'.*reads.*'w'"),
+    ('  r1:\n    formula: "always(y <= 1)"\n    signals: [y]\n    limit: 2\n', r"r1\.limit.*unknown key"),
+    ('  r1:\n    formula: "always(y <= c)"\n    signals: [y]\n    constants: {c: actuator.x}\n',
+     r"'r1'.*constant 'c'.*plant\."),
+    ('  r1:\n    formula: "always(y <= 1)"\n    signals: [y]\n    at: end\n', r"r1\.at"),
+])
+def test_ill_formed_requirements_name_the_file_and_the_requirement(tmp_path, body, match):
+    path = _write(tmp_path, "requirements:\n" + body)
+    with pytest.raises(ScenarioError, match=match) as info:
+        load_requirements(path)
+    assert str(path) in str(info.value)
+
+
+def test_a_signal_the_log_lacks_is_refused_naming_it(tmp_path):
+    path = _write(tmp_path, 'requirements:\n  r1:\n    formula: "always(alpha_rad <= 1)"\n'
+                            '    signals: [alpha_rad]\n')
+    with pytest.raises(ScenarioError, match=r"'r1'.*alpha_rad.*not columns"):
+        robustness(load_requirements(path), _frame(lambda t: 0 * t))
+
+
+def test_an_ill_formed_requirement_exits_2_before_anything_flies(tmp_path, capsys):
+    path = _write(tmp_path, 'requirements:\n  wobbly:\n    formula: "always(y <=)"\n    signals: [y]\n')
+    code = main(["run", "flying_wing_600_augmented", "--set", f"requirements={path}",
+                 "--out", str(tmp_path / "out")])
+    err = capsys.readouterr().err
+    assert code == 2
+    assert "wobbly" in err and str(path) in err
+    assert not (tmp_path / "out").exists()
+
+
+def test_unknown_requirements_file_exits_2(tmp_path, capsys):
+    code = main(["run", "flying_wing_600_augmented", "--set", "requirements=no_such_reqs",
+                 "--out", str(tmp_path / "out")])
+    assert code == 2
+    assert "no_such_reqs" in capsys.readouterr().err
+
+
+def test_bench_run_writes_each_robustness_into_the_summary(tmp_path):
+    out = tmp_path / "run"
+    code = main(["run", "flying_wing_600_augmented", "--set", "requirements=flight", "--set",
+                 "duration_s=3", "--no-plots", "--out", str(out)])
+    assert code == 0
+    written = json.loads((out / "summary.json").read_text())["requirements"]
+    assert written["file"] == str((REQUIREMENTS_DIR / "flight.yaml").resolve())
+    again = robustness(_shipped(), out)          # the same monitor on the written log
+    assert written["robustness"] == again
+    assert written["robustness"]["recovery"] is None
+    assert all(v > 0 for k, v in again.items() if k != "recovery")
