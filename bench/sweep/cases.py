@@ -21,7 +21,8 @@ from bench.errors import ScenarioError, SweepError, UntrimmableError
 from bench.atomic_files import atomic_write, atomic_write_text
 from bench.scenario import (SCENARIO_DIR, apply_overrides, format_validation,
                             load_yaml_mapping, read_mapping, resolve_path, validate)
-from bench.sweep.schema import CASES_DIR, FINISHED_STATUSES, RESULTS_STEM, RUN_TIME_COLUMNS, SWEEP_DIR, SweepFile
+from bench.sweep.schema import (CASES_DIR, FINISHED_STATUSES, RESULTS_STEM, RUN_TIME_COLUMNS, SWEEP_DIR,
+                               RandomSpec, SweepFile)
 
 
 # ------------------------------------------------------------------------- cases
@@ -84,18 +85,23 @@ def parameter_points(sweep: SweepFile) -> list[dict[str, Any]]:
         return [dict(case) for case in sweep.cases]
     spec = sweep.random
     rng = np.random.default_rng(spec.seed)
-    points = []
-    for _ in range(spec.samples):
-        point = {}
-        for key, (lo, hi) in spec.ranges.items():
-            u = rng.uniform()
-            value = (math.exp(math.log(lo) + u * (math.log(hi) - math.log(lo))) if key in spec.log
-                     else lo + u * (hi - lo))
-            if key in spec.step:
-                value = round(value / spec.step[key]) * spec.step[key]
-            point[key] = int(round(value)) if key in spec.integer else float(value)
-        points.append(point)
-    return points
+    return [{key: draw_value(spec, key, rng.uniform()) for key in spec.ranges}
+            for _ in range(spec.samples)]
+
+
+def draw_value(spec: RandomSpec, key: str, u: float) -> int | float:
+    """The value of ``key`` at the fraction ``u`` in [0, 1] of its range: uniform (log-uniform
+    for a ``log`` key), rounded to its ``step`` or to an integer as the sweep file says.
+
+    The Monte Carlo draws (``u`` uniform) and the worst-case search (``u`` chosen by the
+    optimizer, :mod:`bench.worst_case`) both map through it.
+    """
+    lo, hi = spec.ranges[key]
+    value = (math.exp(math.log(lo) + u * (math.log(hi) - math.log(lo))) if key in spec.log
+             else lo + u * (hi - lo))
+    if key in spec.step:
+        value = round(value / spec.step[key]) * spec.step[key]
+    return int(round(value)) if key in spec.integer else float(value)
 
 
 def expand_cases(sweep: SweepFile, scenario_paths: Mapping[str, Path],
