@@ -38,7 +38,8 @@ EXIT_TERMINATED = 128 + signal.SIGTERM      # 143
 EXIT_BROKEN_PIPE = 128 + signal.SIGPIPE     # 141, as for a program killed by SIGPIPE
 
 COMMAND_MODULES = ("bench.cli.run", "bench.cli.aircraft", "bench.cli.sweep", "bench.cli.report",
-                   "bench.cli.view", "bench.cli.margins", "bench.cli.ablate", "bench.cli.delay")
+                   "bench.cli.view", "bench.cli.margins", "bench.cli.ablate", "bench.cli.delay",
+                   "bench.cli.search")
 
 EXAMPLES = """\
 examples:

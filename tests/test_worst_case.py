@@ -1,0 +1,129 @@
+"""Worst-case search (bench/worst_case.py, bench search): determinism, stopping, the case file
+flying again to the same robustness, and bad input exiting 2.  Flights of 2 s keep it short."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+
+from bench.cli import main
+from bench.errors import ScenarioError, SweepError
+from bench.experiment import run_scenario
+from bench.sweep.cases import draw_value, load_sweep, parameter_points
+from bench.worst_case import CASE_FILE, case_params, search_worst_case, write_case_scenario
+
+SWEEP = """\
+base: {baseline: flying_wing_600_baseline, augmented: flying_wing_600_augmented}
+set: {duration_s: 2, uncertainty.sensor.noise_std: [0.000873, 0.001745]}
+random:
+  samples: 4
+  seed: 3
+  ranges:
+    plant.aero_scale.cm_alpha: [0.7, 1.3]
+    plant.actuator.wn_rad_s: [30.0, 75.0]
+    uncertainty.transport_delay_s: [0.0, 0.02]
+    uncertainty.sensor.seed: [0, 1000000]
+  integer: [uncertainty.sensor.seed]
+  step: {uncertainty.transport_delay_s: 0.0025}
+"""
+
+REQUIREMENTS = """\
+requirements:
+  never_met:
+    formula: "always(abs(q_deg_s) <= -1.0)"
+    signals: [q_deg_s]
+  always_met:
+    formula: "always(abs(y - y_model) <= 10.0)"
+    signals: [y, y_model]
+"""
+
+
+@pytest.fixture
+def files(tmp_path):
+    sweep = tmp_path / "mc.yaml"
+    sweep.write_text(SWEEP)
+    reqs = tmp_path / "reqs.yaml"
+    reqs.write_text(REQUIREMENTS)
+    return sweep, reqs
+
+
+def test_a_point_of_the_cube_maps_as_a_monte_carlo_draw_does(files):
+    loaded = load_sweep(files[0])
+    spec = loaded.sweep.random
+    params = case_params(loaded, [0.0, 1.0, 0.37, 0.5])
+    assert params == {key: draw_value(spec, key, u) for key, u in zip(spec.ranges, [0.0, 1.0, 0.37, 0.5])}
+    assert params["plant.aero_scale.cm_alpha"] == 0.7 and params["plant.actuator.wn_rad_s"] == 75.0
+    assert params["uncertainty.transport_delay_s"] == pytest.approx(0.0075)      # 7.4 ms, whole steps
+    assert isinstance(params["uncertainty.sensor.seed"], int)
+    # the draws are the same numbers they were before draw_value was factored out
+    assert all(0.7 <= p["plant.aero_scale.cm_alpha"] <= 1.3 for p in parameter_points(loaded.sweep))
+
+
+def test_the_same_seed_gives_the_same_search(files):
+    sweep, reqs = files
+    runs = [search_worst_case(sweep, "augmented", "always_met", budget=3, seed=4, requirements_file=reqs)
+            for _ in range(2)]
+    assert [vars(r) for r in runs[0].history] == [vars(r) for r in runs[1].history]
+    other = search_worst_case(sweep, "augmented", "always_met", budget=1, seed=5, requirements_file=reqs)
+    assert other.history[0].params != runs[0].history[0].params
+
+
+def test_it_stops_at_the_first_violation_or_after_the_budget(files):
+    sweep, reqs = files
+    found = search_worst_case(sweep, "baseline", "never_met", budget=5, seed=0, requirements_file=reqs)
+    assert found.violated and found.runs_used == 1 and found.robustness < 0
+    spent = search_worst_case(sweep, "baseline", "always_met", budget=3, seed=0, requirements_file=reqs)
+    assert not spent.violated and spent.runs_used == 3 and len(spent.history) == 3
+    assert spent.robustness == min(r.robustness for r in spent.history)
+
+
+def test_the_case_file_flies_again_to_the_same_robustness(files, tmp_path):
+    sweep, _ = files
+    result = search_worst_case(sweep, "augmented", "alpha_band", budget=2, seed=1)
+    path = write_case_scenario(result, tmp_path / "case" / CASE_FILE)
+    again = run_scenario(path, plots=False)
+    assert again.summary["requirements"]["robustness"]["alpha_band"] == result.robustness
+    flown = again.frame.attrs["metadata"]["scenario"]
+    assert flown["plant"]["aero_scale"]["cm_alpha"] == result.params["plant.aero_scale.cm_alpha"]
+
+
+def test_bench_search_writes_the_case_and_its_history(files, tmp_path, capsys):
+    sweep, reqs = files
+    out = tmp_path / "out"
+    code = main(["search", str(sweep), "--requirement", "never_met", "--requirements", str(reqs),
+                 "--variant", "baseline", "--budget", "4", "--out", str(out)])
+    captured = capsys.readouterr()
+    assert code == 1                        # a violating case was found
+    assert "run 1/4" in captured.err
+    record = json.loads((out / "search.json").read_text())
+    assert record["runs_used"] == 1 and record["violated"] is True
+    assert (out / CASE_FILE).is_file()
+
+
+@pytest.mark.parametrize("args, match", [
+    (["--requirement", "no_such"], "no requirement 'no_such'"),
+    (["--requirement", "always_met", "--budget", "0"], "--budget 0"),
+    (["--requirement", "always_met", "--variant", "nn"], "no variant 'nn'"),
+])
+def test_bad_search_input_exits_2_naming_it(files, tmp_path, capsys, args, match):
+    sweep, reqs = files
+    code = main(["search", str(sweep), "--requirements", str(reqs), "--out", str(tmp_path / "o"), *args])
+    assert code == 2
+    assert match in capsys.readouterr().err
+
+
+def test_an_empty_range_exits_2_naming_the_key(files, tmp_path, capsys):
+    sweep, reqs = files
+    sweep.write_text(SWEEP.replace("[30.0, 75.0]", "[50.0, 50.0]"))
+    code = main(["search", str(sweep), "--requirement", "always_met", "--requirements", str(reqs),
+                 "--out", str(tmp_path / "o")])
+    assert code == 2
+    assert "plant.actuator.wn_rad_s" in capsys.readouterr().err
+    with pytest.raises(SweepError):
+        search_worst_case(sweep, "augmented", "always_met", 3, requirements_file=reqs)
+
+
+def test_library_refuses_a_budget_below_one(files):
+    with pytest.raises(ScenarioError, match="budget"):
+        search_worst_case(files[0], "augmented", "always_met", 0, requirements_file=files[1])
