@@ -20,7 +20,7 @@ import pandas as pd
 from bench.assumptions import theorem_assumptions
 from bench.build import assemble
 from bench.compile_notice import announce_compilation
-from bench.errors import BenchInputError, TrimError, UnflyableScenarioError, UntrimmableError
+from bench.errors import BenchInputError, ScenarioError, TrimError, UnflyableScenarioError, UntrimmableError
 from bench.provenance import git_revision, package_versions
 from bench.atomic_files import write_json
 from bench.log import attach, result_frame, write_log
@@ -99,6 +99,7 @@ def run_scenario(name: str | Path, overrides: Sequence[str] | Mapping[str, Any] 
     """
     path = resolve_path(name)
     scenario, resolved = load_scenario(path, overrides)
+    requirements = _load_requirements(scenario, path)
     with contextlib.ExitStack() as stack:
         target = None
         if out_dir is not None and publish:
@@ -107,7 +108,8 @@ def run_scenario(name: str | Path, overrides: Sequence[str] | Mapping[str, Any] 
         elif out_dir is not None:
             target = Path(out_dir)
         keep = keep_interrupted and publish
-        outcome = _fly(path, scenario, resolved, target, plots, keep_interrupted=keep, on_flight=on_flight)
+        outcome = _fly(path, scenario, resolved, target, plots, keep_interrupted=keep, on_flight=on_flight,
+                       requirements=requirements)
         if out_dir is not None:
             if not outcome.result.interrupted or keep:
                 outcome.out_dir = Path(out_dir)
@@ -116,25 +118,34 @@ def run_scenario(name: str | Path, overrides: Sequence[str] | Mapping[str, Any] 
     return outcome
 
 
-def _requirements(scenario, parts):
-    """The scenario's requirements, checked against this run's log columns and plant
-    description before it flies (:class:`ScenarioError` naming the requirement); [] if none."""
+def _load_requirements(scenario, path: Path) -> list:
+    """The scenario's ``requirements:`` file (beside it, or shipped), loaded and parsed;
+    [] if it has none.  :class:`ScenarioError` naming the scenario, the file and the
+    requirement otherwise, before anything is built or flown."""
     if scenario.requirements is None:
         return []
-    from bench.requirements import check_signals, constant_values, load_requirements
+    from bench.requirements import load_requirements
+    try:
+        return load_requirements(scenario.requirements, relative_to=path)
+    except ScenarioError as exc:
+        raise ScenarioError(f"{path}: key 'requirements': {exc}") from None
+
+
+def _check_requirements(requirements: list, parts) -> None:
+    """Each requirement's signals are columns of this run's log and its plant constants exist."""
+    from bench.requirements import check_signals, constant_values
     from bench.runner import log_columns
-    reqs = load_requirements(scenario.requirements)
-    check_signals(reqs, log_columns(parts.plant, parts.controller))
+    check_signals(requirements, log_columns(parts.plant, parts.controller))
     info = parts.plant.info()
-    for req in reqs:
+    for req in requirements:
         constant_values(req, info)
-    return reqs
 
 
 def _fly(path: Path, scenario, resolved: dict, target: Path | None, plots: bool,
-         keep_interrupted: bool = False, on_flight: Callable[[float], None] | None = None) -> Outcome:
+         keep_interrupted: bool = False, on_flight: Callable[[float], None] | None = None,
+         requirements: Sequence = ()) -> Outcome:
     parts = _assemble(scenario, path)
-    requirements = _requirements(scenario, parts)
+    _check_requirements(list(requirements), parts)
     if on_flight is not None:
         on_flight(scenario.duration_s)
     with announce_compilation():        # a loop's first run compiles for seconds: say so
@@ -183,7 +194,7 @@ def _fly(path: Path, scenario, resolved: dict, target: Path | None, plots: bool,
     }
     if requirements:
         from bench.requirements import json_robustness, robustness
-        summary["requirements"] = {"file": scenario.requirements,
+        summary["requirements"] = {"file": requirements[0].source,
                                    "robustness": json_robustness(robustness(requirements, frame))}
     attach(frame, summary=summary)
     outcome = Outcome(result, frame, summary)

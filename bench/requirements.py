@@ -27,9 +27,13 @@ not copied.
 Robustness is the quantitative semantics of STL (Donzé & Maler 2010; Fainekos &
 Pappas 2009): positive when the run satisfies the formula, negative when it violates
 it, and its magnitude the margin in the units of the compared signals.  It is read at
-the first sample (``at: start``), or at the first failure's start time
-(``at: failure``, for a recovery requirement such as ``eventually[0s:5s](always(...))``:
-"within 5 s of the failure the error enters the band and stays there").  The failure
+the first sample (``at: start``), or at the first failure's start time (``at: failure``),
+``after_s`` later if given.  A recovery requirement "within 5 s of the failure the error
+enters the band and stays there" is ``eventually[0s:5s](always(phi))`` read at the
+failure; since the robustness of ``always(phi)`` from a time on can only grow with that
+time, it equals ``always(phi)`` read 5 s after the failure (``after_s: 5``), which rtamt
+monitors in time linear in the rows, where its bounded ``eventually`` costs rows x window
+(``benchmarks/stl_monitor.py``).  The failure
 time comes from the scenario's ``failures: [{type: ..., start_s: ...}]`` (the
 earliest ``start_s``), or is given to :func:`robustness` as ``t_failure_s``; a
 requirement ``at: failure`` of a run without a failure has no robustness (None).
@@ -51,6 +55,7 @@ from pydantic import Field, ValidationError
 from bench.config_base import StrictModel
 from bench.errors import ScenarioError
 from bench.resources import SCENARIO_DIR
+from bench.scenario import format_validation, load_yaml_mapping
 
 #: Where the shipped requirements files live (``requirements: flight`` names ``flight.yaml`` there).
 REQUIREMENTS_DIR = SCENARIO_DIR / "requirements"
@@ -70,6 +75,7 @@ class _RequirementEntry(StrictModel):
     constants: dict[str, float | str] = Field(default_factory=dict,
                                               description="a number, or plant.<dotted key>")
     at: Literal["start", "failure"] = "start"
+    after_s: float = Field(0.0, ge=0, description="read this long after 'at', s")
 
 
 class _RequirementsFile(StrictModel):
@@ -92,6 +98,8 @@ class Requirement:
         Name -> a number, or ``"plant.<dotted key>"`` read from the run's plant description.
     at : {"start", "failure"}
         Where its robustness is read: the first sample, or the first failure's start.
+    after_s : float
+        Read this long after ``at`` (s).
     description : str
     source : str
         The file it came from (named in every error about it).
@@ -102,6 +110,7 @@ class Requirement:
     signals: tuple[str, ...]
     constants: Mapping[str, float | str] = field(default_factory=dict)
     at: str = "start"
+    after_s: float = 0.0
     description: str = ""
     source: str = "<requirement>"
 
@@ -141,8 +150,7 @@ def load_requirements(path: str | Path, relative_to: Path | None = None) -> list
         Naming the file and the requirement: a bad key, a formula rtamt cannot parse, a
         formula reading a name that is neither a listed signal nor a constant.
     """
-    from bench.scenario import format_validation, load_yaml_mapping
-    resolved = resolve_requirements_path(path, relative_to)
+    resolved = resolve_requirements_path(path, relative_to).resolve()
     source = str(resolved)
     try:
         parsed = _RequirementsFile.model_validate(load_yaml_mapping(resolved))
@@ -151,7 +159,7 @@ def load_requirements(path: str | Path, relative_to: Path | None = None) -> list
     out = []
     for name, entry in parsed.requirements.items():
         req = Requirement(name, entry.formula, tuple(entry.signals), dict(entry.constants), entry.at,
-                          entry.description, source)
+                          entry.after_s, entry.description, source)
         _check_names(req)
         _specification(req, dict.fromkeys(req.constants, 0.0), dt_s=1.0)   # parse errors, now
         out.append(req)
@@ -187,7 +195,6 @@ def _quiet_rtamt():
 def _specification(req: Requirement, constants: Mapping[str, float], dt_s: float):
     """The parsed rtamt discrete-time specification of ``req`` (signals declared as floats)."""
     import rtamt
-    from rtamt.exception.exception import RTAMTException
     spec = rtamt.StlDiscreteTimeSpecification()
     spec.name = req.name
     for s in req.signals:
@@ -203,7 +210,7 @@ def _specification(req: Requirement, constants: Mapping[str, float], dt_s: float
             raise ScenarioError(f"{req.where}: formula {req.formula!r} reads {exc.args[0]!r}, which is "
                                 f"neither one of its signals {list(req.signals)} nor a constant "
                                 f"{list(req.constants)}") from None
-        except (RTAMTException, Exception) as exc:
+        except Exception as exc:    # rtamt's RTAMTException, or its parser's own errors: bad text
             text = " ".join(str(exc).replace("RTAMT Exception:", "").split())
             raise ScenarioError(f"{req.where}: formula {req.formula!r} is not valid STL for rtamt: "
                                 f"{text}") from None
@@ -271,7 +278,8 @@ def _frame_and_info(frame_or_run) -> tuple[pd.DataFrame, dict]:
 
 def requirement_robustness(req: Requirement, frame: pd.DataFrame, constants: Mapping[str, float],
                            t_at_s: float) -> float:
-    """The robustness of ``req`` on ``frame`` read at time ``t_at_s`` (s; the sample at or after it).
+    """The robustness of ``req`` on ``frame`` read at time ``t_at_s`` (s; the sample at or after it;
+    NaN if the log ends before it, e.g. a run that departed first).
 
     ``frame`` needs ``time_s`` on a fixed step and the requirement's signals.  The
     value is in the units of the signals the formula compares; +inf/-inf where rtamt
@@ -288,7 +296,7 @@ def requirement_robustness(req: Requirement, frame: pd.DataFrame, constants: Map
         data[s] = frame[s].to_numpy(dtype=float).tolist()
     with _quiet_rtamt():
         rob = spec.evaluate(data)
-    index = int(np.searchsorted(t, t_at_s - 1e-9 * dt_s))
+    index = int(np.searchsorted(t, t_at_s - 1e-6 * dt_s))
     if index >= len(rob):
         return float("nan")
     return float(rob[index][1])
@@ -328,7 +336,7 @@ def robustness(requirements: Sequence[Requirement], frame_or_run, *,
         if req.at == "failure" and t_failure_s is None:
             out[req.name] = None
             continue
-        at = t_failure_s if req.at == "failure" else t0
+        at = (t_failure_s if req.at == "failure" else t0) + req.after_s
         out[req.name] = requirement_robustness(req, frame, values, at)
     return out
 

@@ -19,8 +19,7 @@ import copy
 from pathlib import Path
 from typing import Annotated, Any, ClassVar, Literal, Mapping, Sequence, Union
 
-from pydantic import (Discriminator, Field, Tag, ValidationError, ValidationInfo, field_validator,
-                      model_validator)
+from pydantic import Discriminator, Field, Tag, ValidationError, model_validator
 
 from bench.command_signals import (CommandVector, Sinusoid, SmoothedSteps, doublet_train,
                                    square_wave)
@@ -475,19 +474,8 @@ class Scenario(StrictModel):
         UncertaintyConfig(), description="delay, sensor noise, turbulence (bench/uncertainty.py)")
     requirements: str | None = Field(
         None, description="STL requirements file (beside the scenario, or a shipped name such as "
-        "'flight'): each one's robustness goes into summary.json (bench/requirements.py)")
-
-    @field_validator("requirements")
-    @classmethod
-    def _requirements_load(cls, value: str | None, info: ValidationInfo) -> str | None:
-        """Resolve and check the requirements file now, before anything flies; keep its path."""
-        if value is None:
-            return None
-        from bench.requirements import load_requirements, resolve_requirements_path
-        context = info.context if isinstance(info.context, dict) else {}
-        path = resolve_requirements_path(value, context.get("scenario_file"))
-        load_requirements(path)
-        return str(path.resolve())
+        "'flight'): loaded and checked by bench.experiment before the run is built; each one's "
+        "robustness goes into summary.json (bench/requirements.py)")
 
     @model_validator(mode="after")
     def _one_adaptive_law(self):

@@ -184,6 +184,7 @@ def search_worst_case(sweep: str | Path | LoadedSweep, variant: str, requirement
     if isinstance(requirement, str):
         requirement = find_requirement(load_requirements(requirements_file), requirement)
     base, extra = dict(loaded.sweep.fixed), dict(extra or {})
+    _check_failure_time(requirement, scenario, {**base, **extra})
     # cma reads seed 0 as "seed from the clock": shift so that every seed >= 0 is reproducible
     es = cma.CMAEvolutionStrategy(np.full(len(spec.ranges), 0.5), INITIAL_SIGMA,
                                   {"bounds": [0.0, 1.0], "seed": seed + 1, "verbose": -9})
@@ -205,6 +206,16 @@ def search_worst_case(sweep: str | Path | LoadedSweep, variant: str, requirement
     return SearchResult(str(loaded.path), variant, str(scenario), requirement, requirement.source,
                         best.params, {**base, **best.params, **extra}, value, len(history),
                         _violates(best), history, seed, budget)
+
+
+def _check_failure_time(requirement: Requirement, scenario: Path, overrides: Mapping[str, Any]) -> None:
+    """A recovery requirement (``at: failure``) needs a failure in the scenario to be read at."""
+    from bench.requirements import failure_start_s
+    from bench.scenario import apply_overrides, read_mapping
+    if requirement.at == "failure" and failure_start_s(
+            apply_overrides(read_mapping(scenario), overrides, str(scenario))) is None:
+        raise ScenarioError(f"{requirement.where}: is read at the first failure's start, and "
+                            f"{scenario.name} (with the sweep's set) has no failures[].start_s")
 
 
 def _run_candidate(index: int, scenario: Path, params: dict, base: dict, extra: dict,

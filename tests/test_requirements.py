@@ -11,8 +11,8 @@ import pytest
 
 from bench.cli import main
 from bench.errors import ScenarioError
-from bench.requirements import (REQUIREMENTS_DIR, find_requirement, is_violated, load_requirements,
-                                robustness)
+from bench.requirements import (REQUIREMENTS_DIR, Requirement, find_requirement, is_violated,
+                                load_requirements, robustness)
 
 DT_S = 0.0025
 BAND_RAD = 0.01745          # the shipped alpha_band / recovery band (scenarios/requirements/flight.yaml)
@@ -84,6 +84,23 @@ def test_recovery_takes_its_start_time_as_a_parameter_and_is_none_without_a_fail
     # the same error read from a failure at 24 s: back in the band 3 s later
     assert robustness(reqs, frame, t_failure_s=24.0)["recovery"] == pytest.approx(BAND_RAD - 0.005)
     assert robustness(reqs, frame, t_failure_s=20.0)["recovery"] == pytest.approx(BAND_RAD - 0.05)
+
+
+def test_recovery_read_5_s_after_equals_stl_eventually_always_read_at_the_failure():
+    """The shipped recovery form equals its textbook STL form on the same runs."""
+    shipped = find_requirement(_shipped(), "recovery")
+    textbook = Requirement("textbook", f"eventually[0s:{shipped.after_s:g}s]({shipped.formula})",
+                           shipped.signals, shipped.constants, at="failure")
+    for recovered_s in (21.0, 24.9, 25.0, 25.1, 27.0):
+        frame = _frame(_failure_error(recovered_s), duration_s=30.0)
+        ours = robustness([shipped], frame, t_failure_s=20.0)["recovery"]
+        assert robustness([textbook], frame, t_failure_s=20.0)["textbook"] == pytest.approx(ours, abs=1e-12)
+
+
+def test_recovery_of_a_run_that_ended_before_the_deadline_is_a_violation():
+    frame = _frame(_failure_error(40.0), duration_s=22.0)      # departed 2 s after the failure
+    value = robustness([find_requirement(_shipped(), "recovery")], frame, t_failure_s=20.0)["recovery"]
+    assert is_violated(value)
 
 
 def _write(tmp_path, text):

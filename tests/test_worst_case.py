@@ -127,3 +127,8 @@ def test_an_empty_range_exits_2_naming_the_key(files, tmp_path, capsys):
 def test_library_refuses_a_budget_below_one(files):
     with pytest.raises(ScenarioError, match="budget"):
         search_worst_case(files[0], "augmented", "always_met", 0, requirements_file=files[1])
+
+
+def test_a_recovery_requirement_without_a_failure_is_refused_before_flying(files):
+    with pytest.raises(ScenarioError, match="'recovery'.*no failures"):
+        search_worst_case(files[0], "augmented", "recovery", 3)

@@ -29,7 +29,7 @@ def _print_metrics(summary: dict, meta: dict, stream=None) -> None:
             print(f"  {key:<{width}}  {format_quantity(value, metric_unit(key, meta))}", file=stream)
     for name, value in summary.get("requirements", {}).get("robustness", {}).items():
         verdict = ("no failure to recover from" if value is None
-                   else f"{value:.4g} ({'violated' if not float(value) > 0 else 'satisfied'})")
+                   else f"{float(value):.4g} ({'violated' if not float(value) > 0 else 'satisfied'})")
         print(f"  requirement {name}: robustness {verdict}", file=stream)
 
 

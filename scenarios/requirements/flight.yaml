@@ -1,5 +1,7 @@
 # Requirements of the flight cases (issue 23, item 3): the flying-wing alpha autopilot at
-# 300 and 600 ft/s, baseline or adaptive, and the F-16 mapping (same log columns).
+# 300 and 600 ft/s, baseline or adaptive. (A JSBSim mapping such as the F-16 logs y, y_model
+# and q_deg_s too, but names its surface columns after its mapping and has no
+# plant.actuator.position_limit_deg: its file would differ in elevon_off_stop.)
 # Each formula is rtamt's discrete-time STL (bench/requirements.py); its robustness is the
 # margin by which a run satisfies it (> 0) or violates it (< 0), in the units of the
 # compared signals. Use it from a scenario with `requirements: flight`.
@@ -33,9 +35,11 @@ requirements:
     constants: {elevon_limit_deg: plant.actuator.position_limit_deg, stop_margin_deg: 3.0}
   recovery:
     description: "within 5 s of the first failure alpha is back within the band and stays there"
-    # Read at the failure's start time (at: failure; the scenario's earliest failures[].start_s):
-    # "eventually within 5 s, from then on always within the band".
-    formula: "eventually[0s:5s](always(abs(y - y_model) <= band_rad))"
+    # "eventually within 5 s of the failure, from then on always within the band": STL's
+    # eventually[0s:5s](always(...)) read at the failure (the scenario's earliest
+    # failures[].start_s), which has the same robustness as always(...) read 5 s after it
+    # (bench/requirements.py says why) and is monitored far faster.
+    formula: "always(abs(y - y_model) <= band_rad)"
     signals: [y, y_model]
     # 5 s: the alpha loop is designed for omega_n = 3 rad/s, zeta = 0.7 (2 % settling in
     # 4/(zeta omega_n) = 1.9 s); 5 s allows that settling plus a few seconds of adaptation,
@@ -43,3 +47,4 @@ requirements:
     # The band is alpha_band's (the same YAML anchor).
     constants: {band_rad: *band_rad}
     at: failure
+    after_s: 5.0
