@@ -475,6 +475,10 @@ class Scenario(StrictModel):
         UncertaintyConfig(), description="delay, sensor noise, turbulence (bench/uncertainty.py)")
     failures: FailuresSection = Field(
         (), description="failures with a start time (bench/failures.py)")
+    requirements: str | None = Field(
+        None, description="STL requirements file (beside the scenario, or a shipped name such as "
+        "'flight'): loaded and checked by bench.experiment before the run is built; each one's "
+        "robustness goes into summary.json (bench/requirements.py)")
 
     @model_validator(mode="after")
     def _one_adaptive_law(self):
@@ -542,7 +546,7 @@ ADAPTIVE_SECTIONS = tuple(name for name, f in Scenario.model_fields.items()
                           if isinstance(f.annotation, type) and issubclass(f.annotation, AdaptiveLawConfig))
 
 #: Scenario fields that describe a run without changing what is flown
-DESCRIPTIVE_FIELDS = ("description", "paper_figures")
+DESCRIPTIVE_FIELDS = ("description", "paper_figures", "requirements")
 
 
 # -------------------------------------------------------------------------- loading

@@ -39,7 +39,7 @@ EXIT_BROKEN_PIPE = 128 + signal.SIGPIPE     # 141, as for a program killed by SI
 
 COMMAND_MODULES = ("bench.cli.run", "bench.cli.aircraft", "bench.cli.sweep", "bench.cli.report",
                    "bench.cli.view", "bench.cli.margins", "bench.cli.ablate", "bench.cli.delay",
-                   "bench.cli.gain", "bench.cli.evaluate")
+                   "bench.cli.gain", "bench.cli.evaluate", "bench.cli.search")
 
 EXAMPLES = """\
 examples:
