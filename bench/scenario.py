@@ -16,6 +16,7 @@ so they obey the same rules; values are parsed as YAML (``50``, ``true``,
 from __future__ import annotations
 
 import copy
+import functools
 from pathlib import Path
 from typing import Annotated, Any, ClassVar, Literal, Mapping, Sequence, Union
 
@@ -28,6 +29,7 @@ from bench.controller_matrices import StateSpaceControllerConfig
 from bench.errors import ScenarioError
 from bench.resources import SCENARIO_DIR
 from bench.yaml_text import YAMLError, parse_yaml
+from controllers.design_memo import enabled as reuse_enabled
 from bench.uncertainty import UncertaintyConfig, UncertaintySection
 
 #: Most steps one run may take.  The runner holds the whole log in memory (one float64
@@ -576,8 +578,17 @@ def resolve_path(name: str | Path) -> Path:
                         f"{SCENARIO_DIR}){hint}")
 
 
+@functools.lru_cache(maxsize=64)
+def _parsed_text(text: str) -> Any:
+    """:func:`parse_yaml` of ``text``, kept: a sweep reads the same base scenarios case after
+    case.  Callers get a deep copy (:func:`load_yaml_mapping`); off within
+    :func:`controllers.design_memo.reuse` ``(False)``."""
+    return parse_yaml(text)
+
+
 def load_yaml_mapping(path: Path, error: type[ScenarioError] = ScenarioError) -> dict:
-    """The top-level mapping of a YAML file (empty file: ``{}``); ``error`` names the file."""
+    """The top-level mapping of a YAML file (empty file: ``{}``); ``error`` names the file.
+    The file is read each time; text read before is not parsed again."""
     try:
         raw = Path(path).read_bytes()
     except OSError as exc:
@@ -590,7 +601,7 @@ def load_yaml_mapping(path: Path, error: type[ScenarioError] = ScenarioError) ->
         raise error(f"{path}: not UTF-8 text (byte {exc.start}: {raw[exc.start:exc.start + 1]!r}); "
                     f"save it as UTF-8") from None
     try:
-        data = parse_yaml(text)
+        data = copy.deepcopy(_parsed_text(text)) if reuse_enabled() else parse_yaml(text)
     except YAMLError as exc:
         raise error(f"{path}: not valid YAML: {exc}") from None
     except RecursionError:

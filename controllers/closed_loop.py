@@ -19,6 +19,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.linalg import solve_continuous_lyapunov
 
+from controllers.design_memo import memo_arrays
 from controllers.linear import StateSpaceCompensator, zoh_discretize
 
 
@@ -84,8 +85,10 @@ def assemble_closed_loop(A, B, C1, C2, inner: StateSpaceCompensator,
     return ClosedLoopModel(A_hat, B_hat, B_delta, C, p, q, n)
 
 
+@memo_arrays
 def lyapunov_p(A_hat: np.ndarray, Q: np.ndarray) -> np.ndarray:
-    """Solve ``A_hat^T P + P A_hat + Q = 0`` for the positive-definite ``P``.
+    """Solve ``A_hat^T P + P A_hat + Q = 0`` for the positive-definite ``P`` (an earlier
+    result for the same arguments is reused: :mod:`controllers.design_memo`).
 
     Raises
     ------

@@ -24,6 +24,8 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.linalg import expm
 
+from controllers.design_memo import memo_arrays
+
 
 def _as_matrix(value, rows: int | None = None, cols: int | None = None) -> np.ndarray:
     a = np.atleast_2d(np.asarray(value, dtype=float))
@@ -32,11 +34,13 @@ def _as_matrix(value, rows: int | None = None, cols: int | None = None) -> np.nd
     return a
 
 
+@memo_arrays
 def zoh_discretize(A: np.ndarray, B: np.ndarray, dt_s: float) -> tuple[np.ndarray, np.ndarray]:
     """Exact zero-order-hold discretisation of ``x_dot = A x + B u``.
 
     Returns ``(Ad, Bd)`` with ``x[k+1] = Ad x[k] + Bd u[k]``, from the matrix
-    exponential of the augmented matrix ``[[A, B], [0, 0]] dt``.
+    exponential of the augmented matrix ``[[A, B], [0, 0]] dt``; an earlier result for the
+    same arguments is reused (:mod:`controllers.design_memo`).
     """
     n, m = A.shape[0], B.shape[1]
     M = np.zeros((n + m, n + m))
