@@ -15,7 +15,8 @@ examples:
 
 Started again with the same --out, a sweep skips the cases it finished.
 Output: DIR/cases/<key>.json (one per finished case), DIR/results.parquet and .csv
-(one row per case), DIR/map.png (with a 'map' in the sweep file). See docs/sweeps.md.
+(one row per case), DIR/map.png (with a 'map' in the sweep file), DIR/monte_carlo.json,
+.csv and .png (with 'monte_carlo: true': departure probability, percentiles, CDFs). See docs/sweeps.md.
 Statuses in the table: ok, departed, no_trim (the flight condition cannot be trimmed), error
 (the case raised: see the 'error' column).  One sweep at a time may write a --out.
 Exit status: 0 every case gave a result (departures and no-trim points are results), 1 some
@@ -68,7 +69,21 @@ def cmd_sweep(args) -> int:
         from bench.sweep.plots import write_sweep_figures
         for path in write_sweep_figures(result.table, loaded, out):
             print(f"figure: {path}")
+    if loaded.sweep.monte_carlo and len(result.table):
+        _print_monte_carlo(result.table, out, figure=not args.no_plots)
     return 1 if result.failures else 0
+
+
+def _print_monte_carlo(table, out: Path, figure: bool) -> None:
+    """The statistics of a Monte Carlo sweep (``monte_carlo: true``): written and printed."""
+    import json
+    import pandas as pd
+    from bench.sweep.monte_carlo import analyse, format_summary
+    stats = analyse(out, table=table, figure=figure)
+    print(format_summary(pd.DataFrame(stats["summary"])))
+    if stats["paired"]:
+        print("paired:", json.dumps(stats["paired"]))
+    print(f"statistics: {out / 'monte_carlo.json'} (and .csv{', .png' if figure else ''})")
 
 
 def register(sub) -> None:
@@ -83,6 +98,6 @@ def register(sub) -> None:
     p.add_argument("--logs", action="store_true", help="keep each case's log and figures in DIR/logs/")
     p.add_argument("--retry-failed", action="store_true", help="run again the cases that failed")
     p.add_argument("--dry-run", action="store_true", help="validate and list the cases, run nothing")
-    p.add_argument("--no-plots", action="store_true", help="skip map.png")
+    p.add_argument("--no-plots", action="store_true", help="skip map.png and monte_carlo.png")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.set_defaults(func=cmd_sweep)

@@ -22,8 +22,7 @@ from bench.resources import DATA_DIR
 DELAY_MARGIN_CSV = DATA_DIR / "investigation" / "delay_margin.csv"
 MONTE_CARLO_CSV = DATA_DIR / "investigation" / "monte_carlo_600_summary.csv"
 #: the command that reproduces :data:`MONTE_CARLO_CSV`
-MONTE_CARLO_COMMAND = ("bench sweep monte_carlo_600 --workers 2 --out runs/mc600 && "
-                       "python -m bench.sweep.monte_carlo runs/mc600")
+MONTE_CARLO_COMMAND = "bench sweep monte_carlo_600 --workers 2 --out runs/mc600"   # + its statistics
 #: where the numbers are explained
 INVESTIGATION = "data/flight_investigation.md"
 

@@ -11,7 +11,7 @@ import os
 import time
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Iterable, Mapping
+from typing import Any, Iterable, Iterator, Mapping
 
 import numpy as np
 import pandas as pd
@@ -21,7 +21,8 @@ from bench.errors import ScenarioError, SweepError, UntrimmableError
 from bench.atomic_files import atomic_write, atomic_write_text
 from bench.scenario import (SCENARIO_DIR, apply_overrides, format_validation,
                             load_yaml_mapping, read_mapping, resolve_path, validate)
-from bench.sweep.schema import CASES_DIR, FINISHED_STATUSES, RESULTS_STEM, RUN_TIME_COLUMNS, SWEEP_DIR, SweepFile
+from bench.sweep.schema import (CASES_DIR, FINISHED_STATUSES, RESULTS_STEM, RUN_TIME_COLUMNS, SWEEP_DIR,
+                                SweepFile, TABLE_CHUNK_ROWS)
 
 
 # ------------------------------------------------------------------------- cases
@@ -75,16 +76,20 @@ def _plain(value: Any) -> Any:
     return value.item() if isinstance(value, np.generic) else value
 
 
-def parameter_points(sweep: SweepFile) -> list[dict[str, Any]]:
-    """The varied keys' values of every case, in a fixed order (deterministic for a seed)."""
+def iter_parameter_points(sweep: SweepFile) -> Iterator[dict[str, Any]]:
+    """The varied keys' values of every case, one at a time, in a fixed order (deterministic
+    for a seed): a 10,000-draw Monte Carlo is never held as a list."""
     if sweep.grid is not None:
         keys = list(sweep.grid)
-        return [dict(zip(keys, values)) for values in itertools.product(*sweep.grid.values())]
+        for values in itertools.product(*sweep.grid.values()):
+            yield dict(zip(keys, values))
+        return
     if sweep.cases is not None:
-        return [dict(case) for case in sweep.cases]
+        for case in sweep.cases:
+            yield dict(case)
+        return
     spec = sweep.random
     rng = np.random.default_rng(spec.seed)
-    points = []
     for _ in range(spec.samples):
         point = {}
         for key, (lo, hi) in spec.ranges.items():
@@ -94,23 +99,33 @@ def parameter_points(sweep: SweepFile) -> list[dict[str, Any]]:
             if key in spec.step:
                 value = round(value / spec.step[key]) * spec.step[key]
             point[key] = int(round(value)) if key in spec.integer else float(value)
-        points.append(point)
-    return points
+        yield point
+
+
+def parameter_points(sweep: SweepFile) -> list[dict[str, Any]]:
+    """The varied keys' values of every case, in a fixed order (deterministic for a seed)."""
+    return list(iter_parameter_points(sweep))
+
+
+def iter_cases(sweep: SweepFile, scenario_paths: Mapping[str, Path],
+               log_root: Path | None = None) -> Iterator[CaseSpec]:
+    """Every (parameter point, variant) as a :class:`CaseSpec`, point-major, one at a time."""
+    index = 0
+    refs = {variant: _scenario_ref(path) for variant, path in scenario_paths.items()}
+    for point in iter_parameter_points(sweep):
+        point = {k: _plain(v) for k, v in point.items()}
+        for variant, ref in refs.items():
+            overrides = {**sweep.fixed, **point}
+            key = case_key(variant, ref, overrides)
+            log_dir = str(log_root / key) if log_root is not None else None
+            yield CaseSpec(key, index, variant, ref, point, overrides, log_dir)
+            index += 1
 
 
 def expand_cases(sweep: SweepFile, scenario_paths: Mapping[str, Path],
                  log_root: Path | None = None) -> list[CaseSpec]:
     """Every (parameter point, variant) as a :class:`CaseSpec`, point-major."""
-    specs = []
-    for point in parameter_points(sweep):
-        point = {k: _plain(v) for k, v in point.items()}
-        for variant, path in scenario_paths.items():
-            ref = _scenario_ref(path)
-            overrides = {**sweep.fixed, **point}
-            key = case_key(variant, ref, overrides)
-            log_dir = str(log_root / key) if log_root is not None else None
-            specs.append(CaseSpec(key, len(specs), variant, ref, point, overrides, log_dir))
-    return specs
+    return list(iter_cases(sweep, scenario_paths, log_root))
 
 
 # ------------------------------------------------------------------------ loading
@@ -183,7 +198,11 @@ class LoadedSweep:
         return self.path.stem
 
     def cases(self, log_root: Path | None = None) -> list[CaseSpec]:
-        return expand_cases(self.sweep, self.scenario_paths, log_root)
+        return list(self.iter_cases(log_root))
+
+    def iter_cases(self, log_root: Path | None = None) -> Iterator[CaseSpec]:
+        """The cases one at a time (:func:`iter_cases`); what :meth:`cases` lists."""
+        return iter_cases(self.sweep, self.scenario_paths, log_root)
 
 
 def load_sweep(name: str | Path) -> LoadedSweep:
@@ -316,15 +335,43 @@ def record_row(record: Mapping, varied_keys: Iterable[str]) -> dict[str, Any]:
 
 
 def assemble_table(records: Iterable[Mapping], varied_keys: list[str]) -> pd.DataFrame:
-    """The results table, one row per case in sweep order."""
+    """The results table, one row per case in sweep order (``records`` in any order)."""
     rows = sorted((record_row(r, varied_keys) for r in records), key=lambda r: r["case"])
-    table = pd.DataFrame(rows)
+    return table_of_rows(rows)
+
+
+def table_of_rows(rows: Iterable[Mapping], chunk_rows: int = TABLE_CHUNK_ROWS) -> pd.DataFrame:
+    """The results table of rows already in sweep order (:func:`record_row`), built
+    ``chunk_rows`` rows at a time: the rows are never all held as dicts, and the table is the
+    one a single ``pandas.DataFrame(rows)`` gives (same columns, order and dtypes)."""
+    table = _frame_in_chunks(rows, chunk_rows)
     tail = [c for c in (*RUN_TIME_COLUMNS, "key") if c in table]
     table = table[[c for c in table.columns if c not in tail] + tail]
     if "departure_time_s" in table:
         table["departure_time_s"] = pd.to_numeric(table["departure_time_s"], errors="coerce")
     for col in table.columns[table.dtypes == object]:   # one missing value (None), as Parquet reads back
         table[col] = table[col].astype(object).where(table[col].notna(), None)
+    return table
+
+
+def _frame_in_chunks(rows: Iterable[Mapping], chunk_rows: int) -> pd.DataFrame:
+    """``pandas.DataFrame(list(rows))``, from frames of ``chunk_rows`` rows.  A column whose
+    chunks pandas typed differently (missing or None in one, say) is typed again from all its
+    values, the way the one frame would have typed it."""
+    chunks, buffer = [], []
+    for row in rows:
+        buffer.append(row)
+        if len(buffer) == chunk_rows:
+            chunks.append(pd.DataFrame(buffer))
+            buffer = []
+    if buffer or not chunks:
+        chunks.append(pd.DataFrame(buffer))
+    if len(chunks) == 1:
+        return chunks[0]
+    table = pd.concat(chunks, ignore_index=True, sort=False)
+    for col in table.columns:
+        if len({c[col].dtype if col in c else None for c in chunks}) > 1:
+            table[col] = pd.DataFrame([{col: v} for v in table[col].astype(object)])[col]
     return table
 
 

@@ -4,32 +4,53 @@
 from __future__ import annotations
 
 import os
-from concurrent.futures import as_completed
-from typing import Any, Iterator
+from concurrent.futures import FIRST_COMPLETED, wait
+from concurrent.futures.process import BrokenProcessPool
+from typing import Any, Iterable, Iterator
 
 
 from bench.workers import worker_pool
 from bench.errors import SweepError
-from bench.sweep.schema import DASK_CONNECT_TIMEOUT_S
+from bench.sweep.schema import CASES_IN_FLIGHT_PER_WORKER, DASK_CONNECT_TIMEOUT_S
 from bench.sweep.cases import CaseSpec, lost_record, run_case
 
 
 # -------------------------------------------------------------------- execution
-def _run_serial(specs: list[CaseSpec]) -> Iterator[tuple[CaseSpec, dict]]:
+def _run_serial(specs: Iterable[CaseSpec]) -> Iterator[tuple[CaseSpec, dict]]:
     for spec in specs:
         yield spec, run_case(spec)
 
 
-def _run_processes(specs: list[CaseSpec], workers: int) -> Iterator[tuple[CaseSpec, dict]]:
-    """Local worker processes (:mod:`bench.workers`)."""
+def _run_processes(specs: Iterable[CaseSpec], workers: int) -> Iterator[tuple[CaseSpec, dict]]:
+    """Local worker processes (:mod:`bench.workers`), at most
+    :data:`CASES_IN_FLIGHT_PER_WORKER` cases per worker submitted at a time."""
+    specs = iter(specs)
     with worker_pool(workers) as pool:
-        futures = {pool.submit(run_case, spec): spec for spec in specs}
-        for future in as_completed(futures):
-            spec = futures[future]
-            try:
-                yield spec, future.result()
-            except Exception as exc:   # worker died (BrokenProcessPool) or the spec did not pickle
-                yield spec, lost_record(spec, exc)
+        in_flight: dict = {}
+        broken: BaseException | None = None
+        while True:
+            while broken is None and len(in_flight) < workers * CASES_IN_FLIGHT_PER_WORKER:
+                spec = next(specs, None)
+                if spec is None:
+                    break
+                try:
+                    in_flight[pool.submit(run_case, spec)] = spec
+                except BrokenProcessPool as exc:   # a worker died: no case can run any more
+                    broken = exc
+                    yield spec, lost_record(spec, exc)
+            if not in_flight:
+                break
+            done, _ = wait(in_flight, return_when=FIRST_COMPLETED)
+            for future in sorted(done, key=lambda f: in_flight[f].index):
+                spec = in_flight.pop(future)
+                try:
+                    yield spec, future.result()
+                except Exception as exc:   # worker died (BrokenProcessPool) or the spec did not pickle
+                    broken = broken or (exc if isinstance(exc, BrokenProcessPool) else None)
+                    yield spec, lost_record(spec, exc)
+        if broken is not None:             # what was never submitted is lost too
+            for spec in specs:
+                yield spec, lost_record(spec, broken)
 
 
 def connect_dask(address: str):
@@ -64,43 +85,65 @@ def connect_dask(address: str):
                          f"{DASK_CONNECT_TIMEOUT_S} s ({type(exc).__name__}: {exc})") from None
 
 
-def _run_dask(specs: list[CaseSpec], address: Any) -> Iterator[tuple[CaseSpec, dict]]:
-    """A dask.distributed cluster: ``address`` is a scheduler address or a ``Client``."""
+def _dask_slots(client) -> int:
+    """Threads of the cluster's workers now (at least 1: workers may still be joining)."""
+    return max(1, sum(client.nthreads().values()))
+
+
+def _run_dask(specs: Iterable[CaseSpec], address: Any) -> Iterator[tuple[CaseSpec, dict]]:
+    """A dask.distributed cluster: ``address`` is a scheduler address or a ``Client``.  At most
+    :data:`CASES_IN_FLIGHT_PER_WORKER` tasks per worker thread are submitted at a time; a task
+    whose worker dies is rerun by the scheduler on another."""
     from dask.distributed import Client
     from dask.distributed import as_completed as dask_as_completed
     own = not hasattr(address, "submit")
     client = Client(address) if own else address
-    futures = {}
-    try:
-        for spec in specs:
+    specs = iter(specs)
+    by_key: dict[str, tuple[Any, CaseSpec]] = {}     # submitted, not yet handed back
+    finished = dask_as_completed()
+
+    def submit_more() -> None:
+        while len(by_key) < _dask_slots(client) * CASES_IN_FLIGHT_PER_WORKER:
+            spec = next(specs, None)
+            if spec is None:
+                return
             future = client.submit(run_case, spec, key=f"bench-case-{spec.key}", pure=False)
-            futures[future.key] = (future, spec)
-        for future in dask_as_completed([f for f, _ in futures.values()]):
-            spec = futures[future.key][1]
+            by_key[future.key] = (future, spec)
+            finished.add(future)
+    try:
+        submit_more()
+        for future in finished:
+            spec = by_key.pop(future.key)[1]
             try:
-                yield spec, future.result()
+                record = future.result()
             except Exception as exc:   # the worker died more often than the scheduler allows
-                yield spec, lost_record(spec, exc)
+                record = lost_record(spec, exc)
+            yield spec, record
+            submit_more()
     finally:
-        client.cancel([f for f, _ in futures.values() if not f.done()])
+        client.cancel([f for f, _ in by_key.values() if not f.done()])
         if own:
             client.close()
 
 
-def execute(specs: list[CaseSpec], workers: int | None = None,
-            dask: Any = None) -> Iterator[tuple[CaseSpec, dict]]:
-    """Yield ``(spec, record)`` as cases finish.
+def execute(specs: Iterable[CaseSpec], workers: int | None = None, dask: Any = None,
+            count: int | None = None) -> Iterator[tuple[CaseSpec, dict]]:
+    """Yield ``(spec, record)`` as cases finish; ``specs`` is read as workers are free.
 
     Parameters
     ----------
+    specs : iterable of CaseSpec
     workers : int or None
         Local worker processes (None: all cores); 1 runs serially in this process.
     dask : str or dask.distributed.Client, optional
         A scheduler address (``tcp://host:8786``) or a client; overrides ``workers``.
+    count : int, optional
+        How many ``specs`` there are (``len(specs)`` if not given): no more workers are started.
     """
-    if not specs:
+    count = len(specs) if count is None else count
+    if not count:
         return iter(())
     if dask is not None:
         return _run_dask(specs, dask)
-    workers = min(workers or os.cpu_count() or 1, len(specs))
+    workers = min(workers or os.cpu_count() or 1, count)
     return _run_serial(specs) if workers <= 1 else _run_processes(specs, workers)

@@ -16,9 +16,12 @@ Per variant:
 Cases recorded as ``error`` (they could not be flown, e.g. a draw that cannot trim) are
 counted apart and left out of the statistics.
 
-Command::
+``bench sweep`` writes them for a sweep file with ``monte_carlo: true``; for a table already
+flown::
 
     python -m bench.sweep.monte_carlo runs/sweeps/monte_carlo_600      # -> monte_carlo.csv, .json, .png
+
+Each file is written whole or not at all (:mod:`bench.atomic_files`).
 
 This module computes; :func:`write_figure` is the only part that imports matplotlib.
 """
@@ -34,6 +37,8 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 from scipy import stats
+
+from bench.atomic_files import atomic_write, atomic_write_text
 
 #: Two-sided confidence level of the departure-probability interval.
 CONFIDENCE = 0.95
@@ -151,26 +156,29 @@ def write_figure(table: pd.DataFrame, summary: pd.DataFrame, path: Path, title: 
     ax.grid(True, axis="y", alpha=0.3)
     fig.suptitle(title or "Monte Carlo")
     fig.tight_layout()
-    fig.savefig(path, dpi=120)
+    atomic_write(path, lambda tmp: fig.savefig(tmp, dpi=120, format="png"))
     plt.close(fig)
     return path
 
 
-def analyse(sweep_dir: Path, out_dir: Path | None = None, figure: bool = True) -> dict:
-    """Read ``sweep_dir/results.parquet``; write ``monte_carlo.csv``, ``.json`` (and ``.png``)."""
+def analyse(sweep_dir: Path, out_dir: Path | None = None, figure: bool = True,
+            table: pd.DataFrame | None = None) -> dict:
+    """Write ``monte_carlo.csv``, ``.json`` (and ``.png``) of a sweep's table (``table``, or
+    ``sweep_dir/results.parquet`` read back)."""
     sweep_dir = Path(sweep_dir)
     out = Path(out_dir) if out_dir else sweep_dir
     out.mkdir(parents=True, exist_ok=True)
-    table = pd.read_parquet(sweep_dir / "results.parquet")
+    if table is None:
+        table = pd.read_parquet(sweep_dir / "results.parquet")
     summary = summarise(table)
     variants = list(summary["variant"])
     pair = paired(table) if {"augmented", "baseline"} <= set(variants) else None
-    summary.to_csv(out / "monte_carlo.csv", index=False)
+    atomic_write(out / "monte_carlo.csv", lambda tmp: summary.to_csv(tmp, index=False))
     records = [{k: (v.item() if isinstance(v, np.generic) else v) for k, v in r.items()}
                for r in summary.to_dict(orient="records")]
     result = {"sweep_dir": str(sweep_dir), "confidence": CONFIDENCE, "summary": records, "paired": pair}
     # an infinite percentile (beyond the draws that flew) is written as JSON's Infinity
-    (out / "monte_carlo.json").write_text(json.dumps(result, indent=1) + "\n")
+    atomic_write_text(out / "monte_carlo.json", json.dumps(result, indent=1) + "\n")
     if figure:
         write_figure(table, summary, out / "monte_carlo.png", title=f"Monte Carlo: {sweep_dir.name}")
     return result

@@ -4,13 +4,14 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Callable
+from typing import Any, Callable, Iterable, Iterator
 
 import pandas as pd
 
 from bench.outdir import DirLock, check_out_dir
 from bench.sweep.schema import CASES_DIR, FINISHED_STATUSES, OUTCOME_STATUSES, RUN_TIME_COLUMNS
-from bench.sweep.cases import LoadedSweep, assemble_table, load_sweep, read_case, write_case, write_table
+from bench.sweep.cases import (CaseSpec, LoadedSweep, load_sweep, read_case, record_row, table_of_rows,
+                               write_case, write_table)
 from bench.sweep.executors import connect_dask, execute
 
 
@@ -92,23 +93,31 @@ def _clean_stale_files(out: Path) -> None:
 
 def _run_locked(loaded: LoadedSweep, out: Path, workers, dask, logs, retry_failed, progress,
                 on_case) -> SweepResult:
-    specs = loaded.cases(out / "logs" if logs else None)
-    records: dict[str, dict] = {}
-    pending = []
-    for spec in specs:
+    """Fly the cases not finished yet, one record at a time, then assemble the table from the
+    case files: neither the cases nor their records are ever all held in memory."""
+    log_root = out / "logs" if logs else None
+    done_before: set[str] = set()
+    count = pending_count = 0
+    for spec in _first_of_each_key(loaded.iter_cases(log_root)):
+        count += 1
         done = read_case(out, spec.key)
         if done is not None and not (retry_failed and done["status"] == "error"):
-            records[spec.key] = {**done, "index": spec.index}
+            done_before.add(spec.key)
         else:
-            pending.append(spec)
-    result = SweepResult(pd.DataFrame(), out, skipped=list(records))
+            pending_count += 1
+    pending = (spec for spec in _first_of_each_key(loaded.iter_cases(log_root))
+               if spec.key not in done_before)
+    result = SweepResult(pd.DataFrame(), out, skipped=[s.key for s in _first_of_each_key(
+        loaded.iter_cases(log_root)) if s.key in done_before])
+    lost: dict[str, dict] = {}          # records not written (their worker died): rerun next time
     failed = departed = 0
-    bar = _progress(len(pending), progress, len(records))
+    bar = _progress(pending_count, progress, len(done_before))
     try:
-        for spec, record in execute(pending, workers, dask):
+        for spec, record in execute(pending, workers, dask, count=pending_count):
             if record["status"] in FINISHED_STATUSES:
                 write_case(out, record)
-            records[spec.key] = record
+            else:
+                lost[spec.key] = record
             result.ran.append(spec.key)
             failed += record["status"] not in OUTCOME_STATUSES
             departed += record["status"] == "departed"
@@ -120,10 +129,34 @@ def _run_locked(loaded: LoadedSweep, out: Path, workers, dask, logs, retry_faile
         result.interrupted = True
     finally:
         bar.close()
-    result.table = assemble_table(records.values(), loaded.sweep.varied_keys)
+    flown = done_before | set(result.ran)
+    result.table = table_of_rows(
+        record_row(record, loaded.sweep.varied_keys)
+        for record in _records_in_order(loaded.iter_cases(log_root), out, flown, lost))
     if len(result.table):
         write_table(out, result.table)
     return result
+
+
+def _first_of_each_key(specs: Iterable[CaseSpec]) -> Iterator[CaseSpec]:
+    """A case listed twice (the same point twice in ``cases``) is one case: its first place."""
+    seen: set[str] = set()
+    for spec in specs:
+        if spec.key not in seen:
+            seen.add(spec.key)
+            yield spec
+
+
+def _records_in_order(specs: Iterable[CaseSpec], out: Path, keys: set[str],
+                      lost: dict[str, dict]) -> Iterator[dict]:
+    """The records of the cases ``keys`` in sweep order, read back from ``cases/`` (or the
+    lost ones, never written), each at its place in this sweep."""
+    for spec in _first_of_each_key(specs):
+        if spec.key not in keys:
+            continue
+        record = lost.get(spec.key) or read_case(out, spec.key)
+        if record is not None:
+            yield {**record, "index": spec.index}
 
 
 def comparable(table: pd.DataFrame) -> pd.DataFrame:

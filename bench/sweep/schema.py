@@ -24,6 +24,11 @@ MAX_CASES = 100_000
 #: Seconds to wait for a dask scheduler to answer before giving up.
 DASK_CONNECT_TIMEOUT_S = 10
 RUN_TIME_COLUMNS = ("sim_wall_time_s", "case_wall_time_s")
+#: Rows of the results table assembled at a time from the case files (bounded memory).
+TABLE_CHUNK_ROWS = 1000
+#: Cases handed to each worker ahead of the one it flies (the rest wait as specifications
+#: not yet made: a sweep's memory does not grow with its number of cases).
+CASES_IN_FLIGHT_PER_WORKER = 2
 
 
 # --------------------------------------------------------------------------- schema
@@ -89,6 +94,8 @@ class SweepFile(_SweepModel):
     cases: list[dict[str, Any]] | None = None
     random: RandomSpec | None = None
     map: MapSpec | None = None
+    monte_carlo: bool = Field(False, description="a Monte Carlo over the random draws: bench sweep "
+                              "writes its statistics (bench.sweep.monte_carlo)")
 
     @model_validator(mode="after")
     def _one_source(self):
@@ -103,6 +110,8 @@ class SweepFile(_SweepModel):
             empty = [k for k, v in self.grid.items() if not v]
             if empty:
                 raise ValueError(f"grid: key {empty[0]!r} has no values")
+        if self.monte_carlo and self.random is None:
+            raise ValueError("monte_carlo: true needs random draws (a 'random' section)")
         if self.cases is not None and not self.cases:
             raise ValueError("cases: give at least one case")
         bad = _non_finite({"set": self.fixed, "grid": self.grid or {}, "cases": self.cases or []}, "")

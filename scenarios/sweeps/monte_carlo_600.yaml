@@ -1,7 +1,7 @@
 # Monte Carlo at 600 ft/s (issue 13): the shipped 300-ft/s design, baseline and NN-augmented,
 # flown over draws of the aircraft, actuator, delay, sensor and atmosphere uncertainties.
-# Every case is the full 100-s doublet train. Statistics and figure:
-#   python -m bench.sweep.monte_carlo runs/sweeps/monte_carlo_600
+# Every case is the full 100-s doublet train. `bench sweep monte_carlo_600` writes the
+# statistics and figure (monte_carlo: true) beside the table: monte_carlo.json, .csv, .png.
 #
 # Distributions: uniform on each range (the sweep's `random`). Uniform is the least
 # informative choice for a quantity known only to lie within bounds; the bounds are
@@ -19,6 +19,7 @@
 # - sensor noise fixed (set below) with a random seed per draw; turbulence severity 0..3
 #   (off .. MIL-F-8785C light) with a random seed per draw.
 description: "Monte Carlo at 600 ft/s: aero, actuator, delay, sensor noise and turbulence"
+monte_carlo: true
 base: {baseline: flying_wing_600_baseline, augmented: flying_wing_600_augmented}
 set:
   # 1-sigma white noise per 400-Hz sample: 0.05 deg on alpha, 0.1 deg/s on q (an air-data

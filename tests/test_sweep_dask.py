@@ -1,0 +1,83 @@
+"""Sweeps on a real dask cluster: ``dask scheduler`` and two ``dask worker`` processes started
+as subprocesses (tests/dask_processes.py).  The table is the local one; a worker killed in
+the middle of the sweep costs nothing but time; the cluster stops with no process left."""
+
+from __future__ import annotations
+
+import pandas as pd
+import pytest
+
+pytest.importorskip("dask.distributed")
+
+from dask_processes import DaskProcesses, session_alive  # noqa: E402
+
+from bench.sweep import comparable, run_sweep  # noqa: E402
+
+# Eight cases of 2-s flights of the simple example: long enough for a worker to be killed
+# while others are still to fly, short enough for a test.
+SWEEP = """\
+description: dask test sweep
+base: {baseline: simple_baseline, augmented: simple_augmented}
+set: {duration_s: 2}
+cases:
+  - {nn.k_z: 1.0}
+  - {nn.k_z: 3.0}
+  - {nn.k_z: 10.0}
+  - {nn.k_z: 30.0}
+"""
+
+
+@pytest.fixture(scope="module")
+def sweep_file(tmp_path_factory):
+    path = tmp_path_factory.mktemp("dask-sweep") / "sweep.yaml"
+    path.write_text(SWEEP)
+    return path
+
+
+@pytest.fixture(scope="module")
+def local(sweep_file, tmp_path_factory):
+    return run_sweep(sweep_file, tmp_path_factory.mktemp("local"), workers=1, progress=False)
+
+
+@pytest.fixture
+def cluster(tmp_path):
+    """Two workers; stopped (everything it started SIGKILLed if need be) even if the test fails."""
+    processes = DaskProcesses(2, tmp_path / "cluster")
+    with processes:
+        yield processes
+
+
+def test_a_sweep_on_dask_worker_processes_gives_the_local_table(cluster, sweep_file, local, tmp_path):
+    on_dask = run_sweep(sweep_file, tmp_path / "out", dask=cluster.address, progress=False)
+    assert len(on_dask.ran) == 8 and on_dask.failures == 0
+    pd.testing.assert_frame_equal(comparable(on_dask.table), comparable(local.table), check_exact=True)
+
+
+def test_a_worker_killed_mid_sweep_has_its_cases_rerun_and_the_table_is_complete(
+        cluster, sweep_file, local, tmp_path):
+    from dask.distributed import Client
+    finished, on_killed = [], []
+
+    def kill_after_first(record):
+        finished.append(record["key"])
+        if len(finished) == 1:
+            with Client(cluster.address) as observer:
+                w0 = next(a for a, w in observer.scheduler_info()["workers"].items() if w["name"] == "w0")
+                on_killed.extend(observer.processing()[w0])
+            cluster.kill_worker(0)
+    on_dask = run_sweep(sweep_file, tmp_path / "out", dask=cluster.address, progress=False,
+                        on_case=kill_after_first)
+    assert cluster.workers[0].poll() is not None and on_killed   # killed with cases on it ...
+    assert len(finished) == 8 and on_dask.failures == 0          # ... which were flown again
+    assert {f"bench-case-{k}" for k in finished} >= set(on_killed)
+    pd.testing.assert_frame_equal(comparable(on_dask.table), comparable(local.table), check_exact=True)
+
+
+def test_a_stopped_cluster_leaves_no_process(tmp_path):
+    processes = DaskProcesses(2, tmp_path / "cluster")
+    try:
+        processes.start()
+        assert all(session_alive(p) for p in processes.processes)
+    finally:
+        processes.stop()
+    assert not any(session_alive(p) for p in processes.processes)
