@@ -10,8 +10,9 @@ wrapping the functions it calls (nothing else is changed):
 - *plant*: building the plant (JSBSim load) and trimming it (``build_plant``, ``wrap_plant``);
 - *design*: the rest of ``assemble``: linearisation, the controller design (Eq. 11, Lyapunov
   ``P``, margins), the command;
-- *compile+dispatch*: ``run_closed_loop`` minus its own in-loop time (choosing a loop,
-  compiling or loading kernels, building the step function);
+- *reset+dispatch*: ``run_closed_loop`` minus its own in-loop time: the command samples, the
+  log buffer, the plant's reset (the flying wing trims again there) and the controller's,
+  choosing a loop (and, in a process's first case, compiling or loading the kernels);
 - *flight*: the in-loop time the run summary reports (``run.wall_time_s``);
 - *metrics*: the log frame, its units and metadata, the metrics, the assumptions report;
 - *write*: the case file (``cases/<key>.json``), written by the sweep process;
@@ -39,7 +40,7 @@ import bench.experiment  # noqa: E402
 from bench.sweep import load_sweep  # noqa: E402
 from bench.sweep.cases import run_case, write_case  # noqa: E402
 
-PHASES = ("load", "plant", "design", "compile+dispatch", "flight", "metrics", "write", "other")
+PHASES = ("load", "plant", "design", "reset+dispatch", "flight", "metrics", "write", "other")
 
 
 class PhaseClock:
@@ -86,7 +87,7 @@ def case_phases(clock: PhaseClock, spec, out: Path) -> dict[str, float]:
     flight = record["row"].get("sim_wall_time_s", 0.0) or 0.0
     phases = {"load": s.get("load", 0.0), "plant": s.get("plant", 0.0),
               "design": s.get("assemble", 0.0) - s.get("plant", 0.0),
-              "compile+dispatch": s.get("loop", 0.0) - flight, "flight": flight,
+              "reset+dispatch": s.get("loop", 0.0) - flight, "flight": flight,
               "metrics": s.get("metrics", 0.0), "write": time.perf_counter() - t1}
     phases["other"] = total - sum(phases.values())
     phases["total"] = total

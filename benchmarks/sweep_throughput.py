@@ -1,37 +1,50 @@
-"""Throughput of a sweep serially, on 2 local worker processes and on a 2-worker Dask LocalCluster.
+"""Throughput of sweeps serially, on 2 local worker processes and on 1 and 2 Dask workers,
+against the targets of issue 24.
 
-Run: ``python benchmarks/sweep_throughput.py`` (the simple example, 12 cases of 5 s), or
-``python benchmarks/sweep_throughput.py --sweep scenarios/sweeps/envelope.yaml --limit 8``.
+Run: ``python benchmarks/sweep_throughput.py`` (the first 4 points of the shipped
+``monte_carlo_600.yaml`` and of ``envelope.yaml``, both variants: 8 cases each), or
+``--limit 20`` for a bigger slice, ``--sweep envelope`` for one sweep, ``--no-dask``.
 
-Prints, per mode: cases per minute, and the per-case overhead beyond the simulation:
+Per sweep and mode, every case run from an empty output directory:
 
-- *in case*: case wall time minus in-simulation time (loading and validating the
-  scenario, assembling plant and controller, trimming, metrics), measured in the worker;
-- *dispatch*: the sweep's wall time x workers / cases minus the mean case wall time
-  (pool or cluster start-up in the workers, pickling, scheduling, writing case files).
+- *cases/s/core*: cases / (wall time x workers);
+- *core-s/case*: wall time x workers / cases (the inverse);
+- *overhead*: wall time x workers / summed in-simulation time (``sim_wall_time_s``, the
+  flight loop alone); 1.0 would be a sweep that does nothing but fly;
+- *speed-up*: this mode's cases per wall second / the single-worker mode's (serial for local
+  workers, one Dask worker for Dask).
 
-The Dask cluster's own start-up is timed separately and not counted in its throughput.
-Every mode starts from an empty output directory, so every case runs.
+Dask runs on real ``dask scheduler`` / ``dask worker`` processes (``tests/dask_processes.py``),
+started before the timing (their start-up is printed, not counted).  The nominal case's
+fast-path flight time is ``flying_wing_600_augmented`` as shipped (no uncertainty), the best
+of 3 flights after a warm-up, in this process.
+
+Targets: core-s per Monte Carlo case <= 1.5 x that nominal flight; overhead <= 1.2; 2 workers
+>= 1.8 x the throughput of 1 (locally and on Dask); the 600-draw (1200-case) Monte Carlo in
+<= 3 min on 2 cores (projected from the 2-local-worker throughput of the slice).  The machine
+this runs on may be shared: the load average is printed with the results.
 """
 
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 import tempfile
 import time
 from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+sys.path.insert(0, str(ROOT / "tests"))
 
 from bench.sweep import LoadedSweep, load_sweep, run_sweep  # noqa: E402
 
-SIMPLE_SWEEP = """\
-description: benchmark sweep, simple example
-base: {baseline: simple_baseline, augmented: simple_augmented}
-set: {duration_s: %(duration)s}
-grid: {nn.gamma1: [10, 100, 1000], nn.k_z: [1, 10]}
-"""
+#: The issue's targets.
+CORE_S_PER_MC_CASE_VS_NOMINAL = 1.5
+OVERHEAD_RATIO = 1.2
+TWO_WORKER_SPEEDUP = 1.8
+MC_600_WALL_S_ON_2_CORES = 180.0
 
 
 def _limited(loaded: LoadedSweep, limit: int | None) -> LoadedSweep:
@@ -40,63 +53,111 @@ def _limited(loaded: LoadedSweep, limit: int | None) -> LoadedSweep:
         return loaded
 
     class Limited(LoadedSweep):
-        def cases(self, log_root=None):
-            return super().cases(log_root)[: limit * len(self.scenario_paths)]
+        def iter_cases(self, log_root=None):
+            n = limit * len(self.scenario_paths)
+            for i, spec in enumerate(super().iter_cases(log_root)):
+                if i >= n:
+                    return
+                yield spec
 
     return Limited(loaded.path, loaded.sweep, loaded.scenario_paths)
 
 
 def measure(loaded: LoadedSweep, label: str, workers: int, **kwargs) -> dict:
-    """Run the whole sweep into a fresh directory; throughput and overheads."""
+    """Run the whole (sliced) sweep into a fresh directory; throughput and overhead."""
     with tempfile.TemporaryDirectory(prefix="sweep-bench-") as out:
         t0 = time.perf_counter()
         result = run_sweep(loaded, out, workers=workers, progress=False, **kwargs)
         wall_s = time.perf_counter() - t0
     t = result.table
     n = len(t)
-    case_s = t["case_wall_time_s"].mean()
-    sim_s = t["sim_wall_time_s"].fillna(0).mean()
-    return {"mode": label, "cases": n, "failed": int((t.status == "error").sum()), "wall_s": wall_s,
-            "cases_per_min": 60.0 * n / wall_s, "sim_s": sim_s, "in_case_s": case_s - sim_s,
-            "dispatch_s": wall_s * workers / n - case_s}
+    sim_s = float(t["sim_wall_time_s"].fillna(0).sum())
+    return {"mode": label, "workers": workers, "cases": n, "failed": result.failures, "wall_s": wall_s,
+            "cases_per_s_core": n / (wall_s * workers), "core_s_per_case": wall_s * workers / n,
+            "sim_s_per_case": sim_s / n, "overhead": wall_s * workers / sim_s if sim_s else float("nan")}
 
 
-def _print(rows: list[dict]) -> None:
-    print(f"{'mode':<24}{'cases':>6}{'wall s':>9}{'cases/min':>11}{'sim s/case':>12}"
-          f"{'in-case ovh s':>15}{'dispatch ovh s':>16}")
+def nominal_flight_s() -> float:
+    """The shipped 600-ft/s augmented case's in-loop flight time (s), best of 3 after a warm-up."""
+    from bench.experiment import run_scenario
+    run_scenario("flying_wing_600_augmented", plots=False)
+    return min(run_scenario("flying_wing_600_augmented", plots=False).result.wall_time_s for _ in range(3))
+
+
+def _print(name: str, rows: list[dict]) -> None:
+    print(f"\n{name}")
+    print(f"{'mode':<22}{'cases':>6}{'fail':>5}{'wall s':>9}{'cases/s/core':>14}{'core-s/case':>13}"
+          f"{'sim s/case':>12}{'overhead':>10}{'speed-up':>10}")
     for r in rows:
-        print(f"{r['mode']:<24}{r['cases']:>6}{r['wall_s']:>9.2f}{r['cases_per_min']:>11.1f}"
-              f"{r['sim_s']:>12.3f}{r['in_case_s']:>15.3f}{r['dispatch_s']:>16.3f}")
+        print(f"{r['mode']:<22}{r['cases']:>6}{r['failed']:>5}{r['wall_s']:>9.2f}{r['cases_per_s_core']:>14.3f}"
+              f"{r['core_s_per_case']:>13.3f}{r['sim_s_per_case']:>12.3f}{r['overhead']:>10.2f}"
+              f"{r.get('speedup', float('nan')):>10.2f}")
+
+
+def _speedups(rows: list[dict]) -> None:
+    by = {r["mode"]: r for r in rows}
+    for mode, ref in (("2 local workers", "serial"), ("2 dask workers", "1 dask worker")):
+        if mode in by and ref in by:
+            by[mode]["speedup"] = ((by[mode]["cases"] / by[mode]["wall_s"])
+                                   / (by[ref]["cases"] / by[ref]["wall_s"]))
+
+
+def _verdicts(name: str, rows: list[dict], nominal_s: float, full_cases: int) -> None:
+    def mark(ok: bool) -> str:
+        return "meets" if ok else "MISSES"
+    print(f"targets, {name}:")
+    for r in rows:
+        print(f"  {r['mode']:<18} overhead {r['overhead']:.2f} ({mark(r['overhead'] <= OVERHEAD_RATIO)} "
+              f"<= {OVERHEAD_RATIO})" + (f"; speed-up {r['speedup']:.2f} ({mark(r['speedup'] >= TWO_WORKER_SPEEDUP)}"
+                                         f" >= {TWO_WORKER_SPEEDUP})" if "speedup" in r else ""))
+    if "monte_carlo" in name:
+        best = min(r["core_s_per_case"] for r in rows)
+        print(f"  core-s per case (best mode) {best:.3f} = {best / nominal_s:.2f} x the nominal flight "
+              f"{nominal_s:.3f} s ({mark(best <= CORE_S_PER_MC_CASE_VS_NOMINAL * nominal_s)} <= "
+              f"{CORE_S_PER_MC_CASE_VS_NOMINAL})")
+        local2 = next((r for r in rows if r["mode"] == "2 local workers"), None)
+        if local2 is not None:
+            projected = full_cases * local2["wall_s"] / local2["cases"]
+            print(f"  the whole sweep ({full_cases} cases) on 2 local workers: {projected / 60:.1f} min "
+                  f"projected ({mark(projected <= MC_600_WALL_S_ON_2_CORES)} <= "
+                  f"{MC_600_WALL_S_ON_2_CORES / 60:.0f} min)")
 
 
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--sweep", help="a sweep file (default: a 12-case simple-example sweep)")
-    parser.add_argument("--duration-s", type=float, default=5.0, help="run length of the default sweep")
-    parser.add_argument("--limit", type=int, help="only the first N parameter points of --sweep")
+    parser.add_argument("--sweep", action="append", help="a sweep file or shipped name (repeatable; "
+                        "default: monte_carlo_600 and envelope)")
+    parser.add_argument("--limit", type=int, default=4, help="first N parameter points of each sweep "
+                        "(0: all)")
     parser.add_argument("--workers", type=int, default=2)
     parser.add_argument("--no-dask", action="store_true")
     args = parser.parse_args(argv)
-    with tempfile.TemporaryDirectory() as tmp:
-        if args.sweep:
-            loaded = load_sweep(args.sweep)
-        else:
-            path = Path(tmp) / "simple_bench.yaml"
-            path.write_text(SIMPLE_SWEEP % {"duration": args.duration_s})
-            loaded = load_sweep(path)
-        loaded = _limited(loaded, args.limit)
-        print(f"sweep: {loaded.path.name}, {len(loaded.cases())} cases; {args.workers} workers")
-        rows = [measure(loaded, "serial (in-process)", 1),
-                measure(loaded, f"{args.workers} local processes", args.workers)]
+    names = args.sweep or ["monte_carlo_600", "envelope"]
+    print(f"{os.cpu_count()} cores; load average before: {', '.join(f'{x:.2f}' for x in os.getloadavg())}")
+    nominal_s = nominal_flight_s()
+    print(f"nominal flying_wing_600_augmented fast-path flight: {nominal_s:.3f} s")
+    for name in names:
+        full = load_sweep(name)
+        loaded = _limited(full, args.limit)
+        rows = [measure(loaded, "serial", 1),
+                measure(loaded, f"{args.workers} local workers", args.workers)]
         if not args.no_dask:
-            from dask.distributed import LocalCluster
-            t0 = time.perf_counter()
-            with LocalCluster(n_workers=args.workers, threads_per_worker=1, processes=True,
-                              dashboard_address=None) as cluster:
-                print(f"dask LocalCluster start-up: {time.perf_counter() - t0:.2f} s (not counted)")
-                rows.append(measure(loaded, f"dask, {args.workers} workers", args.workers,
-                                    dask=cluster.scheduler_address))
-        _print(rows)
+            from dask_processes import DaskProcesses
+            for n in (1, args.workers):
+                with tempfile.TemporaryDirectory(prefix="dask-bench-") as tmp:
+                    t0 = time.perf_counter()
+                    with DaskProcesses(n, Path(tmp)) as cluster:
+                        started = time.perf_counter() - t0
+                        label = f"{n} dask worker" + ("s" if n > 1 else "")
+                        rows.append(measure(loaded, label, n, dask=cluster.address))
+                        rows[-1]["startup_s"] = started
+        _speedups(rows)
+        _print(f"{full.path.name}: {rows[0]['cases']} of {len(full.cases())} cases", rows)
+        for r in rows:
+            if "startup_s" in r:
+                print(f"  ({r['mode']}: cluster start-up {r['startup_s']:.1f} s, not counted)")
+        _verdicts(full.path.name, rows, nominal_s, len(full.cases()))
+    print(f"load average after: {', '.join(f'{x:.2f}' for x in os.getloadavg())}")
     return 0
 
 

@@ -22,7 +22,10 @@ Each finished case is written as ``DIR/cases/<key>.json`` (temp file +
 ``os.replace``), where the key is a hash of the scenario and every override, so
 a sweep started again skips what it finished.  The table ``DIR/results.parquet``
 (and ``.csv``) is assembled from those files, one row per case and variant, in
-the sweep file's order.  Cases run serially in-process (``workers=1``), in
+the sweep file's order.  Cases are made one at a time and handed to the workers as they
+are free, and records are not kept once written: memory does not grow with the number of
+cases (docs/sweeps.md).  A sweep file with ``monte_carlo: true`` has ``bench sweep`` write
+its statistics (:mod:`~bench.sweep.monte_carlo`) beside the table.  Cases run serially in-process (``workers=1``), in
 local worker processes, or on a dask.distributed cluster.  One process at a
 time may write a sweep directory (:class:`bench.outdir.DirLock`; a second is
 refused); temporaries left by a killed sweep are removed by the next.
@@ -34,11 +37,11 @@ processes, Dask), :mod:`~bench.sweep.run` (a whole sweep), :mod:`~bench.sweep.pl
 (statistics of a Monte Carlo sweep's table).
 """
 
-from bench.sweep.cases import (CaseSpec, LoadedSweep, case_key, case_path, expand_cases, load_sweep,
-                               parameter_points)
+from bench.sweep.cases import (CaseSpec, LoadedSweep, case_key, case_path, expand_cases, iter_cases,
+                               load_sweep, parameter_points)
 from bench.sweep.run import SweepResult, comparable, run_sweep
 from bench.sweep.schema import MAX_CASES, SWEEP_DIR, SweepFile
 
 __all__ = ["CaseSpec", "LoadedSweep", "MAX_CASES", "SWEEP_DIR", "SweepFile", "SweepResult",
-           "case_key", "case_path", "comparable", "expand_cases", "load_sweep", "parameter_points",
+           "case_key", "case_path", "comparable", "expand_cases", "iter_cases", "load_sweep", "parameter_points",
            "run_sweep"]

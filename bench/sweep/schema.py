@@ -19,7 +19,7 @@ RESULTS_STEM = "results"
 FINISHED_STATUSES = ("ok", "departed", "no_trim", "error")
 #: Statuses that are results of the sweep (the others, ``error`` and ``lost``, are failures).
 OUTCOME_STATUSES = ("ok", "departed", "no_trim")
-#: Most cases in one sweep: each is a full run, and the case list is built up front.
+#: Most cases in one sweep: each is a full run (the cases themselves are made one at a time).
 MAX_CASES = 100_000
 #: Seconds to wait for a dask scheduler to answer before giving up.
 DASK_CONNECT_TIMEOUT_S = 10
