@@ -376,9 +376,31 @@ def _frame_in_chunks(rows: Iterable[Mapping], chunk_rows: int) -> pd.DataFrame:
 
 
 def write_table(out_dir: Path, table: pd.DataFrame) -> tuple[Path, Path]:
-    """``results.parquet`` and ``results.csv``, each written via a temp file + ``os.replace``."""
+    """``results.parquet`` and ``results.csv``, each written via a temp file + ``os.replace``,
+    :data:`TABLE_CHUNK_ROWS` rows at a time (one Parquet row group each): the table is never
+    copied whole into Arrow's memory or into text."""
     out_dir = Path(out_dir)
     parquet, csv = out_dir / f"{RESULTS_STEM}.parquet", out_dir / f"{RESULTS_STEM}.csv"
-    atomic_write(parquet, lambda tmp: table.to_parquet(tmp, index=False))
-    atomic_write(csv, lambda tmp: table.to_csv(tmp, index=False))
+    atomic_write(parquet, lambda tmp: _write_parquet(table, tmp))
+    atomic_write(csv, lambda tmp: _write_csv(table, tmp))
     return parquet, csv
+
+
+def _slices(table: pd.DataFrame) -> Iterator[pd.DataFrame]:
+    for start in range(0, max(len(table), 1), TABLE_CHUNK_ROWS):
+        yield table.iloc[start:start + TABLE_CHUNK_ROWS]
+
+
+def _write_parquet(table: pd.DataFrame, path: Path) -> None:
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+    schema = pa.Schema.from_pandas(table, preserve_index=False)
+    with pq.ParquetWriter(path, schema) as writer:
+        for part in _slices(table):
+            writer.write_table(pa.Table.from_pandas(part, schema=schema, preserve_index=False))
+
+
+def _write_csv(table: pd.DataFrame, path: Path) -> None:
+    with open(path, "w", newline="") as f:
+        for i, part in enumerate(_slices(table)):
+            part.to_csv(f, index=False, header=i == 0)

@@ -25,7 +25,7 @@ MAX_CASES = 100_000
 DASK_CONNECT_TIMEOUT_S = 10
 RUN_TIME_COLUMNS = ("sim_wall_time_s", "case_wall_time_s")
 #: Rows of the results table assembled at a time from the case files (bounded memory).
-TABLE_CHUNK_ROWS = 1000
+TABLE_CHUNK_ROWS = 200
 #: Cases handed to each worker ahead of the one it flies (the rest wait as specifications
 #: not yet made: a sweep's memory does not grow with its number of cases).
 CASES_IN_FLIGHT_PER_WORKER = 2
