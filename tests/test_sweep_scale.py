@@ -105,3 +105,14 @@ def test_a_sweep_resumed_after_an_interruption_gives_the_uninterrupted_table(tmp
     resumed = run_sweep(path, tmp_path / "resumed", workers=2, progress=False)
     assert len(resumed.skipped) == 3 and len(resumed.ran) == 5
     pd.testing.assert_frame_equal(comparable(resumed.table), comparable(whole.table), check_exact=True)
+
+
+def test_a_table_written_in_slices_reads_back_whole(tmp_path, monkeypatch):
+    import bench.sweep.cases as cases
+    table = table_of_rows(ROWS)
+    monkeypatch.setattr(cases, "TABLE_CHUNK_ROWS", 2)
+    parquet, csv = cases.write_table(tmp_path, table)
+    import pyarrow.parquet as pq
+    assert pq.ParquetFile(parquet).num_row_groups == 3
+    pd.testing.assert_frame_equal(pd.read_parquet(parquet), table, check_exact=True)
+    assert list(pd.read_csv(csv)["key"]) == list(table["key"])
