@@ -6,6 +6,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Callable, Iterable, Iterator
 
+import numpy as np
 import pandas as pd
 
 from bench.outdir import DirLock, check_out_dir
@@ -18,7 +19,8 @@ from bench.sweep.executors import connect_dask, execute
 # ------------------------------------------------------------------------ sweep
 @dataclass
 class SweepResult:
-    """What a sweep did: the table, and which cases ran now and which were already finished."""
+    """What a sweep did: the table, and which cases ran now and which were already finished
+    (``ran``, ``skipped``: keys in sweep order)."""
 
     table: pd.DataFrame
     out_dir: Path
@@ -94,31 +96,27 @@ def _clean_stale_files(out: Path) -> None:
 def _run_locked(loaded: LoadedSweep, out: Path, workers, dask, logs, retry_failed, progress,
                 on_case) -> SweepResult:
     """Fly the cases not finished yet, one record at a time, then assemble the table from the
-    case files: neither the cases nor their records are ever all held in memory."""
+    case files: neither the cases nor their records are ever all held in memory.  What is
+    kept per case while the sweep runs is a flag in three arrays indexed by the case's place
+    (which cases count, which were finished before, which ran now): no Python object per
+    case outlives it, so memory stays flat however many cases there are."""
     log_root = out / "logs" if logs else None
-    done_before: set[str] = set()
-    count = pending_count = 0
-    for spec in _first_of_each_key(loaded.iter_cases(log_root)):
-        count += 1
-        done = read_case(out, spec.key)
-        if done is not None and not (retry_failed and done["status"] == "error"):
-            done_before.add(spec.key)
-        else:
-            pending_count += 1
-    pending = (spec for spec in _first_of_each_key(loaded.iter_cases(log_root))
-               if spec.key not in done_before)
-    result = SweepResult(pd.DataFrame(), out, skipped=[s.key for s in _first_of_each_key(
-        loaded.iter_cases(log_root)) if s.key in done_before])
+    first, done_before = _first_and_finished(loaded.iter_cases(log_root), out, retry_failed)
+    ran_now = np.zeros_like(first)
+    pending_count = int(np.sum(first & ~done_before))
+    pending = (spec for spec in loaded.iter_cases(log_root)
+               if first[spec.index] and not done_before[spec.index])
+    result = SweepResult(pd.DataFrame(), out)
     lost: dict[str, dict] = {}          # records not written (their worker died): rerun next time
     failed = departed = 0
-    bar = _progress(pending_count, progress, len(done_before))
+    bar = _progress(pending_count, progress, int(done_before.sum()))
     try:
         for spec, record in execute(pending, workers, dask, count=pending_count):
             if record["status"] in FINISHED_STATUSES:
                 write_case(out, record)
             else:
                 lost[spec.key] = record
-            result.ran.append(spec.key)
+            ran_now[spec.index] = True
             failed += record["status"] not in OUTCOME_STATUSES
             departed += record["status"] == "departed"
             bar.set_postfix(failed=failed, departed=departed, refresh=False)
@@ -129,30 +127,41 @@ def _run_locked(loaded: LoadedSweep, out: Path, workers, dask, logs, retry_faile
         result.interrupted = True
     finally:
         bar.close()
-    flown = done_before | set(result.ran)
+    for spec in loaded.iter_cases(log_root):
+        if ran_now[spec.index]:
+            result.ran.append(spec.key)
+        elif done_before[spec.index]:
+            result.skipped.append(spec.key)
     result.table = table_of_rows(
         record_row(record, loaded.sweep.varied_keys)
-        for record in _records_in_order(loaded.iter_cases(log_root), out, flown, lost))
+        for record in _records_in_order(loaded.iter_cases(log_root), out, ran_now | done_before, lost))
     if len(result.table):
         write_table(out, result.table)
     return result
 
 
-def _first_of_each_key(specs: Iterable[CaseSpec]) -> Iterator[CaseSpec]:
-    """A case listed twice (the same point twice in ``cases``) is one case: its first place."""
+def _first_and_finished(specs: Iterable[CaseSpec], out: Path,
+                        retry_failed: bool) -> tuple[np.ndarray, np.ndarray]:
+    """Per case (by index), bool: whether it is the first with its key (a point listed twice
+    is one case, at its first place), and whether ``out`` holds it finished (an ``error``
+    counts as not finished with ``retry_failed``)."""
     seen: set[str] = set()
+    first, finished = [], []
     for spec in specs:
-        if spec.key not in seen:
-            seen.add(spec.key)
-            yield spec
+        is_first = spec.key not in seen
+        seen.add(spec.key)
+        done = read_case(out, spec.key) if is_first else None
+        first.append(is_first)
+        finished.append(done is not None and not (retry_failed and done["status"] == "error"))
+    return np.array(first, dtype=bool), np.array(finished, dtype=bool)
 
 
-def _records_in_order(specs: Iterable[CaseSpec], out: Path, keys: set[str],
+def _records_in_order(specs: Iterable[CaseSpec], out: Path, wanted: np.ndarray,
                       lost: dict[str, dict]) -> Iterator[dict]:
-    """The records of the cases ``keys`` in sweep order, read back from ``cases/`` (or the
-    lost ones, never written), each at its place in this sweep."""
-    for spec in _first_of_each_key(specs):
-        if spec.key not in keys:
+    """The records of the ``wanted`` cases (bool per index) in sweep order, read back from
+    ``cases/`` (or the lost ones, never written), each at its place in this sweep."""
+    for spec in specs:
+        if not wanted[spec.index]:
             continue
         record = lost.get(spec.key) or read_case(out, spec.key)
         if record is not None:
