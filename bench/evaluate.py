@@ -39,10 +39,19 @@ from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any, Callable, Iterator, Mapping, Sequence
 
-from bench.delay_margin import TRACKING_BOUND_PCT, passes_bound
+from bench.delay_margin import TRACKING_BOUND_PCT
 
 #: Shipped Monte Carlo ranges used when a flying-wing evaluation names none.
 DEFAULT_RANGES = "monte_carlo_600"
+#: Shipped failure set used when a flying-wing evaluation names none.
+DEFAULT_FAILURES = "failures_600"
+#: Shipped STL requirements of the flight cases (``scenarios/requirements/flight.yaml``).
+DEFAULT_REQUIREMENTS = "flight"
+#: The requirement the worst-case search falsifies by default: alpha within its band of the
+#: reference model (the tracking promise of the paper; the others bound q and the elevon).
+DEFAULT_SEARCH_REQUIREMENT = "alpha_band"
+#: Seed of the worst-case search's optimizer.
+SEARCH_SEED = 0
 
 
 @dataclass(frozen=True)
@@ -163,11 +172,13 @@ def _shared_sections(scenario) -> dict:
 
 
 # ------------------------------------------------------------------------------ jobs
-def margin_jobs(variants: Sequence[Variant], budgets: Budgets) -> list[Job]:
-    """Nominal flight, delay margin and gain margins of each variant."""
+def margin_jobs(variants: Sequence[Variant], budgets: Budgets,
+                requirements: str | None = None) -> list[Job]:
+    """Nominal flight (with the requirements' robustness), delay margin and gain margins of
+    each variant."""
     jobs = []
     for v in variants:
-        jobs.append(Job(v, "nominal"))
+        jobs.append(Job(v, "nominal", {"requirements": requirements}))
         jobs.append(Job(v, "delay_margin", {"tolerance_s": budgets.delay_tolerance_s,
                                             "native_dt": budgets.delay_native_dt}))
         for direction in ("up", "down"):
@@ -175,10 +186,20 @@ def margin_jobs(variants: Sequence[Variant], budgets: Budgets) -> list[Job]:
     return jobs
 
 
-def failure_jobs(variants: Sequence[Variant], cases: Sequence[tuple[str, dict]]) -> list[Job]:
-    """One flight per variant and failure case."""
-    return [Job(v, "failure", {"case": name, "overrides": overrides})
+def failure_jobs(variants: Sequence[Variant], cases: Sequence[tuple[str, dict]],
+                 requirements: str | None = None) -> list[Job]:
+    """One flight per variant and failure case (and its reference without the failure)."""
+    return [Job(v, "failure", {"case": name, "overrides": overrides, "requirements": requirements})
             for v in variants for name, overrides in cases]
+
+
+def search_jobs(variants: Sequence[Variant], ranges: str | Path, requirement: str,
+                requirements: str, budget: int, out: Path) -> list[Job]:
+    """One worst-case search per variant over the Monte Carlo ranges."""
+    return [Job(v, "worst_case", {"ranges": str(ranges), "requirement": requirement,
+                                  "requirements": requirements, "budget": budget, "seed": SEARCH_SEED,
+                                  "case_file": str(out / "worst_case" / f"{v.name}.yaml")})
+            for v in variants]
 
 
 def run_job(job: Job) -> dict:
@@ -186,13 +207,15 @@ def run_job(job: Job) -> dict:
     t0 = time.perf_counter()
     v = job.variant
     if job.kind == "nominal":
-        result = _nominal(v)
+        result = _nominal(v, job.params.get("requirements"))
     elif job.kind == "delay_margin":
         result = _delay_margin(v, **job.params)
     elif job.kind in ("gain_up", "gain_down"):
         result = _gain_margin(v, job.kind.split("_")[1], **job.params)
     elif job.kind == "failure":
-        result = _failure(v, job.params["case"], job.params["overrides"])
+        result = _failure(v, job.params["case"], job.params["overrides"], job.params.get("requirements"))
+    elif job.kind == "worst_case":
+        result = _worst_case(v, **job.params)
     else:
         raise ValueError(f"unknown job kind {job.kind!r}")
     result["wall_time_s"] = time.perf_counter() - t0
@@ -218,12 +241,21 @@ def _tracking(summary: Mapping) -> dict:
     return out
 
 
-def _nominal(v: Variant) -> dict:
-    s = _summary(v)
+def _with_requirements(requirements: str | None) -> dict:
+    return {} if requirements is None else {"requirements": requirements}
+
+
+def _robustness(summary: Mapping) -> dict:
+    """``{"requirements": {name: robustness}}`` of a summary that has them, else ``{}``."""
+    found = summary.get("requirements")
+    return {"requirements": dict(found["robustness"])} if isinstance(found, Mapping) else {}
+
+
+def _nominal(v: Variant, requirements: str | None = None) -> dict:
+    s = _summary(v, _with_requirements(requirements))
     out = {"kind": "nominal", "runs": 1, "departed": bool(s["run"]["departed"]),
            "departure_time_s": s["run"]["departure_time_s"], **_tracking(s)}
-    if "requirements" in s:
-        out["requirements"] = s["requirements"]
+    out.update(_robustness(s))
     return out
 
 
@@ -248,14 +280,33 @@ def _gain_margin(v: Variant, direction: str, tolerance_db: float) -> dict:
             "fails_by": failing_how(m), "linear": r["linear"] if v.law == "none" else None}
 
 
-def _failure(v: Variant, case: str, overrides: Mapping[str, Any]) -> dict:
-    s = _summary(v, overrides)
-    return {"kind": "failure", "case": case, "runs": 1, "departed": bool(s["run"]["departed"]),
-            "departure_time_s": s["run"]["departure_time_s"],
-            "flies_within_bound": passes_bound(s, TRACKING_BOUND_PCT),
-            "recovered": s.get("recovery", {}).get("recovered") if isinstance(s.get("recovery"), dict)
-            else None,
-            **_tracking(s), **({"requirements": s["requirements"]} if "requirements" in s else {})}
+def _failure(v: Variant, case: str, overrides: Mapping[str, Any], requirements: str | None = None) -> dict:
+    """The failure case flown, judged against the same variant flown without it
+    (:mod:`bench.failure_outcome`: departs, peak error after the failure, recovery)."""
+    from bench.failure_outcome import RECOVERY_FRACTION, outcome_of
+    from bench.experiment import run_scenario
+    extra = {**v.overrides, **_with_requirements(requirements)}
+    reference, _ = outcome_of(v.scenario, extra, run=run_scenario)
+    o, s = outcome_of(v.scenario, {**extra, **overrides}, reference.final_window_peak_error, run_scenario)
+    return {"kind": "failure", "case": case, "runs": 2, "departed": o.departed,
+            "departure_time_s": o.departure_time_s, "departure_reason": o.departure_reason,
+            "peak_error_after_failure": o.peak_error, "final_window_peak_error": o.final_window_peak_error,
+            "reference_final_window_peak_error": reference.final_window_peak_error,
+            "recovered": bool(o.recovered), "recovery_fraction": RECOVERY_FRACTION,
+            **_tracking(s), **_robustness(s)}
+
+
+def _worst_case(v: Variant, ranges: str, requirement: str, requirements: str, budget: int, seed: int,
+                case_file: str) -> dict:
+    """The worst-case search over the ranges; the case it found written to ``case_file``."""
+    from bench.worst_case import search_worst_case, write_case_scenario
+    r = search_worst_case(monte_carlo_sweep(v, ranges, -1), v.name, requirement, budget, seed,
+                          requirements_file=requirements)
+    Path(case_file).parent.mkdir(parents=True, exist_ok=True)
+    write_case_scenario(r, case_file)
+    return {"kind": "worst_case", "runs": r.runs_used, "requirement": requirement,
+            "robustness": r.robustness, "violated": r.violated, "budget": budget, "seed": seed,
+            "case": r.params, "case_file": case_file}
 
 
 # ------------------------------------------------------------------------ executors
@@ -360,23 +411,30 @@ def default_ranges(variants: Sequence[Variant]) -> str | None:
     return DEFAULT_RANGES if scenario.plant.type == "flying_wing" else None
 
 
-def default_failures(variants: Sequence[Variant]):
+def default_failures(variants: Sequence[Variant]) -> str | None:
     """The shipped failure set for a flying-wing evaluation, or None (none ships for others)."""
     from bench.scenario import load_scenario
     scenario, _ = load_scenario(variants[0].scenario)
-    if scenario.plant.type != "flying_wing":
-        return None
-    try:
-        from bench.failures import DEFAULT_FAILURE_SET
-    except ImportError:
-        return None
-    return DEFAULT_FAILURE_SET
+    return DEFAULT_FAILURES if scenario.plant.type == "flying_wing" else None
+
+
+def resolve_failure_set(name: str | Path) -> Path:
+    """A failure-set file as given, or a shipped one's name (``failures_600``)."""
+    from bench.errors import ScenarioError
+    from bench.resources import SCENARIO_DIR
+    p = Path(name)
+    for candidate in (p, SCENARIO_DIR / "failures" / p, SCENARIO_DIR / "failures" / f"{p}.yaml"):
+        if candidate.is_file():
+            return candidate
+    raise ScenarioError(f"--failures {name}: no such file (nor a shipped failure set of that name "
+                        f"in {SCENARIO_DIR / 'failures'})")
 
 
 def evaluate(scenarios: Sequence[str | Path], out_dir: str | Path, budgets: Budgets = FULL,
              overrides: Mapping[str, Any] | Sequence[str] = (),
              workers: int = 1, dask: Any = None, ranges: str | Path | None = None,
-             failures: str | Path | None = None, progress: bool = True,
+             failures: str | Path | None = None, requirements: str | None = None,
+             requirement: str | None = None, progress: bool = True,
              say: Callable[[str], None] = lambda line: None) -> dict:
     """Evaluate the baseline and adaptive variants of ``scenarios``; write the scorecard.
 
@@ -389,6 +447,10 @@ def evaluate(scenarios: Sequence[str | Path], out_dir: str | Path, budgets: Budg
     workers, dask : local worker processes, or a ``dask.distributed`` client
     ranges : a sweep file with a ``random`` section (default :func:`default_ranges`)
     failures : a failure-set file (default :func:`default_failures`)
+    requirements : an STL requirements file whose robustness each flight reports
+        (default :data:`DEFAULT_REQUIREMENTS` for the flying wing)
+    requirement : the requirement the worst-case search falsifies
+        (default :data:`DEFAULT_SEARCH_REQUIREMENT` with the default requirements)
     say : called with one line per finished job (progress)
 
     Returns
@@ -397,15 +459,27 @@ def evaluate(scenarios: Sequence[str | Path], out_dir: str | Path, budgets: Budg
         The scorecard (as written to ``scorecard.json``).
     """
     from bench.delay_margin import override_mapping
+    from bench.errors import ScenarioError
     from bench.outdir import DirLock, check_out_dir
     from bench.scenario import resolve_path
     t0 = time.perf_counter()
     variants = variants_of(scenarios, overrides)
     ranges = ranges if ranges is not None else default_ranges(variants)
     failures = failures if failures is not None else default_failures(variants)
+    flying_wing = default_ranges(variants) is not None
+    if requirements is None and flying_wing:
+        requirements = DEFAULT_REQUIREMENTS
+        requirement = requirement or DEFAULT_SEARCH_REQUIREMENT
+    if requirement is not None:
+        from bench.requirements import find_requirement, load_requirements
+        if requirements is None:
+            raise ScenarioError(f"--requirement {requirement}: name the requirements file too "
+                                f"(--requirements FILE)")
+        find_requirement(load_requirements(requirements), requirement)   # refused before flying
     cases = []
     if failures is not None:
         from bench.failures import load_failure_set
+        failures = resolve_failure_set(failures)
         cases = load_failure_set(failures)
     if ranges is not None and budgets.monte_carlo_draws:
         for v in variants:                 # a bad ranges file stops here, before anything flies
@@ -415,12 +489,15 @@ def evaluate(scenarios: Sequence[str | Path], out_dir: str | Path, budgets: Budg
                             "overrides": override_mapping(resolve_path(scenarios[0]), overrides),
                             "ranges": None if ranges is None else str(ranges),
                             "failures": None if failures is None else str(failures),
+                            "requirements": requirements, "search_requirement": requirement,
                             "tracking_bound_pct": TRACKING_BOUND_PCT,
                             "variants": {v.name: {"scenario": v.scenario, "law": v.law,
                                                   "overrides": v.overrides} for v in variants}}
     with DirLock(out):
         out.mkdir(parents=True, exist_ok=True)
-        jobs = margin_jobs(variants, budgets) + failure_jobs(variants, cases)
+        jobs = margin_jobs(variants, budgets, requirements) + failure_jobs(variants, cases, requirements)
+        if ranges is not None and requirement is not None and budgets.search_runs:
+            jobs += search_jobs(variants, ranges, requirement, requirements, budgets.search_runs, out)
         results: dict[tuple[str, str], dict] = {}
         todo = []
         for job in jobs:
@@ -466,7 +543,11 @@ def one_line(result: Mapping) -> str:
         return f"{result['margin_db']:+.2f} dB ({result['status']})"
     if kind == "failure":
         return (f"departs at {result['departure_time_s']:.1f} s" if result["departed"]
-                else f"peak error {result['peak_tracking_error_pct']:.1f} %")
+                else f"peak error {result['peak_tracking_error_pct']:.1f} %, "
+                     f"{'recovers' if result['recovered'] else 'does not recover'}")
+    if kind == "worst_case":
+        verdict = "violates" if result["violated"] else "no violation found"
+        return f"{result['requirement']}: robustness {result['robustness']:.3g} ({verdict})"
     if kind == "monte_carlo":
         return (f"P(departure) {result['p_departure']:.3f} [{result['p_departure_lo']:.3f}, "
                 f"{result['p_departure_hi']:.3f}] over {int(result['draws'])} draws")

@@ -16,11 +16,12 @@ Definitions (the closing note of a failure evaluation states them with the numbe
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Callable
 
 import numpy as np
 import pandas as pd
 
-__all__ = ["RECOVERY_FRACTION", "FailureOutcome", "failure_outcome"]
+__all__ = ["RECOVERY_FRACTION", "FailureOutcome", "failure_outcome", "final_window", "outcome_of"]
 
 #: Largest final-window tracking error of a recovered run, as a fraction of the command amplitude.
 RECOVERY_FRACTION = 0.25
@@ -69,3 +70,32 @@ def failure_outcome(frame: pd.DataFrame, summary: dict, start_s: float, window_s
                  <= RECOVERY_FRACTION * abs(amplitude) * display_scale)
     return FailureOutcome(departed, run["departure_time_s"], run["departure_reason"], peak, final_peak,
                           recovered)
+
+
+def final_window(scenario) -> tuple[float, float]:
+    """``(start of the final window s, command amplitude)`` of a validated scenario: the last
+    doublet of a doublet train, else (or when the run ends before that doublet starts) the
+    last fifth of the run; amplitude 1 when the command states none."""
+    cmd = scenario.command
+    amplitude = getattr(cmd, "amplitude", 1.0)
+    if getattr(cmd, "type", "") == "doublet_train":
+        start_s = cmd.start_s + (cmd.count - 1) * cmd.period_s
+        if start_s < scenario.duration_s:
+            return start_s, amplitude
+    return 0.8 * scenario.duration_s, amplitude
+
+
+def outcome_of(scenario_file, overrides, reference_final_peak: float = 0.0,
+               run: Callable | None = None) -> tuple[FailureOutcome, dict]:
+    """Fly ``scenario_file`` with ``overrides`` and judge it: ``(outcome, summary)``."""
+    from bench.experiment import run_scenario
+    from bench.scenario import load_scenario
+    scenario, _ = load_scenario(scenario_file, overrides)
+    outcome = (run or run_scenario)(scenario_file, overrides, plots=False)
+    if outcome.result.interrupted:
+        raise KeyboardInterrupt
+    start_s = min((f.start_s for f in scenario.failures), default=0.0)
+    window_s, amplitude = final_window(scenario)
+    scale = outcome.frame.attrs["metadata"]["output_display"]["scale"]
+    return (failure_outcome(outcome.frame, outcome.summary, start_s, window_s, amplitude, scale,
+                            reference_final_peak), outcome.summary)

@@ -52,12 +52,22 @@ def _p_departure(mc: Mapping | None) -> str:
             f"of {int(mc['draws'])}")
 
 
+def _robust(value) -> str:
+    """A robustness (NaN and infinities arrive as strings from JSON; None: not applicable)."""
+    if value is None:
+        return "n/a"
+    try:
+        return f"{float(value):.3g}"
+    except (TypeError, ValueError):
+        return str(value)
+
+
 def _failure_cell(f: Mapping | None) -> str:
     if not f:
         return "-"
     if f["departed"]:
         return f"**departs** at {f['departure_time_s']:.1f} s"
-    text = f"{f['peak_tracking_error_pct']:.1f} %"
+    text = f"{f['peak_error_after_failure']:.3g}"
     if f.get("recovered") is not None:
         text += ", recovers" if f["recovered"] else ", **does not recover**"
     return text
@@ -67,8 +77,9 @@ def markdown(card: Mapping) -> str:
     """The scorecard as Markdown: the measures table, the failure table, what each means."""
     names = list(card["variants"])
     V = card["variants"]
-    head = "| measure | " + " | ".join(f"{n} (`{Path(V[n]['scenario']).stem}`)" if n == "baseline"
-                                        else f"{n} (`{Path(V[n]['scenario']).stem}`)" for n in names) + " |"
+    head = "| measure | " + " | ".join(f"baseline (`{Path(V[n]['scenario']).stem}`, no adaptive law)"
+                                        if V[n]["law"] == "none" else f"{n} (`{Path(V[n]['scenario']).stem}`)"
+                                        for n in names) + " |"
     rule = "|---|" + "---|" * len(names)
 
     def row(label, fn):
@@ -95,9 +106,14 @@ def markdown(card: Mapping) -> str:
              row("loop-gain margin down, dB", lambda v: _margin_db(v.get("gain_down"))),
              row("P(departure) [95 % interval] of draws", lambda v: _p_departure(v.get("monte_carlo"))),
              ]
+    req_names = list(dict.fromkeys(r for n in names for r in (nominal(V[n]).get("requirements") or {})))
+    for r in req_names:
+        lines.append(row(f"robustness of `{r}` (nominal)", lambda v, r=r: _robust(
+            (nominal(v).get("requirements") or {}).get(r))))
     if any("worst_case" in V[n] for n in names):
-        lines.append(row("worst case found (robustness, runs)", lambda v: (
-            f"{v['worst_case']['robustness']:.3g} after {v['worst_case']['runs']} runs"
+        lines.append(row(f"worst case of `{card.get('search_requirement')}` (robustness, runs)", lambda v: (
+            f"{_robust(v['worst_case']['robustness'])} after {v['worst_case']['runs']} runs"
+            + (" (**violates**)" if v['worst_case']['violated'] else "")
             if v.get("worst_case") else "not run")))
     lines.append("")
     if lin_d or lin_g:
@@ -113,8 +129,11 @@ def markdown(card: Mapping) -> str:
     cases = list(dict.fromkeys(c for n in names for c in (V[n].get("failures") or {})))
     if cases:
         lines += ["## Failures", "",
-                  "Each case flown from its start time; a cell gives the peak |y - y_model| "
-                  "(% of peak y_model) or the departure time.", "",
+                  "Each case flown from its start time; a cell gives the peak |y - y_model| after "
+                  "the failure (the output's display unit: deg for the wing's alpha) or the "
+                  "departure time. It *recovers* when it does not depart and its peak error over the "
+                  "last manoeuvre exceeds that of the same variant flown without the failure by at "
+                  "most a quarter of the command's amplitude (`bench/failure_outcome.py`).", "",
                   "| failure case | " + " | ".join(names) + " |", "|---|" + "---|" * len(names)]
         for c in cases:
             lines.append(f"| `{c}` | " + " | ".join(_failure_cell((V[n].get("failures") or {}).get(c))
@@ -174,6 +193,7 @@ def write_figure(card: Mapping, path: Path) -> Path:
     _bars(a_gm, x, up, colours, "+.2f")
     _bars(a_gm, x, down, colours, "+.2f", alpha=0.5)
     a_gm.axhline(0, color="k", lw=0.7)
+    a_gm.margins(y=0.12)
     lin_g = (V[names[0]].get("gain_up") or {}).get("linear") or {}
     if lin_g.get("upper_db") is not None:
         a_gm.axhline(lin_g["upper_db"], color="k", ls="--", lw=1, label="linear up (baseline)")
@@ -198,7 +218,7 @@ def write_figure(card: Mapping, path: Path) -> Path:
             fails = V[n].get("failures") or {}
             vals = [fails.get(c, {}).get("peak_tracking_error_pct", float("nan")) for c in cases]
             dep = [bool(fails.get(c, {}).get("departed")) for c in cases]
-            shown = [200.0 if d else v for v, d in zip(vals, dep)]
+            shown = [200.0 if d else min(v, 200.0) for v, d in zip(vals, dep)]
             bars = a_fail.bar(cx + (i - (len(names) - 1) / 2) * width, shown, width, color=colours[i])
             for bar, d in zip(bars, dep):
                 if d:
@@ -206,7 +226,7 @@ def write_figure(card: Mapping, path: Path) -> Path:
                     bar.set_edgecolor("k")
         a_fail.set_xticks(cx, cases, rotation=30, ha="right", fontsize=8)
         a_fail.set_ylim(0, 210)
-        a_fail.set_ylabel("peak |y - y_model| [%] (hatched: departs)")
+        a_fail.set_ylabel("peak |y - y_model| [% of peak y_model]\n(hatched: departs; capped at 200)")
         a_fail.set_title("failure cases")
     else:
         a_fail.text(0.5, 0.5, "no failure set", ha="center", va="center", transform=a_fail.transAxes)
@@ -222,8 +242,11 @@ def write_figure(card: Mapping, path: Path) -> Path:
         f"flies: no departure, peak error <= {card['tracking_bound_pct']:g} %",
         f"delay margin to {1e3 * b['delay_tolerance_s']:g} ms, gain to {b['gain_tolerance_db']:g} dB",
         f"Monte Carlo: {card.get('ranges') or 'not run'}",
-        f"wall time {card.get('wall_time_s', float('nan')):.0f} s"]), va="top", fontsize=9,
-        transform=a_txt.transAxes)
+        f"wall time {card.get('wall_time_s', float('nan')):.0f} s", "",
+        f"worst case of {card.get('search_requirement') or '-'} (robustness < 0: violated):"]
+        + [f"  {n}: " + (f"{_robust(V[n]['worst_case']['robustness'])} after "
+                         f"{V[n]['worst_case']['runs']} runs" if V[n].get("worst_case") else "not run")
+           for n in names]), va="top", fontsize=9, transform=a_txt.transAxes)
     fig.tight_layout()
     atomic_write(path, lambda tmp: fig.savefig(tmp, dpi=100, format="png"))
     plt.close(fig)

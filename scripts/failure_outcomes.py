@@ -17,21 +17,12 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from bench.experiment import run_scenario  # noqa: E402
-from bench.failure_outcome import RECOVERY_FRACTION, failure_outcome  # noqa: E402
+from bench.failure_outcome import RECOVERY_FRACTION, failure_outcome, final_window  # noqa: E402
 from bench.failures import load_failure_set  # noqa: E402
 from bench.scenario import load_scenario  # noqa: E402
 
 DEFAULT_SET = ROOT / "scenarios" / "failures" / "failures_600.yaml"
 DEFAULT_SCENARIOS = ("flying_wing_600_baseline", "flying_wing_600_augmented")
-
-
-def _final_window_s(scenario) -> tuple[float, float]:
-    """(start of the final window, command amplitude): the last doublet of a doublet train,
-    else the last fifth of the run."""
-    cmd = scenario.command
-    if getattr(cmd, "type", "") == "doublet_train":
-        return cmd.start_s + (cmd.count - 1) * cmd.period_s, cmd.amplitude
-    return 0.8 * scenario.duration_s, getattr(cmd, "amplitude", 1.0)
 
 
 def main() -> None:
@@ -50,7 +41,7 @@ def main() -> None:
             scenario, _ = load_scenario(name, overrides)
             outcome = run_scenario(name, overrides, plots=False)
             start_s = min((f.start_s for f in scenario.failures), default=0.0)
-            window_s, amplitude = _final_window_s(scenario)
+            window_s, amplitude = final_window(scenario)
             scale = outcome.frame.attrs["metadata"]["output_display"]["scale"]   # rad -> deg
             o = failure_outcome(outcome.frame, outcome.summary, start_s, window_s, amplitude, scale,
                                 reference)

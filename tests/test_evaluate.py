@@ -86,3 +86,26 @@ def test_bad_evaluate_input_exits_2_naming_it(args, expect, tmp_path, capsys):
 def test_mixed_aircraft_exit_2(capsys, tmp_path):
     assert main(["evaluate", "flying_wing_600_augmented", "f16_600_mrac", "--out", str(tmp_path)]) == 2
     assert "differ in" in capsys.readouterr().err
+
+
+def test_a_flight_scorecard_holds_failures_monte_carlo_and_the_worst_case(tmp_path):
+    """Every part of the flight evaluation at small budgets: one failure case, two draws, a
+    two-run search whose case file flies again."""
+    from bench.scenario import load_scenario
+    failures = tmp_path / "one_failure.yaml"
+    failures.write_text("cases:\n  half_elevon:\n    - {type: effectiveness_loss, fraction: 0.5, "
+                        "start_s: 2.0}\n")
+    budgets = Budgets(monte_carlo_draws=2, search_runs=2, delay_tolerance_s=2.5e-3,
+                      delay_native_dt=True, gain_tolerance_db=6.0)
+    card = evaluate(["flying_wing_600_augmented"], tmp_path / "ev", budgets,
+                    overrides={"duration_s": 4.0}, failures=failures)
+    for name, v in card["variants"].items():
+        f = v["failures"]["half_elevon"]
+        assert f["runs"] == 2 and isinstance(f["recovered"], bool)
+        assert set(v["nominal"]["requirements"]) >= {"alpha_band", "q_limit", "elevon_off_stop"}
+        assert v["monte_carlo"]["draws"] == 2
+        wc = v["worst_case"]
+        assert 1 <= wc["runs"] <= 2
+        scenario, _ = load_scenario(wc["case_file"])             # the found case flies again
+        assert scenario.duration_s == 4.0
+    assert "half_elevon" in (tmp_path / "ev" / "scorecard.md").read_text()

@@ -47,7 +47,8 @@ def cmd_evaluate(args) -> int:
     say = (lambda line: None) if args.quiet else (lambda line: print(line, file=sys.stderr, flush=True))
     from bench.workers import default_workers
     card = evaluate(args.scenarios, out, budgets, overrides=args.set or (), workers=args.workers or default_workers(), dask=dask,
-                    ranges=args.ranges, failures=args.failures, progress=not args.quiet, say=say)
+                    ranges=args.ranges, failures=args.failures, requirements=args.requirements,
+                    requirement=args.requirement, progress=not args.quiet, say=say)
     if args.json:
         import json
         print(json.dumps(card, indent=1, default=str))
@@ -74,6 +75,10 @@ def register(sub) -> None:
     p.add_argument("--ranges", help="sweep file whose random.ranges the Monte Carlo and search draw "
                                     "(default for the flying wing: monte_carlo_600)")
     p.add_argument("--failures", help="failure-set file (default for the flying wing: the shipped set)")
+    p.add_argument("--requirements", help="STL requirements file whose robustness each flight "
+                                          "reports (default for the flying wing: flight)")
+    p.add_argument("--requirement", help="the requirement the worst-case search falsifies "
+                                         "(default for the flying wing: alpha_band)")
     p.add_argument("--draws", type=int, help="Monte Carlo draws per variant (0: none)")
     p.add_argument("--search-runs", type=int, help="worst-case search runs per variant (0: none)")
     p.add_argument("--workers", type=int, help="local worker processes (default: the cores)")
