@@ -109,3 +109,18 @@ def test_a_flight_scorecard_holds_failures_monte_carlo_and_the_worst_case(tmp_pa
         scenario, _ = load_scenario(wc["case_file"])             # the found case flies again
         assert scenario.duration_s == 4.0
     assert "half_elevon" in (tmp_path / "ev" / "scorecard.md").read_text()
+
+
+def test_an_evaluation_on_dask_workers_gives_the_local_scorecard(tmp_path):
+    """The same jobs on a real dask scheduler and two worker processes: the same results."""
+    pytest.importorskip("dask.distributed")
+    from dask.distributed import Client
+    from dask_processes import DaskProcesses
+    local = evaluate(["simple_augmented"], tmp_path / "local", TINY, overrides=SHORT)
+    with DaskProcesses(2, tmp_path / "cluster") as cluster, Client(cluster.address) as client:
+        remote = evaluate(["simple_augmented"], tmp_path / "dask", TINY, overrides=SHORT, dask=client)
+    for name in ("baseline", "nn"):
+        for measure in ("nominal", "delay_margin", "gain_up", "gain_down"):
+            got, want = dict(remote["variants"][name][measure]), dict(local["variants"][name][measure])
+            got.pop("wall_time_s"), want.pop("wall_time_s")
+            assert got == want, (name, measure)
