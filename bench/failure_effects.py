@@ -18,6 +18,7 @@ from functools import partial
 from typing import Callable, Protocol
 
 from bench.errors import ScenarioError
+from bench.failures import SURFACE_TYPES
 from bench.loop_events import Event
 from bench.plants.sampled import FIRST_ORDER, A, M
 
@@ -88,7 +89,7 @@ def failure_effects(plant, failures: tuple, hooks: InputHooks) -> FailureEffects
         if f.type == "effectiveness_loss":
             j = _control_index(plant, f, key)
             events.append(Event(step, partial(hooks.scale_gain, j, 1.0 - f.fraction), key))
-        elif f.type in ("surface_stuck", "surface_hardover"):
+        elif f.type in SURFACE_TYPES:
             if surfaces is None:
                 raise ScenarioError(f"{key}: plant {type(plant).__name__} has no surface the bench "
                                     "can fail (flying_wing and jsbsim plants have)")

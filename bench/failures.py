@@ -56,7 +56,7 @@ from bench.errors import ScenarioError
 
 __all__ = ["Failure", "FailuresSection", "EffectivenessLoss", "SurfaceStuck", "SurfaceHardover",
            "CgShift", "SensorBias", "SensorStuck", "load_failure_set", "SURFACE_TYPES",
-           "SENSOR_TYPES"]
+           "INPUT_TYPES", "SENSOR_TYPES", "FAILURE_SET_DIR"]
 
 
 class _Failure(StrictModel):
@@ -117,7 +117,12 @@ class SensorStuck(_Failure):
 Failure = Annotated[Union[EffectivenessLoss, SurfaceStuck, SurfaceHardover, CgShift, SensorBias,
                           SensorStuck], Field(discriminator="type")]
 
+#: Where the shipped failure sets are, under the scenario directory.
+FAILURE_SET_DIR = "failures"
+
+#: The failures of a surface, of the plant input (what the wrapper hands the plant), of a sensor.
 SURFACE_TYPES = ("surface_stuck", "surface_hardover")
+INPUT_TYPES = ("effectiveness_loss",) + SURFACE_TYPES
 SENSOR_TYPES = ("sensor_bias", "sensor_stuck")
 
 
@@ -150,7 +155,8 @@ def load_failure_set(path: str | Path) -> list[tuple[str, dict]]:
     Parameters
     ----------
     path : str or Path
-        A YAML file with ``cases: {name: [failure, ...]}`` (``scenarios/failures/``).
+        A YAML file with ``cases: {name: [failure, ...]}``, or the name of a shipped one
+        (``"failures_600"``: ``scenarios/failures/failures_600.yaml``).
 
     Raises
     ------
@@ -158,8 +164,12 @@ def load_failure_set(path: str | Path) -> list[tuple[str, dict]]:
         Naming the file and the key, for a file that is missing, not a mapping, or holds
         an unknown type or key or a value out of range.
     """
+    from bench.resources import SCENARIO_DIR
     from bench.scenario import format_validation, read_mapping
     path = Path(path)
+    shipped = SCENARIO_DIR / FAILURE_SET_DIR / f"{path}.yaml"
+    if not path.exists() and path.parent == Path(".") and not path.suffix and shipped.exists():
+        path = shipped
     data = read_mapping(path)
     try:
         parsed = _FailureSetFile.model_validate(data)

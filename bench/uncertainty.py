@@ -263,6 +263,7 @@ class UncertainPlant(Plant):
 
     def __init__(self, plant: Plant, config: UncertaintyConfig, failures: tuple = ()):
         from bench.failure_effects import failure_effects
+        from bench.failures import INPUT_TYPES
         self.inner, self.config, self.failures = plant, config, tuple(failures)
         self.dt_s = plant.dt_s
         self.n_states, self.n_controls, self.n_outputs = plant.n_states, plant.n_controls, plant.n_outputs
@@ -296,8 +297,7 @@ class UncertainPlant(Plant):
         self._k = 0
         self._failure_steps = np.array([f.start_step(self.dt_s) for f in self.failures], dtype=float)
         self._effects = failure_effects(plant, self.failures, self)
-        self._input_failed = any(f.type in ("effectiveness_loss", "surface_stuck", "surface_hardover")
-                                 for f in self.failures)
+        self._input_failed = any(f.type in INPUT_TYPES for f in self.failures)
         self._log_applied = bool(self.n_delay or self.input_gain != 1.0 or self._input_failed)
         extra = []
         if self._log_applied:
@@ -469,10 +469,11 @@ class _SensorFailures:
     then), the reference of :func:`bench.loop_uncertainty.seen`'s."""
 
     def __init__(self, failures: tuple, n: int, dt_s: float):
+        from bench.failures import SENSOR_TYPES
         self.bias_step, self.bias_from = np.zeros(n), np.full(n, np.inf)
         self.stuck_from, self.stuck_value = np.full(n, np.inf), np.zeros(n)
         for i, f in enumerate(failures):
-            if f.type not in ("sensor_bias", "sensor_stuck"):
+            if f.type not in SENSOR_TYPES:
                 continue
             if f.entry >= n:
                 raise ValueError(f"failures[{i}] ({f.type}).entry = {f.entry}: the measurement x has "

@@ -235,6 +235,10 @@ def test_the_shipped_failure_set_loads_and_every_case_validates():
             assert scenario.failures, name
 
 
+def test_a_shipped_failure_set_is_found_by_its_name():
+    assert load_failure_set("failures_600") == load_failure_set(FAILURE_SET)
+
+
 def test_a_bad_failure_set_is_refused_naming_the_file_and_key(tmp_path):
     path = tmp_path / "set.yaml"
     path.write_text("cases:\n  stuck:\n    - {type: surface_stuck, start_s: 1, when: 2}\n")
@@ -272,3 +276,12 @@ def test_a_departed_run_never_recovers_and_its_last_row_is_left_out():
     o = failure_outcome(*_log([0.0, 0.1, 0.2, 5.0], departed=True), start_s=0.0, window_start_s=0.0,
                         amplitude=10.0)
     assert o.departed and not o.recovered and o.peak_error == 0.2
+
+
+@needs_native
+def test_the_wing_flies_failures_and_every_uncertainty_at_once_alike_on_both_loops():
+    from test_uncertain_compiled import ALL
+    failures = [{**f, "start_s": 0.5 + 0.3 * i} for i, f in enumerate(ONE_OF_EACH.values())
+                if f["type"] not in ("surface_hardover", "surface_stuck")]
+    ref, got = _both("flying_wing_600_augmented", {"duration_s": 3.0, **ALL, "failures": failures})
+    _assert_same(ref, got)
