@@ -1,6 +1,6 @@
 """What each failure does to each plant: the events that start it and what undoes it at reset.
 
-:mod:`bench.failures` defines the keys; this module turns a validated failure into
+:mod:`bench.failure_config` defines the keys; this module turns a validated failure into
 :class:`bench.loop_events.Event` actions on the true plant (JSBSim properties, the bench
 actuator's parameters) and on the plant input (through the wrapper's
 :class:`InputHooks`), and refuses a failure the plant cannot express, naming it.  The
@@ -18,7 +18,7 @@ from functools import partial
 from typing import Callable, Protocol
 
 from bench.errors import ScenarioError
-from bench.failures import SURFACE_TYPES
+from bench.failure_config import SURFACE_TYPES
 from bench.loop_events import Event
 from bench.plants.sampled import FIRST_ORDER, A, M
 

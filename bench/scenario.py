@@ -28,7 +28,7 @@ from bench.controller_matrices import StateSpaceControllerConfig
 from bench.errors import ScenarioError
 from bench.resources import SCENARIO_DIR
 from bench.yaml_text import YAMLError, parse_yaml
-from bench.failures import FailuresSection
+from bench.failure_config import FailuresSection
 from bench.uncertainty import UncertaintyConfig, UncertaintySection
 
 #: Most steps one run may take.  The runner holds the whole log in memory (one float64
@@ -474,7 +474,7 @@ class Scenario(StrictModel):
     uncertainty: UncertaintySection = Field(
         UncertaintyConfig(), description="delay, sensor noise, turbulence (bench/uncertainty.py)")
     failures: FailuresSection = Field(
-        (), description="failures with a start time (bench/failures.py)")
+        (), description="failures with a start time (bench/failure_config.py)")
 
     @model_validator(mode="after")
     def _one_adaptive_law(self):

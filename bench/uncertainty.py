@@ -37,7 +37,7 @@ What it changes, per step:
   ``u_applied`` (the delayed input times the gain: what the plant received), ``x_meas_<i>`` (what the controller saw) and,
   with turbulence or a gust, ``wind_down_fps`` (JSBSim's total wind, down).
 
-With a scenario's ``failures:`` (:mod:`bench.failures`) the wrapper also carries them: the
+With a scenario's ``failures:`` (:mod:`bench.failure_config`) the wrapper also carries them: the
 plant-input part (a gain, an input held at a value) and the sensor part (a bias step, a
 stuck entry, both read by step index in ``_measure``) here, the rest on the true plant
 (:mod:`bench.failure_effects`), and adds the channel ``failures_active``.
@@ -251,7 +251,7 @@ def _per_entry(value: tuple, n: int, key: str) -> np.ndarray:
 
 class UncertainPlant(Plant):
     """Any plant seen through a delayed control path and a noisy, biased measurement, and
-    failing as its ``failures`` say (:mod:`bench.failures`).
+    failing as its ``failures`` say (:mod:`bench.failure_config`).
 
     Parameters
     ----------
@@ -263,7 +263,7 @@ class UncertainPlant(Plant):
 
     def __init__(self, plant: Plant, config: UncertaintyConfig, failures: tuple = ()):
         from bench.failure_effects import failure_effects
-        from bench.failures import INPUT_TYPES
+        from bench.failure_config import INPUT_TYPES
         self.inner, self.config, self.failures = plant, config, tuple(failures)
         self.dt_s = plant.dt_s
         self.n_states, self.n_controls, self.n_outputs = plant.n_states, plant.n_controls, plant.n_outputs
@@ -451,7 +451,7 @@ class UncertainPlant(Plant):
         return block
 
     def info(self) -> dict:
-        from bench.failures import describe
+        from bench.failure_config import describe
         return {**self.inner.info(), "uncertainty": self.config.model_dump(),
                 "transport_delay_steps": self.n_delay,
                 "failures": describe(self.failures, self.dt_s)}
@@ -469,7 +469,7 @@ class _SensorFailures:
     then), the reference of :func:`bench.loop_uncertainty.seen`'s."""
 
     def __init__(self, failures: tuple, n: int, dt_s: float):
-        from bench.failures import SENSOR_TYPES
+        from bench.failure_config import SENSOR_TYPES
         self.bias_step, self.bias_from = np.zeros(n), np.full(n, np.inf)
         self.stuck_from, self.stuck_value = np.full(n, np.inf), np.zeros(n)
         for i, f in enumerate(failures):
