@@ -1,6 +1,6 @@
 """What each failure does to each plant: the events that start it and what undoes it at reset.
 
-:mod:`bench.failures` defines the keys; this module turns a validated failure into
+:mod:`bench.failure_config` defines the keys; this module turns a validated failure into
 :class:`bench.loop_events.Event` actions on the true plant (JSBSim properties, the bench
 actuator's parameters) and on the plant input (through the wrapper's
 :class:`InputHooks`), and refuses a failure the plant cannot express, naming it.  The
@@ -18,6 +18,7 @@ from functools import partial
 from typing import Callable, Protocol
 
 from bench.errors import ScenarioError
+from bench.failure_config import SURFACE_TYPES
 from bench.loop_events import Event
 from bench.plants.sampled import FIRST_ORDER, A, M
 
@@ -88,7 +89,7 @@ def failure_effects(plant, failures: tuple, hooks: InputHooks) -> FailureEffects
         if f.type == "effectiveness_loss":
             j = _control_index(plant, f, key)
             events.append(Event(step, partial(hooks.scale_gain, j, 1.0 - f.fraction), key))
-        elif f.type in ("surface_stuck", "surface_hardover"):
+        elif f.type in SURFACE_TYPES:
             if surfaces is None:
                 raise ScenarioError(f"{key}: plant {type(plant).__name__} has no surface the bench "
                                     "can fail (flying_wing and jsbsim plants have)")

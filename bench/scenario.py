@@ -29,7 +29,7 @@ from bench.controller_matrices import StateSpaceControllerConfig
 from bench.errors import ScenarioError
 from bench.resources import SCENARIO_DIR
 from bench.yaml_text import YAMLError, parse_yaml
-from bench.failures import FailuresSection
+from bench.failure_config import FailuresSection
 from controllers.design_memo import enabled as reuse_enabled
 from bench.uncertainty import UncertaintyConfig, UncertaintySection
 
@@ -476,7 +476,7 @@ class Scenario(StrictModel):
     uncertainty: UncertaintySection = Field(
         UncertaintyConfig(), description="delay, sensor noise, turbulence (bench/uncertainty.py)")
     failures: FailuresSection = Field(
-        (), description="failures with a start time (bench/failures.py)")
+        (), description="failures with a start time (bench/failure_config.py)")
     requirements: str | None = Field(
         None, description="STL requirements file (beside the scenario, or a shipped name such as "
         "'flight'): loaded and checked by bench.experiment before the run is built; each one's "

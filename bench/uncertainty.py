@@ -37,7 +37,7 @@ What it changes, per step:
   ``u_applied`` (the delayed input times the gain: what the plant received), ``x_meas_<i>`` (what the controller saw) and,
   with turbulence or a gust, ``wind_down_fps`` (JSBSim's total wind, down).
 
-With a scenario's ``failures:`` (:mod:`bench.failures`) the wrapper also carries them: the
+With a scenario's ``failures:`` (:mod:`bench.failure_config`) the wrapper also carries them: the
 plant-input part (a gain, an input held at a value) and the sensor part (a bias step, a
 stuck entry, both read by step index in ``_measure``) here, the rest on the true plant
 (:mod:`bench.failure_effects`), and adds the channel ``failures_active``.
@@ -55,7 +55,7 @@ from __future__ import annotations
 
 import math
 from functools import partial
-from typing import Annotated, Literal
+from typing import TYPE_CHECKING, Annotated, Literal
 
 import numpy as np
 from pydantic import AfterValidator, Field, ValidationInfo
@@ -63,8 +63,10 @@ from pydantic import AfterValidator, Field, ValidationInfo
 from bench.config_base import StrictModel
 from bench.errors import ScenarioError
 from bench.loop_events import Event
-from bench.loop_uncertainty import LoopBlock, U
 from bench.plant import Plant
+
+if TYPE_CHECKING:    # the compiled loop's data imports numba: not when a scenario is only validated
+    from bench.loop_uncertainty import LoopBlock
 
 #: A delay is a whole number of steps when it is within this fraction of a step of one.
 STEP_TOLERANCE = 1e-6
@@ -251,19 +253,22 @@ def _per_entry(value: tuple, n: int, key: str) -> np.ndarray:
 
 class UncertainPlant(Plant):
     """Any plant seen through a delayed control path and a noisy, biased measurement, and
-    failing as its ``failures`` say (:mod:`bench.failures`).
+    failing as its ``failures`` say (:mod:`bench.failure_config`).
 
     Parameters
     ----------
     plant : Plant
         The true plant (its ``output()``, channels and departure are passed through).
     config : UncertaintyConfig
+        Kept as ``uncertainty``: ``config`` stays the true plant's (builders read a mapped
+        aircraft's ``plant.config`` through the wrapper).
     failures : tuple of bench.failures.Failure, optional
     """
 
     def __init__(self, plant: Plant, config: UncertaintyConfig, failures: tuple = ()):
         from bench.failure_effects import failure_effects
-        self.inner, self.config, self.failures = plant, config, tuple(failures)
+        from bench.failure_config import INPUT_TYPES
+        self.inner, self.uncertainty, self.failures = plant, config, tuple(failures)
         self.dt_s = plant.dt_s
         self.n_states, self.n_controls, self.n_outputs = plant.n_states, plant.n_controls, plant.n_outputs
         self.output_labels, self.output_display = plant.output_labels, plant.output_display
@@ -296,8 +301,7 @@ class UncertainPlant(Plant):
         self._k = 0
         self._failure_steps = np.array([f.start_step(self.dt_s) for f in self.failures], dtype=float)
         self._effects = failure_effects(plant, self.failures, self)
-        self._input_failed = any(f.type in ("effectiveness_loss", "surface_stuck", "surface_hardover")
-                                 for f in self.failures)
+        self._input_failed = any(f.type in INPUT_TYPES for f in self.failures)
         self._log_applied = bool(self.n_delay or self.input_gain != 1.0 or self._input_failed)
         extra = []
         if self._log_applied:
@@ -327,7 +331,7 @@ class UncertainPlant(Plant):
         self._buffer[:] = 0.0
         self._head = 0
         self._k = 0
-        self._rng = np.random.default_rng(self.config.sensor.seed)
+        self._rng = np.random.default_rng(self.uncertainty.sensor.seed)
         self._gain[:] = self.input_gain
         self._hold[:] = 0.0
         self._block = None
@@ -337,8 +341,8 @@ class UncertainPlant(Plant):
         if atm is not None:
             atm.calm()
         x = self.inner.reset()
-        if atm is not None and not self.config.turbulence.neutral:
-            atm.start_turbulence(self.config.turbulence)
+        if atm is not None and not self.uncertainty.turbulence.neutral:
+            atm.start_turbulence(self.uncertainty.turbulence)
         return self._measure(x)
 
     def events(self, n_rows: int) -> tuple[Event, ...]:
@@ -346,7 +350,7 @@ class UncertainPlant(Plant):
         (:mod:`bench.failure_effects`), and the true plant's events."""
         events = tuple(self.inner.events(n_rows)) + self._effects.events
         if self._gust_step >= 0:
-            events += (Event(self._gust_step, partial(self._atmosphere.start_gust, self.config.gust),
+            events += (Event(self._gust_step, partial(self._atmosphere.start_gust, self.uncertainty.gust),
                              "gust starts"),)
         return events
 
@@ -356,12 +360,14 @@ class UncertainPlant(Plant):
         """Multiply the gain of plant input ``j`` by ``factor`` from now on."""
         self._gain[j] *= factor
         if self._block is not None:
+            from bench.loop_uncertainty import U
             self._block.view(U.gain)[j] = self._gain[j]
 
     def hold_input(self, j: int, value: float) -> None:
         """Hand the plant ``value`` for input ``j`` from now on, whatever the command."""
         self._hold[j], self._hold_value[j] = 1.0, value
         if self._block is not None:
+            from bench.loop_uncertainty import U
             self._block.view(U.hold)[j] = 1.0
             self._block.view(U.hold_value)[j] = value
 
@@ -424,6 +430,7 @@ class UncertainPlant(Plant):
         The noise table is drawn from a generator seeded as :meth:`reset` seeds this
         wrapper's, one ``standard_normal(n)`` per row: the numbers the general loop draws.
         """
+        from bench.loop_uncertainty import LoopBlock, U
         extra_reads = None
         if self._atmosphere is not None:
             if not native:
@@ -438,7 +445,7 @@ class UncertainPlant(Plant):
             extra_reads = self._wind_read
         noise = None
         if self._noisy:
-            rng = np.random.default_rng(self.config.sensor.seed)
+            rng = np.random.default_rng(self.uncertainty.sensor.seed)
             noise = self._noise_std * rng.standard_normal((n_rows, self.n_states))
         block = LoopBlock(self.n_states, self.n_controls, self.n_delay, noise, measured=self._measured,
                           log_applied=self._log_applied, log_wind=self._atmosphere is not None,
@@ -451,8 +458,8 @@ class UncertainPlant(Plant):
         return block
 
     def info(self) -> dict:
-        from bench.failures import describe
-        return {**self.inner.info(), "uncertainty": self.config.model_dump(),
+        from bench.failure_config import describe
+        return {**self.inner.info(), "uncertainty": self.uncertainty.model_dump(),
                 "transport_delay_steps": self.n_delay,
                 "failures": describe(self.failures, self.dt_s)}
 
@@ -469,10 +476,11 @@ class _SensorFailures:
     then), the reference of :func:`bench.loop_uncertainty.seen`'s."""
 
     def __init__(self, failures: tuple, n: int, dt_s: float):
+        from bench.failure_config import SENSOR_TYPES
         self.bias_step, self.bias_from = np.zeros(n), np.full(n, np.inf)
         self.stuck_from, self.stuck_value = np.full(n, np.inf), np.zeros(n)
         for i, f in enumerate(failures):
-            if f.type not in ("sensor_bias", "sensor_stuck"):
+            if f.type not in SENSOR_TYPES:
                 continue
             if f.entry >= n:
                 raise ValueError(f"failures[{i}] ({f.type}).entry = {f.entry}: the measurement x has "
@@ -502,6 +510,7 @@ class _SensorFailures:
 
     def write(self, block: LoopBlock) -> None:
         """Into a compiled flight's data."""
+        from bench.loop_uncertainty import U
         block.view(U.bias_step)[:] = self.bias_step
         block.view(U.bias_from)[:] = self.bias_from
         block.view(U.stuck_from)[:] = self.stuck_from
