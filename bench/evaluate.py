@@ -418,18 +418,6 @@ def default_failures(variants: Sequence[Variant]) -> str | None:
     return DEFAULT_FAILURES if scenario.plant.type == "flying_wing" else None
 
 
-def resolve_failure_set(name: str | Path) -> Path:
-    """A failure-set file as given, or a shipped one's name (``failures_600``)."""
-    from bench.errors import ScenarioError
-    from bench.resources import SCENARIO_DIR
-    p = Path(name)
-    for candidate in (p, SCENARIO_DIR / "failures" / p, SCENARIO_DIR / "failures" / f"{p}.yaml"):
-        if candidate.is_file():
-            return candidate
-    raise ScenarioError(f"--failures {name}: no such file (nor a shipped failure set of that name "
-                        f"in {SCENARIO_DIR / 'failures'})")
-
-
 def evaluate(scenarios: Sequence[str | Path], out_dir: str | Path, budgets: Budgets = FULL,
              overrides: Mapping[str, Any] | Sequence[str] = (),
              workers: int = 1, dask: Any = None, ranges: str | Path | None = None,
@@ -470,17 +458,21 @@ def evaluate(scenarios: Sequence[str | Path], out_dir: str | Path, budgets: Budg
     if requirements is None and flying_wing:
         requirements = DEFAULT_REQUIREMENTS
         requirement = requirement or DEFAULT_SEARCH_REQUIREMENT
-    if requirement is not None:
+    if requirement is not None and requirements is None:
+        raise ScenarioError(f"--requirement {requirement}: name the requirements file too "
+                            f"(--requirements FILE)")
+    if requirements is not None:                    # refused before anything flies
         from bench.requirements import find_requirement, load_requirements
-        if requirements is None:
-            raise ScenarioError(f"--requirement {requirement}: name the requirements file too "
-                                f"(--requirements FILE)")
-        find_requirement(load_requirements(requirements), requirement)   # refused before flying
+        loaded = load_requirements(requirements)
+        if requirement is not None:
+            find_requirement(loaded, requirement)
     cases = []
     if failures is not None:
         from bench.failures import load_failure_set
-        failures = resolve_failure_set(failures)
-        cases = load_failure_set(failures)
+        try:
+            cases = load_failure_set(failures)
+        except ScenarioError as exc:
+            raise ScenarioError(f"--failures {failures}: {exc}") from None
     if ranges is not None and budgets.monte_carlo_draws:
         for v in variants:                 # a bad ranges file stops here, before anything flies
             monte_carlo_sweep(v, ranges, budgets.monte_carlo_draws)

@@ -75,6 +75,9 @@ def test_changed_inputs_fly_again(tmp_path, monkeypatch):
     (["--workers", "0"], "--workers"),
     (["--ranges", "envelope"], "random"),
     (["--set", "nn.gamma1=-1"], "nn.gamma1"),
+    (["--failures", "no_such_set"], "--failures no_such_set"),
+    (["--requirements", "no_such_file"], "no_such_file"),
+    (["--requirement", "no_such_requirement"], "no_such_requirement"),
 ])
 def test_bad_evaluate_input_exits_2_naming_it(args, expect, tmp_path, capsys):
     assert main(["evaluate", "flying_wing_600_augmented", "--quick", "--out", str(tmp_path / "o"),
