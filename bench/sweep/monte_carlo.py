@@ -127,6 +127,7 @@ def write_figure(table: pd.DataFrame, summary: pd.DataFrame, path: Path, title: 
     fig, axes = plt.subplots(1, 3, figsize=(14, 4.2), gridspec_kw={"width_ratios": [2, 2, 1]})
     colors = {}
     for ax, metric in zip(axes[:2], METRICS):
+        positive = False
         for i, (variant, group) in enumerate(table.groupby("variant", sort=False)):
             finished = group[group["status"].isin(["ok", "departed"])]
             e = np.sort(_errors(finished, metric))
@@ -134,12 +135,14 @@ def write_figure(table: pd.DataFrame, summary: pd.DataFrame, path: Path, title: 
             if not n:
                 continue
             finite = e[np.isfinite(e)]
+            positive = positive or bool(np.any(finite > 0))
             line, = ax.step(finite, np.arange(1, finite.size + 1) / n, where="post",
                             label=f"{variant} ({n - finite.size}/{n} departed)")
             colors[variant] = line.get_color()
             ax.axhline(finite.size / n, color=line.get_color(), lw=0.6, ls=":")
-        ax.set_xscale("log")
-        ax.set_xlabel(f"{metric} (log)")
+        if positive:       # a log axis needs a positive error (all departed, or all exact: linear)
+            ax.set_xscale("log")
+        ax.set_xlabel(f"{metric}" + (" (log)" if positive else ""))
         ax.set_ylabel("share of draws (departed: never reached)")
         ax.set_ylim(0, 1.02)
         ax.grid(True, which="both", alpha=0.3)
