@@ -14,6 +14,7 @@ and per search) and ``..._draws.csv`` (the robustness of each draw), rewritten w
 each step, so an interrupted run keeps what it measured::
 
     python scripts/search_vs_monte_carlo.py --draws 100 --seeds 5 --budget 60
+    python scripts/search_vs_monte_carlo.py --draws-csv data/investigation/search_vs_monte_carlo_draws.csv
 """
 
 from __future__ import annotations
@@ -40,12 +41,12 @@ def _write(frame: pd.DataFrame, path: Path) -> None:
     atomic_write(path, lambda tmp: frame.to_csv(tmp, index=False))
 
 
-def monte_carlo(loaded, variant: str, reqs, draws: int) -> pd.DataFrame:
-    """The robustness of each requirement on the first ``draws`` Monte Carlo draws of ``variant``."""
+def monte_carlo(loaded, variant: str, reqs, draws: int, first: int = 0) -> pd.DataFrame:
+    """The robustness of each requirement on Monte Carlo draws ``first`` .. ``draws - 1`` of ``variant``."""
     scenario = loaded.scenario_paths[variant]
     rows = []
     start = time.perf_counter()
-    for i, point in enumerate(parameter_points(loaded.sweep)[:draws]):
+    for i, point in list(enumerate(parameter_points(loaded.sweep)))[first:draws]:
         outcome = run_scenario(scenario, {**loaded.sweep.fixed, **point}, plots=False)
         values = robustness(reqs, outcome.frame)
         rows.append({"variant": variant, "draw": i, "departed": outcome.result.departed, **values, **point})
@@ -65,6 +66,9 @@ def main(argv=None) -> int:
     parser.add_argument("--requirements", nargs="*", default=None,
                         help="requirements to search (default: each with p > 0)")
     parser.add_argument("--out", type=Path, default=OUT)
+    parser.add_argument("--draws-csv", type=Path, default=None,
+                        help="reuse the Monte Carlo robustness of an earlier run's _draws.csv "
+                             "(the same draws) and fly only the draws it does not have")
     args = parser.parse_args(argv)
     loaded = load_sweep(args.sweep)
     reqs = [r for r in load_requirements("flight") if r.at == "start"]
@@ -72,7 +76,13 @@ def main(argv=None) -> int:
     draws_out = args.out.with_name(args.out.stem + "_draws.csv")
     all_draws = []
     for variant in args.variants:
-        table = monte_carlo(loaded, variant, reqs, args.draws)
+        table = pd.DataFrame()
+        if args.draws_csv is not None:
+            table = pd.read_csv(args.draws_csv)
+            table = table[table["variant"] == variant].head(args.draws)
+        if len(table) < args.draws:      # fly the draws the csv does not have
+            more = monte_carlo(loaded, variant, reqs, args.draws, first=len(table))
+            table = pd.concat([table, more], ignore_index=True)
         all_draws.append(table)
         _write(pd.concat(all_draws), draws_out)
         for req in reqs:
