@@ -131,21 +131,19 @@ def _load_requirements(scenario, path: Path) -> list:
         raise ScenarioError(f"{path}: key 'requirements': {exc}") from None
 
 
-def _check_requirements(requirements: list, parts) -> None:
-    """Each requirement's signals are columns of this run's log and its plant constants exist."""
-    from bench.requirements import check_signals, constant_values
-    from bench.runner import log_columns
-    check_signals(requirements, log_columns(parts.plant, parts.controller))
-    info = parts.plant.info()
-    for req in requirements:
-        constant_values(req, info)
+def _check_requirements(requirements: list, parts, dt_s: float) -> None:
+    """The requirements fit this run (:func:`bench.requirements.check_for_run`), before it flies."""
+    if requirements:
+        from bench.requirements import check_for_run
+        from bench.runner import log_columns
+        check_for_run(requirements, log_columns(parts.plant, parts.controller), parts.plant.info(), dt_s)
 
 
 def _fly(path: Path, scenario, resolved: dict, target: Path | None, plots: bool,
          keep_interrupted: bool = False, on_flight: Callable[[float], None] | None = None,
          requirements: Sequence = ()) -> Outcome:
     parts = _assemble(scenario, path)
-    _check_requirements(list(requirements), parts)
+    _check_requirements(list(requirements), parts, scenario.dt_s)
     if on_flight is not None:
         on_flight(scenario.duration_s)
     with announce_compilation():        # a loop's first run compiles for seconds: say so

@@ -59,6 +59,10 @@ from bench.scenario import format_validation, load_yaml_mapping
 
 #: Where the shipped requirements files live (``requirements: flight`` names ``flight.yaml`` there).
 REQUIREMENTS_DIR = SCENARIO_DIR / "requirements"
+#: The sampling period (s) formulas are parsed at when loaded, before a run's step is known;
+#: that a time bound is a whole number of the run's own ``dt_s`` (rtamt refuses others) is
+#: checked before the run flies (:func:`check_for_run`).
+PARSE_PERIOD_S = 1e-4
 #: The prefix of a constant read from the run's plant description.
 PLANT_PREFIX = "plant."
 #: Names rtamt's formulas may not use for a signal or constant (its keywords and ours).
@@ -161,7 +165,7 @@ def load_requirements(path: str | Path, relative_to: Path | None = None) -> list
         req = Requirement(name, entry.formula, tuple(entry.signals), dict(entry.constants), entry.at,
                           entry.after_s, entry.description, source)
         _check_names(req)
-        _specification(req, dict.fromkeys(req.constants, 0.0), dt_s=1.0)   # parse errors, now
+        _specification(req, dict.fromkeys(req.constants, 0.0), PARSE_PERIOD_S)   # parse errors, now
         out.append(req)
     return out
 
@@ -233,6 +237,33 @@ def check_signals(requirements: Sequence[Requirement], columns: Sequence[str]) -
                                 f"(it has {', '.join(columns)})")
 
 
+def check_for_run(requirements: Sequence[Requirement], columns: Sequence[str],
+                  plant_info: Mapping[str, Any], dt_s: float) -> None:
+    """Before a run flies: its log will have every signal, its plant every ``plant.`` constant,
+    and every formula's time bounds are whole numbers of its step ``dt_s`` (s).
+
+    Raises
+    ------
+    bench.errors.ScenarioError
+        Naming the file, the requirement and what does not fit.
+    """
+    check_signals(requirements, columns)
+    for req in requirements:
+        spec = _specification(req, constant_values(req, plant_info), dt_s)
+        _evaluate(req, spec, {"time": [0.0, dt_s], **{s: [0.0, 0.0] for s in req.signals}})
+
+
+def _evaluate(req: Requirement, spec, data: Mapping[str, list]) -> list:
+    """rtamt's offline robustness ``[[time, value], ...]``; its refusals as ScenarioError."""
+    with _quiet_rtamt():
+        try:
+            return spec.evaluate(dict(data))
+        except Exception as exc:    # rtamt refuses the formula at this step (a bound off the step)
+            text = " ".join(str(exc).replace("RTAMT Exception:", "").split())
+            raise ScenarioError(f"{req.where}: formula {req.formula!r} cannot be monitored at a "
+                                f"step of {data['time'][1] - data['time'][0]:g} s: {text}") from None
+
+
 def constant_values(req: Requirement, plant_info: Mapping[str, Any] | None,
                     given: Mapping[str, float] | None = None) -> dict[str, float]:
     """The requirement's constants as numbers: given ones first, then numbers, then plant keys.
@@ -294,8 +325,7 @@ def requirement_robustness(req: Requirement, frame: pd.DataFrame, constants: Map
     data = {"time": (np.arange(len(t)) * dt_s).tolist()}
     for s in req.signals:
         data[s] = frame[s].to_numpy(dtype=float).tolist()
-    with _quiet_rtamt():
-        rob = spec.evaluate(data)
+    rob = _evaluate(req, spec, data)
     index = int(np.searchsorted(t, t_at_s - 1e-6 * dt_s))
     if index >= len(rob):
         return float("nan")

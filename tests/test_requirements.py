@@ -141,6 +141,17 @@ def test_an_ill_formed_requirement_exits_2_before_anything_flies(tmp_path, capsy
     assert not (tmp_path / "out").exists()
 
 
+def test_a_time_bound_off_the_run_step_exits_2_before_the_flight(tmp_path, capsys):
+    path = _write(tmp_path, 'requirements:\n  finely:\n    formula: "eventually[0s:0.0011s](y <= 1)"\n'
+                            '    signals: [y]\n')
+    load_requirements(path)                    # 1.1 ms is a whole number of the parse period
+    code = main(["run", "flying_wing_600_augmented", "--set", f"requirements={path}",
+                 "--out", str(tmp_path / "out")])
+    err = capsys.readouterr().err
+    assert code == 2 and "finely" in err and "multiple of the sampling period" in err
+    assert not (tmp_path / "out").exists()
+
+
 def test_unknown_requirements_file_exits_2(tmp_path, capsys):
     code = main(["run", "flying_wing_600_augmented", "--set", "requirements=no_such_reqs",
                  "--out", str(tmp_path / "out")])
