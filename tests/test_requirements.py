@@ -170,3 +170,12 @@ def test_bench_run_writes_each_robustness_into_the_summary(tmp_path):
     assert written["robustness"] == again
     assert written["robustness"]["recovery"] is None
     assert all(v > 0 for k, v in again.items() if k != "recovery")
+
+
+def test_a_sweep_table_row_carries_each_robustness():
+    from bench.sweep.cases import summary_row
+    summary = {"run": {"departed": False, "departure_time_s": None, "departure_reason": None,
+                       "duration_flown_s": 3.0, "wall_time_s": 0.1}, "metrics": {}, "design": {},
+               "requirements": {"file": "f.yaml", "robustness": {"alpha_band": -0.01, "recovery": None}}}
+    row = summary_row(summary)
+    assert row["robustness.alpha_band"] == -0.01 and row["robustness.recovery"] is None

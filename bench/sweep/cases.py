@@ -229,7 +229,8 @@ def _flat_scalars(mapping: Mapping, prefix: str) -> dict[str, Any]:
 
 
 def summary_row(summary: Mapping) -> dict[str, Any]:
-    """The table columns of one run's summary: how it ended, its metrics, its design scalars."""
+    """The table columns of one run's summary: how it ended, its metrics, its design scalars,
+    and ``robustness.<name>`` of each requirement when the scenario has ``requirements:``."""
     run = summary["run"]
     row = {
         "departed": bool(run["departed"]),
@@ -240,6 +241,9 @@ def summary_row(summary: Mapping) -> dict[str, Any]:
     }
     row.update({k: _plain(v) for k, v in summary["metrics"].items()})
     row.update(_flat_scalars(summary.get("design", {}), "design"))
+    # a scenario (or the sweep's set) with `requirements:`: each one's STL robustness
+    row.update({f"robustness.{name}": value for name, value
+                in summary.get("requirements", {}).get("robustness", {}).items()})
     return row
 
 
