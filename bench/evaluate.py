@@ -47,9 +47,11 @@ DEFAULT_RANGES = "monte_carlo_600"
 DEFAULT_FAILURES = "failures_600"
 #: Shipped STL requirements of the flight cases (``scenarios/requirements/flight.yaml``).
 DEFAULT_REQUIREMENTS = "flight"
-#: The requirement the worst-case search falsifies by default: alpha within its band of the
-#: reference model (the tracking promise of the paper; the others bound q and the elevon).
-DEFAULT_SEARCH_REQUIREMENT = "alpha_band"
+#: The requirement the worst-case search falsifies by default: the elevon kept off its stop.
+#: The tracking band and the q limit are violated by 54 % and 43 % of the 600-ft/s augmented
+#: design's Monte Carlo draws (random sampling finds those in two runs); no draw of 300 puts the
+#: elevon on its stop, and that is where a search earns its runs (docs/sweeps.md).
+DEFAULT_SEARCH_REQUIREMENT = "elevon_off_stop"
 #: Seed of the worst-case search's optimizer.
 SEARCH_SEED = 0
 

@@ -52,6 +52,15 @@ def _p_departure(mc: Mapping | None) -> str:
             f"of {int(mc['draws'])}")
 
 
+def _draws(card: Mapping) -> str:
+    """The Monte Carlo draws flown per variant (the budget, or the ranges file's own count)."""
+    flown = {int(v["monte_carlo"]["draws"]) for v in card["variants"].values() if v.get("monte_carlo")}
+    if flown:
+        return "/".join(str(n) for n in sorted(flown))
+    n = card["budgets"]["monte_carlo_draws"]
+    return "no" if n == 0 else str(n) if n > 0 else "the ranges file's"
+
+
 def _robust(value) -> str:
     """A robustness (NaN and infinities arrive as strings from JSON; None: not applicable)."""
     if value is None:
@@ -91,8 +100,7 @@ def markdown(card: Mapping) -> str:
     lin_g = (base.get("gain_up") or {}).get("linear") or {}
     b = card["budgets"]
     lines = [f"# Scorecard: {', '.join(Path(s).stem for s in card['scenarios'])}", "",
-             f"Budgets: Monte Carlo {b['monte_carlo_draws'] if b['monte_carlo_draws'] >= 0 else 'the file''s'} "
-             f"draws, search {b['search_runs']} runs, delay margin to {1e3 * b['delay_tolerance_s']:g} ms, "
+             f"Budgets: Monte Carlo {_draws(card)} draws per variant, search {b['search_runs']} runs, delay margin to {1e3 * b['delay_tolerance_s']:g} ms, "
              f"gain margin to {b['gain_tolerance_db']:g} dB. Wall time {card.get('wall_time_s', float('nan')):.0f} s. "
              f"A run *flies* when it does not depart and its peak |y - y_model| stays within "
              f"{card['tracking_bound_pct']:g} % of the peak of y_model.", "",
@@ -108,6 +116,8 @@ def markdown(card: Mapping) -> str:
              ]
     req_names = list(dict.fromkeys(r for n in names for r in (nominal(V[n]).get("requirements") or {})))
     for r in req_names:
+        if all((nominal(V[n]).get("requirements") or {}).get(r) is None for n in names):
+            continue               # e.g. recovery: read at a failure, and the nominal flight has none
         lines.append(row(f"robustness of `{r}` (nominal)", lambda v, r=r: _robust(
             (nominal(v).get("requirements") or {}).get(r))))
     if any("worst_case" in V[n] for n in names):
@@ -116,6 +126,10 @@ def markdown(card: Mapping) -> str:
             + (" (**violates**)" if v['worst_case']['violated'] else "")
             if v.get("worst_case") else "not run")))
     lines.append("")
+    if req_names:
+        lines += [f"Robustness (`{card.get('requirements')}`, signal temporal logic, "
+                  f"`bench/requirements.py`): the margin by which a run meets (> 0) or violates (< 0) "
+                  f"a requirement, in the units of the signals it compares.", ""]
     if lin_d or lin_g:
         parts = []
         if lin_d.get("delay_margin_s") is not None:

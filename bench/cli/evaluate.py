@@ -78,7 +78,7 @@ def register(sub) -> None:
     p.add_argument("--requirements", help="STL requirements file whose robustness each flight "
                                           "reports (default for the flying wing: flight)")
     p.add_argument("--requirement", help="the requirement the worst-case search falsifies "
-                                         "(default for the flying wing: alpha_band)")
+                                         "(default for the flying wing: elevon_off_stop)")
     p.add_argument("--draws", type=int, help="Monte Carlo draws per variant (0: none)")
     p.add_argument("--search-runs", type=int, help="worst-case search runs per variant (0: none)")
     p.add_argument("--workers", type=int, help="local worker processes (default: the cores)")
