@@ -2,7 +2,8 @@
 
 ``app`` holds the parser, exit statuses and the handling of errors and signals;
 ``run`` (run, list), ``aircraft`` (trim, linearize), ``report`` (compare, reproduce),
-``sweep``, ``view`` (view, export), ``margins``, ``ablate`` and ``delay`` add their
+``sweep``, ``view`` (view, export), ``margins``, ``ablate``, ``delay``, ``gain``, ``evaluate``
+and ``search`` add their
 sub-commands through ``register(subparsers)``.
 """
 

@@ -3,10 +3,9 @@
 from __future__ import annotations
 
 import argparse
-import json
 import sys
-from pathlib import Path
 
+from bench.cli.results import add_result_options, emit_result
 from bench.delay_margin import MAX_DELAY_S, TOLERANCE_S, TRACKING_BOUND_PCT
 
 EPILOG = f"""\
@@ -38,16 +37,7 @@ def cmd_delay_margin(args) -> int:
     result = delay_margins(args.scenario, args.set or (), tolerance_s=args.tolerance_s,
                            native_dt=args.native_dt, max_delay_s=args.max_delay_s,
                            bound_pct=args.bound_pct, on_trial=progress)
-    text = json.dumps(result, indent=1, default=str)
-    if args.out:
-        from bench.atomic_files import atomic_write_text
-        out = Path(args.out)
-        out.mkdir(parents=True, exist_ok=True)
-        atomic_write_text(out / "delay_margin.json", text + "\n")
-    print(text if args.json else format_report(result))
-    if args.out and not args.json:
-        print(f"written: {Path(args.out) / 'delay_margin.json'}")
-    return 0
+    return emit_result(args, result, "delay_margin.json", format_report)
 
 
 def register(sub) -> None:
@@ -57,10 +47,7 @@ def register(sub) -> None:
                                    "largest delay the scenario's closed loop flies, without "
                                    "and with its adaptive law.")
     p.add_argument("scenario", help="scenario file or shipped scenario name (see 'bench list')")
-    p.add_argument("--set", action="append", metavar="KEY=VALUE",
-                   help="override a scenario key, e.g. nn.gamma1=3 (repeatable)")
-    p.add_argument("--json", action="store_true", help="print the result as JSON")
-    p.add_argument("--out", help="write DIR/delay_margin.json")
+    add_result_options(p, "delay_margin.json")
     p.add_argument("--tolerance-s", type=float, default=TOLERANCE_S, help="bisection resolution, s")
     p.add_argument("--native-dt", action="store_true",
                    help="bisect in the scenario's own steps even if coarser than the tolerance")

@@ -3,10 +3,9 @@
 from __future__ import annotations
 
 import argparse
-import json
 import sys
-from pathlib import Path
 
+from bench.cli.results import add_result_options, emit_result
 from bench.delay_margin import TRACKING_BOUND_PCT
 from bench.gain_margin import LIMIT_CYCLE_FACTOR, MAX_GAIN_DB, TOLERANCE_DB
 
@@ -40,16 +39,7 @@ def cmd_gain_margin(args) -> int:
     result = gain_margins(args.scenario, args.set or (), tolerance_db=args.tolerance_db,
                           max_gain_db=args.max_gain_db, bound_pct=args.bound_pct,
                           directions=args.direction or ("up", "down"), on_trial=progress)
-    text = json.dumps(result, indent=1, default=str)
-    if args.out:
-        from bench.atomic_files import atomic_write_text
-        out = Path(args.out)
-        out.mkdir(parents=True, exist_ok=True)
-        atomic_write_text(out / "gain_margin.json", text + "\n")
-    print(text if args.json else format_report(result))
-    if args.out and not args.json:
-        print(f"written: {Path(args.out) / 'gain_margin.json'}")
-    return 0
+    return emit_result(args, result, "gain_margin.json", format_report)
 
 
 def register(sub) -> None:
@@ -59,10 +49,7 @@ def register(sub) -> None:
                                    "gain over which the scenario's closed loop flies, without and "
                                    "with its adaptive law.")
     p.add_argument("scenario", help="scenario file or shipped scenario name (see 'bench list')")
-    p.add_argument("--set", action="append", metavar="KEY=VALUE",
-                   help="override a scenario key, e.g. nn.gamma1=3 (repeatable)")
-    p.add_argument("--json", action="store_true", help="print the result as JSON")
-    p.add_argument("--out", help="write DIR/gain_margin.json")
+    add_result_options(p, "gain_margin.json")
     p.add_argument("--tolerance-db", type=float, default=TOLERANCE_DB, help="bisection resolution, dB")
     p.add_argument("--max-gain-db", type=float, default=MAX_GAIN_DB,
                    help="largest gain change tried each way, dB")

@@ -1,0 +1,31 @@
+"""What the margin commands share: a plain-data result printed as a report or JSON, and
+written to ``--out DIR`` as one JSON file."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Callable, Mapping
+
+
+def add_result_options(p, file_name: str) -> None:
+    """``--set``, ``--json`` and ``--out`` of a command that prints one result."""
+    p.add_argument("--set", action="append", metavar="KEY=VALUE",
+                   help="override a scenario key, e.g. nn.gamma1=3 (repeatable)")
+    p.add_argument("--json", action="store_true", help="print the result as JSON")
+    p.add_argument("--out", help=f"write DIR/{file_name}")
+
+
+def emit_result(args, result: Mapping, file_name: str, report: Callable[[Mapping], str]) -> int:
+    """Write ``result`` to ``args.out/file_name`` (whole, if asked) and print it: JSON with
+    ``--json``, else ``report(result)``.  Returns the exit status 0."""
+    text = json.dumps(result, indent=1, default=str)
+    if args.out:
+        from bench.atomic_files import atomic_write_text
+        out = Path(args.out)
+        out.mkdir(parents=True, exist_ok=True)
+        atomic_write_text(out / file_name, text + "\n")
+    print(text if args.json else report(result))
+    if args.out and not args.json:
+        print(f"written: {Path(args.out) / file_name}")
+    return 0
