@@ -1,7 +1,8 @@
 """Where a sweep case's time goes, phase by phase, in one process flying case after case.
 
 Run: ``python benchmarks/sweep_case_cost.py`` (the first 6 draws of the shipped
-``monte_carlo_600.yaml``, both variants, 12 cases), or ``--sweep envelope --limit 3``.
+``monte_carlo_600.yaml``, both variants, 12 cases), or ``--sweep envelope --limit 3``;
+``--no-reuse`` computes every design afresh (and parses every scenario file again).
 
 Each case is :func:`bench.sweep.cases.run_case`, as a worker runs it; the phases are timed by
 wrapping the functions it calls (nothing else is changed):
@@ -39,6 +40,7 @@ import bench.build  # noqa: E402
 import bench.experiment  # noqa: E402
 from bench.sweep import load_sweep  # noqa: E402
 from bench.sweep.cases import run_case, write_case  # noqa: E402
+from controllers import design_memo  # noqa: E402
 
 PHASES = ("load", "plant", "design", "reset+dispatch", "flight", "metrics", "write", "other")
 
@@ -99,7 +101,14 @@ def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--sweep", default="monte_carlo_600")
     parser.add_argument("--limit", type=int, default=6, help="first N parameter points (all variants)")
+    parser.add_argument("--no-reuse", action="store_true", help="compute every design afresh "
+                        "(controllers.design_memo.reuse(False)), as before the reuse")
     args = parser.parse_args(argv)
+    with design_memo.reuse(not args.no_reuse):
+        return _run(args)
+
+
+def _run(args) -> int:
     loaded = load_sweep(args.sweep)
     specs = loaded.cases()[: args.limit * len(loaded.scenario_paths)]
     clock = instrument()
@@ -107,7 +116,8 @@ def main(argv=None) -> int:
     with tempfile.TemporaryDirectory(prefix="case-cost-") as out:
         for spec in specs:
             by_variant[spec.variant].append(case_phases(clock, spec, Path(out)))
-    print(f"sweep: {loaded.path.name}, {len(specs)} cases, one process; seconds per case")
+    print(f"sweep: {loaded.path.name}, {len(specs)} cases, one process, design reuse "
+          f"{'off' if args.no_reuse else 'on'}; seconds per case")
     print(f"{'variant':<12}{'which':<14}" + "".join(f"{p:>17}" for p in (*PHASES, "total")))
     for variant, rows in by_variant.items():
         groups = [("first", rows[:1]), (f"mean of {len(rows) - 1}", rows[1:])]
