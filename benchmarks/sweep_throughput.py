@@ -12,7 +12,15 @@ Per sweep and mode, every case run from an empty output directory:
 - *overhead*: wall time x workers / summed in-simulation time (``sim_wall_time_s``, the
   flight loop alone); 1.0 would be a sweep that does nothing but fly;
 - *speed-up*: this mode's cases per wall second / the single-worker mode's (serial for local
-  workers, one Dask worker for Dask).
+  workers, one Dask worker for Dask);
+- *median case s*: the median of the cases' own times in their workers (``case_wall_time_s``),
+  what a case costs once its worker is warm.
+
+The serial mode runs in this process, warm (it flew the nominal case first); a local pool's
+workers start cold with the sweep (spawn, imports, kernels from numba's cache, the design
+point's linearisation in each): in a slice of a few cases per worker that start-up weighs
+what it would not in the whole sweep.  Dask workers are warmed on other points of the sweep
+before the timing.
 
 Dask runs on real ``dask scheduler`` / ``dask worker`` processes (``tests/dask_processes.py``),
 started before the timing (their start-up is printed, not counted).  The nominal case's
@@ -47,18 +55,21 @@ TWO_WORKER_SPEEDUP = 1.8
 MC_600_WALL_S_ON_2_CORES = 180.0
 
 
-def _limited(loaded: LoadedSweep, limit: int | None) -> LoadedSweep:
-    """The sweep with only its first ``limit`` parameter points (all variants of each)."""
+def _limited(loaded: LoadedSweep, limit: int | None, skip: int = 0) -> LoadedSweep:
+    """The sweep with only ``limit`` parameter points (all variants of each), after the first
+    ``skip`` points."""
     if not limit:
         return loaded
 
     class Limited(LoadedSweep):
         def iter_cases(self, log_root=None):
-            n = limit * len(self.scenario_paths)
+            per_point = len(self.scenario_paths)
+            lo, hi = skip * per_point, (skip + limit) * per_point
             for i, spec in enumerate(super().iter_cases(log_root)):
-                if i >= n:
+                if i >= hi:
                     return
-                yield spec
+                if i >= lo:
+                    yield spec
 
     return Limited(loaded.path, loaded.sweep, loaded.scenario_paths)
 
@@ -74,7 +85,8 @@ def measure(loaded: LoadedSweep, label: str, workers: int, **kwargs) -> dict:
     sim_s = float(t["sim_wall_time_s"].fillna(0).sum())
     return {"mode": label, "workers": workers, "cases": n, "failed": result.failures, "wall_s": wall_s,
             "cases_per_s_core": n / (wall_s * workers), "core_s_per_case": wall_s * workers / n,
-            "sim_s_per_case": sim_s / n, "overhead": wall_s * workers / sim_s if sim_s else float("nan")}
+            "sim_s_per_case": sim_s / n, "overhead": wall_s * workers / sim_s if sim_s else float("nan"),
+            "median_case_s": float(t["case_wall_time_s"].median())}
 
 
 def nominal_flight_s() -> float:
@@ -87,11 +99,11 @@ def nominal_flight_s() -> float:
 def _print(name: str, rows: list[dict]) -> None:
     print(f"\n{name}")
     print(f"{'mode':<22}{'cases':>6}{'fail':>5}{'wall s':>9}{'cases/s/core':>14}{'core-s/case':>13}"
-          f"{'sim s/case':>12}{'overhead':>10}{'speed-up':>10}")
+          f"{'sim s/case':>12}{'overhead':>10}{'speed-up':>10}{'median case s':>15}")
     for r in rows:
         print(f"{r['mode']:<22}{r['cases']:>6}{r['failed']:>5}{r['wall_s']:>9.2f}{r['cases_per_s_core']:>14.3f}"
               f"{r['core_s_per_case']:>13.3f}{r['sim_s_per_case']:>12.3f}{r['overhead']:>10.2f}"
-              f"{r.get('speedup', float('nan')):>10.2f}")
+              f"{r.get('speedup', float('nan')):>10.2f}{r['median_case_s']:>15.3f}")
 
 
 def _speedups(rows: list[dict]) -> None:
@@ -118,9 +130,11 @@ def _verdicts(name: str, rows: list[dict], nominal_s: float, full_cases: int) ->
         local2 = next((r for r in rows if r["mode"] == "2 local workers"), None)
         if local2 is not None:
             projected = full_cases * local2["wall_s"] / local2["cases"]
+            steady = full_cases * local2["median_case_s"] / local2["workers"]
             print(f"  the whole sweep ({full_cases} cases) on 2 local workers: {projected / 60:.1f} min "
-                  f"projected ({mark(projected <= MC_600_WALL_S_ON_2_CORES)} <= "
-                  f"{MC_600_WALL_S_ON_2_CORES / 60:.0f} min)")
+                  f"projected from the slice's wall time, {steady / 60:.1f} min from its median case "
+                  f"({mark(projected <= MC_600_WALL_S_ON_2_CORES)} / {mark(steady <= MC_600_WALL_S_ON_2_CORES)}"
+                  f" <= {MC_600_WALL_S_ON_2_CORES / 60:.0f} min)")
 
 
 def main(argv=None) -> int:
@@ -148,6 +162,10 @@ def main(argv=None) -> int:
                     t0 = time.perf_counter()
                     with DaskProcesses(n, Path(tmp)) as cluster:
                         started = time.perf_counter() - t0
+                        # warm the workers (imports, kernels, the design point's linearisation)
+                        # on other points of the sweep, as a long sweep's later cases find them
+                        run_sweep(_limited(full, n, skip=args.limit), Path(tmp) / "warm-up",
+                                  dask=cluster.address, progress=False)
                         label = f"{n} dask worker" + ("s" if n > 1 else "")
                         rows.append(measure(loaded, label, n, dask=cluster.address))
                         rows[-1]["startup_s"] = started

@@ -116,3 +116,19 @@ def test_a_table_written_in_slices_reads_back_whole(tmp_path, monkeypatch):
     assert pq.ParquetFile(parquet).num_row_groups == 3
     pd.testing.assert_frame_equal(pd.read_parquet(parquet), table, check_exact=True)
     assert list(pd.read_csv(csv)["key"]) == list(table["key"])
+
+
+def test_a_sweep_of_some_of_the_cases_runs_those_cases(tmp_path):
+    """A LoadedSweep whose iter_cases yields a slice (benchmarks/sweep_throughput.py does)."""
+    from bench.sweep import LoadedSweep
+    path = tmp_path / "many.yaml"
+    path.write_text(MANY % {"samples": 6})
+    full = load_sweep(path)
+
+    class Slice(LoadedSweep):
+        def iter_cases(self, log_root=None):
+            return iter(list(super().iter_cases(log_root))[2:4])
+    part = run_sweep(Slice(full.path, full.sweep, full.scenario_paths), tmp_path / "out", workers=1,
+                     progress=False)
+    assert list(part.table["key"]) == [s.key for s in full.cases()[2:4]] == part.ran
+    assert list(part.table["case"]) == [2, 3]

@@ -97,26 +97,31 @@ def _run_locked(loaded: LoadedSweep, out: Path, workers, dask, logs, retry_faile
                 on_case) -> SweepResult:
     """Fly the cases not finished yet, one record at a time, then assemble the table from the
     case files: neither the cases nor their records are ever all held in memory.  What is
-    kept per case while the sweep runs is a flag in three arrays indexed by the case's place
-    (which cases count, which were finished before, which ran now): no Python object per
+    kept per case while the sweep runs is a flag in three arrays by the case's place in the
+    sweep (which cases count, which were finished before, which ran now): no Python object per
     case outlives it, so memory stays flat however many cases there are."""
     log_root = out / "logs" if logs else None
     first, done_before = _first_and_finished(loaded.iter_cases(log_root), out, retry_failed)
     ran_now = np.zeros_like(first)
     pending_count = int(np.sum(first & ~done_before))
-    pending = (spec for spec in loaded.iter_cases(log_root)
-               if first[spec.index] and not done_before[spec.index])
+    position: dict[str, int] = {}       # of the cases handed out and not back yet
+
+    def pending() -> Iterator[CaseSpec]:
+        for pos, spec in enumerate(loaded.iter_cases(log_root)):
+            if first[pos] and not done_before[pos]:
+                position[spec.key] = pos
+                yield spec
     result = SweepResult(pd.DataFrame(), out)
     lost: dict[str, dict] = {}          # records not written (their worker died): rerun next time
     failed = departed = 0
     bar = _progress(pending_count, progress, int(done_before.sum()))
     try:
-        for spec, record in execute(pending, workers, dask, count=pending_count):
+        for spec, record in execute(pending(), workers, dask, count=pending_count):
             if record["status"] in FINISHED_STATUSES:
                 write_case(out, record)
             else:
                 lost[spec.key] = record
-            ran_now[spec.index] = True
+            ran_now[position.pop(spec.key)] = True
             failed += record["status"] not in OUTCOME_STATUSES
             departed += record["status"] == "departed"
             bar.set_postfix(failed=failed, departed=departed, refresh=False)
@@ -127,10 +132,10 @@ def _run_locked(loaded: LoadedSweep, out: Path, workers, dask, logs, retry_faile
         result.interrupted = True
     finally:
         bar.close()
-    for spec in loaded.iter_cases(log_root):
-        if ran_now[spec.index]:
+    for pos, spec in enumerate(loaded.iter_cases(log_root)):
+        if ran_now[pos]:
             result.ran.append(spec.key)
-        elif done_before[spec.index]:
+        elif done_before[pos]:
             result.skipped.append(spec.key)
     result.table = table_of_rows(
         record_row(record, loaded.sweep.varied_keys)
@@ -142,7 +147,7 @@ def _run_locked(loaded: LoadedSweep, out: Path, workers, dask, logs, retry_faile
 
 def _first_and_finished(specs: Iterable[CaseSpec], out: Path,
                         retry_failed: bool) -> tuple[np.ndarray, np.ndarray]:
-    """Per case (by index), bool: whether it is the first with its key (a point listed twice
+    """Per case (by place in ``specs``), bool: whether it is the first with its key (a point listed twice
     is one case, at its first place), and whether ``out`` holds it finished (an ``error``
     counts as not finished with ``retry_failed``)."""
     seen: set[str] = set()
@@ -158,10 +163,10 @@ def _first_and_finished(specs: Iterable[CaseSpec], out: Path,
 
 def _records_in_order(specs: Iterable[CaseSpec], out: Path, wanted: np.ndarray,
                       lost: dict[str, dict]) -> Iterator[dict]:
-    """The records of the ``wanted`` cases (bool per index) in sweep order, read back from
-    ``cases/`` (or the lost ones, never written), each at its place in this sweep."""
-    for spec in specs:
-        if not wanted[spec.index]:
+    """The records of the ``wanted`` cases (bool per place in ``specs``) in sweep order, read
+    back from ``cases/`` (or the lost ones, never written), each at its place in this sweep."""
+    for pos, spec in enumerate(specs):
+        if not wanted[pos]:
             continue
         record = lost.get(spec.key) or read_case(out, spec.key)
         if record is not None:
