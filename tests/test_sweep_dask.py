@@ -55,19 +55,29 @@ def test_a_sweep_on_dask_worker_processes_gives_the_local_table(cluster, sweep_f
 
 def test_a_worker_killed_mid_sweep_has_its_cases_rerun_and_the_table_is_complete(
         cluster, sweep_file, local, tmp_path):
+    import time
     from dask.distributed import Client
-    finished, on_killed = [], []
+    finished, on_killed, killed = [], [], []
 
-    def kill_after_first(record):
+    def kill_a_busy_worker_after_the_first_case(record):
         finished.append(record["key"])
-        if len(finished) == 1:
-            with Client(cluster.address) as observer:
-                w0 = next(a for a, w in observer.scheduler_info()["workers"].items() if w["name"] == "w0")
-                on_killed.extend(observer.processing()[w0])
-            cluster.kill_worker(0)
+        if len(finished) != 1:
+            return
+        with Client(cluster.address) as observer:
+            deadline = time.monotonic() + 30
+            while not on_killed and time.monotonic() < deadline:   # a worker flying a case
+                names = {a: w["name"] for a, w in observer.scheduler_info()["workers"].items()}
+                busy = [(names[a], keys) for a, keys in observer.processing().items() if keys]
+                if busy:
+                    killed.append(int(busy[0][0].removeprefix("w")))
+                    on_killed.extend(busy[0][1])
+                else:
+                    time.sleep(0.05)
+        if killed:
+            cluster.kill_worker(killed[0])
     on_dask = run_sweep(sweep_file, tmp_path / "out", dask=cluster.address, progress=False,
-                        on_case=kill_after_first)
-    assert cluster.workers[0].poll() is not None and on_killed   # killed with cases on it ...
+                        on_case=kill_a_busy_worker_after_the_first_case)
+    assert on_killed and cluster.workers[killed[0]].poll() is not None   # killed while flying ...
     assert len(finished) == 8 and on_dask.failures == 0          # ... which were flown again
     assert {f"bench-case-{k}" for k in finished} >= set(on_killed)
     pd.testing.assert_frame_equal(comparable(on_dask.table), comparable(local.table), check_exact=True)
