@@ -129,6 +129,7 @@ def linearized_design_plant(plant_cfg, speed_fps: float, altitude_ft: float):
 def actuator_mode(plant) -> tuple[float, float] | None:
     """``(wn_rad_s, zeta)`` of the second-order actuator in front of the aircraft's pitch
     control, for the linear loop margins; None when it has none of that form."""
+    plant = getattr(plant, "inner", plant)        # the true plant, not an uncertainty wrapper
     act = getattr(plant, "actuator", None)                          # the flying wing's elevon
     if act is None and getattr(plant, "config", None) is not None:  # a mapped JSBSim aircraft
         act = next(iter(plant.config.controls.values())).actuator
@@ -243,7 +244,8 @@ def build_plant(cfg, dt_s: float) -> Plant:
 
 def assemble(scenario: Scenario) -> Assembly:
     """Build plant, controller and command for a validated scenario."""
-    plant = wrap_plant(build_plant(scenario.plant, scenario.dt_s), scenario.uncertainty)
+    plant = wrap_plant(build_plant(scenario.plant, scenario.dt_s), scenario.uncertainty,
+                       scenario.failures)
     ctrl_cfg = scenario.controller
     if isinstance(ctrl_cfg, SimpleControllerConfig):
         if not scenario.plant.type.startswith("simple"):

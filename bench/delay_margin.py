@@ -93,7 +93,9 @@ class VariantMargin:
     trials: list[Trial] = field(default_factory=list)
 
 
-def _passes(summary: Mapping, bound_pct: float) -> bool:
+def passes_bound(summary: Mapping, bound_pct: float) -> bool:
+    """Whether a run flew: no departure and peak ``|y - y_model|`` within ``bound_pct`` % of
+    peak ``|y_model|`` (the criterion of every nonlinear margin of the bench)."""
     m = summary["metrics"]
     err = m["peak_tracking_error_pct"]
     return (not summary["run"]["departed"]) and math.isfinite(err) and err <= bound_pct
@@ -109,7 +111,7 @@ def fly(scenario: str | Path, overrides: Mapping[str, Any], delay_steps: int, dt
     s = outcome.summary
     if outcome.result.interrupted:
         raise KeyboardInterrupt
-    return Trial(delay_steps, delay_s, _passes(s, bound_pct), bool(s["run"]["departed"]),
+    return Trial(delay_steps, delay_s, passes_bound(s, bound_pct), bool(s["run"]["departed"]),
                  s["run"]["departure_time_s"], float(s["metrics"]["peak_tracking_error_pct"]),
                  float(s["metrics"]["rms_tracking_error"]))
 
@@ -229,8 +231,10 @@ def linear_delay_margin(L) -> dict:
             "linear_closed_loop_stable": stable}
 
 
-def linear_prediction(scenario: Scenario, dt_s: float) -> dict | None:
-    """The baseline's linear delay margin with the loop broken at the plant input."""
+def baseline_return_ratio(scenario: Scenario):
+    """``L = -P K`` of the scenario's nominal loop broken at the plant input (SISO,
+    negative-feedback convention), or None when the plant has no linearisation here or the
+    loop is not single-input."""
     import control
     from bench.build import assemble
     parts = assemble(scenario)
@@ -238,7 +242,13 @@ def linear_prediction(scenario: Scenario, dt_s: float) -> dict | None:
     if P is None or getattr(parts.controller, "nominal", None) is None:
         return None
     L = -control.series(P, controller_lti(parts.controller))
-    if L.ninputs != 1 or L.noutputs != 1:
+    return L if L.ninputs == 1 and L.noutputs == 1 else None
+
+
+def linear_prediction(scenario: Scenario, dt_s: float) -> dict | None:
+    """The baseline's linear delay margin with the loop broken at the plant input."""
+    L = baseline_return_ratio(scenario)
+    if L is None:
         return None
     out = linear_delay_margin(L)
     dm = out["delay_margin_s"]
@@ -268,13 +278,11 @@ def delay_margins(scenario: str | Path, overrides: Mapping[str, Any] | Sequence[
         For a scenario that does not validate.
     """
     from bench.errors import ScenarioError
-    from bench.scenario import apply_overrides, load_scenario, resolve_path
+    from bench.scenario import load_scenario, resolve_path
     if not (tolerance_s > 0 and math.isfinite(tolerance_s)):
         raise ScenarioError(f"--tolerance-s must be a positive number of seconds, got {tolerance_s}")
     path = resolve_path(scenario)
-    if not isinstance(overrides, Mapping):
-        overrides = apply_overrides({}, list(overrides), str(path))
-        overrides = dict(_flatten(overrides))
+    overrides = override_mapping(path, overrides)
     base, _ = load_scenario(path, overrides)
     dt_s = base.dt_s if native_dt or base.dt_s <= tolerance_s * (1 + 1e-9) else tolerance_s
     if int(round(base.duration_s / dt_s)) * dt_s - base.duration_s > 1e-9:
@@ -293,6 +301,14 @@ def delay_margins(scenario: str | Path, overrides: Mapping[str, Any] | Sequence[
             "scenario_dt_s": base.dt_s, "dt_s": dt_s, "tolerance_s": tolerance_s,
             "resolution_s": dt_s, "tracking_bound_pct": bound_pct, "max_delay_s": max_delay_s,
             "linear": linear, "variants": results}
+
+
+def override_mapping(path: Path, overrides: Mapping[str, Any] | Sequence[str]) -> dict:
+    """``{dotted.key: value}`` from a mapping or from ``KEY=VALUE`` strings (``--set``)."""
+    if isinstance(overrides, Mapping):
+        return dict(overrides)
+    from bench.scenario import apply_overrides
+    return dict(_flatten(apply_overrides({}, list(overrides), str(path))))
 
 
 def _flatten(mapping: Mapping, prefix: str = ""):

@@ -10,7 +10,9 @@ names carry their units (``x1``, ``alpha_deg``, ``q_deg_s``, ...).
 The runner calls, in this order::
 
     x = plant.reset()
+    events = plant.events(n_rows)        # bench.loop_events: run before row k of their step
     loop:
+        run the events of step k
         u = controller.update(x, y_c, y_c_dot)
         plant.write_channels(row, u)     # channels at time t, u = input about to be held
         x = plant.step(u)                # advance to t + dt
@@ -88,6 +90,12 @@ class Plant(ABC):
         ``departure_reason(code)``; the runner then flies the bench's controllers on it with
         one compiled call per step (:mod:`bench.sampled_loop`)."""
         return None
+
+    def events(self, n_rows: int) -> tuple:
+        """What happens at given steps of a run of ``n_rows`` rows
+        (:class:`bench.loop_events.Event`; every loop runs them before row ``step``).
+        Asked after :meth:`reset`; none by default."""
+        return ()
 
     def info(self) -> dict:
         """Plain-data facts about the plant for the run summary (trim point, margins...)."""

@@ -29,6 +29,7 @@ from bench.controller_matrices import StateSpaceControllerConfig
 from bench.errors import ScenarioError
 from bench.resources import SCENARIO_DIR
 from bench.yaml_text import YAMLError, parse_yaml
+from bench.failure_config import FailuresSection
 from controllers.design_memo import enabled as reuse_enabled
 from bench.uncertainty import UncertaintyConfig, UncertaintySection
 
@@ -474,6 +475,12 @@ class Scenario(StrictModel):
         default_factory=dict, description="figure name -> the paper's figure number, for titles")
     uncertainty: UncertaintySection = Field(
         UncertaintyConfig(), description="delay, sensor noise, turbulence (bench/uncertainty.py)")
+    failures: FailuresSection = Field(
+        (), description="failures with a start time (bench/failure_config.py)")
+    requirements: str | None = Field(
+        None, description="STL requirements file (beside the scenario, or a shipped name such as "
+        "'flight'): loaded and checked by bench.experiment before the run is built; each one's "
+        "robustness goes into summary.json (bench/requirements.py)")
 
     @model_validator(mode="after")
     def _one_adaptive_law(self):
@@ -541,7 +548,7 @@ ADAPTIVE_SECTIONS = tuple(name for name, f in Scenario.model_fields.items()
                           if isinstance(f.annotation, type) and issubclass(f.annotation, AdaptiveLawConfig))
 
 #: Scenario fields that describe a run without changing what is flown
-DESCRIPTIVE_FIELDS = ("description", "paper_figures")
+DESCRIPTIVE_FIELDS = ("description", "paper_figures", "requirements")
 
 
 # -------------------------------------------------------------------------- loading
