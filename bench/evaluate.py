@@ -224,14 +224,6 @@ def run_job(job: Job) -> dict:
     return result
 
 
-def _summary(v: Variant, extra: Mapping[str, Any] = {}) -> dict:
-    from bench.experiment import run_scenario
-    outcome = run_scenario(v.scenario, {**v.overrides, **extra}, plots=False)
-    if outcome.result.interrupted:
-        raise KeyboardInterrupt
-    return outcome.summary
-
-
 def _tracking(summary: Mapping) -> dict:
     """Tracking and control activity of a summary, per output where there are several."""
     m = summary["metrics"]
@@ -254,11 +246,13 @@ def _robustness(summary: Mapping) -> dict:
 
 
 def _nominal(v: Variant, requirements: str | None = None) -> dict:
-    s = _summary(v, _with_requirements(requirements))
-    out = {"kind": "nominal", "runs": 1, "departed": bool(s["run"]["departed"]),
-           "departure_time_s": s["run"]["departure_time_s"], **_tracking(s)}
-    out.update(_robustness(s))
-    return out
+    """The variant as written; its final-window peak error is the reference every failure
+    case's recovery is judged against (:mod:`bench.failure_outcome`)."""
+    from bench.failure_outcome import outcome_of
+    o, s = outcome_of(v.scenario, {**v.overrides, **_with_requirements(requirements)})
+    return {"kind": "nominal", "runs": 1, "departed": o.departed,
+            "departure_time_s": o.departure_time_s, "final_window_peak_error": o.final_window_peak_error,
+            **_tracking(s), **_robustness(s)}
 
 
 def _delay_margin(v: Variant, tolerance_s: float, native_dt: bool) -> dict:
@@ -283,19 +277,24 @@ def _gain_margin(v: Variant, direction: str, tolerance_db: float) -> dict:
 
 
 def _failure(v: Variant, case: str, overrides: Mapping[str, Any], requirements: str | None = None) -> dict:
-    """The failure case flown, judged against the same variant flown without it
-    (:mod:`bench.failure_outcome`: departs, peak error after the failure, recovery)."""
-    from bench.failure_outcome import RECOVERY_FRACTION, outcome_of
-    from bench.experiment import run_scenario
-    extra = {**v.overrides, **_with_requirements(requirements)}
-    reference, _ = outcome_of(v.scenario, extra, run=run_scenario)
-    o, s = outcome_of(v.scenario, {**extra, **overrides}, reference.final_window_peak_error, run_scenario)
-    return {"kind": "failure", "case": case, "runs": 2, "departed": o.departed,
+    """The failure case flown: departs, peak error after the failure, and what its recovery is
+    judged by (:func:`judge_recovery` against the nominal job's flight, once both are done)."""
+    from bench.failure_outcome import outcome_of
+    o, s = outcome_of(v.scenario, {**v.overrides, **_with_requirements(requirements), **overrides})
+    return {"kind": "failure", "case": case, "runs": 1, "departed": o.departed,
             "departure_time_s": o.departure_time_s, "departure_reason": o.departure_reason,
             "peak_error_after_failure": o.peak_error, "final_window_peak_error": o.final_window_peak_error,
-            "reference_final_window_peak_error": reference.final_window_peak_error,
-            "recovered": bool(o.recovered), "recovery_fraction": RECOVERY_FRACTION,
-            **_tracking(s), **_robustness(s)}
+            "recovery_tolerance": o.recovery_tolerance, **_tracking(s), **_robustness(s)}
+
+
+def judge_recovery(failure: Mapping, nominal: Mapping) -> dict:
+    """``failure`` with ``recovered`` (:func:`bench.failure_outcome.recovers`) and the reference
+    it was judged against: the same variant's nominal flight."""
+    from bench.failure_outcome import RECOVERY_FRACTION, recovers
+    reference = nominal["final_window_peak_error"]
+    return {**failure, "reference_final_window_peak_error": reference, "recovery_fraction": RECOVERY_FRACTION,
+            "recovered": recovers(failure["departed"], failure["final_window_peak_error"], reference,
+                                  failure["recovery_tolerance"])}
 
 
 def _worst_case(v: Variant, ranges: str, requirement: str, requirements: str, budget: int, seed: int,
@@ -510,6 +509,7 @@ def evaluate(scenarios: Sequence[str | Path], out_dir: str | Path, budgets: Budg
         for (variant, name), result in results.items():
             entry = card["variants"][variant]
             if name.startswith("failure:"):
+                result = judge_recovery(result, results[(variant, "nominal")])
                 entry.setdefault("failures", {})[name.split(":", 1)[1]] = result
             else:
                 entry[name] = result
@@ -537,8 +537,7 @@ def one_line(result: Mapping) -> str:
         return f"{result['margin_db']:+.2f} dB ({result['status']})"
     if kind == "failure":
         return (f"departs at {result['departure_time_s']:.1f} s" if result["departed"]
-                else f"peak error {result['peak_tracking_error_pct']:.1f} %, "
-                     f"{'recovers' if result['recovered'] else 'does not recover'}")
+                else f"peak error {result['peak_tracking_error_pct']:.1f} %")
     if kind == "worst_case":
         verdict = "violates" if result["violated"] else "no violation found"
         return f"{result['requirement']}: robustness {result['robustness']:.3g} ({verdict})"

@@ -16,12 +16,12 @@ Definitions (the closing note of a failure evaluation states them with the numbe
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Callable
 
 import numpy as np
 import pandas as pd
 
-__all__ = ["RECOVERY_FRACTION", "FailureOutcome", "failure_outcome", "final_window", "outcome_of"]
+__all__ = ["RECOVERY_FRACTION", "FailureOutcome", "failure_outcome", "final_window", "outcome_of",
+           "recovers"]
 
 #: Largest final-window tracking error of a recovered run, as a fraction of the command amplitude.
 RECOVERY_FRACTION = 0.25
@@ -37,6 +37,7 @@ class FailureOutcome:
     peak_error: float
     final_window_peak_error: float
     recovered: bool
+    recovery_tolerance: float = float("nan")   # RECOVERY_FRACTION x the command amplitude, display units
 
 
 def failure_outcome(frame: pd.DataFrame, summary: dict, start_s: float, window_start_s: float,
@@ -66,10 +67,15 @@ def failure_outcome(frame: pd.DataFrame, summary: dict, start_s: float, window_s
     departed = bool(run["departed"])
     peak = float(after.max()) if after.size else float("nan")
     final_peak = float(final.max()) if final.size and not departed else float("nan")
-    recovered = (not departed and final_peak - reference_final_peak
-                 <= RECOVERY_FRACTION * abs(amplitude) * display_scale)
+    tolerance = RECOVERY_FRACTION * abs(amplitude) * display_scale
     return FailureOutcome(departed, run["departure_time_s"], run["departure_reason"], peak, final_peak,
-                          recovered)
+                          recovers(departed, final_peak, reference_final_peak, tolerance), tolerance)
+
+
+def recovers(departed: bool, final_peak: float, reference_final_peak: float, tolerance: float) -> bool:
+    """The recovery test of the module docstring: no departure, and the final-window peak error
+    exceeds the design's own without the failure by at most ``tolerance`` (display units)."""
+    return not departed and final_peak - reference_final_peak <= tolerance
 
 
 def final_window(scenario) -> tuple[float, float]:
@@ -85,13 +91,12 @@ def final_window(scenario) -> tuple[float, float]:
     return 0.8 * scenario.duration_s, amplitude
 
 
-def outcome_of(scenario_file, overrides, reference_final_peak: float = 0.0,
-               run: Callable | None = None) -> tuple[FailureOutcome, dict]:
+def outcome_of(scenario_file, overrides, reference_final_peak: float = 0.0) -> tuple[FailureOutcome, dict]:
     """Fly ``scenario_file`` with ``overrides`` and judge it: ``(outcome, summary)``."""
     from bench.experiment import run_scenario
     from bench.scenario import load_scenario
     scenario, _ = load_scenario(scenario_file, overrides)
-    outcome = (run or run_scenario)(scenario_file, overrides, plots=False)
+    outcome = run_scenario(scenario_file, overrides, plots=False)
     if outcome.result.interrupted:
         raise KeyboardInterrupt
     start_s = min((f.start_s for f in scenario.failures), default=0.0)

@@ -16,10 +16,8 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from bench.experiment import run_scenario  # noqa: E402
-from bench.failure_outcome import RECOVERY_FRACTION, failure_outcome, final_window  # noqa: E402
+from bench.failure_outcome import RECOVERY_FRACTION, outcome_of  # noqa: E402
 from bench.failures import load_failure_set  # noqa: E402
-from bench.scenario import load_scenario  # noqa: E402
 
 DEFAULT_SET = ROOT / "scenarios" / "failures" / "failures_600.yaml"
 DEFAULT_SCENARIOS = ("flying_wing_600_baseline", "flying_wing_600_augmented")
@@ -38,13 +36,7 @@ def main() -> None:
     for name in args.scenarios:
         reference = 0.0
         for case, overrides in cases:
-            scenario, _ = load_scenario(name, overrides)
-            outcome = run_scenario(name, overrides, plots=False)
-            start_s = min((f.start_s for f in scenario.failures), default=0.0)
-            window_s, amplitude = final_window(scenario)
-            scale = outcome.frame.attrs["metadata"]["output_display"]["scale"]   # rad -> deg
-            o = failure_outcome(outcome.frame, outcome.summary, start_s, window_s, amplitude, scale,
-                                reference)
+            o, _ = outcome_of(name, overrides, reference)
             if not overrides:
                 reference = o.final_window_peak_error       # the design without failure
             departs = f"{o.departure_time_s:.2f} s" if o.departed else "no"

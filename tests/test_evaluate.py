@@ -104,7 +104,8 @@ def test_a_flight_scorecard_holds_failures_monte_carlo_and_the_worst_case(tmp_pa
                     overrides={"duration_s": 4.0}, failures=failures)
     for name, v in card["variants"].items():
         f = v["failures"]["half_elevon"]
-        assert f["runs"] == 2 and isinstance(f["recovered"], bool)
+        assert f["runs"] == 1 and isinstance(f["recovered"], bool)     # judged against the nominal job
+        assert f["reference_final_window_peak_error"] == v["nominal"]["final_window_peak_error"]
         assert set(v["nominal"]["requirements"]) >= {"alpha_band", "q_limit", "elevon_off_stop"}
         assert v["monte_carlo"]["draws"] == 2
         wc = v["worst_case"]
