@@ -113,10 +113,20 @@ class Job:
         return f"{self.kind}:{case}" if case else self.kind
 
     def fingerprint(self) -> str:
-        """A digest of every input of the job (the scenario file's text included)."""
-        text = Path(self.variant.scenario).read_text(encoding="utf-8")
+        """A digest of every input of the job: the scenario as read (its ``extends`` parents
+        merged in), and the text of the requirements and ranges files it names."""
+        from bench.scenario import read_mapping
+        files = {}
+        if self.params.get("requirements"):
+            from bench.requirements import resolve_requirements_path
+            files["requirements"] = resolve_requirements_path(
+                self.params["requirements"], Path(self.variant.scenario)).read_text(encoding="utf-8")
+        if self.params.get("ranges"):
+            from bench.sweep.cases import resolve_sweep_path
+            files["ranges"] = resolve_sweep_path(self.params["ranges"]).read_text(encoding="utf-8")
         blob = json.dumps({"variant": asdict(self.variant), "kind": self.kind, "params": self.params,
-                           "scenario_text": text}, sort_keys=True, default=str)
+                           "scenario": read_mapping(Path(self.variant.scenario)), "files": files},
+                          sort_keys=True, default=str)
         return hashlib.sha256(blob.encode()).hexdigest()[:16]
 
 

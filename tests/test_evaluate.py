@@ -69,6 +69,20 @@ def test_changed_inputs_fly_again(tmp_path, monkeypatch):
     assert len(flown) == 8                       # 4 jobs x 2 variants
 
 
+def test_an_edited_parent_scenario_flies_again(tmp_path, monkeypatch):
+    """A job's inputs include what its scenario extends, not only the file named."""
+    parent, child = tmp_path / "parent.yaml", tmp_path / "child.yaml"
+    parent.write_text("extends: simple_augmented\nduration_s: 3.0\n")
+    child.write_text("extends: parent.yaml\n")
+    evaluate([str(child)], tmp_path / "ev", TINY)
+    parent.write_text("extends: simple_augmented\nduration_s: 2.0\n")
+    flown = []
+    real = ev.run_job
+    monkeypatch.setattr(ev, "run_job", lambda job: flown.append(job.name) or real(job))
+    evaluate([str(child)], tmp_path / "ev", TINY)
+    assert len(flown) == 8
+
+
 @pytest.mark.parametrize("args, expect", [
     (["--draws", "-1"], "--draws"),
     (["--search-runs", "-2"], "--search-runs"),
