@@ -414,19 +414,16 @@ def run_monte_carlo(variant: Variant, ranges: str | Path, draws: int, out: Path,
 
 
 # ------------------------------------------------------------------------------ driver
-def default_ranges(variants: Sequence[Variant]) -> str | None:
-    """The shipped Monte Carlo ranges for a flying-wing evaluation (their keys are the wing's
-    aerodynamic scale factors and actuator); None for any other plant."""
+def flight_defaults(variants: Sequence[Variant]) -> dict:
+    """What a flying-wing evaluation uses unless told otherwise: the shipped Monte Carlo ranges
+    (their keys are the wing's aerodynamic scale factors and actuator), failure set,
+    requirements and search requirement; ``{}`` for any other plant (none ships for it)."""
     from bench.scenario import load_scenario
-    scenario, _ = load_scenario(variants[0].scenario)
-    return DEFAULT_RANGES if scenario.plant.type == "flying_wing" else None
-
-
-def default_failures(variants: Sequence[Variant]) -> str | None:
-    """The shipped failure set for a flying-wing evaluation, or None (none ships for others)."""
-    from bench.scenario import load_scenario
-    scenario, _ = load_scenario(variants[0].scenario)
-    return DEFAULT_FAILURES if scenario.plant.type == "flying_wing" else None
+    scenario, _ = load_scenario(variants[0].scenario, variants[0].overrides)
+    if scenario.plant.type != "flying_wing":
+        return {}
+    return {"ranges": DEFAULT_RANGES, "failures": DEFAULT_FAILURES,
+            "requirements": DEFAULT_REQUIREMENTS, "requirement": DEFAULT_SEARCH_REQUIREMENT}
 
 
 def evaluate(scenarios: Sequence[str | Path], out_dir: str | Path, budgets: Budgets = FULL,
@@ -444,8 +441,8 @@ def evaluate(scenarios: Sequence[str | Path], out_dir: str | Path, budgets: Budg
     budgets : :data:`QUICK`, :data:`FULL` or your own
     overrides : keys set in every variant (a mapping or ``--set`` strings)
     workers, dask : local worker processes, or a ``dask.distributed`` client
-    ranges : a sweep file with a ``random`` section (default :func:`default_ranges`)
-    failures : a failure-set file (default :func:`default_failures`)
+    ranges : a sweep file with a ``random`` section (default: :func:`flight_defaults`)
+    failures : a failure-set file (default: :func:`flight_defaults`)
     requirements : an STL requirements file whose robustness each flight reports
         (default :data:`DEFAULT_REQUIREMENTS` for the flying wing)
     requirement : the requirement the worst-case search falsifies
@@ -463,12 +460,12 @@ def evaluate(scenarios: Sequence[str | Path], out_dir: str | Path, budgets: Budg
     from bench.scenario import resolve_path
     t0 = time.perf_counter()
     variants = variants_of(scenarios, overrides)
-    ranges = ranges if ranges is not None else default_ranges(variants)
-    failures = failures if failures is not None else default_failures(variants)
-    flying_wing = default_ranges(variants) is not None
-    if requirements is None and flying_wing:
-        requirements = DEFAULT_REQUIREMENTS
-        requirement = requirement or DEFAULT_SEARCH_REQUIREMENT
+    defaults = flight_defaults(variants)
+    ranges = ranges if ranges is not None else defaults.get("ranges")
+    failures = failures if failures is not None else defaults.get("failures")
+    if requirements is None and defaults:
+        requirements = defaults["requirements"]
+        requirement = requirement or defaults["requirement"]
     if requirement is not None and requirements is None:
         raise ScenarioError(f"--requirement {requirement}: name the requirements file too "
                             f"(--requirements FILE)")
