@@ -513,7 +513,9 @@ def evaluate(scenarios: Sequence[str | Path], out_dir: str | Path, budgets: Budg
             results[(job.variant.name, job.name)] = result
             say(f"evaluate: [{k + len(jobs) - len(todo)}/{len(jobs)}] {job.variant.name} {job.name}: "
                 f"{one_line(result)} ({result['runs']} runs, {result['wall_time_s']:.1f} s)")
-        for (variant, name), result in results.items():
+        for job in jobs:                 # in job order (the failure set's), not as they finished
+            variant, name = job.variant.name, job.name
+            result = results[(variant, name)]
             entry = card["variants"][variant]
             if name.startswith("failure:"):
                 result = judge_recovery(result, results[(variant, "nominal")])
