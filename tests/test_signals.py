@@ -89,7 +89,43 @@ def test_signal_before_the_flight_keeps_the_previous_result_and_removes_the_temp
     before = (previous / "summary.json").read_text()
     code, err = _signalled_run(previous, sig)
     assert "flying" not in err, "the signal came after the flight had started: not what this tests"
-    assert code == status and "Traceback" not in err
+    assert code == status and "Traceback" not in err, err
+    assert (previous / "summary.json").read_text() == before
+    assert not [p for p in previous.parent.iterdir() if ".tmp-" in p.name]
+
+
+#: Runs the ``bench`` executable with the scenario's assembly replaced by ``sys.argv[1]``:
+#: the two ways an interrupt during the run's (lazy) imports used to end the process.
+INTERRUPT_IN_ASSEMBLY = """\
+import os, signal, sys
+import bench.experiment as experiment
+def interrupted_in_exec(*_):
+    # Ctrl-C inside code compiled from a string, as dataclass and namedtuple create while a
+    # module imports: CPython marks the interrupt unhandled and, at exit, kills itself with it
+    exec("import os, signal\\nos.kill(os.getpid(), signal.SIGINT)\\nwhile True: pass")
+def interrupted_extension(*_):
+    # what an extension module interrupted while it initialises raises (matplotlib's ft2font)
+    raise ImportError("initialization failed") from KeyboardInterrupt()
+experiment._assemble = {"exec": interrupted_in_exec, "extension": interrupted_extension}[sys.argv[1]]
+sys.argv[1:2] = []
+from bench.cli import console_main
+console_main()
+"""
+
+
+@pytest.mark.parametrize("where", ["exec", "extension"])
+def test_an_interrupt_inside_an_import_exits_130_with_one_line(previous, tmp_path, where):
+    """Ctrl-C during the run's imports (here its assembly): status 130, one line, no traceback,
+    the previous result kept; not a process killed by its own SIGINT (-2) or an abort (-6)."""
+    before = (previous / "summary.json").read_text()
+    (tmp_path / "interrupt_in_assembly.py").write_text(INTERRUPT_IN_ASSEMBLY)
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(tmp_path), *(p for p in sys.path if p)])}
+    # run with -m, as ``python -m bench.cli``: the way CPython's SIGINT-at-exit shows itself
+    out = subprocess.run([sys.executable, "-m", "interrupt_in_assembly", where, "run", "simple_baseline", "--no-plots",
+                          "--out", str(previous)], env=env, cwd=ROOT, capture_output=True, text=True,
+                         timeout=120)
+    assert out.returncode == 130, out.stderr
+    assert out.stderr.strip() == "bench: interrupted"
     assert (previous / "summary.json").read_text() == before
     assert not [p for p in previous.parent.iterdir() if ".tmp-" in p.name]
 

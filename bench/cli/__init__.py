@@ -7,6 +7,6 @@ and ``search`` add their
 sub-commands through ``register(subparsers)``.
 """
 
-from bench.cli.app import main
+from bench.cli.app import console_main, main
 
-__all__ = ["main"]
+__all__ = ["console_main", "main"]

@@ -1,7 +1,5 @@
 """``python -m bench.cli ...``: the ``bench`` command."""
 
-import sys
+from bench.cli.app import console_main
 
-from bench.cli.app import main
-
-sys.exit(main())
+console_main()

@@ -21,7 +21,17 @@ our bug and keeps its traceback.  ``BENCH_DEBUG=1`` shows the traceback of the
 bad-input errors too.
 
 Module imports are kept light (argparse only): the heavy ones happen inside
-:func:`main`, where Ctrl-C and SIGTERM are handled.
+:func:`main`, where Ctrl-C and SIGTERM are handled.  An interrupt that lands inside an
+import is still an interrupt: an extension module whose initialisation it breaks raises
+``ImportError`` *from* the ``KeyboardInterrupt``, and that is reported as interrupted too.
+
+The ``bench`` executable is :func:`console_main`: after an interruption it leaves without
+finalising the interpreter (every cleanup of ours has already run while the interrupt
+unwound), because an interrupt can leave CPython unable to finish cleanly: one raised in
+code compiled from a string (``dataclass``, ``namedtuple``) makes it kill itself with SIGINT
+at exit whatever the status, and an extension whose initialisation was cut short
+(matplotlib's ``ft2font``) aborts it.  :func:`main` returns the status and is what
+embedding code and the tests call.
 """
 
 from __future__ import annotations
@@ -86,6 +96,19 @@ def _interrupted_status() -> int:
     return EXIT_TERMINATED if _terminated else EXIT_INTERRUPTED
 
 
+def _interrupt_behind(exc: BaseException) -> bool:
+    """Whether ``exc`` was raised because of an interrupt (a ``KeyboardInterrupt`` among its
+    causes or contexts): e.g. the ``ImportError`` of an extension module interrupted while
+    it initialised."""
+    seen = set()
+    while exc is not None and id(exc) not in seen:
+        if isinstance(exc, KeyboardInterrupt):
+            return True
+        seen.add(id(exc))
+        exc = exc.__cause__ or exc.__context__
+    return False
+
+
 def _silence_stdout() -> None:
     """After EPIPE: point stdout at /dev/null so the interpreter's final flush does not fail too."""
     try:
@@ -131,6 +154,26 @@ def main(argv: list[str] | None = None) -> int:
     except BrokenPipeError:
         _silence_stdout()
         return EXIT_BROKEN_PIPE
+    except Exception as exc:
+        if not _interrupt_behind(exc):
+            raise
+        print("bench: terminated" if _terminated else "bench: interrupted", file=sys.stderr)
+        return _interrupted_status()
     finally:
         if previous is not None:
             signal.signal(signal.SIGTERM, previous)
+
+
+def console_main() -> None:
+    """The ``bench`` executable: :func:`main`, then exit with its status.  After an
+    interruption the interpreter is left without finalising it (see the module docstring):
+    the status is then exactly 130 or 143, never a self-inflicted SIGINT or an abort."""
+    code = main()
+    if code in (EXIT_INTERRUPTED, EXIT_TERMINATED):
+        for stream in (sys.stdout, sys.stderr):
+            try:
+                stream.flush()
+            except (OSError, ValueError):
+                pass
+        os._exit(code)
+    sys.exit(code)
