@@ -314,10 +314,6 @@ class MRACConfig(AdaptiveLawConfig):
     def build_law(self, design):
         """The MRAC of this section for an :class:`~controllers.adaptive.interface.AdaptiveDesign`."""
         from controllers.adaptive import mrac
-        p = self.projection
-        gains = mrac.MRACGains(gamma=self.gamma, bound=p.bound if p else 0.0,
-                               tolerance=p.tolerance if p else 0.1, sigma=self.sigma,
-                               e_modification=self.e_modification, dead_zone=self.dead_zone)
         r = self.regressor
         if r.type == "rbf":
             regressor = mrac.Regressor("rbf", centres=r.centres, width=r.width)
@@ -332,7 +328,7 @@ class MRACConfig(AdaptiveLawConfig):
         else:
             regressor = mrac.Regressor(r.type)
         try:
-            return mrac.MRAC(design, gains, regressor)
+            return mrac.MRAC(design, self, regressor)    # this section is the law's gains
         except ValueError as exc:                 # the sizes only the design knows
             raise ValueError(f"mrac.regressor: {exc}") from None
 
@@ -378,11 +374,8 @@ class L1Config(AdaptiveLawConfig):
     def build_law(self, design):
         """The L1 law of this section for an :class:`~controllers.adaptive.interface.AdaptiveDesign`."""
         from controllers.adaptive import l1
-        a, f = self.adaptation, self.filter
-        gains = l1.L1Gains(bandwidth_rad_s=f.bandwidth_rad_s, order=f.order, adaptation=a.type,
-                           gamma=a.gamma or 0.0, bound=a.bound or 0.0, tolerance=a.tolerance)
         try:
-            return l1.L1(design, gains, self.lipschitz_bound)
+            return l1.L1(design, self)                  # this section is the law's gains
         except ValueError as exc:                 # the limits only the design knows
             key = "l1.lipschitz_bound" if "design condition" in str(exc) else "l1.filter"
             raise ValueError(f"{key}: {exc}") from None

@@ -95,29 +95,31 @@ class ReferenceMRAC:
 
     def __init__(self, PB, gains, phi, Theta0, dt_s):
         self.PB, self.g, self.phi, self.Theta0, self.dt_s = PB, gains, phi, np.array(Theta0), dt_s
+        p = gains.projection                                                   # None: no projection
+        self.bound, self.tolerance = (0.0, 0.1) if p is None else (p.bound, p.tolerance)
         self.reset()
 
     def reset(self):
         self.Theta = self.Theta0.copy()
 
     def step(self, e, z, y_c, y_c_dot, u0):
-        g, Theta = self.g, self.Theta
+        g, Theta, bound, eps = self.g, self.Theta, self.bound, self.tolerance
         Phi = self.phi(z, y_c)
         u_ad = Theta.T @ Phi                                                   # (M1)
         zeta = e @ self.PB                                                     # (M2)
         signals = np.concatenate([[np.linalg.norm(Theta)], zeta, Theta.ravel()[:min(4, Theta.size)]])
         if np.linalg.norm(e) > g.dead_zone:
             Y = -np.outer(Phi, zeta) - (g.sigma + g.e_modification * np.linalg.norm(zeta)) * Theta  # (M3)
-            if g.bound > 0:
+            if bound > 0:
                 for j in range(Y.shape[1]):                                   # (M5)-(M6)
                     th, y = Theta[:, j], Y[:, j]
-                    f = ((1 + g.tolerance) * th @ th - g.bound ** 2) / (g.tolerance * g.bound ** 2)
-                    grad = 2 * (1 + g.tolerance) * th / (g.tolerance * g.bound ** 2)
+                    f = ((1 + eps) * th @ th - bound ** 2) / (eps * bound ** 2)
+                    grad = 2 * (1 + eps) * th / (eps * bound ** 2)
                     if f > 0 and y @ grad > 0:
                         Y[:, j] = y - np.outer(grad, grad) @ y * f / (grad @ grad)
             Theta = Theta + self.dt_s * g.gamma * Y                            # (M4)
-            if g.bound > 0:                                                    # (M7)
-                Theta = Theta * np.minimum(1.0, g.bound / np.linalg.norm(Theta, axis=0))
+            if bound > 0:                                                      # (M7)
+                Theta = Theta * np.minimum(1.0, bound / np.linalg.norm(Theta, axis=0))
             self.Theta = Theta
         return u_ad, np.zeros_like(u_ad), signals
 
@@ -136,8 +138,9 @@ class ReferenceL1:
     def __init__(self, A_hat, B_hat, B_delta, P, gains, dt_s):
         n = A_hat.shape[0]
         self.Ad, self.Phi = _zoh(A_hat, np.eye(n), dt_s)           # e^{AT}, int e^{At} dt
-        self.B_hat, self.B_delta, self.P, self.g, self.dt_s = B_hat, B_delta, P, gains, dt_s
-        w, N = gains.bandwidth_rad_s, gains.order
+        self.B_hat, self.B_delta, self.P, self.dt_s = B_hat, B_delta, P, dt_s
+        self.g, self.order = gains.adaptation, gains.filter.order
+        w, N = gains.filter.bandwidth_rad_s, gains.filter.order
         A_f = -w * np.eye(N) + w * np.eye(N, k=-1)                 # C(s) = (w / (s + w))^N
         B_f = np.zeros((N, 1))
         B_f[0] = w
@@ -145,7 +148,7 @@ class ReferenceL1:
         self.reset()
 
     def reset(self):
-        m, N = self.B_delta.shape[1], self.g.order
+        m, N = self.B_delta.shape[1], self.order
         self.z_hat, self.sigma = None, np.zeros(self.Ad.shape[0])
         self.x_f = np.zeros((N, m))
 
@@ -155,17 +158,17 @@ class ReferenceL1:
             self.z_hat = z.copy()
         u_ad = self.x_f[-1]                                                    # (L5)
         z_t = self.z_hat - z                                                   # (L2)
-        if g.adaptation == "piecewise_constant":
+        if g.type == "piecewise_constant":
             self.sigma = -np.linalg.solve(self.Phi, self.Ad @ z_t)             # (L3)
         else:
             y = -self.P @ z_t                                                  # (L3')
             s = self.sigma
-            if g.bound > 0:
+            if g.bound:
                 f = ((1 + g.tolerance) * s @ s - g.bound ** 2) / (g.tolerance * g.bound ** 2)
                 if f > 0 and s @ y > 0:
                     y = y - s * (s @ y) * f / (s @ s)
             s = s + self.dt_s * g.gamma * y
-            if g.bound > 0 and np.linalg.norm(s) > g.bound:
+            if g.bound and np.linalg.norm(s) > g.bound:
                 s = s * g.bound / np.linalg.norm(s)
             self.sigma = s
         sigma_m = np.linalg.lstsq(self.B_delta, self.sigma, rcond=None)[0]    # (L4)

@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 
 from controllers.adaptive.interface import AdaptiveDesign
-from controllers.adaptive.l1 import L1, L1Gains
-from controllers.adaptive.mrac import MRAC, MRACGains, Regressor
+from controllers.adaptive.l1 import L1, Adaptation, L1Gains, LowPass
+from controllers.adaptive.mrac import MRAC, MRACGains, Projection, Regressor
 from controllers.adaptive.sharma_calise import NNGains, NNInputScaling, SharmaCaliseNN, nn_input_size
 from controllers.augmented import AugmentedLinearController, PlantInputMap
 from controllers.closed_loop import assemble_closed_loop
@@ -25,17 +25,17 @@ GAINS = NNGains(gamma1=3.0, gamma2=7.0, lambda1=0.05, lambda2=0.02, k_z=0.4, k_v
 NN_VARIANTS = {"exact sign": {}, "smoothed sign": {"zeta_epsilon": 0.05},
                "learning off": {"learning": False}, "robust off": {"robust": False}}
 # gamma large enough that Theta reaches the projection bound within the run
-MRAC_VARIANTS = {"plain": {}, "projection": {"bound": 0.05, "tolerance": 0.2},
+MRAC_VARIANTS = {"plain": {}, "projection": {"projection": Projection(0.05, 0.2)},
                  "sigma": {"sigma": 0.7}, "e-modification": {"e_modification": 2.0},
                  "dead zone": {"dead_zone": 0.6},
-                 "all": {"bound": 0.08, "tolerance": 0.5, "sigma": 0.3, "e_modification": 0.5,
+                 "all": {"projection": Projection(0.08, 0.5), "sigma": 0.3, "e_modification": 0.5,
                          "dead_zone": 0.2}}
 REGRESSORS = ("states", "states_and_command", "rbf", "nn_features", "monomials")
-L1_VARIANTS = {"piecewise constant, order 1": dict(bandwidth_rad_s=20.0),
-               "piecewise constant, order 3": dict(bandwidth_rad_s=35.0, order=3),
-               "gradient": dict(bandwidth_rad_s=15.0, order=2, adaptation="gradient", gamma=30.0),
-               "gradient, projection": dict(bandwidth_rad_s=15.0, adaptation="gradient",
-                                            gamma=300.0, bound=0.05, tolerance=0.3)}
+L1_VARIANTS = {"piecewise constant, order 1": L1Gains(LowPass(20.0)),
+               "piecewise constant, order 3": L1Gains(LowPass(35.0, order=3)),
+               "gradient": L1Gains(LowPass(15.0, order=2), Adaptation("gradient", gamma=30.0)),
+               "gradient, projection": L1Gains(LowPass(15.0), Adaptation("gradient", gamma=300.0,
+                                                                         bound=0.05, tolerance=0.3))}
 STEPS = 40
 
 
@@ -71,7 +71,7 @@ def _pair(dims, seed, law_kind, variant, regressor, with_map):
         law = SharmaCaliseNN(design, gains, W1, W2, NNInputScaling(**s), hidden_bias=1.1)
         ref_law = ReferenceNN(W1, W2, design.P @ model.B_delta, gains, scale, 1.1, 0.01)
     elif law_kind == "l1":
-        gains = L1Gains(**L1_VARIANTS[variant])
+        gains = L1_VARIANTS[variant]
         law = L1(design, gains)
         ref_law = ReferenceL1(mats_hat(mats), mats_hat(mats, "B_hat"), model.B_delta, design.P,
                               gains, 0.01)

@@ -67,23 +67,47 @@ MAX_FILTER_ORDER = 4
 
 
 @dataclass(frozen=True)
-class L1Gains:
-    """The L1 law's parameters.
+class LowPass:
+    """``C(s) = (w_c / (s + w_c))^N`` (L5).
 
-    bandwidth_rad_s : ``w_c`` of C(s) (L5)
-    order : ``N`` of C(s), 1..:data:`MAX_FILTER_ORDER`
-    adaptation : ``"piecewise_constant"`` or ``"gradient"``
-    gamma : the gradient form's rate (``Gamma = gamma I``, > 0; unused otherwise)
-    bound : the gradient form's projection bound on ``||sigma_hat||`` (0: none)
-    tolerance : its projection tolerance
+    bandwidth_rad_s : ``w_c``, rad/s
+    order : ``N``, 1..:data:`MAX_FILTER_ORDER`
     """
 
     bandwidth_rad_s: float
     order: int = 1
-    adaptation: str = "piecewise_constant"
-    gamma: float = 0.0
-    bound: float = 0.0
+
+
+@dataclass(frozen=True)
+class Adaptation:
+    """How ``sigma_hat`` adapts.
+
+    type : ``"piecewise_constant"`` (L3) or ``"gradient"`` (L3')
+    gamma : the gradient form's rate (``Gamma = gamma I``, > 0; None otherwise)
+    bound : the gradient form's projection bound on ``||sigma_hat||`` (None: none)
+    tolerance : its projection tolerance
+    """
+
+    type: str = "piecewise_constant"
+    gamma: float | None = None
+    bound: float | None = None
     tolerance: float = 0.1
+
+
+@dataclass(frozen=True)
+class L1Gains:
+    """The L1 law's parameters, shaped as the scenario's ``l1`` section (which the law takes as
+    it is: any object with these attributes).
+
+    filter : :class:`LowPass`
+    adaptation : :class:`Adaptation`
+    lipschitz_bound : the uncertainty's Lipschitz bound ``L`` if known, else None: (L6) is
+        then checked and a design that fails it refused
+    """
+
+    filter: LowPass
+    adaptation: Adaptation = Adaptation()
+    lipschitz_bound: float | None = None
 
 
 def low_pass(bandwidth_rad_s: float, order: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -243,10 +267,8 @@ class L1(AdaptiveLaw):
     Parameters
     ----------
     design : AdaptiveDesign
-    gains : L1Gains
-    lipschitz_bound : float or None
-        The uncertainty's Lipschitz bound ``L`` if the scenario states one: (L6) is then
-        checked and a design that fails it refused.
+    gains : L1Gains, or any object with its attributes (the scenario's validated ``l1``
+        section is one: a gain goes from YAML to the law's buffer without a copy between)
 
     Raises
     ------
@@ -259,27 +281,28 @@ class L1(AdaptiveLaw):
     name = "l1"
     law_id = LAW_ID
 
-    def __init__(self, design: AdaptiveDesign, gains: L1Gains, lipschitz_bound: float | None = None):
+    def __init__(self, design: AdaptiveDesign, gains: L1Gains):
         dt = design.dt_s
         nyquist = np.pi / dt
-        if not 0 < gains.bandwidth_rad_s <= MAX_BANDWIDTH_FRACTION_OF_NYQUIST * nyquist:
-            raise ValueError(f"bandwidth_rad_s = {gains.bandwidth_rad_s:g} rad/s: the filter must lie "
+        f, a, lipschitz_bound = gains.filter, gains.adaptation, gains.lipschitz_bound
+        if not 0 < f.bandwidth_rad_s <= MAX_BANDWIDTH_FRACTION_OF_NYQUIST * nyquist:
+            raise ValueError(f"bandwidth_rad_s = {f.bandwidth_rad_s:g} rad/s: the filter must lie "
                              f"in (0, {MAX_BANDWIDTH_FRACTION_OF_NYQUIST:g} x Nyquist] = (0, "
                              f"{MAX_BANDWIDTH_FRACTION_OF_NYQUIST * nyquist:.4g}] rad/s at dt_s = {dt:g} s")
-        if not 1 <= gains.order <= MAX_FILTER_ORDER:
-            raise ValueError(f"order = {gains.order}: 1..{MAX_FILTER_ORDER}")
-        if gains.adaptation not in ADAPTATIONS:
-            raise ValueError(f"adaptation {gains.adaptation!r} is not one of {sorted(ADAPTATIONS)}")
-        if gains.adaptation == "gradient" and not gains.gamma > 0:
+        if not 1 <= f.order <= MAX_FILTER_ORDER:
+            raise ValueError(f"order = {f.order}: 1..{MAX_FILTER_ORDER}")
+        if a.type not in ADAPTATIONS:
+            raise ValueError(f"adaptation {a.type!r} is not one of {sorted(ADAPTATIONS)}")
+        if a.type == "gradient" and not (a.gamma or 0.0) > 0:
             raise ValueError("gamma must be > 0 for the gradient adaptation")
         model = design.model
         A, B_hat, B_d = model.A_hat, model.B_hat, model.B_delta
         n_z, k, m = design.n_z, design.n_commands, design.n_controls
         Ad, Phi = zoh_discretize(A, np.eye(n_z), dt)              # e^{AT}, int_0^T e^{At} dt
-        A_f, B_f, C_f = low_pass(gains.bandwidth_rad_s, gains.order)
+        A_f, B_f, C_f = low_pass(f.bandwidth_rad_s, f.order)
         Afd, Bfd = zoh_discretize(A_f, B_f, dt)
         self.gains, self.n_controls, self.lipschitz_bound = gains, m, lipschitz_bound
-        self.g_l1 = l1_norm_G(A, B_d, gains.bandwidth_rad_s, gains.order)
+        self.g_l1 = l1_norm_G(A, B_d, f.bandwidth_rad_s, f.order)
         if lipschitz_bound is not None and self.g_l1 * lipschitz_bound >= 1.0:
             raise ValueError(f"the L1 design condition ||G||_L1 L < 1 fails: ||G||_L1 = "
                              f"{self.g_l1:.4g}, L = {lipschitz_bound:g} (it holds for L < "
@@ -287,10 +310,10 @@ class L1(AdaptiveLaw):
         values = {F.Ad: Ad, F.PhiB_hat: Phi @ B_hat, F.PhiB_delta: Phi @ B_d, F.Phi: Phi,
                   F.K_pc: -np.linalg.solve(Phi, Ad), F.B_pinv: np.linalg.pinv(B_d),
                   F.P: design.P, F.Af: Afd, F.Bf: Bfd[:, 0], F.Cf: C_f[0],
-                  F.adaptation: float(ADAPTATIONS[gains.adaptation]), F.gamma: gains.gamma,
-                  F.bound: gains.bound, F.tolerance: gains.tolerance}
+                  F.adaptation: float(ADAPTATIONS[a.type]), F.gamma: a.gamma or 0.0,
+                  F.bound: a.bound or 0.0, F.tolerance: a.tolerance}
         initial = {F.z_hat: 0.0, F.sigma_hat: 0.0, F.x_f: 0.0, F.started: 0.0}
-        super().__init__(design, law_layout(n_z, k, m, gains.order), values, initial)
+        super().__init__(design, law_layout(n_z, k, m, f.order), values, initial)
 
     @property
     def signal_names(self) -> tuple[str, ...]:
@@ -298,10 +321,10 @@ class L1(AdaptiveLaw):
                 + ("l1_prediction_error_norm",))
 
     def info(self) -> dict:
-        g = self.gains
-        return {**super().info(), "filter_bandwidth_rad_s": g.bandwidth_rad_s,
-                "filter_order": g.order, "adaptation": g.adaptation,
-                "gamma": g.gamma if g.adaptation == "gradient" else None,
+        f, a = self.gains.filter, self.gains.adaptation
+        return {**super().info(), "filter_bandwidth_rad_s": f.bandwidth_rad_s,
+                "filter_order": f.order, "adaptation": a.type,
+                "gamma": a.gamma if a.type == "gradient" else None,
                 "l1_norm_G": self.g_l1, "lipschitz_bound_covered": 1.0 / self.g_l1}
 
     def checks(self) -> dict:

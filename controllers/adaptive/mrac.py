@@ -77,23 +77,40 @@ N_LOGGED_THETA = 4
 
 
 @dataclass(frozen=True)
+class Projection:
+    """The projection operator's convex set (M5)-(M7): ``||Theta[:, j]|| <= bound``.
+
+    bound : ``theta_max``, in the units of Theta (> 0)
+    tolerance : ``eps``, the width of the boundary layer (0 < eps <= 1)
+    """
+
+    bound: float
+    tolerance: float = 0.1
+
+
+@dataclass(frozen=True)
 class MRACGains:
-    """Adaptation gain and robustness modifications of (M3)-(M6).
+    """Adaptation gain and robustness modifications of (M3)-(M6), shaped as the scenario's
+    ``mrac`` section (which the law takes as it is: any object with these attributes).
 
     gamma : adaptation rate ``Gamma = gamma I`` (> 0)
-    bound : projection bound ``theta_max`` on each column of Theta (0: no projection)
-    tolerance : projection tolerance ``eps`` (> 0 with a bound)
+    projection : :class:`Projection`, or None for no projection
     sigma : sigma-modification gain (>= 0)
     e_modification : e-modification gain ``mu`` (>= 0)
     dead_zone : ``e_0``, adaptation stops while ``||e|| <= e_0`` (>= 0)
     """
 
     gamma: float
-    bound: float = 0.0
-    tolerance: float = 0.1
+    projection: Projection | None = None
     sigma: float = 0.0
     e_modification: float = 0.0
     dead_zone: float = 0.0
+
+
+def projection_set(gains) -> tuple[float, float]:
+    """``(bound, tolerance)`` of ``gains.projection``; a bound of 0 means no projection."""
+    p = gains.projection
+    return (0.0, 0.1) if p is None else (float(p.bound), float(p.tolerance))
 
 
 @dataclass(frozen=True)
@@ -282,7 +299,8 @@ class MRAC(AdaptiveLaw):
     Parameters
     ----------
     design : AdaptiveDesign
-    gains : MRACGains
+    gains : MRACGains, or any object with its attributes (the scenario's validated ``mrac``
+        section is one: a gain goes from YAML to the law's buffer without a copy between)
     regressor : Regressor
     Theta0 : (N_phi, m) initial parameter estimate (default 0: ``u_ad = 0`` at the start)
     """
@@ -316,13 +334,13 @@ class MRAC(AdaptiveLaw):
         if Theta0.shape != (n_phi, m):
             raise ValueError(f"Theta0 needs shape ({n_phi}, {m}), has {Theta0.shape}")
         self.gains, self.regressor, self.n_controls, self.n_phi = gains, regressor, m, n_phi
+        bound, tolerance = projection_set(gains)
         self.n_logged_theta = min(N_LOGGED_THETA, n_phi * m)
         values = {F.PB: design.PB, F.regressor: float(REGRESSORS[regressor.kind]),
                   F.centres: centres if n_c else np.zeros((0, n_z)), F.width: regressor.width,
                   F.W1: W1 if n_h else np.zeros((0, 0)), F.a: regressor.activation_potential,
                   F.hidden_bias: regressor.hidden_bias, F.E: E if n_t else np.zeros((0, 2 * n_z)),
-                  F.gamma: gains.gamma, F.bound: gains.bound,
-                  F.tolerance: gains.tolerance, F.sigma: gains.sigma,
+                  F.gamma: gains.gamma, F.bound: bound, F.tolerance: tolerance, F.sigma: gains.sigma,
                   F.e_mod: gains.e_modification, F.dead_zone: gains.dead_zone}
         super().__init__(design, law_layout(n_z, m, n_phi, n_c, n_h, n_t), values, {F.Theta: Theta0})
 
@@ -333,9 +351,10 @@ class MRAC(AdaptiveLaw):
 
     def info(self) -> dict:
         g = self.gains
+        bound, tolerance = projection_set(g)
         return {**super().info(), "regressor": self.regressor.kind, "regressor_size": self.n_phi,
-                "gamma": g.gamma, "projection_bound": g.bound or None,
-                "projection_tolerance": g.tolerance if g.bound else None, "sigma": g.sigma,
+                "gamma": g.gamma, "projection_bound": bound or None,
+                "projection_tolerance": tolerance if bound else None, "sigma": g.sigma,
                 "e_modification": g.e_modification, "dead_zone": g.dead_zone}
 
 
