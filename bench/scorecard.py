@@ -53,12 +53,18 @@ def _p_departure(mc: Mapping | None) -> str:
 
 
 def _draws(card: Mapping) -> str:
-    """The Monte Carlo draws flown per variant (the budget, or the ranges file's own count)."""
+    """The Monte Carlo budget as a phrase: the draws flown per variant (the budget, or the
+    ranges file's own count), or that none were."""
     flown = {int(v["monte_carlo"]["draws"]) for v in card["variants"].values() if v.get("monte_carlo")}
     if flown:
-        return "/".join(str(n) for n in sorted(flown))
+        return "/".join(str(n) for n in sorted(flown)) + " draws per variant"
     n = card["budgets"]["monte_carlo_draws"]
-    return "no" if n == 0 else str(n) if n > 0 else "the ranges file's"
+    return "not run" if n == 0 else f"{n} draws per variant" if n > 0 else "the ranges file's draws"
+
+
+def _search_runs(card: Mapping) -> str:
+    n = card["budgets"]["search_runs"]
+    return "not run" if n == 0 else f"up to {n} runs"
 
 
 def _robust(value) -> str:
@@ -100,7 +106,7 @@ def markdown(card: Mapping) -> str:
     lin_g = (base.get("gain_up") or {}).get("linear") or {}
     b = card["budgets"]
     lines = [f"# Scorecard: {', '.join(Path(s).stem for s in card['scenarios'])}", "",
-             f"Budgets: Monte Carlo {_draws(card)} draws per variant, search {b['search_runs']} runs, delay margin to {1e3 * b['delay_tolerance_s']:g} ms, "
+             f"Budgets: Monte Carlo {_draws(card)}, worst-case search {_search_runs(card)}, delay margin to {1e3 * b['delay_tolerance_s']:g} ms, "
              f"gain margin to {b['gain_tolerance_db']:g} dB. Wall time {card.get('wall_time_s', float('nan')):.0f} s. "
              f"A run *flies* when it does not depart and its peak |y - y_model| stays within "
              f"{card['tracking_bound_pct']:g} % of the peak of y_model.", "",
