@@ -685,13 +685,18 @@ def format_validation(exc: ValidationError, source: str, set_by: Mapping[str, st
     lines = []
     for err in exc.errors():
         loc = ".".join(str(p) for p in err["loc"] if not (isinstance(p, str) and p in _UNION_TAGS))
-        msg = {"extra_forbidden": "unknown key", "missing": "required key is missing"}.get(
-            err["type"], err["msg"])
+        msg = {"extra_forbidden": "unknown key", "missing": "required key is missing",
+               "tuple_type": "expected a list (one '- ' item per entry)",
+               "list_type": "expected a list (one '- ' item per entry)"}.get(err["type"], err["msg"])
         if msg.startswith("Value error, "):   # our validators' messages say what was wrong
             msg = msg[len("Value error, "):]
-        # a whole section as "got" says nothing the message does not
-        quiet = err["type"] in ("missing", "extra_forbidden") or isinstance(err.get("input"), (dict, list))
-        got = "" if quiet else f" (got {err.get('input')!r})"
+        value = err.get("input")
+        if err["type"] in ("missing", "extra_forbidden"):
+            got = ""
+        elif isinstance(value, (dict, list)):   # a whole section as "got" is noise: its kind is not
+            got = " (got a mapping)" if isinstance(value, dict) else " (got a list)"
+        else:
+            got = f" (got {value!r})"
         setter = next((v for k, v in (set_by or {}).items() if loc == k or loc.startswith(k + ".")), None)
         if setter is not None:     # the user's override, not the file, holds this value
             lines.append(f"{setter}: key '{loc}': {msg}{got} (scenario {Path(source).name})")

@@ -42,6 +42,7 @@ FILES: dict[str, str | bytes] = {
                       "controller: {type: simple_pi_state_feedback}\n"
                       "command: {type: square_wave, amplitude: 1}\nduration_s: 1\ndt_s: 0.01\n"),
     "negative_seed.yaml": SIMPLE + "nn: {seed: -1}\n",
+    "failures_mapping.yaml": FLIGHT + "failures: {type: cg_shift, aft_in: 2, start_s: 0.5}\n",
     "negative_q.yaml": SIMPLE + "nn: {q_diag: [1, -1, 1]}\n",
     "extends_missing.yaml": "extends: no_such_scenario\n",
     "cycle_a.yaml": "extends: cycle_b.yaml\n",
@@ -80,6 +81,8 @@ CATALOGUE: list[tuple[str, list[str], int, str]] = [
     ("NaN gain by --set", ["run", "simple_augmented", "--set", "controller.k_p=.nan", "--out", "{out}"], 2,
      "controller.k_p"),
     ("inf duration", ["run", "{d}/inf_duration.yaml", "--out", "{out}"], 2, "duration_s"),
+    ("failures not a list", ["run", "{d}/failures_mapping.yaml", "--out", "{out}"], 2,
+     "key 'failures': expected a list (one '- ' item per entry) (got a mapping)"),
     # bounds and consistency
     ("1e12 s duration", ["run", "{d}/huge_duration.yaml", "--out", "{out}"], 2, "MAX_STEPS"),
     ("1e-12 s step", ["run", "{d}/tiny_dt.yaml", "--out", "{out}"], 2, "MAX_STEPS"),
