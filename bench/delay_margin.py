@@ -101,16 +101,22 @@ def passes_bound(summary: Mapping, bound_pct: float) -> bool:
     return (not summary["run"]["departed"]) and math.isfinite(err) and err <= bound_pct
 
 
+def fly_summary(scenario: str | Path, overrides: Mapping[str, Any]) -> dict:
+    """Fly the scenario with ``overrides`` (no figures, no output directory) and return its
+    summary; a flight stopped by Ctrl-C raises ``KeyboardInterrupt`` (a margin found from a
+    partial flight would be wrong)."""
+    from bench.experiment import run_scenario
+    outcome = run_scenario(scenario, overrides, plots=False)
+    if outcome.result.interrupted:
+        raise KeyboardInterrupt
+    return outcome.summary
+
+
 def fly(scenario: str | Path, overrides: Mapping[str, Any], delay_steps: int, dt_s: float,
         bound_pct: float = TRACKING_BOUND_PCT) -> Trial:
     """Fly the scenario with ``delay_steps`` steps of ``dt_s`` of transport delay."""
-    from bench.experiment import run_scenario
     delay_s = delay_steps * dt_s
-    outcome = run_scenario(scenario, {**overrides, "dt_s": dt_s, "uncertainty.transport_delay_s": delay_s},
-                           plots=False)
-    s = outcome.summary
-    if outcome.result.interrupted:
-        raise KeyboardInterrupt
+    s = fly_summary(scenario, {**overrides, "dt_s": dt_s, "uncertainty.transport_delay_s": delay_s})
     return Trial(delay_steps, delay_s, passes_bound(s, bound_pct), bool(s["run"]["departed"]),
                  s["run"]["departure_time_s"], float(s["metrics"]["peak_tracking_error_pct"]),
                  float(s["metrics"]["rms_tracking_error"]))

@@ -44,7 +44,8 @@ from typing import Any, Callable, Mapping, Sequence
 
 import numpy as np
 
-from bench.delay_margin import TRACKING_BOUND_PCT, VARIANTS, bisect_steps, passes_bound, variant_overrides
+from bench.delay_margin import (TRACKING_BOUND_PCT, VARIANTS, bisect_steps, fly_summary, passes_bound,
+                                variant_overrides)
 
 #: Resolution of the bisection, dB.
 TOLERANCE_DB = 0.25
@@ -109,12 +110,8 @@ def fly_gain(scenario: str | Path, overrides: Mapping[str, Any], gain_db: float,
     ``unity_chatter_per_s``: the variant's reversal rate at unity gain, against which a
     limit cycle is judged (None: this is the unity-gain flight, never a limit cycle).
     """
-    from bench.experiment import run_scenario
     gain = gain_of_db(gain_db)
-    outcome = run_scenario(scenario, {**overrides, "uncertainty.input_gain": gain}, plots=False)
-    if outcome.result.interrupted:
-        raise KeyboardInterrupt
-    s = outcome.summary
+    s = fly_summary(scenario, {**overrides, "uncertainty.input_gain": gain})
     m = s["metrics"]
     chatter = float(m["chatter_u_per_s"])
     limit_cycle = (unity_chatter_per_s is not None and
