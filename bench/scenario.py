@@ -693,8 +693,11 @@ def format_validation(exc: ValidationError, source: str, set_by: Mapping[str, st
         value = err.get("input")
         if err["type"] in ("missing", "extra_forbidden"):
             got = ""
-        elif isinstance(value, (dict, list)):   # a whole section as "got" is noise: its kind is not
-            got = " (got a mapping)" if isinstance(value, dict) else " (got a list)"
+        elif isinstance(value, (dict, list)):   # a whole section as "got" is noise; its kind is
+            # not where a type was wrong (pydantic's "<kind>_type" errors; the messages of our
+            # validators say the rest themselves)
+            got = ("" if not err["type"].endswith("_type")
+                   else " (got a mapping)" if isinstance(value, dict) else " (got a list)")
         else:
             got = f" (got {value!r})"
         setter = next((v for k, v in (set_by or {}).items() if loc == k or loc.startswith(k + ".")), None)
