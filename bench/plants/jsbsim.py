@@ -88,6 +88,7 @@ _BUILTIN = {
 }
 #: Present only on models with an engine.
 _THROTTLE = "fcs/throttle-cmd-norm"
+_THRUST = "propulsion/engine/thrust-lbs"
 
 
 # ------------------------------------------------------------------ console, loading
@@ -256,8 +257,10 @@ class JSBSimPlant(Plant):
 
         self.maps = tuple(_control_map(c) for c in config.controls.values())
         self.actuators = tuple(BenchActuator(c.actuator, self.dt_s) for c in config.controls.values())
+        #: The controls whose cmd, act, act_rate and pos columns are logged (after the channels).
+        self._logged_controls = tuple(i for i, c in enumerate(config.controls.values()) if c.log_channels)
         self.channel_names = tuple(config.channels) + tuple(
-            f"{name}_{part}_{c.unit}{suffix}" for name, c in config.controls.items()
+            f"{name}_{part}_{c.unit}{suffix}" for name, c in config.controls.items() if c.log_channels
             for part, suffix in (("cmd", ""), ("act", ""), ("act_rate", "_s"), ("pos", "")))
         self.reload()
 
@@ -285,6 +288,9 @@ class JSBSimPlant(Plant):
         for name, c in cfg.controls.items():
             wanted += [(f"plant.controls.{name}.property", c.property),
                        (f"plant.controls.{name}.position.property", c.position.property)]
+            if c.model_actuator is not None:
+                wanted += [(f"plant.controls.{name}.model_actuator.{key}", getattr(c.model_actuator, key))
+                           for key in ("deviation", "bypass", "deviation_min", "deviation_max")]
         wanted += [(f"plant.states.{n}.property", s.property) for n, s in cfg.states.items()]
         wanted += [(f"plant.channels.{n}.property", s.property) for n, s in cfg.channels.items()]
         wanted += [(f"plant.departure.{n}.property", b.property) for n, b in cfg.departure.items()]
@@ -301,6 +307,7 @@ class JSBSimPlant(Plant):
         self.nodes = nodes
         self.node = {key: nodes[prop] for key, prop in _BUILTIN.items()}
         self.throttle_node = pm.get_node(_THROTTLE)
+        self.thrust_node = pm.get_node(_THRUST)
         self._control_nodes = tuple(nodes[c.property] for c in cfg.controls.values())
         self._position_getters = tuple((nodes[c.position.property].get_double_value, float(c.position.scale))
                                        for c in cfg.controls.values())
@@ -384,13 +391,16 @@ class JSBSimPlant(Plant):
         self.pitch_trim_norm = n["pitch_trim_norm"].get_double_value()
         self.throttle_trim = (self.throttle_node.get_double_value() if self.throttle_node is not None
                               else math.nan)
+        self.trim_thrust_lbs = (self.thrust_node.get_double_value() if self.thrust_node is not None
+                                else math.nan)
         self.property_trims = tuple(node.get_double_value() for node in self._control_nodes)
         self.control_trims = tuple(self.position(i) for i in range(self.n_controls))
         self.state_trims = tuple(get() for get, _ in self._state_getters)
         writers = []
         for i, c in enumerate(self.config.controls.values()):
             act, m, v0, p0 = self.actuators[i], self.maps[i], self.control_trims[i], self.property_trims[i]
-            act.set_travel(c.limits[0] - v0, c.limits[1] - v0)
+            if c.model_actuator is None:    # the model's own actuator clips its command itself
+                act.set_travel(c.limits[0] - v0, c.limits[1] - v0)
             act.reset()
             if c.scale is not None:
                 k = float(c.scale)
@@ -409,7 +419,8 @@ class JSBSimPlant(Plant):
         self._bounds = tuple(
             (name, self.nodes[b.property].get_double_value, b.property,
              -math.inf if b.min is None else b.min, math.inf if b.max is None else b.max,
-             self.nodes[b.property].get_double_value() if b.relative_to_trim else 0.0, b.relative_to_trim)
+             self.nodes[b.property].get_double_value() if b.relative_to_trim else 0.0, b.relative_to_trim,
+             float(b.scale), b.unit)
             for name, b in cfg.departure.items())
         self._x[:] = 0.0
         self._y[:] = 0.0
@@ -437,14 +448,17 @@ class JSBSimPlant(Plant):
             ch_kind.append(0.0)
             ch_offset.append(0.0)
         for i, c in enumerate(cfg.controls.values()):          # cmd, act, act_rate, pos
+            if not c.log_channels:
+                continue
             v0 = self.control_trims[i]
             ch_index += [i, i, i, index(c.position.property)]
             ch_scale += [1.0, 1.0, 1.0, float(c.position.scale)]
             ch_kind += [1.0, 2.0, 3.0, 0.0]
             ch_offset += [v0, v0, 0.0, 0.0]
-        b_index, b_offset, b_lo, b_hi = [], [], [], []
-        for _, _, prop, lo, hi, ref, _ in self._bounds:
+        b_index, b_scale, b_offset, b_lo, b_hi = [], [], [], [], []
+        for _, _, prop, lo, hi, ref, _, scale, _ in self._bounds:
             b_index.append(index(prop))
+            b_scale.append(scale)
             b_offset.append(-ref)
             b_lo.append(lo)
             b_hi.append(hi)
@@ -454,7 +468,7 @@ class JSBSimPlant(Plant):
                     M.x_offset: [-t for t in self.state_trims], M.C: self.C,
                     M.ch_index: ch_index, M.ch_scale: ch_scale, M.ch_kind: ch_kind,
                     M.ch_offset: ch_offset, M.finite_index: x_index,
-                    M.b_index: b_index, M.b_scale: np.ones(len(b_index)), M.b_offset: b_offset,
+                    M.b_index: b_index, M.b_scale: b_scale, M.b_offset: b_offset,
                     M.b_lo: b_lo, M.b_hi: b_hi,
                     M.act: np.array([a.params for a in self.actuators]).reshape(-1, len(A)),
                     M.act_state: np.zeros((self.n_controls, 2)),
@@ -468,9 +482,12 @@ class JSBSimPlant(Plant):
         """The message of departure ``code`` of :meth:`sampled_map` (the same as :meth:`departure`'s)."""
         if code < self.n_states:
             return f"non-finite state {self.state_names[code]}"
-        name, get, prop, lo, hi, ref, rel = self._bounds[code - self.n_states]
+        name, get, prop, lo, hi, ref, rel, scale, unit = self._bounds[code - self.n_states]
         what = f"{prop} - trim" if rel else prop
-        return f"{name}: {what} = {get() - ref:.4g} outside [{lo:g}, {hi:g}]"
+        if scale != 1.0:
+            what = f"{scale:g} ({what})"
+        unit = f" {unit}" if unit else ""
+        return f"{name}: {what} = {(get() - ref) * scale:.4g}{unit} outside [{lo:g}, {hi:g}]{unit}"
 
     # -------------------------------------------------------------- stepping
     def step(self, u: np.ndarray) -> np.ndarray:
@@ -497,7 +514,8 @@ class JSBSimPlant(Plant):
         for get, scale in self._channel_getters:
             out[k] = get() * scale
             k += 1
-        for i, act in enumerate(self.actuators):
+        for i in self._logged_controls:
+            act = self.actuators[i]
             v0 = self.control_trims[i]
             ui = float(u[i])
             out[k] = v0 + (act.lo if ui < act.lo else act.hi if ui > act.hi else ui)
@@ -510,8 +528,8 @@ class JSBSimPlant(Plant):
         for j, get, scale, trim in self._states:
             if not math.isfinite(get()):
                 return self.departure_reason(j)
-        for b, (name, get, prop, lo, hi, ref, rel) in enumerate(self._bounds):
-            if not lo <= get() - ref <= hi:
+        for b, (name, get, prop, lo, hi, ref, rel, scale, unit) in enumerate(self._bounds):
+            if not lo <= (get() - ref) * scale <= hi:
                 return self.departure_reason(self.n_states + b)
         return None
 
@@ -528,5 +546,6 @@ class JSBSimPlant(Plant):
                                                          self.property_trims)},
             "states_trim": {name: v for name, v in zip(self.state_names, self.state_trims)},
             "trim_residuals": dict(self.trim_residuals), "dt_s": self.dt_s,
-            "mapping": cfg.model_dump(),
+            **({} if self.thrust_node is None else {"thrust_trim_lbs": self.trim_thrust_lbs}),
+            "mapping": cfg.model_dump(exclude={"info"}), **cfg.info,
         }

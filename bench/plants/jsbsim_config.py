@@ -50,7 +50,7 @@ from pydantic import Field, field_validator, model_validator
 from bench.config_base import StrictModel
 from bench.errors import JSBSimMappingError
 
-__all__ = ["JSBSimPlantConfig", "ControlConfig", "PropertyScale", "OutputConfig", "BoundConfig",
+__all__ = ["JSBSimPlantConfig", "ControlConfig", "ModelActuatorConfig", "PropertyScale", "OutputConfig", "BoundConfig",
            "TrimConfig", "FirstOrderActuatorConfig", "SecondOrderActuatorConfig",
            "resolve_model", "stock_models"]
 
@@ -132,6 +132,25 @@ ActuatorConfig = Annotated[Union[SecondOrderActuatorConfig, FirstOrderActuatorCo
                            Field(discriminator="type")]
 
 
+class ModelActuatorConfig(StrictModel):
+    """The model's own FCS actuator behind a control, in place of a bench actuator.
+
+    The bench writes the command deviation as it is (the model's FCS clips it to the travel:
+    the logged command is the one the controller asked for) and fails the surface through the
+    named properties; ``wn_rad_s`` and ``zeta`` are the actuator's linear mode (the loop margins
+    read them; its settings are written in ``set_before_trim``).
+    """
+
+    wn_rad_s: float = Field(gt=0, description="natural frequency of the model's actuator, rad/s")
+    zeta: float = Field(gt=0, description="damping ratio of the model's actuator, -")
+    deviation: str = Field(min_length=1, description="the surface position minus its trim value "
+                           "(the actuator's position state), controller units")
+    bypass: str = Field(min_length=1, description="1 makes the position follow the command "
+                        "(a stuck surface: the bench then holds the command)")
+    deviation_min: str = Field(min_length=1, description="the lower stop minus the trim value")
+    deviation_max: str = Field(min_length=1, description="the upper stop minus the trim value")
+
+
 class ControlConfig(StrictModel):
     """One control: how a controller unit becomes a value of the model's property.
 
@@ -151,6 +170,10 @@ class ControlConfig(StrictModel):
     position: PropertyScale = Field(description="the realised control (surface) read back")
     limits: tuple[float, float] = Field(description="absolute travel [min, max], controller units")
     actuator: ActuatorConfig | None = None
+    model_actuator: ModelActuatorConfig | None = Field(
+        None, description="the model's own actuator, written unclipped (not with 'actuator')")
+    log_channels: bool = Field(True, description="log the control's cmd, act, act_rate and pos "
+                               "columns (false: the mapping's channels say what is logged)")
 
     @field_validator("unit")
     @classmethod
@@ -174,6 +197,8 @@ class ControlConfig(StrictModel):
                 raise ValueError("map must be strictly monotonic (it is inverted for read-back)")
         if not self.limits[0] < self.limits[1]:
             raise ValueError("limits must be [min, max] with min < max")
+        if self.model_actuator is not None and self.actuator is not None:
+            raise ValueError("give at most one of 'actuator' (the bench's) and 'model_actuator'")
         return self
 
 
@@ -193,6 +218,8 @@ class BoundConfig(StrictModel):
     min: float | None = None
     max: float | None = None
     relative_to_trim: bool = False
+    scale: float = Field(1.0, description="units of min and max per property unit")
+    unit: str | None = Field(None, description="the bounds' unit, for the departure message")
 
     @model_validator(mode="after")
     def _some_bound(self):
@@ -200,6 +227,8 @@ class BoundConfig(StrictModel):
             raise ValueError("give at least one of 'min' and 'max'")
         if self.min is not None and self.max is not None and not self.min < self.max:
             raise ValueError("min must be below max")
+        if self.scale == 0:
+            raise ValueError("scale must not be 0")
         return self
 
 
@@ -224,6 +253,8 @@ class JSBSimPlantConfig(StrictModel):
     outputs: dict[str, OutputConfig] = Field(min_length=1)
     channels: dict[str, PropertyScale] = Field(default_factory=dict)
     departure: dict[str, BoundConfig] = Field(default_factory=dict)
+    info: dict = Field(default_factory=dict, description="extra facts for summary.json's plant "
+                       "section (the settings a mapping was made from)")
 
     @field_validator("model")
     @classmethod
