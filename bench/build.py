@@ -130,9 +130,10 @@ def actuator_mode(plant) -> tuple[float, float] | None:
     """``(wn_rad_s, zeta)`` of the second-order actuator in front of the aircraft's pitch
     control, for the linear loop margins; None when it has none of that form."""
     plant = getattr(plant, "inner", plant)        # the true plant, not an uncertainty wrapper
-    act = getattr(plant, "actuator", None)                          # the flying wing's elevon
-    if act is None and getattr(plant, "config", None) is not None:  # a mapped JSBSim aircraft
-        act = next(iter(plant.config.controls.values())).actuator
+    act = None
+    if getattr(plant, "config", None) is not None:  # a mapped JSBSim aircraft: its first control
+        control = next(iter(plant.config.controls.values()))
+        act = control.actuator or control.model_actuator    # the bench's, or the model's own
     if act is None or not hasattr(act, "zeta"):
         return None
     return float(act.wn_rad_s), float(act.zeta)
@@ -231,11 +232,10 @@ def build_plant(cfg, dt_s: float) -> Plant:
         return PolynomialPlant(model, dt_s, x0, cfg.state_bound, state_names=cfg.states,
                                channel_names=tuple(cfg.channels), output_labels=cfg.output_labels,
                                info={"plant": "polynomial"}, measured=measured)
-    if cfg.type == "flying_wing":
-        from bench.plants.flying_wing import FlyingWingPlant
-        return FlyingWingPlant(dt_s=dt_s, speed_fps=cfg.speed_fps, altitude_ft=cfg.altitude_ft,
-                               actuator=cfg.actuator, departure=cfg.departure,
-                               aero_scale=cfg.aero_scale)
+    if cfg.type == "flying_wing":                   # the wing's mapping, flown by the generic plant
+        from bench.plants.flying_wing import flying_wing_mapping
+        from bench.plants.jsbsim import JSBSimPlant
+        return JSBSimPlant(flying_wing_mapping(cfg), dt_s)
     if cfg.type == "jsbsim":
         from bench.plants.jsbsim import JSBSimPlant
         return JSBSimPlant(cfg, dt_s)

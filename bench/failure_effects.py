@@ -51,8 +51,6 @@ def control_names(plant) -> tuple[str, ...]:
     config = getattr(plant, "config", None)
     if config is not None and hasattr(config, "controls"):
         return tuple(config.controls)
-    if type(plant).__name__ == "FlyingWingPlant":
-        return ("elevon",)
     return tuple(f"u{j}" for j in range(plant.n_controls))
 
 
@@ -77,12 +75,10 @@ def failure_effects(plant, failures: tuple, hooks: InputHooks) -> FailureEffects
         Naming ``failures[i]``, for a failure the plant cannot express or a ``control``
         it does not have.
     """
-    from bench.plants.flying_wing import FlyingWingPlant
     from bench.plants.jsbsim import JSBSimPlant
     events, restores = [], []
-    surfaces = (_WingSurface(plant) if isinstance(plant, FlyingWingPlant)
-                else _BenchActuatorSurface(plant) if isinstance(plant, JSBSimPlant) else None)
-    mass = _Tanks(plant.fdm) if isinstance(plant, (FlyingWingPlant, JSBSimPlant)) else None
+    surfaces = _Surfaces(plant) if isinstance(plant, JSBSimPlant) else None
+    mass = _Tanks(plant.fdm) if isinstance(plant, JSBSimPlant) else None
     for i, f in enumerate(failures):
         key = f"failures[{i}] ({f.type})"
         step = f.start_step(plant.dt_s)
@@ -113,25 +109,46 @@ def failure_effects(plant, failures: tuple, hooks: InputHooks) -> FailureEffects
     return FailureEffects(tuple(events), restore)
 
 
-class _WingSurface:
-    """The flying wing's elevon: its actuator is the model's FCS chain (not a stock
-    ``<actuator>``).  Stuck: the chain bypassed (position = command) and the command held
-    at the deviation the elevon has; hard-over: the command held at a stop, which the
-    chain reaches at its rate limit."""
+class _Surfaces:
+    """A mapped aircraft's controls: each fails through its model's own actuator
+    (``model_actuator`` of the mapping) or through the bench actuator in front of it."""
 
     def __init__(self, plant):
-        self.fdm = plant.fdm
+        self.bench = _BenchActuatorSurface(plant)
+        self.model = {j: _ModelActuatorSurface(plant.fdm, c.model_actuator)
+                      for j, c in enumerate(plant.config.controls.values()) if c.model_actuator is not None}
 
     def stick(self, j: int, hooks: InputHooks) -> None:
-        e_rad = self.fdm["fcs/elevon-dev-rad"]          # position - trim at t_k
-        self.fdm["fcs/elevon-actuator-bypass"] = 1
-        hooks.hold_input(j, e_rad)
+        self.model.get(j, self.bench).stick(j, hooks)
 
     def hardover(self, j: int, positive: bool, hooks: InputHooks) -> None:
-        hooks.hold_input(j, self.fdm["fcs/elevon-dev-max-rad" if positive else "fcs/elevon-dev-min-rad"])
+        self.model.get(j, self.bench).hardover(j, positive, hooks)
 
     def restore(self) -> None:
-        self.fdm["fcs/elevon-actuator-bypass"] = 0
+        self.bench.restore()
+        for part in self.model.values():
+            part.restore()
+
+
+class _ModelActuatorSurface:
+    """A control whose actuator is the model's FCS chain (the flying wing's elevon, not a
+    stock ``<actuator>``).  Stuck: the chain bypassed (position = command) and the command
+    held at the deviation the surface has; hard-over: the command held at a stop, which the
+    chain reaches at its rate limit."""
+
+    def __init__(self, fdm, cfg):
+        self.fdm, self.cfg = fdm, cfg
+
+    def stick(self, j: int, hooks: InputHooks) -> None:
+        e = self.fdm[self.cfg.deviation]          # position - trim at t_k
+        self.fdm[self.cfg.bypass] = 1
+        hooks.hold_input(j, e)
+
+    def hardover(self, j: int, positive: bool, hooks: InputHooks) -> None:
+        hooks.hold_input(j, self.fdm[self.cfg.deviation_max if positive else self.cfg.deviation_min])
+
+    def restore(self) -> None:
+        self.fdm[self.cfg.bypass] = 0
 
 
 class _BenchActuatorSurface:

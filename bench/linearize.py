@@ -42,7 +42,9 @@ import numpy as np
 
 from bench.jsbsim_linearize import (LINEARIZE_DT_S, STEP_ALPHA_RAD, STEP_H_FT, STEP_Q_RAD_S, STEP_THETA_RAD,
                                     STEP_V_FPS, LongitudinalEvaluator, fg_linearization_matrices)
-from bench.plants.flying_wing import MODEL_NAME, FlyingWingPlant
+from bench.plants.flying_wing import (ELEVON_BYPASS, ELEVON_CMD_DEV, ELEVON_DEV, ELEVON_RATE, MODEL_NAME,
+                                      flying_wing_plant)
+from bench.plants.jsbsim import JSBSimPlant
 from controllers.alpha_autopilot import ShortPeriodDerivatives
 
 #: Elevon position perturbation of the central differences (the state steps are
@@ -141,26 +143,27 @@ class ShortPeriodModel:
         }
 
 
-def _evaluator(plant: FlyingWingPlant) -> LongitudinalEvaluator:
+def _evaluator(plant: JSBSimPlant) -> LongitudinalEvaluator:
     """The flying wing's evaluator: the elevon *position* deviation written into the actuator's
     state (``fcs/elevon-dev-rad``, rate 0), so the derivatives exclude the actuator."""
-    p = plant.props
-    x0 = np.array([p.V_fps.get_double_value(), plant.alpha_trim_rad, p.q_rad_s.get_double_value(),
-                   plant.theta_trim_rad, p.h_ft.get_double_value()])
+    n, nodes = plant.node, plant.nodes
+    cmd, dev, rate = nodes[ELEVON_CMD_DEV], nodes[ELEVON_DEV], nodes[ELEVON_RATE]
+    x0 = np.array([n["V_fps"].get_double_value(), plant.alpha_trim_rad, n["q_rad_s"].get_double_value(),
+                   plant.theta_trim_rad, n["h_ft"].get_double_value()])
 
     def write(d: np.ndarray) -> None:
-        p.elevon_cmd_dev_rad.set_double_value(float(d[0]))
-        p.elevon_dev_rad.set_double_value(float(d[0]))
-        p.elevon_rate_rad_s.set_double_value(0.0)
+        cmd.set_double_value(float(d[0]))
+        dev.set_double_value(float(d[0]))
+        rate.set_double_value(0.0)
 
-    get = {"udot": p.udot.get_double_value, "wdot": p.wdot.get_double_value,
-           "qdot": p.qdot.get_double_value, "alpha_rad": p.alpha_rad.get_double_value}
+    get = {"udot": n["udot"].get_double_value, "wdot": n["wdot"].get_double_value,
+           "qdot": n["qdot"].get_double_value, "alpha_rad": n["alpha_rad"].get_double_value}
     return LongitudinalEvaluator(plant.fdm, get, x0, write,
-                                 realised=lambda: np.array([p.elevon_dev_rad.get_double_value()]),
+                                 realised=lambda: np.array([dev.get_double_value()]),
                                  name=MODEL_NAME, settle=False)
 
 
-def linearize_plant(plant: FlyingWingPlant) -> ShortPeriodModel:
+def linearize_plant(plant: JSBSimPlant) -> ShortPeriodModel:
     """Linearise a freshly trimmed plant (its FDM is left re-trimmed afterwards)."""
     ev = _evaluator(plant)
     x0 = ev.x0
@@ -176,7 +179,7 @@ def linearize_plant(plant: FlyingWingPlant) -> ShortPeriodModel:
         z_alpha_over_u0_per_s=float(A[1, 1]), m_alpha_per_s2=float(A[2, 1]), m_q_per_s=float(A[2, 2]),
         z_delta_over_u0_per_s=float(B[1, 0]), m_delta_per_s2=float(B[2, 0]),
         speed_fps=plant.speed_fps, altitude_ft=plant.altitude_ft, alpha_trim_rad=plant.alpha_trim_rad,
-        elevon_trim_rad=plant.elevon_trim_rad, qbar_psf=plant.trim_qbar_psf, mach=plant.trim_mach,
+        elevon_trim_rad=plant.control_trims[0], qbar_psf=plant.trim_qbar_psf, mach=plant.trim_mach,
         throttle_trim=plant.throttle_trim, A_long=A, B_long=B)
     plant.reset()
     return model
@@ -186,7 +189,7 @@ def linearize_plant(plant: FlyingWingPlant) -> ShortPeriodModel:
 FG_STATE_NAMES = ("Vt", "Alpha", "Q", "Theta", "Alt")
 
 
-def fg_linearization(plant: FlyingWingPlant) -> tuple[np.ndarray, np.ndarray, tuple[str, ...]]:
+def fg_linearization(plant: JSBSimPlant) -> tuple[np.ndarray, np.ndarray, tuple[str, ...]]:
     """JSBSim's own ``FGLinearization`` of the trimmed wing, for comparison with :func:`linearize_plant`.
 
     The actuator is set ideal (``fcs/elevon-actuator-bypass`` = 1) while
@@ -207,12 +210,12 @@ def fg_linearization(plant: FlyingWingPlant) -> tuple[np.ndarray, np.ndarray, tu
 
     The plant is re-trimmed afterwards, with dt restored (FGLinearization leaves it at 0).
     """
-    p = plant.props
+    bypass = plant.nodes[ELEVON_BYPASS]
     try:
-        p.actuator_bypass.set_double_value(1.0)
+        bypass.set_double_value(1.0)
         A, B, u_names = fg_linearization_matrices(plant.fdm, FG_STATE_NAMES)
     finally:
-        p.actuator_bypass.set_double_value(0.0)
+        bypass.set_double_value(0.0)
         plant.fdm.set_dt(plant.dt_s)
         plant.reset()
     return A, B, u_names
@@ -233,7 +236,7 @@ def linearize_short_period(speed_fps: float, altitude_ft: float) -> ShortPeriodM
     bench.errors.TrimError
         If the flight condition cannot be trimmed.
     """
-    return linearize_plant(FlyingWingPlant(LINEARIZE_DT_S, speed_fps, altitude_ft))
+    return linearize_plant(flying_wing_plant(LINEARIZE_DT_S, speed_fps, altitude_ft))
 
 
 def state_space(speed_fps: float, altitude_ft: float, which: str = "short_period"):

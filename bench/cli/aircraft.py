@@ -19,11 +19,11 @@ def _add_condition(p: argparse.ArgumentParser) -> None:
 
 def _trim(args: argparse.Namespace) -> int:
     from bench.errors import TrimError
-    from bench.plants.flying_wing import FlyingWingPlant
+    from bench.plants.flying_wing import flying_wing_plant
     from bench.linearize import LINEARIZE_DT_S
 
     try:
-        plant = FlyingWingPlant(LINEARIZE_DT_S, args.speed_fps, args.altitude_ft)
+        plant = flying_wing_plant(LINEARIZE_DT_S, args.speed_fps, args.altitude_ft)
     except TrimError as exc:
         print(f"bench trim: {exc}", file=sys.stderr)
         return 2
@@ -35,7 +35,8 @@ def _trim(args: argparse.Namespace) -> int:
     print(f"Flying wing trimmed at V = {info['speed_fps']:g} ft/s, h = {info['altitude_ft']:g} ft "
           f"(Mach {info['mach']:.3f}, qbar {info['qbar_psf']:.1f} psf)")
     print(f"  alpha      {info['alpha_trim_deg']:8.3f} deg   (theta {info['theta_trim_deg']:.3f} deg)")
-    print(f"  elevon     {info['elevon_trim_deg']:8.3f} deg   (+ = trailing edge down)")
+    elevon_deg = math.degrees(info["controls_trim"]["elevon"]["value"])
+    print(f"  elevon     {elevon_deg:8.3f} deg   (+ = trailing edge down)")
     print(f"  throttle   {info['throttle_trim']:8.4f}       (thrust {info['thrust_trim_lbs']:.0f} lb)")
     print(f"  residuals  udot {r['udot_ft_s2']:.2e} ft/s^2, wdot {r['wdot_ft_s2']:.2e} ft/s^2, "
           f"qdot {r['qdot_rad_s2']:.2e} rad/s^2")
