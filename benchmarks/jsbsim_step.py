@@ -14,7 +14,7 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from bench.plants.flying_wing import FlyingWingPlant  # noqa: E402
+from bench.plants.flying_wing import flying_wing_plant  # noqa: E402
 
 DT_S = 1.0 / 400.0
 STEPS = 4000
@@ -32,7 +32,7 @@ def _median_us(fn) -> float:
 
 
 def main() -> None:
-    plant = FlyingWingPlant(DT_S, 300.0, 5000.0)
+    plant = flying_wing_plant(DT_S, 300.0, 5000.0)
     bare = _median_us(plant.fdm.run)
     plant.reset()
     u = np.zeros(1)

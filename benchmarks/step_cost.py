@@ -72,8 +72,8 @@ def full_run_s(name: str) -> float:
 
 
 def bare_fdm_us(dt_s: float, steps: int = 4000) -> float:
-    from bench.plants.flying_wing import FlyingWingPlant
-    plant = FlyingWingPlant(dt_s, 300.0, 5000.0)
+    from bench.plants.flying_wing import flying_wing_plant
+    plant = flying_wing_plant(dt_s, 300.0, 5000.0)
     costs = []
     for _ in range(REPEATS):
         t0 = time.perf_counter()
@@ -86,7 +86,7 @@ def bare_fdm_us(dt_s: float, steps: int = 4000) -> float:
 def bare_native_run_us(dt_s: float, steps: int = 4000) -> float:
     """``FGFDMExec::Run()`` called from compiled code, us per call (JSBSim alone)."""
     import numba
-    from bench.plants.flying_wing import FlyingWingPlant
+    from bench.plants.flying_wing import flying_wing_plant
     from bench.plants.jsbsim_native import run
 
     @numba.njit
@@ -94,7 +94,7 @@ def bare_native_run_us(dt_s: float, steps: int = 4000) -> float:
         for _ in range(n):
             run(fdm)
 
-    plant = FlyingWingPlant(dt_s, 300.0, 5000.0)
+    plant = flying_wing_plant(dt_s, 300.0, 5000.0)
     fdm = plant.sampled_map().native().fdm
     loop(fdm, 1)
     costs = []
@@ -123,8 +123,8 @@ def main() -> None:
     bare = bare_fdm_us(dt_s)
     print(f"  bare fdm.run() of the flying wing from Python, dt = {dt_s:g} s: {bare:.2f} us/step")
     print(f"  bare FGFDMExec::Run() from compiled code:               {bare_native_run_us(dt_s):.2f} us/step")
-    from bench.plants.flying_wing import FlyingWingPlant
-    bare_plant = FlyingWingPlant(dt_s, 300.0, 5000.0)
+    from bench.plants.flying_wing import flying_wing_plant
+    bare_plant = flying_wing_plant(dt_s, 300.0, 5000.0)
     for name in FLIGHT:
         us = step_cost_us(name, SHORT_S["flying"])
         ratio = paired_ratio(name, SHORT_S["flying"], bare_plant)

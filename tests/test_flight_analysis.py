@@ -60,9 +60,9 @@ def test_the_flying_wing_linearisation_matches_jsbsims_fglinearization():
     import jsbsim
     from bench.jsbsim_linearize import _FG_NAMES
     from bench.linearize import LINEARIZE_DT_S, linearize_plant
-    from bench.plants.flying_wing import FlyingWingPlant
-    ours = linearize_plant(FlyingWingPlant(LINEARIZE_DT_S, 300.0, 5000.0))
-    plant = FlyingWingPlant(LINEARIZE_DT_S, 300.0, 5000.0)      # FGLinearization leaves dt at 0
+    from bench.plants.flying_wing import flying_wing_plant
+    ours = linearize_plant(flying_wing_plant(LINEARIZE_DT_S, 300.0, 5000.0))
+    plant = flying_wing_plant(LINEARIZE_DT_S, 300.0, 5000.0)      # FGLinearization leaves dt at 0
     lin = jsbsim.FGLinearization(plant.fdm)
     names = tuple(lin.x_names)
     idx = [names.index(n) for n in _FG_NAMES]

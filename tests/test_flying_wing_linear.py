@@ -9,7 +9,7 @@ import pytest
 import scipy.signal as ss
 
 from bench.linearize import linearize_plant, linearize_short_period
-from bench.plants.flying_wing import FlyingWingPlant
+from bench.plants.flying_wing import flying_wing_plant
 
 DT_S = 1.0 / 400.0
 ALT_FT = 5000.0
@@ -49,18 +49,18 @@ def test_derivatives_scale_with_dynamic_pressure(models):
 
 
 def test_linear_model_predicts_small_doublet():
-    p = FlyingWingPlant(DT_S, 300.0, ALT_FT)
+    p = flying_wing_plant(DT_S, 300.0, ALT_FT)
     m = linearize_plant(p)
     amp = math.radians(0.5)
     n = int(4.0 / DT_S)
     t = np.arange(n + 1) * DT_S
     alpha, q, pos = np.zeros(n + 1), np.zeros(n + 1), np.zeros(n + 1)
-    pos[0] = p.props.elevon_pos_rad.get_double_value() - p.elevon_trim_rad
+    pos[0] = p.fdm["fcs/elevon-pos-rad"] - p.control_trims[0]
     for k in range(n):
         cmd = amp if 0.5 <= t[k] < 1.5 else (-amp if 1.5 <= t[k] < 2.5 else 0.0)
         x = p.step(np.array([cmd]))
         alpha[k + 1], q[k + 1] = x
-        pos[k + 1] = p.props.elevon_pos_rad.get_double_value() - p.elevon_trim_rad
+        pos[k + 1] = p.fdm["fcs/elevon-pos-rad"] - p.control_trims[0]
     sys = ss.StateSpace(m.A, m.B, np.eye(2), np.zeros((2, 1)))
     # the position written at step k acts over [t_k, t_k+1]: drive the model with it as a ZOH
     _, y, _ = ss.lsim(sys, np.r_[pos[1:], pos[-1]], t, interp=False)

@@ -9,7 +9,7 @@ import pytest
 import scipy.signal as ss
 
 from bench.errors import TrimError
-from bench.plants.flying_wing import FlyingWingPlant
+from bench.plants.flying_wing import flying_wing_plant
 from bench.build import build_plant
 from bench.plants.flying_wing_config import FlyingWingPlantConfig
 from bench.plants.flying_wing_config import ActuatorConfig
@@ -20,20 +20,20 @@ ALT_FT = 5000.0
 
 @pytest.fixture(scope="module")
 def plant300():
-    return FlyingWingPlant(DT_S, 300.0, ALT_FT)
+    return flying_wing_plant(DT_S, 300.0, ALT_FT)
 
 
 @pytest.fixture(scope="module")
 def plant600():
-    return FlyingWingPlant(DT_S, 600.0, ALT_FT)
+    return flying_wing_plant(DT_S, 600.0, ALT_FT)
 
 
 @pytest.mark.parametrize("speed_fps, alpha_range_deg", [(300.0, (3.0, 10.0)), (600.0, (0.3, 3.0))])
 def test_trim_converges_with_small_residuals_and_plausible_controls(speed_fps, alpha_range_deg):
-    p = FlyingWingPlant(DT_S, speed_fps, ALT_FT)
+    p = flying_wing_plant(DT_S, speed_fps, ALT_FT)
     info = p.info()
     assert alpha_range_deg[0] < info["alpha_trim_deg"] < alpha_range_deg[1]
-    assert abs(info["elevon_trim_deg"]) < 5.0          # a few degrees of a 30-deg travel
+    assert abs(math.degrees(info["controls_trim"]["elevon"]["value"])) < 5.0          # a few degrees of a 30-deg travel
     assert 0.1 < info["throttle_trim"] < 0.9           # neither idle nor full thrust
     assert info["theta_trim_deg"] == pytest.approx(info["alpha_trim_deg"], abs=1e-6)  # level
 
@@ -44,18 +44,18 @@ def test_the_trim_is_an_equilibrium_in_flight(speed_fps):
     held at trim, the wing stays put. A qdot residual below JSBSim's 1e-4 rad/s^2 tolerance
     can build at most 1e-4 rad/s of q in 1 s and ~5e-5 rad of alpha; a non-trim (say 0.1 deg
     of elevon off, M_delta ~ -7 /s^2) would build ~1e-2 rad/s."""
-    p = FlyingWingPlant(DT_S, speed_fps, ALT_FT)
+    p = flying_wing_plant(DT_S, speed_fps, ALT_FT)
     p.reset()
     for _ in range(int(1.0 / DT_S)):
         p.step(np.zeros(1))
     alpha_dev = float(p.output()[0])
-    q = float(p.props.q_rad_s.get_double_value())
+    q = float(p.fdm["velocities/q-rad_sec"])
     assert abs(q) < 2e-4 and abs(alpha_dev) < 1e-4
 
 
 def test_trim_outside_envelope_raises_clear_error():
     with pytest.raises(TrimError, match=r"V = 100 ft/s, h = 5000 ft.*wdot"):
-        FlyingWingPlant(DT_S, 100.0, ALT_FT)
+        flying_wing_plant(DT_S, 100.0, ALT_FT)
 
 
 def test_reset_returns_exactly_to_the_trimmed_state(plant300):
@@ -77,18 +77,18 @@ def test_level_flight_stays_trimmed_and_in_plane_for_100_s(plant300):
     p = plant300
     p.reset()
     u = np.zeros(1)
-    props = p.props
+    fdm = p.fdm
     beta_max = phi_max = alpha_dev_max = 0.0
     for _ in range(int(100.0 / DT_S)):
         x = p.step(u)
-        beta_max = max(beta_max, abs(props.beta_rad.get_double_value()))
-        phi_max = max(phi_max, abs(props.phi_rad.get_double_value()))
+        beta_max = max(beta_max, abs(fdm["aero/beta-rad"]))
+        phi_max = max(phi_max, abs(fdm["attitude/phi-rad"]))
         alpha_dev_max = max(alpha_dev_max, abs(x[0]))
     assert math.degrees(beta_max) < 1e-6 and math.degrees(phi_max) < 1e-6
     # drift bound from the trim residuals (wdot ~1e-4 ft/s^2 excites the lightly damped phugoid)
     assert math.degrees(alpha_dev_max) < 0.01
-    assert abs(props.V_fps.get_double_value() - 300.0) < 0.5
-    assert abs(props.h_ft.get_double_value() - ALT_FT) < 20.0
+    assert abs(fdm["velocities/vt-fps"] - 300.0) < 0.5
+    assert abs(fdm["position/h-sl-ft"] - ALT_FT) < 20.0
     assert p.departure() is None
 
 
@@ -96,18 +96,18 @@ def _run_elevon(p, u_rad, seconds):
     p.reset()
     n = int(seconds / DT_S)
     pos, rate = np.zeros(n + 1), np.zeros(n + 1)
-    pos[0] = p.props.elevon_pos_rad.get_double_value()
+    pos[0] = p.fdm["fcs/elevon-pos-rad"]
     u = np.array([u_rad])
     for k in range(n):
         p.step(u)
-        pos[k + 1] = p.props.elevon_pos_rad.get_double_value()
-        rate[k + 1] = p.props.elevon_rate_rad_s.get_double_value()
+        pos[k + 1] = p.fdm["fcs/elevon-pos-rad"]
+        rate[k + 1] = p.fdm["fcs/elevon-rate-rad_sec"]
     return pos, rate
 
 
 def test_large_elevon_step_respects_rate_and_position_limits(plant300):
     p = plant300
-    act = p.actuator
+    act = ActuatorConfig(**p.config.info["actuator"])
     rl, pl = math.radians(act.rate_limit_deg_s), math.radians(act.position_limit_deg)
     pos, rate = _run_elevon(p, math.radians(60.0), 0.8)   # command far past the travel
     assert np.max(np.abs(rate)) <= rl * (1 + 1e-12)
@@ -125,14 +125,14 @@ def test_no_windup_at_the_stop(plant300):
     _run_elevon(p, math.radians(60.0), 0.6)    # sits on the upper stop
     # continue (no reset): reverse the command
     p.step(np.array([0.0]))
-    before = p.props.elevon_pos_rad.get_double_value()
+    before = p.fdm["fcs/elevon-pos-rad"]
     p.step(np.array([0.0]))
-    assert p.props.elevon_pos_rad.get_double_value() < before
+    assert p.fdm["fcs/elevon-pos-rad"] < before
 
 
 def test_small_elevon_step_matches_second_order_response(plant300):
     p = plant300
-    act = p.actuator
+    act = ActuatorConfig(**p.config.info["actuator"])
     step_rad = math.radians(0.5)     # peak rate ~ 0.5 * 0.46 * wn deg/s = 12 deg/s << rate limit
     pos, _ = _run_elevon(p, step_rad, 0.3)
     t = np.arange(len(pos)) * DT_S
@@ -144,7 +144,7 @@ def test_small_elevon_step_matches_second_order_response(plant300):
 
 
 def test_actuator_settings_are_applied_per_scenario():
-    p = FlyingWingPlant(DT_S, 300.0, ALT_FT, actuator=ActuatorConfig(rate_limit_deg_s=20.0))
+    p = flying_wing_plant(DT_S, 300.0, ALT_FT, actuator=ActuatorConfig(rate_limit_deg_s=20.0))
     pos, rate = _run_elevon(p, math.radians(10.0), 0.2)
     assert np.max(np.abs(np.diff(pos))) / DT_S == pytest.approx(math.radians(20.0), rel=1e-9)
 
@@ -173,8 +173,8 @@ def test_config_builds_plant_and_forbids_unknown_keys():
 
 def test_trims_at_sea_level_altitude_without_touching_the_ground():
     """h = 0 ft means sea-level air, not an aircraft resting on its gear."""
-    from bench.plants.flying_wing import FlyingWingPlant
-    p = FlyingWingPlant(1.0 / 400.0, 400.0, 0.0)
+    from bench.plants.flying_wing import flying_wing_plant
+    p = flying_wing_plant(1.0 / 400.0, 400.0, 0.0)
     assert abs(p.trim_residuals["wdot_ft_s2"]) < 0.01
     for _ in range(400):
         p.step(np.zeros(1))

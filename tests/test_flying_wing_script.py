@@ -8,7 +8,8 @@ import jsbsim
 import numpy as np
 import pytest
 
-from bench.plants.flying_wing import PROJECT_ROOT, FlyingWingPlant
+from bench.plants.flying_wing_config import ActuatorConfig
+from bench.plants.flying_wing import PROJECT_ROOT, flying_wing_plant
 from bench.plants.jsbsim_console import quiet_jsbsim
 
 SCRIPT = "scripts/flying_wing_doublet.xml"
@@ -59,8 +60,8 @@ def test_the_script_flies_exactly_the_bench_plants_flight(script_flight):
     position command (stick x travel), reproduces the script's alpha. Tolerance: the two trims agree
     to JSBSim's trim convergence (wdot ~ 2e-4 ft/s^2), which over 20 s moves alpha by < 0.01 deg."""
     f = script_flight
-    plant = FlyingWingPlant(DT_S, 300.0, 5000.0)
-    travel_rad = math.radians(plant.actuator.position_limit_deg)
+    plant = flying_wing_plant(DT_S, 300.0, 5000.0)
+    travel_rad = math.radians(ActuatorConfig(**plant.config.info["actuator"]).position_limit_deg)
     assert f["alpha"][f["t"] < 5.0][-1] == pytest.approx(plant.alpha_trim_rad, abs=math.radians(0.01))
     u = np.zeros(1)
     alpha_bench = np.empty(len(f["stick"]))

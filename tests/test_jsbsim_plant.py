@@ -11,7 +11,7 @@ from pydantic import ValidationError
 
 from bench.build import build_plant
 from bench.jsbsim_linearize import LONGITUDINAL_STATES, fg_linearization, linearize
-from bench.plants.flying_wing import PROJECT_ROOT, FlyingWingPlant
+from bench.plants.flying_wing import PROJECT_ROOT, flying_wing_plant
 from bench.plants.trim_tolerances import TRIM_TOL_QDOT_RAD_S2, TRIM_TOL_UDOT_FT_S2, TRIM_TOL_WDOT_FT_S2
 from bench.plants.jsbsim import BenchActuator, JSBSimPlant
 from bench.errors import JSBSimMappingError, ScenarioError
@@ -106,7 +106,7 @@ def test_trimmed_flight_stays_in_the_plane_of_symmetry_for_20_s(f16_600):
     assert p.departure() is None
 
 
-def test_a_directory_model_flies_exactly_like_the_dedicated_flying_wing_plant():
+def test_a_directory_model_flies_exactly_like_the_flying_wing_s_mapping():
     limit = math.radians(30.0)
     cfg = JSBSimPlantConfig.model_validate({
         "type": "jsbsim", "model": str(PROJECT_ROOT / "aircraft" / "flying_wing"),
@@ -116,7 +116,7 @@ def test_a_directory_model_flies_exactly_like_the_dedicated_flying_wing_plant():
                                 "position": {"property": "fcs/elevon-pos-rad"}, "limits": [-limit, limit]}},
         "states": {"alpha_rad": {"property": "aero/alpha-rad"}, "q_rad_s": {"property": "velocities/q-rad_sec"}},
         "outputs": {"alpha": {"of": {"alpha_rad": 1.0}, "label": "alpha - alpha_trim [rad]"}}})
-    mapped, dedicated = build_plant(cfg, DT_S), FlyingWingPlant(DT_S, 300.0, 5000.0)
+    mapped, dedicated = build_plant(cfg, DT_S), flying_wing_plant(DT_S, 300.0, 5000.0)
     dedicated.reset()   # its second trim: the one every later reset lands on (JSBSimPlant.reload)
     for k in range(800):
         u = np.array([0.02 * math.sin(0.01 * k)])

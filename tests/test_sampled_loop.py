@@ -6,7 +6,7 @@ import pytest
 
 from bench.build import assemble
 from bench.plants import jsbsim_native
-from bench.plants.flying_wing import FlyingWingPlant
+from bench.plants.flying_wing import flying_wing_plant
 from bench.runner import run_closed_loop
 from bench.scenario import load_scenario
 
@@ -64,7 +64,7 @@ def test_the_bound_cases_depart_on_their_bound():
 
 @needs_native
 def test_native_handles_read_what_the_python_api_reads():
-    plant = FlyingWingPlant(0.0025, 300.0, 5000.0)
+    plant = flying_wing_plant(0.0025, 300.0, 5000.0)
     smap = plant.sampled_map()
     handles = smap.native()
     assert handles.reads.size == len(smap.reads) and handles.writes.size == 1
@@ -74,8 +74,8 @@ def test_native_handles_read_what_the_python_api_reads():
 def test_native_handles_refuse_objects_of_another_layout():
     """An object that is not a jsbsim wrapper of the measured size gets no address (and is
     never dereferenced)."""
-    plant = FlyingWingPlant(0.0025, 300.0, 5000.0)
-    node = plant.props.alpha_rad
+    plant = flying_wing_plant(0.0025, 300.0, 5000.0)
+    node = plant.node["alpha_rad"]
 
     class NotANode:
         def get_double_value(self):

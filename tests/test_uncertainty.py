@@ -14,7 +14,7 @@ from bench.build import assemble
 from bench.cli import main
 from bench.experiment import run_scenario
 from bench.linearize import LINEARIZE_DT_S, linearize_plant
-from bench.plants.flying_wing import FlyingWingPlant
+from bench.plants.flying_wing import flying_wing_plant
 from bench.plants.flying_wing_config import AERO_SCALE_PROPERTIES, AeroScaleConfig
 from bench.runner import run_closed_loop
 from bench.errors import ScenarioError
@@ -176,11 +176,11 @@ def test_the_gust_is_an_updraft_of_its_magnitude_after_its_start():
 # --------------------------------------------------------------- aero scale factors
 @pytest.fixture(scope="module")
 def nominal600():
-    return linearize_plant(FlyingWingPlant(LINEARIZE_DT_S, 600.0, 5000.0))
+    return linearize_plant(flying_wing_plant(LINEARIZE_DT_S, 600.0, 5000.0))
 
 
 def _linearised(**scale):
-    return linearize_plant(FlyingWingPlant(LINEARIZE_DT_S, 600.0, 5000.0,
+    return linearize_plant(flying_wing_plant(LINEARIZE_DT_S, 600.0, 5000.0,
                                            aero_scale=AeroScaleConfig(**scale)))
 
 
@@ -194,8 +194,8 @@ def test_an_aero_scale_factor_scales_its_derivative(nominal600, key, derivative)
 
 
 def test_the_cd0_scale_adds_its_drag_to_the_trim_thrust():
-    nominal = FlyingWingPlant(LINEARIZE_DT_S, 600.0, 5000.0)
-    draggy = FlyingWingPlant(LINEARIZE_DT_S, 600.0, 5000.0, aero_scale=AeroScaleConfig(cd0=1.5))
+    nominal = flying_wing_plant(LINEARIZE_DT_S, 600.0, 5000.0)
+    draggy = flying_wing_plant(LINEARIZE_DT_S, 600.0, 5000.0, aero_scale=AeroScaleConfig(cd0=1.5))
     extra_drag_lbs = 0.5 * _generator().CD0 * nominal.trim_qbar_psf * _generator().S_FT2
     assert draggy.trim_thrust_lbs - nominal.trim_thrust_lbs == pytest.approx(extra_drag_lbs, rel=0.02)
 

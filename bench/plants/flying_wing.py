@@ -107,13 +107,17 @@ def flying_wing_mapping(cfg: FlyingWingPlantConfig) -> JSBSimPlantConfig:
 
 
 def _departure(env: DepartureConfig) -> dict:
-    """The wing's envelope as bounds: alpha and |q| in degrees, the altitude lost below the trim."""
+    """The wing's envelope as bounds: alpha and |q| in degrees, the altitude lost below the trim
+    (the trim altitude minus the altitude: scale -1)."""
     return {"alpha": {"property": "aero/alpha-rad", "scale": _DEG, "unit": "deg",
-                      "min": env.alpha_min_deg, "max": env.alpha_max_deg},
+                      "min": env.alpha_min_deg, "max": env.alpha_max_deg,
+                      "message": "alpha {value:.1f} deg outside [{min:g}, {max:g}] deg"},
             "q": {"property": "velocities/q-rad_sec", "scale": _DEG, "unit": "deg/s",
-                  "min": -env.q_max_deg_s, "max": env.q_max_deg_s},
-            "altitude_loss": {"property": "position/h-sl-ft", "unit": "ft", "relative_to_trim": True,
-                              "min": -env.altitude_loss_max_ft}}
+                  "min": -env.q_max_deg_s, "max": env.q_max_deg_s,
+                  "message": "|q| {abs_value:.1f} deg/s above {max:g} deg/s"},
+            "altitude_loss": {"property": "position/h-sl-ft", "scale": -1.0, "unit": "ft",
+                              "relative_to_trim": True, "max": env.altitude_loss_max_ft,
+                              "message": "altitude lost: {value:.0f} ft > {max:g} ft"}}
 
 
 def flying_wing_plant(dt_s: float, speed_fps: float, altitude_ft: float, **settings):

@@ -420,7 +420,7 @@ class JSBSimPlant(Plant):
             (name, self.nodes[b.property].get_double_value, b.property,
              -math.inf if b.min is None else b.min, math.inf if b.max is None else b.max,
              self.nodes[b.property].get_double_value() if b.relative_to_trim else 0.0, b.relative_to_trim,
-             float(b.scale), b.unit)
+             float(b.scale), b)
             for name, b in cfg.departure.items())
         self._x[:] = 0.0
         self._y[:] = 0.0
@@ -436,10 +436,13 @@ class JSBSimPlant(Plant):
         if any(c.scale is None for c in cfg.controls.values()):
             return None
         reads: list = []
+        where: dict[str, int] = {}
 
-        def index(prop: str) -> int:
-            reads.append(self.nodes[prop])
-            return len(reads) - 1
+        def index(prop: str) -> int:         # each property read once per step
+            if prop not in where:
+                where[prop] = len(reads)
+                reads.append(self.nodes[prop])
+            return where[prop]
         x_index = [index(st.property) for st in cfg.states.values()]
         ch_index, ch_scale, ch_kind, ch_offset = [], [], [], []
         for ch in cfg.channels.values():
@@ -482,12 +485,15 @@ class JSBSimPlant(Plant):
         """The message of departure ``code`` of :meth:`sampled_map` (the same as :meth:`departure`'s)."""
         if code < self.n_states:
             return f"non-finite state {self.state_names[code]}"
-        name, get, prop, lo, hi, ref, rel, scale, unit = self._bounds[code - self.n_states]
+        name, get, prop, lo, hi, ref, rel, scale, bound = self._bounds[code - self.n_states]
+        value = (get() - ref) * scale
+        if bound.message is not None:
+            return bound.message.format(value=value, abs_value=abs(value), min=lo, max=hi)
         what = f"{prop} - trim" if rel else prop
         if scale != 1.0:
             what = f"{scale:g} ({what})"
-        unit = f" {unit}" if unit else ""
-        return f"{name}: {what} = {(get() - ref) * scale:.4g}{unit} outside [{lo:g}, {hi:g}]{unit}"
+        unit = f" {bound.unit}" if bound.unit else ""
+        return f"{name}: {what} = {value:.4g}{unit} outside [{lo:g}, {hi:g}]{unit}"
 
     # -------------------------------------------------------------- stepping
     def step(self, u: np.ndarray) -> np.ndarray:
@@ -528,7 +534,7 @@ class JSBSimPlant(Plant):
         for j, get, scale, trim in self._states:
             if not math.isfinite(get()):
                 return self.departure_reason(j)
-        for b, (name, get, prop, lo, hi, ref, rel, scale, unit) in enumerate(self._bounds):
+        for b, (name, get, prop, lo, hi, ref, rel, scale, _) in enumerate(self._bounds):
             if not lo <= (get() - ref) * scale <= hi:
                 return self.departure_reason(self.n_states + b)
         return None

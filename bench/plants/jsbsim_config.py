@@ -220,6 +220,9 @@ class BoundConfig(StrictModel):
     relative_to_trim: bool = False
     scale: float = Field(1.0, description="units of min and max per property unit")
     unit: str | None = Field(None, description="the bounds' unit, for the departure message")
+    message: str | None = Field(
+        None, description="the departure message, a format string of {value} (the bounded quantity: "
+        "scale (property - trim)), {abs_value}, {min} and {max}; default: names the property")
 
     @model_validator(mode="after")
     def _some_bound(self):
@@ -229,6 +232,12 @@ class BoundConfig(StrictModel):
             raise ValueError("min must be below max")
         if self.scale == 0:
             raise ValueError("scale must not be 0")
+        if self.message is not None:
+            try:
+                self.message.format(value=1.0, abs_value=1.0, min=0.0, max=2.0)
+            except (KeyError, IndexError, ValueError) as exc:
+                raise ValueError(f"message {self.message!r} is not a format of value, abs_value, min "
+                                 f"and max: {exc!r}") from None
         return self
 
 
