@@ -236,7 +236,9 @@ def linearize_short_period(speed_fps: float, altitude_ft: float) -> ShortPeriodM
     bench.errors.TrimError
         If the flight condition cannot be trimmed.
     """
-    return linearize_plant(flying_wing_plant(LINEARIZE_DT_S, speed_fps, altitude_ft))
+    # At the first trim of the freshly loaded model (the later ones differ in the last bits):
+    # where the shipped designs, and the logs flown with them, were always linearised.
+    return linearize_plant(flying_wing_plant(LINEARIZE_DT_S, speed_fps, altitude_ft, trims=1))
 
 
 def state_space(speed_fps: float, altitude_ft: float, which: str = "short_period"):

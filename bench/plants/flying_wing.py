@@ -120,11 +120,11 @@ def _departure(env: DepartureConfig) -> dict:
                               "message": "altitude lost: {value:.0f} ft > {max:g} ft"}}
 
 
-def flying_wing_plant(dt_s: float, speed_fps: float, altitude_ft: float, **settings):
-    """The wing trimmed at (``speed_fps``, ``altitude_ft``) as a :class:`JSBSimPlant`;
-    ``settings``: the other keys of ``FlyingWingPlantConfig`` (``actuator``, ``departure``,
-    ``aero_scale``; defaults when omitted)."""
+def flying_wing_plant(dt_s: float, speed_fps: float, altitude_ft: float, trims: int = 2, **settings):
+    """The wing trimmed at (``speed_fps``, ``altitude_ft``) as a :class:`JSBSimPlant`
+    (``trims``: see there); ``settings``: the other keys of ``FlyingWingPlantConfig``
+    (``actuator``, ``departure``, ``aero_scale``; defaults when omitted)."""
     from bench.plants.jsbsim import JSBSimPlant
     cfg = FlyingWingPlantConfig(type="flying_wing", speed_fps=speed_fps, altitude_ft=altitude_ft,
                                 **{k: v for k, v in settings.items() if v is not None})
-    return JSBSimPlant(flying_wing_mapping(cfg), dt_s)
+    return JSBSimPlant(flying_wing_mapping(cfg), dt_s, trims=trims)

@@ -220,6 +220,10 @@ class JSBSimPlant(Plant):
         The mapping.
     dt_s : float
         Step, s (JSBSim's integration step and the control period).
+    trims : int
+        How many times :meth:`reload` trims the freshly loaded model (see there): 2, so that
+        the plant sits on the trim point every later reset lands on; 1 keeps the first trim
+        (the flying wing's design derivatives have always been taken there).
 
     Raises
     ------
@@ -229,9 +233,12 @@ class JSBSimPlant(Plant):
         If the aircraft cannot be trimmed at the flight condition.
     """
 
-    def __init__(self, config: JSBSimPlantConfig, dt_s: float):
+    def __init__(self, config: JSBSimPlantConfig, dt_s: float, trims: int = 2):
         if not dt_s > 0:
             raise ValueError(f"dt_s must be > 0, got {dt_s}")
+        if trims not in (1, 2):
+            raise ValueError(f"trims must be 1 or 2, got {trims}")
+        self._trims = trims
         self.config = config
         self.dt_s = float(dt_s)
         self.speed_fps = float(config.trim.speed_fps)
@@ -276,8 +283,8 @@ class JSBSimPlant(Plant):
         self._resolve_nodes()
         # Defaults of the control properties right after load: written again before every trim.
         self._control_load_values = tuple(n.get_double_value() for n in self._control_nodes)
-        self.reset()
-        return self.reset()
+        x = self.reset()
+        return self.reset() if self._trims == 2 else x
 
     # -------------------------------------------------------------- properties
     def _resolve_nodes(self) -> None:
