@@ -1,5 +1,6 @@
-"""Reuse across a sweep's cases (controllers.design_memo, the parsed base scenarios) changes
-nothing: the table with reuse is the table without it, to the bit."""
+"""Reuse across a sweep's cases (controllers.design_memo, the parsed base scenarios, the kept
+JSBSim models of bench.sweep.kept_models) changes nothing: the table with reuse is the table
+without it, and each case's per-step log that of a freshly loaded model, to the bit."""
 
 from __future__ import annotations
 
@@ -7,7 +8,8 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from bench.sweep import comparable, run_sweep
+from bench.experiment import run_scenario
+from bench.sweep import comparable, kept_models, run_sweep
 from controllers import design_memo
 from controllers.closed_loop import lyapunov_p
 from controllers.linear import zoh_discretize
@@ -39,11 +41,61 @@ def test_the_sweep_table_with_reuse_is_the_table_without_it(tmp_path):
     path.write_text(DRAWS)
     with design_memo.reuse(False):
         fresh = run_sweep(path, tmp_path / "fresh", workers=1, progress=False)
-    hits = zoh_discretize.hits
+    hits, models = zoh_discretize.hits, kept_models.stats["reused"]
     reused = run_sweep(path, tmp_path / "reused", workers=1, progress=False)
     assert zoh_discretize.hits > hits              # the designs were reused
+    assert kept_models.stats["reused"] > models    # and the loaded models
     assert set(fresh.table["status"]) <= {"ok", "departed"}
     pd.testing.assert_frame_equal(comparable(reused.table), comparable(fresh.table), check_exact=True)
+
+
+NOISE = {"uncertainty.sensor.noise_std": [0.000873, 0.001745]}
+# Cases of the Monte Carlo's kind, 3-s flights: one that departs (slow actuator, aft-heavy
+# aero, 20-ms delay, severe turbulence), nominal ones (no uncertainty wrapper: the plant alone
+# must undo what the wrapper did), failures (the actuator bypassed, the tanks moved aft).
+FLIGHTS = [
+    ("depart", "flying_wing_600_augmented",
+     {**NOISE, "plant.actuator.wn_rad_s": 30.0, "plant.actuator.zeta": 0.5,
+      "plant.aero_scale.cm_alpha": 1.3, "plant.aero_scale.cm_q": 0.5, "plant.aero_scale.cd0": 1.5,
+      "uncertainty.transport_delay_s": 0.02, "uncertainty.sensor.seed": 3,
+      "uncertainty.turbulence.severity": 3, "uncertainty.turbulence.seed": 7}),
+    ("nominal baseline", "flying_wing_600_baseline", {}),
+    ("stuck surface, turbulence", "flying_wing_600_augmented",
+     {**NOISE, "failures": [{"type": "surface_stuck", "start_s": 1.0}],
+      "uncertainty.turbulence.severity": 2, "uncertainty.turbulence.seed": 9,
+      "plant.aero_scale.cm_delta": 0.75, "plant.aero_scale.cl_alpha": 1.15}),
+    ("cg shift, hardover, gust", "flying_wing_600_baseline",
+     {**NOISE, "failures": [{"type": "cg_shift", "aft_in": 2.0, "start_s": 0.5},
+                            {"type": "surface_hardover", "direction": "negative", "start_s": 2.0}],
+      "uncertainty.gust.magnitude_fps": 10.0, "uncertainty.gust.start_s": 1.0}),
+    ("nominal augmented", "flying_wing_600_augmented", {}),
+]
+
+
+def _fly(order: list[int]) -> dict[str, tuple]:
+    """Each flight of ``order`` as its (log, departed, summary metrics), kept models on."""
+    out = {}
+    for i in order:
+        label, scenario, overrides = FLIGHTS[i]
+        with kept_models.lending():
+            outcome = run_scenario(scenario, {"duration_s": 3, **overrides}, plots=False)
+        out[label] = (outcome.frame, outcome.result.departed, outcome.summary["metrics"])
+    return out
+
+
+@pytest.mark.parametrize("order", [[0, 1, 2, 3, 4], [4, 3, 2, 1, 0]], ids=["forward", "reversed"])
+def test_a_kept_model_flies_the_fresh_models_log_to_the_bit(order):
+    with design_memo.reuse(False):
+        fresh = _fly(order)                        # every model loaded afresh
+    kept_models.clear()
+    reused_before = kept_models.stats["reused"]
+    kept = _fly(order)
+    assert kept_models.stats["reused"] - reused_before == len(order) - 1   # one load, then kept
+    assert fresh["depart"][1] and not fresh["nominal baseline"][1]
+    for label, (frame, departed, metrics) in fresh.items():
+        assert kept[label][1] == departed, label
+        np.testing.assert_equal(kept[label][2], metrics, err_msg=label)   # NaN equals NaN
+        pd.testing.assert_frame_equal(kept[label][0], frame, check_exact=True, obj=label)
 
 
 def test_a_reused_result_is_a_copy_the_caller_may_change():

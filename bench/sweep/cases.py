@@ -21,6 +21,7 @@ from bench.errors import ScenarioError, SweepError, UntrimmableError
 from bench.atomic_files import atomic_write, atomic_write_text
 from bench.scenario import (SCENARIO_DIR, apply_overrides, format_validation,
                             load_yaml_mapping, read_mapping, resolve_path, validate)
+from bench.sweep import kept_models
 from bench.sweep.schema import (CASES_DIR, FINISHED_STATUSES, RESULTS_STEM, RUN_TIME_COLUMNS, SWEEP_DIR,
                                 RandomSpec, SweepFile, TABLE_CHUNK_ROWS)
 
@@ -285,8 +286,9 @@ def run_case(spec: CaseSpec) -> dict:
               "params": spec.params, "overrides": spec.overrides, "status": "ok", "error": None,
               "row": {}, "host": os.uname().nodename, "pid": os.getpid()}
     try:
-        outcome = run_scenario(spec.scenario, spec.overrides, out_dir=spec.log_dir,
-                               plots=spec.log_dir is not None)
+        with kept_models.lending():      # the JSBSim models this process loaded before, restored
+            outcome = run_scenario(spec.scenario, spec.overrides, out_dir=spec.log_dir,
+                                   plots=spec.log_dir is not None)
         if outcome.result.interrupted:   # Ctrl-C inside the serial runner: not a finished case
             raise KeyboardInterrupt
         record["row"] = summary_row(outcome.summary)
