@@ -8,6 +8,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
+from bench.build import design_derivatives
 from bench.experiment import run_scenario
 from bench.sweep import comparable, kept_models, run_sweep
 from controllers import design_memo
@@ -36,11 +37,24 @@ random:
 """
 
 
-def test_the_sweep_table_with_reuse_is_the_table_without_it(tmp_path):
+# Flight conditions of the envelope's kind: a kept model trims where the previous case did not.
+GRID = """\
+description: reuse test, flight conditions
+base: {baseline: flying_wing_300_baseline, augmented: flying_wing_300_augmented}
+set: {duration_s: 2}
+grid: {plant.speed_fps: [400, 600], plant.altitude_ft: [0, 10000]}
+"""
+
+
+@pytest.mark.parametrize("text", [DRAWS, GRID], ids=["draws", "flight conditions"])
+def test_the_sweep_table_with_reuse_is_the_table_without_it(tmp_path, text):
     path = tmp_path / "draws.yaml"
-    path.write_text(DRAWS)
+    path.write_text(text)
     with design_memo.reuse(False):
         fresh = run_sweep(path, tmp_path / "fresh", workers=1, progress=False)
+    # linearise again within the cases: a model that linearised must not be lent to a case
+    design_derivatives.cache_clear()
+    kept_models.clear()
     hits, models = zoh_discretize.hits, kept_models.stats["reused"]
     reused = run_sweep(path, tmp_path / "reused", workers=1, progress=False)
     assert zoh_discretize.hits > hits              # the designs were reused

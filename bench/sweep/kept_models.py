@@ -21,6 +21,12 @@ that this gives the fresh model's flight is ``tests/test_sweep_reuse.py``: per-s
 sweep table equal to the bit, kept against fresh, on draws of the Monte Carlo's kind and with
 failures, in both orders (a departing or failed case followed by a nominal one and back).
 
+Not restorable: a model that was *linearised* (``bench.linearize``: trims and perturbed
+flights).  It keeps state JSBSim does not expose, and the next case's log on it differs in the
+last bits (rms tracking error ~1e-10 relative, on the Monte Carlo's draws and at other flight
+conditions alike); :func:`bench.build.design_derivatives` therefore loads its own models
+(:func:`not_lending`), which are never kept.
+
 Models are lent only within :func:`lending` (which :func:`bench.sweep.cases.run_case` opens for
 each case) and while reuse is on (:func:`controllers.design_memo.reuse`; ``reuse(False)`` loads
 every model afresh).  Everything lent in a case comes back when the case ends; elsewhere (a
@@ -93,6 +99,17 @@ def lending() -> Iterator[None]:
         lent, _state["lent"] = _state["lent"], None
         for key, fdm, values in lent:
             _free.setdefault(key, []).append((fdm, values))
+
+
+@contextmanager
+def not_lending() -> Iterator[None]:
+    """Within the block, :func:`load` loads afresh and keeps nothing (a linearisation: it
+    leaves state in the model that JSBSim does not expose and a restore cannot reach)."""
+    lent, _state["lent"] = _state["lent"], None
+    try:
+        yield
+    finally:
+        _state["lent"] = lent
 
 
 def clear() -> None:
