@@ -77,9 +77,7 @@ def build_simple_controller(cfg: SimpleControllerConfig, law_cfg, plant_type: st
 def design_derivatives(speed_fps: float, altitude_ft: float) -> ShortPeriodDerivatives:
     """Eq. (41) derivatives from linearising the JSBSim flying wing at a trim point (cached)."""
     from bench.linearize import linearize_short_period
-    from bench.sweep import kept_models
-    with kept_models.not_lending():        # a model that linearised is never lent to a case
-        return linearize_short_period(speed_fps, altitude_ft).derivatives
+    return linearize_short_period(speed_fps, altitude_ft).derivatives
 
 
 @functools.lru_cache(maxsize=16)
