@@ -73,9 +73,48 @@ def build_simple_controller(cfg: SimpleControllerConfig, law_cfg, plant_type: st
     return controller, design
 
 
+#: Derivatives computed by another process (a sweep's parent, :func:`known_derivatives`) and
+#: handed to this one with its cases (:func:`preset_derivatives`): a worker does not linearise
+#: what its parent did.  Keys as in :func:`known_derivatives`.
+_PRESET: dict[tuple, ShortPeriodDerivatives] = {}
+
+
+def preset_derivatives(known: dict[tuple, ShortPeriodDerivatives]) -> None:
+    """Take derivatives computed elsewhere by this same code (:func:`known_derivatives`)."""
+    _PRESET.update(known)
+
+
+def known_derivatives(scenario) -> dict[tuple, ShortPeriodDerivatives]:
+    """The linearisations a validated ``scenario`` will ask for (its design point and its
+    flight condition, for an ``alpha_autopilot`` or ``state_space`` controller on the flying
+    wing), computed here: ``{key: derivatives}`` for :func:`preset_derivatives`.  A point
+    that cannot be trimmed is left out (the case itself reports it).  A mapped JSBSim
+    aircraft's are not handed on (each worker linearises it)."""
+    from bench.errors import TrimError
+    plant_cfg, ctrl = scenario.plant, scenario.controller
+    if plant_cfg.type != "flying_wing":
+        return {}
+    points = [(plant_cfg.speed_fps, plant_cfg.altitude_ft)]
+    if isinstance(ctrl, AlphaAutopilotConfig):
+        points.insert(0, (ctrl.design_speed_fps, ctrl.design_altitude_ft))
+    elif not isinstance(ctrl, StateSpaceControllerConfig):
+        return {}
+    out = {}
+    for speed, altitude in points:
+        try:
+            out[("flying_wing", float(speed), float(altitude))] = design_derivatives(float(speed),
+                                                                                   float(altitude))
+        except (TrimError, ValueError):
+            continue
+    return out
+
+
 @functools.lru_cache(maxsize=16)
 def design_derivatives(speed_fps: float, altitude_ft: float) -> ShortPeriodDerivatives:
     """Eq. (41) derivatives from linearising the JSBSim flying wing at a trim point (cached)."""
+    preset = _PRESET.get(("flying_wing", speed_fps, altitude_ft))
+    if preset is not None:
+        return preset
     from bench.linearize import linearize_short_period
     return linearize_short_period(speed_fps, altitude_ft).derivatives
 

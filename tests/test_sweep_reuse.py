@@ -134,3 +134,16 @@ def test_other_arguments_are_not_answered_from_the_memo():
 def test_an_argument_that_cannot_be_keyed_is_refused():
     with pytest.raises(TypeError, match="cannot key"):
         zoh_discretize(np.eye(2), np.eye(2), object())
+
+
+def test_two_local_workers_given_the_parents_design_data_give_the_serial_table(tmp_path):
+    from bench.sweep import load_sweep
+    from bench.sweep.executors import _design_data
+    path = tmp_path / "draws.yaml"
+    path.write_text(DRAWS)
+    design = _design_data(load_sweep(path).cases()[:4])
+    # both variants' design point and flight condition: what each worker would linearise
+    assert sorted(design) == [("flying_wing", 300.0, 5000.0), ("flying_wing", 600.0, 5000.0)]
+    serial = run_sweep(path, tmp_path / "serial", workers=1, progress=False)
+    parallel = run_sweep(path, tmp_path / "parallel", workers=2, progress=False)
+    pd.testing.assert_frame_equal(comparable(parallel.table), comparable(serial.table), check_exact=True)

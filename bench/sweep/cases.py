@@ -268,10 +268,12 @@ def summary_row(summary: Mapping) -> dict[str, Any]:
     return row
 
 
-def run_case(spec: CaseSpec) -> dict:
+def run_case(spec: CaseSpec, design: Mapping | None = None) -> dict:
     """Fly one case; return its record (never raises for a case that fails or departs).
 
-    Top level so that it pickles to worker processes and Dask workers.
+    Top level so that it pickles to worker processes and Dask workers.  ``design``: the
+    linearisations this process would otherwise compute, computed by the sweep's own process
+    (:func:`bench.build.known_derivatives`; the same code, so the same bits).
 
     Returns
     -------
@@ -282,6 +284,9 @@ def run_case(spec: CaseSpec) -> dict:
     """
     from bench.experiment import run_scenario
     start = time.perf_counter()
+    if design:
+        from bench.build import preset_derivatives
+        preset_derivatives(design)
     record = {"key": spec.key, "index": spec.index, "variant": spec.variant, "scenario": spec.scenario,
               "params": spec.params, "overrides": spec.overrides, "status": "ok", "error": None,
               "row": {}, "host": os.uname().nodename, "pid": os.getpid()}

@@ -3,6 +3,7 @@
 
 from __future__ import annotations
 
+import itertools
 import os
 from concurrent.futures import FIRST_COMPLETED, wait
 from concurrent.futures.process import BrokenProcessPool
@@ -21,20 +22,51 @@ def _run_serial(specs: Iterable[CaseSpec]) -> Iterator[tuple[CaseSpec, dict]]:
         yield spec, run_case(spec)
 
 
+#: What a sweep's case imports (beyond numpy and scipy), imported by each local worker as it
+#: starts, while this process computes the cases' design data (:func:`_design_data`); a name
+#: that does not import is skipped (the case that needs it says why).
+CASE_IMPORTS = ("bench.sweep.cases", "bench.experiment", "bench.build", "bench.flight_analysis",
+                "bench.linearize", "bench.failure_effects", "control")
+
+
+def _design_data(specs: Iterable[CaseSpec]) -> dict:
+    """The linearisations the ``specs`` need (:func:`bench.build.known_derivatives`), computed
+    here once for all workers, which would each compute them in their first case.  A spec
+    that does not load is skipped: its case reports why."""
+    from bench.build import known_derivatives
+    from bench.scenario import load_scenario
+    known: dict = {}
+    for spec in specs:
+        try:
+            scenario, _ = load_scenario(spec.scenario, spec.overrides)
+            known.update(known_derivatives(scenario))
+        except Exception:   # noqa: BLE001 - the case itself records its error
+            continue
+    return known
+
+
 def _run_processes(specs: Iterable[CaseSpec], workers: int) -> Iterator[tuple[CaseSpec, dict]]:
     """Local worker processes (:mod:`bench.workers`), at most
-    :data:`CASES_IN_FLIGHT_PER_WORKER` cases per worker submitted at a time."""
+    :data:`CASES_IN_FLIGHT_PER_WORKER` cases per worker submitted at a time.
+
+    The workers start first; while they start (spawn, imports), this process computes the
+    design data of the first cases' scenarios (:func:`_design_data`) and hands it to every
+    case, so no worker linearises what this one did."""
     specs = iter(specs)
-    with worker_pool(workers) as pool:
+    window = workers * CASES_IN_FLIGHT_PER_WORKER
+    with worker_pool(workers, imports=CASE_IMPORTS) as pool:
+        first = list(itertools.islice(specs, window))
+        design = _design_data(first)
+        specs = itertools.chain(first, specs)
         in_flight: dict = {}
         broken: BaseException | None = None
         while True:
-            while broken is None and len(in_flight) < workers * CASES_IN_FLIGHT_PER_WORKER:
+            while broken is None and len(in_flight) < window:
                 spec = next(specs, None)
                 if spec is None:
                     break
                 try:
-                    in_flight[pool.submit(run_case, spec)] = spec
+                    in_flight[pool.submit(run_case, spec, design)] = spec
                 except BrokenProcessPool as exc:   # a worker died: no case can run any more
                     broken = exc
                     yield spec, lost_record(spec, exc)
