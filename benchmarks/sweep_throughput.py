@@ -4,6 +4,9 @@ against the targets of issue 24.
 Run: ``python benchmarks/sweep_throughput.py`` (the first 4 points of the shipped
 ``monte_carlo_600.yaml`` and of ``envelope.yaml``, both variants: 8 cases each), or
 ``--limit 20`` for a bigger slice, ``--sweep envelope`` for one sweep, ``--no-dask``.
+``--whole-command`` times what a user sees instead: ``bench sweep`` with ``--workers 1`` and
+``--workers 2``, each a fresh process, on a copy of the sweep file with the first ``--limit``
+draws (``--repeats`` runs of each, alternated).
 
 Per sweep and mode, every case run from an empty output directory:
 
@@ -137,6 +140,52 @@ def _verdicts(name: str, rows: list[dict], nominal_s: float, full_cases: int) ->
                   f" <= {MC_600_WALL_S_ON_2_CORES / 60:.0f} min)")
 
 
+def _sliced_file(name: str, limit: int, folder: Path) -> Path:
+    """A copy of the sweep file with only its first ``limit`` random draws (the same draws:
+    the generator's sequence does not depend on the number of samples), beside which the base
+    scenarios still resolve as shipped names.  A grid or list sweep is copied whole."""
+    import yaml
+    from bench.sweep.cases import resolve_sweep_path
+    path = resolve_sweep_path(name)
+    data = yaml.safe_load(path.read_text())
+    if limit and "random" in data:
+        data["random"]["samples"] = min(limit, data["random"]["samples"])
+    out = folder / path.name
+    out.write_text(yaml.safe_dump(data, sort_keys=False))
+    return out
+
+
+def whole_command(name: str, limit: int, workers: int, repeats: int) -> None:
+    """Wall time of ``bench sweep FILE --workers 1`` against ``--workers N``, each a fresh
+    process (imports, the pool's start-up, the statistics and figures included), alternated
+    ``repeats`` times; the bench is this tree's (``ROOT``), as are its workers'."""
+    import subprocess
+    runner = ("import sys; sys.path.insert(0, sys.argv.pop(1)); from bench.cli import console_main; "
+              "sys.exit(console_main())")
+    with tempfile.TemporaryDirectory(prefix="sweep-whole-") as tmp:
+        sweep_file = _sliced_file(name, limit, Path(tmp))
+        walls: dict[int, list[float]] = {1: [], workers: []}
+        for r in range(repeats):
+            for n in (1, workers):
+                out = Path(tmp) / f"out-{n}-{r}"
+                load = os.getloadavg()[0]
+                t0 = time.perf_counter()
+                proc = subprocess.run([sys.executable, "-c", runner, str(ROOT), "sweep", str(sweep_file),
+                                       "--workers", str(n), "--out", str(out), "--no-progress"],
+                                      capture_output=True, text=True)
+                wall = time.perf_counter() - t0
+                if proc.returncode != 0:
+                    print(proc.stderr[-2000:])
+                    raise SystemExit(f"bench sweep --workers {n} exited {proc.returncode}")
+                walls[n].append(wall)
+                print(f"  bench sweep {sweep_file.name} ({limit or 'all'} draws) --workers {n}: "
+                      f"{wall:.2f} s wall (load average {load:.2f} at its start)")
+    best1, bestn = min(walls[1]), min(walls[workers])
+    print(f"whole command, best of {repeats}: --workers 1 {best1:.2f} s, --workers {workers} {bestn:.2f} s: "
+          f"speed-up {best1 / bestn:.2f} ({'meets' if best1 / bestn >= TWO_WORKER_SPEEDUP else 'MISSES'} "
+          f">= {TWO_WORKER_SPEEDUP})")
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--sweep", action="append", help="a sweep file or shipped name (repeatable; "
@@ -145,9 +194,18 @@ def main(argv=None) -> int:
                         "(0: all)")
     parser.add_argument("--workers", type=int, default=2)
     parser.add_argument("--no-dask", action="store_true")
+    parser.add_argument("--whole-command", action="store_true", help="instead: the wall time of "
+                        "`bench sweep` with --workers 1 and with --workers N, each a fresh process, "
+                        "on the first --limit draws")
+    parser.add_argument("--repeats", type=int, default=2, help="with --whole-command: runs of each")
     args = parser.parse_args(argv)
     names = args.sweep or ["monte_carlo_600", "envelope"]
     print(f"{os.cpu_count()} cores; load average before: {', '.join(f'{x:.2f}' for x in os.getloadavg())}")
+    if args.whole_command:
+        for name in names:
+            whole_command(name, args.limit, args.workers, args.repeats)
+        print(f"load average after: {', '.join(f'{x:.2f}' for x in os.getloadavg())}")
+        return 0
     nominal_s = nominal_flight_s()
     print(f"nominal flying_wing_600_augmented fast-path flight: {nominal_s:.3f} s")
     for name in names:
