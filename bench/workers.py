@@ -31,6 +31,14 @@ from contextlib import contextmanager
 from typing import Iterator, Sequence
 
 
+#: What a sweep's case imports (beyond numpy and scipy), imported by each local worker as it
+#: starts (:func:`worker_pool`'s ``imports``), while the command goes on with its own imports
+#: and computes the cases' design data (:mod:`bench.sweep.executors`); a name that does not
+#: import is skipped (the case that needs it says why).
+SWEEP_CASE_IMPORTS = ("bench.sweep.cases", "bench.experiment", "bench.build", "bench.flight_analysis",
+                      "bench.linearize", "bench.failure_effects", "control")
+
+
 def default_workers() -> int:
     """The cores this process may use."""
     try:
@@ -130,6 +138,17 @@ def worker_pool(workers: int, imports: Sequence[str] = ()) -> Iterator[ProcessPo
             proc.join(timeout=10)
         raise
     pool.shutdown(wait=True)
+
+
+def stop_now(pool: ProcessPoolExecutor) -> None:
+    """Stop ``pool``'s workers now, their jobs unfinished (a caller's Ctrl-C, SIGTERM or
+    failure inside a pool it did not start: :func:`worker_pool` stops its own likewise)."""
+    procs = list((getattr(pool, "_processes", None) or {}).values())
+    pool.shutdown(wait=False, cancel_futures=True)
+    for proc in procs:
+        proc.kill()
+    for proc in procs:
+        proc.join(timeout=10)
 
 
 def done_future(fn, *args) -> Future:

@@ -48,11 +48,22 @@ def _print_report(result, stream=None) -> None:
 
 
 def cmd_sweep(args) -> int:
-    from bench.outdir import check_out_dir
-    from bench.sweep import load_sweep, run_sweep
     if args.workers is not None and args.workers < 1:
         print("bench: error: --workers must be >= 1", file=sys.stderr)
         return 2
+    if args.dry_run or args.dask or args.workers == 1:
+        return _sweep(args, None)
+    # Local workers start first, so that their start-up (spawn, imports) overlaps this
+    # process's own imports and reading of the sweep; an error before any case (a bad sweep
+    # file) stops them at once.
+    from bench.workers import SWEEP_CASE_IMPORTS, default_workers, worker_pool
+    with worker_pool(args.workers or default_workers(), imports=SWEEP_CASE_IMPORTS) as pool:
+        return _sweep(args, pool)
+
+
+def _sweep(args, pool) -> int:
+    from bench.outdir import check_out_dir
+    from bench.sweep import load_sweep, run_sweep
     loaded = load_sweep(args.sweep)
     if args.dry_run:
         _print_cases(loaded)
@@ -60,7 +71,7 @@ def cmd_sweep(args) -> int:
     out = Path(args.out) if args.out else Path("runs") / "sweeps" / loaded.name
     check_out_dir(out, replace=False)
     result = run_sweep(loaded, out, workers=args.workers, dask=args.dask, logs=args.logs,
-                       retry_failed=args.retry_failed, progress=not args.no_progress)
+                       retry_failed=args.retry_failed, progress=not args.no_progress, pool=pool)
     _print_report(result)
     if result.interrupted:
         print("bench: interrupted; run the same command again to resume", file=sys.stderr)

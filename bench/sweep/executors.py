@@ -10,7 +10,7 @@ from concurrent.futures.process import BrokenProcessPool
 from typing import Any, Iterable, Iterator
 
 
-from bench.workers import worker_pool
+from bench.workers import stop_now, worker_pool
 from bench.errors import SweepError
 from bench.sweep.schema import CASES_IN_FLIGHT_PER_WORKER, DASK_CONNECT_TIMEOUT_S
 from bench.sweep.cases import CaseSpec, lost_record, run_case
@@ -22,11 +22,7 @@ def _run_serial(specs: Iterable[CaseSpec]) -> Iterator[tuple[CaseSpec, dict]]:
         yield spec, run_case(spec)
 
 
-#: What a sweep's case imports (beyond numpy and scipy), imported by each local worker as it
-#: starts, while this process computes the cases' design data (:func:`_design_data`); a name
-#: that does not import is skipped (the case that needs it says why).
-CASE_IMPORTS = ("bench.sweep.cases", "bench.experiment", "bench.build", "bench.flight_analysis",
-                "bench.linearize", "bench.failure_effects", "control")
+from bench.workers import SWEEP_CASE_IMPORTS as CASE_IMPORTS   # noqa: E402 - re-exported
 
 
 def _design_data(specs: Iterable[CaseSpec]) -> dict:
@@ -45,44 +41,58 @@ def _design_data(specs: Iterable[CaseSpec]) -> dict:
     return known
 
 
-def _run_processes(specs: Iterable[CaseSpec], workers: int) -> Iterator[tuple[CaseSpec, dict]]:
+def _run_processes(specs: Iterable[CaseSpec], workers: int,
+                   pool=None) -> Iterator[tuple[CaseSpec, dict]]:
     """Local worker processes (:mod:`bench.workers`), at most
     :data:`CASES_IN_FLIGHT_PER_WORKER` cases per worker submitted at a time.
 
     The workers start first; while they start (spawn, imports), this process computes the
     design data of the first cases' scenarios (:func:`_design_data`) and hands it to every
-    case, so no worker linearises what this one did."""
+    case, so no worker linearises what this one did.  ``pool``: workers already started (by
+    ``bench sweep``, before its own imports), ``workers`` of them; they are stopped here at
+    once if the sweep is left by an exception (Ctrl-C, SIGTERM), as a pool of our own is."""
+    if pool is None:
+        with worker_pool(workers, imports=CASE_IMPORTS) as own:
+            yield from _fly_on(own, specs, workers)
+        return
+    try:
+        yield from _fly_on(pool, specs, workers)
+    except BaseException:
+        stop_now(pool)
+        raise
+
+
+def _fly_on(pool, specs: Iterable[CaseSpec], workers: int) -> Iterator[tuple[CaseSpec, dict]]:
     specs = iter(specs)
     window = workers * CASES_IN_FLIGHT_PER_WORKER
-    with worker_pool(workers, imports=CASE_IMPORTS) as pool:
-        first = list(itertools.islice(specs, window))
-        design = _design_data(first)
-        specs = itertools.chain(first, specs)
-        in_flight: dict = {}
-        broken: BaseException | None = None
-        while True:
-            while broken is None and len(in_flight) < window:
-                spec = next(specs, None)
-                if spec is None:
-                    break
-                try:
-                    in_flight[pool.submit(run_case, spec, design)] = spec
-                except BrokenProcessPool as exc:   # a worker died: no case can run any more
-                    broken = exc
-                    yield spec, lost_record(spec, exc)
-            if not in_flight:
+    first = list(itertools.islice(specs, window))
+    design = _design_data(first)
+    specs = itertools.chain(first, specs)
+    in_flight: dict = {}
+    broken: BaseException | None = None
+    while True:
+        while broken is None and len(in_flight) < window:
+            spec = next(specs, None)
+            if spec is None:
                 break
-            done, _ = wait(in_flight, return_when=FIRST_COMPLETED)
-            for future in sorted(done, key=lambda f: in_flight[f].index):
-                spec = in_flight.pop(future)
-                try:
-                    yield spec, future.result()
-                except Exception as exc:   # worker died (BrokenProcessPool) or the spec did not pickle
-                    broken = broken or (exc if isinstance(exc, BrokenProcessPool) else None)
-                    yield spec, lost_record(spec, exc)
-        if broken is not None:             # what was never submitted is lost too
-            for spec in specs:
-                yield spec, lost_record(spec, broken)
+            try:
+                in_flight[pool.submit(run_case, spec, design)] = spec
+            except BrokenProcessPool as exc:   # a worker died: no case can run any more
+                broken = exc
+                yield spec, lost_record(spec, exc)
+        if not in_flight:
+            break
+        done, _ = wait(in_flight, return_when=FIRST_COMPLETED)
+        for future in sorted(done, key=lambda f: in_flight[f].index):
+            spec = in_flight.pop(future)
+            try:
+                yield spec, future.result()
+            except Exception as exc:   # worker died (BrokenProcessPool) or the spec did not pickle
+                broken = broken or (exc if isinstance(exc, BrokenProcessPool) else None)
+                yield spec, lost_record(spec, exc)
+    if broken is not None:             # what was never submitted is lost too
+        for spec in specs:
+            yield spec, lost_record(spec, broken)
 
 
 def connect_dask(address: str):
@@ -159,7 +169,7 @@ def _run_dask(specs: Iterable[CaseSpec], address: Any) -> Iterator[tuple[CaseSpe
 
 
 def execute(specs: Iterable[CaseSpec], workers: int | None = None, dask: Any = None,
-            count: int | None = None) -> Iterator[tuple[CaseSpec, dict]]:
+            count: int | None = None, pool=None) -> Iterator[tuple[CaseSpec, dict]]:
     """Yield ``(spec, record)`` as cases finish; ``specs`` is read as workers are free.
 
     Parameters
@@ -171,11 +181,16 @@ def execute(specs: Iterable[CaseSpec], workers: int | None = None, dask: Any = N
         A scheduler address (``tcp://host:8786``) or a client; overrides ``workers``.
     count : int, optional
         How many ``specs`` there are (``len(specs)`` if not given): no more workers are started.
+    pool : concurrent.futures.ProcessPoolExecutor, optional
+        Local workers already started (:func:`bench.workers.worker_pool`, ``workers`` of
+        them), used instead of starting a pool here; the caller stops it.
     """
     count = len(specs) if count is None else count
     if not count:
         return iter(())
     if dask is not None:
         return _run_dask(specs, dask)
+    if pool is not None:
+        return _run_processes(specs, pool._max_workers, pool)
     workers = min(workers or os.cpu_count() or 1, count)
     return _run_serial(specs) if workers <= 1 else _run_processes(specs, workers)
