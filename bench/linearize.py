@@ -233,7 +233,7 @@ def linearize_short_period(speed_fps: float, altitude_ft: float) -> ShortPeriodM
     bench.errors.TrimError
         If the flight condition cannot be trimmed.
     """
-    from bench.sweep import kept_models
+    from bench import kept_models
     with kept_models.not_lending():   # a model that linearised is never lent to a sweep's case
         return linearize_plant(FlyingWingPlant(LINEARIZE_DT_S, speed_fps, altitude_ft))
 

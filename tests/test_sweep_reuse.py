@@ -1,5 +1,5 @@
 """Reuse across a sweep's cases (controllers.design_memo, the parsed base scenarios, the kept
-JSBSim models of bench.sweep.kept_models) changes nothing: the table with reuse is the table
+JSBSim models of bench.kept_models) changes nothing: the table with reuse is the table
 without it, and each case's per-step log that of a freshly loaded model, to the bit."""
 
 from __future__ import annotations
@@ -10,7 +10,8 @@ import pytest
 
 from bench.build import design_derivatives
 from bench.experiment import run_scenario
-from bench.sweep import comparable, kept_models, run_sweep
+from bench import kept_models
+from bench.sweep import comparable, run_sweep
 from controllers import design_memo
 from controllers.closed_loop import lyapunov_p
 from controllers.linear import zoh_discretize

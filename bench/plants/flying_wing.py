@@ -193,7 +193,7 @@ class FlyingWingPlant(Plant):
         self.altitude_ft = float(altitude_ft)
         self.actuator = actuator or ActuatorConfig()
         self.envelope = departure or DepartureConfig()
-        from bench.sweep import kept_models   # a sweep's case: a kept model, restored as loaded
+        from bench import kept_models   # a sweep's case: a kept model, restored as loaded
         self.fdm = kept_models.load((MODEL_NAME, self.dt_s, str(PROJECT_ROOT)),
                                     lambda: load_fdm(self.dt_s))
         self.props = _Props(self.fdm)

@@ -21,7 +21,7 @@ from bench.errors import ScenarioError, SweepError, UntrimmableError
 from bench.atomic_files import atomic_write, atomic_write_text
 from bench.scenario import (SCENARIO_DIR, apply_overrides, format_validation,
                             load_yaml_mapping, read_mapping, resolve_path, validate)
-from bench.sweep import kept_models
+from bench import kept_models
 from bench.sweep.schema import (CASES_DIR, FINISHED_STATUSES, RESULTS_STEM, RUN_TIME_COLUMNS, SWEEP_DIR,
                                 RandomSpec, SweepFile, TABLE_CHUNK_ROWS)
 
