@@ -2,7 +2,8 @@
 
 Run: ``python benchmarks/sweep_case_cost.py`` (the first 6 draws of the shipped
 ``monte_carlo_600.yaml``, both variants, 12 cases), or ``--sweep envelope --limit 3``;
-``--no-reuse`` computes every design afresh (and parses every scenario file again).
+``--no-reuse`` computes every design afresh, parses every scenario file again and loads every
+JSBSim model afresh (:mod:`bench.kept_models`).
 
 Each case is :func:`bench.sweep.cases.run_case`, as a worker runs it; the phases are timed by
 wrapping the functions it calls (nothing else is changed):
