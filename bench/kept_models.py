@@ -27,7 +27,8 @@ last bits (rms tracking error ~1e-10 relative, on the Monte Carlo's draws and at
 conditions alike); :func:`bench.linearize.linearize_short_period` therefore loads its own models
 (:func:`not_lending`), which are never kept.
 
-Models are lent only within :func:`lending` (which :func:`bench.sweep.cases.run_case` opens for
+Each thread lends its own (a Dask worker may run cases in several threads): a model is in one
+case's hands at a time.  Models are lent only within :func:`lending` (which :func:`bench.sweep.cases.run_case` opens for
 each case) and while reuse is on (:func:`controllers.design_memo.reuse`; ``reuse(False)`` loads
 every model afresh).  Everything lent in a case comes back when the case ends; elsewhere (a
 ``bench run``) every plant loads its own model as before.
@@ -35,15 +36,23 @@ every model afresh).  Everything lent in a case comes back when the case ends; e
 
 from __future__ import annotations
 
+import threading
 from contextlib import contextmanager
 from typing import Any, Callable, Hashable, Iterator
 
 from controllers import design_memo
 
 #: Free models per key ((model, dt_s, root directory)), each with its read-write snapshot.
+#: Shared by the threads of a process (a Dask worker with several threads); each thread lends
+#: its own (:data:`_state`), and a model is in one thread's hands at a time.
 _free: dict[Hashable, list[tuple[Any, dict[str, float]]]] = {}
-_state: dict[str, Any] = {"lent": None}       # list of (key, fdm, snapshot) within lending()
+_lock = threading.Lock()
+_state = threading.local()                    # .lent: list of (key, fdm, snapshot) within lending()
 stats = {"loaded": 0, "reused": 0}
+
+
+def _lent():
+    return getattr(_state, "lent", None)
 
 
 def _read_write_names(fdm) -> list[str]:
@@ -69,12 +78,14 @@ def load(key: Hashable, loader: Callable[[], Any]):
     """A model for ``key``: a kept one restored to its state after load, or ``loader()``.
 
     Outside :func:`lending`, or with reuse off, it is ``loader()`` and is not kept."""
-    lent = _state["lent"]
+    lent = _lent()
     if lent is None or not design_memo.enabled():
         return loader()
-    free = _free.get(key)
-    if free:
-        fdm, values = free.pop()
+    with _lock:
+        free = _free.get(key)
+        taken = free.pop() if free else None
+    if taken is not None:
+        fdm, values = taken
         restore(fdm, values)
         stats["reused"] += 1
     else:
@@ -89,29 +100,31 @@ def load(key: Hashable, loader: Callable[[], Any]):
 def lending() -> Iterator[None]:
     """Within the block, :func:`load` lends kept models; they are kept again when it ends
     (however it ends: :func:`restore` puts a model back whatever its flight did)."""
-    if _state["lent"] is not None:      # nested: the outer block takes them back
+    if _lent() is not None:             # nested: the outer block takes them back
         yield
         return
-    _state["lent"] = []
+    _state.lent = []
     try:
         yield
     finally:
-        lent, _state["lent"] = _state["lent"], None
-        for key, fdm, values in lent:
-            _free.setdefault(key, []).append((fdm, values))
+        lent, _state.lent = _state.lent, None
+        with _lock:
+            for key, fdm, values in lent:
+                _free.setdefault(key, []).append((fdm, values))
 
 
 @contextmanager
 def not_lending() -> Iterator[None]:
     """Within the block, :func:`load` loads afresh and keeps nothing (a linearisation: it
     leaves state in the model that JSBSim does not expose and a restore cannot reach)."""
-    lent, _state["lent"] = _state["lent"], None
+    lent, _state.lent = _lent(), None
     try:
         yield
     finally:
-        _state["lent"] = lent
+        _state.lent = lent
 
 
 def clear() -> None:
     """Drop every kept model."""
-    _free.clear()
+    with _lock:
+        _free.clear()

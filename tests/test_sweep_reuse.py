@@ -148,3 +148,53 @@ def test_two_local_workers_given_the_parents_design_data_give_the_serial_table(t
     serial = run_sweep(path, tmp_path / "serial", workers=1, progress=False)
     parallel = run_sweep(path, tmp_path / "parallel", workers=2, progress=False)
     pd.testing.assert_frame_equal(comparable(parallel.table), comparable(serial.table), check_exact=True)
+
+
+class _FakeFDM:
+    """Enough of an FGFDMExec for kept_models: one read-write property."""
+
+    def __init__(self):
+        self.props = {"fcs/x": 0.0}
+        self.resets = 0
+
+    def query_property_catalog(self, _):
+        return "fcs/x (RW)\nfcs/y (R)"
+
+    def __getitem__(self, name):
+        return self.props[name]
+
+    def __setitem__(self, name, value):
+        self.props[name] = value
+
+    def reset_to_initial_conditions(self, mode):
+        self.resets += 1
+
+
+def test_a_kept_model_is_restored_and_in_one_threads_hands_at_a_time():
+    import threading
+    kept_models.clear()
+    key = ("fake", 0.01, "/")
+    holding, release = threading.Event(), threading.Event()
+    got = {}
+
+    def case_a():
+        with kept_models.lending():
+            got["a"] = kept_models.load(key, _FakeFDM)
+            got["a"]["fcs/x"] = 5.0               # its flight changes the model
+            holding.set()
+            release.wait(10)
+    a = threading.Thread(target=case_a)
+    a.start()
+    holding.wait(10)
+    with kept_models.lending():                   # another thread's case meanwhile: its own model
+        got["b"] = kept_models.load(key, _FakeFDM)
+    assert got["b"] is not got["a"]
+    release.set()
+    a.join(10)
+    with kept_models.lending():
+        again = kept_models.load(key, _FakeFDM)
+        other = kept_models.load(key, _FakeFDM)
+    assert {id(again), id(other)} == {id(got["a"]), id(got["b"])}
+    assert got["a"]["fcs/x"] == 0.0 and got["a"].resets == 1   # written back, JSBSim reset
+    assert kept_models.load(key, _FakeFDM) not in (got["a"], got["b"])   # outside lending: fresh
+    kept_models.clear()
