@@ -51,13 +51,14 @@ def cmd_sweep(args) -> int:
     if args.workers is not None and args.workers < 1:
         print("bench: error: --workers must be >= 1", file=sys.stderr)
         return 2
-    if args.dry_run or args.dask or args.workers == 1:
+    from bench.workers import SWEEP_CASE_IMPORTS, default_workers, worker_pool
+    workers = args.workers or default_workers()
+    if args.dry_run or args.dask or workers == 1:
         return _sweep(args, None)
     # Local workers start first, so that their start-up (spawn, imports) overlaps this
     # process's own imports and reading of the sweep; an error before any case (a bad sweep
     # file) stops them at once.
-    from bench.workers import SWEEP_CASE_IMPORTS, default_workers, worker_pool
-    with worker_pool(args.workers or default_workers(), imports=SWEEP_CASE_IMPORTS) as pool:
+    with worker_pool(workers, imports=SWEEP_CASE_IMPORTS) as pool:
         return _sweep(args, pool)
 
 
