@@ -233,7 +233,9 @@ def linearize(plant: JSBSimPlant) -> JSBSimLinearModel:
     every state they use is expressible in the longitudinal states (else ``C``
     has no rows for them and ``output_names`` leaves them out).
     """
+    from bench import kept_models
     cfg = plant.config
+    kept_models.spoil(plant.fdm)      # a model that linearised is never lent to a sweep's case
     plant.reset()  # linearise about the trim point, whatever the plant flew since
     with quiet_jsbsim():
         ev = for_plant(plant)
@@ -308,6 +310,9 @@ def fg_linearization_matrices(fdm, state_names) -> tuple[np.ndarray, np.ndarray,
     restricted to ``state_names`` (in that order).  It leaves the FDM's dt at 0: the caller
     restores it."""
     import jsbsim
+
+    from bench import kept_models
+    kept_models.spoil(fdm)             # a model that linearised is never lent to a sweep's case
     with quiet_jsbsim():
         lin = jsbsim.FGLinearization(fdm)
     names = tuple(lin.x_names)
@@ -328,7 +333,9 @@ def linearize_at(config: JSBSimPlantConfig, speed_fps: float | None = None,
     trim = config.trim.model_copy(update={k: float(v) for k, v in
                                           (("speed_fps", speed_fps), ("altitude_ft", altitude_ft))
                                           if v is not None})
-    return linearize(JSBSimPlant(config.model_copy(update={"trim": trim}), dt_s))
+    from bench import kept_models
+    with kept_models.not_lending():   # linearised from a fresh load, as it always was
+        return linearize(JSBSimPlant(config.model_copy(update={"trim": trim}), dt_s))
 
 
 def short_period_derivatives(config: JSBSimPlantConfig, speed_fps: float | None = None,

@@ -165,6 +165,8 @@ def _evaluator(plant: JSBSimPlant) -> LongitudinalEvaluator:
 
 def linearize_plant(plant: JSBSimPlant) -> ShortPeriodModel:
     """Linearise a freshly trimmed plant (its FDM is left re-trimmed afterwards)."""
+    from bench import kept_models
+    kept_models.spoil(plant.fdm)      # a model that linearised is never lent to a sweep's case
     ev = _evaluator(plant)
     x0 = ev.x0
     steps = np.array([STEP_V_FPS, STEP_ALPHA_RAD, STEP_Q_RAD_S, STEP_THETA_RAD, STEP_H_FT])
@@ -238,7 +240,9 @@ def linearize_short_period(speed_fps: float, altitude_ft: float) -> ShortPeriodM
     """
     # At the first trim of the freshly loaded model (the later ones differ in the last bits):
     # where the shipped designs, and the logs flown with them, were always linearised.
-    return linearize_plant(flying_wing_plant(LINEARIZE_DT_S, speed_fps, altitude_ft, trims=1))
+    from bench import kept_models
+    with kept_models.not_lending():   # a model that linearised is never lent to a sweep's case
+        return linearize_plant(flying_wing_plant(LINEARIZE_DT_S, speed_fps, altitude_ft, trims=1))
 
 
 def state_space(speed_fps: float, altitude_ft: float, which: str = "short_period"):

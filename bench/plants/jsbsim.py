@@ -279,7 +279,10 @@ class JSBSimPlant(Plant):
         trims by ~1e-13; so the plant trims twice here, and the linearisers call
         this afterwards: every reset then lands on the same trim point, bit for bit.
         """
-        self.fdm, self.model_name = load_fdm(self.config.model, self.dt_s)
+        from bench import kept_models   # a sweep's case: a kept model, restored as loaded
+        model = self.config.model
+        self.fdm = kept_models.load((model, self.dt_s), lambda: load_fdm(model, self.dt_s)[0])
+        self.model_name = resolve_model(model)[1]
         self._resolve_nodes()
         # Defaults of the control properties right after load: written again before every trim.
         self._control_load_values = tuple(n.get_double_value() for n in self._control_nodes)

@@ -21,6 +21,7 @@ from bench.errors import ScenarioError, SweepError, UntrimmableError
 from bench.atomic_files import atomic_write, atomic_write_text
 from bench.scenario import (SCENARIO_DIR, apply_overrides, format_validation,
                             load_yaml_mapping, read_mapping, resolve_path, validate)
+from bench import kept_models
 from bench.sweep.schema import (CASES_DIR, FINISHED_STATUSES, RESULTS_STEM, RUN_TIME_COLUMNS, SWEEP_DIR,
                                 RandomSpec, SweepFile, TABLE_CHUNK_ROWS)
 
@@ -267,10 +268,12 @@ def summary_row(summary: Mapping) -> dict[str, Any]:
     return row
 
 
-def run_case(spec: CaseSpec) -> dict:
+def run_case(spec: CaseSpec, design: Mapping | None = None) -> dict:
     """Fly one case; return its record (never raises for a case that fails or departs).
 
-    Top level so that it pickles to worker processes and Dask workers.
+    Top level so that it pickles to worker processes and Dask workers.  ``design``: the
+    linearisations this process would otherwise compute, computed by the sweep's own process
+    (:func:`bench.build.known_derivatives`; the same code, so the same bits).
 
     Returns
     -------
@@ -281,12 +284,16 @@ def run_case(spec: CaseSpec) -> dict:
     """
     from bench.experiment import run_scenario
     start = time.perf_counter()
+    if design:
+        from bench.build import preset_derivatives
+        preset_derivatives(design)
     record = {"key": spec.key, "index": spec.index, "variant": spec.variant, "scenario": spec.scenario,
               "params": spec.params, "overrides": spec.overrides, "status": "ok", "error": None,
               "row": {}, "host": os.uname().nodename, "pid": os.getpid()}
     try:
-        outcome = run_scenario(spec.scenario, spec.overrides, out_dir=spec.log_dir,
-                               plots=spec.log_dir is not None)
+        with kept_models.lending():      # the JSBSim models this process loaded before, restored
+            outcome = run_scenario(spec.scenario, spec.overrides, out_dir=spec.log_dir,
+                                   plots=spec.log_dir is not None)
         if outcome.result.interrupted:   # Ctrl-C inside the serial runner: not a finished case
             raise KeyboardInterrupt
         record["row"] = summary_row(outcome.summary)
