@@ -101,6 +101,13 @@ def passes_bound(summary: Mapping, bound_pct: float) -> bool:
     return (not summary["run"]["departed"]) and math.isfinite(err) and err <= bound_pct
 
 
+def check_positive(option: str, value: float, unit: str) -> None:
+    """Refuse a bisection setting that is not a positive finite number (exit 2, naming it)."""
+    from bench.errors import ScenarioError
+    if not (value > 0 and math.isfinite(value)):
+        raise ScenarioError(f"{option} must be a positive number of {unit}, got {value}")
+
+
 def fly_summary(scenario: str | Path, overrides: Mapping[str, Any]) -> dict:
     """Fly the scenario with ``overrides`` (no figures, no output directory) and return its
     summary; a flight stopped by Ctrl-C raises ``KeyboardInterrupt`` (a margin found from a
@@ -284,8 +291,9 @@ def delay_margins(scenario: str | Path, overrides: Mapping[str, Any] | Sequence[
     """
     from bench.errors import ScenarioError
     from bench.scenario import load_scenario, resolve_path
-    if not (tolerance_s > 0 and math.isfinite(tolerance_s)):
-        raise ScenarioError(f"--tolerance-s must be a positive number of seconds, got {tolerance_s}")
+    check_positive("--tolerance-s", tolerance_s, "seconds")
+    check_positive("--max-delay-s", max_delay_s, "seconds")
+    check_positive("--bound-pct", bound_pct, "per cent")
     path = resolve_path(scenario)
     overrides = override_mapping(path, overrides)
     base, _ = load_scenario(path, overrides)

@@ -44,8 +44,8 @@ from typing import Any, Callable, Mapping, Sequence
 
 import numpy as np
 
-from bench.delay_margin import (TRACKING_BOUND_PCT, VARIANTS, bisect_steps, fly_summary, passes_bound,
-                                variant_overrides)
+from bench.delay_margin import (TRACKING_BOUND_PCT, VARIANTS, bisect_steps, check_positive, fly_summary,
+                                passes_bound, variant_overrides)
 
 #: Resolution of the bisection, dB.
 TOLERANCE_DB = 0.25
@@ -209,11 +209,10 @@ def gain_margins(scenario: str | Path, overrides: Mapping[str, Any] | Sequence[s
     bench.errors.ScenarioError
         For a scenario that does not validate or a non-positive tolerance or range.
     """
-    from bench.errors import ScenarioError
     from bench.scenario import load_scenario, resolve_path
-    for name, value in (("--tolerance-db", tolerance_db), ("--max-gain-db", max_gain_db)):
-        if not (value > 0 and math.isfinite(value)):
-            raise ScenarioError(f"{name} must be a positive number of dB, got {value}")
+    check_positive("--tolerance-db", tolerance_db, "dB")
+    check_positive("--max-gain-db", max_gain_db, "dB")
+    check_positive("--bound-pct", bound_pct, "per cent")
     from bench.delay_margin import override_mapping
     path = resolve_path(scenario)
     overrides = override_mapping(path, overrides)

@@ -87,3 +87,11 @@ def test_the_command_stops_with_exit_2_on_a_bad_value(capsys):
     code = main(["delay-margin", "simple_augmented", "--set", "uncertainty.sensor.bias=[.nan, 0]"])
     assert code == 2
     assert "uncertainty.sensor.bias" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("args, expect", [(["--tolerance-s", "0"], "--tolerance-s"),
+                                          (["--max-delay-s", "-1"], "--max-delay-s"),
+                                          (["--bound-pct", "0"], "--bound-pct")])
+def test_a_bisection_setting_that_is_not_positive_exits_2_naming_it(args, expect, capsys):
+    assert main(["delay-margin", "simple_augmented", "--quiet", *args]) == 2
+    assert f"bench: error: {expect} must be a positive number" in capsys.readouterr().err

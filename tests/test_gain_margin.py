@@ -89,6 +89,8 @@ def test_the_command_writes_its_json(tmp_path, capsys):
 
 @pytest.mark.parametrize("args, expect", [(["--tolerance-db", "0"], "--tolerance-db"),
                                           (["--max-gain-db", "-3"], "--max-gain-db"),
+                                          (["--bound-pct", "-1"], "--bound-pct"),
+                                          (["--bound-pct", "inf"], "--bound-pct"),
                                           (["--set", "uncertainty.input_gain=0"], "input_gain")])
 def test_bad_gain_margin_input_exits_2_naming_it(args, expect, capsys):
     assert main(["gain-margin", "simple_baseline", "--quiet", *args]) == 2
