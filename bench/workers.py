@@ -26,6 +26,7 @@ import multiprocessing
 import os
 import signal
 import threading
+import weakref
 from concurrent.futures import Future, ProcessPoolExecutor
 from contextlib import contextmanager
 from typing import Iterator, Sequence
@@ -123,6 +124,7 @@ def worker_pool(workers: int, imports: Sequence[str] = ()) -> Iterator[ProcessPo
     before = set(multiprocessing.active_children())
     pool = ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("spawn"),
                                initializer=_worker_init, initargs=(os.getpid(), tuple(imports)))
+    _started[pool] = (before, workers)
     try:
         with _signals_held():             # each submit starts a worker until there are `workers`
             for _ in range(workers):
@@ -130,22 +132,28 @@ def worker_pool(workers: int, imports: Sequence[str] = ()) -> Iterator[ProcessPo
         with threadpool_limits(limits=1):  # this process's BLAS too, while its workers run
             yield pool
     except BaseException:
-        own = [p for p in multiprocessing.active_children() if p not in before]
-        pool.shutdown(wait=False, cancel_futures=True)
-        for proc in own:                  # now, not once their jobs end
-            proc.kill()
-        for proc in own:
-            proc.join(timeout=10)
+        stop_now(pool)
         raise
     pool.shutdown(wait=True)
 
 
+#: Per pool :func:`worker_pool` started: the child processes that were there before it (its
+#: workers are the children that are not) and its size.
+_started: "weakref.WeakKeyDictionary[ProcessPoolExecutor, tuple[set, int]]" = weakref.WeakKeyDictionary()
+
+
+def pool_size(pool: ProcessPoolExecutor) -> int:
+    """How many workers :func:`worker_pool` started ``pool`` with."""
+    return _started[pool][1]
+
+
 def stop_now(pool: ProcessPoolExecutor) -> None:
-    """Stop ``pool``'s workers now, their jobs unfinished (a caller's Ctrl-C, SIGTERM or
-    failure inside a pool it did not start: :func:`worker_pool` stops its own likewise)."""
-    procs = list((getattr(pool, "_processes", None) or {}).values())
+    """Stop the workers of a :func:`worker_pool` now, their jobs unfinished (left by Ctrl-C,
+    SIGTERM or a failure; also for a caller inside a pool it did not start)."""
+    before = _started[pool][0]
+    procs = [p for p in multiprocessing.active_children() if p not in before]
     pool.shutdown(wait=False, cancel_futures=True)
-    for proc in procs:
+    for proc in procs:                    # now, not once their jobs end
         proc.kill()
     for proc in procs:
         proc.join(timeout=10)

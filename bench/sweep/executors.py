@@ -10,7 +10,7 @@ from concurrent.futures.process import BrokenProcessPool
 from typing import Any, Iterable, Iterator
 
 
-from bench.workers import stop_now, worker_pool
+from bench.workers import SWEEP_CASE_IMPORTS, pool_size, stop_now, worker_pool
 from bench.errors import SweepError
 from bench.sweep.schema import CASES_IN_FLIGHT_PER_WORKER, DASK_CONNECT_TIMEOUT_S
 from bench.sweep.cases import CaseSpec, lost_record, run_case
@@ -20,9 +20,6 @@ from bench.sweep.cases import CaseSpec, lost_record, run_case
 def _run_serial(specs: Iterable[CaseSpec]) -> Iterator[tuple[CaseSpec, dict]]:
     for spec in specs:
         yield spec, run_case(spec)
-
-
-from bench.workers import SWEEP_CASE_IMPORTS as CASE_IMPORTS   # noqa: E402 - re-exported
 
 
 def _design_data(specs: Iterable[CaseSpec]) -> dict:
@@ -52,7 +49,7 @@ def _run_processes(specs: Iterable[CaseSpec], workers: int,
     ``bench sweep``, before its own imports), ``workers`` of them; they are stopped here at
     once if the sweep is left by an exception (Ctrl-C, SIGTERM), as a pool of our own is."""
     if pool is None:
-        with worker_pool(workers, imports=CASE_IMPORTS) as own:
+        with worker_pool(workers, imports=SWEEP_CASE_IMPORTS) as own:
             yield from _fly_on(own, specs, workers)
         return
     try:
@@ -191,6 +188,6 @@ def execute(specs: Iterable[CaseSpec], workers: int | None = None, dask: Any = N
     if dask is not None:
         return _run_dask(specs, dask)
     if pool is not None:
-        return _run_processes(specs, pool._max_workers, pool)
+        return _run_processes(specs, pool_size(pool), pool)
     workers = min(workers or os.cpu_count() or 1, count)
     return _run_serial(specs) if workers <= 1 else _run_processes(specs, workers)
