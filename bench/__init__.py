@@ -4,7 +4,7 @@ Library entry points::
 
     from bench import run_scenario, load_log
 
-They are imported on first use, so that ``import bench.scenario`` (and the CLI's
+They are imported on first use, so that ``import bench.config.scenario`` (and the CLI's
 start) does not pay for JSBSim, numba and pandas.
 """
 
@@ -13,7 +13,7 @@ from __future__ import annotations
 from importlib import import_module
 
 DIST_NAME = "nn-augmentation-bench"
-_LAZY = {"run_scenario": "bench.experiment", "load_log": "bench.log"}
+_LAZY = {"run_scenario": "bench.flight.experiment", "load_log": "bench.io.log"}
 __all__ = ["run_scenario", "load_log", "__version__"]
 
 

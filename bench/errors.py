@@ -48,7 +48,7 @@ class MissingLogError(LogError, FileNotFoundError):
 
 # The errors below are raised by code that does not know the scenario file (a plant, a reader,
 # a pydantic validator); they stay plain ValueErrors, and whoever knows the file names it:
-# a scenario validator reports them on their key, bench.experiment turns a builder's into
+# a scenario validator reports them on their key, bench.flight.experiment turns a builder's into
 # UnflyableScenarioError / UntrimmableError.
 class TrimError(ValueError):
     """The aircraft cannot be trimmed at the requested flight condition."""

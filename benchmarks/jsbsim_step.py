@@ -14,7 +14,7 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from bench.plants.flying_wing import flying_wing_plant  # noqa: E402
+from bench.sim.plants.flying_wing import flying_wing_plant  # noqa: E402
 
 DT_S = 1.0 / 400.0
 STEPS = 4000

@@ -37,20 +37,20 @@ ROOT = Path(__file__).resolve().parents[1]
 
 #: part -> the functions (module, name) whose time is that part's
 PARTS = {
-    "scenario load (YAML, validation)": [("bench.scenario", "load_scenario")],
-    "plant build + trim (JSBSim)": [("bench.build", "build_plant")],
-    "controller design (linearise, Lyapunov)": [("bench.build", "assemble")],
-    "simulation": [("bench.runner", "run_closed_loop")],
-    "metrics + assumptions": [("bench.metrics", "run_metrics"),
-                              ("bench.assumptions", "theorem_assumptions")],
-    "provenance (versions, git)": [("bench.provenance", "git_revision"),
-                                   ("bench.provenance", "package_versions")],
-    "log frame + write (parquet, json)": [("bench.log", "result_frame"), ("bench.log", "write_log"),
-                                          ("bench.atomic_files", "write_json")],
-    "matplotlib figures": [("bench.plots", "write_run_figures"),
-                           ("bench.compare_plots", "write_overlay_figures")],
-    "interactive views (Bokeh page)": [("bench.html_view", "write_view")],
-    "comparison tables": [("bench.compare", "metrics_table"), ("bench.compare", "write_table")],
+    "scenario load (YAML, validation)": [("bench.config.scenario", "load_scenario")],
+    "plant build + trim (JSBSim)": [("bench.flight.build", "build_plant")],
+    "controller design (linearise, Lyapunov)": [("bench.flight.build", "assemble")],
+    "simulation": [("bench.sim.runner", "run_closed_loop")],
+    "metrics + assumptions": [("bench.analysis.metrics", "run_metrics"),
+                              ("bench.analysis.assumptions", "theorem_assumptions")],
+    "provenance (versions, git)": [("bench.io.provenance", "git_revision"),
+                                   ("bench.io.provenance", "package_versions")],
+    "log frame + write (parquet, json)": [("bench.io.log", "result_frame"), ("bench.io.log", "write_log"),
+                                          ("bench.io.atomic_files", "write_json")],
+    "matplotlib figures": [("bench.figures.plots", "write_run_figures"),
+                           ("bench.figures.compare_plots", "write_overlay_figures")],
+    "interactive views (Bokeh page)": [("bench.figures.html_view", "write_view")],
+    "comparison tables": [("bench.analysis.compare", "metrics_table"), ("bench.analysis.compare", "write_table")],
     "report (verdicts, markdown, html)": [("bench.report.verdicts", "evaluate_claims"),
                                           ("bench.report.render", "render_report"),
                                           ("bench.report.render", "_write_html")],
@@ -85,8 +85,8 @@ def breakdown(out_dir: Path) -> None:
     """Print where a serial, warm ``bench reproduce`` spends its time, part by part."""
     sys.path.insert(0, str(ROOT))
     t0 = time.perf_counter()
-    for module in ("bench.report.reproduce", "bench.experiment", "bench.ablation", "bench.plots",
-                   "bench.compare_plots", "bench.html_view", "bench.report.render", "scipy.linalg"):
+    for module in ("bench.report.reproduce", "bench.flight.experiment", "bench.studies.ablation", "bench.figures.plots",
+                   "bench.figures.compare_plots", "bench.figures.html_view", "bench.report.render", "scipy.linalg"):
         importlib.import_module(module)
     imports_s = time.perf_counter() - t0
     from threadpoolctl import threadpool_limits

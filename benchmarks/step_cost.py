@@ -5,8 +5,8 @@ Run: ``python benchmarks/step_cost.py`` (numbers in its output; nothing is asser
 For each scenario: the cost of one closed-loop step (everything the runner does per
 row: controller, log row, plant step, departure check) in microseconds, the median
 over repeated runs, and the wall time of the full-length run.  The simple example
-runs in one compiled loop (``bench/compiled_loop.py``); so does the flying wing
-(``bench/sampled_loop.py``), which calls JSBSim's C++ entry points directly.  For the
+runs in one compiled loop (``bench/sim/compiled_loop.py``); so does the flying wing
+(``bench/sim/sampled_loop.py``), which calls JSBSim's C++ entry points directly.  For the
 flying wing it also prints the bare ``fdm.run()`` of the same model from Python (the
 issue's yardstick: a hot loop of nothing else), the same ``Run()`` called from compiled
 code (JSBSim's own cost), the ratio closed-loop step / bare step, and the step cost
@@ -23,9 +23,9 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from bench.build import assemble  # noqa: E402
-from bench.runner import run_closed_loop  # noqa: E402
-from bench.scenario import load_scenario  # noqa: E402
+from bench.flight.build import assemble  # noqa: E402
+from bench.sim.runner import run_closed_loop  # noqa: E402
+from bench.config.scenario import load_scenario  # noqa: E402
 
 SIMPLE = ("simple_baseline", "simple_augmented")
 FLIGHT = ("flying_wing_300_baseline", "flying_wing_300_augmented",
@@ -72,7 +72,7 @@ def full_run_s(name: str) -> float:
 
 
 def bare_fdm_us(dt_s: float, steps: int = 4000) -> float:
-    from bench.plants.flying_wing import flying_wing_plant
+    from bench.sim.plants.flying_wing import flying_wing_plant
     plant = flying_wing_plant(dt_s, 300.0, 5000.0)
     costs = []
     for _ in range(REPEATS):
@@ -86,8 +86,8 @@ def bare_fdm_us(dt_s: float, steps: int = 4000) -> float:
 def bare_native_run_us(dt_s: float, steps: int = 4000) -> float:
     """``FGFDMExec::Run()`` called from compiled code, us per call (JSBSim alone)."""
     import numba
-    from bench.plants.flying_wing import flying_wing_plant
-    from bench.plants.jsbsim_native import run
+    from bench.sim.plants.flying_wing import flying_wing_plant
+    from bench.sim.plants.jsbsim_native import run
 
     @numba.njit
     def loop(fdm, n):
@@ -123,7 +123,7 @@ def main() -> None:
     bare = bare_fdm_us(dt_s)
     print(f"  bare fdm.run() of the flying wing from Python, dt = {dt_s:g} s: {bare:.2f} us/step")
     print(f"  bare FGFDMExec::Run() from compiled code:               {bare_native_run_us(dt_s):.2f} us/step")
-    from bench.plants.flying_wing import flying_wing_plant
+    from bench.sim.plants.flying_wing import flying_wing_plant
     bare_plant = flying_wing_plant(dt_s, 300.0, 5000.0)
     for name in FLIGHT:
         us = step_cost_us(name, SHORT_S["flying"])

@@ -1,6 +1,6 @@
 """Cost of monitoring the shipped STL requirements on a 100-s log (40,001 rows at 2.5 ms).
 
-Compares rtamt's discrete-time monitor (what bench/requirements.py uses) with its
+Compares rtamt's discrete-time monitor (what bench/analysis/requirements.py uses) with its
 dense-time monitor on the same samples, and checks they agree on the robustness.
 
 Run: ``python benchmarks/stl_monitor.py`` (prints seconds per requirement, best of repeats).
@@ -18,7 +18,7 @@ import pandas as pd
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from bench.requirements import constant_values, load_requirements, requirement_robustness  # noqa: E402
+from bench.analysis.requirements import constant_values, load_requirements, requirement_robustness  # noqa: E402
 
 DT_S = 0.0025
 ROWS = 40_001

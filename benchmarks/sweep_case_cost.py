@@ -3,9 +3,9 @@
 Run: ``python benchmarks/sweep_case_cost.py`` (the first 6 draws of the shipped
 ``monte_carlo_600.yaml``, both variants, 12 cases), or ``--sweep envelope --limit 3``;
 ``--no-reuse`` computes every design afresh, parses every scenario file again and loads every
-JSBSim model afresh (:mod:`bench.kept_models`).
+JSBSim model afresh (:mod:`bench.sim.kept_models`).
 
-Each case is :func:`bench.sweep.cases.run_case`, as a worker runs it; the phases are timed by
+Each case is :func:`bench.studies.sweep.cases.run_case`, as a worker runs it; the phases are timed by
 wrapping the functions it calls (nothing else is changed):
 
 - *load*: resolving, merging, overriding and validating the scenario (``load_scenario``);
@@ -37,10 +37,10 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-import bench.build  # noqa: E402
-import bench.experiment  # noqa: E402
-from bench.sweep import load_sweep  # noqa: E402
-from bench.sweep.cases import run_case, write_case  # noqa: E402
+import bench.flight.build  # noqa: E402
+import bench.flight.experiment  # noqa: E402
+from bench.studies.sweep import load_sweep  # noqa: E402
+from bench.studies.sweep.cases import run_case, write_case  # noqa: E402
 from controllers import design_memo  # noqa: E402
 
 PHASES = ("load", "plant", "design", "reset+dispatch", "flight", "metrics", "write", "other")
@@ -68,14 +68,14 @@ class PhaseClock:
 
 def instrument() -> PhaseClock:
     clock = PhaseClock()
-    clock.wrap(bench.experiment, "load_scenario", "load")
-    clock.wrap(bench.build, "build_plant", "plant")
-    clock.wrap(bench.build, "wrap_plant", "plant")
-    clock.wrap(bench.experiment, "assemble", "assemble")          # plant + design
-    clock.wrap(bench.experiment, "run_closed_loop", "loop")        # compile + dispatch + flight
+    clock.wrap(bench.flight.experiment, "load_scenario", "load")
+    clock.wrap(bench.flight.build, "build_plant", "plant")
+    clock.wrap(bench.flight.build, "wrap_plant", "plant")
+    clock.wrap(bench.flight.experiment, "assemble", "assemble")          # plant + design
+    clock.wrap(bench.flight.experiment, "run_closed_loop", "loop")        # compile + dispatch + flight
     for name in ("result_frame", "column_units", "attach", "run_metrics", "theorem_assumptions",
                  "package_versions", "git_revision"):
-        clock.wrap(bench.experiment, name, "metrics")
+        clock.wrap(bench.flight.experiment, name, "metrics")
     return clock
 
 

@@ -41,7 +41,7 @@ RANGES = {"simple": "nn.gamma1: [10, 1000], nn.k_z: [1, 10]",
 CHILD = """\
 import json, resource, sys, time
 sys.path.insert(0, {root!r})
-from bench.sweep import run_sweep
+from bench.studies.sweep import run_sweep
 t0 = time.perf_counter()
 result = run_sweep({sweep!r}, {out!r}, workers={workers}, progress=False)
 wall = time.perf_counter() - t0

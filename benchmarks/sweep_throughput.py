@@ -49,7 +49,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(ROOT / "tests"))
 
-from bench.sweep import LoadedSweep, load_sweep, run_sweep  # noqa: E402
+from bench.studies.sweep import LoadedSweep, load_sweep, run_sweep  # noqa: E402
 
 #: The issue's targets.
 CORE_S_PER_MC_CASE_VS_NOMINAL = 1.5
@@ -94,7 +94,7 @@ def measure(loaded: LoadedSweep, label: str, workers: int, **kwargs) -> dict:
 
 def nominal_flight_s() -> float:
     """The shipped 600-ft/s augmented case's in-loop flight time (s), best of 3 after a warm-up."""
-    from bench.experiment import run_scenario
+    from bench.flight.experiment import run_scenario
     run_scenario("flying_wing_600_augmented", plots=False)
     return min(run_scenario("flying_wing_600_augmented", plots=False).result.wall_time_s for _ in range(3))
 
@@ -145,7 +145,7 @@ def _sliced_file(name: str, limit: int, folder: Path) -> Path:
     the generator's sequence does not depend on the number of samples), beside which the base
     scenarios still resolve as shipped names.  A grid or list sweep is copied whole."""
     import yaml
-    from bench.sweep.cases import resolve_sweep_path
+    from bench.studies.sweep.cases import resolve_sweep_path
     path = resolve_sweep_path(name)
     data = yaml.safe_load(path.read_text())
     if limit and "random" in data:

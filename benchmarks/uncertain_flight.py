@@ -15,9 +15,9 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from bench.build import assemble  # noqa: E402
-from bench.runner import _fly_python, _loop_for, run_closed_loop  # noqa: E402
-from bench.scenario import load_scenario  # noqa: E402
+from bench.flight.build import assemble  # noqa: E402
+from bench.sim.runner import _fly_python, _loop_for, run_closed_loop  # noqa: E402
+from bench.config.scenario import load_scenario  # noqa: E402
 
 SCENARIO = "flying_wing_600_augmented"
 CASES = {

@@ -361,7 +361,7 @@ class AugmentedLinearController(Controller):
     # ------------------------------------------------------------ live state (views)
     def compiled_state(self) -> CompiledState:
         """The workspace, law and signal buffers with their layouts, for a compiled loop
-        that calls :func:`controller_step` itself (``bench.compiled_loop``)."""
+        that calls :func:`controller_step` itself (``bench.sim.compiled_loop``)."""
         return self._state
 
     def field(self, name: str) -> np.ndarray:

@@ -51,7 +51,7 @@ class Controller(ABC):
         Size of what :meth:`update` returns (``m`` unless the controller maps ``u``
         onto other plant inputs).
     dt_s : float
-        The step the controller advances by, s: the plant's (``bench.build`` checks).
+        The step the controller advances by, s: the plant's (``bench.flight.build`` checks).
     signals : numpy.ndarray, shape (len(signal_names),)
         The signals of the last :meth:`update`, in :attr:`signal_names` order.
     control_label : str

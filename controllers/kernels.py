@@ -47,3 +47,12 @@ def error_projection(e, PB, zeta):
         zeta[k] = acc
         norm2 += acc * acc
     return np.sqrt(norm2)
+
+
+def packed_exponents(exponents, absolute=None) -> np.ndarray:
+    """``[E, A]`` side by side as one int array (``A`` zero when None): the layout in which
+    the polynomial plant's ``monomials`` and MRAC's monomial regressor read the exponents
+    of ``x`` (or ``z``) and ``|x|`` in each term."""
+    E = np.asarray(exponents, dtype=np.int64)
+    A = np.zeros_like(E) if absolute is None else np.asarray(absolute, dtype=np.int64)
+    return np.ascontiguousarray(np.hstack([E, A]))

@@ -18,7 +18,7 @@ are always given.  The inner loop carries its own sign: state feedback
 Units are the user's: the matrices must use the units of the plant's
 measurement ``x`` and control ``u`` (for the flying wing: rad, rad/s, rad of
 elevon).  This module does pure mathematics (checks, assembly); reading files
-and scenario sections is :mod:`bench.controller_matrices`.
+and scenario sections is :mod:`bench.config.controller_matrices`.
 """
 
 from __future__ import annotations

@@ -100,8 +100,8 @@ comparisons:
   - {name: two_axis, runs: [two_axis_baseline, two_axis_augmented], paper_figures: {}, section: own}
 
 # Every figure of the paper's results, with the file (relative to the reproduce
-# directory) that stands for it.  Per-run figures are drawn by bench/plots.py
-# (titled from the scenario's paper_figures); overlays by bench/compare_plots.py.
+# directory) that stands for it.  Per-run figures are drawn by bench/figures/plots.py
+# (titled from the scenario's paper_figures); overlays by bench/figures/compare_plots.py.
 figures:
   - {number: 5, caption: "Command and response with nominal control", case: simple_baseline, file: simple_baseline/response.png}
   - {number: 6, caption: "States with nominal control", case: simple_baseline, file: simple_baseline/phase.png}

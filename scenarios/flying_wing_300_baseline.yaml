@@ -5,7 +5,7 @@ plant:
   type: flying_wing
   speed_fps: 300.0
   altitude_ft: 5000.0
-  actuator:               # UCAV-class elevon (reasons: bench/plants/flying_wing_config.py)
+  actuator:               # UCAV-class elevon (reasons: bench/config/flying_wing.py)
     wn_rad_s: 50.0
     zeta: 0.7
     rate_limit_deg_s: 80.0

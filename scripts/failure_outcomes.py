@@ -4,7 +4,7 @@ Run: ``python scripts/failure_outcomes.py [--set FILE] [SCENARIO ...]`` (default
 ``scenarios/failures/failures_600.yaml`` on ``flying_wing_600_baseline`` and
 ``flying_wing_600_augmented``; about a minute).  Prints, per scenario and case: departed
 (and when), the peak tracking error after the failure, the peak over the final window and
-whether the run recovers (definitions: :mod:`bench.failure_outcome`).
+whether the run recovers (definitions: :mod:`bench.studies.failure_outcome`).
 """
 
 from __future__ import annotations
@@ -16,8 +16,8 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from bench.failure_outcome import RECOVERY_FRACTION, outcome_of  # noqa: E402
-from bench.failures import load_failure_set  # noqa: E402
+from bench.studies.failure_outcome import RECOVERY_FRACTION, outcome_of  # noqa: E402
+from bench.config.failure_sets import load_failure_set  # noqa: E402
 
 DEFAULT_SET = ROOT / "scenarios" / "failures" / "failures_600.yaml"
 DEFAULT_SCENARIOS = ("flying_wing_600_baseline", "flying_wing_600_augmented")

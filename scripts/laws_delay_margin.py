@@ -2,7 +2,7 @@
 
 Run: ``python scripts/laws_delay_margin.py [--out DIR] [--workers N]`` (about 20 minutes on
 2 cores).  For each law, each rate of a grid spanning two decades or more, and each speed,
-``bench.delay_margin.delay_margins`` finds the margin of the shipped flying-wing scenario of
+``bench.studies.delay_margin.delay_margins`` finds the margin of the shipped flying-wing scenario of
 that law with the rate set; the undelayed run gives the tracking error.  Writes
 ``laws_delay_margin.csv`` and ``laws_delay_margin.png`` (undelayed peak tracking error
 against delay margin, one curve per law and speed: the trade an engineer picks from) into
@@ -47,7 +47,7 @@ def _overrides(law: str, rate: float) -> dict:
 
 
 def one_point(job: tuple[str, int, float]) -> dict:
-    from bench.delay_margin import delay_margins
+    from bench.studies.delay_margin import delay_margins
     law, speed, rate = job
     stem = LAWS[law][0]
     result = delay_margins(f"flying_wing_{speed}_{stem}", _overrides(law, rate),
@@ -57,7 +57,7 @@ def one_point(job: tuple[str, int, float]) -> dict:
         t["delay_steps"] == 0 for t in m["trials"]) else None
     if zero is None:       # the bisection did not fly delay 0: fly it
         from dataclasses import asdict
-        from bench.delay_margin import fly
+        from bench.studies.delay_margin import fly
         zero = asdict(fly(f"flying_wing_{speed}_{stem}", _overrides(law, rate), 0, result["dt_s"]))
     return {"law": law, "speed_fps": speed, "rate": rate, "status": m["status"],
             "margin_ms": 1e3 * m["margin_s"],
@@ -139,7 +139,7 @@ def main() -> int:
     csv_path = (args.out or ROOT / "data" / "investigation") / "laws_delay_margin.csv"
     png_path = (args.out or ROOT / "docs" / "figures") / "laws_delay_margin.png"
     if args.figure_only:
-        from bench.delay_margin import fly
+        from bench.studies.delay_margin import fly
         rows, _ = _read_csv(csv_path)
         baselines = {}
         for s in SPEEDS:
@@ -154,7 +154,7 @@ def main() -> int:
         print(f"written: {csv_path}, {png_path}")
         return 0
     jobs = [(law, speed, rate) for law in LAWS for speed in SPEEDS for rate in LAWS[law][2]]
-    from bench.delay_margin import delay_margins
+    from bench.studies.delay_margin import delay_margins
     with ProcessPoolExecutor(args.workers) as pool:
         base_futures = {s: pool.submit(delay_margins, f"flying_wing_{s}_baseline", {},
                                        variants=("baseline",)) for s in SPEEDS}

@@ -6,7 +6,7 @@ order, as ``bench sweep monte_carlo_600``), each a full run, and measures the ro
 every shipped requirement read at the run's start (``at: start``).  ``p`` is the fraction
 of draws that violate a requirement; random sampling needs ``1/p`` runs on average to find
 a violating case (geometric distribution).  Then, for each requirement with ``p > 0``
-(unless ``--requirements`` names them), :func:`bench.worst_case.search_worst_case` runs with
+(unless ``--requirements`` names them), :func:`bench.studies.worst_case.search_worst_case` runs with
 ``--seeds`` optimizer seeds and the same ranges, and the runs it used are recorded.
 
 Output: ``data/investigation/search_vs_monte_carlo.csv`` (one row per Monte Carlo estimate
@@ -27,12 +27,12 @@ from pathlib import Path
 
 import pandas as pd
 
-from bench.atomic_files import atomic_write
-from bench.experiment import run_scenario
-from bench.requirements import is_violated, load_requirements, robustness
+from bench.io.atomic_files import atomic_write
+from bench.flight.experiment import run_scenario
+from bench.analysis.requirements import is_violated, load_requirements, robustness
 from bench.resources import DATA_DIR
-from bench.sweep.cases import load_sweep, parameter_points
-from bench.worst_case import search_worst_case
+from bench.studies.sweep.cases import load_sweep, parameter_points
+from bench.studies.worst_case import search_worst_case
 
 OUT = DATA_DIR / "investigation" / "search_vs_monte_carlo.csv"
 

@@ -6,7 +6,7 @@ import json
 
 import pytest
 
-from bench.ablation import VARIANTS, ablate, conclude, materiality_pct
+from bench.studies.ablation import VARIANTS, ablate, conclude, materiality_pct
 from bench.cli import main
 from bench.errors import ScenarioError
 
@@ -106,7 +106,7 @@ def test_cli_baseline_is_status_2(capsys):
 def test_a_scenario_with_one_command_per_output_is_ablated_too():
     """Vector commands (two outputs, two controls): every variant flies, and taking the whole NN
     away costs more than the materiality bound (the baseline misses the paper's 2.5 % there)."""
-    from bench.ablation import ablate
+    from bench.studies.ablation import ablate
     abl = ablate("two_axis_augmented", {"duration_s": 5.0})
     assert {row["variant"] for row in abl.rows} >= {"shipped", "learning_off", "robust_off", "nn_off"}
     assert abl.row("nn_off")["peak_error_pct"] > abl.row("shipped")["peak_error_pct"] + abl.materiality_pct

@@ -38,7 +38,7 @@ def test_k_alpha_a_alpha_over_k_q_is_near_one_for_a_moment_controlled_wing():
     """Eq. (44) on the aircraft's own linearisation at 300 ft/s: the elevon is a moment
     device (|Z_delta/U0| << |M_delta|), so k_a a_a / k_q = 1 - M_q Z_d / M_d is 1 to within
     |M_q Z_d / M_d| (first order in Z_delta), and a_q -> -Z_alpha/U0 likewise."""
-    from bench.build import design_derivatives
+    from bench.flight.build import design_derivatives
     d = design_derivatives(300.0, 5000.0)
     small = abs(d.z_delta_over_u0_per_s / d.m_delta_per_s2)
     assert small < 0.1                                        # a moment-controlled wing

@@ -5,9 +5,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from bench.assumptions import (BREAKS, MEETS, NA, UNKNOWN, contraction_entry, gains_entry,
+from bench.analysis.assumptions import (BREAKS, MEETS, NA, UNKNOWN, contraction_entry, gains_entry,
                                matching_entry, unmatched_fraction)
-from bench.scenario import load_scenario
+from bench.config.scenario import load_scenario
 from controllers.adaptive.sharma_calise import slope_variation
 
 
@@ -53,7 +53,7 @@ def test_the_simple_examples_model_error_is_matched():
 
 
 def _flight_design(speed_fps):
-    from bench.build import assemble
+    from bench.flight.build import assemble
     return assemble(load_scenario("flying_wing_600_augmented",
                                   {"plant.speed_fps": speed_fps})[0]).design
 
@@ -67,8 +67,8 @@ def test_the_flight_example_is_matched_at_its_design_point_and_not_at_600():
 @pytest.mark.parametrize("a, linear", [(1e-3, True), (30.0, False)])
 def test_the_activation_potential_decides_whether_the_units_stay_linear(a, linear):
     """The law's own record of its hidden layer (not the log): a = 0.001 keeps sigma' flat."""
-    from bench.build import assemble
-    from bench.runner import run_closed_loop
+    from bench.flight.build import assemble
+    from bench.sim.runner import run_closed_loop
     scenario, _ = load_scenario("simple_augmented", {"duration_s": 4.0, "nn.activation_potential": a})
     parts = assemble(scenario)
     run_closed_loop(parts.plant, parts.controller, parts.command, scenario.duration_s)
@@ -77,7 +77,7 @@ def test_the_activation_potential_decides_whether_the_units_stay_linear(a, linea
 
 
 def test_summary_lists_every_assumption():
-    from bench.experiment import run_scenario
+    from bench.flight.experiment import run_scenario
     out = run_scenario("simple_augmented", {"duration_s": 2.0})
     assert [e["id"] for e in out.summary["assumptions"]] == ["gains", "contraction", "matching",
                                                             "hidden_layer"]

@@ -1,4 +1,4 @@
-"""Output directories are published whole (bench.outdir): in-process checks of each behaviour."""
+"""Output directories are published whole (bench.io.outdir): in-process checks of each behaviour."""
 
 from __future__ import annotations
 
@@ -9,8 +9,8 @@ import pytest
 
 from bench.cli import main
 from bench.errors import OutputDirError
-from bench.experiment import run_scenario
-from bench.outdir import DirLock, check_out_dir, publish_dir
+from bench.flight.experiment import run_scenario
+from bench.io.outdir import DirLock, check_out_dir, publish_dir
 
 
 def _fill(path, names):
@@ -98,8 +98,8 @@ def test_an_unwritable_parent_is_refused(tmp_path):
 
 def test_bad_out_is_refused_before_the_scenario_is_flown(tmp_path, capsys, monkeypatch):
     """--out is checked first: a scenario that would take long is never started."""
-    import bench.experiment
-    monkeypatch.setattr(bench.experiment, "_fly", lambda *a: pytest.fail("flew"))
+    import bench.flight.experiment
+    monkeypatch.setattr(bench.flight.experiment, "_fly", lambda *a: pytest.fail("flew"))
     (tmp_path / "file").write_text("x")
     assert main(["run", "simple_augmented", "--out", str(tmp_path / "file" / "run")]) == 2
     assert "is a file" in capsys.readouterr().err

@@ -156,7 +156,7 @@ CATALOGUE: list[tuple[str, list[str], int, str]] = [
 
 
 def _make_run(root: Path) -> Path:
-    from bench.experiment import run_scenario
+    from bench.flight.experiment import run_scenario
     run = root / "run"
     run_scenario("simple_baseline", {"duration_s": 0.5}, out_dir=run, plots=False)
     return run

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from bench.metrics import CHATTER_FLOOR_REL, reversals_per_s
+from bench.analysis.metrics import CHATTER_FLOOR_REL, reversals_per_s
 
 DT = 1e-3
 

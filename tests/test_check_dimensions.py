@@ -1,12 +1,12 @@
-"""bench.build.check_dimensions: a plant, controller and command that do not fit are refused."""
+"""bench.flight.build.check_dimensions: a plant, controller and command that do not fit are refused."""
 
 from __future__ import annotations
 
 import pytest
 
-from bench.build import assemble, build_plant, check_dimensions
-from bench.scenario import load_scenario
-from bench.uncertainty import wrap_plant
+from bench.flight.build import assemble, build_plant, check_dimensions
+from bench.config.scenario import load_scenario
+from bench.sim.uncertainty import wrap_plant
 
 
 @pytest.fixture(scope="module")

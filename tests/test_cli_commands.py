@@ -16,7 +16,7 @@ EXIT_OK, EXIT_DEPARTED, EXIT_USER_ERROR = 0, 1, 2
 
 
 def test_list_names_every_shipped_scenario(capsys):
-    from bench.scenario import SCENARIO_DIR
+    from bench.config.scenario import SCENARIO_DIR
     assert main(["list"]) == EXIT_OK
     out = capsys.readouterr().out
     for path in SCENARIO_DIR.glob("*.yaml"):

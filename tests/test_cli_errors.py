@@ -36,10 +36,10 @@ def test_version_names_the_distribution(capsys):
 
 def test_a_bug_while_assembling_keeps_its_traceback(monkeypatch):
     """Only ValueErrors of assembly are the scenario's fault; anything else is ours."""
-    import bench.experiment
+    import bench.flight.experiment
     def broken(scenario):
         raise KeyError("a bug")
-    monkeypatch.setattr(bench.experiment, "assemble", broken)
+    monkeypatch.setattr(bench.flight.experiment, "assemble", broken)
     with pytest.raises(KeyError):
         main(["run", "simple_baseline", "--no-plots"])
 
@@ -53,7 +53,7 @@ def test_list_into_a_closed_pipe_exits_quietly():
 
 
 def test_extends_a_shipped_scenario_by_name_from_anywhere(tmp_path):
-    from bench.scenario import load_scenario
+    from bench.config.scenario import load_scenario
     mine = tmp_path / "mine.yaml"
     mine.write_text("extends: simple_augmented\nnn: {gamma1: 50}\n")
     scenario, _ = load_scenario(mine)
@@ -70,7 +70,7 @@ def test_an_untrimmable_sweep_point_is_a_no_trim_outcome_and_exit_0(tmp_path, ca
 
 
 def test_importing_the_schema_imports_neither_jsbsim_numba_nor_pandas():
-    code = ("import sys, bench.scenario, bench.cli; "
+    code = ("import sys, bench.config.scenario, bench.cli; "
             "print([m for m in ('jsbsim', 'numba', 'pandas') if m in sys.modules])")
     out = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "[]"

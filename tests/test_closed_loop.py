@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from bench.plants.simple import A_NOMINAL, B_NOMINAL, C1_NOMINAL, F_U
+from bench.sim.plants.simple import A_NOMINAL, B_NOMINAL, C1_NOMINAL, F_U
 from controllers.closed_loop import assemble_closed_loop, contraction_measure, lyapunov_p
 from controllers.linear import (StateSpaceCompensator, pi_compensator,
                                 state_feedback_compensator, zero_compensator)

@@ -7,9 +7,9 @@ import pandas as pd
 import pytest
 
 from bench.cli import main
-from bench.compare import RunLog, check_comparable, load_runs
-from bench.experiment import run_scenario
-from bench.log import load_log
+from bench.analysis.compare import RunLog, check_comparable, load_runs
+from bench.flight.experiment import run_scenario
+from bench.io.log import load_log
 
 
 @pytest.fixture(scope="module")

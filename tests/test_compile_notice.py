@@ -8,7 +8,7 @@ import textwrap
 import numba
 import pytest
 
-from bench import compile_notice
+from bench.flight import compile_notice
 
 
 @pytest.fixture(autouse=True)
@@ -47,7 +47,7 @@ def test_the_first_run_says_it_compiles_and_a_cached_run_does_not(tmp_path):
         def kernel(x):
             return x + 1
     """))
-    script = ("from bench.compile_notice import announce_compilation\n"
+    script = ("from bench.flight.compile_notice import announce_compilation\n"
               "import kernel\n"
               "with announce_compilation():\n"
               "    kernel.kernel(1)\n")

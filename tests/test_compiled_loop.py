@@ -4,10 +4,10 @@ Python loop, row for row, including how a run ends."""
 import numpy as np
 import pytest
 
-from bench.build import assemble
-from bench.compiled_loop import compiles_whole_loop
-from bench.runner import run_closed_loop
-from bench.scenario import load_scenario
+from bench.flight.build import assemble
+from bench.sim.compiled_loop import compiles_whole_loop
+from bench.sim.runner import run_closed_loop
+from bench.config.scenario import load_scenario
 
 CASES = {
     "augmented": ("simple_augmented", {"duration_s": 12.0}),

@@ -9,8 +9,8 @@ from pathlib import Path
 import pytest
 from pydantic import ValidationError
 
-from bench.config_base import StrictModel
-from bench.uncertainty import UncertaintyConfig
+from bench.config.base import StrictModel
+from bench.config.uncertainty import UncertaintyConfig
 
 BENCH = Path(__file__).resolve().parents[1] / "bench"
 
@@ -18,7 +18,7 @@ BENCH = Path(__file__).resolve().parents[1] / "bench"
 def test_no_schema_model_derives_from_pydantic_directly():
     """A model on BaseModel itself would not refuse unknown keys or NaN unless it repeated the rules."""
     direct = [f"{p.relative_to(BENCH.parent)}:{node.name}" for p in sorted(BENCH.rglob("*.py"))
-              if p.name != "config_base.py"
+              if p != BENCH / "config" / "base.py"
               for node in ast.walk(ast.parse(p.read_text())) if isinstance(node, ast.ClassDef)
               and any(getattr(b, "id", getattr(b, "attr", "")) == "BaseModel" for b in node.bases)]
     assert direct == []

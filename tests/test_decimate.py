@@ -2,7 +2,7 @@
 
 import numpy as np
 
-from bench.decimate import DISPLAY_BUCKETS, envelope
+from bench.figures.decimate import DISPLAY_BUCKETS, envelope
 
 
 def test_a_one_sample_spike_and_the_extremes_survive():

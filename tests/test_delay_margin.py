@@ -9,9 +9,9 @@ import control
 import pytest
 
 from bench.cli import main
-from bench.delay_margin import bisect_steps, delay_margins, fly, linear_delay_margin, linear_prediction
-from bench.experiment import run_scenario
-from bench.scenario import load_scenario
+from bench.studies.delay_margin import bisect_steps, delay_margins, fly, linear_delay_margin, linear_prediction
+from bench.flight.experiment import run_scenario
+from bench.config.scenario import load_scenario
 
 #: The simple example's controller on the *linear* nominal plant (Eq. 35): its linear margin is exact.
 LINEAR_SIMPLE = {"plant.type": "simple_nominal", "nn.enabled": False, "duration_s": 40.0}

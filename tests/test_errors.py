@@ -9,14 +9,14 @@ from pathlib import Path
 import pytest
 
 import bench.errors as errors
-import bench.experiment as experiment
+import bench.flight.experiment as experiment
 
 BENCH = Path(__file__).resolve().parents[1] / "bench"
 
 #: Exception classes that are not bench errors, and why they live where they are used.
 NOT_BENCH_ERRORS = {
-    "bench/runner.py:_Interrupted": "control flow inside the runner (Ctrl-C), never raised to a caller",
-    "bench/html_view.py:ViewUnavailable": "an optional extra (bokeh) missing, not bad input",
+    "bench/sim/runner.py:_Interrupted": "control flow inside the runner (Ctrl-C), never raised to a caller",
+    "bench/figures/html_view.py:ViewUnavailable": "an optional extra (bokeh) missing, not bad input",
     "bench/cli/report.py:_UnknownCases": "control flow inside bench reproduce (out of the worker "
                                          "pool's block before it exits 2), never raised to a caller",
 }
@@ -44,7 +44,7 @@ def test_every_bench_error_is_defined_in_bench_errors():
 def test_a_builder_error_is_named_as_the_scenario_s_without_the_plant_module(monkeypatch, raised,
                                                                             expected):
     """A TrimError is untrimmable whichever plant raised it, the flying wing's module loaded or not."""
-    monkeypatch.delitem(sys.modules, "bench.plants.flying_wing", raising=False)
+    monkeypatch.delitem(sys.modules, "bench.sim.plants.flying_wing", raising=False)
 
     def assemble(scenario):
         raise raised

@@ -6,10 +6,10 @@ import json
 
 import pytest
 
-import bench.evaluate as ev
+import bench.report.evaluate as ev
 from bench.cli import main
 from bench.errors import ScenarioError
-from bench.evaluate import Budgets, evaluate, variants_of
+from bench.report.evaluate import Budgets, evaluate, variants_of
 
 #: Tiny budgets for the simple example: coarse bisections, no Monte Carlo, no search.
 TINY = Budgets(monte_carlo_draws=0, search_runs=0, delay_tolerance_s=1e-3, delay_native_dt=True,
@@ -108,7 +108,7 @@ def test_mixed_aircraft_exit_2(capsys, tmp_path):
 def test_a_flight_scorecard_holds_failures_monte_carlo_and_the_worst_case(tmp_path):
     """Every part of the flight evaluation at small budgets: one failure case, two draws, a
     two-run search whose case file flies again."""
-    from bench.scenario import load_scenario
+    from bench.config.scenario import load_scenario
     failures = tmp_path / "one_failure.yaml"
     failures.write_text("cases:\n  half_elevon:\n    - {type: effectiveness_loss, fraction: 0.5, "
                         "start_s: 2.0}\n")

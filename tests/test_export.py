@@ -10,9 +10,9 @@ import pytest
 from scipy.io import loadmat
 
 from bench.cli import main
-from bench.experiment import run_scenario
-from bench.export import matlab_name, matlab_names, sidecar_path
-from bench.log import load_log
+from bench.flight.experiment import run_scenario
+from bench.io.export import matlab_name, matlab_names, sidecar_path
+from bench.io.log import load_log
 
 
 @pytest.fixture(scope="module")

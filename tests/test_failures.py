@@ -9,14 +9,14 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from bench.build import assemble
+from bench.flight.build import assemble
 from bench.cli import main
 from bench.errors import ScenarioError
-from bench.experiment import run_scenario
-from bench.failures import load_failure_set
-from bench.plants import jsbsim_native
-from bench.runner import run_closed_loop
-from bench.scenario import load_scenario
+from bench.flight.experiment import run_scenario
+from bench.config.failure_sets import load_failure_set
+from bench.sim.plants import jsbsim_native
+from bench.sim.runner import run_closed_loop
+from bench.config.scenario import load_scenario
 
 from test_uncertain_compiled import _assert_same, _both
 
@@ -149,8 +149,9 @@ def test_an_effectiveness_loss_scales_what_the_plant_receives():
 
 def test_an_effectiveness_loss_halves_the_moment_a_deflection_makes():
     """Pitching moment from a held elevon deviation, with and without the loss, at trim."""
-    from bench.failures import EffectivenessLoss
-    from bench.uncertainty import UncertainPlant, UncertaintyConfig
+    from bench.config.failure_sets import EffectivenessLoss
+    from bench.sim.uncertainty import UncertainPlant
+    from bench.config.uncertainty import UncertaintyConfig
     scenario, _ = load_scenario("flying_wing_600_baseline", {"duration_s": 3.0})
     plant = assemble(scenario).plant
     moments = []
@@ -168,8 +169,9 @@ def test_an_effectiveness_loss_halves_the_moment_a_deflection_makes():
 
 
 def test_a_cg_shift_changes_the_trim_pitching_moment_by_weight_times_distance():
-    from bench.failures import CgShift
-    from bench.uncertainty import UncertainPlant, UncertaintyConfig
+    from bench.config.failure_sets import CgShift
+    from bench.sim.uncertainty import UncertainPlant
+    from bench.config.uncertainty import UncertaintyConfig
     scenario, _ = load_scenario("flying_wing_600_baseline", {"duration_s": 3.0})
     plant = assemble(scenario).plant
     aft_in = 2.0
@@ -259,7 +261,7 @@ def _log(error_rad, departed=False):
 
 
 def test_the_outcome_recovers_within_a_quarter_of_the_amplitude_of_the_reference():
-    from bench.failure_outcome import failure_outcome
+    from bench.studies.failure_outcome import failure_outcome
     frame, summary = _log([0.0, 0.0, 0.9, 0.3, 0.2, 0.1])
     kept = failure_outcome(frame, summary, start_s=2.0, window_start_s=4.0, amplitude=1.0,
                            reference_final_peak=0.0)
@@ -272,7 +274,7 @@ def test_the_outcome_recovers_within_a_quarter_of_the_amplitude_of_the_reference
 
 
 def test_a_departed_run_never_recovers_and_its_last_row_is_left_out():
-    from bench.failure_outcome import failure_outcome
+    from bench.studies.failure_outcome import failure_outcome
     o = failure_outcome(*_log([0.0, 0.1, 0.2, 5.0], departed=True), start_s=0.0, window_start_s=0.0,
                         amplitude=10.0)
     assert o.departed and not o.recovered and o.peak_error == 0.2

@@ -7,13 +7,13 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from bench.compare import load_runs
-from bench.decimate import envelope
-from bench.compare_plots import OVERLAYS, fig_overlay_difference, fig_overlay_errors
-from bench.experiment import run_scenario
-from bench.log import load_log
-from bench.plots import FIGURES, overlap_styles
-from bench.scenario import load_scenario
+from bench.analysis.compare import load_runs
+from bench.figures.decimate import envelope
+from bench.figures.compare_plots import OVERLAYS, fig_overlay_difference, fig_overlay_errors
+from bench.flight.experiment import run_scenario
+from bench.io.log import load_log
+from bench.figures.plots import FIGURES, overlap_styles
+from bench.config.scenario import load_scenario
 
 #: The paper's captions (Figs. 5-19): figure -> (plant, speed ft/s or None, NN on?, bench figure).
 #: Fig. 14 shows baseline and augmented together, so both runs may carry it.
@@ -88,7 +88,7 @@ def test_difference_overlay_draws_y_aug_minus_y_base(pair):
     (line,) = [ln for ln in fig.axes[0].get_lines() if ln.get_label().startswith("aug")]
     expected = aug.frame["y"].to_numpy() - base.frame["y"].to_numpy()
     scale = float(base.metadata.get("output_display", {}).get("scale", 1.0) or 1.0)
-    # drawn as its display envelope (bench.decimate): the same samples, thinned
+    # drawn as its display envelope (bench.figures.decimate): the same samples, thinned
     np.testing.assert_allclose(line.get_ydata(), envelope(aug.frame["time_s"], scale * expected)[1])
 
 
@@ -117,7 +117,7 @@ def _axes_width_px(fig) -> float:
 
 def test_the_difference_overlay_is_as_wide_as_the_other_overlays(pair):
     """A legend label naming both runs squeezed the plot to about two thirds of the width."""
-    from bench.compare_plots import fig_overlay_response
+    from bench.figures.compare_plots import fig_overlay_response
     root, _ = pair
     long_names = []
     for src, name in ((root / "base", "flying_wing_600_baseline"), (root / "aug", "flying_wing_600_augmented")):
@@ -130,7 +130,7 @@ def test_the_difference_overlay_is_as_wide_as_the_other_overlays(pair):
 
 
 def test_the_elevon_figure_draws_the_command_over_the_position_and_says_how_far_apart():
-    from bench.plots import fig_elevon
+    from bench.figures.plots import fig_elevon
     t = np.arange(0, 10, 0.01)
     pos = np.sin(t)
     frame = pd.DataFrame({"time_s": t, "elevon_cmd_deg": pos + 0.02, "elevon_pos_deg": pos,
@@ -143,7 +143,7 @@ def test_the_elevon_figure_draws_the_command_over_the_position_and_says_how_far_
 
 
 def test_weights_that_lie_on_one_another_are_named_on_the_figure():
-    from bench.plots import coincident_columns, fig_weights
+    from bench.figures.plots import coincident_columns, fig_weights
     t = np.arange(0, 10, 0.01)
     w = np.sin(t)
     frame = pd.DataFrame({"time_s": t, "nn_w2_0": 2 * w, "nn_w2_1": w, "nn_w2_2": w + 0.005,
@@ -157,13 +157,13 @@ def test_weights_that_lie_on_one_another_are_named_on_the_figure():
 
 
 def test_a_run_stopped_by_the_user_says_so_in_its_figures_and_view(pair):
-    from bench.html_view import page_data
-    from bench.plots import fig_response
+    from bench.figures.html_view import page_data
+    from bench.figures.plots import fig_response
     root, _ = pair
     frame = load_log(root / "aug")
     frame.attrs["summary"] = {**frame.attrs["summary"],
                               "run": {**frame.attrs["summary"]["run"], "interrupted": True,
                                       "duration_flown_s": 5.0}}
     assert "stopped by the user at t = 5.0 s" in fig_response(frame).axes[0].get_title()
-    from bench.compare import RunLog
+    from bench.analysis.compare import RunLog
     assert "stopped by the user" in page_data([RunLog("aug", frame)])["layout"]["header_html"]

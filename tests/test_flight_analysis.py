@@ -7,8 +7,8 @@ import dataclasses
 import numpy as np
 import pytest
 
-from bench.build import design_derivatives
-from bench.flight_analysis import loop_margins
+from bench.flight.build import design_derivatives
+from bench.analysis.flight_analysis import loop_margins
 from controllers.alpha_autopilot import AlphaLoopDesign, PitchRateInversion
 
 WN_ACT, ZETA_ACT = 50.0, 0.7            # the shipped elevon actuator
@@ -53,14 +53,14 @@ def test_reversed_elevon_makes_the_loop_unstable(design300):
 
 
 def test_the_flying_wing_linearisation_matches_jsbsims_fglinearization():
-    """The bench's central differences (bench/linearize.py) against JSBSim's own FGLinearization
+    """The bench's central differences (bench/sim/linearize.py) against JSBSim's own FGLinearization
     at the same trim point: the short-period block [alpha, q] agrees to 1e-4 relative (two
     finite-difference schemes with different steps; tests/test_jsbsim_plant.py finds 1e-5 on
     the F-16)."""
     import jsbsim
-    from bench.jsbsim_linearize import _FG_NAMES
-    from bench.linearize import LINEARIZE_DT_S, linearize_plant
-    from bench.plants.flying_wing import flying_wing_plant
+    from bench.sim.jsbsim_linearize import _FG_NAMES
+    from bench.sim.linearize import LINEARIZE_DT_S, linearize_plant
+    from bench.sim.plants.flying_wing import flying_wing_plant
     ours = linearize_plant(flying_wing_plant(LINEARIZE_DT_S, 300.0, 5000.0))
     plant = flying_wing_plant(LINEARIZE_DT_S, 300.0, 5000.0)      # FGLinearization leaves dt at 0
     lin = jsbsim.FGLinearization(plant.fdm)

@@ -3,7 +3,7 @@ outcome, whatever it honestly is (data/flight_investigation.md)."""
 
 import pytest
 
-from bench.experiment import run_scenario
+from bench.flight.experiment import run_scenario
 
 SHORT = {"duration_s": 36.0}   # two doublets
 

@@ -7,9 +7,9 @@ import math
 import numpy as np
 import pytest
 
-from bench.linearize import fg_linearization, linearize_plant
-from bench.plants.flying_wing_config import ActuatorConfig
-from bench.plants.flying_wing import flying_wing_plant
+from bench.sim.linearize import fg_linearization, linearize_plant
+from bench.config.flying_wing import ActuatorConfig
+from bench.sim.plants.flying_wing import flying_wing_plant
 
 DT_S = 1.0 / 400.0
 

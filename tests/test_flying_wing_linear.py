@@ -8,8 +8,8 @@ import numpy as np
 import pytest
 import scipy.signal as ss
 
-from bench.linearize import linearize_plant, linearize_short_period
-from bench.plants.flying_wing import flying_wing_plant
+from bench.sim.linearize import linearize_plant, linearize_short_period
+from bench.sim.plants.flying_wing import flying_wing_plant
 
 DT_S = 1.0 / 400.0
 ALT_FT = 5000.0

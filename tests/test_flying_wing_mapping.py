@@ -1,5 +1,5 @@
 """The flying wing is flown by the generic JSBSim plant through its mapping
-(bench.plants.flying_wing.flying_wing_mapping): one JSBSim plant for every aircraft."""
+(bench.sim.plants.flying_wing.flying_wing_mapping): one JSBSim plant for every aircraft."""
 
 from __future__ import annotations
 
@@ -8,10 +8,10 @@ import math
 
 import pytest
 
-from bench.build import aircraft_derivatives, build_plant
-from bench.plants.flying_wing import flying_wing_mapping
-from bench.plants.flying_wing_config import FlyingWingPlantConfig
-from bench.plants.jsbsim import JSBSimPlant
+from bench.flight.build import aircraft_derivatives, build_plant
+from bench.sim.plants.flying_wing import flying_wing_mapping
+from bench.config.flying_wing import FlyingWingPlantConfig
+from bench.sim.plants.jsbsim import JSBSimPlant
 from bench.resources import RESOURCE_ROOT
 
 DT_S = 1.0 / 400.0

@@ -9,10 +9,10 @@ import pytest
 import scipy.signal as ss
 
 from bench.errors import TrimError
-from bench.plants.flying_wing import flying_wing_plant
-from bench.build import build_plant
-from bench.plants.flying_wing_config import FlyingWingPlantConfig
-from bench.plants.flying_wing_config import ActuatorConfig
+from bench.sim.plants.flying_wing import flying_wing_plant
+from bench.flight.build import build_plant
+from bench.config.flying_wing import FlyingWingPlantConfig
+from bench.config.flying_wing import ActuatorConfig
 
 DT_S = 1.0 / 400.0
 ALT_FT = 5000.0
@@ -173,7 +173,7 @@ def test_config_builds_plant_and_forbids_unknown_keys():
 
 def test_trims_at_sea_level_altitude_without_touching_the_ground():
     """h = 0 ft means sea-level air, not an aircraft resting on its gear."""
-    from bench.plants.flying_wing import flying_wing_plant
+    from bench.sim.plants.flying_wing import flying_wing_plant
     p = flying_wing_plant(1.0 / 400.0, 400.0, 0.0)
     assert abs(p.trim_residuals["wdot_ft_s2"]) < 0.01
     for _ in range(400):

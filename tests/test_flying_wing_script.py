@@ -8,9 +8,9 @@ import jsbsim
 import numpy as np
 import pytest
 
-from bench.plants.flying_wing_config import ActuatorConfig
-from bench.plants.flying_wing import PROJECT_ROOT, flying_wing_plant
-from bench.plants.jsbsim_console import quiet_jsbsim
+from bench.config.flying_wing import ActuatorConfig
+from bench.sim.plants.flying_wing import PROJECT_ROOT, flying_wing_plant
+from bench.sim.plants.jsbsim_console import quiet_jsbsim
 
 SCRIPT = "scripts/flying_wing_doublet.xml"
 DT_S = 1.0 / 400.0   # the script's <run dt>

@@ -10,9 +10,9 @@ import control
 import pytest
 
 from bench.cli import main
-from bench.gain_margin import (LIMIT_CYCLE_FACTOR, fly_gain, gain_margins, linear_gain_margins,
+from bench.studies.gain_margin import (LIMIT_CYCLE_FACTOR, fly_gain, gain_margins, linear_gain_margins,
                                linear_gain_prediction)
-from bench.scenario import load_scenario
+from bench.config.scenario import load_scenario
 
 #: The simple example's controller on the linear nominal plant: infinite linear gain margin.
 LINEAR_SIMPLE = {"plant.type": "simple_nominal", "duration_s": 20.0}

@@ -20,9 +20,9 @@ import pytest
 pytest.importorskip("bokeh", reason="bench view needs bokeh (pip install -e '.[view]')")
 
 from bench.cli import main  # noqa: E402
-from bench.compare import RunLog, load_runs  # noqa: E402
-from bench.experiment import run_scenario  # noqa: E402
-from bench.html_view import (ENVELOPE_BUCKETS, RAW_POINTS, build_view_html,  # noqa: E402
+from bench.analysis.compare import RunLog, load_runs  # noqa: E402
+from bench.flight.experiment import run_scenario  # noqa: E402
+from bench.figures.html_view import (ENVELOPE_BUCKETS, RAW_POINTS, build_view_html,  # noqa: E402
                              decode_column, encode_column, write_view)
 
 CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser") or shutil.which("google-chrome")
@@ -110,7 +110,7 @@ def test_view_cli_writes_the_page_next_to_the_run(runs_dir):
 
 
 def _page(runs, **kw) -> dict:
-    from bench.html_view import page_data
+    from bench.figures.html_view import page_data
     return page_data(runs, **kw)
 
 
@@ -122,7 +122,7 @@ def _decoded(data: dict, run: int, column: str) -> np.ndarray:
 def test_the_views_tracking_error_has_the_sign_of_the_figures(runs_dir):
     """One convention: the view's error is y_model - y, as the overlay figure's e = y_m - y
     (and the per-run figure's e = z_m - z)."""
-    from bench.compare_plots import fig_overlay_errors
+    from bench.figures.compare_plots import fig_overlay_errors
     runs = load_runs([runs_dir / "simple_baseline"])
     f = runs[0].frame
     expected = f["y_model"].to_numpy() - f["y"].to_numpy()
@@ -364,7 +364,7 @@ def test_browser_double_click_after_a_wheel_zoom_goes_back_to_the_whole_run(brow
 
 def test_browser_draws_a_page_that_loads_the_shared_bokehjs(browser, runs_dir, tmp_path):
     """bench reproduce's pages load one BokehJS file beside them, by a relative path."""
-    from bench.html_view import write_shared_scripts
+    from bench.figures.html_view import write_shared_scripts
     shared = write_shared_scripts(tmp_path)
     page = write_view(load_runs([runs_dir / "simple_augmented"]), tmp_path / "case" / "view.html",
                       shared_scripts=shared)

@@ -9,15 +9,15 @@ import numpy as np
 import pytest
 from pydantic import ValidationError
 
-from bench.build import build_plant
-from bench.jsbsim_linearize import LONGITUDINAL_STATES, fg_linearization, linearize
-from bench.plants.flying_wing import PROJECT_ROOT, flying_wing_plant
-from bench.plants.trim_tolerances import TRIM_TOL_QDOT_RAD_S2, TRIM_TOL_UDOT_FT_S2, TRIM_TOL_WDOT_FT_S2
-from bench.plants.jsbsim import BenchActuator, JSBSimPlant
+from bench.flight.build import build_plant
+from bench.sim.jsbsim_linearize import LONGITUDINAL_STATES, fg_linearization, linearize
+from bench.sim.plants.flying_wing import PROJECT_ROOT, flying_wing_plant
+from bench.sim.plants.trim_tolerances import TRIM_TOL_QDOT_RAD_S2, TRIM_TOL_UDOT_FT_S2, TRIM_TOL_WDOT_FT_S2
+from bench.sim.plants.jsbsim import BenchActuator, JSBSimPlant
 from bench.errors import JSBSimMappingError, ScenarioError
-from bench.plants.jsbsim_config import (JSBSimPlantConfig, SecondOrderActuatorConfig,
+from bench.config.jsbsim import (JSBSimPlantConfig, SecondOrderActuatorConfig,
                                         FirstOrderActuatorConfig)
-from bench.scenario import load_yaml_mapping, validate
+from bench.config.scenario import load_yaml_mapping, validate
 
 DT_S = 1.0 / 400.0
 AIRCRAFT = PROJECT_ROOT / "scenarios" / "aircraft"
@@ -251,7 +251,7 @@ def test_short_period_block_is_the_state_space_of_the_mapped_states(f16_300):
 
 
 def test_a_scenario_extends_the_shipped_mapping_and_overrides_reach_its_keys(tmp_path):
-    from bench.scenario import load_scenario
+    from bench.config.scenario import load_scenario
     path = tmp_path / "f16_600.yaml"
     path.write_text(f"extends: {AIRCRAFT / 'f16.yaml'}\n"
                     "plant: {trim: {speed_fps: 600.0}}\n"

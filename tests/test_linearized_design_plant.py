@@ -7,10 +7,10 @@ import scipy.io
 import yaml
 
 from bench.cli import main
-from bench.experiment import run_scenario
+from bench.flight.experiment import run_scenario
 from bench.resources import DATA_DIR
 from bench.errors import ScenarioError
-from bench.scenario import load_scenario
+from bench.config.scenario import load_scenario
 
 COMPENSATORS = ("D_xi", "A_phi", "B_phi", "C_phi", "D_phi")
 SHORT = {"duration_s": 6.0}

@@ -6,8 +6,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from bench.experiment import run_scenario
-from bench.log import load_log
+from bench.flight.experiment import run_scenario
+from bench.io.log import load_log
 
 
 @pytest.fixture(scope="module")

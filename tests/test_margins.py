@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 
 from bench.cli import main
-from bench.experiment import run_scenario
-from bench.linearize import linearize_short_period, state_space
+from bench.flight.experiment import run_scenario
+from bench.sim.linearize import linearize_short_period, state_space
 
 
 def test_state_space_is_the_linearisation_as_a_control_statespace():
@@ -27,7 +27,7 @@ def test_state_space_is_the_linearisation_as_a_control_statespace():
 def test_linearize_python_prints_a_statespace(capsys):
     assert main(["linearize", "--speed-fps", "300", "--altitude-ft", "5000", "--python"]) == 0
     out = capsys.readouterr().out
-    assert "<StateSpace>" in out and "elevon_rad" in out and "bench.linearize.state_space(300, 5000)" in out
+    assert "<StateSpace>" in out and "elevon_rad" in out and "bench.sim.linearize.state_space(300, 5000)" in out
 
 
 def test_margins_plots_the_loop_whose_margins_the_run_summary_reports(tmp_path, capsys):

@@ -100,8 +100,8 @@ def test_a_c1_equal_to_the_plant_s_flies(tmp_path, capsys):
 def test_a_plant_s_output_matrix_is_what_its_output_computes(scenario):
     """The C the check compares C1 with is the plant's y = C x, on every plant family."""
     import numpy as np
-    from bench.build import build_plant
-    from bench.scenario import load_scenario
+    from bench.flight.build import build_plant
+    from bench.config.scenario import load_scenario
     sc, _ = load_scenario(scenario, ["duration_s=1"])
     plant = build_plant(sc.plant, sc.dt_s)
     plant.reset()

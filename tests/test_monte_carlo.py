@@ -8,9 +8,9 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from bench.sweep.monte_carlo import analyse, clopper_pearson, paired, summarise
-from bench.sweep import load_sweep, parameter_points
-from bench.uncertainty import UncertaintyConfig
+from bench.studies.sweep.monte_carlo import analyse, clopper_pearson, paired, summarise
+from bench.studies.sweep import load_sweep, parameter_points
+from bench.config.uncertainty import UncertaintyConfig
 
 
 def _table(errors, departed, variant="augmented", status=None):

@@ -116,8 +116,8 @@ def test_smoothed_sign_term_is_continuous_through_zero_zeta():
 
 
 def _augmented_simple(learning=True, robust=True):
-    from bench.build import assemble
-    from bench.scenario import load_scenario
+    from bench.flight.build import assemble
+    from bench.config.scenario import load_scenario
     scenario, _ = load_scenario("simple_augmented", {"nn.learning": learning, "nn.robust": robust})
     return assemble(scenario).controller
 

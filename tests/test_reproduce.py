@@ -52,8 +52,8 @@ def test_reproduce_draws_only_the_case_figures_the_report_shows(quick):
 
 def test_without_an_interactive_view_every_figure_of_a_case_is_drawn(tmp_path, monkeypatch):
     """Without Bokeh there is no view.html: the figures are then all a case has to show."""
-    import bench.plots
-    monkeypatch.setattr(bench.plots, "write_view_beside", lambda *args, **kwargs: None)
+    import bench.figures.plots
+    monkeypatch.setattr(bench.figures.plots, "write_view_beside", lambda *args, **kwargs: None)
     reproduce(tmp_path / "r", overrides=["duration_s=1"], cases=["simple_baseline"], workers=1,
               progress=lambda line: None)
     drawn = {p.name for p in (tmp_path / "r" / "simple_baseline").glob("*")}
@@ -115,7 +115,7 @@ def test_the_reports_ablation_is_the_one_bench_ablate_computes(quick):
     variant as a job of its own; its table and conclusion are those of one ``ablate``."""
     import json
 
-    from bench.ablation import ablate
+    from bench.studies.ablation import ablate
     _, out = quick
     reported = json.loads((out / "ablation_simple_augmented" / "ablation.json").read_text())
     alone = json.loads(json.dumps(ablate("simple_augmented", ["duration_s=5"]).as_dict()))
@@ -173,7 +173,7 @@ def test_a_k_z_0_ablation_taken_from_the_shipped_run_is_the_one_bench_ablate_fli
     """The report's row for sign_smoothed (the shipped run, K_z = 0) equals the flown one."""
     import json
 
-    from bench.ablation import ablate
+    from bench.studies.ablation import ablate
     from bench.report.cases import (ablate_variant, ablation_variants, case_scenario, finish_ablation,
                                     run_case, variants_flown_as_cases)
     case, overrides = _case("flying_wing_300_augmented"), ["duration_s=4"]
@@ -306,7 +306,7 @@ def test_the_report_carries_the_recorded_robustness_with_its_commands(quick):
             assert f"| {r['variant']} | {r['draws']} | {r['departed']} | {float(r['p_departure']):.3f}" in section
     assert "bench sweep monte_carlo_600" in section
     # the shipped case's row is marked, and reproduced by the shipped scenario as it is
-    from bench.scenario import load_scenario
+    from bench.config.scenario import load_scenario
     gamma = load_scenario("flying_wing_600_augmented")[0].nn.gamma1
     shipped = next(r for r in found if r["speed_fps"] == "600" and r["gamma"] and float(r["gamma"]) == gamma)
     row = next(line for line in section.splitlines() if line.startswith(f"| 600 | augmented | {shipped['gamma']} (shipped)"))

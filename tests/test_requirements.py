@@ -1,4 +1,4 @@
-"""STL requirements (bench/requirements.py): robustness signs and values on hand-built frames,
+"""STL requirements (bench/analysis/requirements.py): robustness signs and values on hand-built frames,
 errors that name the file and the requirement, and the scenario key that writes robustness."""
 
 from __future__ import annotations
@@ -11,7 +11,7 @@ import pytest
 
 from bench.cli import main
 from bench.errors import ScenarioError
-from bench.requirements import (REQUIREMENTS_DIR, Requirement, find_requirement, is_violated,
+from bench.analysis.requirements import (REQUIREMENTS_DIR, Requirement, find_requirement, is_violated,
                                 load_requirements, robustness)
 
 DT_S = 0.0025
@@ -173,7 +173,7 @@ def test_bench_run_writes_each_robustness_into_the_summary(tmp_path):
 
 
 def test_a_sweep_table_row_carries_each_robustness():
-    from bench.sweep.cases import summary_row
+    from bench.studies.sweep.cases import summary_row
     summary = {"run": {"departed": False, "departure_time_s": None, "departure_reason": None,
                        "duration_flown_s": 3.0, "wall_time_s": 0.1}, "metrics": {}, "design": {},
                "requirements": {"file": "f.yaml", "robustness": {"alpha_band": -0.01, "recovery": None}}}

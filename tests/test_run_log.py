@@ -6,7 +6,7 @@ import numpy as np
 
 from bench import load_log
 from bench.cli import main
-from bench.experiment import run_scenario
+from bench.flight.experiment import run_scenario
 
 
 def test_departure_stops_the_run_and_keeps_the_log(tmp_path):
@@ -51,8 +51,8 @@ def test_cli_run_writes_and_prints(tmp_path, capsys):
 
 
 def test_the_frame_of_a_run_holds_its_data_column_by_column_across_copy_blocks():
-    from bench.log import TRANSPOSE_BLOCK_ROWS, result_frame
-    from bench.runner import RunResult
+    from bench.io.log import TRANSPOSE_BLOCK_ROWS, result_frame
+    from bench.sim.runner import RunResult
 
     rng = np.random.default_rng(3)
     for n_rows in (0, 1, TRANSPOSE_BLOCK_ROWS, TRANSPOSE_BLOCK_ROWS + 1, 3 * TRANSPOSE_BLOCK_ROWS - 7):

@@ -3,9 +3,9 @@ bench's compiled linear controllers."""
 
 import numpy as np
 
-from bench.command_signals import CommandVector, square_wave
-from bench.plants.simple import simple_plant
-from bench.runner import run_closed_loop
+from bench.config.command_signals import CommandVector, square_wave
+from bench.sim.plants.simple import simple_plant
+from bench.sim.runner import run_closed_loop
 from controllers.interface import Controller
 
 

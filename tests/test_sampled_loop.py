@@ -4,11 +4,11 @@ general Python loop through jsbsim's Python API, row for row, including how a ru
 import numpy as np
 import pytest
 
-from bench.build import assemble
-from bench.plants import jsbsim_native
-from bench.plants.flying_wing import flying_wing_plant
-from bench.runner import run_closed_loop
-from bench.scenario import load_scenario
+from bench.flight.build import assemble
+from bench.sim.plants import jsbsim_native
+from bench.sim.plants.flying_wing import flying_wing_plant
+from bench.sim.runner import run_closed_loop
+from bench.config.scenario import load_scenario
 
 CASES = {
     "wing, augmented, 600 ft/s": ("flying_wing_600_augmented", {"duration_s": 6.0}),
@@ -100,10 +100,10 @@ def test_switched_off_the_python_api_flies_the_same_log(monkeypatch):
 
 
 def test_a_flying_wing_seen_through_uncertainty_is_flown_by_the_compiled_loop():
-    """The compiled loop carries the delay as data (bench.loop_uncertainty): the wrapped
+    """The compiled loop carries the delay as data (bench.sim.loop_uncertainty): the wrapped
     plant is flown by it, and its log carries the delayed command it flew (the equality
     with the general loop: tests/test_uncertain_compiled.py)."""
-    from bench.runner import _fly_python, _loop_for
+    from bench.sim.runner import _fly_python, _loop_for
     scenario, _ = load_scenario("flying_wing_600_augmented",
                                 {"duration_s": 1.0, "uncertainty.transport_delay_s": 0.0075})
     parts = assemble(scenario)
@@ -115,9 +115,9 @@ def test_a_flying_wing_seen_through_uncertainty_is_flown_by_the_compiled_loop():
 
 def test_a_piecewise_control_map_is_flown_through_the_python_api():
     """The A-4's elevator map is piecewise linear, which the compiled loop does not take yet."""
-    from bench.plants.jsbsim import JSBSimPlant, JSBSimPlantConfig
-    from bench.plants.flying_wing import PROJECT_ROOT
-    from bench.scenario import load_yaml_mapping
+    from bench.sim.plants.jsbsim import JSBSimPlant, JSBSimPlantConfig
+    from bench.sim.plants.flying_wing import PROJECT_ROOT
+    from bench.config.scenario import load_yaml_mapping
     mapping = load_yaml_mapping(PROJECT_ROOT / "scenarios" / "aircraft" / "a4.yaml")["plant"]
     plant = JSBSimPlant(JSBSimPlantConfig.model_validate(mapping), 0.0025)
     assert plant.sampled_map() is None

@@ -4,7 +4,7 @@ import pytest
 
 from bench.cli import main
 from bench.errors import ScenarioError
-from bench.scenario import SCENARIO_DIR, load_scenario, read_mapping
+from bench.config.scenario import SCENARIO_DIR, load_scenario, read_mapping
 
 BASE = """\
 plant: {type: simple_true}

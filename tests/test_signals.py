@@ -13,7 +13,7 @@ from pathlib import Path
 
 import pytest
 
-from bench.experiment import run_scenario
+from bench.flight.experiment import run_scenario
 
 ROOT = Path(__file__).resolve().parents[1]
 # A flight case (the simple example flies 400 s in a fraction of a second, compiled): trim,
@@ -98,7 +98,7 @@ def test_signal_before_the_flight_keeps_the_previous_result_and_removes_the_temp
 #: the two ways an interrupt during the run's (lazy) imports used to end the process.
 INTERRUPT_IN_ASSEMBLY = """\
 import os, signal, sys
-import bench.experiment as experiment
+import bench.flight.experiment as experiment
 def interrupted_in_exec(*_):
     # Ctrl-C inside code compiled from a string, as dataclass and namedtuple create while a
     # module imports: CPython marks the interrupt unhandled and, at exit, kills itself with it
@@ -134,7 +134,7 @@ def test_an_interrupt_inside_an_import_exits_130_with_one_line(previous, tmp_pat
 #: returns: a real signal at a known point (two chunks flown whole), whatever the load.
 SIGNAL_IN_FLIGHT = """\
 import os, signal, sys
-import bench.runner as runner
+import bench.sim.runner as runner
 real, calls = runner.fly_sampled, []
 def fly_then_signal(*args):
     out = real(*args)
@@ -153,8 +153,8 @@ def test_a_long_flight_stopped_midway_keeps_what_was_flown_whole(previous, tmp_p
     """A long flight stopped in its third chunk: its log and summary are the two chunks
     flown whole (interrupted: true), consistent with each other and published in place of
     the previous result; the chunk under way is dropped; the exit status says it stopped."""
-    from bench.log import load_log
-    from bench.sampled_loop import CHUNK_STEPS
+    from bench.io.log import load_log
+    from bench.sim.sampled_loop import CHUNK_STEPS
     script = tmp_path / "signal_in_flight.py"
     script.write_text(SIGNAL_IN_FLIGHT)
     env = {**os.environ, "PYTHONPATH": os.pathsep.join(p for p in sys.path if p)}
@@ -284,7 +284,7 @@ def test_a_signal_as_the_workers_are_started_reaches_the_command_and_no_worker_f
         "util.spawnv_passfds = spawn\n"
         "def stop(*_):\n"
         "    raise SystemExit('terminated')\n"
-        "from bench.workers import worker_pool\n"
+        "from bench.parallel.workers import worker_pool\n"
         "if __name__ == '__main__':\n"
         "    signal.signal(signal.SIGTERM, stop)\n"
         "    try:\n"

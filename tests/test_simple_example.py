@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from bench.experiment import run_scenario
+from bench.flight.experiment import run_scenario
 
 
 @pytest.fixture(scope="module")

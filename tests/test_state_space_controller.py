@@ -12,12 +12,12 @@ import pytest
 import scipy.io
 import yaml
 
-from bench.build import assemble, design_derivatives
-from bench.controller_matrices import read_matrix_file, write_matrix_file
-from bench.experiment import run_scenario
-from bench.plants.simple import A_NOMINAL, B_NOMINAL, C1_NOMINAL
+from bench.flight.build import assemble, design_derivatives
+from bench.config.controller_matrices import read_matrix_file, write_matrix_file
+from bench.flight.experiment import run_scenario
+from bench.sim.plants.simple import A_NOMINAL, B_NOMINAL, C1_NOMINAL
 from bench.errors import ScenarioError
-from bench.scenario import (SCENARIO_DIR, SimpleControllerConfig, load_scenario,
+from bench.config.scenario import (SCENARIO_DIR, SimpleControllerConfig, load_scenario,
                             read_mapping)
 from controllers.alpha_autopilot import AlphaLoopDesign, PitchRateInversion
 from controllers.linear import pi_compensator, state_feedback_compensator

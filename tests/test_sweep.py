@@ -9,7 +9,7 @@ from pathlib import Path
 import pandas as pd
 import pytest
 
-from bench.sweep import case_path, comparable, load_sweep, parameter_points, run_sweep
+from bench.studies.sweep import case_path, comparable, load_sweep, parameter_points, run_sweep
 
 # Three points x two variants, 3-s runs of the simple example; the last point is invalid
 # (dt_s = -1: a ScenarioError inside the case) and must be recorded, not stop the sweep.

@@ -11,7 +11,7 @@ pytest.importorskip("dask.distributed")
 
 from dask_processes import DaskProcesses, session_alive  # noqa: E402
 
-from bench.sweep import comparable, run_sweep  # noqa: E402
+from bench.studies.sweep import comparable, run_sweep  # noqa: E402
 
 # Eight cases of 2-s flights of the simple example: long enough for a worker to be killed
 # while others are still to fly, short enough for a test.

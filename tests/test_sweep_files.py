@@ -6,7 +6,7 @@ import pytest
 
 from bench.cli import main
 from bench.errors import SweepError
-from bench.sweep import SWEEP_DIR, load_sweep
+from bench.studies.sweep import SWEEP_DIR, load_sweep
 
 GOOD = "base: simple_augmented\nset: {duration_s: 2}\ngrid: {nn.k_z: [1, 10]}\n"
 

@@ -6,7 +6,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 import pandas as pd
 
-from bench.sweep.plots import axis_label, collapse, map_figure, ratio_frame
+from bench.figures.sweep_plots import axis_label, collapse, map_figure, ratio_frame
 
 
 def _table() -> pd.DataFrame:

@@ -1,5 +1,5 @@
 """Reuse across a sweep's cases (controllers.design_memo, the parsed base scenarios, the kept
-JSBSim models of bench.kept_models) changes nothing: the table with reuse is the table
+JSBSim models of bench.sim.kept_models) changes nothing: the table with reuse is the table
 without it, and each case's per-step log that of a freshly loaded model, to the bit."""
 
 from __future__ import annotations
@@ -8,10 +8,10 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from bench.build import design_derivatives
-from bench.experiment import run_scenario
-from bench import kept_models
-from bench.sweep import comparable, run_sweep
+from bench.flight.build import design_derivatives
+from bench.flight.experiment import run_scenario
+from bench.sim import kept_models
+from bench.studies.sweep import comparable, run_sweep
 from controllers import design_memo
 from controllers.closed_loop import lyapunov_p
 from controllers.linear import zoh_discretize
@@ -156,8 +156,8 @@ def test_an_argument_that_cannot_be_keyed_is_refused():
 
 
 def test_two_local_workers_given_the_parents_design_data_give_the_serial_table(tmp_path):
-    from bench.sweep import load_sweep
-    from bench.sweep.executors import _design_data
+    from bench.studies.sweep import load_sweep
+    from bench.studies.sweep.executors import _design_data
     path = tmp_path / "draws.yaml"
     path.write_text(DRAWS)
     design = _design_data(load_sweep(path).cases()[:4])

@@ -10,9 +10,9 @@ import pandas as pd
 import pytest
 
 from bench.cli.app import main
-from bench.sweep import comparable, load_sweep, run_sweep
-from bench.sweep.cases import iter_cases, table_of_rows
-from bench.sweep.executors import execute
+from bench.studies.sweep import comparable, load_sweep, run_sweep
+from bench.studies.sweep.cases import iter_cases, table_of_rows
+from bench.studies.sweep.executors import execute
 
 # Rows as record_row makes them: columns that only some rows have (the NN's metrics), None in
 # one row and a number in another, booleans with a missing value, strings and None.
@@ -108,7 +108,7 @@ def test_a_sweep_resumed_after_an_interruption_gives_the_uninterrupted_table(tmp
 
 
 def test_a_table_written_in_slices_reads_back_whole(tmp_path, monkeypatch):
-    import bench.sweep.cases as cases
+    import bench.studies.sweep.cases as cases
     table = table_of_rows(ROWS)
     monkeypatch.setattr(cases, "TABLE_CHUNK_ROWS", 2)
     parquet, csv = cases.write_table(tmp_path, table)
@@ -120,7 +120,7 @@ def test_a_table_written_in_slices_reads_back_whole(tmp_path, monkeypatch):
 
 def test_a_sweep_of_some_of_the_cases_runs_those_cases(tmp_path):
     """A LoadedSweep whose iter_cases yields a slice (benchmarks/sweep_throughput.py does)."""
-    from bench.sweep import LoadedSweep
+    from bench.studies.sweep import LoadedSweep
     path = tmp_path / "many.yaml"
     path.write_text(MANY % {"samples": 6})
     full = load_sweep(path)

@@ -12,10 +12,10 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from bench.build import assemble
-from bench.plants import jsbsim_native
-from bench.runner import _fly_python, _loop_for, run_closed_loop
-from bench.scenario import load_scenario
+from bench.flight.build import assemble
+from bench.sim.plants import jsbsim_native
+from bench.sim.runner import _fly_python, _loop_for, run_closed_loop
+from bench.config.scenario import load_scenario
 
 #: Values of the two loops agree to this (absolute, in each column's units, and relative).
 TOLERANCE = 1e-12

@@ -10,16 +10,17 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from bench.build import assemble
+from bench.flight.build import assemble
 from bench.cli import main
-from bench.experiment import run_scenario
-from bench.linearize import LINEARIZE_DT_S, linearize_plant
-from bench.plants.flying_wing import flying_wing_plant
-from bench.plants.flying_wing_config import AERO_SCALE_PROPERTIES, AeroScaleConfig
-from bench.runner import run_closed_loop
+from bench.flight.experiment import run_scenario
+from bench.sim.linearize import LINEARIZE_DT_S, linearize_plant
+from bench.sim.plants.flying_wing import flying_wing_plant
+from bench.config.flying_wing import AERO_SCALE_PROPERTIES, AeroScaleConfig
+from bench.sim.runner import run_closed_loop
 from bench.errors import ScenarioError
-from bench.scenario import load_scenario
-from bench.uncertainty import UncertainPlant, UncertaintyConfig
+from bench.config.scenario import load_scenario
+from bench.sim.uncertainty import UncertainPlant
+from bench.config.uncertainty import UncertaintyConfig
 
 ROOT = Path(__file__).resolve().parents[1]
 SIMPLE = {"duration_s": 10.0}

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from bench.cli import main
-from bench.experiment import run_scenario
+from bench.flight.experiment import run_scenario
 
 SHORT = {"duration_s": 25.0}
 

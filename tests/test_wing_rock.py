@@ -5,9 +5,9 @@ the plant's own (|phi| p, |p| p)."""
 import numpy as np
 import pytest
 
-from bench.build import assemble
-from bench.runner import run_closed_loop
-from bench.scenario import load_scenario
+from bench.flight.build import assemble
+from bench.sim.runner import run_closed_loop
+from bench.config.scenario import load_scenario
 
 #: W of the scenario's p_dot = L_delta delta + W' [phi, p, |phi| p, |p| p, phi^3]; L_delta = 3
 W = np.array([0.2314, 0.6918, -0.6245, 0.0095, 0.0214])
@@ -27,7 +27,7 @@ def test_mrac_with_the_true_regressor_recovers_the_coefficients():
 
 def test_the_plant_s_absolute_value_terms():
     """p_dot at phi = -0.5, p = -2, delta = 0: every term's sign from the formula."""
-    from bench.build import build_plant
+    from bench.flight.build import build_plant
     scenario, _ = load_scenario("wing_rock_baseline", {"plant.x0": [-0.5, -2.0]})
     plant = build_plant(scenario.plant, scenario.dt_s)
     out = np.zeros(len(plant.channel_names))

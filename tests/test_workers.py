@@ -1,4 +1,4 @@
-"""The workers of bench/workers.py: one BLAS thread each, and the code this process runs,
+"""The workers of bench/parallel/workers.py: one BLAS thread each, and the code this process runs,
 whatever the working directory."""
 
 import json
@@ -11,7 +11,7 @@ import textwrap
 _WORKER_FACTS = textwrap.dedent("""
     import json, sys
     import bench
-    from bench.workers import worker_pool
+    from bench.parallel.workers import worker_pool
 
     def facts():
         import bench
@@ -54,6 +54,6 @@ def test_workers_run_this_process_code_from_a_directory_with_another_bench_packa
 def test_a_worker_starts_when_a_module_it_warms_up_is_not_installed():
     """The README's first install has no view extra: a warm-up import of bokeh is absent, and
     the workers must still start and run their jobs (bench reproduce died here)."""
-    from bench.workers import worker_pool
+    from bench.parallel.workers import worker_pool
     with worker_pool(1, imports=("bench_no_such_module", "bokeh_no_such.resources")) as pool:
         assert pool.submit(sum, (1, 2)).result(timeout=60) == 3

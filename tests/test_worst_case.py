@@ -1,4 +1,4 @@
-"""Worst-case search (bench/worst_case.py, bench search): determinism, stopping, the case file
+"""Worst-case search (bench/studies/worst_case.py, bench search): determinism, stopping, the case file
 flying again to the same robustness, and bad input exiting 2.  Flights of 2 s keep it short."""
 
 from __future__ import annotations
@@ -9,9 +9,9 @@ import pytest
 
 from bench.cli import main
 from bench.errors import ScenarioError, SweepError
-from bench.experiment import run_scenario
-from bench.sweep.cases import draw_value, load_sweep, parameter_points
-from bench.worst_case import CASE_FILE, case_params, search_worst_case, write_case_scenario
+from bench.flight.experiment import run_scenario
+from bench.studies.sweep.cases import draw_value, load_sweep, parameter_points
+from bench.studies.worst_case import CASE_FILE, case_params, search_worst_case, write_case_scenario
 
 SWEEP = """\
 base: {baseline: flying_wing_600_baseline, augmented: flying_wing_600_augmented}

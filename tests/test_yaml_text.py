@@ -8,7 +8,7 @@ import pandas as pd
 import pytest
 
 from bench.cli import main
-from bench.yaml_text import parse_yaml
+from bench.config.yaml_text import parse_yaml
 
 
 @pytest.mark.parametrize("text, value", [

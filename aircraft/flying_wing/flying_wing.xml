@@ -70,7 +70,7 @@
 
   <flight_control name="FCS">
     <!-- Elevon actuator settings: the bench writes them per scenario before each run.
-         Defaults mirror bench/plants/flying_wing_config.py::ActuatorConfig (reasons there). -->
+         Defaults mirror bench/config/flying_wing.py::ActuatorConfig (reasons there). -->
     <property value="50.0">fcs/elevon-wn-rad_sec</property>
     <property value="0.7">fcs/elevon-zeta</property>
     <property value="80.0">fcs/elevon-rate-limit-deg_sec</property>
@@ -198,7 +198,7 @@
 
   <aerodynamics>
     <!-- Alpha/Mach tables computed by data/aero/make_flying_wing.py; references beside each. -->
-    <!-- Uncertainty: multiplicative scale factors on the derivatives (bench/plants/flying_wing_config.py,
+    <!-- Uncertainty: multiplicative scale factors on the derivatives (bench/config/flying_wing.py,
          AeroScaleConfig). A factor multiplies its term, or (Cm_alpha, CD0) adds (scale - 1) x the part it
          scales; at 1 every added term is exactly 0, so the nominal model is unchanged bit for bit. -->
     <property value="1.0">aero/uncertainty/cm-alpha-scale</property>

@@ -1,6 +1,6 @@
 <?xml version="1.0"?>
 <!-- Initial condition of scripts/flying_wing_doublet.xml: the bench's level-flight trim condition
-     (JSBSimPlant._trim in bench/plants/jsbsim.py, the wing mapped by bench/plants/flying_wing.py) at 300 ft/s, 5000 ft. Terrain far below the flight:
+     (JSBSimPlant._trim in bench/sim/plants/jsbsim.py, the wing mapped by bench/sim/plants/flying_wing.py) at 300 ft/s, 5000 ft. Terrain far below the flight:
      "5000 ft" is flight, not an aircraft on its gear. tests/test_flying_wing_script.py checks that
      the script's trim lands on the bench plant's trim point. -->
 <initialize name="init_300fps_5000ft">

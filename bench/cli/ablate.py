@@ -23,7 +23,7 @@ Exit status: 0 the ablation ran (departures of variants are results), 2 bad inpu
 
 
 def cmd_ablate(args) -> int:
-    from bench.ablation import ablate, format_markdown
+    from bench.studies.ablation import ablate, format_markdown
     abl = ablate(args.scenario, args.set or (), out_dir=args.out)
     if args.json:
         print(json.dumps(abl.as_dict(), indent=2))

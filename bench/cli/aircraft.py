@@ -19,8 +19,8 @@ def _add_condition(p: argparse.ArgumentParser) -> None:
 
 def _trim(args: argparse.Namespace) -> int:
     from bench.errors import TrimError
-    from bench.plants.flying_wing import flying_wing_plant
-    from bench.linearize import LINEARIZE_DT_S
+    from bench.sim.plants.flying_wing import flying_wing_plant
+    from bench.sim.linearize import LINEARIZE_DT_S
 
     try:
         plant = flying_wing_plant(LINEARIZE_DT_S, args.speed_fps, args.altitude_ft)
@@ -44,7 +44,7 @@ def _trim(args: argparse.Namespace) -> int:
 
 
 def _linearize(args: argparse.Namespace) -> int:
-    from bench.linearize import linearize_short_period
+    from bench.sim.linearize import linearize_short_period
     from bench.errors import TrimError
 
     try:
@@ -59,7 +59,7 @@ def _linearize(args: argparse.Namespace) -> int:
         import numpy as np
         with np.printoptions(precision=6, suppress=False):
             print(m.state_space("short_period"))
-        print(f"\n# in Python: bench.linearize.state_space({m.speed_fps:g}, {m.altitude_ft:g}) "
+        print(f"\n# in Python: bench.sim.linearize.state_space({m.speed_fps:g}, {m.altitude_ft:g}) "
               f"(which='longitudinal' for [V, alpha, q, theta, h])")
         return 0
     print(f"Short-period model (Eq. 41) at V = {m.speed_fps:g} ft/s, h = {m.altitude_ft:g} ft "
@@ -102,5 +102,5 @@ def register(subparsers) -> None:
                "exit status: 0 done, 2 the condition cannot be trimmed")
     _add_condition(p)
     p.add_argument("--python", action="store_true",
-                   help="print the model as a python-control StateSpace (bench.linearize.state_space)")
+                   help="print the model as a python-control StateSpace (bench.sim.linearize.state_space)")
     p.set_defaults(func=_linearize)

@@ -16,7 +16,7 @@ Each sub-command lives in a module of :mod:`bench.cli` exposing
 The rule for "bad input": any :class:`bench.errors.BenchInputError` (which
 :class:`bench.errors.ScenarioError`, the sweep, log and output-directory errors
 derive from), and any ``ValueError`` raised while a validated scenario is being
-assembled (see :func:`bench.experiment._assemble`).  Every other exception is
+assembled (see :func:`bench.flight.experiment._assemble`).  Every other exception is
 our bug and keeps its traceback.  ``BENCH_DEBUG=1`` shows the traceback of the
 bad-input errors too.
 

@@ -6,7 +6,7 @@ import argparse
 import sys
 
 from bench.cli.results import add_result_options, emit_result
-from bench.delay_margin import MAX_DELAY_S, TOLERANCE_S, TRACKING_BOUND_PCT
+from bench.studies.delay_margin import MAX_DELAY_S, TOLERANCE_S, TRACKING_BOUND_PCT
 
 EPILOG = f"""\
 examples:
@@ -20,13 +20,13 @@ for the scenario with no adaptive law (baseline) and with its own law (augmented
 NN for a scenario that enables none). Bisection to --tolerance-s
 ({1e3 * TOLERANCE_S:g} ms): a scenario with a coarser dt_s is flown at dt_s = tolerance unless
 --native-dt (then the bracket is in its own steps). Beside it: the linear prediction for the
-baseline (python-control, loop broken at the plant input). See bench/delay_margin.py.
+baseline (python-control, loop broken at the plant input). See bench/studies/delay_margin.py.
 Output with --out: DIR/delay_margin.json. Exit status: 0 done, 2 bad input, 130 interrupted.
 """
 
 
 def cmd_delay_margin(args) -> int:
-    from bench.delay_margin import delay_margins, format_report
+    from bench.studies.delay_margin import delay_margins, format_report
 
     def progress(variant, trial):
         if not args.quiet:

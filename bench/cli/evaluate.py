@@ -26,7 +26,7 @@ def cmd_evaluate(args) -> int:
     from pathlib import Path
     from dataclasses import replace
     from bench.errors import ScenarioError
-    from bench.evaluate import FULL, QUICK, evaluate
+    from bench.report.evaluate import FULL, QUICK, evaluate
 
     budgets = QUICK if args.quick else FULL
     if args.draws is not None:
@@ -41,11 +41,11 @@ def cmd_evaluate(args) -> int:
         raise ScenarioError(f"--workers must be 1 or more, got {args.workers}")
     dask = None
     if args.dask:
-        from bench.sweep.executors import connect_dask
+        from bench.studies.sweep.executors import connect_dask
         dask = connect_dask(args.dask)
     out = Path(args.out) if args.out else Path("runs") / "evaluate" / Path(args.scenarios[0]).stem
     say = (lambda line: None) if args.quiet else (lambda line: print(line, file=sys.stderr, flush=True))
-    from bench.workers import default_workers
+    from bench.parallel.workers import default_workers
     card = evaluate(args.scenarios, out, budgets, overrides=args.set or (), workers=args.workers or default_workers(), dask=dask,
                     ranges=args.ranges, failures=args.failures, requirements=args.requirements,
                     requirement=args.requirement, progress=not args.quiet, say=say)
@@ -53,7 +53,7 @@ def cmd_evaluate(args) -> int:
         import json
         print(json.dumps(card, indent=1, default=str))
     else:
-        from bench.scorecard import markdown
+        from bench.report.scorecard import markdown
         print(markdown(card))
         print("written: " + ", ".join(card["files"]))
     return 0

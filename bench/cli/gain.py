@@ -6,8 +6,8 @@ import argparse
 import sys
 
 from bench.cli.results import add_result_options, emit_result
-from bench.delay_margin import TRACKING_BOUND_PCT
-from bench.gain_margin import LIMIT_CYCLE_FACTOR, MAX_GAIN_DB, TOLERANCE_DB
+from bench.studies.delay_margin import TRACKING_BOUND_PCT
+from bench.studies.gain_margin import LIMIT_CYCLE_FACTOR, MAX_GAIN_DB, TOLERANCE_DB
 
 EPILOG = f"""\
 examples:
@@ -21,13 +21,13 @@ scenario flies without departing, with peak |y - y_model| <= {TRACKING_BOUND_PCT
 often as at unity gain), for the scenario with no adaptive law (baseline) and with its own law
 (augmented). Bisection on a --tolerance-db grid up to --max-gain-db each way. Beside it: the
 linear gain margins of the baseline (python-control, loop broken at the plant input).
-See bench/gain_margin.py. Output with --out: DIR/gain_margin.json.
+See bench/studies/gain_margin.py. Output with --out: DIR/gain_margin.json.
 Exit status: 0 done, 2 bad input, 130 interrupted.
 """
 
 
 def cmd_gain_margin(args) -> int:
-    from bench.gain_margin import format_report, gain_margins
+    from bench.studies.gain_margin import format_report, gain_margins
 
     def progress(variant, trial):
         if not args.quiet:

@@ -1,6 +1,6 @@
 """``bench margins SCENARIO``: Bode and Nichols plots of the loop whose margins ``summary.json`` reports.
 
-The loop is :func:`bench.flight_analysis.baseline_loop` (the same function
+The loop is :func:`bench.analysis.flight_analysis.baseline_loop` (the same function
 ``loop_margins`` uses for the run summary): the short-period model of Eq. (41)
 linearised at the scenario's flight condition, in series with the linear
 actuator, closed by the inversion + PI designed at the design point, broken at
@@ -15,7 +15,7 @@ import argparse
 import json
 from pathlib import Path
 
-from bench.atomic_files import atomic_write, atomic_write_text
+from bench.io.atomic_files import atomic_write, atomic_write_text
 
 MARGINS_FILE = "margins.json"
 #: Frequency range of the plots, rad/s: below the PI zero, above the actuator.
@@ -30,10 +30,10 @@ def scenario_loop(scenario):
     bench.errors.ScenarioError
         If the scenario is not the flying wing flown by the alpha autopilot.
     """
-    from bench.build import design_derivatives
-    from bench.flight_analysis import baseline_loop, loop_margins
+    from bench.flight.build import design_derivatives
+    from bench.analysis.flight_analysis import baseline_loop, loop_margins
     from bench.errors import ScenarioError
-    from bench.scenario import AlphaAutopilotConfig
+    from bench.config.scenario import AlphaAutopilotConfig
     from controllers.alpha_autopilot import AlphaLoopDesign, PitchRateInversion
 
     cfg, plant = scenario.controller, scenario.plant
@@ -110,7 +110,7 @@ def write_margin_plots(L, margins: dict, out_dir: Path, title: str) -> list[Path
 
 
 def cmd_margins(args) -> int:
-    from bench.scenario import load_scenario
+    from bench.config.scenario import load_scenario
 
     scenario, _ = load_scenario(args.scenario, args.set or ())   # ScenarioError -> exit status 2
     L, margins = scenario_loop(scenario)
@@ -120,7 +120,7 @@ def cmd_margins(args) -> int:
     written = write_margin_plots(L, margins, out, name)
     path = out / MARGINS_FILE
     atomic_write_text(path, json.dumps(margins, indent=2) + "\n")
-    from bench.log_units import format_quantity, metric_unit
+    from bench.io.log_units import format_quantity, metric_unit
     for key, value in margins.items():     # margins.json keeps full precision
         unit = "1/s" if key.endswith("_per_s") else metric_unit(key, {})
         print(f"  {key:34s} {format_quantity(value, unit)}")

@@ -4,7 +4,7 @@ Handlers return an exit status: 0 done (for ``reproduce``, a claim that does
 not hold is a result, not an error), 1 a worker process of ``reproduce`` died,
 2 bad input (logs that cannot be compared, an unknown case, a bad ``--set``, an
 ``--out`` that cannot be written), 130 interrupted (143 SIGTERM).  Both write their ``--out`` whole or
-not at all (:mod:`bench.outdir`).
+not at all (:mod:`bench.io.outdir`).
 """
 
 from __future__ import annotations
@@ -43,7 +43,7 @@ class _Formatter(argparse.RawDescriptionHelpFormatter):
 
 def _refuse_out_among_inputs(out: Path, inputs, what: str) -> None:
     from bench.errors import OutputDirError
-    from bench.outdir import absolute
+    from bench.io.outdir import absolute
     target = absolute(out)
     for given in inputs:
         src = absolute(given)
@@ -53,8 +53,8 @@ def _refuse_out_among_inputs(out: Path, inputs, what: str) -> None:
 
 
 def cmd_compare(args) -> int:
-    from bench.compare import check_comparable, format_text, load_runs, metrics_table, units_note, write_table
-    from bench.outdir import check_out_dir, publish_dir
+    from bench.analysis.compare import check_comparable, format_text, load_runs, metrics_table, units_note, write_table
+    from bench.io.outdir import check_out_dir, publish_dir
 
     out = Path(args.out) if args.out else Path("runs") / "compare"
     _refuse_out_among_inputs(out, args.logs, "the run")
@@ -76,8 +76,8 @@ def cmd_compare(args) -> int:
         csv_path, md_path = write_table(table, pub.path, note=units_note(runs))
         written = [csv_path, md_path]
         if not args.no_plots:
-            from bench.compare_plots import write_overlay_figures
-            from bench.plots import write_view_beside
+            from bench.figures.compare_plots import write_overlay_figures
+            from bench.figures.plots import write_view_beside
             written += write_overlay_figures(runs, pub.path)
             view = write_view_beside(runs, pub.path)
             written += [view] if view is not None else []
@@ -86,9 +86,9 @@ def cmd_compare(args) -> int:
 
 
 #: What the jobs of ``bench reproduce`` import: its workers import them as they start.
-REPORT_IMPORTS = ("bench.report.cases", "bench.experiment", "bench.linearize", "bench.flight_analysis",
-                  "jsbsim", "pyarrow.parquet", "bench.ablation", "bench.plots", "bench.compare_plots",
-                  "bench.html_view", "bokeh.resources")
+REPORT_IMPORTS = ("bench.report.cases", "bench.flight.experiment", "bench.sim.linearize", "bench.analysis.flight_analysis",
+                  "jsbsim", "pyarrow.parquet", "bench.studies.ablation", "bench.figures.plots", "bench.figures.compare_plots",
+                  "bench.figures.html_view", "bokeh.resources")
 
 
 class _UnknownCases(Exception):
@@ -102,12 +102,12 @@ def cmd_reproduce(args) -> int:
         return 2
     from contextlib import nullcontext
     from concurrent.futures.process import BrokenProcessPool
-    from bench.workers import default_workers, worker_pool
+    from bench.parallel.workers import default_workers, worker_pool
     workers = args.workers or default_workers()
     try:
         # the workers start, and import what their jobs need, while this process imports its own
         with worker_pool(workers, REPORT_IMPORTS) if workers > 1 else nullcontext() as pool:
-            from bench.outdir import check_out_dir
+            from bench.io.outdir import check_out_dir
             from bench.report import load_paper, reproduce, select_cases
             try:
                 select_cases(load_paper(), args.cases)   # documented: ValueError for an unknown selector

@@ -21,7 +21,7 @@ def emit_result(args, result: Mapping, file_name: str, report: Callable[[Mapping
     ``--json``, else ``report(result)``.  Returns the exit status 0."""
     text = json.dumps(result, indent=1, default=str)
     if args.out:
-        from bench.atomic_files import atomic_write_text
+        from bench.io.atomic_files import atomic_write_text
         out = Path(args.out)
         out.mkdir(parents=True, exist_ok=True)
         atomic_write_text(out / file_name, text + "\n")

@@ -10,8 +10,8 @@ from bench.cli.app import EXIT_FAILED, EXIT_INTERRUPTED, EXIT_OK, Formatter
 
 def _print_metrics(summary: dict, meta: dict, stream=None) -> None:
     """How the run ended, then each metric and design measure with its unit
-    (:func:`bench.log_units.metric_unit`, from the log's metadata ``meta``)."""
-    from bench.log_units import format_quantity, metric_unit
+    (:func:`bench.io.log_units.metric_unit`, from the log's metadata ``meta``)."""
+    from bench.io.log_units import format_quantity, metric_unit
     stream = stream or sys.stdout
     run = summary["run"]
     status = (f"DEPARTED at t = {run['departure_time_s']:.2f} s ({run['departure_reason']})"
@@ -46,8 +46,8 @@ previous complete result).
 
 
 def cmd_run(args) -> int:
-    from bench.experiment import run_scenario
-    from bench.outdir import check_out_dir
+    from bench.flight.experiment import run_scenario
+    from bench.io.outdir import check_out_dir
     name = Path(args.scenario).stem
     out = Path(args.out) if args.out else Path("runs") / name
     check_out_dir(out)   # before the scenario is even loaded: a bad --out costs nothing
@@ -66,7 +66,7 @@ def cmd_run(args) -> int:
 
 def cmd_list(args) -> int:
     from bench.errors import ScenarioError
-    from bench.scenario import SCENARIO_DIR, read_mapping
+    from bench.config.scenario import SCENARIO_DIR, read_mapping
     files = sorted(SCENARIO_DIR.glob("*.yaml"))
     width = max((len(f.stem) for f in files), default=0)
     for f in files:

@@ -13,7 +13,7 @@ examples:
   bench search monte_carlo_600 --requirement alpha_band --set duration_s=10 --out /tmp/wc
 
 CMA-ES (the cma package) over the sweep's random.ranges, each case a full scenario run,
-minimising the requirement's STL robustness (bench/requirements.py); it stops at the first
+minimising the requirement's STL robustness (bench/analysis/requirements.py); it stops at the first
 violation or after --budget runs. Output: DIR/worst_case.yaml (fly it again with
 `bench run DIR/worst_case.yaml`) and DIR/search.json (every run, its values and robustness).
 Progress on stderr. The same --seed gives the same search.
@@ -33,11 +33,11 @@ def _progress(budget: int):
 
 
 def cmd_search(args) -> int:
-    from bench.atomic_files import write_json
+    from bench.io.atomic_files import write_json
     from bench.errors import ScenarioError
-    from bench.outdir import check_out_dir
-    from bench.scenario import parse_override
-    from bench.worst_case import CASE_FILE, search_worst_case, write_case_scenario
+    from bench.io.outdir import check_out_dir
+    from bench.config.scenario import parse_override
+    from bench.studies.worst_case import CASE_FILE, search_worst_case, write_case_scenario
     if args.budget < 1:
         raise ScenarioError(f"--budget {args.budget}: expected a number of runs >= 1")
     if args.seed < 0:

@@ -51,7 +51,7 @@ def cmd_sweep(args) -> int:
     if args.workers is not None and args.workers < 1:
         print("bench: error: --workers must be >= 1", file=sys.stderr)
         return 2
-    from bench.workers import SWEEP_CASE_IMPORTS, default_workers, worker_pool
+    from bench.parallel.workers import SWEEP_CASE_IMPORTS, default_workers, worker_pool
     workers = args.workers or default_workers()
     if args.dry_run or args.dask or workers == 1:
         return _sweep(args, None)
@@ -63,8 +63,8 @@ def cmd_sweep(args) -> int:
 
 
 def _sweep(args, pool) -> int:
-    from bench.outdir import check_out_dir
-    from bench.sweep import load_sweep, run_sweep
+    from bench.io.outdir import check_out_dir
+    from bench.studies.sweep import load_sweep, run_sweep
     loaded = load_sweep(args.sweep)
     if args.dry_run:
         _print_cases(loaded)
@@ -78,7 +78,7 @@ def _sweep(args, pool) -> int:
         print("bench: interrupted; run the same command again to resume", file=sys.stderr)
         return 130
     if not args.no_plots and len(result.table):
-        from bench.sweep.plots import write_sweep_figures
+        from bench.figures.sweep_plots import write_sweep_figures
         for path in write_sweep_figures(result.table, loaded, out):
             print(f"figure: {path}")
     if loaded.sweep.monte_carlo and len(result.table):
@@ -90,7 +90,7 @@ def _print_monte_carlo(table, out: Path, figure: bool) -> None:
     """The statistics of a Monte Carlo sweep (``monte_carlo: true``): written and printed."""
     import json
     import pandas as pd
-    from bench.sweep.monte_carlo import analyse, format_summary
+    from bench.studies.sweep.monte_carlo import analyse, format_summary
     stats = analyse(out, table=table, figure=figure)
     print(format_summary(pd.DataFrame(stats["summary"])))
     if stats["paired"]:

@@ -25,8 +25,8 @@ def default_view_path(run_dirs) -> Path:
 
 
 def cmd_view(args) -> int:
-    from bench.compare import load_runs
-    from bench.html_view import ViewUnavailable, write_view
+    from bench.analysis.compare import load_runs
+    from bench.figures.html_view import ViewUnavailable, write_view
     try:
         runs = load_runs(args.log_dirs)
     except FileNotFoundError as exc:
@@ -44,7 +44,7 @@ def cmd_view(args) -> int:
 
 def cmd_export(args) -> int:
     from bench.errors import ExportError
-    from bench.export import export_run
+    from bench.io.export import export_run
     try:
         files = export_run(args.log_dir, args.format, args.out)
     except ExportError as exc:

@@ -8,10 +8,10 @@ from pathlib import Path
 from typing import Collection, Mapping, Sequence
 
 
-from bench.compare import RunLog, check_comparable, metrics_table, units_note, write_table
+from bench.analysis.compare import RunLog, check_comparable, metrics_table, units_note, write_table
 from bench.errors import ScenarioError
-from bench.log import load_log
-from bench.scenario import SCENARIO_DIR, load_scenario
+from bench.io.log import load_log
+from bench.config.scenario import SCENARIO_DIR, load_scenario
 from bench.report.paper import UNAVAILABLE
 
 
@@ -70,10 +70,10 @@ def _validates(case: Mapping, overrides: Sequence[str]) -> bool:
 def run_case(case: Mapping, out_root: Path, overrides: Sequence[str] = (),
              figures: Collection[str] | None = None) -> CaseResult:
     """Run one case into ``out_root/<name>``: log, summary, figures (those named in
-    ``figures``, or all of :data:`bench.plots.FIGURES`; all of them, too, when there is no
+    ``figures``, or all of :data:`bench.figures.plots.FIGURES`; all of them, too, when there is no
     interactive view to show the rest) and its view; time each part."""
-    from bench.experiment import run_scenario
-    from bench.plots import FIGURES, VIEW_FILE, write_run_figures
+    from bench.flight.experiment import run_scenario
+    from bench.figures.plots import FIGURES, VIEW_FILE, write_run_figures
 
     if not _scenario_path(case).exists():
         return CaseResult(dict(case), "unavailable",
@@ -123,7 +123,7 @@ def _shared_scripts(out_root: Path) -> Path | None:
     """The BokehJS file :func:`bench.report.reproduce.reproduce` wrote once for every page of
     its directory, or None (then each page inlines its own)."""
     try:
-        from bench.html_view import shared_scripts_path
+        from bench.figures.html_view import shared_scripts_path
         path = shared_scripts_path(out_root)
     except ImportError:          # no bokeh: no view at all
         return None
@@ -132,8 +132,8 @@ def _shared_scripts(out_root: Path) -> Path | None:
 
 def compare_case_runs(spec: Mapping, results: Mapping[str, CaseResult], out_root: Path) -> ComparisonResult | None:
     """Compare the runs of ``spec`` when all of them ran; None otherwise."""
-    from bench.compare_plots import write_overlay_figures
-    from bench.plots import write_view_beside
+    from bench.figures.compare_plots import write_overlay_figures
+    from bench.figures.plots import write_view_beside
 
     if not all(name in results and results[name].status == "ran" for name in spec["runs"]):
         return None
@@ -149,7 +149,7 @@ def compare_case_runs(spec: Mapping, results: Mapping[str, CaseResult], out_root
 
 
 def case_scenario(case: Mapping, overrides: Sequence[str]):
-    """The validated :class:`bench.scenario.Scenario` of ``case`` with ``overrides``, or None
+    """The validated :class:`bench.config.scenario.Scenario` of ``case`` with ``overrides``, or None
     when it has no scenario file or does not validate (its job reports why)."""
     try:
         return load_scenario(_scenario_path(case), overrides)[0]
@@ -173,7 +173,7 @@ class VariantResult:
 def ablation_variants(flown_as_cases: Collection[str] = ("shipped",)) -> list[str]:
     """The variants of an ablation to fly as jobs: all but those a case of the report flies
     (``flown_as_cases``: ``shipped`` is the case's own run, see :func:`variants_flown_as_cases`)."""
-    from bench.ablation import VARIANTS
+    from bench.studies.ablation import VARIANTS
     return [v.name for v in VARIANTS if v.name not in flown_as_cases]
 
 
@@ -184,8 +184,8 @@ def variants_flown_as_cases(case: Mapping, scenarios: Mapping[str, object],
     ``sign_smoothed`` when the case's K_z is 0 (Eq. 31's switching term is K_z times the
     only factor the smoothing changes: the variant flies the shipped law); ``nn_off`` is
     the case that flies the same scenario without the NN (its baseline, as shipped), when
-    there is one (:meth:`bench.scenario.Scenario.flies_like`)."""
-    from bench.ablation import VARIANTS, variant_overrides
+    there is one (:meth:`bench.config.scenario.Scenario.flies_like`)."""
+    from bench.studies.ablation import VARIANTS, variant_overrides
     out = {"shipped": case["name"]}
     own = scenarios.get(case["name"])
     if own is not None and own.nn.k_z == 0:
@@ -204,7 +204,7 @@ def variants_flown_as_cases(case: Mapping, scenarios: Mapping[str, object],
 def ablate_variant(case: Mapping, overrides: Sequence[str], variant: str) -> VariantResult:
     """Fly one variant of the ablation of an augmented case (a job of its own, so that the
     variants of one case spread over the workers); nothing is written."""
-    from bench.ablation import VARIANTS, augmented_scenario, described_row, fly_variant, sign_epsilon
+    from bench.studies.ablation import VARIANTS, augmented_scenario, described_row, fly_variant, sign_epsilon
     t0 = time.perf_counter()
     v = next(v for v in VARIANTS if v.name == variant)
     try:
@@ -223,9 +223,9 @@ def finish_ablation(case: Mapping, overrides: Sequence[str], as_cases: Mapping[s
     """The ablation of one augmented case from the case runs that are variants of it
     (``as_cases``: variant -> case result, ``shipped`` at least; see
     :func:`variants_flown_as_cases`) and its flown ``variants``, written to
-    ``out_root/ablation_<name>``: returns the :class:`bench.ablation.Ablation`, or the
+    ``out_root/ablation_<name>``: returns the :class:`bench.studies.ablation.Ablation`, or the
     reason it failed (str)."""
-    from bench.ablation import (VARIANTS, augmented_scenario, conclude_ablation, described_row,
+    from bench.studies.ablation import (VARIANTS, augmented_scenario, conclude_ablation, described_row,
                                 sign_epsilon, write_ablation)
     for variant, res in as_cases.items():
         if res.status != "ran":

@@ -8,7 +8,7 @@ from typing import Mapping, Sequence
 
 
 from bench.resources import PAPER_FILE
-from bench.yaml_text import parse_yaml
+from bench.config.yaml_text import parse_yaml
 
 HOLDS, PARTIAL, FAILS = "holds", "partially", "does not hold"
 UNAVAILABLE = "not available in this tree"

@@ -8,10 +8,10 @@ from pathlib import Path
 from typing import Mapping, Sequence
 
 
-from bench.atomic_files import atomic_write_text
-from bench.compare import format_markdown, units_note
-from bench.html_view import VIEW_FILE   # not via bench.plots: that would import matplotlib
-from bench.provenance import git_revision
+from bench.io.atomic_files import atomic_write_text
+from bench.analysis.compare import format_markdown, units_note
+from bench.figures.html_view import VIEW_FILE   # not via bench.figures.plots: that would import matplotlib
+from bench.io.provenance import git_revision
 from bench.report.cases import CaseResult, ComparisonResult
 from bench.report.paper import NOT_RUN
 from bench.report.laws import render_laws_table
@@ -54,11 +54,11 @@ def _assumptions_of(rep: Reproduction, claim: Mapping) -> list[dict]:
 
 def render_claims(paper: Mapping, rep: Reproduction) -> list[str]:
     """The claims table (verdict last), each threshold's reason and the theorem's assumptions."""
-    from bench.assumptions import status_text
+    from bench.analysis.assumptions import status_text
     L = ["## Claims\n",
          "Verdicts are computed from this run's logs. Every threshold is listed with its reason "
          "below the table; *assumptions* are those of the paper's stability result for the "
-         "claim's case (`summary.json` of the case, from `bench/assumptions.py`): a verdict on a "
+         "claim's case (`summary.json` of the case, from `bench/analysis/assumptions.py`): a verdict on a "
          "case that breaks one is outside what the theorem promises.\n",
          "| claim | paper | this run | thresholds | theorem's assumptions (case) | verdict |",
          "|---|---|---|---|---|---|"]
@@ -87,13 +87,13 @@ def render_claims(paper: Mapping, rep: Reproduction) -> list[str]:
 
 def render_ablations(rep: Reproduction) -> list[str]:
     """One ablation table per augmented case (``bench ablate``), with its conclusion."""
-    from bench.ablation import format_markdown
+    from bench.studies.ablation import format_markdown
     if not rep.ablations:
         return []
     L = ["## Which part of the augmentation does the work\n",
          "Each augmented case flown again with one element of the NN law removed "
          "(`bench ablate CASE`; errors in % of peak y_m, controls in the controller's units, "
-         "reversals = the chatter measure of `bench/metrics.py`).\n"]
+         "reversals = the chatter measure of `bench/analysis/metrics.py`).\n"]
     for name, abl in rep.ablations.items():
         if isinstance(abl, str):
             L.append(f"### `{name}`\n\n*Ablation not run: {_md_escape(abl)}.*\n")
@@ -244,7 +244,7 @@ def render_timings(t: Mapping[str, float]) -> list[str]:
 
 def _shipped_gamma() -> dict:
     """Speed in ft/s (str) -> NN learning rate of the shipped ``flying_wing_<speed>_augmented``."""
-    from bench.scenario import SCENARIO_DIR, ScenarioError, load_scenario
+    from bench.config.scenario import SCENARIO_DIR, ScenarioError, load_scenario
     out = {}
     for path in sorted(SCENARIO_DIR.glob("flying_wing_*_augmented.yaml")):
         speed = path.stem.split("_")[2]

@@ -10,10 +10,10 @@ from pathlib import Path
 from typing import Callable, Mapping, Sequence
 
 
-from bench.atomic_files import atomic_write_text
-from bench.outdir import publish_dir
-from bench.scenario import load_scenario
-from bench.workers import default_workers, done_future, worker_pool
+from bench.io.atomic_files import atomic_write_text
+from bench.io.outdir import publish_dir
+from bench.config.scenario import load_scenario
+from bench.parallel.workers import default_workers, done_future, worker_pool
 from bench.report.cases import (CaseResult, ablate_variant, ablation_variants, case_scenario,
                                 compare_case_runs, finish_ablation, run_case, variants_flown_as_cases,
                                 _scenario_path, _validates)
@@ -36,7 +36,7 @@ def reproduce(out_dir: str | Path = "reproduce", overrides: Sequence[str] = (),
     progress : called with one line per step
     workers : local processes to run the cases in (default: the cores available; 1 runs
         everything in this process)
-    all_figures : draw every figure of every case (:data:`bench.plots.FIGURES`), not only
+    all_figures : draw every figure of every case (:data:`bench.figures.plots.FIGURES`), not only
         those the report shows; each case's interactive view is written either way
     pool : an executor to run the jobs on instead (``bench reproduce`` starts its workers
         before its own imports); ``workers`` is then not used
@@ -45,7 +45,7 @@ def reproduce(out_dir: str | Path = "reproduce", overrides: Sequence[str] = (),
     ------
     ValueError
         For an unknown case selector.
-    bench.scenario.ScenarioError
+    bench.config.scenario.ScenarioError
         When ``overrides`` make a valid scenario invalid (bad input).  A scenario
         that is invalid as shipped is reported as a failed case instead.
     """
@@ -59,7 +59,7 @@ def reproduce(out_dir: str | Path = "reproduce", overrides: Sequence[str] = (),
                 load_scenario(_scenario_path(case), overrides)
     final = Path(out_dir)
     # built in a temporary sibling and swapped in whole: Ctrl-C, SIGTERM or a crash leave
-    # the previous report as it was (bench.outdir)
+    # the previous report as it was (bench.io.outdir)
     with publish_dir(final) as pub:
         rep = _reproduce_into(pub.path, paper, selected, overrides, progress, t_start,
                               default_workers() if workers is None else max(1, int(workers)),
@@ -90,7 +90,7 @@ def _relocated(rep: Reproduction, tmp: Path, final: Path) -> Reproduction:
 
 def report_figures(paper: Mapping, case_name: str) -> set[str]:
     """The figures of case ``case_name`` that the report shows (names of
-    :data:`bench.plots.FIGURES`, from the paper's figure list)."""
+    :data:`bench.figures.plots.FIGURES`, from the paper's figure list)."""
     return {Path(fig["file"]).stem for fig in paper["figures"] if fig.get("case") == case_name}
 
 
@@ -114,7 +114,7 @@ def _reproduce_into(out: Path, paper: Mapping, selected: list, overrides: list,
     """The body of :func:`reproduce`, writing into ``out`` (the unpublished directory).
 
     Every case, every variant of every ablation and every comparison is a job; with
-    ``workers`` > 1 they run in that many local processes (:mod:`bench.workers`), each
+    ``workers`` > 1 they run in that many local processes (:mod:`bench.parallel.workers`), each
     drawing its own figures.  A comparison is submitted as soon as its runs are in; an
     ablation takes its ``shipped`` row from its case's own run (and its ``sign_smoothed``
     row when K_z = 0), its ``nn_off`` row from its baseline case's when that flies the same
@@ -123,7 +123,7 @@ def _reproduce_into(out: Path, paper: Mapping, selected: list, overrides: list,
     variants, then each comparison once its runs are in."""
     n_jobs = len(selected)
     try:   # the pages of every case and comparison load this one copy of BokehJS
-        from bench.html_view import ViewUnavailable, write_shared_scripts
+        from bench.figures.html_view import ViewUnavailable, write_shared_scripts
         write_shared_scripts(out)
     except (ImportError, ViewUnavailable):
         pass                     # no bokeh: no interactive views (each case draws every figure)

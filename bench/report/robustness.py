@@ -88,7 +88,7 @@ def render_robustness(delay_csv: Path = DELAY_MARGIN_CSV, monte_carlo_csv: Path 
     if delays:
         L += ["**Delay margin**: the largest transport delay at the elevon command with which the "
               "100-s doublet train flies without departing and with peak |alpha - alpha_model| within "
-              "100 % of the peak of alpha_model (`bench/delay_margin.py`; flown at dt = 1 ms, bisected "
+              "100 % of the peak of alpha_model (`bench/studies/delay_margin.py`; flown at dt = 1 ms, bisected "
               "to 1 ms). Source: `data/investigation/delay_margin.csv`.\n",
               "| speed [ft/s] | autopilot | NN rate gamma | delay margin [ms] | linear prediction [ms] "
               "| undelayed peak error [% of peak y_m] | reproduce with |",

@@ -9,8 +9,8 @@ from typing import Callable, Mapping
 
 import numpy as np
 
-from bench.compare import RunLog, max_response_difference
-from bench.metrics import run_metrics
+from bench.analysis.compare import RunLog, max_response_difference
+from bench.analysis.metrics import run_metrics
 from bench.report.cases import CaseResult
 from bench.report.paper import FAILS, HOLDS, NOT_JUDGED, NOT_RUN, PARTIAL, UNAVAILABLE
 

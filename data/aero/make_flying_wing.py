@@ -24,8 +24,8 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT))
 
-from bench.plants.flying_wing_config import ActuatorConfig  # noqa: E402  (single source of defaults)
-from bench.plants.flying_wing_config import AERO_SCALE_PROPERTIES, AeroScaleConfig  # noqa: E402
+from bench.config.flying_wing import ActuatorConfig  # noqa: E402  (single source of defaults)
+from bench.config.flying_wing import AERO_SCALE_PROPERTIES, AeroScaleConfig  # noqa: E402
 
 AIRCRAFT_DIR = ROOT / "aircraft" / "flying_wing"
 
@@ -245,7 +245,7 @@ def actuator_xml() -> str:
     err2 = f"<difference>{c}<sum>{e}<product>{dt}{r}</product></sum></difference>"
     s = f"""  <flight_control name="FCS">
     <!-- Elevon actuator settings: the bench writes them per scenario before each run.
-         Defaults mirror bench/plants/flying_wing_config.py::ActuatorConfig (reasons there). -->
+         Defaults mirror bench/config/flying_wing.py::ActuatorConfig (reasons there). -->
     <property value="{act.wn_rad_s}">fcs/elevon-wn-rad_sec</property>
     <property value="{act.zeta}">fcs/elevon-zeta</property>
     <property value="{act.rate_limit_deg_s}">fcs/elevon-rate-limit-deg_sec</property>
@@ -327,7 +327,7 @@ def aero_xml() -> str:
     sc = {key: _p(name) for key, name in AERO_SCALE_PROPERTIES.items()}
     return f"""  <aerodynamics>
     <!-- Alpha/Mach tables computed by data/aero/make_flying_wing.py; references beside each. -->
-    <!-- Uncertainty: multiplicative scale factors on the derivatives (bench/plants/flying_wing_config.py,
+    <!-- Uncertainty: multiplicative scale factors on the derivatives (bench/config/flying_wing.py,
          AeroScaleConfig). A factor multiplies its term, or (Cm_alpha, CD0) adds (scale - 1) x the part it
          scales; at 1 every added term is exactly 0, so the nominal model is unchanged bit for bit. -->
 {aero_scale_xml()}

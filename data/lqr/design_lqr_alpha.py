@@ -4,7 +4,7 @@ An existing linear controller that is *not* the paper's: linear-quadratic state
 feedback on the short-period model of Eq. (41), augmented with the integral of
 the alpha error, designed with python-control (``control.lqr``) on the
 linearisation of our JSBSim flying wing at 300 ft/s, 5000 ft (from
-``bench.linearize``, never typed in).
+``bench.sim.linearize``, never typed in).
 
 Units: alpha in rad (deviation from trim), q in rad/s, elevon in rad
 (deviation from trim, + trailing edge down), integral of the alpha error in rad s.
@@ -52,9 +52,9 @@ import scipy.io
 ROOT = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT))
 
-from bench.flight_analysis import actuator_model, short_period_plant  # noqa: E402
-from bench.linearize import linearize_short_period  # noqa: E402
-from bench.plants.flying_wing_config import ActuatorConfig  # noqa: E402
+from bench.analysis.flight_analysis import actuator_model, short_period_plant  # noqa: E402
+from bench.sim.linearize import linearize_short_period  # noqa: E402
+from bench.config.flying_wing import ActuatorConfig  # noqa: E402
 from controllers.state_space import design_from_matrices, feedback_lti  # noqa: E402
 
 DESIGN_SPEED_FPS = 300.0

@@ -22,7 +22,7 @@ plant:
       limits: [-0.35, 0.30]            # the surface's full travel (the clip of the trim sum)
       # The model has no actuator at all (the surface follows the stick instantly), so the bench
       # actuator is the only one: the same UCAV-class second-order actuator as the flying wing's
-      # defaults (bench/plants/flying_wing_config.py: 50 rad/s, 0.7, 80 deg/s), so the A-4 runs differ
+      # defaults (bench/config/flying_wing.py: 50 rad/s, 0.7, 80 deg/s), so the A-4 runs differ
       # from the flying wing's by the airframe, not by the actuator.
       actuator:
         type: second_order

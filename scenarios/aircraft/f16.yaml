@@ -26,7 +26,7 @@ plant:
       limits: [-0.436, 0.19184]
       # Bench actuator in front of the model's kinematic (0.3 s per full travel = 167 deg/s, which
       # stays in series and is faster, so it rarely binds). The same UCAV-class second-order actuator
-      # as the flying wing's defaults (bench/plants/flying_wing_config.py: 50 rad/s, 0.7, 80 deg/s), so
+      # as the flying wing's defaults (bench/config/flying_wing.py: 50 rad/s, 0.7, 80 deg/s), so
       # the F-16 runs differ from the flying wing's by the airframe, not by the actuator.
       actuator:
         type: second_order

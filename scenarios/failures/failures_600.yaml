@@ -1,5 +1,5 @@
 # Failure cases for the 600-ft/s flying wing (flying_wing_600_baseline / _augmented), loaded by
-# bench.failures.load_failure_set: each case is a list of failures (keys: bench/failure_config.py).
+# bench.config.failure_sets.load_failure_set: each case is a list of failures (keys: bench/config/failures.py).
 # Every failure starts at 30 s: the doublet of 18 s has ended (28 s) and the next starts at 34 s,
 # so the failure hits a settled aircraft and four doublets (34, 50, 66, 82 s) follow it.
 # The measurement is x = [alpha - alpha_trim (rad), q (rad/s)]; the elevon travel is +-30 deg,

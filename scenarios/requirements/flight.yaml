@@ -2,7 +2,7 @@
 # 300 and 600 ft/s, baseline or adaptive. (A JSBSim mapping such as the F-16 logs y, y_model
 # and q_deg_s too, but names its surface columns after its mapping and has no
 # plant.actuator.position_limit_deg: its file would differ in elevon_off_stop.)
-# Each formula is rtamt's discrete-time STL (bench/requirements.py); its robustness is the
+# Each formula is rtamt's discrete-time STL (bench/analysis/requirements.py); its robustness is the
 # margin by which a run satisfies it (> 0) or violates it (< 0), in the units of the
 # compared signals. Use it from a scenario with `requirements: flight`.
 #
@@ -38,7 +38,7 @@ requirements:
     # "eventually within 5 s of the failure, from then on always within the band": STL's
     # eventually[0s:5s](always(...)) read at the failure (the scenario's earliest
     # failures[].start_s), which has the same robustness as always(...) read 5 s after it
-    # (bench/requirements.py says why) and is monitored far faster.
+    # (bench/analysis/requirements.py says why) and is monitored far faster.
     formula: "always(abs(y - y_model) <= band_rad)"
     signals: [y, y_model]
     # 5 s: the alpha loop is designed for omega_n = 3 rad/s, zeta = 0.7 (2 % settling in

@@ -13,7 +13,7 @@
 # - CL_alpha +-15 %: lift slope is predicted better than the moments.
 # - CD0 0.8 .. 1.5: zero-lift drag is usually under-predicted (excrescences, leakage).
 # - actuator bandwidth 30 .. 75 rad/s and damping 0.5 .. 0.9: the UCAV-class range of
-#   bench/plants/flying_wing_config.py (the 30-rad/s end is where the NN departs, issue 13).
+#   bench/config/flying_wing.py (the 30-rad/s end is where the NN departs, issue 13).
 # - transport delay 0 .. 20 ms in whole 2.5-ms steps: sensor filtering + computation +
 #   a frame of latency in a digital flight-control system.
 # - sensor noise fixed (set below) with a random seed per draw; turbulence severity 0..3

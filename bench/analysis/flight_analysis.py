@@ -1,0 +1,93 @@
+"""Linear analysis of the alpha autopilot at the flight condition it is flown at.
+
+Units: rad, rad/s, s.  Everything here is computed from the aircraft's own
+linearisation (``bench.sim.linearize``) at the scenario's trim point and the
+design (``controllers.alpha_autopilot``) made at the design point.
+
+- Loop margins of the baseline: the short-period model of Eq. (41) at the
+  flight condition, in series with the linear second-order actuator, closed
+  by the inversion + PI, the loop broken at the elevon command.
+- Eq. (25)-(27) for the outer-loop plant of Eq. (49): the design input vector
+  ``b = [0, 1/tau_q]`` against the true ``f_u = d[alpha_dot, q_dot]/d q_c``.
+"""
+
+from __future__ import annotations
+
+import math
+
+import control
+import numpy as np
+
+from controllers.alpha_autopilot import AlphaLoopDesign, PitchRateInversion, ShortPeriodDerivatives
+from controllers.closed_loop import contraction_measure, control_power_ratio
+
+
+def short_period_plant(d: ShortPeriodDerivatives) -> control.StateSpace:
+    """Eq. (41): elevon position (rad) -> [alpha, q] (rad, rad/s)."""
+    return control.ss(d.A, d.B, np.eye(2), np.zeros((2, 1)))
+
+
+def actuator_model(wn_rad_s: float, zeta: float) -> control.StateSpace:
+    """Linear part of the elevon actuator: ``wn^2 / (s^2 + 2 zeta wn s + wn^2)``."""
+    return control.ss(control.tf([wn_rad_s ** 2], [1.0, 2.0 * zeta * wn_rad_s, wn_rad_s ** 2]))
+
+
+def autopilot_feedback(design: AlphaLoopDesign, inversion: PitchRateInversion) -> control.StateSpace:
+    """Baseline controller from [alpha, q] to the elevon command, command held at 0.
+
+    ``phi_dot = -alpha``, ``q_c = K_p K_i phi - K_p alpha``,
+    ``delta_c = g_a alpha + g_q q + g_c q_c``.
+    """
+    g_a, g_q, g_c = inversion.gains
+    kp, ki = design.k_p, design.k_i_per_s
+    return control.ss([[0.0]], [[-1.0, 0.0]], [[g_c * kp * ki]], [[g_a - g_c * kp, g_q]])
+
+
+def baseline_loop(true_derivs: ShortPeriodDerivatives, design: AlphaLoopDesign,
+                  inversion: PitchRateInversion, wn_rad_s: float,
+                  zeta: float) -> tuple[control.StateSpace, control.StateSpace, control.StateSpace]:
+    """``(L, P, K)``: return ratio ``L = -K P`` at the elevon command (SISO, rad/rad), the plant
+    ``P`` (actuator + Eq. 41: elevon command -> [alpha, q]) and the controller ``K``."""
+    P = control.series(actuator_model(wn_rad_s, zeta), short_period_plant(true_derivs))
+    K = autopilot_feedback(design, inversion)
+    return -control.series(P, K), P, K
+
+
+def loop_margins(true_derivs: ShortPeriodDerivatives, design: AlphaLoopDesign,
+                 inversion: PitchRateInversion, wn_rad_s: float, zeta: float) -> dict:
+    """Gain/phase margins with the loop broken at the elevon command (:func:`baseline_loop`).
+
+    Returns plain data: gain margin (dB), phase margin (deg), crossover
+    frequencies (rad/s), and the largest real part of the closed-loop poles.
+    """
+    L, P, K = baseline_loop(true_derivs, design, inversion, wn_rad_s, zeta)
+    gm, pm, _, w_pc, w_gc, _ = control.stability_margins(L)
+    closed = control.feedback(P, K, sign=+1)
+    poles = control.poles(closed)
+
+    def _finite(v):
+        return float(v) if np.isfinite(v) else None
+
+    return {
+        "gain_margin_db": _finite(20.0 * math.log10(gm)) if gm and np.isfinite(gm) and gm > 0 else None,
+        "phase_margin_deg": _finite(pm),
+        "phase_crossover_rad_s": _finite(w_pc),
+        "gain_crossover_rad_s": _finite(w_gc),
+        "max_closed_loop_real_part_per_s": float(np.max(poles.real)),
+        "linear_closed_loop_stable": bool(np.max(poles.real) < 0.0),
+    }
+
+
+def outer_loop_fu(true_derivs: ShortPeriodDerivatives, inversion: PitchRateInversion) -> np.ndarray:
+    """``f_u`` of the outer-loop plant: ``d[alpha_dot, q_dot] / d q_c`` through the inversion."""
+    g_c = inversion.gains[2]
+    return np.array([[true_derivs.z_delta_over_u0_per_s * g_c], [true_derivs.m_delta_per_s2 * g_c]])
+
+
+def contraction_analysis(true_derivs: ShortPeriodDerivatives, design: AlphaLoopDesign,
+                         inversion: PitchRateInversion) -> dict:
+    """Eqs. (25) and (27) for the outer-loop plant at the flight condition."""
+    _, B, _ = design.outer_loop_plant()
+    f_u = outer_loop_fu(true_derivs, inversion)
+    return {"contraction_measure_eq25": contraction_measure(B, f_u),
+            "control_power_ratio_eq27": control_power_ratio(B, f_u)}

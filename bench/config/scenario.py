@@ -1,0 +1,756 @@
+"""Scenario files: schema, loading, ``extends``, overrides and validation.
+
+A scenario is a YAML mapping validated against :class:`Scenario`.  Unknown
+keys, wrong types, missing required keys and non-physical values are refused
+with one :class:`ScenarioError` naming the file and the dotted key.
+
+``extends: other.yaml`` (a path relative to the file, or a shipped scenario's
+name such as ``simple_augmented``; or a list of them, merged in order) starts
+from another scenario and deep-merges this file's keys over it; a section whose
+``type`` changes is replaced whole.  Overrides
+(``--set nn.gamma1=50``) are applied to the merged mapping before validation,
+so they obey the same rules; values are parsed as YAML (``50``, ``true``,
+``[1, 2]``).
+"""
+
+from __future__ import annotations
+
+import copy
+import functools
+from pathlib import Path
+from typing import Annotated, Any, ClassVar, Literal, Mapping, Sequence, Union
+
+from pydantic import Discriminator, Field, Tag, ValidationError, model_validator
+
+from bench.config.command_signals import (CommandVector, Sinusoid, SmoothedSteps, doublet_train,
+                                   square_wave)
+from bench.config.base import StrictModel
+from bench.config.controller_matrices import StateSpaceControllerConfig
+from bench.errors import ScenarioError
+from bench.resources import SCENARIO_DIR
+from bench.config.yaml_text import YAMLError, parse_yaml
+from bench.config.failures import FailuresSection
+from controllers.design_memo import enabled as reuse_enabled
+from bench.config.uncertainty import UncertaintyConfig, UncertaintySection
+
+#: Most steps one run may take.  The runner holds the whole log in memory (one float64
+#: per column and step, about 50 columns for the flying wing) and the DataFrame and the
+#: Parquet writer each hold another copy: 1e6 steps is ~0.4 GB per copy, and 10x the
+#: longest shipped scenario (100 s at 1 ms).
+MAX_STEPS = 1_000_000
+#: Most hidden neurons.  V (inputs x N) and W (N+1 x outputs) are updated every step
+#: (O(N x inputs) work per step); 1000 is 100x the paper's 10 and keeps a run at
+#: MAX_STEPS within minutes, where 1e8 would allocate gigabytes before the first step.
+MAX_HIDDEN_NEURONS = 1000
+#: Most command transitions.  Sampling the command costs one pass over the time grid per
+#: transition, so this bounds the command's cost at MAX_STEPS steps to ~1e9 operations.
+MAX_COMMAND_TRANSITIONS = 1000
+
+
+#: The plants each controller type can fly (a state_space controller flies any plant
+#: whose sizes fit its matrices; that is checked when the run is built).
+CONTROLLER_PLANTS = {"simple_pi_state_feedback": ("simple_nominal", "simple_true"),
+                     "alpha_autopilot": ("flying_wing", "jsbsim")}
+
+
+# --------------------------------------------------------------------------- plants
+class SimplePlantConfig(StrictModel):
+    """The simple example's plants: ``simple_nominal`` (Eq. 35) or ``simple_true`` (Eq. 38)."""
+
+    type: Literal["simple_nominal", "simple_true"]
+    x0: tuple[float, float] = (0.0, 0.0)
+    state_bound: float = Field(100.0, gt=0, description="departure when |x| exceeds this")
+
+
+#: Log columns every run has (bench/sim/runner.py): a plant's own names may not take them.
+LOG_COLUMN_STEMS = ("time_s", "y_cmd", "y", "y_model", "u_nominal", "u_adaptive", "u_robust", "u",
+                    "e", "z_model")
+
+
+def _is_log_column(name: str) -> bool:
+    stem, _, index = name.rpartition("_")
+    return name in LOG_COLUMN_STEMS or (stem in LOG_COLUMN_STEMS and index.isdigit())
+
+
+class PolynomialPlantConfig(StrictModel):
+    """Your own ODE plant, polynomial in the state and the input (``plant.type: polynomial``)::
+
+        x_dot = F phi(x, u),   phi_t = prod_i x_i^E[t, i] prod_j u_j^E[t, n + j],   y = C x
+
+    flown by RK4 with ``u`` held over each step (:mod:`bench.sim.plants.polynomial`); a linear
+    plant is the case of degree-one terms.  ``channels`` adds logged combinations of the
+    same monomials (e.g. a known model error), one coefficient per term.
+    """
+
+    type: Literal["polynomial"]
+    states: tuple[str, ...] = Field(min_length=1, description="state names, with units (log columns)")
+    inputs: int = Field(ge=1, description="number of inputs u")
+    exponents: tuple[tuple[int, ...], ...] = Field(
+        min_length=1, description="one row per monomial: exponents of each state, then each input")
+    absolute: tuple[tuple[int, ...], ...] | None = Field(
+        None, description="the shape of exponents: exponents of |x_i| factors, a term being "
+        "prod x_i^E |x_i|^A (|phi| p: E [0, 1], A [1, 0])")
+    F: tuple[tuple[float, ...], ...] = Field(description="(n states x n terms) coefficients of x_dot")
+    C: tuple[tuple[float, ...], ...] = Field(description="(k outputs x n states): y = C x")
+    channels: dict[str, tuple[float, ...]] = Field(
+        default_factory=dict, description="extra logged channel name -> one coefficient per term")
+    output_labels: tuple[str, ...] | None = None
+    x0: tuple[float, ...] | None = Field(None, description="initial state (default zeros)")
+    state_bound: float = Field(100.0, gt=0, description="departure when some |x_i| exceeds this")
+    measured: tuple[str, ...] | None = Field(None, min_length=1, description="the states the "
+                                             "controller measures, by name (default: all); the "
+                                             "others are unmodelled dynamics")
+
+    @model_validator(mode="after")
+    def _shapes(self):
+        n, m, n_t = len(self.states), self.inputs, len(self.exponents)
+        clash = [name for name in (*self.states, *self.channels) if _is_log_column(name)]
+        if clash:
+            raise ValueError(f"states/channels {clash}: the log already has columns of that name "
+                             f"({', '.join(LOG_COLUMN_STEMS)}, with _0, _1 ... for vectors); "
+                             "rename them")
+        if self.measured is not None:
+            unknown = [s for s in self.measured if s not in self.states]
+            if unknown or len(set(self.measured)) != len(self.measured):
+                raise ValueError(f"measured: {unknown or list(self.measured)} must be distinct "
+                                 f"names among states {list(self.states)}")
+        for key, rows, shape in (("exponents", self.exponents, (n_t, n + m)), ("F", self.F, (n, n_t)),
+                                 ("C", self.C, (len(self.C), n))):
+            if len(rows) != shape[0] or any(len(r) != shape[1] for r in rows):
+                raise ValueError(f"{key}: expected {shape[0]} rows of {shape[1]} entries "
+                                 f"({'terms x (states + inputs)' if key == 'exponents' else 'rows x columns'})")
+        if not self.C:
+            raise ValueError("C: at least one controlled output row is needed")
+        if any(e < 0 for r in self.exponents for e in r):
+            raise ValueError("exponents: must be >= 0")
+        if self.absolute is not None and (len(self.absolute) != n_t
+                                          or any(len(r) != n + m for r in self.absolute)
+                                          or any(e < 0 for r in self.absolute for e in r)):
+            raise ValueError(f"absolute: expected {n_t} rows of {n + m} entries >= 0 (the shape "
+                             "of exponents)")
+        bad = [name for name, row in self.channels.items() if len(row) != n_t]
+        if bad:
+            raise ValueError(f"channels {bad}: need one coefficient per term ({n_t})")
+        if self.x0 is not None and len(self.x0) != n:
+            raise ValueError(f"x0: expected {n} entries (one per state), got {len(self.x0)}")
+        if self.output_labels is not None and len(self.output_labels) != len(self.C):
+            raise ValueError(f"output_labels: expected {len(self.C)} (one per row of C)")
+        return self
+
+
+def _plant_configs() -> tuple:
+    # the config modules, not the plants: importing the schema must not import JSBSim
+    from bench.config.flying_wing import FlyingWingPlantConfig
+    from bench.config.jsbsim import JSBSimPlantConfig
+    return (SimplePlantConfig, PolynomialPlantConfig, FlyingWingPlantConfig, JSBSimPlantConfig)
+
+
+PlantConfig = Annotated[Union[_plant_configs()], Field(discriminator="type")]
+
+
+# ----------------------------------------------------------------------- controllers
+class SimpleControllerConfig(StrictModel):
+    """PI outer loop + state feedback of the simple example (Eqs. 36-37, READING.md)."""
+
+    type: Literal["simple_pi_state_feedback"]
+    k_p: float = 7.3
+    k_i: float = 2.2
+    k_state: tuple[float, float] = Field((8.0, 4.0), description="u_xi = -(k0 x1 + k1 x2)")
+
+
+class AlphaAutopilotConfig(StrictModel):
+    """The flight example's alpha autopilot (Fig. 13): inverting q loop + PI of Eq. (48),
+    designed from the aircraft's linearisation at one design point, never rescheduled."""
+
+    type: Literal["alpha_autopilot"]
+    design_speed_fps: float = Field(300.0, gt=0, description="design-point airspeed, ft/s")
+    design_altitude_ft: float = Field(5000.0, description="design-point altitude, ft")
+    omega_n_rad_s: float = Field(3.0, gt=0, description="desired alpha-loop natural frequency")
+    zeta: float = Field(0.7, gt=0, description="desired alpha-loop damping ratio")
+
+
+ControllerConfig = Annotated[Union[SimpleControllerConfig, AlphaAutopilotConfig,
+                                   StateSpaceControllerConfig], Field(discriminator="type")]
+
+
+# ------------------------------------------------------------------------------- NN
+class NNInputScaleConfig(StrictModel):
+    """Multipliers on each NN input group (Assumption 4); 1 keeps the controller's units."""
+
+    bias: float = 1.0
+    z: float | tuple[float, ...] = 1.0
+    y_c: float = 1.0
+    y_c_dot: float = 1.0
+    u_ad: float = 1.0
+    z_norm: float = 1.0
+
+
+class AdaptiveLawConfig(StrictModel):
+    """What every adaptive law's section has: ``enabled`` (at most one law per scenario;
+    none flies the baseline), the Lyapunov ``Q`` behind the ``P`` of every law, and
+    ``build_law(design)``.  A law's section is a subclass, and a field of :class:`Scenario`
+    named by ``section``."""
+
+    section: ClassVar[str]
+    enabled: bool = False
+    q_diag: tuple[float, ...] | None = Field(None, description="Lyapunov Q diagonal; default identity")
+
+    @model_validator(mode="after")
+    def _positive_q(self):
+        if self.q_diag is not None and any(q <= 0 for q in self.q_diag):
+            raise ValueError("q_diag entries must be > 0 (Q positive definite)")
+        return self
+
+    def build_law(self, design):
+        """The law of this section for an :class:`~controllers.adaptive.interface.AdaptiveDesign`."""
+        raise NotImplementedError
+
+
+class NNConfig(AdaptiveLawConfig):
+    """The paper's adaptive law (Eqs. 29-34).  ``enabled: false`` flies the baseline."""
+
+    section: ClassVar[str] = "nn"
+    hidden_neurons: int = Field(10, ge=1, le=MAX_HIDDEN_NEURONS)
+    gamma1: float = Field(100.0, gt=0)
+    gamma2: float = Field(1000.0, gt=0)
+    lambda1: float = Field(0.01, ge=0)
+    lambda2: float = Field(0.01, ge=0)
+    k_z: float = Field(10.0, ge=0)
+    k_v: float = Field(1.0, ge=0)
+    z_bar: float = Field(100.0, ge=0)
+    activation_potential: float = Field(1.0, gt=0)
+    zeta_epsilon: float = Field(0.0, ge=0, description="smoothing of zeta/||zeta|| in Eq. 31")
+    learning: bool = True
+    robust: bool = True
+    seed: int = Field(0, ge=0, description="seed of the initial weights (numpy refuses negative seeds)")
+    w1_init_scale: float = Field(0.1, ge=0)
+    input_scale: NNInputScaleConfig = NNInputScaleConfig()
+
+    def build_law(self, design):
+        """The NN of this section for an :class:`~controllers.adaptive.interface.AdaptiveDesign`."""
+        from controllers.adaptive import sharma_calise
+        # this section is the law's gains and input_scale its multipliers (the law reads
+        # their attributes): one form of each gain from YAML to the compiled step
+        return sharma_calise.build(design, self, self.hidden_neurons, self.seed,
+                                   self.w1_init_scale, self.input_scale)
+
+
+# ----------------------------------------------------------------------------- MRAC
+class StatesRegressorConfig(StrictModel):
+    """``Phi = [z; 1]``: the closed-loop states and a bias."""
+
+    type: Literal["states"]
+
+
+class StatesAndCommandRegressorConfig(StrictModel):
+    """``Phi = [z; y_c; 1]``: direct MRAC's feedback and feedforward gains, and a bias."""
+
+    type: Literal["states_and_command"]
+
+
+class MonomialsRegressorConfig(StrictModel):
+    """``Phi = [prod_j z_j^E[t, j] ...; 1]``: a known uncertainty structure's own terms."""
+
+    type: Literal["monomials"]
+    exponents: tuple[tuple[int, ...], ...] = Field(min_length=1, description="one row per "
+                                                   "term: the exponent of each state of z")
+    absolute: tuple[tuple[int, ...], ...] | None = Field(
+        None, description="the shape of exponents: exponents of |z_j| factors")
+
+    @model_validator(mode="after")
+    def _shapes(self):
+        if any(e < 0 for r in (*self.exponents, *(self.absolute or ())) for e in r):
+            raise ValueError("exponents and absolute: must be >= 0")
+        if self.absolute is not None and [len(r) for r in self.absolute] != [len(r) for r in self.exponents]:
+            raise ValueError("absolute: must have the shape of exponents")
+        return self
+
+
+class RBFRegressorConfig(StrictModel):
+    """Gaussian radial basis functions of z, and a bias."""
+
+    type: Literal["rbf"]
+    centres: list[tuple[float, ...]] = Field(min_length=1, description="one centre per RBF, "
+                                             "n_z coordinates each, in the units of z")
+    width: float = Field(gt=0, description="w of exp(-||z - c||^2 / (2 w^2)), units of z")
+
+
+class NNFeaturesRegressorConfig(StrictModel):
+    """The paper's hidden layer (Eq. 30) with fixed, seeded input weights on ``[1; z]``."""
+
+    type: Literal["nn_features"]
+    hidden_neurons: int = Field(10, ge=1, le=MAX_HIDDEN_NEURONS)
+    activation_potential: float = Field(1.0, gt=0)
+    w1_init_scale: float = Field(1.0, gt=0, description="W1 ~ U(-scale, scale)")
+    seed: int = Field(0, ge=0)
+
+
+RegressorConfig = Annotated[Union[StatesRegressorConfig, StatesAndCommandRegressorConfig,
+                                  RBFRegressorConfig, NNFeaturesRegressorConfig,
+                                  MonomialsRegressorConfig],
+                            Field(discriminator="type")]
+
+
+class ProjectionConfig(StrictModel):
+    """The projection operator's convex set: ``||Theta[:, j]|| <= bound``."""
+
+    bound: float = Field(gt=0, description="theta_max, in the units of Theta")
+    tolerance: float = Field(0.1, gt=0, le=1, description="eps: width of the boundary layer "
+                             "(the operator acts once ||theta|| > bound / sqrt(1 + eps))")
+
+
+class MRACConfig(AdaptiveLawConfig):
+    """MRAC augmentation with projection (controllers/adaptive/mrac.py).
+    ``enabled: false`` flies the baseline."""
+
+    section: ClassVar[str] = "mrac"
+    gamma: float = Field(1.0, gt=0, description="adaptation rate Gamma = gamma I")
+    regressor: RegressorConfig = StatesRegressorConfig(type="states")
+    projection: ProjectionConfig | None = Field(None, description="null: no projection")
+    sigma: float = Field(0.0, ge=0, description="sigma-modification gain")
+    e_modification: float = Field(0.0, ge=0, description="e-modification gain mu (on ||zeta||)")
+    dead_zone: float = Field(0.0, ge=0, description="e_0: no adaptation while ||e|| <= e_0")
+
+    def build_law(self, design):
+        """The MRAC of this section for an :class:`~controllers.adaptive.interface.AdaptiveDesign`."""
+        from controllers.adaptive import mrac
+        r = self.regressor
+        if r.type == "rbf":
+            regressor = mrac.Regressor("rbf", centres=r.centres, width=r.width)
+        elif r.type == "nn_features":
+            regressor = mrac.Regressor("nn_features", activation_potential=r.activation_potential,
+                                       W1=mrac.nn_feature_weights(design.n_z, r.hidden_neurons,
+                                                                  r.seed, r.w1_init_scale))
+        elif r.type == "monomials":
+            from controllers.kernels import packed_exponents
+            regressor = mrac.Regressor("monomials",
+                                       exponents=packed_exponents(r.exponents, r.absolute))
+        else:
+            regressor = mrac.Regressor(r.type)
+        try:
+            return mrac.MRAC(design, self, regressor)    # this section is the law's gains
+        except ValueError as exc:                 # the sizes only the design knows
+            raise ValueError(f"mrac.regressor: {exc}") from None
+
+
+# ------------------------------------------------------------------------------- L1
+class L1FilterConfig(StrictModel):
+    """The low-pass filter ``C(s) = (w_c / (s + w_c))^N`` on the adaptive signal."""
+
+    order: int = Field(1, ge=1, le=4, description="N, lags in series (DC gain 1)")
+    bandwidth_rad_s: float = Field(gt=0, description="w_c, rad/s; at most 0.2 x the Nyquist "
+                                   "rate pi / dt_s")
+
+
+class L1AdaptationConfig(StrictModel):
+    """How the estimate sigma_hat adapts (controllers/adaptive/l1.py, (L3) and (L3'))."""
+
+    type: Literal["piecewise_constant", "gradient"] = "piecewise_constant"
+    gamma: float | None = Field(None, gt=0, description="gradient form only: Gamma = gamma I")
+    bound: float | None = Field(None, gt=0, description="gradient form only: projection bound "
+                                "on ||sigma_hat||")
+    tolerance: float = Field(0.1, gt=0, le=1)
+
+    @model_validator(mode="after")
+    def _gain_for_gradient(self):
+        if self.type == "gradient" and self.gamma is None:
+            raise ValueError("gamma: the gradient adaptation needs a rate (> 0)")
+        if self.type == "piecewise_constant" and (self.gamma is not None or self.bound is not None):
+            raise ValueError("gamma and bound belong to the gradient adaptation; the piecewise-"
+                             "constant one adapts at the sample rate, with no gain")
+        return self
+
+
+class L1Config(AdaptiveLawConfig):
+    """L1 adaptive augmentation (controllers/adaptive/l1.py).  ``enabled: false`` flies the
+    baseline."""
+
+    section: ClassVar[str] = "l1"
+    filter: L1FilterConfig = L1FilterConfig(bandwidth_rad_s=20.0)
+    adaptation: L1AdaptationConfig = L1AdaptationConfig()
+    lipschitz_bound: float | None = Field(None, gt=0, description="L of the uncertainty, if "
+                                          "known: the design condition ||G||_L1 L < 1 is checked")
+
+    def build_law(self, design):
+        """The L1 law of this section for an :class:`~controllers.adaptive.interface.AdaptiveDesign`."""
+        from controllers.adaptive import l1
+        try:
+            return l1.L1(design, self)                  # this section is the law's gains
+        except ValueError as exc:                 # the limits only the design knows
+            key = "l1.lipschitz_bound" if "design condition" in str(exc) else "l1.filter"
+            raise ValueError(f"{key}: {exc}") from None
+
+
+# -------------------------------------------------------------------- integral bias
+class IntegralBiasConfig(AdaptiveLawConfig):
+    """The smallest law, a bias learned by integrating zeta (controllers/adaptive/integral_bias.py)."""
+
+    section: ClassVar[str] = "integral_bias"
+    gamma: float = Field(1.0, gt=0, description="theta_dot = -gamma zeta")
+
+    def build_law(self, design):
+        from controllers.adaptive.integral_bias import IntegralBias
+        return IntegralBias(design, self.gamma)
+
+
+
+
+
+# -------------------------------------------------------------------------- command
+class _SmoothedCommandConfig(StrictModel):
+    """Fields every smoothed-step command has (units of the controlled output, s)."""
+
+    amplitude: float
+    start_s: float = Field(1.0, ge=0, description="first transition starts, s")
+    rise_time_s: float = Field(1.0, gt=0, description="cosine ramp of each transition, s")
+
+
+class DoubletTrainConfig(_SmoothedCommandConfig):
+    type: Literal["doublet_train"]
+    hold_s: float = Field(5.0, gt=0)
+    period_s: float = Field(25.0, gt=0)
+    count: int = Field(4, ge=1, le=MAX_COMMAND_TRANSITIONS // 3)
+
+    def build(self, duration_s: float) -> SmoothedSteps:
+        return doublet_train(self.amplitude, self.start_s, self.hold_s, self.period_s,
+                             self.count, self.rise_time_s)
+
+
+class SquareWaveConfig(_SmoothedCommandConfig):
+    type: Literal["square_wave"]
+    period_s: float = Field(20.0, gt=0)
+
+    def build(self, duration_s: float) -> SmoothedSteps:
+        return square_wave(self.amplitude, self.start_s, self.period_s, duration_s, self.rise_time_s)
+
+
+class SineConfig(StrictModel):
+    """``y_c = offset + amplitude sin(frequency_rad_s t)`` (units of the controlled output)."""
+
+    type: Literal["sine"]
+    offset: float = 0.0
+    amplitude: float
+    frequency_rad_s: float = Field(gt=0)
+
+    def build(self, duration_s: float) -> Sinusoid:
+        return Sinusoid(self.offset, self.amplitude, self.frequency_rad_s)
+
+
+CommandConfig = Annotated[Union[DoubletTrainConfig, SquareWaveConfig, SineConfig],
+                          Field(discriminator="type")]
+
+
+#: One command, or a list of them (one per controlled output).  The branch is chosen by
+#: the input's shape, so an error in a single command is reported at ``command.<key>``.
+CommandSection = Annotated[
+    Union[Annotated[CommandConfig, Tag("one command")],
+          Annotated[list[CommandConfig], Tag("list of commands")]],
+    Discriminator(lambda v: "list of commands" if isinstance(v, list) else "one command")]
+
+# ------------------------------------------------------------------------- scenario
+FigureName = Literal["response", "phase", "errors", "uncertainty", "controls", "weights", "elevon"]
+
+class Scenario(StrictModel):
+    """One closed-loop run: plant + controller (+ one adaptive law) flying a command."""
+
+    description: str = ""
+    plant: PlantConfig
+    controller: ControllerConfig
+    nn: NNConfig = NNConfig()
+    mrac: MRACConfig = MRACConfig()
+    l1: L1Config = L1Config()
+    integral_bias: IntegralBiasConfig = IntegralBiasConfig()
+    command: CommandSection = Field(
+        description="the command, or a list of commands (one per controlled output)")
+    duration_s: float = Field(gt=0)
+    dt_s: float = Field(gt=0)
+    paper_figures: dict[FigureName, int] = Field(
+        default_factory=dict, description="figure name -> the paper's figure number, for titles")
+    uncertainty: UncertaintySection = Field(
+        UncertaintyConfig(), description="delay, sensor noise, turbulence (bench/sim/uncertainty.py)")
+    failures: FailuresSection = Field(
+        (), description="failures with a start time (bench/config/failures.py)")
+    requirements: str | None = Field(
+        None, description="STL requirements file (beside the scenario, or a shipped name such as "
+        "'flight'): loaded and checked by bench.flight.experiment before the run is built; each one's "
+        "robustness goes into summary.json (bench/analysis/requirements.py)")
+
+    @model_validator(mode="after")
+    def _one_adaptive_law(self):
+        enabled = [name for name in ADAPTIVE_SECTIONS if getattr(self, name).enabled]
+        if len(enabled) > 1:
+            raise ValueError(f"{' and '.join(f'{n}.enabled' for n in enabled)} are both true: "
+                             "enable one adaptive law (the others fly as their own scenarios)")
+        return self
+
+    @property
+    def adaptive(self):
+        """The enabled adaptive law's section (:data:`ADAPTIVE_SECTIONS`), or None (baseline)."""
+        return next((getattr(self, name) for name in ADAPTIVE_SECTIONS
+                     if getattr(self, name).enabled), None)
+
+    @model_validator(mode="after")
+    def _step_fits(self):
+        if self.dt_s > self.duration_s:
+            raise ValueError("dt_s must not exceed duration_s")
+        if isinstance(self.command, list) and not self.command:
+            raise ValueError("command: an empty list: give one command per controlled output")
+        if self.duration_s / self.dt_s > MAX_STEPS:
+            raise ValueError(f"duration_s / dt_s = {self.duration_s / self.dt_s:.3g} steps; at most "
+                             f"{MAX_STEPS} steps fit in memory (bench.config.scenario.MAX_STEPS): shorten "
+                             f"duration_s or lengthen dt_s")
+        for command in self.commands:
+            if isinstance(command, SquareWaveConfig):
+                transitions = max(0.0, self.duration_s - command.start_s) / (0.5 * command.period_s)
+                if transitions > MAX_COMMAND_TRANSITIONS:
+                    raise ValueError(f"command: a square wave of period_s {command.period_s:g} over "
+                                     f"duration_s {self.duration_s:g} has {transitions:.3g} transitions; "
+                                     f"at most {MAX_COMMAND_TRANSITIONS} "
+                                     f"(bench.config.scenario.MAX_COMMAND_TRANSITIONS)")
+        flies = CONTROLLER_PLANTS.get(self.controller.type)
+        if flies is not None and self.plant.type not in flies:
+            raise ValueError(f"controller {self.controller.type!r} cannot fly plant {self.plant.type!r} "
+                             f"(it flies {', '.join(flies)})")
+        return self
+
+    @property
+    def n_steps(self) -> int:
+        return int(round(self.duration_s / self.dt_s))
+
+    def flies_like(self, other: "Scenario") -> bool:
+        """Whether ``other`` flies the same run: every field equal but those that only
+        describe it (:data:`DESCRIPTIVE_FIELDS`).  Runs are deterministic, so the two
+        write the same log, but for its names."""
+        return (self.model_dump(exclude=set(DESCRIPTIVE_FIELDS))
+                == other.model_dump(exclude=set(DESCRIPTIVE_FIELDS)))
+
+
+    @property
+    def commands(self) -> tuple:
+        """The command section as a tuple of signal configs, one per controlled output."""
+        return tuple(self.command) if isinstance(self.command, list) else (self.command,)
+
+    def build_command(self) -> CommandVector:
+        """``y_c(t)`` with one signal per controlled output."""
+        return CommandVector(tuple(c.build(self.duration_s) for c in self.commands))
+
+
+#: The adaptive laws' sections of a scenario (at most one enabled): its fields whose type is
+#: an :class:`AdaptiveLawConfig`, in field order.
+ADAPTIVE_SECTIONS = tuple(name for name, f in Scenario.model_fields.items()
+                          if isinstance(f.annotation, type) and issubclass(f.annotation, AdaptiveLawConfig))
+
+#: Scenario fields that describe a run without changing what is flown
+DESCRIPTIVE_FIELDS = ("description", "paper_figures", "requirements")
+
+
+# -------------------------------------------------------------------------- loading
+def _deep_merge(base: dict, over: Mapping) -> dict:
+    """``over`` merged into a copy of ``base``, section by section.  A section whose ``type``
+    changes (a jsbsim plant over a flying_wing one, say) replaces the base's section whole:
+    the keys of one type mean nothing to another."""
+    out = copy.deepcopy(base)
+    for key, value in over.items():
+        old = out.get(key)
+        if (isinstance(value, Mapping) and isinstance(old, dict)
+                and value.get("type", old.get("type")) == old.get("type")):
+            out[key] = _deep_merge(old, value)
+        else:
+            out[key] = copy.deepcopy(value)
+    return out
+
+
+def resolve_path(name: str | Path) -> Path:
+    """A scenario path as given, or a shipped scenario's name (``simple_augmented``)."""
+    p = Path(name)
+    if p.is_dir():
+        raise ScenarioError(f"{name}: is a directory, not a scenario file")
+    if p.exists():
+        return p
+    for candidate in (SCENARIO_DIR / p, SCENARIO_DIR / f"{p}.yaml"):
+        if candidate.exists():
+            return candidate
+    import difflib
+    near = difflib.get_close_matches(p.stem, sorted(f.stem for f in SCENARIO_DIR.glob("*.yaml")), n=3)
+    hint = (f"; did you mean {', '.join(near[:-1]) + ' or ' if len(near) > 1 else ''}{near[-1]}? "
+            "('bench list' shows them all)" if near else "")
+    raise ScenarioError(f"{name}: no such scenario file (nor a shipped scenario of that name in "
+                        f"{SCENARIO_DIR}){hint}")
+
+
+@functools.lru_cache(maxsize=64)
+def _parsed_text(text: str) -> Any:
+    """:func:`parse_yaml` of ``text``, kept: a sweep reads the same base scenarios case after
+    case.  Callers get a deep copy (:func:`load_yaml_mapping`); off within
+    :func:`controllers.design_memo.reuse` ``(False)``."""
+    return parse_yaml(text)
+
+
+def load_yaml_mapping(path: Path, error: type[ScenarioError] = ScenarioError) -> dict:
+    """The top-level mapping of a YAML file (empty file: ``{}``); ``error`` names the file.
+    The file is read each time; text read before is not parsed again."""
+    try:
+        raw = Path(path).read_bytes()
+    except OSError as exc:
+        raise error(f"{path}: cannot be read: {exc.strerror}") from None
+    if b"\0" in raw:
+        raise error(f"{path}: is a binary file, not a YAML text file")
+    try:
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise error(f"{path}: not UTF-8 text (byte {exc.start}: {raw[exc.start:exc.start + 1]!r}); "
+                    f"save it as UTF-8") from None
+    try:
+        data = copy.deepcopy(_parsed_text(text)) if reuse_enabled() else parse_yaml(text)
+    except YAMLError as exc:
+        raise error(f"{path}: not valid YAML: {exc}") from None
+    except RecursionError:
+        raise error(f"{path}: YAML nested too deeply") from None
+    if data is None:
+        return {}
+    if not isinstance(data, dict):
+        raise error(f"{path}: expected a mapping of keys at the top level, got {type(data).__name__}")
+    return data
+
+
+def read_mapping(path: Path, _seen: tuple[Path, ...] = ()) -> dict:
+    """The raw mapping of a scenario file with its ``extends`` chain merged."""
+    path = path.resolve()
+    if path in _seen:
+        raise ScenarioError(f"{path}: 'extends' forms a cycle")
+    data = load_yaml_mapping(path)
+    parents = data.pop("extends", None)
+    if parents is None:
+        return data
+    if isinstance(parents, str):
+        parents = [parents]
+    if not isinstance(parents, list) or not parents or not all(isinstance(p, str) for p in parents):
+        raise ScenarioError(f"{path}: key 'extends': expected a file name or a list of file names, "
+                            f"got {parents!r}")
+    merged: dict = {}
+    for parent in parents:                      # in order: a later parent wins over an earlier one
+        merged = _deep_merge(merged, read_mapping(_extends_path(parent, path), _seen + (path,)))
+    return _deep_merge(merged, data)
+
+
+def _extends_path(parent: str, child: Path) -> Path:
+    """``extends: x``: the file ``x`` beside ``child``, else the shipped scenario named ``x``."""
+    beside = child.parent / parent
+    if beside.is_file():
+        return beside
+    for candidate in (SCENARIO_DIR / parent, SCENARIO_DIR / f"{parent}.yaml"):
+        if candidate.is_file():
+            return candidate
+    raise ScenarioError(f"{child}: key 'extends': no file {parent!r} beside it, nor a shipped "
+                        f"scenario of that name in {SCENARIO_DIR}")
+
+
+def parse_override(text: str) -> tuple[list[str], Any]:
+    """``"nn.gamma1=50"`` -> ``(["nn", "gamma1"], 50)`` (the value parsed as YAML)."""
+    key, sep, value = text.partition("=")
+    if not sep or not key.strip():
+        raise ScenarioError(f"--set {text!r}: expected KEY=VALUE, e.g. nn.gamma1=50")
+    try:
+        parsed = parse_yaml(value) if value.strip() else None
+    except YAMLError:
+        parsed = value
+    return key.strip().split("."), parsed
+
+
+def apply_overrides(data: dict, overrides: Sequence[str] | Mapping[str, Any], source: str) -> dict:
+    """Set dotted keys in a copy of ``data``; ``overrides`` as ``["k.j=v"]`` or ``{"k.j": v}``."""
+    out = copy.deepcopy(data)
+    items = ([parse_override(o) for o in overrides] if not isinstance(overrides, Mapping)
+             else [(k.split("."), v) for k, v in overrides.items()])
+    for keys, value in items:
+        node = out
+        for i, k in enumerate(keys[:-1]):
+            child = node.get(k)
+            if child is None:
+                child = node[k] = {}
+            if not isinstance(child, dict):
+                dotted = ".".join(keys[:i + 1])
+                raise ScenarioError(f"{source}: override {'.'.join(keys)}: {dotted!r} is not a section")
+            node = child
+        node[keys[-1]] = value
+    return out
+
+
+def format_validation(exc: ValidationError, source: str, set_by: Mapping[str, str] | None = None) -> str:
+    """One line per problem: ``<source>: key '<dotted.key>': <what was expected> (got ...)``.
+
+    ``set_by`` maps a dotted key to the override that set it (``--set nn.k_z=5``): a
+    problem at or below that key names the override as its source, not the file.
+    """
+    lines = []
+    for err in exc.errors():
+        loc = ".".join(str(p) for p in err["loc"] if not (isinstance(p, str) and p in _UNION_TAGS))
+        msg = {"extra_forbidden": "unknown key", "missing": "required key is missing",
+               "tuple_type": "expected a list (one '- ' item per entry)",
+               "list_type": "expected a list (one '- ' item per entry)"}.get(err["type"], err["msg"])
+        if msg.startswith("Value error, "):   # our validators' messages say what was wrong
+            msg = msg[len("Value error, "):]
+        value = err.get("input")
+        if err["type"] in ("missing", "extra_forbidden"):
+            got = ""
+        elif isinstance(value, (dict, list)):   # a whole section as "got" is noise; its kind is
+            # not where a type was wrong (pydantic's "<kind>_type" errors; the messages of our
+            # validators say the rest themselves)
+            got = ("" if not err["type"].endswith("_type")
+                   else " (got a mapping)" if isinstance(value, dict) else " (got a list)")
+        else:
+            got = f" (got {value!r})"
+        setter = next((v for k, v in (set_by or {}).items() if loc == k or loc.startswith(k + ".")), None)
+        if setter is not None:     # the user's override, not the file, holds this value
+            lines.append(f"{setter}: key '{loc}': {msg}{got} (scenario {Path(source).name})")
+        else:
+            lines.append(f"{source}: key '{loc or '(top level)'}': {msg}{got}")
+    return "\n".join(lines)
+
+
+def _union_tags() -> set[str]:
+    """The ``type`` tags of every tagged section, which pydantic puts in error locations."""
+    from typing import get_args
+    tags: set[str] = set()
+    for union in (PlantConfig, ControllerConfig, CommandConfig):
+        members = get_args(union)[0]
+        for member in (get_args(members) or (members,)):
+            tags.update(get_args(member.model_fields["type"].annotation))
+    return tags
+
+
+_UNION_TAGS = _union_tags() | {"one command", "list of commands"}
+
+
+def validate(data: Mapping, source: str, scenario_file: Path | None = None,
+             set_by: Mapping[str, str] | None = None) -> Scenario:
+    """Validate a merged mapping; raise :class:`ScenarioError` with every problem found.
+
+    ``scenario_file`` (validation context) is what relative paths inside sections are relative to;
+    ``set_by`` as in :func:`format_validation`.
+    """
+    try:
+        return Scenario.model_validate(data, context={"scenario_file": scenario_file})
+    except ValidationError as exc:
+        raise ScenarioError(format_validation(exc, source, set_by)) from None
+
+
+def load_scenario(name: str | Path, overrides: Sequence[str] | Mapping[str, Any] = ()) -> tuple[Scenario, dict]:
+    """Load, merge, override and validate a scenario.
+
+    Returns
+    -------
+    scenario : Scenario
+    resolved : dict
+        The mapping actually flown (after ``extends`` and overrides), for the log's metadata.
+    """
+    path = resolve_path(name)
+    data = apply_overrides(read_mapping(path), overrides, str(path))
+    return validate(data, str(path), path, override_sources(overrides)), data
+
+
+def override_sources(overrides: Sequence[str] | Mapping[str, Any]) -> dict[str, str]:
+    """Dotted key -> how the user set it: ``--set nn.k_z=5`` (command line) or ``override 'nn.k_z'``."""
+    if isinstance(overrides, Mapping):
+        return {str(k): f"override {k!r}" for k in overrides}
+    return {".".join(parse_override(o)[0]): f"--set {o} (command line)" for o in overrides}

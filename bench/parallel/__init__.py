@@ -1,0 +1,2 @@
+"""Parallel execution: the local worker pool every multi-process command uses.
+"""

@@ -1,0 +1,360 @@
+"""Linear models of a mapped JSBSim aircraft (``plant.type: jsbsim``) at its trim point.
+
+Method: central finite differences of the accelerations JSBSim itself
+computes, for any model (:mod:`bench.sim.linearize` flies the flying wing through the
+same :class:`LongitudinalEvaluator`).
+At the trim point the state is set through ``ic/*`` (body velocities u, w,
+attitude theta, pitch rate q, altitude h; v, p, r zero, phi the trim's zero) and each mapped
+control's command property is written as the plant writes it
+(``p_trim + M(v_trim + d) - M(v_trim)``, bypassing the bench actuator);
+``run_ic`` is then repeated until the accelerations and the surfaces stop
+changing (kinematic actuators move, and ``Cm_alphadot`` terms read the
+previous evaluation's alpha-dot: the fixed point includes them).  The body
+accelerations give
+
+    V_dot     = (u udot + w wdot) / V
+    alpha_dot = (u wdot - w udot) / V^2
+    theta_dot = q,   h_dot = V sin(theta - alpha)
+
+Input columns are divided by the control change *actually realised*, read
+back from the control's ``position`` property (controller units): the
+derivatives are per unit of surface, whatever the model's own stick-to-surface
+chain does.  The bench actuator is excluded by construction.
+
+Full longitudinal model: states :data:`LONGITUDINAL_STATES` (named by JSBSim
+property; V ft/s, alpha rad, q rad/s, theta rad, h ft), inputs the mapped
+controls (controller units), outputs the mapped outputs.  Throttle is held at
+trim.  :meth:`JSBSimLinearModel.reduced` restricts it to the mapped states
+(the other longitudinal states held at trim, the short-period approximation
+when they are alpha and q), in controller units.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Callable, Mapping, Sequence
+
+import numpy as np
+
+from bench.sim.plants.jsbsim import JSBSimPlant
+from bench.sim.plants.jsbsim_console import quiet_jsbsim
+from bench.config.jsbsim import JSBSimPlantConfig
+from controllers.alpha_autopilot import ShortPeriodDerivatives
+
+__all__ = ["JSBSimLinearModel", "LongitudinalEvaluator", "linearize", "linearize_at", "short_period_derivatives",
+           "fg_linearization", "fg_linearization_matrices", "LONGITUDINAL_STATES", "LINEARIZE_DT_S"]
+
+#: Perturbation sizes of the central differences (states in LONGITUDINAL_STATES order).
+STEP_V_FPS = 0.5
+STEP_ALPHA_RAD = math.radians(0.05)
+STEP_Q_RAD_S = 0.002
+STEP_THETA_RAD = math.radians(0.05)
+STEP_H_FT = 5.0
+
+#: Longitudinal states by JSBSim property, and their units.
+LONGITUDINAL_STATES = ("velocities/vt-fps", "aero/alpha-rad", "velocities/q-rad_sec",
+                       "attitude/theta-rad", "position/h-sl-ft")
+LONGITUDINAL_UNITS = ("ft/s", "rad", "rad/s", "rad", "ft")
+#: Mapped-state properties the linear model can express: property -> (state index, units per rad/ft/...).
+_EXPRESSIBLE = {"velocities/vt-fps": (0, 1.0), "aero/alpha-rad": (1, 1.0),
+                "aero/alpha-deg": (1, math.degrees(1.0)), "velocities/q-rad_sec": (2, 1.0),
+                "attitude/theta-rad": (3, 1.0), "attitude/theta-deg": (3, math.degrees(1.0)),
+                "position/h-sl-ft": (4, 1.0)}
+_STEPS = (STEP_V_FPS, STEP_ALPHA_RAD, STEP_Q_RAD_S, STEP_THETA_RAD, STEP_H_FT)
+#: Control perturbation, as a fraction of the control's travel (0.1 % of it).
+STEP_CONTROL_FRACTION = 1e-3
+#: run_ic repeats until successive accelerations agree to this (relative) and at most this often.
+SETTLE_RTOL = 1e-12
+SETTLE_MAX_RUNS = 50
+#: dt used to load a model for linearisation only (the derivatives do not depend on it).
+LINEARIZE_DT_S = 1.0 / 400.0
+
+
+@dataclass(frozen=True, eq=False)
+class JSBSimLinearModel:
+    """``x_dot = A x + B u``, ``y = C x + D u`` about a trim point (plain numpy arrays).
+
+    ``state_names`` / ``input_names`` / ``output_names`` name each row/column
+    (JSBSim properties for states, the controls' ``position`` properties for
+    inputs, the mapping's output names for outputs); ``*_units`` their units.
+    """
+
+    A: np.ndarray
+    B: np.ndarray
+    C: np.ndarray
+    D: np.ndarray
+    state_names: tuple[str, ...]
+    state_units: tuple[str, ...]
+    input_names: tuple[str, ...]
+    input_units: tuple[str, ...]
+    output_names: tuple[str, ...]
+    trim: dict = field(default_factory=dict, compare=False)
+    #: Mapped-state name -> (row of this model, controller units per state unit).
+    mapped_states: dict = field(default_factory=dict, compare=False)
+    control_names: tuple[str, ...] = ()
+
+    def state_space(self):
+        """The model as a ``control.StateSpace`` with named states, inputs and outputs."""
+        import control
+        return control.ss(self.A, self.B, self.C, self.D, states=list(self.state_names),
+                          inputs=list(self.input_names), outputs=list(self.output_names))
+
+    def reduced(self) -> "JSBSimLinearModel":
+        """Restricted to the mapped states (others held at trim), in controller units.
+
+        ``x_mapped = S x[idx]``: ``A_r = S A[idx, idx] S^-1``, ``B_r = S B[idx]``,
+        ``C_r`` the outputs' weights on the mapped states, ``D_r = 0``.
+        """
+        names = tuple(self.mapped_states)
+        idx = [self.mapped_states[n][0] for n in names]
+        s = np.array([self.mapped_states[n][1] for n in names])
+        A = (s[:, None] * self.A[np.ix_(idx, idx)]) / s[None, :]
+        B = s[:, None] * self.B[idx, :]
+        C = self.C[:, idx] / s[None, :]
+        return JSBSimLinearModel(A, B, C, np.zeros_like(self.D), names,
+                                 tuple("controller units" for _ in names), self.input_names,
+                                 self.input_units, self.output_names, dict(self.trim),
+                                 {n: (i, 1.0) for i, n in enumerate(names)}, self.control_names)
+
+    def short_period_derivatives(self, control: str | None = None) -> ShortPeriodDerivatives:
+        """The Eq. (41) derivatives w.r.t. ``control`` (default: the first), per controller unit.
+
+        Eq. (41) has 1 where this model has ``d alpha_dot / d q`` (``1 + Z_q/U0``;
+        0.92 on the F-16, which has a CL_q term): that entry is in
+        ``trim["alpha_dot_per_q"]`` and is not part of the returned derivatives.
+        """
+        if self.state_names[:3] != LONGITUDINAL_STATES[:3]:
+            raise ValueError("short-period derivatives need the full longitudinal model (not reduced)")
+        j = 0 if control is None else self.control_names.index(control)
+        a, q = 1, 2
+        return ShortPeriodDerivatives(float(self.A[a, a]), float(self.A[q, a]), float(self.A[q, q]),
+                                      float(self.B[a, j]), float(self.B[q, j]))
+
+    def as_dict(self) -> dict:
+        """Plain data (for ``--json`` and run summaries)."""
+        return {"A": self.A.tolist(), "B": self.B.tolist(), "C": self.C.tolist(), "D": self.D.tolist(),
+                "state_names": list(self.state_names), "state_units": list(self.state_units),
+                "input_names": list(self.input_names), "input_units": list(self.input_units),
+                "output_names": list(self.output_names), "trim": dict(self.trim)}
+
+
+class LongitudinalEvaluator:
+    """The longitudinal state derivative of a trimmed JSBSim model, by ``run_ic`` (no time passes).
+
+    One evaluator for every JSBSim plant: the flying wing (:mod:`bench.sim.linearize`) and
+    any mapped aircraft (:func:`for_plant`).  What differs between them is passed in:
+
+    ``get``      getters of ``udot``, ``wdot``, ``qdot`` and ``alpha_rad`` (JSBSim's values);
+    ``write``    sets the control deviations ``d`` (controller units) on the model;
+    ``realised`` the deviations the model actually realised (read back after ``run_ic``);
+    ``surfaces`` further getters (surface positions) that must settle with the accelerations;
+    ``settle``   repeat ``run_ic`` until the accelerations and surfaces agree between two
+                 runs (kinematic actuators move, ``Cm_alphadot`` terms read the previous
+                 run's alpha-dot).  ``False`` runs it once: the flying wing has neither (its
+                 elevon position is written into the actuator state, its aero has no
+                 alpha-dot term), and one run keeps the design matrices shipped from it
+                 (``data/lqr``) bit for bit; a second run differs from the first only in
+                 the last bits (what the previous evaluation left behind).
+    """
+
+    def __init__(self, fdm, get: Mapping[str, Callable[[], float]], x0: np.ndarray,
+                 write: Callable[[np.ndarray], None], realised: Callable[[], np.ndarray],
+                 surfaces: Sequence[Callable[[], float]] = (), name: str = "JSBSim",
+                 settle: bool = True):
+        self.fdm, self.x0, self.write, self.realised, self.name = fdm, np.asarray(x0, float), write, \
+            realised, name
+        self.max_runs = SETTLE_MAX_RUNS if settle else 1
+        self.alpha = get["alpha_rad"]
+        self.probes = (get["udot"], get["wdot"], get["qdot"], *surfaces)
+
+    def f(self, x: np.ndarray, d: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(state derivative, realised control deviations) at state ``x`` and control deviations ``d``."""
+        V, alpha, q, theta, h = x
+        fdm = self.fdm
+        # attitude before the body velocities: setting ic/u,v,w last keeps them as given.  phi is
+        # the trim's (wings level, 0) and not written: writing it re-derives the attitude, which
+        # moves the accelerations in their last bits (and the flying wing's shipped designs with them)
+        for name, value in (("ic/h-sl-ft", h), ("ic/theta-rad", theta),
+                            ("ic/u-fps", V * math.cos(alpha)), ("ic/v-fps", 0.0),
+                            ("ic/w-fps", V * math.sin(alpha)), ("ic/p-rad_sec", 0.0),
+                            ("ic/q-rad_sec", q), ("ic/r-rad_sec", 0.0)):
+            fdm[name] = value
+        self.write(d)
+        last = None
+        for _ in range(self.max_runs):
+            fdm.run_ic()
+            now = np.array([g() for g in self.probes])
+            if self.max_runs == 1 or (last is not None
+                                      and np.all(np.abs(now - last) <= SETTLE_RTOL * (1.0 + np.abs(now)))):
+                break
+            last = now
+        else:
+            raise RuntimeError(f"{self.name}: run_ic did not settle in {SETTLE_MAX_RUNS} runs "
+                               f"(accelerations/surfaces still moving: {now - last})")
+        if abs(self.alpha() - alpha) > 1e-9:
+            raise RuntimeError(f"{self.name}: JSBSim did not take the perturbed alpha from ic/*")
+        u, w = V * math.cos(alpha), V * math.sin(alpha)
+        udot, wdot, qdot = now[0], now[1], now[2]
+        return (np.array([(u * udot + w * wdot) / V, (u * wdot - w * udot) / V**2, qdot, q,
+                          V * math.sin(theta - alpha)]), self.realised())
+
+
+def for_plant(plant: JSBSimPlant) -> LongitudinalEvaluator:
+    """The evaluator of a trimmed mapped aircraft: controls written as the plant writes them."""
+    n = plant.node
+    x0 = np.array([n["V_fps"].get_double_value(), n["alpha_rad"].get_double_value(),
+                   n["q_rad_s"].get_double_value(), n["theta_rad"].get_double_value(),
+                   n["h_ft"].get_double_value()])
+    writers = []
+    for i in range(plant.n_controls):
+        node, m, v0, p0 = plant._control_nodes[i], plant.maps[i], plant.control_trims[i], \
+            plant.property_trims[i]
+        m0 = m(v0)
+        writers.append(lambda d, node=node, m=m, v0=v0, p0=p0, m0=m0:
+                       node.set_double_value(p0 + (m(v0 + d) - m0)))
+
+    def write(d: np.ndarray) -> None:
+        for w, di in zip(writers, d):
+            w(float(di))
+
+    def realised() -> np.ndarray:
+        return np.array([plant.position(i) - plant.control_trims[i] for i in range(plant.n_controls)])
+
+    get = {k: n[k].get_double_value for k in ("udot", "wdot", "qdot", "alpha_rad")}
+    return LongitudinalEvaluator(plant.fdm, get, x0, write, realised,
+                                 tuple(g for g, _ in plant._position_getters), plant.model_name)
+
+
+def linearize(plant: JSBSimPlant) -> JSBSimLinearModel:
+    """Linearise a plant about its trim point (re-trimmed before, reloaded after).
+
+    Returns the full longitudinal model; the mapped outputs become ``C`` when
+    every state they use is expressible in the longitudinal states (else ``C``
+    has no rows for them and ``output_names`` leaves them out).
+    """
+    from bench.sim import kept_models
+    cfg = plant.config
+    kept_models.spoil(plant.fdm)      # a model that linearised is never lent to a sweep's case
+    plant.reset()  # linearise about the trim point, whatever the plant flew since
+    with quiet_jsbsim():
+        ev = for_plant(plant)
+        x0, m = ev.x0, plant.n_controls
+        zero = np.zeros(m)
+        A = np.zeros((5, 5))
+        for j, hj in enumerate(_STEPS):
+            dx = np.zeros(5)
+            dx[j] = hj
+            A[:, j] = (ev.f(x0 + dx, zero)[0] - ev.f(x0 - dx, zero)[0]) / (2 * hj)
+        B = np.zeros((5, m))
+        for i, c in enumerate(cfg.controls.values()):
+            d = np.zeros(m)
+            d[i] = STEP_CONTROL_FRACTION * (c.limits[1] - c.limits[0])
+            f_plus, r_plus = ev.f(x0, d)
+            f_minus, r_minus = ev.f(x0, -d)
+            realised = r_plus[i] - r_minus[i]
+            if not abs(realised) > 0.01 * 2 * d[i]:
+                raise RuntimeError(f"{plant.model_name}: control {list(cfg.controls)[i]} did not move its "
+                                   f"position {c.position.property} (realised {realised:g} of {2 * d[i]:g})")
+            B[:, i] = (f_plus - f_minus) / realised
+        alpha_dot_per_q = float(A[1, 2])
+    mapped = {name: _EXPRESSIBLE[s.property][0:1] + (float(s.scale) * _EXPRESSIBLE[s.property][1],)
+              for name, s in cfg.states.items() if s.property in _EXPRESSIBLE}
+    rows, out_names = [], []
+    for name, out in cfg.outputs.items():
+        if all(s in mapped for s in out.of):
+            row = np.zeros(5)
+            for s, w in out.of.items():
+                row[mapped[s][0]] += w * mapped[s][1]
+            rows.append(row)
+            out_names.append(name)
+    C = np.array(rows).reshape(len(rows), 5)
+    info = plant.info()
+    trim = {k: info[k] for k in ("aircraft", "speed_fps", "altitude_ft", "mach", "qbar_psf",
+                                 "alpha_trim_deg", "theta_trim_deg", "throttle_trim",
+                                 "pitch_trim_cmd_norm", "controls_trim", "trim_residuals")}
+    trim["alpha_dot_per_q"] = alpha_dot_per_q
+    model = JSBSimLinearModel(
+        A=A, B=B, C=C, D=np.zeros((len(rows), m)), state_names=LONGITUDINAL_STATES,
+        state_units=LONGITUDINAL_UNITS,
+        input_names=tuple(c.position.property for c in cfg.controls.values()),
+        input_units=tuple(c.unit for c in cfg.controls.values()), output_names=tuple(out_names),
+        trim=trim, mapped_states=mapped, control_names=tuple(cfg.controls))
+    plant.reload()  # bit-for-bit the plant as constructed (see JSBSimPlant.reload)
+    return model
+
+
+#: FGLinearization's names of the longitudinal states, in LONGITUDINAL_STATES order.
+_FG_NAMES = ("Vt", "Alpha", "Q", "Theta", "Alt")
+
+
+def fg_linearization(plant: JSBSimPlant) -> tuple[np.ndarray, np.ndarray, tuple[str, ...]]:
+    """JSBSim's own ``FGLinearization`` at the plant's trim point, for comparison.
+
+    Returns ``(A, B, input_names)``: ``A`` the longitudinal block in
+    :data:`LONGITUDINAL_STATES` order, ``B`` its rows for JSBSim's inputs
+    (``ThtlCmd, DaCmd, DeCmd, DrCmd``: *normalised commands*, not surfaces).
+    It needs an engine (it perturbs the throttle) and leaves dt at 0: the
+    plant is reloaded (dt restored, same trim point) before returning.
+    """
+    if plant.throttle_node is None:
+        raise RuntimeError(f"{plant.model_name}: FGLinearization needs an engine (it perturbs the throttle)")
+    try:
+        return fg_linearization_matrices(plant.fdm, _FG_NAMES)
+    finally:
+        plant.reload()  # restores dt (FGLinearization leaves it at 0) and the exact trim point
+
+
+def fg_linearization_matrices(fdm, state_names) -> tuple[np.ndarray, np.ndarray, tuple[str, ...]]:
+    """``(A, B, input names)`` of ``jsbsim.FGLinearization`` at the FDM's current state,
+    restricted to ``state_names`` (in that order).  It leaves the FDM's dt at 0: the caller
+    restores it."""
+    import jsbsim
+
+    from bench.sim import kept_models
+    kept_models.spoil(fdm)             # a model that linearised is never lent to a sweep's case
+    with quiet_jsbsim():
+        lin = jsbsim.FGLinearization(fdm)
+    names = tuple(lin.x_names)
+    idx = [names.index(n) for n in state_names]
+    return (np.array(lin.system_matrix)[np.ix_(idx, idx)], np.array(lin.input_matrix)[idx, :],
+            tuple(lin.u_names))
+
+
+def linearize_at(config: JSBSimPlantConfig, speed_fps: float | None = None,
+                 altitude_ft: float | None = None, dt_s: float = LINEARIZE_DT_S) -> JSBSimLinearModel:
+    """Build the mapped aircraft trimmed at (``speed_fps``, ``altitude_ft``) (default: the
+    mapping's trim) and return its full longitudinal model.
+
+    Raises
+    ------
+    bench.errors.JSBSimMappingError, bench.errors.TrimError
+    """
+    trim = config.trim.model_copy(update={k: float(v) for k, v in
+                                          (("speed_fps", speed_fps), ("altitude_ft", altitude_ft))
+                                          if v is not None})
+    from bench.sim import kept_models
+    with kept_models.not_lending():   # linearised from a fresh load, as it always was
+        return linearize(JSBSimPlant(config.model_copy(update={"trim": trim}), dt_s))
+
+
+def short_period_derivatives(config: JSBSimPlantConfig, speed_fps: float | None = None,
+                             altitude_ft: float | None = None,
+                             control: str | None = None) -> ShortPeriodDerivatives:
+    """Eq. (41) derivatives of a mapped aircraft at a trim point, per controller unit of ``control``.
+
+    The mapping's states must include alpha (``aero/alpha-rad``) and q
+    (``velocities/q-rad_sec``); for the shipped mappings the control is in rad
+    of surface, so ``M_delta`` is per rad of elevator.
+
+    Raises
+    ------
+    ValueError
+        If the mapping's states lack alpha or q.
+    """
+    props = {s.property for s in config.states.values()}
+    lacking = [p for p in ("aero/alpha-rad", "velocities/q-rad_sec") if p not in props]
+    if lacking:
+        raise ValueError(f"short-period derivatives need the mapped states to include {lacking} "
+                         f"(plant.states maps {sorted(props)})")
+    return linearize_at(config, speed_fps, altitude_ft).short_period_derivatives(control)

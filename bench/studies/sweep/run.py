@@ -1,0 +1,181 @@
+"""Running a sweep: lock its directory, fly what is not finished yet, assemble the table."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Callable, Iterable, Iterator
+
+import numpy as np
+import pandas as pd
+
+from bench.io.outdir import DirLock, check_out_dir
+from bench.studies.sweep.schema import CASES_DIR, FINISHED_STATUSES, OUTCOME_STATUSES, RUN_TIME_COLUMNS
+from bench.studies.sweep.cases import (CaseSpec, LoadedSweep, load_sweep, read_case, record_row, table_of_rows,
+                               write_case, write_table)
+from bench.studies.sweep.executors import connect_dask, execute
+
+
+# ------------------------------------------------------------------------ sweep
+@dataclass
+class SweepResult:
+    """What a sweep did: the table, and which cases ran now and which were already finished
+    (``ran``, ``skipped``: keys in sweep order)."""
+
+    table: pd.DataFrame
+    out_dir: Path
+    ran: list[str] = field(default_factory=list)
+    skipped: list[str] = field(default_factory=list)
+    interrupted: bool = False
+
+    def count(self, status: str) -> int:
+        return int((self.table["status"] == status).sum()) if len(self.table) else 0
+
+    @property
+    def failures(self) -> int:
+        """Cases that failed (``error``, ``lost``): not results of the sweep but failures of it."""
+        return int((~self.table["status"].isin(OUTCOME_STATUSES)).sum()) if len(self.table) else 0
+
+
+def _progress(total: int, enabled: bool, skipped: int):
+    from tqdm import tqdm
+    return tqdm(total=total, unit="case", disable=not enabled, dynamic_ncols=True,
+                desc=f"sweep ({skipped} done before)" if skipped else "sweep")
+
+
+def run_sweep(sweep: str | Path | LoadedSweep, out_dir: str | Path, workers: int | None = None,
+              dask: Any = None, logs: bool = False, retry_failed: bool = False, progress: bool = True,
+              on_case: Callable[[dict], None] | None = None, pool=None) -> SweepResult:
+    """Run every case of a sweep not already finished in ``out_dir``; write the table.
+
+    Parameters
+    ----------
+    sweep : a sweep file, a shipped sweep's name, or a :class:`LoadedSweep`
+    out_dir : directory of ``cases/``, ``results.parquet``, ``results.csv`` (and ``logs/``)
+    workers, dask : see :func:`execute`
+    logs : keep each case's log and figures in ``out_dir/logs/<key>/``
+    retry_failed : run again the cases recorded with an error
+    progress : show a progress bar (cases done, failed, ETA) on stderr
+    on_case : called with each record as it is written
+    pool : local workers already started (:func:`bench.parallel.workers.worker_pool`), used instead of
+        starting them here (``bench sweep`` starts them before its own imports)
+
+    Returns
+    -------
+    SweepResult
+        ``interrupted`` is True after Ctrl-C (or SIGTERM in the CLI): the finished
+        cases are kept and the table holds them; the next start resumes.
+
+    Raises
+    ------
+    SweepError
+        For a bad sweep file or an unusable ``dask`` address (before anything runs).
+    bench.errors.OutputDirError
+        For an ``out_dir`` that cannot be written or that another process is writing.
+    """
+    loaded = sweep if isinstance(sweep, LoadedSweep) else load_sweep(sweep)
+    out = check_out_dir(out_dir, replace=False)
+    client = connect_dask(dask) if isinstance(dask, str) else dask
+    try:
+        with DirLock(out):
+            out.mkdir(parents=True, exist_ok=True)
+            _clean_stale_files(out)
+            return _run_locked(loaded, Path(out_dir), workers, client, logs, retry_failed, progress,
+                               on_case, pool)
+    finally:
+        if client is not None and client is not dask:
+            client.close()
+
+
+def _clean_stale_files(out: Path) -> None:
+    """Temporary files of writers killed mid-write (``atomic_write``'s ``.<name>.*.tmp``)."""
+    for folder in (out, out / CASES_DIR):
+        if folder.is_dir():
+            for tmp in folder.glob(".*.tmp"):
+                tmp.unlink(missing_ok=True)
+
+
+def _run_locked(loaded: LoadedSweep, out: Path, workers, dask, logs, retry_failed, progress,
+                on_case, pool=None) -> SweepResult:
+    """Fly the cases not finished yet, one record at a time, then assemble the table from the
+    case files: neither the cases nor their records are ever all held in memory.  What is
+    kept per case while the sweep runs is a flag in three arrays by the case's place in the
+    sweep (which cases count, which were finished before, which ran now): no Python object per
+    case outlives it, so memory stays flat however many cases there are."""
+    log_root = out / "logs" if logs else None
+    first, done_before = _first_and_finished(loaded.iter_cases(log_root), out, retry_failed)
+    ran_now = np.zeros_like(first)
+    pending_count = int(np.sum(first & ~done_before))
+    position: dict[str, int] = {}       # of the cases handed out and not back yet
+
+    def pending() -> Iterator[CaseSpec]:
+        for pos, spec in enumerate(loaded.iter_cases(log_root)):
+            if first[pos] and not done_before[pos]:
+                position[spec.key] = pos
+                yield spec
+    result = SweepResult(pd.DataFrame(), out)
+    lost: dict[str, dict] = {}          # records not written (their worker died): rerun next time
+    failed = departed = 0
+    bar = _progress(pending_count, progress, int(done_before.sum()))
+    try:
+        for spec, record in execute(pending(), workers, dask, count=pending_count,
+                                    pool=pool if dask is None else None):
+            if record["status"] in FINISHED_STATUSES:
+                write_case(out, record)
+            else:
+                lost[spec.key] = record
+            ran_now[position.pop(spec.key)] = True
+            failed += record["status"] not in OUTCOME_STATUSES
+            departed += record["status"] == "departed"
+            bar.set_postfix(failed=failed, departed=departed, refresh=False)
+            bar.update()
+            if on_case is not None:
+                on_case(record)
+    except KeyboardInterrupt:
+        result.interrupted = True
+    finally:
+        bar.close()
+    for pos, spec in enumerate(loaded.iter_cases(log_root)):
+        if ran_now[pos]:
+            result.ran.append(spec.key)
+        elif done_before[pos]:
+            result.skipped.append(spec.key)
+    result.table = table_of_rows(
+        record_row(record, loaded.sweep.varied_keys)
+        for record in _records_in_order(loaded.iter_cases(log_root), out, ran_now | done_before, lost))
+    if len(result.table):
+        write_table(out, result.table)
+    return result
+
+
+def _first_and_finished(specs: Iterable[CaseSpec], out: Path,
+                        retry_failed: bool) -> tuple[np.ndarray, np.ndarray]:
+    """Per case (by place in ``specs``), bool: whether it is the first with its key (a point listed twice
+    is one case, at its first place), and whether ``out`` holds it finished (an ``error``
+    counts as not finished with ``retry_failed``)."""
+    seen: set[str] = set()
+    first, finished = [], []
+    for spec in specs:
+        is_first = spec.key not in seen
+        seen.add(spec.key)
+        done = read_case(out, spec.key) if is_first else None
+        first.append(is_first)
+        finished.append(done is not None and not (retry_failed and done["status"] == "error"))
+    return np.array(first, dtype=bool), np.array(finished, dtype=bool)
+
+
+def _records_in_order(specs: Iterable[CaseSpec], out: Path, wanted: np.ndarray,
+                      lost: dict[str, dict]) -> Iterator[dict]:
+    """The records of the ``wanted`` cases (bool per place in ``specs``) in sweep order, read
+    back from ``cases/`` (or the lost ones, never written), each at its place in this sweep."""
+    for pos, spec in enumerate(specs):
+        if not wanted[pos]:
+            continue
+        record = lost.get(spec.key) or read_case(out, spec.key)
+        if record is not None:
+            yield {**record, "index": spec.index}
+
+
+def comparable(table: pd.DataFrame) -> pd.DataFrame:
+    """The table without its run-time columns: equal for equal sweep files (determinism checks)."""
+    return table.drop(columns=[c for c in RUN_TIME_COLUMNS if c in table]).reset_index(drop=True)
