@@ -53,7 +53,7 @@ PARTS = {
     "comparison tables": [("bench.analysis.compare", "metrics_table"), ("bench.analysis.compare", "write_table")],
     "report (verdicts, markdown, html)": [("bench.report.verdicts", "evaluate_claims"),
                                           ("bench.report.render", "render_report"),
-                                          ("bench.report.render", "_write_html")],
+                                          ("bench.report.render", "write_html")],
 }
 #: job -> the function that runs it (module, name)
 JOBS = {

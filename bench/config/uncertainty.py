@@ -1,4 +1,4 @@
-"""Uncertainty in the loop: transport delay, sensor noise and bias, JSBSim turbulence and gust.
+"""The ``uncertainty:`` section: transport delay, input gain, sensor noise and bias, turbulence, gust.
 
 A scenario's optional ``uncertainty:`` section (:class:`UncertaintyConfig`; every key
 neutral by default)::
@@ -18,7 +18,9 @@ neutral by default)::
         start_s: 30
 
 Units: s, the controller's units for the measurement (the flying wing: rad, rad/s),
-ft/s for winds.  What the settings do in the loop is :mod:`bench.sim.uncertainty` (the
+ft/s for winds.  The aerodynamic scale factors of the flying wing are plant keys
+(``plant.aero_scale``, :mod:`bench.config.flying_wing`): they change the aircraft, not the
+loop.  What the settings do in the loop is :mod:`bench.sim.uncertainty` (the
 simulation side: the wrapper plant, JSBSim's turbulence and gust).
 """
 

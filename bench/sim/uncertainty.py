@@ -1,26 +1,8 @@
 """Uncertainty in the loop: transport delay, sensor noise and bias, JSBSim turbulence and gust.
 
-A scenario's optional ``uncertainty:`` section (:class:`bench.config.uncertainty.UncertaintyConfig`, its
-schema; every key neutral by default)::
-
-    uncertainty:
-      transport_delay_s: 0.01          # control path delay, a whole number of steps dt_s
-      input_gain: 1.0                  # gain at the plant input (the loop-gain margin's knob)
-      sensor:                          # on the measurement x the controller sees
-        noise_std: [0.0009, 0.0017]    # white Gaussian, one std per entry of x (controller units)
-        bias: [0.0, 0.0]               # constant, per entry of x
-        seed: 1
-      turbulence:                      # JSBSim's own (MIL-F-8785C), JSBSim plants only
-        severity: 3                    # probability-of-exceedance index 0..7 (0: off)
-        seed: 1
-      gust:                            # JSBSim's 1 - cos discrete gust
-        magnitude_fps: 20
-        start_s: 30
-
-Units: s, the controller's units for the measurement (the flying wing: rad, rad/s),
-ft/s for winds.  The aerodynamic scale factors of the flying wing are plant keys
-(``plant.aero_scale``, :mod:`bench.config.flying_wing`): they change the aircraft,
-not the loop.
+A scenario's optional ``uncertainty:`` section (its keys, units and defaults:
+:mod:`bench.config.uncertainty`; every key neutral by default) says what this module does to
+the loop.
 
 :class:`UncertainPlant` wraps any :class:`bench.sim.plant.Plant` and implements the same
 interface, so the delay and the noise work on the simple example's polynomial plants and
