@@ -149,7 +149,7 @@ def test_an_effectiveness_loss_scales_what_the_plant_receives():
 
 def test_an_effectiveness_loss_halves_the_moment_a_deflection_makes():
     """Pitching moment from a held elevon deviation, with and without the loss, at trim."""
-    from bench.config.failure_sets import EffectivenessLoss
+    from bench.config.failures import EffectivenessLoss
     from bench.sim.uncertainty import UncertainPlant
     from bench.config.uncertainty import UncertaintyConfig
     scenario, _ = load_scenario("flying_wing_600_baseline", {"duration_s": 3.0})
@@ -169,7 +169,7 @@ def test_an_effectiveness_loss_halves_the_moment_a_deflection_makes():
 
 
 def test_a_cg_shift_changes_the_trim_pitching_moment_by_weight_times_distance():
-    from bench.config.failure_sets import CgShift
+    from bench.config.failures import CgShift
     from bench.sim.uncertainty import UncertainPlant
     from bench.config.uncertainty import UncertaintyConfig
     scenario, _ = load_scenario("flying_wing_600_baseline", {"duration_s": 3.0})

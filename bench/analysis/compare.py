@@ -24,7 +24,6 @@ import numpy as np
 import pandas as pd
 
 from bench.io.atomic_files import atomic_write_text
-from bench.errors import ComparabilityError
 from bench.io.log import load_log
 from bench.analysis.metrics import output_columns, run_metrics
 

@@ -1,6 +1,6 @@
 """Failure sets: named failure cases, each a ``failures:`` list to fly a scenario with.
 
-The keys themselves are :mod:`bench.config.failures` (re-exported here); how each failure acts
+The keys themselves are :mod:`bench.config.failures`; how each failure acts
 on each plant is :mod:`bench.sim.failure_effects`; a run's outcome under a failure is
 :mod:`bench.studies.failure_outcome`.  The shipped set for the 600-ft/s flying wing is
 ``scenarios/failures/failures_600.yaml``::
@@ -19,14 +19,11 @@ from pydantic import Field, ValidationError
 
 from bench.config.base import StrictModel
 from bench.errors import ScenarioError
-from bench.config.failures import (INPUT_TYPES, SENSOR_TYPES, SURFACE_TYPES, CgShift,  # noqa: F401
-                                  EffectivenessLoss, Failure, FailuresSection, SensorBias, SensorStuck,
-                                  SurfaceHardover, SurfaceStuck, describe)
+from bench.config.failures import Failure
 from bench.resources import SCENARIO_DIR
 from bench.config.scenario import format_validation, read_mapping
 
-__all__ = ["load_failure_set", "FAILURE_SET_DIR", "Failure", "FailuresSection", "EffectivenessLoss",
-           "SurfaceStuck", "SurfaceHardover", "CgShift", "SensorBias", "SensorStuck"]
+__all__ = ["load_failure_set", "FAILURE_SET_DIR"]
 
 #: Where the shipped failure sets are, under the scenario directory.
 FAILURE_SET_DIR = "failures"
