@@ -1,17 +1,24 @@
 """Local worker processes for commands that fly several runs at once (sweeps, ``bench reproduce``).
 
-A :class:`concurrent.futures.ProcessPoolExecutor` of ``spawn``-started workers: JSBSim and
-numba are not fork-safe once in use, and a spawned worker is a fresh interpreter on this
-process's ``sys.path``, a child of the command.  What the executor does not do, and this
-module adds:
+A :class:`concurrent.futures.ProcessPoolExecutor` on the standard library's ``forkserver``
+start method: one fresh server process, started by the command, imports what the jobs need
+once (its *preload*), and each worker is a fork of it, ready at once, that leaves without
+finalising an interpreter.  JSBSim and numba are not fork-safe once in use; the server only
+imports them, and the jobs use them in the forks.  A worker sets ``sys.path`` and the working
+directory from the command (as a spawned one would), and the server imports on the command's path
+(with Python's safe path: not the working directory first), so a ``bench`` package in the
+working directory never stands in for the command's.  Before Python 3.11 (no safe path)
+the workers are ``spawn``-started, each importing for itself.  What the executor does not do,
+and this module adds:
 
 - a worker dies with the command even when that is SIGKILLed: the executor's workers
   would wait for their next job for ever, so each asks the kernel for a SIGTERM when its
-  parent dies (Linux ``PR_SET_PDEATHSIG``; elsewhere only Ctrl-C and SIGTERM stop them);
+  parent dies (Linux ``PR_SET_PDEATHSIG``; the server leaves as soon as the command has
+  gone, the standard library's own rule; elsewhere only Ctrl-C and SIGTERM stop them);
 - Ctrl-C is the command's: the terminal sends it to the whole process group, so the
-  workers are started with SIGINT blocked (the mask is inherited through exec) and ignore
-  it from their initializer on, and the command, on Ctrl-C, SIGTERM or a failure, kills
-  them rather than waiting for their jobs;
+  server and the workers are started with SIGINT blocked (the mask is inherited through
+  exec and fork) and ignore it from their initializer on, and the command, on Ctrl-C,
+  SIGTERM or a failure, kills them rather than waiting for their jobs;
 - one BLAS thread per worker (threadpoolctl): the work is parallel across processes, and
   idle OpenBLAS threads busy-wait on the cores the other workers need.
 
@@ -25,6 +32,7 @@ import importlib
 import multiprocessing
 import os
 import signal
+import sys
 import threading
 import weakref
 from concurrent.futures import Future, ProcessPoolExecutor
@@ -40,6 +48,10 @@ SWEEP_CASE_IMPORTS = ("bench.studies.sweep.cases", "bench.flight.experiment", "b
                       "bench.sim.linearize", "bench.sim.failure_effects", "control")
 
 
+#: The environment variable that tells the fork server the command's pid (its parent).
+COMMAND_PID_ENV = "BENCH_FORK_SERVER_PARENT"
+
+
 def default_workers() -> int:
     """The cores this process may use."""
     try:
@@ -48,17 +60,58 @@ def default_workers() -> int:
         return max(1, os.cpu_count() or 1)
 
 
-def _die_with_parent(command_pid: int) -> None:
-    """Linux: have the kernel SIGTERM this worker when the command that started it exits
-    (``prctl(PR_SET_PDEATHSIG)``: no library wraps it, and ctypes calls it in two lines)."""
+def parent_death_signal(signum: int) -> bool:
+    """Linux: have the kernel send ``signum`` to this process when its parent exits
+    (``prctl(PR_SET_PDEATHSIG)``: no library wraps it, and ctypes calls it in two lines);
+    False elsewhere."""
     try:
         import ctypes
         pr_set_pdeathsig = 1
-        ctypes.CDLL(None, use_errno=True).prctl(pr_set_pdeathsig, signal.SIGTERM)
+        ctypes.CDLL(None, use_errno=True).prctl(pr_set_pdeathsig, signum)
     except (OSError, AttributeError):   # not Linux
+        return False
+    return True
+
+
+def _die_with_parent(command_pid: int) -> None:
+    """A worker is SIGTERMed when its parent exits: the command, or the fork server, which
+    is SIGKILLed as the command exits (:mod:`bench.parallel.fork_server`)."""
+    parent = os.getppid()
+    if not parent_death_signal(signal.SIGTERM):
         return
-    if os.getppid() != command_pid:     # it exited before the request was made
+    try:
+        os.kill(command_pid, 0)
+        gone = os.getppid() != parent
+    except ProcessLookupError:
+        gone = True
+    if gone:                            # it exited before the request was made
         os.kill(os.getpid(), signal.SIGTERM)
+
+
+def _context(imports: Sequence[str]):
+    """The start method of :func:`worker_pool`'s workers: the fork server, its preload
+    ``imports`` (taken when it starts: the first pool of the command), started now with the
+    safe path; ``spawn`` before Python 3.11.  Called with the signals held
+    (:func:`_signals_held`), so that the server inherits them blocked."""
+    if sys.version_info < (3, 11) or threading.current_thread() is not threading.main_thread():
+        return multiprocessing.get_context("spawn")   # (a server is its starting thread's child)
+    from multiprocessing import forkserver
+    ctx = multiprocessing.get_context("forkserver")
+    ctx.set_forkserver_preload(["bench.parallel.fork_server", "numpy", "scipy.linalg", *imports])
+    # The server imports on this process's path, in its order (a spawned worker is given it):
+    # the working directory only where this process has it, never first by default.
+    path = os.pathsep.join(os.path.abspath(entry) if entry else os.getcwd() for entry in sys.path)
+    saved = {key: os.environ.get(key) for key in ("PYTHONSAFEPATH", "PYTHONPATH", COMMAND_PID_ENV)}
+    os.environ.update(PYTHONSAFEPATH="1", PYTHONPATH=path, **{COMMAND_PID_ENV: str(os.getpid())})
+    try:
+        forkserver.ensure_running()
+    finally:
+        for key, value in saved.items():
+            if value is None:
+                os.environ.pop(key, None)
+            else:
+                os.environ[key] = value
+    return ctx
 
 
 def _worker_init(command_pid: int, imports: Sequence[str]) -> None:
@@ -122,7 +175,9 @@ def worker_pool(workers: int, imports: Sequence[str] = ()) -> Iterator[ProcessPo
     Within the block, this process's BLAS libraries run one thread as well."""
     from threadpoolctl import threadpool_limits
     before = set(multiprocessing.active_children())
-    pool = ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("spawn"),
+    with _signals_held():
+        ctx = _context(imports)
+    pool = ProcessPoolExecutor(max_workers=workers, mp_context=ctx,
                                initializer=_worker_init, initargs=(os.getpid(), tuple(imports)))
     _started[pool] = (before, workers)
     try:
