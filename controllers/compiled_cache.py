@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import hashlib
 import os
+import re
 import sys
 from pathlib import Path
 
@@ -22,13 +23,18 @@ _PACKAGES = ("controllers", "bench")
 _KEYED_ENV = "BENCH_NUMBA_CACHE_KEYED"
 
 
+#: A line that imports numba: every module holding compiled code has one (its decorators).
+_IMPORTS_NUMBA = re.compile(rb"^[ \t]*(import numba|from numba[ .])", re.MULTILINE)
+
+
 def source_digest() -> str:
-    """A digest of the sources of the compiled code (files that mention numba)."""
+    """A digest of the sources of the compiled code (the files that import numba; a file
+    that only names it, in a docstring or a comment, is edited without a recompilation)."""
     h = hashlib.sha256()
     for package in _PACKAGES:
         for path in sorted((_ROOT / package).rglob("*.py")):
             data = path.read_bytes()
-            if b"numba" in data:
+            if _IMPORTS_NUMBA.search(data):
                 h.update(path.relative_to(_ROOT).as_posix().encode() + b"\0" + data)
     return h.hexdigest()[:16]
 
