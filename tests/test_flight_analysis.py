@@ -58,13 +58,12 @@ def test_the_flying_wing_linearisation_matches_jsbsims_fglinearization():
     finite-difference schemes with different steps; tests/test_jsbsim_plant.py finds 1e-5 on
     the F-16)."""
     import jsbsim
-    from bench.sim.jsbsim_linearize import _FG_NAMES
-    from bench.sim.linearize import LINEARIZE_DT_S, linearize_plant
+    from bench.sim.linearize import FG_STATE_NAMES, LINEARIZE_DT_S, linearize
     from bench.sim.plants.flying_wing import flying_wing_plant
-    ours = linearize_plant(flying_wing_plant(LINEARIZE_DT_S, 300.0, 5000.0))
+    ours = linearize(flying_wing_plant(LINEARIZE_DT_S, 300.0, 5000.0))
     plant = flying_wing_plant(LINEARIZE_DT_S, 300.0, 5000.0)      # FGLinearization leaves dt at 0
     lin = jsbsim.FGLinearization(plant.fdm)
     names = tuple(lin.x_names)
-    idx = [names.index(n) for n in _FG_NAMES]
+    idx = [names.index(n) for n in FG_STATE_NAMES]
     A_fg = np.array(lin.system_matrix)[np.ix_(idx, idx)]
-    np.testing.assert_allclose(ours.A_long[1:3, 1:3], A_fg[1:3, 1:3], rtol=1e-4)
+    np.testing.assert_allclose(ours.A[1:3, 1:3], A_fg[1:3, 1:3], rtol=1e-4)

@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from bench.sim.linearize import fg_linearization, linearize_plant
+from bench.sim.linearize import fg_linearization, linearize, linearize_short_period
 from bench.config.flying_wing import ActuatorConfig
 from bench.sim.plants.flying_wing import flying_wing_plant
 
@@ -21,12 +21,27 @@ def plant300():
 
 def test_fglinearization_elevator_column_matches_bench_linearize(plant300):
     p = plant300
-    model = linearize_plant(p)
+    model = linearize(p)
     A_fg, B_fg, u_names = fg_linearization(p)
     de = B_fg[:, u_names.index("DeCmd")]
     assert abs(de[2]) > 1.0                                   # M_delta: not the old identically-0 column
     rad_per_norm = math.radians(ActuatorConfig(**p.config.info["actuator"]).position_limit_deg)
-    np.testing.assert_allclose(de, model.B_long[:, 0] * rad_per_norm, rtol=1e-6, atol=1e-9)
+    np.testing.assert_allclose(de, model.B[:, 0] * rad_per_norm, rtol=1e-6, atol=1e-9)
+
+
+def test_the_one_linearizer_gives_the_wing_s_derivatives_without_its_actuator(plant300):
+    """The elevon is a model actuator of the wing's mapping: the generic linearizer writes its
+    position state, so Z_delta/U0 and M_delta are per rad of elevon position. They equal the
+    elevon column of FGLinearization with the actuator made ideal (per rad of surface), and a
+    ten times slower actuator leaves every derivative where it was."""
+    sp = linearize_short_period(300.0, 5000.0).derivatives
+    _, B_fg, u_names = fg_linearization(plant300)
+    rad_per_norm = math.radians(ActuatorConfig(**plant300.config.info["actuator"]).position_limit_deg)
+    ideal = B_fg[1:3, u_names.index("DeCmd")] / rad_per_norm        # [alpha_dot, q_dot] per rad
+    np.testing.assert_allclose([sp.z_delta_over_u0_per_s, sp.m_delta_per_s2], ideal, rtol=1e-6)
+    slow = linearize(flying_wing_plant(DT_S, 300.0, 5000.0, actuator={"wn_rad_s": 5.0})).short_period_derivatives()
+    for key, value in sp.__dict__.items():
+        assert getattr(slow, key) == pytest.approx(value, rel=1e-12), key
 
 
 def test_fglinearization_leaves_the_plant_flying_as_before(plant300):

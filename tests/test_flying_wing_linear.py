@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 import scipy.signal as ss
 
-from bench.sim.linearize import linearize_plant, linearize_short_period
+from bench.sim.linearize import linearize, linearize_short_period
 from bench.sim.plants.flying_wing import flying_wing_plant
 
 DT_S = 1.0 / 400.0
@@ -50,7 +50,7 @@ def test_derivatives_scale_with_dynamic_pressure(models):
 
 def test_linear_model_predicts_small_doublet():
     p = flying_wing_plant(DT_S, 300.0, ALT_FT)
-    m = linearize_plant(p)
+    m = linearize(p).short_period_derivatives()
     amp = math.radians(0.5)
     n = int(4.0 / DT_S)
     t = np.arange(n + 1) * DT_S

@@ -10,7 +10,7 @@ import pytest
 from pydantic import ValidationError
 
 from bench.flight.build import build_plant
-from bench.sim.jsbsim_linearize import LONGITUDINAL_STATES, fg_linearization, linearize
+from bench.sim.linearize import LONGITUDINAL_STATES, fg_linearization, linearize
 from bench.sim.plants.flying_wing import PROJECT_ROOT, flying_wing_plant
 from bench.sim.plants.trim_tolerances import TRIM_TOL_QDOT_RAD_S2, TRIM_TOL_UDOT_FT_S2, TRIM_TOL_WDOT_FT_S2
 from bench.sim.plants.jsbsim import BenchActuator, JSBSimPlant

@@ -13,7 +13,7 @@ import pytest
 from bench.flight.build import assemble
 from bench.cli import main
 from bench.flight.experiment import run_scenario
-from bench.sim.linearize import LINEARIZE_DT_S, linearize_plant
+from bench.sim.linearize import LINEARIZE_DT_S, linearize
 from bench.sim.plants.flying_wing import flying_wing_plant
 from bench.config.flying_wing import AERO_SCALE_PROPERTIES, AeroScaleConfig
 from bench.sim.runner import run_closed_loop
@@ -177,12 +177,12 @@ def test_the_gust_is_an_updraft_of_its_magnitude_after_its_start():
 # --------------------------------------------------------------- aero scale factors
 @pytest.fixture(scope="module")
 def nominal600():
-    return linearize_plant(flying_wing_plant(LINEARIZE_DT_S, 600.0, 5000.0))
+    return linearize(flying_wing_plant(LINEARIZE_DT_S, 600.0, 5000.0)).short_period_derivatives()
 
 
 def _linearised(**scale):
-    return linearize_plant(flying_wing_plant(LINEARIZE_DT_S, 600.0, 5000.0,
-                                           aero_scale=AeroScaleConfig(**scale)))
+    return linearize(flying_wing_plant(LINEARIZE_DT_S, 600.0, 5000.0,
+                                       aero_scale=AeroScaleConfig(**scale))).short_period_derivatives()
 
 
 @pytest.mark.parametrize("key, derivative", [("cm_q", "m_q_per_s"), ("cm_delta", "m_delta_per_s2"),

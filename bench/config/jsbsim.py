@@ -149,6 +149,8 @@ class ModelActuatorConfig(StrictModel):
                         "(a stuck surface: the bench then holds the command)")
     deviation_min: str = Field(min_length=1, description="the lower stop minus the trim value")
     deviation_max: str = Field(min_length=1, description="the upper stop minus the trim value")
+    rate: str | None = Field(None, description="the actuator's rate state, controller units per "
+                             "second (held at 0 while the linearizer writes the deviation)")
 
 
 class ControlConfig(StrictModel):

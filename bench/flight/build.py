@@ -121,7 +121,7 @@ def design_derivatives(speed_fps: float, altitude_ft: float) -> ShortPeriodDeriv
 
 @functools.lru_cache(maxsize=16)
 def _mapped_derivatives(mapping_json: str, speed_fps: float, altitude_ft: float) -> ShortPeriodDerivatives:
-    from bench.sim.jsbsim_linearize import short_period_derivatives
+    from bench.sim.linearize import short_period_derivatives
     from bench.config.jsbsim import JSBSimPlantConfig
     return short_period_derivatives(JSBSimPlantConfig.model_validate_json(mapping_json),
                                     speed_fps, altitude_ft)
@@ -158,7 +158,7 @@ def linearized_design_plant(plant_cfg, speed_fps: float, altitude_ft: float):
         d = design_derivatives(float(speed_fps), float(altitude_ft))
         return d.A, d.B, np.array([[1.0, 0.0]]), np.eye(2)
     if plant_cfg.type == "jsbsim":
-        from bench.sim.jsbsim_linearize import linearize_at
+        from bench.sim.linearize import linearize_at
         model = linearize_at(plant_cfg, float(speed_fps), float(altitude_ft)).reduced()
         return model.A, model.B, model.C, np.eye(model.A.shape[0])
     raise ValueError(f"controller.design_plant: plant '{plant_cfg.type}' is not an aircraft to "

@@ -83,7 +83,8 @@ def flying_wing_mapping(cfg: FlyingWingPlantConfig) -> JSBSimPlantConfig:
             "position": {"property": "fcs/elevon-pos-rad"}, "limits": [-limit_rad, limit_rad],
             "model_actuator": {"wn_rad_s": act.wn_rad_s, "zeta": act.zeta, "deviation": ELEVON_DEV,
                                "bypass": ELEVON_BYPASS, "deviation_min": "fcs/elevon-dev-min-rad",
-                               "deviation_max": "fcs/elevon-dev-max-rad"},
+                               "deviation_max": "fcs/elevon-dev-max-rad",
+                               "rate": ELEVON_RATE},
             "log_channels": False}},
         "states": {"alpha_rad": {"property": "aero/alpha-rad"},
                    "q_rad_s": {"property": "velocities/q-rad_sec"}},
@@ -120,11 +121,11 @@ def _departure(env: DepartureConfig) -> dict:
                               "message": "altitude lost: {value:.0f} ft > {max:g} ft"}}
 
 
-def flying_wing_plant(dt_s: float, speed_fps: float, altitude_ft: float, trims: int = 2, **settings):
-    """The wing trimmed at (``speed_fps``, ``altitude_ft``) as a :class:`JSBSimPlant`
-    (``trims``: see there); ``settings``: the other keys of ``FlyingWingPlantConfig``
+def flying_wing_plant(dt_s: float, speed_fps: float, altitude_ft: float, **settings):
+    """The wing trimmed at (``speed_fps``, ``altitude_ft``) as a :class:`JSBSimPlant`;
+    ``settings``: the other keys of ``FlyingWingPlantConfig``
     (``actuator``, ``departure``, ``aero_scale``; defaults when omitted)."""
     from bench.sim.plants.jsbsim import JSBSimPlant
     cfg = FlyingWingPlantConfig(type="flying_wing", speed_fps=speed_fps, altitude_ft=altitude_ft,
                                 **{k: v for k, v in settings.items() if v is not None})
-    return JSBSimPlant(flying_wing_mapping(cfg), dt_s, trims=trims)
+    return JSBSimPlant(flying_wing_mapping(cfg), dt_s)

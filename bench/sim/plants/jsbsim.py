@@ -220,10 +220,6 @@ class JSBSimPlant(Plant):
         The mapping.
     dt_s : float
         Step, s (JSBSim's integration step and the control period).
-    trims : int
-        How many times :meth:`reload` trims the freshly loaded model (see there): 2, so that
-        the plant sits on the trim point every later reset lands on; 1 keeps the first trim
-        (the flying wing's design derivatives have always been taken there).
 
     Raises
     ------
@@ -233,12 +229,9 @@ class JSBSimPlant(Plant):
         If the aircraft cannot be trimmed at the flight condition.
     """
 
-    def __init__(self, config: JSBSimPlantConfig, dt_s: float, trims: int = 2):
+    def __init__(self, config: JSBSimPlantConfig, dt_s: float):
         if not dt_s > 0:
             raise ValueError(f"dt_s must be > 0, got {dt_s}")
-        if trims not in (1, 2):
-            raise ValueError(f"trims must be 1 or 2, got {trims}")
-        self._trims = trims
         self.config = config
         self.dt_s = float(dt_s)
         self.speed_fps = float(config.trim.speed_fps)
@@ -276,7 +269,7 @@ class JSBSimPlant(Plant):
 
         The first trim of a freshly loaded model ends ~1e-16 away from every later
         one, and linearising leaves state JSBSim does not expose that moves later
-        trims by ~1e-13; so the plant trims twice here, and the linearisers call
+        trims by ~1e-13; so the plant trims twice here, and the linearizer calls
         this afterwards: every reset then lands on the same trim point, bit for bit.
         """
         from bench.sim import kept_models# a sweep's case: a kept model, restored as loaded
@@ -286,8 +279,8 @@ class JSBSimPlant(Plant):
         self._resolve_nodes()
         # Defaults of the control properties right after load: written again before every trim.
         self._control_load_values = tuple(n.get_double_value() for n in self._control_nodes)
-        x = self.reset()
-        return self.reset() if self._trims == 2 else x
+        self.reset()
+        return self.reset()
 
     # -------------------------------------------------------------- properties
     def _resolve_nodes(self) -> None:
@@ -300,7 +293,8 @@ class JSBSimPlant(Plant):
                        (f"plant.controls.{name}.position.property", c.position.property)]
             if c.model_actuator is not None:
                 wanted += [(f"plant.controls.{name}.model_actuator.{key}", getattr(c.model_actuator, key))
-                           for key in ("deviation", "bypass", "deviation_min", "deviation_max")]
+                           for key in ("deviation", "bypass", "deviation_min", "deviation_max", "rate")
+                           if getattr(c.model_actuator, key) is not None]
         wanted += [(f"plant.states.{n}.property", s.property) for n, s in cfg.states.items()]
         wanted += [(f"plant.channels.{n}.property", s.property) for n, s in cfg.channels.items()]
         wanted += [(f"plant.departure.{n}.property", b.property) for n, b in cfg.departure.items()]
