@@ -138,7 +138,9 @@ class ModelActuatorConfig(StrictModel):
     The bench writes the command deviation as it is (the model's FCS clips it to the travel:
     the logged command is the one the controller asked for) and fails the surface through the
     named properties; ``wn_rad_s`` and ``zeta`` are the actuator's linear mode (the loop margins
-    read them; its settings are written in ``set_before_trim``).
+    read them; its settings are written in ``set_before_trim``).  The linearizer
+    (:mod:`bench.sim.linearize`) writes ``deviation`` (and the command, ``rate`` 0), so the
+    derivatives are per unit of surface position and exclude this actuator.
     """
 
     wn_rad_s: float = Field(gt=0, description="natural frequency of the model's actuator, rad/s")

@@ -24,7 +24,7 @@ failures, in both orders (a departing or failed case followed by a nominal one a
 Not restorable: a model that was *linearised* (``bench.sim.linearize``: trims and perturbed
 flights).  It keeps state JSBSim does not expose, and the next case's log on it differs in the
 last bits (rms tracking error ~1e-10 relative, on the Monte Carlo's draws and at other flight
-conditions alike); :func:`bench.sim.linearize.linearize_short_period` therefore loads its own models
+conditions alike); :func:`bench.sim.linearize.linearize_at` therefore loads its own models
 (:func:`not_lending`), which are never kept.
 
 Each thread lends its own (a Dask worker may run cases in several threads): a model is in one
