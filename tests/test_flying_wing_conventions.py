@@ -7,9 +7,11 @@ import math
 import numpy as np
 import pytest
 
-from bench.sim.linearize import fg_linearization, linearize, linearize_short_period
-from bench.config.flying_wing import ActuatorConfig
-from bench.sim.plants.flying_wing import flying_wing_plant
+from bench.config.flying_wing import ActuatorConfig, FlyingWingPlantConfig
+from bench.config.jsbsim import JSBSimPlantConfig
+from bench.errors import JSBSimMappingError
+from bench.sim.linearize import fg_linearization, linearize, linearize_at, linearize_short_period
+from bench.sim.plants.flying_wing import ELEVON_CMD_DEV, flying_wing_mapping, flying_wing_plant
 
 DT_S = 1.0 / 400.0
 
@@ -75,3 +77,21 @@ def test_console_stays_quiet_through_load_and_trim(capfd):
     flying_wing_plant(DT_S, 300.0, 5000.0)
     out, err = capfd.readouterr()
     assert out == "" and err == ""
+
+
+@pytest.mark.parametrize("deviation, key", [
+    (ELEVON_CMD_DEV, r"plant\.controls\.elevon\.model_actuator\.deviation \('fcs/elevon-cmd-dev-rad'\)"),
+    (None, r"plant\.controls\.elevon\.property .*needs a model_actuator")])
+def test_a_linearisation_whose_write_moves_no_surface_names_the_mapping_key(deviation, key):
+    """The realised elevon is read back from the surface position: a model actuator mapped with a
+    deviation that is not the actuator's state (here the command), or no model actuator at all
+    (the command alone, which run_ic does not pass through the actuator), is refused."""
+    mapping = flying_wing_mapping(FlyingWingPlantConfig(type="flying_wing", speed_fps=300.0,
+                                                        altitude_ft=5000.0)).model_dump()
+    elevon = mapping["controls"]["elevon"]
+    if deviation is None:
+        elevon["model_actuator"] = None
+    else:
+        elevon["model_actuator"]["deviation"] = deviation
+    with pytest.raises(JSBSimMappingError, match=key):
+        linearize_at(JSBSimPlantConfig.model_validate(mapping))

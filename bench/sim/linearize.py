@@ -56,6 +56,7 @@ from typing import Callable, Mapping, Sequence
 import numpy as np
 
 from bench.config.jsbsim import JSBSimPlantConfig
+from bench.errors import JSBSimMappingError
 from bench.sim.plants.jsbsim import JSBSimPlant
 from bench.sim.plants.jsbsim_console import quiet_jsbsim
 from controllers.alpha_autopilot import ShortPeriodDerivatives
@@ -216,18 +217,17 @@ class LongitudinalEvaluator:
 def for_plant(plant: JSBSimPlant) -> LongitudinalEvaluator:
     """The evaluator of a trimmed mapped aircraft.
 
-    A control is written as the plant writes it (``p_trim + M(v_trim + d) - M(v_trim)``) and
-    its realised deviation read back from its ``position``; a control with a
-    ``model_actuator`` has the deviation ``d`` written into the actuator's position state
-    (``deviation``) as well, its rate state (``rate``, when mapped) held at 0, and the
-    deviation state read back: its derivatives are per unit of surface position and exclude
-    the model's actuator (``run_ic`` does not advance it).
+    A control is written as the plant writes it (``p_trim + M(v_trim + d) - M(v_trim)``); a
+    control with a ``model_actuator`` has the deviation ``d`` written into the actuator's
+    position state (``deviation``) as well and its rate state (``rate``, when mapped) held at
+    0, so its derivatives exclude the model's actuator (``run_ic`` does not advance it).  Every
+    control's realised deviation is read back from its ``position``: per unit of surface.
     """
     n, nodes = plant.node, plant.nodes
     x0 = np.array([n["V_fps"].get_double_value(), n["alpha_rad"].get_double_value(),
                    n["q_rad_s"].get_double_value(), n["theta_rad"].get_double_value(),
                    n["h_ft"].get_double_value()])
-    writers, readers = [], []
+    writers = []
     for i, c in enumerate(plant.config.controls.values()):
         node, m, v0, p0 = plant._control_nodes[i], plant.maps[i], plant.control_trims[i], \
             plant.property_trims[i]
@@ -237,7 +237,6 @@ def for_plant(plant: JSBSimPlant) -> LongitudinalEvaluator:
         ma = c.model_actuator
         if ma is None:
             writers.append(command)
-            readers.append(lambda i=i, v0=v0: plant.position(i) - v0)
             continue
         dev = nodes[ma.deviation]
         rate = nodes[ma.rate] if ma.rate is not None else None
@@ -248,14 +247,13 @@ def for_plant(plant: JSBSimPlant) -> LongitudinalEvaluator:
             if rate is not None:
                 rate.set_double_value(0.0)
         writers.append(write_state)
-        readers.append(dev.get_double_value)
 
     def write(d: np.ndarray) -> None:
         for w, di in zip(writers, d):
             w(float(di))
 
     def realised() -> np.ndarray:
-        return np.array([r() for r in readers])
+        return np.array([plant.position(i) - plant.control_trims[i] for i in range(plant.n_controls)])
 
     get = {k: n[k].get_double_value for k in ("udot", "wdot", "qdot", "alpha_rad")}
     return LongitudinalEvaluator(plant.fdm, get, x0, write, realised,
@@ -271,9 +269,11 @@ def linearize(plant: JSBSimPlant) -> JSBSimLinearModel:
 
     Raises
     ------
+    bench.errors.JSBSimMappingError
+        If writing a control does not move its ``position`` (the message names the mapping's
+        keys: the command property, or the model actuator's ``deviation``).
     RuntimeError
-        If a control's write does not move its surface (its ``position``, or a model
-        actuator's ``deviation``), or ``run_ic`` does not settle.
+        If ``run_ic`` does not settle.
     """
     from bench.sim import kept_models
     cfg = plant.config
@@ -296,9 +296,14 @@ def linearize(plant: JSBSimPlant) -> JSBSimLinearModel:
             f_minus, r_minus = ev.f(x0, -d)
             realised = r_plus[i] - r_minus[i]
             if not abs(realised) > 0.01 * 2 * d[i]:
-                moved = c.position.property if c.model_actuator is None else c.model_actuator.deviation
-                raise RuntimeError(f"{plant.model_name}: control {list(cfg.controls)[i]} did not move its "
-                                   f"surface {moved} (realised {realised:g} of {2 * d[i]:g})")
+                name = list(cfg.controls)[i]
+                wrote = (f"plant.controls.{name}.property ({c.property!r})" if c.model_actuator is None else
+                         f"plant.controls.{name}.model_actuator.deviation ({c.model_actuator.deviation!r})")
+                raise JSBSimMappingError(
+                    f"{plant.model_name}: writing {wrote} did not move plant.controls.{name}.position "
+                    f"({c.position.property!r}) while linearising: realised {realised:g} of {2 * d[i]:g}"
+                    + ("" if c.model_actuator is not None else "; an actuator of the model's own that "
+                       "moves only as time passes needs a model_actuator"))
             B[:, i] = (f_plus - f_minus) / realised
         alpha_dot_per_q = float(A[1, 2])
     mapped = {name: _EXPRESSIBLE[s.property][0:1] + (float(s.scale) * _EXPRESSIBLE[s.property][1],)
