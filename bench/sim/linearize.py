@@ -51,7 +51,6 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Callable, Mapping, Sequence
 
 import numpy as np
 
@@ -61,7 +60,7 @@ from bench.sim.plants.jsbsim import JSBSimPlant
 from bench.sim.plants.jsbsim_console import quiet_jsbsim
 from controllers.alpha_autopilot import ShortPeriodDerivatives
 
-__all__ = ["JSBSimLinearModel", "LongitudinalEvaluator", "for_plant", "linearize", "linearize_at",
+__all__ = ["JSBSimLinearModel", "LongitudinalEvaluator", "linearize", "linearize_at",
            "short_period_derivatives", "fg_linearization", "ShortPeriodModel", "linearize_short_period",
            "state_space", "LONGITUDINAL_STATES", "FG_STATE_NAMES", "LINEARIZE_DT_S"]
 
@@ -162,26 +161,52 @@ class JSBSimLinearModel:
 
 
 class LongitudinalEvaluator:
-    """The longitudinal state derivative of a trimmed JSBSim model, by ``run_ic`` (no time passes).
+    """The longitudinal state derivative of a trimmed mapped aircraft, by ``run_ic`` (no time passes).
 
-    :func:`for_plant` builds it for any mapped aircraft; what it needs is passed in:
+    A control deviation ``d`` (controller units) is written as the plant writes the control
+    (``p_trim + M(v_trim + d) - M(v_trim)`` into its command property); a control with a
+    ``model_actuator`` also has ``d`` written into the actuator's position state
+    (``deviation``) and its rate state (``rate``, when mapped) held at 0, so its derivatives
+    exclude the model's actuator (``run_ic`` does not advance it).  Every control's realised
+    deviation is read back from its ``position``: per unit of surface.
 
-    ``get``      getters of ``udot``, ``wdot``, ``qdot`` and ``alpha_rad`` (JSBSim's values);
-    ``write``    sets the control deviations ``d`` (controller units) on the model;
-    ``realised`` the deviations the model actually realised (read back after ``run_ic``);
-    ``surfaces`` further getters (surface positions) that must settle with the accelerations.
-
-    ``run_ic`` repeats until the accelerations and surfaces agree between two runs (kinematic
-    actuators move, ``Cm_alphadot`` terms read the previous run's alpha-dot).
+    ``run_ic`` repeats until the accelerations and the surfaces agree between two runs
+    (kinematic actuators move, ``Cm_alphadot`` terms read the previous run's alpha-dot).
     """
 
-    def __init__(self, fdm, get: Mapping[str, Callable[[], float]], x0: np.ndarray,
-                 write: Callable[[np.ndarray], None], realised: Callable[[], np.ndarray],
-                 surfaces: Sequence[Callable[[], float]] = (), name: str = "JSBSim"):
-        self.fdm, self.x0, self.write, self.realised, self.name = fdm, np.asarray(x0, float), write, \
-            realised, name
-        self.alpha = get["alpha_rad"]
-        self.probes = (get["udot"], get["wdot"], get["qdot"], *surfaces)
+    def __init__(self, plant: JSBSimPlant):
+        n, nodes = plant.node, plant.nodes
+        self.plant, self.fdm, self.name = plant, plant.fdm, plant.model_name
+        self.x0 = np.array([n["V_fps"].get_double_value(), n["alpha_rad"].get_double_value(),
+                            n["q_rad_s"].get_double_value(), n["theta_rad"].get_double_value(),
+                            n["h_ft"].get_double_value()])
+        writers = []
+        for i, c in enumerate(plant.config.controls.values()):
+            node, m, v0, p0 = plant._control_nodes[i], plant.maps[i], plant.control_trims[i], \
+                plant.property_trims[i]
+            ma = c.model_actuator
+            dev = None if ma is None else nodes[ma.deviation]
+            rate = None if ma is None or ma.rate is None else nodes[ma.rate]
+            writers.append((node, m, v0, p0, m(v0), dev, rate))
+        self.writers = tuple(writers)
+        self.alpha = n["alpha_rad"].get_double_value
+        self.probes = (n["udot"].get_double_value, n["wdot"].get_double_value, n["qdot"].get_double_value,
+                       *(g for g, _ in plant._position_getters))
+
+    def write(self, d: np.ndarray) -> None:
+        """Set the control deviations ``d`` (controller units) on the model."""
+        for (node, m, v0, p0, m0, dev, rate), di in zip(self.writers, d):
+            di = float(di)
+            node.set_double_value(p0 + (m(v0 + di) - m0))
+            if dev is not None:             # a model actuator: its position state d, its rate 0
+                dev.set_double_value(di)
+            if rate is not None:
+                rate.set_double_value(0.0)
+
+    def realised(self) -> np.ndarray:
+        """The control deviations the model realised (surface positions minus their trims)."""
+        p = self.plant
+        return np.array([p.position(i) - p.control_trims[i] for i in range(p.n_controls)])
 
     def f(self, x: np.ndarray, d: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(state derivative, realised control deviations) at state ``x`` and control deviations ``d``."""
@@ -214,52 +239,6 @@ class LongitudinalEvaluator:
                           V * math.sin(theta - alpha)]), self.realised())
 
 
-def for_plant(plant: JSBSimPlant) -> LongitudinalEvaluator:
-    """The evaluator of a trimmed mapped aircraft.
-
-    A control is written as the plant writes it (``p_trim + M(v_trim + d) - M(v_trim)``); a
-    control with a ``model_actuator`` has the deviation ``d`` written into the actuator's
-    position state (``deviation``) as well and its rate state (``rate``, when mapped) held at
-    0, so its derivatives exclude the model's actuator (``run_ic`` does not advance it).  Every
-    control's realised deviation is read back from its ``position``: per unit of surface.
-    """
-    n, nodes = plant.node, plant.nodes
-    x0 = np.array([n["V_fps"].get_double_value(), n["alpha_rad"].get_double_value(),
-                   n["q_rad_s"].get_double_value(), n["theta_rad"].get_double_value(),
-                   n["h_ft"].get_double_value()])
-    writers = []
-    for i, c in enumerate(plant.config.controls.values()):
-        node, m, v0, p0 = plant._control_nodes[i], plant.maps[i], plant.control_trims[i], \
-            plant.property_trims[i]
-        m0 = m(v0)
-        command = (lambda d, node=node, m=m, v0=v0, p0=p0, m0=m0:
-                   node.set_double_value(p0 + (m(v0 + d) - m0)))
-        ma = c.model_actuator
-        if ma is None:
-            writers.append(command)
-            continue
-        dev = nodes[ma.deviation]
-        rate = nodes[ma.rate] if ma.rate is not None else None
-
-        def write_state(d, command=command, dev=dev, rate=rate):
-            command(d)
-            dev.set_double_value(d)
-            if rate is not None:
-                rate.set_double_value(0.0)
-        writers.append(write_state)
-
-    def write(d: np.ndarray) -> None:
-        for w, di in zip(writers, d):
-            w(float(di))
-
-    def realised() -> np.ndarray:
-        return np.array([plant.position(i) - plant.control_trims[i] for i in range(plant.n_controls)])
-
-    get = {k: n[k].get_double_value for k in ("udot", "wdot", "qdot", "alpha_rad")}
-    return LongitudinalEvaluator(plant.fdm, get, x0, write, realised,
-                                 tuple(g for g, _ in plant._position_getters), plant.model_name)
-
-
 def linearize(plant: JSBSimPlant) -> JSBSimLinearModel:
     """Linearise a plant about its trim point (re-trimmed before, reloaded after).
 
@@ -280,7 +259,7 @@ def linearize(plant: JSBSimPlant) -> JSBSimLinearModel:
     kept_models.spoil(plant.fdm)      # a model that linearised is never lent to a sweep's case
     plant.reset()  # linearise about the trim point, whatever the plant flew since
     with quiet_jsbsim():
-        ev = for_plant(plant)
+        ev = LongitudinalEvaluator(plant)
         x0, m = ev.x0, plant.n_controls
         zero = np.zeros(m)
         A = np.zeros((5, 5))
