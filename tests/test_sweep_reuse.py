@@ -155,14 +155,31 @@ def test_an_argument_that_cannot_be_keyed_is_refused():
         zoh_discretize(np.eye(2), np.eye(2), object())
 
 
-def test_two_local_workers_given_the_parents_design_data_give_the_serial_table(tmp_path):
+@pytest.mark.parametrize("text, aircraft", [(DRAWS, "flying_wing"), (MAPPED, "jsbsim")],
+                         ids=["flying wing", "mapped aircraft"])
+def test_two_local_workers_given_the_parents_design_data_give_the_serial_table(tmp_path, text, aircraft):
     from bench.studies.sweep import load_sweep
     from bench.studies.sweep.executors import _design_data
     path = tmp_path / "draws.yaml"
-    path.write_text(DRAWS)
+    path.write_text(text)
     design = _design_data(load_sweep(path).cases()[:4])
     # both variants' design point and flight condition: what each worker would linearise
-    assert sorted(design) == [("flying_wing", 300.0, 5000.0), ("flying_wing", 600.0, 5000.0)]
+    assert sorted((key[0],) + key[-2:] for key in design) == [(aircraft, 300.0, 5000.0),
+                                                             (aircraft, 600.0, 5000.0)]
+    # a process given them takes them, and linearises nothing of its own
+    from bench.config.scenario import load_scenario
+    from bench.flight import build
+    plant = load_scenario(load_sweep(path).cases()[0].scenario)[0].plant
+    build.design_derivatives.cache_clear()
+    build._mapped_derivatives.cache_clear()
+    build.preset_derivatives({key: value for key, value in design.items()})
+    try:
+        for key, value in design.items():
+            assert build.aircraft_derivatives(plant, *key[-2:]) is value
+    finally:
+        build._PRESET.clear()
+        build.design_derivatives.cache_clear()
+        build._mapped_derivatives.cache_clear()
     serial = run_sweep(path, tmp_path / "serial", workers=1, progress=False)
     parallel = run_sweep(path, tmp_path / "parallel", workers=2, progress=False)
     pd.testing.assert_frame_equal(comparable(parallel.table), comparable(serial.table), check_exact=True)

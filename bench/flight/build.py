@@ -85,16 +85,20 @@ def preset_derivatives(known: dict[tuple, ShortPeriodDerivatives]) -> None:
 
 
 def known_derivatives(scenario) -> dict[tuple, ShortPeriodDerivatives]:
-    """The linearisations a validated ``scenario`` will ask for (its design point and its
-    flight condition, for an ``alpha_autopilot`` or ``state_space`` controller on the flying
-    wing), computed here: ``{key: derivatives}`` for :func:`preset_derivatives`.  A point
-    that cannot be trimmed is left out (the case itself reports it).  A mapped JSBSim
-    aircraft's are not handed on (each worker linearises it)."""
+    """The short-period linearisations a validated ``scenario`` will ask for (its design point
+    and its flight condition, for an ``alpha_autopilot`` controller on an aircraft, or a
+    ``state_space`` one on the flying wing), computed here: ``{key: derivatives}`` for
+    :func:`preset_derivatives`.  A point that cannot be trimmed is left out (the case itself
+    reports it)."""
     from bench.errors import TrimError
     plant_cfg, ctrl = scenario.plant, scenario.controller
-    if plant_cfg.type != "flying_wing":
+    if plant_cfg.type == "flying_wing":
+        flight = (plant_cfg.speed_fps, plant_cfg.altitude_ft)
+    elif plant_cfg.type == "jsbsim" and isinstance(ctrl, AlphaAutopilotConfig):
+        flight = (plant_cfg.trim.speed_fps, plant_cfg.trim.altitude_ft)
+    else:
         return {}
-    points = [(plant_cfg.speed_fps, plant_cfg.altitude_ft)]
+    points = [flight]
     if isinstance(ctrl, AlphaAutopilotConfig):
         points.insert(0, (ctrl.design_speed_fps, ctrl.design_altitude_ft))
     elif not isinstance(ctrl, StateSpaceControllerConfig):
@@ -102,11 +106,18 @@ def known_derivatives(scenario) -> dict[tuple, ShortPeriodDerivatives]:
     out = {}
     for speed, altitude in points:
         try:
-            out[("flying_wing", float(speed), float(altitude))] = design_derivatives(float(speed),
-                                                                                   float(altitude))
+            out[_derivatives_key(plant_cfg, speed, altitude)] = aircraft_derivatives(plant_cfg, speed, altitude)
         except (TrimError, ValueError):
             continue
     return out
+
+
+def _derivatives_key(plant_cfg, speed_fps: float, altitude_ft: float) -> tuple:
+    """What the derivatives of :func:`aircraft_derivatives` depend on: the flying wing's design
+    model is the nominal wing (the point alone); a mapped aircraft's is its whole mapping."""
+    if plant_cfg.type == "flying_wing":
+        return ("flying_wing", float(speed_fps), float(altitude_ft))
+    return ("jsbsim", plant_cfg.model_dump_json(), float(speed_fps), float(altitude_ft))
 
 
 @functools.lru_cache(maxsize=16)
@@ -121,6 +132,9 @@ def design_derivatives(speed_fps: float, altitude_ft: float) -> ShortPeriodDeriv
 
 @functools.lru_cache(maxsize=16)
 def _mapped_derivatives(mapping_json: str, speed_fps: float, altitude_ft: float) -> ShortPeriodDerivatives:
+    preset = _PRESET.get(("jsbsim", mapping_json, speed_fps, altitude_ft))
+    if preset is not None:
+        return preset
     from bench.sim.linearize import short_period_derivatives
     from bench.config.jsbsim import JSBSimPlantConfig
     return short_period_derivatives(JSBSimPlantConfig.model_validate_json(mapping_json),

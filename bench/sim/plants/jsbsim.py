@@ -272,7 +272,7 @@ class JSBSimPlant(Plant):
         trims by ~1e-13; so the plant trims twice here, and the linearizer calls
         this afterwards: every reset then lands on the same trim point, bit for bit.
         """
-        from bench.sim import kept_models# a sweep's case: a kept model, restored as loaded
+        from bench.sim import kept_models   # a sweep's case: a kept model, restored as loaded
         model = self.config.model
         self.fdm = kept_models.load((model, self.dt_s), lambda: load_fdm(model, self.dt_s)[0])
         self.model_name = resolve_model(model)[1]
