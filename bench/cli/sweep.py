@@ -55,7 +55,7 @@ def cmd_sweep(args) -> int:
     workers = args.workers or default_workers()
     if args.dry_run or args.dask or workers == 1:
         return _sweep(args, None)
-    # Local workers start first, so that their start-up (spawn, imports) overlaps this
+    # Local workers start first, so that their start-up (the fork server's imports) overlaps this
     # process's own imports and reading of the sweep; an error before any case (a bad sweep
     # file) stops them at once.
     with worker_pool(workers, imports=SWEEP_CASE_IMPORTS) as pool:

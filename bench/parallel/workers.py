@@ -174,6 +174,8 @@ def worker_pool(workers: int, imports: Sequence[str] = ()) -> Iterator[ProcessPo
     worker imports ``imports`` as it starts (while this process goes on with its own work).
     Within the block, this process's BLAS libraries run one thread as well."""
     from threadpoolctl import threadpool_limits
+    from multiprocessing import resource_tracker
+    resource_tracker.ensure_running()   # first: starting it unblocks SIGINT and SIGTERM here
     before = set(multiprocessing.active_children())
     with _signals_held():
         ctx = _context(imports)

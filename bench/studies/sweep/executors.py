@@ -43,7 +43,7 @@ def _run_processes(specs: Iterable[CaseSpec], workers: int,
     """Local worker processes (:mod:`bench.parallel.workers`), at most
     :data:`CASES_IN_FLIGHT_PER_WORKER` cases per worker submitted at a time.
 
-    The workers start first; while they start (spawn, imports), this process computes the
+    The workers start first; while they start (the fork server's imports), this process computes the
     design data of the first cases' scenarios (:func:`_design_data`) and hands it to every
     case, so no worker linearises what this one did.  ``pool``: workers already started (by
     ``bench sweep``, before its own imports), ``workers`` of them; they are stopped here at
