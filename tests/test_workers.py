@@ -13,16 +13,21 @@ _WORKER_FACTS = textwrap.dedent("""
     import bench
     from bench.parallel.workers import worker_pool
 
+    PATH_KEYS = ("PYTHONPATH", "PYTHONSAFEPATH")
+
     def facts():
+        import os
         import bench
         from threadpoolctl import threadpool_info
         return {"threads": {i["internal_api"]: i["num_threads"] for i in threadpool_info()},
-                "bench": bench.__file__}
+                "bench": bench.__file__, "env": {k: os.environ.get(k) for k in PATH_KEYS}}
 
     if __name__ == "__main__":
+        import os
         with worker_pool(1) as pool:
             worker = pool.submit(facts).result()
         worker["parent_bench"] = bench.__file__
+        worker["parent_env"] = {k: os.environ.get(k) for k in PATH_KEYS}
         print(json.dumps(worker))
 """)
 
@@ -57,3 +62,10 @@ def test_a_worker_starts_when_a_module_it_warms_up_is_not_installed():
     from bench.parallel.workers import worker_pool
     with worker_pool(1, imports=("bench_no_such_module", "bokeh_no_such.resources")) as pool:
         assert pool.submit(sum, (1, 2)).result(timeout=60) == 3
+
+
+def test_a_workers_environment_is_the_commands(tmp_path):
+    """The fork server imports with a path of its own (safe path, the command's sys.path):
+    a worker must not pass that on to what it starts."""
+    worker = _worker_facts(tmp_path)
+    assert worker["env"] == worker["parent_env"], worker

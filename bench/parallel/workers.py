@@ -29,6 +29,7 @@ with :class:`concurrent.futures.process.BrokenProcessPool`.
 from __future__ import annotations
 
 import importlib
+import json
 import multiprocessing
 import os
 import signal
@@ -48,7 +49,8 @@ SWEEP_CASE_IMPORTS = ("bench.studies.sweep.cases", "bench.flight.experiment", "b
                       "bench.sim.linearize", "bench.sim.failure_effects", "control")
 
 
-#: The environment variable that tells the fork server the command's pid (its parent).
+#: The environment variable that tells the fork server the command's pid (its parent) and the
+#: command's own ``PYTHONSAFEPATH`` and ``PYTHONPATH`` (JSON).
 COMMAND_PID_ENV = "BENCH_FORK_SERVER_PARENT"
 
 
@@ -102,7 +104,10 @@ def _context(imports: Sequence[str]):
     # the working directory only where this process has it, never first by default.
     path = os.pathsep.join(os.path.abspath(entry) if entry else os.getcwd() for entry in sys.path)
     saved = {key: os.environ.get(key) for key in ("PYTHONSAFEPATH", "PYTHONPATH", COMMAND_PID_ENV)}
-    os.environ.update(PYTHONSAFEPATH="1", PYTHONPATH=path, **{COMMAND_PID_ENV: str(os.getpid())})
+    # the server is told this process's pid, and puts the two path variables back as they are
+    # here before it forks a worker (:mod:`bench.parallel.fork_server`)
+    told = json.dumps([os.getpid(), saved["PYTHONSAFEPATH"], saved["PYTHONPATH"]])
+    os.environ.update(PYTHONSAFEPATH="1", PYTHONPATH=path, **{COMMAND_PID_ENV: told})
     try:
         forkserver.ensure_running()
     finally:
