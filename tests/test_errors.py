@@ -17,8 +17,6 @@ BENCH = Path(__file__).resolve().parents[1] / "bench"
 NOT_BENCH_ERRORS = {
     "bench/sim/runner.py:_Interrupted": "control flow inside the runner (Ctrl-C), never raised to a caller",
     "bench/figures/html_view.py:ViewUnavailable": "an optional extra (bokeh) missing, not bad input",
-    "bench/cli/report.py:_UnknownCases": "control flow inside bench reproduce (out of the worker "
-                                         "pool's block before it exits 2), never raised to a caller",
 }
 
 

@@ -85,41 +85,28 @@ def cmd_compare(args) -> int:
     return 0
 
 
-#: What the jobs of ``bench reproduce`` import: its workers import them as they start.
-REPORT_IMPORTS = ("bench.report.cases", "bench.flight.experiment", "bench.sim.linearize", "bench.analysis.flight_analysis",
-                  "jsbsim", "pyarrow.parquet", "bench.studies.ablation", "bench.figures.plots", "bench.figures.compare_plots",
-                  "bench.figures.html_view", "bokeh.resources")
-
-
-class _UnknownCases(Exception):
-    """``--cases`` names no case or group (exit 2)."""
-
-
 def cmd_reproduce(args) -> int:
     t0 = time.perf_counter()
     if args.workers is not None and args.workers < 1:
         print(f"bench reproduce: error: --workers {args.workers}: expected 1 or more", file=sys.stderr)
         return 2
-    from contextlib import nullcontext
     from concurrent.futures.process import BrokenProcessPool
-    from bench.parallel.workers import default_workers, worker_pool
+    from bench.parallel.workers import REPORT_JOB_IMPORTS, default_workers, start_server
     workers = args.workers or default_workers()
+    if workers > 1:     # the fork server imports what the jobs need while this process imports its own
+        start_server(REPORT_JOB_IMPORTS)
+    from bench.io.outdir import check_out_dir
+    from bench.report import load_paper, reproduce, select_cases
     try:
-        # the workers start, and import what their jobs need, while this process imports its own
-        with worker_pool(workers, REPORT_IMPORTS) if workers > 1 else nullcontext() as pool:
-            from bench.io.outdir import check_out_dir
-            from bench.report import load_paper, reproduce, select_cases
-            try:
-                select_cases(load_paper(), args.cases)   # documented: ValueError for an unknown selector
-            except ValueError as exc:
-                raise _UnknownCases(exc) from None       # out of the pool's block: its workers stop now
-            check_out_dir(args.out)
-            rep = reproduce(args.out, overrides=args.set or (), cases=args.cases,
-                            progress=lambda line: print(line, flush=True), workers=workers, pool=pool,
-                            all_figures=args.all_figures)
-    except _UnknownCases as exc:
+        select_cases(load_paper(), args.cases)   # documented: ValueError for an unknown selector
+    except ValueError as exc:
         print(f"bench reproduce: error: {exc}", file=sys.stderr)
         return 2
+    try:
+        check_out_dir(args.out)
+        rep = reproduce(args.out, overrides=args.set or (), cases=args.cases,
+                        progress=lambda line: print(line, flush=True), workers=workers,
+                        all_figures=args.all_figures)
     except BrokenProcessPool:
         print(f"bench reproduce: error: a worker process died before its jobs were done (killed, "
               f"e.g. by the system when out of memory); nothing was written, {args.out} is as it "

@@ -51,18 +51,17 @@ def cmd_sweep(args) -> int:
     if args.workers is not None and args.workers < 1:
         print("bench: error: --workers must be >= 1", file=sys.stderr)
         return 2
-    from bench.parallel.workers import SWEEP_CASE_IMPORTS, default_workers, worker_pool
+    from bench.parallel.workers import SWEEP_CASE_IMPORTS, default_workers, start_server
     workers = args.workers or default_workers()
-    if args.dry_run or args.dask or workers == 1:
-        return _sweep(args, None)
-    # Local workers start first, so that their start-up (the fork server's imports) overlaps this
-    # process's own imports and reading of the sweep; an error before any case (a bad sweep
-    # file) stops them at once.
-    with worker_pool(workers, imports=SWEEP_CASE_IMPORTS) as pool:
-        return _sweep(args, pool)
+    if not (args.dry_run or args.dask or workers == 1):
+        # The fork server imports what a case needs while this process imports its own and
+        # reads the sweep; the workers fork from it when the cases start.  A bad sweep file
+        # exits at once (the server goes with this process).
+        start_server(SWEEP_CASE_IMPORTS)
+    return _sweep(args)
 
 
-def _sweep(args, pool) -> int:
+def _sweep(args) -> int:
     from bench.io.outdir import check_out_dir
     from bench.studies.sweep import load_sweep, run_sweep
     loaded = load_sweep(args.sweep)
@@ -72,7 +71,7 @@ def _sweep(args, pool) -> int:
     out = Path(args.out) if args.out else Path("runs") / "sweeps" / loaded.name
     check_out_dir(out, replace=False)
     result = run_sweep(loaded, out, workers=args.workers, dask=args.dask, logs=args.logs,
-                       retry_failed=args.retry_failed, progress=not args.no_progress, pool=pool)
+                       retry_failed=args.retry_failed, progress=not args.no_progress)
     _print_report(result)
     if result.interrupted:
         print("bench: interrupted; run the same command again to resume", file=sys.stderr)

@@ -47,6 +47,11 @@ from typing import Iterator, Sequence
 #: import is skipped (the case that needs it says why).
 SWEEP_CASE_IMPORTS = ("bench.studies.sweep.cases", "bench.flight.experiment", "bench.flight.build", "bench.analysis.flight_analysis",
                       "bench.sim.linearize", "bench.sim.failure_effects", "control")
+#: What the jobs of ``bench reproduce`` import (its cases, ablations and comparisons), likewise.
+REPORT_JOB_IMPORTS = ("bench.report.cases", "bench.flight.experiment", "bench.sim.linearize",
+                      "bench.analysis.flight_analysis", "jsbsim", "pyarrow.parquet", "bench.studies.ablation",
+                      "bench.figures.plots", "bench.figures.compare_plots", "bench.figures.html_view",
+                      "bokeh.resources")
 
 
 #: The environment variable that tells the fork server the command's pid (its parent) and the
@@ -172,6 +177,17 @@ def _signals_held() -> Iterator[None]:
             signal.raise_signal(held[0])
 
 
+def start_server(imports: Sequence[str] = ()):
+    """Start the fork server now, importing ``imports`` while this process goes on (a command
+    calls it before its own imports and checks; :func:`worker_pool` forks its workers from it
+    later, at once).  Nothing to stop: the server dies with the command.  Returns the start
+    method's context (``spawn``, starting nothing, where there is no fork server)."""
+    from multiprocessing import resource_tracker
+    resource_tracker.ensure_running()   # first: starting it unblocks SIGINT and SIGTERM here
+    with _signals_held():
+        return _context(imports)
+
+
 @contextmanager
 def worker_pool(workers: int, imports: Sequence[str] = ()) -> Iterator[ProcessPoolExecutor]:
     """A pool of ``workers`` processes, all started at once, stopped at once if the block is
@@ -179,11 +195,8 @@ def worker_pool(workers: int, imports: Sequence[str] = ()) -> Iterator[ProcessPo
     worker imports ``imports`` as it starts (while this process goes on with its own work).
     Within the block, this process's BLAS libraries run one thread as well."""
     from threadpoolctl import threadpool_limits
-    from multiprocessing import resource_tracker
-    resource_tracker.ensure_running()   # first: starting it unblocks SIGINT and SIGTERM here
+    ctx = start_server(imports)
     before = set(multiprocessing.active_children())
-    with _signals_held():
-        ctx = _context(imports)
     pool = ProcessPoolExecutor(max_workers=workers, mp_context=ctx,
                                initializer=_worker_init, initargs=(os.getpid(), tuple(imports)))
     _started[pool] = (before, workers)

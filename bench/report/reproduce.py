@@ -4,7 +4,7 @@ and the report, published whole into one directory."""
 from __future__ import annotations
 
 import time
-from concurrent.futures import Executor, Future, as_completed
+from concurrent.futures import Future, as_completed
 from contextlib import nullcontext
 from pathlib import Path
 from typing import Callable, Mapping, Sequence
@@ -13,7 +13,7 @@ from typing import Callable, Mapping, Sequence
 from bench.io.atomic_files import atomic_write_text
 from bench.io.outdir import publish_dir
 from bench.config.scenario import load_scenario
-from bench.parallel.workers import default_workers, done_future, worker_pool
+from bench.parallel.workers import REPORT_JOB_IMPORTS, default_workers, done_future, worker_pool
 from bench.report.cases import (CaseResult, ablate_variant, ablation_variants, case_scenario,
                                 compare_case_runs, finish_ablation, run_case, variants_flown_as_cases,
                                 _scenario_path, _validates)
@@ -25,7 +25,7 @@ from bench.report.verdicts import evaluate_claims
 def reproduce(out_dir: str | Path = "reproduce", overrides: Sequence[str] = (),
               cases: Sequence[str] | None = None, progress: Callable[[str], None] = print,
               paper_file: str | Path = PAPER_FILE, workers: int | None = None,
-              all_figures: bool = False, pool: Executor | None = None) -> Reproduction:
+              all_figures: bool = False) -> Reproduction:
     """Run the paper's cases, compare each pair, judge the claims, write ``report.md``.
 
     Parameters
@@ -38,8 +38,6 @@ def reproduce(out_dir: str | Path = "reproduce", overrides: Sequence[str] = (),
         everything in this process)
     all_figures : draw every figure of every case (:data:`bench.figures.plots.FIGURES`), not only
         those the report shows; each case's interactive view is written either way
-    pool : an executor to run the jobs on instead (``bench reproduce`` starts its workers
-        before its own imports); ``workers`` is then not used
 
     Raises
     ------
@@ -63,7 +61,7 @@ def reproduce(out_dir: str | Path = "reproduce", overrides: Sequence[str] = (),
     with publish_dir(final) as pub:
         rep = _reproduce_into(pub.path, paper, selected, overrides, progress, t_start,
                               default_workers() if workers is None else max(1, int(workers)),
-                              all_figures, pool)
+                              all_figures)
     return _relocated(rep, pub.path, final)
 
 
@@ -110,7 +108,7 @@ def interleaved_by_plant(cases: Sequence[Mapping], scenarios: Mapping[str, objec
 
 def _reproduce_into(out: Path, paper: Mapping, selected: list, overrides: list,
                     progress: Callable[[str], None], t_start: float, workers: int,
-                    all_figures: bool = False, pool: Executor | None = None) -> Reproduction:
+                    all_figures: bool = False) -> Reproduction:
     """The body of :func:`reproduce`, writing into ``out`` (the unpublished directory).
 
     Every case, every variant of every ablation and every comparison is a job; with
@@ -130,7 +128,7 @@ def _reproduce_into(out: Path, paper: Mapping, selected: list, overrides: list,
     scenarios = {case["name"]: case_scenario(case, overrides) for case in selected}
     ablated = [case for case in selected if case.get("group") not in paper["sections"]
                and scenarios[case["name"]] is not None and scenarios[case["name"]].nn.enabled]
-    own_pool = worker_pool(workers) if pool is None and workers > 1 else nullcontext(pool)
+    own_pool = worker_pool(workers, REPORT_JOB_IMPORTS) if workers > 1 else nullcontext()
     with own_pool as pool:
         submit = done_future if pool is None else pool.submit
         case_jobs = {submit(run_case, case, out, overrides,

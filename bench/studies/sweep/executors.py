@@ -10,7 +10,7 @@ from concurrent.futures.process import BrokenProcessPool
 from typing import Any, Iterable, Iterator
 
 
-from bench.parallel.workers import SWEEP_CASE_IMPORTS, pool_size, stop_now, worker_pool
+from bench.parallel.workers import SWEEP_CASE_IMPORTS, worker_pool
 from bench.errors import SweepError
 from bench.studies.sweep.schema import CASES_IN_FLIGHT_PER_WORKER, DASK_CONNECT_TIMEOUT_S
 from bench.studies.sweep.cases import CaseSpec, lost_record, run_case
@@ -38,25 +38,16 @@ def _design_data(specs: Iterable[CaseSpec]) -> dict:
     return known
 
 
-def _run_processes(specs: Iterable[CaseSpec], workers: int,
-                   pool=None) -> Iterator[tuple[CaseSpec, dict]]:
+def _run_processes(specs: Iterable[CaseSpec], workers: int) -> Iterator[tuple[CaseSpec, dict]]:
     """Local worker processes (:mod:`bench.parallel.workers`), at most
     :data:`CASES_IN_FLIGHT_PER_WORKER` cases per worker submitted at a time.
 
-    The workers start first; while they start (the fork server's imports), this process computes the
-    design data of the first cases' scenarios (:func:`_design_data`) and hands it to every
-    case, so no worker linearises what this one did.  ``pool``: workers already started (by
-    ``bench sweep``, before its own imports), ``workers`` of them; they are stopped here at
-    once if the sweep is left by an exception (Ctrl-C, SIGTERM), as a pool of our own is."""
-    if pool is None:
-        with worker_pool(workers, imports=SWEEP_CASE_IMPORTS) as own:
-            yield from _fly_on(own, specs, workers)
-        return
-    try:
+    The workers start first; while they start (the fork server's imports, unless ``bench
+    sweep`` started it before its own), this process computes the design data of the first
+    cases' scenarios (:func:`_design_data`) and hands it to every case, so no worker
+    linearises what this one did."""
+    with worker_pool(workers, imports=SWEEP_CASE_IMPORTS) as pool:
         yield from _fly_on(pool, specs, workers)
-    except BaseException:
-        stop_now(pool)
-        raise
 
 
 def _fly_on(pool, specs: Iterable[CaseSpec], workers: int) -> Iterator[tuple[CaseSpec, dict]]:
@@ -166,7 +157,7 @@ def _run_dask(specs: Iterable[CaseSpec], address: Any) -> Iterator[tuple[CaseSpe
 
 
 def execute(specs: Iterable[CaseSpec], workers: int | None = None, dask: Any = None,
-            count: int | None = None, pool=None) -> Iterator[tuple[CaseSpec, dict]]:
+            count: int | None = None) -> Iterator[tuple[CaseSpec, dict]]:
     """Yield ``(spec, record)`` as cases finish; ``specs`` is read as workers are free.
 
     Parameters
@@ -178,16 +169,11 @@ def execute(specs: Iterable[CaseSpec], workers: int | None = None, dask: Any = N
         A scheduler address (``tcp://host:8786``) or a client; overrides ``workers``.
     count : int, optional
         How many ``specs`` there are (``len(specs)`` if not given): no more workers are started.
-    pool : concurrent.futures.ProcessPoolExecutor, optional
-        Local workers already started (:func:`bench.parallel.workers.worker_pool`, ``workers`` of
-        them), used instead of starting a pool here; the caller stops it.
     """
     count = len(specs) if count is None else count
     if not count:
         return iter(())
     if dask is not None:
         return _run_dask(specs, dask)
-    if pool is not None:
-        return _run_processes(specs, pool_size(pool), pool)
     workers = min(workers or os.cpu_count() or 1, count)
     return _run_serial(specs) if workers <= 1 else _run_processes(specs, workers)

@@ -45,7 +45,7 @@ def _progress(total: int, enabled: bool, skipped: int):
 
 def run_sweep(sweep: str | Path | LoadedSweep, out_dir: str | Path, workers: int | None = None,
               dask: Any = None, logs: bool = False, retry_failed: bool = False, progress: bool = True,
-              on_case: Callable[[dict], None] | None = None, pool=None) -> SweepResult:
+              on_case: Callable[[dict], None] | None = None) -> SweepResult:
     """Run every case of a sweep not already finished in ``out_dir``; write the table.
 
     Parameters
@@ -57,8 +57,6 @@ def run_sweep(sweep: str | Path | LoadedSweep, out_dir: str | Path, workers: int
     retry_failed : run again the cases recorded with an error
     progress : show a progress bar (cases done, failed, ETA) on stderr
     on_case : called with each record as it is written
-    pool : local workers already started (:func:`bench.parallel.workers.worker_pool`), used instead of
-        starting them here (``bench sweep`` starts them before its own imports)
 
     Returns
     -------
@@ -81,7 +79,7 @@ def run_sweep(sweep: str | Path | LoadedSweep, out_dir: str | Path, workers: int
             out.mkdir(parents=True, exist_ok=True)
             _clean_stale_files(out)
             return _run_locked(loaded, Path(out_dir), workers, client, logs, retry_failed, progress,
-                               on_case, pool)
+                               on_case)
     finally:
         if client is not None and client is not dask:
             client.close()
@@ -96,7 +94,7 @@ def _clean_stale_files(out: Path) -> None:
 
 
 def _run_locked(loaded: LoadedSweep, out: Path, workers, dask, logs, retry_failed, progress,
-                on_case, pool=None) -> SweepResult:
+                on_case) -> SweepResult:
     """Fly the cases not finished yet, one record at a time, then assemble the table from the
     case files: neither the cases nor their records are ever all held in memory.  What is
     kept per case while the sweep runs is a flag in three arrays by the case's place in the
@@ -118,8 +116,7 @@ def _run_locked(loaded: LoadedSweep, out: Path, workers, dask, logs, retry_faile
     failed = departed = 0
     bar = _progress(pending_count, progress, int(done_before.sum()))
     try:
-        for spec, record in execute(pending(), workers, dask, count=pending_count,
-                                    pool=pool if dask is None else None):
+        for spec, record in execute(pending(), workers, dask, count=pending_count):
             if record["status"] in FINISHED_STATUSES:
                 write_case(out, record)
             else:
