@@ -35,7 +35,6 @@ import os
 import signal
 import sys
 import threading
-import weakref
 from concurrent.futures import Future, ProcessPoolExecutor
 from contextlib import contextmanager
 from typing import Iterator, Sequence
@@ -199,7 +198,6 @@ def worker_pool(workers: int, imports: Sequence[str] = ()) -> Iterator[ProcessPo
     before = set(multiprocessing.active_children())
     pool = ProcessPoolExecutor(max_workers=workers, mp_context=ctx,
                                initializer=_worker_init, initargs=(os.getpid(), tuple(imports)))
-    _started[pool] = (before, workers)
     try:
         with _signals_held():             # each submit starts a worker until there are `workers`
             for _ in range(workers):
@@ -207,25 +205,14 @@ def worker_pool(workers: int, imports: Sequence[str] = ()) -> Iterator[ProcessPo
         with threadpool_limits(limits=1):  # this process's BLAS too, while its workers run
             yield pool
     except BaseException:
-        stop_now(pool)
+        _stop_now(pool, before)
         raise
     pool.shutdown(wait=True)
 
 
-#: Per pool :func:`worker_pool` started: the child processes that were there before it (its
-#: workers are the children that are not) and its size.
-_started: "weakref.WeakKeyDictionary[ProcessPoolExecutor, tuple[set, int]]" = weakref.WeakKeyDictionary()
-
-
-def pool_size(pool: ProcessPoolExecutor) -> int:
-    """How many workers :func:`worker_pool` started ``pool`` with."""
-    return _started[pool][1]
-
-
-def stop_now(pool: ProcessPoolExecutor) -> None:
-    """Stop the workers of a :func:`worker_pool` now, their jobs unfinished (left by Ctrl-C,
-    SIGTERM or a failure; also for a caller inside a pool it did not start)."""
-    before = _started[pool][0]
+def _stop_now(pool: ProcessPoolExecutor, before: set) -> None:
+    """Stop the workers of ``pool`` now, their jobs unfinished (left by Ctrl-C, SIGTERM or a
+    failure); ``before``: the child processes there were before the pool."""
     procs = [p for p in multiprocessing.active_children() if p not in before]
     pool.shutdown(wait=False, cancel_futures=True)
     for proc in procs:                    # now, not once their jobs end
