@@ -95,7 +95,7 @@ def test_signal_before_the_flight_keeps_the_previous_result_and_removes_the_temp
 
 
 #: Runs the ``bench`` executable with the scenario's assembly replaced by ``sys.argv[1]``:
-#: the two ways an interrupt during the run's (lazy) imports used to end the process.
+#: the ways an interrupt during the run's (lazy) imports ended the process, or came out as an error.
 INTERRUPT_IN_ASSEMBLY = """\
 import os, signal, sys
 import bench.flight.experiment as experiment
@@ -106,14 +106,24 @@ def interrupted_in_exec(*_):
 def interrupted_extension(*_):
     # what an extension module interrupted while it initialises raises (matplotlib's ft2font)
     raise ImportError("initialization failed") from KeyboardInterrupt()
-experiment._assemble = {"exec": interrupted_in_exec, "extension": interrupted_extension}[sys.argv[1]]
+def interrupted_and_rewrapped(*_):
+    # what pydantic-core raises when Ctrl-C lands while it builds a validator: an error of its
+    # own, the interrupt only in its message
+    try:
+        os.kill(os.getpid(), signal.SIGINT)
+        while True: pass
+    except KeyboardInterrupt:
+        pass
+    raise RuntimeError("Error building validator: KeyboardInterrupt")
+experiment._assemble = {"exec": interrupted_in_exec, "extension": interrupted_extension,
+                        "rewrapped": interrupted_and_rewrapped}[sys.argv[1]]
 sys.argv[1:2] = []
 from bench.cli import console_main
 console_main()
 """
 
 
-@pytest.mark.parametrize("where", ["exec", "extension"])
+@pytest.mark.parametrize("where", ["exec", "extension", "rewrapped"])
 def test_an_interrupt_inside_an_import_exits_130_with_one_line(previous, tmp_path, where):
     """Ctrl-C during the run's imports (here its assembly): status 130, one line, no traceback,
     the previous result kept; not a process killed by its own SIGINT (-2) or an abort (-6)."""

@@ -23,7 +23,9 @@ bad-input errors too.
 Module imports are kept light (argparse only): the heavy ones happen inside
 :func:`main`, where Ctrl-C and SIGTERM are handled.  An interrupt that lands inside an
 import is still an interrupt: an extension module whose initialisation it breaks raises
-``ImportError`` *from* the ``KeyboardInterrupt``, and that is reported as interrupted too.
+``ImportError`` *from* the ``KeyboardInterrupt``, and that is reported as interrupted too, as
+is any error once Ctrl-C or SIGTERM has arrived (pydantic-core, interrupted while it builds a
+validator, raises a ``SchemaError`` that keeps the interrupt only in its message).
 
 The ``bench`` executable is :func:`console_main`: after an interruption it leaves without
 finalising the interpreter (every cleanup of ours has already run while the interrupt
@@ -84,11 +86,19 @@ class Terminated(KeyboardInterrupt):
 
 
 _terminated = False
+#: Ctrl-C or SIGTERM arrived during the command: an error raised from then on is the interruption.
+_signalled = False
+
+
+def _on_sigint(signum, frame) -> None:
+    global _signalled
+    _signalled = True
+    raise KeyboardInterrupt()
 
 
 def _on_sigterm(signum, frame) -> None:
-    global _terminated
-    _terminated = True
+    global _terminated, _signalled
+    _terminated = _signalled = True
     raise Terminated()
 
 
@@ -97,9 +107,12 @@ def _interrupted_status() -> int:
 
 
 def _interrupt_behind(exc: BaseException) -> bool:
-    """Whether ``exc`` was raised because of an interrupt (a ``KeyboardInterrupt`` among its
-    causes or contexts): e.g. the ``ImportError`` of an extension module interrupted while
-    it initialised."""
+    """Whether ``exc`` was raised because of an interrupt: one arrived during the command (a
+    library may turn the ``KeyboardInterrupt`` into an error of its own), or a
+    ``KeyboardInterrupt`` is among its causes or contexts (e.g. the ``ImportError`` of an
+    extension module interrupted while it initialised)."""
+    if _signalled:
+        return True
     seen = set()
     while exc is not None and id(exc) not in seen:
         if isinstance(exc, KeyboardInterrupt):
@@ -130,12 +143,13 @@ def _run(argv: list[str] | None) -> int:
 
 def main(argv: list[str] | None = None) -> int:
     """Run one command; return its exit status (see the module docstring)."""
-    global _terminated
-    _terminated = False
-    previous = None
+    global _terminated, _signalled
+    _terminated = _signalled = False
+    previous = {}
     try:
-        previous = signal.signal(signal.SIGTERM, _on_sigterm)
-    except ValueError:   # not the main thread (embedded use): leave SIGTERM alone
+        previous = {signal.SIGTERM: signal.signal(signal.SIGTERM, _on_sigterm),
+                    signal.SIGINT: signal.signal(signal.SIGINT, _on_sigint)}
+    except ValueError:   # not the main thread (embedded use): leave the signals alone
         pass
     try:
         from bench.errors import BenchInputError
@@ -160,8 +174,8 @@ def main(argv: list[str] | None = None) -> int:
         print("bench: terminated" if _terminated else "bench: interrupted", file=sys.stderr)
         return _interrupted_status()
     finally:
-        if previous is not None:
-            signal.signal(signal.SIGTERM, previous)
+        for signum, handler in previous.items():
+            signal.signal(signum, handler)
 
 
 def console_main() -> None:
