@@ -33,3 +33,13 @@ AIRCRAFT_DIR = RESOURCE_ROOT / "aircraft"
 DATA_DIR = RESOURCE_ROOT / "data"
 #: the paper's cases, comparisons, figures and claims (read by :mod:`bench.report.paper`)
 PAPER_FILE = DATA_DIR / "paper_claims.yaml"
+
+
+def shipped_label(path: str | Path) -> str:
+    """An absolute ``path`` as a record names it: relative to :data:`RESOURCE_ROOT` when it is
+    a shipped file (``aircraft/flying_wing``), so that a summary reads the same on every
+    machine; anything else (a user's directory, a stock model's name) as given."""
+    p = Path(path)
+    if p.is_absolute() and p.is_relative_to(RESOURCE_ROOT):
+        return p.relative_to(RESOURCE_ROOT).as_posix()
+    return str(path)

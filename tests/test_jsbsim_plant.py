@@ -150,6 +150,35 @@ def test_unknown_model_name_in_a_scenario_is_a_scenario_error_on_plant_model():
         validate(data, "s.yaml")
 
 
+def _scenario_with_model(model: str) -> dict:
+    return {"plant": mapping("f16", model=model), "controller": {"type": "alpha_autopilot"},
+            "command": {"type": "square_wave", "amplitude": 0.01}, "duration_s": 1.0, "dt_s": DT_S}
+
+
+def test_a_relative_model_directory_is_taken_beside_the_scenario_file(tmp_path, monkeypatch):
+    project = tmp_path / "project"
+    project.mkdir()
+    (project / "flying_wing").symlink_to(PROJECT_ROOT / "aircraft" / "flying_wing")
+    elsewhere = tmp_path / "elsewhere"
+    elsewhere.mkdir()
+    monkeypatch.chdir(elsewhere)        # no flying_wing/ here: the working directory is not used
+    for written in ("./flying_wing", "flying_wing"):
+        scenario = validate(_scenario_with_model(written), "s.yaml", scenario_file=project / "s.yaml")
+        assert scenario.plant.model == str((project / "flying_wing").resolve())
+
+
+def test_a_relative_model_directory_missing_beside_the_scenario_names_where_it_looked(tmp_path):
+    with pytest.raises(ScenarioError, match=r"plant\.model.*no JSBSim model file .*project/mywing/mywing\.xml"):
+        validate(_scenario_with_model("./mywing"), "s.yaml", scenario_file=tmp_path / "project" / "s.yaml")
+
+
+def test_the_summary_names_a_shipped_model_the_same_on_every_machine():
+    info = flying_wing_plant(DT_S, 300.0, 5000.0).info()
+    assert info["model"] == "aircraft/flying_wing"
+    assert info["mapping"]["model"] == "aircraft/flying_wing"
+    assert plant("f16").info()["model"] == "f16"
+
+
 # --------------------------------------------------------------------------- bench actuator
 RATE = 1.0          # rad/s
 TRAVEL = (-0.2, 0.1)  # deviation coordinates

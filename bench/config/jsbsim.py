@@ -8,6 +8,7 @@ example and ``scenarios/aircraft/f16.yaml`` for a shipped one)::
     plant:
       type: jsbsim
       model: f16                 # a model of the jsbsim wheel, or a directory <dir>/<dir-name>.xml
+                                 # (a relative directory is taken beside the scenario file)
       trim: {speed_fps: 300, altitude_ft: 5000}     # level (gamma 0), wings level, gear up
       set_before_trim: {fcs/fbw-override: 1}        # property -> value, written before every trim
       controls:                  # u[i] in YAML order; u = deviation from the trimmed control
@@ -45,14 +46,14 @@ import re
 from pathlib import Path
 from typing import Annotated, Literal, Union
 
-from pydantic import Field, field_validator, model_validator
+from pydantic import Field, ValidationInfo, field_validator, model_validator
 
 from bench.config.base import StrictModel
 from bench.errors import JSBSimMappingError
 
 __all__ = ["JSBSimPlantConfig", "ControlConfig", "ModelActuatorConfig", "PropertyScale", "OutputConfig", "BoundConfig",
            "TrimConfig", "FirstOrderActuatorConfig", "SecondOrderActuatorConfig",
-           "resolve_model", "stock_models"]
+           "is_model_path", "resolve_model", "stock_models"]
 
 #: A name usable as a log column / state label: letters, digits, underscores.
 _NAME = re.compile(r"^[A-Za-z][A-Za-z0-9_]*$")
@@ -70,13 +71,20 @@ def stock_models() -> list[str]:
     return sorted(p.name for p in aircraft.iterdir() if (p / f"{p.name}.xml").is_file())
 
 
+def is_model_path(model: str) -> bool:
+    """Whether ``model`` names a model directory (it holds a path separator) rather than
+    a model of the jsbsim wheel."""
+    return "/" in model or "\\" in model
+
+
 def resolve_model(model: str) -> tuple[Path, str]:
     """``model`` -> (aircraft directory holding ``<name>/<name>.xml``, name).
 
-    A bare name is looked up in the jsbsim wheel; anything containing a path
-    separator (or an existing directory) is a model directory ``<dir>`` holding
-    ``<dir>/<basename of dir>.xml``, relative paths taken from the current
-    directory.
+    A bare name is looked up in the jsbsim wheel, unless a directory of that name
+    exists; anything containing a path separator is a model directory ``<dir>`` holding
+    ``<dir>/<basename of dir>.xml``.  A relative path is taken from the current directory
+    here; a scenario's ``plant.model`` has already been made absolute, beside the
+    scenario file (:meth:`JSBSimPlantConfig._model_exists`).
 
     Raises
     ------
@@ -84,7 +92,7 @@ def resolve_model(model: str) -> tuple[Path, str]:
         Naming the model and listing the stock ones (or the file expected).
     """
     p = Path(model).expanduser()
-    if "/" in model or "\\" in model or p.is_dir():
+    if is_model_path(model) or p.is_dir():
         p = p.resolve()
         if not (p / f"{p.name}.xml").is_file():
             raise JSBSimMappingError(f"model {model!r}: no JSBSim model file {p / (p.name + '.xml')}")
@@ -271,7 +279,17 @@ class JSBSimPlantConfig(StrictModel):
 
     @field_validator("model")
     @classmethod
-    def _model_exists(cls, v):
+    def _model_exists(cls, v, info: ValidationInfo):
+        """A model directory written relative is taken beside the scenario file (as a matrix
+        file is), so a scenario flies the same from any working directory; the model is then
+        held as that absolute directory."""
+        context = info.context if isinstance(info.context, dict) else {}
+        scenario_file = context.get("scenario_file")
+        path = Path(v).expanduser()
+        if scenario_file is not None and not path.is_absolute():
+            beside = Path(scenario_file).resolve().parent / path
+            if is_model_path(v) or beside.is_dir():
+                v = str(beside.resolve())
         resolve_model(v)  # JSBSimMappingError is a ValueError: pydantic reports it on plant.model
         return v
 

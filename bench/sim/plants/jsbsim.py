@@ -68,7 +68,7 @@ from bench.sim.plants.sampled import (FIRST_ORDER, SECOND_ORDER, A, M, SampledMa
                                   no_actuator_row)
 from bench.sim.plants.trim_tolerances import (TERRAIN_ELEVATION_FT, TRIM_SATURATION_MARGIN, TRIM_TOL_QDOT_RAD_S2,
                                           TRIM_TOL_UDOT_FT_S2, TRIM_TOL_WDOT_FT_S2)
-from bench.resources import RESOURCE_ROOT
+from bench.resources import RESOURCE_ROOT, shipped_label
 
 __all__ = ["JSBSimPlant", "JSBSimPlantConfig", "BenchActuator",
            "load_fdm", "PLANET_SOURCE"]
@@ -546,7 +546,7 @@ class JSBSimPlant(Plant):
     def info(self) -> dict:
         cfg = self.config
         return {
-            "aircraft": self.model_name, "model": cfg.model, "speed_fps": self.speed_fps,
+            "aircraft": self.model_name, "model": shipped_label(cfg.model), "speed_fps": self.speed_fps,
             "altitude_ft": self.altitude_ft, "mach": self.trim_mach, "qbar_psf": self.trim_qbar_psf,
             "alpha_trim_deg": math.degrees(self.alpha_trim_rad),
             "theta_trim_deg": math.degrees(self.theta_trim_rad),
@@ -557,5 +557,6 @@ class JSBSimPlant(Plant):
             "states_trim": {name: v for name, v in zip(self.state_names, self.state_trims)},
             "trim_residuals": dict(self.trim_residuals), "dt_s": self.dt_s,
             **({} if self.thrust_node is None else {"thrust_trim_lbs": self.trim_thrust_lbs}),
-            "mapping": cfg.model_dump(exclude={"info"}), **cfg.info,
+            "mapping": {**cfg.model_dump(exclude={"info"}), "model": shipped_label(cfg.model)},
+            **cfg.info,
         }
