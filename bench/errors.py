@@ -46,6 +46,12 @@ class MissingLogError(LogError, FileNotFoundError):
     """No ``log.parquet`` where one was expected."""
 
 
+class WorkerLostError(Exception):
+    """A worker process (local or Dask) died before its jobs were done: killed, e.g. by the
+    system when out of memory.  Not the user's input, not our bug: the CLI says it in one
+    line (the message says what was kept) and exits 1."""
+
+
 # The errors below are raised by code that does not know the scenario file (a plant, a reader,
 # a pydantic validator); they stay plain ValueErrors, and whoever knows the file names it:
 # a scenario validator reports them on their key, bench.flight.experiment turns a builder's into

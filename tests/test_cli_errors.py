@@ -79,25 +79,10 @@ def test_importing_the_schema_imports_neither_jsbsim_numba_nor_pandas():
 def test_a_worker_that_dies_during_reproduce_is_one_line_exit_1_and_nothing_written(tmp_path, capsys):
     """A worker killed mid-job (as by the out-of-memory killer) breaks the pool: the command
     says so in one line, exits 1 and leaves --out as it was (here: absent)."""
-    import multiprocessing
-    import os
-    import signal
-    import threading
-    import time
-
-    def kill_a_worker():
-        deadline = time.monotonic() + 60
-        while time.monotonic() < deadline:
-            workers = [p.pid for p in multiprocessing.active_children()]   # the pool's workers
-            if len(workers) >= 2:
-                time.sleep(0.5)                      # within their first jobs
-                os.kill(int(workers[0]), signal.SIGKILL)
-                return
-            time.sleep(0.02)
+    from worker_killer import kill_a_worker_soon
 
     out = tmp_path / "rep"
-    killer = threading.Thread(target=kill_a_worker, daemon=True)
-    killer.start()
+    killer = kill_a_worker_soon()
     code = main(["reproduce", "--cases", "simple", "--workers", "2", "--out", str(out)])
     killer.join(timeout=5)
     err = capsys.readouterr().err

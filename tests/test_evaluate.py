@@ -142,3 +142,17 @@ def test_an_evaluation_on_dask_workers_gives_the_local_scorecard(tmp_path):
             got, want = dict(remote["variants"][name][measure]), dict(local["variants"][name][measure])
             got.pop("wall_time_s"), want.pop("wall_time_s")
             assert got == want, (name, measure)
+
+
+def test_a_worker_that_dies_during_evaluate_is_one_line_exit_1_keeping_the_finished_jobs(tmp_path, capsys):
+    """A worker killed mid-job (as by the out-of-memory killer): one line naming what is kept
+    and how to go on, exit 1, no traceback."""
+    from worker_killer import kill_a_worker_soon
+    killer = kill_a_worker_soon()
+    code = main(["evaluate", "simple_augmented", "--quick", "--draws", "0", "--search-runs", "0",
+                 "--workers", "2", "--quiet", "--out", str(tmp_path / "ev")])
+    killer.join(timeout=5)
+    err = capsys.readouterr().err
+    assert code == 1, err
+    assert "a worker process died" in err and "Traceback" not in err and len(err.strip().splitlines()) == 1
+    assert f"kept in {tmp_path / 'ev' / 'parts'}" in err and "run the same command again" in err

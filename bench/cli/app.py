@@ -6,7 +6,8 @@ Each sub-command lives in a module of :mod:`bench.cli` exposing
 * 0 success;
 * 1 the command ran but failed its purpose: ``bench run`` departed (its log is
   written), ``bench sweep`` had a case that failed (not one that departed or
-  could not be trimmed: those are results);
+  could not be trimmed: those are results), a worker process died
+  (:class:`bench.errors.WorkerLostError`, one line on stderr);
 * 2 bad input: a usage error, a file or key that does not validate, a flight
   condition that cannot be trimmed, an ``--out`` that cannot be written or is in
   use.  One message on stderr names what is wrong; no traceback;
@@ -152,16 +153,16 @@ def main(argv: list[str] | None = None) -> int:
     except ValueError:   # not the main thread (embedded use): leave the signals alone
         pass
     try:
-        from bench.errors import BenchInputError
+        from bench.errors import BenchInputError, WorkerLostError
         try:
             code = _run(argv)
             sys.stdout.flush()   # an EPIPE on the last buffered output is caught here, not at exit
             return code
-        except BenchInputError as exc:
-            if os.environ.get("BENCH_DEBUG"):
-                raise
+        except (BenchInputError, WorkerLostError) as exc:
+            if os.environ.get("BENCH_DEBUG") or _signalled:
+                raise            # after a signal: the interruption (below), not the worker
             print(f"bench: error: {exc}", file=sys.stderr)
-            return EXIT_INPUT
+            return EXIT_INPUT if isinstance(exc, BenchInputError) else EXIT_FAILED
     except KeyboardInterrupt:   # also Terminated, and Ctrl-C during the imports above
         print("bench: terminated" if _terminated else "bench: interrupted", file=sys.stderr)
         return _interrupted_status()

@@ -91,7 +91,7 @@ def cmd_reproduce(args) -> int:
         print(f"bench reproduce: error: --workers {args.workers}: expected 1 or more", file=sys.stderr)
         return 2
     from concurrent.futures.process import BrokenProcessPool
-    from bench.parallel.workers import REPORT_JOB_IMPORTS, default_workers, start_server
+    from bench.parallel.workers import REPORT_JOB_IMPORTS, WORKER_DIED, default_workers, start_server
     workers = args.workers or default_workers()
     if workers > 1:     # the fork server imports what the jobs need while this process imports its own
         start_server(REPORT_JOB_IMPORTS)
@@ -108,8 +108,7 @@ def cmd_reproduce(args) -> int:
                         progress=lambda line: print(line, flush=True), workers=workers,
                         all_figures=args.all_figures)
     except BrokenProcessPool:
-        print(f"bench reproduce: error: a worker process died before its jobs were done (killed, "
-              f"e.g. by the system when out of memory); nothing was written, {args.out} is as it "
+        print(f"bench reproduce: error: {WORKER_DIED}; nothing was written, {args.out} is as it "
               f"was. Run again, or with --workers 1 to fly everything in this process.",
               file=sys.stderr)
         return 1

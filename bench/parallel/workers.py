@@ -53,6 +53,10 @@ REPORT_JOB_IMPORTS = ("bench.report.cases", "bench.flight.experiment", "bench.si
                       "bokeh.resources")
 
 
+#: What a command says when a worker process dies under it (the pool is then broken).
+WORKER_DIED = ("a worker process died before its jobs were done (killed, e.g. by the system "
+               "when out of memory)")
+
 #: The environment variable that tells the fork server the command's pid (its parent) and the
 #: command's own ``PYTHONSAFEPATH`` and ``PYTHONPATH`` (JSON).
 COMMAND_PID_ENV = "BENCH_FORK_SERVER_PARENT"

@@ -39,6 +39,8 @@ from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any, Callable, Iterator, Mapping, Sequence
 
+from bench.errors import WorkerLostError
+from bench.parallel.workers import WORKER_DIED
 from bench.studies.delay_margin import TRACKING_BOUND_PCT
 
 #: Shipped Monte Carlo ranges used when a flying-wing evaluation names none.
@@ -326,20 +328,30 @@ def execute(jobs: Sequence[Job], workers: int = 1, dask: Any = None) -> Iterator
     processes (:mod:`bench.parallel.workers`) or on a ``dask.distributed`` client."""
     if dask is not None:
         from dask.distributed import as_completed
+        from distributed import KilledWorker
         futures = {dask.submit(run_job, job, pure=False): job for job in jobs}
         for future in as_completed(futures):
-            yield futures[future], future.result()
+            try:
+                result = future.result()
+            except KilledWorker as exc:     # its workers died more often than the scheduler allows
+                raise WorkerLostError(f"{WORKER_DIED} (dask: {exc})") from None
+            yield futures[future], result
         return
     if workers <= 1 or len(jobs) <= 1:
         for job in jobs:
             yield job, run_job(job)
         return
     from concurrent.futures import as_completed as done
+    from concurrent.futures.process import BrokenProcessPool
     from bench.parallel.workers import worker_pool
     with worker_pool(min(workers, len(jobs)), imports=("bench.report.evaluate", "bench.flight.experiment")) as pool:
         futures = {pool.submit(run_job, job): job for job in jobs}
         for future in done(futures):
-            yield futures[future], future.result()
+            try:
+                result = future.result()
+            except BrokenProcessPool:
+                raise WorkerLostError(WORKER_DIED) from None
+            yield futures[future], result
 
 
 # ------------------------------------------------------------------------ resumable parts
@@ -508,11 +520,16 @@ def evaluate(scenarios: Sequence[str | Path], out_dir: str | Path, budgets: Budg
                 todo.append(job)
         if results:
             say(f"evaluate: {len(results)} of {len(jobs)} jobs already done in {out}, resuming")
-        for k, (job, result) in enumerate(execute(todo, workers, dask), start=1):
-            write_part(out, job, result)
-            results[(job.variant.name, job.name)] = result
-            say(f"evaluate: [{k + len(jobs) - len(todo)}/{len(jobs)}] {job.variant.name} {job.name}: "
-                f"{one_line(result)} ({result['runs']} runs, {result['wall_time_s']:.1f} s)")
+        try:
+            for k, (job, result) in enumerate(execute(todo, workers, dask), start=1):
+                write_part(out, job, result)
+                results[(job.variant.name, job.name)] = result
+                say(f"evaluate: [{k + len(jobs) - len(todo)}/{len(jobs)}] {job.variant.name} {job.name}: "
+                    f"{one_line(result)} ({result['runs']} runs, {result['wall_time_s']:.1f} s)")
+        except WorkerLostError as exc:
+            raise WorkerLostError(f"{exc}; the {len(results)} of {len(jobs)} jobs finished are kept in "
+                                  f"{out / 'parts'}: run the same command again to go on from them, "
+                                  f"or with --workers 1 to fly everything in this process") from None
         for job in jobs:                 # in job order (the failure set's), not as they finished
             variant, name = job.variant.name, job.name
             result = results[(variant, name)]
