@@ -32,7 +32,10 @@ def _dask_command() -> list[str]:
 
 
 class DaskProcesses:
-    """``workers`` single-threaded ``dask worker`` processes and their ``dask scheduler``.
+    """``workers`` single-threaded ``dask worker`` processes and their ``dask scheduler``;
+    with ``allocator_settings`` (the default) the workers start as docs/sweeps.md says they
+    should (:data:`bench.studies.sweep.executors.DASK_WORKER_ENVIRON`), else as the nanny's
+    defaults have them.
 
     Attributes
     ----------
@@ -42,9 +45,17 @@ class DaskProcesses:
         One ``dask worker`` command each (its nanny and the worker process in its session).
     """
 
-    def __init__(self, workers: int, directory: Path):
+    def __init__(self, workers: int, directory: Path, allocator_settings: bool = True):
         self.directory = Path(directory)
         self.directory.mkdir(parents=True, exist_ok=True)
+        self.config_dir = None
+        if allocator_settings:   # docs/sweeps.md, "Allocator settings": a dask config for the nanny
+            import yaml
+            from bench.studies.sweep.executors import DASK_WORKER_ENVIRON
+            self.config_dir = self.directory / "dask-config"
+            self.config_dir.mkdir(exist_ok=True)
+            (self.config_dir / "bench.yaml").write_text(yaml.safe_dump(
+                {"distributed": {"nanny": {"pre-spawn-environ": dict(DASK_WORKER_ENVIRON)}}}))
         self.scheduler_file = self.directory / "scheduler.json"
         self.processes: list[subprocess.Popen] = []
         self.workers: list[subprocess.Popen] = []
@@ -81,6 +92,8 @@ class DaskProcesses:
     def _popen(self, cmd: list[str], name: str) -> subprocess.Popen:
         log = open(self.directory / f"{name}.log", "wb")
         env = {**os.environ, "OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
+        if self.config_dir is not None:
+            env["DASK_CONFIG"] = str(self.config_dir)
         proc = subprocess.Popen(cmd, stdout=log, stderr=subprocess.STDOUT, start_new_session=True,
                                 env=env, cwd=self.directory)
         log.close()

@@ -329,6 +329,11 @@ def execute(jobs: Sequence[Job], workers: int = 1, dask: Any = None) -> Iterator
     if dask is not None:
         from dask.distributed import as_completed
         from distributed import KilledWorker
+        from bench.studies.sweep.executors import allocation_note
+        note = allocation_note(dask)
+        if note:
+            import logging
+            logging.getLogger(__name__).warning(note)
         futures = {dask.submit(run_job, job, pure=False): job for job in jobs}
         for future in as_completed(futures):
             try:

@@ -4,6 +4,7 @@
 from __future__ import annotations
 
 import itertools
+import logging
 import os
 from concurrent.futures import FIRST_COMPLETED, wait
 from concurrent.futures.process import BrokenProcessPool
@@ -115,6 +116,35 @@ def connect_dask(address: str):
                          f"{DASK_CONNECT_TIMEOUT_S} s ({type(exc).__name__}: {exc})") from None
 
 
+#: The allocator settings a Dask worker should start with, as a dask config's
+#: ``distributed.nanny.pre-spawn-environ`` (docs/sweeps.md).  The nanny's own default sets
+#: ``MALLOC_TRIM_THRESHOLD_`` alone, which turns off glibc's adaptive mmap threshold: every
+#: NumPy temporary above 128 kB is then a fresh mmap, and a case's command, metrics and log
+#: frame run several times slower than in a local worker.  With a 32 MB mmap threshold beside
+#: a 128 MB trim threshold they run as locally.
+DASK_WORKER_ENVIRON = {"MALLOC_TRIM_THRESHOLD_": 134217728, "MALLOC_MMAP_THRESHOLD_": 33554432}
+
+
+def _allocator_environ() -> dict:
+    return {name: os.environ.get(name) for name in DASK_WORKER_ENVIRON}
+
+
+def allocation_note(client) -> str | None:
+    """A warning when a worker of ``client``'s cluster runs with a trim threshold but no mmap
+    threshold (the nanny's default, :data:`DASK_WORKER_ENVIRON`), else None."""
+    try:
+        environs = client.run(_allocator_environ)
+    except Exception:   # noqa: BLE001 - a cluster that cannot be asked just is not checked
+        return None
+    slow = [w for w, env in environs.items()
+            if env.get("MALLOC_TRIM_THRESHOLD_") is not None and env.get("MALLOC_MMAP_THRESHOLD_") is None]
+    if not slow:
+        return None
+    return (f"note: {len(slow)} of {len(environs)} dask workers run with MALLOC_TRIM_THRESHOLD_ and no "
+            f"MALLOC_MMAP_THRESHOLD_ (the nanny's default): their cases run slower than they would; "
+            f"see 'Allocator settings' in docs/sweeps.md")
+
+
 def _dask_slots(client) -> int:
     """Threads of the cluster's workers now (at least 1: workers may still be joining)."""
     return max(1, sum(client.nthreads().values()))
@@ -128,6 +158,9 @@ def _run_dask(specs: Iterable[CaseSpec], address: Any) -> Iterator[tuple[CaseSpe
     from dask.distributed import as_completed as dask_as_completed
     own = not hasattr(address, "submit")
     client = Client(address) if own else address
+    note = allocation_note(client)
+    if note:
+        logging.getLogger(__name__).warning(note)
     specs = iter(specs)
     by_key: dict[str, tuple[Any, CaseSpec]] = {}     # submitted, not yet handed back
     finished = dask_as_completed()
