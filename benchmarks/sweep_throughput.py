@@ -30,6 +30,10 @@ started before the timing (their start-up is printed, not counted).  The nominal
 fast-path flight time is ``flying_wing_600_augmented`` as shipped (no uncertainty), the best
 of 3 flights after a warm-up, in this process.
 
+``--alternate K`` runs the modes in turn on K consecutive chunks of the slice and prints the
+speed-up per chunk too: on a machine whose speed drifts over minutes, a whole-file run of one
+mode after the other compares two different machines.
+
 Targets: core-s per Monte Carlo case <= 1.5 x that nominal flight; overhead <= 1.2; 2 workers
 >= 1.8 x the throughput of 1 (locally and on Dask); the 600-draw (1200-case) Monte Carlo in
 <= 3 min on 2 cores (projected from the 2-local-worker throughput of the slice).  The machine
@@ -79,17 +83,44 @@ def _limited(loaded: LoadedSweep, limit: int | None, skip: int = 0) -> LoadedSwe
 
 def measure(loaded: LoadedSweep, label: str, workers: int, **kwargs) -> dict:
     """Run the whole (sliced) sweep into a fresh directory; throughput and overhead."""
+    return _row(label, workers, [_timed_run(loaded, workers, **kwargs)])
+
+
+def _timed_run(loaded: LoadedSweep, workers: int, **kwargs) -> tuple:
+    """(wall s, the sweep's table, failures) of one run into a fresh directory."""
     with tempfile.TemporaryDirectory(prefix="sweep-bench-") as out:
         t0 = time.perf_counter()
         result = run_sweep(loaded, out, workers=workers, progress=False, **kwargs)
-        wall_s = time.perf_counter() - t0
-    t = result.table
+        return time.perf_counter() - t0, result.table, result.failures
+
+
+def _row(label: str, workers: int, runs: list[tuple]) -> dict:
+    """One mode's line from its runs (several when the modes alternated on chunks)."""
+    import pandas as pd
+    wall_s = sum(r[0] for r in runs)
+    t = pd.concat([r[1] for r in runs], ignore_index=True)
     n = len(t)
     sim_s = float(t["sim_wall_time_s"].fillna(0).sum())
-    return {"mode": label, "workers": workers, "cases": n, "failed": result.failures, "wall_s": wall_s,
-            "cases_per_s_core": n / (wall_s * workers), "core_s_per_case": wall_s * workers / n,
-            "sim_s_per_case": sim_s / n, "overhead": wall_s * workers / sim_s if sim_s else float("nan"),
-            "median_case_s": float(t["case_wall_time_s"].median())}
+    return {"mode": label, "workers": workers, "cases": n, "failed": sum(r[2] for r in runs),
+            "wall_s": wall_s, "cases_per_s_core": n / (wall_s * workers),
+            "core_s_per_case": wall_s * workers / n, "sim_s_per_case": sim_s / n,
+            "overhead": wall_s * workers / sim_s if sim_s else float("nan"),
+            "median_case_s": float(t["case_wall_time_s"].median()),
+            "chunk_rates": [len(r[1]) / r[0] for r in runs]}
+
+
+def alternated(full: LoadedSweep, limit: int, chunks: int, modes: list[tuple]) -> list[dict]:
+    """The modes run in turn on each of ``chunks`` consecutive parts of the slice (chunk 1 in
+    every mode, then chunk 2 ...), so that a drift of the machine's speed over the minutes
+    the whole takes falls on every mode alike.  ``modes``: ``(label, workers, run kwargs)``.
+    Each chunk is a run of its own: a local pool's start-up counts once per chunk."""
+    points = limit or len(full.cases()) // len(full.scenario_paths)
+    bounds = [round(points * i / chunks) for i in range(chunks + 1)]
+    runs: dict[str, list] = {label: [] for label, _, _ in modes}
+    for lo, hi in zip(bounds, bounds[1:]):
+        for label, workers, kwargs in modes:
+            runs[label].append(_timed_run(_limited(full, hi - lo, skip=lo), workers, **kwargs))
+    return [_row(label, workers, runs[label]) for label, workers, _ in modes]
 
 
 def nominal_flight_s() -> float:
@@ -107,6 +138,9 @@ def _print(name: str, rows: list[dict]) -> None:
         print(f"{r['mode']:<22}{r['cases']:>6}{r['failed']:>5}{r['wall_s']:>9.2f}{r['cases_per_s_core']:>14.3f}"
               f"{r['core_s_per_case']:>13.3f}{r['sim_s_per_case']:>12.3f}{r['overhead']:>10.2f}"
               f"{r.get('speedup', float('nan')):>10.2f}{r['median_case_s']:>15.3f}")
+    for r in rows:
+        if "chunk_speedups" in r:
+            print(f"  {r['mode']}: speed-up per chunk " + ", ".join(f"{x:.2f}" for x in r["chunk_speedups"]))
 
 
 def _speedups(rows: list[dict]) -> None:
@@ -115,6 +149,9 @@ def _speedups(rows: list[dict]) -> None:
         if mode in by and ref in by:
             by[mode]["speedup"] = ((by[mode]["cases"] / by[mode]["wall_s"])
                                    / (by[ref]["cases"] / by[ref]["wall_s"]))
+            if len(by[mode]["chunk_rates"]) > 1:
+                by[mode]["chunk_speedups"] = [a / b for a, b in zip(by[mode]["chunk_rates"],
+                                                                    by[ref]["chunk_rates"])]
 
 
 def _verdicts(name: str, rows: list[dict], nominal_s: float, full_cases: int) -> None:
@@ -186,6 +223,21 @@ def whole_command(name: str, limit: int, workers: int, repeats: int) -> None:
           f">= {TWO_WORKER_SPEEDUP})")
 
 
+def alternated_dask(full: LoadedSweep, limit: int, chunks: int, workers: int) -> list[dict]:
+    """:func:`alternated` on a 1-worker and a ``workers``-worker Dask cluster, both up (and
+    warmed on other points of the sweep) for the whole measurement."""
+    from contextlib import ExitStack
+    from dask_processes import DaskProcesses
+    with ExitStack() as stack:
+        modes = []
+        for n in (1, workers):
+            tmp = Path(stack.enter_context(tempfile.TemporaryDirectory(prefix="dask-bench-")))
+            cluster = stack.enter_context(DaskProcesses(n, tmp))
+            run_sweep(_limited(full, n, skip=limit), tmp / "warm-up", dask=cluster.address, progress=False)
+            modes.append((f"{n} dask worker" + ("s" if n > 1 else ""), n, {"dask": cluster.address}))
+        return alternated(full, limit, chunks, modes)
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--sweep", action="append", help="a sweep file or shipped name (repeatable; "
@@ -198,6 +250,10 @@ def main(argv=None) -> int:
                         "`bench sweep` with --workers 1 and with --workers N, each a fresh process, "
                         "on the first --limit draws")
     parser.add_argument("--repeats", type=int, default=2, help="with --whole-command: runs of each")
+    parser.add_argument("--alternate", type=int, default=1, metavar="K",
+                        help="run the modes in turn on K consecutive chunks of the slice (serial "
+                             "and local workers; 1 and 2 Dask workers), so that the machine's "
+                             "drift falls on every mode alike")
     args = parser.parse_args(argv)
     names = args.sweep or ["monte_carlo_600", "envelope"]
     print(f"{os.cpu_count()} cores; load average before: {', '.join(f'{x:.2f}' for x in os.getloadavg())}")
@@ -211,9 +267,18 @@ def main(argv=None) -> int:
     for name in names:
         full = load_sweep(name)
         loaded = _limited(full, args.limit)
-        rows = [measure(loaded, "serial", 1),
-                measure(loaded, f"{args.workers} local workers", args.workers)]
-        if not args.no_dask:
+        local = [("serial", 1, {}), (f"{args.workers} local workers", args.workers, {})]
+        if args.alternate > 1:
+            # the fork server's start-up (once per command, started early by bench sweep) out of chunk 1
+            with tempfile.TemporaryDirectory(prefix="sweep-warm-") as tmp:
+                run_sweep(_limited(full, args.workers, skip=args.limit), tmp, workers=args.workers,
+                          progress=False)
+            rows = alternated(full, args.limit, args.alternate, local)
+        else:
+            rows = [measure(loaded, label, n, **kw) for label, n, kw in local]
+        if not args.no_dask and args.alternate > 1:
+            rows += alternated_dask(full, args.limit, args.alternate, args.workers)
+        elif not args.no_dask:
             from dask_processes import DaskProcesses
             for n in (1, args.workers):
                 with tempfile.TemporaryDirectory(prefix="dask-bench-") as tmp:
