@@ -16,6 +16,8 @@ import sys
 import time
 from pathlib import Path
 
+from bench.studies.sweep.executors import DASK_WORKER_ENVIRON
+
 #: Seconds to wait for the scheduler file and for the workers to join.
 START_TIMEOUT_S = 120
 #: Seconds a process is given to stop on SIGTERM before it is SIGKILLed.
@@ -51,7 +53,6 @@ class DaskProcesses:
         self.config_dir = None
         if allocator_settings:   # docs/sweeps.md, "Allocator settings": a dask config for the nanny
             import yaml
-            from bench.studies.sweep.executors import DASK_WORKER_ENVIRON
             self.config_dir = self.directory / "dask-config"
             self.config_dir.mkdir(exist_ok=True)
             (self.config_dir / "bench.yaml").write_text(yaml.safe_dump(
@@ -94,6 +95,10 @@ class DaskProcesses:
         env = {**os.environ, "OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
         if self.config_dir is not None:
             env["DASK_CONFIG"] = str(self.config_dir)
+            # the nanny lets a variable already in its environment win over its config; a
+            # nanny run in this process before (a LocalCluster) leaves its own default here
+            for name in DASK_WORKER_ENVIRON:
+                env.pop(name, None)
         proc = subprocess.Popen(cmd, stdout=log, stderr=subprocess.STDOUT, start_new_session=True,
                                 env=env, cwd=self.directory)
         log.close()
