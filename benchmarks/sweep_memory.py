@@ -5,9 +5,10 @@ Run: ``python benchmarks/sweep_memory.py`` (100 and 10,000 draws of a tiny case 
 workers), or ``--draws 100 1000 --scenario simple_augmented``.
 
 Each sweep runs in a fresh Python process (``run_sweep`` into an empty directory, progress
-bar off), which prints, from ``resource.getrusage``: the peak resident set of the sweep's own
-process (``RUSAGE_SELF``) and of its largest worker (``RUSAGE_CHILDREN``: the workers are
-reaped when the pool closes).  The case is tiny on purpose (``duration_s`` set short by the
+bar off), which prints the peak resident set of the sweep's own process (``RUSAGE_SELF``)
+and of its largest worker: the workers are forks of the fork server, not children of the
+sweep's process, so their peaks (``VmHWM`` in ``/proc/<pid>/status``) are read every 0.2 s
+while they live.  The case is tiny on purpose (``duration_s`` set short by the
 sweep's ``set:``): what is measured is what the sweep machinery holds per case, not a flight.
 """
 
@@ -39,15 +40,46 @@ RANGES = {"simple": "nn.gamma1: [10, 1000], nn.k_z: [1, 10]",
           "flying_wing": "plant.aero_scale.cm_alpha: [0.7, 1.3], plant.actuator.wn_rad_s: [30.0, 75.0]"}
 
 CHILD = """\
-import json, resource, sys, time
+import json, os, resource, sys, threading, time
 sys.path.insert(0, {root!r})
 from bench.studies.sweep import run_sweep
+
+def descendants_peak_kb(root):
+    # the workers are forks of the fork server, itself a child of this process: RUSAGE_CHILDREN
+    # sees neither while they live, so each one's own peak (VmHWM) is read from /proc
+    parents = {{}}
+    for entry in os.listdir("/proc"):
+        if entry.isdigit():
+            try:
+                with open(f"/proc/{{entry}}/stat") as f:
+                    parents[int(entry)] = int(f.read().rsplit(")", 1)[1].split()[1])
+            except (OSError, ValueError, IndexError):
+                pass
+    peak, stack = 0, [root]
+    while stack:
+        pid = stack.pop()
+        for child in (c for c, p in parents.items() if p == pid):
+            stack.append(child)
+            try:
+                with open(f"/proc/{{child}}/status") as f:
+                    peak = max(peak, *(int(l.split()[1]) for l in f if l.startswith("VmHWM:")))
+            except (OSError, ValueError):
+                pass
+    return peak
+
+peak = [0]
+done = threading.Event()
+def sample():
+    while not done.wait(0.2):
+        peak[0] = max(peak[0], descendants_peak_kb(os.getpid()))
+threading.Thread(target=sample, daemon=True).start()
 t0 = time.perf_counter()
 result = run_sweep({sweep!r}, {out!r}, workers={workers}, progress=False)
 wall = time.perf_counter() - t0
+done.set()
 print(json.dumps({{"cases": len(result.table), "failures": result.failures, "wall_s": wall,
                   "self_maxrss_kb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss,
-                  "workers_maxrss_kb": resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss}}))
+                  "workers_maxrss_kb": max(peak[0], resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss)}}))
 """
 
 
