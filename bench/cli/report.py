@@ -90,8 +90,7 @@ def cmd_reproduce(args) -> int:
     if args.workers is not None and args.workers < 1:
         print(f"bench reproduce: error: --workers {args.workers}: expected 1 or more", file=sys.stderr)
         return 2
-    from concurrent.futures.process import BrokenProcessPool
-    from bench.parallel.workers import REPORT_JOB_IMPORTS, WORKER_DIED, default_workers, start_server
+    from bench.parallel.workers import REPORT_JOB_IMPORTS, default_workers, start_server
     workers = args.workers or default_workers()
     if workers > 1:     # the fork server imports what the jobs need while this process imports its own
         start_server(REPORT_JOB_IMPORTS)
@@ -102,16 +101,10 @@ def cmd_reproduce(args) -> int:
     except ValueError as exc:
         print(f"bench reproduce: error: {exc}", file=sys.stderr)
         return 2
-    try:
-        check_out_dir(args.out)
-        rep = reproduce(args.out, overrides=args.set or (), cases=args.cases,
-                        progress=lambda line: print(line, flush=True), workers=workers,
-                        all_figures=args.all_figures)
-    except BrokenProcessPool:
-        print(f"bench reproduce: error: {WORKER_DIED}; nothing was written, {args.out} is as it "
-              f"was. Run again, or with --workers 1 to fly everything in this process.",
-              file=sys.stderr)
-        return 1
+    check_out_dir(args.out)
+    rep = reproduce(args.out, overrides=args.set or (), cases=args.cases,
+                    progress=lambda line: print(line, flush=True), workers=workers,
+                    all_figures=args.all_figures)
     print("\nclaims:")
     width = max((len(c.claim["id"]) for c in rep.claims), default=0)
     for c in rep.claims:

@@ -23,7 +23,9 @@ and this module adds:
   idle OpenBLAS threads busy-wait on the cores the other workers need.
 
 A worker that dies (killed, out of memory) breaks the pool: every job not done fails
-with :class:`concurrent.futures.process.BrokenProcessPool`.
+with :class:`concurrent.futures.process.BrokenProcessPool`, and one that leaves the pool's
+block is raised as :class:`bench.errors.WorkerLostError` (:data:`WORKER_DIED`): the CLI's one
+line and exit 1, whichever command it was.
 """
 
 from __future__ import annotations
@@ -36,8 +38,11 @@ import signal
 import sys
 import threading
 from concurrent.futures import Future, ProcessPoolExecutor
+from concurrent.futures.process import BrokenProcessPool
 from contextlib import contextmanager
 from typing import Iterator, Sequence
+
+from bench.errors import WorkerLostError
 
 
 #: What a sweep's case imports (beyond numpy and scipy), imported by each local worker as it
@@ -194,7 +199,8 @@ def start_server(imports: Sequence[str] = ()):
 @contextmanager
 def worker_pool(workers: int, imports: Sequence[str] = ()) -> Iterator[ProcessPoolExecutor]:
     """A pool of ``workers`` processes, all started at once, stopped at once if the block is
-    left by an exception (Ctrl-C, SIGTERM, a failure), and joined normally otherwise.  Each
+    left by an exception (Ctrl-C, SIGTERM, a failure; a dead worker's ``BrokenProcessPool``
+    leaves as :class:`~bench.errors.WorkerLostError`), and joined normally otherwise.  Each
     worker imports ``imports`` as it starts (while this process goes on with its own work).
     Within the block, this process's BLAS libraries run one thread as well."""
     from threadpoolctl import threadpool_limits
@@ -208,6 +214,9 @@ def worker_pool(workers: int, imports: Sequence[str] = ()) -> Iterator[ProcessPo
                 pool.submit(_nothing)
         with threadpool_limits(limits=1):  # this process's BLAS too, while its workers run
             yield pool
+    except BrokenProcessPool:
+        _stop_now(pool, before)
+        raise WorkerLostError(WORKER_DIED) from None
     except BaseException:
         _stop_now(pool, before)
         raise

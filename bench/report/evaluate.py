@@ -329,11 +329,8 @@ def execute(jobs: Sequence[Job], workers: int = 1, dask: Any = None) -> Iterator
     if dask is not None:
         from dask.distributed import as_completed
         from distributed import KilledWorker
-        from bench.studies.sweep.executors import allocation_note
-        note = allocation_note(dask)
-        if note:
-            import logging
-            logging.getLogger(__name__).warning(note)
+        from bench.studies.sweep.executors import warn_about_allocator
+        warn_about_allocator(dask)
         futures = {dask.submit(run_job, job, pure=False): job for job in jobs}
         for future in as_completed(futures):
             try:
@@ -347,16 +344,11 @@ def execute(jobs: Sequence[Job], workers: int = 1, dask: Any = None) -> Iterator
             yield job, run_job(job)
         return
     from concurrent.futures import as_completed as done
-    from concurrent.futures.process import BrokenProcessPool
     from bench.parallel.workers import worker_pool
     with worker_pool(min(workers, len(jobs)), imports=("bench.report.evaluate", "bench.flight.experiment")) as pool:
         futures = {pool.submit(run_job, job): job for job in jobs}
         for future in done(futures):
-            try:
-                result = future.result()
-            except BrokenProcessPool:
-                raise WorkerLostError(WORKER_DIED) from None
-            yield futures[future], result
+            yield futures[future], future.result()
 
 
 # ------------------------------------------------------------------------ resumable parts

@@ -10,6 +10,7 @@ from pathlib import Path
 from typing import Callable, Mapping, Sequence
 
 
+from bench.errors import WorkerLostError
 from bench.io.atomic_files import atomic_write_text
 from bench.io.outdir import publish_dir
 from bench.config.scenario import load_scenario
@@ -46,6 +47,8 @@ def reproduce(out_dir: str | Path = "reproduce", overrides: Sequence[str] = (),
     bench.config.scenario.ScenarioError
         When ``overrides`` make a valid scenario invalid (bad input).  A scenario
         that is invalid as shipped is reported as a failed case instead.
+    bench.errors.WorkerLostError
+        When a worker process dies (nothing is written: ``out_dir`` is as it was).
     """
     t_start = time.perf_counter()
     paper = load_paper(paper_file)
@@ -58,10 +61,14 @@ def reproduce(out_dir: str | Path = "reproduce", overrides: Sequence[str] = (),
     final = Path(out_dir)
     # built in a temporary sibling and swapped in whole: Ctrl-C, SIGTERM or a crash leave
     # the previous report as it was (bench.io.outdir)
-    with publish_dir(final) as pub:
-        rep = _reproduce_into(pub.path, paper, selected, overrides, progress, t_start,
-                              default_workers() if workers is None else max(1, int(workers)),
-                              all_figures)
+    try:
+        with publish_dir(final) as pub:
+            rep = _reproduce_into(pub.path, paper, selected, overrides, progress, t_start,
+                                  default_workers() if workers is None else max(1, int(workers)),
+                                  all_figures)
+    except WorkerLostError as exc:
+        raise WorkerLostError(f"{exc}; nothing was written, {final} is as it was. Run again, or with "
+                              f"--workers 1 to fly everything in this process") from None
     return _relocated(rep, pub.path, final)
 
 

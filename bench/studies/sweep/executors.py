@@ -145,6 +145,13 @@ def allocation_note(client) -> str | None:
             f"see 'Allocator settings' in docs/sweeps.md")
 
 
+def warn_about_allocator(client) -> None:
+    """Log :func:`allocation_note` (a warning, one line on stderr by default) if there is one."""
+    note = allocation_note(client)
+    if note:
+        logging.getLogger(__name__).warning(note)
+
+
 def _dask_slots(client) -> int:
     """Threads of the cluster's workers now (at least 1: workers may still be joining)."""
     return max(1, sum(client.nthreads().values()))
@@ -158,9 +165,7 @@ def _run_dask(specs: Iterable[CaseSpec], address: Any) -> Iterator[tuple[CaseSpe
     from dask.distributed import as_completed as dask_as_completed
     own = not hasattr(address, "submit")
     client = Client(address) if own else address
-    note = allocation_note(client)
-    if note:
-        logging.getLogger(__name__).warning(note)
+    warn_about_allocator(client)
     specs = iter(specs)
     by_key: dict[str, tuple[Any, CaseSpec]] = {}     # submitted, not yet handed back
     finished = dask_as_completed()
