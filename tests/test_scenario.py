@@ -135,3 +135,42 @@ def test_a_misspelled_scenario_name_suggests_the_nearest_shipped_ones(capsys):
     assert main(["run", "simple_augmentd", "--out", "unused"]) == 2
     err = capsys.readouterr().err
     assert "did you mean simple_augmented" in err and "bench list" in err
+
+
+# ------------------------------------------------- relative paths in a file that is extended
+def test_a_shipped_parents_relative_matrix_file_is_found_from_another_directory(tmp_path):
+    """lqr_300_baseline writes ``matrices: ../data/lqr/...`` relative to itself; a scenario
+    elsewhere that extends it flies the same matrices, not a file beside itself."""
+    mine = write(tmp_path, "extends: lqr_300_baseline\nduration_s: 1\n")
+    scenario, _ = load_scenario(mine)
+    shipped, _ = load_scenario("lqr_300_baseline")
+    assert scenario.controller.matrix_file == shipped.controller.matrix_file
+    assert scenario.controller.matrix_file.is_file()
+    assert scenario.controller.design.A.tolist() == shipped.controller.design.A.tolist()
+
+
+def test_a_relative_model_directory_is_taken_beside_the_parent_that_writes_it(tmp_path):
+    from bench.sim.plants.flying_wing import PROJECT_ROOT
+    parent_dir, child_dir = tmp_path / "shared", tmp_path / "mine"
+    parent_dir.mkdir()
+    child_dir.mkdir()
+    (parent_dir / "wing").symlink_to(PROJECT_ROOT / "aircraft" / "flying_wing")
+    (parent_dir / "base.yaml").write_text(
+        f"extends: {SCENARIO_DIR / 'flying_wing_300_baseline.yaml'}\n"
+        "plant: {model: ./wing}\n")
+    child = write(child_dir, "extends: ../shared/base.yaml\nduration_s: 1\n")
+    assert read_mapping(child)["plant"]["model"] == str((parent_dir / "wing").resolve())
+
+
+def test_a_parent_beside_the_file_keeps_its_relative_paths_as_written():
+    """Same directory, same meaning: the shipped LQR pair's mapping (and so its log's
+    metadata) keeps the path as the file writes it."""
+    augmented = read_mapping(SCENARIO_DIR / "lqr_300_augmented.yaml")
+    assert augmented["controller"]["matrices"] == "../data/lqr/lqr_alpha_300.mat"
+
+
+def test_a_relative_matrix_file_in_the_file_itself_is_still_beside_it(tmp_path):
+    (tmp_path / "sub").mkdir()
+    mine = write(tmp_path / "sub", "extends: lqr_300_baseline\ncontroller: {matrices: gains.mat}\n")
+    with pytest.raises(ScenarioError, match=r"controller\.matrices.*sub/gains\.mat"):
+        load_scenario(mine)

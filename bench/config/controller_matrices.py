@@ -9,9 +9,9 @@ a file holding variables with exactly those names:
 - ``.npz``  NumPy (``numpy.savez``; no pickles),
 - ``.json`` an object of name -> nested lists.
 
-A relative path is relative to the scenario file being loaded (the file named
-on the command line, also when the key comes from a file it ``extends``); the
-loader passes that file as the pydantic validation context ``scenario_file``.
+A relative path is relative to the scenario file that writes it (a file named in
+``extends`` included: :func:`matrix_file_beside`); the loader passes the file named
+on the command line as the pydantic validation context ``scenario_file``.
 Files may hold other variables too (a MATLAB workspace); those are ignored,
 except a name that differs from one of the eleven only in letter case, which is
 refused as a likely typo.  A mapping in the scenario must hold only the eleven.
@@ -135,6 +135,13 @@ def write_matrix_file(design: StateSpaceDesign, path: str | Path) -> Path:
     return path
 
 
+def matrix_file_beside(path: str, scenario_file: str | Path) -> str:
+    """``controller.matrices`` (a file path) as the scenario file ``scenario_file`` means it:
+    a relative path as the absolute path beside that file."""
+    p = Path(path).expanduser()
+    return path if p.is_absolute() else str((Path(scenario_file).resolve().parent / p).resolve())
+
+
 def _matrix_error(loc: tuple, message: str, value: Any) -> ValidationError:
     """One located error, in the form the scenario loader formats (``key '...': message``)."""
     err = PydanticCustomError("matrix", "{message}", {"message": message})
@@ -225,7 +232,7 @@ class StateSpaceControllerConfig(StrictModel):
             raise _matrix_error(("matrices",), "a relative matrix-file path needs the scenario file "
                                 "it is relative to, and this scenario was validated without one "
                                 "(give an absolute path)", str(path))
-        return (Path(scenario_file).resolve().parent / path).resolve()
+        return Path(matrix_file_beside(str(path), scenario_file))
 
     # ---------------------------------------------------------------- for the builder
     @property

@@ -77,6 +77,18 @@ def is_model_path(model: str) -> bool:
     return "/" in model or "\\" in model
 
 
+def model_beside(model: str, scenario_file: str | Path) -> str:
+    """``plant.model`` as the scenario file ``scenario_file`` means it: a relative model
+    directory (a path, or a name that is a directory beside the file) as the absolute
+    directory beside the file; anything else (a stock model's name, an absolute path) as
+    written."""
+    path = Path(model).expanduser()
+    if path.is_absolute():
+        return model
+    beside = Path(scenario_file).resolve().parent / path
+    return str(beside.resolve()) if is_model_path(model) or beside.is_dir() else model
+
+
 def resolve_model(model: str) -> tuple[Path, str]:
     """``model`` -> (aircraft directory holding ``<name>/<name>.xml``, name).
 
@@ -285,11 +297,8 @@ class JSBSimPlantConfig(StrictModel):
         held as that absolute directory."""
         context = info.context if isinstance(info.context, dict) else {}
         scenario_file = context.get("scenario_file")
-        path = Path(v).expanduser()
-        if scenario_file is not None and not path.is_absolute():
-            beside = Path(scenario_file).resolve().parent / path
-            if is_model_path(v) or beside.is_dir():
-                v = str(beside.resolve())
+        if scenario_file is not None:
+            v = model_beside(v, scenario_file)
         resolve_model(v)  # JSBSimMappingError is a ValueError: pydantic reports it on plant.model
         return v
 

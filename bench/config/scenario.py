@@ -7,7 +7,8 @@ with one :class:`ScenarioError` naming the file and the dotted key.
 ``extends: other.yaml`` (a path relative to the file, or a shipped scenario's
 name such as ``simple_augmented``; or a list of them, merged in order) starts
 from another scenario and deep-merges this file's keys over it; a section whose
-``type`` changes is replaced whole.  Overrides
+``type`` changes is replaced whole.  A relative file path in a parent
+(``plant.model``, ``controller.matrices``) stays relative to the parent.  Overrides
 (``--set nn.gamma1=50``) are applied to the merged mapping before validation,
 so they obey the same rules; values are parsed as YAML (``50``, ``true``,
 ``[1, 2]``).
@@ -25,7 +26,7 @@ from pydantic import Discriminator, Field, Tag, ValidationError, model_validator
 from bench.config.command_signals import (CommandVector, Sinusoid, SmoothedSteps, doublet_train,
                                    square_wave)
 from bench.config.base import StrictModel
-from bench.config.controller_matrices import StateSpaceControllerConfig
+from bench.config.controller_matrices import StateSpaceControllerConfig, matrix_file_beside
 from bench.errors import ScenarioError
 from bench.resources import SCENARIO_DIR
 from bench.config.yaml_text import YAMLError, parse_yaml
@@ -629,8 +630,26 @@ def read_mapping(path: Path, _seen: tuple[Path, ...] = ()) -> dict:
                             f"got {parents!r}")
     merged: dict = {}
     for parent in parents:                      # in order: a later parent wins over an earlier one
-        merged = _deep_merge(merged, read_mapping(_extends_path(parent, path), _seen + (path,)))
+        parent_path = _extends_path(parent, path).resolve()
+        inherited = read_mapping(parent_path, _seen + (path,))
+        if parent_path.parent != path.parent:
+            inherited = _paths_beside(inherited, parent_path)
+        merged = _deep_merge(merged, inherited)
     return _deep_merge(merged, data)
+
+
+def _paths_beside(data: dict, written_in: Path) -> dict:
+    """``data`` (a mapping read from ``written_in``) with its relative file paths
+    (``plant.model``, ``controller.matrices``) made absolute beside ``written_in``: a path
+    means what it meant in the file that wrote it, whichever file extends that one."""
+    from bench.config.jsbsim import model_beside     # (the JSBSim schema loads when needed)
+    out = dict(data)
+    for section, key, beside in (("plant", "model", model_beside),
+                                 ("controller", "matrices", matrix_file_beside)):
+        block = out.get(section)
+        if isinstance(block, dict) and isinstance(block.get(key), str):
+            out[section] = {**block, key: beside(block[key], written_in)}
+    return out
 
 
 def _extends_path(parent: str, child: Path) -> Path:
