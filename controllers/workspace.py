@@ -107,7 +107,8 @@ def _field_view_intrinsic(ndim: int):
     most of a step's cost.  It is safe because a view never outlives the compiled call that
     made it, while ``ws`` is that call's argument.  An intrinsic rather than an inlined
     function: numba types an inlined function anew at every call site (a
-    compilation each), an intrinsic once.
+    compilation each), an intrinsic once.  The standard ways tried instead (slicing, named
+    tuples of views, ``numba.carray``) and what they cost: docs/architecture.md.
     """
     @intrinsic
     def field_view(typingctx, ws, lay, f):
