@@ -148,6 +148,11 @@ CATALOGUE: list[tuple[str, list[str], int, str]] = [
      "nn.gama1"),
     ("trim untrimmable", ["trim", "--speed-fps", "50", "--altitude-ft", "5000"], 2, "trim failed"),
     ("linearize untrimmable", ["linearize", "--speed-fps", "5000", "--altitude-ft", "5000"], 2, "trim"),
+    ("trim negative speed", ["trim", "--speed-fps", "-300", "--altitude-ft", "5000"], 2,
+     "--speed-fps -300.0: Input should be greater than 0"),
+    ("linearize NaN speed", ["linearize", "--speed-fps", "nan", "--altitude-ft", "5000"], 2, "--speed-fps nan"),
+    ("trim infinite altitude", ["trim", "--speed-fps", "300", "--altitude-ft", "inf"], 2, "--altitude-ft inf"),
+    ("trim below the terrain", ["trim", "--speed-fps", "300", "--altitude-ft", "-7000"], 2, "below the terrain"),
     # argparse
     ("unknown command", ["fly"], 2, "invalid choice"),
     ("run without a scenario", ["run"], 2, "required"),

@@ -17,13 +17,25 @@ def _add_condition(p: argparse.ArgumentParser) -> None:
     p.add_argument("--json", action="store_true", help="print one JSON object (for scripts)")
 
 
+def _condition_errors(command: str, exc) -> int:
+    """A flight condition the wing's schema refuses (``FlyingWingPlantConfig``: a pydantic
+    ``ValidationError``), one line per problem naming the option; exit status 2."""
+    for err in exc.errors():
+        option = "--" + str(err["loc"][0]).replace("_", "-") if err["loc"] else "the condition"
+        print(f"bench {command}: error: {option} {err.get('input')!r}: {err['msg']}", file=sys.stderr)
+    return 2
+
+
 def _trim(args: argparse.Namespace) -> int:
+    from pydantic import ValidationError
     from bench.errors import TrimError
     from bench.sim.plants.flying_wing import flying_wing_plant
     from bench.sim.linearize import LINEARIZE_DT_S
 
     try:
         plant = flying_wing_plant(LINEARIZE_DT_S, args.speed_fps, args.altitude_ft)
+    except ValidationError as exc:
+        return _condition_errors("trim", exc)
     except TrimError as exc:
         print(f"bench trim: {exc}", file=sys.stderr)
         return 2
@@ -44,11 +56,14 @@ def _trim(args: argparse.Namespace) -> int:
 
 
 def _linearize(args: argparse.Namespace) -> int:
+    from pydantic import ValidationError
     from bench.sim.linearize import linearize_short_period
     from bench.errors import TrimError
 
     try:
         m = linearize_short_period(args.speed_fps, args.altitude_ft)
+    except ValidationError as exc:
+        return _condition_errors("linearize", exc)
     except TrimError as exc:
         print(f"bench linearize: {exc}", file=sys.stderr)
         return 2

@@ -328,6 +328,9 @@ class JSBSimPlant(Plant):
         """Trim in level, wings-level flight at the configured condition; raise TrimError."""
         cfg, fdm, n = self.config, self.fdm, self.node
         where = f"{self.model_name}: V = {self.speed_fps:g} ft/s, h = {self.altitude_ft:g} ft"
+        if not self.altitude_ft > TERRAIN_ELEVATION_FT:
+            raise TrimError(f"trim failed at {where}: that is at or below the terrain the bench "
+                            f"flies over ({TERRAIN_ELEVATION_FT:g} ft above sea level)")
         # InitModel() of every model (engine spools, FCS integrators and kinematics, integrator
         # histories): nothing of a flown run carries into the trim. It also zeroes the FCS inputs and
         # lowers the gear, so everything the bench sets comes after it.
