@@ -89,3 +89,37 @@ def test_a_worker_that_dies_during_reproduce_is_one_line_exit_1_and_nothing_writ
     assert code == 1
     assert "a worker process died" in err and "Traceback" not in err and len(err.strip().splitlines()) == 1
     assert not out.exists()
+
+
+def test_a_full_disk_is_one_line_status_1_and_publishes_nothing(tmp_path, capsys, monkeypatch):
+    """ENOSPC while a run writes its files: one line naming the file system's complaint, status
+    1, and no output directory (it is published whole or not at all)."""
+    import errno
+    import os
+    from bench.io import atomic_files
+
+    def full(*args, dir=None, **kwargs):
+        raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC), str(dir))
+    monkeypatch.setattr(atomic_files.tempfile, "mkstemp", full)
+    out = tmp_path / "run"
+    code = main(["run", "simple_baseline", "--set", "duration_s=0.5", "--no-plots", "--out", str(out)])
+    err = capsys.readouterr().err
+    assert code == 1, err
+    errors = [line for line in err.splitlines() if line.startswith("bench: error:")]
+    assert len(errors) == 1 and "No space left on device" in errors[0] and "Traceback" not in err
+    assert not out.exists()
+    assert not [p for p in tmp_path.iterdir() if ".tmp-" in p.name or ".old-" in p.name]
+
+
+@pytest.mark.parametrize("argv", [["run", "simple_baseline", "--set", "duration_s=0.5", "--no-plots"],
+                                  ["view", "{run}"]])
+def test_an_out_where_the_file_system_takes_no_files_is_bad_input(argv, tmp_path, capsys):
+    """``--out`` under /proc: refused in one line naming --out (root may pass the permission check
+    and still get no file there)."""
+    from bench.flight.experiment import run_scenario
+    run = tmp_path / "r"
+    run_scenario("simple_baseline", {"duration_s": 0.2}, out_dir=run, plots=False)
+    code = main([a.format(run=run) for a in argv] + ["--out", "/proc/bench_out_test"])
+    err = capsys.readouterr().err
+    assert code == 2, err
+    assert "--out /proc/bench_out_test" in err and "Traceback" not in err

@@ -49,7 +49,7 @@ def test_a_builder_error_is_named_as_the_scenario_s_without_the_plant_module(mon
 
     monkeypatch.setattr(experiment, "assemble", assemble)
     with pytest.raises(errors.UnflyableScenarioError) as info:
-        experiment._assemble(object(), Path("my.yaml"))
+        experiment.assemble_named(object(), Path("my.yaml"))
     assert type(info.value) is expected
     assert str(info.value) == f"my.yaml: cannot be flown: {raised}"
     assert info.value.__cause__ is raised

@@ -115,7 +115,7 @@ def interrupted_and_rewrapped(*_):
     except KeyboardInterrupt:
         pass
     raise RuntimeError("Error building validator: KeyboardInterrupt")
-experiment._assemble = {"exec": interrupted_in_exec, "extension": interrupted_extension,
+experiment.assemble_named = {"exec": interrupted_in_exec, "extension": interrupted_extension,
                         "rewrapped": interrupted_and_rewrapped}[sys.argv[1]]
 sys.argv[1:2] = []
 from bench.cli import console_main

@@ -7,7 +7,8 @@ Each sub-command lives in a module of :mod:`bench.cli` exposing
 * 1 the command ran but failed its purpose: ``bench run`` departed (its log is
   written), ``bench sweep`` had a case that failed (not one that departed or
   could not be trimmed: those are results), a worker process died
-  (:class:`bench.errors.WorkerLostError`, one line on stderr);
+  (:class:`bench.errors.WorkerLostError`, one line on stderr), or the disk filled up or
+  was read-only while the outputs were written (one line; nothing half-written is published);
 * 2 bad input: a usage error, a file or key that does not validate, a flight
   condition that cannot be trimmed, an ``--out`` that cannot be written or is in
   use.  One message on stderr names what is wrong; no traceback;
@@ -17,7 +18,7 @@ Each sub-command lives in a module of :mod:`bench.cli` exposing
 The rule for "bad input": any :class:`bench.errors.BenchInputError` (which
 :class:`bench.errors.ScenarioError`, the sweep, log and output-directory errors
 derive from), and any ``ValueError`` raised while a validated scenario is being
-assembled (see :func:`bench.flight.experiment._assemble`).  Every other exception is
+assembled (see :func:`bench.flight.experiment.assemble_named`).  Every other exception is
 our bug and keeps its traceback.  ``BENCH_DEBUG=1`` shows the traceback of the
 bad-input errors too.
 
@@ -40,6 +41,7 @@ embedding code and the tests call.
 from __future__ import annotations
 
 import argparse
+import errno
 import importlib
 import os
 import signal
@@ -49,6 +51,10 @@ EXIT_OK, EXIT_FAILED, EXIT_INPUT = 0, 1, 2
 EXIT_INTERRUPTED = 128 + signal.SIGINT      # 130
 EXIT_TERMINATED = 128 + signal.SIGTERM      # 143
 EXIT_BROKEN_PIPE = 128 + signal.SIGPIPE     # 141, as for a program killed by SIGPIPE
+
+#: Write errors that are the machine's, not the bench's nor the input's: a full disk, a quota,
+#: a read-only file system (one line and status 1; the outputs are published whole or not at all).
+_DISK_ERRNOS = frozenset({errno.ENOSPC, errno.EDQUOT, errno.EROFS})
 
 COMMAND_MODULES = ("bench.cli.run", "bench.cli.aircraft", "bench.cli.sweep", "bench.cli.report",
                    "bench.cli.view", "bench.cli.margins", "bench.cli.ablate", "bench.cli.delay",
@@ -163,6 +169,12 @@ def main(argv: list[str] | None = None) -> int:
                 raise            # after a signal: the interruption (below), not the worker
             print(f"bench: error: {exc}", file=sys.stderr)
             return EXIT_INPUT if isinstance(exc, BenchInputError) else EXIT_FAILED
+        except OSError as exc:
+            if os.environ.get("BENCH_DEBUG") or _signalled or exc.errno not in _DISK_ERRNOS:
+                raise
+            print(f"bench: error: cannot write {exc.filename or 'the outputs'}: {exc.strerror}",
+                  file=sys.stderr)
+            return EXIT_FAILED
     except KeyboardInterrupt:   # also Terminated, and Ctrl-C during the imports above
         print("bench: terminated" if _terminated else "bench: interrupted", file=sys.stderr)
         return _interrupted_status()

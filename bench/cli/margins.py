@@ -22,17 +22,20 @@ MARGINS_FILE = "margins.json"
 OMEGA_RANGE_RAD_S = (1e-2, 1e3)
 
 
-def scenario_loop(scenario):
-    """``(L, margins)`` of a validated flying-wing alpha-autopilot scenario.
+def scenario_loop(scenario, source: str | Path = "scenario"):
+    """``(L, margins)`` of a validated flying-wing alpha-autopilot scenario (``source`` names
+    it in errors).
 
     Raises
     ------
     bench.errors.ScenarioError
         If the scenario is not the flying wing flown by the alpha autopilot.
+    bench.errors.UntrimmableError
+        If its design point or flight condition cannot be trimmed.
     """
     from bench.flight.build import design_derivatives
     from bench.analysis.flight_analysis import baseline_loop, loop_margins
-    from bench.errors import ScenarioError
+    from bench.errors import ScenarioError, TrimError, UntrimmableError
     from bench.config.scenario import AlphaAutopilotConfig
     from controllers.alpha_autopilot import AlphaLoopDesign, PitchRateInversion
 
@@ -40,10 +43,13 @@ def scenario_loop(scenario):
     if not isinstance(cfg, AlphaAutopilotConfig) or plant.type != "flying_wing":
         raise ScenarioError(f"bench margins needs controller.type alpha_autopilot on plant.type "
                             f"flying_wing (the scenario has {cfg.type} on {plant.type})")
-    design_d = design_derivatives(cfg.design_speed_fps, cfg.design_altitude_ft)
+    try:
+        design_d = design_derivatives(cfg.design_speed_fps, cfg.design_altitude_ft)
+        true_d = design_derivatives(plant.speed_fps, plant.altitude_ft)
+    except TrimError as exc:
+        raise UntrimmableError(f"{source}: cannot be flown: {exc}") from exc
     design = AlphaLoopDesign(design_d, cfg.omega_n_rad_s, cfg.zeta)
     inversion = PitchRateInversion(design_d, design.tau_q_s)
-    true_d = design_derivatives(plant.speed_fps, plant.altitude_ft)
     act = plant.actuator
     L, _, _ = baseline_loop(true_d, design, inversion, act.wn_rad_s, act.zeta)
     return L, loop_margins(true_d, design, inversion, act.wn_rad_s, act.zeta)
@@ -113,7 +119,7 @@ def cmd_margins(args) -> int:
     from bench.config.scenario import load_scenario
 
     scenario, _ = load_scenario(args.scenario, args.set or ())   # ScenarioError -> exit status 2
-    L, margins = scenario_loop(scenario)
+    L, margins = scenario_loop(scenario, args.scenario)
     name = Path(args.scenario).stem
     out = Path(args.out) if args.out else Path("runs") / name / "margins"
     out.mkdir(parents=True, exist_ok=True)

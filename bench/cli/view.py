@@ -38,6 +38,8 @@ def cmd_view(args) -> int:
         return _error(str(exc))
     except ValueError as exc:
         return _error(str(exc))
+    except OSError as exc:          # a directory that cannot hold it (read-only, full, not one)
+        return _error(f"--out {out}: cannot write it ({exc.strerror or exc})")
     print(f"view: {out} ({out.stat().st_size / 1e6:.2f} MB; open it in a browser, works offline)")
     return 0
 
@@ -49,6 +51,8 @@ def cmd_export(args) -> int:
         files = export_run(args.log_dir, args.format, args.out)
     except ExportError as exc:
         return _error(str(exc))
+    except OSError as exc:
+        return _error(f"--out {args.out or args.log_dir}: cannot write the export ({exc.strerror or exc})")
     for f in files:
         print(f"wrote {f}")
     return 0

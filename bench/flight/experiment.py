@@ -42,7 +42,7 @@ class Outcome:
     out_dir: Path | None = None
 
 
-def _assemble(scenario, path: Path):
+def assemble_named(scenario, path: Path | str):
     """:func:`bench.flight.build.assemble`, with the builders' ValueErrors named as the scenario's.
 
     Assembly is a function of the validated values alone (trim, linearise, design the
@@ -142,7 +142,7 @@ def _check_requirements(requirements: list, parts, dt_s: float) -> None:
 def _fly(path: Path, scenario, resolved: dict, target: Path | None, plots: bool,
          keep_interrupted: bool = False, on_flight: Callable[[float], None] | None = None,
          requirements: Sequence = ()) -> Outcome:
-    parts = _assemble(scenario, path)
+    parts = assemble_named(scenario, path)
     _check_requirements(list(requirements), parts, scenario.dt_s)
     if on_flight is not None:
         on_flight(scenario.duration_s)

@@ -243,13 +243,14 @@ def linear_delay_margin(L) -> dict:
             "linear_closed_loop_stable": stable}
 
 
-def baseline_return_ratio(scenario: Scenario):
+def baseline_return_ratio(scenario: Scenario, source: str | Path = "scenario"):
     """``L = -P K`` of the scenario's nominal loop broken at the plant input (SISO,
     negative-feedback convention), or None when the plant has no linearisation here or the
-    loop is not single-input."""
+    loop is not single-input.  ``source`` names the scenario in the error of one that
+    cannot be built (:func:`bench.flight.experiment.assemble_named`)."""
     import control
-    from bench.flight.build import assemble
-    parts = assemble(scenario)
+    from bench.flight.experiment import assemble_named
+    parts = assemble_named(scenario, source)
     P = plant_lti(parts)
     if P is None or getattr(parts.controller, "nominal", None) is None:
         return None
@@ -257,9 +258,9 @@ def baseline_return_ratio(scenario: Scenario):
     return L if L.ninputs == 1 and L.noutputs == 1 else None
 
 
-def linear_prediction(scenario: Scenario, dt_s: float) -> dict | None:
+def linear_prediction(scenario: Scenario, dt_s: float, source: str | Path = "scenario") -> dict | None:
     """The baseline's linear delay margin with the loop broken at the plant input."""
-    L = baseline_return_ratio(scenario)
+    L = baseline_return_ratio(scenario, source)
     if L is None:
         return None
     out = linear_delay_margin(L)
@@ -303,7 +304,7 @@ def delay_margins(scenario: str | Path, overrides: Mapping[str, Any] | Sequence[
                             f"steps of {dt_s:g} s")
     baseline, _ = load_scenario(path, {**overrides, **variant_overrides("baseline", base),
                                        "dt_s": dt_s})
-    linear = linear_prediction(baseline, dt_s)
+    linear = linear_prediction(baseline, dt_s, path)
     guess = linear["delay_margin_s"] if linear else None
     results = {}
     for name in variants:

@@ -182,10 +182,10 @@ def linear_gain_margins(L) -> dict:
             "linear_closed_loop_stable": stable}
 
 
-def linear_gain_prediction(scenario) -> dict | None:
+def linear_gain_prediction(scenario, source: str | Path = "scenario") -> dict | None:
     """The baseline's linear gain margins with the loop broken at the plant input, or None."""
     from bench.studies.delay_margin import baseline_return_ratio
-    L = baseline_return_ratio(scenario)
+    L = baseline_return_ratio(scenario, source)
     return None if L is None else linear_gain_margins(L)
 
 
@@ -218,7 +218,7 @@ def gain_margins(scenario: str | Path, overrides: Mapping[str, Any] | Sequence[s
     overrides = override_mapping(path, overrides)
     base, _ = load_scenario(path, overrides)
     baseline, _ = load_scenario(path, {**overrides, **variant_overrides("baseline", base)})
-    linear = linear_gain_prediction(baseline)
+    linear = linear_gain_prediction(baseline, path)
     results: dict[str, dict] = {}
     for name in variants:
         results[name] = {}
