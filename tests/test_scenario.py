@@ -174,3 +174,14 @@ def test_a_relative_matrix_file_in_the_file_itself_is_still_beside_it(tmp_path):
     mine = write(tmp_path / "sub", "extends: lqr_300_baseline\ncontroller: {matrices: gains.mat}\n")
     with pytest.raises(ScenarioError, match=r"controller\.matrices.*sub/gains\.mat"):
         load_scenario(mine)
+
+
+@pytest.mark.parametrize("x0, words", [("[1.0]", "expected 2 entries, got 1"),
+                                       ("[]", "expected 2 entries, got 0"),
+                                       ("[1.0, 2.0, 3.0]", "expected at most 2 entries, got 3")])
+def test_a_fixed_length_list_of_the_wrong_length_is_one_line_on_the_list(tmp_path, x0, words):
+    p = write(tmp_path, BASE.replace("plant: {type: simple_true}", f"plant: {{type: simple_true, x0: {x0}}}"))
+    with pytest.raises(ScenarioError) as err:
+        load_scenario(p)
+    lines = str(err.value).splitlines()
+    assert len(lines) == 1 and "key 'plant.x0'" in lines[0] and words in lines[0], lines

@@ -702,15 +702,33 @@ def format_validation(exc: ValidationError, source: str, set_by: Mapping[str, st
     problem at or below that key names the override as its source, not the file.
     """
     lines = []
+    errors, short = [], {}
     for err in exc.errors():
-        loc = ".".join(str(p) for p in err["loc"] if not (isinstance(p, str) and p in _UNION_TAGS))
+        parts = tuple(p for p in err["loc"] if not (isinstance(p, str) and p in _UNION_TAGS))
+        if (err["type"] == "missing" and parts and isinstance(parts[-1], int)
+                and isinstance(err.get("input"), list)):
+            # a fixed-length list with entries missing (pydantic: one error per entry): one
+            # line on the list, saying how many it needs
+            if parts[:-1] not in short:
+                errors.append((parts[:-1], err))
+            short[parts[:-1]] = max(short.get(parts[:-1], 0), parts[-1] + 1)
+        else:
+            errors.append((parts, err))
+    for parts, err in errors:
+        loc = ".".join(str(p) for p in parts)
         msg = {"extra_forbidden": "unknown key", "missing": "required key is missing",
                "tuple_type": "expected a list (one '- ' item per entry)",
                "list_type": "expected a list (one '- ' item per entry)"}.get(err["type"], err["msg"])
         if msg.startswith("Value error, "):   # our validators' messages say what was wrong
             msg = msg[len("Value error, "):]
         value = err.get("input")
-        if err["type"] in ("missing", "extra_forbidden"):
+        if parts in short and err["type"] == "missing":
+            msg = f"expected {short[parts]} entries, got {len(value)}"
+            got = f" ({value!r})"
+        elif err["type"] == "too_long" and "max_length" in err.get("ctx", {}):
+            msg = f"expected at most {err['ctx']['max_length']} entries, got {err['ctx']['actual_length']}"
+            got = ""
+        elif err["type"] in ("missing", "extra_forbidden"):
             got = ""
         elif isinstance(value, (dict, list)):   # a whole section as "got" is noise; its kind is
             # not where a type was wrong (pydantic's "<kind>_type" errors; the messages of our
