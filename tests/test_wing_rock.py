@@ -1,6 +1,7 @@
 """Wing rock (scenarios/wing_rock_*.yaml): MRAC with the true regressor recovers the
-uncertainty's coefficients under persistent excitation, and its absolute-value terms are
-the plant's own (|phi| p, |p| p)."""
+uncertainty's coefficients under persistent excitation, its absolute-value terms are
+the plant's own (|phi| p, |p| p), and the NN's sampled switching term diverges where its
+design check says it will."""
 
 import numpy as np
 import pytest
@@ -36,3 +37,30 @@ def test_the_plant_s_absolute_value_terms():
     phi, p = -0.5, -2.0
     expected = W @ [phi, p, abs(phi) * p, abs(p) * p, phi ** 3]
     assert out[plant.channel_names.index("delta_wing_rock")] == pytest.approx(expected, rel=1e-12)
+
+
+def _fly_nn(dt_s: float, duration_s: float = 3.0):
+    scenario, _ = load_scenario("wing_rock_nn", {"dt_s": dt_s, "duration_s": duration_s})
+    parts = assemble(scenario)
+    check = parts.controller.info()["design_checks"]["sampled_robust_gain"]
+    return check, run_closed_loop(parts.plant, parts.controller, parts.command, duration_s)
+
+
+def test_the_sampled_robust_gain_check_marks_where_the_nn_loop_diverges():
+    """Eq. (31)'s switching term sampled at dt moves e by dt K_z (||Z|| + Zbar) ||B_Delta||
+    per unit of e: just below the step where that reaches 2 the loop flies, just above it
+    it diverges at once (it is the sampling, not the law: the continuous theorem holds)."""
+    check, _ = _fly_nn(1e-3)
+    max_dt = check["max_dt_s"]
+    assert check["value"] == pytest.approx(3.0, rel=0.01) and not check["holds"]   # 1e-3 K_z Zbar L_delta
+    below, flown = _fly_nn(0.95 * max_dt)
+    assert below["holds"] and not flown.departed
+    above, flown = _fly_nn(1.05 * max_dt)
+    assert not above["holds"] and flown.departed and flown.departure_time_s < 1.0
+
+
+def test_the_shipped_wing_rock_nn_meets_its_check_and_tracks():
+    check, flown = _fly_nn(load_scenario("wing_rock_nn")[0].dt_s, 20.0)
+    assert check["holds"] and not flown.departed
+    e = flown.column("y") - flown.column("y_model")
+    assert np.max(np.abs(e)) < 0.01 * np.max(np.abs(flown.column("y_model")))

@@ -149,6 +149,28 @@ def robustifying_term(e, zeta, zeta_norm, Z_norm, k_z, k_v, z_bar, eps, nu_r):
         nu_r[k] = gain * zeta[k]
 
 
+#: Where the sampled robustifying term starts to overshoot: :func:`sampled_robust_gain` at or
+#: above it and ``e`` grows from one step to the next (forward Euler of a gain, whose step
+#: must stay below 2).  Measured on wing rock (``L_delta`` 3, Table 1 gains): flies at
+#: 1.96, departs within a second at 2.05.
+SAMPLED_ROBUST_GAIN_LIMIT = 2.0
+
+
+def sampled_robust_gain(dt_s: float, k_z: float, z_norm: float, z_bar: float, B_delta) -> float:
+    """How far one controller step of Eq. (31)'s switching term moves ``e``, per unit of ``e``::
+
+        rho = dt K_z (||Z||_F + Zbar) ||B_Delta||_2
+
+    ``nu_r`` pushes ``e`` along ``B_Delta zeta/||zeta||`` with a magnitude ``K_z (||Z|| +
+    Zbar) ||e||`` held over the step (Eq. 21 subtracts ``B_Delta nu_r``), so a step moves
+    ``e`` by up to ``rho ||e||``.  At ``rho`` >= :data:`SAMPLED_ROBUST_GAIN_LIMIT` it
+    overshoots by more than ``e`` itself and the sampled loop diverges, whatever the
+    continuous-time theorem says.  ``||Z||`` only grows from its initial value in a run
+    that learns, so ``rho`` at the initial weights is the least the run will see.
+    """
+    return float(dt_s * k_z * (z_norm + z_bar) * np.linalg.norm(np.atleast_2d(B_delta), 2))
+
+
 @numba.njit(cache=True, inline="always")
 def weight_update(W1, W2, xbar, w, sigma, zeta, zeta_norm, gamma1, gamma2, lambda1, lambda2,
                   a, dt):
@@ -376,6 +398,21 @@ class SharmaCaliseNN(AdaptiveLaw):
 
     def info(self) -> dict:
         return {**super().info(), "nn_inputs": self.n_inputs, "nn_hidden": self.n_hidden}
+
+    def checks(self) -> dict:
+        """``sampled_robust_gain``: Eq. (31)'s switching term at this law's step
+        (:func:`sampled_robust_gain`, at the initial weights), below
+        :data:`SAMPLED_ROBUST_GAIN_LIMIT`; ``max_dt_s`` is the step that reaches it."""
+        g = self.gains
+        if not (g.robust and g.k_z > 0):
+            return {"sampled_robust_gain": {"value": 0.0, "limit": SAMPLED_ROBUST_GAIN_LIMIT,
+                                            "max_dt_s": None, "holds": True}}
+        z0 = frobenius_norm(self.field("W1"), self.field("W2"))
+        rho = sampled_robust_gain(self.design.dt_s, g.k_z, z0, g.z_bar, self.design.model.B_delta)
+        return {"sampled_robust_gain": {
+            "value": rho, "limit": SAMPLED_ROBUST_GAIN_LIMIT,
+            "max_dt_s": self.design.dt_s * SAMPLED_ROBUST_GAIN_LIMIT / rho,
+            "holds": bool(rho < SAMPLED_ROBUST_GAIN_LIMIT)}}
 
     def run_facts(self) -> dict:
         """``hidden_slope_variation``: per hidden unit, ``1 - min sigma0' / max sigma0'`` over
