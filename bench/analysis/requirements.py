@@ -53,6 +53,7 @@ import pandas as pd
 from pydantic import Field, ValidationError
 
 from bench.config.base import StrictModel
+from bench.config.file_kinds import wrong_kind
 from bench.errors import ScenarioError
 from bench.resources import SCENARIO_DIR
 from bench.config.scenario import format_validation, load_yaml_mapping
@@ -156,10 +157,12 @@ def load_requirements(path: str | Path, relative_to: Path | None = None) -> list
     """
     resolved = resolve_requirements_path(path, relative_to).resolve()
     source = str(resolved)
+    data = load_yaml_mapping(resolved)
     try:
-        parsed = _RequirementsFile.model_validate(load_yaml_mapping(resolved))
+        parsed = _RequirementsFile.model_validate(data)
     except ValidationError as exc:
-        raise ScenarioError(format_validation(exc, source)) from None
+        raise ScenarioError(wrong_kind(data, source, "requirements file")
+                            or format_validation(exc, source)) from None
     out = []
     for name, entry in parsed.requirements.items():
         req = Requirement(name, entry.formula, tuple(entry.signals), dict(entry.constants), entry.at,

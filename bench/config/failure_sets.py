@@ -21,6 +21,7 @@ from bench.config.base import StrictModel
 from bench.errors import ScenarioError
 from bench.config.failures import Failure
 from bench.resources import SCENARIO_DIR
+from bench.config.file_kinds import wrong_kind
 from bench.config.scenario import format_validation, read_mapping
 
 __all__ = ["load_failure_set", "FAILURE_SET_DIR"]
@@ -60,7 +61,8 @@ def load_failure_set(path: str | Path) -> list[tuple[str, dict]]:
     try:
         parsed = _FailureSetFile.model_validate(data)
     except ValidationError as exc:
-        raise ScenarioError(format_validation(exc, str(path))) from None
+        other = wrong_kind(data, str(path), "failure-set file")
+        raise ScenarioError(other or format_validation(exc, str(path))) from None
     if not parsed.cases:
         raise ScenarioError(f"{path}: key 'cases': no failure case")
     return [(name, {"failures": [f.model_dump() for f in failures]})

@@ -31,6 +31,7 @@ from bench.errors import ScenarioError
 from bench.resources import SCENARIO_DIR
 from bench.config.yaml_text import YAMLError, parse_yaml
 from bench.config.failures import FailuresSection
+from bench.config.file_kinds import wrong_kind
 from controllers.design_memo import enabled as reuse_enabled
 from bench.config.uncertainty import UncertaintyConfig, UncertaintySection
 
@@ -769,7 +770,8 @@ def validate(data: Mapping, source: str, scenario_file: Path | None = None,
     try:
         return Scenario.model_validate(data, context={"scenario_file": scenario_file})
     except ValidationError as exc:
-        raise ScenarioError(format_validation(exc, source, set_by)) from None
+        other = wrong_kind(data, source, "scenario")
+        raise ScenarioError(other or format_validation(exc, source, set_by)) from None
 
 
 def load_scenario(name: str | Path, overrides: Sequence[str] | Mapping[str, Any] = ()) -> tuple[Scenario, dict]:

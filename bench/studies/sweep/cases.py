@@ -17,6 +17,7 @@ import numpy as np
 import pandas as pd
 from pydantic import BaseModel, ValidationError
 
+from bench.config.file_kinds import wrong_kind
 from bench.errors import ScenarioError, SweepError, UntrimmableError
 from bench.io.atomic_files import atomic_write, atomic_write_text
 from bench.config.scenario import (SCENARIO_DIR, apply_overrides, format_validation,
@@ -228,7 +229,7 @@ def load_sweep(name: str | Path) -> LoadedSweep:
     try:
         sweep = SweepFile.model_validate(data)
     except ValidationError as exc:
-        raise SweepError(format_validation(exc, source)) from None
+        raise SweepError(wrong_kind(data, source, "sweep file") or format_validation(exc, source)) from None
     paths = {variant: _resolve_base(scen, path, f"{source}: key 'base'")
              for variant, scen in sweep.variants.items()}
     check_keys(sweep, paths, source)
