@@ -155,6 +155,12 @@ CATALOGUE: list[tuple[str, list[str], int, str]] = [
     ("linearize NaN speed", ["linearize", "--speed-fps", "nan", "--altitude-ft", "5000"], 2, "--speed-fps nan"),
     ("trim infinite altitude", ["trim", "--speed-fps", "300", "--altitude-ft", "inf"], 2, "--altitude-ft inf"),
     ("trim below the terrain", ["trim", "--speed-fps", "300", "--altitude-ft", "-7000"], 2, "below the terrain"),
+    ("gust after the end", ["run", "{d}/flight.yaml", "--set", "uncertainty.gust.magnitude_fps=20",
+                            "--set", "uncertainty.gust.start_s=5", "--out", "{out}"], 2,
+     "uncertainty.gust.start_s = 5 s is at or after the run's end"),
+    ("CG shift beyond the chord", ["run", "{d}/flight.yaml", "--set",
+                                   "failures=[{{type: cg_shift, aft_in: 1000, start_s: 0.5}}]", "--out", "{out}"], 2,
+     "moves the CG by more than the mean chord (162 in)"),
     # a file of another kind than the command takes: named for what it is, in one line
     ("run a sweep file", ["run", "{d}/kind_sweep.yaml", "--out", "{out}"], 2,
      "this is a sweep file (run it with bench sweep), not a scenario"),

@@ -133,10 +133,15 @@ class UncertaintyConfig(StrictModel):
 
 
 def _fits_step(value: UncertaintyConfig, info: ValidationInfo) -> UncertaintyConfig:
-    """The section against the scenario: the delay in whole steps, winds only on JSBSim plants."""
+    """The section against the scenario: the delay in whole steps, winds only on JSBSim plants,
+    a gust that starts before the run's end (one after it would never blow)."""
     dt_s = info.data.get("dt_s")
     if dt_s is not None:
         value.delay_steps(dt_s)
+    duration_s = info.data.get("duration_s")
+    if duration_s is not None and not value.gust.neutral and value.gust.start_s >= duration_s:
+        raise ValueError(f"uncertainty.gust.start_s = {value.gust.start_s:g} s is at or after the "
+                         f"run's end (duration_s = {duration_s:g} s)")
     plant_type = getattr(info.data.get("plant"), "type", "")
     if plant_type.startswith("simple"):
         for key in ("turbulence", "gust"):

@@ -25,6 +25,7 @@ from bench.sim.plants.sampled import FIRST_ORDER, A, M
 __all__ = ["InputHooks", "FailureEffects", "failure_effects", "control_names"]
 
 _TANK_X = "propulsion/tank[{}]/x-position"
+_CHORD_FT = "metrics/cbarw-ft"
 _TANK_CONTENTS = "propulsion/tank[{}]/contents-lbs"
 _TANK_FULL = "propulsion/tank[{}]/pct-full"
 _WEIGHT = "inertia/weight-lbs"
@@ -97,7 +98,7 @@ def failure_effects(plant, failures: tuple, hooks: InputHooks) -> FailureEffects
             if mass is None:
                 raise ScenarioError(f"{key}: plant {type(plant).__name__} has no mass properties "
                                     "(flying_wing and jsbsim plants have)")
-            mass.check(key)
+            mass.check(key, f.aft_in)
             events.append(Event(step, partial(mass.shift, f.aft_in), key))
     for part in (surfaces, mass):
         if part is not None:
@@ -200,9 +201,13 @@ class _Tanks:
             i += 1
         self.saved = [fdm[_TANK_X.format(i)] for i in self.tanks]
 
-    def check(self, key: str) -> None:
+    def check(self, key: str, aft_in: float) -> None:
         if not self.tanks or self._fuel_lbs() <= 0.0:
             raise ScenarioError(f"{key}: the model has no fuel tank with fuel to move the CG by")
+        chord_in = 12.0 * self.fdm[_CHORD_FT]
+        if abs(aft_in) > chord_in:
+            raise ScenarioError(f"{key}: aft_in = {aft_in:g} in moves the CG by more than the mean "
+                                f"chord ({chord_in:.0f} in): outside any CG range an aircraft flies with")
 
     def _fuel_lbs(self) -> float:
         """``sum(w_i fill_i)``: the weight that moves with the tanks' locations, lb."""
