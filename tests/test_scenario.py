@@ -185,3 +185,13 @@ def test_a_fixed_length_list_of_the_wrong_length_is_one_line_on_the_list(tmp_pat
         load_scenario(p)
     lines = str(err.value).splitlines()
     assert len(lines) == 1 and "key 'plant.x0'" in lines[0] and words in lines[0], lines
+
+
+def test_overlapping_doublets_are_refused(tmp_path):
+    """A doublet train whose doublets (2 hold_s each) are longer than their period would
+    schedule a transition before the previous doublet's last: not a doublet train."""
+    text = BASE.replace("command: {type: square_wave, amplitude: 1.0}",
+                        "command: {type: doublet_train, amplitude: 1.0, hold_s: 30, period_s: 10}")
+    with pytest.raises(ScenarioError, match=r"key 'command': the doublets overlap: each lasts 2 hold_s = 60 s"):
+        load_scenario(write(tmp_path, text))
+    load_scenario(write(tmp_path, text.replace("period_s: 10", "period_s: 60")))   # back to back: fine

@@ -413,6 +413,13 @@ class DoubletTrainConfig(_SmoothedCommandConfig):
     period_s: float = Field(25.0, gt=0)
     count: int = Field(4, ge=1, le=MAX_COMMAND_TRANSITIONS // 3)
 
+    @model_validator(mode="after")
+    def _doublets_do_not_overlap(self):
+        if 2.0 * self.hold_s > self.period_s:
+            raise ValueError(f"the doublets overlap: each lasts 2 hold_s = {2.0 * self.hold_s:g} s, "
+                             f"longer than period_s = {self.period_s:g} s between their starts")
+        return self
+
     def build(self, duration_s: float) -> SmoothedSteps:
         return doublet_train(self.amplitude, self.start_s, self.hold_s, self.period_s,
                              self.count, self.rise_time_s)
