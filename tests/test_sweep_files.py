@@ -25,6 +25,10 @@ BAD = {
     "log key without range": ("base: simple_augmented\nrandom: {samples: 2, ranges: {nn.k_z: [1, 10]}, "
                               "log: [nn.gamma1]}\n", "'nn.gamma1' is listed in log"),
     "map axis not varied": (GOOD + "map: {x: nn.k_z, y: nn.gamma1}\n", "map.y"),
+    "whole-number key drawn unrounded": ("base: simple_augmented\nrandom: {samples: 2, ranges: "
+                                         "{nn.hidden_neurons: [1, 20]}}\n",
+                                         "key 'random.ranges.nn.hidden_neurons': scenario 'simple_augmented' "
+                                         "takes a whole number there (10)"),
     "not yaml": ("base: [unclosed\n", "not valid YAML"),
     "not a mapping": ("- 1\n- 2\n", "expected a mapping"),
 }
@@ -87,3 +91,20 @@ def test_every_shipped_sweep_validates(path):
 def test_envelope_covers_the_issue_grid():
     loaded = load_sweep("envelope")
     assert len(loaded.cases()) == 100
+
+
+def test_a_monte_carlo_where_no_draw_flies_writes_its_statistics_without_a_figure(tmp_path, capsys):
+    """Every draw of nn.gamma1 below 0 is refused by the scenario: each case is an error
+    (status 1), the statistics say so (no draw, NaN), and no figure of nothing is drawn."""
+    import json
+    path = tmp_path / "mc.yaml"
+    path.write_text("monte_carlo: true\nbase: {augmented: simple_augmented}\nset: {duration_s: 0.5}\n"
+                    "random: {samples: 3, seed: 1, ranges: {nn.gamma1: [-10, -1]}}\n")
+    out = tmp_path / "out"
+    assert main(["sweep", str(path), "--workers", "1", "--out", str(out)]) == 1
+    printed = capsys.readouterr()
+    assert "Traceback" not in printed.err and "no draw was flown" in printed.out
+    stats = json.loads((out / "monte_carlo.json").read_text())
+    assert stats["figure"] is False and stats["summary"][0]["draws"] == 0
+    assert stats["summary"][0]["not_flown"] == 3
+    assert not (out / "monte_carlo.png").exists()

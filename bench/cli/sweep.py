@@ -94,7 +94,9 @@ def _print_monte_carlo(table, out: Path, figure: bool) -> None:
     print(format_summary(pd.DataFrame(stats["summary"])))
     if stats["paired"]:
         print("paired:", json.dumps(stats["paired"]))
-    print(f"statistics: {out / 'monte_carlo.json'} (and .csv{', .png' if figure else ''})")
+    if figure and not stats["figure"]:
+        print("no draw was flown (every case is an error, see the table's error column): no figure")
+    print(f"statistics: {out / 'monte_carlo.json'} (and .csv{', .png' if stats['figure'] else ''})")
 
 
 def register(sub) -> None:

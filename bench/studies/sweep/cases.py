@@ -172,10 +172,18 @@ def _has_key(node: Any, keys: list[str]) -> bool:
     return True
 
 
-def check_keys(sweep: SweepFile, scenario_paths: Mapping[str, Path], source: str) -> None:
-    """Validate each base scenario with ``set`` and check that every varied key exists in it.
+def _value_at(node: Any, keys: list[str]) -> Any:
+    """The value of a dotted key of a validated scenario (None past a free-form mapping)."""
+    for k in keys:
+        node = getattr(node, k, None) if isinstance(node, BaseModel) else None
+    return node
 
-    Values of the varied keys are *not* checked here: a case whose value does not
+
+def check_keys(sweep: SweepFile, scenario_paths: Mapping[str, Path], source: str) -> None:
+    """Validate each base scenario with ``set`` and check that every varied key exists in it,
+    and that a random range of a whole-number key is rounded (``random.integer``).
+
+    Other values of the varied keys are *not* checked here: a case whose value does not
     validate is recorded with its error and the sweep goes on.
     """
     for variant, path in scenario_paths.items():
@@ -192,6 +200,14 @@ def check_keys(sweep: SweepFile, scenario_paths: Mapping[str, Path], source: str
                 section = "set" if key in sweep.fixed and key not in sweep.varied_keys else "varied keys"
                 raise SweepError(f"{source}: key {key!r} ({section}): not a key of scenario "
                                  f"{path.stem!r} (see its YAML and bench/config/scenario.py)")
+        random = sweep.random
+        for key in (random.ranges if random is not None else ()):
+            value = _value_at(scenario, key.split("."))
+            if (isinstance(value, int) and not isinstance(value, bool) and key not in random.integer
+                    and key not in random.step):
+                raise SweepError(f"{source}: key 'random.ranges.{key}': scenario {path.stem!r} takes a "
+                                 f"whole number there ({value}) and a range draws real numbers; list "
+                                 f"it under random.integer, which rounds each draw")
 
 
 @dataclass(frozen=True)

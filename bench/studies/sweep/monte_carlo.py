@@ -62,10 +62,17 @@ def clopper_pearson(k: int, n: int, confidence: float = CONFIDENCE) -> tuple[flo
     return lo, hi
 
 
+def _metric(rows: pd.DataFrame, metric: str) -> np.ndarray:
+    """The metric per row as floats; NaN throughout when no case of the table flew far enough
+    to have it (every case an error: the table then has no metric columns)."""
+    if metric not in rows.columns:
+        return np.full(len(rows), np.nan)
+    return pd.to_numeric(rows[metric], errors="coerce").to_numpy(dtype=float)
+
+
 def _errors(rows: pd.DataFrame, metric: str) -> np.ndarray:
     """The metric per draw, a departed draw as +inf."""
-    values = pd.to_numeric(rows[metric], errors="coerce").to_numpy(dtype=float)
-    return np.where(rows["departed"].to_numpy(dtype=bool), np.inf, values)
+    return np.where(rows["departed"].to_numpy(dtype=bool), np.inf, _metric(rows, metric))
 
 
 def percentiles(values: np.ndarray, qs=PERCENTILES) -> dict[str, float]:
@@ -91,7 +98,7 @@ def summarise(table: pd.DataFrame, confidence: float = CONFIDENCE) -> pd.DataFra
         for metric in METRICS:
             for key, v in percentiles(_errors(finished, metric)).items():
                 row[f"{metric}_{key}"] = v
-            for key, v in percentiles(pd.to_numeric(flown[metric]).to_numpy(dtype=float)).items():
+            for key, v in percentiles(_metric(flown, metric)).items():
                 row[f"{metric}_{key}_flown"] = v
         rows.append(row)
     return pd.DataFrame(rows)
@@ -110,7 +117,7 @@ def paired(table: pd.DataFrame, a: str = "augmented", b: str = "baseline",
     A, B = A.loc[both], B.loc[both]
     da, db = A["departed"].astype(bool).to_numpy(), B["departed"].astype(bool).to_numpy()
     flew = ~da & ~db
-    ea, eb = A[metric].to_numpy(dtype=float), B[metric].to_numpy(dtype=float)
+    ea, eb = _metric(A, metric), _metric(B, metric)
     return {"draws": int(len(both)), f"only_{a}_departs": int(np.sum(da & ~db)),
             f"only_{b}_departs": int(np.sum(db & ~da)), "both_depart": int(np.sum(da & db)),
             "both_fly": int(np.sum(flew)),
@@ -179,10 +186,12 @@ def analyse(sweep_dir: Path, out_dir: Path | None = None, figure: bool = True,
     atomic_write(out / "monte_carlo.csv", lambda tmp: summary.to_csv(tmp, index=False))
     records = [{k: (v.item() if isinstance(v, np.generic) else v) for k, v in r.items()}
                for r in summary.to_dict(orient="records")]
-    result = {"sweep_dir": str(sweep_dir), "confidence": CONFIDENCE, "summary": records, "paired": pair}
+    flown = int(summary["draws"].sum())
+    result = {"sweep_dir": str(sweep_dir), "confidence": CONFIDENCE, "summary": records, "paired": pair,
+              "figure": bool(figure and flown)}
     # an infinite percentile (beyond the draws that flew) is written as JSON's Infinity
     atomic_write_text(out / "monte_carlo.json", json.dumps(result, indent=1) + "\n")
-    if figure:
+    if figure and flown:          # no draw flown (every case an error): no distribution to draw
         write_figure(table, summary, out / "monte_carlo.png", title=f"Monte Carlo: {sweep_dir.name}")
     return result
 
