@@ -25,6 +25,7 @@ BAD = {
     "log key without range": ("base: simple_augmented\nrandom: {samples: 2, ranges: {nn.k_z: [1, 10]}, "
                               "log: [nn.gamma1]}\n", "'nn.gamma1' is listed in log"),
     "map axis not varied": (GOOD + "map: {x: nn.k_z, y: nn.gamma1}\n", "map.y"),
+    "map on one key twice": (GOOD + "map: {x: nn.k_z, y: nn.k_z}\n", "map: x and y are both 'nn.k_z'"),
     "whole-number key drawn unrounded": ("base: simple_augmented\nrandom: {samples: 2, ranges: "
                                          "{nn.hidden_neurons: [1, 20]}}\n",
                                          "key 'random.ranges.nn.hidden_neurons': scenario 'simple_augmented' "
@@ -55,11 +56,13 @@ def test_cli_bad_sweep_file_exits_2_without_traceback(tmp_path, capsys):
 
 def test_cli_runs_a_sweep_and_a_failed_case_gives_status_1(tmp_path, capsys):
     good = tmp_path / "good.yaml"
-    good.write_text(GOOD + "map: {x: nn.k_z, y: nn.k_z}\n")   # one varied key: both axes
+    good.write_text(GOOD.replace("grid: {nn.k_z: [1, 10]}", "grid: {nn.k_z: [1, 10], nn.gamma1: [50]}")
+                    + "map: {x: nn.k_z, y: nn.gamma1}\n")
     out = tmp_path / "out"
     assert main(["sweep", str(good), "--out", str(out), "--workers", "1", "--no-progress",
                  "--no-plots"]) == 0
     assert (out / "results.parquet").is_file() and len(list((out / "cases").glob("*.json"))) == 2
+    assert not (out / "map.png").exists()                       # --no-plots: no map drawn
     assert "2 cases run, 0 already finished" in capsys.readouterr().out
     failing = tmp_path / "failing.yaml"
     failing.write_text("base: simple_augmented\nset: {duration_s: 2}\ncases: [{nn.k_z: 1}, {dt_s: -1}]\n")

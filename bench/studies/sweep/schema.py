@@ -127,6 +127,8 @@ class SweepFile(_SweepModel):
                 key = getattr(self.map, axis)
                 if key not in self.varied_keys:
                     raise ValueError(f"map.{axis}: {key!r} is not one of the varied keys {self.varied_keys}")
+            if self.map.x == self.map.y:
+                raise ValueError(f"map: x and y are both {self.map.x!r}; a map needs two varied keys")
         return self
 
     @property
