@@ -53,3 +53,26 @@ def test_map_has_variant_panels_ratio_and_marked_cells(tmp_path):
     assert png.shape[:2] == (height, width)                   # the whole figure was written
     drawn = np.any(png[..., :3] < 0.9, axis=-1)               # not near-white: something drawn
     assert 0.05 < drawn.mean() < 0.95, drawn.mean()           # panels drawn, not a blank page
+
+
+def test_an_exact_zero_is_drawn_at_the_bottom_of_the_scale_not_as_a_failed_case():
+    """A log colour scale has no place for 0 (a run that tracked exactly): the cell takes the
+    scale's lowest colour, where before it showed the background grey that marks a failed case."""
+    table = _table()
+    table.loc[0, "rms_tracking_error"] = 0.0                  # baseline at (300 ft/s, 0 ft)
+    fig = map_figure(table, "plant.speed_fps", "plant.altitude_ft", "rms_tracking_error", "test", [])
+    image = fig.axes[0].images[0]
+    cell = image.get_array()[0, 0]                             # row: 0 ft, column: 300 ft/s
+    plt.close(fig)
+    assert not np.ma.is_masked(cell) and cell == image.norm.vmin
+
+
+def test_a_map_of_a_metric_the_table_lacks_is_named_and_not_drawn(tmp_path):
+    from types import SimpleNamespace
+    from bench.figures.sweep_plots import map_problem, write_sweep_figures
+    spec = SimpleNamespace(x="plant.speed_fps", y="plant.altitude_ft", metric="rms_trackng_error")
+    sweep = SimpleNamespace(sweep=SimpleNamespace(map=spec, varied_keys=[spec.x, spec.y], description="t"),
+                            path=tmp_path / "s.yaml", name="s")
+    problem = map_problem(_table(), sweep)
+    assert "key 'map.metric': 'rms_trackng_error' is not a column" in problem and "rms_tracking_error" in problem
+    assert write_sweep_figures(_table(), sweep, tmp_path) == [] and not (tmp_path / "map.png").exists()

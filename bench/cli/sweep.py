@@ -77,7 +77,10 @@ def _sweep(args) -> int:
         print("bench: interrupted; run the same command again to resume", file=sys.stderr)
         return 130
     if not args.no_plots and len(result.table):
-        from bench.figures.sweep_plots import write_sweep_figures
+        from bench.figures.sweep_plots import map_problem, write_sweep_figures
+        problem = map_problem(result.table, loaded)
+        if problem:
+            print(f"bench: warning: {problem}", file=sys.stderr)
         for path in write_sweep_figures(result.table, loaded, out):
             print(f"figure: {path}")
     if loaded.sweep.monte_carlo and len(result.table):

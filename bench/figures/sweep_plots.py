@@ -12,6 +12,8 @@ title says so).
 
 from __future__ import annotations
 
+import textwrap
+
 from pathlib import Path
 
 import matplotlib
@@ -77,6 +79,7 @@ def _draw_cells(ax, data: pd.DataFrame, x: str, y: str, value: str, norm, cmap, 
     grid = np.full((len(ys), len(xs)), np.nan)
     for row in data.itertuples(index=False):
         grid[ys.index(getattr(row, "cy")), xs.index(getattr(row, "cx"))] = getattr(row, value)
+    grid = _on_log_scale(grid, norm)
     image = ax.imshow(np.ma.masked_invalid(grid), origin="lower", aspect="auto", norm=norm, cmap=cmap,
                       extent=(-0.5, len(xs) - 0.5, -0.5, len(ys) - 0.5))
     ax.set_facecolor("#d9d9d9")
@@ -105,12 +108,19 @@ def _text_colour(value: float, norm, cmap) -> str:
 
 def _draw_points(ax, data: pd.DataFrame, value: str, norm, cmap, marks):
     ok = data[~data.index.isin([i for i, _ in marks])]
-    image = ax.scatter(ok["cx"], ok["cy"], c=ok[value], norm=norm, cmap=cmap, s=60, edgecolor="k")
+    image = ax.scatter(ok["cx"], ok["cy"], c=_on_log_scale(ok[value].to_numpy(dtype=float), norm),
+                       norm=norm, cmap=cmap, s=60, edgecolor="k")
     for idx, label in marks:
         row = data.loc[idx]
         ax.scatter([row["cx"]], [row["cy"]], marker="X", s=120, color="red" if label != "error" else "grey",
                    edgecolor="k", zorder=3)
     return image
+
+
+def _on_log_scale(values: np.ndarray, norm: LogNorm) -> np.ndarray:
+    """``values`` with the exact zeros (and any value <= 0) at the scale's bottom: a log scale
+    has no place for them, and left as they are they would be drawn in the grey of a failed case."""
+    return np.where(np.isfinite(values) & (values <= 0), norm.vmin, values)
 
 
 def _log_norm(values: pd.Series, centre: float | None = None) -> LogNorm:
@@ -189,16 +199,35 @@ def map_figure(table: pd.DataFrame, x: str, y: str, metric: str, title: str, var
         fig.colorbar(rimage, ax=axes[-1], label=f"ratio of {metric_label(metric)}\n(<1: the NN helps)")
     others = [k for k in varied if k not in (x, y)]
     note = f"; worst case over {', '.join(others)}" if others else ""
-    fig.suptitle(f"{title}\n{metric_label(metric)} over {x} x {y}{note}\n"
-                 "red hatch: departed (dep. = departure time); grey 'error': case failed, see the table's "
-                 "'error' column; ratio: 'NN saves' = only the baseline departed", fontsize=9)
+    width_chars = int(12 * fig.get_figwidth())     # what a line of 9-pt text holds, about
+    legend = textwrap.fill("red hatch: departed (dep. = departure time); grey 'error': case failed, "
+                           "see the table's 'error' column"
+                           + ("; ratio: 'NN saves' = only the baseline departed" if has_ratio else ""),
+                           width_chars)
+    fig.suptitle(f"{textwrap.fill(title, width_chars)}\n"
+                 f"{textwrap.fill(f'{metric_label(metric)} over {x} x {y}{note}', width_chars)}\n{legend}",
+                 fontsize=9)
     return fig
 
 
-def write_sweep_figures(table: pd.DataFrame, sweep, out_dir: str | Path) -> list[Path]:
-    """Write ``map.png`` for a sweep with a ``map`` (``sweep`` a :class:`bench.studies.sweep.LoadedSweep`)."""
+def map_problem(table: pd.DataFrame, sweep) -> str | None:
+    """Why the sweep's ``map`` cannot be drawn from ``table`` (its metric is no column of it:
+    a misspelt name, or one this plant does not log), or None."""
     spec = sweep.sweep.map
-    if spec is None or not len(table):
+    if spec is None or spec.metric in table.columns:
+        return None
+    known = [c for c in table.columns if table[c].dtype.kind == "f"
+             and c not in sweep.sweep.varied_keys and not c.endswith("wall_time_s")]
+    return (f"{sweep.path}: key 'map.metric': {spec.metric!r} is not a column of the results table, "
+            f"so no map is drawn (its numeric columns: {', '.join(known[:12])}"
+            f"{', ...' if len(known) > 12 else ''})")
+
+
+def write_sweep_figures(table: pd.DataFrame, sweep, out_dir: str | Path) -> list[Path]:
+    """Write ``map.png`` for a sweep with a ``map`` (``sweep`` a :class:`bench.studies.sweep.LoadedSweep`);
+    nothing when :func:`map_problem` finds one."""
+    spec = sweep.sweep.map
+    if spec is None or not len(table) or map_problem(table, sweep) is not None:
         return []
     title = sweep.sweep.description or sweep.name
     fig = map_figure(table, spec.x, spec.y, spec.metric, title, sweep.sweep.varied_keys)
