@@ -172,6 +172,33 @@ def test_a_relative_model_directory_missing_beside_the_scenario_names_where_it_l
         validate(_scenario_with_model("./mywing"), "s.yaml", scenario_file=tmp_path / "project" / "s.yaml")
 
 
+def _model_dir(tmp_path, name: str, xml: str):
+    """A user's model directory ``name/name.xml`` holding ``xml`` (the wing's engines beside it)."""
+    import shutil
+    d = tmp_path / name
+    shutil.copytree(PROJECT_ROOT / "aircraft" / "flying_wing" / "Engines", d / "Engines")
+    (d / f"{name}.xml").write_text(xml)
+    return d
+
+
+def test_a_model_jsbsim_refuses_says_jsbsim_s_reason(tmp_path):
+    """No <ground_reactions> (JSBSim will not load such a model): the message carries the
+    reason JSBSim logged, not only 'could not load'."""
+    import re
+    from bench.sim.plants.jsbsim import load_fdm
+    wing = (PROJECT_ROOT / "aircraft" / "flying_wing" / "flying_wing.xml").read_text()
+    d = _model_dir(tmp_path, "nogear", re.sub(r"<ground_reactions>.*?</ground_reactions>", "", wing, flags=re.S))
+    with pytest.raises(JSBSimMappingError, match=r"could not load .*nogear: No ground_reactions element"):
+        load_fdm(str(d), DT_S)
+
+
+def test_a_model_file_that_is_not_xml_is_a_mapping_error_naming_the_line(tmp_path):
+    from bench.sim.plants.jsbsim import load_fdm
+    d = _model_dir(tmp_path, "broken", "<fdm_config name='broken'\n")
+    with pytest.raises(JSBSimMappingError, match=r"could not load .*broken\.xml: line \d+ XML parse error"):
+        load_fdm(str(d), DT_S)
+
+
 def test_the_summary_names_a_shipped_model_the_same_on_every_machine():
     info = flying_wing_plant(DT_S, 300.0, 5000.0).info()
     assert info["model"] == "aircraft/flying_wing"

@@ -109,15 +109,23 @@ def load_fdm(model: str, dt_s: float) -> tuple[jsbsim.FGFDMExec, str]:
     FCS components fix their step at load).
     """
     aircraft_dir, name = resolve_model(model)
-    with quiet_jsbsim(), tempfile.TemporaryDirectory() as tmp:
+    with quiet_jsbsim() as log, tempfile.TemporaryDirectory() as tmp:
         fdm = jsbsim.FGFDMExec(jsbsim.get_default_root_dir())
         fdm.set_debug_level(0)
         fdm.set_aircraft_path(str(aircraft_dir))
         fdm.set_dt(dt_s)
         if not fdm.load_planet(_planet_file(tmp), False):
             raise RuntimeError("JSBSim could not load the spherical non-rotating planet")
-        if not fdm.load_model(name):
-            raise JSBSimMappingError(f"model {model!r}: JSBSim could not load {aircraft_dir / name}")
+        try:
+            loaded = fdm.load_model(name)
+        except Exception as exc:   # jsbsim's own exceptions (an XML parse error) are not exported
+            reason = " ".join(str(exc).split())
+            raise JSBSimMappingError(f"model {model!r}: JSBSim could not load "
+                                     f"{aircraft_dir / name}: {reason}") from None
+        if not loaded:         # JSBSim says why in the last line it logged
+            lines = [line.strip() for line in "".join(log.parts).splitlines() if line.strip()]
+            raise JSBSimMappingError(f"model {model!r}: JSBSim could not load {aircraft_dir / name}"
+                                     + (f": {lines[-1]}" if lines else ""))
     fdm["simulation/gravity-model"] = 0   # point-mass gravity of the spherical planet
     fdm["propulsion/fuel_freeze"] = 1     # constant mass: the pitch-plane study assumes it
     return fdm, name
