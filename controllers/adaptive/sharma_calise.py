@@ -165,8 +165,9 @@ def sampled_robust_gain(dt_s: float, k_z: float, z_norm: float, z_bar: float, B_
     Zbar) ||e||`` held over the step (Eq. 21 subtracts ``B_Delta nu_r``), so a step moves
     ``e`` by up to ``rho ||e||``.  At ``rho`` >= :data:`SAMPLED_ROBUST_GAIN_LIMIT` it
     overshoots by more than ``e`` itself and the sampled loop diverges, whatever the
-    continuous-time theorem says.  ``||Z||`` only grows from its initial value in a run
-    that learns, so ``rho`` at the initial weights is the least the run will see.
+    continuous-time theorem says.  The ``K_v zeta`` part of Eq. (31), linear in ``e``, is
+    not counted.  :meth:`SharmaCaliseNN.checks` evaluates it at the initial weights, where
+    the run starts; ``||Z||`` moves as the weights learn (and e-modification may shrink it).
     """
     return float(dt_s * k_z * (z_norm + z_bar) * np.linalg.norm(np.atleast_2d(B_delta), 2))
 
