@@ -186,12 +186,12 @@ def analyse(sweep_dir: Path, out_dir: Path | None = None, figure: bool = True,
     atomic_write(out / "monte_carlo.csv", lambda tmp: summary.to_csv(tmp, index=False))
     records = [{k: (v.item() if isinstance(v, np.generic) else v) for k, v in r.items()}
                for r in summary.to_dict(orient="records")]
-    flown = int(summary["draws"].sum())
+    figure = bool(figure and summary["draws"].sum())   # no draw flown: no distribution to draw
     result = {"sweep_dir": str(sweep_dir), "confidence": CONFIDENCE, "summary": records, "paired": pair,
-              "figure": bool(figure and flown)}
+              "figure": figure}
     # an infinite percentile (beyond the draws that flew) is written as JSON's Infinity
     atomic_write_text(out / "monte_carlo.json", json.dumps(result, indent=1) + "\n")
-    if figure and flown:          # no draw flown (every case an error): no distribution to draw
+    if figure:
         write_figure(table, summary, out / "monte_carlo.png", title=f"Monte Carlo: {sweep_dir.name}")
     return result
 
