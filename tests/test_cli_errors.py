@@ -111,6 +111,25 @@ def test_a_full_disk_is_one_line_status_1_and_publishes_nothing(tmp_path, capsys
     assert not [p for p in tmp_path.iterdir() if ".tmp-" in p.name or ".old-" in p.name]
 
 
+def test_a_full_disk_under_view_is_the_same_status_1_as_under_run(tmp_path, capsys, monkeypatch):
+    """bench view refuses an --out that takes no file (exit 2), but a full disk is the machine's
+    and gets the status every command gives it."""
+    import errno
+    import os
+    from bench.flight.experiment import run_scenario
+    from bench.io import atomic_files
+    run = tmp_path / "r"
+    run_scenario("simple_baseline", {"duration_s": 0.2}, out_dir=run, plots=False)
+
+    def full(*args, dir=None, **kwargs):
+        raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC), str(dir))
+    monkeypatch.setattr(atomic_files.tempfile, "mkstemp", full)
+    code = main(["view", str(run), "--out", str(tmp_path / "v.html")])
+    err = capsys.readouterr().err
+    assert code == 1, err
+    assert "No space left on device" in err and "Traceback" not in err and not (tmp_path / "v.html").exists()
+
+
 @pytest.mark.parametrize("argv", [["run", "simple_baseline", "--set", "duration_s=0.5", "--no-plots"],
                                   ["view", "{run}"]])
 def test_an_out_where_the_file_system_takes_no_files_is_bad_input(argv, tmp_path, capsys):

@@ -54,7 +54,7 @@ EXIT_BROKEN_PIPE = 128 + signal.SIGPIPE     # 141, as for a program killed by SI
 
 #: Write errors that are the machine's, not the bench's nor the input's: a full disk, a quota,
 #: a read-only file system (one line and status 1; the outputs are published whole or not at all).
-_DISK_ERRNOS = frozenset({errno.ENOSPC, errno.EDQUOT, errno.EROFS})
+DISK_ERRNOS = frozenset({errno.ENOSPC, errno.EDQUOT, errno.EROFS})
 
 COMMAND_MODULES = ("bench.cli.run", "bench.cli.aircraft", "bench.cli.sweep", "bench.cli.report",
                    "bench.cli.view", "bench.cli.margins", "bench.cli.ablate", "bench.cli.delay",
@@ -170,7 +170,7 @@ def main(argv: list[str] | None = None) -> int:
             print(f"bench: error: {exc}", file=sys.stderr)
             return EXIT_INPUT if isinstance(exc, BenchInputError) else EXIT_FAILED
         except OSError as exc:
-            if os.environ.get("BENCH_DEBUG") or _signalled or exc.errno not in _DISK_ERRNOS:
+            if os.environ.get("BENCH_DEBUG") or _signalled or exc.errno not in DISK_ERRNOS:
                 raise
             print(f"bench: error: cannot write {exc.filename or 'the outputs'}: {exc.strerror}",
                   file=sys.stderr)

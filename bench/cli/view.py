@@ -6,6 +6,8 @@ import argparse
 import sys
 from pathlib import Path
 
+from bench.cli.app import DISK_ERRNOS
+
 
 class _Formatter(argparse.RawDescriptionHelpFormatter):
     pass
@@ -38,7 +40,9 @@ def cmd_view(args) -> int:
         return _error(str(exc))
     except ValueError as exc:
         return _error(str(exc))
-    except OSError as exc:          # a directory that cannot hold it (read-only, full, not one)
+    except OSError as exc:          # a place that cannot hold the file (not a directory, /proc)
+        if exc.errno in DISK_ERRNOS:
+            raise                   # a full or read-only disk: the machine's, status 1 (bench.cli.app)
         return _error(f"--out {out}: cannot write it ({exc.strerror or exc})")
     print(f"view: {out} ({out.stat().st_size / 1e6:.2f} MB; open it in a browser, works offline)")
     return 0
@@ -52,6 +56,8 @@ def cmd_export(args) -> int:
     except ExportError as exc:
         return _error(str(exc))
     except OSError as exc:
+        if exc.errno in DISK_ERRNOS:
+            raise
         return _error(f"--out {args.out or args.log_dir}: cannot write the export ({exc.strerror or exc})")
     for f in files:
         print(f"wrote {f}")
