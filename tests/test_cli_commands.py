@@ -52,6 +52,20 @@ def test_run_that_stays_in_the_envelope_is_status_0(tmp_path):
                  "--out", str(tmp_path)]) == EXIT_OK
 
 
+def test_run_warns_of_a_command_that_never_moves_and_still_flies(tmp_path, capsys):
+    """A command starting at or after the run's end holds trim: flown (a hold-trim check is a
+    fair thing to fly), but never silently; one that moves draws no warning."""
+    assert main(["run", "two_axis_baseline", "--set", "duration_s=2", "--no-plots",
+                 "--out", str(tmp_path / "short")]) == EXIT_OK
+    err = capsys.readouterr().err
+    assert "warning: command[1].start_s = 3 s is at or after the run's end (duration_s = 2 s)" in err
+    assert "command[0]" not in err                   # the first starts at 1 s: it moves
+    assert (tmp_path / "short" / "log.parquet").is_file()
+    assert main(["run", "two_axis_baseline", "--set", "duration_s=4", "--no-plots",
+                 "--out", str(tmp_path / "long")]) == EXIT_OK
+    assert "warning" not in capsys.readouterr().err
+
+
 @pytest.mark.parametrize("scenario, overrides, reason", [
     ("simple_baseline", ["plant.state_bound=0.5", "duration_s=10"], "|x| exceeded"),
     ("flying_wing_300_baseline", ["plant.departure.alpha_max_deg=7.0", "duration_s=6"], "alpha"),

@@ -51,6 +51,14 @@ previous complete result).
 """
 
 
+def _flying(name: str, scenario) -> None:
+    """Say that ``scenario`` flies, and warn of a command it will never see move."""
+    for note in scenario.idle_commands():
+        print(f"bench: warning: {note}", file=sys.stderr)
+    print(f"flying {name}: {scenario.duration_s:g} s (Ctrl-C stops it and keeps what was flown)",
+          file=sys.stderr, flush=True)
+
+
 def cmd_run(args) -> int:
     from bench.flight.experiment import run_scenario
     from bench.io.outdir import check_out_dir
@@ -58,9 +66,7 @@ def cmd_run(args) -> int:
     out = Path(args.out) if args.out else Path("runs") / name
     check_out_dir(out)   # before the scenario is even loaded: a bad --out costs nothing
     outcome = run_scenario(args.scenario, args.set or (), out_dir=out, plots=not args.no_plots,
-                           keep_interrupted=True, on_flight=lambda duration_s: print(
-                               f"flying {name}: {duration_s:g} s (Ctrl-C stops it and keeps what "
-                               f"was flown)", file=sys.stderr, flush=True))
+                           keep_interrupted=True, on_flight=lambda scenario: _flying(name, scenario))
     _print_metrics(outcome.summary, outcome.frame.attrs.get("metadata") or {})
     if outcome.result.interrupted:
         print(f"stopped: kept the {outcome.summary['run']['duration_flown_s']:g} s flown; "

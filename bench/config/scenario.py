@@ -395,9 +395,6 @@ class IntegralBiasConfig(AdaptiveLawConfig):
         return IntegralBias(design, self.gamma)
 
 
-
-
-
 # -------------------------------------------------------------------------- command
 class _SmoothedCommandConfig(StrictModel):
     """Fields every smoothed-step command has (units of the controlled output, s)."""
@@ -538,6 +535,19 @@ class Scenario(StrictModel):
     def commands(self) -> tuple:
         """The command section as a tuple of signal configs, one per controlled output."""
         return tuple(self.command) if isinstance(self.command, list) else (self.command,)
+
+    def idle_commands(self) -> list[str]:
+        """What of the command never moves in this run: one sentence per command whose first
+        transition starts at or after ``duration_s`` (the run then holds trim: a deliberate
+        hold-trim check, or a shortened run that left its command behind)."""
+        out = []
+        for i, command in enumerate(self.commands):
+            start_s = getattr(command, "start_s", None)
+            if start_s is not None and start_s >= self.duration_s:
+                key = "command" if not isinstance(self.command, list) else f"command[{i}]"
+                out.append(f"{key}.start_s = {start_s:g} s is at or after the run's end (duration_s = "
+                           f"{self.duration_s:g} s): that command never moves in this run")
+        return out
 
     def build_command(self) -> CommandVector:
         """``y_c(t)`` with one signal per controlled output."""

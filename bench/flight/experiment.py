@@ -72,7 +72,7 @@ def assemble_named(scenario, path: Path | str):
 def run_scenario(name: str | Path, overrides: Sequence[str] | Mapping[str, Any] = (),
                  out_dir: str | Path | None = None, plots: bool = True,
                  publish: bool = True, keep_interrupted: bool = False,
-                 on_flight: Callable[[float], None] | None = None) -> Outcome:
+                 on_flight: Callable[[Any], None] | None = None) -> Outcome:
     """Run a scenario; write its log, summary and figures to ``out_dir`` if given.
 
     ``out_dir`` is checked and locked before anything is flown and published whole
@@ -85,8 +85,9 @@ def run_scenario(name: str | Path, overrides: Sequence[str] | Mapping[str, Any] 
     its files are written leaves ``out_dir`` as it was.  With ``publish=False`` the files
     go straight into ``out_dir`` (for a caller that publishes a parent directory itself,
     such as ``bench reproduce``), and an interrupted run never writes there.
-    ``on_flight`` is called with the duration (s) once the scenario is assembled, as
-    the flight starts (``bench run`` says so: from then on Ctrl-C keeps what is flown).
+    ``on_flight`` is called with the validated :class:`~bench.config.scenario.Scenario`
+    once it is assembled, as the flight starts (``bench run`` says so, and warns of a
+    command that never moves: from then on Ctrl-C keeps what is flown).
 
     Raises
     ------
@@ -140,12 +141,12 @@ def _check_requirements(requirements: list, parts, dt_s: float) -> None:
 
 
 def _fly(path: Path, scenario, resolved: dict, target: Path | None, plots: bool,
-         keep_interrupted: bool = False, on_flight: Callable[[float], None] | None = None,
+         keep_interrupted: bool = False, on_flight: Callable[[Any], None] | None = None,
          requirements: Sequence = ()) -> Outcome:
     parts = assemble_named(scenario, path)
     _check_requirements(list(requirements), parts, scenario.dt_s)
     if on_flight is not None:
-        on_flight(scenario.duration_s)
+        on_flight(scenario)
     with announce_compilation():        # a loop's first run compiles for seconds: say so
         result = run_closed_loop(parts.plant, parts.controller, parts.command, scenario.duration_s)
     if result.interrupted and not len(result.data):
