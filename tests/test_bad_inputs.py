@@ -164,6 +164,10 @@ CATALOGUE: list[tuple[str, list[str], int, str]] = [
     # a file of another kind than the command takes: named for what it is, in one line
     ("run a sweep file", ["run", "{d}/kind_sweep.yaml", "--out", "{out}"], 2,
      "this is a sweep file (run it with bench sweep), not a scenario"),
+    ("run a scenario fragment", ["run", "aircraft/a4", "--out", "{out}"], 2,
+     "a scenario fragment (a plant, no controller, command, duration_s, dt_s), not a whole scenario: "
+     "fly a scenario that extends it and adds those, e.g. 'extends: [flying_wing_300_baseline.yaml, "
+     "aircraft/a4.yaml]'"),
     ("sweep a scenario", ["sweep", "{d}/simple.yaml", "--out", "{out}"], 2,
      "this is a scenario (fly it with bench run), not a sweep file"),
     ("evaluate --failures a scenario", ["evaluate", "simple_baseline", "--quick", "--failures", "{d}/simple.yaml",

@@ -787,8 +787,26 @@ def validate(data: Mapping, source: str, scenario_file: Path | None = None,
     try:
         return Scenario.model_validate(data, context={"scenario_file": scenario_file})
     except ValidationError as exc:
-        other = wrong_kind(data, source, "scenario")
+        other = wrong_kind(data, source, "scenario") or _fragment(data, source)
         raise ScenarioError(other or format_validation(exc, source, set_by)) from None
+
+
+#: What a whole scenario has and a fragment (scenarios/aircraft/*.yaml: a plant mapping that
+#: scenarios extend) has none of
+RUN_KEYS = ("controller", "command", "duration_s", "dt_s")
+
+
+def _fragment(data: Mapping, source: str) -> str | None:
+    """One line for a scenario fragment flown on its own (a ``plant`` and none of
+    :data:`RUN_KEYS`), or None."""
+    if "plant" not in data or any(key in data for key in RUN_KEYS):
+        return None
+    path = Path(source)
+    shipped = path.is_relative_to(SCENARIO_DIR)
+    named = path.relative_to(SCENARIO_DIR) if shipped else path
+    return (f"{source}: a scenario fragment (a plant, no {', '.join(RUN_KEYS)}), not a whole "
+            f"scenario: fly a scenario that extends it and adds those, e.g. "
+            f"'extends: [flying_wing_300_baseline.yaml, {named}]'")
 
 
 def load_scenario(name: str | Path, overrides: Sequence[str] | Mapping[str, Any] = ()) -> tuple[Scenario, dict]:
