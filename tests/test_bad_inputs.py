@@ -164,6 +164,12 @@ CATALOGUE: list[tuple[str, list[str], int, str]] = [
     # a file of another kind than the command takes: named for what it is, in one line
     ("run a sweep file", ["run", "{d}/kind_sweep.yaml", "--out", "{out}"], 2,
      "this is a sweep file (run it with bench sweep), not a scenario"),
+    ("stuck surface on a polynomial plant", ["run", "{d}/simple.yaml", "--set",
+                                             "failures=[{{type: surface_stuck, start_s: 0.5}}]", "--out", "{out}"], 2,
+     "failures[0] (surface_stuck): plant 'simple_true' has no surface the bench can fail"),
+    ("CG shift on a polynomial plant", ["run", "{d}/simple.yaml", "--set",
+                                        "failures=[{{type: cg_shift, aft_in: 2, start_s: 0.5}}]", "--out", "{out}"], 2,
+     "failures[0] (cg_shift): plant 'simple_true' has no mass properties"),
     ("run a scenario fragment", ["run", "aircraft/a4", "--out", "{out}"], 2,
      "a scenario fragment (a plant, no controller, command, duration_s, dt_s), not a whole scenario: "
      "fly a scenario that extends it and adds those, e.g. 'extends: [flying_wing_300_baseline.yaml, "

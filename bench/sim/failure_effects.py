@@ -67,6 +67,11 @@ def _control_index(plant, failure, key: str) -> int:
     return names.index(failure.control)
 
 
+def _plant_type(plant) -> str:
+    """The plant's ``plant.type`` as the scenario wrote it (its class name if it does not say)."""
+    return str(plant.info().get("plant", type(plant).__name__))
+
+
 def failure_effects(plant, failures: tuple, hooks: InputHooks) -> FailureEffects:
     """The events of ``failures`` on the true ``plant`` (after its reset), and their undoing.
 
@@ -88,7 +93,7 @@ def failure_effects(plant, failures: tuple, hooks: InputHooks) -> FailureEffects
             events.append(Event(step, partial(hooks.scale_gain, j, 1.0 - f.fraction), key))
         elif f.type in SURFACE_TYPES:
             if surfaces is None:
-                raise ScenarioError(f"{key}: plant {type(plant).__name__} has no surface the bench "
+                raise ScenarioError(f"{key}: plant {_plant_type(plant)!r} has no surface the bench "
                                     "can fail (flying_wing and jsbsim plants have)")
             j = _control_index(plant, f, key)
             action = (partial(surfaces.stick, j, hooks) if f.type == "surface_stuck"
@@ -96,7 +101,7 @@ def failure_effects(plant, failures: tuple, hooks: InputHooks) -> FailureEffects
             events.append(Event(step, action, key))
         elif f.type == "cg_shift":
             if mass is None:
-                raise ScenarioError(f"{key}: plant {type(plant).__name__} has no mass properties "
+                raise ScenarioError(f"{key}: plant {_plant_type(plant)!r} has no mass properties "
                                     "(flying_wing and jsbsim plants have)")
             mass.check(key, f.aft_in)
             events.append(Event(step, partial(mass.shift, f.aft_in), key))
