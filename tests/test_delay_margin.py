@@ -95,3 +95,17 @@ def test_the_command_stops_with_exit_2_on_a_bad_value(capsys):
 def test_a_bisection_setting_that_is_not_positive_exits_2_naming_it(args, expect, capsys):
     assert main(["delay-margin", "simple_augmented", "--quiet", *args]) == 2
     assert f"bench: error: {expect} must be a positive number" in capsys.readouterr().err
+
+
+def test_a_law_whose_design_check_fails_is_named_beside_its_margin(capsys):
+    """K_z 30 puts the simple example's sampled switching term at rho ~ 3 (> 2, the check of
+    sharma_calise.sampled_robust_gain): the report names the failing check under the
+    augmented variant's margin, so a margin of 0 or 1 step says why."""
+    code = main(["delay-margin", "simple_augmented", "--set", "duration_s=2", "--set", "nn.k_z=30",
+                 "--max-delay-s", "0.004", "--quiet"])
+    out = capsys.readouterr().out
+    assert code == 0
+    augmented = out[out.index("\n  augmented "):]
+    assert augmented.splitlines()[2].split() == ["design", "check", "sampled_robust_gain", "FAILS:",
+                                                 "value", "3.016,", "limit", "2,", "max_dt_s", "0.0006632"]
+    assert out.count("design check") == 1               # the baseline has no law to check

@@ -95,3 +95,15 @@ def test_the_command_writes_its_json(tmp_path, capsys):
 def test_bad_gain_margin_input_exits_2_naming_it(args, expect, capsys):
     assert main(["gain-margin", "simple_baseline", "--quiet", *args]) == 2
     assert expect in capsys.readouterr().err
+
+
+def test_a_law_whose_design_check_fails_is_named_beside_its_margins(capsys):
+    """As the delay margin's report: the failing check of the augmented variant (K_z 30 puts
+    the simple example's sampled switching term at rho ~ 3 > 2) is named under its margins."""
+    code = main(["gain-margin", "simple_augmented", "--set", "duration_s=2", "--set", "nn.k_z=30",
+                 "--max-gain-db", "0.25", "--quiet"])
+    lines = capsys.readouterr().out.splitlines()
+    assert code == 0
+    at = next(i for i, line in enumerate(lines) if line.startswith("  augmented "))
+    assert lines[at + 1].split()[:4] == ["design", "check", "sampled_robust_gain", "FAILS:"]
+    assert sum("design check" in line for line in lines) == 1

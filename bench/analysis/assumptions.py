@@ -173,3 +173,16 @@ def theorem_assumptions(scenario, parts, frame: pd.DataFrame) -> list[dict]:
 def status_text(entries) -> str:
     """Statuses only, for a table cell: ``gains breaks, contraction meets, ...``."""
     return ", ".join(f"{e['id']} {e['status']}" for e in entries or [])
+
+
+def failing_design_checks(design: Mapping) -> list[str]:
+    """One line per design check of the adaptive law that fails (``design["design_checks"]``
+    of a summary, :meth:`controllers.adaptive.interface.AdaptiveLaw.checks`), e.g.
+    ``sampled_robust_gain FAILS: value 2.05, limit 2, max_dt_s 0.000976``; [] when all hold."""
+    out = []
+    for name, check in (design.get("design_checks") or {}).items():
+        if isinstance(check, Mapping) and check.get("holds") is False:
+            facts = ", ".join(f"{k} {v:.4g}" if isinstance(v, float) else f"{k} {v}"
+                              for k, v in check.items() if k != "holds" and v is not None)
+            out.append(f"{name} FAILS: {facts}")
+    return out

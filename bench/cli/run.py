@@ -12,6 +12,7 @@ def _print_metrics(summary: dict, meta: dict, stream=None) -> None:
     """How the run ended, then each metric and design measure with its unit
     (:func:`bench.io.log_units.metric_unit`, from the log's metadata ``meta``), the
     requirements' robustness and any design check of the adaptive law that fails."""
+    from bench.analysis.assumptions import failing_design_checks
     from bench.io.log_units import format_quantity, metric_unit
     stream = stream or sys.stdout
     run = summary["run"]
@@ -32,11 +33,8 @@ def _print_metrics(summary: dict, meta: dict, stream=None) -> None:
         verdict = ("no failure to recover from" if value is None
                    else f"{float(value):.4g} ({'violated' if not float(value) > 0 else 'satisfied'})")
         print(f"  requirement {name}: robustness {verdict}", file=stream)
-    for name, check in (summary.get("design", {}).get("design_checks") or {}).items():
-        if isinstance(check, dict) and check.get("holds") is False:    # the law's own checks
-            facts = ", ".join(f"{k} {v:.4g}" if isinstance(v, float) else f"{k} {v}"
-                              for k, v in check.items() if k != "holds" and v is not None)
-            print(f"  design check {name} FAILS: {facts}", file=stream)
+    for line in failing_design_checks(summary.get("design", {})):     # the law's own checks
+        print(f"  design check {line}", file=stream)
 
 
 RUN_EPILOG = """\

@@ -74,6 +74,9 @@ class Trial:
     departure_time_s: float | None
     peak_tracking_error_pct: float
     rms_tracking_error: float
+    #: the adaptive law's design checks that fail in this run
+    #: (:func:`bench.analysis.assumptions.failing_design_checks`)
+    failing_design_checks: list[str] = field(default_factory=list)
 
 
 @dataclass
@@ -122,11 +125,12 @@ def fly_summary(scenario: str | Path, overrides: Mapping[str, Any]) -> dict:
 def fly(scenario: str | Path, overrides: Mapping[str, Any], delay_steps: int, dt_s: float,
         bound_pct: float = TRACKING_BOUND_PCT) -> Trial:
     """Fly the scenario with ``delay_steps`` steps of ``dt_s`` of transport delay."""
+    from bench.analysis.assumptions import failing_design_checks
     delay_s = delay_steps * dt_s
     s = fly_summary(scenario, {**overrides, "dt_s": dt_s, "uncertainty.transport_delay_s": delay_s})
     return Trial(delay_steps, delay_s, passes_bound(s, bound_pct), bool(s["run"]["departed"]),
                  s["run"]["departure_time_s"], float(s["metrics"]["peak_tracking_error_pct"]),
-                 float(s["metrics"]["rms_tracking_error"]))
+                 float(s["metrics"]["rms_tracking_error"]), failing_design_checks(s["design"]))
 
 
 def bisect_steps(passes: Callable[[int], bool], guess: int, n_max: int) -> tuple[int, int | None]:
@@ -334,6 +338,12 @@ def _flatten(mapping: Mapping, prefix: str = ""):
             yield name, value
 
 
+def trial_design_checks(trials: Sequence[Mapping]) -> list[str]:
+    """The failing design checks of a variant's trials (as dicts), each once, in order: the
+    reason a margin is 0 when the law's design cannot fly at this step."""
+    return list(dict.fromkeys(c for t in trials for c in t.get("failing_design_checks", ())))
+
+
 def format_report(result: Mapping) -> str:
     """The margins as a few lines of text (ms)."""
     lines = [f"{result['scenario']}: time-delay margin (largest delay that flies without departing "
@@ -353,6 +363,7 @@ def format_report(result: Mapping) -> str:
             how = (f"; at the failing delay: departed at {fail['departure_time_s']:.1f} s" if fail["departed"]
                    else f"; at the failing delay: peak error {fail['peak_tracking_error_pct']:.0f} %")
         lines.append(f"  {name:<10} {what}{how}  [{len(m['trials'])} runs]")
+        lines += [f"  {'':<10} design check {c}" for c in trial_design_checks(m["trials"])]
     lin = result["linear"]
     if lin and not lin["linear_closed_loop_stable"]:
         lines.append("  linear (baseline): the linearised loop is unstable without delay (margin 0)")

@@ -45,7 +45,7 @@ from typing import Any, Callable, Mapping, Sequence
 import numpy as np
 
 from bench.studies.delay_margin import (TRACKING_BOUND_PCT, VARIANTS, bisect_steps, check_positive, fly_summary,
-                                passes_bound, variant_overrides)
+                                        passes_bound, trial_design_checks, variant_overrides)
 
 #: Resolution of the bisection, dB.
 TOLERANCE_DB = 0.25
@@ -82,6 +82,8 @@ class GainTrial:
     rms_tracking_error: float
     chatter_u_per_s: float
     limit_cycle: bool = False
+    #: the adaptive law's design checks that fail in this run
+    failing_design_checks: list[str] = field(default_factory=list)
 
 
 @dataclass
@@ -110,6 +112,7 @@ def fly_gain(scenario: str | Path, overrides: Mapping[str, Any], gain_db: float,
     ``unity_chatter_per_s``: the variant's reversal rate at unity gain, against which a
     limit cycle is judged (None: this is the unity-gain flight, never a limit cycle).
     """
+    from bench.analysis.assumptions import failing_design_checks
     gain = gain_of_db(gain_db)
     s = fly_summary(scenario, {**overrides, "uncertainty.input_gain": gain})
     m = s["metrics"]
@@ -119,7 +122,7 @@ def fly_gain(scenario: str | Path, overrides: Mapping[str, Any], gain_db: float,
     return GainTrial(gain_db, gain, passes_bound(s, bound_pct) and not limit_cycle,
                      bool(s["run"]["departed"]), s["run"]["departure_time_s"],
                      float(m["peak_tracking_error_pct"]), float(m["rms_tracking_error"]), chatter,
-                     limit_cycle)
+                     limit_cycle, failing_design_checks(s["design"]))
 
 
 def variant_gain_margin(scenario: str | Path, variant: str, direction: str,
@@ -262,6 +265,8 @@ def format_report(result: Mapping) -> str:
         parts = [f"{d}: {describe(m)}" + (f", {failing_how(m)}" if failing_how(m) else "")
                  + f" [{len(m['trials'])} runs]" for d, m in dirs.items()]
         lines.append(f"  {name:<10} " + "; ".join(parts))
+        lines += [f"  {'':<10} design check {c}"
+                  for c in trial_design_checks([t for m in dirs.values() for t in m["trials"]])]
     lin = result["linear"]
     if lin is None:
         lines.append("  linear (baseline): no linearisation for this plant/controller")
