@@ -28,6 +28,24 @@ def test_a_baseline_scenario_adds_only_the_baseline():
         ["baseline", "mrac"]
 
 
+def _families():
+    """Each shipped ``<family>_baseline`` with the shipped ``<family>_*`` that enable a law."""
+    from bench.config.scenario import SCENARIO_DIR, load_scenario
+    names = sorted(p.stem for p in SCENARIO_DIR.glob("*.yaml"))
+    for base in (n for n in names if n.endswith("_baseline")):
+        prefix = base[:-len("baseline")]
+        yield base, [n for n in names if n.startswith(prefix) and n != base
+                     and load_scenario(n)[0].adaptive is not None]
+
+
+@pytest.mark.parametrize("baseline, laws", list(_families()), ids=lambda v: v if isinstance(v, str) else "")
+def test_every_shipped_family_of_laws_can_be_scored_together(baseline, laws):
+    """A shipped law flies its family's aircraft, controller, command, step and duration:
+    bench evaluate takes the whole family (wing_rock_nn once had a step of its own)."""
+    assert len(laws) >= 1
+    assert len(variants_of([baseline, *laws])) == 1 + len(laws)
+
+
 def test_variants_of_different_aircraft_are_refused_naming_both():
     with pytest.raises(ScenarioError, match=r"flying_wing_600_augmented.*f16_600_mrac|f16_600_mrac.*"
                                             r"flying_wing_600_augmented"):

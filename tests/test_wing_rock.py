@@ -39,8 +39,12 @@ def test_the_plant_s_absolute_value_terms():
     assert out[plant.channel_names.index("delta_wing_rock")] == pytest.approx(expected, rel=1e-12)
 
 
-def _fly_nn(dt_s: float, duration_s: float = 3.0):
-    scenario, _ = load_scenario("wing_rock_nn", {"dt_s": dt_s, "duration_s": duration_s})
+#: Table 1's K_z, which the shipped wing_rock_nn halves for its 1-ms step
+TABLE1_K_Z = 10.0
+
+
+def _fly_nn(dt_s: float, duration_s: float = 3.0, k_z: float = TABLE1_K_Z):
+    scenario, _ = load_scenario("wing_rock_nn", {"dt_s": dt_s, "duration_s": duration_s, "nn.k_z": k_z})
     parts = assemble(scenario)
     check = parts.controller.info()["design_checks"]["sampled_robust_gain"]
     return check, run_closed_loop(parts.plant, parts.controller, parts.command, duration_s)
@@ -60,7 +64,8 @@ def test_the_sampled_robust_gain_check_marks_where_the_nn_loop_diverges():
 
 
 def test_the_shipped_wing_rock_nn_meets_its_check_and_tracks():
-    check, flown = _fly_nn(load_scenario("wing_rock_nn")[0].dt_s, 20.0)
+    shipped = load_scenario("wing_rock_nn")[0]
+    check, flown = _fly_nn(shipped.dt_s, 20.0, shipped.nn.k_z)
     assert check["holds"] and not flown.departed
     e = flown.column("y") - flown.column("y_model")
     assert np.max(np.abs(e)) < 0.01 * np.max(np.abs(flown.column("y_model")))
