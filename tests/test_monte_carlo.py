@@ -93,3 +93,11 @@ def test_turbulence_severities_are_drawn_about_equally(mc600):
     # binomial standard deviation of each count: sqrt(n p (1 - p)), p = 1/4; allow 4 of them
     assert set(np.unique(sev)) == {0, 1, 2, 3}
     assert np.all(np.abs(counts - n / 4) < 4 * math.sqrt(n * 0.25 * 0.75))
+
+
+def test_paired_comparison_counts_a_point_drawn_twice_as_two_draws():
+    a = _table([1.0, 1.0, 5.0], [False, False, False], "augmented").assign(draw=[0, 0, 1])
+    b = _table([2.0, 2.0, 4.0], [False, False, True], "baseline").assign(draw=[0, 0, 1])
+    p = paired(pd.concat([a, b], ignore_index=True))
+    assert (p["draws"], p["both_fly"], p["only_baseline_departs"]) == (3, 2, 1)
+    assert p["augmented_smaller_rms_tracking_error_share"] == 1.0

@@ -160,3 +160,21 @@ def test_grid_is_every_combination(tmp_path):
     assert len(loaded.cases()) == 6
     assert parameter_points(loaded.sweep)[1] == {"nn.gamma1": 1, "nn.k_z": 6}
     assert {c.variant for c in loaded.cases()} == {"simple_augmented"}
+
+
+def test_a_point_drawn_again_is_flown_once_and_counted_at_every_draw(tmp_path):
+    """Draws of a whole-number range repeat (8 draws of 2..4): each is a row of the table, with
+    the results of the one flight of its point, so a Monte Carlo counts every draw."""
+    path = tmp_path / "repeats.yaml"
+    path.write_text("description: repeats\nbase: simple_augmented\nset: {duration_s: 1.5}\n"
+                    "monte_carlo: true\nrandom:\n  samples: 8\n  ranges: {nn.hidden_neurons: [2, 4]}\n"
+                    "  integer: [nn.hidden_neurons]\n")
+    points = [p["nn.hidden_neurons"] for p in parameter_points(load_sweep(path).sweep)]
+    result = run_sweep(path, tmp_path / "out", workers=1, progress=False)
+    t = result.table
+    assert list(t["case"]) == list(range(8)) and list(t["nn.hidden_neurons"]) == points
+    assert len(result.ran) == len(set(points)) < 8 and result.repeats == 8 - len(set(points))
+    for _, same in t.groupby("nn.hidden_neurons"):
+        assert same["key"].nunique() == 1 and same["rms_tracking_error"].nunique() == 1
+    from bench.studies.sweep.monte_carlo import summarise
+    assert summarise(t).iloc[0]["draws"] == 8

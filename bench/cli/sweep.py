@@ -37,7 +37,9 @@ def _print_cases(loaded) -> None:
 def _print_report(result, stream=None) -> None:
     stream = stream or sys.stdout
     t = result.table
-    print(f"{len(result.ran)} cases run, {len(result.skipped)} already finished; "
+    repeats = (f" ({len(t)} rows: {result.repeats} repeat a point flown at an earlier place)"
+               if result.repeats else "")
+    print(f"{len(result.ran)} cases run, {len(result.skipped)} already finished{repeats}; "
           f"{result.count('departed')} departed, {result.count('no_trim')} cannot be trimmed, "
           f"{result.failures} failed", file=stream)
     if not len(t):   # interrupted before any case finished: no table written

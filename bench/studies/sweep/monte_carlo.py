@@ -107,12 +107,18 @@ def summarise(table: pd.DataFrame, confidence: float = CONFIDENCE) -> pd.DataFra
 def paired(table: pd.DataFrame, a: str = "augmented", b: str = "baseline",
            metric: str = "rms_tracking_error") -> dict:
     """Draw-by-draw comparison of two variants flown on the same draws (same ``case`` order):
-    how often each departs alone, and the share of draws both fly where ``a`` has the smaller error."""
+    how often each departs alone, and the share of draws both fly where ``a`` has the smaller error.
+
+    Draws are matched by their parameters and, for a point drawn more than once (whole-number
+    or stepped keys), by its occurrence: every draw counts once."""
     t = table[table["status"].isin(["ok", "departed"])]
     cols = list(table.columns)
     key = cols[cols.index("variant") + 1:cols.index("status")]     # the varied keys (bench.studies.sweep)
-    A = t[t["variant"] == a].set_index(key)
-    B = t[t["variant"] == b].set_index(key)
+
+    def by_draw(variant: str) -> pd.DataFrame:
+        rows = t[t["variant"] == variant]
+        return rows.assign(_occurrence=rows.groupby(key).cumcount()).set_index([*key, "_occurrence"])
+    A, B = by_draw(a), by_draw(b)
     both = A.index.intersection(B.index)
     A, B = A.loc[both], B.loc[both]
     da, db = A["departed"].astype(bool).to_numpy(), B["departed"].astype(bool).to_numpy()

@@ -20,13 +20,15 @@ from bench.studies.sweep.executors import connect_dask, execute
 @dataclass
 class SweepResult:
     """What a sweep did: the table, and which cases ran now and which were already finished
-    (``ran``, ``skipped``: keys in sweep order)."""
+    (``ran``, ``skipped``: keys in sweep order); ``repeats``: places of the sweep whose point
+    an earlier place already flies (each has its row in the table, from that one flight)."""
 
     table: pd.DataFrame
     out_dir: Path
     ran: list[str] = field(default_factory=list)
     skipped: list[str] = field(default_factory=list)
     interrupted: bool = False
+    repeats: int = 0
 
     def count(self, status: str) -> int:
         return int((self.table["status"] == status).sum()) if len(self.table) else 0
@@ -101,7 +103,8 @@ def _run_locked(loaded: LoadedSweep, out: Path, workers, dask, logs, retry_faile
     sweep (which cases count, which were finished before, which ran now): no Python object per
     case outlives it, so memory stays flat however many cases there are."""
     log_root = out / "logs" if logs else None
-    first, done_before = _first_and_finished(loaded.iter_cases(log_root), out, retry_failed)
+    origin, done_before = _origins_and_finished(loaded.iter_cases(log_root), out, retry_failed)
+    first = origin == np.arange(origin.size)
     ran_now = np.zeros_like(first)
     pending_count = int(np.sum(first & ~done_before))
     position: dict[str, int] = {}       # of the cases handed out and not back yet
@@ -111,7 +114,7 @@ def _run_locked(loaded: LoadedSweep, out: Path, workers, dask, logs, retry_faile
             if first[pos] and not done_before[pos]:
                 position[spec.key] = pos
                 yield spec
-    result = SweepResult(pd.DataFrame(), out)
+    result = SweepResult(pd.DataFrame(), out, repeats=int(np.sum(~first)))
     lost: dict[str, dict] = {}          # records not written (their worker died): rerun next time
     failed = departed = 0
     bar = _progress(pending_count, progress, int(done_before.sum()))
@@ -137,28 +140,32 @@ def _run_locked(loaded: LoadedSweep, out: Path, workers, dask, logs, retry_faile
             result.ran.append(spec.key)
         elif done_before[pos]:
             result.skipped.append(spec.key)
+    flown = (ran_now | done_before)[origin]          # a repeated point: as its first place
     result.table = table_of_rows(
         record_row(record, loaded.sweep.varied_keys)
-        for record in _records_in_order(loaded.iter_cases(log_root), out, ran_now | done_before, lost))
+        for record in _records_in_order(loaded.iter_cases(log_root), out, flown, lost))
     if len(result.table):
         write_table(out, result.table)
     return result
 
 
-def _first_and_finished(specs: Iterable[CaseSpec], out: Path,
-                        retry_failed: bool) -> tuple[np.ndarray, np.ndarray]:
-    """Per case (by place in ``specs``), bool: whether it is the first with its key (a point listed twice
-    is one case, at its first place), and whether ``out`` holds it finished (an ``error``
-    counts as not finished with ``retry_failed``)."""
-    seen: set[str] = set()
-    first, finished = [], []
-    for spec in specs:
-        is_first = spec.key not in seen
-        seen.add(spec.key)
-        done = read_case(out, spec.key) if is_first else None
-        first.append(is_first)
+def _origins_and_finished(specs: Iterable[CaseSpec], out: Path,
+                          retry_failed: bool) -> tuple[np.ndarray, np.ndarray]:
+    """Per case (by place in ``specs``): the place of the first case with its key (int), and
+    whether ``out`` holds it finished (bool; an ``error`` counts as not finished with
+    ``retry_failed``).
+
+    A point listed twice (two equal ``cases``, or equal Monte Carlo draws of whole-number or
+    stepped keys) is flown once, at its first place, since runs are deterministic, and has a
+    row at each place: a Monte Carlo counts every draw."""
+    seen: dict[str, int] = {}
+    origin, finished = [], []
+    for pos, spec in enumerate(specs):
+        first = seen.setdefault(spec.key, pos)
+        done = read_case(out, spec.key) if first == pos else None
+        origin.append(first)
         finished.append(done is not None and not (retry_failed and done["status"] == "error"))
-    return np.array(first, dtype=bool), np.array(finished, dtype=bool)
+    return np.array(origin, dtype=np.int64), np.array(finished, dtype=bool)
 
 
 def _records_in_order(specs: Iterable[CaseSpec], out: Path, wanted: np.ndarray,
