@@ -170,6 +170,8 @@ CATALOGUE: list[tuple[str, list[str], int, str]] = [
     ("CG shift on a polynomial plant", ["run", "{d}/simple.yaml", "--set",
                                         "failures=[{{type: cg_shift, aft_in: 2, start_s: 0.5}}]", "--out", "{out}"], 2,
      "failures[0] (cg_shift): plant 'simple_true' has no mass properties"),
+    ("Q not positive definite", ["run", "{d}/simple.yaml", "--set", "nn.q_diag=[1, -1, 1]", "--out", "{out}"], 2,
+     "key 'nn.q_diag': every entry must be > 0 (Q positive definite), got [1.0, -1.0, 1.0]"),
     ("run a scenario fragment", ["run", "aircraft/a4", "--out", "{out}"], 2,
      "a scenario fragment (a plant, no controller, command, duration_s, dt_s), not a whole scenario: "
      "fly a scenario that extends it and adds those, e.g. 'extends: [flying_wing_300_baseline.yaml, "

@@ -21,7 +21,7 @@ import functools
 from pathlib import Path
 from typing import Annotated, Any, ClassVar, Literal, Mapping, Sequence, Union
 
-from pydantic import Discriminator, Field, Tag, ValidationError, model_validator
+from pydantic import Discriminator, Field, Tag, ValidationError, field_validator, model_validator
 
 from bench.config.command_signals import (CommandVector, Sinusoid, SmoothedSteps, doublet_train,
                                    square_wave)
@@ -197,15 +197,16 @@ class AdaptiveLawConfig(StrictModel):
     enabled: bool = False
     q_diag: tuple[float, ...] | None = Field(None, description="Lyapunov Q diagonal; default identity")
 
-    @model_validator(mode="after")
-    def _positive_q(self):
-        if self.q_diag is not None and any(q <= 0 for q in self.q_diag):
-            raise ValueError("q_diag entries must be > 0 (Q positive definite)")
-        return self
+    @field_validator("q_diag")
+    @classmethod
+    def _positive_q(cls, q_diag):
+        if q_diag is not None and not all(q > 0 for q in q_diag):
+            raise ValueError(f"every entry must be > 0 (Q positive definite), got {list(q_diag)}")
+        return q_diag
 
     def build_law(self, design):
         """The law of this section for an :class:`~controllers.adaptive.interface.AdaptiveDesign`."""
-        raise NotImplementedError
+        raise NotImplementedErrorError
 
 
 class NNConfig(AdaptiveLawConfig):
