@@ -96,3 +96,22 @@ def test_slope_variation_equals_the_slopes_taken_at_every_sample():
 
 def test_a_law_that_flew_no_step_reports_no_slope():
     assert np.all(slope_variation(np.full(3, np.inf), np.zeros(3)) == 1.0)
+
+
+def test_a_drawn_aero_scale_enters_the_flight_condition_derivatives_not_the_design():
+    """plant.aero_scale is the true wing's, unknown to the designer: with half the elevon's
+    pitching moment (cm_delta 0.5) the flight-condition M_delta halves (to the trim's small
+    move), and with it the control-power ratio of Eq. (27), while the design point's
+    derivatives stay the nominal wing's."""
+    from bench.flight.build import assemble
+    facts = {}
+    for scale in (1.0, 0.5):
+        scenario, _ = load_scenario("flying_wing_600_baseline", {"plant.aero_scale.cm_delta": scale})
+        facts[scale] = assemble(scenario).design
+    nominal, half = facts[1.0], facts[0.5]
+    assert half["design_point"] == nominal["design_point"]
+    ratio = (half["flight_condition_derivatives"]["m_delta_per_s2"]
+             / nominal["flight_condition_derivatives"]["m_delta_per_s2"])
+    assert ratio == pytest.approx(0.5, rel=1e-3)
+    assert half["m_delta_ratio"] == pytest.approx(0.5 * nominal["m_delta_ratio"], rel=1e-3)
+    assert half["control_power_ratio_eq27"] < 0.6 * nominal["control_power_ratio_eq27"]

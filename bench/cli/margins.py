@@ -33,7 +33,7 @@ def scenario_loop(scenario, source: str | Path = "scenario"):
     bench.errors.UntrimmableError
         If its design point or flight condition cannot be trimmed.
     """
-    from bench.flight.build import design_derivatives
+    from bench.flight.build import design_derivatives, flight_condition_derivatives
     from bench.analysis.flight_analysis import baseline_loop, loop_margins
     from bench.errors import ScenarioError, TrimError, UntrimmableError
     from bench.config.scenario import AlphaAutopilotConfig
@@ -45,7 +45,7 @@ def scenario_loop(scenario, source: str | Path = "scenario"):
                             f"flying_wing (the scenario has {cfg.type} on {plant.type})")
     try:
         design_d = design_derivatives(cfg.design_speed_fps, cfg.design_altitude_ft)
-        true_d = design_derivatives(plant.speed_fps, plant.altitude_ft)
+        true_d = flight_condition_derivatives(plant, plant.speed_fps, plant.altitude_ft)
     except TrimError as exc:
         raise UntrimmableError(f"{source}: cannot be flown: {exc}") from exc
     design = AlphaLoopDesign(design_d, cfg.omega_n_rad_s, cfg.zeta)

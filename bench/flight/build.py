@@ -158,6 +158,36 @@ def aircraft_derivatives(plant_cfg, speed_fps: float, altitude_ft: float) -> Sho
     raise ValueError(f"plant '{plant_cfg.type}' is not an aircraft: it has no short-period derivatives")
 
 
+def flight_condition_derivatives(plant_cfg, speed_fps: float, altitude_ft: float) -> ShortPeriodDerivatives:
+    """Eq. (41) derivatives of the aircraft *as flown* at (``speed_fps``, ``altitude_ft``): the
+    truth the design is judged against (loop margins, the contraction of Eqs. 25-27, the
+    matching condition).  :func:`aircraft_derivatives` but for the flying wing's
+    ``plant.aero_scale``, which the true wing carries and its design model, the nominal wing
+    the designer knows, does not.  The actuator settings do not enter (the derivatives are
+    per unit of elevon position).
+
+    Raises
+    ------
+    bench.errors.TrimError, ValueError
+        As :func:`aircraft_derivatives`.
+    """
+    from bench.config.flying_wing import AeroScaleConfig
+    if plant_cfg.type == "flying_wing" and plant_cfg.aero_scale != AeroScaleConfig():
+        return _scaled_wing_derivatives(tuple(plant_cfg.aero_scale.model_dump().items()),
+                                        float(speed_fps), float(altitude_ft))
+    return aircraft_derivatives(plant_cfg, speed_fps, altitude_ft)
+
+
+@functools.lru_cache(maxsize=16)
+def _scaled_wing_derivatives(aero_scale: tuple, speed_fps: float, altitude_ft: float) -> ShortPeriodDerivatives:
+    from bench.config.flying_wing import FlyingWingPlantConfig
+    from bench.sim.linearize import linearize_at
+    from bench.sim.plants.flying_wing import flying_wing_mapping
+    cfg = FlyingWingPlantConfig(type="flying_wing", speed_fps=speed_fps, altitude_ft=altitude_ft,
+                                aero_scale=dict(aero_scale))
+    return linearize_at(flying_wing_mapping(cfg)).short_period_derivatives()
+
+
 def linearized_design_plant(plant_cfg, speed_fps: float, altitude_ft: float):
     """``(A, B, C1, C2)`` of Eqs. (2), (4)-(5) from linearising the scenario's aircraft at
     (``speed_fps``, ``altitude_ft``), in the plant's own states, controls and outputs
@@ -207,7 +237,7 @@ def build_alpha_autopilot(cfg: AlphaAutopilotConfig, law_cfg, plant_cfg, plant,
     inversion = PitchRateInversion(design_d, design.tau_q_s)
     _, model = design.nominal_controller()
     controller = alpha_autopilot(design, inversion, dt_s, adaptive_law(model, law_cfg, dt_s))
-    true_d = aircraft_derivatives(plant_cfg, plant.speed_fps, plant.altitude_ft)
+    true_d = flight_condition_derivatives(plant_cfg, plant.speed_fps, plant.altitude_ft)
     mode = actuator_mode(plant)
     facts = {**controller.info(), "alpha_loop": design.as_dict(),
              "design_point": {"speed_fps": cfg.design_speed_fps, "altitude_ft": cfg.design_altitude_ft,
@@ -250,7 +280,7 @@ def build_state_space_controller(cfg: StateSpaceControllerConfig, law_cfg, plant
     elif aircraft and d["n"] == 2 and actuator_mode(plant) is not None:   # x = [alpha, q]
         import control
         from bench.analysis.flight_analysis import actuator_model, short_period_plant
-        true_d = aircraft_derivatives(plant_cfg, plant.speed_fps, plant.altitude_ft)
+        true_d = flight_condition_derivatives(plant_cfg, plant.speed_fps, plant.altitude_ft)
         f_u = true_d.B
         P = control.series(actuator_model(*actuator_mode(plant)), short_period_plant(true_d))
         L = -control.series(P, feedback_lti(design))     # broken at the elevon command

@@ -203,9 +203,9 @@ def plant_lti(parts):
         A, B = _polynomial_linearisation(plant.model)
         return control.ss(A, B, np.eye(A.shape[0]), np.zeros((A.shape[0], B.shape[1])))
     if parts.scenario.plant.type == "flying_wing":
-        from bench.flight.build import actuator_mode, design_derivatives
+        from bench.flight.build import actuator_mode, flight_condition_derivatives
         from bench.analysis.flight_analysis import actuator_model, short_period_plant
-        d = design_derivatives(plant.speed_fps, plant.altitude_ft)
+        d = flight_condition_derivatives(parts.scenario.plant, plant.speed_fps, plant.altitude_ft)
         return control.series(actuator_model(*actuator_mode(plant)), short_period_plant(d))
     return None
 
