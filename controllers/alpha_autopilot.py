@@ -34,6 +34,8 @@ with ``G_alpha,q``, states ``x = [alpha, q]``, control ``u = q_c``::
 
 from __future__ import annotations
 
+import math
+
 from dataclasses import dataclass
 
 import numpy as np
@@ -89,6 +91,25 @@ class ShortPeriodDerivatives:
     def k_alpha_a_alpha(self) -> float:
         """Eq. (42): ``k_a a_a = (Z_d/U0)(M_d U0/Z_d - M_q) = M_d - M_q Z_d/U0``, 1/s^2."""
         return self.m_delta_per_s2 - self.m_q_per_s * self.z_delta_over_u0_per_s
+
+    @property
+    def characteristic(self) -> tuple[float, float]:
+        """``D(s) = s^2 + c1 s + c0`` of Eqs. (42)-(43): returns ``(c1, c0)`` (1/s, 1/s^2)."""
+        c1 = -(self.z_alpha_over_u0_per_s + self.m_q_per_s)
+        c0 = self.z_alpha_over_u0_per_s * self.m_q_per_s - self.m_alpha_per_s2
+        return c1, c0
+
+    @property
+    def short_period_wn_rad_s(self) -> float:
+        """Natural frequency of ``D(s)``, rad/s (NaN when ``c0 <= 0``: no oscillatory mode)."""
+        c1, c0 = self.characteristic
+        return math.sqrt(c0) if c0 > 0 else float("nan")
+
+    @property
+    def short_period_zeta(self) -> float:
+        """Damping ratio of ``D(s)`` (NaN when ``c0 <= 0``)."""
+        c1, c0 = self.characteristic
+        return c1 / (2 * math.sqrt(c0)) if c0 > 0 else float("nan")
 
 
 @dataclass(frozen=True)

@@ -35,6 +35,65 @@ def test_trim_where_the_wing_cannot_fly_is_a_user_error(capsys):
     assert "100 ft/s" in capsys.readouterr().err
 
 
+def _trim_json(capsys, *args) -> dict:
+    assert main(["trim", *args, "--json"]) == EXIT_OK
+    return json.loads(capsys.readouterr().out)
+
+
+def test_trim_of_a_scenario_s_aircraft_is_a_level_trim_at_its_condition(capsys):
+    f16 = _trim_json(capsys, "--scenario", "f16_600_baseline")
+    assert (f16["aircraft"], f16["speed_fps"], f16["altitude_ft"]) == ("f16", 600.0, 5000.0)
+    assert f16["theta_trim_deg"] == pytest.approx(f16["alpha_trim_deg"], abs=1e-6)   # level flight
+    slower = _trim_json(capsys, "--scenario", "f16_600_baseline", "--speed-fps", "450")
+    assert slower["speed_fps"] == 450.0
+    assert slower["alpha_trim_deg"] > f16["alpha_trim_deg"]      # less dynamic pressure, more alpha
+
+
+def test_trim_takes_a_plant_fragment_as_the_scenarios_that_extend_it_fly_it(capsys):
+    fragment = _trim_json(capsys, "--scenario", "aircraft/f16", "--speed-fps", "600")
+    scenario = _trim_json(capsys, "--scenario", "f16_600_baseline")     # extends aircraft/f16
+    def trim(info):
+        return info["alpha_trim_deg"], info["throttle_trim"], info["controls_trim"]["elevator"]["value"]
+    assert fragment["aircraft"] == "f16"
+    assert trim(fragment) == pytest.approx(trim(scenario), rel=1e-9)
+
+
+@pytest.mark.parametrize("args, expect", [
+    (["--scenario", "simple_baseline"], "plant 'simple_true' is not a JSBSim aircraft"),
+    ([], "--speed-fps and --altitude-ft required (or --scenario"),
+    (["--speed-fps", "300"], "--altitude-ft required"),
+    (["--scenario", "f16_600_baseline", "--speed-fps", "-5"], "--speed-fps -5: key 'plant.trim.speed_fps'"),
+    (["--speed-fps", "300", "--altitude-ft", "5000", "--set", "x=1"], "--set needs --scenario"),
+    (["--scenario", "f16_600_baseline", "--speed-fps", "5000"], "trim failed at f16: V = 5000 ft/s"),
+])
+def test_trim_and_linearize_refuse_what_they_cannot_trim_naming_it(args, expect, capsys):
+    for command in ("trim", "linearize"):
+        assert main([command, *args]) == EXIT_USER_ERROR
+        assert expect in capsys.readouterr().err
+
+
+def test_linearize_of_a_mapped_aircraft_is_the_design_s_linearisation(capsys):
+    """The numbers bench linearize --scenario prints are those the alpha autopilot is designed on."""
+    from bench.config.scenario import load_scenario
+    from bench.flight.build import aircraft_derivatives
+    assert main(["linearize", "--scenario", "f16_600_baseline", "--json"]) == EXIT_OK
+    m = json.loads(capsys.readouterr().out)
+    plant = load_scenario("f16_600_baseline")[0].plant
+    d = aircraft_derivatives(plant, 600.0, 5000.0)
+    assert (m["control"], m["M_alpha"], m["M_delta"]) == ("elevator", d.m_alpha_per_s2, d.m_delta_per_s2)
+    assert m["M_alpha"] < 0 and m["short-period zeta"] > 0       # statically stable, damped
+
+
+def test_linearize_of_the_wing_s_scenario_carries_its_aero_scale(capsys):
+    def m_delta(*args):
+        assert main(["linearize", *args, "--json"]) == EXIT_OK
+        return json.loads(capsys.readouterr().out)["m_delta_per_s2"]
+    nominal = m_delta("--speed-fps", "600", "--altitude-ft", "5000")
+    assert m_delta("--scenario", "flying_wing_600_baseline") == nominal
+    halved = m_delta("--scenario", "flying_wing_600_baseline", "--set", "plant.aero_scale.cm_delta=0.5")
+    assert halved == pytest.approx(0.5 * nominal, rel=1e-3)
+
+
 def test_linearize_json_gives_a_statically_stable_short_period(capsys):
     """A flying wing that trims must be statically stable (M_alpha < 0) with an elevon that
     pitches it (M_delta != 0)."""

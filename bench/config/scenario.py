@@ -824,6 +824,40 @@ def load_scenario(name: str | Path, overrides: Sequence[str] | Mapping[str, Any]
     return validate(data, str(path), path, override_sources(overrides)), data
 
 
+class PlantSection(StrictModel):
+    """The ``plant`` section alone, for what needs only the aircraft (``bench trim --scenario``):
+    a whole scenario's, or a fragment's (``scenarios/aircraft/*.yaml``)."""
+
+    plant: PlantConfig
+
+
+def load_plant(name: str | Path, overrides: Sequence[str] | Mapping[str, Any] = (),
+               values: Mapping[str, Any] | None = None,
+               set_by: Mapping[str, str] | None = None) -> tuple[PlantSection, dict]:
+    """Read a scenario or a fragment (``extends`` followed), apply ``overrides`` (``--set``
+    strings or a mapping) and then ``values`` (dotted key -> value), and validate its
+    ``plant`` section alone; the rest of the file is not looked at.
+
+    Returns the validated section and the merged mapping.  ``set_by``, as in
+    :func:`format_validation`, names how a key was given (default: as ``--set``).
+
+    Raises
+    ------
+    ScenarioError
+        Naming the file and the ``plant.`` key.
+    """
+    path = resolve_path(name)
+    data = apply_overrides(read_mapping(path), overrides, str(path))
+    if values:
+        data = apply_overrides(data, dict(values), str(path))
+    try:
+        return (PlantSection.model_validate({"plant": data.get("plant")}, context={"scenario_file": path}),
+                data)
+    except ValidationError as exc:
+        raise ScenarioError(format_validation(exc, str(path), {**override_sources(overrides),
+                                                               **(set_by or {})})) from None
+
+
 def override_sources(overrides: Sequence[str] | Mapping[str, Any]) -> dict[str, str]:
     """Dotted key -> how the user set it: ``--set nn.k_z=5`` (command line) or ``override 'nn.k_z'``."""
     if isinstance(overrides, Mapping):

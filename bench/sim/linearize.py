@@ -447,22 +447,12 @@ class ShortPeriodModel:
     g_alpha_q_gain = property(lambda self: self.derivatives.k_alpha_a_alpha / self.derivatives.k_q,
                               doc="k_alpha a_alpha / k_q of G_alpha,q (Eq. 44), 1/s.")
 
-    @property
-    def characteristic(self) -> tuple[float, float]:
-        """D(s) = s^2 + c1 s + c0 of Eqs. 42-43: returns (c1, c0)."""
-        c1 = -(self.z_alpha_over_u0_per_s + self.m_q_per_s)
-        c0 = self.z_alpha_over_u0_per_s * self.m_q_per_s - self.m_alpha_per_s2
-        return c1, c0
-
-    @property
-    def short_period_wn_rad_s(self) -> float:
-        c1, c0 = self.characteristic
-        return math.sqrt(c0) if c0 > 0 else float("nan")
-
-    @property
-    def short_period_zeta(self) -> float:
-        c1, c0 = self.characteristic
-        return c1 / (2 * math.sqrt(c0)) if c0 > 0 else float("nan")
+    characteristic = property(lambda self: self.derivatives.characteristic,
+                              doc="D(s) = s^2 + c1 s + c0 of Eqs. 42-43: (c1, c0).")
+    short_period_wn_rad_s = property(lambda self: self.derivatives.short_period_wn_rad_s,
+                                     doc="Short-period natural frequency, rad/s.")
+    short_period_zeta = property(lambda self: self.derivatives.short_period_zeta,
+                                 doc="Short-period damping ratio.")
 
     def state_space(self, which: str = "short_period"):
         """The model as a ``control.StateSpace`` with named signals (input: elevon position, rad).
