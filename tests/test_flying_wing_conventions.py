@@ -81,7 +81,8 @@ def test_console_stays_quiet_through_load_and_trim(capfd):
 
 @pytest.mark.parametrize("deviation, key", [
     (ELEVON_CMD_DEV, r"plant\.controls\.elevon\.model_actuator\.deviation \('fcs/elevon-cmd-dev-rad'\)"),
-    (None, r"plant\.controls\.elevon\.property .*needs a model_actuator")])
+    (None, r"plant\.controls\.elevon\.property .*"
+           r"describe that actuator under plant\.controls\.elevon\.model_actuator")])
 def test_a_linearisation_whose_write_moves_no_surface_names_the_mapping_key(deviation, key):
     """The realised elevon is read back from the surface position: a model actuator mapped with a
     deviation that is not the actuator's state (here the command), or no model actuator at all

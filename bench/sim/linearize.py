@@ -281,8 +281,13 @@ def linearize(plant: JSBSimPlant) -> JSBSimLinearModel:
                 raise JSBSimMappingError(
                     f"{plant.model_name}: writing {wrote} did not move plant.controls.{name}.position "
                     f"({c.position.property!r}) while linearising: realised {realised:g} of {2 * d[i]:g}"
-                    + ("" if c.model_actuator is not None else "; an actuator of the model's own that "
-                       "moves only as time passes needs a model_actuator"))
+                    + ("" if c.model_actuator is not None else
+                       f"; the model's own actuator moves the surface only as time passes, and the "
+                       f"derivatives are per unit of surface position: describe that actuator under "
+                       f"plant.controls.{name}.model_actuator (its deviation, bypass and stop "
+                       f"properties; a stock JSBSim <actuator> has none, so copy the model and build "
+                       f"the actuator as aircraft/flying_wing does), or remove it from the copy and "
+                       f"let plant.controls.{name}.actuator (the bench's) stand in for it"))
             B[:, i] = (f_plus - f_minus) / realised
         alpha_dot_per_q = float(A[1, 2])
     mapped = {name: _EXPRESSIBLE[s.property][0:1] + (float(s.scale) * _EXPRESSIBLE[s.property][1],)
