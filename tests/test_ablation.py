@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import re
 
 import pytest
 
@@ -96,6 +97,13 @@ def test_cli_json_has_every_row_and_the_conclusion(capsys, tmp_path):
     out = json.loads(capsys.readouterr().out)
     assert len(out["rows"]) == len(VARIANTS) and out["conclusion"]
     assert (tmp_path / "ablation.csv").is_file() and (tmp_path / "robust_off" / "log.parquet").is_file()
+
+
+@pytest.mark.parametrize("scenario, flies", [("simple_baseline", "the baseline (no adaptive law)"),
+                                             ("simple_mrac", "the mrac law (mrac.enabled: true)")])
+def test_a_scenario_without_the_nn_is_refused_saying_what_it_flies(scenario, flies):
+    with pytest.raises(ScenarioError, match=rf"takes apart the paper's NN law .*this one flies {re.escape(flies)}"):
+        ablate(scenario, ["duration_s=1"])
 
 
 def test_cli_baseline_is_status_2(capsys):

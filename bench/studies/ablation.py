@@ -240,8 +240,11 @@ def augmented_scenario(path: Path, overrides: Sequence[str]):
     """
     sc, _ = load_scenario(path, overrides)
     if not sc.nn.enabled:
-        raise ScenarioError(f"{path}: key 'nn.enabled': ablation needs an augmented scenario "
-                            f"(nn.enabled: true); this one flies the baseline")
+        law = sc.adaptive
+        flies = ("the baseline (no adaptive law)" if law is None
+                 else f"the {law.section} law ({law.section}.enabled: true)")
+        raise ScenarioError(f"{path}: key 'nn.enabled': ablation takes apart the paper's NN law "
+                            f"(nn.enabled: true); this one flies {flies}")
     return sc
 
 
