@@ -118,6 +118,15 @@ def test_bad_evaluate_input_exits_2_naming_it(args, expect, tmp_path, capsys):
     assert not (tmp_path / "o").exists()           # refused before anything flew or was written
 
 
+def test_a_failure_case_the_plant_cannot_take_is_refused_before_anything_flies(tmp_path, capsys):
+    assert main(["evaluate", "simple_baseline", "simple_mrac", "--quick", "--failures", "failures_600",
+                 "--out", str(tmp_path / "o"), "--quiet"]) == 2
+    err = capsys.readouterr().err
+    assert "--failures failures_600: case 'elevon_stuck' on variant 'baseline'" in err
+    assert "plant 'simple_true' has no surface the bench can fail" in err
+    assert not (tmp_path / "o").exists()
+
+
 def test_mixed_aircraft_exit_2(capsys, tmp_path):
     assert main(["evaluate", "flying_wing_600_augmented", "f16_600_mrac", "--out", str(tmp_path)]) == 2
     assert "differ in" in capsys.readouterr().err

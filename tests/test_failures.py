@@ -72,9 +72,17 @@ def test_bench_run_exits_2_for_a_start_after_the_run(capsys):
 
 @pytest.mark.parametrize("failure", ["surface_stuck", "cg_shift"])
 def test_a_failure_the_plant_cannot_express_is_refused_naming_it(failure):
-    scenario, _ = load_scenario("simple_augmented", {"failures": [ONE_OF_EACH[failure]]})
-    with pytest.raises(ScenarioError, match=rf"failures\[0\] \({failure}\)"):
-        assemble(scenario)
+    """At validation (before any plant is built), and by the plant's own failure hooks for a
+    plant built outside a scenario."""
+    with pytest.raises(ScenarioError, match=rf"failures\[0\] \({failure}\): plant 'simple_true' has no"):
+        load_scenario("simple_augmented", {"failures": [ONE_OF_EACH[failure]]})
+    from bench.config.failures import FailuresSection
+    from bench.sim.failure_effects import failure_effects
+    from pydantic import TypeAdapter
+    plant = assemble(load_scenario("simple_augmented")[0]).plant
+    failures = TypeAdapter(FailuresSection).validate_python([ONE_OF_EACH[failure]])
+    with pytest.raises(ScenarioError, match=rf"failures\[0\] \({failure}\): plant 'simple_true' has no"):
+        failure_effects(plant, failures, hooks=None)
 
 
 def test_a_sensor_entry_outside_the_measurement_is_refused():

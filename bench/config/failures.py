@@ -121,19 +121,41 @@ INPUT_TYPES = ("effectiveness_loss",) + SURFACE_TYPES
 SENSOR_TYPES = ("sensor_bias", "sensor_stuck")
 
 
-def _before_the_end(value: tuple, info: ValidationInfo) -> tuple:
-    """Every start before the run's end (``duration_s``, declared before the section)."""
-    duration_s = info.data.get("duration_s")
-    if duration_s is not None:
-        for i, failure in enumerate(value):
-            if failure.start_s >= duration_s:
-                raise ValueError(f"failures[{i}].start_s = {failure.start_s:g} s is at or after the "
-                                 f"run's end (duration_s = {duration_s:g} s)")
+#: The plant types whose surfaces and mass the bench can fail (JSBSim aircraft), and the
+#: failures that need one (bench/sim/failure_effects.py).
+AIRCRAFT_PLANTS = ("flying_wing", "jsbsim")
+AIRCRAFT_FAILURES = {"surface_stuck": "no surface the bench can fail",
+                     "surface_hardover": "no surface the bench can fail",
+                     "cg_shift": "no mass properties"}
+
+
+def aircraft_only(key: str, kind: str, plant_type: str) -> str | None:
+    """Why failure ``kind`` (at ``key``) cannot act on a plant of ``plant_type``, or None."""
+    if kind in AIRCRAFT_FAILURES and plant_type not in AIRCRAFT_PLANTS:
+        return (f"{key}: plant {plant_type!r} has {AIRCRAFT_FAILURES[kind]} "
+                f"({' and '.join(AIRCRAFT_PLANTS)} plants have)")
+    return None
+
+
+def _fits_the_run(value: tuple, info: ValidationInfo) -> tuple:
+    """Every start before the run's end (``duration_s``), every failure one the plant can take
+    (``plant``; both declared before the section)."""
+    data = info.data or {}                 # none when the section is validated on its own
+    duration_s = data.get("duration_s")
+    plant_type = getattr(data.get("plant"), "type", None)
+    for i, failure in enumerate(value):
+        if duration_s is not None and failure.start_s >= duration_s:
+            raise ValueError(f"failures[{i}].start_s = {failure.start_s:g} s is at or after the "
+                             f"run's end (duration_s = {duration_s:g} s)")
+        problem = plant_type and aircraft_only(f"failures[{i}] ({failure.type})", failure.type, plant_type)
+        if problem:
+            raise ValueError(problem)
     return value
 
 
-#: The scenario's ``failures`` section type (checked against ``duration_s``).
-FailuresSection = Annotated[tuple[Failure, ...], AfterValidator(_before_the_end)]
+#: The scenario's ``failures`` section type (checked against ``duration_s`` and the plant).
+FailuresSection = Annotated[tuple[Failure, ...], AfterValidator(_fits_the_run)]
+
 
 def describe(failures: tuple, dt_s: float) -> list[dict]:
     """The failures as plain data for ``summary.json``: each with its start step."""

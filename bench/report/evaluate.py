@@ -200,6 +200,27 @@ def margin_jobs(variants: Sequence[Variant], budgets: Budgets,
     return jobs
 
 
+def check_failure_cases(variants: Sequence[Variant], cases: Sequence[tuple[str, dict]],
+                        failures: str | Path) -> None:
+    """Each failure case validated on each variant, before anything flies: a case the aircraft
+    cannot take (a stuck surface on a polynomial plant) is refused naming the failure set and
+    the case, not met halfway through the evaluation.
+
+    Raises
+    ------
+    bench.errors.ScenarioError
+    """
+    from bench.config.scenario import load_scenario
+    from bench.errors import ScenarioError
+    for v in variants:
+        for name, overrides in cases:
+            try:
+                load_scenario(v.scenario, {**v.overrides, **overrides})
+            except ScenarioError as exc:
+                raise ScenarioError(f"--failures {failures}: case {name!r} on variant {v.name!r}: "
+                                    f"{exc}") from None
+
+
 def failure_jobs(variants: Sequence[Variant], cases: Sequence[tuple[str, dict]],
                  requirements: str | None = None) -> list[Job]:
     """One flight per variant and failure case (and its reference without the failure)."""
@@ -490,6 +511,7 @@ def evaluate(scenarios: Sequence[str | Path], out_dir: str | Path, budgets: Budg
             cases = load_failure_set(failures)
         except ScenarioError as exc:
             raise ScenarioError(f"--failures {failures}: {exc}") from None
+        check_failure_cases(variants, cases, failures)
     if ranges is not None and budgets.monte_carlo_draws:
         for v in variants:                 # a bad ranges file stops here, before anything flies
             monte_carlo_sweep(v, ranges, budgets.monte_carlo_draws)

@@ -18,7 +18,7 @@ from functools import partial
 from typing import Callable, Protocol
 
 from bench.errors import ScenarioError
-from bench.config.failures import SURFACE_TYPES
+from bench.config.failures import SURFACE_TYPES, aircraft_only
 from bench.sim.loop_events import Event
 from bench.sim.plants.sampled import FIRST_ORDER, A, M
 
@@ -93,16 +93,14 @@ def failure_effects(plant, failures: tuple, hooks: InputHooks) -> FailureEffects
             events.append(Event(step, partial(hooks.scale_gain, j, 1.0 - f.fraction), key))
         elif f.type in SURFACE_TYPES:
             if surfaces is None:
-                raise ScenarioError(f"{key}: plant {_plant_type(plant)!r} has no surface the bench "
-                                    "can fail (flying_wing and jsbsim plants have)")
+                raise ScenarioError(aircraft_only(key, f.type, _plant_type(plant)))
             j = _control_index(plant, f, key)
             action = (partial(surfaces.stick, j, hooks) if f.type == "surface_stuck"
                       else partial(surfaces.hardover, j, f.direction == "positive", hooks))
             events.append(Event(step, action, key))
         elif f.type == "cg_shift":
             if mass is None:
-                raise ScenarioError(f"{key}: plant {_plant_type(plant)!r} has no mass properties "
-                                    "(flying_wing and jsbsim plants have)")
+                raise ScenarioError(aircraft_only(key, f.type, _plant_type(plant)))
             mass.check(key, f.aft_in)
             events.append(Event(step, partial(mass.shift, f.aft_in), key))
     for part in (surfaces, mass):
