@@ -30,11 +30,16 @@ def test_linearize_python_prints_a_statespace(capsys):
     assert "<StateSpace>" in out and "elevon_rad" in out and "bench.sim.linearize.state_space(300, 5000)" in out
 
 
-def test_margins_plots_the_loop_whose_margins_the_run_summary_reports(tmp_path, capsys):
-    scenario = "flying_wing_600_baseline"
-    summary = run_scenario(scenario, {"duration_s": 0.5}, plots=False).summary
+@pytest.mark.parametrize("scenario, overrides", [
+    ("flying_wing_600_baseline", {}),
+    ("flying_wing_600_baseline", {"plant.aero_scale.cm_delta": 0.5}),    # the true wing's loop
+    ("f16_600_baseline", {}),                                            # a mapped aircraft's
+])
+def test_margins_plots_the_loop_whose_margins_the_run_summary_reports(scenario, overrides, tmp_path, capsys):
+    summary = run_scenario(scenario, {"duration_s": 0.5, **overrides}, plots=False).summary
     out = tmp_path / "m"
-    assert main(["margins", scenario, "--out", str(out)]) == 0
+    assert main(["margins", scenario, "--out", str(out),
+                 *(f for k, v in overrides.items() for f in ("--set", f"{k}={v}"))]) == 0
     margins = json.loads((out / "margins.json").read_text())
     assert margins == pytest.approx(summary["design"]["margins"], rel=1e-12)
     assert margins["gain_margin_db"] > 0 and margins["phase_margin_deg"] > 0

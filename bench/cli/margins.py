@@ -1,4 +1,5 @@
-"""``bench margins SCENARIO``: Bode and Nichols plots of the loop whose margins ``summary.json`` reports.
+"""``bench margins SCENARIO``: Bode and Nichols plots of the loop whose margins ``summary.json`` reports
+(the flying wing or a mapped JSBSim aircraft, flown by the alpha autopilot).
 
 The loop is :func:`bench.analysis.flight_analysis.baseline_loop` (the same function
 ``loop_margins`` uses for the run summary): the short-period model of Eq. (41)
@@ -23,36 +24,47 @@ OMEGA_RANGE_RAD_S = (1e-2, 1e3)
 
 
 def scenario_loop(scenario, source: str | Path = "scenario"):
-    """``(L, margins)`` of a validated flying-wing alpha-autopilot scenario (``source`` names
-    it in errors).
+    """``(L, margins)`` of a validated alpha-autopilot scenario on an aircraft (the flying wing
+    or a mapped JSBSim model whose pitch control has a second-order actuator; ``source``
+    names it in errors): the loop designed at the design point on the nominal aircraft,
+    flown at the flight condition on the true one (:func:`bench.flight.build.flight_condition_derivatives`).
 
     Raises
     ------
     bench.errors.ScenarioError
-        If the scenario is not the flying wing flown by the alpha autopilot.
+        If the scenario is not an aircraft flown by the alpha autopilot, or its pitch control
+        has no second-order actuator to put in the loop.
     bench.errors.UntrimmableError
         If its design point or flight condition cannot be trimmed.
     """
-    from bench.flight.build import design_derivatives, flight_condition_derivatives
+    from bench.flight.build import aircraft_derivatives, flight_condition_derivatives, mapping_actuator_mode
     from bench.analysis.flight_analysis import baseline_loop, loop_margins
     from bench.errors import ScenarioError, TrimError, UntrimmableError
     from bench.config.scenario import AlphaAutopilotConfig
+    from bench.sim.plants.flying_wing import flying_wing_mapping
     from controllers.alpha_autopilot import AlphaLoopDesign, PitchRateInversion
 
     cfg, plant = scenario.controller, scenario.plant
-    if not isinstance(cfg, AlphaAutopilotConfig) or plant.type != "flying_wing":
-        raise ScenarioError(f"bench margins needs controller.type alpha_autopilot on plant.type "
-                            f"flying_wing (the scenario has {cfg.type} on {plant.type})")
+    if not isinstance(cfg, AlphaAutopilotConfig) or plant.type not in ("flying_wing", "jsbsim"):
+        raise ScenarioError(f"{source}: bench margins needs controller.type alpha_autopilot on an "
+                            f"aircraft (plant.type flying_wing or jsbsim; the scenario has {cfg.type} "
+                            f"on {plant.type})")
+    mapping = flying_wing_mapping(plant) if plant.type == "flying_wing" else plant
+    mode = mapping_actuator_mode(mapping)
+    if mode is None:
+        raise ScenarioError(f"{source}: plant.controls.{next(iter(mapping.controls))}: bench margins "
+                            f"needs a second-order actuator (actuator or model_actuator with wn_rad_s "
+                            f"and zeta) in front of the pitch control, to put in the loop")
+    flight = (mapping.trim.speed_fps, mapping.trim.altitude_ft)
     try:
-        design_d = design_derivatives(cfg.design_speed_fps, cfg.design_altitude_ft)
-        true_d = flight_condition_derivatives(plant, plant.speed_fps, plant.altitude_ft)
+        design_d = aircraft_derivatives(plant, cfg.design_speed_fps, cfg.design_altitude_ft)
+        true_d = flight_condition_derivatives(plant, *flight)
     except TrimError as exc:
         raise UntrimmableError(f"{source}: cannot be flown: {exc}") from exc
     design = AlphaLoopDesign(design_d, cfg.omega_n_rad_s, cfg.zeta)
     inversion = PitchRateInversion(design_d, design.tau_q_s)
-    act = plant.actuator
-    L, _, _ = baseline_loop(true_d, design, inversion, act.wn_rad_s, act.zeta)
-    return L, loop_margins(true_d, design, inversion, act.wn_rad_s, act.zeta)
+    L, _, _ = baseline_loop(true_d, design, inversion, *mode)
+    return L, loop_margins(true_d, design, inversion, *mode)
 
 
 def write_margin_plots(L, margins: dict, out_dir: Path, title: str) -> list[Path]:
@@ -139,13 +151,16 @@ def register(subparsers) -> None:
     p = subparsers.add_parser(
         "margins", help="Bode and Nichols plots of the autopilot loop at a scenario's flight condition",
         formatter_class=argparse.RawDescriptionHelpFormatter,
-        description="Linearise the flying wing at the scenario's flight condition, close the baseline "
-                    "alpha autopilot around it (designed at its design point), break the loop at the "
-                    "elevon command and write bode.png, nichols.png and margins.json (the numbers "
-                    "summary.json reports under design.margins).",
+        description="Linearise the scenario's aircraft (the flying wing or a mapped JSBSim model) at its "
+                    "flight condition, close the baseline alpha autopilot around it (designed at its "
+                    "design point), break the loop at the pitch-control command and write bode.png, "
+                    "nichols.png and margins.json (the numbers summary.json reports under "
+                    "design.margins).",
         epilog="examples:\n  bench margins flying_wing_600_baseline\n"
+               "  bench margins f16_600_baseline\n"
                "  bench margins flying_wing_300_baseline --set controller.omega_n_rad_s=6 --out /tmp/m\n\n"
-               "exit status: 0 done, 2 bad scenario (not the flying wing's alpha autopilot)")
+               "exit status: 0 done, 2 bad scenario (not an aircraft flown by the alpha autopilot, or "
+               "no second-order actuator in front of its pitch control)")
     p.add_argument("scenario", help="scenario name or YAML file")
     p.add_argument("--set", action="append", metavar="KEY=VALUE", help="override a scenario key")
     p.add_argument("--out", help="output directory (default runs/<scenario>/margins)")

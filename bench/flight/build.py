@@ -213,10 +213,15 @@ def actuator_mode(plant) -> tuple[float, float] | None:
     """``(wn_rad_s, zeta)`` of the second-order actuator in front of the aircraft's pitch
     control, for the linear loop margins; None when it has none of that form."""
     plant = getattr(plant, "inner", plant)        # the true plant, not an uncertainty wrapper
-    act = None
-    if getattr(plant, "config", None) is not None:  # a mapped JSBSim aircraft: its first control
-        control = next(iter(plant.config.controls.values()))
-        act = control.actuator or control.model_actuator    # the bench's, or the model's own
+    config = getattr(plant, "config", None)       # a mapped JSBSim aircraft's mapping
+    return None if config is None else mapping_actuator_mode(config)
+
+
+def mapping_actuator_mode(mapping) -> tuple[float, float] | None:
+    """:func:`actuator_mode` of a JSBSim mapping: its first control's actuator (the bench's,
+    or the model's own), when that is second order."""
+    control = next(iter(mapping.controls.values()))
+    act = control.actuator or control.model_actuator
     if act is None or not hasattr(act, "zeta"):
         return None
     return float(act.wn_rad_s), float(act.zeta)
