@@ -43,10 +43,11 @@ def test_linear_delay_margin_of_an_integrator_loop_is_pi_over_2_over_its_gain():
     assert out["delay_margin_s"] == pytest.approx(math.pi / 2 / k, rel=1e-9)
 
 
-def test_linear_prediction_breaks_the_flight_loop_where_the_design_margins_do():
-    scenario, _ = load_scenario("flying_wing_600_baseline")
+@pytest.mark.parametrize("name", ["flying_wing_600_baseline", "f16_600_baseline"])
+def test_linear_prediction_breaks_the_flight_loop_where_the_design_margins_do(name):
+    scenario, _ = load_scenario(name)
     pred = linear_prediction(scenario, scenario.dt_s)
-    design = run_scenario("flying_wing_600_baseline", {"duration_s": 0.01}, plots=False).summary["design"]
+    design = run_scenario(name, {"duration_s": 0.01}, plots=False).summary["design"]
     assert pred["phase_margin_deg"] == pytest.approx(design["margins"]["phase_margin_deg"], rel=1e-9)
     assert pred["crossover_rad_s"] == pytest.approx(design["margins"]["gain_crossover_rad_s"], rel=1e-9)
 

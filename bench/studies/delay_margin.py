@@ -202,12 +202,22 @@ def plant_lti(parts):
     if hasattr(plant, "model") and hasattr(plant.model, "exponents"):
         A, B = _polynomial_linearisation(plant.model)
         return control.ss(A, B, np.eye(A.shape[0]), np.zeros((A.shape[0], B.shape[1])))
-    if parts.scenario.plant.type == "flying_wing":
+    config = getattr(plant, "config", None)      # a JSBSim aircraft's mapping (the wing's too)
+    if config is not None and _short_period_states(config):
         from bench.flight.build import actuator_mode, flight_condition_derivatives
         from bench.analysis.flight_analysis import actuator_model, short_period_plant
+        mode = actuator_mode(plant)
+        if mode is None:
+            return None
         d = flight_condition_derivatives(parts.scenario.plant, plant.speed_fps, plant.altitude_ft)
-        return control.series(actuator_model(*actuator_mode(plant)), short_period_plant(d))
+        return control.series(actuator_model(*mode), short_period_plant(d))
     return None
+
+
+def _short_period_states(mapping) -> bool:
+    """Whether a mapping's states are Eq. (41)'s, ``x = [alpha, q]`` (rad, rad/s), in that order."""
+    return [(s.property, s.scale) for s in mapping.states.values()] == [
+        ("aero/alpha-rad", 1.0), ("velocities/q-rad_sec", 1.0)]
 
 
 def controller_lti(controller):
