@@ -115,3 +115,13 @@ def test_a_drawn_aero_scale_enters_the_flight_condition_derivatives_not_the_desi
     assert ratio == pytest.approx(0.5, rel=1e-3)
     assert half["m_delta_ratio"] == pytest.approx(0.5 * nominal["m_delta_ratio"], rel=1e-3)
     assert half["control_power_ratio_eq27"] < 0.6 * nominal["control_power_ratio_eq27"]
+
+
+@pytest.mark.parametrize("name, status", [("f16_300_baseline", MEETS), ("f16_600_baseline", BREAKS)])
+def test_a_mapped_aircraft_s_matching_condition_is_judged_from_its_derivatives(name, status):
+    """At its design point the F-16's model error is nil; flown at 600 ft/s it is not all in
+    range(B) (as the wing's): judged, not 'unknown', once the derivatives are the bench's own."""
+    from bench.flight.experiment import run_scenario
+    summary = run_scenario(name, {"duration_s": 0.01}, plots=False).summary
+    matching = next(a for a in summary["assumptions"] if a["id"] == "matching")
+    assert matching["status"] == status

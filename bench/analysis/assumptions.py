@@ -124,8 +124,8 @@ def matching_entry(plant_type: str, design: Mapping) -> dict:
         return _entry("matching", text, status,
                       "Delta of Eq. (39) enters the x2 row only, which B drives" if status == MEETS
                       else f"unmatched coefficients, norm {off:.3g}")
-    if plant_type == "flying_wing" and "flight_condition_derivatives" in design \
-            and "alpha_loop" in design:
+    if plant_type in ("flying_wing", "jsbsim") and "flight_condition_derivatives" in design \
+            and "alpha_loop" in design:                  # an aircraft flown by the alpha autopilot
         frac = unmatched_fraction(*_flight_matrices(design))
         status = MEETS if frac <= MATCHING_TOL_REL else BREAKS
         return _entry("matching", text, status,
