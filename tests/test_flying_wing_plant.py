@@ -58,6 +58,42 @@ def test_trim_outside_envelope_raises_clear_error():
         flying_wing_plant(DT_S, 100.0, ALT_FT)
 
 
+def _generator():
+    import importlib.util
+    from pathlib import Path
+    path = Path(__file__).resolve().parents[1] / "data/aero/make_flying_wing.py"
+    spec = importlib.util.spec_from_file_location("make_fw", path)
+    gen = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(gen)
+    return gen
+
+
+_GEN = _generator()
+#: The wing's largest lift coefficient at low Mach, from the generator of its CL table
+CL_MAX = max(_GEN.cl(math.radians(a), 0.3) for a in _GEN.ALPHA_DEG)
+
+
+def _cl_needed(plant) -> float:
+    """The lift coefficient level flight needs, from the weight, wing area and dynamic pressure."""
+    fdm = plant.fdm
+    return fdm["inertia/weight-lbs"] / (fdm["aero/qbar-psf"] * fdm["metrics/Sw-sqft"])
+
+
+@pytest.mark.parametrize("speed_fps, altitude_ft", [(300.0, 20000.0), (300.0, 25000.0), (230.0, 5000.0),
+                                                   (250.0, 15000.0)])
+def test_a_level_flight_below_cl_max_trims(speed_fps, altitude_ft):
+    """Where level flight needs less lift than the wing's CL max, JSBSim's trim finds it: the
+    alpha it searches ends at CL max, not past stall where lift has fallen again."""
+    plant = flying_wing_plant(DT_S, speed_fps, altitude_ft)
+    assert 0.5 < _cl_needed(plant) < CL_MAX
+    assert plant.info()["alpha_trim_deg"] < _GEN.ALPHA_TRIM_MAX_DEG
+
+
+def test_a_level_flight_above_cl_max_does_not_trim():
+    with pytest.raises(TrimError, match="250 ft/s, h = 20000 ft"):      # needs CL 0.84
+        flying_wing_plant(DT_S, 250.0, 20000.0)
+
+
 def test_reset_returns_exactly_to_the_trimmed_state(plant300):
     p = plant300
     x0 = p.reset().copy()

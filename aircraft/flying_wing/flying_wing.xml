@@ -206,8 +206,10 @@
     <property value="1.0">aero/uncertainty/cm-delta-scale</property>
     <property value="1.0">aero/uncertainty/cl-alpha-scale</property>
     <property value="1.0">aero/uncertainty/cd0-scale</property>
-    <!-- Alpha range JSBSim's trim may search (its default range is too narrow for slow flight). -->
-    <alphalimits unit="DEG"> <min> -10 </min> <max> 16.0 </max> </alphalimits>
+    <!-- Alpha range JSBSim's trim may search (its default range is too narrow for slow flight): up
+         to the alpha of CL max at low Mach, where a level trim's bracket still holds every CL the
+         wing can make (make_flying_wing.py, ALPHA_TRIM_MAX_DEG). -->
+    <alphalimits unit="DEG"> <min> -10 </min> <max> 13.0 </max> </alphalimits>
     <axis name="LIFT">
       <function name="aero/force/lift_basic">
         <description>CL(alpha, M): DATCOM/Raymer Eq. 12.6 lift slope (compressibility through

@@ -109,6 +109,19 @@ def cl(alpha_rad: float, mach: float) -> float:
     return (1 - s) * (CL0 + lift_slope_per_rad(mach) * alpha_rad) + s * flat
 
 
+def alpha_cl_max_deg(mach: float) -> float:
+    """The alpha of the table (:data:`ALPHA_DEG`) where CL is largest at ``mach``, deg."""
+    return float(ALPHA_DEG[int(np.argmax([cl(math.radians(a), mach) for a in ALPHA_DEG]))])
+
+
+#: Top of the alpha range JSBSim's trim searches (``<alphalimits>``): CL max at low Mach (13 deg
+#: at M 0.3, CL 0.77).  The trim brackets alpha between the limits; a top past stall, where CL
+#: has fallen (0.56 at 16 deg), leaves a level trim that needs more lift than that unbracketed
+#: although the wing can fly it (300 ft/s above 19,000 ft).  At higher Mach CL max comes at a
+#: lower alpha, so no level trim lies above this.
+ALPHA_TRIM_MAX_DEG = alpha_cl_max_deg(0.3)
+
+
 def oswald_e() -> float:
     """Raymer Eq. 12.49, swept wing: e = 4.61 (1 - 0.045 A^0.68)(cos L_LE)^0.15 - 3.1."""
     return 4.61 * (1 - 0.045 * AR**0.68) * math.cos(math.radians(SWEEP_LE_DEG)) ** 0.15 - 3.1
@@ -331,8 +344,10 @@ def aero_xml() -> str:
          AeroScaleConfig). A factor multiplies its term, or (Cm_alpha, CD0) adds (scale - 1) x the part it
          scales; at 1 every added term is exactly 0, so the nominal model is unchanged bit for bit. -->
 {aero_scale_xml()}
-    <!-- Alpha range JSBSim's trim may search (its default range is too narrow for slow flight). -->
-    <alphalimits unit="DEG"> <min> -10 </min> <max> {ALPHA_STALL_LOW_M_DEG} </max> </alphalimits>
+    <!-- Alpha range JSBSim's trim may search (its default range is too narrow for slow flight): up
+         to the alpha of CL max at low Mach, where a level trim's bracket still holds every CL the
+         wing can make (make_flying_wing.py, ALPHA_TRIM_MAX_DEG). -->
+    <alphalimits unit="DEG"> <min> -10 </min> <max> {ALPHA_TRIM_MAX_DEG} </max> </alphalimits>
     <axis name="LIFT">
       <function name="aero/force/lift_basic">
         <description>CL(alpha, M): DATCOM/Raymer Eq. 12.6 lift slope (compressibility through
