@@ -69,3 +69,22 @@ def test_the_shipped_wing_rock_nn_meets_its_check_and_tracks():
     assert check["holds"] and not flown.departed
     e = flown.column("y") - flown.column("y_model")
     assert np.max(np.abs(e)) < 0.01 * np.max(np.abs(flown.column("y_model")))
+
+
+def test_the_linearisation_at_the_origin_keeps_only_the_degree_one_terms():
+    """|phi| p and |p| p are of degree two: p_dot's linear part is W_phi phi + W_p p + L_delta delta
+    (they were counted as p terms, which put the linear p coefficient at 0.077, not 0.692)."""
+    from bench.flight.build import build_plant
+    scenario, _ = load_scenario("wing_rock_baseline")
+    A, B = build_plant(scenario.plant, scenario.dt_s).model.linearisation()
+    np.testing.assert_array_equal(A, [[0.0, 1.0], [W[0], W[1]]])
+    np.testing.assert_array_equal(B, [[0.0], [L_DELTA]])
+
+
+def test_the_nn_s_contraction_and_matching_are_judged_on_the_known_plant():
+    """The design model (W = 0) and the plant differ in the p_dot row only, which B drives."""
+    from bench.flight.experiment import run_scenario
+    summary = run_scenario("wing_rock_nn", {"duration_s": 0.01}, plots=False).summary
+    status = {a["id"]: a["status"] for a in summary["assumptions"]}
+    assert (status["contraction"], status["matching"]) == ("meets", "meets")
+    assert summary["design"]["contraction_measure_eq25"] == 0.0

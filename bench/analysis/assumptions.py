@@ -132,6 +132,14 @@ def matching_entry(plant_type: str, design: Mapping) -> dict:
                       f"design point -> flight condition change outside range(B): {100 * frac:.3g} % "
                       f"of ||[A B]|| (limit {100 * MATCHING_TOL_REL:g} %; short-period models, "
                       f"actuator not counted)")
+    if "true_linearisation" in design and "matrices" in design:   # a polynomial plant, all measured
+        m, t = design["matrices"], design["true_linearisation"]
+        frac = unmatched_fraction(m["A"], m["B"], t["A"], t["B"])
+        status = MEETS if frac <= MATCHING_TOL_REL else BREAKS
+        return _entry("matching", text, status,
+                      f"design model -> the plant linearised at the origin, change outside range(B): "
+                      f"{100 * frac:.3g} % of ||[A B]|| (limit {100 * MATCHING_TOL_REL:g} %; the plant's "
+                      f"terms of higher degree not counted)")
     return _entry("matching", text, UNKNOWN, "the true plant's model is not known to the bench")
 
 

@@ -282,6 +282,11 @@ def build_state_space_controller(cfg: StateSpaceControllerConfig, law_cfg, plant
     if plant_type.startswith("simple"):
         from bench.sim.plants.simple import F_U
         f_u = F_U[plant_type]
+    elif plant_type == "polynomial":       # its model is known: linearised at the origin
+        A_t, B_t = getattr(plant, "inner", plant).model.linearisation()
+        if A_t.shape == design.A.shape and B_t.shape == design.B.shape:   # every state measured
+            f_u = B_t
+            facts["true_linearisation"] = {"A": A_t.tolist(), "B": B_t.tolist()}
     elif aircraft and d["n"] == 2 and actuator_mode(plant) is not None:   # x = [alpha, q]
         import control
         from bench.analysis.flight_analysis import actuator_model, short_period_plant

@@ -183,24 +183,12 @@ def variant_margin(scenario: str | Path, variant: str, overrides: Mapping[str, A
 
 
 # --------------------------------------------------------------------- linear prediction
-def _polynomial_linearisation(model) -> tuple[np.ndarray, np.ndarray]:
-    """``(A, B)`` of a polynomial plant at the origin: its degree-one terms."""
-    E = np.asarray(model.exponents)
-    n = model.n_states
-    A, B = np.zeros((n, n)), np.zeros((n, model.n_inputs))
-    for t in range(E.shape[0]):
-        if E[t].sum() == 1:
-            j = int(np.argmax(E[t]))
-            (A if j < n else B)[:, j if j < n else j - n] += np.asarray(model.F)[:, t]
-    return A, B
-
-
 def plant_lti(parts):
     """The plant's linearisation from its input to ``x`` (python-control), or None if unknown."""
     import control
     plant = getattr(parts.plant, "inner", parts.plant)
-    if hasattr(plant, "model") and hasattr(plant.model, "exponents"):
-        A, B = _polynomial_linearisation(plant.model)
+    if hasattr(plant, "model") and hasattr(plant.model, "linearisation"):    # a polynomial plant
+        A, B = plant.model.linearisation()
         return control.ss(A, B, np.eye(A.shape[0]), np.zeros((A.shape[0], B.shape[1])))
     config = getattr(plant, "config", None)      # a JSBSim aircraft's mapping (the wing's too)
     if config is not None and _short_period_states(config):

@@ -81,6 +81,20 @@ class PolynomialModel:
     def n_inputs(self) -> int:
         return np.shape(self.exponents)[1] - self.n_states
 
+    def linearisation(self) -> tuple[np.ndarray, np.ndarray]:
+        """``(A, B)`` of ``x_dot = F phi(x, u)`` at the origin, (n, n) and (n, m): its terms of
+        degree one (one state or input to the first power, no absolute-value factor; ``|x_i|
+        x_j`` is of degree two, and ``|x_i|`` alone has no derivative at 0, so neither is in)."""
+        E = np.asarray(self.exponents)
+        absolute = np.zeros_like(E) if self.absolute is None else np.asarray(self.absolute)
+        n = self.n_states
+        A, B = np.zeros((n, n)), np.zeros((n, self.n_inputs))
+        for t in range(E.shape[0]):
+            if E[t].sum() == 1 and absolute[t].sum() == 0:
+                j = int(np.argmax(E[t]))
+                (A if j < n else B)[:, j if j < n else j - n] += np.asarray(self.F)[:, t]
+        return A, B
+
     def arrays(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """``(E, F, H, C)`` as contiguous float/int arrays for the compiled functions; ``E``
         is ``[exponents, absolute]`` side by side."""
