@@ -74,6 +74,13 @@ def test_export_refuses_a_directory_without_a_log(tmp_path, capsys):
     assert not (tmp_path / "log.mat").exists()
 
 
+@pytest.mark.parametrize("fmt, name", [("mat", "log.csv"), ("csv", "log.MAT")])
+def test_an_out_named_for_the_other_format_is_refused(run_dir, tmp_path, fmt, name, capsys):
+    assert main(["export", str(run_dir), "--format", fmt, "--out", str(tmp_path / name)]) == 2
+    assert f"for a {fmt} file (give --format" in capsys.readouterr().err
+    assert not (tmp_path / name).exists()
+
+
 def test_matlab_names_are_valid_and_unique():
     names = matlab_names(["time_s", "1st", "a-b", "a_b", "x" * 80])
     assert names[:4] == ["time_s", "x1st", "a_b", "a_b_2"]

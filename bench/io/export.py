@@ -132,6 +132,10 @@ def export_run(run_dir: str | Path, fmt: str, out: str | Path | None = None) -> 
     """
     if fmt not in FORMATS:
         raise ExportError(f"unknown export format {fmt!r}: expected one of {', '.join(FORMATS)}")
+    suffix = Path(out).suffix.lower().lstrip(".") if out else ""
+    if suffix in FORMATS and suffix != fmt:
+        raise ExportError(f"--out {out}: a .{suffix} name for a {fmt} file (give --format {suffix}, "
+                          f"or name it .{fmt})")
     frame = _load(run_dir)
     base = Path(run_dir)
     base = base.parent if base.is_file() else base
