@@ -13,6 +13,7 @@ from bench.cli import main
 from bench.studies.gain_margin import (LIMIT_CYCLE_FACTOR, fly_gain, gain_margins, linear_gain_margins,
                                linear_gain_prediction)
 from bench.config.scenario import load_scenario
+from bench.flight.experiment import run_scenario
 
 #: The simple example's controller on the linear nominal plant: infinite linear gain margin.
 LINEAR_SIMPLE = {"plant.type": "simple_nominal", "duration_s": 20.0}
@@ -107,3 +108,18 @@ def test_a_law_whose_design_check_fails_is_named_beside_its_margins(capsys):
     at = next(i for i, line in enumerate(lines) if line.startswith("  augmented "))
     assert lines[at + 1].split()[:4] == ["design", "check", "sampled_robust_gain", "FAILS:"]
     assert sum("design check" in line for line in lines) == 1
+
+
+def test_a_scenario_s_own_input_gain_stays_under_the_trial_gain():
+    """The margin is the scenario's as written: with uncertainty.input_gain 2 its unity trial
+    flies gain 2 (the same flight as the scenario), and the linear margin upward is 20 log10 2
+    smaller (the input gain was replaced by each trial's)."""
+    over = {"duration_s": 3.0, "uncertainty.input_gain": 2.0}
+    r = gain_margins("flying_wing_600_baseline", over, tolerance_db=1.0, max_gain_db=1.0,
+                     variants=("baseline",), directions=("up",))
+    unity = r["variants"]["baseline"]["up"]["trials"][0]
+    flown = run_scenario("flying_wing_600_baseline", over, plots=False).summary["metrics"]
+    assert (unity["gain"], unity["peak_tracking_error_pct"]) == (1.0, flown["peak_tracking_error_pct"])
+    nominal = gain_margins("flying_wing_600_baseline", {"duration_s": 3.0}, tolerance_db=1.0,
+                           max_gain_db=1.0, variants=("baseline",), directions=("up",))
+    assert r["linear"]["upper_db"] == pytest.approx(nominal["linear"]["upper_db"] - 20 * math.log10(2), abs=1e-9)

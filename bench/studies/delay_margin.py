@@ -184,7 +184,14 @@ def variant_margin(scenario: str | Path, variant: str, overrides: Mapping[str, A
 
 # --------------------------------------------------------------------- linear prediction
 def plant_lti(parts):
-    """The plant's linearisation from its input to ``x`` (python-control), or None if unknown."""
+    """The plant's linearisation from its input to ``x`` (python-control), the scenario's
+    ``uncertainty.input_gain`` in front of it as flown, or None if unknown."""
+    P = _plant_alone_lti(parts)
+    k = parts.scenario.uncertainty.input_gain
+    return P if P is None or k == 1.0 else P * k
+
+
+def _plant_alone_lti(parts):
     import control
     plant = getattr(parts.plant, "inner", parts.plant)
     if hasattr(plant, "model") and hasattr(plant.model, "linearisation"):    # a polynomial plant

@@ -106,15 +106,16 @@ class GainMargin:
 
 def fly_gain(scenario: str | Path, overrides: Mapping[str, Any], gain_db: float,
              bound_pct: float = TRACKING_BOUND_PCT,
-             unity_chatter_per_s: float | None = None) -> GainTrial:
-    """Fly the scenario with the plant-input gain ``10^(gain_db / 20)``.
+             unity_chatter_per_s: float | None = None, own_gain: float = 1.0) -> GainTrial:
+    """Fly the scenario with the plant-input gain ``10^(gain_db / 20)`` on top of its own
+    ``uncertainty.input_gain`` (``own_gain``): the margin is the scenario's, as written.
 
     ``unity_chatter_per_s``: the variant's reversal rate at unity gain, against which a
     limit cycle is judged (None: this is the unity-gain flight, never a limit cycle).
     """
     from bench.analysis.assumptions import failing_design_checks
     gain = gain_of_db(gain_db)
-    s = fly_summary(scenario, {**overrides, "uncertainty.input_gain": gain})
+    s = fly_summary(scenario, {**overrides, "uncertainty.input_gain": own_gain * gain})
     m = s["metrics"]
     chatter = float(m["chatter_u_per_s"])
     limit_cycle = (unity_chatter_per_s is not None and
@@ -134,12 +135,14 @@ def variant_gain_margin(scenario: str | Path, variant: str, direction: str,
     if direction not in DIRECTIONS:
         raise ValueError(f"direction must be one of {DIRECTIONS}, got {direction!r}")
     sign = 1.0 if direction == "up" else -1.0
+    from bench.config.scenario import load_scenario
+    own_gain = load_scenario(scenario, overrides)[0].uncertainty.input_gain
     trials: dict[int, GainTrial] = {}
 
     def passes(n: int) -> bool:
         if n not in trials:     # bisect_steps flies n = 0 first: the reference of a limit cycle
             unity = trials[0].chatter_u_per_s if n else None
-            trials[n] = fly_gain(scenario, overrides, sign * n * tolerance_db, bound_pct, unity)
+            trials[n] = fly_gain(scenario, overrides, sign * n * tolerance_db, bound_pct, unity, own_gain)
             if on_trial is not None:
                 on_trial(variant, trials[n])
         return trials[n].passed
