@@ -125,3 +125,16 @@ def test_a_mapped_aircraft_s_matching_condition_is_judged_from_its_derivatives(n
     summary = run_scenario(name, {"duration_s": 0.01}, plots=False).summary
     matching = next(a for a in summary["assumptions"] if a["id"] == "matching")
     assert matching["status"] == status
+
+
+def test_the_uncertainty_s_input_gain_enters_the_flight_condition_derivatives():
+    """The plant receives input_gain u: twice the gain is twice the control derivatives the
+    contraction and the margins are judged on (the gain margin 20 log10 2 less)."""
+    from bench.flight.build import assemble
+    facts = {k: assemble(load_scenario("flying_wing_600_baseline", {"uncertainty.input_gain": k})[0]).design
+             for k in (1.0, 2.0)}
+    assert facts[2.0]["m_delta_ratio"] == pytest.approx(2 * facts[1.0]["m_delta_ratio"], rel=1e-12)
+    assert facts[2.0]["margins"]["gain_margin_db"] == pytest.approx(
+        facts[1.0]["margins"]["gain_margin_db"] - 20 * np.log10(2.0), abs=1e-6)
+    simple = assemble(load_scenario("simple_augmented", {"uncertainty.input_gain": 2.0})[0]).design
+    assert simple["contraction_measure_eq25"] == 0.0       # 2 f_u = b: the design's control power

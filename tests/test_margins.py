@@ -33,6 +33,7 @@ def test_linearize_python_prints_a_statespace(capsys):
 @pytest.mark.parametrize("scenario, overrides", [
     ("flying_wing_600_baseline", {}),
     ("flying_wing_600_baseline", {"plant.aero_scale.cm_delta": 0.5}),    # the true wing's loop
+    ("flying_wing_600_baseline", {"uncertainty.input_gain": 2.0}),       # and the gain before it
     ("f16_600_baseline", {}),                                            # a mapped aircraft's
 ])
 def test_margins_plots_the_loop_whose_margins_the_run_summary_reports(scenario, overrides, tmp_path, capsys):

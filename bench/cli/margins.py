@@ -58,7 +58,7 @@ def scenario_loop(scenario, source: str | Path = "scenario"):
     flight = (mapping.trim.speed_fps, mapping.trim.altitude_ft)
     try:
         design_d = aircraft_derivatives(plant, cfg.design_speed_fps, cfg.design_altitude_ft)
-        true_d = flight_condition_derivatives(plant, *flight)
+        true_d = flight_condition_derivatives(plant, *flight, scenario.uncertainty.input_gain)
     except TrimError as exc:
         raise UntrimmableError(f"{source}: cannot be flown: {exc}") from exc
     design = AlphaLoopDesign(design_d, cfg.omega_n_rad_s, cfg.zeta)

@@ -56,8 +56,10 @@ def augment(nominal: NominalController, model: ClosedLoopModel, law_cfg,
 
 
 def build_simple_controller(cfg: SimpleControllerConfig, law_cfg, plant_type: str,
-                            dt_s: float) -> tuple[Controller, dict]:
-    """The simple example's PI + state feedback on the design plant of Eq. (35)."""
+                            dt_s: float, input_gain: float = 1.0) -> tuple[Controller, dict]:
+    """The simple example's PI + state feedback on the design plant of Eq. (35); the
+    contraction of Eq. (25) is judged on the plant as flown, ``input_gain`` (the
+    uncertainty's) times its ``f_u``."""
     from bench.sim.plants.simple import A_NOMINAL, B_NOMINAL, C1_NOMINAL, F_U
     inner = state_feedback_compensator([cfg.k_state])
     # g = K_i: the realisation behind the printed A_hat (READING.md).
@@ -69,7 +71,7 @@ def build_simple_controller(cfg: SimpleControllerConfig, law_cfg, plant_type: st
                          z_labels=["phi (integrator)", "x1 (position)", "x2 (velocity)"])
     design = controller.info()
     design["hurwitz"] = model.is_hurwitz()
-    design["contraction_measure_eq25"] = contraction_measure(B_NOMINAL, F_U[plant_type])
+    design["contraction_measure_eq25"] = contraction_measure(B_NOMINAL, input_gain * F_U[plant_type])
     return controller, design
 
 
@@ -158,24 +160,33 @@ def aircraft_derivatives(plant_cfg, speed_fps: float, altitude_ft: float) -> Sho
     raise ValueError(f"plant '{plant_cfg.type}' is not an aircraft: it has no short-period derivatives")
 
 
-def flight_condition_derivatives(plant_cfg, speed_fps: float, altitude_ft: float) -> ShortPeriodDerivatives:
+def flight_condition_derivatives(plant_cfg, speed_fps: float, altitude_ft: float,
+                                 input_gain: float = 1.0) -> ShortPeriodDerivatives:
     """Eq. (41) derivatives of the aircraft *as flown* at (``speed_fps``, ``altitude_ft``): the
     truth the design is judged against (loop margins, the contraction of Eqs. 25-27, the
     matching condition).  :func:`aircraft_derivatives` but for the flying wing's
     ``plant.aero_scale``, which the true wing carries and its design model, the nominal wing
-    the designer knows, does not.  The actuator settings do not enter (the derivatives are
-    per unit of elevon position).
+    the designer knows, does not, and for the scenario's ``uncertainty.input_gain``
+    (``input_gain``: the plant receives ``input_gain u``), which scales the control
+    derivatives.  The actuator settings do not enter (the derivatives are per unit of
+    surface position).
 
     Raises
     ------
     bench.errors.TrimError, ValueError
         As :func:`aircraft_derivatives`.
     """
+    import dataclasses
     from bench.config.flying_wing import AeroScaleConfig
     if plant_cfg.type == "flying_wing" and plant_cfg.aero_scale != AeroScaleConfig():
-        return _scaled_wing_derivatives(tuple(plant_cfg.aero_scale.model_dump().items()),
-                                        float(speed_fps), float(altitude_ft))
-    return aircraft_derivatives(plant_cfg, speed_fps, altitude_ft)
+        d = _scaled_wing_derivatives(tuple(plant_cfg.aero_scale.model_dump().items()),
+                                     float(speed_fps), float(altitude_ft))
+    else:
+        d = aircraft_derivatives(plant_cfg, speed_fps, altitude_ft)
+    if input_gain == 1.0:
+        return d
+    return dataclasses.replace(d, z_delta_over_u0_per_s=input_gain * d.z_delta_over_u0_per_s,
+                               m_delta_per_s2=input_gain * d.m_delta_per_s2)
 
 
 @functools.lru_cache(maxsize=16)
@@ -242,7 +253,8 @@ def build_alpha_autopilot(cfg: AlphaAutopilotConfig, law_cfg, plant_cfg, plant,
     inversion = PitchRateInversion(design_d, design.tau_q_s)
     _, model = design.nominal_controller()
     controller = alpha_autopilot(design, inversion, dt_s, adaptive_law(model, law_cfg, dt_s))
-    true_d = flight_condition_derivatives(plant_cfg, plant.speed_fps, plant.altitude_ft)
+    true_d = flight_condition_derivatives(plant_cfg, plant.speed_fps, plant.altitude_ft,
+                                          getattr(plant, "input_gain", 1.0))   # the uncertainty's
     mode = actuator_mode(plant)
     facts = {**controller.info(), "alpha_loop": design.as_dict(),
              "design_point": {"speed_fps": cfg.design_speed_fps, "altitude_ft": cfg.design_altitude_ft,
@@ -284,13 +296,15 @@ def build_state_space_controller(cfg: StateSpaceControllerConfig, law_cfg, plant
         f_u = F_U[plant_type]
     elif plant_type == "polynomial":       # its model is known: linearised at the origin
         A_t, B_t = getattr(plant, "inner", plant).model.linearisation()
+        B_t = getattr(plant, "input_gain", 1.0) * B_t                    # the uncertainty's
         if A_t.shape == design.A.shape and B_t.shape == design.B.shape:   # every state measured
             f_u = B_t
             facts["true_linearisation"] = {"A": A_t.tolist(), "B": B_t.tolist()}
     elif aircraft and d["n"] == 2 and actuator_mode(plant) is not None:   # x = [alpha, q]
         import control
         from bench.analysis.flight_analysis import actuator_model, short_period_plant
-        true_d = flight_condition_derivatives(plant_cfg, plant.speed_fps, plant.altitude_ft)
+        true_d = flight_condition_derivatives(plant_cfg, plant.speed_fps, plant.altitude_ft,
+                                              getattr(plant, "input_gain", 1.0))
         f_u = true_d.B
         P = control.series(actuator_model(*actuator_mode(plant)), short_period_plant(true_d))
         L = -control.series(P, feedback_lti(design))     # broken at the elevon command
@@ -344,7 +358,7 @@ def assemble(scenario: Scenario) -> Assembly:
         if not scenario.plant.type.startswith("simple"):
             raise ValueError("controller 'simple_pi_state_feedback' flies only the simple plants")
         controller, design = build_simple_controller(ctrl_cfg, scenario.adaptive, scenario.plant.type,
-                                                     scenario.dt_s)
+                                                     scenario.dt_s, scenario.uncertainty.input_gain)
     elif isinstance(ctrl_cfg, AlphaAutopilotConfig):
         if scenario.plant.type not in ("flying_wing", "jsbsim"):
             raise ValueError("controller 'alpha_autopilot' flies only aircraft (plant type "
