@@ -9,6 +9,7 @@ import control
 import pytest
 
 from bench.cli import main
+from bench.errors import ScenarioError
 from bench.studies.delay_margin import bisect_steps, delay_margins, fly, linear_delay_margin, linear_prediction
 from bench.flight.experiment import run_scenario
 from bench.config.scenario import load_scenario
@@ -110,3 +111,16 @@ def test_a_law_whose_design_check_fails_is_named_beside_its_margin(capsys):
     assert augmented.splitlines()[2].split() == ["design", "check", "sampled_robust_gain", "FAILS:",
                                                  "value", "3.016,", "limit", "2,", "max_dt_s", "0.0006632"]
     assert out.count("design check") == 1               # the baseline has no law to check
+
+
+def test_the_margin_adds_to_the_scenario_s_own_delay():
+    """With uncertainty.transport_delay_s 10 ms the loop tolerates 10 ms less on top (the same
+    flights, shifted), and the linear prediction says so too; a delay off the bisection's
+    steps is refused."""
+    plain = delay_margins("simple_baseline", LINEAR_SIMPLE, variants=("baseline",), max_delay_s=0.5)
+    own = delay_margins("simple_baseline", {**LINEAR_SIMPLE, "uncertainty.transport_delay_s": 0.01},
+                        variants=("baseline",), max_delay_s=0.5)
+    assert own["variants"]["baseline"]["margin_s"] == pytest.approx(plain["variants"]["baseline"]["margin_s"] - 0.01)
+    assert own["linear"]["delay_margin_s"] == pytest.approx(plain["linear"]["delay_margin_s"] - 0.01)
+    with pytest.raises(ScenarioError, match="not a whole number of the bisection's steps"):
+        delay_margins("flying_wing_600_baseline", {"uncertainty.transport_delay_s": 0.0025})

@@ -123,11 +123,13 @@ def fly_summary(scenario: str | Path, overrides: Mapping[str, Any]) -> dict:
 
 
 def fly(scenario: str | Path, overrides: Mapping[str, Any], delay_steps: int, dt_s: float,
-        bound_pct: float = TRACKING_BOUND_PCT) -> Trial:
-    """Fly the scenario with ``delay_steps`` steps of ``dt_s`` of transport delay."""
+        bound_pct: float = TRACKING_BOUND_PCT, own_delay_s: float = 0.0) -> Trial:
+    """Fly the scenario with ``delay_steps`` steps of ``dt_s`` of transport delay on top of its
+    own ``uncertainty.transport_delay_s`` (``own_delay_s``): the margin is the scenario's."""
     from bench.analysis.assumptions import failing_design_checks
     delay_s = delay_steps * dt_s
-    s = fly_summary(scenario, {**overrides, "dt_s": dt_s, "uncertainty.transport_delay_s": delay_s})
+    s = fly_summary(scenario, {**overrides, "dt_s": dt_s,
+                               "uncertainty.transport_delay_s": own_delay_s + delay_s})
     return Trial(delay_steps, delay_s, passes_bound(s, bound_pct), bool(s["run"]["departed"]),
                  s["run"]["departure_time_s"], float(s["metrics"]["peak_tracking_error_pct"]),
                  float(s["metrics"]["rms_tracking_error"]), failing_design_checks(s["design"]))
@@ -161,13 +163,15 @@ def bisect_steps(passes: Callable[[int], bool], guess: int, n_max: int) -> tuple
 def variant_margin(scenario: str | Path, variant: str, overrides: Mapping[str, Any], dt_s: float,
                    guess_s: float | None = None, max_delay_s: float = MAX_DELAY_S,
                    bound_pct: float = TRACKING_BOUND_PCT,
-                   on_trial: Callable[[str, Trial], None] | None = None) -> VariantMargin:
-    """Bisect the transport delay of one variant in whole steps of ``dt_s``."""
+                   on_trial: Callable[[str, Trial], None] | None = None,
+                   own_delay_s: float = 0.0) -> VariantMargin:
+    """Bisect the transport delay of one variant in whole steps of ``dt_s``, added to the
+    scenario's own (``own_delay_s``)."""
     trials: dict[int, Trial] = {}
 
     def passes(n: int) -> bool:
         if n not in trials:
-            trials[n] = fly(scenario, overrides, n, dt_s, bound_pct)
+            trials[n] = fly(scenario, overrides, n, dt_s, bound_pct, own_delay_s)
             if on_trial is not None:
                 on_trial(variant, trials[n])
         return trials[n].passed
@@ -268,11 +272,16 @@ def baseline_return_ratio(scenario: Scenario, source: str | Path = "scenario"):
 
 
 def linear_prediction(scenario: Scenario, dt_s: float, source: str | Path = "scenario") -> dict | None:
-    """The baseline's linear delay margin with the loop broken at the plant input."""
+    """The baseline's linear delay margin with the loop broken at the plant input: what the
+    loop tolerates beyond the scenario's own ``uncertainty.transport_delay_s`` (0 when that
+    already exceeds it)."""
     L = baseline_return_ratio(scenario, source)
     if L is None:
         return None
     out = linear_delay_margin(L)
+    own = scenario.uncertainty.transport_delay_s
+    if own and out["delay_margin_s"] is not None:
+        out["delay_margin_s"] = max(0.0, out["delay_margin_s"] - own)
     dm = out["delay_margin_s"]
     out["delay_margin_minus_zoh_s"] = None if dm is None else dm - dt_s / 2
     out["dt_s"] = dt_s
@@ -311,6 +320,11 @@ def delay_margins(scenario: str | Path, overrides: Mapping[str, Any] | Sequence[
     if int(round(base.duration_s / dt_s)) * dt_s - base.duration_s > 1e-9:
         raise ScenarioError(f"{path}: duration_s {base.duration_s:g} is not a whole number of "
                             f"steps of {dt_s:g} s")
+    own_delay_s = base.uncertainty.transport_delay_s
+    if abs(own_delay_s / dt_s - round(own_delay_s / dt_s)) > 1e-6:
+        raise ScenarioError(f"{path}: uncertainty.transport_delay_s = {own_delay_s:g} s, the delay the "
+                            f"margin adds to, is not a whole number of the bisection's steps of "
+                            f"{dt_s:g} s (give --native-dt, or a delay in whole steps of {dt_s:g} s)")
     baseline, _ = load_scenario(path, {**overrides, **variant_overrides("baseline", base),
                                        "dt_s": dt_s})
     linear = linear_prediction(baseline, dt_s, path)
@@ -318,9 +332,10 @@ def delay_margins(scenario: str | Path, overrides: Mapping[str, Any] | Sequence[
     results = {}
     for name in variants:
         m = variant_margin(path, name, {**overrides, **variant_overrides(name, base)}, dt_s,
-                           guess, max_delay_s, bound_pct, on_trial)
+                           guess, max_delay_s, bound_pct, on_trial, own_delay_s)
         results[name] = asdict(m)
     return {"scenario": path.stem, "scenario_file": str(path), "overrides": dict(overrides),
+            "own_delay_s": own_delay_s,
             "scenario_dt_s": base.dt_s, "dt_s": dt_s, "tolerance_s": tolerance_s,
             "resolution_s": dt_s, "tracking_bound_pct": bound_pct, "max_delay_s": max_delay_s,
             "linear": linear, "variants": results}
@@ -351,7 +366,9 @@ def trial_design_checks(trials: Sequence[Mapping]) -> list[str]:
 
 def format_report(result: Mapping) -> str:
     """The margins as a few lines of text (ms)."""
-    lines = [f"{result['scenario']}: time-delay margin (largest delay that flies without departing "
+    own = result.get("own_delay_s") or 0.0
+    beyond = f" beyond the scenario's own {1e3 * own:g} ms" if own else ""
+    lines = [f"{result['scenario']}: time-delay margin (largest delay{beyond} that flies without departing "
              f"and with peak |y - y_model| <= {result['tracking_bound_pct']:g} % of peak |y_model|)",
              f"  bisection in steps of {1e3 * result['dt_s']:g} ms (scenario dt {1e3 * result['scenario_dt_s']:g} ms)"]
     for name, m in result["variants"].items():
@@ -374,8 +391,9 @@ def format_report(result: Mapping) -> str:
         lines.append("  linear (baseline): the linearised loop is unstable without delay (margin 0)")
     elif lin and lin["delay_margin_s"] is not None:
         lines.append(f"  linear (baseline, loop broken at the plant input): {1e3 * lin['delay_margin_s']:.1f} ms "
-                     f"= PM {lin['phase_margin_deg']:.1f} deg / {lin['crossover_rad_s']:.2f} rad/s; "
-                     f"minus the ZOH's dt/2: {1e3 * lin['delay_margin_minus_zoh_s']:.1f} ms")
+                     f"= PM {lin['phase_margin_deg']:.1f} deg / {lin['crossover_rad_s']:.2f} rad/s"
+                     + (f" - {1e3 * own:g} ms" if own else "")
+                     + f"; minus the ZOH's dt/2: {1e3 * lin['delay_margin_minus_zoh_s']:.1f} ms")
     elif lin:
         lines.append("  linear (baseline): no gain crossover")
     else:
