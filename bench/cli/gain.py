@@ -16,9 +16,8 @@ examples:
   bench gain-margin flying_wing_600_mrac --tolerance-db 1 --out runs/gm
 
 The margin is the range of a gain at the plant input (times the scenario's own
-uncertainty.input_gain) over which the
-scenario flies without departing, with peak |y - y_model| <= {TRACKING_BOUND_PCT:g} % of peak
-|y_model| and without a limit cycle (the plant input reversing more than {LIMIT_CYCLE_FACTOR:g}x as
+uncertainty.input_gain) over which the scenario flies without departing, with peak
+|y - y_model| <= {TRACKING_BOUND_PCT:g} % of peak |y_model| and without a limit cycle (the plant input reversing more than {LIMIT_CYCLE_FACTOR:g}x as
 often as at unity gain), for the scenario with no adaptive law (baseline) and with its own law
 (augmented). Bisection on a --tolerance-db grid up to --max-gain-db each way. Beside it: the
 linear gain margins of the baseline (python-control, loop broken at the plant input).
