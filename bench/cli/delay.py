@@ -15,8 +15,8 @@ examples:
   bench delay-margin flying_wing_600_augmented --set nn.gamma1=3 --set nn.gamma2=3 --out runs/dm
 
 The margin is the largest transport delay (uncertainty.transport_delay_s, beyond the scenario's
-own) that flies the whole scenario without departing and with peak |y - y_model| <= {TRACKING_BOUND_PCT:g} % of peak |y_model|,
-for the scenario with no adaptive law (baseline) and with its own law (augmented; the
+own) that flies the whole scenario without departing and with peak |y - y_model| <=
+{TRACKING_BOUND_PCT:g} % of peak |y_model|, for the scenario with no adaptive law (baseline) and with its own law (augmented; the
 NN for a scenario that enables none). Bisection to --tolerance-s
 ({1e3 * TOLERANCE_S:g} ms): a scenario with a coarser dt_s is flown at dt_s = tolerance unless
 --native-dt (then the bracket is in its own steps). Beside it: the linear prediction for the
