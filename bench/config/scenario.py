@@ -206,7 +206,7 @@ class AdaptiveLawConfig(StrictModel):
 
     def build_law(self, design):
         """The law of this section for an :class:`~controllers.adaptive.interface.AdaptiveDesign`."""
-        raise NotImplementedErrorError
+        raise NotImplementedError
 
 
 class NNConfig(AdaptiveLawConfig):
