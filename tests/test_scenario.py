@@ -195,3 +195,10 @@ def test_overlapping_doublets_are_refused(tmp_path):
     with pytest.raises(ScenarioError, match=r"key 'command': the doublets overlap: each lasts 2 hold_s = 60 s"):
         load_scenario(write(tmp_path, text))
     load_scenario(write(tmp_path, text.replace("period_s: 10", "period_s: 60")))   # back to back: fine
+
+
+def test_a_law_section_without_its_own_build_is_not_a_law():
+    """The base of the adaptive laws' sections builds nothing: a new law must say how it builds."""
+    from bench.config.scenario import AdaptiveLawConfig
+    with pytest.raises(NotImplementedError):
+        AdaptiveLawConfig().build_law(None)
