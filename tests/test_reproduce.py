@@ -42,6 +42,14 @@ def test_reproduce_writes_every_figure_the_report_links_to(quick):
     assert (out / "compare_simple" / "metrics.csv").is_file()
 
 
+def test_a_comparison_s_overlays_are_listed_response_first(quick):
+    from bench.figures import OVERLAY_NAMES
+    _, out = quick
+    report = (out / "report.md").read_text()
+    listed = re.findall(r"\(compare_simple/overlay_(\w+)\.png\)", report)
+    assert listed[0] == "response" and listed == [n for n in OVERLAY_NAMES if n in listed]
+
+
 def test_reproduce_draws_only_the_case_figures_the_report_shows(quick):
     """Fig. 5 and 6 are simple_baseline's response and phase plots: its other figures are
     not drawn (its interactive view holds every signal)."""

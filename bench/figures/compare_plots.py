@@ -24,6 +24,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from bench.analysis.compare import RunLog  # noqa: E402
+from bench.figures import OVERLAY_NAMES  # noqa: E402
 from bench.figures.decimate import plot_series  # noqa: E402
 from bench.analysis.metrics import vector_columns  # noqa: E402
 from bench.figures.plots import (LEGEND_OUTSIDE as _LEGEND, output_display, output_panels,  # noqa: E402
@@ -174,13 +175,9 @@ def fig_overlay_nn(runs: Sequence[RunLog], fig_no: int | None = None) -> plt.Fig
 
 
 #: figure name -> drawing function; the file is ``overlay_<name>.png``
-OVERLAYS = {
-    "response": fig_overlay_response,
-    "controls": fig_overlay_controls,
-    "nn": fig_overlay_nn,
-    "errors": fig_overlay_errors,
-    "difference": fig_overlay_difference,
-}
+#: name -> drawing function, in the order of :data:`bench.figures.OVERLAY_NAMES`
+OVERLAYS = dict(zip(OVERLAY_NAMES, (fig_overlay_response, fig_overlay_controls, fig_overlay_nn,
+                                    fig_overlay_errors, fig_overlay_difference)))
 
 
 def write_overlay_figures(runs: Sequence[RunLog], out_dir: str | Path,

@@ -10,6 +10,7 @@ from typing import Mapping, Sequence
 
 from bench.io.atomic_files import atomic_write_text
 from bench.analysis.compare import format_markdown, units_note
+from bench.figures import OVERLAY_NAMES
 from bench.figures.html_view import VIEW_FILE   # not via bench.figures.plots: that would import matplotlib
 from bench.io.provenance import git_revision
 from bench.report.cases import CaseResult, ComparisonResult
@@ -266,8 +267,10 @@ def _render_comparisons(comparisons: Sequence[ComparisonResult], rep: Reproducti
         L.append(f"{units_note(comp.runs)}. Full precision: [{rel}/metrics.csv]({rel}/metrics.csv).\n")
         if (comp.out_dir / VIEW_FILE).exists():
             L.append(f"Interactive view with the difference trace: [{rel}/{VIEW_FILE}]({rel}/{VIEW_FILE}).\n")
-        for png in sorted(comp.out_dir.glob("overlay_*.png")):
-            L.append(f"![{comp.spec['name']} {png.stem}]({rel}/{png.name})\n")
+        for name in OVERLAY_NAMES:              # in reading order: response first
+            png = comp.out_dir / f"overlay_{name}.png"
+            if png.exists():
+                L.append(f"![{comp.spec['name']} {png.stem}]({rel}/{png.name})\n")
     return L
 
 
