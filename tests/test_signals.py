@@ -78,8 +78,7 @@ def previous(tmp_path) -> Path:
 def _signalled_run(out: Path, sig: int) -> tuple[int, str]:
     proc = _bench("run", LONG_SCENARIO, *LONG, "--out", str(out))
     _wait_for(lambda: _flying(out))
-    time.sleep(0.5)
-    proc.send_signal(sig)
+    proc.send_signal(sig)          # at once: on a fast machine the assembly is over in 0.5 s
     _, err = proc.communicate(timeout=60)
     return proc.returncode, err
 
@@ -208,10 +207,12 @@ def test_second_writer_into_one_out_is_refused_while_the_first_flies(previous):
         first.communicate(timeout=60)
 
 
+# Eight cases of 900,000 steps: seconds of work on a fast machine, so that a signal sent a
+# second in finds the sweep still flying.
 SWEEP = """\
 base: simple_augmented
-set: {duration_s: 300}
-grid: {nn.k_z: [1, 2, 3, 4]}
+set: {duration_s: 900}
+grid: {nn.k_z: [1, 2, 3, 4, 5, 6, 7, 8]}
 """
 
 
