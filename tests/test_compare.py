@@ -85,6 +85,15 @@ def test_compare_force_compares_anyway(logs, tmp_path, capsys):
     assert len(pd.read_csv(out / "metrics.csv")) == 2
 
 
+def test_compare_refuses_a_run_given_twice(logs, tmp_path, capsys):
+    """A run against itself (the same directory, or it and its log file) is a slip of the shell."""
+    out = tmp_path / "cmp"
+    rc = main(["compare", str(logs / "aug"), str(logs / "aug" / "log.parquet"), "--out", str(out)])
+    err = capsys.readouterr().err
+    assert rc == 2 and "the same run given twice" in err
+    assert not out.exists()
+
+
 def test_compare_refuses_a_directory_without_a_log(logs, tmp_path, capsys):
     assert main(["compare", str(logs / "aug"), str(tmp_path)]) == 2
     assert "no log.parquet" in capsys.readouterr().err

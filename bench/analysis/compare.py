@@ -169,6 +169,13 @@ def check_comparable(runs: Sequence[RunLog]) -> list[str]:
     ``"'a' and 'b': durations differ (5 s vs 10 s)"``.
     """
     out = []
+    seen: dict[Path, RunLog] = {}
+    for run in runs:
+        if run.path is None:
+            continue
+        first = seen.setdefault(run.path.resolve(), run)
+        if first is not run:
+            out.append(f"{first.label!r} and {run.label!r}: the same run given twice")
     for other in runs[1:]:
         out += [f"{runs[0].label!r} and {other.label!r}: {p}" for p in _pair_problems(runs[0], other)]
     return out
