@@ -127,6 +127,24 @@ def test_a_failure_case_the_plant_cannot_take_is_refused_before_anything_flies(t
     assert not (tmp_path / "o").exists()
 
 
+def test_a_failure_case_adds_to_the_scenarios_own_failures():
+    """A scenario flying with its own sensor bias keeps it under each case, and the case's
+    recovery is judged from the case's first failure, not the scenario's."""
+    own = {"type": "sensor_bias", "entry": 0, "value": 0.01, "start_s": 1.0}
+    (v,) = variants_of(["simple_baseline"], {"failures": [own]})
+    case = {"type": "effectiveness_loss", "fraction": 0.5, "start_s": 3.0}
+    (job,) = ev.failure_jobs([v], [("half", {"failures": [case]})])
+    flown = job.params["overrides"]["failures"]
+    assert [f["type"] for f in flown] == ["sensor_bias", "effectiveness_loss"]
+    assert flown[0]["value"] == 0.01 and flown[1]["fraction"] == 0.5
+    assert job.params["start_s"] == 3.0
+    result = ev.run_job(job)
+    from bench.studies.failure_outcome import outcome_of
+    both, _ = outcome_of(v.scenario, {**v.overrides, **job.params["overrides"]}, start_s=3.0)
+    case_only, _ = outcome_of(v.scenario, {**v.overrides, "failures": [case]}, start_s=3.0)
+    assert result["peak_error_after_failure"] == both.peak_error != case_only.peak_error
+
+
 def test_mixed_aircraft_exit_2(capsys, tmp_path):
     assert main(["evaluate", "flying_wing_600_augmented", "f16_600_mrac", "--out", str(tmp_path)]) == 2
     assert "differ in" in capsys.readouterr().err

@@ -200,6 +200,16 @@ def margin_jobs(variants: Sequence[Variant], budgets: Budgets,
     return jobs
 
 
+def case_overrides(v: Variant, case: Mapping[str, Any]) -> dict:
+    """A failure case's overrides for variant ``v``: the case's failures after the scenario's
+    own, so that a case adds to what the scenario flies (its own sensor bias or CG shift
+    stays), as the margins are measured beyond its own delay and gain."""
+    from bench.config.scenario import load_scenario
+    scenario, _ = load_scenario(v.scenario, v.overrides)
+    own = [f.model_dump() for f in scenario.failures]
+    return {**case, "failures": own + list(case["failures"])}
+
+
 def check_failure_cases(variants: Sequence[Variant], cases: Sequence[tuple[str, dict]],
                         failures: str | Path) -> None:
     """Each failure case validated on each variant, before anything flies: a case the aircraft
@@ -215,7 +225,7 @@ def check_failure_cases(variants: Sequence[Variant], cases: Sequence[tuple[str, 
     for v in variants:
         for name, overrides in cases:
             try:
-                load_scenario(v.scenario, {**v.overrides, **overrides})
+                load_scenario(v.scenario, {**v.overrides, **case_overrides(v, overrides)})
             except ScenarioError as exc:
                 raise ScenarioError(f"--failures {failures}: case {name!r} on variant {v.name!r}: "
                                     f"{exc}") from None
@@ -223,8 +233,11 @@ def check_failure_cases(variants: Sequence[Variant], cases: Sequence[tuple[str, 
 
 def failure_jobs(variants: Sequence[Variant], cases: Sequence[tuple[str, dict]],
                  requirements: str | None = None) -> list[Job]:
-    """One flight per variant and failure case (and its reference without the failure)."""
-    return [Job(v, "failure", {"case": name, "overrides": overrides, "requirements": requirements})
+    """One flight per variant and failure case (on top of the variant's own failures); its
+    recovery is judged from the case's first failure on."""
+    return [Job(v, "failure", {"case": name, "overrides": case_overrides(v, overrides),
+                               "start_s": min(f["start_s"] for f in overrides["failures"]),
+                               "requirements": requirements})
             for v in variants for name, overrides in cases]
 
 
@@ -248,7 +261,8 @@ def run_job(job: Job) -> dict:
     elif job.kind in ("gain_up", "gain_down"):
         result = _gain_margin(v, job.kind.split("_")[1], **job.params)
     elif job.kind == "failure":
-        result = _failure(v, job.params["case"], job.params["overrides"], job.params.get("requirements"))
+        result = _failure(v, job.params["case"], job.params["overrides"], job.params["start_s"],
+                          job.params.get("requirements"))
     elif job.kind == "worst_case":
         result = _worst_case(v, **job.params)
     else:
@@ -309,11 +323,14 @@ def _gain_margin(v: Variant, direction: str, tolerance_db: float) -> dict:
             "fails_by": failing_how(m), "linear": r["linear"] if v.law == "none" else None}
 
 
-def _failure(v: Variant, case: str, overrides: Mapping[str, Any], requirements: str | None = None) -> dict:
-    """The failure case flown: departs, peak error after the failure, and what its recovery is
-    judged by (:func:`judge_recovery` against the nominal job's flight, once both are done)."""
+def _failure(v: Variant, case: str, overrides: Mapping[str, Any], start_s: float,
+             requirements: str | None = None) -> dict:
+    """The failure case flown: departs, peak error after the case's first failure
+    (``start_s``), and what its recovery is judged by (:func:`judge_recovery` against the
+    nominal job's flight, once both are done)."""
     from bench.studies.failure_outcome import outcome_of
-    o, s = outcome_of(v.scenario, {**v.overrides, **_with_requirements(requirements), **overrides})
+    o, s = outcome_of(v.scenario, {**v.overrides, **_with_requirements(requirements), **overrides},
+                      start_s=start_s)
     return {"kind": "failure", "case": case, "runs": 1, "departed": o.departed,
             "departure_time_s": o.departure_time_s, "departure_reason": o.departure_reason,
             "peak_error_after_failure": o.peak_error, "final_window_peak_error": o.final_window_peak_error,
