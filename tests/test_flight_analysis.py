@@ -45,6 +45,29 @@ def test_the_gain_margin_is_the_elevon_effectiveness_factor_that_destabilises(de
     assert below["linear_closed_loop_stable"]
 
 
+@pytest.mark.parametrize("delay_s", [0.001, 0.03, 0.08])
+def test_a_transport_delay_takes_phase_w_tau_and_moves_the_phase_crossover(design300, delay_s):
+    """The delayed loop's margins against ``L(jw) e^(-j w tau)`` evaluated exactly: the gain
+    crossover stays, the phase margin loses ``w_gc tau``, and at the new phase crossover the
+    exact delayed loop is at -180 deg with the reported gain margin (so the Pade
+    approximant that computes them is not what is measured)."""
+    import control
+    from bench.analysis.flight_analysis import baseline_loop
+    d, design, inv = design300
+    free = loop_margins(d, design, inv, WN_ACT, ZETA_ACT)
+    m = loop_margins(d, design, inv, WN_ACT, ZETA_ACT, transport_delay_s=delay_s)
+    assert m["transport_delay_s"] == delay_s
+    w_gc, w_pc = m["gain_crossover_rad_s"], m["phase_crossover_rad_s"]
+    assert w_gc == pytest.approx(free["gain_crossover_rad_s"], rel=1e-9)
+    assert m["phase_margin_deg"] == pytest.approx(free["phase_margin_deg"] - np.degrees(w_gc * delay_s),
+                                                  abs=1e-6)
+    L, _, _ = baseline_loop(d, design, inv, WN_ACT, ZETA_ACT)
+    h = complex(np.squeeze(control.frequency_response(L, [w_pc]).complex)) * np.exp(-1j * w_pc * delay_s)
+    assert abs(np.degrees(np.angle(h))) == pytest.approx(180.0, abs=1e-5)
+    assert -20 * np.log10(abs(h)) == pytest.approx(m["gain_margin_db"], abs=1e-6)
+    assert w_pc < free["phase_crossover_rad_s"] and m["gain_margin_db"] < free["gain_margin_db"]
+
+
 def test_reversed_elevon_makes_the_loop_unstable(design300):
     """Positive feedback where the design expects negative: the margins' sign convention
     must call it unstable."""

@@ -123,3 +123,21 @@ def test_a_scenario_s_own_input_gain_stays_under_the_trial_gain():
     nominal = gain_margins("flying_wing_600_baseline", {"duration_s": 3.0}, tolerance_db=1.0,
                            max_gain_db=1.0, variants=("baseline",), directions=("up",))
     assert r["linear"]["upper_db"] == pytest.approx(nominal["linear"]["upper_db"] - 20 * math.log10(2), abs=1e-9)
+
+
+def test_a_scenario_s_own_transport_delay_is_in_the_linear_gain_margin():
+    """With 30 ms of its own delay the 600-ft/s wing's loop loses its phase sooner: the linear
+    margin is the delayed loop's (the bench margins one, 5.7 dB against 14.1 dB without), and
+    the nonlinear bisection, which flies the delay, lies just below it as without delay."""
+    from bench.cli.margins import scenario_loop
+    over = {"duration_s": 30.0, "uncertainty.transport_delay_s": 0.03}
+    scenario, _ = load_scenario("flying_wing_600_baseline", over)
+    _, margins = scenario_loop(scenario)
+    r = gain_margins("flying_wing_600_baseline", over, tolerance_db=1.0, variants=("baseline",),
+                     directions=("up",))
+    linear = r["linear"]["upper_db"]
+    assert linear == pytest.approx(margins["gain_margin_db"], abs=1e-6)
+    free, _ = load_scenario("flying_wing_600_baseline")
+    assert linear < linear_gain_prediction(free)["upper_db"] - 6.0
+    m = r["variants"]["baseline"]["up"]
+    assert m["status"] == "found" and linear - 4.0 <= m["margin_db"] < linear

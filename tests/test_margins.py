@@ -35,6 +35,7 @@ def test_linearize_python_prints_a_statespace(capsys):
     ("flying_wing_600_baseline", {"plant.aero_scale.cm_delta": 0.5}),    # the true wing's loop
     ("flying_wing_600_baseline", {"uncertainty.input_gain": 2.0}),       # and the gain before it
     ("f16_600_baseline", {}),                                            # a mapped aircraft's
+    ("flying_wing_600_baseline", {"uncertainty.transport_delay_s": 0.03}),  # the delay it flies with
 ])
 def test_margins_plots_the_loop_whose_margins_the_run_summary_reports(scenario, overrides, tmp_path, capsys):
     summary = run_scenario(scenario, {"duration_s": 0.5, **overrides}, plots=False).summary
@@ -43,6 +44,7 @@ def test_margins_plots_the_loop_whose_margins_the_run_summary_reports(scenario, 
                  *(f for k, v in overrides.items() for f in ("--set", f"{k}={v}"))]) == 0
     margins = json.loads((out / "margins.json").read_text())
     assert margins == pytest.approx(summary["design"]["margins"], rel=1e-12)
+    assert margins["transport_delay_s"] == overrides.get("uncertainty.transport_delay_s", 0.0)
     assert margins["gain_margin_db"] > 0 and margins["phase_margin_deg"] > 0
     for name in ("bode.png", "nichols.png"):
         assert (out / name).stat().st_size > 10_000

@@ -7,6 +7,8 @@ design (``controllers.alpha_autopilot``) made at the design point.
 - Loop margins of the baseline: the short-period model of Eq. (41) at the
   flight condition, in series with the linear second-order actuator, closed
   by the inversion + PI, the loop broken at the elevon command.
+  A scenario's own transport delay (``uncertainty.transport_delay_s``) sits at the
+  plant input, as :mod:`bench.sim.uncertainty` flies it (:func:`transport_delay`).
 - Eq. (25)-(27) for the outer-loop plant of Eq. (49): the design input vector
   ``b = [0, 1/tau_q]`` against the true ``f_u = d[alpha_dot, q_dot]/d q_c``.
 """
@@ -20,6 +22,27 @@ import numpy as np
 
 from controllers.alpha_autopilot import AlphaLoopDesign, PitchRateInversion, ShortPeriodDerivatives
 from controllers.closed_loop import contraction_measure, control_power_ratio
+
+
+#: Order of the Pade approximant that stands for a transport delay in a linear loop: at the
+#: phase crossover of the shipped loops with delays up to 0.1 s (w tau < 3) its phase is
+#: exact to better than 1e-4 deg (tests/test_flight_analysis.py checks it against e^(-jw tau)).
+PADE_ORDER = 6
+
+
+def transport_delay(delay_s: float, order: int = PADE_ORDER) -> control.StateSpace:
+    """``e^(-s tau)`` as its Pade approximant, realised in the delay's own time scale.
+
+    ``control.pade`` gives the approximant of ``e^(-s' )`` in ``s' = s tau``; its
+    realisation ``(A, B, C, D)`` becomes ``(A / tau, B / tau, C, D)``, which keeps the
+    coefficients of order one however short the delay (written in ``s`` they span
+    ``tau^-order``). ``tau = 0`` is the identity.
+    """
+    if delay_s == 0.0:
+        return control.ss([], [], [], [[1.0]])
+    num, den = control.pade(1.0, order)
+    unit = control.ss(control.tf(num, den))
+    return control.ss(unit.A / delay_s, unit.B / delay_s, unit.C, unit.D)
 
 
 def short_period_plant(d: ShortPeriodDerivatives) -> control.StateSpace:
@@ -53,17 +76,37 @@ def baseline_loop(true_derivs: ShortPeriodDerivatives, design: AlphaLoopDesign,
     return -control.series(P, K), P, K
 
 
-def loop_margins(true_derivs: ShortPeriodDerivatives, design: AlphaLoopDesign,
-                 inversion: PitchRateInversion, wn_rad_s: float, zeta: float) -> dict:
-    """Gain/phase margins with the loop broken at the elevon command (:func:`baseline_loop`).
+def stability_margins(L: control.StateSpace, returnall: bool = False) -> tuple:
+    """``(gm, pm, w_pc, w_gc)`` of ``control.stability_margins`` (gain margin as a ratio,
+    phase margin deg, phase and gain crossovers rad/s; arrays of every crossing with
+    ``returnall``).  Its 'poly' method also solves for the stability margin, unused here,
+    whose polynomial overflows at the loop orders a delay brings (above 10): that warning
+    is silenced, the crossings are unaffected."""
+    with np.errstate(over="ignore"):
+        gm, pm, _, w_pc, w_gc, _ = control.stability_margins(L, returnall=returnall)
+    return gm, pm, w_pc, w_gc
 
-    Returns plain data: gain margin (dB), phase margin (deg), crossover
-    frequencies (rad/s), and the largest real part of the closed-loop poles.
+
+def loop_margins(true_derivs: ShortPeriodDerivatives, design: AlphaLoopDesign,
+                 inversion: PitchRateInversion, wn_rad_s: float, zeta: float,
+                 transport_delay_s: float = 0.0) -> dict:
+    """Gain/phase margins with the loop broken at the elevon command (:func:`baseline_loop`),
+    the scenario's own transport delay in front of the plant (:func:`margins_of_loop`)."""
+    _, P, K = baseline_loop(true_derivs, design, inversion, wn_rad_s, zeta)
+    return margins_of_loop(P, K, transport_delay_s)
+
+
+def margins_of_loop(P: control.StateSpace, K: control.StateSpace, transport_delay_s: float = 0.0) -> dict:
+    """Gain/phase margins of the loop ``L = -K D P`` broken at the plant input, where ``D`` is
+    the transport delay (:func:`transport_delay`) and ``K`` is closed with positive sign.
+
+    Returns plain data: gain margin (dB), phase margin (deg), crossover frequencies (rad/s),
+    the largest real part of the closed-loop poles (1/s), and the delay they include (s).
     """
-    L, P, K = baseline_loop(true_derivs, design, inversion, wn_rad_s, zeta)
-    gm, pm, _, w_pc, w_gc, _ = control.stability_margins(L)
-    closed = control.feedback(P, K, sign=+1)
-    poles = control.poles(closed)
+    Pd = control.series(transport_delay(transport_delay_s), P) if transport_delay_s else P
+    L = -control.series(Pd, K)
+    gm, pm, w_pc, w_gc = stability_margins(L)
+    poles = control.poles(control.feedback(Pd, K, sign=+1))
 
     def _finite(v):
         return float(v) if np.isfinite(v) else None
@@ -75,6 +118,7 @@ def loop_margins(true_derivs: ShortPeriodDerivatives, design: AlphaLoopDesign,
         "gain_crossover_rad_s": _finite(w_gc),
         "max_closed_loop_real_part_per_s": float(np.max(poles.real)),
         "linear_closed_loop_stable": bool(np.max(poles.real) < 0.0),
+        "transport_delay_s": float(transport_delay_s),
     }
 
 

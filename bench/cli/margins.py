@@ -5,7 +5,8 @@ The loop is :func:`bench.analysis.flight_analysis.baseline_loop` (the same funct
 ``loop_margins`` uses for the run summary): the short-period model of Eq. (41)
 linearised at the scenario's flight condition, in series with the linear
 actuator, closed by the inversion + PI designed at the design point, broken at
-the elevon command.  Units: rad, rad/s; magnitudes in dB, phases in deg.
+the elevon command, with the scenario's own ``uncertainty.transport_delay_s``.
+Units: rad, rad/s; magnitudes in dB, phases in deg.
 
 Registered by :mod:`bench.cli.app` through :func:`register`.
 """
@@ -21,6 +22,8 @@ from bench.io.atomic_files import atomic_write, atomic_write_text
 MARGINS_FILE = "margins.json"
 #: Frequency range of the plots, rad/s: below the PI zero, above the actuator.
 OMEGA_RANGE_RAD_S = (1e-2, 1e3)
+#: Below this loop gain, dB, the phase no longer bears on a margin: the phase axes end there.
+PLOTTED_MAGNITUDE_DB = -40.0
 
 
 def scenario_loop(scenario, source: str | Path = "scenario"):
@@ -64,11 +67,22 @@ def scenario_loop(scenario, source: str | Path = "scenario"):
     design = AlphaLoopDesign(design_d, cfg.omega_n_rad_s, cfg.zeta)
     inversion = PitchRateInversion(design_d, design.tau_q_s)
     L, _, _ = baseline_loop(true_d, design, inversion, *mode)
-    return L, loop_margins(true_d, design, inversion, *mode)
+    return L, loop_margins(true_d, design, inversion, *mode,
+                           transport_delay_s=scenario.uncertainty.transport_delay_s)
+
+
+def _phase_window(phase_deg, mag_db, ref_deg: float) -> tuple[float, float]:
+    """Phase axis limits, deg: the phase where ``|L|`` is above :data:`PLOTTED_MAGNITUDE_DB`
+    and the -180-deg reference, so that a delay's phase, falling without bound where the
+    loop has no gain left, does not squeeze the crossovers into a line."""
+    seen = phase_deg[mag_db >= PLOTTED_MAGNITUDE_DB]
+    seen = seen if seen.size else phase_deg
+    return min(seen.min(), ref_deg) - 30.0, max(seen.max(), ref_deg) + 30.0
 
 
 def write_margin_plots(L, margins: dict, out_dir: Path, title: str) -> list[Path]:
-    """Bode (with the margins marked) and Nichols plots of the SISO loop ``L``."""
+    """Bode (with the margins marked) and Nichols plots of the SISO loop ``L`` and the
+    transport delay ``margins`` include, taken exactly (``e^(-j w tau)``)."""
     import matplotlib
     matplotlib.use("Agg")
     import control
@@ -76,13 +90,16 @@ def write_margin_plots(L, margins: dict, out_dir: Path, title: str) -> list[Path
     import numpy as np
 
     omega = np.logspace(*np.log10(OMEGA_RANGE_RAD_S), 2000)
-    h = np.squeeze(control.frequency_response(L, omega).complex)
+    h = np.squeeze(control.frequency_response(L, omega).complex) \
+        * np.exp(-1j * omega * margins.get("transport_delay_s", 0.0))
     mag_db = 20 * np.log10(np.abs(h))
     phase_deg = np.degrees(np.unwrap(np.angle(h)))
     gm, pm = margins["gain_margin_db"], margins["phase_margin_deg"]
     w_gc, w_pc = margins["gain_crossover_rad_s"], margins["phase_crossover_rad_s"]
     head = (f"GM {gm:.1f} dB at {w_pc:.1f} rad/s" if gm is not None else "GM infinite") + ", " + \
            (f"PM {pm:.1f} deg at {w_gc:.1f} rad/s" if pm is not None else "PM infinite")
+    if margins.get("transport_delay_s"):
+        title += f", with its {1e3 * margins['transport_delay_s']:g}-ms transport delay"
 
     fig, (ax_m, ax_p) = plt.subplots(2, 1, figsize=(9, 6.5), sharex=True)
     ax_m.semilogx(omega, mag_db, color="#1f77b4")
@@ -91,6 +108,8 @@ def write_margin_plots(L, margins: dict, out_dir: Path, title: str) -> list[Path
     # phase reference: the -180 deg line (mod 360) nearest the curve at crossover
     ref = -180.0 + 360.0 * np.round((np.interp(w_gc or omega[0], omega, phase_deg) + 180.0) / 360.0)
     ax_p.axhline(ref, color="k", lw=0.7)
+    phase_window = _phase_window(phase_deg, mag_db, ref)
+    ax_p.set_ylim(*phase_window)
     if w_gc is not None and pm is not None:
         for ax in (ax_m, ax_p):
             ax.axvline(w_gc, color="#2ca02c", ls="--", lw=1)
@@ -115,6 +134,8 @@ def write_margin_plots(L, margins: dict, out_dir: Path, title: str) -> list[Path
     fig, ax = plt.subplots(figsize=(7.5, 6.5))
     ax.plot(phase_deg - (ref + 180.0), mag_db, color="#1f77b4")   # critical point at -180 deg
     ax.plot([-180.0], [0.0], "r+", ms=14, mew=2, label="critical point (-180 deg, 0 dB)")
+    ax.set_xlim(*(w - (ref + 180.0) for w in phase_window))
+    ax.set_ylim(max(mag_db.min(), PLOTTED_MAGNITUDE_DB) - 5.0, mag_db.max() + 5.0)
     ax.set_xlabel("phase of L [deg]")
     ax.set_ylabel("|L| [dB]")
     ax.grid(True, alpha=0.3)

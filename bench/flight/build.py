@@ -256,12 +256,14 @@ def build_alpha_autopilot(cfg: AlphaAutopilotConfig, law_cfg, plant_cfg, plant,
     true_d = flight_condition_derivatives(plant_cfg, plant.speed_fps, plant.altitude_ft,
                                           getattr(plant, "input_gain", 1.0))   # the uncertainty's
     mode = actuator_mode(plant)
+    delay_s = getattr(plant, "n_delay", 0) * dt_s          # the uncertainty's transport delay
     facts = {**controller.info(), "alpha_loop": design.as_dict(),
              "design_point": {"speed_fps": cfg.design_speed_fps, "altitude_ft": cfg.design_altitude_ft,
                               "derivatives": design_d.__dict__},
              "flight_condition_derivatives": true_d.__dict__,
              "m_delta_ratio": true_d.m_delta_per_s2 / design_d.m_delta_per_s2,
-             "margins": (loop_margins(true_d, design, inversion, *mode) if mode is not None
+             "margins": (loop_margins(true_d, design, inversion, *mode, transport_delay_s=delay_s)
+                         if mode is not None
                          else "not computed: the pitch control has no second-order actuator"),
              **contraction_analysis(true_d, design, inversion)}
     return controller, facts
@@ -302,19 +304,14 @@ def build_state_space_controller(cfg: StateSpaceControllerConfig, law_cfg, plant
             facts["true_linearisation"] = {"A": A_t.tolist(), "B": B_t.tolist()}
     elif aircraft and d["n"] == 2 and actuator_mode(plant) is not None:   # x = [alpha, q]
         import control
-        from bench.analysis.flight_analysis import actuator_model, short_period_plant
+        from bench.analysis.flight_analysis import actuator_model, margins_of_loop, short_period_plant
         true_d = flight_condition_derivatives(plant_cfg, plant.speed_fps, plant.altitude_ft,
                                               getattr(plant, "input_gain", 1.0))
         f_u = true_d.B
         P = control.series(actuator_model(*actuator_mode(plant)), short_period_plant(true_d))
-        L = -control.series(P, feedback_lti(design))     # broken at the elevon command
-        gm, pm, _, _, _, _ = control.stability_margins(L)
-        poles = control.poles(control.feedback(P, feedback_lti(design), sign=+1))
         facts["flight_condition_derivatives"] = true_d.__dict__
-        facts["margins_at_elevon"] = {
-            "gain_margin_db": float(20 * np.log10(gm)) if np.isfinite(gm) and gm > 0 else None,
-            "phase_margin_deg": float(pm) if np.isfinite(pm) else None,
-            "max_closed_loop_real_part_per_s": float(np.max(poles.real))}
+        # broken at the elevon command, with the uncertainty's transport delay
+        facts["margins_at_elevon"] = margins_of_loop(P, feedback_lti(design), getattr(plant, "n_delay", 0) * dt_s)
     if f_u is not None and f_u.shape == design.B.shape:
         facts["contraction_measure_eq25"] = contraction_measure(design.B, f_u)
     return controller, facts

@@ -168,7 +168,8 @@ def linear_gain_margins(L) -> dict:
     phase-crossover frequencies (rad/s), and whether the linear loop is stable at ``k = 1``.
     """
     import control
-    gm, _, _, w_pc, _, _ = control.stability_margins(L, returnall=True)
+    from bench.analysis.flight_analysis import stability_margins
+    gm, _, w_pc, _ = stability_margins(L, returnall=True)
     gm, w_pc = np.atleast_1d(gm).astype(float), np.atleast_1d(w_pc).astype(float)
     ok = np.isfinite(gm) & (gm > 0) & np.isfinite(w_pc)
     gm, w_pc = gm[ok], w_pc[ok]
@@ -189,10 +190,15 @@ def linear_gain_margins(L) -> dict:
 
 
 def linear_gain_prediction(scenario, source: str | Path = "scenario") -> dict | None:
-    """The baseline's linear gain margins with the loop broken at the plant input, or None."""
+    """The baseline's linear gain margins with the loop broken at the plant input, the
+    scenario's own ``uncertainty.transport_delay_s`` in the loop as it flies; or None."""
+    import control
+    from bench.analysis.flight_analysis import transport_delay
     from bench.studies.delay_margin import baseline_return_ratio
     L = baseline_return_ratio(scenario, source)
-    return None if L is None else linear_gain_margins(L)
+    if L is None:
+        return None
+    return linear_gain_margins(control.series(transport_delay(scenario.uncertainty.transport_delay_s), L))
 
 
 # ------------------------------------------------------------------------------ driver
