@@ -46,7 +46,12 @@ class ClosedLoopModel:
 
     def is_hurwitz(self) -> bool:
         """Assumption 2 of the theorem: every eigenvalue of ``A_hat`` in the open left half-plane."""
-        return bool(np.all(np.linalg.eigvals(self.A_hat).real < 0.0))
+        return not self.unstable_eigenvalues().size
+
+    def unstable_eigenvalues(self) -> np.ndarray:
+        """Eigenvalues of ``A_hat`` (Eq. 11) with real part >= 0 (empty when Hurwitz)."""
+        ev = np.linalg.eigvals(self.A_hat)
+        return ev[ev.real >= 0.0]
 
 
 def assemble_closed_loop(A, B, C1, C2, inner: StateSpaceCompensator,

@@ -130,8 +130,7 @@ class StateSpaceDesign:
 
     def unstable_eigenvalues(self) -> np.ndarray:
         """Eigenvalues of ``A_hat`` (Eq. 11) with real part >= 0 (empty when Hurwitz)."""
-        ev = np.linalg.eigvals(self.closed_loop().A_hat)
-        return ev[ev.real >= 0.0]
+        return self.closed_loop().unstable_eigenvalues()
 
     def as_dict(self) -> dict[str, list]:
         """The eleven matrices as nested lists (absent static-gain matrices left out)."""

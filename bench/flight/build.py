@@ -67,6 +67,14 @@ def build_simple_controller(cfg: SimpleControllerConfig, law_cfg, plant_type: st
     C2 = np.eye(2)
     nominal = NominalController(C1_NOMINAL, C2, inner, outer)
     model = assemble_closed_loop(A_NOMINAL, B_NOMINAL, C1_NOMINAL, C2, inner, outer)
+    bad = model.unstable_eigenvalues()
+    if bad.size:      # its reference model (Eq. 11) diverges: nothing to track, for any law
+        from bench.errors import ScenarioError
+        raise ScenarioError(
+            f"controller.k_p, k_i, k_state ({cfg.k_p:g}, {cfg.k_i:g}, {list(cfg.k_state)}): the design "
+            f"closed loop A_hat of Eq. (11) on the plant of Eq. (35) is not Hurwitz, so the reference "
+            f"model y_model diverges; eigenvalues with real part >= 0: "
+            + ", ".join(f"{v.real:.6g}{v.imag:+.6g}j" for v in bad))
     controller = augment(nominal, model, law_cfg, dt_s,
                          z_labels=["phi (integrator)", "x1 (position)", "x2 (velocity)"])
     design = controller.info()
