@@ -95,6 +95,9 @@ CATALOGUE: list[tuple[str, list[str], int, str]] = [
     ("plant/controller mismatch", ["run", "{d}/mismatch.yaml", "--out", "{out}"], 2, "cannot fly plant"),
     ("negative seed", ["run", "{d}/negative_seed.yaml", "--out", "{out}"], 2, "nn.seed"),
     ("negative q_diag", ["run", "{d}/negative_q.yaml", "--out", "{out}"], 2, "q_diag"),
+    # wn dt_s 2.5: the wing's Heun-stepped actuator limit-cycles on its rate limit in level flight
+    ("wing step beyond its actuator", ["run", "flying_wing_600_baseline", "--set", "dt_s=0.05",
+                                       "--out", "{out}"], 2, "stable below dt_s = 0.0436 s"),
     # a baseline has no law to refuse it, but its reference model would diverge to 1e84
     ("unstable simple design, baseline", ["run", "simple_baseline", "--set", "controller.k_state=[-8,-4]",
                                           "--out", "{out}"], 2, "controller.k_p, k_i, k_state"),

@@ -215,3 +215,20 @@ def test_trims_at_sea_level_altitude_without_touching_the_ground():
     for _ in range(400):
         p.step(np.zeros(1))
     assert p.departure() is None and abs(p.info()["alpha_trim_deg"]) < 10.0
+
+
+@pytest.mark.parametrize("factor, grows", [(0.97, False), (1.03, True)])
+def test_the_validated_step_limit_is_where_the_xml_actuator_diverges(factor, grows):
+    """The scenario's largest step (bench.config.flying_wing.heun_max_step_s) against the
+    aircraft itself: JSBSim stepping the XML actuator, released from a small deviation with
+    the command held at trim and no rate limit, damps it just below the limit and amplifies
+    it just above."""
+    from bench.config.flying_wing import heun_max_step_s
+    dt_s = factor * heun_max_step_s(50.0, 0.7)
+    fdm = flying_wing_plant(dt_s, 600.0, ALT_FT).fdm
+    fdm["fcs/elevon-rate-limit-deg_sec"] = 1e9
+    fdm["fcs/elevon-dev-rad"] = 1e-4
+    for _ in range(300):
+        fdm.run()
+    size = abs(fdm["fcs/elevon-dev-rad"]) + abs(fdm["fcs/elevon-rate-rad_sec"]) * dt_s
+    assert (size > 1e-4) == grows, size

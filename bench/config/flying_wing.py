@@ -27,6 +27,7 @@ from __future__ import annotations
 
 from typing import Literal
 
+import numpy as np
 from pydantic import Field, model_validator
 
 from bench.config.base import StrictModel
@@ -39,6 +40,32 @@ class ActuatorConfig(StrictModel):
     zeta: float = Field(0.7, gt=0, description="damping ratio, -")
     rate_limit_deg_s: float = Field(80.0, gt=0, description="rate limit, deg/s")
     position_limit_deg: float = Field(30.0, gt=0, description="position limit (symmetric), deg")
+
+
+def heun_spectral_radius(wn_rad_s: float, zeta: float, dt_s: float) -> float:
+    """Spectral radius of one step of the wing's elevon actuator, as the aircraft steps it.
+
+    The XML's "Elevon actuator" channel integrates ``[e, rate]`` with explicit Heun
+    (trapezoidal RK2): on its linear part ``x' = F x``, ``F = [[0, 1], [-wn^2, -2 zeta wn]]``,
+    a step multiplies ``x`` by ``I + h F + (h F)^2 / 2`` (``h = dt_s``).  Above 1 the
+    discrete actuator diverges whatever the continuous one does, and its rate and position
+    limits turn that into a limit cycle on the rate limit.
+    """
+    hF = dt_s * np.array([[0.0, 1.0], [-wn_rad_s ** 2, -2.0 * zeta * wn_rad_s]])
+    return float(max(abs(np.linalg.eigvals(np.eye(2) + hF + hF @ hF / 2.0))))
+
+
+def heun_max_step_s(wn_rad_s: float, zeta: float) -> float:
+    """The step ``dt_s`` at which :func:`heun_spectral_radius` reaches 1 (s), by bisection:
+    the radius falls below 1 for small steps (``1 - zeta wn h`` to first order) and rises
+    past it once, at ``wn h`` = 2 for real poles, less for lighter damping."""
+    lo, hi = 0.0, 1.0 / wn_rad_s
+    while heun_spectral_radius(wn_rad_s, zeta, hi) < 1.0:
+        lo, hi = hi, 2.0 * hi
+    for _ in range(60):
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if heun_spectral_radius(wn_rad_s, zeta, mid) < 1.0 else (lo, mid)
+    return lo
 
 
 class DepartureConfig(StrictModel):

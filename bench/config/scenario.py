@@ -482,6 +482,26 @@ class Scenario(StrictModel):
         "'flight'): loaded and checked by bench.flight.experiment before the run is built; each one's "
         "robustness goes into summary.json (bench/analysis/requirements.py)")
 
+    @field_validator("dt_s")
+    @classmethod
+    def _wing_actuator_steps(cls, dt_s: float, info):
+        """The wing's elevon actuator is stable as the aircraft steps it (explicit Heun, one step
+        of ``dt_s``): above its largest step it limit-cycles on its rate limit in level flight."""
+        plant = info.data.get("plant")
+        if getattr(plant, "type", None) != "flying_wing":
+            return dt_s
+        from bench.config.flying_wing import heun_max_step_s
+        act = plant.actuator
+        max_dt_s = heun_max_step_s(act.wn_rad_s, act.zeta)
+        if dt_s >= max_dt_s:
+            raise ValueError(
+                f"{dt_s:g} s is too long a step for the wing's elevon actuator (plant.actuator."
+                f"wn_rad_s {act.wn_rad_s:g}, zeta {act.zeta:g}): the aircraft steps it with explicit "
+                f"Heun, which diverges at wn dt_s = {act.wn_rad_s * dt_s:.3g}; it is stable below "
+                f"dt_s = {max_dt_s:.4g} s (wn dt_s {act.wn_rad_s * max_dt_s:.3g}; the shipped "
+                f"scenarios fly 0.0025 s)")
+        return dt_s
+
     @model_validator(mode="after")
     def _one_adaptive_law(self):
         enabled = [name for name in ADAPTIVE_SECTIONS if getattr(self, name).enabled]
