@@ -8,7 +8,7 @@ import pandas as pd
 import pytest
 
 from bench.cli import main
-from bench.config.yaml_text import parse_yaml
+from bench.config.yaml_text import YAMLError, parse_yaml
 
 
 @pytest.mark.parametrize("text, value", [
@@ -65,3 +65,18 @@ def test_text_in_an_inline_matrix_is_still_refused(tmp_path, capsys, entry):
     err = capsys.readouterr().err
     assert f"{path}: key 'controller.matrices.D_xi': non-numeric entries" in err
     assert "Traceback" not in err
+
+
+@pytest.mark.parametrize("text, key, lines", [
+    ("duration_s: 2\ndt_s: 0.01\nduration_s: 3\n", "duration_s", (3, 1)),
+    ("nn: {gamma1: 5, gamma1: 7}\n", "gamma1", (1, 1)),   # the same line
+    ("cases:\n  a:\n    - {type: cg_shift, aft_in: 1, aft_in: 2}\n", "aft_in", (3, 3)),
+])
+def test_a_key_given_twice_is_refused_with_both_lines(text, key, lines):
+    """YAML forbids it and PyYAML kept the last value silently (a 3-s run for a 2-s file)."""
+    with pytest.raises(YAMLError, match=rf"line {lines[0]}, .*'{key}' is given twice \(first on line {lines[1]}\)"):
+        parse_yaml(text)
+
+
+def test_a_merge_key_may_still_be_overridden():
+    assert parse_yaml("base: &b {p: 1, q: 2}\nm: {<<: *b, p: 3}\n")["m"] == {"p": 3, "q": 2}

@@ -11,6 +11,9 @@ without a sign in the exponent (``1e-3``, ``1E5``, ``.5e2``, ``2.e+4``) is a flo
 YAML 1.1 (PyYAML's) reads those as text, so the ``1e-3`` a MATLAB or Python user
 writes in a gain matrix would be refused as a non-numeric entry; YAML 1.2 and JSON
 read it as the number.  A quoted ``"1e-3"`` stays text.
+
+One restriction: a key given twice in one mapping is an error (YAML forbids it; PyYAML
+keeps the last one silently).
 """
 
 from __future__ import annotations
@@ -27,9 +30,30 @@ YAMLError = yaml.YAMLError
 EXPONENT_FLOAT = re.compile(r"^[-+]?(?:[0-9][0-9_]*(?:\.[0-9_]*)?|\.[0-9_]+)[eE][-+]?[0-9]+$")
 
 
+class DuplicateKeyError(yaml.YAMLError):
+    """A key given twice in one mapping; the message is one line with both places."""
+
+
 class _BenchLoader(getattr(yaml, "CSafeLoader", yaml.SafeLoader)):
     """libyaml's safe loader when PyYAML has it (else the pure-Python one), with
-    :data:`EXPONENT_FLOAT` read as floats."""
+    :data:`EXPONENT_FLOAT` read as floats and a key given twice in one mapping refused."""
+
+    def construct_mapping(self, node, deep=False):
+        """A mapping whose keys are unique: YAML says so, PyYAML keeps the last silently, so
+        ``duration_s: 2`` then ``duration_s: 3`` would fly 3 s.  Keys merged in with ``<<``
+        may be overridden, as YAML intends."""
+        if isinstance(node, yaml.MappingNode):
+            first: dict[Any, Any] = {}
+            for key_node, _ in node.value:
+                if key_node.tag == "tag:yaml.org,2002:merge" or not isinstance(key_node, yaml.ScalarNode):
+                    continue
+                key = self.construct_object(key_node)
+                if key in first:
+                    mark = key_node.start_mark
+                    raise DuplicateKeyError(f"line {mark.line + 1}, column {mark.column + 1}: the key "
+                                            f"{key!r} is given twice (first on line {first[key].line + 1})")
+                first[key] = key_node.start_mark
+        return super().construct_mapping(node, deep=deep)
 
 
 _BenchLoader.add_implicit_resolver("tag:yaml.org,2002:float", EXPONENT_FLOAT, list("-+0123456789."))
