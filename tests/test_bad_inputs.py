@@ -98,6 +98,14 @@ CATALOGUE: list[tuple[str, list[str], int, str]] = [
     # wn dt_s 2.5: the wing's Heun-stepped actuator limit-cycles on its rate limit in level flight
     ("wing step beyond its actuator", ["run", "flying_wing_600_baseline", "--set", "dt_s=0.05",
                                        "--out", "{out}"], 2, "stable below dt_s = 0.0436 s"),
+    # ramps longer than the time between transitions: the command never reaches its level
+    ("square-wave ramp over half its period", ["run", "simple_augmented", "--set", "command.rise_time_s=30",
+                                               "--out", "{out}"], 2, "(with --set command.rise_time_s=30"),
+    ("doublet ramp over its hold", ["run", "flying_wing_600_baseline", "--set", "command.rise_time_s=10",
+                                    "--set", "command.hold_s=1", "--out", "{out}"], 2,
+     "rise_time_s = 10 s is longer than the 1 s between transitions (hold_s)"),
+    ("a misspelt section by --set", ["run", "simple_augmented", "--set", "NN.gamma1=5", "--out", "{out}"], 2,
+     "key 'NN': unknown key (with --set NN.gamma1=5"),
     # a baseline has no law to refuse it, but its reference model would diverge to 1e84
     ("unstable simple design, baseline", ["run", "simple_baseline", "--set", "controller.k_state=[-8,-4]",
                                           "--out", "{out}"], 2, "controller.k_p, k_i, k_state"),

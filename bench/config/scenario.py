@@ -405,6 +405,15 @@ class _SmoothedCommandConfig(StrictModel):
     rise_time_s: float = Field(1.0, gt=0, description="cosine ramp of each transition, s")
 
 
+def _ramps_end_before_the_next(rise_time_s: float, between_s: float, name: str) -> None:
+    """Each transition's ramp ends before the next transition starts: a longer ramp never
+    reaches its level (rise_time_s 30 s on a 20-s square wave peaked at 0.37 of its amplitude)."""
+    if rise_time_s > between_s:
+        raise ValueError(f"rise_time_s = {rise_time_s:g} s is longer than the {between_s:g} s between "
+                         f"transitions ({name}): each ramp would be cut short of its level; make "
+                         f"rise_time_s at most {between_s:g} s")
+
+
 class DoubletTrainConfig(_SmoothedCommandConfig):
     type: Literal["doublet_train"]
     hold_s: float = Field(5.0, gt=0)
@@ -416,6 +425,7 @@ class DoubletTrainConfig(_SmoothedCommandConfig):
         if 2.0 * self.hold_s > self.period_s:
             raise ValueError(f"the doublets overlap: each lasts 2 hold_s = {2.0 * self.hold_s:g} s, "
                              f"longer than period_s = {self.period_s:g} s between their starts")
+        _ramps_end_before_the_next(self.rise_time_s, self.hold_s, "hold_s")
         return self
 
     def build(self, duration_s: float) -> SmoothedSteps:
@@ -426,6 +436,11 @@ class DoubletTrainConfig(_SmoothedCommandConfig):
 class SquareWaveConfig(_SmoothedCommandConfig):
     type: Literal["square_wave"]
     period_s: float = Field(20.0, gt=0)
+
+    @model_validator(mode="after")
+    def _ramps_fit(self):
+        _ramps_end_before_the_next(self.rise_time_s, 0.5 * self.period_s, "period_s / 2")
+        return self
 
     def build(self, duration_s: float) -> SmoothedSteps:
         return square_wave(self.amplitude, self.start_s, self.period_s, duration_s, self.rise_time_s)
@@ -777,8 +792,11 @@ def format_validation(exc: ValidationError, source: str, set_by: Mapping[str, st
         else:
             got = f" (got {value!r})"
         setter = next((v for k, v in (set_by or {}).items() if loc == k or loc.startswith(k + ".")), None)
+        within = [v for k, v in (set_by or {}).items() if loc and k.startswith(loc + ".")]
         if setter is not None:     # the user's override, not the file, holds this value
             lines.append(f"{setter}: key '{loc}': {msg}{got} (scenario {Path(source).name})")
+        elif within:               # the section is the file's and the overrides' together
+            lines.append(f"{source}: key '{loc}': {msg}{got} (with {', '.join(within)})")
         else:
             lines.append(f"{source}: key '{loc or '(top level)'}': {msg}{got}")
     return "\n".join(lines)
