@@ -234,6 +234,14 @@ class OutputConfig(StrictModel):
     display_label: str | None = Field(None, description="label in plots (default: label)")
     display_scale: float = Field(1.0, description="display units per controller unit")
 
+    @field_validator("of")
+    @classmethod
+    def _some_weight(cls, of: dict[str, float]) -> dict[str, float]:
+        if not any(of.values()):
+            raise ValueError(f"every weight is 0 ({of}): the output would be 0 whatever the aircraft "
+                             f"does; weight at least one state")
+        return of
+
 
 class BoundConfig(StrictModel):
     """Departure when ``property`` (minus its trim value if ``relative_to_trim``) leaves [min, max]."""

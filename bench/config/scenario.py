@@ -549,6 +549,10 @@ class Scenario(StrictModel):
                                      f"duration_s {self.duration_s:g} has {transitions:.3g} transitions; "
                                      f"at most {MAX_COMMAND_TRANSITIONS} "
                                      f"(bench.config.scenario.MAX_COMMAND_TRANSITIONS)")
+        if self.uncertainty.transport_delay_s >= self.duration_s:
+            raise ValueError(f"uncertainty.transport_delay_s = {self.uncertainty.transport_delay_s:g} s is "
+                             f"at or beyond the run's end (duration_s = {self.duration_s:g} s): no "
+                             f"command would reach the plant, which would fly open loop")
         flies = CONTROLLER_PLANTS.get(self.controller.type)
         if flies is not None and self.plant.type not in flies:
             raise ValueError(f"controller {self.controller.type!r} cannot fly plant {self.plant.type!r} "

@@ -30,7 +30,7 @@ import math
 from typing import Annotated, Literal
 
 import numpy as np
-from pydantic import AfterValidator, Field, ValidationInfo
+from pydantic import AfterValidator, Field, ValidationInfo, field_validator
 
 from bench.config.base import StrictModel
 
@@ -94,6 +94,13 @@ class GustConfig(StrictModel):
         "local", description="frame of the direction: body, wind or local (north-east-down)")
     direction: tuple[float, float, float] = Field(
         (0.0, 0.0, -1.0), description="gust direction in its frame (default: an updraft)")
+
+    @field_validator("direction")
+    @classmethod
+    def _a_direction(cls, direction: tuple[float, float, float]) -> tuple[float, float, float]:
+        if not any(direction):
+            raise ValueError("[0, 0, 0] is no direction: the gust would not blow")
+        return direction
 
     @property
     def neutral(self) -> bool:
