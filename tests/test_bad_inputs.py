@@ -114,6 +114,10 @@ CATALOGUE: list[tuple[str, list[str], int, str]] = [
      "no command would reach the plant"),
     ("an output of zero weights", ["run", "f16_600_baseline", "--set", "plant.outputs.alpha.of={{alpha_rad: 0.0}}",
                                    "--out", "{out}"], 2, "plant.outputs.alpha.of"),
+    ("trim --set outside the aircraft", ["trim", "--scenario", "f16_600_baseline", "--set", "nn.gama1=5"], 2,
+     "'nn.gama1' would change nothing"),
+    ("linearize --set outside the aircraft", ["linearize", "--scenario", "f16_600_baseline", "--set",
+                                              "controller.omega_n_rad_s=-3"], 2, "would change nothing"),
     # a baseline has no law to refuse it, but its reference model would diverge to 1e84
     ("unstable simple design, baseline", ["run", "simple_baseline", "--set", "controller.k_state=[-8,-4]",
                                           "--out", "{out}"], 2, "controller.k_p, k_i, k_state"),

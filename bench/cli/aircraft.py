@@ -39,6 +39,10 @@ CONDITION_KEYS = {"flying_wing": ("plant.speed_fps", "plant.altitude_ft"),
                   "jsbsim": ("plant.trim.speed_fps", "plant.trim.altitude_ft")}
 
 
+#: The scenario keys ``bench trim/linearize --scenario`` reads (so the ones ``--set`` may change).
+AIRCRAFT_KEYS = ("plant", "dt_s")
+
+
 def scenario_aircraft(args: argparse.Namespace):
     """The validated plant section of ``--scenario`` (a scenario or a plant fragment such as
     ``aircraft/f16``) with the ``--set`` overrides and then ``--speed-fps`` / ``--altitude-ft``
@@ -51,10 +55,15 @@ def scenario_aircraft(args: argparse.Namespace):
         For a plant section that does not validate (a value named as the option that gave it)
         or a plant that is not a JSBSim aircraft.
     """
-    from bench.config.scenario import load_plant
+    from bench.config.scenario import load_plant, parse_override
     from bench.errors import ScenarioError
     from bench.sim.linearize import LINEARIZE_DT_S
     overrides = list(args.set or [])
+    for o in overrides:
+        key = parse_override(o)[0]
+        if key[0] not in AIRCRAFT_KEYS:
+            raise ScenarioError(f"--set {o}: the trim and the linearisation read only the scenario's "
+                                f"{' and '.join(AIRCRAFT_KEYS)}; '{'.'.join(map(str, key))}' would change nothing")
     section, data = load_plant(args.scenario, overrides)
     keys = CONDITION_KEYS.get(section.plant.type)
     if keys is None:
