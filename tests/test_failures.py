@@ -127,11 +127,17 @@ def test_the_polynomial_loop_flies_the_input_and_sensor_failures_alike():
 @pytest.mark.parametrize("name, column", [("flying_wing_600_augmented", "elevon_pos_deg"),
                                           ("f16_600_augmented", "elevator_act_rad")])
 def test_a_stuck_surface_holds_its_position_after_the_start(name, column):
+    """... and u_applied, what the plant receives, is that held deviation (docs/log_format.md),
+    not the command that goes on moving."""
     result, scenario = _fly(name, [ONE_OF_EACH["surface_stuck"]])
     before, after = _after(result, scenario.dt_s, column)
     assert np.ptp(before) > 1e-3                            # it was moving
     np.testing.assert_allclose(after, after[0], rtol=0, atol=1e-12)
     assert after[0] == pytest.approx(before[-1], abs=abs(np.diff(before)).max() * 1.01)
+    _, applied = _after(result, scenario.dt_s, "u_applied")
+    _, command = _after(result, scenario.dt_s, "u")
+    np.testing.assert_allclose(applied[1:], applied[1], rtol=0, atol=1e-15)
+    assert np.ptp(command) > 1e-3
 
 
 def test_a_hardover_reaches_its_stop_at_the_actuator_rate_limit():

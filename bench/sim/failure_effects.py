@@ -159,7 +159,8 @@ class _BenchActuatorSurface:
     """A mapped aircraft's control through the bench actuator in front of the model's own.
     Stuck: the bench actuator frozen (first order with rate limit 0 holds its output
     exactly, whatever its kind), in both copies of its parameters (the plant's, which the
-    general loop steps, and its sampled map's, which the compiled loop steps); hard-over:
+    general loop steps, and its sampled map's, which the compiled loop steps), and the input
+    held at the surface's deviation; hard-over:
     the command held at the actuator's stop."""
 
     def __init__(self, plant):
@@ -176,6 +177,10 @@ class _BenchActuatorSurface:
     def stick(self, j: int, hooks: InputHooks) -> None:
         for row in self._param_rows(j):
             row[A.kind], row[A.rate_limit] = FIRST_ORDER, 0.0
+        # what the plant receives from now on is the surface's deviation (read back from the
+        # model, whichever loop holds the actuator's state): the frozen actuator ignores it,
+        # u_applied logs it as the flying wing's does
+        hooks.hold_input(j, self.plant.position(j) - self.plant.control_trims[j])
 
     def hardover(self, j: int, positive: bool, hooks: InputHooks) -> None:
         act = self.plant.actuators[j]
