@@ -31,8 +31,8 @@ cases:
     - {type: cg_shift, aft_in: 8.1, start_s: 30.0}
   # The alpha vane reads 0.5 deg high (0.00873 rad): a usual vane installation / calibration
   # tolerance, a quarter of the 2-deg doublet. No law can see a measurement bias: the true alpha
-  # settles 0.5 deg low, and at 600 ft/s the trim alpha is only about 0.8 deg, so the wing loses
-  # a large part of its lift and sinks (1 deg loses the 2000-ft altitude bound in 15 s).
+  # settles 0.5 deg low, and at 600 ft/s the trim alpha is only 1.15 deg, so the wing loses
+  # over 40 % of its lift and sinks (1 deg loses the 2000-ft altitude bound in 15 s).
   alpha_bias_half_deg:
     - {type: sensor_bias, entry: 0, value: 0.008726646259971648, start_s: 30.0}
   # The pitch-rate gyro frozen (a gyro or data-bus failure): the loop loses its pitch damping
