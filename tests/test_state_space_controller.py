@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import importlib.util
 import json
+import re
 from pathlib import Path
 
 import control
@@ -224,6 +225,20 @@ def test_a_design_written_to_a_matrix_file_reads_back_unchanged(tmp_path, suffix
     design = design_from_matrices(simple_matrices())
     back = design_from_matrices(read_matrix_file(write_matrix_file(design, tmp_path / f"m{suffix}")))
     assert back.as_dict() == design.as_dict()
+
+
+@pytest.mark.parametrize("write, words", [
+    (lambda p: p.write_bytes(b"garbage"), "not a NumPy .npz archive"),
+    (lambda p: np.savez(p, A=np.array([object()], dtype=object)), "holds object arrays (pickled data)"),
+])
+def test_an_npz_that_is_not_plain_arrays_is_named_for_what_it_is(tmp_path, write, words):
+    """numpy calls both a pickle and suggests allow_pickle, which the bench never sets."""
+    from bench.config.controller_matrices import MatrixFileError
+    path = tmp_path / "m.npz"
+    write(path)
+    with pytest.raises(MatrixFileError, match=re.escape(words)) as info:
+        read_matrix_file(path)
+    assert "allow_pickle" not in str(info.value)
 
 
 # ------------------------------------------------------------------------ the LQR design

@@ -61,13 +61,23 @@ def _read_mat(path: Path) -> dict:
 
 
 def _read_npz(path: Path) -> dict:
+    # numpy takes any file that is neither a zip nor an .npy for a pickle, and says to load it
+    # with allow_pickle: the bench loads plain arrays only, so those are named for what they are
+    if path.is_file() and not zipfile.is_zipfile(path) and path.read_bytes()[:6] != b"\x93NUMPY":
+        raise MatrixFileError(f"{path}: not a NumPy .npz archive (an .npz is a zip of named .npy "
+                              f"arrays, as numpy.savez writes)")
     try:
         with np.load(path, allow_pickle=False) as data:
             if not hasattr(data, "files"):
                 raise MatrixFileError(f"{path}: a single .npy array, expected an .npz archive of "
                                       "named arrays (numpy.savez)")
             return {k: data[k] for k in data.files}
-    except (ValueError, OSError, zipfile.BadZipFile, EOFError) as exc:
+    except ValueError as exc:
+        if "pickle" in str(exc):
+            raise MatrixFileError(f"{path}: holds object arrays (pickled data), which the bench does "
+                                  f"not load: save numeric arrays with numpy.savez") from None
+        raise MatrixFileError(f"{path}: not a readable NumPy .npz file ({exc})") from None
+    except (OSError, zipfile.BadZipFile, EOFError) as exc:
         raise MatrixFileError(f"{path}: not a readable NumPy .npz file ({exc})") from None
 
 
