@@ -118,6 +118,8 @@ CATALOGUE: list[tuple[str, list[str], int, str]] = [
      "'nn.gama1' would change nothing"),
     ("linearize --set outside the aircraft", ["linearize", "--scenario", "f16_600_baseline", "--set",
                                               "controller.omega_n_rad_s=-3"], 2, "would change nothing"),
+    ("simple PI without integral gain", ["run", "simple_baseline", "--set", "controller.k_i=0", "--out", "{out}"],
+     2, "key 'controller.k_i': must not be 0"),
     # a baseline has no law to refuse it, but its reference model would diverge to 1e84
     ("unstable simple design, baseline", ["run", "simple_baseline", "--set", "controller.k_state=[-8,-4]",
                                           "--out", "{out}"], 2, "controller.k_p, k_i, k_state"),

@@ -156,8 +156,17 @@ class SimpleControllerConfig(StrictModel):
 
     type: Literal["simple_pi_state_feedback"]
     k_p: float = 7.3
-    k_i: float = 2.2
+    k_i: float = Field(2.2, description="integral gain, 1/s; the PI's integrator is realised with "
+                       "gain K_i (READING.md), so it must not be 0")
     k_state: tuple[float, float] = Field((8.0, 4.0), description="u_xi = -(k0 x1 + k1 x2)")
+
+    @field_validator("k_i")
+    @classmethod
+    def _an_integrator(cls, k_i: float) -> float:
+        if k_i == 0.0:
+            raise ValueError("must not be 0: the PI outer loop (Eqs. 36-37) realises its integrator "
+                             "with gain K_i (READING.md)")
+        return k_i
 
 
 class AlphaAutopilotConfig(StrictModel):
