@@ -120,6 +120,9 @@ CATALOGUE: list[tuple[str, list[str], int, str]] = [
                                               "controller.omega_n_rad_s=-3"], 2, "would change nothing"),
     ("simple PI without integral gain", ["run", "simple_baseline", "--set", "controller.k_i=0", "--out", "{out}"],
      2, "key 'controller.k_i': must not be 0"),
+    ("departure bound beyond the aero tables", ["run", "flying_wing_600_baseline", "--set",
+                                                "plant.departure.alpha_min_deg=-89", "--out", "{out}"], 2,
+     "alpha_min_deg = -89 deg is beyond the aero tables' alpha span [-10, 40] deg"),
     # a baseline has no law to refuse it, but its reference model would diverge to 1e84
     ("unstable simple design, baseline", ["run", "simple_baseline", "--set", "controller.k_state=[-8,-4]",
                                           "--out", "{out}"], 2, "controller.k_p, k_i, k_state"),

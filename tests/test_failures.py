@@ -14,6 +14,7 @@ from bench.cli import main
 from bench.errors import ScenarioError
 from bench.flight.experiment import run_scenario
 from bench.config.failure_sets import load_failure_set
+from bench.config.flying_wing import AERO_TABLE_ALPHA_DEG
 from bench.sim.plants import jsbsim_native
 from bench.sim.runner import run_closed_loop
 from bench.config.scenario import load_scenario
@@ -23,9 +24,10 @@ from test_uncertain_compiled import _assert_same, _both
 ROOT = Path(__file__).resolve().parents[1]
 FAILURE_SET = ROOT / "scenarios" / "failures" / "failures_600.yaml"
 START_S = 2.5               # the doublet starts at 2 s: the surface is moving
-#: Departure bounds wide enough that a failed surface can run to its stop.
-WIDE = {"plant.departure.q_max_deg_s": 1e4, "plant.departure.alpha_min_deg": -90.0,
-        "plant.departure.alpha_max_deg": 90.0, "plant.departure.altitude_loss_max_ft": 1e6}
+#: Departure bounds wide enough that a failed surface can run to its stop (alpha: the aero
+#: tables' whole span, the widest a scenario may set).
+WIDE = {"plant.departure.q_max_deg_s": 1e4, "plant.departure.alpha_min_deg": AERO_TABLE_ALPHA_DEG[0],
+        "plant.departure.alpha_max_deg": AERO_TABLE_ALPHA_DEG[1], "plant.departure.altitude_loss_max_ft": 1e6}
 
 ONE_OF_EACH = {
     "effectiveness_loss": {"type": "effectiveness_loss", "fraction": 0.5, "start_s": START_S},

@@ -68,6 +68,11 @@ def heun_max_step_s(wn_rad_s: float, zeta: float) -> float:
     return lo
 
 
+#: The alpha span of the wing's aero tables, deg (``data/aero/make_flying_wing.py``'s ``ALPHA_DEG``
+#: starts and ends here; JSBSim holds a table flat beyond its ends).
+AERO_TABLE_ALPHA_DEG = (-10.0, 40.0)
+
+
 class DepartureConfig(StrictModel):
     """Envelope outside which a run is declared departed.
 
@@ -87,6 +92,12 @@ class DepartureConfig(StrictModel):
         if not self.alpha_min_deg < self.alpha_max_deg:
             raise ValueError(f"alpha_min_deg ({self.alpha_min_deg:g}) must be below alpha_max_deg "
                              f"({self.alpha_max_deg:g})")
+        lo, hi = AERO_TABLE_ALPHA_DEG
+        for key, value in (("alpha_min_deg", self.alpha_min_deg), ("alpha_max_deg", self.alpha_max_deg)):
+            if not lo <= value <= hi:
+                raise ValueError(f"{key} = {value:g} deg is beyond the aero tables' alpha span "
+                                 f"[{lo:g}, {hi:g}] deg: there the tables are held flat and the "
+                                 f"flight no longer means anything")
         return self
 
 
