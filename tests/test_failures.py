@@ -140,6 +140,8 @@ def test_a_stuck_surface_holds_its_position_after_the_start(name, column):
     _, command = _after(result, scenario.dt_s, "u")
     np.testing.assert_allclose(applied[1:], applied[1], rtol=0, atol=1e-15)
     assert np.ptp(command) > 1e-3
+    if "elevon_rate_deg_s" in result.columns:              # the rate the log shows is the surface's
+        np.testing.assert_array_equal(_after(result, scenario.dt_s, "elevon_rate_deg_s")[1][1:], 0.0)
 
 
 def test_a_hardover_reaches_its_stop_at_the_actuator_rate_limit():

@@ -146,6 +146,8 @@ class _ModelActuatorSurface:
     def stick(self, j: int, hooks: InputHooks) -> None:
         e = self.fdm[self.cfg.deviation]          # position - trim at t_k
         self.fdm[self.cfg.bypass] = 1
+        if self.cfg.rate is not None:             # the bypassed chain at rest on the held command,
+            self.fdm[self.cfg.rate] = 0.0         # so its logged rate is the stuck surface's: 0
         hooks.hold_input(j, e)
 
     def hardover(self, j: int, positive: bool, hooks: InputHooks) -> None:
