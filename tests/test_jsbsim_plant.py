@@ -318,3 +318,21 @@ def test_a_scenario_extends_the_shipped_mapping_and_overrides_reach_its_keys(tmp
     assert scenario.plant.trim.speed_fps == 600.0 and scenario.plant.trim.altitude_ft == 5000.0
     assert scenario.plant.controls["elevator"].actuator.wn_rad_s == 30.0
     assert scenario.plant.set_before_trim == {"fcs/fbw-override": 1.0}
+
+
+def test_a_mapped_control_reports_its_actuator_metrics_from_the_log():
+    """The F-16's elevator driven hard over: the summary's time on the stop and on the rate
+    limit count the log's rows there, and its peak position is the stop, as the flying wing's
+    elevon metrics do (these were missing for every mapped aircraft)."""
+    from bench.flight.experiment import run_scenario
+    out = run_scenario("f16_600_baseline", {"duration_s": 6.0, "failures": [
+        {"type": "surface_hardover", "direction": "negative", "start_s": 3.0}]}, plots=False)
+    m, f = out.summary["metrics"], out.frame
+    elevator = f.attrs["metadata"]["plant"]["mapping"]["controls"]["elevator"]
+    (lo, hi), rate_limit = elevator["limits"], elevator["actuator"]["rate_limit_per_s"]
+    dt_s = f["time_s"].iloc[1]
+    assert m["peak_elevator_pos_rad"] == pytest.approx(-lo, abs=1e-9)       # on the lower stop
+    on_stop = (f["elevator_pos_rad"] <= lo + 0.005 * (hi - lo)).sum() * dt_s
+    assert m["time_on_position_limit_s"] == pytest.approx(on_stop) and on_stop > 0.1
+    on_rate = (f["elevator_act_rate_rad_s"].abs() >= 0.995 * rate_limit).sum() * dt_s
+    assert m["time_on_rate_limit_s"] == pytest.approx(on_rate) and on_rate > 0

@@ -143,6 +143,43 @@ def run_metrics(frame: pd.DataFrame, dt_s: float) -> dict[str, float]:
                                       default=float("nan")),
     })
     out.update(actuator_metrics(frame, dt_s))
+    out.update(mapped_control_metrics(frame, dt_s))
+    return out
+
+
+#: A surface within this fraction of its travel from a stop, or of its rate limit, is on it.
+ON_LIMIT_FRACTION = 0.005
+
+
+def mapped_control_metrics(frame: pd.DataFrame, dt_s: float) -> dict[str, float]:
+    """The logged controls of a mapped JSBSim aircraft (the F-16's elevator), from their
+    ``<name>_pos_<unit>`` and ``<name>_act_rate_<unit>_s`` columns and the mapping in the log's
+    metadata: ``peak_<name>_pos_<unit>`` (absolute position), ``peak_<name>_rate_<unit>_s``,
+    and, the longest over the controls as the flying wing's, ``time_on_rate_limit_s`` (rate
+    within :data:`ON_LIMIT_FRACTION` of the bench actuator's limit) and
+    ``time_on_position_limit_s`` (position within that fraction of the travel from a stop).
+    Empty for any other log."""
+    plant = frame.attrs.get("metadata", {}).get("plant", {})
+    controls = (plant.get("mapping") or {}).get("controls") or {} if isinstance(plant, dict) else {}
+    out: dict[str, float] = {}
+    on_rate, on_stop = [], []
+    for name, c in controls.items():
+        pos_col, rate_col = f"{name}_pos_{c['unit']}", f"{name}_act_rate_{c['unit']}_s"
+        if not c.get("log_channels") or pos_col not in frame or rate_col not in frame:
+            continue
+        pos, rate = frame[pos_col].to_numpy(), frame[rate_col].to_numpy()
+        out[f"peak_{name}_pos_{c['unit']}"] = _peak(pos)
+        out[f"peak_{name}_rate_{c['unit']}_s"] = _peak(rate)
+        limit = (c.get("actuator") or {}).get("rate_limit_per_s")
+        if limit:
+            on_rate.append(float(np.sum(np.abs(rate) >= (1.0 - ON_LIMIT_FRACTION) * limit) * dt_s))
+        lo, hi = c["limits"]
+        margin = ON_LIMIT_FRACTION * (hi - lo)
+        on_stop.append(float(np.sum((pos <= lo + margin) | (pos >= hi - margin)) * dt_s))
+    if on_rate:
+        out["time_on_rate_limit_s"] = max(on_rate)
+    if on_stop:
+        out["time_on_position_limit_s"] = max(on_stop)
     return out
 
 
@@ -150,7 +187,7 @@ def actuator_metrics(frame: pd.DataFrame, dt_s: float, rate_limit_deg_s: float |
                      position_limit_deg: float | None = None) -> dict[str, float]:
     """Elevon metrics when the log has the aircraft's elevon channels (deg, deg/s).
 
-    Time on a limit counts the steps within 0.5 % of it.  Limits default to the
+    Time on a limit counts the steps within :data:`ON_LIMIT_FRACTION` of it.  Limits default to the
     ones recorded in the log's metadata (``frame.attrs['metadata']['plant']``).
     """
     if "elevon_pos_deg" not in frame.columns:
@@ -162,8 +199,9 @@ def actuator_metrics(frame: pd.DataFrame, dt_s: float, rate_limit_deg_s: float |
     pos = frame["elevon_pos_deg"].to_numpy()
     rate = frame["elevon_rate_deg_s"].to_numpy() if "elevon_rate_deg_s" in frame else np.gradient(pos, dt_s)
     out = {"peak_elevon_deg": _peak(pos), "peak_elevon_rate_deg_s": _peak(rate)}
+    near = 1.0 - ON_LIMIT_FRACTION
     if rate_limit:
-        out["time_on_rate_limit_s"] = float(np.sum(np.abs(rate) >= 0.995 * rate_limit) * dt_s)
+        out["time_on_rate_limit_s"] = float(np.sum(np.abs(rate) >= near * rate_limit) * dt_s)
     if pos_limit:
-        out["time_on_position_limit_s"] = float(np.sum(np.abs(pos) >= 0.995 * pos_limit) * dt_s)
+        out["time_on_position_limit_s"] = float(np.sum(np.abs(pos) >= near * pos_limit) * dt_s)
     return out

@@ -75,7 +75,7 @@ def column_units(columns: Iterable[str], meta: Mapping) -> dict[str, str]:
 
 #: metric-name suffixes whose unit the name says (:func:`metric_unit`), longest first
 _METRIC_SUFFIXES = (("_pct", "% of peak y_model"), ("_deg_s", "deg/s"), ("_deg", "deg"), ("_db", "dB"),
-                    ("_rad_s", "rad/s"), ("_s", "s"))
+                    ("_rad_s", "rad/s"), ("_rad", "rad"), ("_s", "s"))
 #: metric stems in the unit of the controlled output (``y``), of the control (``u``)
 _OUTPUT_METRICS = ("rms_tracking_error", "peak_tracking_error", "rms_command_error", "peak_command_error",
                    "peak_y_model")
