@@ -123,6 +123,10 @@ CATALOGUE: list[tuple[str, list[str], int, str]] = [
     ("departure bound beyond the aero tables", ["run", "flying_wing_600_baseline", "--set",
                                                 "plant.departure.alpha_min_deg=-89", "--out", "{out}"], 2,
      "alpha_min_deg = -89 deg is beyond the aero tables' alpha span [-10, 40] deg"),
+    ("a surface stuck and hard over", ["run", "flying_wing_600_baseline", "--set",
+                                       "failures=[{{type: surface_stuck, start_s: 2}}, {{type: surface_hardover, "
+                                       "direction: negative, start_s: 2}}]", "--out", "{out}"], 2,
+     "failures[0] (surface_stuck) and failures[1] (surface_hardover) both fail the plant's control"),
     # a baseline has no law to refuse it, but its reference model would diverge to 1e84
     ("unstable simple design, baseline", ["run", "simple_baseline", "--set", "controller.k_state=[-8,-4]",
                                           "--out", "{out}"], 2, "controller.k_p, k_i, k_state"),

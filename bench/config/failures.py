@@ -143,7 +143,15 @@ def _fits_the_run(value: tuple, info: ValidationInfo) -> tuple:
     data = info.data or {}                 # none when the section is validated on its own
     duration_s = data.get("duration_s")
     plant_type = getattr(data.get("plant"), "type", None)
+    surfaces: dict = {}
     for i, failure in enumerate(value):
+        if failure.type in SURFACE_TYPES:
+            j = surfaces.setdefault(failure.control, i)
+            if j != i:
+                which = "the plant's control" if failure.control is None else f"control {failure.control!r}"
+                raise ValueError(f"failures[{j}] ({value[j].type}) and failures[{i}] ({failure.type}) both "
+                                 f"fail {which}: a surface fails once (the later would silently "
+                                 f"override the earlier)")
         if duration_s is not None and failure.start_s >= duration_s:
             raise ValueError(f"failures[{i}].start_s = {failure.start_s:g} s is at or after the "
                              f"run's end (duration_s = {duration_s:g} s)")
