@@ -86,3 +86,21 @@ def test_matlab_names_are_valid_and_unique():
     assert names[:4] == ["time_s", "x1st", "a_b", "a_b_2"]
     assert all(n[0].isalpha() and len(n) <= 63 and n.replace("_", "").isalnum() for n in names)
     assert matlab_name("alpha_deg") == "alpha_deg"
+
+
+@pytest.mark.parametrize("fmt", ["csv", "mat"])
+@pytest.mark.parametrize("name", ["log.parquet", "summary.json", ""])
+def test_an_out_over_the_runs_own_files_is_refused(run_dir, fmt, name, capsys):
+    before = {p.name: p.read_bytes() for p in run_dir.iterdir() if p.is_file()}
+    out = run_dir / name if name else run_dir
+    assert main(["export", str(run_dir), "--format", fmt, "--out", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert f"--out {out}: would overwrite the run" in err and "choose another --out" in err
+    assert {p.name: p.read_bytes() for p in run_dir.iterdir() if p.is_file()} == before
+
+
+@pytest.mark.parametrize("name", ["log.parquet", "summary.json", "view.html", "fig.png"])
+def test_an_out_named_for_another_bench_file_is_refused(run_dir, tmp_path, name, capsys):
+    assert main(["export", str(run_dir), "--format", "csv", "--out", str(tmp_path / name)]) == 2
+    assert "name for a csv file (expected a .csv name)" in capsys.readouterr().err
+    assert list(tmp_path.iterdir()) == []

@@ -33,9 +33,11 @@ import pandas as pd
 
 from bench.io.atomic_files import atomic_write, atomic_write_text, json_default
 from bench.errors import ExportError
-from bench.io.log import load_log
+from bench.io.log import load_log, part_of_run
 
 FORMATS = ("mat", "csv")
+#: the suffixes of the bench's other files: an export named so would pass for one of them
+OTHER_SUFFIXES = ("parquet", "json", "html", "png")
 #: MATLAB's namelengthmax
 MATLAB_NAME_MAX = 63
 
@@ -128,18 +130,40 @@ def export_run(run_dir: str | Path, fmt: str, out: str | Path | None = None) -> 
     Raises
     ------
     ExportError
-        When ``run_dir`` holds no log or ``fmt`` is unknown.
+        When ``run_dir`` holds no log, ``fmt`` is unknown, ``out`` is named for another
+        format (:func:`_check_suffix`) or would overwrite part of the run (its directory,
+        log, summary or a figure).
     """
     if fmt not in FORMATS:
         raise ExportError(f"unknown export format {fmt!r}: expected one of {', '.join(FORMATS)}")
+    base = Path(run_dir)
+    base = base.parent if base.is_file() else base
+    target = Path(out) if out else base / f"log.{fmt}"
+    _refuse_run_files(run_dir, [target] + ([sidecar_path(target)] if fmt == "csv" else []), out)
+    _check_suffix(out, fmt)
+    frame = _load(run_dir)
+    if fmt == "mat":
+        return [write_mat(frame, target)]
+    return list(write_csv(frame, target))
+
+
+def _check_suffix(out: str | Path | None, fmt: str) -> None:
+    """Refuse an ``out`` named for another format: the other export format, or one of the
+    bench's own files (:data:`OTHER_SUFFIXES`)."""
     suffix = Path(out).suffix.lower().lstrip(".") if out else ""
     if suffix in FORMATS and suffix != fmt:
         raise ExportError(f"--out {out}: a .{suffix} name for a {fmt} file (give --format {suffix}, "
                           f"or name it .{fmt})")
-    frame = _load(run_dir)
-    base = Path(run_dir)
-    base = base.parent if base.is_file() else base
-    target = Path(out) if out else base / f"log.{fmt}"
-    if fmt == "mat":
-        return [write_mat(frame, target)]
-    return list(write_csv(frame, target))
+    if suffix in OTHER_SUFFIXES:
+        raise ExportError(f"--out {out}: a .{suffix} name for a {fmt} file (expected a .{fmt} name)")
+
+
+def _refuse_run_files(run_dir: str | Path, targets: list[Path], out) -> None:
+    """Refuse to write any of ``targets`` over the run being exported (its directory, log,
+    summary or figures: :func:`bench.io.log.part_of_run`)."""
+    for k, target in enumerate(targets):
+        hit = part_of_run(target, run_dir)
+        if hit is not None:
+            what = f"its metadata file {target} " if k else ""
+            raise ExportError(f"--out {out}: {what}would overwrite {hit} ({run_dir}); "
+                              f"choose another --out")

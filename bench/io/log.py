@@ -21,6 +21,7 @@ anything that is not a finished bench log: a missing, truncated or corrupt
 from __future__ import annotations
 
 import json
+import os
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -157,3 +158,29 @@ def load_log(path: str | Path, require_summary: bool = False) -> pd.DataFrame:
         raise LogError(f"{given}: an unfinished run ({LOG_FILE} without {SUMMARY_FILE}); "
                        f"run it again to completion")
     return frame
+
+
+def part_of_run(target: str | Path, run: str | Path) -> str | None:
+    """What of the run ``run`` writing the file ``target`` would destroy, or None.
+
+    Parameters
+    ----------
+    target : a file a command is about to write (``--out``)
+    run : the run it reads (a run directory or its ``log.parquet``)
+
+    Returns
+    -------
+    str or None
+        ``"the run directory"`` when ``target`` is the run directory or one holding it,
+        ``"the run's <name>"`` when it is the file ``run`` names, the run's log, its
+        ``summary.json`` or one of its figures (an existing ``*.png``); None otherwise (a file beside
+        them, such as an earlier export or ``view.html``, may be replaced).
+    """
+    target, given = Path(os.path.realpath(target)), Path(os.path.realpath(run))
+    run_dir = given if given.is_dir() else given.parent
+    if target == run_dir or target in run_dir.parents:
+        return "the run directory"
+    if target == given or (target.parent == run_dir and (
+            target.name in (LOG_FILE, SUMMARY_FILE) or (target.suffix.lower() == ".png" and target.exists()))):
+        return f"the run's {target.name}"
+    return None
