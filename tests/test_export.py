@@ -104,3 +104,13 @@ def test_an_out_named_for_another_bench_file_is_refused(run_dir, tmp_path, name,
     assert main(["export", str(run_dir), "--format", "csv", "--out", str(tmp_path / name)]) == 2
     assert "name for a csv file (expected a .csv name)" in capsys.readouterr().err
     assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize("fmt", ["csv", "mat"])
+def test_export_refuses_an_unfinished_run_as_view_and_compare_do(run_dir, tmp_path, fmt, capsys):
+    half = tmp_path / "half"
+    half.mkdir()
+    (half / "log.parquet").write_bytes((run_dir / "log.parquet").read_bytes())
+    assert main(["export", str(half), "--format", fmt]) == 2
+    assert f"{half}: an unfinished run (log.parquet without summary.json)" in capsys.readouterr().err
+    assert sorted(p.name for p in half.iterdir()) == ["log.parquet"]

@@ -67,8 +67,10 @@ def matlab_names(columns) -> list[str]:
 
 
 def _load(run_dir: str | Path) -> pd.DataFrame:
+    """The finished run's log: an unfinished one (no ``summary.json``) is refused, as
+    ``bench view`` and ``bench compare`` refuse it."""
     try:
-        return load_log(run_dir)
+        return load_log(run_dir, require_summary=True)
     except FileNotFoundError as exc:
         raise ExportError(str(exc)) from None
 
@@ -123,12 +125,14 @@ def export_run(run_dir: str | Path, fmt: str, out: str | Path | None = None) -> 
 
     Parameters
     ----------
-    run_dir : a run directory (or its ``log.parquet``)
+    run_dir : a finished run's directory (or its ``log.parquet``)
     fmt : one of :data:`FORMATS`
     out : output file (default ``<run_dir>/log.<fmt>``)
 
     Raises
     ------
+    bench.errors.LogError
+        When the log is corrupt, or the run unfinished (no ``summary.json``).
     ExportError
         When ``run_dir`` holds no log, ``fmt`` is unknown, ``out`` is named for another
         format (:func:`_check_suffix`) or would overwrite part of the run (its directory,
