@@ -109,6 +109,22 @@ def test_view_cli_writes_the_page_next_to_the_run(runs_dir):
     assert (run / "view.html").read_text().lstrip().lower().startswith("<!doctype html")
 
 
+@pytest.mark.parametrize("name", ["summary.json", "log.parquet", ""])
+def test_view_cli_refuses_an_out_over_a_file_of_a_run_it_shows(runs_dir, name, capsys):
+    run = runs_dir / "simple_baseline"
+    before = {p.name: p.read_bytes() for p in run.iterdir() if p.is_file()}
+    out = run / name if name else run
+    assert main(["view", str(runs_dir / "simple_augmented"), str(run), "--out", str(out)]) == 2
+    assert f"--out {out}: would overwrite the run" in capsys.readouterr().err
+    assert {p.name: p.read_bytes() for p in run.iterdir() if p.is_file()} == before
+
+
+def test_view_cli_refuses_an_out_named_for_another_format(runs_dir, tmp_path, capsys):
+    assert main(["view", str(runs_dir / "simple_baseline"), "--out", str(tmp_path / "s.json")]) == 2
+    assert "a .json name for an HTML page (expected a .html name)" in capsys.readouterr().err
+    assert list(tmp_path.iterdir()) == []
+
+
 def _page(runs, **kw) -> dict:
     from bench.figures.html_view import page_data
     return page_data(runs, **kw)

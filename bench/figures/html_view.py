@@ -58,11 +58,14 @@ import numpy as np
 
 from bench.analysis.compare import RunLog, check_comparable
 from bench.io.atomic_files import atomic_write_text
+from bench.io.log import part_of_run
 from bench.resources import DATA_DIR
 from bench.config.yaml_text import YAMLError, parse_yaml
 
 #: The interactive view's file name beside a run's (or a comparison's) figures.
 VIEW_FILE = "view.html"
+#: suffixes of the bench's other files: a page named so would pass for one of them
+OTHER_SUFFIXES = (".parquet", ".json", ".csv", ".mat", ".png", ".md")
 #: a visible range of at most this many samples is drawn sample by sample
 RAW_POINTS = 4000
 #: a longer visible range is drawn as a min/max envelope of this many buckets (2 points each)
@@ -798,9 +801,30 @@ def write_view(runs: Sequence[RunLog], out: str | Path, title: str | None = None
     """Write :func:`build_view_html` of ``runs`` to ``out`` atomically; return the path.
 
     With ``shared_scripts`` (the file of :func:`write_shared_scripts`) the page loads BokehJS
-    from it by a path relative to ``out``, instead of inlining it."""
+    from it by a path relative to ``out``, instead of inlining it.  ``out`` is refused
+    (:func:`check_view_out`, ValueError) over a run it shows or named for another format."""
     import os
     out = Path(out)
+    check_view_out(out, [r.path for r in runs if r.path is not None])
     src = None if shared_scripts is None else Path(os.path.relpath(shared_scripts, out.parent)).as_posix()
     atomic_write_text(out, build_view_html(runs, title=title, tolerance_pct=tolerance_pct, scripts_src=src))
     return out
+
+
+def check_view_out(out: str | Path, run_paths: Sequence[str | Path]) -> None:
+    """Refuse a page ``out`` that would overwrite part of a run it shows (its directory,
+    log, summary or a figure: :func:`bench.io.log.part_of_run`), or that is named for
+    another of the bench's files (:data:`OTHER_SUFFIXES`).
+
+    Raises
+    ------
+    ValueError
+        Naming ``--out``, the run and the file.
+    """
+    for run in run_paths:
+        hit = part_of_run(out, run)
+        if hit is not None:
+            raise ValueError(f"--out {out}: would overwrite {hit} ({run}); choose another --out")
+    suffix = Path(out).suffix.lower()
+    if suffix in OTHER_SUFFIXES:
+        raise ValueError(f"--out {out}: a {suffix} name for an HTML page (expected a .html name)")
