@@ -125,6 +125,15 @@ def test_view_cli_refuses_an_out_named_for_another_format(runs_dir, tmp_path, ca
     assert list(tmp_path.iterdir()) == []
 
 
+@pytest.mark.parametrize("pct", ["-5", "nan", "inf", "0"])
+def test_view_cli_refuses_a_tolerance_that_is_not_a_positive_finite_number(runs_dir, tmp_path, pct, capsys):
+    out = tmp_path / "v.html"
+    runs = [str(runs_dir / "simple_baseline"), str(runs_dir / "simple_augmented")]
+    assert main(["view", *runs, "--tolerance-pct", pct, "--out", str(out)]) == 2
+    assert f"--tolerance-pct {float(pct):g}: expected a positive, finite" in capsys.readouterr().err
+    assert not out.exists()
+
+
 def _page(runs, **kw) -> dict:
     from bench.figures.html_view import page_data
     return page_data(runs, **kw)

@@ -28,7 +28,12 @@ def default_view_path(run_dirs) -> Path:
 
 def cmd_view(args) -> int:
     from bench.analysis.compare import load_runs
-    from bench.figures.html_view import ViewUnavailable, write_view
+    from bench.figures.html_view import ViewUnavailable, check_tolerance_pct, write_view
+    if args.tolerance_pct is not None:
+        try:
+            check_tolerance_pct(args.tolerance_pct)
+        except ValueError as exc:
+            return _error(str(exc))
     try:
         runs = load_runs(args.log_dirs)
     except FileNotFoundError as exc:

@@ -48,6 +48,7 @@ import base64
 import functools
 import html
 import json
+import math
 import re
 import zlib
 from dataclasses import dataclass
@@ -670,6 +671,19 @@ def write_shared_scripts(root: str | Path) -> Path:
     return path
 
 
+def check_tolerance_pct(pct: float) -> None:
+    """Refuse a band half-width (``--tolerance-pct``) that is not a positive finite number.
+
+    Raises
+    ------
+    ValueError
+        Naming the option and the value given.
+    """
+    if not (math.isfinite(pct) and pct > 0):
+        raise ValueError(f"--tolerance-pct {pct:g}: expected a positive, finite half-width "
+                         f"(% of run 1's peak |y_model|)")
+
+
 def _script_safe_json(obj) -> str:
     """``obj`` as compact JSON that cannot close the ``<script>`` element holding it."""
     return json.dumps(obj, separators=(",", ":")).replace("</", "<\\/")
@@ -688,6 +702,8 @@ def page_data(runs: Sequence[RunLog], title: str | None = None,
     """
     if not runs:
         raise ValueError("no runs to view")
+    if tolerance_pct is not None:
+        check_tolerance_pct(tolerance_pct)
     grids = []
     for run in runs:
         try:
@@ -785,7 +801,8 @@ def build_view_html(runs: Sequence[RunLog], title: str | None = None,
     ViewUnavailable
         When bokeh is not installed.
     ValueError
-        For no runs, or a log whose time column is not a uniform grid.
+        For no runs, a log whose time column is not a uniform grid, or a ``tolerance_pct``
+        that is not a positive finite number (:func:`check_tolerance_pct`).
     """
     _bokeh()
     data = page_data(runs, title, tolerance_pct)
