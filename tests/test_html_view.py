@@ -134,6 +134,19 @@ def test_view_cli_refuses_a_tolerance_that_is_not_a_positive_finite_number(runs_
     assert not out.exists()
 
 
+def test_view_cli_warns_as_compare_does_of_runs_that_cannot_be_compared(runs_dir, tmp_path, capsys):
+    short = tmp_path / "short"
+    run_scenario("simple_baseline", {"duration_s": 1}, out_dir=short, plots=False)
+    out = tmp_path / "v.html"
+    assert main(["view", str(runs_dir / "simple_baseline"), str(short), "--out", str(out)]) == 0
+    err = capsys.readouterr().err
+    assert "bench view: warning: these runs cannot be compared, so the page draws no difference" in err
+    assert "'simple_baseline' and 'short': durations differ (2 s vs 1 s)" in err
+    assert main(["view", str(runs_dir / "simple_baseline"), str(runs_dir / "simple_augmented"),
+                 "--out", str(out)]) == 0
+    assert "warning" not in capsys.readouterr().err
+
+
 def _page(runs, **kw) -> dict:
     from bench.figures.html_view import page_data
     return page_data(runs, **kw)

@@ -26,6 +26,18 @@ def default_view_path(run_dirs) -> Path:
     return Path("view_" + "_vs_".join(d.resolve().name for d in dirs) + ".html")
 
 
+def _warn_incomparable(runs) -> None:
+    """Say on stderr, as ``bench compare`` does, why runs cannot be compared (the page then
+    draws no difference trace)."""
+    from bench.analysis.compare import check_comparable
+    problems = check_comparable(runs) if len(runs) > 1 else []
+    if problems:
+        print("bench view: warning: these runs cannot be compared, so the page draws no "
+              "difference trace:", file=sys.stderr)
+        for p in problems:
+            print(f"  {p}", file=sys.stderr)
+
+
 def cmd_view(args) -> int:
     from bench.analysis.compare import load_runs
     from bench.figures.html_view import ViewUnavailable, check_tolerance_pct, write_view
@@ -38,6 +50,7 @@ def cmd_view(args) -> int:
         runs = load_runs(args.log_dirs)
     except FileNotFoundError as exc:
         return _error(str(exc))
+    _warn_incomparable(runs)
     out = Path(args.out) if args.out else default_view_path(args.log_dirs)
     try:
         write_view(runs, out, tolerance_pct=args.tolerance_pct)
