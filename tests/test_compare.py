@@ -112,3 +112,23 @@ def test_a_departed_run_stays_comparable_over_the_time_it_flew(logs):
     frame2.loc[1500, "y_cmd"] += 0.1
     problems = check_comparable([base, RunLog("edited", frame2)])
     assert len(problems) == 1 and "'base' and 'edited'" in problems[0] and "t = 1.5 s" in problems[0]
+
+
+@pytest.mark.parametrize("two_axis_first", [False, True])
+def test_compare_force_across_plants_with_other_outputs_draws_what_it_can(logs, tmp_path, capsys,
+                                                                         two_axis_first):
+    """A simple-example run (y, u) against a two-axis one (y_0, y_1, u_0, u_1): the overlays
+    draw the first run's outputs, the other run is left out of them, and one warning says so."""
+    two = tmp_path / "two_axis"
+    run_scenario("two_axis_baseline", {"duration_s": 2}, out_dir=two, plots=False)
+    pair = [str(two), str(logs / "base")] if two_axis_first else [str(logs / "base"), str(two)]
+    out = tmp_path / "cmp"
+    assert main(["compare", *pair, "--out", str(out), "--force"]) == 0
+    err = capsys.readouterr().err
+    other = "base" if two_axis_first else "two_axis"
+    gaps = [line for line in err.splitlines() if line.startswith(f"warning (--force): {other!r} has no")]
+    assert len(gaps) == 1 and "overlay_response" in gaps[0] and "overlay_controls" in gaps[0]
+    for name in ("response", "controls", "errors"):
+        assert (out / f"overlay_{name}.png").stat().st_size > 10_000
+    assert not (out / "overlay_difference.png").exists()     # no later run has the first's outputs
+    assert len(pd.read_csv(out / "metrics.csv")) == 2

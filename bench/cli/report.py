@@ -76,7 +76,9 @@ def cmd_compare(args) -> int:
         csv_path, md_path = write_table(table, pub.path, note=units_note(runs))
         written = [csv_path, md_path]
         if not args.no_plots:
-            from bench.figures.compare_plots import write_overlay_figures
+            from bench.figures.compare_plots import overlay_gaps, write_overlay_figures
+            for gap in overlay_gaps(runs):
+                print(f"warning (--force): {gap}", file=sys.stderr)
             from bench.figures.plots import write_view_beside
             written += write_overlay_figures(runs, pub.path)
             view = write_view_beside(runs, pub.path)

@@ -26,7 +26,7 @@ import numpy as np  # noqa: E402
 from bench.analysis.compare import RunLog  # noqa: E402
 from bench.figures import OVERLAY_NAMES  # noqa: E402
 from bench.figures.decimate import plot_series  # noqa: E402
-from bench.analysis.metrics import vector_columns  # noqa: E402
+from bench.analysis.metrics import output_columns, vector_columns  # noqa: E402
 from bench.figures.plots import (LEGEND_OUTSIDE as _LEGEND, output_display, output_panels,  # noqa: E402
                          overlap_styles, save_figure, stacked_axes)
 
@@ -73,7 +73,8 @@ def fig_overlay_response(runs: Sequence[RunLog], fig_no: int | None = None) -> p
               label="response model $y_m$")
         for run, color, style in zip(runs, _RUN_COLORS, overlap_styles(len(runs))):
             f = run.frame
-            _plot(ax, f["time_s"].to_numpy(), k * f[y].to_numpy(), color=color, label=run.label, **style)
+            if y in f:      # runs with other outputs (compare --force): see overlay_gaps
+                _plot(ax, f["time_s"].to_numpy(), k * f[y].to_numpy(), color=color, label=run.label, **style)
         ax.set_ylabel(label)
         ax.legend(**_LEGEND)
     axes[-1].set_xlabel("time [s]")
@@ -88,8 +89,9 @@ def fig_overlay_errors(runs: Sequence[RunLog], fig_no: int | None = None) -> plt
     for ax, ((y, y_model, _), label, k) in zip(axes, panels):
         for run, color, style in zip(runs, _RUN_COLORS, overlap_styles(len(runs))):
             f = run.frame
-            _plot(ax, f["time_s"].to_numpy(), k * (f[y_model].to_numpy() - f[y].to_numpy()),
-                  color=color, label=run.label, **style)
+            if y in f and y_model in f:
+                _plot(ax, f["time_s"].to_numpy(), k * (f[y_model].to_numpy() - f[y].to_numpy()),
+                      color=color, label=run.label, **style)
         ax.set_ylabel(f"tracking error $e = y_m - y$\n{label}")
         ax.legend(**_LEGEND)
     axes[-1].set_xlabel("time [s]")
@@ -99,15 +101,20 @@ def fig_overlay_errors(runs: Sequence[RunLog], fig_no: int | None = None) -> plt
 
 
 def fig_overlay_difference(runs: Sequence[RunLog], fig_no: int | None = None) -> plt.Figure | None:
-    """Each later run's output minus the first run's, on their common time span (y_aug - y_base)."""
+    """Each later run's output minus the first run's, on their common time span (y_aug - y_base);
+    None for one run, or when no later run has the first one's outputs."""
     if len(runs) < 2:
         return None
     panels = output_panels(runs[0].frame)
+    if not any(y in r.frame for r in runs[1:] for (y, _, _), _, _ in panels):
+        return None     # no later run has the first one's outputs (overlay_gaps says so)
     fig, axes = _new(len(panels), 3.2)
     ref = runs[0].frame
     for ax, ((y, _, _), label, k) in zip(axes, panels):
         for run, color in zip(runs[1:], _RUN_COLORS[1:]):
             f = run.frame
+            if y not in f:
+                continue
             n = min(len(f), len(ref))
             _plot(ax, f["time_s"].to_numpy()[:n], k * (f[y].to_numpy()[:n] - ref[y].to_numpy()[:n]),
                   color=color, lw=1.0, label=run.label)
@@ -132,7 +139,8 @@ def fig_overlay_controls(runs: Sequence[RunLog], fig_no: int | None = None) -> p
         f = run.frame
         t = f["time_s"].to_numpy()
         for ax, u in zip(axes, controls):
-            _plot(ax, t, f[u].to_numpy(), color=color, label=run.label, **style)
+            if u in f:
+                _plot(ax, t, f[u].to_numpy(), color=color, label=run.label, **style)
         if has_elevon:
             _plot(axes[-1], t, f["elevon_pos_deg"].to_numpy(), color=color, label=run.label, **style)
     for ax, u in zip(axes, controls):
@@ -172,6 +180,31 @@ def fig_overlay_nn(runs: Sequence[RunLog], fig_no: int | None = None) -> plt.Fig
     ax.set_title(_title("NN output", [r for r, _ in with_nn], fig_no), fontsize=10)
     _mark_departures([r for r, _ in with_nn], [ax], [c for _, c in with_nn])
     return fig
+
+
+def overlay_gaps(runs: Sequence[RunLog]) -> list[str]:
+    """What the overlays cannot draw: one line per run that lacks an output or a control of
+    the first run (the panels are the first run's), as runs compared with ``--force`` across
+    plants may (a simple-example run against a two-axis one: ``y`` against ``y_0, y_1``)."""
+    lines = []
+    ref = runs[0].frame if runs else None
+    for run in runs[1:]:
+        f = run.frame
+        outputs = [y for (y, _, _), _, _ in output_panels(ref) if y not in f]
+        controls = [u for u in vector_columns(ref, "u") if u not in f]
+        lacks, left_out = [], []
+        if outputs:
+            lacks.append(f"no {', '.join(outputs)} (its outputs: "
+                         f"{', '.join(y for y, _, _ in output_columns(f)) or 'none'})")
+            left_out += ["overlay_response", "overlay_errors", "overlay_difference"]
+        if controls:
+            lacks.append(f"no {', '.join(controls)} (its controls: {', '.join(vector_columns(f, 'u')) or 'none'})")
+            left_out.append("overlay_controls")
+        if lacks:
+            lines.append(f"{run.label!r} has {' and '.join(lacks)}: the overlays draw the outputs and "
+                         f"controls of the first run, {runs[0].label!r}, so {', '.join(left_out)} "
+                         f"leave {run.label!r} out")
+    return lines
 
 
 #: figure name -> drawing function; the file is ``overlay_<name>.png``
