@@ -132,3 +132,21 @@ def test_compare_force_across_plants_with_other_outputs_draws_what_it_can(logs, 
         assert (out / f"overlay_{name}.png").stat().st_size > 10_000
     assert not (out / "overlay_difference.png").exists()     # no later run has the first's outputs
     assert len(pd.read_csv(out / "metrics.csv")) == 2
+
+
+def test_compare_says_when_the_tables_y_and_u_are_other_quantities_in_other_runs(logs, tmp_path, capsys):
+    """The simple example's y is x1 (no unit), the flying wing's alpha - alpha_trim [rad]: under
+    one [y] heading the note and a warning say so, naming each run's."""
+    wing = tmp_path / "wing"
+    run_scenario("flying_wing_600_baseline", {"duration_s": 0.5}, out_dir=wing, plots=False)
+    out = tmp_path / "cmp"
+    assert main(["compare", str(logs / "base"), str(wing), "--out", str(out), "--force", "--no-plots"]) == 0
+    captured = capsys.readouterr()
+    assert ("bench compare: warning: the table's [y] columns mix quantities: x1 in 'base', "
+            "alpha - alpha_trim [rad] in 'wing'") in captured.err
+    assert "the table's [u] columns mix quantities: u in 'base', q_c [rad/s] in 'wing'" in captured.err
+    note = "y = x1 in 'base', alpha - alpha_trim [rad] in 'wing' (different quantities"
+    assert note in captured.out and note in (out / "metrics.md").read_text()
+    assert main(["compare", str(logs / "base"), str(logs / "aug"), "--out", str(out), "--no-plots"]) == 0
+    assert "mix quantities" not in capsys.readouterr().err
+    assert "y = x1 as logged; u = u" in (out / "metrics.md").read_text()

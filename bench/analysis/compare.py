@@ -229,16 +229,43 @@ def _headings(table: pd.DataFrame) -> list[str]:
     return [f"{c} [{units[c]}]" if units.get(c) else c for c in table.columns]
 
 
+def _output_quantity(run: RunLog) -> str:
+    outputs = run.metadata.get("outputs") or []
+    labels = [str(o.get("label")) for o in outputs if isinstance(o, dict) and o.get("label")]
+    return ", ".join(labels) if labels else str(run.metadata.get("output_label", "y"))
+
+
+def _control_quantity(run: RunLog) -> str:
+    return str(run.metadata.get("control_label", "u"))
+
+
+def mixed_quantities(runs: Sequence[RunLog]) -> dict[str, str]:
+    """The table's symbols (``y``, ``u``) that stand for different quantities in different
+    runs (runs on other plants, compared with ``--force``), each with what it is in each run,
+    e.g. ``{"y": "x1 in 'a', alpha - alpha_trim [rad] in 'b'"}``; {} when they agree."""
+    out = {}
+    for symbol, quantity in (("y", _output_quantity), ("u", _control_quantity)):
+        per_run = [(run.label, quantity(run)) for run in runs]
+        if len({q for _, q in per_run}) > 1:
+            out[symbol] = ", ".join(f"{q} in {label!r}" for label, q in per_run)
+    return out
+
+
 def units_note(runs: Sequence[RunLog]) -> str:
-    """One line saying what ``y`` and ``u`` are in the table (from the logs' metadata)."""
+    """One line saying what ``y`` and ``u`` are in the table (from the logs' metadata); where
+    they are different quantities in different runs (:func:`mixed_quantities`), it names each
+    run's and says that those columns do not compare across the runs."""
     meta = runs[0].metadata if runs else {}
     disp = meta.get("output_display") or {}
-    y_name = meta.get("output_label", "y")
-    note = f"y = {y_name} as logged"
+    y_part = f"y = {meta.get('output_label', 'y')} as logged"
     scale = float(disp.get("scale", 1.0) or 1.0)
     if disp.get("label") and scale != 1.0:
-        note += f" (displayed in figures as {disp['label']} = {scale:g} x y)"
-    return note + f"; u = {meta.get('control_label', 'u')}"
+        y_part += f" (displayed in figures as {disp['label']} = {scale:g} x y)"
+    parts = {"y": y_part, "u": f"u = {meta.get('control_label', 'u')}"}
+    for symbol, what in mixed_quantities(runs).items():
+        parts[symbol] = (f"{symbol} = {what} (different quantities: the [{symbol}] columns do not "
+                         f"compare across the runs)")
+    return f"{parts['y']}; {parts['u']}"
 
 
 def format_text(table: pd.DataFrame) -> str:

@@ -53,7 +53,8 @@ def _refuse_out_among_inputs(out: Path, inputs, what: str) -> None:
 
 
 def cmd_compare(args) -> int:
-    from bench.analysis.compare import check_comparable, format_text, load_runs, metrics_table, units_note, write_table
+    from bench.analysis.compare import (check_comparable, format_text, load_runs, metrics_table,
+                                        mixed_quantities, units_note, write_table)
     from bench.io.outdir import check_out_dir, publish_dir
 
     out = Path(args.out) if args.out else Path("runs") / "compare"
@@ -69,6 +70,9 @@ def cmd_compare(args) -> int:
         return 2
     for p in problems:
         print(f"warning (--force): {p}", file=sys.stderr)
+    for symbol, what in mixed_quantities(runs).items():
+        print(f"bench compare: warning: the table's [{symbol}] columns mix quantities: {what}",
+              file=sys.stderr)
     table = metrics_table(runs)
     print(format_text(table))
     print(units_note(runs))
