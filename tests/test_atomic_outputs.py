@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+import re
 import stat
 
 import pytest
@@ -113,3 +114,52 @@ def test_compare_publishes_its_directory_whole(tmp_path, capsys):
     (out / "overlay_stale.png").write_text("from an older comparison")
     assert main(["compare", str(tmp_path / "a"), str(tmp_path / "b"), "--no-plots", "--out", str(out)]) == 0
     assert sorted(p.name for p in out.iterdir()) == ["metrics.csv", "metrics.md"]
+
+
+def _output(path, kind):
+    """A directory holding the top-level entries of an output of ``kind``."""
+    entries = {"run": ["log.parquet", "summary.json"], "sweep": ["cases/", "results.parquet"],
+               "comparison": ["metrics.csv", "metrics.md"], "evaluation": ["scorecard.json", "parts/"],
+               "reproduce": ["report.md"]}[kind]
+    path.mkdir()
+    for name in entries:
+        (path / name.rstrip("/")).mkdir() if name.endswith("/") else (path / name).write_text(name)
+    return path
+
+
+@pytest.mark.parametrize("held, writer, replace, named", [
+    ("sweep", "run", True, "a sweep (cases, results.parquet); a run would replace it whole"),
+    ("run", "comparison", True, "a run (log.parquet, summary.json); a comparison would replace it whole"),
+    ("evaluation", "reproduce", True, "an evaluation (scorecard.json, parts); a reproduce report would"),
+    ("reproduce", "run", True, "a reproduce report (report.md); a run would replace it whole"),
+    ("run", None, False, "a run (log.parquet, summary.json); this command would write its files among"),
+    ("comparison", None, False, "a comparison (metrics.csv, metrics.md); this command would write"),
+])
+def test_an_output_of_another_kind_is_neither_replaced_nor_written_into(tmp_path, held, writer, replace,
+                                                                       named):
+    out = _output(tmp_path / "out", held)
+    with pytest.raises(OutputDirError, match=re.escape(f"--out {out}: holds {named}")):
+        check_out_dir(out, replace=replace, kind=writer)
+
+
+@pytest.mark.parametrize("held, writer, replace", [
+    ("run", "run", True), ("sweep", None, False), ("evaluation", None, False),
+    ("comparison", "comparison", True), ("sweep", None, True)])
+def test_an_output_of_the_same_kind_may_be_replaced_or_written_into_as_before(tmp_path, held, writer,
+                                                                             replace):
+    out = _output(tmp_path / "out", held)
+    assert check_out_dir(out, replace=replace, kind=writer) == out
+
+
+def test_run_and_sweep_refuse_each_others_directory_before_flying(tmp_path, capsys, monkeypatch):
+    import bench.flight.experiment
+    sweep, run = _output(tmp_path / "sweep", "sweep"), _output(tmp_path / "run", "run")
+    monkeypatch.setattr(bench.flight.experiment, "_fly", lambda *a, **k: pytest.fail("flew"))
+    assert main(["run", "simple_baseline", "--out", str(sweep)]) == 2
+    assert f"--out {sweep}: holds a sweep (cases, results.parquet); a run would" in capsys.readouterr().err
+    assert sorted(p.name for p in sweep.iterdir()) == ["cases", "results.parquet"]
+    sweep_file = tmp_path / "grid.yaml"
+    sweep_file.write_text("base: simple_baseline\nset: {duration_s: 0.2}\ngrid: {nn.k_z: [1, 2]}\n")
+    assert main(["sweep", str(sweep_file), "--out", str(run), "--workers", "1", "--no-progress"]) == 2
+    assert f"--out {run}: holds a run (log.parquet, summary.json)" in capsys.readouterr().err
+    assert sorted(p.name for p in run.iterdir()) == ["log.parquet", "summary.json"]

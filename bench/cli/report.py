@@ -59,7 +59,7 @@ def cmd_compare(args) -> int:
 
     out = Path(args.out) if args.out else Path("runs") / "compare"
     _refuse_out_among_inputs(out, args.logs, "the run")
-    check_out_dir(out)
+    check_out_dir(out, kind="comparison")
     runs = load_runs(args.logs)   # LogError (exit 2) names the file given
     problems = check_comparable(runs)
     if problems and not args.force:
@@ -76,7 +76,7 @@ def cmd_compare(args) -> int:
     table = metrics_table(runs)
     print(format_text(table))
     print(units_note(runs))
-    with publish_dir(out) as pub:
+    with publish_dir(out, kind="comparison") as pub:
         csv_path, md_path = write_table(table, pub.path, note=units_note(runs))
         written = [csv_path, md_path]
         if not args.no_plots:
@@ -107,7 +107,7 @@ def cmd_reproduce(args) -> int:
     except ValueError as exc:
         print(f"bench reproduce: error: {exc}", file=sys.stderr)
         return 2
-    check_out_dir(args.out)
+    check_out_dir(args.out, kind="reproduce")
     rep = reproduce(args.out, overrides=args.set or (), cases=args.cases,
                     progress=lambda line: print(line, flush=True), workers=workers,
                     all_figures=args.all_figures)

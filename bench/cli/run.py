@@ -62,7 +62,7 @@ def cmd_run(args) -> int:
     from bench.io.outdir import check_out_dir
     name = Path(args.scenario).stem
     out = Path(args.out) if args.out else Path("runs") / name
-    check_out_dir(out)   # before the scenario is even loaded: a bad --out costs nothing
+    check_out_dir(out, kind="run")   # before the scenario is even loaded: a bad --out costs nothing
     outcome = run_scenario(args.scenario, args.set or (), out_dir=out, plots=not args.no_plots,
                            keep_interrupted=True, on_flight=lambda scenario: _flying(name, scenario))
     _print_metrics(outcome.summary, outcome.frame.attrs.get("metadata") or {})

@@ -104,7 +104,7 @@ def run_scenario(name: str | Path, overrides: Sequence[str] | Mapping[str, Any] 
     with contextlib.ExitStack() as stack:
         target = None
         if out_dir is not None and publish:
-            pub = stack.enter_context(publish_dir(out_dir))
+            pub = stack.enter_context(publish_dir(out_dir, kind="run"))
             target = pub.path
         elif out_dir is not None:
             target = Path(out_dir)

@@ -8,9 +8,11 @@ Every command that writes a directory (``bench run``, ``compare``, ``reproduce``
     # here ``out`` holds exactly the new files
 
 * **Checked first**: :func:`check_out_dir` refuses an ``out`` that is a file, lies below a
-  file, sits in a directory we cannot write, is the current directory (or holds it), or is
+  file, sits in a directory we cannot write, is the current directory (or holds it), is
   an existing directory that does not look like a bench output (so ``--out ~`` cannot
-  replace a home directory).  Commands call it before flying anything.
+  replace a home directory), or holds another kind of output than the command writes (a
+  run over a sweep, a sweep into a run: :data:`OUTPUT_KINDS`).  Commands call it before
+  flying anything.
 * **Locked**: ``fcntl.flock`` on the sibling ``.<name>.lock``.  A second writer into the
   same ``out`` is refused at once (:class:`~bench.errors.OutputDirError`, exit status 2,
   naming the pid holding it) rather than waiting: a run can take minutes and the user is
@@ -47,6 +49,51 @@ from bench.errors import OutputDirError
 PRODUCT_FILES = ("summary.json", "log.parquet", "metrics.csv", "metrics.md", "report.md",
                  "results.parquet", "cases")
 
+#: The kinds of output directory, each with what it is called and the entries (at its top)
+#: that mark it.  A command names the kind it writes (``kind=``): a directory holding
+#: another kind is refused rather than replaced or written into.
+OUTPUT_KINDS: dict[str, tuple[str, tuple[str, ...]]] = {
+    "run": ("a run", ("log.parquet", "summary.json")),
+    "sweep": ("a sweep", ("cases", "results.parquet", "results.csv")),
+    "comparison": ("a comparison", ("metrics.csv", "metrics.md")),
+    "evaluation": ("an evaluation", ("scorecard.json", "parts")),
+    "reproduce": ("a reproduce report", ("report.md",)),
+    "search": ("a worst-case search", ("search.json",)),
+    "ablation": ("an ablation", ("ablation.json",)),
+}
+#: The kinds a command replaces whole (``bench run``, ``compare``, ``reproduce``): a command that
+#: writes into its directory (``sweep``, ``evaluate``, ``search``) never writes into one of them,
+#: whether or not it names its own kind.
+REPLACED_KINDS = ("run", "comparison", "reproduce")
+
+
+def output_kinds(out: Path) -> dict[str, list[str]]:
+    """The kinds of bench output the directory ``out`` holds (:data:`OUTPUT_KINDS`), each with
+    the entries that mark it, e.g. ``{"sweep": ["cases", "results.parquet"]}``."""
+    names = {p.name for p in out.iterdir()} if out.is_dir() else set()
+    return {kind: [m for m in markers if m in names]
+            for kind, (_, markers) in OUTPUT_KINDS.items() if names & set(markers)}
+
+
+def _refuse_other_kind(given, out: Path, replace: bool, kind: str | None) -> None:
+    """Refuse an existing ``out`` that holds another kind of output than ``kind`` (with no
+    ``kind``: a directory written into that holds a kind replaced whole)."""
+    found = output_kinds(out)
+    if kind is not None:
+        others = {k: v for k, v in found.items() if k != kind}
+    else:
+        others = {k: v for k, v in found.items() if not replace and k in REPLACED_KINDS}
+    if not others:
+        return
+    held = " and ".join(f"{OUTPUT_KINDS[k][0]} ({', '.join(v)})" for k, v in others.items())
+    if replace:
+        what = f"{OUTPUT_KINDS[kind][0] if kind else 'this command'} would replace it whole"
+    elif kind:
+        what = f"{OUTPUT_KINDS[kind][0]} would be written among its files"
+    else:
+        what = "this command would write its files among them"
+    raise OutputDirError(f"--out {given}: holds {held}; {what}; choose another --out, or remove it first")
+
 
 def _lock_path(out: Path) -> Path:
     return out.parent / f".{out.name}.lock"
@@ -65,7 +112,7 @@ def absolute(out: str | Path) -> Path:
     return Path(os.path.abspath(os.fspath(out)))
 
 
-def check_out_dir(out: str | Path, replace: bool = True) -> Path:
+def check_out_dir(out: str | Path, replace: bool = True, kind: str | None = None) -> Path:
     """Refuse an output directory that cannot be written; return it as an absolute path.
 
     Parameters
@@ -73,6 +120,11 @@ def check_out_dir(out: str | Path, replace: bool = True) -> Path:
     out : the directory the command will create or replace
     replace : whether an existing ``out`` will be replaced whole (False: written into, as a
         sweep does)
+    kind : the kind of output the command writes (a key of :data:`OUTPUT_KINDS`): an existing
+        ``out`` holding another kind is refused (a run over a run is allowed, a run over a
+        sweep is not).  None: any kind may be replaced, and a directory written into
+        (``replace=False``) is refused when it holds a run, a comparison or a reproduce
+        report (:data:`REPLACED_KINDS`)
 
     Raises
     ------
@@ -99,6 +151,7 @@ def check_out_dir(out: str | Path, replace: bool = True) -> Path:
     if out.is_dir():
         if not os.access(out, os.W_OK | os.X_OK):
             raise OutputDirError(f"--out {given}: no permission to write in it")
+        _refuse_other_kind(given, out, replace, kind)
         if replace:
             entries = {p.name for p in out.iterdir()}
             if entries and not entries & set(PRODUCT_FILES) and not any(n.endswith(".png") for n in entries):
@@ -210,15 +263,17 @@ class Publication:
 
 
 @contextlib.contextmanager
-def publish_dir(out: str | Path) -> Iterator[Publication]:
+def publish_dir(out: str | Path, kind: str | None = None) -> Iterator[Publication]:
     """Check and lock ``out``, yield a :class:`Publication` to fill, then swap it into place.
+
+    ``kind`` is the kind of output published (:func:`check_out_dir`).
 
     Raises
     ------
     OutputDirError
         Before anything is done, when ``out`` cannot be written or another process holds it.
     """
-    out = check_out_dir(out)
+    out = check_out_dir(out, kind=kind)
     with DirLock(out):
         clean_stale(out)
         tmp = out.parent / f"{_tmp_prefix(out)}{os.getpid()}-{secrets.token_hex(4)}"

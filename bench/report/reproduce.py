@@ -62,7 +62,7 @@ def reproduce(out_dir: str | Path = "reproduce", overrides: Sequence[str] = (),
     # built in a temporary sibling and swapped in whole: Ctrl-C, SIGTERM or a crash leave
     # the previous report as it was (bench.io.outdir)
     try:
-        with publish_dir(final) as pub:
+        with publish_dir(final, kind="reproduce") as pub:
             rep = _reproduce_into(pub.path, paper, selected, overrides, progress, t_start,
                                   default_workers() if workers is None else max(1, int(workers)),
                                   all_figures)
