@@ -163,3 +163,19 @@ def test_run_and_sweep_refuse_each_others_directory_before_flying(tmp_path, caps
     assert main(["sweep", str(sweep_file), "--out", str(run), "--workers", "1", "--no-progress"]) == 2
     assert f"--out {run}: holds a run (log.parquet, summary.json)" in capsys.readouterr().err
     assert sorted(p.name for p in run.iterdir()) == ["log.parquet", "summary.json"]
+
+
+def test_json_is_written_strict_with_null_for_every_non_finite_float(tmp_path):
+    import json
+    from pathlib import Path
+
+    import numpy as np
+    from bench.io.atomic_files import strict_json, write_json
+    obj = {"nan": float("nan"), "inf": [np.inf, np.float64(-np.inf)], "array": np.array([1.5, np.nan]),
+           "nested": ({"x": np.float32("nan"), "n": np.int64(3)},), "path": Path("a/b"), "ok": 0.25}
+    expected = {"nan": None, "inf": [None, None], "array": [1.5, None], "nested": [{"x": None, "n": 3}],
+                "path": "a/b", "ok": 0.25}
+    assert json.loads(strict_json(obj)) == expected
+    write_json(tmp_path / "x.json", obj)
+    assert "NaN" not in (tmp_path / "x.json").read_text() and "Infinity" not in (tmp_path / "x.json").read_text()
+    assert json.loads((tmp_path / "x.json").read_text()) == expected

@@ -1,6 +1,7 @@
 """The runner and the log: departures stop cleanly, files are whole, metadata travels."""
 
 import json
+import re
 
 import numpy as np
 
@@ -63,3 +64,31 @@ def test_the_frame_of_a_run_holds_its_data_column_by_column_across_copy_blocks()
         np.testing.assert_array_equal(frame.to_numpy(), data)
         data[:] = np.nan                                  # the frame owns its values
         assert not frame.isna().to_numpy().any()
+
+
+def _strict(text: str):
+    """Parse JSON as strict parsers do: NaN, Infinity and -Infinity are errors."""
+    def refuse(constant):
+        raise ValueError(f"not strict JSON: {constant}")
+    return json.loads(text, parse_constant=refuse)
+
+
+def test_a_metric_that_is_not_finite_is_null_in_every_json_file_and_nan_when_read(tmp_path, capsys):
+    """Sensor noise of 1e300 overflows the rms (inf); the rate of a 2-step run is NaN; the
+    baseline has no NN weights (NaN): summary.json, the log's metadata and the export's sidecar
+    are strict JSON with null there, the terminal prints inf and nan as before, and load_log
+    reads the nulls back as NaN."""
+    import pyarrow.parquet as pq
+    out = tmp_path / "run"
+    assert main(["run", "simple_baseline", "--set", "duration_s=0.5", "--set",
+                 "uncertainty.sensor.noise_std=[1e300, 1]", "--no-plots", "--out", str(out)]) == 1
+    printed = capsys.readouterr().out
+    assert re.search(r"rms_tracking_error +inf\n", printed) and re.search(r"peak_nn_weight_norm +nan\n", printed)
+    summary = _strict((out / "summary.json").read_text())
+    assert summary["metrics"]["rms_tracking_error"] is None and summary["metrics"]["peak_nn_weight_norm"] is None
+    _strict(pq.read_schema(out / "log.parquet").metadata[b"bench"].decode())
+    assert main(["export", str(out), "--format", "csv"]) == 0
+    _strict((out / "log.meta.json").read_text())
+    metrics = load_log(out).attrs["summary"]["metrics"]
+    assert np.isnan(metrics["rms_tracking_error"]) and np.isnan(metrics["peak_nn_weight_norm"])
+    assert metrics["peak_tracking_error"] == summary["metrics"]["peak_tracking_error"] > 1e298

@@ -14,10 +14,9 @@ Registered by :mod:`bench.cli.app` through :func:`register`.
 from __future__ import annotations
 
 import argparse
-import json
 from pathlib import Path
 
-from bench.io.atomic_files import atomic_write, atomic_write_text
+from bench.io.atomic_files import atomic_write, atomic_write_text, strict_json
 
 MARGINS_FILE = "margins.json"
 #: Frequency range of the plots, rad/s: below the PI zero, above the actuator.
@@ -158,7 +157,7 @@ def cmd_margins(args) -> int:
     out.mkdir(parents=True, exist_ok=True)
     written = write_margin_plots(L, margins, out, name)
     path = out / MARGINS_FILE
-    atomic_write_text(path, json.dumps(margins, indent=2) + "\n")
+    atomic_write_text(path, strict_json(margins, indent=2) + "\n")
     from bench.io.log_units import format_quantity, metric_unit
     for key, value in margins.items():     # margins.json keeps full precision
         unit = "1/s" if key.endswith("_per_s") else metric_unit(key, {})

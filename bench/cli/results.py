@@ -3,7 +3,6 @@ written to ``--out DIR`` as one JSON file."""
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 from typing import Callable, Mapping
 
@@ -19,9 +18,9 @@ def add_result_options(p, file_name: str) -> None:
 def emit_result(args, result: Mapping, file_name: str, report: Callable[[Mapping], str]) -> int:
     """Write ``result`` to ``args.out/file_name`` (whole, if asked) and print it: JSON with
     ``--json``, else ``report(result)``.  Returns the exit status 0."""
-    text = json.dumps(result, indent=1, default=str)
+    from bench.io.atomic_files import atomic_write_text, strict_json
+    text = strict_json(result, default=str, indent=1)
     if args.out:
-        from bench.io.atomic_files import atomic_write_text
         out = Path(args.out)
         out.mkdir(parents=True, exist_ok=True)
         atomic_write_text(out / file_name, text + "\n")

@@ -3,12 +3,14 @@
 Every file is written to a temporary name in the same directory and moved into
 place with ``os.replace``, so an interrupted or failed write never leaves a
 half-written file under the final name; it gets the user's umask (not
-``mkstemp``'s 0600).  Whole directories are published by :mod:`bench.io.outdir`.
+``mkstemp``'s 0600).  JSON is written by :func:`strict_json`: a non-finite float
+(a metric of a run that never moved, an overflow) is ``null``, never ``NaN``.  Whole directories are published by :mod:`bench.io.outdir`.
 """
 
 from __future__ import annotations
 
 import json
+import math
 import os
 import tempfile
 from pathlib import Path
@@ -47,11 +49,6 @@ def atomic_write_text(path: Path, text: str) -> None:
     atomic_write(path, lambda tmp: Path(tmp).write_text(text))
 
 
-def write_json(path: Path, obj) -> None:
-    """Write ``obj`` as indented JSON, atomically."""
-    atomic_write_text(path, json.dumps(obj, indent=2, sort_keys=False, default=json_default) + "\n")
-
-
 def json_default(o):
     """JSON for numpy scalars and arrays and paths (``json.dumps(..., default=json_default)``)."""
     if isinstance(o, np.generic):
@@ -61,3 +58,46 @@ def json_default(o):
     if isinstance(o, Path):
         return str(o)
     raise TypeError(f"not JSON-serialisable: {type(o).__name__}")
+
+
+def write_json(path: Path, obj) -> None:
+    """Write ``obj`` as indented JSON (:func:`strict_json`), atomically."""
+    atomic_write_text(path, strict_json(obj, indent=2) + "\n")
+
+
+def finite_or_null(obj):
+    """``obj`` with every non-finite float (NaN, +-inf, numpy's too, in dicts, lists, tuples
+    and arrays at any depth) replaced by None, numpy scalars and arrays as Python ones;
+    anything else is returned as it is."""
+    if isinstance(obj, (float, np.floating)):
+        return float(obj) if math.isfinite(obj) else None
+    if isinstance(obj, np.ndarray):
+        return finite_or_null(obj.tolist())
+    if isinstance(obj, np.generic):
+        return finite_or_null(obj.item())
+    if isinstance(obj, dict):
+        return {k: finite_or_null(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [finite_or_null(v) for v in obj]
+    return obj
+
+
+def strict_json(obj, default=json_default, **kwargs) -> str:
+    """``obj`` as JSON that strict parsers accept: every non-finite float written as ``null``
+    (:func:`finite_or_null`; Python's ``json`` would write ``NaN`` or ``Infinity``, which
+    JavaScript, ``jq`` and most other parsers reject).  A JSON file is written through it
+    (``summary.json`` and the log's metadata, the export's, ``margins.json``, the margin
+    commands' results, ``scorecard.json``).
+
+    Parameters
+    ----------
+    obj : the value to encode
+    default : for objects ``json`` cannot encode (default: :func:`json_default`)
+    kwargs : passed on to ``json.dumps`` (``indent`` ...)
+
+    Raises
+    ------
+    ValueError
+        For a non-finite float that ``default`` returned (never written as NaN).
+    """
+    return json.dumps(finite_or_null(obj), default=default, allow_nan=False, **kwargs)

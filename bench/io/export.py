@@ -24,14 +24,13 @@ read it without a comment option, and the nested metadata stays JSON.
 
 from __future__ import annotations
 
-import json
 import re
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
 
-from bench.io.atomic_files import atomic_write, atomic_write_text, json_default
+from bench.io.atomic_files import atomic_write, atomic_write_text, strict_json
 from bench.errors import ExportError
 from bench.io.log import load_log, part_of_run
 
@@ -76,7 +75,7 @@ def _load(run_dir: str | Path) -> pd.DataFrame:
 
 
 def _json(obj) -> str:
-    return json.dumps(obj, default=json_default)
+    return strict_json(obj)
 
 
 def write_mat(frame: pd.DataFrame, out: str | Path) -> Path:
@@ -114,9 +113,8 @@ def write_csv(frame: pd.DataFrame, out: str | Path) -> tuple[Path, Path]:
     out = Path(out)
     atomic_write_text(out, frame.to_csv(index=False, lineterminator="\n"))
     meta = sidecar_path(out)
-    atomic_write_text(meta, json.dumps({"metadata": frame.attrs.get("metadata", {}),
-                                        "summary": frame.attrs.get("summary", {})},
-                                       indent=2, default=json_default) + "\n")
+    atomic_write_text(meta, strict_json({"metadata": frame.attrs.get("metadata", {}),
+                                         "summary": frame.attrs.get("summary", {})}, indent=2) + "\n")
     return out, meta
 
 

@@ -30,7 +30,7 @@ import pandas as pd
 import pyarrow as pa
 import pyarrow.parquet as pq
 
-from bench.io.atomic_files import atomic_write, json_default
+from bench.io.atomic_files import atomic_write, strict_json
 from bench.errors import LogError, MissingLogError
 
 if TYPE_CHECKING:
@@ -92,7 +92,7 @@ def write_log(out_dir: Path, frame: pd.DataFrame, meta: dict) -> Path:
     """Write ``frame`` with ``meta`` to ``out_dir/log.parquet`` atomically; return the path."""
     table = pa.Table.from_pandas(frame, preserve_index=False)
     existing = table.schema.metadata or {}
-    table = table.replace_schema_metadata({**existing, _META_KEY: json.dumps(meta, default=json_default)})
+    table = table.replace_schema_metadata({**existing, _META_KEY: strict_json(meta)})
     path = Path(out_dir) / LOG_FILE
     # No dictionary encoding: a time history's floats hardly repeat, so pyarrow would build
     # each column's dictionary only to fall back to plain encoding (slower, and larger).
@@ -101,6 +101,16 @@ def write_log(out_dir: Path, frame: pd.DataFrame, meta: dict) -> Path:
     atomic_write(path, lambda tmp: pq.write_table(table, tmp, compression="zstd", use_dictionary=False,
                                                   use_byte_stream_split=True))
     return path
+
+
+def _metrics_as_floats(summary: dict) -> dict:
+    """``summary`` with each null metric read back as NaN: the file writes a non-finite
+    metric (the error percentage of a command that never moves, an overflow) as ``null``
+    (:func:`bench.io.atomic_files.strict_json`), and a metric is a float."""
+    metrics = summary.get("metrics")
+    if isinstance(metrics, dict):
+        summary["metrics"] = {k: float("nan") if v is None else v for k, v in metrics.items()}
+    return summary
 
 
 def load_log(path: str | Path, require_summary: bool = False) -> pd.DataFrame:
@@ -116,7 +126,8 @@ def load_log(path: str | Path, require_summary: bool = False) -> pd.DataFrame:
     DataFrame
         One row per step.  ``df.attrs["metadata"]`` holds the run's metadata
         (scenario, versions, revision, units) and ``df.attrs["summary"]`` the
-        contents of ``summary.json`` when present.
+        contents of ``summary.json`` when present (a metric written as ``null``, not
+        finite, read as NaN).
 
     Raises
     ------
@@ -153,7 +164,7 @@ def load_log(path: str | Path, require_summary: bool = False) -> pd.DataFrame:
             raise LogError(f"{given}: {SUMMARY_FILE} is not valid JSON (corrupt?): {exc}") from None
         if not isinstance(data, dict) or not isinstance(data.get("run"), dict):
             raise LogError(f"{given}: {SUMMARY_FILE} is not a bench run summary (no 'run' section)")
-        attach(frame, summary=data)
+        attach(frame, summary=_metrics_as_floats(data))
     elif require_summary:
         raise LogError(f"{given}: an unfinished run ({LOG_FILE} without {SUMMARY_FILE}); "
                        f"run it again to completion")

@@ -8,12 +8,11 @@ model's response, probabilities as fractions with their 95 % interval.
 
 from __future__ import annotations
 
-import json
 import math
 from pathlib import Path
 from typing import Any, Mapping
 
-from bench.io.atomic_files import atomic_write, atomic_write_text
+from bench.io.atomic_files import atomic_write, atomic_write_text, strict_json
 
 JSON_FILE, MD_FILE, FIGURE_FILE, HTML_FILE = "scorecard.json", "scorecard.md", "scorecard.png", "scorecard.html"
 #: Colours of the variants, in scorecard order (the baseline first, grey).
@@ -278,7 +277,7 @@ def write_scorecard(card: Mapping, out: Path) -> list[Path]:
     ``html`` extra)."""
     from bench.report.render import write_html
     paths = [out / JSON_FILE, out / MD_FILE]
-    atomic_write_text(paths[0], json.dumps(card, indent=1, default=str) + "\n")
+    atomic_write_text(paths[0], strict_json(card, default=str, indent=1) + "\n")
     text = markdown(card)
     atomic_write_text(paths[1], text)
     paths.append(write_figure(card, out / FIGURE_FILE))
