@@ -92,3 +92,19 @@ def test_a_metric_that_is_not_finite_is_null_in_every_json_file_and_nan_when_rea
     metrics = load_log(out).attrs["summary"]["metrics"]
     assert np.isnan(metrics["rms_tracking_error"]) and np.isnan(metrics["peak_nn_weight_norm"])
     assert metrics["peak_tracking_error"] == summary["metrics"]["peak_tracking_error"] > 1e298
+
+
+def test_an_rms_beyond_float_range_is_inf_without_a_runtime_warning():
+    """A run that blew up (|y| ~ 1e300) has an rms tracking error of inf: an outcome, said
+    by the metric, not a numpy RuntimeWarning on the terminal."""
+    import warnings
+
+    import pandas as pd
+    from bench.analysis.metrics import run_metrics
+    n = 5
+    frame = pd.DataFrame({"time_s": np.arange(n) * 0.01, "y_cmd": np.zeros(n), "y_model": np.zeros(n),
+                          "y": np.array([0.0, 1e300, -1e300, 0.0, 0.0]), "u": np.zeros(n)})
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        metrics = run_metrics(frame, 0.01)
+    assert metrics["rms_tracking_error"] == np.inf and metrics["peak_tracking_error"] == 1e300

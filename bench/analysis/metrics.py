@@ -31,8 +31,14 @@ def _peak(x: np.ndarray) -> float:
 
 
 def _rms(x: np.ndarray) -> float:
+    """The rms of the finite samples of ``x`` (NaN if none): inf, without a RuntimeWarning,
+    when their squares overflow (beyond ~1.3e154, a run that blew up, e.g. under sensor
+    noise of 1e300): that result is the metric's, not an error."""
     x = x[np.isfinite(x)]
-    return float(np.sqrt(np.mean(x * x))) if x.size else float("nan")
+    if not x.size:
+        return float("nan")
+    with np.errstate(over="ignore"):
+        return float(np.sqrt(np.mean(x * x)))
 
 
 #: Increments below this fraction of a signal's peak |x| are taken as no motion (chatter).
