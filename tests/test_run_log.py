@@ -11,16 +11,16 @@ from bench.flight.experiment import run_scenario
 
 
 def test_departure_stops_the_run_and_keeps_the_log(tmp_path):
-    # Open loop, the true plant grows from x0 into its limit cycle (|x1| ~ 2): it leaves |x| < 1.5.
-    out = run_scenario("simple_baseline", {"plant.state_bound": 1.5, "controller.k_state": [0, 0],
-                                           "controller.k_p": 0.0, "plant.x0": [0.2, 0.0], "duration_s": 60},
+    # The baseline tracks its command (x1 up to ~0.5 in 2 s) out of a state bound of 0.3.  (An
+    # open loop, k_p = 0 and k_state = 0, is refused since f4881d6: its A_hat is not Hurwitz.)
+    out = run_scenario("simple_baseline", {"plant.state_bound": 0.3, "duration_s": 10},
                        out_dir=tmp_path, plots=False)
     run = out.summary["run"]
     assert run["departed"] and run["departure_reason"].startswith("|x| exceeded")
-    assert 0 < run["departure_time_s"] < 60
+    assert 0 < run["departure_time_s"] < 10
     log = load_log(tmp_path)
     assert log["time_s"].iloc[-1] == run["departure_time_s"]
-    assert np.abs(log[["x1", "x2"]].to_numpy()[-1]).max() > 1.5
+    assert np.abs(log[["x1", "x2"]].to_numpy()[-1]).max() > 0.3
     assert json.loads((tmp_path / "summary.json").read_text())["run"]["departed"] is True
 
 
