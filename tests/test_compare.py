@@ -112,3 +112,41 @@ def test_a_departed_run_stays_comparable_over_the_time_it_flew(logs):
     frame2.loc[1500, "y_cmd"] += 0.1
     problems = check_comparable([base, RunLog("edited", frame2)])
     assert len(problems) == 1 and "'base' and 'edited'" in problems[0] and "t = 1.5 s" in problems[0]
+
+
+@pytest.mark.parametrize("two_axis_first", [False, True])
+def test_compare_force_across_plants_with_other_outputs_draws_what_it_can(logs, tmp_path, capsys,
+                                                                         two_axis_first):
+    """A simple-example run (y, u) against a two-axis one (y_0, y_1, u_0, u_1): the overlays
+    draw the first run's outputs, the other run is left out of them, and one warning says so."""
+    two = tmp_path / "two_axis"
+    run_scenario("two_axis_baseline", {"duration_s": 2}, out_dir=two, plots=False)
+    pair = [str(two), str(logs / "base")] if two_axis_first else [str(logs / "base"), str(two)]
+    out = tmp_path / "cmp"
+    assert main(["compare", *pair, "--out", str(out), "--force"]) == 0
+    err = capsys.readouterr().err
+    other = "base" if two_axis_first else "two_axis"
+    gaps = [line for line in err.splitlines() if line.startswith(f"warning (--force): {other!r} has no")]
+    assert len(gaps) == 1 and "overlay_response" in gaps[0] and "overlay_controls" in gaps[0]
+    for name in ("response", "controls", "errors"):
+        assert (out / f"overlay_{name}.png").stat().st_size > 10_000
+    assert not (out / "overlay_difference.png").exists()     # no later run has the first's outputs
+    assert len(pd.read_csv(out / "metrics.csv")) == 2
+
+
+def test_compare_says_when_the_tables_y_and_u_are_other_quantities_in_other_runs(logs, tmp_path, capsys):
+    """The simple example's y is x1 (no unit), the flying wing's alpha - alpha_trim [rad]: under
+    one [y] heading the note and a warning say so, naming each run's."""
+    wing = tmp_path / "wing"
+    run_scenario("flying_wing_600_baseline", {"duration_s": 0.5}, out_dir=wing, plots=False)
+    out = tmp_path / "cmp"
+    assert main(["compare", str(logs / "base"), str(wing), "--out", str(out), "--force", "--no-plots"]) == 0
+    captured = capsys.readouterr()
+    assert ("bench compare: warning: the table's [y] columns mix quantities: x1 in 'base', "
+            "alpha - alpha_trim [rad] in 'wing'") in captured.err
+    assert "the table's [u] columns mix quantities: u in 'base', q_c [rad/s] in 'wing'" in captured.err
+    note = "y = x1 in 'base', alpha - alpha_trim [rad] in 'wing' (different quantities"
+    assert note in captured.out and note in (out / "metrics.md").read_text()
+    assert main(["compare", str(logs / "base"), str(logs / "aug"), "--out", str(out), "--no-plots"]) == 0
+    assert "mix quantities" not in capsys.readouterr().err
+    assert "y = x1 as logged; u = u" in (out / "metrics.md").read_text()

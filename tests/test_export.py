@@ -86,3 +86,31 @@ def test_matlab_names_are_valid_and_unique():
     assert names[:4] == ["time_s", "x1st", "a_b", "a_b_2"]
     assert all(n[0].isalpha() and len(n) <= 63 and n.replace("_", "").isalnum() for n in names)
     assert matlab_name("alpha_deg") == "alpha_deg"
+
+
+@pytest.mark.parametrize("fmt", ["csv", "mat"])
+@pytest.mark.parametrize("name", ["log.parquet", "summary.json", ""])
+def test_an_out_over_the_runs_own_files_is_refused(run_dir, fmt, name, capsys):
+    before = {p.name: p.read_bytes() for p in run_dir.iterdir() if p.is_file()}
+    out = run_dir / name if name else run_dir
+    assert main(["export", str(run_dir), "--format", fmt, "--out", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert f"--out {out}: would overwrite the run" in err and "choose another --out" in err
+    assert {p.name: p.read_bytes() for p in run_dir.iterdir() if p.is_file()} == before
+
+
+@pytest.mark.parametrize("name", ["log.parquet", "summary.json", "view.html", "fig.png"])
+def test_an_out_named_for_another_bench_file_is_refused(run_dir, tmp_path, name, capsys):
+    assert main(["export", str(run_dir), "--format", "csv", "--out", str(tmp_path / name)]) == 2
+    assert "name for a csv file (expected a .csv name)" in capsys.readouterr().err
+    assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize("fmt", ["csv", "mat"])
+def test_export_refuses_an_unfinished_run_as_view_and_compare_do(run_dir, tmp_path, fmt, capsys):
+    half = tmp_path / "half"
+    half.mkdir()
+    (half / "log.parquet").write_bytes((run_dir / "log.parquet").read_bytes())
+    assert main(["export", str(half), "--format", fmt]) == 2
+    assert f"{half}: an unfinished run (log.parquet without summary.json)" in capsys.readouterr().err
+    assert sorted(p.name for p in half.iterdir()) == ["log.parquet"]

@@ -109,6 +109,44 @@ def test_view_cli_writes_the_page_next_to_the_run(runs_dir):
     assert (run / "view.html").read_text().lstrip().lower().startswith("<!doctype html")
 
 
+@pytest.mark.parametrize("name", ["summary.json", "log.parquet", ""])
+def test_view_cli_refuses_an_out_over_a_file_of_a_run_it_shows(runs_dir, name, capsys):
+    run = runs_dir / "simple_baseline"
+    before = {p.name: p.read_bytes() for p in run.iterdir() if p.is_file()}
+    out = run / name if name else run
+    assert main(["view", str(runs_dir / "simple_augmented"), str(run), "--out", str(out)]) == 2
+    assert f"--out {out}: would overwrite the run" in capsys.readouterr().err
+    assert {p.name: p.read_bytes() for p in run.iterdir() if p.is_file()} == before
+
+
+def test_view_cli_refuses_an_out_named_for_another_format(runs_dir, tmp_path, capsys):
+    assert main(["view", str(runs_dir / "simple_baseline"), "--out", str(tmp_path / "s.json")]) == 2
+    assert "a .json name for an HTML page (expected a .html name)" in capsys.readouterr().err
+    assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize("pct", ["-5", "nan", "inf", "0"])
+def test_view_cli_refuses_a_tolerance_that_is_not_a_positive_finite_number(runs_dir, tmp_path, pct, capsys):
+    out = tmp_path / "v.html"
+    runs = [str(runs_dir / "simple_baseline"), str(runs_dir / "simple_augmented")]
+    assert main(["view", *runs, "--tolerance-pct", pct, "--out", str(out)]) == 2
+    assert f"--tolerance-pct {float(pct):g}: expected a positive, finite" in capsys.readouterr().err
+    assert not out.exists()
+
+
+def test_view_cli_warns_as_compare_does_of_runs_that_cannot_be_compared(runs_dir, tmp_path, capsys):
+    short = tmp_path / "short"
+    run_scenario("simple_baseline", {"duration_s": 1}, out_dir=short, plots=False)
+    out = tmp_path / "v.html"
+    assert main(["view", str(runs_dir / "simple_baseline"), str(short), "--out", str(out)]) == 0
+    err = capsys.readouterr().err
+    assert "bench view: warning: these runs cannot be compared, so the page draws no difference" in err
+    assert "'simple_baseline' and 'short': durations differ (2 s vs 1 s)" in err
+    assert main(["view", str(runs_dir / "simple_baseline"), str(runs_dir / "simple_augmented"),
+                 "--out", str(out)]) == 0
+    assert "warning" not in capsys.readouterr().err
+
+
 def _page(runs, **kw) -> dict:
     from bench.figures.html_view import page_data
     return page_data(runs, **kw)

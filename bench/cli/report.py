@@ -53,12 +53,13 @@ def _refuse_out_among_inputs(out: Path, inputs, what: str) -> None:
 
 
 def cmd_compare(args) -> int:
-    from bench.analysis.compare import check_comparable, format_text, load_runs, metrics_table, units_note, write_table
+    from bench.analysis.compare import (check_comparable, format_text, load_runs, metrics_table,
+                                        mixed_quantities, units_note, write_table)
     from bench.io.outdir import check_out_dir, publish_dir
 
     out = Path(args.out) if args.out else Path("runs") / "compare"
     _refuse_out_among_inputs(out, args.logs, "the run")
-    check_out_dir(out)
+    check_out_dir(out, kind="comparison")
     runs = load_runs(args.logs)   # LogError (exit 2) names the file given
     problems = check_comparable(runs)
     if problems and not args.force:
@@ -69,14 +70,19 @@ def cmd_compare(args) -> int:
         return 2
     for p in problems:
         print(f"warning (--force): {p}", file=sys.stderr)
+    for symbol, what in mixed_quantities(runs).items():
+        print(f"bench compare: warning: the table's [{symbol}] columns mix quantities: {what}",
+              file=sys.stderr)
     table = metrics_table(runs)
     print(format_text(table))
     print(units_note(runs))
-    with publish_dir(out) as pub:
+    with publish_dir(out, kind="comparison") as pub:
         csv_path, md_path = write_table(table, pub.path, note=units_note(runs))
         written = [csv_path, md_path]
         if not args.no_plots:
-            from bench.figures.compare_plots import write_overlay_figures
+            from bench.figures.compare_plots import overlay_gaps, write_overlay_figures
+            for gap in overlay_gaps(runs):
+                print(f"warning (--force): {gap}", file=sys.stderr)
             from bench.figures.plots import write_view_beside
             written += write_overlay_figures(runs, pub.path)
             view = write_view_beside(runs, pub.path)
@@ -101,7 +107,7 @@ def cmd_reproduce(args) -> int:
     except ValueError as exc:
         print(f"bench reproduce: error: {exc}", file=sys.stderr)
         return 2
-    check_out_dir(args.out)
+    check_out_dir(args.out, kind="reproduce")
     rep = reproduce(args.out, overrides=args.set or (), cases=args.cases,
                     progress=lambda line: print(line, flush=True), workers=workers,
                     all_figures=args.all_figures)

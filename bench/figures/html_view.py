@@ -48,6 +48,7 @@ import base64
 import functools
 import html
 import json
+import math
 import re
 import zlib
 from dataclasses import dataclass
@@ -58,11 +59,14 @@ import numpy as np
 
 from bench.analysis.compare import RunLog, check_comparable
 from bench.io.atomic_files import atomic_write_text
+from bench.io.log import part_of_run
 from bench.resources import DATA_DIR
 from bench.config.yaml_text import YAMLError, parse_yaml
 
 #: The interactive view's file name beside a run's (or a comparison's) figures.
 VIEW_FILE = "view.html"
+#: suffixes of the bench's other files: a page named so would pass for one of them
+OTHER_SUFFIXES = (".parquet", ".json", ".csv", ".mat", ".png", ".md")
 #: a visible range of at most this many samples is drawn sample by sample
 RAW_POINTS = 4000
 #: a longer visible range is drawn as a min/max envelope of this many buckets (2 points each)
@@ -667,6 +671,19 @@ def write_shared_scripts(root: str | Path) -> Path:
     return path
 
 
+def check_tolerance_pct(pct: float) -> None:
+    """Refuse a band half-width (``--tolerance-pct``) that is not a positive finite number.
+
+    Raises
+    ------
+    ValueError
+        Naming the option and the value given.
+    """
+    if not (math.isfinite(pct) and pct > 0):
+        raise ValueError(f"--tolerance-pct {pct:g}: expected a positive, finite half-width "
+                         f"(% of run 1's peak |y_model|)")
+
+
 def _script_safe_json(obj) -> str:
     """``obj`` as compact JSON that cannot close the ``<script>`` element holding it."""
     return json.dumps(obj, separators=(",", ":")).replace("</", "<\\/")
@@ -685,6 +702,8 @@ def page_data(runs: Sequence[RunLog], title: str | None = None,
     """
     if not runs:
         raise ValueError("no runs to view")
+    if tolerance_pct is not None:
+        check_tolerance_pct(tolerance_pct)
     grids = []
     for run in runs:
         try:
@@ -782,7 +801,8 @@ def build_view_html(runs: Sequence[RunLog], title: str | None = None,
     ViewUnavailable
         When bokeh is not installed.
     ValueError
-        For no runs, or a log whose time column is not a uniform grid.
+        For no runs, a log whose time column is not a uniform grid, or a ``tolerance_pct``
+        that is not a positive finite number (:func:`check_tolerance_pct`).
     """
     _bokeh()
     data = page_data(runs, title, tolerance_pct)
@@ -798,9 +818,30 @@ def write_view(runs: Sequence[RunLog], out: str | Path, title: str | None = None
     """Write :func:`build_view_html` of ``runs`` to ``out`` atomically; return the path.
 
     With ``shared_scripts`` (the file of :func:`write_shared_scripts`) the page loads BokehJS
-    from it by a path relative to ``out``, instead of inlining it."""
+    from it by a path relative to ``out``, instead of inlining it.  ``out`` is refused
+    (:func:`check_view_out`, ValueError) over a run it shows or named for another format."""
     import os
     out = Path(out)
+    check_view_out(out, [r.path for r in runs if r.path is not None])
     src = None if shared_scripts is None else Path(os.path.relpath(shared_scripts, out.parent)).as_posix()
     atomic_write_text(out, build_view_html(runs, title=title, tolerance_pct=tolerance_pct, scripts_src=src))
     return out
+
+
+def check_view_out(out: str | Path, run_paths: Sequence[str | Path]) -> None:
+    """Refuse a page ``out`` that would overwrite part of a run it shows (its directory,
+    log, summary or a figure: :func:`bench.io.log.part_of_run`), or that is named for
+    another of the bench's files (:data:`OTHER_SUFFIXES`).
+
+    Raises
+    ------
+    ValueError
+        Naming ``--out``, the run and the file.
+    """
+    for run in run_paths:
+        hit = part_of_run(out, run)
+        if hit is not None:
+            raise ValueError(f"--out {out}: would overwrite {hit} ({run}); choose another --out")
+    suffix = Path(out).suffix.lower()
+    if suffix in OTHER_SUFFIXES:
+        raise ValueError(f"--out {out}: a {suffix} name for an HTML page (expected a .html name)")

@@ -24,18 +24,19 @@ read it without a comment option, and the nested metadata stays JSON.
 
 from __future__ import annotations
 
-import json
 import re
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
 
-from bench.io.atomic_files import atomic_write, atomic_write_text, json_default
+from bench.io.atomic_files import atomic_write, atomic_write_text, strict_json
 from bench.errors import ExportError
-from bench.io.log import load_log
+from bench.io.log import load_log, part_of_run
 
 FORMATS = ("mat", "csv")
+#: the suffixes of the bench's other files: an export named so would pass for one of them
+OTHER_SUFFIXES = ("parquet", "json", "html", "png")
 #: MATLAB's namelengthmax
 MATLAB_NAME_MAX = 63
 
@@ -65,14 +66,16 @@ def matlab_names(columns) -> list[str]:
 
 
 def _load(run_dir: str | Path) -> pd.DataFrame:
+    """The finished run's log: an unfinished one (no ``summary.json``) is refused, as
+    ``bench view`` and ``bench compare`` refuse it."""
     try:
-        return load_log(run_dir)
+        return load_log(run_dir, require_summary=True)
     except FileNotFoundError as exc:
         raise ExportError(str(exc)) from None
 
 
 def _json(obj) -> str:
-    return json.dumps(obj, default=json_default)
+    return strict_json(obj)
 
 
 def write_mat(frame: pd.DataFrame, out: str | Path) -> Path:
@@ -110,9 +113,8 @@ def write_csv(frame: pd.DataFrame, out: str | Path) -> tuple[Path, Path]:
     out = Path(out)
     atomic_write_text(out, frame.to_csv(index=False, lineterminator="\n"))
     meta = sidecar_path(out)
-    atomic_write_text(meta, json.dumps({"metadata": frame.attrs.get("metadata", {}),
-                                        "summary": frame.attrs.get("summary", {})},
-                                       indent=2, default=json_default) + "\n")
+    atomic_write_text(meta, strict_json({"metadata": frame.attrs.get("metadata", {}),
+                                         "summary": frame.attrs.get("summary", {})}, indent=2) + "\n")
     return out, meta
 
 
@@ -121,25 +123,49 @@ def export_run(run_dir: str | Path, fmt: str, out: str | Path | None = None) -> 
 
     Parameters
     ----------
-    run_dir : a run directory (or its ``log.parquet``)
+    run_dir : a finished run's directory (or its ``log.parquet``)
     fmt : one of :data:`FORMATS`
     out : output file (default ``<run_dir>/log.<fmt>``)
 
     Raises
     ------
+    bench.errors.LogError
+        When the log is corrupt, or the run unfinished (no ``summary.json``).
     ExportError
-        When ``run_dir`` holds no log or ``fmt`` is unknown.
+        When ``run_dir`` holds no log, ``fmt`` is unknown, ``out`` is named for another
+        format (:func:`_check_suffix`) or would overwrite part of the run (its directory,
+        log, summary or a figure).
     """
     if fmt not in FORMATS:
         raise ExportError(f"unknown export format {fmt!r}: expected one of {', '.join(FORMATS)}")
+    base = Path(run_dir)
+    base = base.parent if base.is_file() else base
+    target = Path(out) if out else base / f"log.{fmt}"
+    _refuse_run_files(run_dir, [target] + ([sidecar_path(target)] if fmt == "csv" else []), out)
+    _check_suffix(out, fmt)
+    frame = _load(run_dir)
+    if fmt == "mat":
+        return [write_mat(frame, target)]
+    return list(write_csv(frame, target))
+
+
+def _check_suffix(out: str | Path | None, fmt: str) -> None:
+    """Refuse an ``out`` named for another format: the other export format, or one of the
+    bench's own files (:data:`OTHER_SUFFIXES`)."""
     suffix = Path(out).suffix.lower().lstrip(".") if out else ""
     if suffix in FORMATS and suffix != fmt:
         raise ExportError(f"--out {out}: a .{suffix} name for a {fmt} file (give --format {suffix}, "
                           f"or name it .{fmt})")
-    frame = _load(run_dir)
-    base = Path(run_dir)
-    base = base.parent if base.is_file() else base
-    target = Path(out) if out else base / f"log.{fmt}"
-    if fmt == "mat":
-        return [write_mat(frame, target)]
-    return list(write_csv(frame, target))
+    if suffix in OTHER_SUFFIXES:
+        raise ExportError(f"--out {out}: a .{suffix} name for a {fmt} file (expected a .{fmt} name)")
+
+
+def _refuse_run_files(run_dir: str | Path, targets: list[Path], out) -> None:
+    """Refuse to write any of ``targets`` over the run being exported (its directory, log,
+    summary or figures: :func:`bench.io.log.part_of_run`)."""
+    for k, target in enumerate(targets):
+        hit = part_of_run(target, run_dir)
+        if hit is not None:
+            what = f"its metadata file {target} " if k else ""
+            raise ExportError(f"--out {out}: {what}would overwrite {hit} ({run_dir}); "
+                              f"choose another --out")
