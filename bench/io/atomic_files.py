@@ -4,7 +4,8 @@ Every file is written to a temporary name in the same directory and moved into
 place with ``os.replace``, so an interrupted or failed write never leaves a
 half-written file under the final name; it gets the user's umask (not
 ``mkstemp``'s 0600).  JSON is written by :func:`strict_json`: a non-finite float
-(a metric of a run that never moved, an overflow) is ``null``, never ``NaN``.  Whole directories are published by :mod:`bench.io.outdir`.
+(a metric of a run that never moved, an overflow) is ``null``, never ``NaN``.  Whole
+directories are published by :mod:`bench.io.outdir`.
 """
 
 from __future__ import annotations
