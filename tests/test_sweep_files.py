@@ -22,6 +22,10 @@ BAD = {
     "empty grid values": ("base: simple_augmented\ngrid: {nn.k_z: []}\n", "'nn.k_z' has no values"),
     "reversed random range": ("base: simple_augmented\nrandom: {samples: 2, ranges: {nn.k_z: [10, 1]}}\n",
                               "low < high"),
+    "negative random seed": ("base: simple_augmented\nrandom: {samples: 2, seed: -1, ranges: {nn.k_z: [1, 2]}}\n",
+                             "key 'random.seed': Input should be greater than or equal to 0 (got -1)"),
+    "fractional random seed": ("base: simple_augmented\nrandom: {samples: 2, seed: 1.5, ranges: {nn.k_z: [1, 2]}}\n",
+                               "key 'random.seed'"),
     "log key without range": ("base: simple_augmented\nrandom: {samples: 2, ranges: {nn.k_z: [1, 10]}, "
                               "log: [nn.gamma1]}\n", "'nn.gamma1' is listed in log"),
     "map axis not varied": (GOOD + "map: {x: nn.k_z, y: nn.gamma1}\n", "map.y"),
@@ -111,3 +115,11 @@ def test_a_monte_carlo_where_no_draw_flies_writes_its_statistics_without_a_figur
     assert stats["figure"] is False and stats["summary"][0]["draws"] == 0
     assert stats["summary"][0]["not_flown"] == 3
     assert not (out / "monte_carlo.png").exists()
+
+
+def test_cli_refuses_a_negative_seed_before_making_its_out_dir(tmp_path, capsys):
+    path = tmp_path / "seed.yaml"
+    path.write_text(BAD["negative random seed"][0])
+    assert main(["sweep", str(path), "--out", str(tmp_path / "out"), "--workers", "1"]) == 2
+    err = capsys.readouterr().err
+    assert "random.seed" in err and "Traceback" not in err and not (tmp_path / "out").exists()

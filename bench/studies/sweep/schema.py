@@ -52,7 +52,7 @@ class RandomSpec(_SweepModel):
     """``samples`` cases drawn uniformly (log-uniformly for ``log`` keys) from ``ranges``."""
 
     samples: int = Field(gt=0)
-    seed: int = 0
+    seed: int = Field(0, ge=0, description="numpy.random.default_rng's seed: a whole number >= 0")
     ranges: dict[str, tuple[float, float]] = Field(min_length=1)
     log: list[str] = Field(default_factory=list, description="keys drawn log-uniformly")
     integer: list[str] = Field(default_factory=list, description="keys rounded to integers")
