@@ -26,6 +26,13 @@ BAD = {
                              "key 'random.seed': Input should be greater than or equal to 0 (got -1)"),
     "fractional random seed": ("base: simple_augmented\nrandom: {samples: 2, seed: 1.5, ranges: {nn.k_z: [1, 2]}}\n",
                                "key 'random.seed'"),
+    "step wider than its range": ("base: simple_augmented\nrandom: {samples: 2, ranges: {nn.k_z: [1, 2]}, "
+                                  "step: {nn.k_z: 10}}\n",
+                                  "key 'random.step.nn.k_z': step 10 is larger than the width 1 of its range"),
+    "step rounding an end out": ("base: simple_augmented\nrandom: {samples: 2, ranges: {nn.k_z: [1, 2]}, "
+                                 "step: {nn.k_z: 0.3}}\n",
+                                 "key 'random.step.nn.k_z': step 0.3 rounds the ends of its range [1, 2] "
+                                 "to 0.9 and 2.1"),
     "log key without range": ("base: simple_augmented\nrandom: {samples: 2, ranges: {nn.k_z: [1, 10]}, "
                               "log: [nn.gamma1]}\n", "'nn.gamma1' is listed in log"),
     "map axis not varied": (GOOD + "map: {x: nn.k_z, y: nn.gamma1}\n", "map.y"),

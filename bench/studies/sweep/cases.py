@@ -210,6 +210,31 @@ def check_keys(sweep: SweepFile, scenario_paths: Mapping[str, Path], source: str
                                  f"it under random.integer, which rounds each draw")
 
 
+def check_steps(spec: RandomSpec | None, source: str) -> None:
+    """Refuse a ``random.step`` that rounds draws out of their range: rounding is monotone, so
+    every draw stays within ``[low, high]`` exactly when the ends, rounded, do.  A step larger
+    than the range's width rounds every draw to one multiple (``step: 10`` over ``[1, 2]``: all 0).
+
+    Raises
+    ------
+    bench.errors.SweepError
+        Naming the file, ``random.step.<key>``, the step and the range.
+    """
+    for key, step in (spec.step.items() if spec is not None else ()):
+        lo, hi = spec.ranges[key]
+        lo_r, hi_r = round(lo / step) * step, round(hi / step) * step
+        slack = 1e-9 * max(step, abs(lo), abs(hi))
+        if lo_r >= lo - slack and hi_r <= hi + slack:
+            continue
+        where = f"{source}: key 'random.step.{key}': step {step:g}"
+        if step > hi - lo:
+            raise SweepError(f"{where} is larger than the width {hi - lo:g} of its range [{lo:g}, {hi:g}], "
+                             f"so draws round to {lo_r:g} .. {hi_r:g}, outside the range; give a step at "
+                             f"most the width, with the range's ends multiples of it")
+        raise SweepError(f"{where} rounds the ends of its range [{lo:g}, {hi:g}] to {lo_r:g} and {hi_r:g}, "
+                         f"so draws near an end leave the range; give ends that are multiples of the step")
+
+
 @dataclass(frozen=True)
 class LoadedSweep:
     """A validated sweep file with its base scenarios resolved."""
@@ -248,6 +273,7 @@ def load_sweep(name: str | Path) -> LoadedSweep:
         raise SweepError(wrong_kind(data, source, "sweep file") or format_validation(exc, source)) from None
     paths = {variant: _resolve_base(scen, path, f"{source}: key 'base'")
              for variant, scen in sweep.variants.items()}
+    check_steps(sweep.random, source)
     check_keys(sweep, paths, source)
     return LoadedSweep(path, sweep, paths)
 
