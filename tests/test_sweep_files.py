@@ -33,6 +33,10 @@ BAD = {
                                  "step: {nn.k_z: 0.3}}\n",
                                  "key 'random.step.nn.k_z': step 0.3 rounds the ends of its range [1, 2] "
                                  "to 0.9 and 2.1"),
+    "key both set and varied": ("base: simple_augmented\nset: {nn.k_z: 3}\ngrid: {nn.k_z: [1, 2]}\n",
+                                "key 'set.nn.k_z': also varied (grid), whose values would replace set's 3"),
+    "key both set and drawn": ("base: simple_augmented\nset: {nn.k_z: 3}\nrandom: {samples: 2, ranges: "
+                               "{nn.k_z: [1, 2]}}\n", "key 'set.nn.k_z': also varied (random.ranges)"),
     "log key without range": ("base: simple_augmented\nrandom: {samples: 2, ranges: {nn.k_z: [1, 10]}, "
                               "log: [nn.gamma1]}\n", "'nn.gamma1' is listed in log"),
     "map axis not varied": (GOOD + "map: {x: nn.k_z, y: nn.gamma1}\n", "map.y"),

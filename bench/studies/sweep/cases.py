@@ -210,6 +210,25 @@ def check_keys(sweep: SweepFile, scenario_paths: Mapping[str, Path], source: str
                                  f"it under random.integer, which rounds each draw")
 
 
+def check_set_not_varied(sweep: SweepFile, source: str) -> None:
+    """Refuse a key both fixed (``set``) and varied: each case's value would replace the fixed
+    one without a word, so ``set`` would say what no case flies.
+
+    Raises
+    ------
+    bench.errors.SweepError
+        Naming the file, ``set.<key>`` and where else the key is given.
+    """
+    varied = "grid" if sweep.grid is not None else "cases" if sweep.cases is not None else "random.ranges"
+    for key, value in sweep.fixed.items():
+        other = next((v for v in sweep.varied_keys
+                      if v == key or v.startswith(key + ".") or key.startswith(v + ".")), None)
+        if other is not None:
+            also = "also varied" if other == key else f"inside or around the varied {other!r}"
+            raise SweepError(f"{source}: key 'set.{key}': {also} ({varied}), whose values would "
+                             f"replace set's {value!r} in every case; give it in one of them")
+
+
 def check_steps(spec: RandomSpec | None, source: str) -> None:
     """Refuse a ``random.step`` that rounds draws out of their range: rounding is monotone, so
     every draw stays within ``[low, high]`` exactly when the ends, rounded, do.  A step larger
@@ -273,6 +292,7 @@ def load_sweep(name: str | Path) -> LoadedSweep:
         raise SweepError(wrong_kind(data, source, "sweep file") or format_validation(exc, source)) from None
     paths = {variant: _resolve_base(scen, path, f"{source}: key 'base'")
              for variant, scen in sweep.variants.items()}
+    check_set_not_varied(sweep, source)
     check_steps(sweep.random, source)
     check_keys(sweep, paths, source)
     return LoadedSweep(path, sweep, paths)
