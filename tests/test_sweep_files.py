@@ -40,6 +40,9 @@ BAD = {
     "log key without range": ("base: simple_augmented\nrandom: {samples: 2, ranges: {nn.k_z: [1, 10]}, "
                               "log: [nn.gamma1]}\n", "'nn.gamma1' is listed in log"),
     "map axis not varied": (GOOD + "map: {x: nn.k_z, y: nn.gamma1}\n", "map.y"),
+    "map of no metric": (GOOD.replace("[1, 10]}", "[1, 10], nn.gamma1: [1, 2]}")
+                         + "map: {x: nn.k_z, y: nn.gamma1, metric: rms_trackin_error}\n",
+                         "key 'map.metric': 'rms_trackin_error' is no metric the bench computes"),
     "map on one key twice": (GOOD + "map: {x: nn.k_z, y: nn.k_z}\n", "map: x and y are both 'nn.k_z'"),
     "whole-number key drawn unrounded": ("base: simple_augmented\nrandom: {samples: 2, ranges: "
                                          "{nn.hidden_neurons: [1, 20]}}\n",
@@ -91,6 +94,17 @@ def test_dry_run_lists_cases_and_runs_nothing(tmp_path, capsys):
     good.write_text(GOOD)
     assert main(["sweep", str(good), "--dry-run", "--out", str(tmp_path / "out")]) == 0
     assert "2 cases" in capsys.readouterr().out and not (tmp_path / "out").exists()
+
+
+def test_a_map_metric_any_run_can_have_loads(tmp_path):
+    """Per-output metrics, an aircraft's own and a run's design and robustness entries are
+    columns some case can have: checked against the table once the cases have flown."""
+    grid = GOOD.replace("[1, 10]}", "[1, 10], nn.gamma1: [1, 2]}")
+    for metric in ("peak_tracking_error_pct_1", "time_on_rate_limit_s", "design.contraction_measure_eq25",
+                   "robustness.alpha_band", "departure_time_s"):
+        path = tmp_path / f"{metric}.yaml"
+        path.write_text(grid + f"map: {{x: nn.k_z, y: nn.gamma1, metric: {metric}}}\n")
+        assert load_sweep(path).sweep.map.metric == metric
 
 
 def test_shipped_simple_sweep_loads():

@@ -3,6 +3,7 @@ run, and the case store (``cases/<key>.json``) the results table is assembled fr
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import itertools
 import json
@@ -293,9 +294,71 @@ def load_sweep(name: str | Path) -> LoadedSweep:
     paths = {variant: _resolve_base(scen, path, f"{source}: key 'base'")
              for variant, scen in sweep.variants.items()}
     check_set_not_varied(sweep, source)
+    check_map_metric(sweep, source)
     check_steps(sweep.random, source)
     check_keys(sweep, paths, source)
     return LoadedSweep(path, sweep, paths)
+
+
+# ------------------------------------------------------------------ metric names
+#: The table columns of :func:`summary_row` and :func:`record_row` that are numbers of a run
+#: besides its metrics and its ``design.`` and ``robustness.`` entries.
+RUN_COLUMNS = ("departed", "departure_time_s", "duration_flown_s", "sim_wall_time_s", "case_wall_time_s")
+#: Prefixes of the table columns a run's summary names for itself (its design facts, its
+#: requirements): which exist is known only once a case has flown.
+RUN_PREFIXES = ("design.", "robustness.")
+
+
+@functools.cache
+def metric_names() -> tuple[frozenset[str], frozenset[str]]:
+    """The metric names :func:`bench.analysis.metrics.run_metrics` gives on some plant, and those
+    it also gives per controlled output (``<name>_<i>``): read off its results on two small
+    logs with every signal it reads (one and two outputs, the aircraft's elevon channels)."""
+    from bench.analysis.metrics import run_metrics
+    ramp = np.linspace(0.0, 1.0, 4)
+    signals = {c: ramp for c in ("u", "u_nominal", "u_adaptive", "u_robust", "nn_weight_norm",
+                                 "elevon_pos_deg", "elevon_rate_deg_s")}
+    plant = {"actuator": {"rate_limit_deg_s": 1.0, "position_limit_deg": 1.0}}
+    names = []
+    for outputs in (("",), ("_0", "_1")):
+        frame = pd.DataFrame({**signals, **{f"{c}{i}": ramp for i in outputs for c in ("y", "y_model", "y_cmd")}})
+        frame.attrs["metadata"] = {"plant": plant}
+        names.append(set(run_metrics(frame, 0.01)))
+    per_output = {n[:-2] for n in names[1] if n.endswith("_0")}
+    return frozenset(names[0] | names[1]), frozenset(per_output)
+
+
+def is_run_column(name: str) -> bool:
+    """Whether ``name`` can be a numeric column of a sweep's table for some run: a metric
+    (:func:`metric_names`, per output too), a run column, or a ``design.``/``robustness.`` entry."""
+    metrics, per_output = metric_names()
+    base, _, index = name.rpartition("_")
+    return (name in metrics or name in RUN_COLUMNS or name.startswith(RUN_PREFIXES)
+            or (index.isdigit() and base in per_output))
+
+
+def check_map_metric(sweep: SweepFile, source: str) -> None:
+    """Refuse a ``map.metric`` that no run of the bench has as a column, before anything flies
+    (a ``design.`` or ``robustness.`` name is checked once the cases have flown).
+
+    Raises
+    ------
+    bench.errors.SweepError
+        Naming the file, ``map.metric``, the name given and the nearest metric names.
+    """
+    metric = sweep.map.metric if sweep.map is not None else None
+    if metric is None or is_run_column(metric):
+        return
+    import difflib
+    metrics, per_output = metric_names()
+    known = sorted(m for m in metrics if not (m.rpartition("_")[2].isdigit()
+                                              and m.rpartition("_")[0] in per_output)) + list(RUN_COLUMNS)
+    near = difflib.get_close_matches(metric, known, n=3, cutoff=0.5)
+    hint = (f"did you mean {', '.join(near)}?" if near
+            else f"the metrics: {', '.join(known)} (and the tracking ones per output, <name>_<i>)")
+    raise SweepError(f"{source}: key 'map.metric': {metric!r} is no metric the bench computes "
+                     f"(bench/analysis/metrics.py) nor a column of a run ({', '.join(p + '<name>' for p in RUN_PREFIXES)}); "
+                     f"{hint}")
 
 
 # --------------------------------------------------------------------- one case
