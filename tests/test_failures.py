@@ -256,6 +256,15 @@ def test_a_bad_failure_set_is_refused_naming_the_file_and_key(tmp_path):
         load_failure_set(path)
 
 
+
+def test_a_failure_case_without_a_failure_is_refused_naming_the_file_and_case(tmp_path):
+    """An empty case would fly the scenario as it is and be judged with no failure start."""
+    path = tmp_path / "set.yaml"
+    path.write_text("cases: {a: []}\n")
+    with pytest.raises(ScenarioError, match=r"set.yaml: key 'cases.a': no failure in the case"):
+        load_failure_set(path)
+
+
 # ------------------------------------------------------------------ the outcome
 def _log(error_rad, departed=False):
     import pandas as pd

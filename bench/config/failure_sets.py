@@ -51,7 +51,7 @@ def load_failure_set(path: str | Path) -> list[tuple[str, dict]]:
     ------
     bench.errors.ScenarioError
         Naming the file and the key, for a file that is missing, not a mapping, or holds
-        an unknown type or key or a value out of range.
+        no case, a case without a failure, an unknown type or key or a value out of range.
     """
     path = Path(path)
     shipped = SCENARIO_DIR / FAILURE_SET_DIR / f"{path}.yaml"
@@ -65,5 +65,9 @@ def load_failure_set(path: str | Path) -> list[tuple[str, dict]]:
         raise ScenarioError(other or format_validation(exc, str(path))) from None
     if not parsed.cases:
         raise ScenarioError(f"{path}: key 'cases': no failure case")
+    empty = next((name for name, failures in parsed.cases.items() if not failures), None)
+    if empty is not None:
+        raise ScenarioError(f"{path}: key 'cases.{empty}': no failure in the case (expected a list of "
+                            f"at least one failure, each with its type and start_s)")
     return [(name, {"failures": [f.model_dump() for f in failures]})
             for name, failures in parsed.cases.items()]
