@@ -127,6 +127,20 @@ def test_a_failure_case_the_plant_cannot_take_is_refused_before_anything_flies(t
     assert not (tmp_path / "o").exists()
 
 
+
+def test_a_sensor_entry_beyond_the_measurement_is_refused_naming_the_set_and_case(tmp_path, capsys):
+    """The entry is checked against the plant's states before anything flies, not when the
+    case's plant is built after the margins have flown."""
+    path = tmp_path / "set.yaml"
+    path.write_text("cases: {a: [{type: sensor_stuck, entry: 9, start_s: 1}]}\n")
+    assert main(["evaluate", "simple_augmented", "--quick", "--failures", str(path),
+                 "--out", str(tmp_path / "o"), "--quiet"]) == 2
+    err = capsys.readouterr().err
+    assert (f"--failures {path}: key 'cases.a[0].entry' (sensor_stuck): 9, but the measurement x "
+            f"has 2 entries (0 .. 1)") in err
+    assert not (tmp_path / "o").exists()
+
+
 def test_a_failure_case_adds_to_the_scenarios_own_failures():
     """A scenario flying with its own sensor bias keeps it under each case, and the case's
     recovery is judged from the case's first failure, not the scenario's."""

@@ -210,11 +210,35 @@ def case_overrides(v: Variant, case: Mapping[str, Any]) -> dict:
     return {**case, "failures": own + list(case["failures"])}
 
 
+def measurement_size(scenario) -> int:
+    """The entries of the measurement ``x`` the controller of ``scenario`` sees (what a sensor
+    failure's ``entry`` indexes), from its plant section alone: an aircraft's mapped states
+    (no JSBSim model is loaded), or a polynomial plant's measured states (its arrays built)."""
+    cfg = scenario.plant
+    if cfg.type == "flying_wing":
+        from bench.sim.plants.flying_wing import flying_wing_mapping
+        cfg = flying_wing_mapping(cfg)
+    if cfg.type == "jsbsim":
+        return len(cfg.states)
+    from bench.flight.build import build_plant
+    return build_plant(cfg, scenario.dt_s).n_states
+
+
+def sensor_entry_problem(case: Sequence[Mapping], n: int) -> tuple[int, str] | None:
+    """The first sensor failure of ``case`` (its failures as plain data) whose ``entry`` is not
+    one of the ``n`` entries of the measurement: ``(its index in the case, why)``, or None."""
+    from bench.config.failures import SENSOR_TYPES
+    for j, failure in enumerate(case):
+        if failure["type"] in SENSOR_TYPES and failure["entry"] >= n:
+            return j, f"{failure['entry']}, but the measurement x has {n} entries (0 .. {n - 1})"
+    return None
+
+
 def check_failure_cases(variants: Sequence[Variant], cases: Sequence[tuple[str, dict]],
                         failures: str | Path) -> None:
     """Each failure case validated on each variant, before anything flies: a case the aircraft
-    cannot take (a stuck surface on a polynomial plant) is refused naming the failure set and
-    the case, not met halfway through the evaluation.
+    cannot take (a stuck surface on a polynomial plant, a sensor entry beyond the measurement)
+    is refused naming the failure set and the case, not met halfway through the evaluation.
 
     Raises
     ------
@@ -225,10 +249,16 @@ def check_failure_cases(variants: Sequence[Variant], cases: Sequence[tuple[str, 
     for v in variants:
         for name, overrides in cases:
             try:
-                load_scenario(v.scenario, {**v.overrides, **case_overrides(v, overrides)})
+                scenario, _ = load_scenario(v.scenario, {**v.overrides, **case_overrides(v, overrides)})
             except ScenarioError as exc:
                 raise ScenarioError(f"--failures {failures}: case {name!r} on variant {v.name!r}: "
                                     f"{exc}") from None
+            problem = sensor_entry_problem(overrides["failures"], measurement_size(scenario))
+            if problem is not None:
+                j, why = problem
+                raise ScenarioError(f"--failures {failures}: key 'cases.{name}[{j}].entry' "
+                                    f"({overrides['failures'][j]['type']}): {why} on variant {v.name!r} "
+                                    f"(plant {scenario.plant.type!r})")
 
 
 def failure_jobs(variants: Sequence[Variant], cases: Sequence[tuple[str, dict]],
