@@ -52,6 +52,16 @@ def test_variants_of_different_aircraft_are_refused_naming_both():
         variants_of(["flying_wing_600_augmented", "f16_600_mrac"])
 
 
+def test_a_scenario_given_twice_is_refused(tmp_path, capsys):
+    """Twice the same scenario (by name, or by name and path) gave duplicate scorecard columns."""
+    from bench.config.scenario import resolve_path
+    with pytest.raises(ScenarioError, match=r"scenario 'simple_augmented' is given twice"):
+        variants_of(["simple_augmented", "simple_mrac", "simple_augmented"])
+    assert main(["evaluate", str(resolve_path("simple_augmented")), "simple_augmented", "--quick",
+                 "--out", str(tmp_path / "o"), "--quiet"]) == 2
+    assert "is given twice" in capsys.readouterr().err and not (tmp_path / "o").exists()
+
+
 def test_the_scorecard_files_hold_every_variant(tmp_path):
     card = evaluate(["simple_augmented"], tmp_path, TINY, overrides=SHORT)
     for name in ("scorecard.json", "scorecard.md", "scorecard.png"):

@@ -141,8 +141,8 @@ def variants_of(scenarios: Sequence[str | Path],
     Raises
     ------
     bench.errors.ScenarioError
-        For a scenario that does not validate, or scenarios that differ in anything but their
-        adaptive law (naming the two files and the first section that differs).
+        For a scenario that does not validate, one given twice, or scenarios that differ in
+        anything but their adaptive law (naming the two files and the first section that differs).
     """
     from bench.studies.delay_margin import override_mapping, variant_overrides
     from bench.errors import ScenarioError
@@ -151,8 +151,15 @@ def variants_of(scenarios: Sequence[str | Path],
         raise ScenarioError("bench evaluate: name at least one scenario")
     out: list[Variant] = []
     reference = None
+    given: dict[Path, str] = {}
     for name in scenarios:
         path = resolve_path(name)
+        first = given.get(path.resolve())
+        if first is not None:
+            also = "" if first == str(name) else f", first as {first!r}"
+            raise ScenarioError(f"bench evaluate: scenario {name!r} is given twice ({path}{also}): "
+                                f"each scenario is one column of the scorecard")
+        given[path.resolve()] = str(name)
         common = override_mapping(path, overrides)
         scenario, _ = load_scenario(path, common)
         base, _ = load_scenario(path, {**common, **variant_overrides("baseline", scenario)})
