@@ -151,6 +151,16 @@ def test_a_sensor_entry_beyond_the_measurement_is_refused_naming_the_set_and_cas
     assert not (tmp_path / "o").exists()
 
 
+def test_a_requirement_read_past_a_flights_end_is_refused_before_anything_flies(tmp_path, capsys):
+    path = tmp_path / "reqs.yaml"
+    path.write_text('requirements:\n  late:\n    formula: "eventually[0:5](abs(y) <= 1)"\n    signals: [y]\n')
+    assert main(["evaluate", "simple_augmented", "--quick", "--set", "duration_s=1", "--requirements",
+                 str(path), "--out", str(tmp_path / "o"), "--quiet"]) == 2
+    err = capsys.readouterr().err
+    assert f"{path}: requirement 'late'" in err and "duration_s = 1 s" in err and "nominal flight" in err
+    assert not (tmp_path / "o").exists()
+
+
 def test_a_failure_case_adds_to_the_scenarios_own_failures():
     """A scenario flying with its own sensor bias keeps it under each case, and the case's
     recovery is judged from the case's first failure, not the scenario's."""

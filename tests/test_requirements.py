@@ -152,6 +152,47 @@ def test_a_time_bound_off_the_run_step_exits_2_before_the_flight(tmp_path, capsy
     assert not (tmp_path / "out").exists()
 
 
+@pytest.mark.parametrize("formula, extra, match", [
+    ("eventually[0:500](abs(y) <= 0.0001)", "", r"looking 500 s ahead .*, to 500 s, reaches beyond the "
+                                                r"run's end, duration_s = 1 s"),
+    ("always(abs(y) <= 1)", "    after_s: 1000\n", r"read at 1000 s \(the start \+ after_s 1000 s\) "
+                                                    r"reaches beyond the run's end, duration_s = 1 s"),
+    ("always[0:1](eventually[0:0.5](y <= 1))", "", r"looking 1.5 s ahead"),
+    ("once[0:2](y <= 1)", "", r"time bound of 2 s, longer than the run, duration_s = 1 s"),
+    ("always(y <= 1)", "    at: failure\n    after_s: 0.6\n", r"read at 1.1 s \(the first failure \(0.5 s\)"),
+])
+def test_a_requirement_read_past_the_run_is_refused_naming_it_and_duration(tmp_path, formula, extra, match):
+    """rtamt pads a trace to a bound past its end at a cost of the bound squared (500 s: more
+    than 300 s on a 1-s run), for a robustness of no sample (NaN, 'violated')."""
+    from bench.analysis.requirements import check_duration, check_for_run
+    path = _write(tmp_path, f'requirements:\n  late:\n    formula: "{formula}"\n    signals: [y]\n{extra}')
+    reqs = load_requirements(path)
+    with pytest.raises(ScenarioError, match=match) as info:
+        check_duration(reqs, 1.0, t_failure_s=0.5)
+    assert f"{path}: requirement 'late'" in str(info.value)
+    with pytest.raises(ScenarioError, match=match):
+        check_for_run(reqs, ["y"], {"failures": [{"start_s": 0.5}]}, DT_S, duration_s=1.0)
+
+
+def test_a_requirement_read_up_to_the_runs_last_sample_is_kept(tmp_path):
+    from bench.analysis.requirements import check_duration
+    path = _write(tmp_path, 'requirements:\n  r:\n    formula: "always[0:1000ms](y <= 1)"\n    signals: [y]\n'
+                            '  rec:\n    formula: "always(y <= 1)"\n    signals: [y]\n    at: failure\n'
+                            '    after_s: 5\n')
+    check_duration(load_requirements(path), 1.0)            # no failure: 'rec' is not read
+    check_duration(load_requirements(path), 6.0, t_failure_s=1.0)
+
+
+def test_bench_run_refuses_a_requirement_read_after_the_run_before_it_flies(tmp_path, capsys):
+    path = _write(tmp_path, 'requirements:\n  late:\n    formula: "always(abs(y) <= 1)"\n'
+                            '    signals: [y]\n    after_s: 1000\n')
+    code = main(["run", "simple_augmented", "--set", f"requirements={path}", "--set", "duration_s=1",
+                 "--out", str(tmp_path / "out")])
+    err = capsys.readouterr().err
+    assert code == 2 and "'late'" in err and "duration_s = 1 s" in err and "Traceback" not in err
+    assert not (tmp_path / "out").exists()
+
+
 def test_unknown_requirements_file_exits_2(tmp_path, capsys):
     code = main(["run", "flying_wing_600_augmented", "--set", "requirements=no_such_reqs",
                  "--out", str(tmp_path / "out")])

@@ -132,3 +132,13 @@ def test_library_refuses_a_budget_below_one(files):
 def test_a_recovery_requirement_without_a_failure_is_refused_before_flying(files):
     with pytest.raises(ScenarioError, match="'recovery'.*no failures"):
         search_worst_case(files[0], "augmented", "recovery", 3)
+
+
+def test_a_requirement_read_past_the_runs_end_is_refused_before_flying(files, monkeypatch):
+    """The sweep's 2-s cases cannot be judged 5 s in: each would score NaN ('violated')."""
+    import bench.studies.worst_case as wc
+    files[1].write_text(REQUIREMENTS + '  late:\n    formula: "always(abs(y) <= 1)"\n    signals: [y]\n'
+                                       '    after_s: 5\n')
+    monkeypatch.setattr(wc, "_run_candidate", lambda *a: pytest.fail("a case flew"))
+    with pytest.raises(ScenarioError, match=r"'late'.*read at 5 s.*duration_s = 2 s"):
+        search_worst_case(files[0], "augmented", "late", 3, requirements_file=files[1])

@@ -37,6 +37,10 @@ monitors in time linear in the rows, where its bounded ``eventually`` costs rows
 time comes from the scenario's ``failures: [{type: ..., start_s: ...}]`` (the
 earliest ``start_s``), or is given to :func:`robustness` as ``t_failure_s``; a
 requirement ``at: failure`` of a run without a failure has no robustness (None).
+A requirement that reads past the run's end (read at ``after_s`` with its formula's bounds
+ahead of that, or a bound longer than the run) is refused before the run flies
+(:func:`check_duration`): it would be judged on no sample, and rtamt pads the trace to the
+bound at a cost of the bound squared.
 """
 
 from __future__ import annotations
@@ -241,9 +245,11 @@ def check_signals(requirements: Sequence[Requirement], columns: Sequence[str]) -
 
 
 def check_for_run(requirements: Sequence[Requirement], columns: Sequence[str],
-                  plant_info: Mapping[str, Any], dt_s: float) -> None:
+                  plant_info: Mapping[str, Any], dt_s: float, duration_s: float | None = None) -> None:
     """Before a run flies: its log will have every signal, its plant every ``plant.`` constant,
-    and every formula's time bounds are whole numbers of its step ``dt_s`` (s).
+    every formula's time bounds are whole numbers of its step ``dt_s`` (s) and, given the
+    run's ``duration_s``, no requirement reads past the run's end (:func:`check_duration`; the
+    failures' start from ``plant_info["failures"]``).
 
     Raises
     ------
@@ -251,9 +257,77 @@ def check_for_run(requirements: Sequence[Requirement], columns: Sequence[str],
         Naming the file, the requirement and what does not fit.
     """
     check_signals(requirements, columns)
+    starts = [f["start_s"] for f in plant_info.get("failures", ()) if isinstance(f, Mapping)]
     for req in requirements:
         spec = _specification(req, constant_values(req, plant_info), dt_s)
+        if duration_s is not None:      # first: rtamt's bounded operators cost their bound squared
+            _check_reach(req, spec, dt_s, duration_s, min(starts, default=None))
         _evaluate(req, spec, {"time": [0.0, dt_s], **{s: [0.0, 0.0] for s in req.signals}})
+
+
+#: rtamt's bounded future operators: read at t, they read the signal up to t + their bound.
+_FUTURE_BOUNDED = ("TimedAlways", "TimedEventually", "TimedUntil")
+#: rtamt's next-sample operators: one step ahead.
+_NEXT = ("Next", "StrongNext")
+
+
+def _reach(node, ast, dt_s: float) -> tuple[float, float]:
+    """``(how far past the time it is read at the formula node reads, its largest time
+    bound)``, s: nested future bounds add up (rtamt's own horizon), a past operator's
+    (``once``, ``historically``, ``since``) reads back, and every bound counts as a length."""
+    kids = [_reach(child, ast, dt_s) for child in getattr(node, "children", ())]
+    ahead = max((k[0] for k in kids), default=0.0)
+    largest = max((k[1] for k in kids), default=0.0)
+    kind = type(node).__name__
+    if kind.startswith("Timed") and hasattr(node, "end"):
+        bound_s = float(node.end) * ast.U[node.end_unit or ast.unit] / ast.U["s"]
+        largest = max(largest, bound_s)
+        ahead += bound_s if kind in _FUTURE_BOUNDED else 0.0
+    elif kind in _NEXT:
+        ahead += dt_s
+    return ahead, largest
+
+
+def _check_reach(req: Requirement, spec, dt_s: float, duration_s: float,
+                 t_failure_s: float | None) -> None:
+    """Refuse ``req`` (its parsed ``spec``) if it reads past the run's end: its robustness is
+    read at the start (or the first failure) plus ``after_s``, and its formula reads its
+    bounds ahead of that.  rtamt pads a trace to a bound past its end, at a cost of the bound
+    squared (500 s at 400 Hz: more than 300 s on a 1-s run), for a verdict of no sample."""
+    if req.at == "failure" and t_failure_s is None:
+        return                                    # no failure to read it at: no robustness
+    t0, what = (0.0, "the start") if req.at == "start" else (t_failure_s, f"the first failure ({t_failure_s:g} s)")
+    read_s = t0 + req.after_s
+    ahead, largest = (_reach(spec.ast.specs[0], spec.ast, dt_s) if spec.ast.specs else (0.0, 0.0))
+    slack = 1e-9 * max(1.0, duration_s)
+    at = f"read at {read_s:g} s ({what}{f' + after_s {req.after_s:g} s' if req.after_s else ''})"
+    if read_s + ahead > duration_s + slack:
+        looks = f" and looking {ahead:g} s ahead (its time bounds), to {read_s + ahead:g} s," if ahead else ""
+        raise ScenarioError(f"{req.where}: formula {req.formula!r} {at}{looks} reaches beyond the "
+                            f"run's end, duration_s = {duration_s:g} s: no sample there to judge it by "
+                            f"(shorten its bounds or after_s, or fly longer)")
+    if largest > duration_s + slack:
+        raise ScenarioError(f"{req.where}: formula {req.formula!r} has a time bound of {largest:g} s, "
+                            f"longer than the run, duration_s = {duration_s:g} s (shorten it, or fly longer)")
+
+
+def check_duration(requirements: Sequence[Requirement], duration_s: float,
+                   t_failure_s: float | None = None, plant_info: Mapping[str, Any] | None = None) -> None:
+    """Refuse, before a run flies, a requirement that reads past its end (``duration_s``, s):
+    its ``after_s`` after the start (or after the first failure, at ``t_failure_s``), with the
+    time bounds of its formula ahead of that, or a bound longer than the run.  A bound given
+    by a ``plant.`` constant counts as 0 without ``plant_info``.
+
+    Raises
+    ------
+    bench.errors.ScenarioError
+        Naming the file, the requirement, how far it reads and ``duration_s``.
+    """
+    for req in requirements:
+        values = (constant_values(req, plant_info) if plant_info is not None
+                  else {k: (0.0 if isinstance(v, str) else float(v)) for k, v in req.constants.items()})
+        _check_reach(req, _specification(req, values, PARSE_PERIOD_S), PARSE_PERIOD_S, duration_s,
+                     t_failure_s)
 
 
 def _evaluate(req: Requirement, spec, data: Mapping[str, list]) -> list:

@@ -132,19 +132,20 @@ def _load_requirements(scenario, path: Path) -> list:
         raise ScenarioError(f"{path}: key 'requirements': {exc}") from None
 
 
-def _check_requirements(requirements: list, parts, dt_s: float) -> None:
+def _check_requirements(requirements: list, parts, dt_s: float, duration_s: float) -> None:
     """The requirements fit this run (:func:`bench.analysis.requirements.check_for_run`), before it flies."""
     if requirements:
         from bench.analysis.requirements import check_for_run
         from bench.sim.runner import log_columns
-        check_for_run(requirements, log_columns(parts.plant, parts.controller), parts.plant.info(), dt_s)
+        check_for_run(requirements, log_columns(parts.plant, parts.controller), parts.plant.info(), dt_s,
+                      duration_s)
 
 
 def _fly(path: Path, scenario, resolved: dict, target: Path | None, plots: bool,
          keep_interrupted: bool = False, on_flight: Callable[[Any], None] | None = None,
          requirements: Sequence = ()) -> Outcome:
     parts = assemble_named(scenario, path)
-    _check_requirements(list(requirements), parts, scenario.dt_s)
+    _check_requirements(list(requirements), parts, scenario.dt_s, scenario.duration_s)
     if on_flight is not None:
         on_flight(scenario)
     with announce_compilation():        # a loop's first run compiles for seconds: say so

@@ -268,6 +268,30 @@ def check_failure_cases(variants: Sequence[Variant], cases: Sequence[tuple[str, 
                                     f"(plant {scenario.plant.type!r})")
 
 
+def check_requirements_fit(variants: Sequence[Variant], cases: Sequence[tuple[str, dict]],
+                           requirements: Sequence) -> None:
+    """Each requirement read within each flight of the evaluation (every variant's nominal
+    flight and failure cases), before anything flies: one reading past a run's end, or with a
+    time bound longer than the run (:func:`bench.analysis.requirements.check_duration`), is
+    refused naming the requirements file, the requirement and ``duration_s``.
+
+    Raises
+    ------
+    bench.errors.ScenarioError
+    """
+    from bench.analysis.requirements import check_duration, failure_start_s
+    from bench.config.scenario import load_scenario
+    from bench.errors import ScenarioError
+    for v in variants:
+        for name, overrides in [(None, {})] + [(n, case_overrides(v, o)) for n, o in cases]:
+            scenario, resolved = load_scenario(v.scenario, {**v.overrides, **overrides})
+            try:
+                check_duration(requirements, scenario.duration_s, failure_start_s(resolved))
+            except ScenarioError as exc:
+                flight = "nominal flight" if name is None else f"failure case {name!r}"
+                raise ScenarioError(f"{exc} [variant {v.name!r}, {flight}]") from None
+
+
 def failure_jobs(variants: Sequence[Variant], cases: Sequence[tuple[str, dict]],
                  requirements: str | None = None) -> list[Job]:
     """One flight per variant and failure case (on top of the variant's own failures); its
@@ -566,6 +590,8 @@ def evaluate(scenarios: Sequence[str | Path], out_dir: str | Path, budgets: Budg
         except ScenarioError as exc:
             raise ScenarioError(f"--failures {failures}: {exc}") from None
         check_failure_cases(variants, cases, failures)
+    if requirements is not None:
+        check_requirements_fit(variants, cases, loaded)
     if ranges is not None and budgets.monte_carlo_draws:
         for v in variants:                 # a bad ranges file stops here, before anything flies
             monte_carlo_sweep(v, ranges, budgets.monte_carlo_draws)

@@ -170,8 +170,8 @@ def search_worst_case(sweep: str | Path | LoadedSweep, variant: str, requirement
     ------
     bench.errors.ScenarioError
         For a budget < 1, a negative seed, an unknown variant or requirement, a sweep
-        without ranges (an empty range is refused when the sweep file loads), or a
-        requirement that reads a signal the variant's log does not have.
+        without ranges (an empty range is refused when the sweep file loads), a requirement
+        read past the run's end, or one that reads a signal the variant's log does not have.
     """
     import cma
     if isinstance(budget, bool) or not isinstance(budget, int) or budget < 1:
@@ -185,6 +185,7 @@ def search_worst_case(sweep: str | Path | LoadedSweep, variant: str, requirement
         requirement = find_requirement(load_requirements(requirements_file), requirement)
     base, extra = dict(loaded.sweep.fixed), dict(extra or {})
     _check_failure_time(requirement, scenario, {**base, **extra})
+    _check_duration(requirement, scenario, {**base, **extra})
     # cma reads seed 0 as "seed from the clock": shift so that every seed >= 0 is reproducible
     es = cma.CMAEvolutionStrategy(np.full(len(spec.ranges), 0.5), INITIAL_SIGMA,
                                   {"bounds": [0.0, 1.0], "seed": seed + 1, "verbose": -9})
@@ -216,6 +217,15 @@ def _check_failure_time(requirement: Requirement, scenario: Path, overrides: Map
             apply_overrides(read_mapping(scenario), overrides, str(scenario))) is None:
         raise ScenarioError(f"{requirement.where}: is read at the first failure's start, and "
                             f"{scenario.name} (with the sweep's set) has no failures[].start_s")
+
+
+def _check_duration(requirement: Requirement, scenario: Path, overrides: Mapping[str, Any]) -> None:
+    """The requirement is read within the run (:func:`bench.analysis.requirements.check_duration`):
+    one read past its end would be judged on no sample, case after case."""
+    from bench.analysis.requirements import check_duration, failure_start_s
+    from bench.config.scenario import load_scenario
+    flown, resolved = load_scenario(scenario, overrides)
+    check_duration([requirement], flown.duration_s, failure_start_s(resolved))
 
 
 def _run_candidate(index: int, scenario: Path, params: dict, base: dict, extra: dict,
