@@ -220,3 +220,13 @@ def test_a_sweep_table_row_carries_each_robustness():
                "requirements": {"file": "f.yaml", "robustness": {"alpha_band": -0.01, "recovery": None}}}
     row = summary_row(summary)
     assert row["robustness.alpha_band"] == -0.01 and row["robustness.recovery"] is None
+
+
+def test_a_robustness_of_no_sample_is_kept_as_a_float_never_the_string_nan():
+    """A run that ends before the time a requirement is read at (it departed) has a NaN
+    robustness: summary.json and the sweep's table get a number, not the text 'nan'."""
+    import math
+    from bench.analysis.requirements import json_robustness
+    values = json_robustness({"late": float("nan"), "vacuous": float("inf"), "recovery": None, "ok": 0.5})
+    assert isinstance(values["late"], float) and math.isnan(values["late"])
+    assert values["vacuous"] == float("inf") and values["recovery"] is None and values["ok"] == 0.5

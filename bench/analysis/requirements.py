@@ -47,7 +47,6 @@ from __future__ import annotations
 
 import contextlib
 import logging
-import math
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Literal, Mapping, Sequence
@@ -464,5 +463,6 @@ def is_violated(value: float | None) -> bool:
 
 
 def json_robustness(values: Mapping[str, float | None]) -> dict[str, float | None]:
-    """Robustness values fit for JSON: NaN and infinities as None would hide them, so as strings."""
-    return {k: (v if v is None or math.isfinite(v) else str(v)) for k, v in values.items()}
+    """Robustness values for ``summary.json``: floats, NaN and infinities too (how a
+    non-finite number is written is the JSON writer's business), None where there is none."""
+    return {k: (None if v is None else float(v)) for k, v in values.items()}
