@@ -53,6 +53,22 @@ def test_an_nn_that_does_not_help_carries_nothing():
     assert carrier is None and text.startswith("the NN does not carry")
 
 
+def test_a_peak_error_that_is_no_number_cannot_be_judged():
+    """NaN rows (y_m never moves) gave 'the NN does not carry the tracking ... nan % -> nan %'."""
+    nan = float("nan")
+    rows = [_row("shipped", nan), _row("learning_off", nan), _row("robust_off", 5.0, True, 0.1),
+            _row("nn_off", nan)]
+    carrier, text = conclude(rows, 2.5, 100.0)
+    assert carrier is None and text.startswith("cannot be judged") and "nan" not in text
+
+
+def test_cli_warns_of_a_command_that_never_moves_and_judges_nothing(capsys):
+    assert main(["ablate", "simple_augmented", "--set", "duration_s=0.2"]) == 0
+    out, err = capsys.readouterr()
+    assert "bench: warning: command.start_s = 1 s is at or after the run's end" in err
+    assert "**Which element carries the tracking:** cannot be judged" in out
+
+
 def test_every_variant_is_flown_in_table_order(simple):
     assert [r["variant"] for r in simple.rows] == [v.name for v in VARIANTS]
 

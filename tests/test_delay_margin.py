@@ -124,3 +124,11 @@ def test_the_margin_adds_to_the_scenario_s_own_delay():
     assert own["linear"]["delay_margin_s"] == pytest.approx(plain["linear"]["delay_margin_s"] - 0.01)
     with pytest.raises(ScenarioError, match="not a whole number of the bisection's steps"):
         delay_margins("flying_wing_600_baseline", {"uncertainty.transport_delay_s": 0.0025})
+
+
+def test_a_command_that_never_moves_is_warned_of_and_its_margin_not_judged(capsys):
+    """y_model stays 0: the undelayed run's error in % of it is NaN, no '0 ms (fails without delay)'."""
+    assert main(["delay-margin", "simple_augmented", "--set", "duration_s=1", "--native-dt", "--quiet"]) == 0
+    out, err = capsys.readouterr()
+    assert "bench: warning: command.start_s = 1 s is at or after the run's end" in err
+    assert out.count("cannot be judged") == 2 and "fails without any delay" not in out

@@ -161,6 +161,20 @@ def test_a_requirement_read_past_a_flights_end_is_refused_before_anything_flies(
     assert not (tmp_path / "o").exists()
 
 
+def test_a_command_that_never_moves_is_warned_of_and_its_margins_not_judged(tmp_path, capsys):
+    """With the command starting after the run's end, every margin was '0 (fails without
+    delay)' and '0 (fails as designed)', from a tracking error in % of a y_model of 0."""
+    assert main(["evaluate", "simple_augmented", "--set", "duration_s=1", "--quick", "--workers", "1",
+                 "--out", str(tmp_path / "o"), "--quiet"]) == 0
+    out, err = capsys.readouterr()
+    assert err.count("bench: warning: command.start_s = 1 s is at or after the run's end") == 1
+    assert "| time-delay margin, ms | cannot be judged (y_model never moves) |" in out
+    assert "fails without delay" not in out and "fails as designed" not in out
+    card = json.loads((tmp_path / "o" / "scorecard.json").read_text())
+    assert {card["variants"][v][m]["status"] for v in ("baseline", "nn")
+            for m in ("delay_margin", "gain_up", "gain_down")} == {"cannot_be_judged"}
+
+
 def test_a_failure_case_adds_to_the_scenarios_own_failures():
     """A scenario flying with its own sensor bias keeps it under each case, and the case's
     recovery is judged from the case's first failure, not the scenario's."""

@@ -141,3 +141,12 @@ def test_a_scenario_s_own_transport_delay_is_in_the_linear_gain_margin():
     assert linear < linear_gain_prediction(free)["upper_db"] - 6.0
     m = r["variants"]["baseline"]["up"]
     assert m["status"] == "found" and linear - 4.0 <= m["margin_db"] < linear
+
+
+def test_a_command_that_never_moves_is_warned_of_and_its_margin_not_judged(capsys):
+    """y_model stays 0: the unity-gain run's error in % of it is NaN, no '0 dB (fails as designed)'."""
+    assert main(["gain-margin", "simple_augmented", "--set", "duration_s=1", "--direction", "up",
+                 "--tolerance-db", "6", "--quiet"]) == 0
+    out, err = capsys.readouterr()
+    assert "bench: warning: command.start_s = 1 s is at or after the run's end" in err
+    assert out.count("cannot be judged") == 2 and "fails as designed" not in out

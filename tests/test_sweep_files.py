@@ -148,3 +148,18 @@ def test_cli_refuses_a_negative_seed_before_making_its_out_dir(tmp_path, capsys)
     assert main(["sweep", str(path), "--out", str(tmp_path / "out"), "--workers", "1"]) == 2
     err = capsys.readouterr().err
     assert "random.seed" in err and "Traceback" not in err and not (tmp_path / "out").exists()
+
+
+def test_a_command_that_never_moves_is_warned_of_once_per_file(tmp_path, capsys):
+    path = tmp_path / "idle.yaml"
+    path.write_text("base: {baseline: simple_baseline, augmented: simple_augmented}\n"
+                    "set: {duration_s: 0.5}\ngrid: {nn.k_z: [1, 2]}\n")
+    assert main(["sweep", str(path), "--dry-run"]) == 0
+    err = capsys.readouterr().err
+    assert err.count("bench: warning:") == 1
+    assert f"{path}: base 'baseline' with set: command.start_s = 1 s is at or after the run's end" in err
+    path.write_text(path.read_text().replace("grid: {nn.k_z: [1, 2]}", "grid: {duration_s: [0.5, 2]}")
+                    .replace("set: {duration_s: 0.5}\n", ""))
+    capsys.readouterr()
+    assert main(["sweep", str(path), "--dry-run"]) == 0
+    assert "warning" not in capsys.readouterr().err          # each case has its own duration

@@ -65,8 +65,12 @@ def cmd_sweep(args) -> int:
 
 def _sweep(args) -> int:
     from bench.io.outdir import check_out_dir
+    from bench.studies.notices import warn_on_stderr
     from bench.studies.sweep import load_sweep, run_sweep
+    from bench.studies.sweep.cases import idle_command_notes
     loaded = load_sweep(args.sweep)
+    for note in idle_command_notes(loaded):      # as bench run warns, once for the file
+        warn_on_stderr(note)
     if args.dry_run:
         _print_cases(loaded)
         return 0

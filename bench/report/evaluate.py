@@ -41,7 +41,8 @@ from typing import Any, Callable, Iterator, Mapping, Sequence
 
 from bench.errors import WorkerLostError
 from bench.parallel.workers import WORKER_DIED
-from bench.studies.delay_margin import TRACKING_BOUND_PCT
+from bench.studies.delay_margin import NOT_JUDGED, TRACKING_BOUND_PCT
+from bench.studies.notices import Warn, warn_idle_commands, warn_on_stderr
 
 #: Shipped Monte Carlo ranges used when a flying-wing evaluation names none.
 DEFAULT_RANGES = "monte_carlo_600"
@@ -366,7 +367,7 @@ def _nominal(v: Variant, requirements: str | None = None) -> dict:
 def _delay_margin(v: Variant, tolerance_s: float, native_dt: bool) -> dict:
     from bench.studies.delay_margin import delay_margins
     r = delay_margins(v.scenario, v.overrides, tolerance_s=tolerance_s, native_dt=native_dt,
-                      variants=("baseline" if v.law == "none" else "augmented",))
+                      variants=("baseline" if v.law == "none" else "augmented",), warn=None)
     (m,) = r["variants"].values()
     return {"kind": "delay_margin", "runs": len(m["trials"]), "status": m["status"],
             "margin_s": m["margin_s"], "first_failing_s": m["first_failing_s"], "dt_s": r["dt_s"],
@@ -376,7 +377,7 @@ def _delay_margin(v: Variant, tolerance_s: float, native_dt: bool) -> dict:
 def _gain_margin(v: Variant, direction: str, tolerance_db: float) -> dict:
     from bench.studies.gain_margin import failing_how, gain_margins
     r = gain_margins(v.scenario, v.overrides, tolerance_db=tolerance_db, directions=(direction,),
-                     variants=("baseline" if v.law == "none" else "augmented",))
+                     variants=("baseline" if v.law == "none" else "augmented",), warn=None)
     (dirs,) = r["variants"].values()
     m = dirs[direction]
     return {"kind": f"gain_{direction}", "runs": len(m["trials"]), "status": m["status"],
@@ -539,7 +540,7 @@ def evaluate(scenarios: Sequence[str | Path], out_dir: str | Path, budgets: Budg
              workers: int = 1, dask: Any = None, ranges: str | Path | None = None,
              failures: str | Path | None = None, requirements: str | None = None,
              requirement: str | None = None, progress: bool = True,
-             say: Callable[[str], None] = lambda line: None) -> dict:
+             say: Callable[[str], None] = lambda line: None, warn: Warn = warn_on_stderr) -> dict:
     """Evaluate the baseline and adaptive variants of ``scenarios``; write the scorecard.
 
     Parameters
@@ -556,6 +557,8 @@ def evaluate(scenarios: Sequence[str | Path], out_dir: str | Path, budgets: Budg
     requirement : the requirement the worst-case search falsifies
         (default :data:`DEFAULT_SEARCH_REQUIREMENT` with the default requirements)
     say : called with one line per finished job (progress)
+    warn : told, once before anything flies, of each command that never moves in the run
+        (:func:`bench.studies.notices.warn_idle_commands`: its margins cannot be judged)
 
     Returns
     -------
@@ -565,10 +568,11 @@ def evaluate(scenarios: Sequence[str | Path], out_dir: str | Path, budgets: Budg
     from bench.studies.delay_margin import override_mapping
     from bench.errors import ScenarioError
     from bench.io.outdir import DirLock, check_out_dir
-    from bench.config.scenario import resolve_path
+    from bench.config.scenario import load_scenario, resolve_path
     t0 = time.perf_counter()
     variants = variants_of(scenarios, overrides)
     defaults = flight_defaults(variants)
+    warn_idle_commands(load_scenario(variants[0].scenario, variants[0].overrides)[0], warn)
     ranges = ranges if ranges is not None else defaults.get("ranges")
     failures = failures if failures is not None else defaults.get("failures")
     if requirements is None and defaults:
@@ -656,6 +660,8 @@ def one_line(result: Mapping) -> str:
     if kind == "nominal":
         return ("departs at %.1f s" % result["departure_time_s"] if result["departed"]
                 else f"peak error {result['peak_tracking_error_pct']:.1f} %")
+    if kind in ("delay_margin", "gain_up", "gain_down") and result["status"] == NOT_JUDGED:
+        return "cannot be judged (y_model never moves)"
     if kind == "delay_margin":
         return f"{1e3 * result['margin_s']:.1f} ms ({result['status']})"
     if kind.startswith("gain_"):

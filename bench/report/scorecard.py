@@ -31,6 +31,8 @@ def _margin_ms(m: Mapping | None) -> str:
         return "not run"
     if m["status"] == "fails_without_delay":
         return "0 (fails without delay)"
+    if m["status"] == "cannot_be_judged":
+        return "cannot be judged (y_model never moves)"
     text = f"{1e3 * m['margin_s']:.1f}"
     return f"> {text}" if m["status"] == "above_max" else text
 
@@ -40,6 +42,8 @@ def _margin_db(m: Mapping | None) -> str:
         return "not run"
     if m["status"] == "fails_at_unity":
         return "0 (fails as designed)"
+    if m["status"] == "cannot_be_judged":
+        return "cannot be judged (y_model never moves)"
     text = f"{m['margin_db']:+.2f}"
     text = f"beyond {text}" if m["status"] == "above_max" else text
     return text + (f" ({m['fails_by']})" if m.get("fails_by") else "")

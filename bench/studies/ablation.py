@@ -43,6 +43,8 @@ from bench.analysis.metrics import run_metrics
 from bench.resources import PAPER_FILE
 from bench.config.scenario import load_scenario, resolve_path
 from bench.config.yaml_text import parse_yaml
+from bench.studies.delay_margin import judged
+from bench.studies.notices import Warn, warn_idle_commands, warn_on_stderr
 
 #: The sign term's boundary layer, as a fraction of the command amplitude (see module doc).
 SIGN_LAYER_FRACTION = 0.01
@@ -192,7 +194,9 @@ def _describe(row: Mapping, shipped: Mapping) -> str:
 def conclude(rows: Sequence[Mapping], threshold_pct: float, duration_s: float) -> tuple[str | None, str]:
     """Which element carries the tracking (the rule of the module docstring).
 
-    Returns ``(variant name of the carrier or "nn_off" or None, one-line conclusion)``.
+    Returns ``(variant name of the carrier or "nn_off" or None, one-line conclusion)``; a
+    variant that stayed in the envelope with a peak error that is no number (NaN: ``y_m``
+    never moves) leaves it unjudged (None, "cannot be judged: ...").
     """
     by = {r["variant"]: r for r in rows}
     shipped = by["shipped"]
@@ -201,6 +205,10 @@ def conclude(rows: Sequence[Mapping], threshold_pct: float, duration_s: float) -
     if shipped["departed"]:
         return None, (f"the shipped law departs at t = {shipped['departure_time_s']:.1f} s: "
                       f"no element carries the tracking")
+    unjudged = [r["variant"] for r in rows if not judged(r["departed"], r["peak_error_pct"])]
+    if unjudged:
+        return None, (f"cannot be judged: the peak error in % of peak y_m of {', '.join(unjudged)} is no "
+                      f"number (y_m never moves in this run) [{rule}]")
     removals = [by[n] for n in REMOVALS if n in by]
     material = [r for r in removals
                 if r["departed"] or _cost(r, shipped, duration_s) >= threshold_pct]
@@ -285,7 +293,7 @@ def conclude_ablation(path: Path, base_overrides: Sequence[str], scenario, eps: 
 
 def ablate(scenario: str | Path, overrides: Sequence[str] | Mapping[str, Any] = (),
            shipped_frame: pd.DataFrame | None = None, out_dir: str | Path | None = None,
-           keep_frames: bool = False, paper_file=None) -> Ablation:
+           keep_frames: bool = False, paper_file=None, warn: Warn = warn_on_stderr) -> Ablation:
     """Fly every variant of an augmented scenario and conclude which element tracks.
 
     Parameters
@@ -297,6 +305,8 @@ def ablate(scenario: str | Path, overrides: Sequence[str] | Mapping[str, Any] = 
     out_dir : if given, each variant's log and summary go to ``out_dir/<variant>/``
         (no figures) and the table to ``ablation.{json,csv,md}`` there
     keep_frames : keep each variant's log in ``Ablation.frames``
+    warn : told, before anything flies, of each command that never moves in the run
+        (:func:`bench.studies.notices.warn_idle_commands`; then nothing can be judged)
 
     Raises
     ------
@@ -306,6 +316,7 @@ def ablate(scenario: str | Path, overrides: Sequence[str] | Mapping[str, Any] = 
     path = resolve_path(scenario)
     base_overrides = _override_list(overrides)
     sc = augmented_scenario(path, base_overrides)
+    warn_idle_commands(sc, warn)
     eps = sign_epsilon(sc)
     out = Path(out_dir) if out_dir is not None else None
     rows, frames = [], {}

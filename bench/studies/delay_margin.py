@@ -41,6 +41,8 @@ from typing import TYPE_CHECKING, Any, Callable, Mapping, Sequence
 
 import numpy as np
 
+from bench.studies.notices import Warn, warn_idle_commands, warn_on_stderr
+
 if TYPE_CHECKING:   # bench.config.scenario is imported where it is used: `bench --help` reads this module's defaults
     from bench.config.scenario import Scenario
 
@@ -84,8 +86,10 @@ class VariantMargin:
     """The delay margin of one variant.
 
     ``status``: ``found`` (``margin_s`` passed, ``first_failing_s`` failed),
-    ``fails_without_delay`` (margin 0: the undelayed loop already fails), or
-    ``above_max`` (``margin_s`` is the largest delay tried and it still passed).
+    ``fails_without_delay`` (margin 0: the undelayed loop already fails),
+    ``above_max`` (``margin_s`` is the largest delay tried and it still passed), or
+    ``cannot_be_judged`` (margin NaN: the undelayed run stayed in the envelope with a
+    tracking error in % of peak ``|y_model|`` that is no number, :func:`judged`).
     """
 
     variant: str
@@ -102,6 +106,20 @@ def passes_bound(summary: Mapping, bound_pct: float) -> bool:
     m = summary["metrics"]
     err = m["peak_tracking_error_pct"]
     return (not summary["run"]["departed"]) and math.isfinite(err) and err <= bound_pct
+
+
+def judged(departed: bool, peak_tracking_error_pct: float) -> bool:
+    """Whether a run can be judged by :func:`passes_bound`: it departed, or its tracking error
+    in % of peak ``|y_model|`` is a number (NaN when ``y_model`` never leaves 0: a command
+    that never moves in the run)."""
+    return bool(departed) or math.isfinite(peak_tracking_error_pct)
+
+
+#: The status of a margin whose reference run (no delay, unity gain) cannot be judged.
+NOT_JUDGED = "cannot_be_judged"
+#: What that status says, in a report.
+NOT_JUDGED_TEXT = ("cannot be judged (the reference run's peak |y - y_model| in % of peak |y_model| "
+                   "is no number: y_model never moves)")
 
 
 def check_positive(option: str, value: float, unit: str) -> None:
@@ -179,6 +197,8 @@ def variant_margin(scenario: str | Path, variant: str, overrides: Mapping[str, A
     guess = max(1, int(round((guess_s if guess_s and guess_s > 0 else 0.05) / dt_s)))
     n_pass, n_fail = bisect_steps(passes, guess, max(1, int(math.floor(max_delay_s / dt_s + 1e-9))))
     ordered = [trials[n] for n in sorted(trials)]
+    if n_pass < 0 and not judged(trials[0].departed, trials[0].peak_tracking_error_pct):
+        return VariantMargin(variant, NOT_JUDGED, float("nan"), None, 0, ordered)
     if n_pass < 0:
         return VariantMargin(variant, "fails_without_delay", 0.0, 0.0, 0, ordered)
     if n_fail is None:
@@ -293,8 +313,12 @@ def delay_margins(scenario: str | Path, overrides: Mapping[str, Any] | Sequence[
                   tolerance_s: float = TOLERANCE_S, native_dt: bool = False,
                   max_delay_s: float = MAX_DELAY_S, bound_pct: float = TRACKING_BOUND_PCT,
                   variants: Sequence[str] = VARIANTS,
-                  on_trial: Callable[[str, Trial], None] | None = None) -> dict:
+                  on_trial: Callable[[str, Trial], None] | None = None,
+                  warn: Warn = warn_on_stderr) -> dict:
     """Delay margins of a scenario's baseline and augmented variants, and the linear prediction.
+
+    ``warn`` is told, before anything flies, of each command that never moves in the run
+    (:func:`bench.studies.notices.warn_idle_commands`; its margins cannot be judged).
 
     Returns
     -------
@@ -316,6 +340,7 @@ def delay_margins(scenario: str | Path, overrides: Mapping[str, Any] | Sequence[
     path = resolve_path(scenario)
     overrides = override_mapping(path, overrides)
     base, _ = load_scenario(path, overrides)
+    warn_idle_commands(base, warn)
     dt_s = base.dt_s if native_dt or base.dt_s <= tolerance_s * (1 + 1e-9) else tolerance_s
     if int(round(base.duration_s / dt_s)) * dt_s - base.duration_s > 1e-9:
         raise ScenarioError(f"{path}: duration_s {base.duration_s:g} is not a whole number of "
@@ -377,6 +402,8 @@ def format_report(result: Mapping) -> str:
                     f"{1e3 * m['first_failing_s']:.1f} ms)")
         elif m["status"] == "above_max":
             what = f"> {1e3 * m['margin_s']:.1f} ms (still flies at the largest delay tried)"
+        elif m["status"] == NOT_JUDGED:
+            what = NOT_JUDGED_TEXT
         else:
             what = "0 ms (fails without any delay)"
         fail = next((t for t in m["trials"] if t["delay_steps"] * result["dt_s"] == m["first_failing_s"]), None)

@@ -44,8 +44,10 @@ from typing import Any, Callable, Mapping, Sequence
 
 import numpy as np
 
-from bench.studies.delay_margin import (TRACKING_BOUND_PCT, VARIANTS, bisect_steps, check_positive, fly_summary,
-                                        passes_bound, trial_design_checks, variant_overrides)
+from bench.studies.delay_margin import (NOT_JUDGED, NOT_JUDGED_TEXT, TRACKING_BOUND_PCT, VARIANTS, bisect_steps,
+                                        check_positive, fly_summary, judged, passes_bound,
+                                        trial_design_checks, variant_overrides)
+from bench.studies.notices import Warn, warn_idle_commands, warn_on_stderr
 
 #: Resolution of the bisection, dB.
 TOLERANCE_DB = 0.25
@@ -91,8 +93,10 @@ class GainMargin:
     """The gain margin of one variant in one direction.
 
     ``status``: ``found`` (``margin_db`` passed, ``first_failing_db`` failed),
-    ``fails_at_unity`` (margin 0 dB: the loop as designed already fails), or
-    ``above_max`` (``margin_db`` is the largest change tried and it still passed).
+    ``fails_at_unity`` (margin 0 dB: the loop as designed already fails),
+    ``above_max`` (``margin_db`` is the largest change tried and it still passed), or
+    ``cannot_be_judged`` (margin NaN: the unity-gain run cannot be judged,
+    :func:`bench.studies.delay_margin.judged`).
     ``margin_db`` is negative for the downward direction.
     """
 
@@ -151,6 +155,8 @@ def variant_gain_margin(scenario: str | Path, variant: str, direction: str,
     n_max = max(1, int(math.floor(max_gain_db / tolerance_db + 1e-9)))
     n_pass, n_fail = bisect_steps(passes, max(1, int(round(guess / tolerance_db))), n_max)
     ordered = [trials[n] for n in sorted(trials)]
+    if n_pass < 0 and not judged(trials[0].departed, trials[0].peak_tracking_error_pct):
+        return GainMargin(variant, direction, NOT_JUDGED, float("nan"), None, ordered)
     if n_pass < 0:
         return GainMargin(variant, direction, "fails_at_unity", 0.0, 0.0, ordered)
     margin = sign * n_pass * tolerance_db
@@ -206,8 +212,12 @@ def gain_margins(scenario: str | Path, overrides: Mapping[str, Any] | Sequence[s
                  tolerance_db: float = TOLERANCE_DB, max_gain_db: float = MAX_GAIN_DB,
                  bound_pct: float = TRACKING_BOUND_PCT, variants: Sequence[str] = VARIANTS,
                  directions: Sequence[str] = DIRECTIONS,
-                 on_trial: Callable[[str, GainTrial], None] | None = None) -> dict:
+                 on_trial: Callable[[str, GainTrial], None] | None = None,
+                 warn: Warn = warn_on_stderr) -> dict:
     """Loop-gain margins of a scenario's variants in each direction, and the linear prediction.
+
+    ``warn`` is told, before anything flies, of each command that never moves in the run
+    (:func:`bench.studies.notices.warn_idle_commands`; its margins cannot be judged).
 
     Returns
     -------
@@ -229,6 +239,7 @@ def gain_margins(scenario: str | Path, overrides: Mapping[str, Any] | Sequence[s
     path = resolve_path(scenario)
     overrides = override_mapping(path, overrides)
     base, _ = load_scenario(path, overrides)
+    warn_idle_commands(base, warn)
     baseline, _ = load_scenario(path, {**overrides, **variant_overrides("baseline", base)})
     linear = linear_gain_prediction(baseline, path)
     results: dict[str, dict] = {}
@@ -250,6 +261,8 @@ def describe(m: Mapping) -> str:
         return f"{m['margin_db']:+.2f} dB (fails at {m['first_failing_db']:+.2f} dB)"
     if m["status"] == "above_max":
         return f"beyond {m['margin_db']:+.2f} dB (still flies at the largest change tried)"
+    if m["status"] == NOT_JUDGED:
+        return NOT_JUDGED_TEXT
     return "0 dB (fails as designed)"
 
 

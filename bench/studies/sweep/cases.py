@@ -275,6 +275,22 @@ class LoadedSweep:
         return iter_cases(self.sweep, self.scenario_paths, log_root)
 
 
+def idle_command_notes(loaded: LoadedSweep) -> list[str]:
+    """What of the command never moves in the sweep's runs, once per file: each note of the
+    base scenarios with ``set`` (:meth:`bench.config.scenario.Scenario.idle_commands`) once,
+    naming the file and the first variant that has it; none when the cases vary
+    ``duration_s`` or the command (each case then has its own)."""
+    varied = loaded.sweep.varied_keys
+    if any(k == "duration_s" or k == "command" or k.startswith(("command.", "command[")) for k in varied):
+        return []
+    notes: dict[str, str] = {}
+    for variant, path in loaded.scenario_paths.items():
+        scenario = validate(apply_overrides(read_mapping(path), loaded.sweep.fixed, str(path)), str(path))
+        for note in scenario.idle_commands():
+            notes.setdefault(note, variant)
+    return [f"{loaded.path}: base {variant!r} with set: {note}" for note, variant in notes.items()]
+
+
 def load_sweep(name: str | Path) -> LoadedSweep:
     """Read, validate and key-check a sweep file.
 
