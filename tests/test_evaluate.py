@@ -200,15 +200,16 @@ def test_mixed_aircraft_exit_2(capsys, tmp_path):
 
 def test_a_flight_scorecard_holds_failures_monte_carlo_and_the_worst_case(tmp_path):
     """Every part of the flight evaluation at small budgets: one failure case, two draws, a
-    two-run search whose case file flies again."""
+    two-run search whose case file flies again.  The shipped recovery requirement is read 5 s
+    after the failure: the run lasts that long (a shorter one is refused)."""
     from bench.config.scenario import load_scenario
     failures = tmp_path / "one_failure.yaml"
     failures.write_text("cases:\n  half_elevon:\n    - {type: effectiveness_loss, fraction: 0.5, "
-                        "start_s: 2.0}\n")
+                        "start_s: 0.5}\n")
     budgets = Budgets(monte_carlo_draws=2, search_runs=2, delay_tolerance_s=2.5e-3,
                       delay_native_dt=True, gain_tolerance_db=6.0)
     card = evaluate(["flying_wing_600_augmented"], tmp_path / "ev", budgets,
-                    overrides={"duration_s": 4.0}, failures=failures)
+                    overrides={"duration_s": 5.5}, failures=failures)
     for name, v in card["variants"].items():
         f = v["failures"]["half_elevon"]
         assert f["runs"] == 1 and isinstance(f["recovered"], bool)     # judged against the nominal job
@@ -218,7 +219,7 @@ def test_a_flight_scorecard_holds_failures_monte_carlo_and_the_worst_case(tmp_pa
         wc = v["worst_case"]
         assert 1 <= wc["runs"] <= 2
         scenario, _ = load_scenario(wc["case_file"])             # the found case flies again
-        assert scenario.duration_s == 4.0
+        assert scenario.duration_s == 5.5
     assert "half_elevon" in (tmp_path / "ev" / "scorecard.md").read_text()
 
 
