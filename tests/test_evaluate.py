@@ -52,6 +52,16 @@ def test_variants_of_different_aircraft_are_refused_naming_both():
         variants_of(["flying_wing_600_augmented", "f16_600_mrac"])
 
 
+def test_a_scenario_given_twice_is_refused(tmp_path, capsys):
+    """Twice the same scenario (by name, or by name and path) gave duplicate scorecard columns."""
+    from bench.config.scenario import resolve_path
+    with pytest.raises(ScenarioError, match=r"scenario 'simple_augmented' is given twice"):
+        variants_of(["simple_augmented", "simple_mrac", "simple_augmented"])
+    assert main(["evaluate", str(resolve_path("simple_augmented")), "simple_augmented", "--quick",
+                 "--out", str(tmp_path / "o"), "--quiet"]) == 2
+    assert "is given twice" in capsys.readouterr().err and not (tmp_path / "o").exists()
+
+
 def test_the_scorecard_files_hold_every_variant(tmp_path):
     card = evaluate(["simple_augmented"], tmp_path, TINY, overrides=SHORT)
     for name in ("scorecard.json", "scorecard.md", "scorecard.png"):
@@ -127,6 +137,44 @@ def test_a_failure_case_the_plant_cannot_take_is_refused_before_anything_flies(t
     assert not (tmp_path / "o").exists()
 
 
+
+def test_a_sensor_entry_beyond_the_measurement_is_refused_naming_the_set_and_case(tmp_path, capsys):
+    """The entry is checked against the plant's states before anything flies, not when the
+    case's plant is built after the margins have flown."""
+    path = tmp_path / "set.yaml"
+    path.write_text("cases: {a: [{type: sensor_stuck, entry: 9, start_s: 1}]}\n")
+    assert main(["evaluate", "simple_augmented", "--quick", "--failures", str(path),
+                 "--out", str(tmp_path / "o"), "--quiet"]) == 2
+    err = capsys.readouterr().err
+    assert (f"--failures {path}: key 'cases.a[0].entry' (sensor_stuck): 9, but the measurement x "
+            f"has 2 entries (0 .. 1)") in err
+    assert not (tmp_path / "o").exists()
+
+
+def test_a_requirement_read_past_a_flights_end_is_refused_before_anything_flies(tmp_path, capsys):
+    path = tmp_path / "reqs.yaml"
+    path.write_text('requirements:\n  late:\n    formula: "eventually[0:5](abs(y) <= 1)"\n    signals: [y]\n')
+    assert main(["evaluate", "simple_augmented", "--quick", "--set", "duration_s=1", "--requirements",
+                 str(path), "--out", str(tmp_path / "o"), "--quiet"]) == 2
+    err = capsys.readouterr().err
+    assert f"{path}: requirement 'late'" in err and "duration_s = 1 s" in err and "nominal flight" in err
+    assert not (tmp_path / "o").exists()
+
+
+def test_a_command_that_never_moves_is_warned_of_and_its_margins_not_judged(tmp_path, capsys):
+    """With the command starting after the run's end, every margin was '0 (fails without
+    delay)' and '0 (fails as designed)', from a tracking error in % of a y_model of 0."""
+    assert main(["evaluate", "simple_augmented", "--set", "duration_s=1", "--quick", "--workers", "1",
+                 "--out", str(tmp_path / "o"), "--quiet"]) == 0
+    out, err = capsys.readouterr()
+    assert err.count("bench: warning: command.start_s = 1 s is at or after the run's end") == 1
+    assert "| time-delay margin, ms | cannot be judged (y_model never moves) |" in out
+    assert "fails without delay" not in out and "fails as designed" not in out
+    card = json.loads((tmp_path / "o" / "scorecard.json").read_text())
+    assert {card["variants"][v][m]["status"] for v in ("baseline", "nn")
+            for m in ("delay_margin", "gain_up", "gain_down")} == {"cannot_be_judged"}
+
+
 def test_a_failure_case_adds_to_the_scenarios_own_failures():
     """A scenario flying with its own sensor bias keeps it under each case, and the case's
     recovery is judged from the case's first failure, not the scenario's."""
@@ -152,15 +200,16 @@ def test_mixed_aircraft_exit_2(capsys, tmp_path):
 
 def test_a_flight_scorecard_holds_failures_monte_carlo_and_the_worst_case(tmp_path):
     """Every part of the flight evaluation at small budgets: one failure case, two draws, a
-    two-run search whose case file flies again."""
+    two-run search whose case file flies again.  The shipped recovery requirement is read 5 s
+    after the failure: the run lasts that long (a shorter one is refused)."""
     from bench.config.scenario import load_scenario
     failures = tmp_path / "one_failure.yaml"
     failures.write_text("cases:\n  half_elevon:\n    - {type: effectiveness_loss, fraction: 0.5, "
-                        "start_s: 2.0}\n")
+                        "start_s: 0.5}\n")
     budgets = Budgets(monte_carlo_draws=2, search_runs=2, delay_tolerance_s=2.5e-3,
                       delay_native_dt=True, gain_tolerance_db=6.0)
     card = evaluate(["flying_wing_600_augmented"], tmp_path / "ev", budgets,
-                    overrides={"duration_s": 4.0}, failures=failures)
+                    overrides={"duration_s": 5.5}, failures=failures)
     for name, v in card["variants"].items():
         f = v["failures"]["half_elevon"]
         assert f["runs"] == 1 and isinstance(f["recovered"], bool)     # judged against the nominal job
@@ -170,7 +219,7 @@ def test_a_flight_scorecard_holds_failures_monte_carlo_and_the_worst_case(tmp_pa
         wc = v["worst_case"]
         assert 1 <= wc["runs"] <= 2
         scenario, _ = load_scenario(wc["case_file"])             # the found case flies again
-        assert scenario.duration_s == 4.0
+        assert scenario.duration_s == 5.5
     assert "half_elevon" in (tmp_path / "ev" / "scorecard.md").read_text()
 
 

@@ -22,9 +22,27 @@ BAD = {
     "empty grid values": ("base: simple_augmented\ngrid: {nn.k_z: []}\n", "'nn.k_z' has no values"),
     "reversed random range": ("base: simple_augmented\nrandom: {samples: 2, ranges: {nn.k_z: [10, 1]}}\n",
                               "low < high"),
+    "negative random seed": ("base: simple_augmented\nrandom: {samples: 2, seed: -1, ranges: {nn.k_z: [1, 2]}}\n",
+                             "key 'random.seed': Input should be greater than or equal to 0 (got -1)"),
+    "fractional random seed": ("base: simple_augmented\nrandom: {samples: 2, seed: 1.5, ranges: {nn.k_z: [1, 2]}}\n",
+                               "key 'random.seed'"),
+    "step wider than its range": ("base: simple_augmented\nrandom: {samples: 2, ranges: {nn.k_z: [1, 2]}, "
+                                  "step: {nn.k_z: 10}}\n",
+                                  "key 'random.step.nn.k_z': step 10 is larger than the width 1 of its range"),
+    "step rounding an end out": ("base: simple_augmented\nrandom: {samples: 2, ranges: {nn.k_z: [1, 2]}, "
+                                 "step: {nn.k_z: 0.3}}\n",
+                                 "key 'random.step.nn.k_z': step 0.3 rounds the ends of its range [1, 2] "
+                                 "to 0.9 and 2.1"),
+    "key both set and varied": ("base: simple_augmented\nset: {nn.k_z: 3}\ngrid: {nn.k_z: [1, 2]}\n",
+                                "key 'set.nn.k_z': also varied (grid), whose values would replace set's 3"),
+    "key both set and drawn": ("base: simple_augmented\nset: {nn.k_z: 3}\nrandom: {samples: 2, ranges: "
+                               "{nn.k_z: [1, 2]}}\n", "key 'set.nn.k_z': also varied (random.ranges)"),
     "log key without range": ("base: simple_augmented\nrandom: {samples: 2, ranges: {nn.k_z: [1, 10]}, "
                               "log: [nn.gamma1]}\n", "'nn.gamma1' is listed in log"),
     "map axis not varied": (GOOD + "map: {x: nn.k_z, y: nn.gamma1}\n", "map.y"),
+    "map of no metric": (GOOD.replace("[1, 10]}", "[1, 10], nn.gamma1: [1, 2]}")
+                         + "map: {x: nn.k_z, y: nn.gamma1, metric: rms_trackin_error}\n",
+                         "key 'map.metric': 'rms_trackin_error' is no metric the bench computes"),
     "map on one key twice": (GOOD + "map: {x: nn.k_z, y: nn.k_z}\n", "map: x and y are both 'nn.k_z'"),
     "whole-number key drawn unrounded": ("base: simple_augmented\nrandom: {samples: 2, ranges: "
                                          "{nn.hidden_neurons: [1, 20]}}\n",
@@ -78,6 +96,17 @@ def test_dry_run_lists_cases_and_runs_nothing(tmp_path, capsys):
     assert "2 cases" in capsys.readouterr().out and not (tmp_path / "out").exists()
 
 
+def test_a_map_metric_any_run_can_have_loads(tmp_path):
+    """Per-output metrics, an aircraft's own and a run's design and robustness entries are
+    columns some case can have: checked against the table once the cases have flown."""
+    grid = GOOD.replace("[1, 10]}", "[1, 10], nn.gamma1: [1, 2]}")
+    for metric in ("peak_tracking_error_pct_1", "time_on_rate_limit_s", "design.contraction_measure_eq25",
+                   "robustness.alpha_band", "departure_time_s"):
+        path = tmp_path / f"{metric}.yaml"
+        path.write_text(grid + f"map: {{x: nn.k_z, y: nn.gamma1, metric: {metric}}}\n")
+        assert load_sweep(path).sweep.map.metric == metric
+
+
 def test_shipped_simple_sweep_loads():
     loaded = load_sweep("simple_gains")
     assert len(loaded.cases()) == 18 and loaded.sweep.map is not None
@@ -111,3 +140,26 @@ def test_a_monte_carlo_where_no_draw_flies_writes_its_statistics_without_a_figur
     assert stats["figure"] is False and stats["summary"][0]["draws"] == 0
     assert stats["summary"][0]["not_flown"] == 3
     assert not (out / "monte_carlo.png").exists()
+
+
+def test_cli_refuses_a_negative_seed_before_making_its_out_dir(tmp_path, capsys):
+    path = tmp_path / "seed.yaml"
+    path.write_text(BAD["negative random seed"][0])
+    assert main(["sweep", str(path), "--out", str(tmp_path / "out"), "--workers", "1"]) == 2
+    err = capsys.readouterr().err
+    assert "random.seed" in err and "Traceback" not in err and not (tmp_path / "out").exists()
+
+
+def test_a_command_that_never_moves_is_warned_of_once_per_file(tmp_path, capsys):
+    path = tmp_path / "idle.yaml"
+    path.write_text("base: {baseline: simple_baseline, augmented: simple_augmented}\n"
+                    "set: {duration_s: 0.5}\ngrid: {nn.k_z: [1, 2]}\n")
+    assert main(["sweep", str(path), "--dry-run"]) == 0
+    err = capsys.readouterr().err
+    assert err.count("bench: warning:") == 1
+    assert f"{path}: base 'baseline' with set: command.start_s = 1 s is at or after the run's end" in err
+    path.write_text(path.read_text().replace("grid: {nn.k_z: [1, 2]}", "grid: {duration_s: [0.5, 2]}")
+                    .replace("set: {duration_s: 0.5}\n", ""))
+    capsys.readouterr()
+    assert main(["sweep", str(path), "--dry-run"]) == 0
+    assert "warning" not in capsys.readouterr().err          # each case has its own duration

@@ -41,7 +41,8 @@ from typing import Any, Callable, Iterator, Mapping, Sequence
 
 from bench.errors import WorkerLostError
 from bench.parallel.workers import WORKER_DIED
-from bench.studies.delay_margin import TRACKING_BOUND_PCT
+from bench.studies.delay_margin import NOT_JUDGED, TRACKING_BOUND_PCT
+from bench.studies.notices import Warn, warn_idle_commands, warn_on_stderr
 
 #: Shipped Monte Carlo ranges used when a flying-wing evaluation names none.
 DEFAULT_RANGES = "monte_carlo_600"
@@ -141,8 +142,8 @@ def variants_of(scenarios: Sequence[str | Path],
     Raises
     ------
     bench.errors.ScenarioError
-        For a scenario that does not validate, or scenarios that differ in anything but their
-        adaptive law (naming the two files and the first section that differs).
+        For a scenario that does not validate, one given twice, or scenarios that differ in
+        anything but their adaptive law (naming the two files and the first section that differs).
     """
     from bench.studies.delay_margin import override_mapping, variant_overrides
     from bench.errors import ScenarioError
@@ -151,8 +152,15 @@ def variants_of(scenarios: Sequence[str | Path],
         raise ScenarioError("bench evaluate: name at least one scenario")
     out: list[Variant] = []
     reference = None
+    given: dict[Path, str] = {}
     for name in scenarios:
         path = resolve_path(name)
+        first = given.get(path.resolve())
+        if first is not None:
+            also = "" if first == str(name) else f", first as {first!r}"
+            raise ScenarioError(f"bench evaluate: scenario {name!r} is given twice ({path}{also}): "
+                                f"each scenario is one column of the scorecard")
+        given[path.resolve()] = str(name)
         common = override_mapping(path, overrides)
         scenario, _ = load_scenario(path, common)
         base, _ = load_scenario(path, {**common, **variant_overrides("baseline", scenario)})
@@ -210,11 +218,35 @@ def case_overrides(v: Variant, case: Mapping[str, Any]) -> dict:
     return {**case, "failures": own + list(case["failures"])}
 
 
+def measurement_size(scenario) -> int:
+    """The entries of the measurement ``x`` the controller of ``scenario`` sees (what a sensor
+    failure's ``entry`` indexes), from its plant section alone: an aircraft's mapped states
+    (no JSBSim model is loaded), or a polynomial plant's measured states (its arrays built)."""
+    cfg = scenario.plant
+    if cfg.type == "flying_wing":
+        from bench.sim.plants.flying_wing import flying_wing_mapping
+        cfg = flying_wing_mapping(cfg)
+    if cfg.type == "jsbsim":
+        return len(cfg.states)
+    from bench.flight.build import build_plant
+    return build_plant(cfg, scenario.dt_s).n_states
+
+
+def sensor_entry_problem(case: Sequence[Mapping], n: int) -> tuple[int, str] | None:
+    """The first sensor failure of ``case`` (its failures as plain data) whose ``entry`` is not
+    one of the ``n`` entries of the measurement: ``(its index in the case, why)``, or None."""
+    from bench.config.failures import SENSOR_TYPES
+    for j, failure in enumerate(case):
+        if failure["type"] in SENSOR_TYPES and failure["entry"] >= n:
+            return j, f"{failure['entry']}, but the measurement x has {n} entries (0 .. {n - 1})"
+    return None
+
+
 def check_failure_cases(variants: Sequence[Variant], cases: Sequence[tuple[str, dict]],
                         failures: str | Path) -> None:
     """Each failure case validated on each variant, before anything flies: a case the aircraft
-    cannot take (a stuck surface on a polynomial plant) is refused naming the failure set and
-    the case, not met halfway through the evaluation.
+    cannot take (a stuck surface on a polynomial plant, a sensor entry beyond the measurement)
+    is refused naming the failure set and the case, not met halfway through the evaluation.
 
     Raises
     ------
@@ -225,10 +257,40 @@ def check_failure_cases(variants: Sequence[Variant], cases: Sequence[tuple[str, 
     for v in variants:
         for name, overrides in cases:
             try:
-                load_scenario(v.scenario, {**v.overrides, **case_overrides(v, overrides)})
+                scenario, _ = load_scenario(v.scenario, {**v.overrides, **case_overrides(v, overrides)})
             except ScenarioError as exc:
                 raise ScenarioError(f"--failures {failures}: case {name!r} on variant {v.name!r}: "
                                     f"{exc}") from None
+            problem = sensor_entry_problem(overrides["failures"], measurement_size(scenario))
+            if problem is not None:
+                j, why = problem
+                raise ScenarioError(f"--failures {failures}: key 'cases.{name}[{j}].entry' "
+                                    f"({overrides['failures'][j]['type']}): {why} on variant {v.name!r} "
+                                    f"(plant {scenario.plant.type!r})")
+
+
+def check_requirements_fit(variants: Sequence[Variant], cases: Sequence[tuple[str, dict]],
+                           requirements: Sequence) -> None:
+    """Each requirement read within each flight of the evaluation (every variant's nominal
+    flight and failure cases), before anything flies: one reading past a run's end, or with a
+    time bound longer than the run (:func:`bench.analysis.requirements.check_duration`), is
+    refused naming the requirements file, the requirement and ``duration_s``.
+
+    Raises
+    ------
+    bench.errors.ScenarioError
+    """
+    from bench.analysis.requirements import check_duration, failure_start_s
+    from bench.config.scenario import load_scenario
+    from bench.errors import ScenarioError
+    for v in variants:
+        for name, overrides in [(None, {})] + [(n, case_overrides(v, o)) for n, o in cases]:
+            scenario, resolved = load_scenario(v.scenario, {**v.overrides, **overrides})
+            try:
+                check_duration(requirements, scenario.duration_s, failure_start_s(resolved))
+            except ScenarioError as exc:
+                flight = "nominal flight" if name is None else f"failure case {name!r}"
+                raise ScenarioError(f"{exc} [variant {v.name!r}, {flight}]") from None
 
 
 def failure_jobs(variants: Sequence[Variant], cases: Sequence[tuple[str, dict]],
@@ -305,7 +367,7 @@ def _nominal(v: Variant, requirements: str | None = None) -> dict:
 def _delay_margin(v: Variant, tolerance_s: float, native_dt: bool) -> dict:
     from bench.studies.delay_margin import delay_margins
     r = delay_margins(v.scenario, v.overrides, tolerance_s=tolerance_s, native_dt=native_dt,
-                      variants=("baseline" if v.law == "none" else "augmented",))
+                      variants=("baseline" if v.law == "none" else "augmented",), warn=None)
     (m,) = r["variants"].values()
     return {"kind": "delay_margin", "runs": len(m["trials"]), "status": m["status"],
             "margin_s": m["margin_s"], "first_failing_s": m["first_failing_s"], "dt_s": r["dt_s"],
@@ -315,7 +377,7 @@ def _delay_margin(v: Variant, tolerance_s: float, native_dt: bool) -> dict:
 def _gain_margin(v: Variant, direction: str, tolerance_db: float) -> dict:
     from bench.studies.gain_margin import failing_how, gain_margins
     r = gain_margins(v.scenario, v.overrides, tolerance_db=tolerance_db, directions=(direction,),
-                     variants=("baseline" if v.law == "none" else "augmented",))
+                     variants=("baseline" if v.law == "none" else "augmented",), warn=None)
     (dirs,) = r["variants"].values()
     m = dirs[direction]
     return {"kind": f"gain_{direction}", "runs": len(m["trials"]), "status": m["status"],
@@ -478,7 +540,7 @@ def evaluate(scenarios: Sequence[str | Path], out_dir: str | Path, budgets: Budg
              workers: int = 1, dask: Any = None, ranges: str | Path | None = None,
              failures: str | Path | None = None, requirements: str | None = None,
              requirement: str | None = None, progress: bool = True,
-             say: Callable[[str], None] = lambda line: None) -> dict:
+             say: Callable[[str], None] = lambda line: None, warn: Warn = warn_on_stderr) -> dict:
     """Evaluate the baseline and adaptive variants of ``scenarios``; write the scorecard.
 
     Parameters
@@ -495,6 +557,8 @@ def evaluate(scenarios: Sequence[str | Path], out_dir: str | Path, budgets: Budg
     requirement : the requirement the worst-case search falsifies
         (default :data:`DEFAULT_SEARCH_REQUIREMENT` with the default requirements)
     say : called with one line per finished job (progress)
+    warn : told, once before anything flies, of each command that never moves in the run
+        (:func:`bench.studies.notices.warn_idle_commands`: its margins cannot be judged)
 
     Returns
     -------
@@ -504,10 +568,11 @@ def evaluate(scenarios: Sequence[str | Path], out_dir: str | Path, budgets: Budg
     from bench.studies.delay_margin import override_mapping
     from bench.errors import ScenarioError
     from bench.io.outdir import DirLock, check_out_dir
-    from bench.config.scenario import resolve_path
+    from bench.config.scenario import load_scenario, resolve_path
     t0 = time.perf_counter()
     variants = variants_of(scenarios, overrides)
     defaults = flight_defaults(variants)
+    warn_idle_commands(load_scenario(variants[0].scenario, variants[0].overrides)[0], warn)
     ranges = ranges if ranges is not None else defaults.get("ranges")
     failures = failures if failures is not None else defaults.get("failures")
     if requirements is None and defaults:
@@ -529,6 +594,8 @@ def evaluate(scenarios: Sequence[str | Path], out_dir: str | Path, budgets: Budg
         except ScenarioError as exc:
             raise ScenarioError(f"--failures {failures}: {exc}") from None
         check_failure_cases(variants, cases, failures)
+    if requirements is not None:
+        check_requirements_fit(variants, cases, loaded)
     if ranges is not None and budgets.monte_carlo_draws:
         for v in variants:                 # a bad ranges file stops here, before anything flies
             monte_carlo_sweep(v, ranges, budgets.monte_carlo_draws)
@@ -593,6 +660,8 @@ def one_line(result: Mapping) -> str:
     if kind == "nominal":
         return ("departs at %.1f s" % result["departure_time_s"] if result["departed"]
                 else f"peak error {result['peak_tracking_error_pct']:.1f} %")
+    if kind in ("delay_margin", "gain_up", "gain_down") and result["status"] == NOT_JUDGED:
+        return "cannot be judged (y_model never moves)"
     if kind == "delay_margin":
         return f"{1e3 * result['margin_s']:.1f} ms ({result['status']})"
     if kind.startswith("gain_"):

@@ -3,6 +3,7 @@ run, and the case store (``cases/<key>.json``) the results table is assembled fr
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import itertools
 import json
@@ -210,6 +211,50 @@ def check_keys(sweep: SweepFile, scenario_paths: Mapping[str, Path], source: str
                                  f"it under random.integer, which rounds each draw")
 
 
+def check_set_not_varied(sweep: SweepFile, source: str) -> None:
+    """Refuse a key both fixed (``set``) and varied: each case's value would replace the fixed
+    one without a word, so ``set`` would say what no case flies.
+
+    Raises
+    ------
+    bench.errors.SweepError
+        Naming the file, ``set.<key>`` and where else the key is given.
+    """
+    varied = "grid" if sweep.grid is not None else "cases" if sweep.cases is not None else "random.ranges"
+    for key, value in sweep.fixed.items():
+        other = next((v for v in sweep.varied_keys
+                      if v == key or v.startswith(key + ".") or key.startswith(v + ".")), None)
+        if other is not None:
+            also = "also varied" if other == key else f"inside or around the varied {other!r}"
+            raise SweepError(f"{source}: key 'set.{key}': {also} ({varied}), whose values would "
+                             f"replace set's {value!r} in every case; give it in one of them")
+
+
+def check_steps(spec: RandomSpec | None, source: str) -> None:
+    """Refuse a ``random.step`` that rounds draws out of their range: rounding is monotone, so
+    every draw stays within ``[low, high]`` exactly when the ends, rounded, do.  A step larger
+    than the range's width rounds every draw to one multiple (``step: 10`` over ``[1, 2]``: all 0).
+
+    Raises
+    ------
+    bench.errors.SweepError
+        Naming the file, ``random.step.<key>``, the step and the range.
+    """
+    for key, step in (spec.step.items() if spec is not None else ()):
+        lo, hi = spec.ranges[key]
+        lo_r, hi_r = round(lo / step) * step, round(hi / step) * step
+        slack = 1e-9 * max(step, abs(lo), abs(hi))
+        if lo_r >= lo - slack and hi_r <= hi + slack:
+            continue
+        where = f"{source}: key 'random.step.{key}': step {step:g}"
+        if step > hi - lo:
+            raise SweepError(f"{where} is larger than the width {hi - lo:g} of its range [{lo:g}, {hi:g}], "
+                             f"so draws round to {lo_r:g} .. {hi_r:g}, outside the range; give a step at "
+                             f"most the width, with the range's ends multiples of it")
+        raise SweepError(f"{where} rounds the ends of its range [{lo:g}, {hi:g}] to {lo_r:g} and {hi_r:g}, "
+                         f"so draws near an end leave the range; give ends that are multiples of the step")
+
+
 @dataclass(frozen=True)
 class LoadedSweep:
     """A validated sweep file with its base scenarios resolved."""
@@ -230,6 +275,22 @@ class LoadedSweep:
         return iter_cases(self.sweep, self.scenario_paths, log_root)
 
 
+def idle_command_notes(loaded: LoadedSweep) -> list[str]:
+    """What of the command never moves in the sweep's runs, once per file: each note of the
+    base scenarios with ``set`` (:meth:`bench.config.scenario.Scenario.idle_commands`) once,
+    naming the file and the first variant that has it; none when the cases vary
+    ``duration_s`` or the command (each case then has its own)."""
+    varied = loaded.sweep.varied_keys
+    if any(k == "duration_s" or k == "command" or k.startswith(("command.", "command[")) for k in varied):
+        return []
+    notes: dict[str, str] = {}
+    for variant, path in loaded.scenario_paths.items():
+        scenario = validate(apply_overrides(read_mapping(path), loaded.sweep.fixed, str(path)), str(path))
+        for note in scenario.idle_commands():
+            notes.setdefault(note, variant)
+    return [f"{loaded.path}: base {variant!r} with set: {note}" for note, variant in notes.items()]
+
+
 def load_sweep(name: str | Path) -> LoadedSweep:
     """Read, validate and key-check a sweep file.
 
@@ -248,8 +309,72 @@ def load_sweep(name: str | Path) -> LoadedSweep:
         raise SweepError(wrong_kind(data, source, "sweep file") or format_validation(exc, source)) from None
     paths = {variant: _resolve_base(scen, path, f"{source}: key 'base'")
              for variant, scen in sweep.variants.items()}
+    check_set_not_varied(sweep, source)
+    check_map_metric(sweep, source)
+    check_steps(sweep.random, source)
     check_keys(sweep, paths, source)
     return LoadedSweep(path, sweep, paths)
+
+
+# ------------------------------------------------------------------ metric names
+#: The table columns of :func:`summary_row` and :func:`record_row` that are numbers of a run
+#: besides its metrics and its ``design.`` and ``robustness.`` entries.
+RUN_COLUMNS = ("departed", "departure_time_s", "duration_flown_s", "sim_wall_time_s", "case_wall_time_s")
+#: Prefixes of the table columns a run's summary names for itself (its design facts, its
+#: requirements): which exist is known only once a case has flown.
+RUN_PREFIXES = ("design.", "robustness.")
+
+
+@functools.cache
+def metric_names() -> tuple[frozenset[str], frozenset[str]]:
+    """The metric names :func:`bench.analysis.metrics.run_metrics` gives on some plant, and those
+    it also gives per controlled output (``<name>_<i>``): read off its results on two small
+    logs with every signal it reads (one and two outputs, the aircraft's elevon channels)."""
+    from bench.analysis.metrics import run_metrics
+    ramp = np.linspace(0.0, 1.0, 4)
+    signals = {c: ramp for c in ("u", "u_nominal", "u_adaptive", "u_robust", "nn_weight_norm",
+                                 "elevon_pos_deg", "elevon_rate_deg_s")}
+    plant = {"actuator": {"rate_limit_deg_s": 1.0, "position_limit_deg": 1.0}}
+    names = []
+    for outputs in (("",), ("_0", "_1")):
+        frame = pd.DataFrame({**signals, **{f"{c}{i}": ramp for i in outputs for c in ("y", "y_model", "y_cmd")}})
+        frame.attrs["metadata"] = {"plant": plant}
+        names.append(set(run_metrics(frame, 0.01)))
+    per_output = {n[:-2] for n in names[1] if n.endswith("_0")}
+    return frozenset(names[0] | names[1]), frozenset(per_output)
+
+
+def is_run_column(name: str) -> bool:
+    """Whether ``name`` can be a numeric column of a sweep's table for some run: a metric
+    (:func:`metric_names`, per output too), a run column, or a ``design.``/``robustness.`` entry."""
+    metrics, per_output = metric_names()
+    base, _, index = name.rpartition("_")
+    return (name in metrics or name in RUN_COLUMNS or name.startswith(RUN_PREFIXES)
+            or (index.isdigit() and base in per_output))
+
+
+def check_map_metric(sweep: SweepFile, source: str) -> None:
+    """Refuse a ``map.metric`` that no run of the bench has as a column, before anything flies
+    (a ``design.`` or ``robustness.`` name is checked once the cases have flown).
+
+    Raises
+    ------
+    bench.errors.SweepError
+        Naming the file, ``map.metric``, the name given and the nearest metric names.
+    """
+    metric = sweep.map.metric if sweep.map is not None else None
+    if metric is None or is_run_column(metric):
+        return
+    import difflib
+    metrics, per_output = metric_names()
+    known = sorted(m for m in metrics if not (m.rpartition("_")[2].isdigit()
+                                              and m.rpartition("_")[0] in per_output)) + list(RUN_COLUMNS)
+    near = difflib.get_close_matches(metric, known, n=3, cutoff=0.5)
+    hint = (f"did you mean {', '.join(near)}?" if near
+            else f"the metrics: {', '.join(known)} (and the tracking ones per output, <name>_<i>)")
+    raise SweepError(f"{source}: key 'map.metric': {metric!r} is no metric the bench computes "
+                     f"(bench/analysis/metrics.py) nor a column of a run ({', '.join(p + '<name>' for p in RUN_PREFIXES)}); "
+                     f"{hint}")
 
 
 # --------------------------------------------------------------------- one case
