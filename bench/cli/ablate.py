@@ -6,7 +6,6 @@ Registered by :mod:`bench.cli.app` through :func:`register`.
 from __future__ import annotations
 
 import argparse
-import json
 
 EPILOG = """\
 examples:
@@ -26,7 +25,8 @@ def cmd_ablate(args) -> int:
     from bench.studies.ablation import ablate, format_markdown
     abl = ablate(args.scenario, args.set or (), out_dir=args.out)
     if args.json:
-        print(json.dumps(abl.as_dict(), indent=2))
+        from bench.io.atomic_files import strict_json
+        print(strict_json(abl.as_dict(), indent=2))
         return 0
     over = f" with {', '.join(abl.overrides)}" if abl.overrides else ""
     print(f"Ablation of {abl.scenario}{over} (errors in % of peak y_m)\n")

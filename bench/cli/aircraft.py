@@ -7,7 +7,6 @@ Registered by :mod:`bench.cli.app` through :func:`register`.
 from __future__ import annotations
 
 import argparse
-import json
 import math
 import sys
 
@@ -111,7 +110,8 @@ def _trim(args: argparse.Namespace) -> int:
         return 2
     info = plant.info()
     if args.json:
-        print(json.dumps(info, indent=2))
+        from bench.io.atomic_files import strict_json
+        print(strict_json(info, indent=2))
         return 0
     print_trim(info)
     return 0
@@ -165,7 +165,8 @@ def _linearize(args: argparse.Namespace) -> int:
         print(f"bench linearize: {exc}", file=sys.stderr)
         return 2
     if args.json:
-        print(json.dumps(m.as_dict(), indent=2))
+        from bench.io.atomic_files import strict_json
+        print(strict_json(m.as_dict(), indent=2))
         return 0
     if args.python:
         import numpy as np
@@ -208,7 +209,8 @@ def _mapped_linearization(args: argparse.Namespace, model) -> int:
     d = model.short_period_derivatives()
     t, control = model.trim, model.control_names[0]
     if args.json:
-        print(json.dumps({"aircraft": t.get("aircraft"), "speed_fps": t["speed_fps"],
+        from bench.io.atomic_files import strict_json
+        print(strict_json({"aircraft": t.get("aircraft"), "speed_fps": t["speed_fps"],
                           "altitude_ft": t["altitude_ft"], "control": control,
                           **{label: value for label, value, _ in derivative_rows(d)},
                           "longitudinal": model.as_dict()}, indent=2))

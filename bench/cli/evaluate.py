@@ -50,8 +50,8 @@ def cmd_evaluate(args) -> int:
                     ranges=args.ranges, failures=args.failures, requirements=args.requirements,
                     requirement=args.requirement, progress=not args.quiet, say=say)
     if args.json:
-        import json
-        print(json.dumps(card, indent=1, default=str))
+        from bench.io.atomic_files import strict_json
+        print(strict_json(card, indent=1, default=str))
     else:
         from bench.report.scorecard import markdown
         print(markdown(card))

@@ -96,13 +96,13 @@ def _sweep(args) -> int:
 
 def _print_monte_carlo(table, out: Path, figure: bool) -> None:
     """The statistics of a Monte Carlo sweep (``monte_carlo: true``): written and printed."""
-    import json
+    from bench.io.atomic_files import strict_json
     import pandas as pd
     from bench.studies.sweep.monte_carlo import analyse, format_summary
     stats = analyse(out, table=table, figure=figure)
     print(format_summary(pd.DataFrame(stats["summary"])))
     if stats["paired"]:
-        print("paired:", json.dumps(stats["paired"]))
+        print("paired:", strict_json(stats["paired"]))
     if figure and not stats["figure"]:
         print("no draw was flown (every case is an error, see the table's error column): no figure")
     print(f"statistics: {out / 'monte_carlo.json'} (and .csv{', .png' if stats['figure'] else ''})")

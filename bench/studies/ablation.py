@@ -364,11 +364,10 @@ def format_markdown(abl: Ablation) -> str:
 
 def write_ablation(abl: Ablation, out_dir: str | Path) -> Path:
     """``ablation.json``, ``ablation.csv`` and ``ablation.md`` in ``out_dir``."""
-    import json
-    from bench.io.atomic_files import atomic_write_text
+    from bench.io.atomic_files import atomic_write_text, strict_json
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
-    atomic_write_text(out / "ablation.json", json.dumps(abl.as_dict(), indent=2) + "\n")
+    atomic_write_text(out / "ablation.json", strict_json(abl.as_dict(), indent=2) + "\n")
     atomic_write_text(out / "ablation.csv", abl.table().to_csv(index=False))
     atomic_write_text(out / "ablation.md", f"# Ablation of `{abl.scenario}`\n\n" + format_markdown(abl))
     return out

@@ -38,7 +38,7 @@ import numpy as np
 import pandas as pd
 from scipy import stats
 
-from bench.io.atomic_files import atomic_write, atomic_write_text
+from bench.io.atomic_files import atomic_write, atomic_write_text, strict_json
 
 #: Two-sided confidence level of the departure-probability interval.
 CONFIDENCE = 0.95
@@ -196,7 +196,7 @@ def analyse(sweep_dir: Path, out_dir: Path | None = None, figure: bool = True,
     result = {"sweep_dir": str(sweep_dir), "confidence": CONFIDENCE, "summary": records, "paired": pair,
               "figure": figure}
     # an infinite percentile (beyond the draws that flew) is written as JSON's Infinity
-    atomic_write_text(out / "monte_carlo.json", json.dumps(result, indent=1) + "\n")
+    atomic_write_text(out / "monte_carlo.json", strict_json(result, indent=1) + "\n")
     if figure:
         write_figure(table, summary, out / "monte_carlo.png", title=f"Monte Carlo: {sweep_dir.name}")
     return result
@@ -226,7 +226,7 @@ def main(argv=None) -> int:
     result = analyse(Path(args.sweep_dir), Path(args.out) if args.out else None, not args.no_plots)
     print(format_summary(pd.DataFrame(result["summary"])))
     if result["paired"]:
-        print("paired:", json.dumps(result["paired"]))
+        print("paired:", strict_json(result["paired"]))
     return 0
 
 
