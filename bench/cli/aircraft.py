@@ -211,9 +211,9 @@ def _mapped_linearization(args: argparse.Namespace, model) -> int:
     if args.json:
         from bench.io.atomic_files import strict_json
         print(strict_json({"aircraft": t.get("aircraft"), "speed_fps": t["speed_fps"],
-                          "altitude_ft": t["altitude_ft"], "control": control,
-                          **{label: value for label, value, _ in derivative_rows(d)},
-                          "longitudinal": model.as_dict()}, indent=2))
+                           "altitude_ft": t["altitude_ft"], "control": control,
+                           **{label: value for label, value, _ in derivative_rows(d)},
+                           "longitudinal": model.as_dict()}, indent=2))
         return 0
     if args.python:
         import numpy as np
