@@ -30,10 +30,6 @@ YAMLError = yaml.YAMLError
 EXPONENT_FLOAT = re.compile(r"^[-+]?(?:[0-9][0-9_]*(?:\.[0-9_]*)?|\.[0-9_]+)[eE][-+]?[0-9]+$")
 
 
-class DuplicateKeyError(yaml.YAMLError):
-    """A key given twice in one mapping; the message is one line with both places."""
-
-
 class _BenchLoader(getattr(yaml, "CSafeLoader", yaml.SafeLoader)):
     """libyaml's safe loader when PyYAML has it (else the pure-Python one), with
     :data:`EXPONENT_FLOAT` read as floats and a key given twice in one mapping refused."""
@@ -50,8 +46,9 @@ class _BenchLoader(getattr(yaml, "CSafeLoader", yaml.SafeLoader)):
                 key = self.construct_object(key_node)
                 if key in first:
                     mark = key_node.start_mark
-                    raise DuplicateKeyError(f"line {mark.line + 1}, column {mark.column + 1}: the key "
-                                            f"{key!r} is given twice (first on line {first[key].line + 1})")
+                    raise yaml.constructor.ConstructorError(   # one line: both places, no marks
+                        problem=f"line {mark.line + 1}, column {mark.column + 1}: the key {key!r} is "
+                                f"given twice (first on line {first[key].line + 1})")
                 first[key] = key_node.start_mark
         return super().construct_mapping(node, deep=deep)
 
