@@ -132,3 +132,19 @@ def test_a_command_that_never_moves_is_warned_of_and_its_margin_not_judged(capsy
     out, err = capsys.readouterr()
     assert "bench: warning: command.start_s = 1 s is at or after the run's end" in err
     assert out.count("cannot be judged") == 2 and "fails without any delay" not in out
+
+
+def test_a_short_run_that_flies_beyond_the_linear_margin_is_said_to_be_too_short():
+    """The 600-ft/s baseline over 30 s flies 97.5 ms against its linear 79.7 ms (less the
+    ZOH's dt/2): beyond the linear margin the loop diverges too slowly for the run to see it,
+    and the report says so, where a margin within one step of the linear one says nothing."""
+    from bench.studies.delay_margin import beyond_linear_s, format_report
+    r = delay_margins("flying_wing_600_baseline", {"duration_s": 30.0}, tolerance_s=2.5e-3, native_dt=True,
+                      variants=("baseline",))
+    m, lin = r["variants"]["baseline"], r["linear"]
+    assert m["margin_s"] > lin["delay_margin_minus_zoh_s"] + r["dt_s"]
+    assert beyond_linear_s(m["margin_s"], m["status"], lin, r["dt_s"]) == pytest.approx(
+        m["margin_s"] - lin["delay_margin_minus_zoh_s"])
+    assert "longer duration_s measures it closer" in format_report(r)
+    at_linear = {**m, "margin_s": lin["delay_margin_minus_zoh_s"] + 0.5 * r["dt_s"]}
+    assert "beyond its linear margin" not in format_report({**r, "variants": {"baseline": at_linear}})

@@ -149,6 +149,13 @@ def markdown(card: Mapping) -> str:
             down = "infinite" if lin_g.get("lower_db") is None else f"{lin_g['lower_db']:+.2f} dB"
             parts.append(f"gain margin up {up}, down {down}")
         lines += [f"Linear prediction for the baseline (loop broken at the plant input): {'; '.join(parts)}.", ""]
+        from bench.studies.delay_margin import beyond_linear_s
+        dm = base.get("delay_margin") or {}
+        beyond_s = dm and beyond_linear_s(dm["margin_s"], dm["status"], lin_d, dm["dt_s"])
+        if beyond_s:
+            lines += [f"The baseline's delay margin lies {1e3 * beyond_s:.1f} ms beyond the linear one: there its "
+                      f"linear loop is unstable but diverges slowly, and the run ends before the error "
+                      f"reaches the bound; a longer `duration_s` measures it closer.", ""]
     cases = list(dict.fromkeys(c for n in names for c in (V[n].get("failures") or {})))
     if cases:
         lines += ["## Failures", "",

@@ -360,7 +360,7 @@ def delay_margins(scenario: str | Path, overrides: Mapping[str, Any] | Sequence[
                            guess, max_delay_s, bound_pct, on_trial, own_delay_s)
         results[name] = asdict(m)
     return {"scenario": path.stem, "scenario_file": str(path), "overrides": dict(overrides),
-            "own_delay_s": own_delay_s,
+            "own_delay_s": own_delay_s, "duration_s": base.duration_s,
             "scenario_dt_s": base.dt_s, "dt_s": dt_s, "tolerance_s": tolerance_s,
             "resolution_s": dt_s, "tracking_bound_pct": bound_pct, "max_delay_s": max_delay_s,
             "linear": linear, "variants": results}
@@ -425,4 +425,22 @@ def format_report(result: Mapping) -> str:
         lines.append("  linear (baseline): no gain crossover")
     else:
         lines.append("  linear (baseline): no linearisation for this plant/controller")
+    base = result["variants"].get("baseline")
+    beyond_s = base and beyond_linear_s(base["margin_s"], base["status"], lin, result["dt_s"])
+    if beyond_s:
+        lines.append(f"  note: the baseline flies {1e3 * beyond_s:.1f} ms beyond its linear margin, where its "
+                     f"linear loop is unstable but diverges slowly: the {result['duration_s']:g}-s run ends "
+                     f"before the error reaches the bound, and a longer duration_s measures it closer")
     return "\n".join(lines)
+
+
+def beyond_linear_s(margin_s: float, status: str, linear: Mapping | None, dt_s: float) -> float | None:
+    """How far (s) a baseline's nonlinear margin (``margin_s``, ``status`` of its bisection)
+    lies beyond its ``linear`` prediction less the ZOH's ``dt/2``, when by more than one
+    bisection step ``dt_s``; else None.  Past the linear margin a pole pair has crossed into
+    the right half-plane with a growth rate that starts at 0, so a finite run can end before
+    the error grows to the bound: the measured margin is then the run length's, not the loop's."""
+    if status != "found" or not linear or linear.get("delay_margin_minus_zoh_s") is None:
+        return None
+    beyond = margin_s - linear["delay_margin_minus_zoh_s"]
+    return beyond if beyond > dt_s else None
