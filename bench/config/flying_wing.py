@@ -39,7 +39,8 @@ class ActuatorConfig(StrictModel):
     wn_rad_s: float = Field(50.0, gt=0, description="natural frequency, rad/s")
     zeta: float = Field(0.7, gt=0, description="damping ratio, -")
     rate_limit_deg_s: float = Field(80.0, gt=0, description="rate limit, deg/s")
-    position_limit_deg: float = Field(30.0, gt=0, description="position limit (symmetric), deg")
+    position_limit_deg: float = Field(30.0, gt=0, le=90.0, description="position limit (symmetric), deg "
+                                      "(a flap past 90 deg is no flap)")
 
 
 def heun_spectral_radius(wn_rad_s: float, zeta: float, dt_s: float) -> float:
