@@ -129,6 +129,8 @@ CATALOGUE: list[tuple[str, list[str], int, str]] = [
      "failures[0] (surface_stuck) and failures[1] (surface_hardover) both fail the plant's control"),
     ("elevon travel of 720 deg", ["run", "flying_wing_600_baseline", "--set", "plant.actuator.position_limit_deg=720",
                                   "--out", "{out}"], 2, "plant.actuator.position_limit_deg"),
+    ("a state set before the trim", ["run", "f16_600_baseline", "--set", "plant.set_before_trim.velocities/vt-fps=900",
+                                     "--out", "{out}"], 2, "'velocities/vt-fps': the trim sets the aircraft's state"),
     # a baseline has no law to refuse it, but its reference model would diverge to 1e84
     ("unstable simple design, baseline", ["run", "simple_baseline", "--set", "controller.k_state=[-8,-4]",
                                           "--out", "{out}"], 2, "controller.k_p, k_i, k_state"),

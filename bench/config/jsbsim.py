@@ -273,6 +273,11 @@ class BoundConfig(StrictModel):
         return self
 
 
+#: Property prefixes of the state JSBSim's trim (and its initial condition) sets: a
+#: ``set_before_trim`` value there would be overwritten.
+TRIMMED_STATE_PREFIXES = ("ic/", "velocities/", "position/", "attitude/", "accelerations/")
+
+
 class TrimConfig(StrictModel):
     """Level (gamma = 0), wings-level, gear-up trim condition."""
 
@@ -296,6 +301,18 @@ class JSBSimPlantConfig(StrictModel):
     departure: dict[str, BoundConfig] = Field(default_factory=dict)
     info: dict = Field(default_factory=dict, description="extra facts for summary.json's plant "
                        "section (the settings a mapping was made from)")
+
+    @field_validator("set_before_trim")
+    @classmethod
+    def _not_the_trimmed_state(cls, values: dict[str, float]) -> dict[str, float]:
+        """The trim sets the aircraft's state and initial conditions itself, so a value written
+        there before it would be overwritten without a word."""
+        for prop in values:
+            if prop.startswith(TRIMMED_STATE_PREFIXES):
+                raise ValueError(f"{prop!r}: the trim sets the aircraft's state and initial conditions "
+                                 f"({', '.join(p + '*' for p in TRIMMED_STATE_PREFIXES)}) and would "
+                                 f"overwrite it; give the condition as trim.speed_fps and trim.altitude_ft")
+        return values
 
     @field_validator("model")
     @classmethod
