@@ -30,6 +30,10 @@ def test_valid_minimal_scenario_loads(tmp_path):
     ("nn: {gama1: 5}\n", "nn.gama1", "unknown key"),
     ("nn: {gamma1: fast}\n", "nn.gamma1", "number"),
     ("nn: {hidden_neurons: 0}\n", "nn.hidden_neurons", "greater than or equal to 1"),
+    # pydantic's lax mode flew these as 1.0 and 5.0 (and a 1 in the Q diagonal)
+    ("nn: {gamma1: true}\n", "nn.gamma1", "got true, a boolean"),
+    ("nn: {gamma1: '5'}\n", "nn.gamma1", "got '5', a text: write the number without quotes"),
+    ("nn: {q_diag: [1, true, 1]}\n", "nn.q_diag.1", "got true, a boolean"),
 ])
 def test_bad_keys_are_named(tmp_path, extra, key, words):
     p = write(tmp_path, BASE + extra)
