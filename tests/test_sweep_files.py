@@ -33,6 +33,10 @@ BAD = {
                                  "step: {nn.k_z: 0.3}}\n",
                                  "key 'random.step.nn.k_z': step 0.3 rounds the ends of its range [1, 2] "
                                  "to 0.9 and 2.1"),
+    "integer draws rounding out of their range": (
+        "base: simple_augmented\nrandom: {samples: 2, ranges: {nn.hidden_neurons: [0.2, 0.4]}, "
+        "integer: [nn.hidden_neurons]}\n",
+        "key 'random.integer': 'nn.hidden_neurons' over [0.2, 0.4] rounds its draws to 0 .. 0, outside the range"),
     "key both set and varied": ("base: simple_augmented\nset: {nn.k_z: 3}\ngrid: {nn.k_z: [1, 2]}\n",
                                 "key 'set.nn.k_z': also varied (grid), whose values would replace set's 3"),
     "key both set and drawn": ("base: simple_augmented\nset: {nn.k_z: 3}\nrandom: {samples: 2, ranges: "
@@ -163,3 +167,13 @@ def test_a_command_that_never_moves_is_warned_of_once_per_file(tmp_path, capsys)
     capsys.readouterr()
     assert main(["sweep", str(path), "--dry-run"]) == 0
     assert "warning" not in capsys.readouterr().err          # each case has its own duration
+
+
+@pytest.mark.parametrize("low, high", [(0.501, 3.499), (0.5, 2.5), (1, 3)])
+def test_integer_ranges_whose_draws_round_inside_them_load(tmp_path, low, high):
+    """As the shipped Monte Carlo draws turbulence severity over [-0.499, 3.499] (0 to 3 equally
+    likely); half-integer ends round inside too (a draw is never exactly an end)."""
+    path = tmp_path / "ok.yaml"
+    path.write_text(f"base: simple_augmented\nrandom: {{samples: 2, ranges: {{nn.hidden_neurons: [{low}, {high}]}}, "
+                    f"integer: [nn.hidden_neurons]}}\n")
+    assert load_sweep(path).sweep.random.ranges["nn.hidden_neurons"] == (low, high)

@@ -255,6 +255,27 @@ def check_steps(spec: RandomSpec | None, source: str) -> None:
                          f"so draws near an end leave the range; give ends that are multiples of the step")
 
 
+def check_integers(spec: RandomSpec | None, source: str) -> None:
+    """Refuse a ``random.integer`` key whose range has draws that round out of it: rounding is
+    monotone, so the draws just inside the ends (a draw is never exactly an end) show it.
+    ``[0.2, 0.4]`` rounds every draw to 0; ``[-0.499, 3.499]`` (0 to 3, equally likely) and
+    ``[0.5, 2.5]`` are fine.
+
+    Raises
+    ------
+    bench.errors.SweepError
+        Naming the file, ``random.integer``, the key and its range.
+    """
+    for key in (spec.integer if spec is not None else ()):
+        lo, hi = spec.ranges[key]
+        inside = 1e-9 * max(hi - lo, 1e-300)
+        lo_r, hi_r = round(lo + inside), round(hi - inside)
+        if lo_r < lo or hi_r > hi:
+            raise SweepError(f"{source}: key 'random.integer': {key!r} over [{lo:g}, {hi:g}] rounds its draws "
+                             f"to {lo_r} .. {hi_r}, outside the range; give a range that holds the whole "
+                             f"numbers to draw ([n - 0.499, m + 0.499] draws n .. m equally likely)")
+
+
 @dataclass(frozen=True)
 class LoadedSweep:
     """A validated sweep file with its base scenarios resolved."""
@@ -312,6 +333,7 @@ def load_sweep(name: str | Path) -> LoadedSweep:
     check_set_not_varied(sweep, source)
     check_map_metric(sweep, source)
     check_steps(sweep.random, source)
+    check_integers(sweep.random, source)
     check_keys(sweep, paths, source)
     return LoadedSweep(path, sweep, paths)
 
