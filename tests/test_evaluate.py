@@ -118,6 +118,7 @@ def test_an_edited_parent_scenario_flies_again(tmp_path, monkeypatch):
     (["--ranges", "envelope"], "random"),
     (["--set", "nn.gamma1=-1"], "nn.gamma1"),
     (["--failures", "no_such_set"], "--failures no_such_set"),
+    (["--set", "plant.aero_scale.cm_alpha=0.8"], "key 'random.ranges.plant.aero_scale.cm_alpha': drawn in every case"),
     (["--requirements", "no_such_file"], "no_such_file"),
     (["--requirement", "no_such_requirement"], "no_such_requirement"),
 ])

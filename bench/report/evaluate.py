@@ -499,6 +499,13 @@ def monte_carlo_sweep(variant: Variant, ranges: str | Path, draws: int):
     if mc.random is None:
         raise SweepError(f"{loaded.path}: --ranges needs a sweep file with a 'random' section "
                          f"(its ranges are what the Monte Carlo and the search draw from)")
+    for key, value in variant.overrides.items():    # a draw would replace it, without a word
+        varied = next((v for v in mc.varied_keys
+                       if v == key or v.startswith(key + ".") or key.startswith(v + ".")), None)
+        if varied is not None:
+            raise SweepError(f"{loaded.path}: key 'random.ranges.{varied}': drawn in every case, so it "
+                             f"would replace {key} = {value!r}, which the evaluation sets (by --set or "
+                             f"for its variant {variant.name}); leave it out of one of them")
     random = mc.random if draws < 0 else mc.random.model_copy(update={"samples": int(draws)})
     sweep = mc.model_copy(update={"base": variant.scenario, "random": random, "map": None,
                                   "fixed": {**mc.fixed, **variant.overrides}})
