@@ -131,6 +131,16 @@ CATALOGUE: list[tuple[str, list[str], int, str]] = [
                                   "--out", "{out}"], 2, "plant.actuator.position_limit_deg"),
     ("a state set before the trim", ["run", "f16_600_baseline", "--set", "plant.set_before_trim.velocities/vt-fps=900",
                                      "--out", "{out}"], 2, "'velocities/vt-fps': the trim sets the aircraft's state"),
+    # the command-to-surface gain of a mapping: the derivatives (per unit of surface) look right
+    ("a reversed control scale", ["linearize", "--scenario", "aircraft/f16", "--set",
+                                  "plant.controls.elevator.scale=-2.293577981651376"], 2,
+     "plant.controls.elevator.scale (-2.29358): a command moves plant.controls.elevator.position"),
+    ("a control scale 11 times too small, by trim", ["trim", "--scenario", "aircraft/f16", "--set",
+                                                     "plant.controls.elevator.scale=0.2"], 2,
+     "by 0.0872 times itself at trim"),
+    ("a control that moves another surface, by trim", ["trim", "--scenario", "aircraft/f16", "--set",
+                                                       "plant.controls.elevator.property=fcs/rudder-cmd-norm"], 2,
+     "did not move plant.controls.elevator.position"),
     # a baseline has no law to refuse it, but its reference model would diverge to 1e84
     ("unstable simple design, baseline", ["run", "simple_baseline", "--set", "controller.k_state=[-8,-4]",
                                           "--out", "{out}"], 2, "controller.k_p, k_i, k_state"),

@@ -96,7 +96,11 @@ def _trim(args: argparse.Namespace) -> int:
             return 2
         if args.scenario is not None:
             from bench.flight.build import build_plant
+            from bench.sim.linearize import linearize
             plant = build_plant(*scenario_aircraft(args))
+            # the mapping's controls checked as the linearizer checks them (each moves its surface,
+            # one for one): a newcomer checks a mapping with trim first (docs/jsbsim_aircraft.md)
+            linearize(getattr(plant, "inner", plant))
         elif (problem := _flying_wing_condition(args, "trim")) is not None:
             print(problem, file=sys.stderr)
             return 2

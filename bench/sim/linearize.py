@@ -239,6 +239,33 @@ class LongitudinalEvaluator:
                           V * math.sin(theta - alpha)]), self.realised())
 
 
+#: How far the surface's move may be from the command's, as a fraction, in a mapping the
+#: linearizer accepts: command and position are both in controller units, so a right
+#: ``scale`` (or ``map``) gives 1 (the shipped mappings: 1 to 1e-13).
+COMMAND_GAIN_TOLERANCE = 0.05
+
+
+def _check_command_gain(plant: JSBSimPlant, i: int, gain: float) -> None:
+    """Refuse a mapping whose control ``i`` moves its surface by ``gain`` (not 1) per unit of
+    command, measured at trim: a reversed or mis-scaled ``scale`` flies a loop of the wrong
+    sign or gain, while the derivatives, per unit of surface, look right.
+
+    Raises
+    ------
+    bench.errors.JSBSimMappingError
+        Naming the control's ``scale`` (or ``map``), its ``position`` and the gain measured.
+    """
+    name, c = list(plant.config.controls.items())[i]
+    if c.model_actuator is not None or abs(gain - 1.0) <= COMMAND_GAIN_TOLERANCE:
+        return
+    how = f"scale ({c.scale:g})" if c.map is None else "map"
+    raise JSBSimMappingError(
+        f"{plant.model_name}: plant.controls.{name}.{how}: a command moves plant.controls.{name}.position "
+        f"({c.position.property!r}) by {gain:.4g} times itself at trim, where both are in {c.unit} and "
+        f"should move alike (1)" + ("; the sign is reversed" if gain < 0 else "")
+        + f": the scale is property units per {c.unit} of the control")
+
+
 def linearize(plant: JSBSimPlant) -> JSBSimLinearModel:
     """Linearise a plant about its trim point (re-trimmed before, reloaded after).
 
@@ -288,6 +315,7 @@ def linearize(plant: JSBSimPlant) -> JSBSimLinearModel:
                        f"properties; a stock JSBSim <actuator> has none, so copy the model and build "
                        f"the actuator as aircraft/flying_wing does), or remove it from the copy and "
                        f"let plant.controls.{name}.actuator (the bench's) stand in for it"))
+            _check_command_gain(plant, i, realised / (2 * d[i]))
             B[:, i] = (f_plus - f_minus) / realised
         alpha_dot_per_q = float(A[1, 2])
     mapped = {name: _EXPRESSIBLE[s.property][0:1] + (float(s.scale) * _EXPRESSIBLE[s.property][1],)
