@@ -253,3 +253,19 @@ def test_committed_lqr_mat_is_what_the_design_script_computes():
         np.testing.assert_allclose(value, fresh[name], rtol=1e-9, atol=1e-12, err_msg=name)
 
 
+
+
+def test_matrices_written_over_an_extended_scenario_replace_its_whole_design(tmp_path):
+    """A static outer loop (D_phi alone) over two_axis_baseline's PI: merged key by key, the
+    parent's A_phi, B_phi, C_phi stayed and the scenario flew the parent's PI (q = 2)."""
+    from bench.config.scenario import load_scenario
+    parent, _ = load_scenario("two_axis_baseline")
+    mats = {k: parent.controller.design.as_dict()[k] for k in ("A", "B", "C1", "C2", "D_xi")}
+    path = tmp_path / "static.yaml"
+    path.write_text(yaml.safe_dump({"extends": str(ROOT / "scenarios/two_axis_baseline.yaml"),
+                                    "controller": {"type": "state_space",
+                                                   "matrices": {**mats, "D_phi": [[3.0, 0.0], [0.0, 3.0]]}}}))
+    scenario, _ = load_scenario(path)
+    design = scenario.controller.design
+    assert design.dims["q"] == 0 and "A_phi" not in design.as_dict()
+    assert parent.controller.design.dims["q"] == 2

@@ -613,14 +613,20 @@ DESCRIPTIVE_FIELDS = ("description", "paper_figures", "requirements")
 
 
 # -------------------------------------------------------------------------- loading
+#: Sections a file gives whole: over an ``extends`` parent's they replace it, not merge into it.
+#: A controller's ``matrices`` are one design (merged key by key, a static outer loop ``D_phi``
+#: written over a parent's PI flew the parent's ``A_phi, B_phi, C_phi``).
+WHOLE_SECTIONS = ("matrices",)
+
+
 def _deep_merge(base: dict, over: Mapping) -> dict:
     """``over`` merged into a copy of ``base``, section by section.  A section whose ``type``
     changes (a jsbsim plant over a flying_wing one, say) replaces the base's section whole:
-    the keys of one type mean nothing to another."""
+    the keys of one type mean nothing to another; so does one of :data:`WHOLE_SECTIONS`."""
     out = copy.deepcopy(base)
     for key, value in over.items():
         old = out.get(key)
-        if (isinstance(value, Mapping) and isinstance(old, dict)
+        if (isinstance(value, Mapping) and isinstance(old, dict) and key not in WHOLE_SECTIONS
                 and value.get("type", old.get("type")) == old.get("type")):
             out[key] = _deep_merge(old, value)
         else:
