@@ -336,3 +336,18 @@ def test_a_mapped_control_reports_its_actuator_metrics_from_the_log():
     assert m["time_on_position_limit_s"] == pytest.approx(on_stop) and on_stop > 0.1
     on_rate = (f["elevator_act_rate_rad_s"].abs() >= 0.995 * rate_limit).sum() * dt_s
     assert m["time_on_rate_limit_s"] == pytest.approx(on_rate) and on_rate > 0
+
+
+def test_a_model_without_an_engine_is_named_as_such_when_its_trim_fails(tmp_path, capsys):
+    """The stock SGS glider: JSBSim's trim only says it did not converge on udot."""
+    from bench.cli import main
+    path = tmp_path / "sgs.yaml"
+    path.write_text("plant:\n  type: jsbsim\n  model: SGS\n  trim: {speed_fps: 100.0, altitude_ft: 5000.0}\n"
+                    "  controls:\n    elevator: {unit: rad, property: fcs/elevator-cmd-norm, scale: 3.0,\n"
+                    "               position: {property: fcs/elevator-pos-rad}, limits: [-0.3, 0.3]}\n"
+                    "  states:\n    alpha_rad: {property: aero/alpha-rad}\n"
+                    "    q_rad_s: {property: velocities/q-rad_sec}\n"
+                    "  outputs:\n    alpha: {of: {alpha_rad: 1.0}, label: 'alpha - alpha_trim [rad]'}\n")
+    assert main(["trim", "--scenario", str(path)]) == 2
+    assert "the model has no engine" in capsys.readouterr().err
+

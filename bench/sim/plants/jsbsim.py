@@ -371,6 +371,9 @@ class JSBSimPlant(Plant):
                 failed = ("JSBSim's trim did not converge"
                           + (f"; not trimmable: {', '.join(sorted(set(axes)))}" if axes else ""))
         if failed:
+            if fdm.get_propulsion().get_num_engines() == 0:
+                failed += ("; the model has no engine (its <propulsion> holds none), and a level "
+                           "trim needs thrust to balance the drag")
             raise TrimError(f"trim failed at {where}: {failed}")
         bad = [f"{k} = {v:.3g} {unit} (tolerance {tol:g})" for k, v, tol, unit in (
             ("udot", n["udot"].get_double_value(), TRIM_TOL_UDOT_FT_S2, "ft/s^2"),
