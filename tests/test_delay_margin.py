@@ -107,9 +107,10 @@ def test_a_law_whose_design_check_fails_is_named_beside_its_margin(capsys):
                  "--max-delay-s", "0.004", "--quiet"])
     out = capsys.readouterr().out
     assert code == 0
-    augmented = out[out.index("\n  augmented "):]
-    assert augmented.splitlines()[2].split() == ["design", "check", "sampled_robust_gain", "FAILS:",
-                                                 "value", "3.016,", "limit", "2,", "max_dt_s", "0.0006632"]
+    lines = out.splitlines()
+    margin = next(k for k, line in enumerate(lines) if line.startswith("  augmented ") and " = " not in line)
+    assert lines[margin + 1].split() == ["design", "check", "sampled_robust_gain", "FAILS:",
+                                         "value", "3.016,", "limit", "2,", "max_dt_s", "0.0006632"]
     assert out.count("design check") == 1               # the baseline has no law to check
 
 
@@ -148,3 +149,16 @@ def test_a_short_run_that_flies_beyond_the_linear_margin_is_said_to_be_too_short
     assert "longer duration_s measures it closer" in format_report(r)
     at_linear = {**m, "margin_s": lin["delay_margin_minus_zoh_s"] + 0.5 * r["dt_s"]}
     assert "beyond its linear margin" not in format_report({**r, "variants": {"baseline": at_linear}})
+
+
+@pytest.mark.parametrize("scenario, augmented", [
+    ("simple_baseline", "the nn law, switched on for this study (the scenario enables none)"),
+    ("simple_mrac", "the scenario's mrac law"),
+])
+def test_the_report_says_what_each_variant_flies(scenario, augmented):
+    """A scenario flying no law gets an 'augmented' variant all the same: the report says it
+    is the NN switched on, as bench ablate names the law it flies."""
+    from bench.studies.delay_margin import format_report
+    r = delay_margins(scenario, {"duration_s": 3.0}, tolerance_s=0.05, max_delay_s=0.1)
+    assert r["variant_laws"] == {"baseline": "no adaptive law", "augmented": augmented}
+    assert f"augmented  = {augmented}" in format_report(r)

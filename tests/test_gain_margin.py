@@ -105,7 +105,7 @@ def test_a_law_whose_design_check_fails_is_named_beside_its_margins(capsys):
                  "--max-gain-db", "0.25", "--quiet"])
     lines = capsys.readouterr().out.splitlines()
     assert code == 0
-    at = next(i for i, line in enumerate(lines) if line.startswith("  augmented "))
+    at = next(i for i, line in enumerate(lines) if line.startswith("  augmented ") and " = " not in line)
     assert lines[at + 1].split()[:4] == ["design", "check", "sampled_robust_gain", "FAILS:"]
     assert sum("design check" in line for line in lines) == 1
 

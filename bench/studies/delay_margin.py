@@ -65,6 +65,20 @@ def variant_overrides(name: str, scenario: "Scenario") -> dict:
     return {} if scenario.adaptive is not None else {"nn.enabled": True}
 
 
+def variant_law(name: str, scenario: "Scenario") -> str:
+    """What variant ``name`` of ``scenario`` flies (:func:`variant_overrides`), for reports."""
+    if name == "baseline":
+        return "no adaptive law"
+    if scenario.adaptive is not None:
+        return f"the scenario's {scenario.adaptive.section} law"
+    return "the nn law, switched on for this study (the scenario enables none)"
+
+
+def variant_lines(result: Mapping) -> list[str]:
+    """One line per variant saying what it flies (a result's ``variant_laws``)."""
+    return [f"  {name:<10} = {law}" for name, law in (result.get("variant_laws") or {}).items()]
+
+
 @dataclass
 class Trial:
     """One run at one delay."""
@@ -361,6 +375,7 @@ def delay_margins(scenario: str | Path, overrides: Mapping[str, Any] | Sequence[
         results[name] = asdict(m)
     return {"scenario": path.stem, "scenario_file": str(path), "overrides": dict(overrides),
             "own_delay_s": own_delay_s, "duration_s": base.duration_s,
+            "variant_laws": {name: variant_law(name, base) for name in variants},
             "scenario_dt_s": base.dt_s, "dt_s": dt_s, "tolerance_s": tolerance_s,
             "resolution_s": dt_s, "tracking_bound_pct": bound_pct, "max_delay_s": max_delay_s,
             "linear": linear, "variants": results}
@@ -395,7 +410,8 @@ def format_report(result: Mapping) -> str:
     beyond = f" beyond the scenario's own {1e3 * own:g} ms" if own else ""
     lines = [f"{result['scenario']}: time-delay margin (largest delay{beyond} that flies without departing "
              f"and with peak |y - y_model| <= {result['tracking_bound_pct']:g} % of peak |y_model|)",
-             f"  bisection in steps of {1e3 * result['dt_s']:g} ms (scenario dt {1e3 * result['scenario_dt_s']:g} ms)"]
+             f"  bisection in steps of {1e3 * result['dt_s']:g} ms (scenario dt {1e3 * result['scenario_dt_s']:g} ms)",
+             *variant_lines(result)]
     for name, m in result["variants"].items():
         if m["status"] == "found":
             what = (f"{1e3 * m['margin_s']:.1f} ms (flies at {1e3 * m['margin_s']:.1f} ms, fails at "

@@ -46,7 +46,8 @@ import numpy as np
 
 from bench.studies.delay_margin import (NOT_JUDGED, NOT_JUDGED_TEXT, TRACKING_BOUND_PCT, VARIANTS, bisect_steps,
                                         check_positive, fly_summary, judged, passes_bound,
-                                        trial_design_checks, variant_overrides)
+                                        trial_design_checks, variant_law, variant_lines,
+                                        variant_overrides)
 from bench.studies.notices import Warn, warn_idle_commands, warn_on_stderr
 
 #: Resolution of the bisection, dB.
@@ -252,7 +253,8 @@ def gain_margins(scenario: str | Path, overrides: Mapping[str, Any] | Sequence[s
             results[name][direction] = asdict(m)
     return {"scenario": path.stem, "scenario_file": str(path), "overrides": dict(overrides),
             "tolerance_db": tolerance_db, "max_gain_db": max_gain_db,
-            "tracking_bound_pct": bound_pct, "linear": linear, "variants": results}
+            "tracking_bound_pct": bound_pct, "linear": linear,
+            "variant_laws": {name: variant_law(name, base) for name in variants}, "variants": results}
 
 
 def describe(m: Mapping) -> str:
@@ -282,7 +284,7 @@ def format_report(result: Mapping) -> str:
     """The margins as a few lines of text (dB)."""
     lines = [f"{result['scenario']}: loop-gain margin (gain at the plant input over which the loop "
              f"flies without departing and with peak |y - y_model| <= {result['tracking_bound_pct']:g} % "
-             f"of peak |y_model|), grid {result['tolerance_db']:g} dB"]
+             f"of peak |y_model|), grid {result['tolerance_db']:g} dB", *variant_lines(result)]
     for name, dirs in result["variants"].items():
         parts = [f"{d}: {describe(m)}" + (f", {failing_how(m)}" if failing_how(m) else "")
                  + f" [{len(m['trials'])} runs]" for d, m in dirs.items()]
