@@ -69,6 +69,7 @@ def test_a_constant_matched_disturbance_is_cancelled(tmp_path, law):
     ("l1.filter.order=5", "l1.filter.order"),
     ("l1.adaptation={type: gradient}", "l1.adaptation"),
     ("l1.adaptation={type: gradient, gamma: 0}", "l1.adaptation.gamma"),
+    ("l1.adaptation={type: gradient, gamma: 100, bound: 1e-300}", "too small to compute with"),
     ("l1.adaptation={type: piecewise_constant, gamma: 3}", "l1.adaptation"),
     ("l1.adaptation={type: sliding}", "l1.adaptation.type"),
     ("l1.lipschitz_bound=1000", "l1.lipschitz_bound"),            # the L1 condition fails

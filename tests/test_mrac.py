@@ -86,8 +86,23 @@ def test_a_flight_never_takes_theta_past_its_bound(tmp_path):
     assert norm.max() > 0.99 * bound                      # the bound was reached: not vacuous
 
 
+def test_a_step_past_the_float_range_is_projected_back_onto_the_bound(tmp_path):
+    """gamma 1e170 steps Theta past 1e154, where ||Theta||^2 overflows: (M7) scaled it by
+    bound / inf = 0 and the law flew as if disabled; now the norm is held at the bound."""
+    from bench import load_log, run_scenario
+    from bench.config.scenario import load_scenario
+    over = {"mrac.gamma": 1e170, "duration_s": 2}
+    bound = load_scenario("simple_mrac", over)[0].mrac.projection.bound
+    run_scenario("simple_mrac", over, out_dir=tmp_path, plots=False)
+    log = load_log(tmp_path)
+    norm = log["mrac_theta_norm"].to_numpy()
+    assert np.isfinite(norm).all() and norm.max() == pytest.approx(bound, rel=1e-12)
+    assert np.abs(log["u_adaptive"]).max() > 0
+
+
 @pytest.mark.parametrize("override, key", [
     ("mrac.gamma=0", "mrac.gamma"),
+    ("mrac.projection.bound=1e-300", "too small to compute with"),
     ("mrac.projection.bound=-1", "mrac.projection.bound"),
     ("mrac.projection.tolerance=0", "mrac.projection.tolerance"),
     ("mrac.sigma=-0.1", "mrac.sigma"),

@@ -18,6 +18,8 @@ from __future__ import annotations
 
 import copy
 import functools
+import math
+import sys
 from pathlib import Path
 from typing import Annotated, Any, ClassVar, Literal, Mapping, Sequence, Union
 
@@ -303,12 +305,27 @@ RegressorConfig = Annotated[Union[StatesRegressorConfig, StatesAndCommandRegress
                             Field(discriminator="type")]
 
 
+def check_projection_bound(bound: float | None, tolerance: float) -> None:
+    """A projection bound the operator can compute with: (M6) divides by ``eps bound^2``,
+    which is 0 in double precision for bounds below about 1e-154 (a ZeroDivisionError
+    mid-flight)."""
+    if bound is not None and not tolerance * bound * bound >= sys.float_info.min:
+        smallest = math.sqrt(sys.float_info.min / tolerance)
+        raise ValueError(f"bound = {bound:g} is too small to compute with: the projection divides by "
+                         f"tolerance x bound^2, which is 0 in double precision below bound = {smallest:.3g}")
+
+
 class ProjectionConfig(StrictModel):
     """The projection operator's convex set: ``||Theta[:, j]|| <= bound``."""
 
     bound: float = Field(gt=0, description="theta_max, in the units of Theta")
     tolerance: float = Field(0.1, gt=0, le=1, description="eps: width of the boundary layer "
                              "(the operator acts once ||theta|| > bound / sqrt(1 + eps))")
+
+    @model_validator(mode="after")
+    def _computable(self):
+        check_projection_bound(self.bound, self.tolerance)
+        return self
 
 
 class MRACConfig(AdaptiveLawConfig):
@@ -365,6 +382,7 @@ class L1AdaptationConfig(StrictModel):
 
     @model_validator(mode="after")
     def _gain_for_gradient(self):
+        check_projection_bound(self.bound, self.tolerance)
         if self.type == "gradient" and self.gamma is None:
             raise ValueError("gamma: the gradient adaptation needs a rate (> 0)")
         if self.type == "piecewise_constant" and (self.gamma is not None or self.bound is not None):

@@ -242,6 +242,22 @@ def projection(theta, y, bound, tol):
             y[i] -= c * theta[i]
 
 
+@numba.njit(cache=True, inline="always")
+def column_norm(theta, t2):
+    """``||theta||`` from its square ``t2``; when ``t2`` overflowed (a huge ``gamma`` stepped
+    theta past 1e154) from theta scaled by its largest entry, so that (M7) scales it back to
+    the bound rather than by ``bound / inf = 0``."""
+    if t2 < np.inf:
+        return np.sqrt(t2)
+    big = 0.0
+    for v in theta:
+        big = max(big, abs(v))
+    s2 = 0.0
+    for v in theta:
+        s2 += (v / big) * (v / big)
+    return big * np.sqrt(s2)
+
+
 @numba.njit(cache=True)
 def step(lws, llay, e, z, y_c, y_c_dot, u0, dt, u_ad, u_r, lsig):
     """One step: ``u_ad`` (M1), ``u_r = 0``, signals ``[||Theta||, zeta, Theta leading]``,
@@ -288,7 +304,7 @@ def step(lws, llay, e, z, y_c, y_c_dot, u0, dt, u_ad, u_r, lsig):
             Theta[i, j] += dt * gamma * y[i]                                   # (M4), Euler
             t2 += Theta[i, j] * Theta[i, j]
         if bound > 0.0 and t2 > bound * bound:
-            back = bound / np.sqrt(t2)
+            back = bound / column_norm(Theta[:, j], t2)
             for i in range(n_phi):
                 Theta[i, j] *= back                                            # (M7)
 
