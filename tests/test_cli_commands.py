@@ -190,3 +190,11 @@ def test_bench_margins_prints_four_significant_digits_with_units(tmp_path, capsy
     value, unit = printed["gain_margin_db"]
     assert unit == "dB" and value == f"{margins['gain_margin_db']:.4g}"
     assert printed["phase_margin_deg"][1] == "deg"
+
+
+def test_run_warns_of_a_set_on_a_law_that_is_not_enabled(tmp_path, capsys):
+    """--set mrac.gamma=5 on simple_l1 flew unchanged without a word."""
+    assert main(["run", "simple_l1", "--set", "mrac.gamma=5", "--set", "duration_s=1", "--no-plots",
+                 "--out", str(tmp_path / "r")]) == 0
+    assert "--set mrac.gamma changes nothing: the mrac law is not enabled in this run (it flies l1)" \
+        in capsys.readouterr().err

@@ -177,3 +177,17 @@ def test_integer_ranges_whose_draws_round_inside_them_load(tmp_path, low, high):
     path.write_text(f"base: simple_augmented\nrandom: {{samples: 2, ranges: {{nn.hidden_neurons: [{low}, {high}]}}, "
                     f"integer: [nn.hidden_neurons]}}\n")
     assert load_sweep(path).sweep.random.ranges["nn.hidden_neurons"] == (low, high)
+
+
+def test_a_law_key_swept_over_a_base_flying_another_law_is_warned_of(tmp_path, capsys):
+    """base {mrac, l1} over mrac keys: the l1 cases are one flight repeated; a baseline base
+    over a law's keys (the shipped simple_gains) is the sweep's pairing and is not warned of."""
+    path = tmp_path / "sw.yaml"
+    path.write_text("base: {mrac: simple_mrac, l1: simple_l1}\nset: {duration_s: 3}\n"
+                    "grid: {mrac.gamma: [1, 1000]}\n")
+    assert main(["sweep", str(path), "--dry-run"]) == 0
+    err = capsys.readouterr().err
+    assert "base 'l1': mrac.gamma changes nothing: the mrac law is not enabled" in err
+    assert "its cases repeat one flight" in err and "base 'mrac'" not in err
+    assert main(["sweep", "simple_gains", "--dry-run"]) == 0
+    assert "changes nothing" not in capsys.readouterr().err

@@ -49,9 +49,12 @@ previous complete result).
 """
 
 
-def _flying(name: str, scenario) -> None:
-    """Say that ``scenario`` flies, and warn of a command it will never see move."""
-    for note in scenario.idle_commands():
+def _flying(name: str, scenario, overrides=()) -> None:
+    """Say that ``scenario`` flies, and warn of a command it will never see move and of a
+    ``--set`` that changes nothing (a key of a law that is not enabled)."""
+    from bench.config.scenario import parse_override
+    keys = [".".join(parse_override(o)[0]) for o in overrides]
+    for note in scenario.idle_commands() + [f"--set {n}" for n in scenario.inert_keys(keys)]:
         print(f"bench: warning: {note}", file=sys.stderr)
     print(f"flying {name}: {scenario.duration_s:g} s (Ctrl-C stops it and keeps what was flown)",
           file=sys.stderr, flush=True)
@@ -64,7 +67,8 @@ def cmd_run(args) -> int:
     out = Path(args.out) if args.out else Path("runs") / name
     check_out_dir(out, kind="run")   # before the scenario is even loaded: a bad --out costs nothing
     outcome = run_scenario(args.scenario, args.set or (), out_dir=out, plots=not args.no_plots,
-                           keep_interrupted=True, on_flight=lambda scenario: _flying(name, scenario))
+                           keep_interrupted=True,
+                           on_flight=lambda scenario: _flying(name, scenario, args.set or ()))
     _print_metrics(outcome.summary, outcome.frame.attrs.get("metadata") or {})
     if outcome.result.interrupted:
         print(f"stopped: kept the {outcome.summary['run']['duration_flown_s']:g} s flown; "

@@ -67,9 +67,9 @@ def _sweep(args) -> int:
     from bench.io.outdir import check_out_dir
     from bench.studies.notices import warn_on_stderr
     from bench.studies.sweep import load_sweep, run_sweep
-    from bench.studies.sweep.cases import idle_command_notes
+    from bench.studies.sweep.cases import idle_command_notes, inert_key_notes
     loaded = load_sweep(args.sweep)
-    for note in idle_command_notes(loaded):      # as bench run warns, once for the file
+    for note in idle_command_notes(loaded) + inert_key_notes(loaded):   # once for the file
         warn_on_stderr(note)
     if args.dry_run:
         _print_cases(loaded)

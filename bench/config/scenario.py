@@ -616,6 +616,20 @@ class Scenario(StrictModel):
                            f"{self.duration_s:g} s): that command never moves in this run")
         return out
 
+    def inert_keys(self, keys) -> list[str]:
+        """Which of the dotted ``keys`` (``--set`` or a sweep's) change nothing in this run: a
+        key of an adaptive law's section (:data:`ADAPTIVE_SECTIONS`) whose law is not enabled,
+        its ``enabled`` aside.  One sentence per law."""
+        by_law: dict[str, list[str]] = {}
+        for key in keys:
+            section, _, rest = str(key).partition(".")
+            if section in ADAPTIVE_SECTIONS and rest != "enabled" and not getattr(self, section).enabled:
+                by_law.setdefault(section, []).append(str(key))
+        flies = self.adaptive.section if self.adaptive is not None else "no adaptive law"
+        return [f"{', '.join(keys)} change{'s' if len(keys) == 1 else ''} nothing: the {law} law is not "
+                f"enabled in this run ({flies if self.adaptive is None else 'it flies ' + flies})"
+                for law, keys in by_law.items()]
+
     def build_command(self) -> CommandVector:
         """``y_c(t)`` with one signal per controlled output."""
         return CommandVector(tuple(c.build(self.duration_s) for c in self.commands))

@@ -312,6 +312,25 @@ def idle_command_notes(loaded: LoadedSweep) -> list[str]:
     return [f"{loaded.path}: base {variant!r} with set: {note}" for note, variant in notes.items()]
 
 
+def inert_key_notes(loaded: LoadedSweep) -> list[str]:
+    """The sweep's keys (``set`` and varied) that change nothing for a base scenario flying
+    another adaptive law, once per base (:meth:`bench.config.scenario.Scenario.inert_keys`: a
+    law's keys where the law is not enabled), saying so when every varied key is one (its
+    cases then repeat one flight).  A baseline base is left out: flying it at every point of
+    a law's keys is how a sweep pairs each case with its baseline."""
+    sweep, notes = loaded.sweep, []
+    keys = list(sweep.fixed) + list(sweep.varied_keys)
+    for variant, path in loaded.scenario_paths.items():
+        scenario = validate(apply_overrides(read_mapping(path), sweep.fixed, str(path)), str(path))
+        inert = scenario.inert_keys(keys) if scenario.adaptive is not None else []
+        if not inert:
+            continue
+        varied_inert = not any(scenario.inert_keys([k]) == [] for k in sweep.varied_keys)
+        repeat = "; its cases repeat one flight" if varied_inert and sweep.varied_keys else ""
+        notes += [f"{loaded.path}: base {variant!r}: {n}{repeat}" for n in inert]
+    return notes
+
+
 def load_sweep(name: str | Path) -> LoadedSweep:
     """Read, validate and key-check a sweep file.
 
