@@ -121,3 +121,20 @@ def test_a_bad_mrac_key_exits_2_naming_it(override, key, tmp_path, capsys):
     assert code == 2, err
     assert key in err, err
     assert not (tmp_path / "run").exists()                # nothing half-written
+
+
+@pytest.mark.parametrize("h, holds", [(0.5, True), (3.0, False)])
+def test_the_sampled_leakage_check_marks_where_theta_flips_every_step(tmp_path, h, holds):
+    """sigma-modification stepped by Euler multiplies Theta by 1 - dt gamma sigma: at h = 3
+    the check fails and the projected Theta (so u_ad) swaps sign every step, at h = 0.5 the
+    check holds and u_ad keeps its sign from one step to the next."""
+    from bench import load_log, run_scenario
+    from bench.config.scenario import load_scenario
+    scenario, _ = load_scenario("simple_mrac")
+    sigma = h / (scenario.dt_s * scenario.mrac.gamma)
+    out = run_scenario("simple_mrac", {"mrac.sigma": sigma, "duration_s": 2}, out_dir=tmp_path, plots=False)
+    check = out.summary["design"]["design_checks"]["sampled_leakage"]
+    assert check["value"] == pytest.approx(h) and check["holds"] is holds
+    u_ad = load_log(tmp_path)["u_adaptive"].to_numpy()[-200:]
+    swaps = np.mean(np.sign(u_ad[1:]) != np.sign(u_ad[:-1]))
+    assert bool(swaps > 0.9) is (not holds)

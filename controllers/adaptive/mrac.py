@@ -373,6 +373,28 @@ class MRAC(AdaptiveLaw):
                 "projection_tolerance": tolerance if bound else None, "sigma": g.sigma,
                 "e_modification": g.e_modification, "dead_zone": g.dead_zone}
 
+    def checks(self) -> dict:
+        """``sampled_leakage``: (M4)'s sigma-modification leak at this law's step
+        (:func:`sampled_leakage`), below :data:`SAMPLED_LEAKAGE_LIMIT`; ``max_dt_s`` is the
+        step that reaches it (None without leakage)."""
+        g = self.gains
+        h = sampled_leakage(self.design.dt_s, g.gamma, g.sigma)
+        return {"sampled_leakage": {"value": h, "limit": SAMPLED_LEAKAGE_LIMIT,
+                                    "max_dt_s": self.design.dt_s * SAMPLED_LEAKAGE_LIMIT / h if h else None,
+                                    "holds": bool(h < SAMPLED_LEAKAGE_LIMIT)}}
+
+
+#: Where the Euler step of (M4) stops damping sigma-modification's leak: ``Theta <- (1 - h) Theta``
+#: with ``h = dt gamma sigma`` flips Theta's sign at ``h > 1`` and grows it at ``h > 2``.
+SAMPLED_LEAKAGE_LIMIT = 2.0
+
+
+def sampled_leakage(dt_s: float, gamma: float, sigma: float) -> float:
+    """``dt gamma sigma``: one Euler step of (M4)'s leakage term ``-gamma sigma Theta``
+    multiplies Theta by ``1 - dt gamma sigma`` (the rest of (M3) aside), so the sampled law
+    diverges on it at :data:`SAMPLED_LEAKAGE_LIMIT` whatever the continuous one does."""
+    return dt_s * gamma * sigma
+
 
 def nn_feature_weights(n_z: int, n_hidden: int, seed: int, scale: float) -> np.ndarray:
     """Seeded fixed input weights of the ``nn_features`` regressor, ``U(-scale, scale)``,
