@@ -62,6 +62,20 @@ def test_a_scenario_given_twice_is_refused(tmp_path, capsys):
     assert "is given twice" in capsys.readouterr().err and not (tmp_path / "o").exists()
 
 
+def test_the_scorecard_states_the_budgets_it_flew(tmp_path):
+    """Bisected on the scenario's own 1-ms step, the delay margin said 'to 1 ms' only by
+    luck ('to 2.5 ms' under --quick on wing rock); a Monte Carlo and a search with no ranges
+    file to draw from said '20 draws per variant' and nothing."""
+    from dataclasses import replace
+    from bench.report.scorecard import markdown
+    card = evaluate(["simple_augmented"], tmp_path, replace(TINY, monte_carlo_draws=20, search_runs=20,
+                                                           delay_tolerance_s=2.5e-3), overrides=SHORT)
+    head = markdown(card).splitlines()[2]
+    assert "delay margin in the scenario's own steps (1 ms)" in head
+    assert "Monte Carlo not run (no ranges file for this aircraft: --ranges)" in head
+    assert "worst-case search not run (it needs a ranges file and a --requirement)" in head
+
+
 def test_the_scorecard_files_hold_every_variant(tmp_path):
     card = evaluate(["simple_augmented"], tmp_path, TINY, overrides=SHORT)
     for name in ("scorecard.json", "scorecard.md", "scorecard.png"):

@@ -62,12 +62,27 @@ def _draws(card: Mapping) -> str:
     if flown:
         return "/".join(str(n) for n in sorted(flown)) + " draws per variant"
     n = card["budgets"]["monte_carlo_draws"]
+    if card.get("ranges") is None and n != 0:
+        return "not run (no ranges file for this aircraft: --ranges)"
     return "not run" if n == 0 else f"{n} draws per variant" if n > 0 else "the ranges file's draws"
 
 
 def _search_runs(card: Mapping) -> str:
     n = card["budgets"]["search_runs"]
+    if n != 0 and (card.get("ranges") is None or card.get("search_requirement") is None):
+        return "not run (it needs a ranges file and a --requirement)"
     return "not run" if n == 0 else f"up to {n} runs"
+
+
+def _delay_resolution(card: Mapping) -> str:
+    """The delay margin's bisection step as a phrase: the budget's tolerance, or the scenario's
+    own step when the budget bisects on it (the steps the jobs record)."""
+    b = card["budgets"]
+    if not b.get("delay_native_dt"):
+        return f"to {1e3 * b['delay_tolerance_s']:g} ms"
+    steps = sorted({v["delay_margin"]["dt_s"] for v in card["variants"].values()
+                    if (v.get("delay_margin") or {}).get("dt_s")})
+    return ("in the scenario's own steps" + (f" ({'/'.join(f'{1e3 * s:g}' for s in steps)} ms)" if steps else ""))
 
 
 def _robust(value) -> str:
@@ -109,7 +124,7 @@ def markdown(card: Mapping) -> str:
     lin_g = (base.get("gain_up") or {}).get("linear") or {}
     b = card["budgets"]
     lines = [f"# Scorecard: {', '.join(Path(s).stem for s in card['scenarios'])}", "",
-             f"Budgets: Monte Carlo {_draws(card)}, worst-case search {_search_runs(card)}, delay margin to {1e3 * b['delay_tolerance_s']:g} ms, "
+             f"Budgets: Monte Carlo {_draws(card)}, worst-case search {_search_runs(card)}, delay margin {_delay_resolution(card)}, "
              f"gain margin to {b['gain_tolerance_db']:g} dB. Wall time {card.get('wall_time_s', float('nan')):.0f} s. "
              f"A run *flies* when it does not depart and its peak |y - y_model| stays within "
              f"{card['tracking_bound_pct']:g} % of the peak of y_model.", "",
