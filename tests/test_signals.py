@@ -257,6 +257,23 @@ def test_sigterm_stops_a_serial_sweep_and_keeps_finished_cases(tmp_path):
     assert not list(out.rglob(".*.tmp"))
 
 
+def test_an_evaluation_stopped_midway_says_how_to_go_on_and_goes_on(tmp_path):
+    """SIGTERM once a job is written: the finished jobs are kept and the message says so;
+    the same command then resumes from them and finishes."""
+    out = tmp_path / "ev"
+    args = ("evaluate", "simple_augmented", "--quick", "--workers", "1", "--quiet", "--draws", "0",
+            "--search-runs", "0", "--set", "duration_s=20", "--out", str(out))
+    proc = _bench(*args)
+    _wait_for(lambda: len(list((out / "parts").rglob("*.json"))) >= 1, timeout_s=120)
+    proc.send_signal(signal.SIGTERM)
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode == 143 and "Traceback" not in err
+    assert f"the jobs finished are kept in {out / 'parts'}: run the same command again" in err
+    again = subprocess.run([sys.executable, "-m", "bench.cli", *(a for a in args if a != "--quiet")],
+                           cwd=ROOT, capture_output=True, text=True, timeout=300)
+    assert again.returncode == 0 and "already done" in again.stderr
+
+
 @pytest.mark.parametrize("sig, status", [(signal.SIGINT, 130), (signal.SIGTERM, 143)], ids=["INT", "TERM"])
 def test_reproduce_stopped_while_its_workers_start_says_one_line_and_leaves_nothing(tmp_path, sig, status):
     """Ctrl-C (to the whole process group, as a terminal sends it) or SIGTERM while the

@@ -46,9 +46,16 @@ def cmd_evaluate(args) -> int:
     out = Path(args.out) if args.out else Path("runs") / "evaluate" / Path(args.scenarios[0]).stem
     say = (lambda line: None) if args.quiet else (lambda line: print(line, file=sys.stderr, flush=True))
     from bench.parallel.workers import default_workers
-    card = evaluate(args.scenarios, out, budgets, overrides=args.set or (), workers=args.workers or default_workers(), dask=dask,
-                    ranges=args.ranges, failures=args.failures, requirements=args.requirements,
-                    requirement=args.requirement, progress=not args.quiet, say=say)
+    try:
+        card = evaluate(args.scenarios, out, budgets, overrides=args.set or (),
+                        workers=args.workers or default_workers(), dask=dask, ranges=args.ranges,
+                        failures=args.failures, requirements=args.requirements,
+                        requirement=args.requirement, progress=not args.quiet, say=say)
+    except KeyboardInterrupt:             # Ctrl-C or SIGTERM: the finished jobs are kept
+        if (out / "parts").is_dir():
+            print(f"bench evaluate: stopped; the jobs finished are kept in {out / 'parts'}: run the "
+                  f"same command again to go on from them", file=sys.stderr)
+        raise
     if args.json:
         from bench.io.atomic_files import strict_json
         print(strict_json(card, indent=1, default=str))
