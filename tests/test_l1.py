@@ -94,3 +94,13 @@ def test_the_design_condition_is_reported(tmp_path):
     c = check["l1_condition"]
     assert c["holds"] is True and c["stated_L"] == 2.0
     assert c["l1_norm_G"] * 2.0 < 1.0 and c["largest_L_covered"] == pytest.approx(1 / c["l1_norm_G"])
+
+
+@pytest.mark.parametrize("scenario, column", [("simple_mrac", "mrac_theta_norm"), ("simple_l1", "l1_sigma_norm"),
+                                              ("simple_l1", "l1_prediction_error_norm")])
+def test_a_law_s_logged_norm_is_a_summary_metric(tmp_path, scenario, column):
+    """The NN's nn_weight_norm had its peak in summary.json; MRAC's and L1's norms had none."""
+    from bench import load_log, run_scenario
+    out = run_scenario(scenario, {"duration_s": 3}, out_dir=tmp_path, plots=False)
+    peak = float(np.abs(load_log(tmp_path)[column]).max())
+    assert out.summary["metrics"][f"peak_{column}"] == pytest.approx(peak) and peak > 0

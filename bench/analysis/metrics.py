@@ -115,6 +115,11 @@ def _tracking(frame: pd.DataFrame, y: str, y_model: str, y_cmd: str) -> dict[str
     }
 
 
+#: The other adaptive laws' logged norms (their weights' and estimates'), each reported as
+#: ``peak_<column>`` in a run that flew the law, as the NN's ``nn_weight_norm`` is.
+LAW_NORM_COLUMNS = ("mrac_theta_norm", "l1_sigma_norm", "l1_prediction_error_norm")
+
+
 def run_metrics(frame: pd.DataFrame, dt_s: float) -> dict[str, float]:
     """Tracking, control and NN metrics of one log.
 
@@ -141,6 +146,7 @@ def run_metrics(frame: pd.DataFrame, dt_s: float) -> dict[str, float]:
         "peak_u_robust": _peak_of(frame, "u_robust"),
         "peak_nn_output": _peak_of(frame, "u_adaptive"),
         "peak_nn_weight_norm": _peak_of(frame, "nn_weight_norm"),     # NaN: no NN flew
+        **{f"peak_{c}": _peak_of(frame, c) for c in LAW_NORM_COLUMNS if c in frame},
         "peak_nn_total": max((_peak(c) for c in _nn_total(frame)), default=float("nan")),
         "chatter_u_per_s": _chatter_of(frame, "u", dt_s),
         "chatter_u_nominal_per_s": _chatter_of(frame, "u_nominal", dt_s),
