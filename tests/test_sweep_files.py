@@ -191,3 +191,14 @@ def test_a_law_key_swept_over_a_base_flying_another_law_is_warned_of(tmp_path, c
     assert "its cases repeat one flight" in err and "base 'mrac'" not in err
     assert main(["sweep", "simple_gains", "--dry-run"]) == 0
     assert "changes nothing" not in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("metric", ["peak_mrac_theta_norm", "peak_l1_sigma_norm", "peak_elevator_pos_rad",
+                                    "peak_elevator_rate_rad_s", "time_on_rate_limit_s"])
+def test_a_map_of_a_law_or_mapped_control_metric_loads(tmp_path, metric):
+    """Metrics only some runs have (another law's norm, a mapped aircraft's control) are known."""
+    path = tmp_path / "ok.yaml"
+    path.write_text(GOOD.replace("[1, 10]}", "[1, 10], nn.gamma1: [1, 2]}")
+                    + f"map: {{x: nn.k_z, y: nn.gamma1, metric: {metric}}}\n")
+    assert load_sweep(path).sweep.map.metric == metric
+

@@ -21,6 +21,8 @@ plant responds to.
 
 from __future__ import annotations
 
+import re
+
 import numpy as np
 import pandas as pd
 
@@ -158,6 +160,9 @@ def run_metrics(frame: pd.DataFrame, dt_s: float) -> dict[str, float]:
     out.update(mapped_control_metrics(frame, dt_s))
     return out
 
+
+#: The names :func:`mapped_control_metrics` gives, whatever a mapping calls its controls.
+MAPPED_CONTROL_METRIC = re.compile(r"peak_\w+_(pos_\w+|rate_\w+_s)")
 
 #: A surface within this fraction of its travel from a stop, or of its rate limit, is on it.
 ON_LIMIT_FRACTION = 0.005

@@ -371,10 +371,10 @@ def metric_names() -> tuple[frozenset[str], frozenset[str]]:
     """The metric names :func:`bench.analysis.metrics.run_metrics` gives on some plant, and those
     it also gives per controlled output (``<name>_<i>``): read off its results on two small
     logs with every signal it reads (one and two outputs, the aircraft's elevon channels)."""
-    from bench.analysis.metrics import run_metrics
+    from bench.analysis.metrics import LAW_NORM_COLUMNS, run_metrics
     ramp = np.linspace(0.0, 1.0, 4)
     signals = {c: ramp for c in ("u", "u_nominal", "u_adaptive", "u_robust", "nn_weight_norm",
-                                 "elevon_pos_deg", "elevon_rate_deg_s")}
+                                 "elevon_pos_deg", "elevon_rate_deg_s", *LAW_NORM_COLUMNS)}
     plant = {"actuator": {"rate_limit_deg_s": 1.0, "position_limit_deg": 1.0}}
     names = []
     for outputs in (("",), ("_0", "_1")):
@@ -388,10 +388,11 @@ def metric_names() -> tuple[frozenset[str], frozenset[str]]:
 def is_run_column(name: str) -> bool:
     """Whether ``name`` can be a numeric column of a sweep's table for some run: a metric
     (:func:`metric_names`, per output too), a run column, or a ``design.``/``robustness.`` entry."""
+    from bench.analysis.metrics import MAPPED_CONTROL_METRIC
     metrics, per_output = metric_names()
     base, _, index = name.rpartition("_")
     return (name in metrics or name in RUN_COLUMNS or name.startswith(RUN_PREFIXES)
-            or (index.isdigit() and base in per_output))
+            or (index.isdigit() and base in per_output) or MAPPED_CONTROL_METRIC.fullmatch(name) is not None)
 
 
 def check_map_metric(sweep: SweepFile, source: str) -> None:
