@@ -150,3 +150,17 @@ def test_compare_says_when_the_tables_y_and_u_are_other_quantities_in_other_runs
     assert main(["compare", str(logs / "base"), str(logs / "aug"), "--out", str(out), "--no-plots"]) == 0
     assert "mix quantities" not in capsys.readouterr().err
     assert "y = x1 as logged; u = u" in (out / "metrics.md").read_text()
+
+
+def test_the_adaptive_overlay_draws_every_law_s_u_ad_and_no_baseline(logs, tmp_path):
+    """overlay_nn drew the NN's runs only: an MRAC run beside them had no u_ad overlay at all."""
+    from bench.figures.compare_plots import fig_overlay_nn
+    run_scenario("simple_mrac", {"duration_s": 5}, out_dir=tmp_path / "mrac", plots=False)
+    runs = load_runs([logs / "base", logs / "aug", tmp_path / "mrac"])
+    fig = fig_overlay_nn(runs)
+    labels = [line.get_label() for line in fig.axes[0].get_lines()]
+    assert labels == ["aug (nn)", "mrac (mrac)"]
+    assert "adaptive control" in fig.axes[0].get_ylabel()
+    mrac_u_ad = load_log(tmp_path / "mrac")["u_adaptive"].to_numpy()
+    drawn = np.asarray(fig.axes[0].get_lines()[1].get_ydata())         # decimated for drawing,
+    assert np.abs(drawn).max() == pytest.approx(np.abs(mrac_u_ad).max())  # its peaks kept

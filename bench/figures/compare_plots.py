@@ -155,30 +155,37 @@ def fig_overlay_controls(runs: Sequence[RunLog], fig_no: int | None = None) -> p
     return fig
 
 
-def _nn_enabled(run: RunLog) -> bool:
-    nn = (run.metadata.get("scenario") or {}).get("nn") or {}
-    if "enabled" in nn:
-        return bool(nn["enabled"])
-    return bool(any(np.any(run.frame[c].to_numpy() != 0.0)
-                    for c in vector_columns(run.frame, "u_adaptive")))
+def _adaptive_law(run: RunLog) -> str | None:
+    """The adaptive law a run flew (its scenario's enabled section: ``nn``, ``mrac``, ...), or
+    None for a baseline; a log without its scenario is judged by a nonzero ``u_adaptive``."""
+    from bench.config.scenario import ADAPTIVE_SECTIONS
+    scenario = run.metadata.get("scenario") or {}
+    if any(isinstance(scenario.get(s), dict) and "enabled" in scenario[s] for s in ADAPTIVE_SECTIONS):
+        return next((s for s in ADAPTIVE_SECTIONS if (scenario.get(s) or {}).get("enabled")), None)
+    moved = any(np.any(run.frame[c].to_numpy() != 0.0) for c in vector_columns(run.frame, "u_adaptive"))
+    return "adaptive" if moved else None
 
 
 def fig_overlay_nn(runs: Sequence[RunLog], fig_no: int | None = None) -> plt.Figure | None:
-    with_nn = [(r, c) for r, c in zip(runs, _RUN_COLORS) if _nn_enabled(r)]
-    if not with_nn:
+    """The adaptive control ``u_ad`` of every run that flew an adaptive law (the NN's output,
+    or MRAC's, L1's ...), each labelled with its law."""
+    with_law = [(r, c, law) for r, c in zip(runs, _RUN_COLORS) if (law := _adaptive_law(r)) is not None]
+    if not with_law:
         return None
     fig, (ax,) = _new(1, 3.0)
     unit = runs[0].metadata.get("control_label", "u")
-    for run, color in with_nn:
+    for run, color, law in with_law:
         f = run.frame
         for c in vector_columns(f, "u_adaptive"):
             _plot(ax, f["time_s"].to_numpy(), f[c].to_numpy(), color=color, lw=1.0,
-                  label=run.label if c == "u_adaptive" else f"{run.label} {c}")
-    ax.set_ylabel(f"NN output $u_{{ad}}$\n{unit}")
+                  label=f"{run.label} ({law})" if c == "u_adaptive" else f"{run.label} ({law}) {c}")
+    laws = sorted({law for _, _, law in with_law})
+    what = "NN output" if laws == ["nn"] else "adaptive control"
+    ax.set_ylabel(f"{what} $u_{{ad}}$\n{unit}")
     ax.set_xlabel("time [s]")
     ax.legend(**_LEGEND)
-    ax.set_title(_title("NN output", [r for r, _ in with_nn], fig_no), fontsize=10)
-    _mark_departures([r for r, _ in with_nn], [ax], [c for _, c in with_nn])
+    ax.set_title(_title(what, [r for r, _, _ in with_law], fig_no), fontsize=10)
+    _mark_departures([r for r, _, _ in with_law], [ax], [c for _, c, _ in with_law])
     return fig
 
 
