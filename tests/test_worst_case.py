@@ -95,7 +95,7 @@ def test_bench_search_writes_the_case_and_its_history(files, tmp_path, capsys):
                  "--variant", "baseline", "--budget", "4", "--out", str(out)])
     captured = capsys.readouterr()
     assert code == 1                        # a violating case was found
-    assert "run 1/4" in captured.err
+    assert "run 1/4" in captured.err and "(flew, violates)" in captured.err     # not "(ok)"
     record = json.loads((out / "search.json").read_text())
     assert record["runs_used"] == 1 and record["violated"] is True
     assert (out / CASE_FILE).is_file()

@@ -26,7 +26,9 @@ variant, requirement, --budget, --seed, --set, --out), 130 Ctrl-C, 143 SIGTERM.
 def _progress(budget: int):
     def report(run, best):
         value = "not flown" if run.robustness is None else f"{run.robustness:.4g}"
-        print(f"run {run.index + 1}/{budget}: robustness {value} ({run.status}); best "
+        verdict = "" if run.robustness is None else ", violates" if run.robustness < 0 else ", meets"
+        flew = {"ok": "flew", "departed": "departed", "not_flown": "not flown"}.get(run.status, run.status)
+        print(f"run {run.index + 1}/{budget}: robustness {value} ({flew}{verdict}); best "
               f"{best.robustness if best.robustness is None else format(best.robustness, '.4g')}",
               file=sys.stderr, flush=True)
     return report
