@@ -325,6 +325,7 @@ class L1(AdaptiveLaw):
         return {**super().info(), "filter_bandwidth_rad_s": f.bandwidth_rad_s,
                 "filter_order": f.order, "adaptation": a.type,
                 "gamma": a.gamma if a.type == "gradient" else None,
+                "projection_bound": a.bound if a.type == "gradient" else None,
                 "l1_norm_G": self.g_l1, "lipschitz_bound_covered": 1.0 / self.g_l1}
 
     def checks(self) -> dict:
