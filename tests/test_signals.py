@@ -41,12 +41,12 @@ def _bench(*args, **kw) -> subprocess.Popen:
                             stderr=subprocess.PIPE, text=True, **kw)
 
 
-def _wait_for(predicate, timeout_s: float = 60.0) -> None:
+def _wait_for(predicate, timeout_s: float = 60.0, poll_s: float = 0.05) -> None:
     end = time.monotonic() + timeout_s
     while not predicate():
         if time.monotonic() > end:
             raise AssertionError("timed out waiting for the process to reach the expected state")
-        time.sleep(0.05)
+        time.sleep(poll_s)
 
 
 def _flying(out: Path) -> bool:
@@ -77,8 +77,10 @@ def previous(tmp_path) -> Path:
 
 def _signalled_run(out: Path, sig: int) -> tuple[int, str]:
     proc = _bench("run", LONG_SCENARIO, *LONG, "--out", str(out))
-    _wait_for(lambda: _flying(out))
-    proc.send_signal(sig)          # at once: on a fast machine the assembly is over in 0.5 s
+    # polled every 2 ms and sent at once: on a fast machine the assembly can be over within
+    # the 50 ms the other waits poll at
+    _wait_for(lambda: _flying(out), poll_s=0.002)
+    proc.send_signal(sig)
     _, err = proc.communicate(timeout=60)
     return proc.returncode, err
 
