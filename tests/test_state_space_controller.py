@@ -269,3 +269,21 @@ def test_matrices_written_over_an_extended_scenario_replace_its_whole_design(tmp
     design = scenario.controller.design
     assert design.dims["q"] == 0 and "A_phi" not in design.as_dict()
     assert parent.controller.design.dims["q"] == 2
+
+
+def test_the_readme_python_control_example_runs_as_written_and_flies(tmp_path, monkeypatch):
+    """The README's block, copied as it is: it needed numpy and a plant and gains of its own.
+    Its design is the simple example's, so the matrix file flies the simple baseline's loop
+    (the PI realised otherwise, which changes the NN's view of its state, not the loop)."""
+    text = (ROOT / "README.md").read_text()
+    start = text.index("```python\nimport control\n")
+    block = text[start + len("```python\n"):text.index("```", start + 10)]
+    monkeypatch.chdir(tmp_path)
+    exec(compile(block, "README.md", "exec"), {})
+    (tmp_path / "mine.yaml").write_text("extends: " + str(ROOT / "scenarios/simple_baseline.yaml") + "\n"
+                                        "controller: {type: state_space, matrices: my_autopilot.mat}\n"
+                                        "duration_s: 10\n")
+    mine = run_scenario(tmp_path / "mine.yaml", plots=False).summary["metrics"]
+    theirs = run_scenario("simple_baseline", {"duration_s": 10}, plots=False).summary["metrics"]
+    for key in ("rms_tracking_error", "peak_u"):
+        assert mine[key] == pytest.approx(theirs[key], rel=1e-9), key
