@@ -32,6 +32,7 @@ evaluation (:data:`FULL`); both are written into the scorecard.
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import json
 import time
@@ -630,12 +631,15 @@ def evaluate(scenarios: Sequence[str | Path], out_dir: str | Path, budgets: Budg
                 todo.append(job)
         if results:
             say(f"evaluate: {len(results)} of {len(jobs)} jobs already done in {out}, resuming")
+        # closing: an interrupt unwinds the generator at once, so its worker pool shuts down
+        # (and frees its semaphores) before the command exits, not at garbage collection
         try:
-            for k, (job, result) in enumerate(execute(todo, workers, dask), start=1):
-                write_part(out, job, result)
-                results[(job.variant.name, job.name)] = result
-                say(f"evaluate: [{k + len(jobs) - len(todo)}/{len(jobs)}] {job.variant.name} {job.name}: "
-                    f"{one_line(result)} ({result['runs']} runs, {result['wall_time_s']:.1f} s)")
+            with contextlib.closing(execute(todo, workers, dask)) as finished:
+                for k, (job, result) in enumerate(finished, start=1):
+                    write_part(out, job, result)
+                    results[(job.variant.name, job.name)] = result
+                    say(f"evaluate: [{k + len(jobs) - len(todo)}/{len(jobs)}] {job.variant.name} {job.name}: "
+                        f"{one_line(result)} ({result['runs']} runs, {result['wall_time_s']:.1f} s)")
         except WorkerLostError as exc:
             raise WorkerLostError(f"{exc}; the {len(results)} of {len(jobs)} jobs finished are kept in "
                                   f"{out / 'parts'}: run the same command again to go on from them, "
