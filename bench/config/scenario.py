@@ -532,10 +532,10 @@ class Scenario(StrictModel):
         plant = info.data.get("plant")
         if getattr(plant, "type", None) != "flying_wing":
             return dt_s
-        from bench.config.flying_wing import heun_max_step_s
+        from bench.config.flying_wing import heun_max_step_s, heun_spectral_radius
         act = plant.actuator
-        max_dt_s = heun_max_step_s(act.wn_rad_s, act.zeta)
-        if dt_s >= max_dt_s:
+        if heun_spectral_radius(act.wn_rad_s, act.zeta, dt_s) >= 1.0:   # the limit, by bisection,
+            max_dt_s = heun_max_step_s(act.wn_rad_s, act.zeta)          # only for the message
             raise ValueError(
                 f"{dt_s:g} s is too long a step for the wing's elevon actuator (plant.actuator."
                 f"wn_rad_s {act.wn_rad_s:g}, zeta {act.zeta:g}): the aircraft steps it with explicit "
