@@ -494,15 +494,14 @@ def monte_carlo_sweep(variant: Variant, ranges: str | Path, draws: int):
         For a ranges file that does not validate or has no ``random`` section.
     """
     from bench.errors import SweepError
-    from bench.studies.sweep.cases import LoadedSweep, load_sweep
+    from bench.studies.sweep.cases import LoadedSweep, load_sweep, varied_over
     loaded = load_sweep(ranges)
     mc = loaded.sweep
     if mc.random is None:
         raise SweepError(f"{loaded.path}: --ranges needs a sweep file with a 'random' section "
                          f"(its ranges are what the Monte Carlo and the search draw from)")
     for key, value in variant.overrides.items():    # a draw would replace it, without a word
-        varied = next((v for v in mc.varied_keys
-                       if v == key or v.startswith(key + ".") or key.startswith(v + ".")), None)
+        varied = varied_over(key, mc.varied_keys)
         if varied is not None:
             raise SweepError(f"{loaded.path}: key 'random.ranges.{varied}': drawn in every case, so it "
                              f"would replace {key} = {value!r}, which the evaluation sets (by --set or "

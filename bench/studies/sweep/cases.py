@@ -211,6 +211,12 @@ def check_keys(sweep: SweepFile, scenario_paths: Mapping[str, Path], source: str
                                  f"it under random.integer, which rounds each draw")
 
 
+def varied_over(key: str, varied: Iterable[str]) -> str | None:
+    """The first of the ``varied`` dotted keys that sets ``key``: the key itself, one inside
+    it or one around it (``nn`` and ``nn.k_z`` overlap); None when none does."""
+    return next((v for v in varied if v == key or v.startswith(key + ".") or key.startswith(v + ".")), None)
+
+
 def check_set_not_varied(sweep: SweepFile, source: str) -> None:
     """Refuse a key both fixed (``set``) and varied: each case's value would replace the fixed
     one without a word, so ``set`` would say what no case flies.
@@ -222,8 +228,7 @@ def check_set_not_varied(sweep: SweepFile, source: str) -> None:
     """
     varied = "grid" if sweep.grid is not None else "cases" if sweep.cases is not None else "random.ranges"
     for key, value in sweep.fixed.items():
-        other = next((v for v in sweep.varied_keys
-                      if v == key or v.startswith(key + ".") or key.startswith(v + ".")), None)
+        other = varied_over(key, sweep.varied_keys)
         if other is not None:
             also = "also varied" if other == key else f"inside or around the varied {other!r}"
             raise SweepError(f"{source}: key 'set.{key}': {also} ({varied}), whose values would "
