@@ -273,7 +273,8 @@ def linear_delay_margin(L) -> dict:
     """Delay margin of a SISO return ratio ``L`` (negative feedback): min over gain crossovers
     of ``PM_i / w_i``.  Plain data; None entries where there is no crossover."""
     import control
-    gm, pm, _, w_pc, w_gc, _ = control.stability_margins(L, returnall=True)
+    from bench.analysis.flight_analysis import stability_margins
+    _, pm, _, w_gc = stability_margins(L, returnall=True)
     pm, w_gc = np.atleast_1d(pm), np.atleast_1d(w_gc)
     candidates = [(math.radians(p % 360.0) / w, p, w) for p, w in zip(pm, w_gc)
                   if np.isfinite(p) and np.isfinite(w) and w > 0]
