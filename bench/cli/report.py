@@ -42,13 +42,12 @@ class _Formatter(argparse.RawDescriptionHelpFormatter):
 
 
 def _refuse_out_among_inputs(out: Path, inputs, what: str) -> None:
+    """Refuse an ``--out`` that is part of an input run (:func:`bench.io.log.part_of_run`, as
+    ``bench export`` and ``bench view`` refuse theirs)."""
     from bench.errors import OutputDirError
-    from bench.io.outdir import absolute
-    target = absolute(out)
+    from bench.io.log import part_of_run
     for given in inputs:
-        src = absolute(given)
-        src = src.parent if src.is_file() else src
-        if target == src or target in src.parents:
+        if part_of_run(out, given) is not None:
             raise OutputDirError(f"--out {out}: would replace {what} {given}; choose another --out")
 
 
