@@ -16,6 +16,7 @@ from bench.flight.experiment import run_scenario
 from bench.config.failure_sets import load_failure_set
 from bench.config.flying_wing import AERO_TABLE_ALPHA_DEG
 from bench.sim.plants import jsbsim_native
+from bench.sim.plants.trim_tolerances import TERRAIN_CLEARANCE_FT, TERRAIN_ELEVATION_FT
 from bench.sim.runner import run_closed_loop
 from bench.config.scenario import load_scenario
 
@@ -314,3 +315,27 @@ def test_the_wing_flies_failures_and_every_uncertainty_at_once_alike_on_both_loo
                 if f["type"] not in ("surface_hardover", "surface_stuck")]
     ref, got = _both("flying_wing_600_augmented", {"duration_s": 3.0, **ALL, "failures": failures})
     _assert_same(ref, got)
+
+
+@pytest.mark.parametrize("name", ["flying_wing_600_baseline", "f16_600_baseline"])
+def test_a_run_that_sinks_into_the_terrain_departs_as_such(name):
+    """Trimmed 500 ft above the terrain the bench sets, the alpha vane reading 1 deg high sinks
+    the aircraft: the run ends 100 ft above the ground, named for it (before, it flew on into
+    the gear's ground reactions and was reported as the q spike they made), though the
+    scenario's own altitude-loss bound is far away."""
+    trim = "plant.altitude_ft" if name.startswith("flying_wing") else "plant.trim.altitude_ft"
+    wide = ({"plant.departure.altitude_loss_max_ft": 1e6} if name.startswith("flying_wing")
+            else {"plant.departure.altitude_loss.min": -1e6})
+    result, _ = _fly(name, [{"type": "sensor_bias", "entry": 0, "value": math.radians(1.0), "start_s": 0.5}],
+                     **{trim: TERRAIN_ELEVATION_FT + 500.0, "duration_s": 30.0, "command.start_s": 40.0,
+                        **wide})
+    assert result.departed
+    assert result.departure_reason.startswith("flew into the terrain")
+    altitude_ft = result.column("altitude_ft")
+    assert altitude_ft[-1] <= TERRAIN_ELEVATION_FT + TERRAIN_CLEARANCE_FT < altitude_ft[-2]
+
+
+def test_a_trim_within_the_terrain_clearance_is_refused(capsys):
+    assert main(["trim", "--speed-fps", "600", "--altitude-ft",
+                 f"{TERRAIN_ELEVATION_FT + 0.5 * TERRAIN_CLEARANCE_FT:g}"]) == 2
+    assert "clearance: fly above" in capsys.readouterr().err

@@ -61,13 +61,13 @@ import scipy.linalg
 
 from bench.errors import JSBSimMappingError, TrimError
 from bench.sim.plant import Plant
-from bench.config.jsbsim import (ControlConfig, FirstOrderActuatorConfig, JSBSimPlantConfig,
+from bench.config.jsbsim import (BoundConfig, ControlConfig, FirstOrderActuatorConfig, JSBSimPlantConfig,
                                         SecondOrderActuatorConfig, resolve_model)
 from bench.sim.plants.jsbsim_console import quiet_jsbsim
 from bench.sim.plants.sampled import (FIRST_ORDER, SECOND_ORDER, A, M, SampledMap, actuator_step,
                                   no_actuator_row)
-from bench.sim.plants.trim_tolerances import (TERRAIN_ELEVATION_FT, TRIM_SATURATION_MARGIN, TRIM_TOL_QDOT_RAD_S2,
-                                          TRIM_TOL_UDOT_FT_S2, TRIM_TOL_WDOT_FT_S2)
+from bench.sim.plants.trim_tolerances import (TERRAIN_CLEARANCE_FT, TERRAIN_ELEVATION_FT, TRIM_SATURATION_MARGIN,
+                                          TRIM_TOL_QDOT_RAD_S2, TRIM_TOL_UDOT_FT_S2, TRIM_TOL_WDOT_FT_S2)
 from bench.resources import RESOURCE_ROOT, shipped_label
 
 __all__ = ["JSBSimPlant", "JSBSimPlantConfig", "BenchActuator",
@@ -86,6 +86,16 @@ _BUILTIN = {
     "qdot": "accelerations/qdot-rad_sec2", "pitch_trim_norm": "fcs/pitch-trim-cmd-norm",
     "gear_cmd_norm": "gear/gear-cmd-norm", "gear_pos_norm": "gear/gear-pos-norm",
 }
+#: The departure every JSBSim run has besides its mapping's: the CG within
+#: :data:`TERRAIN_CLEARANCE_FT` of the terrain the bench sets (on ``position/h-sl-ft``, which the
+#: flat terrain turns into the height above it; a height-above-ground read would query the
+#: terrain every step).
+TERRAIN_FLOOR_FT = TERRAIN_ELEVATION_FT + TERRAIN_CLEARANCE_FT
+TERRAIN_BOUND = ("terrain", BoundConfig(
+    property="position/h-sl-ft", min=TERRAIN_FLOOR_FT, unit="ft",
+    message=(f"flew into the terrain: altitude {{value:.0f}} ft, within {TERRAIN_CLEARANCE_FT:g} ft of "
+             f"the ground the bench flies over ({TERRAIN_ELEVATION_FT:g} ft above sea level)")))
+
 #: Present only on models with an engine.
 _THROTTLE = "fcs/throttle-cmd-norm"
 _THRUST = "propulsion/engine/thrust-lbs"
@@ -336,9 +346,10 @@ class JSBSimPlant(Plant):
         """Trim in level, wings-level flight at the configured condition; raise TrimError."""
         cfg, fdm, n = self.config, self.fdm, self.node
         where = f"{self.model_name}: V = {self.speed_fps:g} ft/s, h = {self.altitude_ft:g} ft"
-        if not self.altitude_ft > TERRAIN_ELEVATION_FT:
+        if not self.altitude_ft > TERRAIN_FLOOR_FT:
             raise TrimError(f"trim failed at {where}: that is at or below the terrain the bench "
-                            f"flies over ({TERRAIN_ELEVATION_FT:g} ft above sea level)")
+                            f"flies over ({TERRAIN_ELEVATION_FT:g} ft above sea level) and its "
+                            f"{TERRAIN_CLEARANCE_FT:g}-ft clearance: fly above {TERRAIN_FLOOR_FT:g} ft")
         # InitModel() of every model (engine spools, FCS integrators and kinematics, integrator
         # histories): nothing of a flown run carries into the trim. It also zeroes the FCS inputs and
         # lowers the gear, so everything the bench sets comes after it.
@@ -439,7 +450,7 @@ class JSBSimPlant(Plant):
              -math.inf if b.min is None else b.min, math.inf if b.max is None else b.max,
              self.nodes[b.property].get_double_value() if b.relative_to_trim else 0.0, b.relative_to_trim,
              float(b.scale), b)
-            for name, b in cfg.departure.items())
+            for name, b in (*cfg.departure.items(), TERRAIN_BOUND))
         self._x[:] = 0.0
         self._y[:] = 0.0
         self._map = self._sampled_map()

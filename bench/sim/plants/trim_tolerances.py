@@ -16,3 +16,8 @@ TRIM_SATURATION_MARGIN = 1e-3
 #: Terrain elevation set for every trim, ft: far below the lowest altitude flown, so that
 #: "h = 0 ft" is flight at sea-level air density, not an aircraft sitting on its gear.
 TERRAIN_ELEVATION_FT = -5000.0
+#: Height above that terrain, ft, below which every JSBSim run has flown into it (a departure of
+#: its own, whatever the scenario's bounds) and below which no trim is flown: the gear of the
+#: stock models sits within a few feet of their CG, and a run that got lower would go on as
+#: ground reactions on the gear, reported as whatever bound they then break (a q spike).
+TERRAIN_CLEARANCE_FT = 100.0
