@@ -568,7 +568,21 @@ class Scenario(StrictModel):
             raise ValueError(f"duration_s / dt_s = {self.duration_s / self.dt_s:.3g} steps; at most "
                              f"{MAX_STEPS} steps fit in memory (bench.config.scenario.MAX_STEPS): shorten "
                              f"duration_s or lengthen dt_s")
-        for command in self.commands:
+        nyquist_rad_s = math.pi / self.dt_s
+        for i, command in enumerate(self.commands):
+            key = "command" if not isinstance(self.command, list) else f"command[{i}]"
+            # At or above the step's Nyquist frequency the sampled command is an alias of a slower
+            # one (at 2 pi / dt_s a sine is sampled as its offset): the run flies a command that
+            # was never asked for, or none.
+            if isinstance(command, SineConfig) and command.frequency_rad_s >= nyquist_rad_s:
+                raise ValueError(f"{key}.frequency_rad_s = {command.frequency_rad_s:g} rad/s is at or above "
+                                 f"the Nyquist frequency pi / dt_s = {nyquist_rad_s:.4g} rad/s of dt_s "
+                                 f"{self.dt_s:g} s: sampled at that step the sine is an alias of a slower "
+                                 f"one; lower it or shorten dt_s")
+            if isinstance(command, SquareWaveConfig) and 0.5 * command.period_s < self.dt_s:
+                raise ValueError(f"{key}.period_s = {command.period_s:g} s changes level more than once "
+                                 f"a step (dt_s = {self.dt_s:g} s): sampled at that step the square wave "
+                                 f"is an alias; make period_s at least {2.0 * self.dt_s:g} s")
             if isinstance(command, SquareWaveConfig):
                 transitions = max(0.0, self.duration_s - command.start_s) / (0.5 * command.period_s)
                 if transitions > MAX_COMMAND_TRANSITIONS:
