@@ -125,6 +125,23 @@ def test_run_warns_of_a_command_that_never_moves_and_still_flies(tmp_path, capsy
     assert "warning" not in capsys.readouterr().err
 
 
+@pytest.mark.parametrize("command, words", [
+    ("command.amplitude=0", "command.amplitude is 0: that command never moves"),
+    ("command={type: sine, amplitude: 0, frequency_rad_s: 1}",
+     "command.amplitude and command.offset are 0: that command never moves"),
+])
+def test_run_warns_of_a_command_of_zero_amplitude(tmp_path, capsys, command, words):
+    """A zero amplitude never moves the command either (before: flown without a word, its
+    peak_tracking_error_pct NaN); a sine's offset alone is a step at t = 0 and moves it."""
+    assert main(["run", "simple_augmented", "--set", "duration_s=2", "--set", command, "--no-plots",
+                 "--out", str(tmp_path / "zero")]) == EXIT_OK
+    assert f"warning: {words}" in capsys.readouterr().err
+    assert main(["run", "simple_augmented", "--set", "duration_s=2", "--no-plots", "--set",
+                 "command={type: sine, amplitude: 0, offset: 0.1, frequency_rad_s: 1}",
+                 "--out", str(tmp_path / "offset")]) == EXIT_OK
+    assert "warning" not in capsys.readouterr().err
+
+
 @pytest.mark.parametrize("scenario, overrides, reason", [
     ("simple_baseline", ["plant.state_bound=0.5", "duration_s=10"], "|x| exceeded"),
     ("flying_wing_300_baseline", ["plant.departure.alpha_max_deg=7.0", "duration_s=6"], "alpha"),

@@ -619,13 +619,18 @@ class Scenario(StrictModel):
 
     def idle_commands(self) -> list[str]:
         """What of the command never moves in this run: one sentence per command whose first
-        transition starts at or after ``duration_s`` (the run then holds trim: a deliberate
-        hold-trim check, or a shortened run that left its command behind)."""
+        transition starts at or after ``duration_s``, or whose amplitude (and a sine's offset) is
+        0 (the run then holds trim: a deliberate hold-trim check, or a shortened run that left its
+        command behind)."""
         out = []
         for i, command in enumerate(self.commands):
+            key = "command" if not isinstance(self.command, list) else f"command[{i}]"
             start_s = getattr(command, "start_s", None)
-            if start_s is not None and start_s >= self.duration_s:
-                key = "command" if not isinstance(self.command, list) else f"command[{i}]"
+            if command.amplitude == 0.0 and getattr(command, "offset", 0.0) == 0.0:
+                what = "amplitude and offset are" if isinstance(command, SineConfig) else "amplitude is"
+                out.append(f"{key}.{what.replace(' and ', ' and ' + key + '.')} 0: that command never "
+                           f"moves in this run")
+            elif start_s is not None and start_s >= self.duration_s:
                 out.append(f"{key}.start_s = {start_s:g} s is at or after the run's end (duration_s = "
                            f"{self.duration_s:g} s): that command never moves in this run")
         return out
