@@ -197,6 +197,26 @@ def test_departure_reports_alpha_excursion(plant300):
     assert reason is not None and ("alpha" in reason or "q" in reason)
 
 
+def test_a_dive_past_the_aero_tables_last_mach_departs_there():
+    """Trimmed at Mach 0.82 with the alpha vane reading 1.7 deg high, the wing dives and speeds up:
+    the run departs where the tables end (Mach 0.9), not after 20 s more of flight on
+    coefficients held flat (before: flown to Mach 0.94 and ended by the altitude bound)."""
+    from bench.config.flying_wing import AERO_TABLE_MACH_MAX
+    from bench.config.scenario import load_scenario
+    from bench.flight.build import assemble
+    from bench.sim.runner import run_closed_loop
+    scenario, _ = load_scenario("flying_wing_600_baseline", {
+        "plant.speed_fps": 800.0, "plant.altitude_ft": 35000.0, "duration_s": 40.0, "command.start_s": 50.0,
+        "plant.departure.altitude_loss_max_ft": 20000.0,
+        "failures": [{"type": "sensor_bias", "entry": 0, "value": 0.03, "start_s": 1.0}]})
+    parts = assemble(scenario)
+    result = run_closed_loop(parts.plant, parts.controller, parts.command, scenario.duration_s)
+    assert result.departed and result.departure_reason.startswith("Mach 0.900 beyond the aero tables")
+    mach = result.column("mach")
+    assert mach[-2] <= AERO_TABLE_MACH_MAX < mach[-1]
+    assert result.column("altitude_ft")[0] - result.column("altitude_ft")[-1] < 20000.0
+
+
 def test_config_builds_plant_and_forbids_unknown_keys():
     cfg = FlyingWingPlantConfig(type="flying_wing", speed_fps=300.0, altitude_ft=ALT_FT)
     p = build_plant(cfg, DT_S)

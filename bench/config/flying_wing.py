@@ -72,6 +72,10 @@ def heun_max_step_s(wn_rad_s: float, zeta: float) -> float:
 #: The alpha span of the wing's aero tables, deg (``data/aero/make_flying_wing.py``'s ``ALPHA_DEG``
 #: starts and ends here; JSBSim holds a table flat beyond its ends).
 AERO_TABLE_ALPHA_DEG = (-10.0, 40.0)
+#: The highest Mach of the same tables (``MACH``'s last breakpoint): beyond it every coefficient is
+#: held at its Mach-0.9 value, so a run that gets faster departs there (the wing cannot trim that
+#: fast, but it can dive there).
+AERO_TABLE_MACH_MAX = 0.9
 
 
 class DepartureConfig(StrictModel):
@@ -79,7 +83,8 @@ class DepartureConfig(StrictModel):
 
     The alpha bounds bracket the stall region of the aero tables (CL max near
     16 deg at low Mach) with margin; beyond them the tables are extrapolated
-    flat and the run is no longer meaningful.
+    flat and the run is no longer meaningful.  For the same reason the wing also
+    departs beyond its tables' last Mach (:data:`AERO_TABLE_MACH_MAX`, not a key).
     """
 
     alpha_min_deg: float = Field(-10.0, description="lowest alpha before departure, deg")

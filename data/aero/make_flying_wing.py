@@ -25,7 +25,8 @@ ROOT = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT))
 
 from bench.config.flying_wing import ActuatorConfig  # noqa: E402  (single source of defaults)
-from bench.config.flying_wing import AERO_SCALE_PROPERTIES, AERO_TABLE_ALPHA_DEG, AeroScaleConfig  # noqa: E402
+from bench.config.flying_wing import (AERO_SCALE_PROPERTIES, AERO_TABLE_ALPHA_DEG,  # noqa: E402
+                                      AERO_TABLE_MACH_MAX, AeroScaleConfig)
 
 AIRCRAFT_DIR = ROOT / "aircraft" / "flying_wing"
 
@@ -75,6 +76,7 @@ ALPHA_DEG = np.array([-10, -8, -6, -4, -3, -2, -1, 0, 1, 2, 3, 4, 5, 6, 7, 8, 9,
                       14, 15, 16, 17, 18, 20, 22, 25, 30, 40], dtype=float)
 MACH = np.array([0.0, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9])
 assert (ALPHA_DEG[0], ALPHA_DEG[-1]) == AERO_TABLE_ALPHA_DEG, "the departure bounds check this span"
+assert MACH[-1] == AERO_TABLE_MACH_MAX, "the wing departs beyond this Mach"
 
 
 def lift_slope_per_rad(mach: float) -> float:

@@ -29,7 +29,7 @@ from __future__ import annotations
 
 import math
 
-from bench.config.flying_wing import (AERO_SCALE_PROPERTIES, DepartureConfig,
+from bench.config.flying_wing import (AERO_SCALE_PROPERTIES, AERO_TABLE_MACH_MAX, DepartureConfig,
                                              FlyingWingPlantConfig)
 from bench.config.jsbsim import JSBSimPlantConfig
 from bench.resources import RESOURCE_ROOT
@@ -109,7 +109,8 @@ def flying_wing_mapping(cfg: FlyingWingPlantConfig) -> JSBSimPlantConfig:
 
 def _departure(env: DepartureConfig) -> dict:
     """The wing's envelope as bounds: alpha and |q| in degrees, the altitude lost below the trim
-    (the trim altitude minus the altitude: scale -1)."""
+    (the trim altitude minus the altitude: scale -1), and the Mach where its aero tables end
+    (:data:`AERO_TABLE_MACH_MAX`)."""
     return {"alpha": {"property": "aero/alpha-rad", "scale": _DEG, "unit": "deg",
                       "min": env.alpha_min_deg, "max": env.alpha_max_deg,
                       "message": "alpha {value:.1f} deg outside [{min:g}, {max:g}] deg"},
@@ -118,7 +119,10 @@ def _departure(env: DepartureConfig) -> dict:
                   "message": "|q| {abs_value:.1f} deg/s above {max:g} deg/s"},
             "altitude_loss": {"property": "position/h-sl-ft", "scale": -1.0, "unit": "ft",
                               "relative_to_trim": True, "max": env.altitude_loss_max_ft,
-                              "message": "altitude lost: {value:.0f} ft > {max:g} ft"}}
+                              "message": "altitude lost: {value:.0f} ft > {max:g} ft"},
+            "mach": {"property": "velocities/mach", "max": AERO_TABLE_MACH_MAX,
+                     "message": ("Mach {value:.3f} beyond the aero tables' last Mach, {max:g}: there the "
+                                 "tables are held flat and the flight no longer means anything")}}
 
 
 def flying_wing_plant(dt_s: float, speed_fps: float, altitude_ft: float, **settings):
