@@ -94,6 +94,17 @@ def test_a_level_flight_above_cl_max_does_not_trim():
         flying_wing_plant(DT_S, 250.0, 20000.0)
 
 
+@pytest.mark.parametrize("speed_fps, altitude_ft, why", [
+    (250.0, 30000.0, r"not trimmable: wdot \(no alpha .* makes the lift that balances the weight"),
+    (900.0, 0.0, r"not trimmable: udot \(the throttle's range cannot balance thrust against drag\)"),
+])
+def test_a_failed_trim_says_what_its_axis_could_not_balance(speed_fps, altitude_ft, why):
+    """Too slow and high for the wing's CL max, or faster than its thrust flies: the message says
+    which balance failed, not only JSBSim's axis name (before: "not trimmable: wdot")."""
+    with pytest.raises(TrimError, match=why):
+        flying_wing_plant(DT_S, speed_fps, altitude_ft)
+
+
 def test_reset_returns_exactly_to_the_trimmed_state(plant300):
     p = plant300
     x0 = p.reset().copy()

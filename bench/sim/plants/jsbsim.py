@@ -96,6 +96,15 @@ TERRAIN_BOUND = ("terrain", BoundConfig(
     message=(f"flew into the terrain: altitude {{value:.0f}} ft, within {TERRAIN_CLEARANCE_FT:g} ft of "
              f"the ground the bench flies over ({TERRAIN_ELEVATION_FT:g} ft above sea level)")))
 
+#: What each axis of JSBSim's longitudinal trim (``do_trim(0)``) is zeroed with, for its "not
+#: trimmable" message: the throttle zeroes udot, alpha wdot, the pitch trim qdot.
+_TRIM_AXES = {
+    "udot": "udot (the throttle's range cannot balance thrust against drag)",
+    "wdot": "wdot (no alpha in the model's trim range makes the lift that balances the weight: "
+            "too slow or too high for its maximum lift)",
+    "qdot": "qdot (the pitch trim's range cannot balance the pitching moment)",
+}
+
 #: Present only on models with an engine.
 _THROTTLE = "fcs/throttle-cmd-norm"
 _THRUST = "propulsion/engine/thrust-lbs"
@@ -380,7 +389,8 @@ class JSBSimPlant(Plant):
             except jsbsim.TrimFailureError:
                 axes = re.findall(r"Sorry, (\w+) doesn't appear to be trimmable", "".join(log.parts))
                 failed = ("JSBSim's trim did not converge"
-                          + (f"; not trimmable: {', '.join(sorted(set(axes)))}" if axes else ""))
+                          + (f"; not trimmable: {', '.join(_TRIM_AXES.get(a, a) for a in sorted(set(axes)))}"
+                             if axes else ""))
         if failed:
             if fdm.get_propulsion().get_num_engines() == 0:
                 failed += ("; the model has no engine (its <propulsion> holds none), and a level "
