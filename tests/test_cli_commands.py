@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import json
 
+import numpy as np
 import pytest
 
 from bench.cli import main
@@ -100,6 +101,21 @@ def test_linearize_json_gives_a_statically_stable_short_period(capsys):
     assert main(["linearize", "--speed-fps", "300", "--altitude-ft", "5000", "--json"]) == EXIT_OK
     m = json.loads(capsys.readouterr().out)
     assert m["m_alpha_per_s2"] < 0 and m["m_delta_per_s2"] != 0
+
+
+def test_linearize_names_a_divergent_short_period_by_its_roots(capsys):
+    """The F-16 at 800 ft/s, 5000 ft is statically unstable (M_alpha > Z_alpha/U0 M_q): its
+    short period is two real roots, one positive.  Before, the text said only "wn nan, zeta nan"."""
+    assert main(["linearize", "--scenario", "f16_600_baseline", "--speed-fps", "800", "--json"]) == EXIT_OK
+    d = json.loads(capsys.readouterr().out)
+    A = np.array([[d["Z_alpha/U0"], 1.0], [d["M_alpha"], d["M_q"]]])
+    lo, hi = sorted(np.linalg.eigvals(A).real)
+    assert hi > 0 and d["short-period wn"] is None
+    assert main(["linearize", "--scenario", "f16_600_baseline", "--speed-fps", "800"]) == EXIT_OK
+    out = capsys.readouterr().out
+    assert f"short-period roots     {lo:+.5f}, {hi:+.5f} 1/s (real: no wn or zeta; a divergence" in out
+    assert main(["linearize", "--scenario", "f16_600_baseline"]) == EXIT_OK
+    assert "short-period roots" not in capsys.readouterr().out      # 600 ft/s: an oscillation
 
 
 def test_linearize_where_the_wing_cannot_fly_is_a_user_error(capsys):

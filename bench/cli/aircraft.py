@@ -204,6 +204,13 @@ def derivative_rows(d) -> list[tuple[str, float, str]]:
 def _print_derivatives(d) -> None:
     for label, value, unit in derivative_rows(d):
         print(f"  {label:22s} {value:12.5f} {unit}")
+    c1, c0 = d.characteristic
+    if not c0 > 0:      # wn and zeta are NaN: say what the mode is instead
+        disc = math.sqrt(c1 * c1 - 4.0 * c0)
+        roots = ((-c1 - disc) / 2.0, (-c1 + disc) / 2.0)
+        what = ("; a divergence, statically unstable: M_alpha above Z_alpha/U0 M_q" if roots[1] > 0
+                else "")
+        print(f"  {'short-period roots':22s} {roots[0]:+.5f}, {roots[1]:+.5f} 1/s (real: no wn or zeta{what})")
 
 
 def _mapped_linearization(args: argparse.Namespace, model) -> int:
