@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import json
 
+import numpy as np
 import pytest
 
 from bench.cli import main
@@ -102,6 +103,21 @@ def test_linearize_json_gives_a_statically_stable_short_period(capsys):
     assert m["m_alpha_per_s2"] < 0 and m["m_delta_per_s2"] != 0
 
 
+def test_linearize_names_a_divergent_short_period_by_its_roots(capsys):
+    """The F-16 at 800 ft/s, 5000 ft is statically unstable (M_alpha > Z_alpha/U0 M_q): its
+    short period is two real roots, one positive.  Before, the text said only "wn nan, zeta nan"."""
+    assert main(["linearize", "--scenario", "f16_600_baseline", "--speed-fps", "800", "--json"]) == EXIT_OK
+    d = json.loads(capsys.readouterr().out)
+    A = np.array([[d["Z_alpha/U0"], 1.0], [d["M_alpha"], d["M_q"]]])
+    lo, hi = sorted(np.linalg.eigvals(A).real)
+    assert hi > 0 and d["short-period wn"] is None
+    assert main(["linearize", "--scenario", "f16_600_baseline", "--speed-fps", "800"]) == EXIT_OK
+    out = capsys.readouterr().out
+    assert f"short-period roots     {lo:+.5f}, {hi:+.5f} 1/s (real: no wn or zeta; a divergence" in out
+    assert main(["linearize", "--scenario", "f16_600_baseline"]) == EXIT_OK
+    assert "short-period roots" not in capsys.readouterr().out      # 600 ft/s: an oscillation
+
+
 def test_linearize_where_the_wing_cannot_fly_is_a_user_error(capsys):
     assert main(["linearize", "--speed-fps", "100", "--altitude-ft", "5000"]) == EXIT_USER_ERROR
 
@@ -122,6 +138,23 @@ def test_run_warns_of_a_command_that_never_moves_and_still_flies(tmp_path, capsy
     assert (tmp_path / "short" / "log.parquet").is_file()
     assert main(["run", "two_axis_baseline", "--set", "duration_s=4", "--no-plots",
                  "--out", str(tmp_path / "long")]) == EXIT_OK
+    assert "warning" not in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("command, words", [
+    ("command.amplitude=0", "command.amplitude is 0: that command never moves"),
+    ("command={type: sine, amplitude: 0, frequency_rad_s: 1}",
+     "command.amplitude and command.offset are 0: that command never moves"),
+])
+def test_run_warns_of_a_command_of_zero_amplitude(tmp_path, capsys, command, words):
+    """A zero amplitude never moves the command either (before: flown without a word, its
+    peak_tracking_error_pct NaN); a sine's offset alone is a step at t = 0 and moves it."""
+    assert main(["run", "simple_augmented", "--set", "duration_s=2", "--set", command, "--no-plots",
+                 "--out", str(tmp_path / "zero")]) == EXIT_OK
+    assert f"warning: {words}" in capsys.readouterr().err
+    assert main(["run", "simple_augmented", "--set", "duration_s=2", "--no-plots", "--set",
+                 "command={type: sine, amplitude: 0, offset: 0.1, frequency_rad_s: 1}",
+                 "--out", str(tmp_path / "offset")]) == EXIT_OK
     assert "warning" not in capsys.readouterr().err
 
 

@@ -94,6 +94,17 @@ def test_a_level_flight_above_cl_max_does_not_trim():
         flying_wing_plant(DT_S, 250.0, 20000.0)
 
 
+@pytest.mark.parametrize("speed_fps, altitude_ft, why", [
+    (250.0, 30000.0, r"not trimmable: wdot \(no alpha .* makes the lift that balances the weight"),
+    (900.0, 0.0, r"not trimmable: udot \(the throttle's range cannot balance thrust against drag\)"),
+])
+def test_a_failed_trim_says_what_its_axis_could_not_balance(speed_fps, altitude_ft, why):
+    """Too slow and high for the wing's CL max, or faster than its thrust flies: the message says
+    which balance failed, not only JSBSim's axis name (before: "not trimmable: wdot")."""
+    with pytest.raises(TrimError, match=why):
+        flying_wing_plant(DT_S, speed_fps, altitude_ft)
+
+
 def test_reset_returns_exactly_to_the_trimmed_state(plant300):
     p = plant300
     x0 = p.reset().copy()
@@ -195,6 +206,26 @@ def test_departure_reports_alpha_excursion(plant300):
         if reason:
             break
     assert reason is not None and ("alpha" in reason or "q" in reason)
+
+
+def test_a_dive_past_the_aero_tables_last_mach_departs_there():
+    """Trimmed at Mach 0.82 with the alpha vane reading 1.7 deg high, the wing dives and speeds up:
+    the run departs where the tables end (Mach 0.9), not after 20 s more of flight on
+    coefficients held flat (before: flown to Mach 0.94 and ended by the altitude bound)."""
+    from bench.config.flying_wing import AERO_TABLE_MACH_MAX
+    from bench.config.scenario import load_scenario
+    from bench.flight.build import assemble
+    from bench.sim.runner import run_closed_loop
+    scenario, _ = load_scenario("flying_wing_600_baseline", {
+        "plant.speed_fps": 800.0, "plant.altitude_ft": 35000.0, "duration_s": 40.0, "command.start_s": 50.0,
+        "plant.departure.altitude_loss_max_ft": 20000.0,
+        "failures": [{"type": "sensor_bias", "entry": 0, "value": 0.03, "start_s": 1.0}]})
+    parts = assemble(scenario)
+    result = run_closed_loop(parts.plant, parts.controller, parts.command, scenario.duration_s)
+    assert result.departed and result.departure_reason.startswith("Mach 0.900 beyond the aero tables")
+    mach = result.column("mach")
+    assert mach[-2] <= AERO_TABLE_MACH_MAX < mach[-1]
+    assert result.column("altitude_ft")[0] - result.column("altitude_ft")[-1] < 20000.0
 
 
 def test_config_builds_plant_and_forbids_unknown_keys():
