@@ -59,6 +59,8 @@ FILES: dict[str, str | bytes] = {
     "sweep_unknown_key.yaml": "base: simple_augmented\ngrid: {nn.gama1: [1]}\n",
     "sweep_two_sources.yaml": "base: simple_augmented\ngrid: {nn.k_z: [1]}\ncases: [{nn.k_z: 1}]\n",
     "sweep_ok.yaml": "base: simple_augmented\nset: {duration_s: 1}\ngrid: {nn.k_z: [1]}\n",
+    "tab_indent.yaml": "extends: simple_augmented\nnn:\n\tgamma1: 5\n",
+    "two_documents.yaml": SIMPLE + "---\nduration_s: 5\n",
     "a_file": "not a directory\n",
     "not_a_log.parquet": b"",   # replaced by a real Parquet file without bench metadata
 }
@@ -71,6 +73,15 @@ CATALOGUE: list[tuple[str, list[str], int, str]] = [
     ("latin-1 scenario", ["run", "{d}/latin1.yaml", "--out", "{out}"], 2, "not UTF-8"),
     ("scenario is a list", ["run", "{d}/list.yaml", "--out", "{out}"], 2, "expected a mapping"),
     ("invalid YAML", ["run", "{d}/badyaml.yaml", "--out", "{out}"], 2, "not valid YAML"),
+    # PyYAML's own text spans four lines; one line says where and what
+    ("invalid YAML in one line", ["run", "{d}/badyaml.yaml", "--out", "{out}"], 2,
+     "badyaml.yaml: not valid YAML: line 2, column 1: did not find expected ',' or '}' (while parsing a "
+     "flow mapping begun at line 1, column 8)"),
+    ("a tab as indentation", ["run", "{d}/tab_indent.yaml", "--out", "{out}"], 2,
+     "tab_indent.yaml: not valid YAML: line 3, column 1: found character that cannot start any token "
+     "(a tab: YAML indents with spaces only)"),
+    ("two YAML documents", ["run", "{d}/two_documents.yaml", "--out", "{out}"], 2,
+     "two_documents.yaml: not valid YAML: line 3, column 1: a second YAML document (after '---')"),
     ("unknown key", ["run", "{d}/unknown_key.yaml", "--out", "{out}"], 2, "nn.gama1"),
     ("extends a missing name", ["run", "{d}/extends_missing.yaml", "--out", "{out}"], 2, "no_such_scenario"),
     ("extends cycle", ["run", "{d}/cycle_a.yaml", "--out", "{out}"], 2, "cycle"),

@@ -31,7 +31,7 @@ from bench.config.base import StrictModel
 from bench.config.controller_matrices import StateSpaceControllerConfig, matrix_file_beside
 from bench.errors import ScenarioError
 from bench.resources import SCENARIO_DIR
-from bench.config.yaml_text import YAMLError, parse_yaml
+from bench.config.yaml_text import YAMLError, describe_error, parse_yaml
 from bench.config.failures import FailuresSection
 from bench.config.file_kinds import wrong_kind
 from controllers.design_memo import enabled as reuse_enabled
@@ -709,7 +709,7 @@ def load_yaml_mapping(path: Path, error: type[ScenarioError] = ScenarioError) ->
     try:
         data = copy.deepcopy(_parsed_text(text)) if reuse_enabled() else parse_yaml(text)
     except YAMLError as exc:
-        raise error(f"{path}: not valid YAML: {exc}") from None
+        raise error(f"{path}: not valid YAML: {describe_error(exc, text)}") from None
     except RecursionError:
         raise error(f"{path}: YAML nested too deeply") from None
     if data is None:

@@ -59,6 +59,28 @@ _BenchLoader.add_implicit_resolver("tag:yaml.org,2002:float", EXPONENT_FLOAT, li
 SAFE_LOADER = _BenchLoader
 
 
+def describe_error(exc: yaml.YAMLError, text: str) -> str:
+    """One line for a YAML error of ``text``: where (line and column, from 1), what PyYAML
+    found, and what it was reading then.  PyYAML's own text spans four or more lines (the
+    marks, with ``in "<unicode string>"``).  A tab where YAML reads indentation is named as
+    such, and a second document (``---``) as what it is: a bench file is one document."""
+    problem = getattr(exc, "problem", None)
+    if problem is None:
+        return " ".join(str(exc).split())
+    mark, context = getattr(exc, "problem_mark", None), getattr(exc, "context", None)
+    where = f"line {mark.line + 1}, column {mark.column + 1}: " if mark is not None else ""
+    if "found another document" in problem:
+        return (f"{where}a second YAML document (after '---'): a bench file is one document; "
+                f"remove the '---' line or make the second document a file of its own")
+    lines = text.splitlines()
+    at = lines[mark.line][mark.column:mark.column + 1] if mark is not None and mark.line < len(lines) else ""
+    hint = " (a tab: YAML indents with spaces only)" if at == "\t" else ""
+    cmark = getattr(exc, "context_mark", None)
+    within = (f" ({context}{f' begun at line {cmark.line + 1}, column {cmark.column + 1}' if cmark else ''})"
+              if context and "scanning for the next token" not in context else "")
+    return f"{where}{problem}{hint}{within}"
+
+
 def parse_yaml(text: str) -> Any:
     """The Python object of the YAML document ``text`` (``None`` for an empty one).
 
