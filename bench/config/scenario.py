@@ -774,6 +774,11 @@ def parse_override(text: str) -> tuple[list[str], Any]:
     key, sep, value = text.partition("=")
     if not sep or not key.strip():
         raise ScenarioError(f"--set {text!r}: expected KEY=VALUE, e.g. nn.gamma1=50")
+    parts = key.strip().split(".")
+    if not all(parts) or any(p != p.strip() for p in parts):
+        raise ScenarioError(f"--set {text!r}: the key {key.strip()!r} has an empty or spaced part (a "
+                            f"leading, trailing, doubled or spaced '.'); expected dotted names, e.g. "
+                            f"nn.gamma1=50")
     try:
         parsed = parse_yaml(value) if value.strip() else None
     except YAMLError:
@@ -787,6 +792,10 @@ def apply_overrides(data: dict, overrides: Sequence[str] | Mapping[str, Any], so
     items = ([parse_override(o) for o in overrides] if not isinstance(overrides, Mapping)
              else [(k.split("."), v) for k, v in overrides.items()])
     for keys, value in items:
+        if keys[0] == "extends":
+            raise ScenarioError(f"{source}: override {'.'.join(keys)}: 'extends' is read from the file, "
+                                f"before any override applies; write a scenario file that extends "
+                                f"the one you want")
         node = out
         for i, k in enumerate(keys[:-1]):
             child = node.get(k)
@@ -794,7 +803,9 @@ def apply_overrides(data: dict, overrides: Sequence[str] | Mapping[str, Any], so
                 child = node[k] = {}
             if not isinstance(child, dict):
                 dotted = ".".join(keys[:i + 1])
-                raise ScenarioError(f"{source}: override {'.'.join(keys)}: {dotted!r} is not a section")
+                whole = (f"; it is a list: set it whole, e.g. {dotted}=[...]" if isinstance(child, list)
+                         else "")
+                raise ScenarioError(f"{source}: override {'.'.join(keys)}: {dotted!r} is not a section{whole}")
             node = child
         node[keys[-1]] = value
     return out
