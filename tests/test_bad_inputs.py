@@ -91,6 +91,9 @@ CATALOGUE: list[tuple[str, list[str], int, str]] = [
     ("inf gamma1", ["run", "{d}/inf_gamma.yaml", "--out", "{out}"], 2, "nn.gamma1"),
     ("NaN input scale", ["run", "{d}/nan_input_scale.yaml", "--out", "{out}"], 2, "nn.input_scale.z"),
     ("NaN in q_diag", ["run", "{d}/nan_tuple.yaml", "--out", "{out}"], 2, "nn.q_diag"),
+    # inf and nan are no YAML numbers (.inf, .nan are): their text is no number to unquote
+    ("inf unquoted by --set", ["run", "simple_augmented", "--set", "nn.gamma1=inf", "--out", "{out}"], 2,
+     "key 'nn.gamma1': Input should be a valid number (got 'inf', a text: the bench takes finite numbers only)"),
     ("NaN gain by --set", ["run", "simple_augmented", "--set", "controller.k_p=.nan", "--out", "{out}"], 2,
      "controller.k_p"),
     ("inf duration", ["run", "{d}/inf_duration.yaml", "--out", "{out}"], 2, "duration_s"),

@@ -19,6 +19,7 @@ A schema that needs more (the sweep file's ``populate_by_name``) adds it in its 
 from __future__ import annotations
 
 import functools
+import math
 import types
 import typing
 
@@ -70,9 +71,11 @@ class _NotANumber:
         if isinstance(self.value, bool):
             return f"{str(self.value).lower()}, a boolean"
         try:
-            float(self.value)
+            number = float(self.value)
         except ValueError:
             return f"{self.value!r}, a text"
+        if not math.isfinite(number):    # inf, nan: no number YAML reads, and none the bench takes
+            return f"{self.value!r}, a text: the bench takes finite numbers only"
         return f"{self.value!r}, a text: write the number without quotes"
 
     @staticmethod
