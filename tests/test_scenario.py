@@ -64,6 +64,20 @@ def test_overrides_follow_the_same_rules(tmp_path):
         load_scenario(p, {"dt_s": -1})
 
 
+def test_a_section_given_whole_by_set_merges_as_in_a_file(tmp_path):
+    """``--set nn={gamma1: 50}`` is ``nn: {gamma1: 50}`` in a file that extends the scenario:
+    it replaced the section, so ``enabled: true`` was lost and the baseline flew."""
+    sc, _ = load_scenario("simple_augmented", ["nn={gamma1: 50}"])
+    assert sc.nn.enabled and sc.nn.gamma1 == 50.0 and sc.nn.k_z == 10.0
+    sc, _ = load_scenario("simple_augmented", {"command": {"amplitude": 2.0}})
+    assert sc.command.amplitude == 2.0 and sc.command.type == "square_wave"
+    child = write(tmp_path, "extends: simple_augmented\nnn: {gamma1: 50}\n")
+    assert load_scenario(child)[0].nn == load_scenario("simple_augmented", ["nn={gamma1: 50}"])[0].nn
+    # a new type replaces the section whole, as extends does (a square wave's period_s would be unknown)
+    sc, _ = load_scenario("simple_augmented", ["command={type: sine, amplitude: 1, frequency_rad_s: 1}"])
+    assert sc.command.type == "sine"
+
+
 def test_extends_merges_over_the_parent(tmp_path):
     write(tmp_path, BASE, "parent.yaml")
     child = write(tmp_path, "extends: parent.yaml\nnn: {enabled: true, k_v: 3}\n", "child.yaml")

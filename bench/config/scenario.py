@@ -11,7 +11,7 @@ from another scenario and deep-merges this file's keys over it; a section whose
 (``plant.model``, ``controller.matrices``) stays relative to the parent.  Overrides
 (``--set nn.gamma1=50``) are applied to the merged mapping before validation,
 so they obey the same rules; values are parsed as YAML (``50``, ``true``,
-``[1, 2]``).
+``[1, 2]``), and a mapping (``nn={gamma1: 50}``) merges into its section as a file's would.
 """
 
 from __future__ import annotations
@@ -787,7 +787,11 @@ def parse_override(text: str) -> tuple[list[str], Any]:
 
 
 def apply_overrides(data: dict, overrides: Sequence[str] | Mapping[str, Any], source: str) -> dict:
-    """Set dotted keys in a copy of ``data``; ``overrides`` as ``["k.j=v"]`` or ``{"k.j": v}``."""
+    """Set dotted keys in a copy of ``data``; ``overrides`` as ``["k.j=v"]`` or ``{"k.j": v}``.
+
+    A mapping given for a key that holds one is merged into it as ``extends`` merges a file's
+    sections (:func:`_deep_merge`: a new ``type`` or a :data:`WHOLE_SECTIONS` key replaces it);
+    any other value replaces the key's."""
     out = copy.deepcopy(data)
     items = ([parse_override(o) for o in overrides] if not isinstance(overrides, Mapping)
              else [(k.split("."), v) for k, v in overrides.items()])
@@ -807,7 +811,13 @@ def apply_overrides(data: dict, overrides: Sequence[str] | Mapping[str, Any], so
                          else "")
                 raise ScenarioError(f"{source}: override {'.'.join(keys)}: {dotted!r} is not a section{whole}")
             node = child
-        node[keys[-1]] = value
+        last = keys[-1]
+        if isinstance(value, Mapping) and isinstance(node.get(last), dict):
+            # a section given whole merges as in a file that extends this one: nn={gamma1: 5}
+            # keeps the section's enabled: true (it flew the baseline, its law dropped)
+            node[last] = _deep_merge({last: node[last]}, {last: value})[last]
+        else:
+            node[last] = value
     return out
 
 
