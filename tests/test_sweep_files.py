@@ -130,12 +130,14 @@ def test_envelope_covers_the_issue_grid():
 
 
 def test_a_monte_carlo_where_no_draw_flies_writes_its_statistics_without_a_figure(tmp_path, capsys):
-    """Every draw of nn.gamma1 below 0 is refused by the scenario: each case is an error
-    (status 1), the statistics say so (no draw, NaN), and no figure of nothing is drawn."""
+    """Every draw of duration_s is shorter than the scenario's 1-ms dt_s, which the scenario
+    refuses: each case is an error (status 1), the statistics say so (no draw, NaN), and no
+    figure of nothing is drawn.  (A range its key refuses alone, nn.gamma1 below 0, is
+    refused before anything flies: bench.studies.sweep.cases.check_range_ends.)"""
     import json
     path = tmp_path / "mc.yaml"
-    path.write_text("monte_carlo: true\nbase: {augmented: simple_augmented}\nset: {duration_s: 0.5}\n"
-                    "random: {samples: 3, seed: 1, ranges: {nn.gamma1: [-10, -1]}}\n")
+    path.write_text("monte_carlo: true\nbase: {augmented: simple_augmented}\n"
+                    "random: {samples: 3, seed: 1, ranges: {duration_s: [0.0001, 0.0009]}}\n")
     out = tmp_path / "out"
     assert main(["sweep", str(path), "--workers", "1", "--out", str(out)]) == 1
     printed = capsys.readouterr()

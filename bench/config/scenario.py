@@ -821,13 +821,10 @@ def apply_overrides(data: dict, overrides: Sequence[str] | Mapping[str, Any], so
     return out
 
 
-def format_validation(exc: ValidationError, source: str, set_by: Mapping[str, str] | None = None) -> str:
-    """One line per problem: ``<source>: key '<dotted.key>': <what was expected> (got ...)``.
-
-    ``set_by`` maps a dotted key to the override that set it (``--set nn.k_z=5``): a
-    problem at or below that key names the override as its source, not the file.
-    """
-    lines = []
+def validation_problems(exc: ValidationError) -> list[tuple[str, str, str]]:
+    """``(dotted key, what was expected, " (got ...)")`` of each problem of ``exc``, the key
+    without pydantic's union tags, a fixed-length list short of entries one problem on the list."""
+    out = []
     errors, short = [], {}
     for err in exc.errors():
         parts = tuple(p for p in err["loc"] if not (isinstance(p, str) and p in _UNION_TAGS))
@@ -863,6 +860,18 @@ def format_validation(exc: ValidationError, source: str, set_by: Mapping[str, st
                    else " (got a mapping)" if isinstance(value, dict) else " (got a list)")
         else:
             got = f" (got {value!r})"
+        out.append((loc, msg, got))
+    return out
+
+
+def format_validation(exc: ValidationError, source: str, set_by: Mapping[str, str] | None = None) -> str:
+    """One line per problem: ``<source>: key '<dotted.key>': <what was expected> (got ...)``.
+
+    ``set_by`` maps a dotted key to the override that set it (``--set nn.k_z=5``): a
+    problem at or below that key names the override as its source, not the file.
+    """
+    lines = []
+    for loc, msg, got in validation_problems(exc):
         setter = next((v for k, v in (set_by or {}).items() if loc == k or loc.startswith(k + ".")), None)
         within = [v for k, v in (set_by or {}).items() if loc and k.startswith(loc + ".")]
         if setter is not None:     # the user's override, not the file, holds this value

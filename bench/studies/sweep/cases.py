@@ -21,8 +21,8 @@ from pydantic import BaseModel, ValidationError
 from bench.config.file_kinds import wrong_kind
 from bench.errors import ScenarioError, SweepError, UntrimmableError
 from bench.io.atomic_files import atomic_write, atomic_write_text
-from bench.config.scenario import (SCENARIO_DIR, apply_overrides, format_validation,
-                            load_yaml_mapping, read_mapping, resolve_path, validate)
+from bench.config.scenario import (SCENARIO_DIR, Scenario, apply_overrides, format_validation,
+                            load_yaml_mapping, read_mapping, resolve_path, validate, validation_problems)
 from bench.sim import kept_models
 from bench.studies.sweep.schema import (CASES_DIR, FINISHED_STATUSES, RESULTS_STEM, RUN_TIME_COLUMNS, SWEEP_DIR,
                                 RandomSpec, SweepFile, TABLE_CHUNK_ROWS)
@@ -211,6 +211,42 @@ def check_keys(sweep: SweepFile, scenario_paths: Mapping[str, Path], source: str
                                  f"it under random.integer, which rounds each draw")
 
 
+#: Where in [0, 1] of a range :func:`check_range_ends` draws: just inside its ends (a draw is
+#: almost never exactly an end, so a range [0, 1] of a key that must be > 0 is fine).
+RANGE_ENDS = (1e-9, 1.0 - 1e-9)
+
+
+def check_range_ends(sweep: SweepFile, scenario_paths: Mapping[str, Path], source: str) -> None:
+    """Refuse, before anything flies, a ``random`` range whose draws near an end its key itself
+    refuses, whatever the other keys: a gain's range reaching below 0, a range over a boolean or
+    a section.  The key's bounds are an interval, so the draws just inside the ends show it.
+    Each key is drawn alone on each base (with ``set``); a problem that depends on the other
+    keys stays the case's own outcome, recorded when it flies, as a grid's or a case's values
+    are (``docs/sweeps.md``).
+
+    Raises
+    ------
+    bench.errors.SweepError
+        Naming the file, ``random.ranges.<key>``, the end, what the key expects and the base.
+    """
+    spec = sweep.random
+    if spec is None:
+        return
+    for variant, path in scenario_paths.items():
+        base = apply_overrides(read_mapping(path), sweep.fixed, str(path))
+        for key in spec.ranges:
+            for u, end in zip(RANGE_ENDS, ("low", "high")):
+                value = draw_value(spec, key, u)
+                try:
+                    Scenario.model_validate(apply_overrides(base, {key: value}, str(path)),
+                                            context={"scenario_file": path})
+                except ValidationError as exc:
+                    for loc, msg, got in validation_problems(exc):
+                        if loc == key or loc.startswith(key + "."):
+                            raise SweepError(f"{source}: key 'random.ranges.{key}': its draws near the "
+                                             f"{end} end: {msg}{got} (base {variant!r}, {path.name})") from None
+
+
 def varied_over(key: str, varied: Iterable[str]) -> str | None:
     """The first of the ``varied`` dotted keys that sets ``key``: the key itself, one inside
     it or one around it (``nn`` and ``nn.k_z`` overlap); None when none does."""
@@ -359,6 +395,7 @@ def load_sweep(name: str | Path) -> LoadedSweep:
     check_steps(sweep.random, source)
     check_integers(sweep.random, source)
     check_keys(sweep, paths, source)
+    check_range_ends(sweep, paths, source)
     return LoadedSweep(path, sweep, paths)
 
 
