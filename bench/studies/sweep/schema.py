@@ -64,6 +64,9 @@ class RandomSpec(_SweepModel):
         for key, (lo, hi) in self.ranges.items():
             if not lo < hi:
                 raise ValueError(f"range of {key!r} must be [low, high] with low < high, got [{lo}, {hi}]")
+            if not math.isfinite(hi - lo):   # every uniform draw low + u (high - low) is then inf
+                raise ValueError(f"range of {key!r}: its width {hi:g} - ({lo:g}) overflows a float "
+                                 f"(every draw would be infinite); give a narrower range")
         for key in self.log + self.integer + list(self.step):
             if key not in self.ranges:
                 raise ValueError(f"{key!r} is listed in log/integer/step but has no range")
