@@ -271,6 +271,13 @@ CATALOGUE: list[tuple[str, list[str], int, str]] = [
      "flight_untrimmable.yaml: cannot be flown: trim failed"),
     ("gain-margin untrimmable", ["gain-margin", "{d}/flight_untrimmable.yaml", "--out", "{out}"], 2,
      "flight_untrimmable.yaml: cannot be flown: trim failed"),
+    # an empty argument: --out '' flew into the default directory, a scenario '' was "a directory"
+    ("run --out empty", ["run", "{d}/simple.yaml", "--out", ""], 2,
+     "bench run: --out is empty; give a value, or leave the option out for its default"),
+    ("sweep --out empty", ["sweep", "{d}/sweep_ok.yaml", "--out", " "], 2, "bench sweep: --out is empty"),
+    ("evaluate --failures empty", ["evaluate", "simple_augmented", "--quick", "--failures", "", "--out", "{out}"],
+     2, "bench evaluate: --failures is empty"),
+    ("an empty scenario name", ["run", "", "--out", "{out}"], 2, "bench run: the scenario is empty; give a value"),
     # argparse
     ("unknown command", ["fly"], 2, "invalid choice"),
     ("run without a scenario", ["run"], 2, "required"),

@@ -138,12 +138,31 @@ def _silence_stdout() -> None:
         pass
 
 
+def _empty_argument(parser: argparse.ArgumentParser, args: argparse.Namespace) -> str | None:
+    """What is wrong with the first argument of the command given as an empty text
+    (``--out ''``), named as the user wrote it, or None.  No option or operand takes one: an empty ``--out`` flew into the
+    default directory, an empty scenario name was "a directory" (``Path('')`` is ``.``)."""
+    sub = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
+    for action in sub.choices[args.command]._actions:
+        value = getattr(args, action.dest, None)
+        values = value if isinstance(value, list) else [value]
+        if any(isinstance(v, str) and not v.strip() for v in values):
+            if action.option_strings:
+                return f"{action.option_strings[-1]} is empty; give a value, or leave the option out for its default"
+            return f"the {action.metavar or action.dest} is empty; give a value"
+    return None
+
+
 def _run(argv: list[str] | None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
     if not getattr(args, "func", None):
         parser.print_help()
         return EXIT_INPUT
+    empty = _empty_argument(parser, args)
+    if empty is not None:
+        from bench.errors import BenchInputError
+        raise BenchInputError(f"bench {args.command}: {empty}")
     code = int(args.func(args))
     return _interrupted_status() if code == EXIT_INTERRUPTED else code
 
