@@ -116,6 +116,11 @@ def _write(tmp_path, text):
     ('  r1:\n    formula: "always(y <= c)"\n    signals: [y]\n    constants: {c: actuator.x}\n',
      r"'r1'.*constant 'c'.*plant\."),
     ('  r1:\n    formula: "always(y <= 1)"\n    signals: [y]\n    at: end\n', r"r1\.at"),
+    # rtamt took it and failed while monitoring: "max() arg is an empty sequence"
+    ('  r1:\n    formula: "eventually[2s:1s](y <= 1)"\n    signals: [y]\n',
+     r"'r1'.*a time bound \[2s:1s\] starts after it ends; write \[low:high\] with low <= high"),
+    ('  r1:\n    formula: "always[0s:1s](eventually[1000ms:0.5s](y <= 1))"\n    signals: [y]\n',
+     r"'r1'.*a time bound \[1000ms:0.5s\] starts after it ends"),
 ])
 def test_ill_formed_requirements_name_the_file_and_the_requirement(tmp_path, body, match):
     path = _write(tmp_path, "requirements:\n" + body)

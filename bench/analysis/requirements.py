@@ -224,12 +224,26 @@ def _specification(req: Requirement, constants: Mapping[str, float], dt_s: float
             text = " ".join(str(exc).replace("RTAMT Exception:", "").split())
             raise ScenarioError(f"{req.where}: formula {req.formula!r} is not valid STL for rtamt: "
                                 f"{text}") from None
+    for node in _nodes(spec.ast.specs[0] if spec.ast.specs else None):
+        if hasattr(node, "begin") and hasattr(node, "end") and float(node.begin) * spec.ast.U[
+                node.begin_unit or spec.ast.unit] > float(node.end) * spec.ast.U[node.end_unit or spec.ast.unit]:
+            raise ScenarioError(f"{req.where}: formula {req.formula!r}: a time bound "
+                                f"[{float(node.begin):g}{node.begin_unit}:{float(node.end):g}{node.end_unit}] starts after it "
+                                f"ends; write [low:high] with low <= high")
     declared = set(req.signals) | set(constants)
     unknown = sorted(set(spec.var_object_dict) - declared - {spec.out_var})
     if unknown:
         raise ScenarioError(f"{req.where}: formula {req.formula!r} reads {unknown}, neither one of its "
                             f"signals {list(req.signals)} nor a constant {list(req.constants)}")
     return spec
+
+
+def _nodes(node):
+    """``node`` of an rtamt formula tree and every node below it (none for None)."""
+    if node is not None:
+        yield node
+        for child in getattr(node, "children", ()):
+            yield from _nodes(child)
 
 
 # ---------------------------------------------------------------------- robustness
