@@ -61,6 +61,7 @@ FILES: dict[str, str | bytes] = {
     "sweep_range_below_zero.yaml": "base: simple_augmented\nrandom: {samples: 4, ranges: {nn.gamma1: [-5, 5]}}\n",
     "sweep_range_boolean.yaml": "base: simple_augmented\nrandom: {samples: 4, ranges: {nn.enabled: [0, 1]}}\n",
     "sweep_range_overflow.yaml": "base: simple_augmented\nrandom: {samples: 2, ranges: {nn.k_z: [-1.0e+308, 1.0e+308]}}\n",
+    "sweep_fragment.yaml": "base: aircraft/a4\ngrid: {plant.speed_fps: [300]}\n",
     "sweep_ok.yaml": "base: simple_augmented\nset: {duration_s: 1}\ngrid: {nn.k_z: [1]}\n",
     "tab_indent.yaml": "extends: simple_augmented\nnn:\n\tgamma1: 5\n",
     "two_documents.yaml": SIMPLE + "---\nduration_s: 5\n",
@@ -220,6 +221,11 @@ CATALOGUE: list[tuple[str, list[str], int, str]] = [
      "key 'random.ranges.nn.gamma1': its draws near the low end"),
     ("a range wider than a float", ["sweep", "{d}/sweep_range_overflow.yaml", "--out", "{out}"], 2,
      "key 'random': range of 'nn.k_z': its width 1e+308 - (-1e+308) overflows a float"),
+    # the fragment's own path, not the sweep's wording of it (which read "extends: [..., <sweep>: base ...]")
+    ("sweep over a fragment", ["sweep", "{d}/sweep_fragment.yaml", "--out", "{out}"], 2,
+     "sweep_fragment.yaml: base 'a4' (a4.yaml) with 'set': a scenario fragment (a plant, no controller, "
+     "command, duration_s, dt_s), not a whole scenario: fly a scenario that extends it and adds those, e.g. "
+     "'extends: [flying_wing_300_baseline.yaml, aircraft/a4.yaml]'"),
     ("1e7 random cases", ["sweep", "{d}/sweep_too_many.yaml", "--out", "{out}"], 2, "MAX_CASES"),
     ("sweep unknown key", ["sweep", "{d}/sweep_unknown_key.yaml", "--out", "{out}"], 2, "nn.gama1"),
     ("sweep grid and cases", ["sweep", "{d}/sweep_two_sources.yaml", "--out", "{out}"], 2, "exactly one"),

@@ -907,7 +907,7 @@ def validate(data: Mapping, source: str, scenario_file: Path | None = None,
     try:
         return Scenario.model_validate(data, context={"scenario_file": scenario_file})
     except ValidationError as exc:
-        other = wrong_kind(data, source, "scenario") or _fragment(data, source)
+        other = wrong_kind(data, source, "scenario") or _fragment(data, source, scenario_file)
         raise ScenarioError(other or format_validation(exc, source, set_by)) from None
 
 
@@ -916,12 +916,13 @@ def validate(data: Mapping, source: str, scenario_file: Path | None = None,
 RUN_KEYS = ("controller", "command", "duration_s", "dt_s")
 
 
-def _fragment(data: Mapping, source: str) -> str | None:
+def _fragment(data: Mapping, source: str, path: Path | None = None) -> str | None:
     """One line for a scenario fragment flown on its own (a ``plant`` and none of
-    :data:`RUN_KEYS`), or None."""
+    :data:`RUN_KEYS`), or None; ``path`` is the fragment's file (default: ``source``, which a
+    sweep words as its own file and base)."""
     if "plant" not in data or any(key in data for key in RUN_KEYS):
         return None
-    path = Path(source)
+    path = Path(source) if path is None else Path(path)
     shipped = path.is_relative_to(SCENARIO_DIR)
     named = path.relative_to(SCENARIO_DIR) if shipped else path
     return (f"{source}: a scenario fragment (a plant, no {', '.join(RUN_KEYS)}), not a whole "

@@ -191,7 +191,7 @@ def check_keys(sweep: SweepFile, scenario_paths: Mapping[str, Path], source: str
         where = f"{source}: base {variant!r} ({path.name})"
         try:
             data = apply_overrides(read_mapping(path), sweep.fixed, where)
-            scenario = validate(data, f"{where} with 'set'")
+            scenario = validate(data, f"{where} with 'set'", path)
         except SweepError:
             raise
         except ScenarioError as exc:
