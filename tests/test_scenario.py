@@ -78,6 +78,24 @@ def test_a_section_given_whole_by_set_merges_as_in_a_file(tmp_path):
     assert sc.command.type == "sine"
 
 
+def test_a_file_named_without_its_yaml_suffix_is_found_as_a_shipped_name_is(tmp_path, monkeypatch):
+    """``bench run my/wing`` and ``extends: sub/parent`` find ``.yaml`` files, as ``simple_augmented``
+    finds the shipped one: they were "no such scenario file"; a shipped name still comes first."""
+    from bench.config.scenario import resolve_path
+    from bench.studies.sweep.cases import resolve_sweep_path
+    (tmp_path / "sub").mkdir()
+    write(tmp_path, "extends: simple_augmented\nnn: {gamma1: 7}\n", "sub/parent.yaml")
+    child = write(tmp_path, "extends: sub/parent\nduration_s: 2\n", "child.yaml")
+    sc, _ = load_scenario(tmp_path / "child")
+    assert sc.nn.gamma1 == 7.0 and sc.duration_s == 2.0 and sc.nn.enabled
+    assert resolve_path(tmp_path / "child") == child
+    write(tmp_path, "base: simple_augmented\ngrid: {nn.k_z: [1]}\n", "s.yaml")
+    assert resolve_sweep_path(tmp_path / "s") == tmp_path / "s.yaml"
+    monkeypatch.chdir(tmp_path)
+    write(tmp_path, BASE, "simple_augmented.yaml")
+    assert resolve_path("simple_augmented") == SCENARIO_DIR / "simple_augmented.yaml"
+
+
 def test_extends_merges_over_the_parent(tmp_path):
     write(tmp_path, BASE, "parent.yaml")
     child = write(tmp_path, "extends: parent.yaml\nnn: {enabled: true, k_v: 3}\n", "child.yaml")

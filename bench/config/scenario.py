@@ -666,14 +666,22 @@ def _deep_merge(base: dict, over: Mapping) -> dict:
     return out
 
 
+def with_yaml_suffix(path: Path) -> tuple[Path, ...]:
+    """``path`` with ``.yaml`` added when its name has no suffix, else nothing: the last
+    candidate of a file named as the shipped ones are (``simple_augmented``), without it."""
+    return () if path.suffix or not path.name else (path.with_name(path.name + ".yaml"),)
+
+
 def resolve_path(name: str | Path) -> Path:
-    """A scenario path as given, or a shipped scenario's name (``simple_augmented``)."""
+    """A scenario path as given, or a shipped scenario's name (``simple_augmented``), or last
+    the path given with ``.yaml`` added (``my/wing`` for ``my/wing.yaml``, as a shipped name
+    is given without it)."""
     p = Path(name)
     if p.is_dir():
         raise ScenarioError(f"{name}: is a directory, not a scenario file")
     if p.exists():
         return p
-    for candidate in (SCENARIO_DIR / p, SCENARIO_DIR / f"{p}.yaml"):
+    for candidate in (SCENARIO_DIR / p, SCENARIO_DIR / f"{p}.yaml", *with_yaml_suffix(p)):
         if candidate.exists():
             return candidate
     import difflib
@@ -758,11 +766,12 @@ def _paths_beside(data: dict, written_in: Path) -> dict:
 
 
 def _extends_path(parent: str, child: Path) -> Path:
-    """``extends: x``: the file ``x`` beside ``child``, else the shipped scenario named ``x``."""
+    """``extends: x``: the file ``x`` beside ``child``, else the shipped scenario named ``x``,
+    else ``x.yaml`` beside ``child`` (a name without its suffix, as a shipped one is written)."""
     beside = child.parent / parent
     if beside.is_file():
         return beside
-    for candidate in (SCENARIO_DIR / parent, SCENARIO_DIR / f"{parent}.yaml"):
+    for candidate in (SCENARIO_DIR / parent, SCENARIO_DIR / f"{parent}.yaml", *with_yaml_suffix(beside)):
         if candidate.is_file():
             return candidate
     raise ScenarioError(f"{child}: key 'extends': no file {parent!r} beside it, nor a shipped "

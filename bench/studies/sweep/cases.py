@@ -22,7 +22,8 @@ from bench.config.file_kinds import wrong_kind
 from bench.errors import ScenarioError, SweepError, UntrimmableError
 from bench.io.atomic_files import atomic_write, atomic_write_text
 from bench.config.scenario import (SCENARIO_DIR, Scenario, apply_overrides, format_validation,
-                            load_yaml_mapping, read_mapping, resolve_path, validate, validation_problems)
+                            load_yaml_mapping, read_mapping, resolve_path, validate, validation_problems,
+                            with_yaml_suffix)
 from bench.sim import kept_models
 from bench.studies.sweep.schema import (CASES_DIR, FINISHED_STATUSES, RESULTS_STEM, RUN_TIME_COLUMNS, SWEEP_DIR,
                                 RandomSpec, SweepFile, TABLE_CHUNK_ROWS)
@@ -140,9 +141,10 @@ def expand_cases(sweep: SweepFile, scenario_paths: Mapping[str, Path],
 
 # ------------------------------------------------------------------------ loading
 def resolve_sweep_path(name: str | Path) -> Path:
-    """A sweep file as given, or a shipped sweep's name (``simple_gains``)."""
+    """A sweep file as given, or a shipped sweep's name (``simple_gains``), or last the path
+    given with ``.yaml`` added (:func:`bench.config.scenario.with_yaml_suffix`)."""
     p = Path(name)
-    for candidate in (p, SWEEP_DIR / p, SWEEP_DIR / f"{p}.yaml"):
+    for candidate in (p, SWEEP_DIR / p, SWEEP_DIR / f"{p}.yaml", *with_yaml_suffix(p)):
         if candidate.is_file():
             return candidate
     raise SweepError(f"{name}: no such sweep file (nor a shipped sweep of that name in {SWEEP_DIR})")
