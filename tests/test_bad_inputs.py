@@ -48,6 +48,8 @@ FILES: dict[str, str | bytes] = {
     "cycle_a.yaml": "extends: cycle_b.yaml\n",
     "cycle_b.yaml": "extends: cycle_a.yaml\n",
     "extends_number.yaml": "extends: 5\n",
+    "extends_sweep.yaml": "extends: sweeps/simple_gains\nduration_s: 1\n",
+    "extends_failure_set.yaml": "extends: failures/failures_600\nduration_s: 1\n",
     "kind_sweep.yaml": "base: {baseline: simple_baseline}\nset: {duration_s: 1}\ngrid: {nn.k_z: [1]}\n",
     "flight_untrimmable.yaml": "extends: flying_wing_300_baseline\nduration_s: 1\nplant: {speed_fps: 40}\n",
     "sweep_binary.yaml": b"\x00\x01\x02base: simple_augmented",
@@ -89,6 +91,13 @@ CATALOGUE: list[tuple[str, list[str], int, str]] = [
     ("unknown key", ["run", "{d}/unknown_key.yaml", "--out", "{out}"], 2, "nn.gama1"),
     ("extends a missing name", ["run", "{d}/extends_missing.yaml", "--out", "{out}"], 2, "no_such_scenario"),
     ("extends cycle", ["run", "{d}/cycle_a.yaml", "--out", "{out}"], 2, "cycle"),
+    # named for what it is, not as six missing and unknown keys of the merged mapping
+    ("extends a sweep file", ["run", "{d}/extends_sweep.yaml", "--out", "{out}"], 2,
+     "extends_sweep.yaml: key 'extends': "),
+    ("extends a sweep file, named", ["run", "{d}/extends_sweep.yaml", "--out", "{out}"], 2,
+     "simple_gains.yaml: this is a sweep file (run it with bench sweep), not a scenario"),
+    ("extends a failure set", ["run", "{d}/extends_failure_set.yaml", "--out", "{out}"], 2,
+     "failures_600.yaml: this is a failure-set file (give it to bench evaluate --failures), not a scenario"),
     ("extends a number", ["run", "{d}/extends_number.yaml", "--out", "{out}"], 2, "'extends'"),
     # NaN / inf
     ("NaN amplitude", ["run", "{d}/nan_amplitude.yaml", "--out", "{out}"], 2, "command.amplitude"),

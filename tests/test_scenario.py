@@ -96,6 +96,14 @@ def test_a_file_named_without_its_yaml_suffix_is_found_as_a_shipped_name_is(tmp_
     assert resolve_path("simple_augmented") == SCENARIO_DIR / "simple_augmented.yaml"
 
 
+def test_a_parent_that_names_a_requirements_file_is_a_scenario_fragment(tmp_path):
+    """``requirements: flight`` in a fragment names a file: it is no requirements file itself."""
+    write(tmp_path, "requirements: flight\nnn: {gamma1: 3}\n", "part.yaml")
+    child = write(tmp_path, "extends: [flying_wing_600_augmented, part.yaml]\n", "child.yaml")
+    sc, _ = load_scenario(child)
+    assert sc.requirements == "flight" and sc.nn.gamma1 == 3.0
+
+
 def test_extends_merges_over_the_parent(tmp_path):
     write(tmp_path, BASE, "parent.yaml")
     child = write(tmp_path, "extends: parent.yaml\nnn: {enabled: true, k_v: 3}\n", "child.yaml")

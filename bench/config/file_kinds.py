@@ -26,9 +26,12 @@ def file_kind(data: Mapping) -> str | None:
     """The kind of bench file ``data`` is (a key of :data:`KINDS`), or None.
 
     Tried in the order of :data:`KINDS`: a scenario may name a requirements file, and a
-    sweep may list ``cases``, so their own keys decide first.
+    sweep may list ``cases``, so their own keys decide first; a ``requirements`` key marks a
+    requirements file only as a mapping (a scenario fragment may name one by ``requirements``).
     """
     keys = set(data) if isinstance(data, Mapping) else set()
+    if "requirements" in keys and not isinstance(data["requirements"], Mapping):
+        keys.discard("requirements")    # a scenario's requirements: flight names a file
     return next((kind for kind, (marks, _) in KINDS.items() if keys & marks), None)
 
 

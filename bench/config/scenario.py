@@ -733,6 +733,9 @@ def read_mapping(path: Path, _seen: tuple[Path, ...] = ()) -> dict:
     if path in _seen:
         raise ScenarioError(f"{path}: 'extends' forms a cycle")
     data = load_yaml_mapping(path)
+    other = wrong_kind(data, str(path), "scenario") if _seen else None
+    if other:                     # a parent that is a sweep (requirements, failure set) file
+        raise ScenarioError(f"{_seen[-1]}: key 'extends': {other}")
     parents = data.pop("extends", None)
     if parents is None:
         return data
