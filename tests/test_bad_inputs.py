@@ -64,6 +64,7 @@ FILES: dict[str, str | bytes] = {
     "sweep_range_boolean.yaml": "base: simple_augmented\nrandom: {samples: 4, ranges: {nn.enabled: [0, 1]}}\n",
     "sweep_range_overflow.yaml": "base: simple_augmented\nrandom: {samples: 2, ranges: {nn.k_z: [-1.0e+308, 1.0e+308]}}\n",
     "sweep_fragment.yaml": "base: aircraft/a4\ngrid: {plant.speed_fps: [300]}\n",
+    "sweep_base_number.yaml": "base: 5\ngrid: {nn.k_z: [1]}\n",
     "sweep_ok.yaml": "base: simple_augmented\nset: {duration_s: 1}\ngrid: {nn.k_z: [1]}\n",
     "tab_indent.yaml": "extends: simple_augmented\nnn:\n\tgamma1: 5\n",
     "two_documents.yaml": SIMPLE + "---\nduration_s: 5\n",
@@ -235,6 +236,14 @@ CATALOGUE: list[tuple[str, list[str], int, str]] = [
      "sweep_fragment.yaml: base 'a4' (a4.yaml) with 'set': a scenario fragment (a plant, no controller, "
      "command, duration_s, dt_s), not a whole scenario: fly a scenario that extends it and adds those, e.g. "
      "'extends: [flying_wing_300_baseline.yaml, aircraft/a4.yaml]'"),
+    # a value no member of a union takes: one line at the union's key, not one per member at
+    # 'base.str' and 'base.dict[str,str]'
+    ("sweep base a number", ["sweep", "{d}/sweep_base_number.yaml", "--out", "{out}"], 2,
+     "sweep_base_number.yaml: key 'base': Input should be a valid string, or a valid dictionary (got 5)"),
+    ("an input scale neither a number nor a list", ["run", "simple_augmented", "--set", "nn.input_scale.z=abc",
+                                                    "--out", "{out}"], 2,
+     "key 'nn.input_scale.z': Input should be a valid number, or expected a list (one '- ' item per entry) "
+     "(got 'abc', a text)"),
     ("1e7 random cases", ["sweep", "{d}/sweep_too_many.yaml", "--out", "{out}"], 2, "MAX_CASES"),
     ("sweep unknown key", ["sweep", "{d}/sweep_unknown_key.yaml", "--out", "{out}"], 2, "nn.gama1"),
     ("sweep grid and cases", ["sweep", "{d}/sweep_two_sources.yaml", "--out", "{out}"], 2, "exactly one"),

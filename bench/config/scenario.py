@@ -19,6 +19,7 @@ from __future__ import annotations
 import copy
 import functools
 import math
+import re
 import sys
 from pathlib import Path
 from typing import Annotated, Any, ClassVar, Literal, Mapping, Sequence, Union
@@ -833,23 +834,38 @@ def apply_overrides(data: dict, overrides: Sequence[str] | Mapping[str, Any], so
     return out
 
 
+#: How pydantic names the member of a union (not a tagged one) in an error's location: its
+#: type, ``str``, ``float``, ``dict[str,str]``, ``tuple[float, ...]``, ``function-after[...]``.
+_UNION_MEMBER = re.compile(r"^(?:str|int|float|bool|none|bytes|[a-z][a-z_-]*\[.*\])$")
+
+
 def validation_problems(exc: ValidationError) -> list[tuple[str, str, str]]:
     """``(dotted key, what was expected, " (got ...)")`` of each problem of ``exc``, the key
-    without pydantic's union tags, a fixed-length list short of entries one problem on the list."""
+    without pydantic's union tags, a fixed-length list short of entries one problem on the list,
+    and a value no member of a union takes one problem at the union's key (pydantic gives one
+    per member, at keys such as ``base.str`` and ``base.dict[str,str]``)."""
     out = []
     errors, short = [], {}
     for err in exc.errors():
         parts = tuple(p for p in err["loc"] if not (isinstance(p, str) and p in _UNION_TAGS))
+        member = next((i for i, p in enumerate(parts) if isinstance(p, str) and _UNION_MEMBER.match(p)), None)
+        union_at = None if member is None else ".".join(str(p) for p in parts[:member])
+        if member is not None:
+            parts = parts[:member] + parts[member + 1:]
         if (err["type"] == "missing" and parts and isinstance(parts[-1], int)
                 and isinstance(err.get("input"), list)):
             # a fixed-length list with entries missing (pydantic: one error per entry): one
             # line on the list, saying how many it needs
             if parts[:-1] not in short:
-                errors.append((parts[:-1], err))
+                errors.append((parts[:-1], err, union_at))
             short[parts[:-1]] = max(short.get(parts[:-1], 0), parts[-1] + 1)
         else:
-            errors.append((parts, err))
-    for parts, err in errors:
+            errors.append((parts, err, union_at))
+    unions: dict[str, list[tuple[str, str, str]]] = {}
+    for parts, err, union_at in errors:
+        of_key = bool(parts) and parts[-1] == "[key]"    # the mapping's key, not its value
+        if of_key:
+            parts = parts[:-1]
         loc = ".".join(str(p) for p in parts)
         msg = {"extra_forbidden": "unknown key", "missing": "required key is missing",
                "tuple_type": "expected a list (one '- ' item per entry)",
@@ -872,8 +888,32 @@ def validation_problems(exc: ValidationError) -> list[tuple[str, str, str]]:
                    else " (got a mapping)" if isinstance(value, dict) else " (got a list)")
         else:
             got = f" (got {value!r})"
-        out.append((loc, msg, got))
-    return out
+        if of_key:
+            msg = f"the key itself: {msg}"
+        if union_at is None:
+            out.append((loc, msg, got))
+            continue
+        if union_at not in unions:
+            unions[union_at] = []
+            out.append((union_at, None, None))        # rendered below, once every member is in
+        unions[union_at].append((loc[len(union_at):].lstrip("."), msg, got))
+    return [(loc, *(_union_problem(unions[loc]) if msg is None else (msg, got))) for loc, msg, got in out]
+
+
+def _union_problem(pieces: list[tuple[str, str, str]]) -> tuple[str, str]:
+    """One ``(what was expected, " (got ...)")`` of the problems ``(key below the union, what,
+    got)`` of each member of a union: ``Input should be a valid string, or a valid dictionary``."""
+    at = [(m, g) for rel, m, g in pieces if not rel]
+    texts = []
+    if at and len({g for _, g in at}) == 1:
+        first, *others = [m for m, _ in at]
+        lead = "Input should be "
+        texts.append(", or ".join([first] + [m[len(lead):] if first.startswith(lead) and m.startswith(lead)
+                                             else m for m in others]) + at[0][1])
+    else:
+        texts += [f"{m}{g}" for m, g in at]
+    texts += [f"at {rel!r}: {m}{g}" for rel, m, g in pieces if rel]
+    return "; or ".join(texts), ""
 
 
 def format_validation(exc: ValidationError, source: str, set_by: Mapping[str, str] | None = None) -> str:
