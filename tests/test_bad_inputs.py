@@ -146,6 +146,11 @@ CATALOGUE: list[tuple[str, list[str], int, str]] = [
      "'nn.gama1' would change nothing"),
     ("linearize --set outside the aircraft", ["linearize", "--scenario", "f16_600_baseline", "--set",
                                               "controller.omega_n_rad_s=-3"], 2, "would change nothing"),
+    # tau_q = 1/(2 zeta omega_n) was 0: a ZeroDivisionError traceback in the design
+    ("alpha-loop damping of 1e308", ["run", "flying_wing_600_baseline", "--set", "controller.zeta=1e308",
+                                     "--out", "{out}"], 2,
+     "key 'controller': omega_n_rad_s = 3 rad/s and zeta = 1e+308 make the q loop's time constant "
+     "tau_q = 1/(2 zeta omega_n) = 0 s, no finite time"),
     ("simple PI without integral gain", ["run", "simple_baseline", "--set", "controller.k_i=0", "--out", "{out}"],
      2, "key 'controller.k_i': must not be 0"),
     ("departure bound beyond the aero tables", ["run", "flying_wing_600_baseline", "--set",

@@ -182,6 +182,18 @@ class AlphaAutopilotConfig(StrictModel):
     omega_n_rad_s: float = Field(3.0, gt=0, description="desired alpha-loop natural frequency")
     zeta: float = Field(0.7, gt=0, description="desired alpha-loop damping ratio")
 
+    @model_validator(mode="after")
+    def _a_q_loop(self):
+        """The q loop's time constant ``tau_q = 1 / (2 zeta omega_n)`` (Eq. 48) is a finite time:
+        zeta 1e308 made it 0 (a ZeroDivisionError in the design), omega_n 1e-320 infinite."""
+        rate = 2.0 * self.zeta * self.omega_n_rad_s          # 1/tau_q, 1/s
+        tau_q_s = 1.0 / rate if rate > 0 else math.inf
+        if not (math.isfinite(rate) and math.isfinite(tau_q_s)):
+            raise ValueError(f"omega_n_rad_s = {self.omega_n_rad_s:g} rad/s and zeta = {self.zeta:g} make "
+                             f"the q loop's time constant tau_q = 1/(2 zeta omega_n) = {tau_q_s:g} s, no "
+                             f"finite time; give a loop that can be designed (the paper's: 3 rad/s, 0.7)")
+        return self
+
 
 ControllerConfig = Annotated[Union[SimpleControllerConfig, AlphaAutopilotConfig,
                                    StateSpaceControllerConfig], Field(discriminator="type")]
