@@ -151,6 +151,12 @@ CATALOGUE: list[tuple[str, list[str], int, str]] = [
                                      "--out", "{out}"], 2,
      "key 'controller': omega_n_rad_s = 3 rad/s and zeta = 1e+308 make the q loop's time constant "
      "tau_q = 1/(2 zeta omega_n) = 0 s, no finite time"),
+    # wn^2 overflowed: an OverflowError traceback from the step check
+    ("elevon actuator of 1e308 rad/s", ["run", "flying_wing_600_baseline", "--set",
+                                        "plant.actuator.wn_rad_s=1e308", "--out", "{out}"], 2,
+     "key 'dt_s': 0.0025 s is too long a step for the wing's elevon actuator (plant.actuator.wn_rad_s 1e+308, "
+     "zeta 0.7): the aircraft steps it with explicit Heun, which diverges at wn dt_s = 2.5e+305; it is stable "
+     "below dt_s = 2.18e-308 s"),
     ("simple PI without integral gain", ["run", "simple_baseline", "--set", "controller.k_i=0", "--out", "{out}"],
      2, "key 'controller.k_i': must not be 0"),
     ("departure bound beyond the aero tables", ["run", "flying_wing_600_baseline", "--set",

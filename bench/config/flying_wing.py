@@ -25,6 +25,7 @@ cited source):
 
 from __future__ import annotations
 
+import math
 from typing import Literal
 
 import numpy as np
@@ -51,16 +52,25 @@ def heun_spectral_radius(wn_rad_s: float, zeta: float, dt_s: float) -> float:
     a step multiplies ``x`` by ``I + h F + (h F)^2 / 2`` (``h = dt_s``).  Above 1 the
     discrete actuator diverges whatever the continuous one does, and its rate and position
     limits turn that into a limit cycle on the rate limit.
+
+    The radius is ``max |1 + z + z^2 / 2|`` over the eigenvalues ``z = wn h (-zeta +- sqrt(zeta^2
+    - 1))`` of ``h F``, formed from ``wn h`` so that no ``wn^2`` overflows (``wn`` 1e308 raised an
+    OverflowError); a step whose radius is no finite number is infinitely unstable.
     """
-    hF = dt_s * np.array([[0.0, 1.0], [-wn_rad_s ** 2, -2.0 * zeta * wn_rad_s]])
-    return float(max(abs(np.linalg.eigvals(np.eye(2) + hF + hF @ hF / 2.0))))
+    with np.errstate(all="ignore"):
+        a = wn_rad_s * dt_s
+        root = np.sqrt(complex(zeta * zeta - 1.0))
+        z = a * np.array([-zeta + root, -zeta - root])
+        radius = float(np.max(np.abs(1.0 + z + 0.5 * z * z)))
+    return radius if math.isfinite(radius) else math.inf
 
 
 def heun_max_step_s(wn_rad_s: float, zeta: float) -> float:
     """The step ``dt_s`` at which :func:`heun_spectral_radius` reaches 1 (s), by bisection:
     the radius falls below 1 for small steps (``1 - zeta wn h`` to first order) and rises
-    past it once, at ``wn h`` = 2 for real poles, less for lighter damping."""
-    lo, hi = 0.0, 1.0 / wn_rad_s
+    past it once, at ``wn h`` = 2 for real poles, less for lighter damping, and near
+    ``1 / (wn zeta)`` for heavy damping (the fast pole ``-2 zeta wn``), where it starts."""
+    lo, hi = 0.0, (1.0 / wn_rad_s) / max(1.0, zeta)
     while heun_spectral_radius(wn_rad_s, zeta, hi) < 1.0:
         lo, hi = hi, 2.0 * hi
     for _ in range(60):

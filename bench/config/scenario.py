@@ -547,7 +547,7 @@ class Scenario(StrictModel):
             return dt_s
         from bench.config.flying_wing import heun_max_step_s, heun_spectral_radius
         act = plant.actuator
-        if heun_spectral_radius(act.wn_rad_s, act.zeta, dt_s) >= 1.0:   # the limit, by bisection,
+        if heun_spectral_radius(act.wn_rad_s, act.zeta, dt_s) > 1.0:    # the limit, by bisection,
             max_dt_s = heun_max_step_s(act.wn_rad_s, act.zeta)          # only for the message
             raise ValueError(
                 f"{dt_s:g} s is too long a step for the wing's elevon actuator (plant.actuator."
