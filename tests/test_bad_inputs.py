@@ -157,6 +157,14 @@ CATALOGUE: list[tuple[str, list[str], int, str]] = [
      "key 'dt_s': 0.0025 s is too long a step for the wing's elevon actuator (plant.actuator.wn_rad_s 1e+308, "
      "zeta 0.7): the aircraft steps it with explicit Heun, which diverges at wn dt_s = 2.5e+305; it is stable "
      "below dt_s = 2.18e-308 s"),
+    # numpy's "high - low range exceeds valid bounds" traceback while drawing the weights
+    ("initial weights of scale 1e308", ["run", "simple_augmented", "--set", "nn.w1_init_scale=1e308",
+                                        "--out", "{out}"], 2,
+     "key 'nn.w1_init_scale': the weights are drawn from U(-scale, scale), whose width 2 x scale overflows"),
+    # 2 w^2 was 0: a ZeroDivisionError traceback from the compiled step
+    ("RBF width of 1e-320", ["run", "simple_mrac", "--set",
+                             "mrac.regressor={{type: rbf, centres: [[1, 1, 1]], width: 1.0e-320}}", "--out", "{out}"],
+     2, "width': too small to compute with: 2 w^2, the denominator of each basis function, is 0"),
     ("simple PI without integral gain", ["run", "simple_baseline", "--set", "controller.k_i=0", "--out", "{out}"],
      2, "key 'controller.k_i': must not be 0"),
     ("departure bound beyond the aero tables", ["run", "flying_wing_600_baseline", "--set",

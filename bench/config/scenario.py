@@ -200,6 +200,15 @@ ControllerConfig = Annotated[Union[SimpleControllerConfig, AlphaAutopilotConfig,
 
 
 # ------------------------------------------------------------------------------- NN
+def check_uniform_scale(scale: float) -> float:
+    """A scale ``s`` of initial weights drawn from ``U(-s, s)`` whose range ``2 s`` is a float
+    (numpy raised "high - low range exceeds valid bounds" above 8.99e307)."""
+    if not math.isfinite(2.0 * scale):
+        raise ValueError("the weights are drawn from U(-scale, scale), whose width 2 x scale "
+                         "overflows a float; give a scale below 8.9e307")
+    return scale
+
+
 class NNInputScaleConfig(StrictModel):
     """Multipliers on each NN input group (Assumption 4); 1 keeps the controller's units."""
 
@@ -251,6 +260,7 @@ class NNConfig(AdaptiveLawConfig):
     robust: bool = True
     seed: int = Field(0, ge=0, description="seed of the initial weights (numpy refuses negative seeds)")
     w1_init_scale: float = Field(0.1, ge=0)
+    _w1_scale = field_validator("w1_init_scale")(lambda cls, v: check_uniform_scale(v))
     input_scale: NNInputScaleConfig = NNInputScaleConfig()
 
     def build_law(self, design):
@@ -301,6 +311,16 @@ class RBFRegressorConfig(StrictModel):
                                              "n_z coordinates each, in the units of z")
     width: float = Field(gt=0, description="w of exp(-||z - c||^2 / (2 w^2)), units of z")
 
+    @field_validator("width")
+    @classmethod
+    def _a_width_squared(cls, width: float) -> float:
+        """``2 w^2``, the denominator of every basis function, is a positive number (a width
+        of 1e-320 squared to 0: a ZeroDivisionError in the compiled step)."""
+        if not 2.0 * width * width > 0.0:
+            raise ValueError("too small to compute with: 2 w^2, the denominator of each basis "
+                             "function, is 0 in double precision (below w = 1.1e-154)")
+        return width
+
 
 class NNFeaturesRegressorConfig(StrictModel):
     """The paper's hidden layer (Eq. 30) with fixed, seeded input weights on ``[1; z]``."""
@@ -310,6 +330,8 @@ class NNFeaturesRegressorConfig(StrictModel):
     activation_potential: float = Field(1.0, gt=0)
     w1_init_scale: float = Field(1.0, gt=0, description="W1 ~ U(-scale, scale)")
     seed: int = Field(0, ge=0)
+
+    _w1_scale = field_validator("w1_init_scale")(lambda cls, v: check_uniform_scale(v))
 
 
 RegressorConfig = Annotated[Union[StatesRegressorConfig, StatesAndCommandRegressorConfig,
