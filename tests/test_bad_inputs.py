@@ -321,6 +321,13 @@ CATALOGUE: list[tuple[str, list[str], int, str]] = [
     ("evaluate --failures empty", ["evaluate", "simple_augmented", "--quick", "--failures", "", "--out", "{out}"],
      2, "bench evaluate: --failures is empty"),
     ("an empty scenario name", ["run", "", "--out", "{out}"], 2, "bench run: the scenario is empty; give a value"),
+    # bench margins designs the loop itself: its ValueErrors were tracebacks, as assembly's are not
+    ("margins of gains that overflow", ["margins", "flying_wing_600_baseline", "--set",
+                                        "controller.omega_n_rad_s=1e150", "--out", "{out}"], 2,
+     "flying_wing_600_baseline: cannot be flown: "),
+    ("margins of an input gain that overflows", ["margins", "flying_wing_600_baseline", "--set",
+                                                 "uncertainty.input_gain=1e308", "--out", "{out}"], 2,
+     "flying_wing_600_baseline: cannot be flown: "),
     # argparse
     ("unknown command", ["fly"], 2, "invalid choice"),
     ("run without a scenario", ["run"], 2, "required"),

@@ -38,10 +38,13 @@ def scenario_loop(scenario, source: str | Path = "scenario"):
         has no second-order actuator to put in the loop.
     bench.errors.UntrimmableError
         If its design point or flight condition cannot be trimmed.
+    bench.errors.UnflyableScenarioError
+        If its loop cannot be designed or analysed (gains that overflow a float).
     """
     from bench.flight.build import aircraft_derivatives, flight_condition_derivatives, mapping_actuator_mode
     from bench.analysis.flight_analysis import baseline_loop, loop_margins
-    from bench.errors import ScenarioError, TrimError, UntrimmableError
+    from bench.errors import ScenarioError
+    from bench.flight.experiment import named_as_unflyable
     from bench.config.scenario import AlphaAutopilotConfig
     from bench.sim.plants.flying_wing import flying_wing_mapping
     from controllers.alpha_autopilot import AlphaLoopDesign, PitchRateInversion
@@ -58,16 +61,14 @@ def scenario_loop(scenario, source: str | Path = "scenario"):
                             f"needs a second-order actuator (actuator or model_actuator with wn_rad_s "
                             f"and zeta) in front of the pitch control, to put in the loop")
     flight = (mapping.trim.speed_fps, mapping.trim.altitude_ft)
-    try:
+    with named_as_unflyable(source):    # a trim failure, or gains that overflow the loop
         design_d = aircraft_derivatives(plant, cfg.design_speed_fps, cfg.design_altitude_ft)
         true_d = flight_condition_derivatives(plant, *flight, scenario.uncertainty.input_gain)
-    except TrimError as exc:
-        raise UntrimmableError(f"{source}: cannot be flown: {exc}") from exc
-    design = AlphaLoopDesign(design_d, cfg.omega_n_rad_s, cfg.zeta)
-    inversion = PitchRateInversion(design_d, design.tau_q_s)
-    L, _, _ = baseline_loop(true_d, design, inversion, *mode)
-    return L, loop_margins(true_d, design, inversion, *mode,
-                           transport_delay_s=scenario.uncertainty.transport_delay_s)
+        design = AlphaLoopDesign(design_d, cfg.omega_n_rad_s, cfg.zeta)
+        inversion = PitchRateInversion(design_d, design.tau_q_s)
+        L, _, _ = baseline_loop(true_d, design, inversion, *mode)
+        return L, loop_margins(true_d, design, inversion, *mode,
+                               transport_delay_s=scenario.uncertainty.transport_delay_s)
 
 
 def _phase_window(phase_deg, mag_db, ref_deg: float) -> tuple[float, float]:

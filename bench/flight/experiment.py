@@ -57,8 +57,18 @@ def assemble_named(scenario, path: Path | str):
     as one message, the scenario file in front unless it starts with it already, with no
     "cannot be flown" and no class name.
     """
-    try:
+    with named_as_unflyable(path):
         return assemble(scenario)
+
+
+@contextlib.contextmanager
+def named_as_unflyable(path: Path | str):
+    """What :func:`assemble_named` does with the errors of assembly, for any code that builds a
+    validated scenario's loop (``bench margins`` designs it too): a ValueError becomes
+    :class:`UnflyableScenarioError` (:class:`UntrimmableError` for a trim failure) naming
+    ``path``, a :class:`~bench.errors.BenchInputError` gets ``path`` in front."""
+    try:
+        yield
     except BenchInputError as exc:
         text = str(exc)
         raise UnflyableScenarioError(text if text.startswith(f"{path}: ") else f"{path}: {text}") from exc
