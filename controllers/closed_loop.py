@@ -65,6 +65,13 @@ def assemble_closed_loop(A, B, C1, C2, inner: StateSpaceCompensator,
     C2 : (l, n)              inner-loop measurement ``y_xi``
     inner : ``G_xi`` with ``l`` inputs and ``m`` outputs (may have no states)
     outer : ``G_phi`` with ``k`` inputs and ``m`` outputs
+
+    Raises
+    ------
+    ValueError
+        If ``A_hat`` or ``B_hat`` has an entry that is no finite number: gains (or a plant)
+        beyond double precision, which every analysis of the loop would then refuse with
+        numpy's "Array must not contain infs or NaNs".
     """
     A, B = np.atleast_2d(A).astype(float), np.atleast_2d(B).astype(float)
     C1, C2 = np.atleast_2d(C1).astype(float), np.atleast_2d(C2).astype(float)
@@ -87,7 +94,17 @@ def assemble_closed_loop(A, B, C1, C2, inner: StateSpaceCompensator,
     B_delta[xx] = B
     C = np.zeros((k, N))
     C[:, xx] = C1
+    if not (np.isfinite(A_hat).all() and np.isfinite(B_hat).all()):
+        raise ValueError("the design closed loop A_hat, B_hat of Eq. (11) overflows (an entry is no "
+                         "finite number): the controller's gains, on this plant, are beyond double "
+                         f"precision (largest gain entry {_largest(inner, outer):.3g})")
     return ClosedLoopModel(A_hat, B_hat, B_delta, C, p, q, n)
+
+
+def _largest(*compensators: StateSpaceCompensator) -> float:
+    """The largest magnitude of an entry of the compensators' matrices."""
+    with np.errstate(all="ignore"):
+        return max(float(np.max(np.abs(M), initial=0.0)) for c in compensators for M in (c.A, c.B, c.C, c.D))
 
 
 @memo_arrays
