@@ -331,6 +331,11 @@ CATALOGUE: list[tuple[str, list[str], int, str]] = [
     ("margins of an input gain that overflows", ["margins", "flying_wing_600_baseline", "--set",
                                                  "uncertainty.input_gain=1e308", "--out", "{out}"], 2,
      "flying_wing_600_baseline: cannot be flown: "),
+    # the --set replaced every candidate's draw: the search varied nothing and reported values not flown
+    ("search --set of a searched key", ["search", "monte_carlo_600", "--requirement", "elevon_off_stop",
+                                        "--budget", "1", "--set", "plant.actuator.zeta=0.8", "--out", "{out}"], 2,
+     "monte_carlo_600.yaml: key 'random.ranges.plant.actuator.zeta': searched over in every run, so "
+     "plant.actuator.zeta = 0.8, which the search is told to set, would replace each candidate's value"),
     # argparse
     ("unknown command", ["fly"], 2, "invalid choice"),
     ("run without a scenario", ["run"], 2, "required"),

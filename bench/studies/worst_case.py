@@ -36,7 +36,7 @@ import numpy as np
 
 from bench.errors import BenchInputError, ScenarioError, SweepError
 from bench.analysis.requirements import Requirement, find_requirement, is_violated, load_requirements, robustness
-from bench.studies.sweep.cases import LoadedSweep, draw_value, load_sweep
+from bench.studies.sweep.cases import LoadedSweep, draw_value, load_sweep, varied_over
 
 #: CMA-ES starts at the centre of the unit cube with this step size (a third of each range).
 INITIAL_SIGMA = 0.3
@@ -170,7 +170,8 @@ def search_worst_case(sweep: str | Path | LoadedSweep, variant: str, requirement
     ------
     bench.errors.ScenarioError
         For a budget < 1, a negative seed, an unknown variant or requirement, a sweep
-        without ranges (an empty range is refused when the sweep file loads), a requirement
+        without ranges (an empty range is refused when the sweep file loads), an ``extra`` key
+        that a range sets (:func:`bench.studies.sweep.cases.varied_over`), a requirement
         read past the run's end, or one that reads a signal the variant's log does not have.
     """
     import cma
@@ -184,6 +185,13 @@ def search_worst_case(sweep: str | Path | LoadedSweep, variant: str, requirement
     if isinstance(requirement, str):
         requirement = find_requirement(load_requirements(requirements_file), requirement)
     base, extra = dict(loaded.sweep.fixed), dict(extra or {})
+    for key, value in extra.items():     # it would replace every candidate's value, without a word
+        searched = varied_over(key, loaded.sweep.varied_keys)
+        if searched is not None:
+            raise ScenarioError(f"{loaded.path}: key 'random.ranges.{searched}': searched over in every run, "
+                                f"so {key} = {value!r}, which the search is told to set, would replace each "
+                                f"candidate's value (the case reported would not be the one flown); leave "
+                                f"it out of one of them")
     _check_failure_time(requirement, scenario, {**base, **extra})
     _check_duration(requirement, scenario, {**base, **extra})
     # cma reads seed 0 as "seed from the clock": shift so that every seed >= 0 is reproducible
