@@ -135,6 +135,8 @@ def test_an_edited_parent_scenario_flies_again(tmp_path, monkeypatch):
     (["--set", "plant.aero_scale.cm_alpha=0.8"], "key 'random.ranges.plant.aero_scale.cm_alpha': drawn in every case"),
     (["--requirements", "no_such_file"], "no_such_file"),
     (["--requirement", "no_such_requirement"], "no_such_requirement"),
+    # the draws replaced the ranges file's samples unvalidated: 1e8 of them would have flown
+    (["--draws", "100000000"], "--draws 100000000: the Monte Carlo over "),
 ])
 def test_bad_evaluate_input_exits_2_naming_it(args, expect, tmp_path, capsys):
     assert main(["evaluate", "flying_wing_600_augmented", "--quick", "--out", str(tmp_path / "o"),

@@ -495,6 +495,7 @@ def monte_carlo_sweep(variant: Variant, ranges: str | Path, draws: int):
     """
     from bench.errors import SweepError
     from bench.studies.sweep.cases import LoadedSweep, load_sweep, varied_over
+    from bench.studies.sweep.schema import MAX_CASES
     loaded = load_sweep(ranges)
     mc = loaded.sweep
     if mc.random is None:
@@ -509,6 +510,9 @@ def monte_carlo_sweep(variant: Variant, ranges: str | Path, draws: int):
     random = mc.random if draws < 0 else mc.random.model_copy(update={"samples": int(draws)})
     sweep = mc.model_copy(update={"base": variant.scenario, "random": random, "map": None,
                                   "fixed": {**mc.fixed, **variant.overrides}})
+    if random.samples > MAX_CASES:      # (model_copy does not validate: SweepFile's own limit)
+        raise SweepError(f"--draws {draws}: the Monte Carlo over {loaded.path} would fly {random.samples} "
+                         f"draws per variant; at most {MAX_CASES} (bench.studies.sweep.MAX_CASES)")
     return LoadedSweep(loaded.path, sweep, {variant.name: Path(variant.scenario)})
 
 
