@@ -68,6 +68,8 @@ FILES: dict[str, str | bytes] = {
     "sweep_ok.yaml": "base: simple_augmented\nset: {duration_s: 1}\ngrid: {nn.k_z: [1]}\n",
     "tab_indent.yaml": "extends: simple_augmented\nnn:\n\tgamma1: 5\n",
     "two_documents.yaml": SIMPLE + "---\nduration_s: 5\n",
+    "binary_tag.yaml": SIMPLE + "description: !!binary aGVsbG8=\n",
+    "set_tag.yaml": SIMPLE + "controller: {k_state: !!set {8: null, 4: null}}\n",
     "a_file": "not a directory\n",
     "not_a_log.parquet": b"",   # replaced by a real Parquet file without bench metadata
 }
@@ -87,6 +89,11 @@ CATALOGUE: list[tuple[str, list[str], int, str]] = [
     ("a tab as indentation", ["run", "{d}/tab_indent.yaml", "--out", "{out}"], 2,
      "tab_indent.yaml: not valid YAML: line 3, column 1: found character that cannot start any token "
      "(a tab: YAML indents with spaces only)"),
+    # flown, then a TypeError traceback writing the log's metadata (bytes, a set: no JSON)
+    ("a !!binary description", ["run", "{d}/binary_tag.yaml", "--out", "{out}"], 2,
+     "binary_tag.yaml: not valid YAML: line 3, column 14: a YAML !!binary value; a bench file holds numbers, "
+     "text, true/false, lists and mappings only"),
+    ("a !!set of gains", ["run", "{d}/set_tag.yaml", "--out", "{out}"], 2, "a YAML !!set value"),
     ("two YAML documents", ["run", "{d}/two_documents.yaml", "--out", "{out}"], 2,
      "two_documents.yaml: not valid YAML: line 3, column 1: a second YAML document (after '---')"),
     ("unknown key", ["run", "{d}/unknown_key.yaml", "--out", "{out}"], 2, "nn.gama1"),

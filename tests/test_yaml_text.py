@@ -80,3 +80,14 @@ def test_a_key_given_twice_is_refused_with_both_lines(text, key, lines):
 
 def test_a_merge_key_may_still_be_overridden():
     assert parse_yaml("base: &b {p: 1, q: 2}\nm: {<<: *b, p: 3}\n")["m"] == {"p": 3, "q": 2}
+
+
+def test_a_date_is_read_as_its_text_and_types_json_lacks_are_refused():
+    """YAML 1.1 reads 2020-01-01 as a datetime.date and !!binary as bytes: neither can be written
+    to a run's JSON summary, which raised a TypeError after the flight."""
+    assert parse_yaml("d: 2020-01-01\nt: 2001-12-14 21:59:43.10\n") == {"d": "2020-01-01",
+                                                                        "t": "2001-12-14 21:59:43.10"}
+    for text, tag in (("a: !!binary aGVsbG8=\n", "!!binary"), ("a: !!set {1: null}\n", "!!set"),
+                      ("a: !!omap [{b: 1}]\n", "!!omap"), ("a: !!pairs [{b: 1}]\n", "!!pairs")):
+        with pytest.raises(YAMLError, match=f"line 1, column 4: a YAML {tag} value"):
+            parse_yaml(text)

@@ -13,7 +13,8 @@ writes in a gain matrix would be refused as a non-numeric entry; YAML 1.2 and JS
 read it as the number.  A quoted ``"1e-3"`` stays text.
 
 One restriction: a key given twice in one mapping is an error (YAML forbids it; PyYAML
-keeps the last one silently).
+keeps the last one silently).  And the values are JSON's: a date (``2020-01-01``) is read as
+its text, and ``!!binary``, ``!!set``, ``!!omap`` and ``!!pairs`` are refused.
 """
 
 from __future__ import annotations
@@ -54,6 +55,28 @@ class _BenchLoader(getattr(yaml, "CSafeLoader", yaml.SafeLoader)):
 
 
 _BenchLoader.add_implicit_resolver("tag:yaml.org,2002:float", EXPONENT_FLOAT, list("-+0123456789."))
+
+
+def _timestamp_as_text(loader, node):
+    """A YAML 1.1 timestamp (``2020-01-01``) is the text as written: YAML 1.2 and JSON have no
+    dates, and a date (``datetime.date``) in a free-form value could not be written to the
+    run's JSON summary."""
+    return loader.construct_scalar(node)
+
+
+def _no_such_value(loader, node):
+    """Refuse a YAML type the bench has no use for and cannot write back to JSON: ``!!binary``
+    (bytes), ``!!set``, ``!!omap``, ``!!pairs``.  ``description: !!binary ...`` flew and then
+    raised a TypeError writing the log's metadata."""
+    mark = node.start_mark
+    raise yaml.constructor.ConstructorError(
+        problem=f"line {mark.line + 1}, column {mark.column + 1}: a YAML !!{node.tag.rsplit(':', 1)[-1]} "
+                f"value; a bench file holds numbers, text, true/false, lists and mappings only")
+
+
+_BenchLoader.add_constructor("tag:yaml.org,2002:timestamp", _timestamp_as_text)
+for _tag in ("binary", "set", "omap", "pairs"):
+    _BenchLoader.add_constructor(f"tag:yaml.org,2002:{_tag}", _no_such_value)
 
 #: The loader :func:`parse_yaml` uses.
 SAFE_LOADER = _BenchLoader
