@@ -70,6 +70,7 @@ FILES: dict[str, str | bytes] = {
     "two_documents.yaml": SIMPLE + "---\nduration_s: 5\n",
     "binary_tag.yaml": SIMPLE + "description: !!binary aGVsbG8=\n",
     "set_tag.yaml": SIMPLE + "controller: {k_state: !!set {8: null, 4: null}}\n",
+    "empty.yaml": "# nothing yet\n",
     "a_file": "not a directory\n",
     "not_a_log.parquet": b"",   # replaced by a real Parquet file without bench metadata
 }
@@ -80,6 +81,10 @@ CATALOGUE: list[tuple[str, list[str], int, str]] = [
     ("scenario is a directory", ["run", "{d}", "--out", "{out}"], 2, "is a directory"),
     ("binary scenario", ["run", "{d}/binary.yaml", "--out", "{out}"], 2, "binary file"),
     ("latin-1 scenario", ["run", "{d}/latin1.yaml", "--out", "{out}"], 2, "not UTF-8"),
+    # five lines, one per missing key
+    ("an empty scenario", ["run", "{d}/empty.yaml", "--out", "{out}"], 2,
+     "empty.yaml: no keys (an empty file, comments only, or extends of empty files): a scenario gives plant, "
+     "controller, command, duration_s, dt_s, or extends one that does"),
     ("scenario is a list", ["run", "{d}/list.yaml", "--out", "{out}"], 2, "expected a mapping"),
     ("invalid YAML", ["run", "{d}/badyaml.yaml", "--out", "{out}"], 2, "not valid YAML"),
     # PyYAML's own text spans four lines; one line says where and what

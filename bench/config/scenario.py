@@ -993,8 +993,14 @@ def validate(data: Mapping, source: str, scenario_file: Path | None = None,
     try:
         return Scenario.model_validate(data, context={"scenario_file": scenario_file})
     except ValidationError as exc:
-        other = wrong_kind(data, source, "scenario") or _fragment(data, source, scenario_file)
+        other = (wrong_kind(data, source, "scenario") or _fragment(data, source, scenario_file)
+                 or (f"{source}: no keys (an empty file, comments only, or extends of empty files): a "
+                     f"scenario gives {', '.join(REQUIRED_KEYS)}, or extends one that does" if not data else None))
         raise ScenarioError(other or format_validation(exc, source, set_by)) from None
+
+
+#: The keys a scenario must give (itself or by ``extends``), as its schema requires them.
+REQUIRED_KEYS = tuple(name for name, f in Scenario.model_fields.items() if f.is_required())
 
 
 #: What a whole scenario has and a fragment (scenarios/aircraft/*.yaml: a plant mapping that
