@@ -717,6 +717,8 @@ def resolve_path(name: str | Path) -> Path:
     if p.exists():
         return p
     for candidate in (SCENARIO_DIR / p, SCENARIO_DIR / f"{p}.yaml", *with_yaml_suffix(p)):
+        if candidate.is_dir():
+            raise ScenarioError(f"{candidate}: is a directory, not a scenario file")
         if candidate.exists():
             return candidate
     import difflib
