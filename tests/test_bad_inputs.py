@@ -325,6 +325,10 @@ CATALOGUE: list[tuple[str, list[str], int, str]] = [
      "aircraft/a4.yaml]'"),
     ("sweep a scenario", ["sweep", "{d}/simple.yaml", "--out", "{out}"], 2,
      "this is a scenario (fly it with bench run), not a sweep file"),
+    # "cannot be read: No such file or directory", with the path made absolute from the cwd
+    ("evaluate --failures no such set", ["evaluate", "simple_baseline", "--quick", "--failures", "no_such_set",
+                                         "--out", "{out}"], 2,
+     "--failures no_such_set: no_such_set: no such failure-set file (nor a shipped one of that name in "),
     ("evaluate --failures a scenario", ["evaluate", "simple_baseline", "--quick", "--failures", "{d}/simple.yaml",
                                         "--out", "{out}"], 2, "this is a scenario (fly it with bench run), not a failure-set"),
     ("margins untrimmable", ["margins", "{d}/flight_untrimmable.yaml", "--out", "{out}"], 2,

@@ -57,6 +57,11 @@ def load_failure_set(path: str | Path) -> list[tuple[str, dict]]:
     shipped = SCENARIO_DIR / FAILURE_SET_DIR / f"{path}.yaml"
     if not path.exists() and path.parent == Path(".") and not path.suffix and shipped.exists():
         path = shipped
+    if not path.is_file():
+        names = ", ".join(sorted(f.stem for f in (SCENARIO_DIR / FAILURE_SET_DIR).glob("*.yaml")))
+        what = "is a directory, not a failure-set file" if path.is_dir() else "no such failure-set file"
+        raise ScenarioError(f"{path}: {what} (nor a shipped one of that name in "
+                            f"{SCENARIO_DIR / FAILURE_SET_DIR}: {names or 'none'})")
     data = read_mapping(path)
     try:
         parsed = _FailureSetFile.model_validate(data)
