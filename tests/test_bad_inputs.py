@@ -164,12 +164,21 @@ CATALOGUE: list[tuple[str, list[str], int, str]] = [
                                      "--out", "{out}"], 2,
      "key 'controller': omega_n_rad_s = 3 rad/s and zeta = 1e+308 make the q loop's time constant "
      "tau_q = 1/(2 zeta omega_n) = 0 s, no finite time"),
-    # wn^2 overflowed: an OverflowError traceback from the step check
+    # (h F)^2 overflowed in the step check: "dt_s: Array must not contain infs or NaNs"
+    ("elevon actuator of 1e150 rad/s", ["run", "flying_wing_600_baseline", "--set",
+                                        "plant.actuator.wn_rad_s=1e150", "--out", "{out}"], 2,
+     "key 'dt_s': 0.0025 s is too long a step for the wing's elevon actuator (plant.actuator.wn_rad_s 1e+150, "
+     "zeta 0.7): the aircraft steps it with explicit Heun, which diverges at wn dt_s = 2.5e+147; it is stable "
+     "below dt_s = 2.18e-150 s"),
+    # wn^2 overflowed: an OverflowError traceback from the step check, or from the loop analysis
     ("elevon actuator of 1e308 rad/s", ["run", "flying_wing_600_baseline", "--set",
                                         "plant.actuator.wn_rad_s=1e308", "--out", "{out}"], 2,
-     "key 'dt_s': 0.0025 s is too long a step for the wing's elevon actuator (plant.actuator.wn_rad_s 1e+308, "
-     "zeta 0.7): the aircraft steps it with explicit Heun, which diverges at wn dt_s = 2.5e+305; it is stable "
-     "below dt_s = 2.18e-308 s"),
+     "key 'plant.actuator': wn_rad_s = 1e+308 rad/s, zeta = 0.7: the actuator's s^2 + 2 zeta wn s + wn^2 has "
+     "coefficients 1.4e+308 and inf, beyond double precision"),
+    ("mapped actuator of 1e308 rad/s", ["run", "f16_600_baseline", "--set",
+                                        "plant.controls.elevator.actuator.wn_rad_s=1e308", "--out", "{out}"], 2,
+     "key 'plant.controls.elevator.actuator.second_order': wn_rad_s = 1e+308 rad/s, zeta = 0.7: the "
+     "actuator's s^2 + 2 zeta wn s + wn^2 has coefficients"),
     # numpy's "high - low range exceeds valid bounds" traceback while drawing the weights
     ("initial weights of scale 1e308", ["run", "simple_augmented", "--set", "nn.w1_init_scale=1e308",
                                         "--out", "{out}"], 2,

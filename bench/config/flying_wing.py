@@ -32,6 +32,7 @@ import numpy as np
 from pydantic import Field, model_validator
 
 from bench.config.base import StrictModel
+from bench.config.jsbsim import check_second_order_mode
 
 
 class ActuatorConfig(StrictModel):
@@ -42,6 +43,11 @@ class ActuatorConfig(StrictModel):
     rate_limit_deg_s: float = Field(80.0, gt=0, description="rate limit, deg/s")
     position_limit_deg: float = Field(30.0, gt=0, le=90.0, description="position limit (symmetric), deg "
                                       "(a flap past 90 deg is no flap)")
+
+    @model_validator(mode="after")
+    def _a_mode(self):
+        check_second_order_mode(self.wn_rad_s, self.zeta)
+        return self
 
 
 def heun_spectral_radius(wn_rad_s: float, zeta: float, dt_s: float) -> float:

@@ -42,6 +42,7 @@ name is checked here, so a wrong one is a scenario error on ``plant.model``.
 
 from __future__ import annotations
 
+import math
 import re
 from pathlib import Path
 from typing import Annotated, Literal, Union
@@ -131,6 +132,23 @@ class PropertyScale(StrictModel):
         return v
 
 
+def check_second_order_mode(wn_rad_s: float, zeta: float) -> None:
+    """Refuse an actuator mode ``wn^2 / (s^2 + 2 zeta wn s + wn^2)`` whose coefficients are no
+    numbers a float holds: ``wn`` 1e308 (``wn^2`` overflows: an OverflowError traceback in the
+    loop analysis), ``wn`` 1e-160 (``wn^2`` is 0: an actuator that cannot move), ``zeta`` 1e308.
+
+    Raises
+    ------
+    ValueError
+        Naming ``wn_rad_s`` and ``zeta``.
+    """
+    wn2, damping = wn_rad_s * wn_rad_s, 2.0 * zeta * wn_rad_s
+    if not (math.isfinite(wn2) and wn2 > 0.0 and math.isfinite(damping)):
+        raise ValueError(f"wn_rad_s = {wn_rad_s:g} rad/s, zeta = {zeta:g}: the actuator's s^2 + 2 zeta wn s "
+                         f"+ wn^2 has coefficients {damping:g} and {wn2:g}, beyond double precision; give "
+                         f"an actuator's own (the shipped ones: 50 rad/s, 0.7)")
+
+
 class SecondOrderActuatorConfig(StrictModel):
     """``wn^2 / (s^2 + 2 zeta wn s + wn^2)`` with its rate and the control's travel as limits."""
 
@@ -138,6 +156,11 @@ class SecondOrderActuatorConfig(StrictModel):
     wn_rad_s: float = Field(gt=0, description="natural frequency, rad/s")
     zeta: float = Field(gt=0, description="damping ratio, -")
     rate_limit_per_s: float = Field(gt=0, description="rate limit, controller units per second")
+
+    @model_validator(mode="after")
+    def _a_mode(self):
+        check_second_order_mode(self.wn_rad_s, self.zeta)
+        return self
 
 
 class FirstOrderActuatorConfig(StrictModel):
@@ -173,6 +196,11 @@ class ModelActuatorConfig(StrictModel):
     deviation_max: str = Field(min_length=1, description="the upper stop minus the trim value")
     rate: str | None = Field(None, description="the actuator's rate state, controller units per "
                              "second (held at 0 while the linearizer writes the deviation)")
+
+    @model_validator(mode="after")
+    def _a_mode(self):
+        check_second_order_mode(self.wn_rad_s, self.zeta)
+        return self
 
 
 class ControlConfig(StrictModel):
