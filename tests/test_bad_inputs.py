@@ -66,6 +66,7 @@ FILES: dict[str, str | bytes] = {
     "sweep_fragment.yaml": "base: aircraft/a4\ngrid: {plant.speed_fps: [300]}\n",
     "sweep_base_number.yaml": "base: 5\ngrid: {nn.k_z: [1]}\n",
     "sweep_base_directory.yaml": "base: sweeps\ngrid: {nn.k_z: [1]}\n",
+    "sweep_step_tiny.yaml": "base: simple_augmented\nrandom: {samples: 2, ranges: {nn.k_z: [1, 2]}, step: {nn.k_z: 1.0e-320}}\n",
     "sweep_ok.yaml": "base: simple_augmented\nset: {duration_s: 1}\ngrid: {nn.k_z: [1]}\n",
     "tab_indent.yaml": "extends: simple_augmented\nnn:\n\tgamma1: 5\n",
     "two_documents.yaml": SIMPLE + "---\nduration_s: 5\n",
@@ -291,6 +292,9 @@ CATALOGUE: list[tuple[str, list[str], int, str]] = [
     # a shipped directory's name: "scenarios/sweeps: cannot be read: Is a directory", naming neither
     ("sweep base a directory", ["sweep", "{d}/sweep_base_directory.yaml", "--out", "{out}"], 2,
      "sweep_base_directory.yaml: key 'base': no scenario 'sweeps'"),
+    # round(lo / step) overflowed: an OverflowError traceback
+    ("a step too fine for its range", ["sweep", "{d}/sweep_step_tiny.yaml", "--out", "{out}"], 2,
+     "key 'random': step of 'nn.k_z', 9.99989e-321, is too fine for its range [1.0, 2.0]"),
     ("1e7 random cases", ["sweep", "{d}/sweep_too_many.yaml", "--out", "{out}"], 2, "MAX_CASES"),
     ("sweep unknown key", ["sweep", "{d}/sweep_unknown_key.yaml", "--out", "{out}"], 2, "nn.gama1"),
     ("sweep grid and cases", ["sweep", "{d}/sweep_two_sources.yaml", "--out", "{out}"], 2, "exactly one"),

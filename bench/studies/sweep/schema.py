@@ -73,6 +73,9 @@ class RandomSpec(_SweepModel):
         for key, step in self.step.items():
             if not (step > 0 and math.isfinite(step)):
                 raise ValueError(f"step of {key!r} must be a positive number, got {step}")
+            if key in self.ranges and not math.isfinite(max(map(abs, self.ranges[key])) / step):
+                raise ValueError(f"step of {key!r}, {step:g}, is too fine for its range {list(self.ranges[key])}: "
+                                 f"a draw over the step overflows a float; give a step of the range's scale")
         for key in self.log:
             if self.ranges[key][0] <= 0:
                 raise ValueError(f"log-uniform key {key!r} needs a range > 0")
