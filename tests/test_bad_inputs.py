@@ -67,6 +67,7 @@ FILES: dict[str, str | bytes] = {
     "sweep_base_number.yaml": "base: 5\ngrid: {nn.k_z: [1]}\n",
     "sweep_base_directory.yaml": "base: sweeps\ngrid: {nn.k_z: [1]}\n",
     "sweep_step_tiny.yaml": "base: simple_augmented\nrandom: {samples: 2, ranges: {nn.k_z: [1, 2]}, step: {nn.k_z: 1.0e-320}}\n",
+    "sweep_step_huge.yaml": "base: simple_augmented\nrandom: {samples: 2, ranges: {nn.k_z: [1, 2]}, step: {nn.k_z: 1.0e+300}}\n",
     "sweep_ok.yaml": "base: simple_augmented\nset: {duration_s: 1}\ngrid: {nn.k_z: [1]}\n",
     "tab_indent.yaml": "extends: simple_augmented\nnn:\n\tgamma1: 5\n",
     "two_documents.yaml": SIMPLE + "---\nduration_s: 5\n",
@@ -295,6 +296,9 @@ CATALOGUE: list[tuple[str, list[str], int, str]] = [
     # round(lo / step) overflowed: an OverflowError traceback
     ("a step too fine for its range", ["sweep", "{d}/sweep_step_tiny.yaml", "--out", "{out}"], 2,
      "key 'random': step of 'nn.k_z', 9.99989e-321, is too fine for its range [1.0, 2.0]"),
+    # a slack of 1e-9 steps let it by: every draw was 0, outside [1, 2]
+    ("a step of 1e300 over [1, 2]", ["sweep", "{d}/sweep_step_huge.yaml", "--out", "{out}"], 2,
+     "key 'random.step.nn.k_z': step 1e+300 is larger than the width 1 of its range [1, 2]"),
     ("1e7 random cases", ["sweep", "{d}/sweep_too_many.yaml", "--out", "{out}"], 2, "MAX_CASES"),
     ("sweep unknown key", ["sweep", "{d}/sweep_unknown_key.yaml", "--out", "{out}"], 2, "nn.gama1"),
     ("sweep grid and cases", ["sweep", "{d}/sweep_two_sources.yaml", "--out", "{out}"], 2, "exactly one"),

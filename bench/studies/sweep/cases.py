@@ -286,7 +286,8 @@ def check_steps(spec: RandomSpec | None, source: str) -> None:
     for key, step in (spec.step.items() if spec is not None else ()):
         lo, hi = spec.ranges[key]
         lo_r, hi_r = round(lo / step) * step, round(hi / step) * step
-        slack = 1e-9 * max(step, abs(lo), abs(hi))
+        slack = 1e-9 * max(abs(lo), abs(hi), hi - lo)     # rounding's, not the step's: a step of
+        # 1e300 over [1, 2] rounds every draw to 0, which a slack of 1e-9 step would have let by
         if lo_r >= lo - slack and hi_r <= hi + slack:
             continue
         where = f"{source}: key 'random.step.{key}': step {step:g}"
