@@ -68,6 +68,8 @@ FILES: dict[str, str | bytes] = {
     "sweep_base_directory.yaml": "base: sweeps\ngrid: {nn.k_z: [1]}\n",
     "sweep_step_tiny.yaml": "base: simple_augmented\nrandom: {samples: 2, ranges: {nn.k_z: [1, 2]}, step: {nn.k_z: 1.0e-320}}\n",
     "sweep_step_huge.yaml": "base: simple_augmented\nrandom: {samples: 2, ranges: {nn.k_z: [1, 2]}, step: {nn.k_z: 1.0e+300}}\n",
+    "sweep_range_wide.yaml": ("base: simple_augmented\nrandom: {samples: 2, ranges: {nn.hidden_neurons: [1, 1.0e+300]}, "
+                              "integer: [nn.hidden_neurons]}\n"),
     "sweep_ok.yaml": "base: simple_augmented\nset: {duration_s: 1}\ngrid: {nn.k_z: [1]}\n",
     "tab_indent.yaml": "extends: simple_augmented\nnn:\n\tgamma1: 5\n",
     "two_documents.yaml": SIMPLE + "---\nduration_s: 5\n",
@@ -269,7 +271,7 @@ CATALOGUE: list[tuple[str, list[str], int, str]] = [
     # half the draws fail their key's own bound: each was a failed case (exit 1, an output written)
     ("a range reaching below a bound", ["sweep", "{d}/sweep_range_below_zero.yaml", "--out", "{out}"], 2,
      "sweep_range_below_zero.yaml: key 'random.ranges.nn.gamma1': its draws near the low end: Input should "
-     "be greater than 0 (got -4.99999999) (base 'simple_augmented', simple_augmented.yaml)"),
+     "be greater than 0 (got -4.999999999999999) (base 'simple_augmented', simple_augmented.yaml)"),
     ("a range over a boolean", ["sweep", "{d}/sweep_range_boolean.yaml", "--out", "{out}"], 2,
      "key 'random.ranges.nn.enabled': its draws near the low end: Input should be a valid boolean"),
     ("evaluate --ranges reaching below a bound", ["evaluate", "simple_augmented", "--quick", "--ranges",
@@ -299,6 +301,10 @@ CATALOGUE: list[tuple[str, list[str], int, str]] = [
     # a slack of 1e-9 steps let it by: every draw was 0, outside [1, 2]
     ("a step of 1e300 over [1, 2]", ["sweep", "{d}/sweep_step_huge.yaml", "--out", "{out}"], 2,
      "key 'random.step.nn.k_z': step 1e+300 is larger than the width 1 of its range [1, 2]"),
+    # the draw 1e-9 of the width in from the low end is 1e291: the error was blamed on the low end
+    ("a range past a bound at its high end", ["sweep", "{d}/sweep_range_wide.yaml", "--out", "{out}"], 2,
+     "key 'random.ranges.nn.hidden_neurons': its draws near the high end: Input should be less than or equal "
+     "to 1000 (got 9.99999e+299, a whole number)"),
     ("1e7 random cases", ["sweep", "{d}/sweep_too_many.yaml", "--out", "{out}"], 2, "MAX_CASES"),
     ("sweep unknown key", ["sweep", "{d}/sweep_unknown_key.yaml", "--out", "{out}"], 2, "nn.gama1"),
     ("sweep grid and cases", ["sweep", "{d}/sweep_two_sources.yaml", "--out", "{out}"], 2, "exactly one"),

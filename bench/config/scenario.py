@@ -922,6 +922,9 @@ def validation_problems(exc: ValidationError) -> list[tuple[str, str, str]]:
             # validators say the rest themselves)
             got = ("" if not err["type"].endswith("_type")
                    else " (got a mapping)" if isinstance(value, dict) else " (got a list)")
+        elif isinstance(value, int) and not isinstance(value, bool) and abs(value) >= 10 ** 16:
+            digits = str(abs(value))      # (a float of it may overflow)
+            got = f" (got {'-' if value < 0 else ''}{digits[0]}.{digits[1:6]}e+{len(digits) - 1}, a whole number)"
         else:
             got = f" (got {value!r})"
         if of_key:

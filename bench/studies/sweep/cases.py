@@ -108,6 +108,11 @@ def draw_value(spec: RandomSpec, key: str, u: float) -> int | float:
     lo, hi = spec.ranges[key]
     value = (math.exp(math.log(lo) + u * (math.log(hi) - math.log(lo))) if key in spec.log
              else lo + u * (hi - lo))
+    return rounded_draw(spec, key, value)
+
+
+def rounded_draw(spec: RandomSpec, key: str, value: float) -> int | float:
+    """A value of ``key``'s range rounded to its ``step`` or to an integer, as the sweep file says."""
     if key in spec.step:
         value = round(value / spec.step[key]) * spec.step[key]
     return int(round(value)) if key in spec.integer else float(value)
@@ -213,18 +218,14 @@ def check_keys(sweep: SweepFile, scenario_paths: Mapping[str, Path], source: str
                                  f"it under random.integer, which rounds each draw")
 
 
-#: Where in [0, 1] of a range :func:`check_range_ends` draws: just inside its ends (a draw is
-#: almost never exactly an end, so a range [0, 1] of a key that must be > 0 is fine).
-RANGE_ENDS = (1e-9, 1.0 - 1e-9)
-
-
 def check_range_ends(sweep: SweepFile, scenario_paths: Mapping[str, Path], source: str) -> None:
     """Refuse, before anything flies, a ``random`` range whose draws near an end its key itself
     refuses, whatever the other keys: a gain's range reaching below 0, a range over a boolean or
     a section.  The key's bounds are an interval, so the draws just inside the ends show it.
     Each key is drawn alone on each base (with ``set``); a problem that depends on the other
     keys stays the case's own outcome, recorded when it flies, as a grid's or a case's values
-    are (``docs/sweeps.md``).
+    are (``docs/sweeps.md``).  The draws checked are the floats next to each end, rounded as the
+    file says (``step``, ``integer``).
 
     Raises
     ------
@@ -237,8 +238,10 @@ def check_range_ends(sweep: SweepFile, scenario_paths: Mapping[str, Path], sourc
     for variant, path in scenario_paths.items():
         base = apply_overrides(read_mapping(path), sweep.fixed, str(path))
         for key in spec.ranges:
-            for u, end in zip(RANGE_ENDS, ("low", "high")):
-                value = draw_value(spec, key, u)
+            lo, hi = spec.ranges[key]      # the floats just inside the ends: a draw is almost
+            for inside, end in ((np.nextafter(lo, hi), "low"), (np.nextafter(hi, lo), "high")):
+                value = rounded_draw(spec, key, float(inside))   # never an end, so a range [0, 1]
+                # of a key that must be > 0 is fine
                 try:
                     Scenario.model_validate(apply_overrides(base, {key: value}, str(path)),
                                             context={"scenario_file": path})
