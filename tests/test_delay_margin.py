@@ -127,6 +127,15 @@ def test_the_margin_adds_to_the_scenario_s_own_delay():
         delay_margins("flying_wing_600_baseline", {"uncertainty.transport_delay_s": 0.0025})
 
 
+def test_a_largest_delay_beyond_the_run_is_cut_to_the_run():
+    """--max-delay-s 1e308 overflowed the bisection's count of steps (an OverflowError
+    traceback); a delay reaching the run's end is one the scenario refuses, so none is tried."""
+    r = delay_margins("simple_baseline", {**LINEAR_SIMPLE, "duration_s": 3.0}, variants=("baseline",),
+                      max_delay_s=1e308)
+    trials = r["variants"]["baseline"]["trials"]
+    assert math.isfinite(r["variants"]["baseline"]["margin_s"]) and max(t["delay_s"] for t in trials) < 3.0
+
+
 def test_a_command_that_never_moves_is_warned_of_and_its_margin_not_judged(capsys):
     """y_model stays 0: the undelayed run's error in % of it is NaN, no '0 ms (fails without delay)'."""
     assert main(["delay-margin", "simple_augmented", "--set", "duration_s=1", "--native-dt", "--quiet"]) == 0

@@ -365,6 +365,9 @@ def delay_margins(scenario: str | Path, overrides: Mapping[str, Any] | Sequence[
         raise ScenarioError(f"{path}: uncertainty.transport_delay_s = {own_delay_s:g} s, the delay the "
                             f"margin adds to, is not a whole number of the bisection's steps of "
                             f"{dt_s:g} s (give --native-dt, or a delay in whole steps of {dt_s:g} s)")
+    # the scenario refuses a delay that reaches its end (no command would reach the plant): the
+    # bisection tries no longer one (--max-delay-s 1e308 overflowed its count of steps)
+    max_delay_s = min(max_delay_s, base.duration_s - own_delay_s - dt_s)
     baseline, _ = load_scenario(path, {**overrides, **variant_overrides("baseline", base),
                                        "dt_s": dt_s})
     linear = linear_prediction(baseline, dt_s, path)
