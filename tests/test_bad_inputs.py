@@ -379,6 +379,10 @@ CATALOGUE: list[tuple[str, list[str], int, str]] = [
                                         "--budget", "1", "--set", "plant.actuator.zeta=0.8", "--out", "{out}"], 2,
      "monte_carlo_600.yaml: key 'random.ranges.plant.actuator.zeta': searched over in every run, so "
      "plant.actuator.zeta = 0.8, which the search is told to set, would replace each candidate's value"),
+    # 10^(1e308 / 20): an OverflowError traceback counting the bisection's steps
+    ("gain-margin --max-gain-db 1e308", ["gain-margin", "simple_augmented", "--max-gain-db", "1e308"], 2,
+     "--max-gain-db 1e+308: a loop gain of 10^(+-1e+308 / 20) times the scenario's own (1) is beyond double "
+     "precision; give at most 6005 dB"),
     # argparse
     ("unknown command", ["fly"], 2, "invalid choice"),
     ("run without a scenario", ["run"], 2, "required"),

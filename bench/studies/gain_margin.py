@@ -38,6 +38,7 @@ Units: gains in dB (``20 log10 k``) and as ratios; time in s.
 from __future__ import annotations
 
 import math
+import sys
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any, Callable, Mapping, Sequence
@@ -233,6 +234,7 @@ def gain_margins(scenario: str | Path, overrides: Mapping[str, Any] | Sequence[s
         For a scenario that does not validate or a non-positive tolerance or range.
     """
     from bench.config.scenario import load_scenario, resolve_path
+    from bench.errors import ScenarioError
     check_positive("--tolerance-db", tolerance_db, "dB")
     check_positive("--max-gain-db", max_gain_db, "dB")
     check_positive("--bound-pct", bound_pct, "per cent")
@@ -240,6 +242,12 @@ def gain_margins(scenario: str | Path, overrides: Mapping[str, Any] | Sequence[s
     path = resolve_path(scenario)
     overrides = override_mapping(path, overrides)
     base, _ = load_scenario(path, overrides)
+    own_db = 20.0 * math.log10(base.uncertainty.input_gain)
+    largest_db = 20.0 * (math.log10(sys.float_info.max) - 8.0) - abs(own_db)   # 8 decades to spare
+    if max_gain_db > largest_db:     # 10^(+-dB / 20) times the own gain: inf, or 0 (refused as no gain)
+        raise ScenarioError(f"--max-gain-db {max_gain_db:g}: a loop gain of 10^(+-{max_gain_db:g} / 20) times "
+                            f"the scenario's own ({base.uncertainty.input_gain:g}) is beyond double precision; "
+                            f"give at most {largest_db:.0f} dB")
     warn_idle_commands(base, warn)
     baseline, _ = load_scenario(path, {**overrides, **variant_overrides("baseline", base)})
     linear = linear_gain_prediction(baseline, path)
