@@ -48,6 +48,8 @@ FILES: dict[str, str | bytes] = {
     "cycle_a.yaml": "extends: cycle_b.yaml\n",
     "cycle_b.yaml": "extends: cycle_a.yaml\n",
     "extends_number.yaml": "extends: 5\n",
+    "extends_sweep.yaml": "extends: sweeps/simple_gains\nduration_s: 1\n",
+    "extends_failure_set.yaml": "extends: failures/failures_600\nduration_s: 1\n",
     "kind_sweep.yaml": "base: {baseline: simple_baseline}\nset: {duration_s: 1}\ngrid: {nn.k_z: [1]}\n",
     "flight_untrimmable.yaml": "extends: flying_wing_300_baseline\nduration_s: 1\nplant: {speed_fps: 40}\n",
     "sweep_binary.yaml": b"\x00\x01\x02base: simple_augmented",
@@ -58,7 +60,22 @@ FILES: dict[str, str | bytes] = {
     "sweep_too_many.yaml": "base: simple_augmented\nrandom: {samples: 10000000, ranges: {nn.k_z: [1, 2]}}\n",
     "sweep_unknown_key.yaml": "base: simple_augmented\ngrid: {nn.gama1: [1]}\n",
     "sweep_two_sources.yaml": "base: simple_augmented\ngrid: {nn.k_z: [1]}\ncases: [{nn.k_z: 1}]\n",
+    "sweep_range_below_zero.yaml": "base: simple_augmented\nrandom: {samples: 4, ranges: {nn.gamma1: [-5, 5]}}\n",
+    "sweep_range_boolean.yaml": "base: simple_augmented\nrandom: {samples: 4, ranges: {nn.enabled: [0, 1]}}\n",
+    "sweep_range_overflow.yaml": "base: simple_augmented\nrandom: {samples: 2, ranges: {nn.k_z: [-1.0e+308, 1.0e+308]}}\n",
+    "sweep_fragment.yaml": "base: aircraft/a4\ngrid: {plant.speed_fps: [300]}\n",
+    "sweep_base_number.yaml": "base: 5\ngrid: {nn.k_z: [1]}\n",
+    "sweep_base_directory.yaml": "base: sweeps\ngrid: {nn.k_z: [1]}\n",
+    "sweep_step_tiny.yaml": "base: simple_augmented\nrandom: {samples: 2, ranges: {nn.k_z: [1, 2]}, step: {nn.k_z: 1.0e-320}}\n",
+    "sweep_step_huge.yaml": "base: simple_augmented\nrandom: {samples: 2, ranges: {nn.k_z: [1, 2]}, step: {nn.k_z: 1.0e+300}}\n",
+    "sweep_range_wide.yaml": ("base: simple_augmented\nrandom: {samples: 2, ranges: {nn.hidden_neurons: [1, 1.0e+300]}, "
+                              "integer: [nn.hidden_neurons]}\n"),
     "sweep_ok.yaml": "base: simple_augmented\nset: {duration_s: 1}\ngrid: {nn.k_z: [1]}\n",
+    "tab_indent.yaml": "extends: simple_augmented\nnn:\n\tgamma1: 5\n",
+    "two_documents.yaml": SIMPLE + "---\nduration_s: 5\n",
+    "binary_tag.yaml": SIMPLE + "description: !!binary aGVsbG8=\n",
+    "set_tag.yaml": SIMPLE + "controller: {k_state: !!set {8: null, 4: null}}\n",
+    "empty.yaml": "# nothing yet\n",
     "a_file": "not a directory\n",
     "not_a_log.parquet": b"",   # replaced by a real Parquet file without bench metadata
 }
@@ -69,17 +86,45 @@ CATALOGUE: list[tuple[str, list[str], int, str]] = [
     ("scenario is a directory", ["run", "{d}", "--out", "{out}"], 2, "is a directory"),
     ("binary scenario", ["run", "{d}/binary.yaml", "--out", "{out}"], 2, "binary file"),
     ("latin-1 scenario", ["run", "{d}/latin1.yaml", "--out", "{out}"], 2, "not UTF-8"),
+    # five lines, one per missing key
+    ("an empty scenario", ["run", "{d}/empty.yaml", "--out", "{out}"], 2,
+     "empty.yaml: no keys (an empty file, comments only, or extends of empty files): a scenario gives plant, "
+     "controller, command, duration_s, dt_s, or extends one that does"),
     ("scenario is a list", ["run", "{d}/list.yaml", "--out", "{out}"], 2, "expected a mapping"),
     ("invalid YAML", ["run", "{d}/badyaml.yaml", "--out", "{out}"], 2, "not valid YAML"),
+    # PyYAML's own text spans four lines; one line says where and what
+    ("invalid YAML in one line", ["run", "{d}/badyaml.yaml", "--out", "{out}"], 2,
+     "badyaml.yaml: not valid YAML: line 2, column 1: did not find expected ',' or '}' (while parsing a "
+     "flow mapping begun at line 1, column 8)"),
+    ("a tab as indentation", ["run", "{d}/tab_indent.yaml", "--out", "{out}"], 2,
+     "tab_indent.yaml: not valid YAML: line 3, column 1: found character that cannot start any token "
+     "(a tab: YAML indents with spaces only)"),
+    # flown, then a TypeError traceback writing the log's metadata (bytes, a set: no JSON)
+    ("a !!binary description", ["run", "{d}/binary_tag.yaml", "--out", "{out}"], 2,
+     "binary_tag.yaml: not valid YAML: line 3, column 14: a YAML !!binary value; a bench file holds numbers, "
+     "text, true/false, lists and mappings only"),
+    ("a !!set of gains", ["run", "{d}/set_tag.yaml", "--out", "{out}"], 2, "a YAML !!set value"),
+    ("two YAML documents", ["run", "{d}/two_documents.yaml", "--out", "{out}"], 2,
+     "two_documents.yaml: not valid YAML: line 3, column 1: a second YAML document (after '---')"),
     ("unknown key", ["run", "{d}/unknown_key.yaml", "--out", "{out}"], 2, "nn.gama1"),
     ("extends a missing name", ["run", "{d}/extends_missing.yaml", "--out", "{out}"], 2, "no_such_scenario"),
     ("extends cycle", ["run", "{d}/cycle_a.yaml", "--out", "{out}"], 2, "cycle"),
+    # named for what it is, not as six missing and unknown keys of the merged mapping
+    ("extends a sweep file", ["run", "{d}/extends_sweep.yaml", "--out", "{out}"], 2,
+     "extends_sweep.yaml: key 'extends': "),
+    ("extends a sweep file, named", ["run", "{d}/extends_sweep.yaml", "--out", "{out}"], 2,
+     "simple_gains.yaml: this is a sweep file (run it with bench sweep), not a scenario"),
+    ("extends a failure set", ["run", "{d}/extends_failure_set.yaml", "--out", "{out}"], 2,
+     "failures_600.yaml: this is a failure-set file (give it to bench evaluate --failures), not a scenario"),
     ("extends a number", ["run", "{d}/extends_number.yaml", "--out", "{out}"], 2, "'extends'"),
     # NaN / inf
     ("NaN amplitude", ["run", "{d}/nan_amplitude.yaml", "--out", "{out}"], 2, "command.amplitude"),
     ("inf gamma1", ["run", "{d}/inf_gamma.yaml", "--out", "{out}"], 2, "nn.gamma1"),
     ("NaN input scale", ["run", "{d}/nan_input_scale.yaml", "--out", "{out}"], 2, "nn.input_scale.z"),
     ("NaN in q_diag", ["run", "{d}/nan_tuple.yaml", "--out", "{out}"], 2, "nn.q_diag"),
+    # inf and nan are no YAML numbers (.inf, .nan are): their text is no number to unquote
+    ("inf unquoted by --set", ["run", "simple_augmented", "--set", "nn.gamma1=inf", "--out", "{out}"], 2,
+     "key 'nn.gamma1': Input should be a valid number (got 'inf', a text: the bench takes finite numbers only)"),
     ("NaN gain by --set", ["run", "simple_augmented", "--set", "controller.k_p=.nan", "--out", "{out}"], 2,
      "controller.k_p"),
     ("inf duration", ["run", "{d}/inf_duration.yaml", "--out", "{out}"], 2, "duration_s"),
@@ -126,6 +171,37 @@ CATALOGUE: list[tuple[str, list[str], int, str]] = [
      "'nn.gama1' would change nothing"),
     ("linearize --set outside the aircraft", ["linearize", "--scenario", "f16_600_baseline", "--set",
                                               "controller.omega_n_rad_s=-3"], 2, "would change nothing"),
+    # tau_q = 1/(2 zeta omega_n) was 0: a ZeroDivisionError traceback in the design
+    ("alpha-loop damping of 1e308", ["run", "flying_wing_600_baseline", "--set", "controller.zeta=1e308",
+                                     "--out", "{out}"], 2,
+     "key 'controller': omega_n_rad_s = 3 rad/s and zeta = 1e+308 make the q loop's time constant "
+     "tau_q = 1/(2 zeta omega_n) = 0 s, no finite time"),
+    # (h F)^2 overflowed in the step check: "dt_s: Array must not contain infs or NaNs"
+    ("elevon actuator of 1e150 rad/s", ["run", "flying_wing_600_baseline", "--set",
+                                        "plant.actuator.wn_rad_s=1e150", "--out", "{out}"], 2,
+     "key 'dt_s': 0.0025 s is too long a step for the wing's elevon actuator (plant.actuator.wn_rad_s 1e+150, "
+     "zeta 0.7): the aircraft steps it with explicit Heun, which diverges at wn dt_s = 2.5e+147; it is stable "
+     "below dt_s = 2.18e-150 s"),
+    # wn^2 overflowed: an OverflowError traceback from the step check, or from the loop analysis
+    ("elevon actuator of 1e308 rad/s", ["run", "flying_wing_600_baseline", "--set",
+                                        "plant.actuator.wn_rad_s=1e308", "--out", "{out}"], 2,
+     "key 'plant.actuator': wn_rad_s = 1e+308 rad/s, zeta = 0.7: the actuator's s^2 + 2 zeta wn s + wn^2 has "
+     "coefficients 1.4e+308 and inf, beyond double precision"),
+    ("mapped actuator of 1e308 rad/s", ["run", "f16_600_baseline", "--set",
+                                        "plant.controls.elevator.actuator.wn_rad_s=1e308", "--out", "{out}"], 2,
+     "key 'plant.controls.elevator.actuator.second_order': wn_rad_s = 1e+308 rad/s, zeta = 0.7: the "
+     "actuator's s^2 + 2 zeta wn s + wn^2 has coefficients"),
+    # numpy's "high - low range exceeds valid bounds" traceback while drawing the weights
+    ("initial weights of scale 1e308", ["run", "simple_augmented", "--set", "nn.w1_init_scale=1e308",
+                                        "--out", "{out}"], 2,
+     "key 'nn.w1_init_scale': the weights are drawn from U(-scale, scale), whose width 2 x scale overflows"),
+    # 2 w^2 was 0: a ZeroDivisionError traceback from the compiled step
+    ("RBF width of 1e-320", ["run", "simple_mrac", "--set",
+                             "mrac.regressor={{type: rbf, centres: [[1, 1, 1]], width: 1.0e-320}}", "--out", "{out}"],
+     2, "width': too small to compute with: 2 w^2, the denominator of each basis function, is 0"),
+    ("a PI gain that overflows the design loop", ["run", "simple_baseline", "--set", "controller.k_p=1e308",
+                                                  "--out", "{out}"], 2,
+     "simple_baseline.yaml: cannot be flown: the design closed loop A_hat, B_hat of Eq. (11) overflows"),
     ("simple PI without integral gain", ["run", "simple_baseline", "--set", "controller.k_i=0", "--out", "{out}"],
      2, "key 'controller.k_i': must not be 0"),
     ("departure bound beyond the aero tables", ["run", "flying_wing_600_baseline", "--set",
@@ -158,6 +234,14 @@ CATALOGUE: list[tuple[str, list[str], int, str]] = [
     ("--set without =", ["run", "simple_augmented", "--set", "nn.gamma1", "--out", "{out}"], 2, "KEY=VALUE"),
     ("--set into a value", ["run", "simple_augmented", "--set", "duration_s.x=1", "--out", "{out}"], 2,
      "is not a section"),
+    ("--set with an empty key part", ["run", "simple_augmented", "--set", "nn..gamma1=5", "--out", "{out}"], 2,
+     "--set 'nn..gamma1=5': the key 'nn..gamma1' has an empty or spaced part"),
+    ("--set with a leading dot", ["run", "simple_augmented", "--set", ".gamma1=5", "--out", "{out}"], 2,
+     "--set '.gamma1=5': the key '.gamma1' has an empty or spaced part"),
+    ("--set an entry of a list", ["run", "simple_augmented", "--set", "controller.k_state.0=5", "--out", "{out}"],
+     2, "'controller.k_state' is not a section; it is a list: set it whole, e.g. controller.k_state=[...]"),
+    ("--set extends", ["run", "simple_augmented", "--set", "extends=simple_baseline", "--out", "{out}"], 2,
+     "override extends: 'extends' is read from the file, before any override applies"),
     # raised while assembling (after validation)
     ("q_diag of the wrong length", ["run", "simple_augmented", "--set", "nn.q_diag=[1,2]", "--out", "{out}"],
      2, "nn.q_diag needs 3"),
@@ -192,6 +276,43 @@ CATALOGUE: list[tuple[str, list[str], int, str]] = [
     ("NaN in a grid", ["sweep", "{d}/sweep_nan.yaml", "--out", "{out}"], 2, "grid.nn.k_z[1]"),
     ("inf in set", ["sweep", "{d}/sweep_nan_set.yaml", "--out", "{out}"], 2, "set.nn.gamma1"),
     ("inf in a range", ["sweep", "{d}/sweep_nan_range.yaml", "--out", "{out}"], 2, "random.ranges"),
+    # half the draws fail their key's own bound: each was a failed case (exit 1, an output written)
+    ("a range reaching below a bound", ["sweep", "{d}/sweep_range_below_zero.yaml", "--out", "{out}"], 2,
+     "sweep_range_below_zero.yaml: key 'random.ranges.nn.gamma1': its draws near the low end: Input should "
+     "be greater than 0 (got -4.999999999999999) (base 'simple_augmented', simple_augmented.yaml)"),
+    ("a range over a boolean", ["sweep", "{d}/sweep_range_boolean.yaml", "--out", "{out}"], 2,
+     "key 'random.ranges.nn.enabled': its draws near the low end: Input should be a valid boolean"),
+    ("evaluate --ranges reaching below a bound", ["evaluate", "simple_augmented", "--quick", "--ranges",
+                                                  "{d}/sweep_range_below_zero.yaml", "--out", "{out}"], 2,
+     "key 'random.ranges.nn.gamma1': its draws near the low end"),
+    ("a range wider than a float", ["sweep", "{d}/sweep_range_overflow.yaml", "--out", "{out}"], 2,
+     "key 'random': range of 'nn.k_z': its width 1e+308 - (-1e+308) overflows a float"),
+    # the fragment's own path, not the sweep's wording of it (which read "extends: [..., <sweep>: base ...]")
+    ("sweep over a fragment", ["sweep", "{d}/sweep_fragment.yaml", "--out", "{out}"], 2,
+     "sweep_fragment.yaml: base 'a4' (a4.yaml) with 'set': a scenario fragment (a plant, no controller, "
+     "command, duration_s, dt_s), not a whole scenario: fly a scenario that extends it and adds those, e.g. "
+     "'extends: [flying_wing_300_baseline.yaml, aircraft/a4.yaml]'"),
+    # a value no member of a union takes: one line at the union's key, not one per member at
+    # 'base.str' and 'base.dict[str,str]'
+    ("sweep base a number", ["sweep", "{d}/sweep_base_number.yaml", "--out", "{out}"], 2,
+     "sweep_base_number.yaml: key 'base': Input should be a valid string, or a valid dictionary (got 5)"),
+    ("an input scale neither a number nor a list", ["run", "simple_augmented", "--set", "nn.input_scale.z=abc",
+                                                    "--out", "{out}"], 2,
+     "key 'nn.input_scale.z': Input should be a valid number, or expected a list (one '- ' item per entry) "
+     "(got 'abc', a text)"),
+    # a shipped directory's name: "scenarios/sweeps: cannot be read: Is a directory", naming neither
+    ("sweep base a directory", ["sweep", "{d}/sweep_base_directory.yaml", "--out", "{out}"], 2,
+     "sweep_base_directory.yaml: key 'base': no scenario 'sweeps'"),
+    # round(lo / step) overflowed: an OverflowError traceback
+    ("a step too fine for its range", ["sweep", "{d}/sweep_step_tiny.yaml", "--out", "{out}"], 2,
+     "key 'random': step of 'nn.k_z', 9.99989e-321, is too fine for its range [1.0, 2.0]"),
+    # a slack of 1e-9 steps let it by: every draw was 0, outside [1, 2]
+    ("a step of 1e300 over [1, 2]", ["sweep", "{d}/sweep_step_huge.yaml", "--out", "{out}"], 2,
+     "key 'random.step.nn.k_z': step 1e+300 is larger than the width 1 of its range [1, 2]"),
+    # the draw 1e-9 of the width in from the low end is 1e291: the error was blamed on the low end
+    ("a range past a bound at its high end", ["sweep", "{d}/sweep_range_wide.yaml", "--out", "{out}"], 2,
+     "key 'random.ranges.nn.hidden_neurons': its draws near the high end: Input should be less than or equal "
+     "to 1000 (got 9.99999e+299, a whole number)"),
     ("1e7 random cases", ["sweep", "{d}/sweep_too_many.yaml", "--out", "{out}"], 2, "MAX_CASES"),
     ("sweep unknown key", ["sweep", "{d}/sweep_unknown_key.yaml", "--out", "{out}"], 2, "nn.gama1"),
     ("sweep grid and cases", ["sweep", "{d}/sweep_two_sources.yaml", "--out", "{out}"], 2, "exactly one"),
@@ -235,6 +356,10 @@ CATALOGUE: list[tuple[str, list[str], int, str]] = [
      "aircraft/a4.yaml]'"),
     ("sweep a scenario", ["sweep", "{d}/simple.yaml", "--out", "{out}"], 2,
      "this is a scenario (fly it with bench run), not a sweep file"),
+    # "cannot be read: No such file or directory", with the path made absolute from the cwd
+    ("evaluate --failures no such set", ["evaluate", "simple_baseline", "--quick", "--failures", "no_such_set",
+                                         "--out", "{out}"], 2,
+     "--failures no_such_set: no_such_set: no such failure-set file (nor a shipped one of that name in "),
     ("evaluate --failures a scenario", ["evaluate", "simple_baseline", "--quick", "--failures", "{d}/simple.yaml",
                                         "--out", "{out}"], 2, "this is a scenario (fly it with bench run), not a failure-set"),
     ("margins untrimmable", ["margins", "{d}/flight_untrimmable.yaml", "--out", "{out}"], 2,
@@ -243,6 +368,29 @@ CATALOGUE: list[tuple[str, list[str], int, str]] = [
      "flight_untrimmable.yaml: cannot be flown: trim failed"),
     ("gain-margin untrimmable", ["gain-margin", "{d}/flight_untrimmable.yaml", "--out", "{out}"], 2,
      "flight_untrimmable.yaml: cannot be flown: trim failed"),
+    # an empty argument: --out '' flew into the default directory, a scenario '' was "a directory"
+    ("run --out empty", ["run", "{d}/simple.yaml", "--out", ""], 2,
+     "bench run: --out is empty; give a value, or leave the option out for its default"),
+    ("sweep --out empty", ["sweep", "{d}/sweep_ok.yaml", "--out", " "], 2, "bench sweep: --out is empty"),
+    ("evaluate --failures empty", ["evaluate", "simple_augmented", "--quick", "--failures", "", "--out", "{out}"],
+     2, "bench evaluate: --failures is empty"),
+    ("an empty scenario name", ["run", "", "--out", "{out}"], 2, "bench run: the scenario is empty; give a value"),
+    # bench margins designs the loop itself: its ValueErrors were tracebacks, as assembly's are not
+    ("margins of gains that overflow", ["margins", "flying_wing_600_baseline", "--set",
+                                        "controller.omega_n_rad_s=1e150", "--out", "{out}"], 2,
+     "flying_wing_600_baseline: cannot be flown: "),
+    ("margins of an input gain that overflows", ["margins", "flying_wing_600_baseline", "--set",
+                                                 "uncertainty.input_gain=1e308", "--out", "{out}"], 2,
+     "flying_wing_600_baseline: cannot be flown: "),
+    # the --set replaced every candidate's draw: the search varied nothing and reported values not flown
+    ("search --set of a searched key", ["search", "monte_carlo_600", "--requirement", "elevon_off_stop",
+                                        "--budget", "1", "--set", "plant.actuator.zeta=0.8", "--out", "{out}"], 2,
+     "monte_carlo_600.yaml: key 'random.ranges.plant.actuator.zeta': searched over in every run, so "
+     "plant.actuator.zeta = 0.8, which the search is told to set, would replace each candidate's value"),
+    # 10^(1e308 / 20): an OverflowError traceback counting the bisection's steps
+    ("gain-margin --max-gain-db 1e308", ["gain-margin", "simple_augmented", "--max-gain-db", "1e308"], 2,
+     "--max-gain-db 1e+308: a loop gain of 10^(+-1e+308 / 20) times the scenario's own (1) is beyond double "
+     "precision; give at most 6005 dB"),
     # argparse
     ("unknown command", ["fly"], 2, "invalid choice"),
     ("run without a scenario", ["run"], 2, "required"),

@@ -64,6 +64,46 @@ def test_overrides_follow_the_same_rules(tmp_path):
         load_scenario(p, {"dt_s": -1})
 
 
+def test_a_section_given_whole_by_set_merges_as_in_a_file(tmp_path):
+    """``--set nn={gamma1: 50}`` is ``nn: {gamma1: 50}`` in a file that extends the scenario:
+    it replaced the section, so ``enabled: true`` was lost and the baseline flew."""
+    sc, _ = load_scenario("simple_augmented", ["nn={gamma1: 50}"])
+    assert sc.nn.enabled and sc.nn.gamma1 == 50.0 and sc.nn.k_z == 10.0
+    sc, _ = load_scenario("simple_augmented", {"command": {"amplitude": 2.0}})
+    assert sc.command.amplitude == 2.0 and sc.command.type == "square_wave"
+    child = write(tmp_path, "extends: simple_augmented\nnn: {gamma1: 50}\n")
+    assert load_scenario(child)[0].nn == load_scenario("simple_augmented", ["nn={gamma1: 50}"])[0].nn
+    # a new type replaces the section whole, as extends does (a square wave's period_s would be unknown)
+    sc, _ = load_scenario("simple_augmented", ["command={type: sine, amplitude: 1, frequency_rad_s: 1}"])
+    assert sc.command.type == "sine"
+
+
+def test_a_file_named_without_its_yaml_suffix_is_found_as_a_shipped_name_is(tmp_path, monkeypatch):
+    """``bench run my/wing`` and ``extends: sub/parent`` find ``.yaml`` files, as ``simple_augmented``
+    finds the shipped one: they were "no such scenario file"; a shipped name still comes first."""
+    from bench.config.scenario import resolve_path
+    from bench.studies.sweep.cases import resolve_sweep_path
+    (tmp_path / "sub").mkdir()
+    write(tmp_path, "extends: simple_augmented\nnn: {gamma1: 7}\n", "sub/parent.yaml")
+    child = write(tmp_path, "extends: sub/parent\nduration_s: 2\n", "child.yaml")
+    sc, _ = load_scenario(tmp_path / "child")
+    assert sc.nn.gamma1 == 7.0 and sc.duration_s == 2.0 and sc.nn.enabled
+    assert resolve_path(tmp_path / "child") == child
+    write(tmp_path, "base: simple_augmented\ngrid: {nn.k_z: [1]}\n", "s.yaml")
+    assert resolve_sweep_path(tmp_path / "s") == tmp_path / "s.yaml"
+    monkeypatch.chdir(tmp_path)
+    write(tmp_path, BASE, "simple_augmented.yaml")
+    assert resolve_path("simple_augmented") == SCENARIO_DIR / "simple_augmented.yaml"
+
+
+def test_a_parent_that_names_a_requirements_file_is_a_scenario_fragment(tmp_path):
+    """``requirements: flight`` in a fragment names a file: it is no requirements file itself."""
+    write(tmp_path, "requirements: flight\nnn: {gamma1: 3}\n", "part.yaml")
+    child = write(tmp_path, "extends: [flying_wing_600_augmented, part.yaml]\n", "child.yaml")
+    sc, _ = load_scenario(child)
+    assert sc.requirements == "flight" and sc.nn.gamma1 == 3.0
+
+
 def test_extends_merges_over_the_parent(tmp_path):
     write(tmp_path, BASE, "parent.yaml")
     child = write(tmp_path, "extends: parent.yaml\nnn: {enabled: true, k_v: 3}\n", "child.yaml")

@@ -11,7 +11,7 @@ from another scenario and deep-merges this file's keys over it; a section whose
 (``plant.model``, ``controller.matrices``) stays relative to the parent.  Overrides
 (``--set nn.gamma1=50``) are applied to the merged mapping before validation,
 so they obey the same rules; values are parsed as YAML (``50``, ``true``,
-``[1, 2]``).
+``[1, 2]``), and a mapping (``nn={gamma1: 50}``) merges into its section as a file's would.
 """
 
 from __future__ import annotations
@@ -19,6 +19,7 @@ from __future__ import annotations
 import copy
 import functools
 import math
+import re
 import sys
 from pathlib import Path
 from typing import Annotated, Any, ClassVar, Literal, Mapping, Sequence, Union
@@ -31,7 +32,7 @@ from bench.config.base import StrictModel
 from bench.config.controller_matrices import StateSpaceControllerConfig, matrix_file_beside
 from bench.errors import ScenarioError
 from bench.resources import SCENARIO_DIR
-from bench.config.yaml_text import YAMLError, parse_yaml
+from bench.config.yaml_text import YAMLError, describe_error, parse_yaml
 from bench.config.failures import FailuresSection
 from bench.config.file_kinds import wrong_kind
 from controllers.design_memo import enabled as reuse_enabled
@@ -181,12 +182,33 @@ class AlphaAutopilotConfig(StrictModel):
     omega_n_rad_s: float = Field(3.0, gt=0, description="desired alpha-loop natural frequency")
     zeta: float = Field(0.7, gt=0, description="desired alpha-loop damping ratio")
 
+    @model_validator(mode="after")
+    def _a_q_loop(self):
+        """The q loop's time constant ``tau_q = 1 / (2 zeta omega_n)`` (Eq. 48) is a finite time:
+        zeta 1e308 made it 0 (a ZeroDivisionError in the design), omega_n 1e-320 infinite."""
+        rate = 2.0 * self.zeta * self.omega_n_rad_s          # 1/tau_q, 1/s
+        tau_q_s = 1.0 / rate if rate > 0 else math.inf
+        if not (math.isfinite(rate) and math.isfinite(tau_q_s)):
+            raise ValueError(f"omega_n_rad_s = {self.omega_n_rad_s:g} rad/s and zeta = {self.zeta:g} make "
+                             f"the q loop's time constant tau_q = 1/(2 zeta omega_n) = {tau_q_s:g} s, no "
+                             f"finite time; give a loop that can be designed (the paper's: 3 rad/s, 0.7)")
+        return self
+
 
 ControllerConfig = Annotated[Union[SimpleControllerConfig, AlphaAutopilotConfig,
                                    StateSpaceControllerConfig], Field(discriminator="type")]
 
 
 # ------------------------------------------------------------------------------- NN
+def check_uniform_scale(scale: float) -> float:
+    """A scale ``s`` of initial weights drawn from ``U(-s, s)`` whose range ``2 s`` is a float
+    (numpy raised "high - low range exceeds valid bounds" above 8.99e307)."""
+    if not math.isfinite(2.0 * scale):
+        raise ValueError("the weights are drawn from U(-scale, scale), whose width 2 x scale "
+                         "overflows a float; give a scale below 8.9e307")
+    return scale
+
+
 class NNInputScaleConfig(StrictModel):
     """Multipliers on each NN input group (Assumption 4); 1 keeps the controller's units."""
 
@@ -238,6 +260,7 @@ class NNConfig(AdaptiveLawConfig):
     robust: bool = True
     seed: int = Field(0, ge=0, description="seed of the initial weights (numpy refuses negative seeds)")
     w1_init_scale: float = Field(0.1, ge=0)
+    _w1_scale = field_validator("w1_init_scale")(lambda cls, v: check_uniform_scale(v))
     input_scale: NNInputScaleConfig = NNInputScaleConfig()
 
     def build_law(self, design):
@@ -288,6 +311,16 @@ class RBFRegressorConfig(StrictModel):
                                              "n_z coordinates each, in the units of z")
     width: float = Field(gt=0, description="w of exp(-||z - c||^2 / (2 w^2)), units of z")
 
+    @field_validator("width")
+    @classmethod
+    def _a_width_squared(cls, width: float) -> float:
+        """``2 w^2``, the denominator of every basis function, is a positive number (a width
+        of 1e-320 squared to 0: a ZeroDivisionError in the compiled step)."""
+        if not 2.0 * width * width > 0.0:
+            raise ValueError("too small to compute with: 2 w^2, the denominator of each basis "
+                             "function, is 0 in double precision (below w = 1.1e-154)")
+        return width
+
 
 class NNFeaturesRegressorConfig(StrictModel):
     """The paper's hidden layer (Eq. 30) with fixed, seeded input weights on ``[1; z]``."""
@@ -297,6 +330,8 @@ class NNFeaturesRegressorConfig(StrictModel):
     activation_potential: float = Field(1.0, gt=0)
     w1_init_scale: float = Field(1.0, gt=0, description="W1 ~ U(-scale, scale)")
     seed: int = Field(0, ge=0)
+
+    _w1_scale = field_validator("w1_init_scale")(lambda cls, v: check_uniform_scale(v))
 
 
 RegressorConfig = Annotated[Union[StatesRegressorConfig, StatesAndCommandRegressorConfig,
@@ -534,7 +569,7 @@ class Scenario(StrictModel):
             return dt_s
         from bench.config.flying_wing import heun_max_step_s, heun_spectral_radius
         act = plant.actuator
-        if heun_spectral_radius(act.wn_rad_s, act.zeta, dt_s) >= 1.0:   # the limit, by bisection,
+        if heun_spectral_radius(act.wn_rad_s, act.zeta, dt_s) > 1.0:    # the limit, by bisection,
             max_dt_s = heun_max_step_s(act.wn_rad_s, act.zeta)          # only for the message
             raise ValueError(
                 f"{dt_s:g} s is too long a step for the wing's elevon actuator (plant.actuator."
@@ -685,14 +720,24 @@ def _deep_merge(base: dict, over: Mapping) -> dict:
     return out
 
 
+def with_yaml_suffix(path: Path) -> tuple[Path, ...]:
+    """``path`` with ``.yaml`` added when its name has no suffix, else nothing: the last
+    candidate of a file named as the shipped ones are (``simple_augmented``), without it."""
+    return () if path.suffix or not path.name else (path.with_name(path.name + ".yaml"),)
+
+
 def resolve_path(name: str | Path) -> Path:
-    """A scenario path as given, or a shipped scenario's name (``simple_augmented``)."""
+    """A scenario path as given, or a shipped scenario's name (``simple_augmented``), or last
+    the path given with ``.yaml`` added (``my/wing`` for ``my/wing.yaml``, as a shipped name
+    is given without it)."""
     p = Path(name)
     if p.is_dir():
         raise ScenarioError(f"{name}: is a directory, not a scenario file")
     if p.exists():
         return p
-    for candidate in (SCENARIO_DIR / p, SCENARIO_DIR / f"{p}.yaml"):
+    for candidate in (SCENARIO_DIR / p, SCENARIO_DIR / f"{p}.yaml", *with_yaml_suffix(p)):
+        if candidate.is_dir():
+            raise ScenarioError(f"{candidate}: is a directory, not a scenario file")
         if candidate.exists():
             return candidate
     import difflib
@@ -728,7 +773,7 @@ def load_yaml_mapping(path: Path, error: type[ScenarioError] = ScenarioError) ->
     try:
         data = copy.deepcopy(_parsed_text(text)) if reuse_enabled() else parse_yaml(text)
     except YAMLError as exc:
-        raise error(f"{path}: not valid YAML: {exc}") from None
+        raise error(f"{path}: not valid YAML: {describe_error(exc, text)}") from None
     except RecursionError:
         raise error(f"{path}: YAML nested too deeply") from None
     if data is None:
@@ -744,6 +789,9 @@ def read_mapping(path: Path, _seen: tuple[Path, ...] = ()) -> dict:
     if path in _seen:
         raise ScenarioError(f"{path}: 'extends' forms a cycle")
     data = load_yaml_mapping(path)
+    other = wrong_kind(data, str(path), "scenario") if _seen else None
+    if other:                     # a parent that is a sweep (requirements, failure set) file
+        raise ScenarioError(f"{_seen[-1]}: key 'extends': {other}")
     parents = data.pop("extends", None)
     if parents is None:
         return data
@@ -777,11 +825,12 @@ def _paths_beside(data: dict, written_in: Path) -> dict:
 
 
 def _extends_path(parent: str, child: Path) -> Path:
-    """``extends: x``: the file ``x`` beside ``child``, else the shipped scenario named ``x``."""
+    """``extends: x``: the file ``x`` beside ``child``, else the shipped scenario named ``x``,
+    else ``x.yaml`` beside ``child`` (a name without its suffix, as a shipped one is written)."""
     beside = child.parent / parent
     if beside.is_file():
         return beside
-    for candidate in (SCENARIO_DIR / parent, SCENARIO_DIR / f"{parent}.yaml"):
+    for candidate in (SCENARIO_DIR / parent, SCENARIO_DIR / f"{parent}.yaml", *with_yaml_suffix(beside)):
         if candidate.is_file():
             return candidate
     raise ScenarioError(f"{child}: key 'extends': no file {parent!r} beside it, nor a shipped "
@@ -793,6 +842,11 @@ def parse_override(text: str) -> tuple[list[str], Any]:
     key, sep, value = text.partition("=")
     if not sep or not key.strip():
         raise ScenarioError(f"--set {text!r}: expected KEY=VALUE, e.g. nn.gamma1=50")
+    parts = key.strip().split(".")
+    if not all(parts) or any(p != p.strip() for p in parts):
+        raise ScenarioError(f"--set {text!r}: the key {key.strip()!r} has an empty or spaced part (a "
+                            f"leading, trailing, doubled or spaced '.'); expected dotted names, e.g. "
+                            f"nn.gamma1=50")
     try:
         parsed = parse_yaml(value) if value.strip() else None
     except YAMLError:
@@ -801,11 +855,19 @@ def parse_override(text: str) -> tuple[list[str], Any]:
 
 
 def apply_overrides(data: dict, overrides: Sequence[str] | Mapping[str, Any], source: str) -> dict:
-    """Set dotted keys in a copy of ``data``; ``overrides`` as ``["k.j=v"]`` or ``{"k.j": v}``."""
+    """Set dotted keys in a copy of ``data``; ``overrides`` as ``["k.j=v"]`` or ``{"k.j": v}``.
+
+    A mapping given for a key that holds one is merged into it as ``extends`` merges a file's
+    sections (:func:`_deep_merge`: a new ``type`` or a :data:`WHOLE_SECTIONS` key replaces it);
+    any other value replaces the key's."""
     out = copy.deepcopy(data)
     items = ([parse_override(o) for o in overrides] if not isinstance(overrides, Mapping)
              else [(k.split("."), v) for k, v in overrides.items()])
     for keys, value in items:
+        if keys[0] == "extends":
+            raise ScenarioError(f"{source}: override {'.'.join(keys)}: 'extends' is read from the file, "
+                                f"before any override applies; write a scenario file that extends "
+                                f"the one you want")
         node = out
         for i, k in enumerate(keys[:-1]):
             child = node.get(k)
@@ -813,32 +875,52 @@ def apply_overrides(data: dict, overrides: Sequence[str] | Mapping[str, Any], so
                 child = node[k] = {}
             if not isinstance(child, dict):
                 dotted = ".".join(keys[:i + 1])
-                raise ScenarioError(f"{source}: override {'.'.join(keys)}: {dotted!r} is not a section")
+                whole = (f"; it is a list: set it whole, e.g. {dotted}=[...]" if isinstance(child, list)
+                         else "")
+                raise ScenarioError(f"{source}: override {'.'.join(keys)}: {dotted!r} is not a section{whole}")
             node = child
-        node[keys[-1]] = value
+        last = keys[-1]
+        if isinstance(value, Mapping) and isinstance(node.get(last), dict):
+            # a section given whole merges as in a file that extends this one: nn={gamma1: 5}
+            # keeps the section's enabled: true (it flew the baseline, its law dropped)
+            node[last] = _deep_merge({last: node[last]}, {last: value})[last]
+        else:
+            node[last] = value
     return out
 
 
-def format_validation(exc: ValidationError, source: str, set_by: Mapping[str, str] | None = None) -> str:
-    """One line per problem: ``<source>: key '<dotted.key>': <what was expected> (got ...)``.
+#: How pydantic names the member of a union (not a tagged one) in an error's location: its
+#: type, ``str``, ``float``, ``dict[str,str]``, ``tuple[float, ...]``, ``function-after[...]``.
+_UNION_MEMBER = re.compile(r"^(?:str|int|float|bool|none|bytes|[a-z][a-z_-]*\[.*\])$")
 
-    ``set_by`` maps a dotted key to the override that set it (``--set nn.k_z=5``): a
-    problem at or below that key names the override as its source, not the file.
-    """
-    lines = []
+
+def validation_problems(exc: ValidationError) -> list[tuple[str, str, str]]:
+    """``(dotted key, what was expected, " (got ...)")`` of each problem of ``exc``, the key
+    without pydantic's union tags, a fixed-length list short of entries one problem on the list,
+    and a value no member of a union takes one problem at the union's key (pydantic gives one
+    per member, at keys such as ``base.str`` and ``base.dict[str,str]``)."""
+    out = []
     errors, short = [], {}
     for err in exc.errors():
         parts = tuple(p for p in err["loc"] if not (isinstance(p, str) and p in _UNION_TAGS))
+        member = next((i for i, p in enumerate(parts) if isinstance(p, str) and _UNION_MEMBER.match(p)), None)
+        union_at = None if member is None else ".".join(str(p) for p in parts[:member])
+        if member is not None:
+            parts = parts[:member] + parts[member + 1:]
         if (err["type"] == "missing" and parts and isinstance(parts[-1], int)
                 and isinstance(err.get("input"), list)):
             # a fixed-length list with entries missing (pydantic: one error per entry): one
             # line on the list, saying how many it needs
             if parts[:-1] not in short:
-                errors.append((parts[:-1], err))
+                errors.append((parts[:-1], err, union_at))
             short[parts[:-1]] = max(short.get(parts[:-1], 0), parts[-1] + 1)
         else:
-            errors.append((parts, err))
-    for parts, err in errors:
+            errors.append((parts, err, union_at))
+    unions: dict[str, list[tuple[str, str, str]]] = {}
+    for parts, err, union_at in errors:
+        of_key = bool(parts) and parts[-1] == "[key]"    # the mapping's key, not its value
+        if of_key:
+            parts = parts[:-1]
         loc = ".".join(str(p) for p in parts)
         msg = {"extra_forbidden": "unknown key", "missing": "required key is missing",
                "tuple_type": "expected a list (one '- ' item per entry)",
@@ -859,8 +941,47 @@ def format_validation(exc: ValidationError, source: str, set_by: Mapping[str, st
             # validators say the rest themselves)
             got = ("" if not err["type"].endswith("_type")
                    else " (got a mapping)" if isinstance(value, dict) else " (got a list)")
+        elif isinstance(value, int) and not isinstance(value, bool) and abs(value) >= 10 ** 16:
+            digits = str(abs(value))      # (a float of it may overflow)
+            got = f" (got {'-' if value < 0 else ''}{digits[0]}.{digits[1:6]}e+{len(digits) - 1}, a whole number)"
         else:
             got = f" (got {value!r})"
+        if of_key:
+            msg = f"the key itself: {msg}"
+        if union_at is None:
+            out.append((loc, msg, got))
+            continue
+        if union_at not in unions:
+            unions[union_at] = []
+            out.append((union_at, None, None))        # rendered below, once every member is in
+        unions[union_at].append((loc[len(union_at):].lstrip("."), msg, got))
+    return [(loc, *(_union_problem(unions[loc]) if msg is None else (msg, got))) for loc, msg, got in out]
+
+
+def _union_problem(pieces: list[tuple[str, str, str]]) -> tuple[str, str]:
+    """One ``(what was expected, " (got ...)")`` of the problems ``(key below the union, what,
+    got)`` of each member of a union: ``Input should be a valid string, or a valid dictionary``."""
+    at = [(m, g) for rel, m, g in pieces if not rel]
+    texts = []
+    if at and len({g for _, g in at}) == 1:
+        first, *others = [m for m, _ in at]
+        lead = "Input should be "
+        texts.append(", or ".join([first] + [m[len(lead):] if first.startswith(lead) and m.startswith(lead)
+                                             else m for m in others]) + at[0][1])
+    else:
+        texts += [f"{m}{g}" for m, g in at]
+    texts += [f"at {rel!r}: {m}{g}" for rel, m, g in pieces if rel]
+    return "; or ".join(texts), ""
+
+
+def format_validation(exc: ValidationError, source: str, set_by: Mapping[str, str] | None = None) -> str:
+    """One line per problem: ``<source>: key '<dotted.key>': <what was expected> (got ...)``.
+
+    ``set_by`` maps a dotted key to the override that set it (``--set nn.k_z=5``): a
+    problem at or below that key names the override as its source, not the file.
+    """
+    lines = []
+    for loc, msg, got in validation_problems(exc):
         setter = next((v for k, v in (set_by or {}).items() if loc == k or loc.startswith(k + ".")), None)
         within = [v for k, v in (set_by or {}).items() if loc and k.startswith(loc + ".")]
         if setter is not None:     # the user's override, not the file, holds this value
@@ -896,8 +1017,14 @@ def validate(data: Mapping, source: str, scenario_file: Path | None = None,
     try:
         return Scenario.model_validate(data, context={"scenario_file": scenario_file})
     except ValidationError as exc:
-        other = wrong_kind(data, source, "scenario") or _fragment(data, source)
+        other = (wrong_kind(data, source, "scenario") or _fragment(data, source, scenario_file)
+                 or (f"{source}: no keys (an empty file, comments only, or extends of empty files): a "
+                     f"scenario gives {', '.join(REQUIRED_KEYS)}, or extends one that does" if not data else None))
         raise ScenarioError(other or format_validation(exc, source, set_by)) from None
+
+
+#: The keys a scenario must give (itself or by ``extends``), as its schema requires them.
+REQUIRED_KEYS = tuple(name for name, f in Scenario.model_fields.items() if f.is_required())
 
 
 #: What a whole scenario has and a fragment (scenarios/aircraft/*.yaml: a plant mapping that
@@ -905,12 +1032,13 @@ def validate(data: Mapping, source: str, scenario_file: Path | None = None,
 RUN_KEYS = ("controller", "command", "duration_s", "dt_s")
 
 
-def _fragment(data: Mapping, source: str) -> str | None:
+def _fragment(data: Mapping, source: str, path: Path | None = None) -> str | None:
     """One line for a scenario fragment flown on its own (a ``plant`` and none of
-    :data:`RUN_KEYS`), or None."""
+    :data:`RUN_KEYS`), or None; ``path`` is the fragment's file (default: ``source``, which a
+    sweep words as its own file and base)."""
     if "plant" not in data or any(key in data for key in RUN_KEYS):
         return None
-    path = Path(source)
+    path = Path(source) if path is None else Path(path)
     shipped = path.is_relative_to(SCENARIO_DIR)
     named = path.relative_to(SCENARIO_DIR) if shipped else path
     return (f"{source}: a scenario fragment (a plant, no {', '.join(RUN_KEYS)}), not a whole "

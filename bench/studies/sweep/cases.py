@@ -21,8 +21,9 @@ from pydantic import BaseModel, ValidationError
 from bench.config.file_kinds import wrong_kind
 from bench.errors import ScenarioError, SweepError, UntrimmableError
 from bench.io.atomic_files import atomic_write, atomic_write_text
-from bench.config.scenario import (SCENARIO_DIR, apply_overrides, format_validation,
-                            load_yaml_mapping, read_mapping, resolve_path, validate)
+from bench.config.scenario import (SCENARIO_DIR, Scenario, apply_overrides, format_validation,
+                            load_yaml_mapping, read_mapping, resolve_path, validate, validation_problems,
+                            with_yaml_suffix)
 from bench.sim import kept_models
 from bench.studies.sweep.schema import (CASES_DIR, FINISHED_STATUSES, RESULTS_STEM, RUN_TIME_COLUMNS, SWEEP_DIR,
                                 RandomSpec, SweepFile, TABLE_CHUNK_ROWS)
@@ -107,6 +108,11 @@ def draw_value(spec: RandomSpec, key: str, u: float) -> int | float:
     lo, hi = spec.ranges[key]
     value = (math.exp(math.log(lo) + u * (math.log(hi) - math.log(lo))) if key in spec.log
              else lo + u * (hi - lo))
+    return rounded_draw(spec, key, value)
+
+
+def rounded_draw(spec: RandomSpec, key: str, value: float) -> int | float:
+    """A value of ``key``'s range rounded to its ``step`` or to an integer, as the sweep file says."""
     if key in spec.step:
         value = round(value / spec.step[key]) * spec.step[key]
     return int(round(value)) if key in spec.integer else float(value)
@@ -140,9 +146,10 @@ def expand_cases(sweep: SweepFile, scenario_paths: Mapping[str, Path],
 
 # ------------------------------------------------------------------------ loading
 def resolve_sweep_path(name: str | Path) -> Path:
-    """A sweep file as given, or a shipped sweep's name (``simple_gains``)."""
+    """A sweep file as given, or a shipped sweep's name (``simple_gains``), or last the path
+    given with ``.yaml`` added (:func:`bench.config.scenario.with_yaml_suffix`)."""
     p = Path(name)
-    for candidate in (p, SWEEP_DIR / p, SWEEP_DIR / f"{p}.yaml"):
+    for candidate in (p, SWEEP_DIR / p, SWEEP_DIR / f"{p}.yaml", *with_yaml_suffix(p)):
         if candidate.is_file():
             return candidate
     raise SweepError(f"{name}: no such sweep file (nor a shipped sweep of that name in {SWEEP_DIR})")
@@ -191,7 +198,7 @@ def check_keys(sweep: SweepFile, scenario_paths: Mapping[str, Path], source: str
         where = f"{source}: base {variant!r} ({path.name})"
         try:
             data = apply_overrides(read_mapping(path), sweep.fixed, where)
-            scenario = validate(data, f"{where} with 'set'")
+            scenario = validate(data, f"{where} with 'set'", path)
         except SweepError:
             raise
         except ScenarioError as exc:
@@ -209,6 +216,40 @@ def check_keys(sweep: SweepFile, scenario_paths: Mapping[str, Path], source: str
                 raise SweepError(f"{source}: key 'random.ranges.{key}': scenario {path.stem!r} takes a "
                                  f"whole number there ({value}) and a range draws real numbers; list "
                                  f"it under random.integer, which rounds each draw")
+
+
+def check_range_ends(sweep: SweepFile, scenario_paths: Mapping[str, Path], source: str) -> None:
+    """Refuse, before anything flies, a ``random`` range whose draws near an end its key itself
+    refuses, whatever the other keys: a gain's range reaching below 0, a range over a boolean or
+    a section.  The key's bounds are an interval, so the draws just inside the ends show it.
+    Each key is drawn alone on each base (with ``set``); a problem that depends on the other
+    keys stays the case's own outcome, recorded when it flies, as a grid's or a case's values
+    are (``docs/sweeps.md``).  The draws checked are the floats next to each end, rounded as the
+    file says (``step``, ``integer``).
+
+    Raises
+    ------
+    bench.errors.SweepError
+        Naming the file, ``random.ranges.<key>``, the end, what the key expects and the base.
+    """
+    spec = sweep.random
+    if spec is None:
+        return
+    for variant, path in scenario_paths.items():
+        base = apply_overrides(read_mapping(path), sweep.fixed, str(path))
+        for key in spec.ranges:
+            lo, hi = spec.ranges[key]      # the floats just inside the ends: a draw is almost
+            for inside, end in ((np.nextafter(lo, hi), "low"), (np.nextafter(hi, lo), "high")):
+                value = rounded_draw(spec, key, float(inside))   # never an end, so a range [0, 1]
+                # of a key that must be > 0 is fine
+                try:
+                    Scenario.model_validate(apply_overrides(base, {key: value}, str(path)),
+                                            context={"scenario_file": path})
+                except ValidationError as exc:
+                    for loc, msg, got in validation_problems(exc):
+                        if loc == key or loc.startswith(key + "."):
+                            raise SweepError(f"{source}: key 'random.ranges.{key}': its draws near the "
+                                             f"{end} end: {msg}{got} (base {variant!r}, {path.name})") from None
 
 
 def varied_over(key: str, varied: Iterable[str]) -> str | None:
@@ -248,7 +289,8 @@ def check_steps(spec: RandomSpec | None, source: str) -> None:
     for key, step in (spec.step.items() if spec is not None else ()):
         lo, hi = spec.ranges[key]
         lo_r, hi_r = round(lo / step) * step, round(hi / step) * step
-        slack = 1e-9 * max(step, abs(lo), abs(hi))
+        slack = 1e-9 * max(abs(lo), abs(hi), hi - lo)     # rounding's, not the step's: a step of
+        # 1e300 over [1, 2] rounds every draw to 0, which a slack of 1e-9 step would have let by
         if lo_r >= lo - slack and hi_r <= hi + slack:
             continue
         where = f"{source}: key 'random.step.{key}': step {step:g}"
@@ -359,6 +401,7 @@ def load_sweep(name: str | Path) -> LoadedSweep:
     check_steps(sweep.random, source)
     check_integers(sweep.random, source)
     check_keys(sweep, paths, source)
+    check_range_ends(sweep, paths, source)
     return LoadedSweep(path, sweep, paths)
 
 

@@ -64,12 +64,18 @@ class RandomSpec(_SweepModel):
         for key, (lo, hi) in self.ranges.items():
             if not lo < hi:
                 raise ValueError(f"range of {key!r} must be [low, high] with low < high, got [{lo}, {hi}]")
+            if not math.isfinite(hi - lo):   # every uniform draw low + u (high - low) is then inf
+                raise ValueError(f"range of {key!r}: its width {hi:g} - ({lo:g}) overflows a float "
+                                 f"(every draw would be infinite); give a narrower range")
         for key in self.log + self.integer + list(self.step):
             if key not in self.ranges:
                 raise ValueError(f"{key!r} is listed in log/integer/step but has no range")
         for key, step in self.step.items():
             if not (step > 0 and math.isfinite(step)):
                 raise ValueError(f"step of {key!r} must be a positive number, got {step}")
+            if key in self.ranges and not math.isfinite(max(map(abs, self.ranges[key])) / step):
+                raise ValueError(f"step of {key!r}, {step:g}, is too fine for its range {list(self.ranges[key])}: "
+                                 f"a draw over the step overflows a float; give a step of the range's scale")
         for key in self.log:
             if self.ranges[key][0] <= 0:
                 raise ValueError(f"log-uniform key {key!r} needs a range > 0")
