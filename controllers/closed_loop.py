@@ -78,33 +78,37 @@ def assemble_closed_loop(A, B, C1, C2, inner: StateSpaceCompensator,
     n, m = B.shape
     p, q, k = inner.n_states, outer.n_states, C1.shape[0]
     N = p + q + n
-    A_hat = np.zeros((N, N))
-    xi, ph, xx = slice(0, p), slice(p, p + q), slice(p + q, N)
-    A_hat[xi, xi] = inner.A
-    A_hat[xi, xx] = inner.B @ C2
-    A_hat[ph, ph] = outer.A
-    A_hat[ph, xx] = -outer.B @ C1
-    A_hat[xx, xi] = B @ inner.C
-    A_hat[xx, ph] = B @ outer.C
-    A_hat[xx, xx] = A + B @ (inner.D @ C2 - outer.D @ C1)
-    B_hat = np.zeros((N, k))
-    B_hat[ph] = outer.B
-    B_hat[xx] = B @ outer.D
-    B_delta = np.zeros((N, m))
-    B_delta[xx] = B
-    C = np.zeros((k, N))
-    C[:, xx] = C1
+    # an overflow is refused below, with the loop named, not warned of by numpy first
+    with np.errstate(over="ignore", invalid="ignore"):
+        A_hat = np.zeros((N, N))
+        xi, ph, xx = slice(0, p), slice(p, p + q), slice(p + q, N)
+        A_hat[xi, xi] = inner.A
+        A_hat[xi, xx] = inner.B @ C2
+        A_hat[ph, ph] = outer.A
+        A_hat[ph, xx] = -outer.B @ C1
+        A_hat[xx, xi] = B @ inner.C
+        A_hat[xx, ph] = B @ outer.C
+        A_hat[xx, xx] = A + B @ (inner.D @ C2 - outer.D @ C1)
+        B_hat = np.zeros((N, k))
+        B_hat[ph] = outer.B
+        B_hat[xx] = B @ outer.D
+        B_delta = np.zeros((N, m))
+        B_delta[xx] = B
+        C = np.zeros((k, N))
+        C[:, xx] = C1
     if not (np.isfinite(A_hat).all() and np.isfinite(B_hat).all()):
         raise ValueError("the design closed loop A_hat, B_hat of Eq. (11) overflows (an entry is no "
                          "finite number): the controller's gains, on this plant, are beyond double "
-                         f"precision (largest gain entry {_largest(inner, outer):.3g})")
+                         f"precision ({_largest(inner, outer)})")
     return ClosedLoopModel(A_hat, B_hat, B_delta, C, p, q, n)
 
 
-def _largest(*compensators: StateSpaceCompensator) -> float:
-    """The largest magnitude of an entry of the compensators' matrices."""
+def _largest(*compensators: StateSpaceCompensator) -> str:
+    """The largest magnitude of an entry of the compensators' matrices, in words."""
     with np.errstate(all="ignore"):
-        return max(float(np.max(np.abs(M), initial=0.0)) for c in compensators for M in (c.A, c.B, c.C, c.D))
+        largest = max(float(np.max(np.abs(M), initial=0.0)) for c in compensators for M in (c.A, c.B, c.C, c.D))
+    return (f"largest gain entry {largest:.3g}" if np.isfinite(largest)
+            else "a gain entry itself overflows, e.g. a product of two gains")
 
 
 @memo_arrays

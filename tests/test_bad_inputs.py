@@ -427,7 +427,7 @@ def workdir(tmp_path_factory) -> Path:
 
 
 @pytest.mark.parametrize("argv, status, fragment", [c[1:] for c in CATALOGUE], ids=[c[0] for c in CATALOGUE])
-def test_bad_input_is_one_message_and_its_status(workdir, argv, status, fragment, capsys, monkeypatch):
+def test_bad_input_is_one_message_and_its_status(workdir, argv, status, fragment, capsys, monkeypatch, recwarn):
     out = workdir / "out_never_written"
     monkeypatch.chdir(workdir)
     args = [a.format(d=workdir, run=workdir / "run", out=out) for a in argv]
@@ -440,6 +440,8 @@ def test_bad_input_is_one_message_and_its_status(workdir, argv, status, fragment
     assert code == status, err
     assert fragment in err
     assert "Traceback" not in err
+    # numpy's own "overflow encountered" lines would print beside the one message
+    assert not [str(w.message) for w in recwarn if issubclass(w.category, RuntimeWarning)]
     assert not out.exists()
     assert not [p for p in workdir.iterdir() if ".tmp-" in p.name or ".old-" in p.name]
     assert (workdir / "foreign" / "thesis.tex").read_text() == "precious\n"

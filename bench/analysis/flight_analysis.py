@@ -71,9 +71,10 @@ def baseline_loop(true_derivs: ShortPeriodDerivatives, design: AlphaLoopDesign,
                   zeta: float) -> tuple[control.StateSpace, control.StateSpace, control.StateSpace]:
     """``(L, P, K)``: return ratio ``L = -K P`` at the elevon command (SISO, rad/rad), the plant
     ``P`` (actuator + Eq. 41: elevon command -> [alpha, q]) and the controller ``K``."""
-    P = control.series(actuator_model(wn_rad_s, zeta), short_period_plant(true_derivs))
-    K = autopilot_feedback(design, inversion)
-    return -control.series(P, K), P, K
+    with np.errstate(over="ignore", invalid="ignore"):    # refused by margins_of_loop, by name
+        P = control.series(actuator_model(wn_rad_s, zeta), short_period_plant(true_derivs))
+        K = autopilot_feedback(design, inversion)
+        return -control.series(P, K), P, K
 
 
 def stability_margins(L: control.StateSpace, returnall: bool = False) -> tuple:
@@ -103,8 +104,13 @@ def margins_of_loop(P: control.StateSpace, K: control.StateSpace, transport_dela
     Returns plain data: gain margin (dB), phase margin (deg), crossover frequencies (rad/s),
     the largest real part of the closed-loop poles (1/s), and the delay they include (s).
     """
-    Pd = control.series(transport_delay(transport_delay_s), P) if transport_delay_s else P
-    L = -control.series(Pd, K)
+    with np.errstate(over="ignore", invalid="ignore"):    # an overflow is refused just below
+        Pd = control.series(transport_delay(transport_delay_s), P) if transport_delay_s else P
+        L = -control.series(Pd, K)
+    if not all(np.isfinite(M).all() for M in (L.A, L.B, L.C, L.D)):
+        raise ValueError("the loop L = -K P broken at the plant input has entries beyond double precision "
+                         "(a gain in the loop, or at the plant input, too large to compute with): it has no "
+                         "margins")
     gm, pm, w_pc, w_gc = stability_margins(L)
     poles = control.poles(control.feedback(Pd, K, sign=+1))
 
