@@ -286,6 +286,11 @@ class TrimConfig(StrictModel):
 
 
 # ------------------------------------------------------------------------- plant
+#: Eq. (41)'s measurement ``x = [alpha - alpha_trim, q]`` (rad, rad/s) as mapped states:
+#: ``(property, scale)`` of each, in order.
+SHORT_PERIOD_STATES = (("aero/alpha-rad", 1.0), ("velocities/q-rad_sec", 1.0))
+
+
 class JSBSimPlantConfig(StrictModel):
     """Any JSBSim aircraft, trimmed in level flight and flown through mapped controls."""
 
@@ -326,6 +331,29 @@ class JSBSimPlantConfig(StrictModel):
             v = model_beside(v, scenario_file)
         resolve_model(v)  # JSBSimMappingError is a ValueError: pydantic reports it on plant.model
         return v
+
+    def measures_short_period(self) -> bool:
+        """Whether the states are Eq. (41)'s, ``x = [alpha - alpha_trim, q]`` in rad and rad/s,
+        in that order (:data:`SHORT_PERIOD_STATES`): what the alpha autopilot's design and the
+        short-period loop margins take the measurement to be."""
+        return tuple((s.property, s.scale) for s in self.states.values()) == SHORT_PERIOD_STATES
+
+    def alpha_autopilot_problem(self) -> str | None:
+        """Why the alpha autopilot (Fig. 13), designed on Eq. (41), cannot fly this mapping, or
+        None: it measures ``x = [alpha - alpha_trim (rad), q (rad/s)]`` and controls ``y = alpha
+        - alpha_trim (rad)``.  Any other states or output fly a loop of the wrong sign, gain or
+        shape (a state of scale -1 departs; alpha in degrees tracks to 190 % of the command)."""
+        if not self.measures_short_period():
+            mapped = ", ".join(f"{n}: {s.property} x {s.scale:g}" for n, s in self.states.items())
+            return (f"plant.states: the alpha autopilot measures x = [alpha - alpha_trim in rad, q in "
+                    f"rad/s], in that order: map exactly two states, {{property: aero/alpha-rad}} then "
+                    f"{{property: velocities/q-rad_sec}}, each of scale 1 (this mapping has {mapped})")
+        alpha = next(iter(self.states))
+        if len(self.outputs) != 1 or next(iter(self.outputs.values())).of != {alpha: 1.0}:
+            mapped = ", ".join(f"{n}: {dict(o.of)}" for n, o in self.outputs.items())
+            return (f"plant.outputs: the alpha autopilot controls y = alpha - alpha_trim in rad: map "
+                    f"one output, of: {{{alpha}: 1.0}} (this mapping has {mapped})")
+        return None
 
     @model_validator(mode="after")
     def _names(self):

@@ -584,6 +584,10 @@ class Scenario(StrictModel):
         if flies is not None and self.plant.type not in flies:
             raise ValueError(f"controller {self.controller.type!r} cannot fly plant {self.plant.type!r} "
                              f"(it flies {', '.join(flies)})")
+        if self.controller.type == "alpha_autopilot" and self.plant.type == "jsbsim":
+            problem = self.plant.alpha_autopilot_problem()
+            if problem is not None:
+                raise ValueError(problem)
         return self
 
     @property

@@ -310,7 +310,8 @@ def build_state_space_controller(cfg: StateSpaceControllerConfig, law_cfg, plant
         if A_t.shape == design.A.shape and B_t.shape == design.B.shape:   # every state measured
             f_u = B_t
             facts["true_linearisation"] = {"A": A_t.tolist(), "B": B_t.tolist()}
-    elif aircraft and d["n"] == 2 and actuator_mode(plant) is not None:   # x = [alpha, q]
+    elif (aircraft and (plant_type == "flying_wing" or plant_cfg.measures_short_period())
+          and actuator_mode(plant) is not None):                        # x = [alpha, q]
         import control
         from bench.analysis.flight_analysis import actuator_model, margins_of_loop, short_period_plant
         true_d = flight_condition_derivatives(plant_cfg, plant.speed_fps, plant.altitude_ft,

@@ -236,7 +236,7 @@ def _plant_alone_lti(parts):
         A, B = plant.model.linearisation()
         return control.ss(A, B, np.eye(A.shape[0]), np.zeros((A.shape[0], B.shape[1])))
     config = getattr(plant, "config", None)      # a JSBSim aircraft's mapping (the wing's too)
-    if config is not None and _short_period_states(config):
+    if config is not None and config.measures_short_period():
         from bench.flight.build import actuator_mode, flight_condition_derivatives
         from bench.analysis.flight_analysis import actuator_model, short_period_plant
         mode = actuator_mode(plant)
@@ -245,12 +245,6 @@ def _plant_alone_lti(parts):
         d = flight_condition_derivatives(parts.scenario.plant, plant.speed_fps, plant.altitude_ft)
         return control.series(actuator_model(*mode), short_period_plant(d))
     return None
-
-
-def _short_period_states(mapping) -> bool:
-    """Whether a mapping's states are Eq. (41)'s, ``x = [alpha, q]`` (rad, rad/s), in that order."""
-    return [(s.property, s.scale) for s in mapping.states.values()] == [
-        ("aero/alpha-rad", 1.0), ("velocities/q-rad_sec", 1.0)]
 
 
 def controller_lti(controller):
