@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import copy
 import math
+import re
 
 import numpy as np
 import pytest
@@ -351,3 +352,22 @@ def test_a_model_without_an_engine_is_named_as_such_when_its_trim_fails(tmp_path
     assert main(["trim", "--scenario", str(path)]) == 2
     assert "the model has no engine" in capsys.readouterr().err
 
+
+
+@pytest.mark.parametrize("key, value, blamed", [("scale", -1.0, "scale (-1)"), ("position", None, "scale (1)")])
+def test_a_reversed_command_through_a_model_actuator_is_refused(key, value, blamed):
+    """The wing's own mapping with its command (or its position read back) reversed.  The
+    derivatives are written through the model actuator's ``deviation``, so they looked right
+    and the loop, which commands through the actuator, departed within 4 s: the command's gain
+    is measured with the actuator made ideal through its ``bypass``."""
+    from bench.config.flying_wing import FlyingWingPlantConfig
+    from bench.sim.linearize import linearize_at
+    from bench.sim.plants.flying_wing import flying_wing_mapping
+    d = flying_wing_mapping(FlyingWingPlantConfig(type="flying_wing", speed_fps=300.0,
+                                                  altitude_ft=5000.0)).model_dump()
+    elevon = d["controls"]["elevon"]
+    elevon[key] = value if value is not None else {"property": "fcs/elevon-pos-rad", "scale": -1.0}
+    with pytest.raises(JSBSimMappingError, match=rf"plant\.controls\.elevon\.{re.escape(blamed)}: a command moves "
+                       r"plant\.controls\.elevon\.position \('fcs/elevon-pos-rad'\) by -1 times itself at trim "
+                       r"with the model's actuator made ideal .*the sign is reversed"):
+        linearize_at(JSBSimPlantConfig.model_validate(d))

@@ -203,6 +203,21 @@ class LongitudinalEvaluator:
             if rate is not None:
                 rate.set_double_value(0.0)
 
+    def bypassed_command_gain(self, x0: np.ndarray, i: int, d: np.ndarray) -> float:
+        """The surface's move per unit of command of control ``i``, which has a
+        ``model_actuator``, with that actuator made ideal through its ``bypass`` (the position
+        then follows the command): the path the flown command takes, which the derivatives,
+        written through the actuator's ``deviation``, do not.  ``d`` is the probe (zero but
+        for entry ``i``), ``x0`` the trimmed state; the bypass is put back as it was."""
+        bypass = self.plant.nodes[list(self.plant.config.controls.values())[i].model_actuator.bypass]
+        held = bypass.get_double_value()
+        bypass.set_double_value(1.0)
+        try:
+            moved = self.f(x0, d)[1][i] - self.f(x0, -d)[1][i]
+        finally:
+            bypass.set_double_value(held)
+        return float(moved / (2.0 * d[i]))
+
     def realised(self) -> np.ndarray:
         """The control deviations the model realised (surface positions minus their trims)."""
         p = self.plant
@@ -256,12 +271,14 @@ def _check_command_gain(plant: JSBSimPlant, i: int, gain: float) -> None:
         Naming the control's ``scale`` (or ``map``), its ``position`` and the gain measured.
     """
     name, c = list(plant.config.controls.items())[i]
-    if c.model_actuator is not None or abs(gain - 1.0) <= COMMAND_GAIN_TOLERANCE:
+    if abs(gain - 1.0) <= COMMAND_GAIN_TOLERANCE:
         return
     how = f"scale ({c.scale:g})" if c.map is None else "map"
+    bypassed = ("" if c.model_actuator is None else
+                f" with the model's actuator made ideal (plant.controls.{name}.model_actuator.bypass = 1)")
     raise JSBSimMappingError(
         f"{plant.model_name}: plant.controls.{name}.{how}: a command moves plant.controls.{name}.position "
-        f"({c.position.property!r}) by {gain:.4g} times itself at trim, where both are in {c.unit} and "
+        f"({c.position.property!r}) by {gain:.4g} times itself at trim{bypassed}, where both are in {c.unit} and "
         f"should move alike (1)" + ("; the sign is reversed" if gain < 0 else "")
         + f": the scale is property units per {c.unit} of the control")
 
@@ -315,7 +332,8 @@ def linearize(plant: JSBSimPlant) -> JSBSimLinearModel:
                        f"properties; a stock JSBSim <actuator> has none, so copy the model and build "
                        f"the actuator as aircraft/flying_wing does), or remove it from the copy and "
                        f"let plant.controls.{name}.actuator (the bench's) stand in for it"))
-            _check_command_gain(plant, i, realised / (2 * d[i]))
+            _check_command_gain(plant, i, realised / (2 * d[i]) if c.model_actuator is None
+                                else ev.bypassed_command_gain(x0, i, d))
             B[:, i] = (f_plus - f_minus) / realised
         alpha_dot_per_q = float(A[1, 2])
     mapped = {name: _EXPRESSIBLE[s.property][0:1] + (float(s.scale) * _EXPRESSIBLE[s.property][1],)
