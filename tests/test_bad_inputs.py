@@ -59,6 +59,8 @@ FILES: dict[str, str | bytes] = {
     "sweep_unknown_key.yaml": "base: simple_augmented\ngrid: {nn.gama1: [1]}\n",
     "sweep_two_sources.yaml": "base: simple_augmented\ngrid: {nn.k_z: [1]}\ncases: [{nn.k_z: 1}]\n",
     "sweep_ok.yaml": "base: simple_augmented\nset: {duration_s: 1}\ngrid: {nn.k_z: [1]}\n",
+    "typo_mapping.yaml": "extends: aircraft/f16\nplant: {states: {alpha_rad: {property: aero/alpha-radd}}}\n",
+    "slow_mapping.yaml": "extends: aircraft/f16\nplant: {trim: {speed_fps: 40}}\n",
     "a_file": "not a directory\n",
     "not_a_log.parquet": b"",   # replaced by a real Parquet file without bench metadata
 }
@@ -157,6 +159,11 @@ CATALOGUE: list[tuple[str, list[str], int, str]] = [
     ("margins, a mapping without alpha", ["margins", "f16_600_baseline", "--set",
                                           "plant.states.alpha_rad.property=aero/alpha-radd", "--out", "{out}"], 2,
      "alpha_rad: aero/alpha-radd x 1"),
+    # trim and linearize --scenario name the file whose plant section fails, as run does
+    ("trim of a mapping with a misspelt property", ["trim", "--scenario", "{d}/typo_mapping.yaml"], 2,
+     "typo_mapping.yaml: model 'f16' has no property named in the mapping: plant.states.alpha_rad.property"),
+    ("linearize of a mapping that does not trim", ["linearize", "--scenario", "{d}/slow_mapping.yaml"], 2,
+     "slow_mapping.yaml: trim failed at f16: V = 40 ft/s"),
     # a baseline has no law to refuse it, but its reference model would diverge to 1e84
     ("unstable simple design, baseline", ["run", "simple_baseline", "--set", "controller.k_state=[-8,-4]",
                                           "--out", "{out}"], 2, "controller.k_p, k_i, k_state"),

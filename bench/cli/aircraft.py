@@ -33,6 +33,12 @@ def _condition_errors(command: str, exc) -> int:
     return 2
 
 
+def _source(args: argparse.Namespace) -> str:
+    """``"<--scenario>: "`` in front of a trim or mapping error, naming the file whose plant
+    section it is (the message names the key); nothing for the wing's own condition."""
+    return "" if args.scenario is None else f"{args.scenario}: "
+
+
 #: The scenario keys of the trim condition, per plant type (flying_wing, a JSBSim mapping)
 CONDITION_KEYS = {"flying_wing": ("plant.speed_fps", "plant.altitude_ft"),
                   "jsbsim": ("plant.trim.speed_fps", "plant.trim.altitude_ft")}
@@ -110,7 +116,7 @@ def _trim(args: argparse.Namespace) -> int:
     except ValidationError as exc:
         return _condition_errors("trim", exc)
     except (TrimError, JSBSimMappingError) as exc:    # the aircraft cannot be trimmed or linearised
-        print(f"bench trim: {exc}", file=sys.stderr)
+        print(f"bench trim: error: {_source(args)}{exc}", file=sys.stderr)
         return 2
     info = plant.info()
     if args.json:
@@ -166,7 +172,7 @@ def _linearize(args: argparse.Namespace) -> int:
     except ValidationError as exc:
         return _condition_errors("linearize", exc)
     except (TrimError, JSBSimMappingError) as exc:    # the aircraft cannot be trimmed or linearised
-        print(f"bench linearize: {exc}", file=sys.stderr)
+        print(f"bench linearize: error: {_source(args)}{exc}", file=sys.stderr)
         return 2
     if args.json:
         from bench.io.atomic_files import strict_json
