@@ -52,3 +52,32 @@ def test_a_run_describes_its_adaptive_law(scenario, tmp_path):
     np.testing.assert_allclose(A.T @ P + P @ A + Q, 0.0, atol=1e-9 * np.abs(P).max())
     np.testing.assert_allclose(np.array(d["P_B_delta"]), P @ B, rtol=1e-12)
     assert d["adaptive_law"] == {"simple_augmented": "sharma_calise_nn"}.get(scenario, scenario[7:])
+
+
+def _one_state_loop():
+    none = StateSpaceCompensator(np.zeros((0, 0)), np.zeros((0, 1)), np.zeros((1, 0)), np.array([[0.5]]))
+    gain = StateSpaceCompensator(np.zeros((0, 0)), np.zeros((0, 1)), np.zeros((1, 0)), np.array([[1.5]]))
+    model = assemble_closed_loop(-np.eye(1), 2 * np.eye(1), np.eye(1), np.eye(1), none, gain)
+    return NominalController(np.eye(1), np.eye(1), none, gain), model
+
+
+def test_a_law_whose_step_has_no_branch_in_the_dispatch_is_refused_when_flown():
+    """A new law whose branch in controllers/adaptive/dispatch.py is missing flew as the
+    baseline (u_ad = 0), and its run was reported as flown."""
+    class Undispatched(IntegralBias):
+        law_id = 97
+
+    nominal, model = _one_state_loop()
+    ctrl = AugmentedLinearController(nominal, model, 0.01,
+                                     Undispatched(AdaptiveDesign.from_model(model, None, 0.01), gamma=4.0))
+    ctrl.reset(np.zeros(1), np.zeros(1))
+    with pytest.raises(ValueError, match=r"adaptive_step has no branch for this law's law_id"):
+        ctrl.update(np.array([0.3]), np.ones(1), np.zeros(1))
+
+
+@pytest.mark.parametrize("law_id, taken", [(4, r"law_id 4 is already controllers\.adaptive\.integral_bias\.IntegralBias's"),
+                                           (0, r"law_id 0 is the baseline's")])
+def test_a_law_id_that_is_taken_is_refused(law_id, taken):
+    """A copied law that keeps its original's LAW_ID flew the original's step on its own buffer."""
+    with pytest.raises(TypeError, match=taken):
+        type("Copied", (IntegralBias,), {"law_id": law_id})

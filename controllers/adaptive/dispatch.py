@@ -18,14 +18,19 @@ from __future__ import annotations
 import numba
 
 from controllers.adaptive import integral_bias, l1, mrac, sharma_calise
-
-#: ``law_id`` of the baseline: no adaptive element, ``u_c = 0``.
-NO_LAW = 0
+from controllers.adaptive.interface import NO_LAW   # noqa: F401  (the baseline's id, re-exported)
 
 
 @numba.njit(cache=True, inline="always")
 def adaptive_step(law_id, lws, llay, e, z, y_c, y_c_dot, u0, dt, u_ad, u_r, lsig):
-    """``u_ad`` and ``u_r`` of Eq. (19) from the law ``law_id`` (both 0 for :data:`NO_LAW`)."""
+    """``u_ad`` and ``u_r`` of Eq. (19) from the law ``law_id`` (both 0 for :data:`NO_LAW`).
+
+    Raises
+    ------
+    ValueError
+        For a ``law_id`` with no branch here: a law whose step is missing would otherwise fly
+        as the baseline (``u_ad = 0``) and be reported as flown.
+    """
     if law_id == sharma_calise.LAW_ID:
         sharma_calise.step(lws, llay, e, z, y_c, y_c_dot, u0, dt, u_ad, u_r, lsig)
     elif law_id == mrac.LAW_ID:
@@ -34,3 +39,6 @@ def adaptive_step(law_id, lws, llay, e, z, y_c, y_c_dot, u0, dt, u_ad, u_r, lsig
         l1.step(lws, llay, e, z, y_c, y_c_dot, u0, dt, u_ad, u_r, lsig)
     elif law_id == integral_bias.LAW_ID:
         integral_bias.step(lws, llay, e, z, y_c, y_c_dot, u0, dt, u_ad, u_r, lsig)
+    elif law_id != NO_LAW:
+        raise ValueError("controllers.adaptive.dispatch.adaptive_step has no branch for this law's "
+                         "law_id: add the law's compiled step there (docs/architecture.md)")

@@ -99,6 +99,10 @@ class AdaptiveDesign:
                 "pb_norm_2": float(np.linalg.norm(self.PB, 2))}
 
 
+#: ``law_id`` of the baseline: no adaptive element, ``u_c = 0`` (no law may take it).
+NO_LAW = 0
+
+
 class AdaptiveLaw(ABC):
     """One adaptive law as designed, ready to be flown by the augmented controller.
 
@@ -120,6 +124,25 @@ class AdaptiveLaw(ABC):
 
     name: str
     law_id: int
+    #: ``law_id`` -> the class that took it (:meth:`__init_subclass__`).
+    _taken_ids: dict = {}
+
+    def __init_subclass__(cls, **kwargs):
+        """Refuse a ``law_id`` another law has (or the baseline's, :data:`NO_LAW`): the compiled
+        switch (:mod:`controllers.adaptive.dispatch`) would fly the other law's step on this
+        law's buffer, or none, without a sign."""
+        super().__init_subclass__(**kwargs)
+        law_id = cls.__dict__.get("law_id")
+        if law_id is None:
+            return
+        name = f"{cls.__module__}.{cls.__qualname__}"
+        if law_id == NO_LAW:
+            raise TypeError(f"{name}: law_id {NO_LAW} is the baseline's (no adaptive law); give the "
+                            "law an id of its own")
+        taken = AdaptiveLaw._taken_ids.setdefault(law_id, name)
+        if taken != name:
+            raise TypeError(f"{name}: law_id {law_id} is already {taken}'s; give the law an id of its "
+                            "own (and its branch in controllers/adaptive/dispatch.py)")
 
     def __init__(self, design: AdaptiveDesign, layout: Layout, values: dict, initial: dict):
         self.design = design
