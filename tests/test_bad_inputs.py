@@ -164,6 +164,10 @@ CATALOGUE: list[tuple[str, list[str], int, str]] = [
      "typo_mapping.yaml: model 'f16' has no property named in the mapping: plant.states.alpha_rad.property"),
     ("linearize of a mapping that does not trim", ["linearize", "--scenario", "{d}/slow_mapping.yaml"], 2,
      "slow_mapping.yaml: trim failed at f16: V = 40 ft/s"),
+    # a trim outside the mapping's own departure bounds departed at t = 0, reported as the loop's
+    ("departure bound the trim is outside", ["run", "f16_600_baseline", "--set", "plant.departure.alpha.max=0.5",
+                                             "--out", "{out}"], 2,
+     "is outside its departure bounds (plant.departure) already: alpha: aero/alpha-deg = 1.307 outside [-10, 0.5]"),
     # a baseline has no law to refuse it, but its reference model would diverge to 1e84
     ("unstable simple design, baseline", ["run", "simple_baseline", "--set", "controller.k_state=[-8,-4]",
                                           "--out", "{out}"], 2, "controller.k_p, k_i, k_state"),

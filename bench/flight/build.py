@@ -345,14 +345,31 @@ def build_plant(cfg, dt_s: float) -> Plant:
         return PolynomialPlant(model, dt_s, x0, cfg.state_bound, state_names=cfg.states,
                                channel_names=tuple(cfg.channels), output_labels=cfg.output_labels,
                                info={"plant": "polynomial"}, measured=measured)
-    if cfg.type == "flying_wing":                   # the wing's mapping, flown by the generic plant
+    if cfg.type in ("flying_wing", "jsbsim"):       # the wing's mapping, flown by the generic plant
         from bench.sim.plants.flying_wing import flying_wing_mapping
         from bench.sim.plants.jsbsim import JSBSimPlant
-        return JSBSimPlant(flying_wing_mapping(cfg), dt_s)
-    if cfg.type == "jsbsim":
-        from bench.sim.plants.jsbsim import JSBSimPlant
-        return JSBSimPlant(cfg, dt_s)
+        return _inside_its_bounds(JSBSimPlant(flying_wing_mapping(cfg) if cfg.type == "flying_wing"
+                                              else cfg, dt_s))
     raise TypeError(f"no plant for plant type {cfg.type!r}")   # the schema admits no other
+
+
+def _inside_its_bounds(plant):
+    """The trimmed aircraft ``plant``, refused if its trim already lies outside its departure
+    bounds (``plant.departure``): every run of it would depart at t = 0 and be reported as a
+    departure of the loop.  (Checked on the aircraft flown, not on a design point's trim.)
+
+    Raises
+    ------
+    bench.errors.TrimError
+        Naming the aircraft, its condition and the bound it is outside.
+    """
+    from bench.errors import TrimError
+    outside = plant.departure()
+    if outside is not None:
+        raise TrimError(f"{plant.model_name} trimmed at V = {plant.speed_fps:g} ft/s, h = "
+                        f"{plant.altitude_ft:g} ft is outside its departure bounds (plant.departure) "
+                        f"already: {outside}; every run would depart at t = 0")
+    return plant
 
 
 def assemble(scenario: Scenario) -> Assembly:
