@@ -117,18 +117,21 @@ def resolve_model(model: str) -> tuple[Path, str]:
 
 
 # ------------------------------------------------------------------------ pieces
+def _nonzero(v: float, info: ValidationInfo) -> float:
+    """A scale of 0 reads every value as 0: a state or channel that never moves, a departure
+    bound that never trips, an output drawn flat."""
+    if v == 0:
+        raise ValueError(f"{info.field_name} must not be 0")
+    return v
+
+
 class PropertyScale(StrictModel):
     """A JSBSim property read as ``scale * value`` (controller or log units per property unit)."""
 
     property: str = Field(min_length=1)
     scale: float = Field(1.0, description="units of the bench quantity per property unit")
 
-    @field_validator("scale")
-    @classmethod
-    def _nonzero(cls, v):
-        if v == 0:
-            raise ValueError("scale must not be 0")
-        return v
+    _nonzero = field_validator("scale")(_nonzero)
 
 
 class SecondOrderActuatorConfig(StrictModel):
@@ -234,6 +237,8 @@ class OutputConfig(StrictModel):
     display_label: str | None = Field(None, description="label in plots (default: label)")
     display_scale: float = Field(1.0, description="display units per controller unit")
 
+    _nonzero = field_validator("display_scale")(_nonzero)
+
     @field_validator("of")
     @classmethod
     def _some_weight(cls, of: dict[str, float]) -> dict[str, float]:
@@ -256,14 +261,14 @@ class BoundConfig(StrictModel):
         None, description="the departure message, a format string of {value} (the bounded quantity: "
         "scale (property - trim)), {abs_value}, {min} and {max}; default: names the property")
 
+    _nonzero = field_validator("scale")(_nonzero)
+
     @model_validator(mode="after")
     def _some_bound(self):
         if self.min is None and self.max is None:
             raise ValueError("give at least one of 'min' and 'max'")
         if self.min is not None and self.max is not None and not self.min < self.max:
             raise ValueError("min must be below max")
-        if self.scale == 0:
-            raise ValueError("scale must not be 0")
         if self.message is not None:
             try:
                 self.message.format(value=1.0, abs_value=1.0, min=0.0, max=2.0)
