@@ -174,6 +174,14 @@ CATALOGUE: list[tuple[str, list[str], int, str]] = [
     ("output display scale 0", ["run", "f16_600_baseline", "--set", "plant.outputs.alpha.display_scale=0",
                                 "--out", "{out}"], 2,
      "key 'plant.outputs.alpha.display_scale': display_scale must not be 0"),
+    # two log columns of one name: Parquet refused them after the whole flight, in a traceback
+    ("a channel named as a control's logged column", ["run", "f16_600_baseline", "--set",
+                                                      "plant.channels.elevator_pos_rad={{property: fcs/elevator-pos-rad}}",
+                                                      "--out", "{out}"], 2,
+     "the log would hold two columns named 'elevator_pos_rad'"),
+    ("a channel named as the control", ["run", "f16_600_baseline", "--set",
+                                        "plant.channels.u={{property: aero/qbar-psf}}", "--out", "{out}"], 2,
+     "the log would hold two columns named 'u'"),
     # a baseline has no law to refuse it, but its reference model would diverge to 1e84
     ("unstable simple design, baseline", ["run", "simple_baseline", "--set", "controller.k_state=[-8,-4]",
                                           "--out", "{out}"], 2, "controller.k_p, k_i, k_state"),

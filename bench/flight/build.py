@@ -423,5 +423,15 @@ def check_dimensions(plant: Plant, controller: Controller, command: CommandVecto
     if controller.n_plant_inputs != plant.n_controls:
         problems.append(f"the controller drives {controller.n_plant_inputs} input(s), the plant "
                         f"has {plant.n_controls}")
+    else:
+        from collections import Counter
+        from bench.sim.runner import log_columns
+        twice = [name for name, n in Counter(log_columns(plant, controller)).items() if n > 1]
+        if twice:     # the log is written after the flight: Parquet refuses duplicate names
+            problems.append(
+                f"the log would hold two columns named {', '.join(map(repr, twice))}: the plant's "
+                f"channels (plant.channels, and a mapped control's <name>_cmd/_act/_act_rate/_pos_<unit> "
+                f"columns) share the log with time_s, y_cmd, y and the controller's signals; rename "
+                f"the channel (or set the control's log_channels: false)")
     if problems:
         raise ValueError("; ".join(problems))
