@@ -265,3 +265,16 @@ def test_a_worker_that_dies_during_evaluate_is_one_line_exit_1_keeping_the_finis
     assert code == 1, err
     assert "a worker process died" in err and "Traceback" not in err and len(err.strip().splitlines()) == 1
     assert f"kept in {tmp_path / 'ev' / 'parts'}" in err and "run the same command again" in err
+
+
+def test_a_baseline_whose_linear_loop_is_unstable_predicts_no_margin(tmp_path):
+    """The simple example's true plant, linearised, is unstable under the nominal controller:
+    the scorecard printed 'delay margin 0.0 ms (-0.5 ms less the ZOH's dt/2); gain margin up
+    +3.42 dB', where bench delay-margin and gain-margin say the loop is unstable."""
+    from bench.report.scorecard import markdown
+    card = evaluate(["simple_augmented"], tmp_path, TINY, overrides=SHORT)
+    assert card["variants"]["baseline"]["delay_margin"]["linear"]["linear_closed_loop_stable"] is False
+    md = markdown(card)
+    assert ("Linear prediction for the baseline (loop broken at the plant input): the linearised loop is "
+            "unstable without delay and at unit gain, so it predicts no margin.") in md
+    assert "less the ZOH" not in md and "gain margin up +" not in md

@@ -106,6 +106,13 @@ def _failure_cell(f: Mapping | None) -> str:
     return text
 
 
+def _unstable(linear: dict) -> bool:
+    """Whether a baseline's linear prediction (delay or gain margin) is of a loop already
+    unstable without delay at unit gain: its numbers (a delay margin of 0, less dt/2 below 0;
+    gain margins of the unstable loop's crossings) are then no margins."""
+    return linear.get("linear_closed_loop_stable") is False
+
+
 def markdown(card: Mapping) -> str:
     """The scorecard as Markdown: the measures table, the failure table, what each means."""
     names = list(card["variants"])
@@ -154,7 +161,10 @@ def markdown(card: Mapping) -> str:
         lines += [f"Robustness (`{card.get('requirements')}`, signal temporal logic, "
                   f"`bench/analysis/requirements.py`): the margin by which a run meets (> 0) or violates (< 0) "
                   f"a requirement, in the units of the signals it compares.", ""]
-    if lin_d or lin_g:
+    if _unstable(lin_d) or _unstable(lin_g):    # no margins to predict: as delay-margin and gain-margin say
+        lines += ["Linear prediction for the baseline (loop broken at the plant input): the linearised "
+                  "loop is unstable without delay and at unit gain, so it predicts no margin.", ""]
+    elif lin_d or lin_g:
         parts = []
         if lin_d.get("delay_margin_s") is not None:
             parts.append(f"delay margin {1e3 * lin_d['delay_margin_s']:.1f} ms "
@@ -227,7 +237,7 @@ def write_figure(card: Mapping, path: Path) -> Path:
 
     _bars(a_dm, x, [1e3 * get(V[n], "delay_margin", "margin_s") for n in names], colours, ".1f")
     lin = (V[names[0]].get("delay_margin") or {}).get("linear") or {}
-    if lin.get("delay_margin_s") is not None:
+    if lin.get("delay_margin_s") is not None and not _unstable(lin):
         a_dm.axhline(1e3 * lin["delay_margin_s"], color="k", ls="--", lw=1, label="linear (baseline)")
         a_dm.legend(fontsize=8)
     a_dm.set_ylabel("time-delay margin [ms]")
@@ -240,7 +250,7 @@ def write_figure(card: Mapping, path: Path) -> Path:
     a_gm.axhline(0, color="k", lw=0.7)
     a_gm.margins(y=0.12)
     lin_g = (V[names[0]].get("gain_up") or {}).get("linear") or {}
-    if lin_g.get("upper_db") is not None:
+    if lin_g.get("upper_db") is not None and not _unstable(lin_g):
         a_gm.axhline(lin_g["upper_db"], color="k", ls="--", lw=1, label="linear up (baseline)")
         a_gm.legend(fontsize=8)
     a_gm.set_ylabel("loop-gain margin [dB] (up solid, down light)")
