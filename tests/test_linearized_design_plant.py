@@ -61,3 +61,13 @@ def test_a_plant_that_is_not_an_aircraft_cannot_be_linearised(tmp_path, capsys):
                                     "C_phi": [[7.3]], "D_phi": [[7.3]]}}}))
     assert main(["run", str(path), "--set", "duration_s=1", "--out", str(tmp_path / "out")]) == 2
     assert "not an aircraft to linearise" in capsys.readouterr().err
+
+
+def test_a_design_point_that_does_not_trim_names_the_key(tmp_path, capsys):
+    """As the alpha autopilot's design point does: the message said only 'trim failed at
+    flying_wing: V = 40 ft/s', which reads as the flown aircraft's trim (300 ft/s, which trims)."""
+    path = _scenario(tmp_path, _lqr_matrices(), (40.0, 5000.0))
+    assert main(["run", str(path), "--set", "duration_s=1", "--out", str(tmp_path / "out")]) == 2
+    err = capsys.readouterr().err
+    assert "controller.design_plant: the design point cannot be trimmed: trim failed at flying_wing: V = 40 ft/s" in err
+    assert "Traceback" not in err and not (tmp_path / "out").exists()

@@ -284,8 +284,13 @@ def build_state_space_controller(cfg: StateSpaceControllerConfig, law_cfg, plant
     from controllers.state_space import feedback_lti
     plant_type = plant_cfg.type
     if cfg.design_plant is not None:
-        cfg.with_design_plant(*linearized_design_plant(plant_cfg, cfg.design_plant.speed_fps,
-                                                       cfg.design_plant.altitude_ft))
+        from bench.errors import TrimError
+        try:
+            linearized = linearized_design_plant(plant_cfg, cfg.design_plant.speed_fps,
+                                                 cfg.design_plant.altitude_ft)
+        except TrimError as exc:                   # named as the alpha autopilot's design point is
+            raise TrimError(f"controller.design_plant: the design point cannot be trimmed: {exc}") from None
+        cfg.with_design_plant(*linearized)
     check_plant_dimensions(cfg, plant, plant_type)
     design = cfg.design
     model = design.closed_loop()
