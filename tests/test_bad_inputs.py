@@ -182,6 +182,14 @@ CATALOGUE: list[tuple[str, list[str], int, str]] = [
     ("a channel named as the control", ["run", "f16_600_baseline", "--set",
                                         "plant.channels.u={{property: aero/qbar-psf}}", "--out", "{out}"], 2,
      "the log would hold two columns named 'u'"),
+    # bench margins linearises the mapping itself: its errors were tracebacks
+    ("margins, a property the model lacks", ["margins", "f16_600_baseline", "--set",
+                                             "plant.channels.mach.property=velocities/mach-typo", "--out", "{out}"],
+     2, "f16_600_baseline: cannot be flown: JSBSimMappingError: model 'f16' has no property named in the mapping: "
+        "plant.channels.mach.property"),
+    ("margins, a reversed control scale", ["margins", "f16_600_baseline", "--set",
+                                           "plant.controls.elevator.scale=-2.293577981651376", "--out", "{out}"], 2,
+     "plant.controls.elevator.scale (-2.29358): a command moves plant.controls.elevator.position"),
     # a baseline has no law to refuse it, but its reference model would diverge to 1e84
     ("unstable simple design, baseline", ["run", "simple_baseline", "--set", "controller.k_state=[-8,-4]",
                                           "--out", "{out}"], 2, "controller.k_p, k_i, k_state"),

@@ -38,10 +38,14 @@ def scenario_loop(scenario, source: str | Path = "scenario"):
         has no second-order actuator to put in the loop.
     bench.errors.UntrimmableError
         If its design point or flight condition cannot be trimmed.
+    bench.errors.UnflyableScenarioError
+        If its mapping does not fit the model (a property it lacks, a control that does not
+        move its surface one for one).
     """
     from bench.flight.build import aircraft_derivatives, flight_condition_derivatives, mapping_actuator_mode
     from bench.analysis.flight_analysis import baseline_loop, loop_margins
-    from bench.errors import ScenarioError, TrimError, UntrimmableError
+    from bench.errors import (JSBSimMappingError, ScenarioError, TrimError, UnflyableScenarioError,
+                              UntrimmableError)
     from bench.config.scenario import AlphaAutopilotConfig
     from bench.sim.plants.flying_wing import flying_wing_mapping
     from controllers.alpha_autopilot import AlphaLoopDesign, PitchRateInversion
@@ -63,6 +67,8 @@ def scenario_loop(scenario, source: str | Path = "scenario"):
         true_d = flight_condition_derivatives(plant, *flight, scenario.uncertainty.input_gain)
     except TrimError as exc:
         raise UntrimmableError(f"{source}: cannot be flown: {exc}") from exc
+    except JSBSimMappingError as exc:          # as bench run words it (assemble_named)
+        raise UnflyableScenarioError(f"{source}: cannot be flown: JSBSimMappingError: {exc}") from exc
     design = AlphaLoopDesign(design_d, cfg.omega_n_rad_s, cfg.zeta)
     inversion = PitchRateInversion(design_d, design.tau_q_s)
     L, _, _ = baseline_loop(true_d, design, inversion, *mode)
