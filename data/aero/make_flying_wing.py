@@ -4,7 +4,7 @@ This script is the single source of every number in
 ``aircraft/flying_wing/flying_wing.xml`` and ``aircraft/flying_wing/Engines/*.xml``:
 edit the parameters here and run::
 
-    /work/venv/bin/python data/aero/make_flying_wing.py
+    python data/aero/make_flying_wing.py
 
 The aircraft is a made-up tailless UCAV-class flying wing (X-45A/X-47A-like
 planform, scaled to 20,000 lb).  Each aerodynamic table is computed from a
