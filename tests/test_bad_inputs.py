@@ -168,7 +168,7 @@ CATALOGUE: list[tuple[str, list[str], int, str]] = [
     ("departure bound the trim is outside", ["run", "f16_600_baseline", "--set", "plant.departure.alpha.max=0.5",
                                              "--out", "{out}"], 2,
      "is outside its departure bounds (plant.departure) already: alpha: aero/alpha-deg = 1.307 outside [-10, 0.5]"),
-    # a scale of 0: a departure bound that never trips, an output drawn flat
+    # a scale of 0: an output drawn flat; a departure bound's, named at its own key
     ("departure bound of scale 0", ["run", "f16_600_baseline", "--set", "plant.departure.q.scale=0",
                                     "--out", "{out}"], 2, "key 'plant.departure.q.scale': scale must not be 0"),
     ("output display scale 0", ["run", "f16_600_baseline", "--set", "plant.outputs.alpha.display_scale=0",
