@@ -76,6 +76,8 @@ FILES: dict[str, str | bytes] = {
     "binary_tag.yaml": SIMPLE + "description: !!binary aGVsbG8=\n",
     "set_tag.yaml": SIMPLE + "controller: {k_state: !!set {8: null, 4: null}}\n",
     "empty.yaml": "# nothing yet\n",
+    "typo_mapping.yaml": "extends: aircraft/f16\nplant: {states: {alpha_rad: {property: aero/alpha-radd}}}\n",
+    "slow_mapping.yaml": "extends: aircraft/f16\nplant: {trim: {speed_fps: 40}}\n",
     "a_file": "not a directory\n",
     "not_a_log.parquet": b"",   # replaced by a real Parquet file without bench metadata
 }
@@ -225,6 +227,53 @@ CATALOGUE: list[tuple[str, list[str], int, str]] = [
     ("a control that moves another surface, by trim", ["trim", "--scenario", "aircraft/f16", "--set",
                                                        "plant.controls.elevator.property=fcs/rudder-cmd-norm"], 2,
      "did not move plant.controls.elevator.position"),
+    # the alpha autopilot's design measures x = [alpha, q] (rad, rad/s) and controls y = alpha
+    ("alpha autopilot, alpha state of reversed sign", ["run", "f16_600_baseline", "--set",
+                                                       "plant.states.alpha_rad.scale=-1", "--out", "{out}"], 2,
+     "plant.states: the alpha autopilot measures x = [alpha - alpha_trim in rad, q in rad/s]"),
+    ("alpha autopilot, alpha state in degrees", ["run", "f16_600_baseline", "--set",
+                                                 "plant.states.alpha_rad.scale=57.29577951308232", "--out",
+                                                 "{out}"], 2, "alpha_rad: aero/alpha-rad x 57.2958"),
+    ("alpha autopilot, a third state", ["run", "f16_600_baseline", "--set",
+                                        "plant.states.theta_rad={{property: attitude/theta-rad}}", "--out", "{out}"],
+     2, "map exactly two states"),
+    ("alpha autopilot, output of reversed sign", ["run", "f16_600_baseline", "--set",
+                                                  "plant.outputs.alpha.of={{alpha_rad: -1.0}}", "--out", "{out}"], 2,
+     "plant.outputs: the alpha autopilot controls y = alpha - alpha_trim in rad"),
+    ("margins, a mapping without alpha", ["margins", "f16_600_baseline", "--set",
+                                          "plant.states.alpha_rad.property=aero/alpha-radd", "--out", "{out}"], 2,
+     "alpha_rad: aero/alpha-radd x 1"),
+    # trim and linearize --scenario name the file whose plant section fails, as run does
+    ("trim of a mapping with a misspelt property", ["trim", "--scenario", "{d}/typo_mapping.yaml"], 2,
+     "typo_mapping.yaml: model 'f16' has no property named in the mapping: plant.states.alpha_rad.property"),
+    ("linearize of a mapping that does not trim", ["linearize", "--scenario", "{d}/slow_mapping.yaml"], 2,
+     "slow_mapping.yaml: trim failed at f16: V = 40 ft/s"),
+    # a trim outside the mapping's own departure bounds departed at t = 0, reported as the loop's
+    ("departure bound the trim is outside", ["run", "f16_600_baseline", "--set", "plant.departure.alpha.max=0.5",
+                                             "--out", "{out}"], 2,
+     "is outside its departure bounds (plant.departure) already: alpha: aero/alpha-deg = 1.307 outside [-10, 0.5]"),
+    # a scale of 0: an output drawn flat; a departure bound's, named at its own key
+    ("departure bound of scale 0", ["run", "f16_600_baseline", "--set", "plant.departure.q.scale=0",
+                                    "--out", "{out}"], 2, "key 'plant.departure.q.scale': scale must not be 0"),
+    ("output display scale 0", ["run", "f16_600_baseline", "--set", "plant.outputs.alpha.display_scale=0",
+                                "--out", "{out}"], 2,
+     "key 'plant.outputs.alpha.display_scale': display_scale must not be 0"),
+    # two log columns of one name: Parquet refused them after the whole flight, in a traceback
+    ("a channel named as a control's logged column", ["run", "f16_600_baseline", "--set",
+                                                      "plant.channels.elevator_pos_rad={{property: fcs/elevator-pos-rad}}",
+                                                      "--out", "{out}"], 2,
+     "the log would hold two columns named 'elevator_pos_rad'"),
+    ("a channel named as the control", ["run", "f16_600_baseline", "--set",
+                                        "plant.channels.u={{property: aero/qbar-psf}}", "--out", "{out}"], 2,
+     "the log would hold two columns named 'u'"),
+    # bench margins linearises the mapping itself: its errors were tracebacks
+    ("margins, a property the model lacks", ["margins", "f16_600_baseline", "--set",
+                                             "plant.channels.mach.property=velocities/mach-typo", "--out", "{out}"],
+     2, "f16_600_baseline: cannot be flown: JSBSimMappingError: model 'f16' has no property named in the mapping: "
+        "plant.channels.mach.property"),
+    ("margins, a reversed control scale", ["margins", "f16_600_baseline", "--set",
+                                           "plant.controls.elevator.scale=-2.293577981651376", "--out", "{out}"], 2,
+     "plant.controls.elevator.scale (-2.29358): a command moves plant.controls.elevator.position"),
     # a baseline has no law to refuse it, but its reference model would diverge to 1e84
     ("unstable simple design, baseline", ["run", "simple_baseline", "--set", "controller.k_state=[-8,-4]",
                                           "--out", "{out}"], 2, "controller.k_p, k_i, k_state"),

@@ -39,7 +39,9 @@ def scenario_loop(scenario, source: str | Path = "scenario"):
     bench.errors.UntrimmableError
         If its design point or flight condition cannot be trimmed.
     bench.errors.UnflyableScenarioError
-        If its loop cannot be designed or analysed (gains that overflow a float).
+        If its loop cannot be designed or analysed (gains that overflow a float), or its
+        mapping does not fit the model (a property it lacks, a control that does not move its
+        surface one for one).
     """
     from bench.flight.build import aircraft_derivatives, flight_condition_derivatives, mapping_actuator_mode
     from bench.analysis.flight_analysis import baseline_loop, loop_margins

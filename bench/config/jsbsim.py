@@ -118,18 +118,21 @@ def resolve_model(model: str) -> tuple[Path, str]:
 
 
 # ------------------------------------------------------------------------ pieces
+def _nonzero(v: float, info: ValidationInfo) -> float:
+    """A scale of 0 reads every value as 0: a state or channel that never moves, a departure
+    bound that never trips, an output drawn flat."""
+    if v == 0:
+        raise ValueError(f"{info.field_name} must not be 0")
+    return v
+
+
 class PropertyScale(StrictModel):
     """A JSBSim property read as ``scale * value`` (controller or log units per property unit)."""
 
     property: str = Field(min_length=1)
     scale: float = Field(1.0, description="units of the bench quantity per property unit")
 
-    @field_validator("scale")
-    @classmethod
-    def _nonzero(cls, v):
-        if v == 0:
-            raise ValueError("scale must not be 0")
-        return v
+    _nonzero = field_validator("scale")(_nonzero)
 
 
 def check_second_order_mode(wn_rad_s: float, zeta: float) -> None:
@@ -262,6 +265,8 @@ class OutputConfig(StrictModel):
     display_label: str | None = Field(None, description="label in plots (default: label)")
     display_scale: float = Field(1.0, description="display units per controller unit")
 
+    _nonzero = field_validator("display_scale")(_nonzero)
+
     @field_validator("of")
     @classmethod
     def _some_weight(cls, of: dict[str, float]) -> dict[str, float]:
@@ -284,14 +289,14 @@ class BoundConfig(StrictModel):
         None, description="the departure message, a format string of {value} (the bounded quantity: "
         "scale (property - trim)), {abs_value}, {min} and {max}; default: names the property")
 
+    _nonzero = field_validator("scale")(_nonzero)
+
     @model_validator(mode="after")
     def _some_bound(self):
         if self.min is None and self.max is None:
             raise ValueError("give at least one of 'min' and 'max'")
         if self.min is not None and self.max is not None and not self.min < self.max:
             raise ValueError("min must be below max")
-        if self.scale == 0:
-            raise ValueError("scale must not be 0")
         if self.message is not None:
             try:
                 self.message.format(value=1.0, abs_value=1.0, min=0.0, max=2.0)
@@ -314,6 +319,11 @@ class TrimConfig(StrictModel):
 
 
 # ------------------------------------------------------------------------- plant
+#: Eq. (41)'s measurement ``x = [alpha - alpha_trim, q]`` (rad, rad/s) as mapped states:
+#: ``(property, scale)`` of each, in order.
+SHORT_PERIOD_STATES = (("aero/alpha-rad", 1.0), ("velocities/q-rad_sec", 1.0))
+
+
 class JSBSimPlantConfig(StrictModel):
     """Any JSBSim aircraft, trimmed in level flight and flown through mapped controls."""
 
@@ -354,6 +364,29 @@ class JSBSimPlantConfig(StrictModel):
             v = model_beside(v, scenario_file)
         resolve_model(v)  # JSBSimMappingError is a ValueError: pydantic reports it on plant.model
         return v
+
+    def measures_short_period(self) -> bool:
+        """Whether the states are Eq. (41)'s, ``x = [alpha - alpha_trim, q]`` in rad and rad/s,
+        in that order (:data:`SHORT_PERIOD_STATES`): what the alpha autopilot's design and the
+        short-period loop margins take the measurement to be."""
+        return tuple((s.property, s.scale) for s in self.states.values()) == SHORT_PERIOD_STATES
+
+    def alpha_autopilot_problem(self) -> str | None:
+        """Why the alpha autopilot (Fig. 13), designed on Eq. (41), cannot fly this mapping, or
+        None: it measures ``x = [alpha - alpha_trim (rad), q (rad/s)]`` and controls ``y = alpha
+        - alpha_trim (rad)``.  Any other states or output fly a loop of the wrong sign, gain or
+        shape (a state of scale -1 departs; alpha in degrees tracks to 190 % of the command)."""
+        if not self.measures_short_period():
+            mapped = ", ".join(f"{n}: {s.property} x {s.scale:g}" for n, s in self.states.items())
+            return (f"plant.states: the alpha autopilot measures x = [alpha - alpha_trim in rad, q in "
+                    f"rad/s], in that order: map exactly two states, {{property: aero/alpha-rad}} then "
+                    f"{{property: velocities/q-rad_sec}}, each of scale 1 (this mapping has {mapped})")
+        alpha = next(iter(self.states))
+        if len(self.outputs) != 1 or next(iter(self.outputs.values())).of != {alpha: 1.0}:
+            mapped = ", ".join(f"{n}: {dict(o.of)}" for n, o in self.outputs.items())
+            return (f"plant.outputs: the alpha autopilot controls y = alpha - alpha_trim in rad: map "
+                    f"one output, of: {{{alpha}: 1.0}} (this mapping has {mapped})")
+        return None
 
     @model_validator(mode="after")
     def _names(self):

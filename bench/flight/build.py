@@ -284,8 +284,13 @@ def build_state_space_controller(cfg: StateSpaceControllerConfig, law_cfg, plant
     from controllers.state_space import feedback_lti
     plant_type = plant_cfg.type
     if cfg.design_plant is not None:
-        cfg.with_design_plant(*linearized_design_plant(plant_cfg, cfg.design_plant.speed_fps,
-                                                       cfg.design_plant.altitude_ft))
+        from bench.errors import TrimError
+        try:
+            linearized = linearized_design_plant(plant_cfg, cfg.design_plant.speed_fps,
+                                                 cfg.design_plant.altitude_ft)
+        except TrimError as exc:                   # named as the alpha autopilot's design point is
+            raise TrimError(f"controller.design_plant: the design point cannot be trimmed: {exc}") from None
+        cfg.with_design_plant(*linearized)
     check_plant_dimensions(cfg, plant, plant_type)
     design = cfg.design
     model = design.closed_loop()
@@ -310,7 +315,8 @@ def build_state_space_controller(cfg: StateSpaceControllerConfig, law_cfg, plant
         if A_t.shape == design.A.shape and B_t.shape == design.B.shape:   # every state measured
             f_u = B_t
             facts["true_linearisation"] = {"A": A_t.tolist(), "B": B_t.tolist()}
-    elif aircraft and d["n"] == 2 and actuator_mode(plant) is not None:   # x = [alpha, q]
+    elif (aircraft and (plant_type == "flying_wing" or plant_cfg.measures_short_period())
+          and actuator_mode(plant) is not None):                        # x = [alpha, q]
         import control
         from bench.analysis.flight_analysis import actuator_model, margins_of_loop, short_period_plant
         true_d = flight_condition_derivatives(plant_cfg, plant.speed_fps, plant.altitude_ft,
@@ -344,14 +350,31 @@ def build_plant(cfg, dt_s: float) -> Plant:
         return PolynomialPlant(model, dt_s, x0, cfg.state_bound, state_names=cfg.states,
                                channel_names=tuple(cfg.channels), output_labels=cfg.output_labels,
                                info={"plant": "polynomial"}, measured=measured)
-    if cfg.type == "flying_wing":                   # the wing's mapping, flown by the generic plant
+    if cfg.type in ("flying_wing", "jsbsim"):       # the wing's mapping, flown by the generic plant
         from bench.sim.plants.flying_wing import flying_wing_mapping
         from bench.sim.plants.jsbsim import JSBSimPlant
-        return JSBSimPlant(flying_wing_mapping(cfg), dt_s)
-    if cfg.type == "jsbsim":
-        from bench.sim.plants.jsbsim import JSBSimPlant
-        return JSBSimPlant(cfg, dt_s)
+        return _inside_its_bounds(JSBSimPlant(flying_wing_mapping(cfg) if cfg.type == "flying_wing"
+                                              else cfg, dt_s))
     raise TypeError(f"no plant for plant type {cfg.type!r}")   # the schema admits no other
+
+
+def _inside_its_bounds(plant):
+    """The trimmed aircraft ``plant``, refused if its trim already lies outside its departure
+    bounds (``plant.departure``): every run of it would depart at t = 0 and be reported as a
+    departure of the loop.  (Checked on the aircraft flown, not on a design point's trim.)
+
+    Raises
+    ------
+    bench.errors.TrimError
+        Naming the aircraft, its condition and the bound it is outside.
+    """
+    from bench.errors import TrimError
+    outside = plant.departure()
+    if outside is not None:
+        raise TrimError(f"{plant.model_name} trimmed at V = {plant.speed_fps:g} ft/s, h = "
+                        f"{plant.altitude_ft:g} ft is outside its departure bounds (plant.departure) "
+                        f"already: {outside}; every run would depart at t = 0")
+    return plant
 
 
 def assemble(scenario: Scenario) -> Assembly:
@@ -405,5 +428,15 @@ def check_dimensions(plant: Plant, controller: Controller, command: CommandVecto
     if controller.n_plant_inputs != plant.n_controls:
         problems.append(f"the controller drives {controller.n_plant_inputs} input(s), the plant "
                         f"has {plant.n_controls}")
+    else:
+        from collections import Counter
+        from bench.sim.runner import log_columns
+        twice = [name for name, n in Counter(log_columns(plant, controller)).items() if n > 1]
+        if twice:     # the log is written after the flight: Parquet refuses duplicate names
+            problems.append(
+                f"the log would hold two columns named {', '.join(map(repr, twice))}: the plant's "
+                f"channels (plant.channels, and a mapped control's <name>_cmd/_act/_act_rate/_pos_<unit> "
+                f"columns) share the log with time_s, y_cmd, y and the controller's signals; rename "
+                f"the channel (or set the control's log_channels: false)")
     if problems:
         raise ValueError("; ".join(problems))
