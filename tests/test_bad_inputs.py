@@ -204,6 +204,11 @@ CATALOGUE: list[tuple[str, list[str], int, str]] = [
     ("a PI gain that overflows the design loop", ["run", "simple_baseline", "--set", "controller.k_p=1e308",
                                                   "--out", "{out}"], 2,
      "simple_baseline.yaml: cannot be flown: the design closed loop A_hat, B_hat of Eq. (11) overflows"),
+    # omega_n 1e150: numpy's "Array must not contain infs or NaNs" from the design
+    ("alpha loop faster than the step", ["run", "flying_wing_600_baseline", "--set",
+                                         "controller.omega_n_rad_s=1e150", "--out", "{out}"], 2,
+     "controller: the q loop's bandwidth 1/tau_q = 2 zeta omega_n = 1.4e+150 rad/s (omega_n_rad_s 1e+150, "
+     "zeta 0.7) is at or above the Nyquist frequency pi / dt_s = 1257 rad/s"),
     ("simple PI without integral gain", ["run", "simple_baseline", "--set", "controller.k_i=0", "--out", "{out}"],
      2, "key 'controller.k_i': must not be 0"),
     ("departure bound beyond the aero tables", ["run", "flying_wing_600_baseline", "--set",
@@ -425,9 +430,10 @@ CATALOGUE: list[tuple[str, list[str], int, str]] = [
      2, "bench evaluate: --failures is empty"),
     ("an empty scenario name", ["run", "", "--out", "{out}"], 2, "bench run: the scenario is empty; give a value"),
     # bench margins designs the loop itself: its ValueErrors were tracebacks, as assembly's are not
+    # (an alpha loop this fast is now refused when the scenario is validated, as a run refuses it)
     ("margins of gains that overflow", ["margins", "flying_wing_600_baseline", "--set",
                                         "controller.omega_n_rad_s=1e150", "--out", "{out}"], 2,
-     "flying_wing_600_baseline: cannot be flown: "),
+     "controller: the q loop's bandwidth 1/tau_q"),
     ("margins of an input gain that overflows", ["margins", "flying_wing_600_baseline", "--set",
                                                  "uncertainty.input_gain=1e308", "--out", "{out}"], 2,
      "flying_wing_600_baseline: cannot be flown: "),

@@ -629,6 +629,17 @@ class Scenario(StrictModel):
             raise ValueError(f"uncertainty.transport_delay_s = {self.uncertainty.transport_delay_s:g} s is "
                              f"at or beyond the run's end (duration_s = {self.duration_s:g} s): no "
                              f"command would reach the plant, which would fly open loop")
+        if isinstance(self.controller, AlphaAutopilotConfig):
+            # the inverting q loop closes at 1/tau_q = 2 zeta omega_n (Eq. 48); at or above the
+            # step's Nyquist frequency no sampled loop follows it (omega_n 1e150 reached numpy as
+            # "Array must not contain infs or NaNs")
+            q_loop_rad_s = 2.0 * self.controller.zeta * self.controller.omega_n_rad_s
+            if q_loop_rad_s >= nyquist_rad_s:
+                raise ValueError(f"controller: the q loop's bandwidth 1/tau_q = 2 zeta omega_n = {q_loop_rad_s:.4g} "
+                                 f"rad/s (omega_n_rad_s {self.controller.omega_n_rad_s:g}, zeta "
+                                 f"{self.controller.zeta:g}) is at or above the Nyquist frequency pi / dt_s = "
+                                 f"{nyquist_rad_s:.4g} rad/s of dt_s {self.dt_s:g} s: no loop sampled at that "
+                                 f"step can be that fast; lower omega_n_rad_s or zeta, or shorten dt_s")
         flies = CONTROLLER_PLANTS.get(self.controller.type)
         if flies is not None and self.plant.type not in flies:
             raise ValueError(f"controller {self.controller.type!r} cannot fly plant {self.plant.type!r} "
