@@ -231,3 +231,13 @@ def test_run_warns_of_a_set_on_a_law_that_is_not_enabled(tmp_path, capsys):
                  "--out", str(tmp_path / "r")]) == 0
     assert "--set mrac.gamma changes nothing: the mrac law is not enabled in this run (it flies l1)" \
         in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("module", ["bench", "bench.cli"])
+def test_python_dash_m_runs_the_bench_command(module):
+    """``python -m bench`` and ``python -m bench.cli`` are the ``bench`` command."""
+    import subprocess
+    import sys
+    done = subprocess.run([sys.executable, "-m", module, "list"], capture_output=True, text=True, timeout=120)
+    assert done.returncode == 0, done.stderr
+    assert "simple_augmented" in done.stdout
