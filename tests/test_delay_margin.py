@@ -136,6 +136,16 @@ def test_a_largest_delay_beyond_the_run_is_cut_to_the_run():
     assert math.isfinite(r["variants"]["baseline"]["margin_s"]) and max(t["delay_s"] for t in trials) < 3.0
 
 
+def test_a_delay_the_command_never_gets_through_within_the_run_fails():
+    """The command starts at 1 s of a 1.2-s run: beyond 0.2 s of delay the plant never moves,
+    so its error is exactly 100 % of the peak of y_model, which passed the bound and made the
+    margin 'above' the 1-s search limit.  It fails: the margin is at most the 0.2 s the run
+    leaves after the command."""
+    r = delay_margins("simple_baseline", {"duration_s": 1.2}, variants=("baseline",))
+    m = r["variants"]["baseline"]
+    assert m["status"] != "above_max" and m["margin_s"] < 0.2
+
+
 def test_a_command_that_never_moves_is_warned_of_and_its_margin_not_judged(capsys):
     """y_model stays 0: the undelayed run's error in % of it is NaN, no '0 ms (fails without delay)'."""
     assert main(["delay-margin", "simple_augmented", "--set", "duration_s=1", "--native-dt", "--quiet"]) == 0

@@ -133,7 +133,7 @@ def markdown(card: Mapping) -> str:
     lines = [f"# Scorecard: {', '.join(Path(s).stem for s in card['scenarios'])}", "",
              f"Budgets: Monte Carlo {_draws(card)}, worst-case search {_search_runs(card)}, delay margin {_delay_resolution(card)}, "
              f"gain margin to {b['gain_tolerance_db']:g} dB. Wall time {card.get('wall_time_s', float('nan')):.0f} s. "
-             f"A run *flies* when it does not depart and its peak |y - y_model| stays within "
+             f"A run *flies* when it does not depart and its peak |y - y_model| stays below "
              f"{card['tracking_bound_pct']:g} % of the peak of y_model.", "",
              head, rule,
              row("peak \\|y - y_model\\|, % of peak y_model", lambda v: _num(nominal(v).get("peak_tracking_error_pct"))),
@@ -294,7 +294,7 @@ def write_figure(card: Mapping, path: Path) -> Path:
     b = card["budgets"]
     a_txt.text(0.0, 1.0, "\n".join([
         "Scorecard of " + ", ".join(Path(s).stem for s in card["scenarios"]),
-        f"flies: no departure, peak error <= {card['tracking_bound_pct']:g} %",
+        f"flies: no departure, peak error < {card['tracking_bound_pct']:g} %",
         f"delay margin to {1e3 * b['delay_tolerance_s']:g} ms, gain to {b['gain_tolerance_db']:g} dB",
         f"Monte Carlo: {card.get('ranges') or 'not run'}",
         f"wall time {card.get('wall_time_s', float('nan')):.0f} s", "",

@@ -4,7 +4,8 @@ linear prediction for the baseline beside it.
 The margin is the largest transport delay in the control path
 (``uncertainty.transport_delay_s``, :mod:`bench.sim.uncertainty`) with which the whole scenario
 flies **without departing and within the tracking bound**: the peak model-following error
-``|y - y_model|`` at most :data:`TRACKING_BOUND_PCT` % of the peak ``|y_model|``.
+``|y - y_model|`` below :data:`TRACKING_BOUND_PCT` % of the peak ``|y_model|`` (strictly: a
+plant the delayed command never reaches within the run errs by exactly 100 %).
 
 Why that bound: departure alone misses the loops that a delay turns into a sustained
 oscillation which the rate and position limits keep inside the envelope; an error as large
@@ -115,11 +116,13 @@ class VariantMargin:
 
 
 def passes_bound(summary: Mapping, bound_pct: float) -> bool:
-    """Whether a run flew: no departure and peak ``|y - y_model|`` within ``bound_pct`` % of
-    peak ``|y_model|`` (the criterion of every nonlinear margin of the bench)."""
+    """Whether a run flew: no departure and peak ``|y - y_model|`` below ``bound_pct`` % of
+    peak ``|y_model|`` (the criterion of every nonlinear margin of the bench).  Strictly below:
+    an output that never moves errs by exactly 100 % of ``y_model``, which a delay longer than
+    the run's time after its command gives, and is no loop that flies."""
     m = summary["metrics"]
     err = m["peak_tracking_error_pct"]
-    return (not summary["run"]["departed"]) and math.isfinite(err) and err <= bound_pct
+    return (not summary["run"]["departed"]) and math.isfinite(err) and err < bound_pct
 
 
 def judged(departed: bool, peak_tracking_error_pct: float) -> bool:
@@ -407,7 +410,7 @@ def format_report(result: Mapping) -> str:
     own = result.get("own_delay_s") or 0.0
     beyond = f" beyond the scenario's own {1e3 * own:g} ms" if own else ""
     lines = [f"{result['scenario']}: time-delay margin (largest delay{beyond} that flies without departing "
-             f"and with peak |y - y_model| <= {result['tracking_bound_pct']:g} % of peak |y_model|)",
+             f"and with peak |y - y_model| < {result['tracking_bound_pct']:g} % of peak |y_model|)",
              f"  bisection in steps of {1e3 * result['dt_s']:g} ms (scenario dt {1e3 * result['scenario_dt_s']:g} ms)",
              *variant_lines(result)]
     for name, m in result["variants"].items():

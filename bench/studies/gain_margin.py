@@ -7,7 +7,7 @@ L1 flight tests measure both on the nonlinear simulation): a gain ``k`` is inser
 plant input (``uncertainty.input_gain``, :mod:`bench.sim.uncertainty`: the plant receives
 ``k u``), and the margin is the range of ``k`` over which the whole scenario flies **without
 departing and within the tracking bound** of the delay margin
-(:func:`bench.studies.delay_margin.passes_bound`: peak ``|y - y_model|`` at most
+(:func:`bench.studies.delay_margin.passes_bound`: peak ``|y - y_model|`` below
 :data:`~bench.studies.delay_margin.TRACKING_BOUND_PCT` % of peak ``|y_model|``).
 
 Raising the gain of a loop with rate-limited surfaces rarely makes it diverge: where the linear
@@ -291,7 +291,7 @@ def failing_how(m: Mapping) -> str:
 def format_report(result: Mapping) -> str:
     """The margins as a few lines of text (dB)."""
     lines = [f"{result['scenario']}: loop-gain margin (gain at the plant input over which the loop "
-             f"flies without departing and with peak |y - y_model| <= {result['tracking_bound_pct']:g} % "
+             f"flies without departing and with peak |y - y_model| < {result['tracking_bound_pct']:g} % "
              f"of peak |y_model|), grid {result['tolerance_db']:g} dB", *variant_lines(result)]
     for name, dirs in result["variants"].items():
         parts = [f"{d}: {describe(m)}" + (f", {failing_how(m)}" if failing_how(m) else "")
