@@ -90,3 +90,22 @@ def test_the_flying_wing_linearisation_matches_jsbsims_fglinearization():
     idx = [names.index(n) for n in FG_STATE_NAMES]
     A_fg = np.array(lin.system_matrix)[np.ix_(idx, idx)]
     np.testing.assert_allclose(ours.A[1:3, 1:3], A_fg[1:3, 1:3], rtol=1e-4)
+
+
+def test_an_unstable_plant_has_a_lower_gain_margin_where_less_gain_destabilises():
+    """P = 1/(s - 1) closed by K = -4 (L = 4/(s - 1), closed-loop pole -3): any gain below
+    1/4 at the plant input leaves the pole in the right half plane, a lower margin of
+    20 log10(1/4) = -12.04 dB at the phase crossover w = 0; no gain above 1 destabilises."""
+    import control
+    from bench.analysis.flight_analysis import margins_of_loop
+    m = margins_of_loop(control.ss(control.tf([1.0], [1.0, -1.0])), control.ss([], [], [], [[-4.0]]))
+    assert m["linear_closed_loop_stable"] and m["gain_margin_db"] is None
+    assert m["gain_margin_down_db"] == pytest.approx(20.0 * np.log10(0.25), abs=1e-9)
+    assert m["gain_margin_down_crossover_rad_s"] == pytest.approx(0.0, abs=1e-9)
+
+
+def test_the_design_point_loop_has_no_lower_gain_margin(design300):
+    """The wing's short period is stable: no gain reduction destabilises its loop."""
+    d, design, inv = design300
+    m = loop_margins(d, design, inv, WN_ACT, ZETA_ACT)
+    assert m["gain_margin_down_db"] is None and m["gain_margin_db"] > 0

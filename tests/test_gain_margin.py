@@ -10,8 +10,8 @@ import control
 import pytest
 
 from bench.cli import main
-from bench.studies.gain_margin import (LIMIT_CYCLE_FACTOR, fly_gain, gain_margins, linear_gain_margins,
-                               linear_gain_prediction)
+from bench.analysis.flight_analysis import linear_gain_margins
+from bench.studies.gain_margin import LIMIT_CYCLE_FACTOR, fly_gain, gain_margins, linear_gain_prediction
 from bench.config.scenario import load_scenario
 from bench.flight.experiment import run_scenario
 

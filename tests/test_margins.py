@@ -43,7 +43,11 @@ def test_margins_plots_the_loop_whose_margins_the_run_summary_reports(scenario, 
     assert main(["margins", scenario, "--out", str(out),
                  *(f for k, v in overrides.items() for f in ("--set", f"{k}={v}"))]) == 0
     margins = json.loads((out / "margins.json").read_text())
-    assert margins == pytest.approx(summary["design"]["margins"], rel=1e-12)
+    reported = summary["design"]["margins"]
+    assert margins.keys() == reported.keys()
+    for key, value in reported.items():        # a margin that does not exist is None in both
+        assert margins[key] == (value if value is None or isinstance(value, bool)
+                                else pytest.approx(value, rel=1e-12)), key
     assert margins["transport_delay_s"] == overrides.get("uncertainty.transport_delay_s", 0.0)
     assert margins["gain_margin_db"] > 0 and margins["phase_margin_deg"] > 0
     for name in ("bode.png", "nichols.png"):

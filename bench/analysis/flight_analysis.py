@@ -88,6 +88,33 @@ def stability_margins(L: control.StateSpace, returnall: bool = False) -> tuple:
     return gm, pm, w_pc, w_gc
 
 
+def linear_gain_margins(L) -> dict:
+    """Upward and downward gain margins of a SISO return ratio ``L`` (negative feedback), dB.
+
+    Returns plain data: ``upper_db`` (smallest phase-crossover gain above 1) and ``lower_db``
+    (largest below 1, negative), each None when there is none (infinite margin that way), the
+    phase-crossover frequencies (rad/s), and whether the linear loop is stable at ``k = 1``.
+    """
+    gm, _, w_pc, _ = stability_margins(L, returnall=True)
+    gm, w_pc = np.atleast_1d(gm).astype(float), np.atleast_1d(w_pc).astype(float)
+    ok = np.isfinite(gm) & (gm > 0) & np.isfinite(w_pc)
+    gm, w_pc = gm[ok], w_pc[ok]
+    up, down = gm > 1.0, gm < 1.0
+    stable = bool(np.max(control.poles(control.feedback(L, 1)).real) < 0)
+
+    def _db(mask, pick):
+        if not np.any(mask):
+            return None, None
+        i = np.flatnonzero(mask)[pick(gm[mask])]
+        return float(20.0 * math.log10(gm[i])), float(w_pc[i])
+
+    upper_db, w_up = _db(up, np.argmin)
+    lower_db, w_down = _db(down, np.argmax)
+    return {"upper_db": upper_db, "upper_crossover_rad_s": w_up,
+            "lower_db": lower_db, "lower_crossover_rad_s": w_down,
+            "linear_closed_loop_stable": stable}
+
+
 def loop_margins(true_derivs: ShortPeriodDerivatives, design: AlphaLoopDesign,
                  inversion: PitchRateInversion, wn_rad_s: float, zeta: float,
                  transport_delay_s: float = 0.0) -> dict:
@@ -101,8 +128,12 @@ def margins_of_loop(P: control.StateSpace, K: control.StateSpace, transport_dela
     """Gain/phase margins of the loop ``L = -K D P`` broken at the plant input, where ``D`` is
     the transport delay (:func:`transport_delay`) and ``K`` is closed with positive sign.
 
-    Returns plain data: gain margin (dB), phase margin (deg), crossover frequencies (rad/s),
-    the largest real part of the closed-loop poles (1/s), and the delay they include (s).
+    Returns plain data: the gain margins upward (``gain_margin_db``: the smallest
+    phase-crossover gain above 1, at ``phase_crossover_rad_s``) and downward
+    (``gain_margin_down_db``, negative: the largest below 1, which a loop around an unstable
+    plant has), each None where no gain that way destabilises (:func:`linear_gain_margins`),
+    the phase margin (deg) at the gain crossover (rad/s), the largest real part of the
+    closed-loop poles (1/s), and the delay they include (s).
     """
     with np.errstate(over="ignore", invalid="ignore"):    # an overflow is refused just below
         Pd = control.series(transport_delay(transport_delay_s), P) if transport_delay_s else P
@@ -111,16 +142,19 @@ def margins_of_loop(P: control.StateSpace, K: control.StateSpace, transport_dela
         raise ValueError("the loop L = -K P broken at the plant input has entries beyond double precision "
                          "(a gain in the loop, or at the plant input, too large to compute with): it has no "
                          "margins")
-    gm, pm, w_pc, w_gc = stability_margins(L)
+    _, pm, _, w_gc = stability_margins(L)
+    gains = linear_gain_margins(L)         # upward, and downward (an unstable plant's), apart
     poles = control.poles(control.feedback(Pd, K, sign=+1))
 
     def _finite(v):
         return float(v) if np.isfinite(v) else None
 
     return {
-        "gain_margin_db": _finite(20.0 * math.log10(gm)) if gm and np.isfinite(gm) and gm > 0 else None,
+        "gain_margin_db": gains["upper_db"],
+        "gain_margin_down_db": gains["lower_db"],
+        "gain_margin_down_crossover_rad_s": gains["lower_crossover_rad_s"],
         "phase_margin_deg": _finite(pm),
-        "phase_crossover_rad_s": _finite(w_pc),
+        "phase_crossover_rad_s": gains["upper_crossover_rad_s"],
         "gain_crossover_rad_s": _finite(w_gc),
         "max_closed_loop_real_part_per_s": float(np.max(poles.real)),
         "linear_closed_loop_stable": bool(np.max(poles.real) < 0.0),

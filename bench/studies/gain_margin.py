@@ -168,40 +168,11 @@ def variant_gain_margin(scenario: str | Path, variant: str, direction: str,
 
 
 # --------------------------------------------------------------------- linear prediction
-def linear_gain_margins(L) -> dict:
-    """Upward and downward gain margins of a SISO return ratio ``L`` (negative feedback), dB.
-
-    Returns plain data: ``upper_db`` (smallest phase-crossover gain above 1) and ``lower_db``
-    (largest below 1, negative), each None when there is none (infinite margin that way), the
-    phase-crossover frequencies (rad/s), and whether the linear loop is stable at ``k = 1``.
-    """
-    import control
-    from bench.analysis.flight_analysis import stability_margins
-    gm, _, w_pc, _ = stability_margins(L, returnall=True)
-    gm, w_pc = np.atleast_1d(gm).astype(float), np.atleast_1d(w_pc).astype(float)
-    ok = np.isfinite(gm) & (gm > 0) & np.isfinite(w_pc)
-    gm, w_pc = gm[ok], w_pc[ok]
-    up, down = gm > 1.0, gm < 1.0
-    stable = bool(np.max(control.poles(control.feedback(L, 1)).real) < 0)
-
-    def _db(mask, pick):
-        if not np.any(mask):
-            return None, None
-        i = np.flatnonzero(mask)[pick(gm[mask])]
-        return float(20.0 * math.log10(gm[i])), float(w_pc[i])
-
-    upper_db, w_up = _db(up, np.argmin)
-    lower_db, w_down = _db(down, np.argmax)
-    return {"upper_db": upper_db, "upper_crossover_rad_s": w_up,
-            "lower_db": lower_db, "lower_crossover_rad_s": w_down,
-            "linear_closed_loop_stable": stable}
-
-
 def linear_gain_prediction(scenario, source: str | Path = "scenario") -> dict | None:
     """The baseline's linear gain margins with the loop broken at the plant input, the
     scenario's own ``uncertainty.transport_delay_s`` in the loop as it flies; or None."""
     import control
-    from bench.analysis.flight_analysis import transport_delay
+    from bench.analysis.flight_analysis import linear_gain_margins, transport_delay
     from bench.studies.delay_margin import baseline_return_ratio
     L = baseline_return_ratio(scenario, source)
     if L is None:
