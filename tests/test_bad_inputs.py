@@ -209,6 +209,12 @@ CATALOGUE: list[tuple[str, list[str], int, str]] = [
                                          "controller.omega_n_rad_s=1e150", "--out", "{out}"], 2,
      "controller: the q loop's bandwidth 1/tau_q = 2 zeta omega_n = 1.4e+150 rad/s (omega_n_rad_s 1e+150, "
      "zeta 0.7) is at or above the Nyquist frequency pi / dt_s = 1257 rad/s"),
+    # "Input should be less than 1": a whole loss is a surface that no longer moves
+    ("a whole effectiveness loss", ["run", "flying_wing_600_baseline", "--set",
+                                    "failures=[{{type: effectiveness_loss, fraction: 1, start_s: 5}}]",
+                                    "--out", "{out}"], 2,
+     "fraction': 1 leaves the control no effect; a loss is a fraction in [0, 1). For a surface that no "
+     "longer moves, fly type surface_stuck"),
     ("simple PI without integral gain", ["run", "simple_baseline", "--set", "controller.k_i=0", "--out", "{out}"],
      2, "key 'controller.k_i': must not be 0"),
     ("departure bound beyond the aero tables", ["run", "flying_wing_600_baseline", "--set",

@@ -69,11 +69,21 @@ class _OnControl(_Failure):
     control: str | None = Field(None, description="the plant input (needed where there are several)")
 
 
+def _some_left(fraction: float) -> float:
+    """A loss below the whole: at 1 the plant would receive its trim input whatever the
+    command, which is a surface that no longer moves (``surface_stuck``, held where it is)."""
+    if fraction >= 1.0:
+        raise ValueError(f"{fraction:g} leaves the control no effect; a loss is a fraction in [0, 1). "
+                         f"For a surface that no longer moves, fly type surface_stuck")
+    return fraction
+
+
 class EffectivenessLoss(_OnControl):
     """The plant receives ``(1 - fraction)`` times its input (deviation from trim)."""
 
     type: Literal["effectiveness_loss"]
-    fraction: float = Field(ge=0, lt=1, allow_inf_nan=False, description="fraction lost, in [0, 1)")
+    fraction: Annotated[float, AfterValidator(_some_left)] = Field(
+        ge=0, allow_inf_nan=False, description="fraction lost, in [0, 1)")
 
 
 class SurfaceStuck(_OnControl):
