@@ -69,3 +69,35 @@ def test_a_workers_environment_is_the_commands(tmp_path):
     a worker must not pass that on to what it starts."""
     worker = _worker_facts(tmp_path)
     assert worker["env"] == worker["parent_env"], worker
+
+
+# A pool left by an interrupt while its workers fly, then the exit the ``bench`` executable takes
+# after an interrupt (:func:`bench.cli.app.console_main`: no interpreter finalisation).
+_INTERRUPTED_POOL = textwrap.dedent("""
+    import os, sys, time
+    from bench.parallel.workers import worker_pool
+
+    if __name__ == "__main__":
+        try:
+            with worker_pool(2) as pool:
+                jobs = [pool.submit(time.sleep, 30) for _ in range(4)]
+                time.sleep(1.0)                 # both workers are in their jobs
+                raise KeyboardInterrupt
+        except KeyboardInterrupt:
+            print("interrupted", flush=True)
+        os._exit(130)
+""")
+
+
+def test_a_pool_stopped_by_an_interrupt_frees_its_semaphores_before_the_block_is_left(tmp_path):
+    """A pool stopped by Ctrl-C or SIGTERM releases its queues' named semaphores before the
+    block is left: the command then exits without finalising the interpreter, and whatever
+    was left for the exit's finalisers was reported by the resource tracker as leaked
+    ("There appear to be 5 leaked semaphore objects")."""
+    script = tmp_path / "interrupted_pool.py"
+    script.write_text(_INTERRUPTED_POOL)
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join(p for p in sys.path if p)}
+    out = subprocess.run([sys.executable, str(script)], env=env, capture_output=True, text=True,
+                         timeout=120)
+    assert out.returncode == 130 and out.stdout.strip() == "interrupted", out.stderr
+    assert "leaked" not in out.stderr, out.stderr

@@ -225,13 +225,20 @@ def worker_pool(workers: int, imports: Sequence[str] = ()) -> Iterator[ProcessPo
 
 def _stop_now(pool: ProcessPoolExecutor, before: set) -> None:
     """Stop the workers of ``pool`` now, their jobs unfinished (left by Ctrl-C, SIGTERM or a
-    failure); ``before``: the child processes there were before the pool."""
+    failure); ``before``: the child processes there were before the pool.
+
+    The workers are killed first, and then the pool is shut down waiting for its manager
+    thread, which has nothing left to wait for: it closes the pool's queues, and their named
+    semaphores are freed (unlinked, and unregistered from the resource tracker) before the
+    block is left.  Without the wait the thread still held them when an interrupted command
+    exited, without finalising the interpreter (:func:`bench.cli.app.console_main`), and
+    the resource tracker reported them as leaked."""
     procs = [p for p in multiprocessing.active_children() if p not in before]
-    pool.shutdown(wait=False, cancel_futures=True)
     for proc in procs:                    # now, not once their jobs end
         proc.kill()
     for proc in procs:
         proc.join(timeout=10)
+    pool.shutdown(wait=True, cancel_futures=True)
 
 
 def done_future(fn, *args) -> Future:
