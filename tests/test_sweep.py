@@ -178,3 +178,25 @@ def test_a_point_drawn_again_is_flown_once_and_counted_at_every_draw(tmp_path):
         assert same["key"].nunique() == 1 and same["rms_tracking_error"].nunique() == 1
     from bench.studies.sweep.monte_carlo import summarise
     assert summarise(t).iloc[0]["draws"] == 8
+
+
+@pytest.mark.parametrize("text, field, value", [("[1]", None, None), ('{"status": "ok"}', None, None),
+                                               (None, "row", None), (None, "key", "other")],
+                         ids=["list", "no-params", "row-null", "other-key"])
+def test_a_damaged_case_record_is_flown_again_not_a_traceback(sweep_file, serial, tmp_path, text, field, value):
+    """A case file that is JSON but not the whole record of its case (a list, a record without
+    its parameters, a row that is not a mapping, another case's record) is flown again, as an
+    unreadable one is; it was read back as finished and the table's assembly failed with an
+    AttributeError, KeyError or TypeError."""
+    first = run_sweep(sweep_file, tmp_path, workers=1, progress=False)
+    key = first.table["key"].iloc[0]
+    path = case_path(tmp_path, key)
+    if text is None:
+        record = json.loads(path.read_text())
+        record[field] = value
+        text = json.dumps(record)
+    path.write_text(text)
+    again = run_sweep(sweep_file, tmp_path, workers=1, progress=False)
+    assert again.ran == [key]
+    assert json.loads(path.read_text())["key"] == key
+    pd.testing.assert_frame_equal(comparable(again.table), comparable(serial.table))

@@ -517,13 +517,23 @@ def write_case(out_dir: Path, record: Mapping) -> Path:
     return path
 
 
+#: What a case record holds for the table to be built from it (:func:`record_row`).
+RECORD_KEYS = ("key", "index", "variant", "params", "status", "error")
+
+
 def read_case(out_dir: Path, key: str) -> dict | None:
-    """A finished case's record, or None if it is absent, unreadable or not finished."""
+    """A finished case's record, or None (the case is flown again) if it is absent, unreadable,
+    not the whole record of case ``key`` (a damaged file, one edited by hand or written by
+    another program: JSON that is not an object, or lacks :data:`RECORD_KEYS`), or not finished."""
     try:
         record = json.loads(case_path(out_dir, key).read_text())
     except (OSError, ValueError):
         return None
-    return record if record.get("status") in FINISHED_STATUSES else None
+    if (not isinstance(record, dict) or any(k not in record for k in RECORD_KEYS)
+            or record["key"] != key or not isinstance(record["params"], dict)
+            or not isinstance(record.get("row", {}), dict) or not isinstance(record["index"], int)):
+        return None
+    return record if record["status"] in FINISHED_STATUSES else None
 
 
 def record_row(record: Mapping, varied_keys: Iterable[str]) -> dict[str, Any]:
