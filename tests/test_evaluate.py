@@ -111,6 +111,30 @@ def test_changed_inputs_fly_again(tmp_path, monkeypatch):
     assert len(flown) == 8                       # 4 jobs x 2 variants
 
 
+@pytest.mark.parametrize("damage", ["[1]", "result: {}", "result: null"], ids=["list", "empty-result", "no-result"])
+def test_a_damaged_part_flies_its_job_again_not_a_traceback(tmp_path, monkeypatch, damage):
+    """A part that is JSON but not a job's record (a list; a record with its fingerprint whose
+    result is empty or missing) is flown again, as an unreadable one is: it was taken as the
+    job's result and the command died with an AttributeError or a KeyError in the scorecard."""
+    evaluate(["simple_augmented"], tmp_path, TINY, overrides=SHORT)
+    first = json.loads((tmp_path / "scorecard.json").read_text())
+    part = tmp_path / "parts" / "nn" / "nominal.json"
+    if damage == "[1]":
+        part.write_text(damage)
+    else:
+        record = json.loads(part.read_text())
+        record["result"] = {} if damage == "result: {}" else None
+        part.write_text(json.dumps(record))
+    flown = []
+    real = ev.run_job
+    monkeypatch.setattr(ev, "run_job", lambda job: flown.append((job.variant.name, job.name)) or real(job))
+    again = evaluate(["simple_augmented"], tmp_path, TINY, overrides=SHORT)
+    assert flown == [("nn", "nominal")]
+    assert json.loads(part.read_text())["result"]["kind"] == "nominal"
+    for key in ("peak_tracking_error_pct", "departed"):
+        assert again["variants"]["nn"]["nominal"][key] == first["variants"]["nn"]["nominal"][key]
+
+
 def test_an_edited_parent_scenario_flies_again(tmp_path, monkeypatch):
     """A job's inputs include what its scenario extends, not only the file named."""
     parent, child = tmp_path / "parent.yaml", tmp_path / "child.yaml"

@@ -458,13 +458,22 @@ def part_path(out: Path, job: Job) -> Path:
 
 
 def read_part(out: Path, job: Job) -> dict | None:
-    """A finished job's result written by an earlier run with the same inputs, or None."""
+    """A finished job's result written by an earlier run with the same inputs, or None (the
+    job is flown again): also for a part that is not such a record (a damaged file, one edited
+    by hand: JSON that is not an object, or whose ``result`` is not a result of the job's kind
+    with its ``runs`` and ``wall_time_s``)."""
     path = part_path(out, job)
     try:
         record = json.loads(path.read_text(encoding="utf-8"))
     except (OSError, ValueError):
         return None
-    return record.get("result") if record.get("fingerprint") == job.fingerprint() else None
+    if not isinstance(record, dict) or record.get("fingerprint") != job.fingerprint():
+        return None
+    result = record.get("result")
+    if (not isinstance(result, dict) or result.get("kind") != job.kind
+            or any(k not in result for k in ("runs", "wall_time_s"))):
+        return None
+    return result
 
 
 def write_part(out: Path, job: Job, result: Mapping) -> None:
