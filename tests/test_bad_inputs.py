@@ -178,6 +178,11 @@ CATALOGUE: list[tuple[str, list[str], int, str]] = [
     ("compare an unfinished run", ["compare", "{run}", "{d}/unfinished", "--out", "{out}"], 2,
      "unfinished run"),
     ("compare into an input", ["compare", "{run}", "{run}", "--out", "{run}"], 2, "would replace the run"),
+    ("export a sweep's directory", ["export", "{d}/a_sweep", "--format", "csv"], 2,
+     "a_sweep: no log.parquet: this is a sweep (cases, results.parquet), not a run; it holds no run's log"),
+    ("view a reproduce report", ["view", "{d}/a_report"], 2,
+     "a_report: no log.parquet: this is a reproduce report (report.md), not a run; the runs in it are "
+     "directories such as"),
     # sweeps
     ("binary sweep", ["sweep", "{d}/sweep_binary.yaml", "--out", "{out}"], 2, "binary file"),
     ("latin-1 sweep", ["sweep", "{d}/sweep_latin1.yaml", "--out", "{out}"], 2, "not UTF-8"),
@@ -265,6 +270,11 @@ def workdir(tmp_path_factory) -> Path:
     (d / "truncated" / "log.parquet").write_bytes(log[: len(log) // 2])
     (d / "badsummary" / "summary.json").write_text('{"run": {"departed": fal')
     (d / "unfinished" / "summary.json").unlink()
+    (d / "a_sweep" / "cases").mkdir(parents=True)
+    (d / "a_sweep" / "results.parquet").write_bytes(b"")
+    (d / "a_report").mkdir()
+    (d / "a_report" / "report.md").write_text("# report\n")
+    shutil.copytree(run, d / "a_report" / "simple_baseline")
     import pandas as pd
     pd.DataFrame({"a": [1.0, 2.0]}).to_parquet(d / "not_a_log.parquet")
     return d

@@ -113,6 +113,22 @@ def _metrics_as_floats(summary: dict) -> dict:
     return summary
 
 
+def _no_log(given, path: Path) -> str:
+    """Why ``path`` (as ``given``) is not a run: it does not exist, or it is another kind of
+    bench output (:data:`bench.io.outdir.OUTPUT_KINDS`), with the runs it holds, if any."""
+    if not path.exists():
+        return f"{given}: no {LOG_FILE} (no such file or directory)"
+    from bench.io.outdir import OUTPUT_KINDS, output_kinds
+    kinds = {k: v for k, v in output_kinds(path).items() if k != "run"}
+    if not kinds:
+        return f"{given}: no {LOG_FILE} (not a run directory?)"
+    held = " and ".join(f"{OUTPUT_KINDS[k][0]} ({', '.join(v)})" for k, v in kinds.items())
+    runs = sorted(p.parent for p in [*path.glob(f"*/{LOG_FILE}"), *path.glob(f"*/*/{LOG_FILE}")])
+    where = (f"the runs in it are directories such as {runs[0]} ({len(runs)} in all)" if runs
+             else "it holds no run's log")
+    return f"{given}: no {LOG_FILE}: this is {held}, not a run; {where}"
+
+
 def load_log(path: str | Path, require_summary: bool = False) -> pd.DataFrame:
     """Read a run's log as a DataFrame.
 
@@ -138,7 +154,7 @@ def load_log(path: str | Path, require_summary: bool = False) -> pd.DataFrame:
     path = Path(path)
     file = path / LOG_FILE if path.is_dir() else path
     if not file.is_file():
-        raise MissingLogError(f"{given}: no {LOG_FILE} (not a run directory?)")
+        raise MissingLogError(_no_log(given, path))
     try:
         table = pq.read_table(file)
     except (OSError, pa.ArrowException) as exc:
