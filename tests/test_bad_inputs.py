@@ -178,6 +178,9 @@ CATALOGUE: list[tuple[str, list[str], int, str]] = [
     ("compare an unfinished run", ["compare", "{run}", "{d}/unfinished", "--out", "{out}"], 2,
      "unfinished run"),
     ("compare into an input", ["compare", "{run}", "{run}", "--out", "{run}"], 2, "would replace the run"),
+    ("compare a log beside another run's summary", ["compare", "{run}", "{d}/mixed", "--out", "{out}"], 2,
+     "mixed: summary.json and log.parquet are not of one run (the summary's is 'simple_augmented', 301 "
+     "steps; the log's 'simple_baseline', 501 rows)"),
     ("export a sweep's directory", ["export", "{d}/a_sweep", "--format", "csv"], 2,
      "a_sweep: no log.parquet: this is a sweep (cases, results.parquet), not a run; it holds no run's log"),
     ("view a reproduce report", ["view", "{d}/a_report"], 2,
@@ -270,6 +273,10 @@ def workdir(tmp_path_factory) -> Path:
     (d / "truncated" / "log.parquet").write_bytes(log[: len(log) // 2])
     (d / "badsummary" / "summary.json").write_text('{"run": {"departed": fal')
     (d / "unfinished" / "summary.json").unlink()
+    from bench.flight.experiment import run_scenario
+    shutil.copytree(run, d / "mixed")        # another run's summary copied beside the log
+    run_scenario("simple_augmented", {"duration_s": 0.3}, out_dir=d / "other", plots=False)
+    shutil.copy(d / "other" / "summary.json", d / "mixed" / "summary.json")
     (d / "a_sweep" / "cases").mkdir(parents=True)
     (d / "a_sweep" / "results.parquet").write_bytes(b"")
     (d / "a_report").mkdir()

@@ -129,6 +129,26 @@ def _no_log(given, path: Path) -> str:
     return f"{given}: no {LOG_FILE}: this is {held}, not a run; {where}"
 
 
+def _check_one_run(given, summary: dict, frame: pd.DataFrame) -> None:
+    """Refuse a ``summary.json`` that is not the summary of the log beside it (a file copied in
+    from another run): another scenario than the log's metadata names, or another number of
+    steps (``run.steps``) than the log has rows.  A summary is written with its log, last
+    (:func:`bench.flight.experiment.run_scenario`), so the two agree for every run the bench
+    writes, interrupted or not.
+
+    Raises
+    ------
+    LogError
+    """
+    name, logged = summary.get("scenario_name"), frame.attrs["metadata"].get("scenario_name")
+    steps = summary["run"].get("steps")
+    if (isinstance(name, str) and isinstance(logged, str) and name != logged) or (
+            isinstance(steps, int) and steps != len(frame)):
+        raise LogError(f"{given}: {SUMMARY_FILE} and {LOG_FILE} are not of one run (the summary's is "
+                       f"{name!r}, {steps} steps; the log's {logged!r}, {len(frame)} rows); fly the run "
+                       f"again into this directory, or keep each run's two files together")
+
+
 def load_log(path: str | Path, require_summary: bool = False) -> pd.DataFrame:
     """Read a run's log as a DataFrame.
 
@@ -180,6 +200,7 @@ def load_log(path: str | Path, require_summary: bool = False) -> pd.DataFrame:
             raise LogError(f"{given}: {SUMMARY_FILE} is not valid JSON (corrupt?): {exc}") from None
         if not isinstance(data, dict) or not isinstance(data.get("run"), dict):
             raise LogError(f"{given}: {SUMMARY_FILE} is not a bench run summary (no 'run' section)")
+        _check_one_run(given, data, frame)
         attach(frame, summary=_metrics_as_floats(data))
     elif require_summary:
         raise LogError(f"{given}: an unfinished run ({LOG_FILE} without {SUMMARY_FILE}); "
