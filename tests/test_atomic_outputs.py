@@ -97,6 +97,34 @@ def test_an_unwritable_parent_is_refused(tmp_path):
         check_out_dir(locked / "out")
 
 
+@pytest.fixture
+def read_only_fs(tmp_path):
+    """A directory on a read-only file system (a tmpfs mounted ``ro``, where this process may)."""
+    import subprocess
+    where = tmp_path / "ro"
+    where.mkdir()
+    mounted = subprocess.run(["mount", "-t", "tmpfs", "-o", "ro,size=64k", "tmpfs", str(where)],
+                             capture_output=True)
+    if mounted.returncode != 0:
+        pytest.skip("cannot mount a read-only file system here")
+    yield where
+    subprocess.run(["umount", str(where)], check=True)
+
+
+@pytest.mark.parametrize("argv", [["run", "simple_baseline", "--out", "{ro}/run"],
+                                  ["export", "{run}", "--format", "csv", "--out", "{ro}/log.csv"],
+                                  ["view", "{run}", "--out", "{ro}/view.html"]], ids=["run", "export", "view"])
+def test_an_out_on_a_read_only_file_system_is_refused_before_the_work(tmp_path, read_only_fs, argv, capsys):
+    """Said as such, with the bad-input status: ``bench export`` and ``bench view`` found it
+    only as their temporary file failed (status 1, naming the temporary), and every command
+    said 'no permission'."""
+    run = tmp_path / "done"
+    run_scenario("simple_baseline", {"duration_s": 0.2}, out_dir=run, plots=False)
+    assert main([a.format(ro=read_only_fs, run=run) for a in argv]) == 2
+    err = capsys.readouterr().err
+    assert f"{read_only_fs} is on a read-only file system" in err and ".tmp" not in err, err
+
+
 def test_bad_out_is_refused_before_the_scenario_is_flown(tmp_path, capsys, monkeypatch):
     """--out is checked first: a scenario that would take long is never started."""
     import bench.flight.experiment

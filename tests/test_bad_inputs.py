@@ -168,6 +168,12 @@ CATALOGUE: list[tuple[str, list[str], int, str]] = [
     ("compare --out a file", ["compare", "{run}", "{run}", "--out", "{d}/a_file"], 2, "not a directory"),
     ("sweep --out a file", ["sweep", "{d}/sweep_ok.yaml", "--out", "{d}/a_file"], 2, "not a directory"),
     ("reproduce --out a file", ["reproduce", "--cases", "simple", "--out", "{d}/a_file"], 2, "not a directory"),
+    ("export --out below a file", ["export", "{run}", "--format", "csv", "--out", "{d}/a_file/log.csv"], 2,
+     "a_file is a file, not a directory"),
+    ("view --out below a file", ["view", "{run}", "--out", "{d}/a_file/view.html"], 2,
+     "a_file is a file, not a directory"),
+    ("export --out a directory", ["export", "{run}", "--format", "mat", "--out", "{d}/foreign"], 2,
+     "foreign: is a directory; give the name of the file to write"),
     # compare
     ("compare a missing run", ["compare", "{run}", "{d}/absent", "--out", "{out}"], 2, "absent: no log.parquet"),
     ("compare a truncated log", ["compare", "{run}", "{d}/truncated", "--out", "{out}"], 2, "truncated"),

@@ -831,12 +831,15 @@ def write_view(runs: Sequence[RunLog], out: str | Path, title: str | None = None
 def check_view_out(out: str | Path, run_paths: Sequence[str | Path]) -> None:
     """Refuse a page ``out`` that would overwrite part of a run it shows (its directory,
     log, summary or a figure: :func:`bench.io.log.part_of_run`), or that is named for
-    another of the bench's files (:data:`OTHER_SUFFIXES`).
+    another of the bench's files (:data:`OTHER_SUFFIXES`), or that cannot be written
+    (:func:`bench.io.outdir.check_out_file`).
 
     Raises
     ------
     ValueError
         Naming ``--out``, the run and the file.
+    bench.errors.OutputDirError
+        For a place that cannot hold the file (a directory, below a file, not writable).
     """
     for run in run_paths:
         hit = part_of_run(out, run)
@@ -845,3 +848,5 @@ def check_view_out(out: str | Path, run_paths: Sequence[str | Path]) -> None:
     suffix = Path(out).suffix.lower()
     if suffix in OTHER_SUFFIXES:
         raise ValueError(f"--out {out}: a {suffix} name for an HTML page (expected a .html name)")
+    from bench.io.outdir import check_out_file
+    check_out_file(out)

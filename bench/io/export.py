@@ -33,6 +33,7 @@ import pandas as pd
 from bench.io.atomic_files import atomic_write, atomic_write_text, strict_json
 from bench.errors import ExportError
 from bench.io.log import load_log, part_of_run
+from bench.io.outdir import check_out_file
 
 FORMATS = ("mat", "csv")
 #: the suffixes of the bench's other files: an export named so would pass for one of them
@@ -143,6 +144,7 @@ def export_run(run_dir: str | Path, fmt: str, out: str | Path | None = None) -> 
     target = Path(out) if out else base / f"log.{fmt}"
     _refuse_run_files(run_dir, [target] + ([sidecar_path(target)] if fmt == "csv" else []), out)
     _check_suffix(out, fmt)
+    check_out_file(target)
     frame = _load(run_dir)
     if fmt == "mat":
         return [write_mat(frame, target)]

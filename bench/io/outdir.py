@@ -112,6 +112,38 @@ def absolute(out: str | Path) -> Path:
     return Path(os.path.abspath(os.fspath(out)))
 
 
+def _check_place(given, out: Path) -> None:
+    """Refuse an ``out`` (absolute) that cannot be made: its nearest existing ancestor is a
+    file, or a directory this process cannot write in (permissions, a read-only file system)."""
+    ancestor = out.parent
+    while not ancestor.exists():
+        ancestor = ancestor.parent
+    if not ancestor.is_dir():
+        raise OutputDirError(f"--out {given}: {ancestor} is a file, not a directory")
+    if not os.access(ancestor, os.W_OK | os.X_OK):
+        if os.statvfs(ancestor).f_flag & os.ST_RDONLY:
+            raise OutputDirError(f"--out {given}: {ancestor} is on a read-only file system")
+        raise OutputDirError(f"--out {given}: no permission to write in {ancestor}")
+
+
+def check_out_file(out: str | Path) -> Path:
+    """Refuse an output file that cannot be written (``bench export``, ``bench view``): a
+    directory, a path below a file, or one in a directory this process cannot write in;
+    return it as an absolute path.  (An existing file is replaced, atomically.)
+
+    Raises
+    ------
+    OutputDirError
+        Naming ``out`` and the reason.
+    """
+    given = out
+    out = absolute(out)
+    if out.is_dir():
+        raise OutputDirError(f"--out {given}: is a directory; give the name of the file to write")
+    _check_place(given, out)
+    return out
+
+
 def check_out_dir(out: str | Path, replace: bool = True, kind: str | None = None) -> Path:
     """Refuse an output directory that cannot be written; return it as an absolute path.
 
@@ -141,13 +173,7 @@ def check_out_dir(out: str | Path, replace: bool = True, kind: str | None = None
     if replace and out.exists() and (out.resolve() == cwd or out.resolve() in cwd.parents):
         raise OutputDirError(f"--out {given}: is (or holds) the current directory, which would be "
                              f"replaced; choose a new directory")
-    ancestor = out.parent
-    while not ancestor.exists():
-        ancestor = ancestor.parent
-    if not ancestor.is_dir():
-        raise OutputDirError(f"--out {given}: {ancestor} is a file, not a directory")
-    if not os.access(ancestor, os.W_OK | os.X_OK):
-        raise OutputDirError(f"--out {given}: no permission to write in {ancestor}")
+    _check_place(given, out)
     if out.is_dir():
         if not os.access(out, os.W_OK | os.X_OK):
             raise OutputDirError(f"--out {given}: no permission to write in it")
