@@ -148,7 +148,7 @@ def _output(path, kind):
     """A directory holding the top-level entries of an output of ``kind``."""
     entries = {"run": ["log.parquet", "summary.json"], "sweep": ["cases/", "results.parquet"],
                "comparison": ["metrics.csv", "metrics.md"], "evaluation": ["scorecard.json", "parts/"],
-               "reproduce": ["report.md"]}[kind]
+               "reproduce": ["report.md"], "search": ["search.json"]}[kind]
     path.mkdir()
     for name in entries:
         (path / name.rstrip("/")).mkdir() if name.endswith("/") else (path / name).write_text(name)
@@ -177,6 +177,30 @@ def test_an_output_of_the_same_kind_may_be_replaced_or_written_into_as_before(tm
                                                                              replace):
     out = _output(tmp_path / "out", held)
     assert check_out_dir(out, replace=replace, kind=writer) == out
+
+
+@pytest.mark.parametrize("held, argv, named", [
+    ("evaluation", ["sweep", "{sweep}", "--no-progress"], "an evaluation (scorecard.json, parts); a sweep would"),
+    ("search", ["sweep", "{sweep}", "--no-progress"], "a worst-case search (search.json); a sweep would"),
+    ("sweep", ["evaluate", "simple_augmented", "--quick", "--quiet"], "a sweep (cases, results.parquet); an "
+     "evaluation would"),
+    ("evaluation", ["search", "monte_carlo_600", "--requirement", "alpha_band", "--budget", "1"],
+     "an evaluation (scorecard.json, parts); a worst-case search would"),
+], ids=["sweep-into-evaluation", "sweep-into-search", "evaluate-into-sweep", "search-into-evaluation"])
+def test_sweep_evaluate_and_search_refuse_each_others_directory_before_flying(tmp_path, capsys, monkeypatch,
+                                                                              held, argv, named):
+    """The three commands that write into their directory wrote among another one's files
+    (a sweep's cases and table beside a scorecard, a search's case beside a sweep's): each now
+    names the kind it writes, as bench run and compare do."""
+    import bench.flight.experiment
+    monkeypatch.setattr(bench.flight.experiment, "_fly", lambda *a, **k: pytest.fail("flew"))
+    out = _output(tmp_path / "held", held)
+    before = sorted(p.name for p in out.iterdir())
+    sweep_file = tmp_path / "grid.yaml"
+    sweep_file.write_text("base: simple_baseline\nset: {duration_s: 0.2}\ngrid: {nn.k_z: [1, 2]}\n")
+    assert main([a.format(sweep=sweep_file) for a in argv] + ["--out", str(out)]) == 2
+    assert f"--out {out}: holds {named} be written among its files" in capsys.readouterr().err
+    assert sorted(p.name for p in out.iterdir()) == before
 
 
 def test_run_and_sweep_refuse_each_others_directory_before_flying(tmp_path, capsys, monkeypatch):

@@ -46,7 +46,7 @@ def cmd_search(args) -> int:
         raise ScenarioError(f"--seed {args.seed}: expected an integer >= 0")
     extra = {".".join(keys): value for keys, value in map(parse_override, args.set or ())}
     out = Path(args.out) if args.out else Path("runs") / "search" / f"{Path(args.sweep).stem}_{args.requirement}"
-    check_out_dir(out, replace=False)
+    check_out_dir(out, replace=False, kind="search")
     result = search_worst_case(args.sweep, args.variant, args.requirement, args.budget, args.seed,
                                requirements_file=args.requirements, extra=extra,
                                progress=_progress(args.budget))

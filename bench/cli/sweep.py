@@ -75,7 +75,7 @@ def _sweep(args) -> int:
         _print_cases(loaded)
         return 0
     out = Path(args.out) if args.out else Path("runs") / "sweeps" / loaded.name
-    check_out_dir(out, replace=False)
+    check_out_dir(out, replace=False, kind="sweep")
     result = run_sweep(loaded, out, workers=args.workers, dask=args.dask, logs=args.logs,
                        retry_failed=args.retry_failed, progress=not args.no_progress)
     _print_report(result)

@@ -615,7 +615,7 @@ def evaluate(scenarios: Sequence[str | Path], out_dir: str | Path, budgets: Budg
     if ranges is not None and budgets.monte_carlo_draws:
         for v in variants:                 # a bad ranges file stops here, before anything flies
             monte_carlo_sweep(v, ranges, budgets.monte_carlo_draws)
-    out = check_out_dir(out_dir, replace=False)
+    out = check_out_dir(out_dir, replace=False, kind="evaluation")
     card: dict[str, Any] = {"scenarios": [str(s) for s in scenarios], "budgets": asdict(budgets),
                             "overrides": override_mapping(resolve_path(scenarios[0]), overrides),
                             "ranges": None if ranges is None else str(ranges),

@@ -74,7 +74,7 @@ def run_sweep(sweep: str | Path | LoadedSweep, out_dir: str | Path, workers: int
         For an ``out_dir`` that cannot be written or that another process is writing.
     """
     loaded = sweep if isinstance(sweep, LoadedSweep) else load_sweep(sweep)
-    out = check_out_dir(out_dir, replace=False)
+    out = check_out_dir(out_dir, replace=False, kind="sweep")
     client = connect_dask(dask) if isinstance(dask, str) else dask
     try:
         with DirLock(out):
