@@ -4,6 +4,7 @@ flying again to the same robustness, and bad input exiting 2.  Flights of 2 s ke
 from __future__ import annotations
 
 import json
+import os
 
 import pytest
 
@@ -99,6 +100,24 @@ def test_bench_search_writes_the_case_and_its_history(files, tmp_path, capsys):
     record = json.loads((out / "search.json").read_text())
     assert record["runs_used"] == 1 and record["violated"] is True
     assert (out / CASE_FILE).is_file()
+
+
+def test_a_second_search_into_one_out_is_refused_while_the_first_runs(files, tmp_path, capsys, monkeypatch):
+    """Two searches into one --out (the default one is the same for every --variant and
+    --seed) each wrote worst_case.yaml and search.json when it finished, so the directory could
+    hold one search's case beside the other's history: the second is now refused at once, as
+    a second bench run, sweep or evaluate into one --out is."""
+    import bench.studies.worst_case
+    from bench.io.outdir import DirLock
+    sweep, reqs = files
+    out = tmp_path / "out"
+    monkeypatch.setattr(bench.studies.worst_case, "search_worst_case", lambda *a, **k: pytest.fail("searched"))
+    with DirLock(out):                      # the first search, still running
+        code = main(["search", str(sweep), "--requirement", "never_met", "--requirements", str(reqs),
+                     "--budget", "4", "--out", str(out)])
+    assert code == 2
+    assert f"--out {out}: another bench process (pid {os.getpid()}) is writing it" in capsys.readouterr().err
+    assert not out.exists()
 
 
 @pytest.mark.parametrize("args, match", [

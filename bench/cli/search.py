@@ -37,7 +37,7 @@ def _progress(budget: int):
 def cmd_search(args) -> int:
     from bench.io.atomic_files import write_json
     from bench.errors import ScenarioError
-    from bench.io.outdir import check_out_dir
+    from bench.io.outdir import DirLock, check_out_dir
     from bench.config.scenario import parse_override
     from bench.studies.worst_case import CASE_FILE, search_worst_case, write_case_scenario
     if args.budget < 1:
@@ -47,12 +47,13 @@ def cmd_search(args) -> int:
     extra = {".".join(keys): value for keys, value in map(parse_override, args.set or ())}
     out = Path(args.out) if args.out else Path("runs") / "search" / f"{Path(args.sweep).stem}_{args.requirement}"
     check_out_dir(out, replace=False, kind="search")
-    result = search_worst_case(args.sweep, args.variant, args.requirement, args.budget, args.seed,
-                               requirements_file=args.requirements, extra=extra,
-                               progress=_progress(args.budget))
-    out.mkdir(parents=True, exist_ok=True)
-    case = write_case_scenario(result, out / CASE_FILE)
-    write_json(out / "search.json", result.as_dict())
+    with DirLock(out):       # a second search into this --out is refused while this one runs
+        result = search_worst_case(args.sweep, args.variant, args.requirement, args.budget, args.seed,
+                                   requirements_file=args.requirements, extra=extra,
+                                   progress=_progress(args.budget))
+        out.mkdir(parents=True, exist_ok=True)
+        case = write_case_scenario(result, out / CASE_FILE)
+        write_json(out / "search.json", result.as_dict())
     verdict = "VIOLATED" if result.violated else "not violated"
     print(f"{result.requirement.name}: {verdict} after {result.runs_used} of {result.budget} runs; "
           f"lowest robustness {result.robustness:.6g}")
