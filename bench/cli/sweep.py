@@ -79,9 +79,10 @@ def _sweep(args) -> int:
     result = run_sweep(loaded, out, workers=args.workers, dask=args.dask, logs=args.logs,
                        retry_failed=args.retry_failed, progress=not args.no_progress)
     _print_report(result)
-    if result.interrupted:
-        print("bench: interrupted; run the same command again to resume", file=sys.stderr)
-        return 130
+    if result.interrupted:                # the status and its line are bench.cli.app's: 130
+        print(f"bench sweep: stopped; the finished cases are kept in {result.out_dir / 'cases'}: "
+              f"run the same command again to resume", file=sys.stderr)
+        raise KeyboardInterrupt             # 'interrupted' for Ctrl-C, 143 'terminated' for SIGTERM
     if not args.no_plots and len(result.table):
         from bench.figures.sweep_plots import map_problem, write_sweep_figures
         problem = map_problem(result.table, loaded)
