@@ -111,6 +111,21 @@ def test_changed_inputs_fly_again(tmp_path, monkeypatch):
     assert len(flown) == 8                       # 4 jobs x 2 variants
 
 
+def test_an_evaluation_removes_what_a_killed_one_left_half_written(tmp_path):
+    """A SIGKILL while a part, a worst case or a scorecard file is written leaves its
+    temporary (``.<name>.*.tmp``, :func:`bench.io.atomic_files.atomic_write`); the next
+    evaluation into the --out, holding its lock, removes them, as a sweep does in its own."""
+    evaluate(["simple_augmented"], tmp_path, TINY, overrides=SHORT)
+    stale = [tmp_path / ".scorecard.png.k1ll3d.tmp", tmp_path / "parts" / "nn" / ".nominal.json.k1ll3d.tmp",
+             tmp_path / "worst_case" / ".nn.yaml.k1ll3d.tmp"]
+    for path in stale:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        path.write_text("half")
+    evaluate(["simple_augmented"], tmp_path, TINY, overrides=SHORT)
+    assert not [p for p in stale if p.exists()]
+    assert (tmp_path / "parts" / "nn" / "nominal.json").is_file()
+
+
 @pytest.mark.parametrize("damage", ["[1]", "result: {}", "result: null"], ids=["list", "empty-result", "no-result"])
 def test_a_damaged_part_flies_its_job_again_not_a_traceback(tmp_path, monkeypatch, damage):
     """A part that is JSON but not a job's record (a list; a record with its fingerprint whose

@@ -102,6 +102,19 @@ def test_bench_search_writes_the_case_and_its_history(files, tmp_path, capsys):
     assert (out / CASE_FILE).is_file()
 
 
+def test_a_search_removes_what_a_killed_one_left_half_written(files, tmp_path):
+    """A SIGKILL while search.json or the case file is written leaves its temporary; the next
+    search into the --out, holding its lock, removes it."""
+    sweep, reqs = files
+    out = tmp_path / "out"
+    out.mkdir()
+    stale = out / ".search.json.k1ll3d.tmp"
+    stale.write_text("half")
+    main(["search", str(sweep), "--requirement", "never_met", "--requirements", str(reqs),
+          "--variant", "baseline", "--budget", "1", "--out", str(out)])
+    assert sorted(p.name for p in out.iterdir()) == sorted([CASE_FILE, "search.json"])
+
+
 def test_a_second_search_into_one_out_is_refused_while_the_first_runs(files, tmp_path, capsys, monkeypatch):
     """Two searches into one --out (the default one is the same for every --variant and
     --seed) each wrote worst_case.yaml and search.json when it finished, so the directory could

@@ -35,7 +35,7 @@ def _progress(budget: int):
 
 
 def cmd_search(args) -> int:
-    from bench.io.atomic_files import write_json
+    from bench.io.atomic_files import remove_stale_temporaries, write_json
     from bench.errors import ScenarioError
     from bench.io.outdir import DirLock, check_out_dir
     from bench.config.scenario import parse_override
@@ -52,6 +52,7 @@ def cmd_search(args) -> int:
                                    requirements_file=args.requirements, extra=extra,
                                    progress=_progress(args.budget))
         out.mkdir(parents=True, exist_ok=True)
+        remove_stale_temporaries([out])     # what a search killed mid-write left
         case = write_case_scenario(result, out / CASE_FILE)
         write_json(out / "search.json", result.as_dict())
     verdict = "VIOLATED" if result.violated else "not violated"

@@ -45,6 +45,21 @@ def atomic_write(path: Path, write) -> None:
         raise
 
 
+def remove_stale_temporaries(folders) -> list[Path]:
+    """Remove the temporary files that writers killed mid-write (SIGKILL, a crash) left in
+    ``folders`` (:func:`atomic_write`'s ``.<name>.*.tmp``); return them.  Call it holding the
+    lock of the output they belong to (:class:`bench.io.outdir.DirLock`): no live writer
+    owns them then."""
+    removed = []
+    for folder in map(Path, folders):
+        if folder.is_dir():
+            for tmp in folder.glob(".*.tmp"):
+                if tmp.is_file():
+                    tmp.unlink(missing_ok=True)
+                    removed.append(tmp)
+    return removed
+
+
 def atomic_write_text(path: Path, text: str) -> None:
     """Write ``text`` to ``path`` atomically (see :func:`atomic_write`)."""
     atomic_write(path, lambda tmp: Path(tmp).write_text(text))

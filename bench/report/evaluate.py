@@ -583,6 +583,7 @@ def evaluate(scenarios: Sequence[str | Path], out_dir: str | Path, budgets: Budg
     """
     from bench.studies.delay_margin import override_mapping
     from bench.errors import ScenarioError
+    from bench.io.atomic_files import remove_stale_temporaries
     from bench.io.outdir import DirLock, check_out_dir
     from bench.config.scenario import load_scenario, resolve_path
     t0 = time.perf_counter()
@@ -626,6 +627,8 @@ def evaluate(scenarios: Sequence[str | Path], out_dir: str | Path, budgets: Budg
                                                   "overrides": v.overrides} for v in variants}}
     with DirLock(out):
         out.mkdir(parents=True, exist_ok=True)
+        # what an evaluation killed mid-write left (its Monte Carlo sweeps clean their own)
+        remove_stale_temporaries([out, out / "worst_case", *(out / "parts").glob("*")])
         jobs = margin_jobs(variants, budgets, requirements) + failure_jobs(variants, cases, requirements)
         if ranges is not None and requirement is not None and budgets.search_runs:
             jobs += search_jobs(variants, ranges, requirement, requirements, budgets.search_runs, out)

@@ -9,6 +9,7 @@ from typing import Any, Callable, Iterable, Iterator
 import numpy as np
 import pandas as pd
 
+from bench.io.atomic_files import remove_stale_temporaries
 from bench.io.outdir import DirLock, check_out_dir
 from bench.studies.sweep.schema import CASES_DIR, FINISHED_STATUSES, OUTCOME_STATUSES, RUN_TIME_COLUMNS
 from bench.studies.sweep.cases import (CaseSpec, LoadedSweep, load_sweep, read_case, record_row, table_of_rows,
@@ -79,20 +80,12 @@ def run_sweep(sweep: str | Path | LoadedSweep, out_dir: str | Path, workers: int
     try:
         with DirLock(out):
             out.mkdir(parents=True, exist_ok=True)
-            _clean_stale_files(out)
+            remove_stale_temporaries((out, out / CASES_DIR))
             return _run_locked(loaded, Path(out_dir), workers, client, logs, retry_failed, progress,
                                on_case)
     finally:
         if client is not None and client is not dask:
             client.close()
-
-
-def _clean_stale_files(out: Path) -> None:
-    """Temporary files of writers killed mid-write (``atomic_write``'s ``.<name>.*.tmp``)."""
-    for folder in (out, out / CASES_DIR):
-        if folder.is_dir():
-            for tmp in folder.glob(".*.tmp"):
-                tmp.unlink(missing_ok=True)
 
 
 def _run_locked(loaded: LoadedSweep, out: Path, workers, dask, logs, retry_failed, progress,
