@@ -185,6 +185,28 @@ def test_a_long_flight_stopped_midway_keeps_what_was_flown_whole(previous, tmp_p
     assert not [p for p in previous.parent.iterdir() if ".tmp-" in p.name]
 
 
+@pytest.mark.parametrize("argv, written", [
+    (["ablate", "flying_wing_600_augmented", "--set", "duration_s=20"], "ablation.json"),
+    (["search", "monte_carlo_600", "--requirement", "elevon_off_stop", "--budget", "3", "--set",
+      "duration_s=20"], "search.json"),
+], ids=["ablate", "search"])
+def test_a_study_stopped_in_one_of_its_flights_stops_and_writes_no_result(tmp_path, argv, written):
+    """Ctrl-C in the third chunk of a flight (the ablation's shipped variant, the search's
+    first candidate): the command stops with 130 and writes no table.  The runner takes the
+    interrupt to end the flight, and these two went on with the part flown as if it were the
+    flight: the ablation concluded on it and the search judged its robustness and went on,
+    each exiting 0 as if nothing had been pressed."""
+    script = tmp_path / "signal_in_flight.py"
+    script.write_text(SIGNAL_IN_FLIGHT)
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join(p for p in sys.path if p)}
+    out = tmp_path / "out"
+    done = subprocess.run([sys.executable, str(script), str(int(signal.SIGINT)), *argv, "--out", str(out)],
+                          env=env, cwd=ROOT, capture_output=True, text=True, timeout=300)
+    assert done.returncode == 130 and "Traceback" not in done.stderr, done.stderr
+    assert done.stderr.rstrip().endswith("bench: interrupted"), done.stderr
+    assert not (out / written).exists()
+
+
 def test_sigkill_mid_run_keeps_the_previous_result_and_the_next_run_cleans_up(previous):
     before = json.loads((previous / "summary.json").read_text())
     code, _ = _signalled_run(previous, signal.SIGKILL)

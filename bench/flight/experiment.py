@@ -119,6 +119,24 @@ def run_scenario(name: str | Path, overrides: Sequence[str] | Mapping[str, Any] 
     return outcome
 
 
+def fly_whole(name: str | Path, overrides: Sequence[str] | Mapping[str, Any] = (), **kwargs) -> Outcome:
+    """:func:`run_scenario` for a caller that measures the whole flight (a study's trial, a
+    sweep's case, an ablation's variant, a search's candidate): a flight stopped by Ctrl-C
+    or SIGTERM raises ``KeyboardInterrupt``, rather than returning the part flown, which
+    such a caller would otherwise judge as the flight (the runner takes the interrupt to
+    stop the flight, so it is not raised there).
+
+    Raises
+    ------
+    KeyboardInterrupt
+        For a flight stopped before its end; and what :func:`run_scenario` raises.
+    """
+    outcome = run_scenario(name, overrides, **kwargs)
+    if outcome.result.interrupted:
+        raise KeyboardInterrupt
+    return outcome
+
+
 def _load_requirements(scenario, path: Path) -> list:
     """The scenario's ``requirements:`` file (beside it, or shipped), loaded and parsed;
     [] if it has none.  :class:`ScenarioError` naming the scenario, the file and the

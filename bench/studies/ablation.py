@@ -267,11 +267,12 @@ def variant_overrides(variant: Variant, base_overrides: Sequence[str], eps: floa
 
 def fly_variant(path: Path, base_overrides: Sequence[str], variant: Variant, eps: float | None,
                 out_dir: Path | None = None) -> pd.DataFrame:
-    """Fly one variant (:func:`bench.flight.experiment.run_scenario`); its log, written to
-    ``out_dir`` (log and summary, no figures) when given."""
-    from bench.flight.experiment import run_scenario
-    return run_scenario(path, variant_overrides(variant, base_overrides, eps), out_dir=out_dir,
-                        plots=False).frame
+    """Fly one variant (:func:`bench.flight.experiment.fly_whole`: a flight stopped by Ctrl-C
+    raises ``KeyboardInterrupt``); its log, written to ``out_dir`` (log and summary, no
+    figures) when given."""
+    from bench.flight.experiment import fly_whole
+    return fly_whole(path, variant_overrides(variant, base_overrides, eps), out_dir=out_dir,
+                     plots=False).frame
 
 
 def described_row(variant: Variant, frame: pd.DataFrame, eps: float, k_z: float) -> dict:

@@ -147,11 +147,8 @@ def fly_summary(scenario: str | Path, overrides: Mapping[str, Any]) -> dict:
     """Fly the scenario with ``overrides`` (no figures, no output directory) and return its
     summary; a flight stopped by Ctrl-C raises ``KeyboardInterrupt`` (a margin found from a
     partial flight would be wrong)."""
-    from bench.flight.experiment import run_scenario
-    outcome = run_scenario(scenario, overrides, plots=False)
-    if outcome.result.interrupted:
-        raise KeyboardInterrupt
-    return outcome.summary
+    from bench.flight.experiment import fly_whole
+    return fly_whole(scenario, overrides, plots=False).summary
 
 
 def fly(scenario: str | Path, overrides: Mapping[str, Any], delay_steps: int, dt_s: float,

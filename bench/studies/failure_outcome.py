@@ -95,12 +95,10 @@ def outcome_of(scenario_file, overrides, reference_final_peak: float = 0.0,
                start_s: float | None = None) -> tuple[FailureOutcome, dict]:
     """Fly ``scenario_file`` with ``overrides`` and judge it: ``(outcome, summary)``; the peak
     error is taken from ``start_s`` on (default: the scenario's first failure, else 0)."""
-    from bench.flight.experiment import run_scenario
+    from bench.flight.experiment import fly_whole
     from bench.config.scenario import load_scenario
     scenario, _ = load_scenario(scenario_file, overrides)
-    outcome = run_scenario(scenario_file, overrides, plots=False)
-    if outcome.result.interrupted:
-        raise KeyboardInterrupt
+    outcome = fly_whole(scenario_file, overrides, plots=False)   # Ctrl-C: KeyboardInterrupt
     if start_s is None:
         start_s = min((f.start_s for f in scenario.failures), default=0.0)
     window_s, amplitude = final_window(scenario)

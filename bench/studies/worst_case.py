@@ -230,9 +230,9 @@ def _check_duration(requirement: Requirement, scenario: Path, overrides: Mapping
 
 def _run_candidate(index: int, scenario: Path, params: dict, base: dict, extra: dict,
                    requirement: Requirement) -> SearchRun:
-    from bench.flight.experiment import run_scenario
-    try:
-        outcome = run_scenario(scenario, {**base, **params, **extra}, plots=False)
+    from bench.flight.experiment import fly_whole
+    try:                               # a flight stopped by Ctrl-C raises KeyboardInterrupt
+        outcome = fly_whole(scenario, {**base, **params, **extra}, plots=False)
     except BenchInputError as exc:     # this case cannot be flown (untrimmable, bad value): go on
         return SearchRun(index, params, None, "not_flown", str(exc))
     value = robustness([requirement], outcome.frame)[requirement.name]   # a missing signal raises

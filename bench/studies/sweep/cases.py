@@ -471,7 +471,7 @@ def run_case(spec: CaseSpec, design: Mapping | None = None) -> dict:
         ``no_trim`` or ``error``), ``error`` (``"Type: message"`` or None), ``row`` (the table
         columns of :func:`summary_row`), ``case_wall_time_s``, ``host``, ``pid``.
     """
-    from bench.flight.experiment import run_scenario
+    from bench.flight.experiment import fly_whole
     start = time.perf_counter()
     if design:
         from bench.flight.build import preset_derivatives
@@ -481,10 +481,9 @@ def run_case(spec: CaseSpec, design: Mapping | None = None) -> dict:
               "row": {}, "host": os.uname().nodename, "pid": os.getpid()}
     try:
         with kept_models.lending():      # the JSBSim models this process loaded before, restored
-            outcome = run_scenario(spec.scenario, spec.overrides, out_dir=spec.log_dir,
-                                   plots=spec.log_dir is not None)
-        if outcome.result.interrupted:   # Ctrl-C inside the serial runner: not a finished case
-            raise KeyboardInterrupt
+            # Ctrl-C inside the serial runner raises KeyboardInterrupt: not a finished case
+            outcome = fly_whole(spec.scenario, spec.overrides, out_dir=spec.log_dir,
+                                plots=spec.log_dir is not None)
         record["row"] = summary_row(outcome.summary)
         record["status"] = "departed" if outcome.result.departed else "ok"
     except UntrimmableError as exc:   # an outcome at this flight condition, not a failure
