@@ -207,6 +207,30 @@ def test_a_study_stopped_in_one_of_its_flights_stops_and_writes_no_result(tmp_pa
     assert not (out / written).exists()
 
 
+def test_an_ablation_stopped_in_its_second_variant_keeps_the_previous_ablation_whole(tmp_path):
+    """bench ablate --out is published whole: stopped in its second variant's flight, the
+    previous ablation is there as it was.  Each variant was published into --out as it was
+    flown, so the directory held the new shipped log beside the previous table and the
+    previous logs of the other variants (and a lock file per variant)."""
+    from bench.cli import main
+    out = tmp_path / "abl"
+    argv = ["ablate", "flying_wing_600_augmented", "--set", "duration_s=10", "--out", str(out)]
+    assert main(argv) == 0
+    before = {p.relative_to(out): p.read_bytes() for p in out.rglob("*") if p.is_file()}
+    assert {p.name for p in out.iterdir()} == {"ablation.json", "ablation.csv", "ablation.md", "shipped",
+                                              "learning_off", "robust_off", "sign_smoothed", "e_mod_off",
+                                              "nn_off"}
+    script = tmp_path / "signal_in_flight.py"
+    script.write_text(SIGNAL_IN_FLIGHT)
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join(p for p in sys.path if p)}
+    # two chunks a variant: the third is the second variant's first
+    done = subprocess.run([sys.executable, str(script), str(int(signal.SIGTERM)), *argv, "--set", "nn.gamma1=2"],
+                          env=env, cwd=ROOT, capture_output=True, text=True, timeout=300)
+    assert done.returncode == 143 and "Traceback" not in done.stderr, done.stderr
+    assert {p.relative_to(out): p.read_bytes() for p in out.rglob("*") if p.is_file()} == before
+    assert not [p for p in tmp_path.iterdir() if ".tmp-" in p.name]
+
+
 def test_sigkill_mid_run_keeps_the_previous_result_and_the_next_run_cleans_up(previous):
     before = json.loads((previous / "summary.json").read_text())
     code, _ = _signalled_run(previous, signal.SIGKILL)

@@ -47,7 +47,7 @@ from bench.errors import OutputDirError
 
 #: An existing directory holding any of these (or a figure, or nothing) may be replaced.
 PRODUCT_FILES = ("summary.json", "log.parquet", "metrics.csv", "metrics.md", "report.md",
-                 "results.parquet", "cases")
+                 "results.parquet", "cases", "ablation.json")
 
 #: The kinds of output directory, each with what it is called and the entries (at its top)
 #: that mark it.  A command names the kind it writes (``kind=``): a directory holding

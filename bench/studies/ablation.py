@@ -31,6 +31,7 @@ as a whole carries it if ``nn_off`` is material; otherwise the NN does not.
 
 from __future__ import annotations
 
+import contextlib
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -268,11 +269,11 @@ def variant_overrides(variant: Variant, base_overrides: Sequence[str], eps: floa
 def fly_variant(path: Path, base_overrides: Sequence[str], variant: Variant, eps: float | None,
                 out_dir: Path | None = None) -> pd.DataFrame:
     """Fly one variant (:func:`bench.flight.experiment.fly_whole`: a flight stopped by Ctrl-C
-    raises ``KeyboardInterrupt``); its log, written to ``out_dir`` (log and summary, no
-    figures) when given."""
+    raises ``KeyboardInterrupt``); its log, written straight into ``out_dir`` (log and
+    summary, no figures) when given: the caller publishes the ablation's directory whole."""
     from bench.flight.experiment import fly_whole
     return fly_whole(path, variant_overrides(variant, base_overrides, eps), out_dir=out_dir,
-                     plots=False).frame
+                     plots=False, publish=False).frame
 
 
 def described_row(variant: Variant, frame: pd.DataFrame, eps: float, k_z: float) -> dict:
@@ -304,7 +305,8 @@ def ablate(scenario: str | Path, overrides: Sequence[str] | Mapping[str, Any] = 
     shipped_frame : the log of the shipped variant when it was already flown with the
         same overrides; flown otherwise
     out_dir : if given, each variant's log and summary go to ``out_dir/<variant>/``
-        (no figures) and the table to ``ablation.{json,csv,md}`` there
+        (no figures) and the table to ``ablation.{json,csv,md}`` there, published whole
+        (:func:`bench.io.outdir.publish_dir`: an interrupted ablation leaves the previous one)
     keep_frames : keep each variant's log in ``Ablation.frames``
     warn : told, before anything flies, of each command that never moves in the run
         (:func:`bench.studies.notices.warn_idle_commands`; then nothing can be judged)
@@ -313,25 +315,32 @@ def ablate(scenario: str | Path, overrides: Sequence[str] | Mapping[str, Any] = 
     ------
     bench.errors.ScenarioError
         For a scenario that does not validate, or one without an NN.
+    bench.errors.OutputDirError
+        For an ``out_dir`` that cannot be written, holds another kind of output, or that
+        another process is writing.
     """
+    from bench.io.outdir import publish_dir
     path = resolve_path(scenario)
     base_overrides = _override_list(overrides)
     sc = augmented_scenario(path, base_overrides)
     warn_idle_commands(sc, warn)
     eps = sign_epsilon(sc)
-    out = Path(out_dir) if out_dir is not None else None
-    rows, frames = [], {}
-    for v in VARIANTS:
-        if v.name == "shipped" and shipped_frame is not None:
-            frame = shipped_frame
-        else:
-            frame = fly_variant(path, base_overrides, v, eps, None if out is None else out / v.name)
-        rows.append(described_row(v, frame, eps, sc.nn.k_z))
-        if keep_frames:
-            frames[v.name] = frame
-    abl = conclude_ablation(path, base_overrides, sc, eps, rows, frames, paper_file)
-    if out is not None:
-        write_ablation(abl, out)
+    with contextlib.ExitStack() as stack:
+        out = None
+        if out_dir is not None:       # published whole: the previous ablation, or this one
+            out = stack.enter_context(publish_dir(out_dir, kind="ablation")).path
+        rows, frames = [], {}
+        for v in VARIANTS:
+            if v.name == "shipped" and shipped_frame is not None:
+                frame = shipped_frame
+            else:
+                frame = fly_variant(path, base_overrides, v, eps, None if out is None else out / v.name)
+            rows.append(described_row(v, frame, eps, sc.nn.k_z))
+            if keep_frames:
+                frames[v.name] = frame
+        abl = conclude_ablation(path, base_overrides, sc, eps, rows, frames, paper_file)
+        if out is not None:
+            write_ablation(abl, out)
     return abl
 
 
