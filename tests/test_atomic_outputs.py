@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import os
 import re
 import stat
@@ -38,6 +39,18 @@ def test_an_exception_mid_write_leaves_the_previous_result_whole(tmp_path):
             raise KeyboardInterrupt
     assert (out / "summary.json").read_text() == "summary.json" and (out / "log.parquet").exists()
     assert sorted(p.name for p in tmp_path.iterdir()) == [".out.lock", "out"]
+
+
+def test_an_out_that_is_a_symbolic_link_replaces_what_it_names_and_keeps_the_link(tmp_path):
+    """``--out runs/latest``, a link to a run: the swap replaced the link itself by a new
+    directory, so the link was gone and the run it named kept the old result."""
+    target, link = tmp_path / "2026-12-21", tmp_path / "latest"
+    run_scenario("simple_baseline", {"duration_s": 0.2}, out_dir=target, plots=False)
+    link.symlink_to(target.name)
+    run_scenario("simple_augmented", {"duration_s": 0.2}, out_dir=link, plots=False)
+    assert link.is_symlink() and link.resolve() == target.resolve()
+    assert json.loads((target / "summary.json").read_text())["scenario_name"] == "simple_augmented"
+    assert not [p for p in tmp_path.iterdir() if ".tmp-" in p.name or ".old-" in p.name]
 
 
 def test_a_discarded_publication_writes_nothing(tmp_path):

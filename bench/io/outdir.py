@@ -292,7 +292,8 @@ class Publication:
 def publish_dir(out: str | Path, kind: str | None = None) -> Iterator[Publication]:
     """Check and lock ``out``, yield a :class:`Publication` to fill, then swap it into place.
 
-    ``kind`` is the kind of output published (:func:`check_out_dir`).
+    ``kind`` is the kind of output published (:func:`check_out_dir`).  An ``out`` that is a
+    symbolic link publishes into the directory it names, and the link is kept.
 
     Raises
     ------
@@ -300,6 +301,9 @@ def publish_dir(out: str | Path, kind: str | None = None) -> Iterator[Publicatio
         Before anything is done, when ``out`` cannot be written or another process holds it.
     """
     out = check_out_dir(out, kind=kind)
+    if out.is_symlink():          # a link to the output (runs/latest): the link stays, its target is replaced
+        out = Path(os.path.realpath(out))
+        check_out_dir(out, kind=kind)
     with DirLock(out):
         clean_stale(out)
         tmp = out.parent / f"{_tmp_prefix(out)}{os.getpid()}-{secrets.token_hex(4)}"
