@@ -126,6 +126,25 @@ def test_an_evaluation_removes_what_a_killed_one_left_half_written(tmp_path):
     assert (tmp_path / "parts" / "nn" / "nominal.json").is_file()
 
 
+def test_a_scorecard_cut_short_has_no_scorecard_json_beside_the_previous_figure(tmp_path, monkeypatch):
+    """Stopped while its figure is drawn, an evaluation into the --out of an earlier one left
+    its new scorecard.json and .md beside the earlier scorecard.png and .html, a set that
+    read as finished; scorecard.json is now written last, the earlier one removed first."""
+    import bench.report.scorecard as scorecard
+    evaluate(["simple_augmented"], tmp_path, TINY, overrides=SHORT)
+    assert (tmp_path / "scorecard.json").is_file()
+
+    def interrupted(card, path):
+        raise KeyboardInterrupt
+    monkeypatch.setattr(scorecard, "write_figure", interrupted)
+    with pytest.raises(KeyboardInterrupt):
+        evaluate(["simple_augmented"], tmp_path, TINY, overrides={"duration_s": 2.0})
+    assert not (tmp_path / "scorecard.json").exists()
+    monkeypatch.undo()
+    card = evaluate(["simple_augmented"], tmp_path, TINY, overrides={"duration_s": 2.0})
+    assert json.loads((tmp_path / "scorecard.json").read_text())["overrides"] == card["overrides"]
+
+
 @pytest.mark.parametrize("damage", ["[1]", "result: {}", "result: null"], ids=["list", "empty-result", "no-result"])
 def test_a_damaged_part_flies_its_job_again_not_a_traceback(tmp_path, monkeypatch, damage):
     """A part that is JSON but not a job's record (a list; a record with its fingerprint whose

@@ -299,13 +299,19 @@ def write_figure(card: Mapping, path: Path) -> Path:
 
 
 def write_scorecard(card: Mapping, out: Path) -> list[Path]:
-    """Write the four files into ``out``, each whole; returns their paths (HTML only with the
-    ``html`` extra)."""
+    """Write the four files into ``out``, each whole, ``scorecard.json`` last: it marks the set
+    finished (as a run's ``summary.json`` does), and the previous one is removed first, so a
+    set cut short (Ctrl-C while the figure is drawn, a full disk) has no ``scorecard.json``
+    rather than one beside the previous evaluation's figure and page.  Returns their paths
+    (HTML only with the ``html`` extra; without it, a previous page is removed)."""
     from bench.report.render import write_html
-    paths = [out / JSON_FILE, out / MD_FILE]
-    atomic_write_text(paths[0], strict_json(card, default=str, indent=1) + "\n")
+    json_path, md_path = out / JSON_FILE, out / MD_FILE
+    json_path.unlink(missing_ok=True)
     text = markdown(card)
-    atomic_write_text(paths[1], text)
-    paths.append(write_figure(card, out / FIGURE_FILE))
+    atomic_write_text(md_path, text)
+    figure = write_figure(card, out / FIGURE_FILE)
     html = write_html(text, out / HTML_FILE, title="bench evaluate")
-    return paths + ([html] if html is not None else [])
+    if html is None:
+        (out / HTML_FILE).unlink(missing_ok=True)
+    atomic_write_text(json_path, strict_json(card, default=str, indent=1) + "\n")
+    return [json_path, md_path, figure] + ([html] if html is not None else [])
