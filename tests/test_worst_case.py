@@ -115,6 +115,28 @@ def test_a_search_removes_what_a_killed_one_left_half_written(files, tmp_path):
     assert sorted(p.name for p in out.iterdir()) == sorted([CASE_FILE, "search.json"])
 
 
+def test_a_search_cut_short_between_its_two_files_leaves_no_history_beside_its_case(files, tmp_path,
+                                                                                    monkeypatch):
+    """Stopped as it wrote its files, a search into an earlier one's --out left its case file
+    beside the earlier search.json; search.json is now written last, the earlier one removed."""
+    import bench.io.atomic_files
+    sweep, reqs = files
+    out = tmp_path / "out"
+    argv = ["search", str(sweep), "--requirement", "never_met", "--requirements", str(reqs),
+            "--variant", "baseline", "--budget", "1", "--out", str(out)]
+    main(argv)
+    assert (out / "search.json").is_file()
+
+    def stopped(path, obj):
+        raise KeyboardInterrupt
+    monkeypatch.setattr(bench.io.atomic_files, "write_json", stopped)
+    with pytest.raises(KeyboardInterrupt):
+        from bench.cli.search import cmd_search
+        from bench.cli.app import build_parser
+        cmd_search(build_parser().parse_args(argv))
+    assert not (out / "search.json").exists() and (out / CASE_FILE).is_file()
+
+
 def test_a_second_search_into_one_out_is_refused_while_the_first_runs(files, tmp_path, capsys, monkeypatch):
     """Two searches into one --out (the default one is the same for every --variant and
     --seed) each wrote worst_case.yaml and search.json when it finished, so the directory could

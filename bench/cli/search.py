@@ -53,6 +53,9 @@ def cmd_search(args) -> int:
                                    progress=_progress(args.budget))
         out.mkdir(parents=True, exist_ok=True)
         remove_stale_temporaries([out])     # what a search killed mid-write left
+        # search.json last, the previous one removed first: a pair cut short has none, never
+        # the previous history beside this search's case
+        (out / "search.json").unlink(missing_ok=True)
         case = write_case_scenario(result, out / CASE_FILE)
         write_json(out / "search.json", result.as_dict())
     verdict = "VIOLATED" if result.violated else "not violated"
