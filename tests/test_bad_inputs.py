@@ -174,6 +174,12 @@ CATALOGUE: list[tuple[str, list[str], int, str]] = [
      "a_file is a file, not a directory"),
     ("export --out a directory", ["export", "{run}", "--format", "mat", "--out", "{d}/foreign"], 2,
      "foreign: is a directory; give the name of the file to write"),
+    ("margins --out below a file", ["margins", "{d}/flight.yaml", "--out", "{d}/a_file/m"], 2,
+     "a_file is a file, not a directory"),
+    ("delay-margin --out a file", ["delay-margin", "{d}/simple.yaml", "--out", "{d}/a_file"], 2,
+     "a_file: exists and is not a directory"),
+    ("gain-margin --out a run", ["gain-margin", "{d}/simple.yaml", "--out", "{run}"], 2,
+     "holds a run (log.parquet, summary.json); this command would write its files among them"),
     # compare
     ("compare a missing run", ["compare", "{run}", "{d}/absent", "--out", "{out}"], 2, "absent: no log.parquet"),
     ("compare a truncated log", ["compare", "{run}", "{d}/truncated", "--out", "{out}"], 2, "truncated"),

@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 import sys
 
-from bench.cli.results import add_result_options, emit_result
+from bench.cli.results import add_result_options, check_result_out, emit_result
 from bench.studies.delay_margin import MAX_DELAY_S, TOLERANCE_S, TRACKING_BOUND_PCT
 
 EPILOG = f"""\
@@ -34,6 +34,7 @@ def cmd_delay_margin(args) -> int:
             print(f"  {variant:<10} delay {1e3 * trial.delay_s:7.1f} ms: {verdict} "
                   f"(peak error {trial.peak_tracking_error_pct:.1f} %)", file=sys.stderr, flush=True)
 
+    check_result_out(args.out)      # before anything flies
     result = delay_margins(args.scenario, args.set or (), tolerance_s=args.tolerance_s,
                            native_dt=args.native_dt, max_delay_s=args.max_delay_s,
                            bound_pct=args.bound_pct, on_trial=progress)

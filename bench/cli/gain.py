@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 import sys
 
-from bench.cli.results import add_result_options, emit_result
+from bench.cli.results import add_result_options, check_result_out, emit_result
 from bench.studies.delay_margin import TRACKING_BOUND_PCT
 from bench.studies.gain_margin import LIMIT_CYCLE_FACTOR, MAX_GAIN_DB, TOLERANCE_DB
 
@@ -36,6 +36,7 @@ def cmd_gain_margin(args) -> int:
             print(f"  {variant:<10} gain {trial.gain_db:+7.2f} dB: {verdict} "
                   f"(peak error {trial.peak_tracking_error_pct:.1f} %)", file=sys.stderr, flush=True)
 
+    check_result_out(args.out)      # before anything flies
     result = gain_margins(args.scenario, args.set or (), tolerance_db=args.tolerance_db,
                           max_gain_db=args.max_gain_db, bound_pct=args.bound_pct,
                           directions=args.direction or ("up", "down"), on_trial=progress)

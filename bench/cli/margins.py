@@ -150,10 +150,13 @@ def write_margin_plots(L, margins: dict, out_dir: Path, title: str) -> list[Path
 def cmd_margins(args) -> int:
     from bench.config.scenario import load_scenario
 
+    from bench.cli.results import check_result_out
+
     scenario, _ = load_scenario(args.scenario, args.set or ())   # ScenarioError -> exit status 2
-    L, margins = scenario_loop(scenario, args.scenario)
     name = Path(args.scenario).stem
     out = Path(args.out) if args.out else Path("runs") / name / "margins"
+    check_result_out(out)
+    L, margins = scenario_loop(scenario, args.scenario)
     out.mkdir(parents=True, exist_ok=True)
     written = write_margin_plots(L, margins, out, name)
     path = out / MARGINS_FILE

@@ -15,6 +15,20 @@ def add_result_options(p, file_name: str) -> None:
     p.add_argument("--out", help=f"write DIR/{file_name}")
 
 
+def check_result_out(out: str | Path | None) -> None:
+    """Refuse, before the work, an ``--out DIR`` that cannot take the result: a file, a path
+    below a file, a place not writable or on a read-only file system, or an output another
+    command replaces whole (:func:`bench.io.outdir.check_out_dir`, written into).
+
+    Raises
+    ------
+    bench.errors.OutputDirError
+    """
+    if out:
+        from bench.io.outdir import check_out_dir
+        check_out_dir(out, replace=False)
+
+
 def emit_result(args, result: Mapping, file_name: str, report: Callable[[Mapping], str]) -> int:
     """Write ``result`` to ``args.out/file_name`` (whole, if asked) and print it: JSON with
     ``--json``, else ``report(result)``.  Returns the exit status 0."""
