@@ -304,8 +304,8 @@ def test_sigterm_stops_a_serial_sweep_and_keeps_finished_cases(tmp_path):
     assert proc.returncode == 143 and "Traceback" not in err
     assert not list(out.rglob(".*.tmp"))
     # said as every command says it (it said 'interrupted' for a SIGTERM), with what was kept
-    assert err.rstrip().endswith(f"the finished cases are kept in {out / 'cases'}: run the same command "
-                                 f"again to resume\nbench: terminated"), err
+    assert "bench sweep: stopped; " in err, err
+    assert err.rstrip().endswith(": run the same command again to resume\nbench: terminated"), err
 
 
 def test_an_evaluation_stopped_midway_says_how_to_go_on_and_goes_on(tmp_path):

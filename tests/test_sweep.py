@@ -200,3 +200,18 @@ def test_a_damaged_case_record_is_flown_again_not_a_traceback(sweep_file, serial
     assert again.ran == [key]
     assert json.loads(path.read_text())["key"] == key
     pd.testing.assert_frame_equal(comparable(again.table), comparable(serial.table))
+
+
+def test_a_sweep_stopped_before_any_case_finished_does_not_say_cases_are_kept(sweep_file, tmp_path, capsys,
+                                                                             monkeypatch):
+    """It said 'the finished cases are kept in OUT/cases' with no case finished (and no cases/)."""
+    import bench.studies.sweep.run as sweep_run
+    from bench.cli import main
+
+    def stopped(*args, **kwargs):
+        raise KeyboardInterrupt
+        yield
+    monkeypatch.setattr(sweep_run, "execute", stopped)
+    assert main(["sweep", str(sweep_file), "--no-progress", "--out", str(tmp_path / "o")]) == 130
+    err = capsys.readouterr().err
+    assert "bench sweep: stopped; no case had finished: run the same command again" in err, err

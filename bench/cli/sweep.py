@@ -80,8 +80,9 @@ def _sweep(args) -> int:
                        retry_failed=args.retry_failed, progress=not args.no_progress)
     _print_report(result)
     if result.interrupted:                # the status and its line are bench.cli.app's: 130
-        print(f"bench sweep: stopped; the finished cases are kept in {result.out_dir / 'cases'}: "
-              f"run the same command again to resume", file=sys.stderr)
+        kept = (f"the finished cases are kept in {result.out_dir / 'cases'}" if len(result.table)
+                else "no case had finished")
+        print(f"bench sweep: stopped; {kept}: run the same command again to resume", file=sys.stderr)
         raise KeyboardInterrupt             # 'interrupted' for Ctrl-C, 143 'terminated' for SIGTERM
     if not args.no_plots and len(result.table):
         from bench.figures.sweep_plots import map_problem, write_sweep_figures
