@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import os
 import re
 import stat
@@ -38,6 +39,18 @@ def test_an_exception_mid_write_leaves_the_previous_result_whole(tmp_path):
             raise KeyboardInterrupt
     assert (out / "summary.json").read_text() == "summary.json" and (out / "log.parquet").exists()
     assert sorted(p.name for p in tmp_path.iterdir()) == [".out.lock", "out"]
+
+
+def test_an_out_that_is_a_symbolic_link_replaces_what_it_names_and_keeps_the_link(tmp_path):
+    """``--out runs/latest``, a link to a run: the swap replaced the link itself by a new
+    directory, so the link was gone and the run it named kept the old result."""
+    target, link = tmp_path / "2026-12-21", tmp_path / "latest"
+    run_scenario("simple_baseline", {"duration_s": 0.2}, out_dir=target, plots=False)
+    link.symlink_to(target.name)
+    run_scenario("simple_augmented", {"duration_s": 0.2}, out_dir=link, plots=False)
+    assert link.is_symlink() and link.resolve() == target.resolve()
+    assert json.loads((target / "summary.json").read_text())["scenario_name"] == "simple_augmented"
+    assert not [p for p in tmp_path.iterdir() if ".tmp-" in p.name or ".old-" in p.name]
 
 
 def test_a_discarded_publication_writes_nothing(tmp_path):
@@ -97,6 +110,34 @@ def test_an_unwritable_parent_is_refused(tmp_path):
         check_out_dir(locked / "out")
 
 
+@pytest.fixture
+def read_only_fs(tmp_path):
+    """A directory on a read-only file system (a tmpfs mounted ``ro``, where this process may)."""
+    import subprocess
+    where = tmp_path / "ro"
+    where.mkdir()
+    mounted = subprocess.run(["mount", "-t", "tmpfs", "-o", "ro,size=64k", "tmpfs", str(where)],
+                             capture_output=True)
+    if mounted.returncode != 0:
+        pytest.skip("cannot mount a read-only file system here")
+    yield where
+    subprocess.run(["umount", str(where)], check=True)
+
+
+@pytest.mark.parametrize("argv", [["run", "simple_baseline", "--out", "{ro}/run"],
+                                  ["export", "{run}", "--format", "csv", "--out", "{ro}/log.csv"],
+                                  ["view", "{run}", "--out", "{ro}/view.html"]], ids=["run", "export", "view"])
+def test_an_out_on_a_read_only_file_system_is_refused_before_the_work(tmp_path, read_only_fs, argv, capsys):
+    """Said as such, with the bad-input status: ``bench export`` and ``bench view`` found it
+    only as their temporary file failed (status 1, naming the temporary), and every command
+    said 'no permission'."""
+    run = tmp_path / "done"
+    run_scenario("simple_baseline", {"duration_s": 0.2}, out_dir=run, plots=False)
+    assert main([a.format(ro=read_only_fs, run=run) for a in argv]) == 2
+    err = capsys.readouterr().err
+    assert f"{read_only_fs} is on a read-only file system" in err and ".tmp" not in err, err
+
+
 def test_bad_out_is_refused_before_the_scenario_is_flown(tmp_path, capsys, monkeypatch):
     """--out is checked first: a scenario that would take long is never started."""
     import bench.flight.experiment
@@ -120,7 +161,7 @@ def _output(path, kind):
     """A directory holding the top-level entries of an output of ``kind``."""
     entries = {"run": ["log.parquet", "summary.json"], "sweep": ["cases/", "results.parquet"],
                "comparison": ["metrics.csv", "metrics.md"], "evaluation": ["scorecard.json", "parts/"],
-               "reproduce": ["report.md"]}[kind]
+               "reproduce": ["report.md"], "search": ["search.json"]}[kind]
     path.mkdir()
     for name in entries:
         (path / name.rstrip("/")).mkdir() if name.endswith("/") else (path / name).write_text(name)
@@ -149,6 +190,30 @@ def test_an_output_of_the_same_kind_may_be_replaced_or_written_into_as_before(tm
                                                                              replace):
     out = _output(tmp_path / "out", held)
     assert check_out_dir(out, replace=replace, kind=writer) == out
+
+
+@pytest.mark.parametrize("held, argv, named", [
+    ("evaluation", ["sweep", "{sweep}", "--no-progress"], "an evaluation (scorecard.json, parts); a sweep would"),
+    ("search", ["sweep", "{sweep}", "--no-progress"], "a worst-case search (search.json); a sweep would"),
+    ("sweep", ["evaluate", "simple_augmented", "--quick", "--quiet"], "a sweep (cases, results.parquet); an "
+     "evaluation would"),
+    ("evaluation", ["search", "monte_carlo_600", "--requirement", "alpha_band", "--budget", "1"],
+     "an evaluation (scorecard.json, parts); a worst-case search would"),
+], ids=["sweep-into-evaluation", "sweep-into-search", "evaluate-into-sweep", "search-into-evaluation"])
+def test_sweep_evaluate_and_search_refuse_each_others_directory_before_flying(tmp_path, capsys, monkeypatch,
+                                                                              held, argv, named):
+    """The three commands that write into their directory wrote among another one's files
+    (a sweep's cases and table beside a scorecard, a search's case beside a sweep's): each now
+    names the kind it writes, as bench run and compare do."""
+    import bench.flight.experiment
+    monkeypatch.setattr(bench.flight.experiment, "_fly", lambda *a, **k: pytest.fail("flew"))
+    out = _output(tmp_path / "held", held)
+    before = sorted(p.name for p in out.iterdir())
+    sweep_file = tmp_path / "grid.yaml"
+    sweep_file.write_text("base: simple_baseline\nset: {duration_s: 0.2}\ngrid: {nn.k_z: [1, 2]}\n")
+    assert main([a.format(sweep=sweep_file) for a in argv] + ["--out", str(out)]) == 2
+    assert f"--out {out}: holds {named} be written among its files" in capsys.readouterr().err
+    assert sorted(p.name for p in out.iterdir()) == before
 
 
 def test_run_and_sweep_refuse_each_others_directory_before_flying(tmp_path, capsys, monkeypatch):

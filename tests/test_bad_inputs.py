@@ -320,6 +320,18 @@ CATALOGUE: list[tuple[str, list[str], int, str]] = [
     ("compare --out a file", ["compare", "{run}", "{run}", "--out", "{d}/a_file"], 2, "not a directory"),
     ("sweep --out a file", ["sweep", "{d}/sweep_ok.yaml", "--out", "{d}/a_file"], 2, "not a directory"),
     ("reproduce --out a file", ["reproduce", "--cases", "simple", "--out", "{d}/a_file"], 2, "not a directory"),
+    ("export --out below a file", ["export", "{run}", "--format", "csv", "--out", "{d}/a_file/log.csv"], 2,
+     "a_file is a file, not a directory"),
+    ("view --out below a file", ["view", "{run}", "--out", "{d}/a_file/view.html"], 2,
+     "a_file is a file, not a directory"),
+    ("export --out a directory", ["export", "{run}", "--format", "mat", "--out", "{d}/foreign"], 2,
+     "foreign: is a directory; give the name of the file to write"),
+    ("margins --out below a file", ["margins", "{d}/flight.yaml", "--out", "{d}/a_file/m"], 2,
+     "a_file is a file, not a directory"),
+    ("delay-margin --out a file", ["delay-margin", "{d}/simple.yaml", "--out", "{d}/a_file"], 2,
+     "a_file: exists and is not a directory"),
+    ("gain-margin --out a run", ["gain-margin", "{d}/simple.yaml", "--out", "{run}"], 2,
+     "holds a run (log.parquet, summary.json); this command would write its files among them"),
     # compare
     ("compare a missing run", ["compare", "{run}", "{d}/absent", "--out", "{out}"], 2, "absent: no log.parquet"),
     ("compare a truncated log", ["compare", "{run}", "{d}/truncated", "--out", "{out}"], 2, "truncated"),
@@ -330,6 +342,14 @@ CATALOGUE: list[tuple[str, list[str], int, str]] = [
     ("compare an unfinished run", ["compare", "{run}", "{d}/unfinished", "--out", "{out}"], 2,
      "unfinished run"),
     ("compare into an input", ["compare", "{run}", "{run}", "--out", "{run}"], 2, "would replace the run"),
+    ("compare a log beside another run's summary", ["compare", "{run}", "{d}/mixed", "--out", "{out}"], 2,
+     "mixed: summary.json and log.parquet are not of one run (the summary's is 'simple_augmented', 301 "
+     "steps; the log's 'simple_baseline', 501 rows)"),
+    ("export a sweep's directory", ["export", "{d}/a_sweep", "--format", "csv"], 2,
+     "a_sweep: no log.parquet: this is a sweep (cases, results.parquet), not a run; it holds no run's log"),
+    ("view a reproduce report", ["view", "{d}/a_report"], 2,
+     "a_report: no log.parquet: this is a reproduce report (report.md), not a run; the runs in it are "
+     "directories such as"),
     # sweeps
     ("binary sweep", ["sweep", "{d}/sweep_binary.yaml", "--out", "{out}"], 2, "binary file"),
     ("latin-1 sweep", ["sweep", "{d}/sweep_latin1.yaml", "--out", "{out}"], 2, "not UTF-8"),
@@ -482,6 +502,15 @@ def workdir(tmp_path_factory) -> Path:
     (d / "truncated" / "log.parquet").write_bytes(log[: len(log) // 2])
     (d / "badsummary" / "summary.json").write_text('{"run": {"departed": fal')
     (d / "unfinished" / "summary.json").unlink()
+    from bench.flight.experiment import run_scenario
+    shutil.copytree(run, d / "mixed")        # another run's summary copied beside the log
+    run_scenario("simple_augmented", {"duration_s": 0.3}, out_dir=d / "other", plots=False)
+    shutil.copy(d / "other" / "summary.json", d / "mixed" / "summary.json")
+    (d / "a_sweep" / "cases").mkdir(parents=True)
+    (d / "a_sweep" / "results.parquet").write_bytes(b"")
+    (d / "a_report").mkdir()
+    (d / "a_report" / "report.md").write_text("# report\n")
+    shutil.copytree(run, d / "a_report" / "simple_baseline")
     import pandas as pd
     pd.DataFrame({"a": [1.0, 2.0]}).to_parquet(d / "not_a_log.parquet")
     return d

@@ -111,6 +111,64 @@ def test_changed_inputs_fly_again(tmp_path, monkeypatch):
     assert len(flown) == 8                       # 4 jobs x 2 variants
 
 
+def test_an_evaluation_removes_what_a_killed_one_left_half_written(tmp_path):
+    """A SIGKILL while a part, a worst case or a scorecard file is written leaves its
+    temporary (``.<name>.*.tmp``, :func:`bench.io.atomic_files.atomic_write`); the next
+    evaluation into the --out, holding its lock, removes them, as a sweep does in its own."""
+    evaluate(["simple_augmented"], tmp_path, TINY, overrides=SHORT)
+    stale = [tmp_path / ".scorecard.png.k1ll3d.tmp", tmp_path / "parts" / "nn" / ".nominal.json.k1ll3d.tmp",
+             tmp_path / "worst_case" / ".nn.yaml.k1ll3d.tmp"]
+    for path in stale:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        path.write_text("half")
+    evaluate(["simple_augmented"], tmp_path, TINY, overrides=SHORT)
+    assert not [p for p in stale if p.exists()]
+    assert (tmp_path / "parts" / "nn" / "nominal.json").is_file()
+
+
+def test_a_scorecard_cut_short_has_no_scorecard_json_beside_the_previous_figure(tmp_path, monkeypatch):
+    """Stopped while its figure is drawn, an evaluation into the --out of an earlier one left
+    its new scorecard.json and .md beside the earlier scorecard.png and .html, a set that
+    read as finished; scorecard.json is now written last, the earlier one removed first."""
+    import bench.report.scorecard as scorecard
+    evaluate(["simple_augmented"], tmp_path, TINY, overrides=SHORT)
+    assert (tmp_path / "scorecard.json").is_file()
+
+    def interrupted(card, path):
+        raise KeyboardInterrupt
+    monkeypatch.setattr(scorecard, "write_figure", interrupted)
+    with pytest.raises(KeyboardInterrupt):
+        evaluate(["simple_augmented"], tmp_path, TINY, overrides={"duration_s": 2.0})
+    assert not (tmp_path / "scorecard.json").exists()
+    monkeypatch.undo()
+    card = evaluate(["simple_augmented"], tmp_path, TINY, overrides={"duration_s": 2.0})
+    assert json.loads((tmp_path / "scorecard.json").read_text())["overrides"] == card["overrides"]
+
+
+@pytest.mark.parametrize("damage", ["[1]", "result: {}", "result: null"], ids=["list", "empty-result", "no-result"])
+def test_a_damaged_part_flies_its_job_again_not_a_traceback(tmp_path, monkeypatch, damage):
+    """A part that is JSON but not a job's record (a list; a record with its fingerprint whose
+    result is empty or missing) is flown again, as an unreadable one is: it was taken as the
+    job's result and the command died with an AttributeError or a KeyError in the scorecard."""
+    evaluate(["simple_augmented"], tmp_path, TINY, overrides=SHORT)
+    first = json.loads((tmp_path / "scorecard.json").read_text())
+    part = tmp_path / "parts" / "nn" / "nominal.json"
+    if damage == "[1]":
+        part.write_text(damage)
+    else:
+        record = json.loads(part.read_text())
+        record["result"] = {} if damage == "result: {}" else None
+        part.write_text(json.dumps(record))
+    flown = []
+    real = ev.run_job
+    monkeypatch.setattr(ev, "run_job", lambda job: flown.append((job.variant.name, job.name)) or real(job))
+    again = evaluate(["simple_augmented"], tmp_path, TINY, overrides=SHORT)
+    assert flown == [("nn", "nominal")]
+    assert json.loads(part.read_text())["result"]["kind"] == "nominal"
+    for key in ("peak_tracking_error_pct", "departed"):
+        assert again["variants"]["nn"]["nominal"][key] == first["variants"]["nn"]["nominal"][key]
+
+
 def test_an_edited_parent_scenario_flies_again(tmp_path, monkeypatch):
     """A job's inputs include what its scenario extends, not only the file named."""
     parent, child = tmp_path / "parent.yaml", tmp_path / "child.yaml"

@@ -4,6 +4,7 @@ flying again to the same robustness, and bad input exiting 2.  Flights of 2 s ke
 from __future__ import annotations
 
 import json
+import os
 
 import pytest
 
@@ -99,6 +100,59 @@ def test_bench_search_writes_the_case_and_its_history(files, tmp_path, capsys):
     record = json.loads((out / "search.json").read_text())
     assert record["runs_used"] == 1 and record["violated"] is True
     assert (out / CASE_FILE).is_file()
+
+
+def test_a_search_removes_what_a_killed_one_left_half_written(files, tmp_path):
+    """A SIGKILL while search.json or the case file is written leaves its temporary; the next
+    search into the --out, holding its lock, removes it."""
+    sweep, reqs = files
+    out = tmp_path / "out"
+    out.mkdir()
+    stale = out / ".search.json.k1ll3d.tmp"
+    stale.write_text("half")
+    main(["search", str(sweep), "--requirement", "never_met", "--requirements", str(reqs),
+          "--variant", "baseline", "--budget", "1", "--out", str(out)])
+    assert sorted(p.name for p in out.iterdir()) == sorted([CASE_FILE, "search.json"])
+
+
+def test_a_search_cut_short_between_its_two_files_leaves_no_history_beside_its_case(files, tmp_path,
+                                                                                    monkeypatch):
+    """Stopped as it wrote its files, a search into an earlier one's --out left its case file
+    beside the earlier search.json; search.json is now written last, the earlier one removed."""
+    import bench.io.atomic_files
+    sweep, reqs = files
+    out = tmp_path / "out"
+    argv = ["search", str(sweep), "--requirement", "never_met", "--requirements", str(reqs),
+            "--variant", "baseline", "--budget", "1", "--out", str(out)]
+    main(argv)
+    assert (out / "search.json").is_file()
+
+    def stopped(path, obj):
+        raise KeyboardInterrupt
+    monkeypatch.setattr(bench.io.atomic_files, "write_json", stopped)
+    with pytest.raises(KeyboardInterrupt):
+        from bench.cli.search import cmd_search
+        from bench.cli.app import build_parser
+        cmd_search(build_parser().parse_args(argv))
+    assert not (out / "search.json").exists() and (out / CASE_FILE).is_file()
+
+
+def test_a_second_search_into_one_out_is_refused_while_the_first_runs(files, tmp_path, capsys, monkeypatch):
+    """Two searches into one --out (the default one is the same for every --variant and
+    --seed) each wrote worst_case.yaml and search.json when it finished, so the directory could
+    hold one search's case beside the other's history: the second is now refused at once, as
+    a second bench run, sweep or evaluate into one --out is."""
+    import bench.studies.worst_case
+    from bench.io.outdir import DirLock
+    sweep, reqs = files
+    out = tmp_path / "out"
+    monkeypatch.setattr(bench.studies.worst_case, "search_worst_case", lambda *a, **k: pytest.fail("searched"))
+    with DirLock(out):                      # the first search, still running
+        code = main(["search", str(sweep), "--requirement", "never_met", "--requirements", str(reqs),
+                     "--budget", "4", "--out", str(out)])
+    assert code == 2
+    assert f"--out {out}: another bench process (pid {os.getpid()}) is writing it" in capsys.readouterr().err
+    assert not out.exists()
 
 
 @pytest.mark.parametrize("args, match", [

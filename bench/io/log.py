@@ -113,6 +113,42 @@ def _metrics_as_floats(summary: dict) -> dict:
     return summary
 
 
+def _no_log(given, path: Path) -> str:
+    """Why ``path`` (as ``given``) is not a run: it does not exist, or it is another kind of
+    bench output (:data:`bench.io.outdir.OUTPUT_KINDS`), with the runs it holds, if any."""
+    if not path.exists():
+        return f"{given}: no {LOG_FILE} (no such file or directory)"
+    from bench.io.outdir import OUTPUT_KINDS, output_kinds
+    kinds = {k: v for k, v in output_kinds(path).items() if k != "run"}
+    if not kinds:
+        return f"{given}: no {LOG_FILE} (not a run directory?)"
+    held = " and ".join(f"{OUTPUT_KINDS[k][0]} ({', '.join(v)})" for k, v in kinds.items())
+    runs = sorted(p.parent for p in [*path.glob(f"*/{LOG_FILE}"), *path.glob(f"*/*/{LOG_FILE}")])
+    where = (f"the runs in it are directories such as {runs[0]} ({len(runs)} in all)" if runs
+             else "it holds no run's log")
+    return f"{given}: no {LOG_FILE}: this is {held}, not a run; {where}"
+
+
+def _check_one_run(given, summary: dict, frame: pd.DataFrame) -> None:
+    """Refuse a ``summary.json`` that is not the summary of the log beside it (a file copied in
+    from another run): another scenario than the log's metadata names, or another number of
+    steps (``run.steps``) than the log has rows.  A summary is written with its log, last
+    (:func:`bench.flight.experiment.run_scenario`), so the two agree for every run the bench
+    writes, interrupted or not.
+
+    Raises
+    ------
+    LogError
+    """
+    name, logged = summary.get("scenario_name"), frame.attrs["metadata"].get("scenario_name")
+    steps = summary["run"].get("steps")
+    if (isinstance(name, str) and isinstance(logged, str) and name != logged) or (
+            isinstance(steps, int) and steps != len(frame)):
+        raise LogError(f"{given}: {SUMMARY_FILE} and {LOG_FILE} are not of one run (the summary's is "
+                       f"{name!r}, {steps} steps; the log's {logged!r}, {len(frame)} rows); fly the run "
+                       f"again into this directory, or keep each run's two files together")
+
+
 def load_log(path: str | Path, require_summary: bool = False) -> pd.DataFrame:
     """Read a run's log as a DataFrame.
 
@@ -138,7 +174,7 @@ def load_log(path: str | Path, require_summary: bool = False) -> pd.DataFrame:
     path = Path(path)
     file = path / LOG_FILE if path.is_dir() else path
     if not file.is_file():
-        raise MissingLogError(f"{given}: no {LOG_FILE} (not a run directory?)")
+        raise MissingLogError(_no_log(given, path))
     try:
         table = pq.read_table(file)
     except (OSError, pa.ArrowException) as exc:
@@ -164,6 +200,7 @@ def load_log(path: str | Path, require_summary: bool = False) -> pd.DataFrame:
             raise LogError(f"{given}: {SUMMARY_FILE} is not valid JSON (corrupt?): {exc}") from None
         if not isinstance(data, dict) or not isinstance(data.get("run"), dict):
             raise LogError(f"{given}: {SUMMARY_FILE} is not a bench run summary (no 'run' section)")
+        _check_one_run(given, data, frame)
         attach(frame, summary=_metrics_as_floats(data))
     elif require_summary:
         raise LogError(f"{given}: an unfinished run ({LOG_FILE} without {SUMMARY_FILE}); "

@@ -458,13 +458,22 @@ def part_path(out: Path, job: Job) -> Path:
 
 
 def read_part(out: Path, job: Job) -> dict | None:
-    """A finished job's result written by an earlier run with the same inputs, or None."""
+    """A finished job's result written by an earlier run with the same inputs, or None (the
+    job is flown again): also for a part that is not such a record (a damaged file, one edited
+    by hand: JSON that is not an object, or whose ``result`` is not a result of the job's kind
+    with its ``runs`` and ``wall_time_s``)."""
     path = part_path(out, job)
     try:
         record = json.loads(path.read_text(encoding="utf-8"))
     except (OSError, ValueError):
         return None
-    return record.get("result") if record.get("fingerprint") == job.fingerprint() else None
+    if not isinstance(record, dict) or record.get("fingerprint") != job.fingerprint():
+        return None
+    result = record.get("result")
+    if (not isinstance(result, dict) or result.get("kind") != job.kind
+            or any(k not in result for k in ("runs", "wall_time_s"))):
+        return None
+    return result
 
 
 def write_part(out: Path, job: Job, result: Mapping) -> None:
@@ -578,6 +587,7 @@ def evaluate(scenarios: Sequence[str | Path], out_dir: str | Path, budgets: Budg
     """
     from bench.studies.delay_margin import override_mapping
     from bench.errors import ScenarioError
+    from bench.io.atomic_files import remove_stale_temporaries
     from bench.io.outdir import DirLock, check_out_dir
     from bench.config.scenario import load_scenario, resolve_path
     t0 = time.perf_counter()
@@ -610,7 +620,7 @@ def evaluate(scenarios: Sequence[str | Path], out_dir: str | Path, budgets: Budg
     if ranges is not None and budgets.monte_carlo_draws:
         for v in variants:                 # a bad ranges file stops here, before anything flies
             monte_carlo_sweep(v, ranges, budgets.monte_carlo_draws)
-    out = check_out_dir(out_dir, replace=False)
+    out = check_out_dir(out_dir, replace=False, kind="evaluation")
     card: dict[str, Any] = {"scenarios": [str(s) for s in scenarios], "budgets": asdict(budgets),
                             "overrides": override_mapping(resolve_path(scenarios[0]), overrides),
                             "ranges": None if ranges is None else str(ranges),
@@ -621,6 +631,8 @@ def evaluate(scenarios: Sequence[str | Path], out_dir: str | Path, budgets: Budg
                                                   "overrides": v.overrides} for v in variants}}
     with DirLock(out):
         out.mkdir(parents=True, exist_ok=True)
+        # what an evaluation killed mid-write left (its Monte Carlo sweeps clean their own)
+        remove_stale_temporaries([out, out / "worst_case", *(out / "parts").glob("*")])
         jobs = margin_jobs(variants, budgets, requirements) + failure_jobs(variants, cases, requirements)
         if ranges is not None and requirement is not None and budgets.search_runs:
             jobs += search_jobs(variants, ranges, requirement, requirements, budgets.search_runs, out)

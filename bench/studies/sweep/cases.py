@@ -514,7 +514,7 @@ def run_case(spec: CaseSpec, design: Mapping | None = None) -> dict:
         ``no_trim`` or ``error``), ``error`` (``"Type: message"`` or None), ``row`` (the table
         columns of :func:`summary_row`), ``case_wall_time_s``, ``host``, ``pid``.
     """
-    from bench.flight.experiment import run_scenario
+    from bench.flight.experiment import fly_whole
     start = time.perf_counter()
     if design:
         from bench.flight.build import preset_derivatives
@@ -524,10 +524,9 @@ def run_case(spec: CaseSpec, design: Mapping | None = None) -> dict:
               "row": {}, "host": os.uname().nodename, "pid": os.getpid()}
     try:
         with kept_models.lending():      # the JSBSim models this process loaded before, restored
-            outcome = run_scenario(spec.scenario, spec.overrides, out_dir=spec.log_dir,
-                                   plots=spec.log_dir is not None)
-        if outcome.result.interrupted:   # Ctrl-C inside the serial runner: not a finished case
-            raise KeyboardInterrupt
+            # Ctrl-C inside the serial runner raises KeyboardInterrupt: not a finished case
+            outcome = fly_whole(spec.scenario, spec.overrides, out_dir=spec.log_dir,
+                                plots=spec.log_dir is not None)
         record["row"] = summary_row(outcome.summary)
         record["status"] = "departed" if outcome.result.departed else "ok"
     except UntrimmableError as exc:   # an outcome at this flight condition, not a failure
@@ -560,13 +559,23 @@ def write_case(out_dir: Path, record: Mapping) -> Path:
     return path
 
 
+#: What a case record holds for the table to be built from it (:func:`record_row`).
+RECORD_KEYS = ("key", "index", "variant", "params", "status", "error")
+
+
 def read_case(out_dir: Path, key: str) -> dict | None:
-    """A finished case's record, or None if it is absent, unreadable or not finished."""
+    """A finished case's record, or None (the case is flown again) if it is absent, unreadable,
+    not the whole record of case ``key`` (a damaged file, one edited by hand or written by
+    another program: JSON that is not an object, or lacks :data:`RECORD_KEYS`), or not finished."""
     try:
         record = json.loads(case_path(out_dir, key).read_text())
     except (OSError, ValueError):
         return None
-    return record if record.get("status") in FINISHED_STATUSES else None
+    if (not isinstance(record, dict) or any(k not in record for k in RECORD_KEYS)
+            or record["key"] != key or not isinstance(record["params"], dict)
+            or not isinstance(record.get("row", {}), dict) or not isinstance(record["index"], int)):
+        return None
+    return record if record["status"] in FINISHED_STATUSES else None
 
 
 def record_row(record: Mapping, varied_keys: Iterable[str]) -> dict[str, Any]:
