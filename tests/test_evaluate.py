@@ -338,3 +338,13 @@ def test_a_baseline_whose_linear_loop_is_unstable_predicts_no_margin(tmp_path):
     assert ("Linear prediction for the baseline (loop broken at the plant input): the linearised loop is "
             "unstable without delay and at unit gain, so it predicts no margin.") in md
     assert "less the ZOH" not in md and "gain margin up +" not in md
+
+
+def test_a_progress_line_says_what_a_margin_status_means():
+    """The progress line of a margin job is the study's own wording: a downward gain margin
+    still flying at -40 dB printed as '-40.00 dB (above_max)'."""
+    from bench.report.evaluate import one_line
+    gain = {"kind": "gain_down", "status": "above_max", "margin_db": -40.0, "first_failing_db": None}
+    assert one_line(gain) == "beyond -40.00 dB (still flies at the largest change tried)"
+    delay = {"kind": "delay_margin", "status": "found", "margin_s": 0.079, "first_failing_s": 0.080}
+    assert one_line(delay) == "79.0 ms (flies at 79.0 ms, fails at 80.0 ms)"

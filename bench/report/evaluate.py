@@ -42,7 +42,7 @@ from typing import Any, Callable, Iterator, Mapping, Sequence
 
 from bench.errors import WorkerLostError
 from bench.parallel.workers import WORKER_DIED
-from bench.studies.delay_margin import NOT_JUDGED, TRACKING_BOUND_PCT
+from bench.studies.delay_margin import TRACKING_BOUND_PCT
 from bench.studies.notices import Warn, warn_idle_commands, warn_on_stderr
 
 #: Shipped Monte Carlo ranges used when a flying-wing evaluation names none.
@@ -686,12 +686,12 @@ def one_line(result: Mapping) -> str:
     if kind == "nominal":
         return ("departs at %.1f s" % result["departure_time_s"] if result["departed"]
                 else f"peak error {result['peak_tracking_error_pct']:.1f} %")
-    if kind in ("delay_margin", "gain_up", "gain_down") and result["status"] == NOT_JUDGED:
-        return "cannot be judged (y_model never moves)"
     if kind == "delay_margin":
-        return f"{1e3 * result['margin_s']:.1f} ms ({result['status']})"
+        from bench.studies.delay_margin import describe
+        return describe(result)
     if kind.startswith("gain_"):
-        return f"{result['margin_db']:+.2f} dB ({result['status']})"
+        from bench.studies.gain_margin import describe
+        return describe(result)
     if kind == "failure":
         return (f"departs at {result['departure_time_s']:.1f} s" if result["departed"]
                 else f"peak error {result['peak_tracking_error_pct']:.1f} %")

@@ -402,6 +402,18 @@ def trial_design_checks(trials: Sequence[Mapping]) -> list[str]:
     return list(dict.fromkeys(c for t in trials for c in t.get("failing_design_checks", ())))
 
 
+def describe(m: Mapping) -> str:
+    """One variant's margin as text, e.g. ``79.0 ms (flies at 79.0 ms, fails at 80.0 ms)``."""
+    if m["status"] == "found":
+        return (f"{1e3 * m['margin_s']:.1f} ms (flies at {1e3 * m['margin_s']:.1f} ms, fails at "
+                f"{1e3 * m['first_failing_s']:.1f} ms)")
+    if m["status"] == "above_max":
+        return f"> {1e3 * m['margin_s']:.1f} ms (still flies at the largest delay tried)"
+    if m["status"] == NOT_JUDGED:
+        return NOT_JUDGED_TEXT
+    return "0 ms (fails without any delay)"
+
+
 def format_report(result: Mapping) -> str:
     """The margins as a few lines of text (ms)."""
     own = result.get("own_delay_s") or 0.0
@@ -411,15 +423,7 @@ def format_report(result: Mapping) -> str:
              f"  bisection in steps of {1e3 * result['dt_s']:g} ms (scenario dt {1e3 * result['scenario_dt_s']:g} ms)",
              *variant_lines(result)]
     for name, m in result["variants"].items():
-        if m["status"] == "found":
-            what = (f"{1e3 * m['margin_s']:.1f} ms (flies at {1e3 * m['margin_s']:.1f} ms, fails at "
-                    f"{1e3 * m['first_failing_s']:.1f} ms)")
-        elif m["status"] == "above_max":
-            what = f"> {1e3 * m['margin_s']:.1f} ms (still flies at the largest delay tried)"
-        elif m["status"] == NOT_JUDGED:
-            what = NOT_JUDGED_TEXT
-        else:
-            what = "0 ms (fails without any delay)"
+        what = describe(m)
         fail = next((t for t in m["trials"] if t["delay_steps"] * result["dt_s"] == m["first_failing_s"]), None)
         how = ""
         if fail is not None:
