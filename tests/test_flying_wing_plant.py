@@ -263,3 +263,17 @@ def test_the_validated_step_limit_is_where_the_xml_actuator_diverges(factor, gro
         fdm.run()
     size = abs(fdm["fcs/elevon-dev-rad"]) + abs(fdm["fcs/elevon-rate-rad_sec"]) * dt_s
     assert (size > 1e-4) == grows, size
+
+
+def test_the_logged_elevon_honours_its_stated_limits_to_the_bit():
+    """3 deg and 6 deg/s do not survive deg -> rad -> deg: the elevon on its stop logged
+    3.0000000000000004 deg and on its rate limit 6.000000000000001 deg/s.  Saturated by a
+    5.7-deg alpha doublet, the log now stays at or below the limits the scenario states, and
+    reaches them (the surface does sit on its stops)."""
+    from bench.flight.experiment import run_scenario
+    log = run_scenario("flying_wing_600_baseline", {
+        "plant.actuator.position_limit_deg": 3.0, "plant.actuator.rate_limit_deg_s": 6.0,
+        "command.amplitude": 0.1, "duration_s": 20.0}, plots=False).frame
+    position_deg, rate_deg_s = log["elevon_pos_deg"].abs().max(), log["elevon_rate_deg_s"].abs().max()
+    assert position_deg <= 3.0 and position_deg > 3.0 - 1e-12
+    assert rate_deg_s <= 6.0 and rate_deg_s > 6.0 - 1e-12

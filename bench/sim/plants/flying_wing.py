@@ -57,6 +57,22 @@ ACTUATOR_PROPERTIES = {
 }
 
 _DEG = math.degrees(1.0)
+#: The actuator limits (deg, deg/s) the log states in degrees: written as the largest double
+#: whose trip through the model's deg -> rad gain (pi/180, as math.radians) and the log's
+#: rad -> deg scale stays at or below the configured value (:func:`limit_as_logged`).
+LOGGED_LIMITS = ("rate_limit_deg_s", "position_limit_deg")
+
+
+def limit_as_logged(limit_deg: float) -> float:
+    """The limit written to the model for a configured ``limit_deg`` (deg or deg/s): the value
+    itself, or the doubles just below it where the model's radians, logged in degrees, would
+    round above it (3 deg became a stop logged at 3.0000000000000004 deg; 30 deg logs as
+    29.999999999999996 and is written as it is).  A shift of one part in 1e16 at most, so that
+    the log honours the limit the scenario states, to the bit."""
+    written = float(limit_deg)
+    while math.radians(written) * _DEG > limit_deg:
+        written = math.nextafter(written, 0.0)
+    return written
 
 
 def _channel(prop: str, scale: float = 1.0) -> dict:
@@ -70,8 +86,9 @@ def flying_wing_mapping(cfg: FlyingWingPlantConfig) -> JSBSimPlantConfig:
     stock stick centred (``fcs/elevator-cmd-norm`` = 0) and the actuator's states at rest.
     """
     act, env = cfg.actuator, cfg.departure
-    limit_rad = math.radians(act.position_limit_deg)
-    before = {ACTUATOR_PROPERTIES[k]: float(v) for k, v in act.model_dump().items()}
+    limit_rad = math.radians(limit_as_logged(act.position_limit_deg))
+    before = {ACTUATOR_PROPERTIES[k]: limit_as_logged(v) if k in LOGGED_LIMITS else float(v)
+              for k, v in act.model_dump().items()}
     before.update({AERO_SCALE_PROPERTIES[k]: float(v) for k, v in cfg.aero_scale.model_dump().items()})
     before.update({"fcs/elevator-cmd-norm": 0.0, ELEVON_DEV: 0.0, ELEVON_RATE: 0.0})
     return JSBSimPlantConfig.model_validate({
