@@ -277,3 +277,14 @@ def test_the_logged_elevon_honours_its_stated_limits_to_the_bit():
     position_deg, rate_deg_s = log["elevon_pos_deg"].abs().max(), log["elevon_rate_deg_s"].abs().max()
     assert position_deg <= 3.0 and position_deg > 3.0 - 1e-12
     assert rate_deg_s <= 6.0 and rate_deg_s > 6.0 - 1e-12
+
+
+def test_turbulence_that_rolls_the_wing_out_of_the_pitch_plane_is_a_bank_departure():
+    """The wing has no roll control: severe turbulence (severity 7) rolled it to 59 deg before it
+    departed on the altitude it then lost, which the run gave as the reason.  It departs when its
+    bank passes plant.departure.bank_max_deg (45), and says so."""
+    from bench.flight.experiment import run_scenario
+    result = run_scenario("flying_wing_600_baseline", {"uncertainty.turbulence.severity": 7},
+                          plots=False).result
+    assert result.departed and result.departure_reason.startswith("|bank| 45.")
+    assert "rolled out of the pitch plane" in result.departure_reason

@@ -108,6 +108,10 @@ class DepartureConfig(StrictModel):
     q_max_deg_s: float = Field(60.0, gt=0, description="largest |q| before departure, deg/s")
     altitude_loss_max_ft: float = Field(
         2000.0, gt=0, description="largest altitude loss below the trim altitude, ft")
+    bank_max_deg: float = Field(
+        45.0, gt=0, le=180.0, description="largest |bank angle| before departure, deg: the wing has "
+        "no roll control, and rolled out of the pitch plane (by turbulence) it is no longer the "
+        "aircraft the pitch-plane autopilot is designed for")
 
     @model_validator(mode="after")
     def _ordered(self):

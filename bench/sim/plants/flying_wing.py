@@ -125,8 +125,8 @@ def flying_wing_mapping(cfg: FlyingWingPlantConfig) -> JSBSimPlantConfig:
 
 
 def _departure(env: DepartureConfig) -> dict:
-    """The wing's envelope as bounds: alpha and |q| in degrees, the altitude lost below the trim
-    (the trim altitude minus the altitude: scale -1), and the Mach where its aero tables end
+    """The wing's envelope as bounds: alpha, |q| and |bank| in degrees, the altitude lost below
+    the trim (the trim altitude minus the altitude: scale -1), and the Mach where its aero tables end
     (:data:`AERO_TABLE_MACH_MAX`)."""
     return {"alpha": {"property": "aero/alpha-rad", "scale": _DEG, "unit": "deg",
                       "min": env.alpha_min_deg, "max": env.alpha_max_deg,
@@ -137,6 +137,10 @@ def _departure(env: DepartureConfig) -> dict:
             "altitude_loss": {"property": "position/h-sl-ft", "scale": -1.0, "unit": "ft",
                               "relative_to_trim": True, "max": env.altitude_loss_max_ft,
                               "message": "altitude lost: {value:.0f} ft > {max:g} ft"},
+            "bank": {"property": "attitude/phi-rad", "scale": _DEG, "unit": "deg",
+                     "min": -env.bank_max_deg, "max": env.bank_max_deg,
+                     "message": ("|bank| {abs_value:.1f} deg above {max:g} deg: rolled out of the pitch "
+                                 "plane, where the wing has no roll control")},
             "mach": {"property": "velocities/mach", "max": AERO_TABLE_MACH_MAX,
                      "message": ("Mach {value:.3f} beyond the aero tables' last Mach, {max:g}: there the "
                                  "tables are held flat and the flight no longer means anything")}}
