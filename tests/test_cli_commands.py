@@ -241,3 +241,15 @@ def test_python_dash_m_runs_the_bench_command(module):
     done = subprocess.run([sys.executable, "-m", module, "list"], capture_output=True, text=True, timeout=120)
     assert done.returncode == 0, done.stderr
     assert "simple_augmented" in done.stdout
+
+
+def test_a_run_length_that_is_no_whole_number_of_steps_is_warned_of(tmp_path, capsys):
+    """0.004 s at the wing's 2.5-ms step is 1.6 steps: the runner flies 2 (0.005 s), and says so;
+    a whole number of steps says nothing."""
+    assert main(["run", "flying_wing_600_baseline", "--set", "duration_s=0.004", "--no-plots",
+                 "--out", str(tmp_path / "a")]) == 0
+    assert ("bench: warning: duration_s = 0.004 s is 1.6 steps of dt_s = 0.0025 s, not a whole number: "
+            "the run flies 2 steps, 0.005 s") in capsys.readouterr().err
+    assert main(["run", "flying_wing_600_baseline", "--set", "duration_s=0.005", "--no-plots",
+                 "--out", str(tmp_path / "b")]) == 0
+    assert "whole number" not in capsys.readouterr().err

@@ -50,11 +50,13 @@ previous complete result).
 
 
 def _flying(name: str, scenario, overrides=()) -> None:
-    """Say that ``scenario`` flies, and warn of a command it will never see move and of a
-    ``--set`` that changes nothing (a key of a law that is not enabled)."""
+    """Say that ``scenario`` flies, and warn of a command it will never see move, of a run
+    length that is no whole number of steps and of a ``--set`` that changes nothing (a key of
+    a law that is not enabled)."""
     from bench.config.scenario import parse_override
     keys = [".".join(parse_override(o)[0]) for o in overrides]
-    for note in scenario.idle_commands() + [f"--set {n}" for n in scenario.inert_keys(keys)]:
+    for note in (scenario.idle_commands() + scenario.rounded_duration()
+                 + [f"--set {n}" for n in scenario.inert_keys(keys)]):
         print(f"bench: warning: {note}", file=sys.stderr)
     print(f"flying {name}: {scenario.duration_s:g} s (Ctrl-C stops it and keeps what was flown)",
           file=sys.stderr, flush=True)

@@ -685,6 +685,17 @@ class Scenario(StrictModel):
                            f"{self.duration_s:g} s): that command never moves in this run")
         return out
 
+    def rounded_duration(self) -> list[str]:
+        """A sentence if ``duration_s`` is not a whole number of ``dt_s`` steps: the runner flies
+        the nearest whole number (:func:`bench.sim.runner.run_closed_loop`), so the run ends
+        earlier or later than written (0.004 s at a 2.5-ms step flies 0.005 s)."""
+        steps = self.duration_s / self.dt_s
+        if abs(steps - round(steps)) <= 1e-9 * max(1.0, steps):
+            return []
+        flown_s = round(steps) * self.dt_s
+        return [f"duration_s = {self.duration_s:g} s is {steps:.4g} steps of dt_s = {self.dt_s:g} s, not a "
+                f"whole number: the run flies {round(steps)} steps, {flown_s:g} s"]
+
     def inert_keys(self, keys) -> list[str]:
         """Which of the dotted ``keys`` (``--set`` or a sweep's) change nothing in this run: a
         key of an adaptive law's section (:data:`ADAPTIVE_SECTIONS`) whose law is not enabled,
