@@ -185,6 +185,10 @@ CATALOGUE: list[tuple[str, list[str], int, str]] = [
      "zeta 0.7): the aircraft steps it with explicit Heun, which diverges at wn dt_s = 2.5e+147; it is stable "
      "below dt_s = 2.18e-150 s"),
     # wn^2 overflowed: an OverflowError traceback from the step check, or from the loop analysis
+    # SciPy's "Initial time must be nonnegative" from the filter's discretisation
+    ("an L1 filter of no finite time constant", ["run", "simple_l1", "--set", "l1.filter.bandwidth_rad_s=1e-320",
+                                                 "--out", "{out}"], 2,
+     "key 'l1.filter.bandwidth_rad_s': 9.99989e-321 rad/s makes the filter's time constant 1/w_c no finite time"),
     ("elevon actuator of 1e308 rad/s", ["run", "flying_wing_600_baseline", "--set",
                                         "plant.actuator.wn_rad_s=1e308", "--out", "{out}"], 2,
      "key 'plant.actuator': wn_rad_s = 1e+308 rad/s, zeta = 0.7: the actuator's s^2 + 2 zeta wn s + wn^2 has "

@@ -405,6 +405,16 @@ class L1FilterConfig(StrictModel):
     bandwidth_rad_s: float = Field(gt=0, description="w_c, rad/s; at most 0.2 x the Nyquist "
                                    "rate pi / dt_s")
 
+    @field_validator("bandwidth_rad_s")
+    @classmethod
+    def _a_finite_time_constant(cls, w_c: float) -> float:
+        """``1 / w_c``, the filter's time constant, is a finite time (1e-320 rad/s reached the
+        filter's discretisation as SciPy's "Initial time must be nonnegative")."""
+        if not math.isfinite(1.0 / w_c):
+            raise ValueError(f"{w_c:g} rad/s makes the filter's time constant 1/w_c no finite time; "
+                             f"give a bandwidth a filter can have (the shipped: 20 rad/s)")
+        return w_c
+
 
 class L1AdaptationConfig(StrictModel):
     """How the estimate sigma_hat adapts (controllers/adaptive/l1.py, (L3) and (L3'))."""
