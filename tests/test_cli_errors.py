@@ -142,3 +142,18 @@ def test_an_out_where_the_file_system_takes_no_files_is_bad_input(argv, tmp_path
     err = capsys.readouterr().err
     assert code == 2, err
     assert "--out /proc/bench_out_test" in err and "Traceback" not in err
+
+
+def test_more_workers_than_cores_is_warned_of_and_none_refused(tmp_path, capsys, monkeypatch):
+    """--workers is checked once for every command that takes it: 0 is refused (each command
+    had its own check and wording), and more than the cores is warned of (600 for a 600-case
+    sweep started 600 processes on 2 cores, each with its own JSBSim)."""
+    from bench.cli import main
+    import bench.parallel.workers as workers
+    monkeypatch.setattr(workers, "default_workers", lambda: 2)
+    for command in (["sweep", "envelope"], ["evaluate", "simple_augmented"], ["reproduce"]):
+        assert main([*command, "--workers", "0", "--out", str(tmp_path / "o")]) == 2
+        assert "--workers 0: expected 1 or more" in capsys.readouterr().err
+    assert main(["sweep", "envelope", "--workers", "3", "--dry-run", "--out", str(tmp_path / "d")]) == 0
+    assert ("bench: warning: --workers 3 is more than the 2 cores this process may use"
+            in capsys.readouterr().err)

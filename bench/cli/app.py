@@ -153,6 +153,23 @@ def _empty_argument(parser: argparse.ArgumentParser, args: argparse.Namespace) -
     return None
 
 
+def _check_workers(args: argparse.Namespace) -> None:
+    """``--workers N`` of any command that takes it: refused below 1, and warned of above the
+    cores this process may use (each worker is a process with its own JSBSim and numpy, so N
+    of them on fewer cores share the cores and multiply the memory)."""
+    workers = getattr(args, "workers", None)
+    if workers is None:
+        return
+    if workers < 1:
+        from bench.errors import BenchInputError
+        raise BenchInputError(f"bench {args.command}: --workers {workers}: expected 1 or more")
+    from bench.parallel.workers import default_workers
+    cores = default_workers()
+    if workers > cores and not getattr(args, "dask", None):
+        print(f"bench: warning: --workers {workers} is more than the {cores} cores this process may "
+              f"use: the workers share them, and each holds its own memory", file=sys.stderr)
+
+
 def _run(argv: list[str] | None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
@@ -163,6 +180,7 @@ def _run(argv: list[str] | None) -> int:
     if empty is not None:
         from bench.errors import BenchInputError
         raise BenchInputError(f"bench {args.command}: {empty}")
+    _check_workers(args)
     code = int(args.func(args))
     return _interrupted_status() if code == EXIT_INTERRUPTED else code
 

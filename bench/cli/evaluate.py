@@ -37,8 +37,6 @@ def cmd_evaluate(args) -> int:
         if args.search_runs < 0:
             raise ScenarioError(f"--search-runs must be 0 or more, got {args.search_runs}")
         budgets = replace(budgets, search_runs=args.search_runs)
-    if args.workers is not None and args.workers < 1:
-        raise ScenarioError(f"--workers must be 1 or more, got {args.workers}")
     dask = None
     if args.dask:
         from bench.studies.sweep.executors import connect_dask

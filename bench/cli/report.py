@@ -92,9 +92,6 @@ def cmd_compare(args) -> int:
 
 def cmd_reproduce(args) -> int:
     t0 = time.perf_counter()
-    if args.workers is not None and args.workers < 1:
-        print(f"bench reproduce: error: --workers {args.workers}: expected 1 or more", file=sys.stderr)
-        return 2
     from bench.parallel.workers import REPORT_JOB_IMPORTS, default_workers, start_server
     workers = args.workers or default_workers()
     if workers > 1:     # the fork server imports what the jobs need while this process imports its own

@@ -50,9 +50,6 @@ def _print_report(result, stream=None) -> None:
 
 
 def cmd_sweep(args) -> int:
-    if args.workers is not None and args.workers < 1:
-        print("bench: error: --workers must be >= 1", file=sys.stderr)
-        return 2
     from bench.parallel.workers import SWEEP_CASE_IMPORTS, default_workers, start_server
     workers = args.workers or default_workers()
     if not (args.dry_run or args.dask or workers == 1):
