@@ -322,6 +322,11 @@ CATALOGUE: list[tuple[str, list[str], int, str]] = [
      "does not look like a bench output"),
     ("--out is the current directory", ["run", "{d}/simple.yaml", "--out", "."], 2, "current directory"),
     ("compare --out a file", ["compare", "{run}", "{run}", "--out", "{d}/a_file"], 2, "not a directory"),
+    # the next bench run into the run replaced the comparison with it
+    ("compare --out inside a run", ["compare", "{run}", "{run}", "--force", "--out", "{run}/cmp"], 2,
+     "/run/cmp: is inside the run directory"),
+    ("run --out inside a run", ["run", "simple_baseline", "--out", "{run}/sub"], 2,
+     "/run/sub: is inside the run directory"),
     ("sweep --out a file", ["sweep", "{d}/sweep_ok.yaml", "--out", "{d}/a_file"], 2, "not a directory"),
     ("reproduce --out a file", ["reproduce", "--cases", "simple", "--out", "{d}/a_file"], 2, "not a directory"),
     ("export --out below a file", ["export", "{run}", "--format", "csv", "--out", "{d}/a_file/log.csv"], 2,

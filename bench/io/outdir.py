@@ -126,6 +126,17 @@ def _check_place(given, out: Path) -> None:
         raise OutputDirError(f"--out {given}: no permission to write in {ancestor}")
 
 
+def _refuse_inside_run(given, out: Path) -> None:
+    """Refuse a directory ``out`` (absolute) inside a run's directory: the next ``bench run``
+    into that run replaces it whole, and ``out`` with it (``bench compare A B --out A/cmp``)."""
+    run_markers = OUTPUT_KINDS["run"][1]
+    for ancestor in Path(os.path.realpath(out)).parents:
+        if all((ancestor / name).is_file() for name in run_markers):
+            raise OutputDirError(f"--out {given}: is inside the run directory {ancestor}, which the "
+                                 f"next bench run into it replaces whole, this with it; choose a "
+                                 f"directory outside it")
+
+
 def check_out_file(out: str | Path) -> Path:
     """Refuse an output file that cannot be written (``bench export``, ``bench view``): a
     directory, a path below a file, or one in a directory this process cannot write in;
@@ -174,6 +185,7 @@ def check_out_dir(out: str | Path, replace: bool = True, kind: str | None = None
         raise OutputDirError(f"--out {given}: is (or holds) the current directory, which would be "
                              f"replaced; choose a new directory")
     _check_place(given, out)
+    _refuse_inside_run(given, out)
     if out.is_dir():
         if not os.access(out, os.W_OK | os.X_OK):
             raise OutputDirError(f"--out {given}: no permission to write in it")
