@@ -182,11 +182,17 @@ class AlphaAutopilotConfig(StrictModel):
     omega_n_rad_s: float = Field(3.0, gt=0, description="desired alpha-loop natural frequency")
     zeta: float = Field(0.7, gt=0, description="desired alpha-loop damping ratio")
 
+    @property
+    def q_loop_rad_s(self) -> float:
+        """``1 / tau_q = 2 zeta omega_n`` (Eq. 48, as ``controllers.alpha_autopilot`` designs it),
+        rad/s: how fast the inverting inner loop makes q follow q_c."""
+        return 2.0 * self.zeta * self.omega_n_rad_s
+
     @model_validator(mode="after")
     def _a_q_loop(self):
         """The q loop's time constant ``tau_q = 1 / (2 zeta omega_n)`` (Eq. 48) is a finite time:
         zeta 1e308 made it 0 (a ZeroDivisionError in the design), omega_n 1e-320 infinite."""
-        rate = 2.0 * self.zeta * self.omega_n_rad_s          # 1/tau_q, 1/s
+        rate = self.q_loop_rad_s
         tau_q_s = 1.0 / rate if rate > 0 else math.inf
         if not (math.isfinite(rate) and math.isfinite(tau_q_s)):
             raise ValueError(f"omega_n_rad_s = {self.omega_n_rad_s:g} rad/s and zeta = {self.zeta:g} make "
@@ -614,8 +620,7 @@ class Scenario(StrictModel):
                              f"{MAX_STEPS} steps fit in memory (bench.config.scenario.MAX_STEPS): shorten "
                              f"duration_s or lengthen dt_s")
         nyquist_rad_s = math.pi / self.dt_s
-        for i, command in enumerate(self.commands):
-            key = "command" if not isinstance(self.command, list) else f"command[{i}]"
+        for key, command in self.keyed_commands():
             # At or above the step's Nyquist frequency the sampled command is an alias of a slower
             # one (at 2 pi / dt_s a sine is sampled as its offset): the run flies a command that
             # was never asked for, or none.
@@ -643,7 +648,7 @@ class Scenario(StrictModel):
             # the inverting q loop closes at 1/tau_q = 2 zeta omega_n (Eq. 48); at or above the
             # step's Nyquist frequency no sampled loop follows it (omega_n 1e150 reached numpy as
             # "Array must not contain infs or NaNs")
-            q_loop_rad_s = 2.0 * self.controller.zeta * self.controller.omega_n_rad_s
+            q_loop_rad_s = self.controller.q_loop_rad_s
             if q_loop_rad_s >= nyquist_rad_s:
                 raise ValueError(f"controller: the q loop's bandwidth 1/tau_q = 2 zeta omega_n = {q_loop_rad_s:.4g} "
                                  f"rad/s (omega_n_rad_s {self.controller.omega_n_rad_s:g}, zeta "
@@ -677,14 +682,19 @@ class Scenario(StrictModel):
         """The command section as a tuple of signal configs, one per controlled output."""
         return tuple(self.command) if isinstance(self.command, list) else (self.command,)
 
+    def keyed_commands(self) -> list[tuple[str, Any]]:
+        """``(key, signal config)`` per command: ``command``, or ``command[i]`` of a list."""
+        if not isinstance(self.command, list):
+            return [("command", self.command)]
+        return [(f"command[{i}]", c) for i, c in enumerate(self.command)]
+
     def idle_commands(self) -> list[str]:
         """What of the command never moves in this run: one sentence per command whose first
         transition starts at or after ``duration_s``, or whose amplitude (and a sine's offset) is
         0 (the run then holds trim: a deliberate hold-trim check, or a shortened run that left its
         command behind)."""
         out = []
-        for i, command in enumerate(self.commands):
-            key = "command" if not isinstance(self.command, list) else f"command[{i}]"
+        for key, command in self.keyed_commands():
             start_s = getattr(command, "start_s", None)
             if command.amplitude == 0.0 and getattr(command, "offset", 0.0) == 0.0:
                 what = "amplitude and offset are" if isinstance(command, SineConfig) else "amplitude is"
