@@ -335,6 +335,12 @@ class LoadedSweep:
     def name(self) -> str:
         return self.path.stem
 
+    @functools.cached_property
+    def bases(self) -> dict[str, Scenario]:
+        """Each variant's base scenario with ``set``, validated (once, for the notes below)."""
+        return {variant: validate(apply_overrides(read_mapping(path), self.sweep.fixed, str(path)), str(path))
+                for variant, path in self.scenario_paths.items()}
+
     def cases(self, log_root: Path | None = None) -> list[CaseSpec]:
         return list(self.iter_cases(log_root))
 
@@ -352,8 +358,7 @@ def idle_command_notes(loaded: LoadedSweep) -> list[str]:
     if any(k == "duration_s" or k == "command" or k.startswith(("command.", "command[")) for k in varied):
         return []
     notes: dict[str, str] = {}
-    for variant, path in loaded.scenario_paths.items():
-        scenario = validate(apply_overrides(read_mapping(path), loaded.sweep.fixed, str(path)), str(path))
+    for variant, scenario in loaded.bases.items():
         for note in scenario.idle_commands():
             notes.setdefault(note, variant)
     return [f"{loaded.path}: base {variant!r} with set: {note}" for note, variant in notes.items()]
@@ -367,8 +372,7 @@ def inert_key_notes(loaded: LoadedSweep) -> list[str]:
     a law's keys is how a sweep pairs each case with its baseline."""
     sweep, notes = loaded.sweep, []
     keys = list(sweep.fixed) + list(sweep.varied_keys)
-    for variant, path in loaded.scenario_paths.items():
-        scenario = validate(apply_overrides(read_mapping(path), sweep.fixed, str(path)), str(path))
+    for variant, scenario in loaded.bases.items():
         inert = scenario.inert_keys(keys) if scenario.adaptive is not None else []
         if not inert:
             continue
