@@ -96,11 +96,17 @@ def linear_gain_margins(L) -> dict:
     phase-crossover frequencies (rad/s), and whether the linear loop is stable at ``k = 1``.
     """
     gm, _, w_pc, _ = stability_margins(L, returnall=True)
+    stable = bool(np.max(control.poles(control.feedback(L, 1)).real) < 0)
+    return {**gain_margins_at(gm, w_pc), "linear_closed_loop_stable": stable}
+
+
+def gain_margins_at(gm, w_pc) -> dict:
+    """``upper_db``/``lower_db`` and their crossovers (:func:`linear_gain_margins`) from every
+    phase crossing of a loop: the gains ``gm`` (ratios) at the crossings ``w_pc`` (rad/s)."""
     gm, w_pc = np.atleast_1d(gm).astype(float), np.atleast_1d(w_pc).astype(float)
     ok = np.isfinite(gm) & (gm > 0) & np.isfinite(w_pc)
     gm, w_pc = gm[ok], w_pc[ok]
     up, down = gm > 1.0, gm < 1.0
-    stable = bool(np.max(control.poles(control.feedback(L, 1)).real) < 0)
 
     def _db(mask, pick):
         if not np.any(mask):
@@ -111,8 +117,7 @@ def linear_gain_margins(L) -> dict:
     upper_db, w_up = _db(up, np.argmin)
     lower_db, w_down = _db(down, np.argmax)
     return {"upper_db": upper_db, "upper_crossover_rad_s": w_up,
-            "lower_db": lower_db, "lower_crossover_rad_s": w_down,
-            "linear_closed_loop_stable": stable}
+            "lower_db": lower_db, "lower_crossover_rad_s": w_down}
 
 
 def loop_margins(true_derivs: ShortPeriodDerivatives, design: AlphaLoopDesign,
@@ -142,8 +147,11 @@ def margins_of_loop(P: control.StateSpace, K: control.StateSpace, transport_dela
         raise ValueError("the loop L = -K P broken at the plant input has entries beyond double precision "
                          "(a gain in the loop, or at the plant input, too large to compute with): it has no "
                          "margins")
-    _, pm, _, w_gc = stability_margins(L)
-    gains = linear_gain_margins(L)         # upward, and downward (an unstable plant's), apart
+    gm, pm, w_pc, w_gc = stability_margins(L, returnall=True)   # every crossing, found once
+    gains = gain_margins_at(gm, w_pc)      # upward, and downward (an unstable plant's), apart
+    pm, w_gc = np.atleast_1d(pm), np.atleast_1d(w_gc)
+    i = int(np.argmin(np.abs(pm))) if pm.size else None   # python-control's one phase margin:
+    pm, w_gc = (pm[i], w_gc[i]) if i is not None else (math.inf, math.nan)   # the nearest 0 deg
     poles = control.poles(control.feedback(Pd, K, sign=+1))
 
     def _finite(v):
