@@ -26,12 +26,9 @@ from __future__ import annotations
 from enum import IntEnum
 from typing import Mapping
 
+import cffi
 import numba
 import numpy as np
-from numba import types
-from numba.core import cgutils
-from numba.extending import intrinsic
-from numba.np.arrayobj import populate_array
 
 __all__ = ["FieldEnum", "Layout", "matrix", "vector"]
 
@@ -98,50 +95,8 @@ class Layout:
         return slice(offset, offset + rows * cols)
 
 
-def _field_view_intrinsic(ndim: int):
-    """An intrinsic ``(ws, lay, f) -> view`` of field ``f`` as a C-ordered ``ndim``-D array.
-
-    The view is made over the field's address with no reference to ``ws``'s memory (as
-    numba makes the fields of a record, and as ``numba.carray`` does): a step makes some
-    sixty views, and counting references on each (an atomic add and a call apiece) was
-    most of a step's cost.  It is safe because a view never outlives the compiled call that
-    made it, while ``ws`` is that call's argument.  An intrinsic rather than an inlined
-    function: numba types an inlined function anew at every call site (a
-    compilation each), an intrinsic once.  The standard ways tried instead (slicing, named
-    tuples of views, ``numba.carray``) and what they cost: docs/architecture.md.
-    """
-    @intrinsic
-    def field_view(typingctx, ws, lay, f):
-        if not (isinstance(ws, types.Array) and ws.ndim == 1 and ws.layout == "C"
-                and isinstance(lay, types.Array) and lay.ndim == 2
-                and isinstance(lay.dtype, types.Integer)
-                and isinstance(f, (types.Integer, types.IntEnumMember))):
-            return None
-        view = types.Array(ws.dtype, ndim, "C")
-
-        def codegen(context, builder, signature, args):
-            ws_val, lay_val, f_val = args
-            intp = context.get_value_type(types.intp)
-            f_int = builder.sext(f_val, intp) if f_val.type.width < intp.width else f_val
-            table = context.make_array(signature.args[1])(context, builder, value=lay_val)
-
-            def entry(j):
-                ptr = cgutils.get_item_pointer(context, builder, signature.args[1], table,
-                                               [f_int, context.get_constant(types.intp, j)])
-                value = builder.load(ptr)
-                return builder.sext(value, intp) if value.type.width < intp.width else value
-            offset, rows, cols = entry(0), entry(1), entry(2)
-            buffer = context.make_array(signature.args[0])(context, builder, value=ws_val)
-            itemsize = context.get_constant(types.intp, context.get_abi_sizeof(
-                context.get_data_type(ws.dtype)))
-            out = context.make_array(view)(context, builder)
-            shape = [rows, cols] if ndim == 2 else [builder.mul(rows, cols)]
-            strides = [builder.mul(cols, itemsize), itemsize] if ndim == 2 else [itemsize]
-            populate_array(out, data=builder.gep(buffer.data, [offset]),
-                           shape=shape, strides=strides, itemsize=itemsize, meminfo=None)
-            return out._getvalue()
-        return view(ws, lay, f), codegen
-    return field_view
+#: The cffi instance whose ``from_buffer`` gives compiled code the address of a field.
+_FFI = cffi.FFI()
 
 
 if numba.config.DISABLE_JIT:
@@ -156,8 +111,19 @@ if numba.config.DISABLE_JIT:
         o, rows, cols = lay[f]
         return ws[o:o + rows * cols]
 else:
-    matrix = _field_view_intrinsic(2)
-    matrix.__doc__ = """Field ``f`` of ``ws`` as a (rows, cols) C-ordered view, for compiled code
-    only (Python code uses :meth:`Layout.view`)."""
-    vector = _field_view_intrinsic(1)
-    vector.__doc__ = """Field ``f`` of ``ws`` as a 1-D view, for compiled code only."""
+    # A view is made with numba.carray over the field's address (cffi's from_buffer, which
+    # numba compiles to that address), so it carries no reference count: a step makes some
+    # sixty views, and counting references on each (an atomic add and a call apiece) costs
+    # more than the rest of a small step.  It is safe because a view never outlives the
+    # compiled call that made it, while ``ws`` is that call's argument.  What the standard
+    # ways cost instead (slicing, named tuples): docs/architecture.md.
+    @numba.njit
+    def matrix(ws, lay, f):
+        """Field ``f`` of ``ws`` as a (rows, cols) C-ordered view (compiled code; Python
+        code uses :meth:`Layout.view`)."""
+        return numba.carray(_FFI.from_buffer(ws[lay[f, 0]:]), (lay[f, 1], lay[f, 2]))
+
+    @numba.njit
+    def vector(ws, lay, f):
+        """Field ``f`` of ``ws`` as a 1-D view (compiled code)."""
+        return numba.carray(_FFI.from_buffer(ws[lay[f, 0]:]), lay[f, 1] * lay[f, 2])
