@@ -178,6 +178,11 @@ CATALOGUE: list[tuple[str, list[str], int, str]] = [
                                      "--out", "{out}"], 2,
      "key 'controller': omega_n_rad_s = 3 rad/s and zeta = 1e+308 make the q loop's time constant "
      "tau_q = 1/(2 zeta omega_n) = 0 s, no finite time"),
+    # (1/tau_q)^2 underflowed to 0: "cannot be flown: LinAlgError: Singular matrix" in Eq. (25)
+    ("alpha-loop frequency of 1e-200", ["run", "flying_wing_600_baseline", "--set",
+                                        "controller.omega_n_rad_s=1e-200", "--out", "{out}"], 2,
+     "key 'controller': omega_n_rad_s = 1e-200 rad/s and zeta = 0.7 make the q loop's bandwidth "
+     "1/tau_q = 2 zeta omega_n = 1.4e-200 rad/s, whose square"),
     # (h F)^2 overflowed in the step check: "dt_s: Array must not contain infs or NaNs"
     ("elevon actuator of 1e150 rad/s", ["run", "flying_wing_600_baseline", "--set",
                                         "plant.actuator.wn_rad_s=1e150", "--out", "{out}"], 2,

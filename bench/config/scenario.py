@@ -190,14 +190,21 @@ class AlphaAutopilotConfig(StrictModel):
 
     @model_validator(mode="after")
     def _a_q_loop(self):
-        """The q loop's time constant ``tau_q = 1 / (2 zeta omega_n)`` (Eq. 48) is a finite time:
-        zeta 1e308 made it 0 (a ZeroDivisionError in the design), omega_n 1e-320 infinite."""
+        """The q loop's time constant ``tau_q = 1 / (2 zeta omega_n)`` (Eq. 48) is a finite time
+        (zeta 1e308 made it 0, a ZeroDivisionError in the design; omega_n 1e-320 infinite), and
+        ``1/tau_q`` can be squared (omega_n 1e-200 cannot)."""
         rate = self.q_loop_rad_s
         tau_q_s = 1.0 / rate if rate > 0 else math.inf
         if not (math.isfinite(rate) and math.isfinite(tau_q_s)):
             raise ValueError(f"omega_n_rad_s = {self.omega_n_rad_s:g} rad/s and zeta = {self.zeta:g} make "
                              f"the q loop's time constant tau_q = 1/(2 zeta omega_n) = {tau_q_s:g} s, no "
                              f"finite time; give a loop that can be designed (the paper's: 3 rad/s, 0.7)")
+        if rate * rate == 0.0:
+            # omega_n 1e-200: "LinAlgError: Singular matrix" where Eq. (25) solves B'B = (1/tau_q)^2
+            raise ValueError(f"omega_n_rad_s = {self.omega_n_rad_s:g} rad/s and zeta = {self.zeta:g} make "
+                             f"the q loop's bandwidth 1/tau_q = 2 zeta omega_n = {rate:g} rad/s, whose square "
+                             f"(B'B of the outer-loop plant in Eq. 25) is 0 in double precision; give a loop "
+                             f"that can be designed (the paper's: 3 rad/s, 0.7)")
         return self
 
 
