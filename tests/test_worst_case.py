@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import json
 import os
+from pathlib import Path
 
 import pytest
 
@@ -100,6 +101,21 @@ def test_bench_search_writes_the_case_and_its_history(files, tmp_path, capsys):
     record = json.loads((out / "search.json").read_text())
     assert record["runs_used"] == 1 and record["violated"] is True
     assert (out / CASE_FILE).is_file()
+
+
+def test_searches_of_two_variants_or_seeds_keep_their_own_default_out(files, tmp_path, monkeypatch):
+    """Without --out, a search of another variant or seed went into the first one's directory
+    (runs/search/<sweep>_<requirement>) and replaced its case and history."""
+    sweep, reqs = files
+    monkeypatch.chdir(tmp_path)
+    base = ["search", str(sweep), "--requirement", "never_met", "--requirements", str(reqs), "--budget", "1"]
+    for extra in (["--variant", "baseline"], ["--variant", "augmented"], ["--variant", "baseline", "--seed", "2"]):
+        main(base + extra)
+    found = sorted(p.name for p in (tmp_path / "runs" / "search").iterdir() if p.is_dir())
+    stem = f"{Path(sweep).stem}_never_met"
+    assert found == sorted([f"{stem}_baseline_seed0", f"{stem}_augmented_seed0", f"{stem}_baseline_seed2"])
+    for name in found:
+        assert json.loads((tmp_path / "runs" / "search" / name / "search.json").read_text())["violated"]
 
 
 def test_a_search_removes_what_a_killed_one_left_half_written(files, tmp_path):

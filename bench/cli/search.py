@@ -34,6 +34,12 @@ def _progress(budget: int):
     return report
 
 
+def default_out(sweep: str, requirement: str, variant: str, seed: int) -> Path:
+    """``runs/search/<sweep>_<requirement>_<variant>_seed<seed>``: one directory per search a
+    user tells apart (a search of another variant or seed never replaces this one's case)."""
+    return Path("runs") / "search" / f"{Path(sweep).stem}_{requirement}_{variant}_seed{seed}"
+
+
 def cmd_search(args) -> int:
     from bench.io.atomic_files import remove_stale_temporaries, write_json
     from bench.errors import ScenarioError
@@ -45,7 +51,7 @@ def cmd_search(args) -> int:
     if args.seed < 0:
         raise ScenarioError(f"--seed {args.seed}: expected an integer >= 0")
     extra = {".".join(keys): value for keys, value in map(parse_override, args.set or ())}
-    out = Path(args.out) if args.out else Path("runs") / "search" / f"{Path(args.sweep).stem}_{args.requirement}"
+    out = Path(args.out) if args.out else default_out(args.sweep, args.requirement, args.variant, args.seed)
     check_out_dir(out, replace=False, kind="search")
     with DirLock(out):       # a second search into this --out is refused while this one runs
         result = search_worst_case(args.sweep, args.variant, args.requirement, args.budget, args.seed,
@@ -83,5 +89,6 @@ def register(sub) -> None:
     p.add_argument("--seed", type=int, default=0, help="optimizer seed (default: 0)")
     p.add_argument("--set", action="append", metavar="KEY=VALUE",
                    help="override a scenario key in every run, e.g. duration_s=10 (repeatable)")
-    p.add_argument("--out", help="output directory (default: runs/search/<sweep>_<requirement>)")
+    p.add_argument("--out", help="output directory (default: "
+                   "runs/search/<sweep>_<requirement>_<variant>_seed<seed>)")
     p.set_defaults(func=cmd_search)
