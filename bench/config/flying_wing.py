@@ -32,7 +32,7 @@ import numpy as np
 from pydantic import Field, model_validator
 
 from bench.config.base import StrictModel
-from bench.config.jsbsim import check_second_order_mode
+from bench.config.jsbsim import second_order_mode
 
 
 class ActuatorConfig(StrictModel):
@@ -44,10 +44,7 @@ class ActuatorConfig(StrictModel):
     position_limit_deg: float = Field(30.0, gt=0, le=90.0, description="position limit (symmetric), deg "
                                       "(a flap past 90 deg is no flap)")
 
-    @model_validator(mode="after")
-    def _a_mode(self):
-        check_second_order_mode(self.wn_rad_s, self.zeta)
-        return self
+    _a_mode = model_validator(mode="after")(second_order_mode)
 
 
 def heun_spectral_radius(wn_rad_s: float, zeta: float, dt_s: float) -> float:

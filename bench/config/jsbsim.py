@@ -138,7 +138,7 @@ class PropertyScale(StrictModel):
 def check_second_order_mode(wn_rad_s: float, zeta: float) -> None:
     """Refuse an actuator mode ``wn^2 / (s^2 + 2 zeta wn s + wn^2)`` whose coefficients are no
     numbers a float holds: ``wn`` 1e308 (``wn^2`` overflows: an OverflowError traceback in the
-    loop analysis), ``wn`` 1e-160 (``wn^2`` is 0: an actuator that cannot move), ``zeta`` 1e308.
+    loop analysis), ``wn`` 1e-170 (``wn^2`` is 0: an actuator that cannot move), ``zeta`` 1e308.
 
     Raises
     ------
@@ -152,6 +152,15 @@ def check_second_order_mode(wn_rad_s: float, zeta: float) -> None:
                          f"an actuator's own (the shipped ones: 50 rad/s, 0.7)")
 
 
+def second_order_mode(model):
+    """:func:`check_second_order_mode` of a config with ``wn_rad_s`` and ``zeta``: each actuator
+    config with that mode takes it as an after validator,
+    ``_a_mode = model_validator(mode="after")(second_order_mode)``, as the configs here take
+    :func:`_nonzero`."""
+    check_second_order_mode(model.wn_rad_s, model.zeta)
+    return model
+
+
 class SecondOrderActuatorConfig(StrictModel):
     """``wn^2 / (s^2 + 2 zeta wn s + wn^2)`` with its rate and the control's travel as limits."""
 
@@ -160,10 +169,7 @@ class SecondOrderActuatorConfig(StrictModel):
     zeta: float = Field(gt=0, description="damping ratio, -")
     rate_limit_per_s: float = Field(gt=0, description="rate limit, controller units per second")
 
-    @model_validator(mode="after")
-    def _a_mode(self):
-        check_second_order_mode(self.wn_rad_s, self.zeta)
-        return self
+    _a_mode = model_validator(mode="after")(second_order_mode)
 
 
 class FirstOrderActuatorConfig(StrictModel):
@@ -200,10 +206,7 @@ class ModelActuatorConfig(StrictModel):
     rate: str | None = Field(None, description="the actuator's rate state, controller units per "
                              "second (held at 0 while the linearizer writes the deviation)")
 
-    @model_validator(mode="after")
-    def _a_mode(self):
-        check_second_order_mode(self.wn_rad_s, self.zeta)
-        return self
+    _a_mode = model_validator(mode="after")(second_order_mode)
 
 
 class ControlConfig(StrictModel):
